@@ -1,0 +1,162 @@
+//! The one error type of the core.
+//!
+//! Every fallible entry point returns [`Result`]. Messages follow one shape, "`name`: expected
+//! `expected`, got `got`", so a user reading a traceback sees which argument was wrong, what was
+//! wanted and what came. The Python bindings map each variant to one exception class
+//! (`rust/src/py/errors.rs`); nothing in the core panics on user input.
+
+use std::fmt;
+
+/// Errors of the coopdmp core.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Error {
+    /// An argument has the wrong shape, a non-finite value or a value out of range.
+    InvalidArgument {
+        /// The argument's name as the user sees it (`"goal"`, `"dt"`, `"edges[3]"`).
+        name: String,
+        /// What was expected, in words (`"shape (3,)"`, `"a finite value > 0"`).
+        expected: String,
+        /// What came (`"(2,)"`, `"nan"`).
+        got: String,
+    },
+    /// A formation graph that is not (infinitesimally) rigid where rigidity was required.
+    NotRigid {
+        /// Why the graph fails, e.g. the rank found and the rank needed.
+        detail: String,
+    },
+    /// A state became non-finite or left its stated bound during integration.
+    Divergence {
+        /// The step (0-based) at which it happened.
+        step: usize,
+        /// The agent (0-based), or 0 for a single DMP.
+        agent: usize,
+        /// The offending quantity (`"x[1]"`, `"beam force"`).
+        what: String,
+        /// Its value.
+        value: f64,
+    },
+    /// A configuration or saved model that is malformed or of another version.
+    Config {
+        /// The field (JSON path) that is wrong.
+        field: String,
+        /// What was expected.
+        expected: String,
+        /// What came.
+        got: String,
+    },
+}
+
+/// Result alias of the core.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// Shorthand for [`Error::InvalidArgument`].
+    pub fn invalid(name: impl Into<String>, expected: impl Into<String>, got: impl ToString) -> Self {
+        Error::InvalidArgument {
+            name: name.into(),
+            expected: expected.into(),
+            got: got.to_string(),
+        }
+    }
+
+    /// Shorthand for [`Error::Config`].
+    pub fn config(field: impl Into<String>, expected: impl Into<String>, got: impl ToString) -> Self {
+        Error::Config {
+            field: field.into(),
+            expected: expected.into(),
+            got: got.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidArgument {
+                name,
+                expected,
+                got,
+            } => write!(f, "{name}: expected {expected}, got {got}"),
+            Error::NotRigid { detail } => write!(f, "formation graph is not rigid: {detail}"),
+            Error::Divergence {
+                step,
+                agent,
+                what,
+                value,
+            } => write!(
+                f,
+                "diverged at step {step}: agent {agent}, {what} = {value}"
+            ),
+            Error::Config {
+                field,
+                expected,
+                got,
+            } => write!(f, "{field}: expected {expected}, got {got}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Checks used at every entry point. Each returns the value on success so calls chain.
+pub mod check {
+    use super::{Error, Result};
+
+    /// `value` is finite and strictly positive (time constants, dt, masses, frequencies).
+    pub fn positive(name: &str, value: f64) -> Result<f64> {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(Error::invalid(name, "a finite value > 0", value))
+        }
+    }
+
+    /// `value` is finite and >= 0 (gains that may be switched off).
+    pub fn non_negative(name: &str, value: f64) -> Result<f64> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(value)
+        } else {
+            Err(Error::invalid(name, "a finite value >= 0", value))
+        }
+    }
+
+    /// `value` is finite.
+    pub fn finite(name: &str, value: f64) -> Result<f64> {
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(Error::invalid(name, "a finite value", value))
+        }
+    }
+
+    /// Every entry of `values` is finite; the message names the first bad index.
+    pub fn all_finite(name: &str, values: &[f64]) -> Result<()> {
+        match values.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(Error::invalid(
+                format!("{name}[{i}]"),
+                "a finite value",
+                values[i],
+            )),
+        }
+    }
+
+    /// `values.len() == len`.
+    pub fn len(name: &str, values: &[f64], len: usize) -> Result<()> {
+        if values.len() == len {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                name,
+                format!("length {len}"),
+                format!("length {}", values.len()),
+            ))
+        }
+    }
+
+    /// Length `len` and all finite.
+    pub fn vector(name: &str, values: &[f64], len: usize) -> Result<()> {
+        self::len(name, values, len)?;
+        all_finite(name, values)
+    }
+}

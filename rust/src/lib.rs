@@ -1,0 +1,60 @@
+//! # coopdmp — cooperative Dynamic Movement Primitives
+//!
+//! The Rust core of the `coopdmp` Python package. It implements the cooperative DMPs of
+//! Umlauft, Sieber and Hirche, *Dynamic Movement Primitives for Cooperative Manipulation and
+//! Synchronized Motions*, ICRA 2014 (called "the paper" throughout; equation numbers are the
+//! paper's).
+//!
+//! ## Notation
+//!
+//! | symbol | meaning | unit |
+//! |---|---|---|
+//! | `x`, `z` | DMP position and scaled velocity (`tau x' = z`, eq 2) | m, m |
+//! | `g`, `x0` | goal and start | m |
+//! | `s` | phase of a discrete DMP, 1 → 0 (eq 4) | – |
+//! | `phi` | phase of a periodic DMP (eq 8) | rad |
+//! | `tau` | time constant (`tau z' = ...`) | s |
+//! | `Omega` | frequency of a periodic DMP, `1/tau` (eqs 6-8) | rad/s |
+//! | `alpha`, `beta` | damping and stiffness of the transformation system (eq 1) | – |
+//! | `gamma` | decay of the canonical system (eq 4) | – |
+//! | `f` | forcing term (eqs 3, 5) | m |
+//! | `c_i` | cooperation term of agent `i` (eq 10, after eq 17) | m |
+//! | `kappa`, `eta` | cooperation weights in the velocity (eq 16) and the phase (eq 17) | –, 1/m² |
+//! | `d_ij`, `delta_ij` | desired distance and gain of edge `(i, j)` (eq 10) | m, – |
+//! | `M`, `D`, `K` | impedance mass, damping, stiffness (eq 11) | kg, N s/m, N/m |
+//!
+//! ## Reading of Table I's tau
+//!
+//! Everywhere in this crate `tau` is a *time constant in seconds*: `tau z' = alpha (beta (g - x) - z) + f`.
+//! Table I of the paper lists "tau = 20 1/s", a rate. Taken literally as a time constant of
+//! 20 s the paper's movements would take hours; read as the rate `1/tau` it gives a slow
+//! transformation pole of about 0.2 1/s and a phase decaying as `exp(-0.2 t)`, a movement of some
+//! seconds as in the experiments. The `paper` preset ([`dmp::DiscreteParams::paper`]) therefore
+//! uses `tau = 1/20 s`.
+//!
+//! ## Modules
+//!
+//! - [`error`]: the one error enum.
+//! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
+//! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
+//! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
+//! - [`team`]: N agents x n dims of coupled DMPs (eqs 15-17).
+//! - [`equilibria`]: the fixed points of eq (20) and their stability.
+//! - [`impedance`]: the Cartesian impedance law (eq 11).
+//! - [`scene`]: the rapier world where two end-effectors carry a beam.
+//!
+//! The Python bindings (`py`, feature `python`) are the only place that knows about Python.
+
+pub mod dmp;
+pub mod equilibria;
+pub mod error;
+pub mod formation;
+pub mod impedance;
+pub mod integrate;
+pub mod scene;
+pub mod team;
+
+#[cfg(feature = "python")]
+mod py;
+
+pub use error::{Error, Result};

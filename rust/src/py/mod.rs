@@ -1,0 +1,7 @@
+//! Python bindings (feature `python`): conversion and error mapping only, no math.
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+    Ok(())
+}
