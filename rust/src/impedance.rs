@@ -192,6 +192,15 @@ impl DesiredState {
         })
     }
 
+    /// Whether every entry is finite.
+    pub fn is_finite(&self) -> bool {
+        self.x
+            .iter()
+            .chain(&self.v)
+            .chain(&self.a)
+            .all(|c| c.is_finite())
+    }
+
     /// Checks that every entry is finite; `name` prefixes the message (`"desired[1]"`).
     pub fn check_finite(&self, name: &str) -> Result<()> {
         for (field, value) in [("x", &self.x), ("v", &self.v), ("a", &self.a)] {
