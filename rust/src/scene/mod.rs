@@ -1,1 +1,35 @@
-//! (in progress)
+//! The physics scene of the paper's Section IV: two impedance-controlled end-effectors (eq 11)
+//! in a rapier3d-f64 world, carrying a rigid beam on rotationally free grips (Section IV-D) or
+//! moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
+//! every step recorded for plotting.
+//!
+//! rapier is used in this folder only, and named in `world.rs` only; the rest of the crate sees
+//! nalgebra vectors and flat `f64` records.
+//!
+//! ```
+//! use coopdmp::impedance::DesiredState;
+//! use coopdmp::scene::{Scene, SceneConfig, Timeline};
+//!
+//! let config = SceneConfig::default(); // paper gains, 0.5 m beam, no gravity, dt = 1 ms
+//! let desired = config.start.map(DesiredState::at_rest);
+//! let mut scene = Scene::new(config, Timeline::default()).unwrap();
+//! for _ in 0..100 {
+//!     scene.step(&desired).unwrap();
+//! }
+//! assert_eq!(scene.records().len(), 100);
+//! ```
+
+mod config;
+mod end_effector;
+mod record;
+mod stepping;
+mod timeline;
+mod world;
+
+pub use config::{BeamConfig, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
+pub use record::{Record, Records};
+pub use stepping::Scene;
+pub use timeline::{Hold, Push, Timeline};
+
+/// Re-exported for callers of [`Scene::step`]; defined with the impedance law.
+pub use crate::impedance::DesiredState;

@@ -1,0 +1,172 @@
+//! What a scene is built from: the gains of eq (11), the end-effectors, the beam, gravity, the
+//! time step. Public fields, `Default`, one `validate` that names the bad field.
+
+use nalgebra::Vector3;
+
+use crate::error::{check, Error, Result};
+use crate::impedance::ImpedanceGains;
+
+/// Number of end-effectors in a scene: the paper's two KUKA LWR arms.
+pub const END_EFFECTORS: usize = 2;
+
+/// Standard gravity (m/s²), for `SceneConfig::gravity = Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)`.
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
+/// The carried object: a rigid beam of square cross-section whose two end points are held by the
+/// end-effectors through rotationally free (spherical) joints, as in the paper's Section IV-D.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamConfig {
+    /// Distance between the two grip points (m); the end-effectors start exactly this far apart.
+    /// Typical 0.5 m.
+    pub length: f64,
+    /// Mass (kg). Its weight `m g` is what the grips carry when gravity is on. Typical 1 kg.
+    pub mass: f64,
+    /// Side of the square cross-section (m). Only enters the inertia: a box of `length x width x
+    /// width` has `I_axis = m w² / 6` about its long axis and `m (L² + w²) / 12` across it; a
+    /// non-zero width keeps the spin about the long axis well-posed. Typical 0.03 m.
+    pub width: f64,
+}
+
+impl Default for BeamConfig {
+    /// A 0.5 m, 1 kg beam of 3 cm square section.
+    fn default() -> Self {
+        Self {
+            length: 0.5,
+            mass: 1.0,
+            width: 0.03,
+        }
+    }
+}
+
+impl BeamConfig {
+    /// Checks length, mass and width are finite and > 0.
+    pub fn validate(&self) -> Result<()> {
+        check::positive("beam.length", self.length)?;
+        check::positive("beam.mass", self.mass)?;
+        check::positive("beam.width", self.width)?;
+        Ok(())
+    }
+
+    /// Principal moments of inertia (kg m²) about the beam's local x (long axis), y and z.
+    pub fn principal_inertia(&self) -> Vector3<f64> {
+        let (m, l, w) = (self.mass, self.length, self.width);
+        let across = m * (l * l + w * w) / 12.0;
+        Vector3::new(m * w * w / 6.0, across, across)
+    }
+}
+
+/// The whole scene. `Default`: the paper's gains, two end-effectors 0.5 m apart on the x axis
+/// carrying the default beam, no gravity, dt = 1 ms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneConfig {
+    /// Gains of eq (11). The mass must be isotropic, `M = m I`: the end-effector bodies get the
+    /// mass `m`, so the closed loop realises (11) exactly. Paper: `M = 10 I`, `D = 120 I`,
+    /// `K = 160 I`.
+    pub gains: ImpedanceGains,
+    /// Initial positions of the two grip points (m, world frame); the end-effectors start at rest
+    /// there. With a beam they must be `beam.length` apart.
+    pub start: [Vector3<f64>; END_EFFECTORS],
+    /// The carried beam, or `None` for two free end-effectors (the paper's Fig. 4 run).
+    pub beam: Option<BeamConfig>,
+    /// Gravity (m/s², world frame), e.g. `(0, 0, -9.81)`; zero turns it off. The end-effectors'
+    /// own weight is compensated by the controller, only the beam's weight reaches the grips.
+    pub gravity: Vector3<f64>,
+    /// Fixed time step (s) of the physics and the recording. Typical 1e-3 s.
+    pub dt: f64,
+    /// rapier's `num_solver_iterations`, which is also its number of substeps per step (each of
+    /// `dt / n`). More substeps: stiffer joints, smaller joint drift. Typical 4 (rapier's default).
+    pub solver_iterations: usize,
+    /// Radius of the end-effector bodies (m); only sets their inertia, `2/5 m r²` (a solid ball).
+    /// They carry no collider, so nothing collides in the scene. Typical 0.05 m.
+    pub end_effector_radius: f64,
+    /// Desired grip distance `d12` (m) of the formation error `|x1 - x2| - d12`; `None` takes the
+    /// beam length, or the start distance without a beam.
+    pub desired_distance: Option<f64>,
+    /// Number of steps the records are allocated for up front; stepping beyond grows them
+    /// (one reallocation, amortised doubling). Typical `duration / dt`.
+    pub capacity: usize,
+}
+
+impl Default for SceneConfig {
+    fn default() -> Self {
+        let beam = BeamConfig::default();
+        Self {
+            gains: ImpedanceGains::paper(),
+            start: [
+                Vector3::new(-beam.length / 2.0, 0.0, 0.0),
+                Vector3::new(beam.length / 2.0, 0.0, 0.0),
+            ],
+            beam: Some(beam),
+            gravity: Vector3::zeros(),
+            dt: 1e-3,
+            solver_iterations: 4,
+            end_effector_radius: 0.05,
+            desired_distance: None,
+            capacity: 10_000,
+        }
+    }
+}
+
+impl SceneConfig {
+    /// Two free end-effectors (no beam) at `start`, otherwise the defaults.
+    pub fn without_beam(start: [Vector3<f64>; END_EFFECTORS]) -> Self {
+        Self {
+            start,
+            beam: None,
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        self.gains.validate()?;
+        let m = self.gains.scalar_mass().ok_or_else(|| {
+            Error::invalid(
+                "gains.mass",
+                "an isotropic mass m I (one rigid body has one mass)",
+                format!("{:?}", self.gains.mass.as_slice()),
+            )
+        })?;
+        check::positive("gains.mass", m)?;
+        for (k, x) in self.start.iter().enumerate() {
+            check::all_finite(&format!("start[{k}]"), x.as_slice())?;
+        }
+        check::all_finite("gravity", self.gravity.as_slice())?;
+        check::positive("dt", self.dt)?;
+        if self.solver_iterations == 0 {
+            return Err(Error::invalid("solver_iterations", "an integer >= 1", 0));
+        }
+        check::positive("end_effector_radius", self.end_effector_radius)?;
+        let span = (self.start[1] - self.start[0]).norm();
+        if let Some(beam) = &self.beam {
+            beam.validate()?;
+            // The joints would otherwise snap the grips together in the first step.
+            if (span - beam.length).abs() > 1e-9 * beam.length {
+                return Err(Error::invalid(
+                    "start",
+                    format!("grips beam.length = {} m apart", beam.length),
+                    format!("{span} m"),
+                ));
+            }
+        } else if span == 0.0 {
+            return Err(Error::invalid(
+                "start",
+                "two distinct grip positions",
+                "both at the same point",
+            ));
+        }
+        if let Some(d) = self.desired_distance {
+            check::positive("desired_distance", d)?;
+        }
+        Ok(())
+    }
+
+    /// `d12` of the formation error: `desired_distance`, else the beam length, else the start
+    /// distance (m).
+    pub fn formation_distance(&self) -> f64 {
+        self.desired_distance.unwrap_or_else(|| match &self.beam {
+            Some(beam) => beam.length,
+            None => (self.start[1] - self.start[0]).norm(),
+        })
+    }
+}

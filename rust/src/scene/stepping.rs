@@ -1,0 +1,216 @@
+//! The scene: two impedance-controlled end-effectors, optionally carrying a beam, stepped at a
+//! fixed `dt` with the timeline's disturbances, every step recorded.
+//!
+//! Each step, for end-effector `k` at time `t = k dt`:
+//!
+//! ```text
+//! F_k = M x_d'' - D (x' - x_d') - K (x - x_d)        eq (11) command (Impedance::force)
+//!       - m g                                        compensation of its own weight
+//!       + push_k(t)                                  the timeline's disturbance
+//! ```
+//!
+//! then rapier advances the bodies, the beam and its joints by `dt`. The closed loop is
+//! `M (x'' - x_d'') + D e' + K e = zeta` with `zeta` the beam's force plus the push: eq (11).
+
+use nalgebra::Vector3;
+
+use super::config::{SceneConfig, END_EFFECTORS};
+use super::end_effector::EndEffector;
+use super::record::{Record, Records};
+use super::timeline::Timeline;
+use super::world::{Beam, PointMass, World};
+use crate::error::{Error, Result};
+use crate::impedance::{DesiredState, Impedance};
+
+/// A running physics scene (see the module docs).
+pub struct Scene {
+    config: SceneConfig,
+    impedance: Impedance,
+    timeline: Timeline,
+    world: World,
+    ends: [PointMass; END_EFFECTORS],
+    beam: Option<Beam>,
+    formation_distance: f64,
+    steps: usize,
+    records: Records,
+}
+
+impl Scene {
+    /// Builds the world of `config` (validated) with the disturbances of `timeline`.
+    pub fn new(config: SceneConfig, timeline: Timeline) -> Result<Self> {
+        config.validate()?;
+        let impedance = Impedance::new(config.gains)?;
+        // validate() has checked that the mass is isotropic.
+        let mass = config.gains.mass[(0, 0)];
+        let mut world = World::new(&config);
+        let ends = config
+            .start
+            .map(|x| PointMass::insert(&mut world, &x, mass, config.end_effector_radius));
+        let beam = config.beam.as_ref().map(|beam| {
+            let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
+            Beam::insert(&mut world, beam, grips)
+        });
+        Ok(Self {
+            formation_distance: config.formation_distance(),
+            records: Records::with_capacity(config.capacity),
+            impedance,
+            timeline,
+            world,
+            ends,
+            beam,
+            steps: 0,
+            config,
+        })
+    }
+
+    /// Advances one `dt` tracking `desired` (the DMP output for the current time) and records
+    /// the step. Allocates nothing unless the records outgrow `config.capacity`.
+    ///
+    /// Errors: a non-finite desired state (nothing is stepped), or [`Error::Divergence`] if the
+    /// physics produced a non-finite position or force (the step is not recorded).
+    pub fn step(&mut self, desired: &[DesiredState; END_EFFECTORS]) -> Result<()> {
+        for (k, d) in desired.iter().enumerate() {
+            // The message is only formatted on failure: no allocation on the good path.
+            if !d.is_finite() {
+                d.check_finite(&format!("desired[{k}]"))?;
+            }
+        }
+        let t = self.time();
+        let mut record = Record {
+            t,
+            ..Record::default()
+        };
+        for (k, (end, desired)) in self.ends.iter_mut().zip(desired).enumerate() {
+            let held = self.timeline.is_held(k, t);
+            end.set_held(&mut self.world, held);
+            let (x, v) = (end.position(&self.world), end.velocity(&self.world));
+            let command = if held {
+                Vector3::zeros()
+            } else {
+                self.impedance.force(desired, &x, &v)
+            };
+            let total = command - self.config.gravity * end.mass() + self.timeline.push_force(k, t);
+            end.apply_force(&mut self.world, total);
+            record.x[k] = x;
+            record.v[k] = v;
+            record.xd[k] = desired.x;
+            record.vd[k] = desired.v;
+            record.command[k] = command;
+            record.held[k] = held;
+        }
+        record.formation_error = (record.x[0] - record.x[1]).norm() - self.formation_distance;
+
+        self.world.step();
+
+        if let Some(beam) = &self.beam {
+            for k in 0..END_EFFECTORS {
+                record.grip_force[k] = beam.grip_force(&self.world, k);
+            }
+            let axis = (record.x[1] - record.x[0]).normalize();
+            record.internal_force = 0.5 * (record.grip_force[0] - record.grip_force[1]).dot(&axis);
+        }
+        self.check_finite(&record)?;
+        self.records.push(&record);
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Steps through a whole desired trajectory, one row per step.
+    pub fn run(&mut self, desired: &[[DesiredState; END_EFFECTORS]]) -> Result<()> {
+        desired.iter().try_for_each(|d| self.step(d))
+    }
+
+    fn check_finite(&self, record: &Record) -> Result<()> {
+        let divergence = |agent: usize, what: &str, value: f64| Error::Divergence {
+            step: self.steps,
+            agent,
+            what: what.to_string(),
+            value,
+        };
+        for k in 0..END_EFFECTORS {
+            let x = self.ends[k].position(&self.world);
+            if let Some(bad) = x.iter().find(|c| !c.is_finite()) {
+                return Err(divergence(k, "position", *bad));
+            }
+            if let Some(bad) = record.grip_force[k].iter().find(|c| !c.is_finite()) {
+                return Err(divergence(k, "grip force", *bad));
+            }
+        }
+        Ok(())
+    }
+
+    /// Start time of the next step, `steps * dt` (s); computed, not accumulated, so it is exact
+    /// to one rounding at any step.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.config.dt
+    }
+
+    /// Number of steps taken.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Measured grip positions now (m).
+    pub fn positions(&self) -> [Vector3<f64>; END_EFFECTORS] {
+        std::array::from_fn(|k| self.ends[k].position(&self.world))
+    }
+
+    /// Measured grip velocities now (m/s).
+    pub fn velocities(&self) -> [Vector3<f64>; END_EFFECTORS] {
+        std::array::from_fn(|k| self.ends[k].velocity(&self.world))
+    }
+
+    /// Kinetic energy of the end-effectors and the beam now (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        let ends: f64 = self
+            .ends
+            .iter()
+            .map(|e| e.kinetic_energy(&self.world))
+            .sum();
+        ends + self
+            .beam
+            .as_ref()
+            .map_or(0.0, |b| b.kinetic_energy(&self.world))
+    }
+
+    /// Centre of the beam now (m), `None` without a beam.
+    pub fn beam_center(&self) -> Option<Vector3<f64>> {
+        self.beam.as_ref().map(|b| b.center(&self.world))
+    }
+
+    /// The record of the last step, `None` before the first.
+    pub fn latest(&self) -> Option<Record> {
+        self.records.last()
+    }
+
+    /// Every record so far.
+    pub fn records(&self) -> &Records {
+        &self.records
+    }
+
+    /// The records, consuming the scene.
+    pub fn into_records(self) -> Records {
+        self.records
+    }
+
+    /// Whether the timeline has cooperation on at the current time (read by the loop that
+    /// drives the DMPs).
+    pub fn cooperation_on(&self) -> bool {
+        self.timeline.cooperation_on(self.time())
+    }
+
+    /// The timeline.
+    pub fn timeline(&self) -> &Timeline {
+        &self.timeline
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SceneConfig {
+        &self.config
+    }
+
+    /// The impedance controller.
+    pub fn impedance(&self) -> &Impedance {
+        &self.impedance
+    }
+}

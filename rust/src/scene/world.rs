@@ -1,0 +1,232 @@
+//! The only file that names rapier: the physics world, the point-mass end-effectors, the beam
+//! and its spherical joints, the read-out of joint forces, and every glam <-> nalgebra
+//! conversion.
+//!
+//! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
+//!
+//! - Math is glam (`DVec3`, `DQuat`, `glamx::DPose3`), not nalgebra; we convert at this file's
+//!   boundary only ([`to_glam`], [`to_na`]).
+//! - `IntegrationParameters::num_solver_iterations` is also the number of substeps: the island
+//!   solver integrates `num_solver_iterations` substeps of `dt / num_solver_iterations` (plus any
+//!   per-body `additional_solver_iterations`, which we never set).
+//! - `ImpulseJoint::impulses` holds, per locked axis, the impulse of the last substep only,
+//!   expressed in the world-frame basis of joint frame 1 (body 1's rotation times
+//!   `local_frame1`). The solver adds `+impulse` to body 1 and `-impulse` to body 2. So the force
+//!   on body 1 is `R1 * R_frame1 * impulses[0..3] / (dt / substeps)`; the hanging-beam and squeeze
+//!   tests confirm sign and scale.
+//! - `add_force` accumulates into a user force that stays until `reset_forces`: we reset and set
+//!   the whole force every step.
+//! - Bodies without colliders take their mass from `additional_mass_properties` exactly.
+
+use nalgebra::Vector3;
+use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
+use rapier3d_f64::prelude::{
+    ImpulseJointHandle, MassProperties, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+    RigidBodyType, SphericalJointBuilder,
+};
+
+use super::config::{BeamConfig, SceneConfig};
+use super::end_effector::EndEffector;
+
+/// nalgebra -> glam.
+fn to_glam(v: &Vector3<f64>) -> DVec3 {
+    DVec3::new(v.x, v.y, v.z)
+}
+
+/// glam -> nalgebra.
+fn to_na(v: DVec3) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+/// The rapier world of one scene, with its fixed time step.
+pub(crate) struct World {
+    physics: PhysicsWorld,
+    substeps: usize,
+}
+
+/// A body and a point on it (body-local, m) where a joint attaches.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct AttachPoint {
+    body: RigidBodyHandle,
+    local: Vector3<f64>,
+}
+
+impl World {
+    /// An empty world with `config`'s gravity, `dt` and solver iterations.
+    pub(crate) fn new(config: &SceneConfig) -> Self {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = to_glam(&config.gravity);
+        physics.integration_parameters.dt = config.dt;
+        physics.integration_parameters.num_solver_iterations = config.solver_iterations;
+        Self {
+            physics,
+            substeps: config.solver_iterations,
+        }
+    }
+
+    /// Advances by one `dt`.
+    pub(crate) fn step(&mut self) {
+        self.physics.step();
+    }
+
+    /// Length of one solver substep (s): what the last-substep joint impulses are divided by.
+    fn substep_dt(&self) -> f64 {
+        self.physics.integration_parameters.dt / self.substeps as f64
+    }
+}
+
+/// A point-like end-effector: a dynamic rigid body of mass `m` with the inertia of a solid ball,
+/// no collider (so nothing collides with it), never sleeping.
+pub(crate) struct PointMass {
+    body: RigidBodyHandle,
+    mass: f64,
+    held: bool,
+}
+
+impl PointMass {
+    /// Inserts a body of `mass` (kg) and ball `radius` (m) at rest at `x` (m).
+    pub(crate) fn insert(world: &mut World, x: &Vector3<f64>, mass: f64, radius: f64) -> Self {
+        let inertia = 0.4 * mass * radius * radius;
+        let body = RigidBodyBuilder::dynamic()
+            .translation(to_glam(x))
+            .additional_mass_properties(MassProperties::new(
+                DVec3::ZERO,
+                mass,
+                DVec3::splat(inertia),
+            ))
+            // A sleeping body reports no joint forces and ignores small commands.
+            .can_sleep(false)
+            .build();
+        let body = world.physics.insert_body(body);
+        Self {
+            body,
+            mass,
+            held: false,
+        }
+    }
+}
+
+impl EndEffector for PointMass {
+    fn position(&self, world: &World) -> Vector3<f64> {
+        to_na(world.physics.bodies[self.body].translation())
+    }
+
+    fn velocity(&self, world: &World) -> Vector3<f64> {
+        to_na(world.physics.bodies[self.body].linvel())
+    }
+
+    fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    fn apply_force(&self, world: &mut World, force: Vector3<f64>) {
+        let rb = &mut world.physics.bodies[self.body];
+        rb.reset_forces(false);
+        // Ignored by rapier while the body is kinematic (held), as it should be.
+        rb.add_force(to_glam(&force), true);
+    }
+
+    fn set_held(&mut self, world: &mut World, held: bool) {
+        if held == self.held {
+            return;
+        }
+        let rb = &mut world.physics.bodies[self.body];
+        rb.reset_forces(false);
+        // Held and released at rest. rapier ignores `set_linvel` on a position-based kinematic
+        // body (its velocity comes from the next pose), so zero it on the dynamic side of the
+        // switch: before holding, after releasing.
+        let stop = |rb: &mut rapier3d_f64::prelude::RigidBody| {
+            rb.set_linvel(DVec3::ZERO, true);
+            rb.set_angvel(DVec3::ZERO, true);
+        };
+        if held {
+            stop(rb);
+            // A position-based kinematic body whose next pose is its current one stays put and
+            // has infinite mass for the joint solver: a hand holding the gripper.
+            rb.set_body_type(RigidBodyType::KinematicPositionBased, true);
+            let pose = *rb.position();
+            rb.set_next_kinematic_position(pose);
+        } else {
+            rb.set_body_type(RigidBodyType::Dynamic, true);
+            stop(rb);
+        }
+        self.held = held;
+    }
+
+    fn attach_point(&self) -> AttachPoint {
+        AttachPoint {
+            body: self.body,
+            local: Vector3::zeros(),
+        }
+    }
+
+    fn kinetic_energy(&self, world: &World) -> f64 {
+        world.physics.bodies[self.body].kinetic_energy()
+    }
+}
+
+/// The carried beam and the two spherical joints that hold its ends.
+pub(crate) struct Beam {
+    body: RigidBodyHandle,
+    /// Joint `k` has the grip of end-effector `k` as body 1 and the beam as body 2.
+    joints: [ImpulseJointHandle; 2],
+}
+
+impl Beam {
+    /// Inserts a beam between `grips[0]` and `grips[1]` at rest, its local x axis along the line
+    /// between them, held by spherical joints (rotationally free grips, Section IV-D).
+    pub(crate) fn insert(
+        world: &mut World,
+        config: &BeamConfig,
+        grips: [(AttachPoint, Vector3<f64>); 2],
+    ) -> Self {
+        let (a, b) = (grips[0].1, grips[1].1);
+        let axis = (b - a).normalize();
+        let rotation = DQuat::from_rotation_arc(DVec3::X, to_glam(&axis));
+        let center = (a + b) * 0.5;
+        let body = RigidBodyBuilder::dynamic()
+            .pose(DPose3::from_parts(to_glam(&center), rotation))
+            .additional_mass_properties(MassProperties::new(
+                DVec3::ZERO,
+                config.mass,
+                to_glam(&config.principal_inertia()),
+            ))
+            .can_sleep(false)
+            .build();
+        let body = world.physics.insert_body(body);
+        let half = config.length / 2.0;
+        let joints = [-half, half].map(|end| end * DVec3::X);
+        let joints = std::array::from_fn(|k| {
+            let grip = grips[k].0;
+            let joint = SphericalJointBuilder::new()
+                .local_anchor1(to_glam(&grip.local))
+                .local_anchor2(joints[k])
+                .contacts_enabled(false);
+            world.physics.insert_impulse_joint(grip.body, body, joint)
+        });
+        Self { body, joints }
+    }
+
+    /// Force of the beam on the grip of end-effector `k` (N, world frame), from the joint's
+    /// last-substep impulse (see the module docs).
+    pub(crate) fn grip_force(&self, world: &World, k: usize) -> Vector3<f64> {
+        let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) else {
+            // The scene never removes its joints.
+            return Vector3::zeros();
+        };
+        let body1 = &world.physics.bodies[joint.body1()];
+        let frame1 = body1.rotation() * joint.data.local_frame1.rotation;
+        let imp = joint.impulses;
+        to_na(frame1 * DVec3::new(imp[0], imp[1], imp[2])) / world.substep_dt()
+    }
+
+    /// Translational plus rotational kinetic energy of the beam (J).
+    pub(crate) fn kinetic_energy(&self, world: &World) -> f64 {
+        world.physics.bodies[self.body].kinetic_energy()
+    }
+
+    /// Centre of the beam (m).
+    pub(crate) fn center(&self, world: &World) -> Vector3<f64> {
+        to_na(world.physics.bodies[self.body].translation())
+    }
+}

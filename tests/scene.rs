@@ -1,0 +1,433 @@
+//! The physics scene against physics, not against its own code.
+//!
+//! Each test states a mechanical fact that must hold whatever the implementation: a beam hanging
+//! from two held grips loads each with half its weight; grips squeezing a rigid beam push with
+//! `K Delta / 2` (two springs in series through a rigid link); a free end-effector obeys the
+//! closed-form solution of eq (11); a constant set point with damping never gains energy; a push
+//! deflects by `K^-1 F`. These pin down the sign and scale of rapier's joint impulses, the
+//! number of substeps, the mass given to the bodies and the timing of the records.
+
+use coopdmp::scene::{
+    BeamConfig, DesiredState, Record, Scene, SceneConfig, Timeline, STANDARD_GRAVITY,
+};
+use coopdmp::Error;
+use nalgebra::Vector3;
+
+const K: f64 = 160.0;
+
+fn at_rest(x: [Vector3<f64>; 2]) -> [DesiredState; 2] {
+    x.map(DesiredState::at_rest)
+}
+
+/// Runs `steps` steps of a constant set point and returns the scene.
+fn run_constant(
+    config: SceneConfig,
+    timeline: Timeline,
+    desired: [Vector3<f64>; 2],
+    steps: usize,
+) -> Scene {
+    let mut scene = Scene::new(config, timeline).unwrap();
+    let desired = at_rest(desired);
+    for _ in 0..steps {
+        scene.step(&desired).unwrap();
+    }
+    scene
+}
+
+/// `e(t)` of `M e'' + D e' + K e = 0`, `e(0) = e0`, `e'(0) = 0`, with the paper's gains
+/// (omega = 4 rad/s, damping ratio 1.5: two real poles).
+fn paper_closed_form(e0: f64, t: f64) -> f64 {
+    let (omega, ratio) = (4.0_f64, 1.5_f64);
+    let root = (ratio * ratio - 1.0).sqrt();
+    let (l1, l2) = (omega * (ratio - root), omega * (ratio + root));
+    e0 * (l2 * (-l1 * t).exp() - l1 * (-l2 * t).exp()) / (l2 - l1)
+}
+
+fn gravity() -> Vector3<f64> {
+    Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)
+}
+
+#[test]
+fn hanging_beam_loads_each_held_grip_with_half_its_weight() {
+    let beam = BeamConfig {
+        mass: 2.0,
+        ..BeamConfig::default()
+    };
+    let config = SceneConfig {
+        beam: Some(beam),
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let mut timeline = Timeline::default();
+    timeline
+        .hold(0, 0.0, 10.0)
+        .unwrap()
+        .hold(1, 0.0, 10.0)
+        .unwrap();
+    let start = config.start;
+    let scene = run_constant(config, timeline, start, 500);
+    let weight = beam.mass * STANDARD_GRAVITY;
+    for i in 400..500 {
+        let r = scene.records().get(i).unwrap();
+        // The beam pulls each grip down: the force on grip k is (0, 0, -m g / 2).
+        let (f0, f1) = (r.grip_force[0].z, r.grip_force[1].z);
+        assert!(
+            ((f0 + f1) + weight).abs() < 0.01 * weight,
+            "sum {} vs -{weight}",
+            f0 + f1
+        );
+        assert!((f0 - f1).abs() < 0.01 * weight / 2.0, "{f0} vs {f1}");
+        assert!(r.grip_force[0].xy().norm() < 0.01 * weight);
+    }
+    // Held grips do not move at all.
+    assert_eq!(scene.positions(), start);
+    // The beam hangs where it was built: the joints hold it (no sag beyond solver slop).
+    let sag = scene.beam_center().unwrap().z;
+    assert!(sag.abs() < 1e-4, "beam centre sagged {sag} m");
+}
+
+#[test]
+fn controlled_grips_carry_the_beam_and_sag_by_its_weight_over_2k() {
+    let beam = BeamConfig::default();
+    let config = SceneConfig {
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let start = config.start;
+    // 8 s: the slow pole (1.53 1/s) has decayed to 5e-6.
+    let scene = run_constant(config, Timeline::default(), start, 8000);
+    let r = scene.latest().unwrap();
+    let weight = beam.mass * STANDARD_GRAVITY;
+    let (f0, f1) = (r.grip_force[0].z, r.grip_force[1].z);
+    assert!(
+        ((f0 + f1) + weight).abs() < 0.01 * weight,
+        "sum {}",
+        f0 + f1
+    );
+    assert!((f0 - f1).abs() < 0.01 * weight / 2.0);
+    // Each grip is a spring K carrying m g / 2: deflection m g / (2 K).
+    for (k, (x, x0)) in r.x.iter().zip(&start).enumerate() {
+        let sag = x.z - x0.z;
+        let expected = -weight / (2.0 * K);
+        assert!(
+            (sag - expected).abs() < 0.01 * expected.abs(),
+            "grip {k}: {sag} vs {expected}"
+        );
+    }
+}
+
+fn squeeze(delta: f64) -> Record {
+    let config = SceneConfig::default();
+    let axis = (config.start[1] - config.start[0]).normalize();
+    let desired = [
+        config.start[0] - axis * (delta / 2.0),
+        config.start[1] + axis * (delta / 2.0),
+    ];
+    run_constant(config, Timeline::default(), desired, 2000)
+        .latest()
+        .unwrap()
+}
+
+#[test]
+fn static_squeeze_gives_k_delta_over_2() {
+    // Desired grips 2 cm further apart than the 0.5 m beam: each spring is stretched by
+    // Delta / 2 (the beam is rigid and the set-up symmetric), so each pulls with K Delta / 2 and
+    // the beam is in tension.
+    let delta = 0.02;
+    let r = squeeze(delta);
+    let expected = K * delta / 2.0;
+    assert!(
+        (r.internal_force - expected).abs() < 0.02 * expected,
+        "{} vs {expected}",
+        r.internal_force
+    );
+    // The force on grip 0 points towards grip 1 (+x), on grip 1 towards grip 0.
+    assert!((r.grip_force[0].x - expected).abs() < 0.02 * expected);
+    assert!((r.grip_force[1].x + expected).abs() < 0.02 * expected);
+    assert!(
+        r.formation_error.abs() < 1e-4,
+        "the rigid beam keeps d12: {}",
+        r.formation_error
+    );
+    // Desired grips closer than the beam: compression, negative.
+    let r = squeeze(-delta);
+    assert!(
+        (r.internal_force + expected).abs() < 0.02 * expected,
+        "{}",
+        r.internal_force
+    );
+}
+
+#[test]
+fn free_end_effector_follows_the_closed_form_of_eq_11() {
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0)];
+    let step = Vector3::new(0.1, -0.05, 0.02);
+    let config = SceneConfig::without_beam(start);
+    let desired = [start[0] + step, start[1]];
+    let scene = run_constant(config, Timeline::default(), desired, 4000);
+    let rec = scene.records();
+    let mut worst: f64 = 0.0;
+    for i in 0..rec.len() {
+        let r = rec.get(i).unwrap();
+        for axis in 0..3 {
+            // Row i holds the state at its start time t_i = i dt.
+            let e = paper_closed_form(-step[axis], r.t);
+            worst = worst.max(((r.x[0][axis] - desired[0][axis]) - e).abs() / step.norm());
+        }
+        // The other end-effector, at its set point, never moves.
+        assert_eq!(r.x[1], start[1]);
+    }
+    assert!(worst < 1e-3, "worst deviation {worst:e} of the step");
+}
+
+#[test]
+fn push_deflects_a_free_end_effector_by_f_over_k() {
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0)];
+    let force = Vector3::new(5.0, 0.0, -3.0);
+    let mut timeline = Timeline::default();
+    timeline.push(1, 0.5, 8.5, force).unwrap();
+    let config = SceneConfig::without_beam(start);
+    let scene = run_constant(config, timeline, start, 12_000);
+    let rec = scene.records();
+    // 8 s into the push the slow pole has decayed to 5e-6: steady state.
+    let pushed = rec.get(8499).unwrap();
+    let deflection = pushed.x[1] - start[1];
+    assert!(
+        (deflection - force / K).norm() < 0.01 * force.norm() / K,
+        "{deflection:?}"
+    );
+    assert_eq!(
+        pushed.x[0], start[0],
+        "the push acts on end-effector 1 only"
+    );
+    // Before the push nothing moved; 3.5 s after it the end-effector is back within 1%.
+    assert_eq!(rec.get(499).unwrap().x[1], start[1]);
+    let back = rec.last().unwrap().x[1] - start[1];
+    assert!(back.norm() < 0.01 * force.norm() / K, "{back:?}");
+}
+
+#[test]
+fn held_end_effector_stays_put_and_is_released_at_rest() {
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0)];
+    let mut timeline = Timeline::default();
+    timeline.hold(0, 0.3, 0.8).unwrap();
+    let config = SceneConfig::without_beam(start);
+    let desired = [start[0] + Vector3::new(0.2, 0.0, 0.0), start[1]];
+    let scene = run_constant(config, timeline, desired, 1500);
+    let rec = scene.records();
+    let grabbed = rec.get(300).unwrap();
+    assert!(grabbed.held[0] && !grabbed.held[1]);
+    assert!(grabbed.x[0].x > 0.01, "it was moving before the hold");
+    for i in 300..800 {
+        let r = rec.get(i).unwrap();
+        assert_eq!(r.x[0], grabbed.x[0], "step {i}");
+        assert_eq!(r.v[0], Vector3::zeros());
+    }
+    let released = rec.get(800).unwrap();
+    assert!(!released.held[0]);
+    assert_eq!(released.v[0], Vector3::zeros(), "released at rest");
+    assert!(
+        rec.last().unwrap().x[0].x > released.x[0].x,
+        "moves on towards the set point"
+    );
+}
+
+/// Kinetic energy of bodies plus the impedance springs' potential, for a constant set point.
+fn energy(scene: &Scene, desired: &[Vector3<f64>; 2]) -> f64 {
+    let x = scene.positions();
+    let spring: f64 = (0..2)
+        .map(|k| scene.impedance().spring_energy(&(x[k] - desired[k])))
+        .sum();
+    scene.kinetic_energy() + spring
+}
+
+fn assert_energy_never_grows(config: SceneConfig, desired: [Vector3<f64>; 2], steps: usize) {
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    let target = at_rest(desired);
+    let e0 = energy(&scene, &desired);
+    let mut previous = e0;
+    for i in 0..steps {
+        scene.step(&target).unwrap();
+        let e = energy(&scene, &desired);
+        assert!(
+            e <= previous + 1e-12 * e0,
+            "step {i}: energy grew from {previous} to {e}"
+        );
+        previous = e;
+    }
+    assert!(previous < 0.01 * e0, "it also decays: {previous} of {e0}");
+}
+
+#[test]
+fn energy_never_grows_without_input_free_end_effectors() {
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0)];
+    let desired = [Vector3::new(0.1, 0.2, -0.1), Vector3::new(0.8, -0.1, 0.05)];
+    assert_energy_never_grows(SceneConfig::without_beam(start), desired, 5000);
+}
+
+#[test]
+fn energy_never_grows_without_input_with_the_beam() {
+    let config = SceneConfig::default();
+    // Set points a rigid motion of the start (turned 0.4 rad about z and shifted), so the beam
+    // can reach them and the energy can decay to zero; the beam translates and turns on the way.
+    let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.4);
+    let shift = Vector3::new(0.05, 0.1, -0.03);
+    let desired = config.start.map(|x| turn * x + shift);
+    assert_energy_never_grows(config, desired, 5000);
+}
+
+fn busy_run() -> Scene {
+    let config = SceneConfig {
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let mut timeline = Timeline::default();
+    timeline
+        .push(0, 0.2, 0.6, Vector3::new(3.0, -2.0, 1.0))
+        .unwrap()
+        .hold(1, 0.4, 0.9)
+        .unwrap();
+    let mut scene = Scene::new(config.clone(), timeline).unwrap();
+    for i in 0..1500 {
+        let t = i as f64 * config.dt;
+        let wobble = Vector3::new((3.0 * t).sin(), (2.0 * t).cos() - 1.0, 0.5 * t) * 0.05;
+        let desired = config.start.map(|x| DesiredState {
+            x: x + wobble,
+            v: Vector3::zeros(),
+            a: Vector3::zeros(),
+        });
+        scene.step(&desired).unwrap();
+    }
+    scene
+}
+
+#[test]
+fn two_runs_with_the_same_inputs_are_bit_identical() {
+    let (a, b) = (busy_run(), busy_run());
+    let bits = |s: &[f64]| s.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let (ra, rb) = (a.records(), b.records());
+    assert_eq!(bits(ra.time()), bits(rb.time()));
+    assert_eq!(bits(ra.internal_force()), bits(rb.internal_force()));
+    for k in 0..2 {
+        assert_eq!(bits(ra.position(k)), bits(rb.position(k)));
+        assert_eq!(bits(ra.velocity(k)), bits(rb.velocity(k)));
+        assert_eq!(bits(ra.grip_force(k)), bits(rb.grip_force(k)));
+    }
+}
+
+#[test]
+fn records_have_the_documented_shapes_and_capacity_grows() {
+    let config = SceneConfig {
+        capacity: 10,
+        ..SceneConfig::default()
+    };
+    let start = config.start;
+    let scene = run_constant(config, Timeline::default(), start, 25);
+    let rec = scene.records();
+    assert_eq!(rec.len(), 25);
+    assert_eq!(rec.time().len(), 25);
+    assert_eq!(rec.position(1).len(), 75);
+    assert_eq!(rec.grip_force(0).len(), 75);
+    assert_eq!(rec.time()[24], 24.0 * 1e-3);
+    assert_eq!(scene.time(), 25.0 * 1e-3);
+    assert_eq!(rec.get(25), None);
+}
+
+#[test]
+fn cooperation_switches_are_carried_for_the_dmp_loop() {
+    let mut timeline = Timeline::default();
+    timeline
+        .cooperation(8.0, false)
+        .unwrap()
+        .cooperation(26.0, true)
+        .unwrap();
+    assert!(timeline.cooperation_on(0.0));
+    assert!(!timeline.cooperation_on(8.0));
+    assert!(!timeline.cooperation_on(25.999));
+    assert!(timeline.cooperation_on(26.0));
+    let off = Timeline::new(false);
+    assert!(!off.cooperation_on(3.0));
+}
+
+fn message(result: Result<Scene, Error>) -> String {
+    match result {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_configurations_are_clear_errors() {
+    let with = |f: &dyn Fn(&mut SceneConfig)| {
+        let mut c = SceneConfig::default();
+        f(&mut c);
+        message(Scene::new(c, Timeline::default()))
+    };
+    assert!(
+        with(&|c| c.gains.mass *= -1.0).starts_with("mass: expected a symmetric positive definite")
+    );
+    assert!(with(&|c| c.gains.mass[(1, 1)] = 20.0)
+        .starts_with("gains.mass: expected an isotropic mass"));
+    assert!(with(&|c| c.gains.stiffness[(0, 2)] = 1.0)
+        .starts_with("stiffness: expected a symmetric matrix"));
+    assert_eq!(
+        with(&|c| c.beam.as_mut().unwrap().length = 0.0),
+        "beam.length: expected a finite value > 0, got 0"
+    );
+    assert_eq!(
+        with(&|c| c.beam.as_mut().unwrap().mass = -1.0),
+        "beam.mass: expected a finite value > 0, got -1"
+    );
+    assert!(with(&|c| c.start[1].x = 0.7)
+        .starts_with("start: expected grips beam.length = 0.5 m apart"));
+    assert_eq!(
+        with(&|c| c.start[0].y = f64::NAN),
+        "start[0][1]: expected a finite value, got NaN"
+    );
+    assert_eq!(
+        with(&|c| c.gravity.z = f64::NAN),
+        "gravity[2]: expected a finite value, got NaN"
+    );
+    assert_eq!(
+        with(&|c| c.dt = 0.0),
+        "dt: expected a finite value > 0, got 0"
+    );
+    assert_eq!(
+        with(&|c| c.solver_iterations = 0),
+        "solver_iterations: expected an integer >= 1, got 0"
+    );
+}
+
+#[test]
+fn bad_timeline_and_step_input_are_clear_errors() {
+    let mut t = Timeline::default();
+    assert_eq!(
+        t.push(0, 2.0, 1.0, Vector3::zeros())
+            .unwrap_err()
+            .to_string(),
+        "t1: expected a time >= t0 = 2 s, got 1"
+    );
+    assert_eq!(
+        t.hold(2, 0.0, 1.0).unwrap_err().to_string(),
+        "agent: expected an end-effector index < 2, got 2"
+    );
+    assert_eq!(
+        t.push(1, 0.0, 1.0, Vector3::new(0.0, f64::NAN, 0.0))
+            .unwrap_err()
+            .to_string(),
+        "force[1]: expected a finite value, got NaN"
+    );
+    assert!(t.hold(0, f64::NAN, 1.0).is_err());
+    assert!(t.cooperation(f64::INFINITY, true).is_err());
+
+    let config = SceneConfig::default();
+    let mut desired = at_rest(config.start);
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    desired[1].v.y = f64::NAN;
+    assert_eq!(
+        scene.step(&desired).unwrap_err().to_string(),
+        "desired[1].v[1]: expected a finite value, got NaN"
+    );
+    assert_eq!(scene.steps(), 0, "nothing was stepped");
+    assert!(scene.latest().is_none());
+}
