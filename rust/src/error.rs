@@ -51,7 +51,11 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// Shorthand for [`Error::InvalidArgument`].
-    pub fn invalid(name: impl Into<String>, expected: impl Into<String>, got: impl ToString) -> Self {
+    pub fn invalid(
+        name: impl Into<String>,
+        expected: impl Into<String>,
+        got: impl ToString,
+    ) -> Self {
         Error::InvalidArgument {
             name: name.into(),
             expected: expected.into(),
@@ -60,7 +64,11 @@ impl Error {
     }
 
     /// Shorthand for [`Error::Config`].
-    pub fn config(field: impl Into<String>, expected: impl Into<String>, got: impl ToString) -> Self {
+    pub fn config(
+        field: impl Into<String>,
+        expected: impl Into<String>,
+        got: impl ToString,
+    ) -> Self {
         Error::Config {
             field: field.into(),
             expected: expected.into(),

@@ -1,1 +1,26 @@
-//! (in progress)
+//! Single-robot Dynamic Movement Primitives: discrete (eqs 1-4) and periodic (eqs 5-8), with
+//! tracking feedback (eqs 12-14), learned from demonstrations.
+//!
+//! - [`canonical`]: the phases `s` and `phi` and their slowing hook.
+//! - [`basis`]: Gaussian and von Mises kernels.
+//! - [`DiscreteDmp`], [`PeriodicDmp`]: one robot's DMPs over n DoFs, both a [`Dmp`] over a
+//!   [`Shape`].
+//! - [`learn`]: demonstrations, finite differences, regressions, frequency estimation.
+
+pub mod basis;
+pub mod canonical;
+mod discrete;
+pub mod learn;
+mod params;
+mod periodic;
+mod primitive;
+mod rollout;
+mod shape;
+
+pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport};
+pub use learn::{Demo, Regression};
+pub use params::{Execution, Feedback, Formulation, PhaseMode, Transformation};
+pub use periodic::{PeriodicDmp, PeriodicFitOptions, PeriodicParams};
+pub use primitive::{agent_derivative, combine_slowing, Dmp};
+pub use rollout::Rollout;
+pub use shape::{DiscreteShape, PeriodicShape, Shape};

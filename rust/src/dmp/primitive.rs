@@ -1,0 +1,398 @@
+//! [`Dmp`]: one robot's DMPs over n DoFs, the part shared by discrete and periodic movements.
+//!
+//! State per DoF `k`: position `x_k`, scaled velocity `z_k`, phase (`s_k` or `phi_k`), stored as one
+//! flat vector `[x | z | phase]` so the integrators of [`crate::integrate`] step it in place.
+//!
+//! Equations, with `v_k` the extra velocity term and `q_k >= 0` the phase slowing:
+//!
+//! ```text
+//! tau z_k'     = alpha (beta (g_k - x_k) - z_k) + forcing_k(phase_k)     (eqs 1, 6, 12, 15)
+//! tau x_k'     = z_k + v_k                                               (eqs 2, 7, 13, 16)
+//! phase_k'     = rate(phase_k) / (1 + q_k)                               (eqs 4, 8, 14, 17)
+//! ```
+//!
+//! A single DMP with tracking feedback uses `v_k = alpha_err (x~_k - x_k)` and
+//! `q_k = gamma_err (x~_k - x_k)^2` (eqs 13-14); the cooperative team adds `kappa c_k` and
+//! `eta c_k^2` (eqs 16-17) through the same hooks ([`agent_derivative`]).
+
+use super::params::{Execution, PhaseMode, Transformation};
+use super::rollout::Rollout;
+use super::shape::Shape;
+use crate::error::{check, Error, Result};
+use crate::integrate::{check_dt, Integrator, OdeSystem};
+
+/// One robot's DMPs over `n_dims` DoFs. See [`super::DiscreteDmp`] and [`super::PeriodicDmp`].
+#[derive(Debug, Clone)]
+pub struct Dmp<S: Shape> {
+    pub(crate) tr: Transformation,
+    pub(crate) exec: Execution,
+    pub(crate) shape: S,
+    pub(crate) goal: Vec<f64>,
+    /// Start of the current movement (where `reset` without a start returns to).
+    start: Vec<f64>,
+    /// `[x | z | phase]`, 3 n entries.
+    pub(crate) y: Vec<f64>,
+    vel: Vec<f64>,
+    acc: Vec<f64>,
+    extra: Vec<f64>,
+    slow: Vec<f64>,
+    integ: Integrator,
+    time: f64,
+    steps: usize,
+}
+
+/// Writes the derivatives of eqs (12)-(17) for one agent's `n` DoFs.
+///
+/// `extra[k]` is added to `z_k` in the velocity equation and the phase rate of DoF `k` is divided by
+/// `1 + slow[k]`; both are computed by the caller (feedback, coupling), already combined for the
+/// phase mode. All slices have length `n` (the agent's DoFs).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn agent_derivative<S: Shape>(
+    shape: &S,
+    tr: &Transformation,
+    goal: &[f64],
+    x: &[f64],
+    z: &[f64],
+    phase: &[f64],
+    extra: &[f64],
+    slow: &[f64],
+    dx: &mut [f64],
+    dz: &mut [f64],
+    dphase: &mut [f64],
+) {
+    let inv_tau = 1.0 / tr.tau;
+    for k in 0..x.len() {
+        let f = shape.forcing(k, phase[k], goal[k], tr);
+        dz[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) * inv_tau;
+        dx[k] = (z[k] + extra[k]) * inv_tau;
+        dphase[k] = shape.phase_rate(phase[k], tr.tau, slow[k]);
+    }
+}
+
+/// Replaces each DoF's slowing by the agent's total when all DoFs share one phase.
+#[inline]
+pub fn combine_slowing(mode: PhaseMode, slow: &mut [f64]) {
+    if mode == PhaseMode::Shared {
+        let total: f64 = slow.iter().sum();
+        slow.iter_mut().for_each(|q| *q = total);
+    }
+}
+
+struct SingleOde<'a, S: Shape> {
+    tr: &'a Transformation,
+    exec: &'a Execution,
+    shape: &'a S,
+    goal: &'a [f64],
+    measured: Option<&'a [f64]>,
+    extra: &'a mut [f64],
+    slow: &'a mut [f64],
+}
+
+impl<S: Shape> SingleOde<'_, S> {
+    fn inputs(&mut self, x: &[f64]) {
+        let fb = self.exec.feedback;
+        match self.measured {
+            Some(m) => {
+                for k in 0..x.len() {
+                    let e = m[k] - x[k];
+                    self.extra[k] = fb.alpha_err * e;
+                    self.slow[k] = fb.gamma_err * e * e;
+                }
+                combine_slowing(self.exec.phase_mode, self.slow);
+            }
+            None => {
+                self.extra.iter_mut().for_each(|v| *v = 0.0);
+                self.slow.iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
+    }
+}
+
+impl<S: Shape> OdeSystem for SingleOde<'_, S> {
+    fn n_positions(&self) -> usize {
+        self.goal.len()
+    }
+
+    fn derivative(&mut self, y: &[f64], dy: &mut [f64]) {
+        let n = self.goal.len();
+        self.inputs(&y[..n]);
+        let (x, rest) = y.split_at(n);
+        let (z, ph) = rest.split_at(n);
+        let (dx, drest) = dy.split_at_mut(n);
+        let (dz, dph) = drest.split_at_mut(n);
+        agent_derivative(
+            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, dx, dz, dph,
+        );
+    }
+
+    fn position_derivative(&mut self, y: &[f64], dpos: &mut [f64]) {
+        // Only z changed since `derivative`; the extra term depends on x alone, so it still holds.
+        let n = self.goal.len();
+        let inv_tau = 1.0 / self.tr.tau;
+        for k in 0..n {
+            dpos[k] = (y[n + k] + self.extra[k]) * inv_tau;
+        }
+    }
+}
+
+impl<S: Shape> Dmp<S> {
+    pub(crate) fn from_parts(
+        tr: Transformation,
+        exec: Execution,
+        shape: S,
+        start: &[f64],
+        goal: &[f64],
+    ) -> Result<Self> {
+        tr.validate()?;
+        exec.validate()?;
+        let n = shape.n_dims();
+        let integ = Integrator::new(exec.step, 3 * n)?;
+        let mut dmp = Dmp {
+            tr,
+            exec,
+            shape,
+            goal: goal.to_vec(),
+            start: start.to_vec(),
+            y: vec![0.0; 3 * n],
+            vel: vec![0.0; n],
+            acc: vec![0.0; n],
+            extra: vec![0.0; n],
+            slow: vec![0.0; n],
+            integ,
+            time: 0.0,
+            steps: 0,
+        };
+        dmp.reset(Some(start), None, None)?;
+        Ok(dmp)
+    }
+
+    /// Number of DoFs n.
+    pub fn n_dims(&self) -> usize {
+        self.goal.len()
+    }
+
+    /// Number of kernels per DoF.
+    pub fn n_basis(&self) -> usize {
+        self.shape.n_basis()
+    }
+
+    /// Transformation gains and tau.
+    pub fn transformation(&self) -> &Transformation {
+        &self.tr
+    }
+
+    /// Sets the transformation gains and tau (temporal scaling: doubling tau plays the movement
+    /// twice as slowly along the same path). Takes effect at the next step.
+    pub fn set_transformation(&mut self, tr: Transformation) -> Result<()> {
+        tr.validate()?;
+        self.tr = tr;
+        Ok(())
+    }
+
+    /// Sets tau (s) alone.
+    pub fn set_tau(&mut self, tau: f64) -> Result<()> {
+        self.set_transformation(Transformation { tau, ..self.tr })
+    }
+
+    /// Phase mode, feedback gains, integration settings.
+    pub fn execution(&self) -> &Execution {
+        &self.exec
+    }
+
+    /// Changes the execution settings.
+    pub fn set_execution(&mut self, exec: Execution) -> Result<()> {
+        exec.validate()?;
+        self.integ.set_config(exec.step)?;
+        self.exec = exec;
+        Ok(())
+    }
+
+    /// The learned shape.
+    pub fn shape(&self) -> &S {
+        &self.shape
+    }
+
+    /// Weights, `n_dims x n_basis` row-major.
+    pub fn weights(&self) -> &[f64] {
+        self.shape.weights()
+    }
+
+    /// Replaces the weights (`n_dims * n_basis` finite values, row-major).
+    pub fn set_weights(&mut self, weights: &[f64]) -> Result<()> {
+        let len = self.n_dims() * self.n_basis();
+        check::len("weights", weights, len)?;
+        check::all_finite("weights", weights)?;
+        self.shape.weights_mut().copy_from_slice(weights);
+        Ok(())
+    }
+
+    /// Current goal `g` (m).
+    pub fn goal(&self) -> &[f64] {
+        &self.goal
+    }
+
+    /// Changes the goal, also mid-movement; the state is kept, so the DMP bends towards it.
+    pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
+        check::vector("goal", goal, self.n_dims())?;
+        self.goal.copy_from_slice(goal);
+        self.refresh_outputs();
+        Ok(())
+    }
+
+    /// Restarts: position `start` (default: the start of the last movement, e.g. the
+    /// demonstration's), goal (default: unchanged),
+    /// velocity `velocity` (m/s, default 0), phase at its initial value, time 0.
+    pub fn reset(
+        &mut self,
+        start: Option<&[f64]>,
+        goal: Option<&[f64]>,
+        velocity: Option<&[f64]>,
+    ) -> Result<()> {
+        let n = self.n_dims();
+        if let Some(s) = start {
+            check::vector("y0", s, n)?;
+        }
+        if let Some(g) = goal {
+            check::vector("goal", g, n)?;
+        }
+        if let Some(v) = velocity {
+            check::vector("velocity", v, n)?;
+        }
+        if let Some(s) = start {
+            self.start.copy_from_slice(s);
+        }
+        self.y[..n].copy_from_slice(&self.start);
+        if let Some(g) = goal {
+            self.goal.copy_from_slice(g);
+        }
+        let tau = self.tr.tau;
+        for k in 0..n {
+            self.y[n + k] = velocity.map_or(0.0, |v| tau * v[k]);
+            self.y[2 * n + k] = self.shape.initial_phase();
+        }
+        S::on_reset(&mut self.shape, &self.start);
+        self.time = 0.0;
+        self.steps = 0;
+        self.refresh_outputs();
+        Ok(())
+    }
+
+    /// Start of the current movement (m).
+    pub fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    /// Position `x` (m) of every DoF.
+    pub fn position(&self) -> &[f64] {
+        &self.y[..self.n_dims()]
+    }
+
+    /// Velocity `x' = (z + v) / tau` (m/s) after the last step, including the feedback term.
+    pub fn velocity(&self) -> &[f64] {
+        &self.vel
+    }
+
+    /// Acceleration `z' / tau` (m/s^2) of the transformation system at the current state. The rate
+    /// of the feedback/coupling velocity term is not included: it would need the measured
+    /// velocities.
+    pub fn acceleration(&self) -> &[f64] {
+        &self.acc
+    }
+
+    /// Scaled velocity `z` (m) of every DoF.
+    pub fn z(&self) -> &[f64] {
+        let n = self.n_dims();
+        &self.y[n..2 * n]
+    }
+
+    /// Phase of every DoF (`s_k` or `phi_k`; equal entries in the shared phase mode).
+    pub fn phase(&self) -> &[f64] {
+        let n = self.n_dims();
+        &self.y[2 * n..]
+    }
+
+    /// Time (s) since the last reset.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The full state `[x | z | phase]`.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Advances by `dt` (s). `measured` (length n, m) is the measured position `x~` of eqs (13)-(14);
+    /// without it (or with zero feedback gains) the DMP runs open loop.
+    pub fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        check_dt(dt)?;
+        if let Some(m) = measured {
+            check::vector("measured", m, self.n_dims())?;
+        }
+        self.step_unchecked(dt, measured)
+    }
+
+    fn step_unchecked(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        let mut ode = SingleOde {
+            tr: &self.tr,
+            exec: &self.exec,
+            shape: &self.shape,
+            goal: &self.goal,
+            measured,
+            extra: &mut self.extra,
+            slow: &mut self.slow,
+        };
+        self.integ.step(&mut ode, &mut self.y, dt);
+        // Outputs at the new state: the extra term with the (held) measurement at the new x.
+        ode.inputs(&self.y[..self.goal.len()]);
+        self.steps += 1;
+        self.time += dt;
+        self.refresh_outputs();
+        if let Some(i) = self.y.iter().position(|v| !v.is_finite()) {
+            let n = self.n_dims();
+            let what = ["x", "z", "phase"][i / n];
+            return Err(Error::Divergence {
+                step: self.steps,
+                agent: 0,
+                what: format!("{what}[{}]", i % n),
+                value: self.y[i],
+            });
+        }
+        Ok(())
+    }
+
+    fn refresh_outputs(&mut self) {
+        let n = self.n_dims();
+        let inv_tau = 1.0 / self.tr.tau;
+        for k in 0..n {
+            let x = self.y[k];
+            let z = self.y[n + k];
+            let ph = self.y[2 * n + k];
+            let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
+            self.vel[k] = (z + self.extra[k]) * inv_tau;
+            self.acc[k] =
+                (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f) * inv_tau * inv_tau;
+        }
+    }
+
+    /// Runs `n_steps` steps of `dt` open loop from the current state and records every sample,
+    /// the current one included (`n_steps + 1` rows).
+    pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<Rollout> {
+        check_dt(dt)?;
+        let n = self.n_dims();
+        let mut out = Rollout::with_capacity(n, n_steps + 1);
+        let t0 = self.time;
+        out.push(t0, self.position(), &self.vel, &self.acc, self.phase());
+        for i in 0..n_steps {
+            self.step_unchecked(dt, None)?;
+            out.push(
+                t0 + (i + 1) as f64 * dt,
+                &self.y[..n],
+                &self.vel,
+                &self.acc,
+                &self.y[2 * n..],
+            );
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,140 @@
+//! The learned part of a DMP: its forcing term and canonical system.
+//!
+//! [`Shape`] is what distinguishes a discrete from a periodic DMP; everything else (the
+//! transformation system, feedback, coupling hooks, stepping) is shared in [`super::Dmp`].
+
+use super::basis::{GaussianBasis, VonMisesBasis};
+use super::canonical;
+use super::params::{Formulation, Transformation};
+
+/// Forcing term and phase dynamics of one DMP kind.
+pub trait Shape: Clone + Send + Sync + std::fmt::Debug {
+    /// Number of DoFs.
+    fn n_dims(&self) -> usize;
+    /// Number of kernels per DoF.
+    fn n_basis(&self) -> usize;
+    /// The forcing added to `tau z'` for DoF `k` at its phase (eq 3 with the chosen formulation,
+    /// or eq 5). `goal` is that DoF's current goal (Ijspeert and Pastor formulations use it).
+    fn forcing(&self, k: usize, phase: f64, goal: f64, tr: &Transformation) -> f64;
+    /// Phase rate (eq 4 or eq 8) divided by `1 + slowing` (eqs 14, 17).
+    fn phase_rate(&self, phase: f64, tau: f64, slowing: f64) -> f64;
+    /// Phase at the start of a movement (1 for discrete, 0 for periodic).
+    fn initial_phase(&self) -> f64;
+    /// Weights, `n_dims x n_basis`, row-major.
+    fn weights(&self) -> &[f64];
+    /// Mutable weights (same layout).
+    fn weights_mut(&mut self) -> &mut [f64];
+    /// Called when a movement (re)starts at `start`; discrete formulations remember `x0`.
+    fn on_reset(&mut self, _start: &[f64]) {}
+}
+
+/// Discrete forcing (eq 3), the canonical system of eq (4), and the formulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiscreteShape {
+    /// Decay `gamma` of eq (4), dimensionless, > 0. Standard ln(100) = 4.61 (phase 0.01 at
+    /// `t = tau`); paper 0.01.
+    pub gamma: f64,
+    /// Which formulation of the forcing.
+    pub formulation: Formulation,
+    pub(crate) basis: GaussianBasis,
+    pub(crate) weights: Vec<f64>,
+    /// Start `x0` of the current movement (used by the Ijspeert and Pastor formulations).
+    pub(crate) start: Vec<f64>,
+}
+
+impl DiscreteShape {
+    /// The kernels.
+    pub fn basis(&self) -> &GaussianBasis {
+        &self.basis
+    }
+
+    /// `F(s) = s sum w psi / sum psi` of DoF `k` (eq 3), before the formulation's scaling.
+    #[inline]
+    pub fn shape_function(&self, k: usize, s: f64) -> f64 {
+        let w = self.basis.len();
+        s * self
+            .basis
+            .weighted_mean(s, &self.weights[k * w..(k + 1) * w])
+    }
+}
+
+impl Shape for DiscreteShape {
+    fn n_dims(&self) -> usize {
+        self.start.len()
+    }
+    fn n_basis(&self) -> usize {
+        self.basis.len()
+    }
+    #[inline]
+    fn forcing(&self, k: usize, s: f64, goal: f64, tr: &Transformation) -> f64 {
+        let f = self.shape_function(k, s);
+        match self.formulation {
+            Formulation::Paper => f,
+            Formulation::Ijspeert2013 => f * (goal - self.start[k]),
+            Formulation::Pastor2009 => f - tr.alpha * tr.beta * (goal - self.start[k]) * s,
+        }
+    }
+    #[inline]
+    fn phase_rate(&self, s: f64, tau: f64, slowing: f64) -> f64 {
+        canonical::discrete_rate(s, self.gamma, tau, slowing)
+    }
+    fn initial_phase(&self) -> f64 {
+        1.0
+    }
+    fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+    fn weights_mut(&mut self) -> &mut [f64] {
+        &mut self.weights
+    }
+    fn on_reset(&mut self, start: &[f64]) {
+        self.start.copy_from_slice(start);
+    }
+}
+
+/// Periodic forcing (eq 5) and the canonical system of eq (8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicShape {
+    pub(crate) basis: VonMisesBasis,
+    pub(crate) weights: Vec<f64>,
+    /// Amplitude `r` of eq (5) per DoF, dimensionless: 1 reproduces the demonstration, 2 doubles
+    /// the oscillation about the baseline `g`.
+    pub(crate) amplitude: Vec<f64>,
+}
+
+impl PeriodicShape {
+    /// The kernels.
+    pub fn basis(&self) -> &VonMisesBasis {
+        &self.basis
+    }
+}
+
+impl Shape for PeriodicShape {
+    fn n_dims(&self) -> usize {
+        self.amplitude.len()
+    }
+    fn n_basis(&self) -> usize {
+        self.basis.len()
+    }
+    #[inline]
+    fn forcing(&self, k: usize, phi: f64, _goal: f64, _tr: &Transformation) -> f64 {
+        let w = self.basis.len();
+        self.amplitude[k]
+            * self
+                .basis
+                .weighted_mean(phi, &self.weights[k * w..(k + 1) * w])
+    }
+    #[inline]
+    fn phase_rate(&self, _phi: f64, tau: f64, slowing: f64) -> f64 {
+        canonical::periodic_rate(tau, slowing)
+    }
+    fn initial_phase(&self) -> f64 {
+        0.0
+    }
+    fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+    fn weights_mut(&mut self) -> &mut [f64] {
+        &mut self.weights
+    }
+}
