@@ -1,7 +1,7 @@
 //! The physics scene of the paper's Section IV: two impedance-controlled end-effectors (eq 11)
 //! in a rapier3d-f64 world, carrying a rigid beam on rotationally free grips (Section IV-D) or
 //! moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
-//! every step recorded for plotting.
+//! every step recorded for plotting. [`Experiment`] closes the loop with a DMP planner (Fig. 1).
 //!
 //! rapier is used in this folder only, and named in `world.rs` only; the rest of the crate sees
 //! nalgebra vectors and flat `f64` records.
@@ -21,12 +21,14 @@
 
 mod config;
 mod end_effector;
+mod experiment;
 mod record;
 mod stepping;
 mod timeline;
 mod world;
 
 pub use config::{BeamConfig, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
+pub use experiment::{run_experiment, DesiredSource, Experiment};
 pub use record::{Record, Records};
 pub use stepping::Scene;
 pub use timeline::{Hold, Push, Timeline};

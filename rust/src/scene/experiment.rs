@@ -1,0 +1,154 @@
+//! The closed loop of the paper's Fig. 1 in simulation:
+//!
+//! ```text
+//! measured grip positions --> DMP team (coupling eqs 16-17 from measured positions)
+//!        ^                          | desired x, x', x''
+//!        |                          v
+//!   rapier scene  <-- force --  impedance eq (11)
+//! ```
+//!
+//! with the timeline's cooperation switches turning the team's coupling off and on (Fig. 5).
+//!
+//! Timing, per step `k` (time `t_k = k dt`): the scene's measured positions at `t_k` are read, the
+//! cooperation state at `t_k` is handed to the planner, the planner's state at `t_k` is the desired
+//! state the scene tracks over `[t_k, t_k + dt)`, then the planner advances by `dt` with the
+//! positions measured at `t_k`. Both sides advance explicitly from the same information.
+//!
+//! The planner is anything implementing [`DesiredSource`]; its methods mirror the team
+//! integrator's (`crate::team::Team`: `step(dt, measured)`, `positions()`, `velocities()`,
+//! `accelerations()`, `set_cooperation(on)`), so the team plugs in with one-line forwarding
+//! methods once it exists.
+
+use nalgebra::Vector3;
+
+use super::config::{SceneConfig, END_EFFECTORS};
+use super::record::Records;
+use super::stepping::Scene;
+use super::timeline::Timeline;
+use crate::error::{check, Error, Result};
+use crate::impedance::DesiredState;
+
+/// A planner of desired trajectories for the two end-effectors, e.g. the cooperative DMP team.
+///
+/// State is flat, agent-major: agent `i`'s coordinate `d` is entry `i * dims() + d`, with
+/// `dims()` in `1..=3`. Its coordinates are the first `dims()` world axes; the other axes of the
+/// desired state stay at the scene's start position, at rest.
+pub trait DesiredSource {
+    /// Workspace dimension `n` of the planner (1, 2 or 3).
+    fn dims(&self) -> usize;
+    /// Turns the coupling between the agents on or off (eqs 16-17 with or without
+    /// `kappa`, `eta`).
+    fn set_cooperation(&mut self, on: bool);
+    /// Advances by `dt` (s) with the measured grip positions (m, `2 n` entries, flat).
+    fn step(&mut self, dt: f64, measured: &[f64]) -> Result<()>;
+    /// Desired positions now (m, `2 n`).
+    fn positions(&self) -> &[f64];
+    /// Desired velocities now (m/s, `2 n`).
+    fn velocities(&self) -> &[f64];
+    /// Desired accelerations now (m/s², `2 n`).
+    fn accelerations(&self) -> &[f64];
+}
+
+/// A scene driven by a planner (see the module docs).
+pub struct Experiment<S: DesiredSource> {
+    scene: Scene,
+    source: S,
+    /// Measured positions handed to the planner, `2 n` entries, reused every step.
+    measured: Vec<f64>,
+    cooperation: Option<bool>,
+}
+
+impl<S: DesiredSource> Experiment<S> {
+    /// Couples `scene` and `source`; checks the planner's dimension and state lengths.
+    pub fn new(scene: Scene, source: S) -> Result<Self> {
+        let n = source.dims();
+        if !(1..=3).contains(&n) {
+            return Err(Error::invalid("source.dims()", "1, 2 or 3", n));
+        }
+        let len = END_EFFECTORS * n;
+        check::len("source.positions()", source.positions(), len)?;
+        check::len("source.velocities()", source.velocities(), len)?;
+        check::len("source.accelerations()", source.accelerations(), len)?;
+        Ok(Self {
+            scene,
+            source,
+            measured: vec![0.0; len],
+            cooperation: None,
+        })
+    }
+
+    /// One step of the closed loop.
+    pub fn step(&mut self) -> Result<()> {
+        let n = self.source.dims();
+        let t = self.scene.time();
+        let on = self.scene.timeline().cooperation_on(t);
+        if self.cooperation != Some(on) {
+            self.source.set_cooperation(on);
+            self.cooperation = Some(on);
+        }
+        let measured = self.scene.positions();
+        for (k, x) in measured.iter().enumerate() {
+            self.measured[k * n..(k + 1) * n].copy_from_slice(&x.as_slice()[..n]);
+        }
+        let start = self.scene.config().start;
+        let (xs, vs, accs) = (
+            self.source.positions(),
+            self.source.velocities(),
+            self.source.accelerations(),
+        );
+        let desired: [DesiredState; END_EFFECTORS] = std::array::from_fn(|k| {
+            let mut d = DesiredState::at_rest(start[k]);
+            d.x.as_mut_slice()[..n].copy_from_slice(&xs[k * n..(k + 1) * n]);
+            d.v = embed(&vs[k * n..(k + 1) * n]);
+            d.a = embed(&accs[k * n..(k + 1) * n]);
+            d
+        });
+        self.scene.step(&desired)?;
+        self.source.step(self.scene.config().dt, &self.measured)
+    }
+
+    /// Runs `steps` steps.
+    pub fn run(&mut self, steps: usize) -> Result<()> {
+        (0..steps).try_for_each(|_| self.step())
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The planner.
+    pub fn source(&self) -> &S {
+        &self.source
+    }
+
+    /// Scene and planner, taken apart.
+    pub fn into_parts(self) -> (Scene, S) {
+        (self.scene, self.source)
+    }
+}
+
+/// The first `n` world axes from `values`, zero elsewhere.
+fn embed(values: &[f64]) -> Vector3<f64> {
+    let mut v = Vector3::zeros();
+    v.as_mut_slice()[..values.len()].copy_from_slice(values);
+    v
+}
+
+/// Builds the scene of `config` and `timeline`, runs the closed loop with `source` for
+/// `duration` seconds (`round(duration / dt)` steps) and returns every record with the planner.
+pub fn run_experiment<S: DesiredSource>(
+    mut config: SceneConfig,
+    timeline: Timeline,
+    source: S,
+    duration: f64,
+) -> Result<(Records, S)> {
+    check::non_negative("duration", duration)?;
+    check::positive("dt", config.dt)?;
+    let steps = (duration / config.dt).round() as usize;
+    config.capacity = config.capacity.max(steps);
+    let mut experiment = Experiment::new(Scene::new(config, timeline)?, source)?;
+    experiment.run(steps)?;
+    let (scene, source) = experiment.into_parts();
+    Ok((scene.into_records(), source))
+}

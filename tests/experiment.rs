@@ -1,0 +1,156 @@
+//! The closed loop measured positions -> planner -> impedance -> physics, checked on the paper's
+//! Fig. 4 claim: without cooperation a push on one end-effector leaves the other's desired
+//! trajectory untouched; with cooperation the other one reacts, and the formation is restored.
+//!
+//! The planner here is a stand-in for the DMP team with the same interface: each agent is a
+//! first-order attractor to its goal plus, when cooperation is on, the distance-keeping term of
+//! eq (10) computed from the *measured* positions.
+
+use coopdmp::scene::{run_experiment, DesiredSource, Experiment, Scene, SceneConfig, Timeline};
+use coopdmp::Result;
+use nalgebra::Vector3;
+
+/// Two planar agents: `x_i' = a (g_i - x_i) + kappa c_i(measured)`, with
+/// `c_i = (|m_j - m_i| - d) (m_j - m_i) / |m_j - m_i|` (eq 10 for one edge).
+struct Followers {
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    goal: [f64; 4],
+    distance: f64,
+    cooperation: bool,
+    switches: Vec<bool>,
+}
+
+impl Followers {
+    fn new(start: [f64; 4], goal: [f64; 4]) -> Self {
+        let distance = ((start[2] - start[0]).powi(2) + (start[3] - start[1]).powi(2)).sqrt();
+        Self {
+            x: start.to_vec(),
+            v: vec![0.0; 4],
+            a: vec![0.0; 4],
+            goal,
+            distance,
+            cooperation: false,
+            switches: Vec::new(),
+        }
+    }
+}
+
+impl DesiredSource for Followers {
+    fn dims(&self) -> usize {
+        2
+    }
+    fn set_cooperation(&mut self, on: bool) {
+        self.cooperation = on;
+        self.switches.push(on);
+    }
+    fn step(&mut self, dt: f64, m: &[f64]) -> Result<()> {
+        let (dx, dy) = (m[2] - m[0], m[3] - m[1]);
+        let r = (dx * dx + dy * dy).sqrt();
+        let pull = if self.cooperation {
+            10.0 * (r - self.distance) / r
+        } else {
+            0.0
+        };
+        let c = [pull * dx, pull * dy, -pull * dx, -pull * dy];
+        for i in 0..4 {
+            let v = 1.0 * (self.goal[i] - self.x[i]) + c[i];
+            self.a[i] = (v - self.v[i]) / dt;
+            self.v[i] = v;
+            self.x[i] += dt * v;
+        }
+        Ok(())
+    }
+    fn positions(&self) -> &[f64] {
+        &self.x
+    }
+    fn velocities(&self) -> &[f64] {
+        &self.v
+    }
+    fn accelerations(&self) -> &[f64] {
+        &self.a
+    }
+}
+
+fn fig4(cooperation: bool, push: bool) -> (coopdmp::scene::Records, Followers) {
+    let start = [Vector3::new(0.0, 0.0, 0.3), Vector3::new(0.0, 0.5, 0.3)];
+    let config = SceneConfig::without_beam(start);
+    let mut timeline = Timeline::new(cooperation);
+    if push {
+        timeline
+            .push(1, 1.0, 2.0, Vector3::new(0.0, 8.0, 0.0))
+            .unwrap();
+    }
+    let planner = Followers::new([0.0, 0.0, 0.0, 0.5], [1.0, 0.0, 1.0, 0.5]);
+    run_experiment(config, timeline, planner, 5.0).unwrap()
+}
+
+#[test]
+fn without_cooperation_a_push_on_one_arm_leaves_the_other_alone() {
+    let (quiet, _) = fig4(false, false);
+    let (pushed, _) = fig4(false, true);
+    assert_eq!(pushed.len(), 5000);
+    // Arm 0's desired and actual trajectories are bit for bit those of the undisturbed run.
+    assert_eq!(pushed.desired_position(0), quiet.desired_position(0));
+    assert_eq!(pushed.position(0), quiet.position(0));
+    assert_ne!(pushed.position(1), quiet.position(1));
+    // The z axis, outside the planner's plane, stays at the start height.
+    assert!(pushed.position(1).chunks(3).all(|x| x[2] == 0.3));
+}
+
+#[test]
+fn with_cooperation_the_other_arm_follows_and_the_formation_recovers() {
+    let (quiet, _) = fig4(true, false);
+    let (pushed, planner) = fig4(true, true);
+    assert_eq!(planner.switches, vec![true]);
+    // During the push arm 0's desired path moves with arm 1 (virtual coupling).
+    let i = 1999;
+    // Arm 1 is pushed away along the line between the arms (+y); arm 0 is drawn after it.
+    let moved = pushed.desired_position(0)[3 * i + 1] - quiet.desired_position(0)[3 * i + 1];
+    assert!(moved > 1e-2, "arm 0 did not react: {moved}");
+    // The pushed pair keeps its distance better than the uncoupled one does.
+    let (uncoupled, _) = fig4(false, true);
+    let worst = |r: &coopdmp::scene::Records| {
+        r.formation_error()[1000..2000]
+            .iter()
+            .fold(0.0_f64, |m, e| m.max(e.abs()))
+    };
+    assert!(
+        worst(&pushed) < worst(&uncoupled),
+        "{} vs {}",
+        worst(&pushed),
+        worst(&uncoupled)
+    );
+    // After the push the formation is restored.
+    assert!(pushed.formation_error()[4999].abs() < 1e-3);
+}
+
+#[test]
+fn cooperation_switches_of_the_timeline_reach_the_planner() {
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 0.5, 0.0)];
+    let mut timeline = Timeline::new(true);
+    timeline
+        .cooperation(0.1, false)
+        .unwrap()
+        .cooperation(0.2, true)
+        .unwrap();
+    let scene = Scene::new(SceneConfig::without_beam(start), timeline).unwrap();
+    let planner = Followers::new([0.0, 0.0, 0.0, 0.5], [0.2, 0.0, 0.2, 0.5]);
+    let mut experiment = Experiment::new(scene, planner).unwrap();
+    experiment.run(300).unwrap();
+    assert_eq!(experiment.source().switches, vec![true, false, true]);
+}
+
+#[test]
+fn a_planner_of_the_wrong_shape_is_rejected() {
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 0.5, 0.0)];
+    let scene = Scene::new(SceneConfig::without_beam(start), Timeline::default()).unwrap();
+    let mut planner = Followers::new([0.0; 4], [0.0; 4]);
+    planner.v.pop();
+    let err = Experiment::new(scene, planner).err().unwrap();
+    assert_eq!(
+        err.to_string(),
+        "source.velocities(): expected length 4, got length 3"
+    );
+}
