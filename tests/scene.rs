@@ -431,3 +431,113 @@ fn bad_timeline_and_step_input_are_clear_errors() {
     assert_eq!(scene.steps(), 0, "nothing was stepped");
     assert!(scene.latest().is_none());
 }
+
+#[test]
+fn scene_is_send_and_sync_for_the_python_bindings() {
+    // pyo3 classes must be Send + Sync; the scene (and the rapier world inside) must allow it.
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<Scene>();
+    assert_send_sync::<coopdmp::scene::Records>();
+}
+
+#[test]
+fn push_along_the_beam_is_shared_by_both_springs() {
+    // The beam is rigid, so both grips deflect by the same e: 2 K e = F, e = F / (2 K), and the
+    // beam passes F / 2 on to grip 0. Pushing grip 1 towards grip 0 compresses the beam.
+    let config = SceneConfig::default();
+    let inward = (config.start[0] - config.start[1]).normalize();
+    let force = 6.0;
+    let mut timeline = Timeline::default();
+    timeline.push(1, 0.0, 10.0, inward * force).unwrap();
+    let start = config.start;
+    let r = run_constant(config, timeline, start, 8000)
+        .latest()
+        .unwrap();
+    for (k, x0) in start.iter().enumerate() {
+        let e = (r.x[k] - x0).dot(&inward);
+        let expected = force / (2.0 * K);
+        assert!(
+            (e - expected).abs() < 0.01 * expected,
+            "grip {k}: {e} vs {expected}"
+        );
+    }
+    assert!(
+        (r.internal_force + force / 2.0).abs() < 0.02 * force / 2.0,
+        "{}",
+        r.internal_force
+    );
+}
+
+#[test]
+fn beam_turns_about_a_held_grip_towards_the_other_set_point() {
+    // Grip 0 is held; grip 1's set point is s to the side of the beam's end. Grip 1 can only
+    // move on the sphere of radius L about grip 0: at rest it sits on the line to its set point,
+    // and the beam is in tension K (sqrt(L^2 + s^2) - L).
+    let config = SceneConfig::default();
+    let (l, s) = (0.5, 0.1);
+    let mut timeline = Timeline::default();
+    timeline.hold(0, 0.0, 10.0).unwrap();
+    let desired = [config.start[0], config.start[1] + Vector3::new(0.0, s, 0.0)];
+    let start = config.start;
+    let r = run_constant(config, timeline, desired, 8000)
+        .latest()
+        .unwrap();
+    assert_eq!(r.x[0], start[0]);
+    let reach = desired[1] - start[0];
+    let expected_x1 = start[0] + reach * (l / reach.norm());
+    assert!(
+        (r.x[1] - expected_x1).norm() < 1e-4,
+        "{:?} vs {expected_x1:?}",
+        r.x[1]
+    );
+    let tension = K * (reach.norm() - l);
+    assert!(
+        (r.internal_force - tension).abs() < 0.02 * tension,
+        "{} vs {tension}",
+        r.internal_force
+    );
+    // The held grip feels the same pull, towards grip 1.
+    assert!((r.grip_force[0] + r.grip_force[1]).norm() < 0.02 * tension);
+}
+
+#[test]
+fn recorded_grip_force_closes_each_grips_momentum_balance() {
+    // Newton for grip k over step i: m (v[i+1] - v[i]) / dt = command + push + grip force (its own
+    // weight is compensated). The recorded force comes from rapier's joint impulses; the
+    // momentum balance knows nothing of them. A beam turned out of every axis, moving and
+    // squeezed, under gravity, exercises the solver rows that rapier's Gram-Schmidt step couples
+    // (before the beam became body 1 of its joints this was off by 10 %).
+    //
+    // The record is the force of the step's last substep, the balance the step's average; they
+    // differ by about the force's change over one step, large only at the onset (the beam's
+    // weight and the squeeze arrive at once at t = 0), so the first 50 ms are left out.
+    let beam = BeamConfig::default();
+    let dir = Vector3::new(1.0, 0.8, 0.5).normalize();
+    let start = [
+        Vector3::new(0.1, -0.2, 0.3),
+        Vector3::new(0.1, -0.2, 0.3) + dir * beam.length,
+    ];
+    let config = SceneConfig {
+        start,
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.5);
+    let desired = [
+        turn * start[0] + Vector3::new(0.0, 0.0, 0.05),
+        turn * start[1] + dir * 0.02,
+    ];
+    let (m, dt) = (config.gains.mass[(0, 0)], config.dt);
+    let scene = run_constant(config, Timeline::default(), desired, 3000);
+    let rec = scene.records();
+    let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
+    for i in 50..rec.len() - 1 {
+        let (r, next) = (rec.get(i).unwrap(), rec.get(i + 1).unwrap());
+        for k in 0..2 {
+            let from_momentum = m * (next.v[k] - r.v[k]) / dt - r.command[k];
+            worst = worst.max((from_momentum - r.grip_force[k]).norm());
+            largest = largest.max(r.grip_force[k].norm());
+        }
+    }
+    assert!(worst < 2e-3 * largest, "worst {worst} N of {largest} N");
+}

@@ -9,11 +9,19 @@
 //! - `IntegrationParameters::num_solver_iterations` is also the number of substeps: the island
 //!   solver integrates `num_solver_iterations` substeps of `dt / num_solver_iterations` (plus any
 //!   per-body `additional_solver_iterations`, which we never set).
-//! - `ImpulseJoint::impulses` holds, per locked axis, the impulse of the last substep only,
-//!   expressed in the world-frame basis of joint frame 1 (body 1's rotation times
-//!   `local_frame1`). The solver adds `+impulse` to body 1 and `-impulse` to body 2. So the force
-//!   on body 1 is `R1 * R_frame1 * impulses[0..3] / (dt / substeps)`; the hanging-beam and squeeze
-//!   tests confirm sign and scale.
+//! - `ImpulseJoint::impulses` holds, per locked axis, the impulse of the last substep only. The
+//!   solver adds `+impulse` to body 1 and `-impulse` to body 2, along the axes of joint frame 1
+//!   in world (body 1's rotation times `local_frame1`) -- but only after a modified Gram-Schmidt
+//!   orthogonalisation of the rows in the bodies' mass metric (`finalize_constraints` in
+//!   `joint_constraint_helper.rs`). So `R1 * R_frame1 * impulses[0..3]` is the joint's impulse
+//!   only when the three linear rows are already mass-orthogonal; otherwise it is off (10 % on a
+//!   beam turned by 11 degrees, in an early version of this file). We make the rows orthogonal by
+//!   construction: body 1 is the *beam*, frame 1 sits on its principal axes at the grip point, and
+//!   body 2 is the end-effector with the anchor at its centre of mass. Then the lever arm of body 1
+//!   lies along frame 1's x axis, body 2 has none, and the metric is diagonal in frame 1. The force
+//!   on the beam is `R1 * R_frame1 * impulses[0..3] / (dt / substeps)`, the grip feels the
+//!   opposite, and `impulses[0]` alone is the axial force. The hanging-beam, squeeze and turned-beam
+//!   tests, and the momentum balance of each grip, confirm sign and scale.
 //! - `add_force` accumulates into a user force that stays until `reset_forces`: we reset and set
 //!   the whole force every step.
 //! - Bodies without colliders take their mass from `additional_mass_properties` exactly.
@@ -168,7 +176,8 @@ impl EndEffector for PointMass {
 /// The carried beam and the two spherical joints that hold its ends.
 pub(crate) struct Beam {
     body: RigidBodyHandle,
-    /// Joint `k` has the grip of end-effector `k` as body 1 and the beam as body 2.
+    /// Joint `k` has the beam as body 1 (frame 1 at its end `k`, along its principal axes) and the
+    /// grip of end-effector `k` as body 2 (see the module docs for why this order).
     joints: [ImpulseJointHandle; 2],
 }
 
@@ -186,6 +195,7 @@ impl Beam {
         let center = (a + b) * 0.5;
         let body = RigidBodyBuilder::dynamic()
             .pose(DPose3::from_parts(to_glam(&center), rotation))
+            // Principal axes = local axes, so frame 1 (identity rotation) is principal.
             .additional_mass_properties(MassProperties::new(
                 DVec3::ZERO,
                 config.mass,
@@ -195,14 +205,14 @@ impl Beam {
             .build();
         let body = world.physics.insert_body(body);
         let half = config.length / 2.0;
-        let joints = [-half, half].map(|end| end * DVec3::X);
+        let ends = [-half, half].map(|end| end * DVec3::X);
         let joints = std::array::from_fn(|k| {
             let grip = grips[k].0;
             let joint = SphericalJointBuilder::new()
-                .local_anchor1(to_glam(&grip.local))
-                .local_anchor2(joints[k])
+                .local_anchor1(ends[k])
+                .local_anchor2(to_glam(&grip.local))
                 .contacts_enabled(false);
-            world.physics.insert_impulse_joint(grip.body, body, joint)
+            world.physics.insert_impulse_joint(body, grip.body, joint)
         });
         Self { body, joints }
     }
@@ -217,7 +227,8 @@ impl Beam {
         let body1 = &world.physics.bodies[joint.body1()];
         let frame1 = body1.rotation() * joint.data.local_frame1.rotation;
         let imp = joint.impulses;
-        to_na(frame1 * DVec3::new(imp[0], imp[1], imp[2])) / world.substep_dt()
+        // `impulses` act on body 1, the beam; the grip (body 2) feels the opposite.
+        -to_na(frame1 * DVec3::new(imp[0], imp[1], imp[2])) / world.substep_dt()
     }
 
     /// Translational plus rotational kinetic energy of the beam (J).
