@@ -5,6 +5,10 @@
 //! the same trait: it reads the grip's Cartesian position and velocity, turns a Cartesian force
 //! command into link forces (`tau = J^T F`), and names the body and local point the beam's joint
 //! attaches to. The scene's step loop talks to end-effectors only through this trait.
+//!
+//! Keep an arm's attach point at its last link's centre of mass (or undo rapier's row
+//! orthogonalisation): the beam's force read-out in `world.rs` is exact because the grip side
+//! of each joint has no lever arm.
 
 use nalgebra::Vector3;
 

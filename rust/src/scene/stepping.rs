@@ -64,7 +64,9 @@ impl Scene {
     }
 
     /// Advances one `dt` tracking `desired` (the DMP output for the current time) and records
-    /// the step. Allocates nothing unless the records outgrow `config.capacity`.
+    /// the step. This code allocates nothing unless the records outgrow `config.capacity`
+    /// (then the columns double); rapier 0.36.1's own `PhysicsWorld::step` makes a few small
+    /// allocations per step (3 for a lone body, measured with a counting allocator).
     ///
     /// Errors: a non-finite desired state (nothing is stepped), or [`Error::Divergence`] if the
     /// physics produced a non-finite position or force (the step is not recorded).
