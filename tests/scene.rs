@@ -541,3 +541,36 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
     }
     assert!(worst < 2e-3 * largest, "worst {worst} N of {largest} N");
 }
+
+#[test]
+fn run_steps_through_a_trajectory_and_stops_at_the_first_bad_row() {
+    let config = SceneConfig::default();
+    let trajectory: Vec<[DesiredState; 2]> = (0..200)
+        .map(|i| {
+            let t = i as f64 * config.dt;
+            let shift = Vector3::new(0.1 * t, 0.0, 0.0);
+            config.start.map(|x| DesiredState {
+                x: x + shift,
+                v: Vector3::new(0.1, 0.0, 0.0),
+                a: Vector3::zeros(),
+            })
+        })
+        .collect();
+    let mut by_run = Scene::new(config.clone(), Timeline::default()).unwrap();
+    by_run.run(&trajectory).unwrap();
+    let mut by_step = Scene::new(config.clone(), Timeline::default()).unwrap();
+    for d in &trajectory {
+        by_step.step(d).unwrap();
+    }
+    assert_eq!(by_run.records(), by_step.records());
+
+    let mut bad = trajectory.clone();
+    bad[120][0].a.x = f64::NAN;
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    let err = scene.run(&bad).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "desired[0].a[0]: expected a finite value, got NaN"
+    );
+    assert_eq!(scene.steps(), 120);
+}
