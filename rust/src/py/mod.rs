@@ -1,7 +1,17 @@
 //! Python bindings (feature `python`): conversion and error mapping only, no math.
+//!
+//! One file per core module; each has a `register` function called below.
+
+mod conv;
+mod dmp;
+mod errors;
+
 use pyo3::prelude::*;
 
 #[pymodule]
-fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    dmp::register(m)?;
     Ok(())
 }

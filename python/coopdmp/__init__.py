@@ -1,0 +1,38 @@
+"""coopdmp: cooperative Dynamic Movement Primitives with a Rust core.
+
+Several robots carry an object or move in sync while their DMPs are coupled by a
+formation-control term (Umlauft, Sieber, Hirche, ICRA 2014). Every number is computed in the
+Rust extension ``coopdmp._core``; this package adds conversion, plotting and the command line.
+
+Conventions
+-----------
+- Positions in m, time in s, arrays are float64 of shape (T, n_dims) for trajectories.
+- ``tau`` is a time constant in seconds (``tau z' = ...``). The ``paper`` presets read Table I's
+  "tau = 20 1/s" as the rate 1/tau, i.e. tau = 0.05 s.
+- The default discrete formulation is the paper's eq (3); 'ijspeert2013' and 'pastor2009' are
+  available by name.
+"""
+
+from coopdmp._core import (
+    ConfigError,
+    CoopDmpError,
+    DiscreteDMP,
+    DivergenceError,
+    InvalidArgumentError,
+    PeriodicDMP,
+    RigidityError,
+    Rollout,
+    __version__,
+)
+
+__all__ = [
+    "ConfigError",
+    "CoopDmpError",
+    "DiscreteDMP",
+    "DivergenceError",
+    "InvalidArgumentError",
+    "PeriodicDMP",
+    "RigidityError",
+    "Rollout",
+    "__version__",
+]

@@ -1,0 +1,5 @@
+import sys
+
+from coopdmp.cli import main
+
+sys.exit(main())

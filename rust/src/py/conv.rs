@@ -1,0 +1,113 @@
+//! Boundary conversion: accept what users pass (numpy arrays of any numeric dtype, lists,
+//! scalars), reject anything else with an exact message, and hand back float64 numpy arrays.
+//!
+//! Values are copied into plain `Vec<f64>` in C order, so the core never sees a strided or
+//! non-contiguous buffer; NaN/inf checks stay in the core, which names the offending index.
+
+use super::errors::invalid;
+use numpy::{
+    AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+
+fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// Any numeric array-like as (values in C order, shape).
+pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
+        let ty = obj
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "an object".into());
+        invalid(name, "an array of numbers", format!("'{ty}'"))
+    })?;
+    let shape = arr.shape().to_vec();
+    let values = arr.as_array().iter().copied().collect();
+    Ok((values, shape))
+}
+
+/// A vector of exactly `len` entries; a scalar is accepted when `len == 1`.
+pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<Vec<f64>> {
+    let (v, shape) = array(obj, name)?;
+    let ok = shape.len() == 1 && shape[0] == len || (shape.is_empty() && len == 1);
+    if !ok {
+        return Err(invalid(name, format!("shape ({len},)"), shape_str(&shape)));
+    }
+    Ok(v)
+}
+
+/// A vector of any length >= 1.
+pub fn any_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let (v, shape) = array(obj, name)?;
+    if shape.len() != 1 || shape[0] == 0 {
+        return Err(invalid(
+            name,
+            "a non-empty 1-D array",
+            format!("shape {}", shape_str(&shape)),
+        ));
+    }
+    Ok(v)
+}
+
+/// A `(rows, cols)` matrix; `rows`/`cols` `None` accept any size. A 1-D array is read as one
+/// column when `cols == Some(1)`.
+pub fn matrix(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    rows: Option<usize>,
+    cols: Option<usize>,
+) -> PyResult<(Vec<f64>, usize, usize)> {
+    let (v, shape) = array(obj, name)?;
+    let (r, c) = match shape.as_slice() {
+        [r, c] => (*r, *c),
+        [r] if cols == Some(1) => (*r, 1),
+        _ => {
+            return Err(invalid(
+                name,
+                format!("a 2-D array of shape {}", expected_shape(rows, cols)),
+                format!("shape {}", shape_str(&shape)),
+            ))
+        }
+    };
+    if rows.is_some_and(|e| e != r) || cols.is_some_and(|e| e != c) {
+        return Err(invalid(
+            name,
+            format!("shape {}", expected_shape(rows, cols)),
+            shape_str(&shape),
+        ));
+    }
+    Ok((v, r, c))
+}
+
+fn expected_shape(rows: Option<usize>, cols: Option<usize>) -> String {
+    let d = |x: Option<usize>, s: &str| x.map_or(s.to_string(), |v| v.to_string());
+    format!("({}, {})", d(rows, "T"), d(cols, "n"))
+}
+
+/// A float64 1-D numpy array (copied).
+pub fn to_array1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+/// A float64 `(rows, cols)` numpy array taking ownership of `v` (row-major).
+pub fn to_array2<'py>(
+    py: Python<'py>,
+    v: Vec<f64>,
+    rows: usize,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    PyArray1::from_vec(py, v).reshape([rows, cols])
+}

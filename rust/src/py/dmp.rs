@@ -1,0 +1,636 @@
+//! `DiscreteDMP`, `PeriodicDMP` and `Rollout`: conversion around [`crate::dmp`], no math.
+
+use super::conv;
+use super::errors::invalid;
+use crate::dmp::{
+    Demo, DiscreteDmp, DiscreteParams, Execution, Feedback, FitOptions, FitReport, Formulation,
+    PeriodicDmp, PeriodicFitOptions, PeriodicParams, PhaseMode, Regression, Rollout as CoreRollout,
+    Transformation,
+};
+use crate::integrate::{Scheme, StepConfig};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+/// The record of a rollout: ``t`` (T,), ``x``, ``v``, ``a``, ``phase`` (T, n_dims), float64.
+#[pyclass(frozen, module = "coopdmp._core")]
+pub struct Rollout {
+    /// Time of each sample (s), shape (T,).
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// Positions (m), shape (T, n_dims).
+    #[pyo3(get)]
+    x: Py<PyArray2<f64>>,
+    /// Velocities (m/s), shape (T, n_dims).
+    #[pyo3(get)]
+    v: Py<PyArray2<f64>>,
+    /// Accelerations (m/s^2), shape (T, n_dims).
+    #[pyo3(get)]
+    a: Py<PyArray2<f64>>,
+    /// Phases (s_k or phi_k), shape (T, n_dims).
+    #[pyo3(get)]
+    phase: Py<PyArray2<f64>>,
+}
+
+#[pymethods]
+impl Rollout {
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let x = self.x.bind(py);
+        format!("Rollout(T={}, n_dims={})", x.shape()[0], x.shape()[1])
+    }
+}
+
+use numpy::PyUntypedArrayMethods;
+
+pub fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<Rollout> {
+    let rows = r.len();
+    let n = r.n_dims;
+    Ok(Rollout {
+        t: PyArray1::from_vec(py, r.t).unbind(),
+        x: conv::to_array2(py, r.x, rows, n)?.unbind(),
+        v: conv::to_array2(py, r.v, rows, n)?.unbind(),
+        a: conv::to_array2(py, r.a, rows, n)?.unbind(),
+        phase: conv::to_array2(py, r.phase, rows, n)?.unbind(),
+    })
+}
+
+/// Reads one demo `(t, y[, yd, ydd])` or several (lists of each) into core demonstrations.
+pub fn demos<'py>(
+    t: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    yd: Option<&Bound<'py, PyAny>>,
+    ydd: Option<&Bound<'py, PyAny>>,
+    n_dims: usize,
+) -> PyResult<Vec<Demo>> {
+    let several = t.is_instance_of::<PyList>() || t.is_instance_of::<PyTuple>();
+    let several = several && {
+        // A list of arrays (several demos) rather than a list of numbers (one time vector).
+        t.try_iter()?.next().transpose()?.is_some_and(|first| {
+            !first.is_instance_of::<pyo3::types::PyFloat>()
+                && !first.is_instance_of::<pyo3::types::PyInt>()
+        })
+    };
+    let one = |name: &str,
+               t: &Bound<'_, PyAny>,
+               y: &Bound<'_, PyAny>,
+               yd: Option<Bound<'_, PyAny>>,
+               ydd: Option<Bound<'_, PyAny>>|
+     -> PyResult<Demo> {
+        let tv = conv::any_vector(t, &format!("{name}t"))?;
+        let (yv, _, _) = conv::matrix(y, &format!("{name}y"), Some(tv.len()), Some(n_dims))?;
+        let ydv = match yd {
+            Some(v) => {
+                Some(conv::matrix(&v, &format!("{name}yd"), Some(tv.len()), Some(n_dims))?.0)
+            }
+            None => None,
+        };
+        let yddv = match ydd {
+            Some(v) => {
+                Some(conv::matrix(&v, &format!("{name}ydd"), Some(tv.len()), Some(n_dims))?.0)
+            }
+            None => None,
+        };
+        Ok(Demo::new(
+            name.trim_end_matches('.'),
+            &tv,
+            &yv,
+            n_dims,
+            ydv.as_deref(),
+            yddv.as_deref(),
+        )?)
+    };
+    if !several {
+        return Ok(vec![one("", t, y, yd.cloned(), ydd.cloned())?]);
+    }
+    let ts: Vec<Bound<'py, PyAny>> = t.try_iter()?.collect::<PyResult<_>>()?;
+    let list =
+        |obj: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<Option<Vec<Bound<'py, PyAny>>>> {
+            match obj {
+                None => Ok(None),
+                Some(o) => {
+                    let v: Vec<Bound<'py, PyAny>> = o.try_iter()?.collect::<PyResult<_>>()?;
+                    if v.len() != ts.len() {
+                        return Err(invalid(
+                            name,
+                            format!("a list of {} arrays (one per demonstration)", ts.len()),
+                            format!("{} items", v.len()),
+                        ));
+                    }
+                    Ok(Some(v))
+                }
+            }
+        };
+    let ys = list(Some(y), "y")?.unwrap_or_default();
+    let yds = list(yd, "yd")?;
+    let ydds = list(ydd, "ydd")?;
+    (0..ts.len())
+        .map(|j| {
+            one(
+                &format!("demos[{j}]."),
+                &ts[j],
+                &ys[j],
+                yds.as_ref().map(|v| v[j].clone()),
+                ydds.as_ref().map(|v| v[j].clone()),
+            )
+        })
+        .collect()
+}
+
+pub fn regression(name: &str, ridge: f64) -> PyResult<Regression> {
+    Ok(match Regression::from_name(name)? {
+        Regression::Ridge { .. } => Regression::Ridge { lambda: ridge },
+        r => r,
+    })
+}
+
+pub fn report_to_dict<'py>(py: Python<'py>, r: &FitReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("n_samples", r.n_samples)?;
+    d.set_item("forcing_rms", conv::to_array1(py, &r.forcing_rms))?;
+    d.set_item("spread", conv::to_array1(py, &r.spread))?;
+    Ok(d)
+}
+
+pub fn execution(
+    phase_mode: &str,
+    alpha_err: f64,
+    gamma_err: f64,
+    scheme: &str,
+    substeps: usize,
+) -> PyResult<Execution> {
+    Ok(Execution {
+        phase_mode: PhaseMode::from_name(phase_mode)?,
+        feedback: Feedback {
+            alpha_err,
+            gamma_err,
+        },
+        step: StepConfig {
+            scheme: Scheme::from_name(scheme)?,
+            substeps,
+        },
+    })
+}
+
+/// The `#[pymethods]` block of a DMP class: its own methods plus those shared by both classes
+/// (the core type is `Dmp<S>` for both, so one body serves both).
+macro_rules! dmp_pymethods {
+    ($ty:ident, { $($own:tt)* }) => {
+        #[pymethods]
+        impl $ty {
+        $($own)*
+
+        /// Number of DoFs.
+        #[getter]
+        fn n_dims(&self) -> usize {
+            self.inner.n_dims()
+        }
+
+        /// Kernels per DoF.
+        #[getter]
+        fn n_basis(&self) -> usize {
+            self.inner.n_basis()
+        }
+
+        /// Weights, shape (n_dims, n_basis). Settable.
+        #[getter]
+        fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+            conv::to_array2(py, self.inner.weights().to_vec(), self.inner.n_dims(), self.inner.n_basis())
+        }
+
+        #[setter]
+        fn set_weights(&mut self, w: &Bound<'_, PyAny>) -> PyResult<()> {
+            let (v, _, _) = conv::matrix(w, "weights", Some(self.inner.n_dims()), Some(self.inner.n_basis()))?;
+            Ok(self.inner.set_weights(&v)?)
+        }
+
+        /// Goal g (m), shape (n_dims,). Settable mid-run.
+        #[getter]
+        fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            conv::to_array1(py, self.inner.goal())
+        }
+
+        #[setter(goal)]
+        fn set_goal_py(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
+            let v = conv::vector(g, "goal", self.inner.n_dims())?;
+            Ok(self.inner.set_goal(&v)?)
+        }
+
+        /// Start of the current movement (m), shape (n_dims,).
+        #[getter]
+        fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            conv::to_array1(py, self.inner.start())
+        }
+
+        /// alpha of eq (1), dimensionless.
+        #[getter]
+        fn alpha(&self) -> f64 {
+            self.inner.transformation().alpha
+        }
+
+        /// beta of eq (1), dimensionless.
+        #[getter]
+        fn beta(&self) -> f64 {
+            self.inner.transformation().beta
+        }
+
+        /// Current position x (m).
+        #[getter]
+        fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            conv::to_array1(py, self.inner.position())
+        }
+
+        /// Current velocity (m/s).
+        #[getter]
+        fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            conv::to_array1(py, self.inner.velocity())
+        }
+
+        /// Current acceleration (m/s^2).
+        #[getter]
+        fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            conv::to_array1(py, self.inner.acceleration())
+        }
+
+        /// Current phase of every DoF.
+        #[getter]
+        fn phase<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            conv::to_array1(py, self.inner.phase())
+        }
+
+        /// Time since the last reset (s).
+        #[getter]
+        fn time(&self) -> f64 {
+            self.inner.time()
+        }
+
+        /// Phase mode: 'per_dof' or 'shared'.
+        #[getter]
+        fn phase_mode(&self) -> &'static str {
+            self.inner.execution().phase_mode.name()
+        }
+
+        /// Integration scheme: 'euler' or 'rk4'.
+        #[getter]
+        fn scheme(&self) -> &'static str {
+            self.inner.execution().step.scheme.name()
+        }
+
+        /// Restart at ``y0`` (default: the start of the last movement) towards ``goal`` (default:
+        /// unchanged) with initial ``velocity`` (m/s, default 0); phase and time reset.
+        #[pyo3(signature = (y0=None, goal=None, velocity=None))]
+        fn reset(
+            &mut self,
+            y0: Option<&Bound<'_, PyAny>>,
+            goal: Option<&Bound<'_, PyAny>>,
+            velocity: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<()> {
+            let n = self.inner.n_dims();
+            let y0 = y0.map(|v| conv::vector(v, "y0", n)).transpose()?;
+            let goal = goal.map(|v| conv::vector(v, "goal", n)).transpose()?;
+            let vel = velocity.map(|v| conv::vector(v, "velocity", n)).transpose()?;
+            Ok(self.inner.reset(y0.as_deref(), goal.as_deref(), vel.as_deref())?)
+        }
+
+        /// Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).
+        /// Returns ``(position, velocity, acceleration)``, each of shape (n_dims,).
+        #[pyo3(signature = (dt=0.001, measured=None))]
+        fn step<'py>(
+            &mut self,
+            py: Python<'py>,
+            dt: f64,
+            measured: Option<&Bound<'py, PyAny>>,
+        ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+            let m = measured
+                .map(|v| conv::vector(v, "measured", self.inner.n_dims()))
+                .transpose()?;
+            self.inner.step(dt, m.as_deref())?;
+            Ok((
+                conv::to_array1(py, self.inner.position()),
+                conv::to_array1(py, self.inner.velocity()),
+                conv::to_array1(py, self.inner.acceleration()),
+            ))
+        }
+
+        /// Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
+        /// ``duration`` seconds; default: the learned movement's duration). One Rust call with the
+        /// GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples.
+        #[pyo3(signature = (dt=0.001, n_steps=None, duration=None))]
+        fn rollout(
+            &mut self,
+            py: Python<'_>,
+            dt: f64,
+            n_steps: Option<usize>,
+            duration: Option<f64>,
+        ) -> PyResult<Rollout> {
+            crate::integrate::check_dt(dt)?;
+            let steps = match (n_steps, duration) {
+                (Some(_), Some(_)) => {
+                    return Err(invalid("n_steps", "either n_steps or duration, not both", "both"))
+                }
+                (Some(n), None) => n,
+                (None, d) => {
+                    let d = d.unwrap_or_else(|| self.default_duration());
+                    if !(d.is_finite() && d >= 0.0) {
+                        return Err(invalid("duration", "a finite value >= 0 (s)", d));
+                    }
+                    (d / dt).round() as usize
+                }
+            };
+            if steps > 100_000_000 {
+                return Err(invalid("n_steps", "at most 1e8 steps", steps));
+            }
+            let inner = &mut self.inner;
+            let r = py.detach(|| inner.rollout(dt, steps))?;
+            rollout_to_py(py, r)
+        }
+        }
+    };
+}
+
+/// A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14).
+#[pyclass(module = "coopdmp._core")]
+pub struct DiscreteDMP {
+    inner: DiscreteDmp,
+    tau_given: bool,
+}
+
+impl DiscreteDMP {
+    fn default_duration(&self) -> f64 {
+        self.inner.duration()
+    }
+}
+
+dmp_pymethods!(DiscreteDMP, {
+    #[new]
+    #[pyo3(signature = (n_dims=1, n_basis=50, *, alpha=25.0, beta=None, gamma=None, tau=None,
+        formulation="paper", overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0,
+        scheme="euler", substeps=1))]
+    fn new(
+        n_dims: usize,
+        n_basis: usize,
+        alpha: f64,
+        beta: Option<f64>,
+        gamma: Option<f64>,
+        tau: Option<f64>,
+        formulation: &str,
+        overlap: f64,
+        phase_mode: &str,
+        alpha_err: f64,
+        gamma_err: f64,
+        scheme: &str,
+        substeps: usize,
+    ) -> PyResult<Self> {
+        let params = DiscreteParams {
+            n_dims,
+            n_basis,
+            transformation: Transformation {
+                alpha,
+                beta: beta.unwrap_or(alpha / 4.0),
+                tau: tau.unwrap_or(1.0),
+            },
+            gamma: gamma.unwrap_or(100f64.ln()),
+            formulation: Formulation::from_name(formulation)?,
+            overlap,
+            execution: execution(phase_mode, alpha_err, gamma_err, scheme, substeps)?,
+        };
+        Ok(DiscreteDMP {
+            inner: DiscreteDmp::new(&params)?,
+            tau_given: tau.is_some(),
+        })
+    }
+
+    /// The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
+    /// I's "tau = 20 1/s" read as the rate 1/tau).
+    #[staticmethod]
+    #[pyo3(signature = (n_dims=1, n_basis=50))]
+    fn paper(n_dims: usize, n_basis: usize) -> PyResult<Self> {
+        Ok(DiscreteDMP {
+            inner: DiscreteDmp::new(&DiscreteParams::paper(n_dims, n_basis))?,
+            tau_given: true,
+        })
+    }
+
+    /// Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
+    /// or several (lists of them). Velocities ``yd`` and accelerations ``ydd`` default to finite
+    /// differences. Unless ``tau`` was given to the constructor, tau becomes the first
+    /// demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``) or
+    /// 'lwr'. Returns a dict with ``n_samples``, ``forcing_rms`` and ``spread`` per DoF.
+    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9))]
+    fn fit<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        y: &Bound<'py, PyAny>,
+        yd: Option<&Bound<'py, PyAny>>,
+        ydd: Option<&Bound<'py, PyAny>>,
+        regression: &str,
+        ridge: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
+        let opts = FitOptions {
+            regression: self::regression(regression, ridge)?,
+            tau_from_demo: !self.tau_given,
+        };
+        let inner = &mut self.inner;
+        let report = py.detach(|| inner.fit(&demos, &opts))?;
+        report_to_dict(py, &report)
+    }
+
+    /// Time constant tau (s) of ``tau z' = ...``. Settable: doubling it plays the same path twice
+    /// as slowly.
+    #[getter]
+    fn tau(&self) -> f64 {
+        self.inner.transformation().tau
+    }
+
+    #[setter]
+    fn set_tau(&mut self, tau: f64) -> PyResult<()> {
+        self.inner.set_tau(tau)?;
+        self.tau_given = true;
+        Ok(())
+    }
+
+    /// gamma of eq (4), dimensionless.
+    #[getter]
+    fn gamma(&self) -> f64 {
+        self.inner.shape().gamma
+    }
+
+    /// The forcing formulation: 'paper', 'ijspeert2013' or 'pastor2009'.
+    #[getter]
+    fn formulation(&self) -> &'static str {
+        self.inner.shape().formulation.name()
+    }
+
+    /// Kernel centres in the phase s (decreasing), shape (n_basis,).
+    #[getter]
+    fn centres<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.shape().basis().centres())
+    }
+
+    /// Kernel widths h (eq 3), shape (n_basis,).
+    #[getter]
+    fn widths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.shape().basis().widths())
+    }
+
+    /// Nominal duration (s) of the learned movement at the current tau.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "DiscreteDMP(n_dims={}, n_basis={}, formulation='{}', tau={})",
+            self.inner.n_dims(),
+            self.inner.n_basis(),
+            self.inner.shape().formulation.name(),
+            self.inner.transformation().tau
+        )
+    }
+});
+
+/// A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi).
+#[pyclass(module = "coopdmp._core")]
+pub struct PeriodicDMP {
+    inner: PeriodicDmp,
+    omega_given: bool,
+}
+
+impl PeriodicDMP {
+    fn default_duration(&self) -> f64 {
+        self.inner.period()
+    }
+}
+
+dmp_pymethods!(PeriodicDMP, {
+    #[new]
+    #[pyo3(signature = (n_dims=1, n_basis=25, *, alpha=25.0, beta=None, omega=None,
+        overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0, scheme="euler",
+        substeps=1))]
+    fn new(
+        n_dims: usize,
+        n_basis: usize,
+        alpha: f64,
+        beta: Option<f64>,
+        omega: Option<f64>,
+        overlap: f64,
+        phase_mode: &str,
+        alpha_err: f64,
+        gamma_err: f64,
+        scheme: &str,
+        substeps: usize,
+    ) -> PyResult<Self> {
+        let params = PeriodicParams {
+            n_dims,
+            n_basis,
+            alpha,
+            beta: beta.unwrap_or(alpha / 4.0),
+            omega: omega.unwrap_or(2.0 * std::f64::consts::PI),
+            overlap,
+            execution: execution(phase_mode, alpha_err, gamma_err, scheme, substeps)?,
+        };
+        Ok(PeriodicDMP {
+            inner: PeriodicDmp::new(&params)?,
+            omega_given: omega.is_some(),
+        })
+    }
+
+    /// The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
+    #[staticmethod]
+    #[pyo3(signature = (n_dims=1, n_basis=25))]
+    fn paper(n_dims: usize, n_basis: usize) -> PyResult<Self> {
+        Ok(PeriodicDMP {
+            inner: PeriodicDmp::new(&PeriodicParams::paper(n_dims, n_basis))?,
+            omega_given: true,
+        })
+    }
+
+    /// Learn from one periodic demonstration or several (each starting at the same point of the
+    /// cycle). ``omega`` (rad/s): the demonstration's frequency; default the constructor's
+    /// ``omega`` if one was given, else estimated from the data (needs about 1.5 cycles).
+    #[pyo3(signature = (t, y, yd=None, ydd=None, *, omega=None, regression="ridge", ridge=1e-9))]
+    fn fit<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        y: &Bound<'py, PyAny>,
+        yd: Option<&Bound<'py, PyAny>>,
+        ydd: Option<&Bound<'py, PyAny>>,
+        omega: Option<f64>,
+        regression: &str,
+        ridge: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
+        let omega = omega.or(if self.omega_given {
+            Some(self.inner.omega())
+        } else {
+            None
+        });
+        let opts = PeriodicFitOptions {
+            regression: self::regression(regression, ridge)?,
+            omega,
+        };
+        let inner = &mut self.inner;
+        let report = py.detach(|| inner.fit(&demos, &opts))?;
+        report_to_dict(py, &report)
+    }
+
+    /// Frequency Omega (rad/s). Settable.
+    #[getter]
+    fn omega(&self) -> f64 {
+        self.inner.omega()
+    }
+
+    #[setter]
+    fn set_omega(&mut self, omega: f64) -> PyResult<()> {
+        self.inner.set_omega(omega)?;
+        self.omega_given = true;
+        Ok(())
+    }
+
+    /// Period 2 pi / Omega (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+
+    /// Amplitude r per DoF (eq 5), 1 = as demonstrated. Settable.
+    #[getter]
+    fn amplitude<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.amplitude())
+    }
+
+    #[setter]
+    fn set_amplitude(&mut self, r: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = conv::vector(r, "amplitude", self.inner.n_dims())?;
+        Ok(self.inner.set_amplitude(&v)?)
+    }
+
+    /// Kernel centres in phi (rad), shape (n_basis,).
+    #[getter]
+    fn centres<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.shape().basis().centres())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PeriodicDMP(n_dims={}, n_basis={}, omega={})",
+            self.inner.n_dims(),
+            self.inner.n_basis(),
+            self.inner.omega()
+        )
+    }
+});
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<DiscreteDMP>()?;
+    m.add_class::<PeriodicDMP>()?;
+    m.add_class::<Rollout>()?;
+    Ok(())
+}

@@ -1,0 +1,92 @@
+//! One exception hierarchy and one mapping from the core's [`Error`].
+//!
+//! ```text
+//! ValueError
+//! └── CoopDmpError                 every coopdmp error
+//!     ├── InvalidArgumentError     a bad argument: shape, value, range
+//!     ├── RigidityError            a formation graph that is not rigid where required
+//!     ├── DivergenceError          a state became non-finite or left its bound
+//!     └── ConfigError              a malformed configuration or saved model
+//! ```
+
+use crate::error::Error;
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    _core,
+    CoopDmpError,
+    PyValueError,
+    "Root of every coopdmp error (a ValueError)."
+);
+create_exception!(
+    _core,
+    InvalidArgumentError,
+    CoopDmpError,
+    "An argument had the wrong shape, a non-finite value or a value out of range."
+);
+create_exception!(
+    _core,
+    RigidityError,
+    CoopDmpError,
+    "A formation graph is not rigid where rigidity was required."
+);
+create_exception!(
+    _core,
+    DivergenceError,
+    CoopDmpError,
+    "A state became non-finite or left its stated bound; attributes step, agent, what, value."
+);
+create_exception!(
+    _core,
+    ConfigError,
+    CoopDmpError,
+    "A configuration file or saved model is malformed or of another version."
+);
+
+impl From<Error> for PyErr {
+    fn from(err: Error) -> PyErr {
+        let msg = err.to_string();
+        match err {
+            Error::InvalidArgument { .. } => InvalidArgumentError::new_err(msg),
+            Error::NotRigid { .. } => RigidityError::new_err(msg),
+            Error::Config { .. } => ConfigError::new_err(msg),
+            Error::Divergence {
+                step,
+                agent,
+                what,
+                value,
+            } => Python::attach(|py| {
+                let e = DivergenceError::new_err(msg);
+                let v = e.value(py);
+                // Attributes for programs that react to the failure; setting them cannot fail on
+                // a fresh exception instance, and if it did the message still carries them.
+                let _ = v.setattr("step", step);
+                let _ = v.setattr("agent", agent);
+                let _ = v.setattr("what", what);
+                let _ = v.setattr("value", value);
+                e
+            }),
+        }
+    }
+}
+
+/// An invalid-argument error built at the boundary ("name: expected X, got Y").
+pub fn invalid(name: &str, expected: impl std::fmt::Display, got: impl std::fmt::Display) -> PyErr {
+    InvalidArgumentError::new_err(format!("{name}: expected {expected}, got {got}"))
+}
+
+/// Adds the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("CoopDmpError", py.get_type::<CoopDmpError>())?;
+    m.add(
+        "InvalidArgumentError",
+        py.get_type::<InvalidArgumentError>(),
+    )?;
+    m.add("RigidityError", py.get_type::<RigidityError>())?;
+    m.add("DivergenceError", py.get_type::<DivergenceError>())?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    Ok(())
+}
