@@ -1,0 +1,155 @@
+//! The cooperation term `c(x)` of the cooperative DMPs, its potential and its Jacobian.
+//!
+//! For agent `i` (eq 10, and the line after eq 17):
+//!
+//! `c_i(x) = -sum_{j in N_i} delta_ij (x_i - x_j) / |x_i - x_j| (|x_i - x_j| - d_ij)`,
+//!
+//! the negative gradient of the formation potential `P(x) = sum_edges delta_ij V_ij` with
+//! `V_ij = 1/2 (|x_i - x_j| - d_ij)^2` (eq 9). Units: `c` in m (a distance error weighted by the
+//! dimensionless `delta`), `P` in m².
+//!
+//! ## Coinciding agents
+//!
+//! Where two agents of an edge coincide (`|x_i - x_j| <= COINCIDENCE_RTOL * d_ij`) the direction
+//! `(x_i - x_j)/|x_i - x_j|` is undefined, and that edge contributes **nothing** (its unit vector
+//! is taken as zero), to `c`, to the Jacobian and, through the potential's value `delta d²/2`,
+//! continuously to `P`. Why zero rather than a fixed push-apart direction:
+//! - at `x_i = x_j` the potential has a cone point, and zero is the smallest element of its
+//!   generalised gradient (every vector of length `<= delta d` is one): the least-biased choice;
+//! - a fixed direction (say world +x) would be a direction the task never asked for, and would
+//!   drive real end-effectors sideways along it in full at `delta d` per unit gain, while zero
+//!   keeps the law equivariant under rotations and keeps `sum_i c_i = 0`;
+//! - the coincident state is an unstable balance: the DMP's goal attraction (eq 15, goals that
+//!   are formation-consistent never coincide) or any perturbation separates the agents, and the
+//!   ordinary law then restores `d_ij` at once.
+
+use nalgebra::DMatrix;
+
+use crate::error::{check, Result};
+
+use super::graph::Formation;
+
+/// Two agents of an edge closer than `COINCIDENCE_RTOL * d_ij` count as coinciding (see the module
+/// docs). Relative to `d_ij` so the test does not depend on the unit of length.
+pub const COINCIDENCE_RTOL: f64 = 1e-12;
+
+impl Formation {
+    /// Writes the cooperation term `c(x)` (eq 10) of all agents into `out`, flat `N * n` in m.
+    ///
+    /// The hot-path form for the 1 kHz loop: one pass over the edges, no allocation. Only the
+    /// lengths of `x` and `out` are checked (an error if either is not `N * n`); a non-finite
+    /// `x` gives a non-finite `c`, which the integrator reports as a divergence.
+    pub fn coupling_into(&self, x: &[f64], out: &mut [f64]) -> Result<()> {
+        let len = self.state_len();
+        check::len("x", x, len)?;
+        check::len("out", out, len)?;
+        out.fill(0.0);
+        let n = self.n_dims();
+        for e in self.edges() {
+            let (xi, xj) = (&x[e.i * n..][..n], &x[e.j * n..][..n]);
+            let mut u = [0.0; 3];
+            for k in 0..n {
+                u[k] = xi[k] - xj[k];
+            }
+            let r = norm(&u[..n]);
+            if r <= COINCIDENCE_RTOL * e.distance {
+                continue;
+            }
+            // delta (r - d) u / r: the pull on i towards j when stretched, the push when squeezed.
+            let w = e.gain * (r - e.distance) / r;
+            for k in 0..n {
+                out[e.i * n + k] -= w * u[k];
+                out[e.j * n + k] += w * u[k];
+            }
+        }
+        Ok(())
+    }
+
+    /// The cooperation term `c(x)` (eq 10) as a new vector, flat `N * n` in m. Checks that `x` has
+    /// length `N * n` and is finite.
+    pub fn coupling(&self, x: &[f64]) -> Result<Vec<f64>> {
+        self.check_positions("x", x)?;
+        let mut out = vec![0.0; self.state_len()];
+        self.coupling_into(x, &mut out)?;
+        Ok(out)
+    }
+
+    /// The formation potential `P(x) = sum_edges delta_ij 1/2 (|x_i - x_j| - d_ij)^2` (eq 9
+    /// weighted by the gains of eq 10), in m². `c = -grad P` wherever no agents coincide.
+    pub fn potential(&self, x: &[f64]) -> Result<f64> {
+        self.check_positions("x", x)?;
+        let n = self.n_dims();
+        Ok(self
+            .edges()
+            .iter()
+            .map(|e| {
+                let r = distance(&x[e.i * n..][..n], &x[e.j * n..][..n]);
+                0.5 * e.gain * (r - e.distance).powi(2)
+            })
+            .sum())
+    }
+
+    /// The largest relative distance error `max_edges |(|x_i - x_j| - d_ij)| / d_ij`, the
+    /// measure of how well `x` holds the formation (0 when held; 0 for a graph with no edges).
+    pub fn formation_error(&self, x: &[f64]) -> Result<f64> {
+        self.check_positions("x", x)?;
+        let n = self.n_dims();
+        Ok(self
+            .edges()
+            .iter()
+            .map(|e| {
+                let r = distance(&x[e.i * n..][..n], &x[e.j * n..][..n]);
+                (r - e.distance).abs() / e.distance
+            })
+            .fold(0.0, f64::max))
+    }
+
+    /// The Jacobian `dc/dx` (`N n x N n`, dense, 1/1 as `c` and `x` are both in m), analytic.
+    ///
+    /// For an edge with `u = x_i - x_j`, `r = |u|`, `e = u / r`, the block
+    /// `K = delta ((1 - d/r) I + (d/r) e e^T)` enters `-K` at `(i, i)` and `(j, j)` and `+K` at
+    /// `(i, j)` and `(j, i)`. The matrix is symmetric (it is `-Hessian P`). Along `e` the stiffness
+    /// is `delta`; across it, `delta (1 - d/r)`, negative for a squeezed edge (`r < d`): the source
+    /// of the saddles among the undesired equilibria. Coinciding pairs contribute nothing (module
+    /// docs). Dense because it is meant for the equilibria of small teams, not the 1 kHz loop.
+    pub fn coupling_jacobian(&self, x: &[f64]) -> Result<DMatrix<f64>> {
+        self.check_positions("x", x)?;
+        let n = self.n_dims();
+        let mut jac = DMatrix::zeros(self.state_len(), self.state_len());
+        for e in self.edges() {
+            let mut u = [0.0; 3];
+            for k in 0..n {
+                u[k] = x[e.i * n + k] - x[e.j * n + k];
+            }
+            let r = norm(&u[..n]);
+            if r <= COINCIDENCE_RTOL * e.distance {
+                continue;
+            }
+            let ratio = e.distance / r;
+            for a in 0..n {
+                for b in 0..n {
+                    let identity = if a == b { 1.0 - ratio } else { 0.0 };
+                    let k_ab = e.gain * (identity + ratio * u[a] * u[b] / (r * r));
+                    let (ia, ib, ja, jb) = (e.i * n + a, e.i * n + b, e.j * n + a, e.j * n + b);
+                    jac[(ia, ib)] -= k_ab;
+                    jac[(ja, jb)] -= k_ab;
+                    jac[(ia, jb)] += k_ab;
+                    jac[(ja, ib)] += k_ab;
+                }
+            }
+        }
+        Ok(jac)
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q) * (p - q))
+        .sum::<f64>()
+        .sqrt()
+}
