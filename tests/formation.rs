@@ -67,7 +67,8 @@ fn distances_from_positions_are_the_euclidean_ones() {
 
 #[test]
 fn bad_edges_are_refused_with_the_edge_named() {
-    let cases: Vec<(Vec<(usize, usize, f64, f64)>, &str)> = vec![
+    type EdgeList = Vec<(usize, usize, f64, f64)>;
+    let cases: Vec<(EdgeList, &str)> = vec![
         (vec![(0, 3, 1.0, 1.0)], "edges[0]"),
         (vec![(0, 1, 1.0, 1.0), (2, 2, 1.0, 1.0)], "edges[1]"),
         (vec![(0, 1, 1.0, 1.0), (1, 0, 2.0, 1.0)], "edges[1]"),

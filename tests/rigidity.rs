@@ -235,7 +235,8 @@ fn laman_agrees_with_the_brute_force_count() {
         (1, 4),
         (2, 5),
     ];
-    let cases: Vec<(usize, Vec<(usize, usize)>, bool)> = vec![
+    type Case = (usize, Vec<(usize, usize)>, bool);
+    let cases: Vec<Case> = vec![
         (3, vec![(0, 1), (1, 2), (0, 2)], true),
         (4, CYCLE4.to_vec(), false),
         (4, vec![(0, 1), (1, 2), (2, 3), (3, 0), (0, 2)], true),
