@@ -340,3 +340,17 @@ fn regression_newton_creeping_to_coinciding_agents_is_not_an_equilibrium() {
         }
     }
 }
+
+#[test]
+fn absurd_sizes_are_errors_not_aborts() {
+    let goals = [0.0, 1.0];
+    assert!(matches!(
+        sampled_starts(&goals, 1, usize::MAX, 0.0, 1),
+        Err(Error::InvalidArgument { .. })
+    ));
+    let f = Formation::from_edges(20_000, 1, &[]).unwrap();
+    assert!(matches!(
+        system_jacobian(&f, &vec![0.0; 20_000], &GAINS),
+        Err(Error::InvalidArgument { .. })
+    ));
+}

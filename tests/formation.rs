@@ -256,3 +256,19 @@ fn a_formation_without_edges_has_no_coupling() {
     assert_eq!(f.coupling(&[1.0, 2.0, 3.0]).unwrap(), vec![0.0; 3]);
     assert_eq!(f.formation_error(&[1.0, 2.0, 3.0]).unwrap(), 0.0);
 }
+
+#[test]
+fn absurd_sizes_are_errors_not_aborts() {
+    assert_eq!(
+        invalid_name(Formation::from_edges(usize::MAX, 3, &[]).unwrap_err()),
+        "n_agents"
+    );
+    let big = Formation::from_edges(20_000, 1, &[(0, 1, 1.0, 1.0)]).unwrap();
+    let x = vec![0.0; 20_000];
+    assert_eq!(
+        invalid_name(big.coupling_jacobian(&x).unwrap_err()),
+        "coupling Jacobian"
+    );
+    // The hot path has no dense matrix and no size limit beyond the formation's.
+    assert_eq!(big.coupling(&x).unwrap().len(), 20_000);
+}

@@ -344,3 +344,19 @@ fn laman_and_generic_rank_agree_in_the_plane() {
         );
     }
 }
+
+#[test]
+fn the_needed_rank_saturates_instead_of_overflowing() {
+    assert_eq!(needed_rank(usize::MAX, 3), usize::MAX - 6);
+    assert_eq!(needed_rank(3, usize::MAX), 3);
+}
+
+#[test]
+fn henneberg_scales_to_a_thousand_agents() {
+    // The size the 1 kHz coupling is meant for; the rank test itself is left to smaller cases.
+    let p = pseudo_random(3000, 5);
+    let pairs = henneberg_edges(&p, 3).unwrap();
+    assert_eq!(pairs.len(), 3 * 1000 - 6);
+    let f = Formation::from_positions(&p, 3, &pairs, 1.0).unwrap();
+    assert!(f.neighbours(999).len() >= 3);
+}

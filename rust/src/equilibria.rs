@@ -25,7 +25,7 @@
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 
 use crate::error::{check, Error, Result};
-use crate::formation::Formation;
+use crate::formation::{Formation, MAX_DENSE_ENTRIES};
 
 /// The gains of eqs (15)-(16) that shape the equilibria and their stability, one value for all
 /// agents and DoFs.
@@ -154,8 +154,16 @@ pub struct Equilibrium {
 /// `[z (N n); x (N n)]`: `[[-alpha/tau I, -alpha beta/tau I], [I/tau, kappa/tau dc/dx]]`.
 pub fn system_jacobian(formation: &Formation, x: &[f64], gains: &Gains) -> Result<DMatrix<f64>> {
     gains.validate()?;
-    let jc = formation.coupling_jacobian(x)?;
     let m = formation.state_len();
+    let side = m.saturating_mul(2);
+    if side.checked_mul(side).is_none_or(|e| e > MAX_DENSE_ENTRIES) {
+        return Err(Error::invalid(
+            "x",
+            format!("a state small enough for a dense system Jacobian (at most {MAX_DENSE_ENTRIES} entries)"),
+            format!("N * n = {m}"),
+        ));
+    }
+    let jc = formation.coupling_jacobian(x)?;
     let mut a = DMatrix::zeros(2 * m, 2 * m);
     for k in 0..m {
         a[(k, k)] = -gains.alpha / gains.tau;
@@ -274,8 +282,18 @@ pub fn sampled_starts(
     }
     let extent = lo.iter().zip(&hi).map(|(a, b)| b - a).fold(0.0, f64::max);
     let widen = (0.5 * extent).max(margin);
+    let total = count
+        .checked_mul(goals.len())
+        .filter(|&t| t <= MAX_DENSE_ENTRIES);
+    let Some(total) = total else {
+        return Err(Error::invalid(
+            "count",
+            format!("at most {MAX_DENSE_ENTRIES} values in all"),
+            format!("{count} starts of {} values", goals.len()),
+        ));
+    };
     let mut rng = SplitMix64(seed);
-    let mut out = Vec::with_capacity(count * goals.len());
+    let mut out = Vec::with_capacity(total);
     if count > 0 {
         out.extend_from_slice(goals);
     }

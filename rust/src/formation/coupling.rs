@@ -27,7 +27,7 @@ use nalgebra::DMatrix;
 
 use crate::error::{check, Result};
 
-use super::graph::Formation;
+use super::graph::{check_dense, Formation};
 
 /// Two agents of an edge closer than `COINCIDENCE_RTOL * d_ij` count as coinciding (see the module
 /// docs). Relative to `d_ij` so the test does not depend on the unit of length.
@@ -114,6 +114,7 @@ impl Formation {
     /// docs). Dense because it is meant for the equilibria of small teams, not the 1 kHz loop.
     pub fn coupling_jacobian(&self, x: &[f64]) -> Result<DMatrix<f64>> {
         self.check_positions("x", x)?;
+        check_dense("coupling Jacobian", self.state_len(), self.state_len())?;
         let n = self.n_dims();
         let mut jac = DMatrix::zeros(self.state_len(), self.state_len());
         for e in self.edges() {

@@ -10,6 +10,15 @@ use crate::error::{check, Error, Result};
 
 use super::rigidity::henneberg_edges;
 
+/// The most agents a formation may have, far above the paper's teams and the 1 kHz budget
+/// (about a thousand agents); a bound so that a mistyped count is an error, not an abort on
+/// allocation.
+pub const MAX_AGENTS: usize = 1 << 24;
+
+/// The most entries of a dense matrix (rigidity matrix, Jacobians) this crate builds: 2^27
+/// values, 1 GiB of f64, e.g. a 3000 x 3000 rigidity matrix of 1000 agents in 3-D is 9e6.
+pub const MAX_DENSE_ENTRIES: usize = 1 << 27;
+
 /// One undirected edge of the formation graph, stored with `i < j`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Edge {
@@ -63,8 +72,12 @@ impl Formation {
         edges: &[(usize, usize, f64, f64)],
     ) -> Result<Self> {
         check_dims(n_dims)?;
-        if n_agents == 0 {
-            return Err(Error::invalid("n_agents", "at least 1 agent", 0));
+        if n_agents == 0 || n_agents > MAX_AGENTS {
+            return Err(Error::invalid(
+                "n_agents",
+                format!("1 to {MAX_AGENTS} agents"),
+                n_agents,
+            ));
         }
         let mut stored = Vec::with_capacity(edges.len());
         for (k, &(a, b, distance, gain)) in edges.iter().enumerate() {
@@ -226,8 +239,28 @@ pub(crate) fn agents_in(positions: &[f64], n_dims: usize) -> Result<usize> {
             format!("length {}", positions.len()),
         ));
     }
+    let n_agents = positions.len() / n_dims;
+    if n_agents > MAX_AGENTS {
+        return Err(Error::invalid(
+            "positions",
+            format!("at most {MAX_AGENTS} agents"),
+            n_agents,
+        ));
+    }
     check::all_finite("positions", positions)?;
-    Ok(positions.len() / n_dims)
+    Ok(n_agents)
+}
+
+/// A dense `rows x cols` matrix of `what` stays within [`MAX_DENSE_ENTRIES`].
+pub(crate) fn check_dense(what: &str, rows: usize, cols: usize) -> Result<()> {
+    match rows.checked_mul(cols) {
+        Some(entries) if entries <= MAX_DENSE_ENTRIES => Ok(()),
+        _ => Err(Error::invalid(
+            what,
+            format!("a dense matrix of at most {MAX_DENSE_ENTRIES} entries"),
+            format!("{rows} x {cols}"),
+        )),
+    }
 }
 
 /// Euclidean distance between agents `i` and `j`; the caller guarantees the indices are valid.

@@ -14,7 +14,7 @@ mod graph;
 mod rigidity;
 
 pub use coupling::COINCIDENCE_RTOL;
-pub use graph::{Edge, Formation, Neighbour};
+pub use graph::{Edge, Formation, Neighbour, MAX_AGENTS, MAX_DENSE_ENTRIES};
 pub use rigidity::{
     check_rigidity, henneberg_edges, laman, needed_rank, rigidity_matrix, rigidity_report,
     LamanReport, RigidityCheck, RigidityReport, RANK_RTOL,

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, SVD};
 
 use crate::error::{Error, Result};
 
-use super::graph::{agents_in, check_dims, Formation};
+use super::graph::{agents_in, check_dense, check_dims, Formation};
 
 /// Relative tolerance of every rank decision in this module: a singular value counts as zero when
 /// it is at most `RANK_RTOL` times the largest one, and a direction counts as dependent on others
@@ -69,11 +69,15 @@ pub struct LamanReport {
 }
 
 /// Rank of an infinitesimally rigid framework of `n_agents` in `n_dims` dimensions.
+/// Saturates instead of overflowing for absurd counts.
 pub fn needed_rank(n_agents: usize, n_dims: usize) -> usize {
     if n_agents > n_dims {
-        n_dims * n_agents - n_dims * (n_dims + 1) / 2
+        let rigid_motions = n_dims.saturating_mul(n_dims.saturating_add(1)) / 2;
+        n_dims
+            .saturating_mul(n_agents)
+            .saturating_sub(rigid_motions)
     } else {
-        n_agents * n_agents.saturating_sub(1) / 2
+        n_agents.saturating_mul(n_agents.saturating_sub(1)) / 2
     }
 }
 
@@ -82,6 +86,11 @@ pub fn needed_rank(n_agents: usize, n_dims: usize) -> usize {
 /// edge length to first order. `positions` is flat, `N * n` values in m.
 pub fn rigidity_matrix(formation: &Formation, positions: &[f64]) -> Result<DMatrix<f64>> {
     formation.check_positions("positions", positions)?;
+    check_dense(
+        "rigidity matrix",
+        formation.edges().len(),
+        formation.state_len(),
+    )?;
     let n = formation.n_dims();
     let mut r = DMatrix::zeros(formation.edges().len(), formation.state_len());
     for (row, e) in formation.edges().iter().enumerate() {
