@@ -360,3 +360,14 @@ fn henneberg_scales_to_a_thousand_agents() {
     let f = Formation::from_positions(&p, 3, &pairs, 1.0).unwrap();
     assert!(f.neighbours(999).len() >= 3);
 }
+
+#[test]
+fn the_rank_tolerance_separates_a_bent_line_from_a_straight_one() {
+    // Agents at 0, 1 and 2 m with the last lifted by h: singular-value ratio about 0.27 h / m.
+    let tri = [(0, 1), (1, 2), (0, 2)];
+    assert!(report(&[0.0, 0.0, 1.0, 0.0, 2.0, 1e-6], 2, &tri).2);
+    assert!(!report(&[0.0, 0.0, 1.0, 0.0, 2.0, 1e-9], 2, &tri).2);
+    // The same holds for Henneberg's independence test, which uses the same tolerance.
+    assert!(henneberg_edges(&[0.0, 0.0, 1.0, 0.0, 2.0, 1e-6], 2).is_ok());
+    assert!(henneberg_edges(&[0.0, 0.0, 1.0, 0.0, 2.0, 1e-12], 2).is_err());
+}

@@ -16,8 +16,9 @@ use super::graph::{agents_in, check_dense, check_dims, Formation};
 /// it is at most `RANK_RTOL` times the largest one, and a direction counts as dependent on others
 /// when what remains after projecting them out is at most `RANK_RTOL` times its length.
 ///
-/// Chosen far above f64 round-off (about 1e-16 relative) and far below the smallest ratio a
-/// usable formation has (three agents 1 m apart in a line bent by 1 µm give about 1e-6).
+/// Chosen far above f64 round-off (about 1e-16 relative) and below the ratios of usable
+/// formations: three agents 1 m apart on a line bent by 1 µm give a smallest-to-largest singular
+/// value ratio of about 3e-7 (rigid, if barely), bent by 1 nm about 3e-10 (counted as collinear).
 pub const RANK_RTOL: f64 = 1e-9;
 
 /// What a constructor does with a formation that is not infinitesimally rigid.
