@@ -9,6 +9,8 @@ use super::params::{Formulation, Transformation};
 
 /// Forcing term and phase dynamics of one DMP kind.
 pub trait Shape: Clone + Send + Sync + std::fmt::Debug {
+    /// True for periodic shapes (phase grows without bound), false for discrete ones.
+    const PERIODIC: bool;
     /// Number of DoFs.
     fn n_dims(&self) -> usize;
     /// Number of kernels per DoF.
@@ -59,6 +61,7 @@ impl DiscreteShape {
 }
 
 impl Shape for DiscreteShape {
+    const PERIODIC: bool = false;
     fn n_dims(&self) -> usize {
         self.start.len()
     }
@@ -110,6 +113,7 @@ impl PeriodicShape {
 }
 
 impl Shape for PeriodicShape {
+    const PERIODIC: bool = true;
     fn n_dims(&self) -> usize {
         self.amplitude.len()
     }
