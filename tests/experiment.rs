@@ -6,7 +6,9 @@
 //! first-order attractor to its goal plus, when cooperation is on, the distance-keeping term of
 //! eq (10) computed from the *measured* positions.
 
-use coopdmp::scene::{run_experiment, DesiredSource, Experiment, Scene, SceneConfig, Timeline};
+use coopdmp::scene::{
+    run_experiment, CouplingSource, DesiredSource, Experiment, Scene, SceneConfig, Timeline,
+};
 use coopdmp::Result;
 use nalgebra::Vector3;
 
@@ -38,14 +40,19 @@ impl Followers {
 }
 
 impl DesiredSource for Followers {
+    fn agents(&self) -> usize {
+        2
+    }
     fn dims(&self) -> usize {
         2
     }
-    fn set_cooperation(&mut self, on: bool) {
+    fn set_cooperation(&mut self, on: bool, _ramp: f64) -> Result<()> {
         self.cooperation = on;
         self.switches.push(on);
+        Ok(())
     }
-    fn step(&mut self, dt: f64, m: &[f64]) -> Result<()> {
+    fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        let m = measured.unwrap_or(&self.x);
         let (dx, dy) = (m[2] - m[0], m[3] - m[1]);
         let r = (dx * dx + dy * dy).sqrt();
         let pull = if self.cooperation {
@@ -83,7 +90,7 @@ fn fig4(cooperation: bool, push: bool) -> (coopdmp::scene::Records, Followers) {
             .unwrap();
     }
     let planner = Followers::new([0.0, 0.0, 0.0, 0.5], [1.0, 0.0, 1.0, 0.5]);
-    run_experiment(config, timeline, planner, 5.0).unwrap()
+    run_experiment(config, timeline, planner, CouplingSource::Measured, 5.0).unwrap()
 }
 
 #[test]
@@ -152,5 +159,146 @@ fn a_planner_of_the_wrong_shape_is_rejected() {
     assert_eq!(
         err.to_string(),
         "source.velocities(): expected length 4, got length 3"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The same loop with the real cooperative DMP team (eqs 15-17).
+
+use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
+use coopdmp::formation::Formation;
+use coopdmp::scene::{BeamConfig, Records};
+use coopdmp::team::{Cooperation, Team};
+
+const K: f64 = 160.0;
+
+/// A planar discrete DMP from `start` to `goal`; `bend` != 0 gives it a forcing term, so its
+/// path leaves the straight line (and the formation).
+fn dmp(start: [f64; 2], goal: [f64; 2], bend: f64) -> DiscreteDmp {
+    let mut dmp = DiscreteDmp::new(&DiscreteParams {
+        n_dims: 2,
+        n_basis: 10,
+        ..DiscreteParams::default()
+    })
+    .unwrap();
+    let w: Vec<f64> = (0..20).map(|i| if i < 10 { 0.0 } else { bend }).collect();
+    dmp.set_weights(&w).unwrap();
+    dmp.reset(Some(&start), Some(&goal), None).unwrap();
+    dmp
+}
+
+/// Two arms 0.5 m apart along y moving 0.6 m in +x (about 1 s with tau = 1 s). Arm 1's DMP
+/// heads `spread` further out in y than the formation's distance (0.5 m, the beam) allows.
+fn team(spread: f64) -> Team<coopdmp::dmp::DiscreteShape> {
+    let dmps = [
+        dmp([0.0, 0.0], [0.6, 0.0], 0.0),
+        dmp([0.0, 0.5], [0.6, 0.5 + spread], 0.0),
+    ];
+    let formation = Formation::from_positions(&[0.6, 0.0, 0.6, 0.5], 2, &[(0, 1)], 1.0).unwrap();
+    Team::new(
+        &dmps,
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap()
+}
+
+fn team_run(
+    config: SceneConfig,
+    timeline: Timeline,
+    coupling: CouplingSource,
+    spread: f64,
+) -> Records {
+    let start = config.start;
+    assert_eq!(start[1] - start[0], Vector3::new(0.0, 0.5, 0.0));
+    run_experiment(config, timeline, team(spread), coupling, 4.0)
+        .unwrap()
+        .0
+}
+
+fn peak(values: &[f64]) -> f64 {
+    values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+#[test]
+fn team_fig4_a_push_reaches_the_other_arm_only_with_cooperation() {
+    let start = [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)];
+    let run = |on: bool, push: bool| {
+        let mut timeline = Timeline::new(on);
+        if push {
+            timeline
+                .push(1, 0.5, 1.5, Vector3::new(0.0, 8.0, 0.0))
+                .unwrap();
+        }
+        team_run(
+            SceneConfig::without_beam(start),
+            timeline,
+            CouplingSource::Measured,
+            0.0,
+        )
+    };
+    let (quiet_off, pushed_off) = (run(false, false), run(false, true));
+    assert_eq!(
+        pushed_off.desired_position(0),
+        quiet_off.desired_position(0)
+    );
+    let (quiet_on, pushed_on) = (run(true, false), run(true, true));
+    let i = 1499;
+    let moved = pushed_on.desired_position(0)[3 * i + 1] - quiet_on.desired_position(0)[3 * i + 1];
+    assert!(
+        moved > 1e-3,
+        "arm 0's DMP did not follow the push: {moved} m"
+    );
+    assert!(
+        peak(&pushed_on.formation_error()[500..1500])
+            < peak(&pushed_off.formation_error()[500..1500])
+    );
+}
+
+#[test]
+fn team_section_4d_planned_cooperation_lowers_the_internal_force_on_the_beam() {
+    // The DMPs alone disagree with the beam by 5 cm, so at rest the impedance springs stretch it
+    // with K 0.05 / 2 = 4 N. With the coupling computed from the plans (eq 16), the plans meet
+    // halfway: at rest beta (g - x) = -kappa c per agent, so the planned distance error shrinks
+    // by 1 + 2 kappa / beta = 4.2 (alpha = 25, beta = 6.25, kappa = 10) and so does the force.
+    let config = SceneConfig {
+        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        beam: Some(BeamConfig::default()),
+        ..SceneConfig::default()
+    };
+    let spread = 0.05;
+    let run = |on: bool| {
+        let r = team_run(
+            config.clone(),
+            Timeline::new(on),
+            CouplingSource::Planned,
+            spread,
+        );
+        r.internal_force()[r.len() - 1]
+    };
+    let (without, with) = (run(false), run(true));
+    let expected_without = K * spread / 2.0;
+    assert!(
+        (without - expected_without).abs() < 0.02 * expected_without,
+        "{without} N"
+    );
+    let expected_with = expected_without / (1.0 + 2.0 * 10.0 / 6.25);
+    assert!(
+        (with - expected_with).abs() < 0.05 * expected_with,
+        "{with} vs {expected_with} N"
+    );
+    // Coupling from the measured grips cannot do this: the rigid beam keeps the measured
+    // distance at 0.5 m, so c(measured) stays near zero and the plans keep disagreeing.
+    let measured = team_run(
+        config,
+        Timeline::new(true),
+        CouplingSource::Measured,
+        spread,
+    );
+    let f = measured.internal_force()[measured.len() - 1];
+    assert!(
+        (f - expected_without).abs() < 0.02 * expected_without,
+        "{f} N"
     );
 }

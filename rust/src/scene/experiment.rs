@@ -15,9 +15,8 @@
 //! positions measured at `t_k`. Both sides advance explicitly from the same information.
 //!
 //! The planner is anything implementing [`DesiredSource`]; its methods mirror the team
-//! integrator's (`crate::team::Team`: `step(dt, measured)`, `positions()`, `velocities()`,
-//! `accelerations()`, `set_cooperation(on)`), so the team plugs in with one-line forwarding
-//! methods once it exists.
+//! integrator's, and [`crate::team::Team`] implements it by forwarding (`step(dt,
+//! Some(measured))`, coupling from the measured positions).
 
 use nalgebra::Vector3;
 
@@ -25,8 +24,10 @@ use super::config::{SceneConfig, END_EFFECTORS};
 use super::record::Records;
 use super::stepping::Scene;
 use super::timeline::Timeline;
+use crate::dmp::Shape;
 use crate::error::{check, Error, Result};
 use crate::impedance::DesiredState;
+use crate::team::{CouplingSource, Team};
 
 /// A planner of desired trajectories for the two end-effectors, e.g. the cooperative DMP team.
 ///
@@ -34,19 +35,47 @@ use crate::impedance::DesiredState;
 /// `dims()` in `1..=3`. Its coordinates are the first `dims()` world axes; the other axes of the
 /// desired state stay at the scene's start position, at rest.
 pub trait DesiredSource {
+    /// Number of agents; must be 2, the scene's end-effectors.
+    fn agents(&self) -> usize;
     /// Workspace dimension `n` of the planner (1, 2 or 3).
     fn dims(&self) -> usize;
     /// Turns the coupling between the agents on or off (eqs 16-17 with or without
-    /// `kappa`, `eta`).
-    fn set_cooperation(&mut self, on: bool);
-    /// Advances by `dt` (s) with the measured grip positions (m, `2 n` entries, flat).
-    fn step(&mut self, dt: f64, measured: &[f64]) -> Result<()>;
+    /// `kappa`, `eta`), at once (`ramp = 0`) or over `ramp` seconds.
+    fn set_cooperation(&mut self, on: bool, ramp: f64) -> Result<()>;
+    /// Advances by `dt` (s). `measured`: the grip positions (m, `2 n` entries, flat) when the
+    /// coupling comes from the robots, `None` when it comes from the planner's own states.
+    fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()>;
     /// Desired positions now (m, `2 n`).
     fn positions(&self) -> &[f64];
     /// Desired velocities now (m/s, `2 n`).
     fn velocities(&self) -> &[f64];
     /// Desired accelerations now (m/s², `2 n`).
     fn accelerations(&self) -> &[f64];
+}
+
+/// The cooperative DMP team (eqs 15-17) as the planner.
+impl<S: Shape> DesiredSource for Team<S> {
+    fn agents(&self) -> usize {
+        self.n_agents()
+    }
+    fn dims(&self) -> usize {
+        self.n_dims()
+    }
+    fn set_cooperation(&mut self, on: bool, ramp: f64) -> Result<()> {
+        Team::set_cooperation(self, on, ramp)
+    }
+    fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        Team::step(self, dt, measured)
+    }
+    fn positions(&self) -> &[f64] {
+        Team::positions(self)
+    }
+    fn velocities(&self) -> &[f64] {
+        Team::velocities(self)
+    }
+    fn accelerations(&self) -> &[f64] {
+        Team::accelerations(self)
+    }
 }
 
 /// A scene driven by a planner (see the module docs).
@@ -56,11 +85,20 @@ pub struct Experiment<S: DesiredSource> {
     /// Measured positions handed to the planner, `2 n` entries, reused every step.
     measured: Vec<f64>,
     cooperation: Option<bool>,
+    ramp: f64,
+    coupling: CouplingSource,
 }
 
 impl<S: DesiredSource> Experiment<S> {
     /// Couples `scene` and `source`; checks the planner's dimension and state lengths.
     pub fn new(scene: Scene, source: S) -> Result<Self> {
+        if source.agents() != END_EFFECTORS {
+            return Err(Error::invalid(
+                "source.agents()",
+                format!("{END_EFFECTORS} agents, one per end-effector"),
+                source.agents(),
+            ));
+        }
         let n = source.dims();
         if !(1..=3).contains(&n) {
             return Err(Error::invalid("source.dims()", "1, 2 or 3", n));
@@ -74,7 +112,30 @@ impl<S: DesiredSource> Experiment<S> {
             source,
             measured: vec![0.0; len],
             cooperation: None,
+            ramp: 0.0,
+            coupling: CouplingSource::Measured,
         })
+    }
+
+    /// Where the planner's coupling term comes from:
+    ///
+    /// - [`CouplingSource::Measured`] (default): from the grip positions measured at the start of
+    ///   each step. A push or a hand on one arm reaches the other arms' DMPs (Figs. 4, 5). With a
+    ///   rigid beam between the grips the measured distance hardly changes, so this coupling
+    ///   cannot straighten plans that disagree with the formation.
+    /// - [`CouplingSource::Planned`]: from the planner's own desired positions, as in eqs (16)-(17)
+    ///   read literally. The plans are kept in formation before the impedance ever sees them,
+    ///   which is what lowers the internal force on a carried beam (Section IV-D, Fig. 6); the
+    ///   planner gets no measurement.
+    pub fn set_coupling(&mut self, coupling: CouplingSource) {
+        self.coupling = coupling;
+    }
+
+    /// How the timeline's cooperation switches reach the planner: at once (`0`, the default,
+    /// as in the paper's Fig. 5) or as a linear ramp over `ramp` seconds (s, >= 0).
+    pub fn set_cooperation_ramp(&mut self, ramp: f64) -> Result<()> {
+        self.ramp = check::non_negative("ramp", ramp)?;
+        Ok(())
     }
 
     /// One step of the closed loop.
@@ -83,7 +144,13 @@ impl<S: DesiredSource> Experiment<S> {
         let t = self.scene.time();
         let on = self.scene.timeline().cooperation_on(t);
         if self.cooperation != Some(on) {
-            self.source.set_cooperation(on);
+            // The first step always tells the planner, so its state matches the timeline's.
+            let ramp = if self.cooperation.is_none() {
+                0.0
+            } else {
+                self.ramp
+            };
+            self.source.set_cooperation(on, ramp)?;
             self.cooperation = Some(on);
         }
         let measured = self.scene.positions();
@@ -104,7 +171,11 @@ impl<S: DesiredSource> Experiment<S> {
             d
         });
         self.scene.step(&desired)?;
-        self.source.step(self.scene.config().dt, &self.measured)
+        let measured = match self.coupling {
+            CouplingSource::Measured => Some(self.measured.as_slice()),
+            CouplingSource::Planned => None,
+        };
+        self.source.step(self.scene.config().dt, measured)
     }
 
     /// Runs `steps` steps.
@@ -135,12 +206,14 @@ fn embed(values: &[f64]) -> Vector3<f64> {
     v
 }
 
-/// Builds the scene of `config` and `timeline`, runs the closed loop with `source` for
-/// `duration` seconds (`round(duration / dt)` steps) and returns every record with the planner.
+/// Builds the scene of `config` and `timeline`, runs the closed loop with `source` and the given
+/// `coupling` for `duration` seconds (`round(duration / dt)` steps) and returns every record
+/// with the planner.
 pub fn run_experiment<S: DesiredSource>(
     mut config: SceneConfig,
     timeline: Timeline,
     source: S,
+    coupling: CouplingSource,
     duration: f64,
 ) -> Result<(Records, S)> {
     check::non_negative("duration", duration)?;
@@ -148,6 +221,7 @@ pub fn run_experiment<S: DesiredSource>(
     let steps = (duration / config.dt).round() as usize;
     config.capacity = config.capacity.max(steps);
     let mut experiment = Experiment::new(Scene::new(config, timeline)?, source)?;
+    experiment.set_coupling(coupling);
     experiment.run(steps)?;
     let (scene, source) = experiment.into_parts();
     Ok((scene.into_records(), source))

@@ -33,5 +33,8 @@ pub use record::{Record, Records};
 pub use stepping::Scene;
 pub use timeline::{Hold, Push, Timeline};
 
+/// Re-exported for [`Experiment::set_coupling`]; defined with the team.
+pub use crate::team::CouplingSource;
+
 /// Re-exported for callers of [`Scene::step`]; defined with the impedance law.
 pub use crate::impedance::DesiredState;
