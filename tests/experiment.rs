@@ -302,3 +302,56 @@ fn team_section_4d_planned_cooperation_lowers_the_internal_force_on_the_beam() {
         "{f} N"
     );
 }
+
+use coopdmp::dmp::{Demo, PeriodicDmp, PeriodicFitOptions, PeriodicParams, PhaseMode};
+use std::f64::consts::PI;
+
+/// A planar periodic DMP fitted to a sine along x of 0.1 m about `(x0, y0)` at 1 rad/s.
+fn periodic(x0: f64, y0: f64) -> PeriodicDmp {
+    let mut params = PeriodicParams::paper(2, 20);
+    params.execution.phase_mode = PhaseMode::Shared;
+    let mut dmp = PeriodicDmp::new(&params).unwrap();
+    let t: Vec<f64> = (0..2000).map(|i| i as f64 * 4.0 * PI / 2000.0).collect();
+    let y: Vec<f64> = t.iter().flat_map(|&ti| [x0 + 0.1 * ti.sin(), y0]).collect();
+    let demo = Demo::new("sine", &t, &y, 2, None, None).unwrap();
+    let options = PeriodicFitOptions {
+        omega: Some(1.0),
+        ..Default::default()
+    };
+    dmp.fit(&[demo], &options).unwrap();
+    dmp
+}
+
+#[test]
+fn team_fig5_a_held_arm_slows_the_other_only_with_cooperation() {
+    // Section IV-C: both arms oscillate in phase; arm 0 is held still for 3 s. With cooperation
+    // the growing measured formation error slows the shared phase (eq 17) and bends arm 1's plan
+    // (eq 16); without it arm 1 carries on exactly as if nothing happened.
+    let start = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.0, 0.5, 0.0)];
+    let run = |on: bool, hold: bool| {
+        let dmps = [periodic(0.0, 0.0), periodic(0.0, 0.5)];
+        let formation = Formation::from_edges(2, 2, &[(0, 1, 0.5, 1.0)]).unwrap();
+        let exec = Execution {
+            phase_mode: PhaseMode::Shared,
+            ..Execution::default()
+        };
+        let team = Team::new(&dmps, formation, Cooperation::paper_periodic(), exec).unwrap();
+        let mut timeline = Timeline::new(on);
+        if hold {
+            timeline.hold(0, 3.0, 6.0).unwrap();
+        }
+        let config = SceneConfig::without_beam(start);
+        run_experiment(config, timeline, team, CouplingSource::Measured, 8.0)
+            .unwrap()
+            .0
+    };
+    let (free_off, held_off) = (run(false, false), run(false, true));
+    assert_eq!(held_off.desired_position(1), free_off.desired_position(1));
+    assert!(held_off.held(0)[3000] == 1.0 && held_off.held(0)[2999] == 0.0);
+    let (free_on, held_on) = (run(true, false), run(true, true));
+    let differs = held_on.desired_position(1)[3 * 3000..3 * 6000]
+        .iter()
+        .zip(&free_on.desired_position(1)[3 * 3000..3 * 6000])
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(differs > 3e-3, "arm 1's plan ignored the hold: {differs} m");
+}
