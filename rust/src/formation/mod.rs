@@ -8,6 +8,22 @@
 //!   methods of [`Formation`].
 //!
 //! Positions are flat slices of length `N * n`, agent-major, in m.
+//!
+//! ```
+//! use coopdmp::formation::{check_rigidity, Formation, RigidityCheck};
+//!
+//! // Three grippers holding a triangular object: distances from the goals, gain 1.
+//! let goals = [0.0, 0.0, 0.4, 0.0, 0.2, 0.3];
+//! let formation = Formation::minimally_rigid(&goals, 2, 1.0)?;
+//! let report = check_rigidity(&formation, &goals, RigidityCheck::Refuse)?.unwrap();
+//! assert!(report.minimally_rigid);
+//!
+//! // In the 1 kHz loop: one preallocated buffer, no allocation per call.
+//! let mut c = vec![0.0; formation.state_len()];
+//! formation.coupling_into(&goals, &mut c)?;
+//! assert!(c.iter().all(|v| v.abs() < 1e-12)); // a held formation needs no correction
+//! # Ok::<(), coopdmp::Error>(())
+//! ```
 
 mod coupling;
 mod graph;
