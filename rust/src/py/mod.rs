@@ -5,6 +5,7 @@
 mod conv;
 mod dmp;
 mod errors;
+mod formation;
 
 use pyo3::prelude::*;
 
@@ -13,5 +14,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     dmp::register(m)?;
+    formation::register(m)?;
     Ok(())
 }

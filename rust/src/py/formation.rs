@@ -1,0 +1,417 @@
+//! `Formation`, `henneberg_edges` and `equilibria`: conversion around [`crate::formation`] and
+//! [`crate::equilibria`], no math.
+//!
+//! Positions cross the boundary as `(N, n)` arrays (one row per agent) and become the core's flat,
+//! agent-major vectors; edges cross as sequences of tuples.
+
+use std::ffi::CString;
+
+use numpy::{Complex64, PyArray1, PyArray2};
+use pyo3::exceptions::PyUserWarning;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use super::conv;
+use super::errors::invalid;
+use crate::equilibria::{self as eq, Equilibrium, Gains, SolverOptions, Stability};
+use crate::error::Error;
+use crate::formation::{self as core, RigidityCheck};
+
+/// A neighbour graph over N agents in n dimensions (n = 1, 2, 3): per edge (i, j) a desired
+/// distance d_ij (m, > 0) and a gain delta_ij (> 0), as in eqs (9)-(10) of the paper.
+///
+/// Build with :meth:`from_edges` or :meth:`from_positions`; immutable afterwards.
+#[pyclass(frozen, module = "coopdmp._core", name = "Formation")]
+pub struct PyFormation {
+    inner: core::Formation,
+}
+
+fn agent_index(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+    let value: i64 = obj
+        .extract()
+        .map_err(|_| invalid(name, "an integer agent index", repr(obj)))?;
+    usize::try_from(value).map_err(|_| invalid(name, "an agent index >= 0", value))
+}
+
+fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "an object".into())
+}
+
+/// The items of a sequence of tuples, each of exactly `width` entries.
+fn tuples<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    width: usize,
+    what: &str,
+) -> PyResult<Vec<Vec<Bound<'py, PyAny>>>> {
+    let items = obj
+        .try_iter()
+        .map_err(|_| invalid(name, format!("a sequence of {what}"), repr(obj)))?;
+    let mut out = Vec::new();
+    for (k, item) in items.enumerate() {
+        let item = item?;
+        let fields: Vec<Bound<'py, PyAny>> = match item.try_iter() {
+            Ok(it) => it.collect::<PyResult<_>>()?,
+            Err(_) => Vec::new(),
+        };
+        if fields.len() != width {
+            return Err(invalid(&format!("{name}[{k}]"), what, repr(&item)));
+        }
+        out.push(fields);
+    }
+    Ok(out)
+}
+
+fn pairs(obj: &Bound<'_, PyAny>) -> PyResult<Vec<(usize, usize)>> {
+    tuples(obj, "edges", 2, "a pair (i, j)")?
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let name = format!("edges[{k}]");
+            Ok((agent_index(&f[0], &name)?, agent_index(&f[1], &name)?))
+        })
+        .collect()
+}
+
+/// `(N, n)` positions as a flat vector; `agents` fixes N where known.
+fn positions(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    agents: Option<usize>,
+    dims: Option<usize>,
+) -> PyResult<(Vec<f64>, usize)> {
+    let (v, _, cols) = conv::matrix(obj, name, agents, dims)?;
+    Ok((v, cols))
+}
+
+fn policy(name: &str) -> PyResult<RigidityCheck> {
+    match name {
+        "refuse" => Ok(RigidityCheck::Refuse),
+        "warn" => Ok(RigidityCheck::Warn),
+        "ignore" => Ok(RigidityCheck::Ignore),
+        other => Err(invalid(
+            "rigidity",
+            "'refuse', 'warn' or 'ignore'",
+            format!("'{other}'"),
+        )),
+    }
+}
+
+fn report_to_dict<'py>(py: Python<'py>, r: &core::RigidityReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("n_agents", r.n_agents)?;
+    d.set_item("n_dims", r.n_dims)?;
+    d.set_item("n_edges", r.n_edges)?;
+    d.set_item("rank", r.rank)?;
+    d.set_item("needed_rank", r.needed_rank)?;
+    d.set_item("rigid", r.rigid)?;
+    d.set_item("minimally_rigid", r.minimally_rigid)?;
+    Ok(d)
+}
+
+impl PyFormation {
+    fn state<'py>(&self, obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+        let f = &self.inner;
+        Ok(positions(obj, name, Some(f.n_agents()), Some(f.n_dims()))?.0)
+    }
+
+    fn shaped<'py>(&self, py: Python<'py>, flat: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        conv::to_array2(py, flat, self.inner.n_agents(), self.inner.n_dims())
+    }
+}
+
+#[pymethods]
+impl PyFormation {
+    /// Formation from explicit edges ``(i, j, d_ij, delta_ij)``: agent indices (0-based, either
+    /// order), desired distance (m, > 0), gain (> 0, typically 1).
+    ///
+    /// Raises InvalidArgumentError for an index out of range, a self-edge, a pair given twice,
+    /// or a distance or gain that is not a finite value > 0.
+    #[staticmethod]
+    fn from_edges(
+        n_agents: &Bound<'_, PyAny>,
+        n_dims: usize,
+        edges: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let n_agents = agent_index(n_agents, "n_agents")?;
+        let mut list = Vec::new();
+        for (k, f) in tuples(edges, "edges", 4, "a tuple (i, j, d_ij, delta_ij)")?
+            .iter()
+            .enumerate()
+        {
+            let name = format!("edges[{k}]");
+            let number = |o: &Bound<'_, PyAny>, what: &str| -> PyResult<f64> {
+                o.extract::<f64>()
+                    .map_err(|_| invalid(&format!("{name}.{what}"), "a number", repr(o)))
+            };
+            list.push((
+                agent_index(&f[0], &name)?,
+                agent_index(&f[1], &name)?,
+                number(&f[2], "distance")?,
+                number(&f[3], "gain")?,
+            ));
+        }
+        Ok(PyFormation {
+            inner: core::Formation::from_edges(n_agents, n_dims, &list)?,
+        })
+    }
+
+    /// Formation whose distances are those of ``positions`` (N, n), e.g. the goals, with gain
+    /// ``gain`` on every edge. ``edges`` is a sequence of pairs ``(i, j)``; ``None`` proposes a
+    /// minimally rigid set by Henneberg steps. ``rigidity``: ``'refuse'`` raises RigidityError
+    /// for a graph that is not infinitesimally rigid at ``positions``, ``'warn'`` warns
+    /// (UserWarning), ``'ignore'`` skips the check.
+    #[staticmethod]
+    #[pyo3(signature = (positions, edges=None, gain=1.0, rigidity="refuse"))]
+    fn from_positions(
+        py: Python<'_>,
+        positions: &Bound<'_, PyAny>,
+        edges: Option<&Bound<'_, PyAny>>,
+        gain: f64,
+        rigidity: &str,
+    ) -> PyResult<Self> {
+        let policy = policy(rigidity)?;
+        let (p, dims) = self::positions(positions, "positions", None, None)?;
+        let inner = match edges {
+            None => core::Formation::minimally_rigid(&p, dims, gain)?,
+            Some(e) => core::Formation::from_positions(&p, dims, &pairs(e)?, gain)?,
+        };
+        if policy != RigidityCheck::Ignore {
+            // The core's Refuse message is the one to show, raised or as a warning.
+            match core::check_rigidity(&inner, &p, RigidityCheck::Refuse) {
+                Err(err @ Error::NotRigid { .. }) if policy == RigidityCheck::Warn => {
+                    let msg = CString::new(err.to_string()).unwrap_or_default();
+                    PyErr::warn(py, &py.get_type::<PyUserWarning>(), &msg, 1)?;
+                }
+                other => {
+                    other?;
+                }
+            }
+        }
+        Ok(PyFormation { inner })
+    }
+
+    /// Number of agents N.
+    #[getter]
+    fn n_agents(&self) -> usize {
+        self.inner.n_agents()
+    }
+
+    /// Workspace dimension n.
+    #[getter]
+    fn n_dims(&self) -> usize {
+        self.inner.n_dims()
+    }
+
+    /// The edges as a list of ``(i, j, d_ij, delta_ij)`` with ``i < j``.
+    #[getter]
+    fn edges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(
+            py,
+            self.inner
+                .edges()
+                .iter()
+                .map(|e| (e.i, e.j, e.distance, e.gain)),
+        )
+    }
+
+    /// The neighbours of agent ``i``, sorted by edge index.
+    fn neighbours(&self, i: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
+        let i = agent_index(i, "i")?;
+        if i >= self.inner.n_agents() {
+            return Err(invalid(
+                "i",
+                format!("an agent index in 0..{}", self.inner.n_agents()),
+                i,
+            ));
+        }
+        Ok(self.inner.neighbours(i).iter().map(|n| n.agent).collect())
+    }
+
+    /// The cooperation term c(x) of eq (10) at positions ``x`` (N, n), shape (N, n), in m.
+    fn coupling<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let x = self.state(x, "x")?;
+        self.shaped(py, self.inner.coupling(&x)?)
+    }
+
+    /// The formation potential sum delta_ij (|x_i - x_j| - d_ij)^2 / 2 (eq 9) at ``x`` (N, n),
+    /// in m^2; ``coupling(x)`` is minus its gradient.
+    fn potential(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.inner.potential(&self.state(x, "x")?)?)
+    }
+
+    /// The largest relative edge-length error max |(|x_i - x_j| - d_ij)| / d_ij at ``x`` (N, n).
+    fn formation_error(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.inner.formation_error(&self.state(x, "x")?)?)
+    }
+
+    /// The Jacobian dc/dx at ``x`` (N, n), shape (N n, N n), rows and columns agent-major.
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let jac = self.inner.coupling_jacobian(&self.state(x, "x")?)?;
+        let m = jac.nrows();
+        // nalgebra is column-major: the transpose's storage is the row-major matrix.
+        conv::to_array2(py, jac.transpose().as_slice().to_vec(), m, m)
+    }
+
+    /// Rigidity at ``positions``: dict with rank, needed_rank, rigid, minimally_rigid, n_edges,
+    /// n_agents, n_dims.
+    fn rigidity<'py>(
+        &self,
+        py: Python<'py>,
+        positions: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let x = self.state(positions, "positions")?;
+        report_to_dict(py, &core::rigidity_report(&self.inner, &x)?)
+    }
+
+    /// Laman's count for the graph as a plane framework: dict with n_edges, needed_edges,
+    /// independent, first_redundant_edge (or None), laman.
+    fn laman<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = core::laman(&self.inner);
+        let d = PyDict::new(py);
+        d.set_item("n_edges", r.n_edges)?;
+        d.set_item("needed_edges", r.needed_edges)?;
+        d.set_item("independent", r.independent)?;
+        d.set_item("first_redundant_edge", r.first_redundant_edge)?;
+        d.set_item("laman", r.laman)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Formation(n_agents={}, n_dims={}, n_edges={})",
+            self.inner.n_agents(),
+            self.inner.n_dims(),
+            self.inner.edges().len()
+        )
+    }
+}
+
+/// A minimally rigid edge set for ``positions`` (N, n) by Henneberg type-I steps, as a list of
+/// pairs ``(i, j)``, ``i < j``. Raises RigidityError where none exists (e.g. all collinear in 2-D).
+#[pyfunction]
+fn henneberg_edges(positions: &Bound<'_, PyAny>) -> PyResult<Vec<(usize, usize)>> {
+    let (p, dims) = self::positions(positions, "positions", None, None)?;
+    Ok(core::henneberg_edges(&p, dims)?)
+}
+
+fn stability_name(s: Stability) -> &'static str {
+    match s {
+        Stability::Stable => "stable",
+        Stability::Marginal => "marginal",
+        Stability::Saddle => "saddle",
+        Stability::Unstable => "unstable",
+    }
+}
+
+fn equilibrium_to_dict<'py>(
+    py: Python<'py>,
+    e: Equilibrium,
+    f: &core::Formation,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "position",
+        conv::to_array2(py, e.position, f.n_agents(), f.n_dims())?,
+    )?;
+    d.set_item("residual", e.residual)?;
+    d.set_item("iterations", e.iterations)?;
+    d.set_item("is_desired", e.is_desired)?;
+    d.set_item("at_goal", e.at_goal)?;
+    d.set_item("formation_error", e.formation_error)?;
+    let eig: Vec<Complex64> = e
+        .eigenvalues
+        .iter()
+        .map(|l| Complex64::new(l.re, l.im))
+        .collect();
+    d.set_item("eigenvalues", PyArray1::from_vec(py, eig))?;
+    d.set_item("stability", stability_name(e.stability))?;
+    Ok(d)
+}
+
+/// Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), found by Newton
+/// from ``starts`` (shape (K, N, n) or (N, n)) or, when ``None``, from ``n_starts`` seeded
+/// samples around ``goals`` (N, n). Gains are scalars for all agents and DoFs. Returns a list of
+/// dicts: position (N, n), residual, iterations, is_desired, at_goal, formation_error,
+/// eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
+/// 'saddle', 'unstable'). Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (formation, goals, starts=None, n_starts=64, seed=0, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=100))]
+#[allow(clippy::too_many_arguments)]
+fn equilibria<'py>(
+    py: Python<'py>,
+    formation: &PyFormation,
+    goals: &Bound<'py, PyAny>,
+    starts: Option<&Bound<'py, PyAny>>,
+    n_starts: usize,
+    seed: u64,
+    margin: f64,
+    alpha: f64,
+    beta: f64,
+    kappa: f64,
+    tau: f64,
+    tol: f64,
+    max_iter: usize,
+) -> PyResult<Bound<'py, PyList>> {
+    let f = &formation.inner;
+    let g = formation.state(goals, "goals")?;
+    let starts = match starts {
+        None => eq::sampled_starts(&g, f.n_dims(), n_starts, margin, seed)?,
+        Some(s) => {
+            let (v, shape) = conv::array(s, "starts")?;
+            let (n, d) = (f.n_agents(), f.n_dims());
+            let ok = matches!(shape.as_slice(), [k, a, b] if *k > 0 && *a == n && *b == d)
+                || shape.as_slice() == [n, d];
+            if !ok {
+                return Err(invalid(
+                    "starts",
+                    format!("shape (K, {n}, {d}) or ({n}, {d})"),
+                    format!(
+                        "shape ({})",
+                        shape
+                            .iter()
+                            .map(|d| d.to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+            v
+        }
+    };
+    let gains = Gains {
+        alpha,
+        beta,
+        kappa,
+        tau,
+    };
+    let options = SolverOptions {
+        tol,
+        max_iter,
+        ..SolverOptions::default()
+    };
+    let found = py.detach(|| eq::find_equilibria(f, &g, &starts, &gains, &options))?;
+    let out = PyList::empty(py);
+    for e in found {
+        out.append(equilibrium_to_dict(py, e, f)?)?;
+    }
+    Ok(out)
+}
+
+/// Adds `Formation`, `henneberg_edges` and `equilibria` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFormation>()?;
+    m.add_function(wrap_pyfunction!(henneberg_edges, m)?)?;
+    m.add_function(wrap_pyfunction!(equilibria, m)?)?;
+    Ok(())
+}
