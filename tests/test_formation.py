@@ -34,7 +34,7 @@ def test_from_edges_stores_edges_with_i_below_j_and_lists_neighbours():
         ([(0, 1, 1.0, 1.0), (1, 0, 1.0, 1.0)], "edges[1]: expected each pair once"),
         ([(0, 1, 0.0, 1.0)], "edges[0].distance: expected a finite value > 0, got 0"),
         ([(0, 1, 1.0, float("nan"))], "edges[0].gain: expected a finite value > 0, got NaN"),
-        ([(0, -1, 1.0, 1.0)], "edges[0]: expected an agent index >= 0, got -1"),
+        ([(0, -1, 1.0, 1.0)], "edges[0]: expected a non-negative agent index, got -1"),
         ([(0, 1, 1.0)], "edges[0]: expected a tuple (i, j, d_ij, delta_ij)"),
         ([(0, 1, "far", 1.0)], "edges[0].distance: expected a number"),
     ],
@@ -44,6 +44,22 @@ def test_bad_edges_raise_invalid_argument_with_the_edge_named(edges, message):
         Formation.from_edges(3, 2, edges)
     assert str(info.value).startswith(message)
     assert isinstance(info.value, ValueError) and isinstance(info.value, CoopDmpError)
+
+
+def test_bad_counts_raise_invalid_argument():
+    with pytest.raises(InvalidArgumentError, match="n_agents: expected a non-negative agent count, got -2"):
+        Formation.from_edges(-2, 2, [])
+    with pytest.raises(InvalidArgumentError, match="n_agents: expected 1 to"):
+        Formation.from_edges(0, 2, [])
+    with pytest.raises(InvalidArgumentError, match="n_dims: expected 1, 2 or 3, got 4"):
+        Formation.from_edges(2, 4, [])
+    with pytest.raises(InvalidArgumentError, match="n_dims: expected a non-negative dimension, got -1"):
+        Formation.from_edges(2, -1, [])
+    with pytest.raises(InvalidArgumentError, match="edges: expected a sequence of"):
+        Formation.from_edges(2, 2, 5)
+    f = Formation.from_edges(2, 1, [(0, 1, 1.0, 1.0)])
+    with pytest.raises(InvalidArgumentError, match="i: expected a non-negative agent index, got -1"):
+        f.neighbours(-1)
 
 
 def test_from_positions_takes_distances_and_checks_rigidity():

@@ -26,11 +26,17 @@ pub struct PyFormation {
     inner: core::Formation,
 }
 
-fn agent_index(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+/// A count or index given as a Python int, so that a negative one is an InvalidArgumentError
+/// rather than pyo3's OverflowError.
+fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> {
     let value: i64 = obj
         .extract()
-        .map_err(|_| invalid(name, "an integer agent index", repr(obj)))?;
-    usize::try_from(value).map_err(|_| invalid(name, "an agent index >= 0", value))
+        .map_err(|_| invalid(name, format!("an integer {what}"), repr(obj)))?;
+    usize::try_from(value).map_err(|_| invalid(name, format!("a non-negative {what}"), value))
+}
+
+fn agent_index(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+    count(obj, name, "agent index")
 }
 
 fn repr(obj: &Bound<'_, PyAny>) -> String {
@@ -132,10 +138,11 @@ impl PyFormation {
     #[staticmethod]
     fn from_edges(
         n_agents: &Bound<'_, PyAny>,
-        n_dims: usize,
+        n_dims: &Bound<'_, PyAny>,
         edges: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let n_agents = agent_index(n_agents, "n_agents")?;
+        let n_agents = count(n_agents, "n_agents", "agent count")?;
+        let n_dims = count(n_dims, "n_dims", "dimension")?;
         let mut list = Vec::new();
         for (k, f) in tuples(edges, "edges", 4, "a tuple (i, j, d_ij, delta_ij)")?
             .iter()
