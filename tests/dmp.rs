@@ -408,3 +408,33 @@ fn bad_input_gives_errors_that_name_the_argument() {
     let e = per.set_omega(-1.0).unwrap_err();
     assert!(e.to_string().starts_with("omega"));
 }
+
+#[test]
+fn windowed_kernel_evaluation_equals_the_sum_over_all_kernels_bit_for_bit() {
+    use coopdmp::dmp::basis::{GaussianBasis, CUTOFF_EXPONENT};
+    for (w, s_min) in [(50usize, 0.01), (5, 0.01), (2, 0.5), (1, 0.3), (100, 1e-4)] {
+        let basis = GaussianBasis::new(w, s_min, 0.5).unwrap();
+        let weights: Vec<f64> = (0..w).map(|i| (i as f64 * 1.3).sin() * 10.0).collect();
+        for j in 0..=2000 {
+            let s = -0.1 + 1.3 * j as f64 / 2000.0;
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..w {
+                let d = s - basis.centres()[i];
+                let e = basis.widths()[i] * d * d;
+                if e < CUTOFF_EXPONENT {
+                    let psi = (-e).exp();
+                    num += weights[i] * psi;
+                    den += psi;
+                }
+            }
+            if den > 0.0 {
+                let full: f64 = num / den;
+                assert_eq!(
+                    basis.weighted_mean(s, &weights).to_bits(),
+                    full.to_bits(),
+                    "W={w} s={s}"
+                );
+            }
+        }
+    }
+}

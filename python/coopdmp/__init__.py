@@ -15,24 +15,34 @@ Conventions
 
 from coopdmp._core import (
     ConfigError,
+    CooperativeTeam,
     CoopDmpError,
     DiscreteDMP,
     DivergenceError,
+    Formation,
     InvalidArgumentError,
     PeriodicDMP,
     RigidityError,
     Rollout,
+    TeamRollout,
     __version__,
+    equilibria,
+    henneberg_edges,
 )
 
 __all__ = [
     "ConfigError",
+    "CooperativeTeam",
     "CoopDmpError",
     "DiscreteDMP",
     "DivergenceError",
+    "Formation",
     "InvalidArgumentError",
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
+    "TeamRollout",
     "__version__",
+    "equilibria",
+    "henneberg_edges",
 ]

@@ -173,6 +173,9 @@ pub struct Team<S: Shape> {
     c: Vec<f64>,
     extra: Vec<f64>,
     slow: Vec<f64>,
+    /// Forcing at the current state, reused by the next step's first evaluation (exact: same
+    /// inputs, same bits); refreshed by every mutation through `refresh_outputs`.
+    forcing: Vec<f64>,
     integ: Integrator,
     time: f64,
     steps: usize,
@@ -193,6 +196,8 @@ struct TeamOde<'a, S: Shape> {
     c: &'a mut [f64],
     extra: &'a mut [f64],
     slow: &'a mut [f64],
+    /// Forcing at the state the step starts from; used by the first derivative evaluation only.
+    first_forcing: Option<&'a [f64]>,
 }
 
 impl<S: Shape> TeamOde<'_, S> {
@@ -236,6 +241,7 @@ impl<S: Shape> OdeSystem for TeamOde<'_, S> {
         let (z, ph) = rest.split_at(len);
         let (dx, drest) = dy.split_at_mut(len);
         let (dz, dph) = drest.split_at_mut(len);
+        let cached = self.first_forcing.take();
         for (i, shape) in self.shapes.iter().enumerate() {
             let r = i * n..(i + 1) * n;
             agent_derivative(
@@ -247,6 +253,7 @@ impl<S: Shape> OdeSystem for TeamOde<'_, S> {
                 &ph[r.clone()],
                 &self.extra[r.clone()],
                 &self.slow[r.clone()],
+                cached.map(|f| &f[r.clone()]),
                 &mut dx[r.clone()],
                 &mut dz[r.clone()],
                 &mut dph[r.clone()],
@@ -342,6 +349,7 @@ impl<S: Shape> Team<S> {
             c: vec![0.0; len],
             extra: vec![0.0; len],
             slow: vec![0.0; len],
+            forcing: vec![0.0; len],
             integ: Integrator::new(exec.step, 3 * len)?,
             time: 0.0,
             steps: 0,
@@ -411,6 +419,7 @@ impl<S: Shape> Team<S> {
     pub fn set_goals(&mut self, goals: &[f64]) -> Result<()> {
         check::vector("goals", goals, self.goal.len())?;
         self.goal.copy_from_slice(goals);
+        self.refresh_outputs(None);
         Ok(())
     }
 
@@ -487,6 +496,7 @@ impl<S: Shape> Team<S> {
         let len = self.goal.len();
         check::vector("phases", phases, len)?;
         self.y[2 * len..].copy_from_slice(phases);
+        self.refresh_outputs(None);
         Ok(())
     }
 
@@ -535,6 +545,7 @@ impl<S: Shape> Team<S> {
             c: &mut self.c,
             extra: &mut self.extra,
             slow: &mut self.slow,
+            first_forcing: Some(&self.forcing),
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         self.steps += 1;
@@ -580,6 +591,7 @@ impl<S: Shape> Team<S> {
             c: &mut self.c,
             extra: &mut self.extra,
             slow: &mut self.slow,
+            first_forcing: None,
         };
         let len = self.goal.len();
         ode.inputs(&self.y[..len]);
@@ -589,6 +601,7 @@ impl<S: Shape> Team<S> {
             let tr = &self.trs[i];
             let (x, z, ph) = (self.y[m], self.y[len + m], self.y[2 * len + m]);
             let f = self.shapes[i].forcing(m % n, ph, self.goal[m], tr);
+            self.forcing[m] = f;
             self.vel[m] = (z + self.extra[m]) / tr.tau;
             self.acc[m] = (tr.alpha * (tr.beta * (self.goal[m] - x) - z) + f) / (tr.tau * tr.tau);
         }

@@ -44,6 +44,10 @@ pub struct GaussianBasis {
     widths: Vec<f64>,
     overlap: f64,
     s_min: f64,
+    /// Upper end of each kernel's support `b_i + sqrt(CUTOFF / h_i)`; decreasing in i.
+    upper: Vec<f64>,
+    /// Running minimum over `j <= i` of the lower ends `b_j - sqrt(CUTOFF / h_j)`; non-increasing.
+    lower_min: Vec<f64>,
 }
 
 impl GaussianBasis {
@@ -68,7 +72,7 @@ impl GaussianBasis {
         // exp(-h (delta/2)^2) = overlap  =>  h = -4 ln(overlap) / delta^2, delta the gap to the
         // next centre (the last kernel reuses its left gap; a single kernel spans the range).
         let ln_o = overlap.ln();
-        let widths = (0..w)
+        let widths: Vec<f64> = (0..w)
             .map(|i| {
                 let delta = if w == 1 {
                     1.0 - s_min
@@ -80,12 +84,34 @@ impl GaussianBasis {
                 -4.0 * ln_o / (delta * delta)
             })
             .collect();
+        let radius = |i: usize| (CUTOFF_EXPONENT / widths[i]).sqrt();
+        let upper = (0..w).map(|i| centres[i] + radius(i)).collect();
+        let mut lower_min = Vec::with_capacity(w);
+        let mut m = f64::INFINITY;
+        for i in 0..w {
+            m = m.min(centres[i] - radius(i));
+            lower_min.push(m);
+        }
         Ok(GaussianBasis {
             centres,
             widths,
             overlap,
             s_min,
+            upper,
+            lower_min,
         })
+    }
+
+    /// The index range that can hold kernels active at `s` (exponent below the cutoff). Kernels
+    /// outside it are below the cutoff for sure; inside it each is still tested, so evaluating only
+    /// this range gives bit for bit the same sums as evaluating all kernels.
+    #[inline]
+    fn window(&self, s: f64) -> std::ops::Range<usize> {
+        // upper is decreasing: kernels from `end` on end below s.
+        let end = self.upper.partition_point(|&u| u > s);
+        // lower_min is non-increasing: kernels before `start` all begin above s.
+        let start = self.lower_min.partition_point(|&l| l >= s);
+        start..end.max(start)
     }
 
     /// Number of kernels W.
@@ -125,7 +151,7 @@ impl GaussianBasis {
     pub fn weighted_mean(&self, s: f64, weights: &[f64]) -> f64 {
         let mut num = 0.0;
         let mut den = 0.0;
-        for i in 0..self.centres.len() {
+        for i in self.window(s) {
             let d = s - self.centres[i];
             let e = self.widths[i] * d * d;
             if e < CUTOFF_EXPONENT {

@@ -146,6 +146,7 @@ impl PeriodicDmp {
     pub fn set_amplitude(&mut self, r: &[f64]) -> Result<()> {
         check::vector("amplitude", r, self.n_dims())?;
         self.shape.amplitude.copy_from_slice(r);
+        self.refresh_outputs();
         Ok(())
     }
 

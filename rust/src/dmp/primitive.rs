@@ -36,6 +36,10 @@ pub struct Dmp<S: Shape> {
     acc: Vec<f64>,
     extra: Vec<f64>,
     slow: Vec<f64>,
+    /// Forcing at the current state, shared by the outputs and the first derivative evaluation of
+    /// the next step: one kernel evaluation per Euler step. Exact (same inputs, same bits) because
+    /// every mutation of the shape, goal or gains ends in `refresh_outputs`.
+    forcing: Vec<f64>,
     integ: Integrator,
     time: f64,
     steps: usize,
@@ -45,8 +49,9 @@ pub struct Dmp<S: Shape> {
 ///
 /// `extra[k]` is added to `z_k` in the velocity equation and the phase rate of DoF `k` is divided by
 /// `1 + slow[k]`; both are computed by the caller (feedback, coupling), already combined for the
-/// phase mode. All slices have length `n` (the agent's DoFs).
-#[allow(clippy::too_many_arguments)]
+/// phase mode. `forcing`, when given, holds the forcing at exactly these phases (computed for the
+/// outputs of the previous step), which saves the kernel evaluation. All slices have length `n`
+/// (the agent's DoFs).
 #[inline]
 pub fn agent_derivative<S: Shape>(
     shape: &S,
@@ -57,13 +62,17 @@ pub fn agent_derivative<S: Shape>(
     phase: &[f64],
     extra: &[f64],
     slow: &[f64],
+    forcing: Option<&[f64]>,
     dx: &mut [f64],
     dz: &mut [f64],
     dphase: &mut [f64],
 ) {
     let inv_tau = 1.0 / tr.tau;
     for k in 0..x.len() {
-        let f = shape.forcing(k, phase[k], goal[k], tr);
+        let f = match forcing {
+            Some(f) => f[k],
+            None => shape.forcing(k, phase[k], goal[k], tr),
+        };
         dz[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) * inv_tau;
         dx[k] = (z[k] + extra[k]) * inv_tau;
         dphase[k] = shape.phase_rate(phase[k], tr.tau, slow[k]);
@@ -87,6 +96,8 @@ struct SingleOde<'a, S: Shape> {
     measured: Option<&'a [f64]>,
     extra: &'a mut [f64],
     slow: &'a mut [f64],
+    /// Forcing at the state the step starts from; used by the first derivative evaluation only.
+    first_forcing: Option<&'a [f64]>,
 }
 
 impl<S: Shape> SingleOde<'_, S> {
@@ -121,8 +132,9 @@ impl<S: Shape> OdeSystem for SingleOde<'_, S> {
         let (z, ph) = rest.split_at(n);
         let (dx, drest) = dy.split_at_mut(n);
         let (dz, dph) = drest.split_at_mut(n);
+        let cached = self.first_forcing.take();
         agent_derivative(
-            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, dx, dz, dph,
+            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, cached, dx, dz, dph,
         );
     }
 
@@ -159,6 +171,7 @@ impl<S: Shape> Dmp<S> {
             acc: vec![0.0; n],
             extra: vec![0.0; n],
             slow: vec![0.0; n],
+            forcing: vec![0.0; n],
             integ,
             time: 0.0,
             steps: 0,
@@ -187,6 +200,7 @@ impl<S: Shape> Dmp<S> {
     pub fn set_transformation(&mut self, tr: Transformation) -> Result<()> {
         tr.validate()?;
         self.tr = tr;
+        self.refresh_outputs();
         Ok(())
     }
 
@@ -224,6 +238,7 @@ impl<S: Shape> Dmp<S> {
         check::len("weights", weights, len)?;
         check::all_finite("weights", weights)?;
         self.shape.weights_mut().copy_from_slice(weights);
+        self.refresh_outputs();
         Ok(())
     }
 
@@ -341,6 +356,7 @@ impl<S: Shape> Dmp<S> {
             measured,
             extra: &mut self.extra,
             slow: &mut self.slow,
+            first_forcing: Some(&self.forcing),
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         // Outputs at the new state: the extra term with the (held) measurement at the new x.
@@ -361,7 +377,9 @@ impl<S: Shape> Dmp<S> {
         Ok(())
     }
 
-    fn refresh_outputs(&mut self) {
+    /// Recomputes velocity, acceleration and the forcing cache at the current state. Every
+    /// mutation of the shape, goal or gains must end here so the cache stays exact.
+    pub(crate) fn refresh_outputs(&mut self) {
         let n = self.n_dims();
         let inv_tau = 1.0 / self.tr.tau;
         for k in 0..n {
@@ -369,6 +387,7 @@ impl<S: Shape> Dmp<S> {
             let z = self.y[n + k];
             let ph = self.y[2 * n + k];
             let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
+            self.forcing[k] = f;
             self.vel[k] = (z + self.extra[k]) * inv_tau;
             self.acc[k] =
                 (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f) * inv_tau * inv_tau;

@@ -354,7 +354,7 @@ macro_rules! dmp_pymethods {
 /// A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14).
 #[pyclass(module = "coopdmp._core")]
 pub struct DiscreteDMP {
-    inner: DiscreteDmp,
+    pub(super) inner: DiscreteDmp,
     tau_given: bool,
 }
 
@@ -498,7 +498,7 @@ dmp_pymethods!(DiscreteDMP, {
 /// A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi).
 #[pyclass(module = "coopdmp._core")]
 pub struct PeriodicDMP {
-    inner: PeriodicDmp,
+    pub(super) inner: PeriodicDmp,
     omega_given: bool,
 }
 

@@ -23,7 +23,7 @@ use crate::formation::{self as core, RigidityCheck};
 /// Build with :meth:`from_edges` or :meth:`from_positions`; immutable afterwards.
 #[pyclass(frozen, module = "coopdmp._core", name = "Formation")]
 pub struct PyFormation {
-    inner: core::Formation,
+    pub(super) inner: core::Formation,
 }
 
 /// A count or index given as a Python int, so that a negative one is an InvalidArgumentError

@@ -6,6 +6,7 @@ mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod team;
 
 use pyo3::prelude::*;
 
@@ -15,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     dmp::register(m)?;
     formation::register(m)?;
+    team::register(m)?;
     Ok(())
 }

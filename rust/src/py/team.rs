@@ -1,0 +1,432 @@
+//! `CooperativeTeam` and `TeamRollout`: conversion around [`crate::team`], no math.
+
+use super::conv;
+use super::dmp::{execution, DiscreteDMP, PeriodicDMP};
+use super::errors::invalid;
+use super::formation::PyFormation;
+use crate::dmp::{DiscreteShape, PeriodicShape};
+use crate::team::{Cooperation, Team, TeamRollout as CoreRollout};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+/// The record of a team rollout: ``t`` (T,), and ``x``, ``v``, ``a``, ``phase``, ``coupling`` of
+/// shape (T, n_agents, n_dims), float64.
+#[pyclass(frozen, module = "coopdmp._core")]
+pub struct TeamRollout {
+    /// Time of each sample (s), shape (T,).
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// Desired positions (m).
+    #[pyo3(get)]
+    x: Py<PyArray3<f64>>,
+    /// Desired velocities (m/s).
+    #[pyo3(get)]
+    v: Py<PyArray3<f64>>,
+    /// Accelerations of the transformation systems (m/s^2).
+    #[pyo3(get)]
+    a: Py<PyArray3<f64>>,
+    /// Phases.
+    #[pyo3(get)]
+    phase: Py<PyArray3<f64>>,
+    /// Cooperation terms c (m), eq (10).
+    #[pyo3(get)]
+    coupling: Py<PyArray3<f64>>,
+}
+
+#[pymethods]
+impl TeamRollout {
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+}
+
+fn to3<'py>(
+    py: Python<'py>,
+    v: Vec<f64>,
+    rows: usize,
+    agents: usize,
+    dims: usize,
+) -> PyResult<Py<PyArray3<f64>>> {
+    Ok(PyArray1::from_vec(py, v)
+        .reshape([rows, agents, dims])?
+        .unbind())
+}
+
+fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<TeamRollout> {
+    let (rows, na, nd) = (r.len(), r.n_agents, r.n_dims);
+    Ok(TeamRollout {
+        t: PyArray1::from_vec(py, r.t).unbind(),
+        x: to3(py, r.x, rows, na, nd)?,
+        v: to3(py, r.v, rows, na, nd)?,
+        a: to3(py, r.a, rows, na, nd)?,
+        phase: to3(py, r.phase, rows, na, nd)?,
+        coupling: to3(py, r.coupling, rows, na, nd)?,
+    })
+}
+
+pub(super) enum AnyTeam {
+    Discrete(Team<DiscreteShape>),
+    Periodic(Team<PeriodicShape>),
+}
+
+/// Runs `$body` with `$t` bound to the inner team of either kind.
+macro_rules! with_team {
+    ($team:expr, $t:ident => $body:expr) => {
+        match $team {
+            AnyTeam::Discrete($t) => $body,
+            AnyTeam::Periodic($t) => $body,
+        }
+    };
+}
+
+/// N robots x n DoFs of cooperative DMPs coupled by a formation (eqs 15-17).
+///
+/// ``dmps`` is a list of N fitted :class:`DiscreteDMP` or N :class:`PeriodicDMP` (one per agent, all
+/// with the formation's n_dims); ``formation`` a :class:`Formation`. ``kappa`` (eq 16) and ``eta``
+/// (eq 17, 1/m^2) default to Table I: 10 for discrete, 1 for periodic teams. ``sync`` (rad/(m^2 s))
+/// is the phase synchronisation of periodic agents (an extension; 0 = the paper's equations).
+#[pyclass(module = "coopdmp._core")]
+pub struct CooperativeTeam {
+    pub(super) inner: AnyTeam,
+    default_duration: f64,
+}
+
+impl CooperativeTeam {
+    fn shape2<'py>(&self, py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
+        conv::to_array2(py, v.to_vec(), na, nd)
+    }
+
+    fn flat(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+        let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
+        let (v, _, _) = conv::matrix(obj, name, Some(na), Some(nd))?;
+        Ok(v)
+    }
+
+    fn gains(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+        let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
+        if let Ok(g) = obj.extract::<f64>() {
+            return Ok(vec![g; na * nd]);
+        }
+        self.flat(obj, name)
+    }
+}
+
+#[pymethods]
+impl CooperativeTeam {
+    #[new]
+    #[pyo3(signature = (dmps, formation, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
+        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=1))]
+    fn new(
+        dmps: &Bound<'_, PyAny>,
+        formation: PyRef<'_, PyFormation>,
+        kappa: Option<f64>,
+        eta: Option<f64>,
+        sync: f64,
+        phase_mode: &str,
+        alpha_err: f64,
+        gamma_err: f64,
+        scheme: &str,
+        substeps: usize,
+    ) -> PyResult<Self> {
+        let items: Vec<Bound<'_, PyAny>> = dmps
+            .try_iter()
+            .map_err(|_| {
+                invalid(
+                    "dmps",
+                    "a list of DiscreteDMP or PeriodicDMP",
+                    "a non-iterable",
+                )
+            })?
+            .collect::<PyResult<_>>()?;
+        if items.is_empty() {
+            return Err(invalid("dmps", "at least one DMP", "an empty list"));
+        }
+        let exec = execution(phase_mode, alpha_err, gamma_err, scheme, substeps)?;
+        let f = formation.inner.clone();
+        let coop = |paper: Cooperation| Cooperation {
+            kappa: kappa.unwrap_or(paper.kappa),
+            eta: eta.unwrap_or(paper.eta),
+            sync,
+        };
+        if items[0].is_instance_of::<DiscreteDMP>() {
+            let mut list = Vec::with_capacity(items.len());
+            for (i, it) in items.iter().enumerate() {
+                let d = it.cast::<DiscreteDMP>().map_err(|_| {
+                    invalid(
+                        &format!("dmps[{i}]"),
+                        "a DiscreteDMP like dmps[0]",
+                        "another type",
+                    )
+                })?;
+                list.push(d.borrow().inner.clone());
+            }
+            let duration = list.iter().map(|d| d.duration()).fold(0.0, f64::max);
+            let team = Team::new(&list, f, coop(Cooperation::paper_discrete()), exec)?;
+            Ok(CooperativeTeam {
+                inner: AnyTeam::Discrete(team),
+                default_duration: duration,
+            })
+        } else if items[0].is_instance_of::<PeriodicDMP>() {
+            let mut list = Vec::with_capacity(items.len());
+            for (i, it) in items.iter().enumerate() {
+                let d = it.cast::<PeriodicDMP>().map_err(|_| {
+                    invalid(
+                        &format!("dmps[{i}]"),
+                        "a PeriodicDMP like dmps[0]",
+                        "another type",
+                    )
+                })?;
+                list.push(d.borrow().inner.clone());
+            }
+            let duration = list.iter().map(|d| d.period()).fold(0.0, f64::max);
+            let team = Team::new(&list, f, coop(Cooperation::paper_periodic()), exec)?;
+            Ok(CooperativeTeam {
+                inner: AnyTeam::Periodic(team),
+                default_duration: duration,
+            })
+        } else {
+            Err(invalid(
+                "dmps[0]",
+                "a DiscreteDMP or a PeriodicDMP",
+                "another type",
+            ))
+        }
+    }
+
+    /// 'discrete' or 'periodic'.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.inner {
+            AnyTeam::Discrete(_) => "discrete",
+            AnyTeam::Periodic(_) => "periodic",
+        }
+    }
+
+    /// Agents N.
+    #[getter]
+    fn n_agents(&self) -> usize {
+        with_team!(&self.inner, t => t.n_agents())
+    }
+
+    /// DoFs per agent n.
+    #[getter]
+    fn n_dims(&self) -> usize {
+        with_team!(&self.inner, t => t.n_dims())
+    }
+
+    /// Desired positions (m), shape (N, n).
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.positions()))
+    }
+
+    /// Desired velocities (m/s), shape (N, n).
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.velocities()))
+    }
+
+    /// Accelerations (m/s^2), shape (N, n).
+    #[getter]
+    fn accelerations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.accelerations()))
+    }
+
+    /// Phases, shape (N, n).
+    #[getter]
+    fn phases<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.phases()))
+    }
+
+    #[setter]
+    fn set_phases(&mut self, phases: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.flat(phases, "phases")?;
+        Ok(with_team!(&mut self.inner, t => t.set_phases(&v))?)
+    }
+
+    /// Cooperation terms c of the last step (m), shape (N, n), eq (10).
+    #[getter]
+    fn coupling<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.coupling()))
+    }
+
+    /// Goals (m), shape (N, n). Settable mid-run.
+    #[getter]
+    fn goals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.goals()))
+    }
+
+    #[setter]
+    fn set_goals(&mut self, goals: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.flat(goals, "goals")?;
+        Ok(with_team!(&mut self.inner, t => t.set_goals(&v))?)
+    }
+
+    /// kappa per agent and DoF (eq 16), shape (N, n). Settable with a scalar or an (N, n) array.
+    #[getter]
+    fn kappa<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.kappa()))
+    }
+
+    #[setter]
+    fn set_kappa(&mut self, k: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.gains(k, "kappa")?;
+        Ok(with_team!(&mut self.inner, t => t.set_kappa(&v))?)
+    }
+
+    /// eta per agent and DoF (eq 17, 1/m^2), shape (N, n). Settable like kappa.
+    #[getter]
+    fn eta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.eta()))
+    }
+
+    #[setter]
+    fn set_eta(&mut self, e: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.gains(e, "eta")?;
+        Ok(with_team!(&mut self.inner, t => t.set_eta(&v))?)
+    }
+
+    /// The phase synchronisation gain rho (rad/(m^2 s)).
+    #[getter]
+    fn sync(&self) -> f64 {
+        with_team!(&self.inner, t => t.sync())
+    }
+
+    /// The current cooperation scale in [0, 1].
+    #[getter]
+    fn cooperation(&self) -> f64 {
+        with_team!(&self.inner, t => t.cooperation())
+    }
+
+    /// Time since the last reset (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        with_team!(&self.inner, t => t.time())
+    }
+
+    /// Largest relative distance error of the desired positions over the edges.
+    #[getter]
+    fn formation_error(&self) -> PyResult<f64> {
+        Ok(with_team!(&self.inner, t => t.formation().formation_error(t.positions()))?)
+    }
+
+    /// Switch cooperation on or off (kappa, eta and sync scaled to 0), at once or linearly over
+    /// ``ramp`` seconds. The commanded position never jumps.
+    #[pyo3(signature = (on, ramp=0.0))]
+    fn set_cooperation(&mut self, on: bool, ramp: f64) -> PyResult<()> {
+        Ok(with_team!(&mut self.inner, t => t.set_cooperation(on, ramp))?)
+    }
+
+    /// Restart at ``starts`` (N, n) (default: the DMPs' starts) towards ``goals`` (default:
+    /// unchanged), at rest, phases and time reset.
+    #[pyo3(signature = (starts=None, goals=None))]
+    fn reset(
+        &mut self,
+        starts: Option<&Bound<'_, PyAny>>,
+        goals: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let s = starts.map(|v| self.flat(v, "starts")).transpose()?;
+        let g = goals.map(|v| self.flat(v, "goals")).transpose()?;
+        Ok(with_team!(&mut self.inner, t => t.reset(s.as_deref(), g.as_deref()))?)
+    }
+
+    /// Advance the whole team by ``dt`` seconds. With ``measured`` (N, n) the coupling comes from
+    /// those measured positions (execution, as in the paper's experiments); without, from the DMP
+    /// states (planning). Returns ``(positions, velocities, accelerations)``, each (N, n).
+    #[pyo3(signature = (dt=0.001, measured=None))]
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        dt: f64,
+        measured: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
+        let m = measured.map(|v| self.flat(v, "measured")).transpose()?;
+        with_team!(&mut self.inner, t => t.step(dt, m.as_deref()))?;
+        Ok((
+            self.shape2(py, with_team!(&self.inner, t => t.positions()))?,
+            self.shape2(py, with_team!(&self.inner, t => t.velocities()))?,
+            self.shape2(py, with_team!(&self.inner, t => t.accelerations()))?,
+        ))
+    }
+
+    /// Roll the team out in one Rust call with the GIL released: ``n_steps`` steps of ``dt`` (or
+    /// ``duration`` seconds; default the longest DMP's duration or period) with the coupling from
+    /// the DMP states, or one step per row of ``measured`` (T, N, n). Returns a
+    /// :class:`TeamRollout` with the current state first.
+    #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, measured=None))]
+    fn rollout(
+        &mut self,
+        py: Python<'_>,
+        dt: f64,
+        n_steps: Option<usize>,
+        duration: Option<f64>,
+        measured: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<TeamRollout> {
+        crate::integrate::check_dt(dt)?;
+        let (na, nd) = (self.n_agents(), self.n_dims());
+        if let Some(m) = measured {
+            if n_steps.is_some() || duration.is_some() {
+                return Err(invalid(
+                    "measured",
+                    "measured alone (its rows set the steps)",
+                    "measured with n_steps or duration",
+                ));
+            }
+            let (v, shape) = conv::array(m, "measured")?;
+            if shape.len() != 3 || shape[1] != na || shape[2] != nd {
+                return Err(invalid(
+                    "measured",
+                    format!("shape (T, {na}, {nd})"),
+                    format!("{shape:?}"),
+                ));
+            }
+            let inner = &mut self.inner;
+            let r = py.detach(|| with_team!(inner, t => t.rollout_measured(dt, &v)))?;
+            return rollout_to_py(py, r);
+        }
+        let steps = match (n_steps, duration) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "n_steps",
+                    "either n_steps or duration, not both",
+                    "both",
+                ))
+            }
+            (Some(n), None) => n,
+            (None, d) => {
+                let d = d.unwrap_or(self.default_duration);
+                if !(d.is_finite() && d >= 0.0) {
+                    return Err(invalid("duration", "a finite value >= 0 (s)", d));
+                }
+                (d / dt).round() as usize
+            }
+        };
+        if steps.saturating_mul(na * nd) > 500_000_000 {
+            return Err(invalid("n_steps", "a rollout of at most 5e8 values", steps));
+        }
+        let inner = &mut self.inner;
+        let r = py.detach(|| with_team!(inner, t => t.rollout(dt, steps)))?;
+        rollout_to_py(py, r)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "CooperativeTeam(kind='{}', n_agents={}, n_dims={})",
+            self.kind(),
+            self.n_agents(),
+            self.n_dims()
+        )
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<CooperativeTeam>()?;
+    m.add_class::<TeamRollout>()?;
+    Ok(())
+}
