@@ -5,6 +5,8 @@
 mod conv;
 mod dmp;
 mod errors;
+mod formation;
+mod team;
 
 use pyo3::prelude::*;
 
@@ -13,5 +15,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     dmp::register(m)?;
+    formation::register(m)?;
+    team::register(m)?;
     Ok(())
 }
