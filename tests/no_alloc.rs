@@ -1,0 +1,103 @@
+//! No heap allocation in the step path once a DMP or team is built: a counting global allocator
+//! counts the allocations made by this thread while it steps.
+
+use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution, PeriodicDmp, PeriodicParams};
+use coopdmp::formation::Formation;
+use coopdmp::integrate::Scheme;
+use coopdmp::team::{Cooperation, Team};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(Cell::get) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn allocations(f: impl FnOnce()) -> usize {
+    COUNT.with(|c| c.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    COUNT.with(Cell::get)
+}
+
+fn dmp(scheme: Scheme, start: &[f64], goal: &[f64]) -> DiscreteDmp {
+    let mut p = DiscreteParams {
+        n_dims: 3,
+        n_basis: 50,
+        ..DiscreteParams::default()
+    };
+    p.execution.step.scheme = scheme;
+    let mut d = DiscreteDmp::new(&p).unwrap();
+    let w: Vec<f64> = (0..150).map(|k| (k as f64 * 0.3).sin()).collect();
+    d.set_weights(&w).unwrap();
+    d.reset(Some(start), Some(goal), None).unwrap();
+    d
+}
+
+#[test]
+fn stepping_dmps_and_teams_never_allocates() {
+    for scheme in [Scheme::SemiImplicitEuler, Scheme::Rk4] {
+        let mut single = dmp(scheme, &[0.0; 3], &[1.0; 3]);
+        let measured = [0.1, 0.2, 0.3];
+        assert_eq!(
+            allocations(|| {
+                for _ in 0..1000 {
+                    single.step(1e-3, Some(&measured)).unwrap();
+                }
+            }),
+            0
+        );
+        let mut periodic = PeriodicDmp::new(&PeriodicParams::default()).unwrap();
+        assert_eq!(allocations(|| for _ in 0..1000 {
+            periodic.step(1e-3, None).unwrap();
+        }), 0);
+        let goals = [1.0, 0.0, 0.0, 1.0, 0.5, 0.0];
+        let formation = Formation::from_positions(&goals, 3, &[(0, 1)], 1.0).unwrap();
+        let mut exec = Execution::default();
+        exec.step.scheme = scheme;
+        let mut team = Team::new(
+            &[dmp(scheme, &[0.0; 3], &goals[..3]), dmp(scheme, &[0.0, 0.7, 0.0], &goals[3..])],
+            formation,
+            Cooperation::paper_discrete(),
+            exec,
+        )
+        .unwrap();
+        let meas = [0.0, 0.0, 0.0, 0.0, 0.6, 0.0];
+        assert_eq!(
+            allocations(|| {
+                for i in 0..1000 {
+                    if i == 500 {
+                        team.set_cooperation(false, 0.1).unwrap();
+                    }
+                    team.step(1e-3, None).unwrap();
+                    team.step(1e-3, Some(&meas)).unwrap();
+                }
+            }),
+            0
+        );
+    }
+}
