@@ -214,3 +214,6 @@ def test_divergence_is_reported_not_returned_as_nan():
     with pytest.raises(coopdmp.DivergenceError) as info:
         dmp.rollout(n_steps=100)
     assert info.value.step >= 1 and info.value.agent == 0
+    record = info.value.record  # the rows up to the last finite state
+    assert len(record) == info.value.step
+    assert np.all(np.isfinite(record.x))

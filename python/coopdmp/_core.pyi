@@ -24,6 +24,7 @@ class DivergenceError(CoopDmpError):
     agent: int
     what: str
     value: float
+    record: "Rollout | TeamRollout"  # set by rollouts: the rows up to the last finite state
 
 class FitReport(TypedDict):
     n_samples: int

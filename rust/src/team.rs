@@ -123,7 +123,8 @@ pub struct TeamRollout {
 }
 
 impl TeamRollout {
-    fn with_capacity(n_agents: usize, n_dims: usize, rows: usize) -> Self {
+    /// An empty record with room for `rows` rows.
+    pub fn with_capacity(n_agents: usize, n_dims: usize, rows: usize) -> Self {
         let m = n_agents * n_dims * rows;
         TeamRollout {
             n_agents,
@@ -610,14 +611,21 @@ impl<S: Shape> Team<S> {
     /// Runs `n_steps` steps of `dt` with the coupling from the DMP states, recording every row
     /// (`n_steps + 1`, the current state first).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<TeamRollout> {
-        check_dt(dt)?;
         let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, n_steps + 1);
-        self.record(&mut out);
+        self.rollout_into(dt, n_steps, &mut out)?;
+        Ok(out)
+    }
+
+    /// Like [`Team::rollout`], appending to `out`; on a divergence `out` keeps every row up to
+    /// the last finite state.
+    pub fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut TeamRollout) -> Result<()> {
+        check_dt(dt)?;
+        self.record(out);
         for _ in 0..n_steps {
             self.step_unchecked(dt, None)?;
-            self.record(&mut out);
+            self.record(out);
         }
-        Ok(out)
+        Ok(())
     }
 
     /// Runs one step per row of `measured` (`T x N n`, m), the coupling from those positions.

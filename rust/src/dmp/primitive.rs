@@ -397,21 +397,33 @@ impl<S: Shape> Dmp<S> {
     /// Runs `n_steps` steps of `dt` open loop from the current state and records every sample,
     /// the current one included (`n_steps + 1` rows).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<Rollout> {
+        let mut out = Rollout::with_capacity(self.n_dims(), n_steps + 1);
+        self.rollout_into(dt, n_steps, &mut out)?;
+        Ok(out)
+    }
+
+    /// Like [`Dmp::rollout`], appending to `out`. On a divergence `out` keeps every row up to the
+    /// last finite state, so the caller can inspect how it happened.
+    pub fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
         check_dt(dt)?;
         let n = self.n_dims();
-        let mut out = Rollout::with_capacity(n, n_steps + 1);
-        let t0 = self.time;
-        out.push(t0, self.position(), &self.vel, &self.acc, self.phase());
-        for i in 0..n_steps {
+        out.push(
+            self.time,
+            self.position(),
+            &self.vel,
+            &self.acc,
+            self.phase(),
+        );
+        for _ in 0..n_steps {
             self.step_unchecked(dt, None)?;
             out.push(
-                t0 + (i + 1) as f64 * dt,
+                self.time,
                 &self.y[..n],
                 &self.vel,
                 &self.acc,
                 &self.y[2 * n..],
             );
         }
-        Ok(out)
+        Ok(())
     }
 }

@@ -46,6 +46,28 @@ impl Rollout {
 
 use numpy::PyUntypedArrayMethods;
 
+/// Turns a rollout's result into Python: the record on success; on failure the core error, with
+/// the rows recorded up to it attached as the exception's ``record`` attribute.
+pub fn with_partial_record<R, T: pyo3::PyClass + Into<pyo3::PyClassInitializer<T>>>(
+    py: Python<'_>,
+    result: crate::Result<()>,
+    record: R,
+    convert: impl FnOnce(Python<'_>, R) -> PyResult<T>,
+) -> PyResult<T> {
+    match result {
+        Ok(()) => convert(py, record),
+        Err(e) => {
+            let err: PyErr = e.into();
+            if let Ok(partial) = convert(py, record) {
+                if let Ok(obj) = Py::new(py, partial) {
+                    let _ = err.value(py).setattr("record", obj);
+                }
+            }
+            Err(err)
+        }
+    }
+}
+
 pub fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<Rollout> {
     let rows = r.len();
     let n = r.n_dims;
@@ -344,8 +366,9 @@ macro_rules! dmp_pymethods {
                 return Err(invalid("n_steps", "at most 1e8 steps", steps));
             }
             let inner = &mut self.inner;
-            let r = py.detach(|| inner.rollout(dt, steps))?;
-            rollout_to_py(py, r)
+            let mut record = CoreRollout::with_capacity(inner.n_dims(), steps + 1);
+            let result = py.detach(|| inner.rollout_into(dt, steps, &mut record));
+            with_partial_record(py, result, record, rollout_to_py)
         }
         }
     };

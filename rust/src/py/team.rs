@@ -1,7 +1,7 @@
 //! `CooperativeTeam` and `TeamRollout`: conversion around [`crate::team`], no math.
 
 use super::conv;
-use super::dmp::{execution, DiscreteDMP, PeriodicDMP};
+use super::dmp::{execution, with_partial_record, DiscreteDMP, PeriodicDMP};
 use super::errors::invalid;
 use super::formation::PyFormation;
 use crate::dmp::{DiscreteShape, PeriodicShape};
@@ -411,8 +411,9 @@ impl CooperativeTeam {
             return Err(invalid("n_steps", "a rollout of at most 5e8 values", steps));
         }
         let inner = &mut self.inner;
-        let r = py.detach(|| with_team!(inner, t => t.rollout(dt, steps)))?;
-        rollout_to_py(py, r)
+        let mut record = CoreRollout::with_capacity(na, nd, steps + 1);
+        let result = py.detach(|| with_team!(inner, t => t.rollout_into(dt, steps, &mut record)));
+        with_partial_record(py, result, record, rollout_to_py)
     }
 
     fn __repr__(&self) -> String {
