@@ -1,0 +1,74 @@
+//! The rapier scene: one step of the beam scene (two impedance-driven end-effectors on a beam),
+//! and a whole Fig. 6 experiment (10 s at 1 kHz, the cooperative DMPs planning, the beam carried).
+
+use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
+use coopdmp::formation::Formation;
+use coopdmp::impedance::DesiredState;
+use coopdmp::scene::{run_experiment, BeamConfig, CouplingSource, Scene, SceneConfig, Timeline};
+use coopdmp::team::{Cooperation, Team};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+use std::hint::black_box;
+
+fn config() -> SceneConfig {
+    SceneConfig {
+        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        beam: Some(BeamConfig::default()),
+        ..SceneConfig::default()
+    }
+}
+
+/// The paper's pair (Table I), goals 5 cm wider than the beam so the plans violate the formation.
+fn team() -> Team<coopdmp::dmp::DiscreteShape> {
+    let dmp = |start: [f64; 2], goal: [f64; 2]| {
+        let mut d = DiscreteDmp::new(&DiscreteParams {
+            n_dims: 2,
+            n_basis: 50,
+            ..DiscreteParams::paper(2, 50)
+        })
+        .unwrap();
+        d.reset(Some(&start), Some(&goal), None).unwrap();
+        d
+    };
+    let formation = Formation::from_positions(&[0.6, 0.0, 0.6, 0.5], 2, &[(0, 1)], 1.0).unwrap();
+    Team::new(
+        &[dmp([0.0, 0.0], [0.6, 0.0]), dmp([0.0, 0.5], [0.6, 0.55])],
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap()
+}
+
+fn bench_scene(c: &mut Criterion) {
+    let cfg = config();
+    let desired = cfg.start.map(DesiredState::at_rest);
+    let mut scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
+    c.bench_function("scene_step_beam", |b| {
+        b.iter(|| {
+            if scene.steps() >= 50_000 {
+                scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
+            }
+            scene.step(black_box(&desired)).unwrap();
+        })
+    });
+    let mut group = c.benchmark_group("experiment");
+    group.sample_size(10);
+    group.bench_function("fig6_10s_beam_planned_coupling", |b| {
+        b.iter(|| {
+            let (records, _) = run_experiment(
+                config(),
+                Timeline::new(true),
+                team(),
+                CouplingSource::Planned,
+                10.0,
+            )
+            .unwrap();
+            black_box(records.len())
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_scene);
+criterion_main!(benches);
