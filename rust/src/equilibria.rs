@@ -110,9 +110,23 @@ impl SolverOptions {
         if self.max_iter == 0 {
             return Err(Error::invalid("max_iter", "at least 1", 0));
         }
+        if self.max_iter > MAX_ITER {
+            return Err(Error::invalid(
+                "max_iter",
+                format!("at most {MAX_ITER} (MAX_ITER)"),
+                self.max_iter,
+            ));
+        }
         Ok(())
     }
 }
+
+/// The most Newton iterations per start (Newton converges in tens where it converges at all):
+/// a bound so that a mistyped count is an error, not a hang.
+pub const MAX_ITER: usize = 10_000;
+
+/// The most starts one search may run, for the same reason.
+pub const MAX_STARTS: usize = 100_000;
 
 /// Local stability of an equilibrium from the eigenvalues `lambda` of the linearised `(z, x)`
 /// system.
@@ -229,7 +243,14 @@ pub fn find_equilibria(
             format!("length {}", starts.len()),
         ));
     }
-    check::all_finite("starts", starts)?;
+    check::all_bounded("starts", starts)?;
+    if starts.len() / m > MAX_STARTS {
+        return Err(Error::invalid(
+            "starts",
+            format!("at most {MAX_STARTS} starts (MAX_STARTS)"),
+            starts.len() / m,
+        ));
+    }
     let scale = length_scale(formation, goals);
     let mut found: Vec<Equilibrium> = Vec::new();
     for start in starts.chunks_exact(m) {
@@ -264,7 +285,21 @@ pub fn sampled_starts(
     seed: u64,
 ) -> Result<Vec<f64>> {
     check::non_negative("margin", margin)?;
-    check::all_finite("goals", goals)?;
+    if margin > crate::integrate::MAX_STATE {
+        return Err(Error::invalid(
+            "margin",
+            "a value <= 1e12 m (MAX_STATE)",
+            margin,
+        ));
+    }
+    if count > MAX_STARTS {
+        return Err(Error::invalid(
+            "count",
+            format!("at most {MAX_STARTS} starts (MAX_STARTS)"),
+            count,
+        ));
+    }
+    check::all_bounded("goals", goals)?;
     if n_dims == 0 || goals.is_empty() || goals.len() % n_dims != 0 {
         return Err(Error::invalid(
             "goals",

@@ -167,4 +167,26 @@ pub mod check {
         self::len(name, values, len)?;
         all_finite(name, values)
     }
+
+    /// Every entry is finite and within the state bound [`crate::integrate::MAX_STATE`]; the
+    /// message names the first bad index (non-finite values get the plain "a finite value").
+    pub fn all_bounded(name: &str, values: &[f64]) -> Result<()> {
+        all_finite(name, values)?;
+        let max = crate::integrate::MAX_STATE;
+        match values.iter().position(|v| v.abs() > max) {
+            None => Ok(()),
+            Some(i) => Err(Error::invalid(
+                format!("{name}[{i}]"),
+                format!("a value with |v| <= {max:e} (MAX_STATE)"),
+                values[i],
+            )),
+        }
+    }
+
+    /// Length `len`, all finite and within [`crate::integrate::MAX_STATE`]: anything that enters a
+    /// DMP or team state (starts, goals, measured positions, phases).
+    pub fn state_vector(name: &str, values: &[f64], len: usize) -> Result<()> {
+        self::len(name, values, len)?;
+        all_bounded(name, values)
+    }
 }

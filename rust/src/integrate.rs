@@ -14,6 +14,26 @@
 
 use crate::error::{check, Error, Result};
 
+/// The bound every DMP and team state entry must stay within: positions and scaled velocities
+/// `z` in m, phases in rad (discrete phases stay in [0, 1]). 1e12 m is far beyond any workspace
+/// (and a periodic phase at 1 rad/s reaches it after 30 000 years), yet far below where f64
+/// arithmetic on the state overflows. A step that leaves it (or produces a non-finite value)
+/// stops with [`Error::Divergence`]; inputs that would put the state outside it (starts, goals,
+/// measured positions, phases) are rejected as invalid arguments.
+pub const MAX_STATE: f64 = 1e12;
+
+/// The most sub-steps per step: a bound so that a mistyped count is an error, not a hang
+/// (a 1 kHz loop with 1000 sub-steps integrates at 1 MHz already).
+pub const MAX_SUBSTEPS: usize = 1000;
+
+/// Index of the first entry of `y` that is non-finite or beyond [`MAX_STATE`]: one comparison per
+/// value (`!(|v| <= MAX)` is also true for NaN).
+#[inline]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // deliberately true for NaN: that is the point
+pub fn first_out_of_bounds(y: &[f64]) -> Option<usize> {
+    y.iter().position(|v| !(v.abs() <= MAX_STATE))
+}
+
 /// Fixed-step integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum Scheme {
@@ -81,10 +101,17 @@ impl Default for StepConfig {
 }
 
 impl StepConfig {
-    /// Checks `substeps >= 1`.
+    /// Checks `1 <= substeps <= MAX_SUBSTEPS`.
     pub fn validate(&self) -> Result<()> {
         if self.substeps == 0 {
             return Err(Error::invalid("substeps", "an integer >= 1", 0));
+        }
+        if self.substeps > MAX_SUBSTEPS {
+            return Err(Error::invalid(
+                "substeps",
+                format!("an integer <= {MAX_SUBSTEPS} (MAX_SUBSTEPS)"),
+                self.substeps,
+            ));
         }
         Ok(())
     }

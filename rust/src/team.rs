@@ -34,12 +34,13 @@
 //! linearly over a ramp. The commanded position is the integrated state, so it never jumps; with a
 //! ramp the commanded velocity does not jump either.
 
+use crate::dmp::check_record_size;
 use crate::dmp::{
     agent_derivative, combine_slowing, Dmp, Execution, PhaseMode, Shape, Transformation,
 };
 use crate::error::{check, Error, Result};
 use crate::formation::Formation;
-use crate::integrate::{check_dt, Integrator, OdeSystem};
+use crate::integrate::{check_dt, first_out_of_bounds, Integrator, OdeSystem};
 
 /// Cooperation weights of eqs (16)-(17), the same for every agent and DoF (Table I); per-DoF
 /// values can be set with [`Team::set_kappa`] and [`Team::set_eta`].
@@ -384,10 +385,10 @@ impl<S: Shape> Team<S> {
     pub fn reset(&mut self, starts: Option<&[f64]>, goals: Option<&[f64]>) -> Result<()> {
         let len = self.goal.len();
         if let Some(s) = starts {
-            check::vector("starts", s, len)?;
+            check::state_vector("starts", s, len)?;
         }
         if let Some(g) = goals {
-            check::vector("goals", g, len)?;
+            check::state_vector("goals", g, len)?;
         }
         if let Some(s) = starts {
             self.start.copy_from_slice(s);
@@ -418,7 +419,7 @@ impl<S: Shape> Team<S> {
 
     /// Changes the goals mid-run (flat `N n`).
     pub fn set_goals(&mut self, goals: &[f64]) -> Result<()> {
-        check::vector("goals", goals, self.goal.len())?;
+        check::state_vector("goals", goals, self.goal.len())?;
         self.goal.copy_from_slice(goals);
         self.refresh_outputs(None);
         Ok(())
@@ -495,7 +496,7 @@ impl<S: Shape> Team<S> {
     /// Sets the phases (flat `N n`, finite), e.g. to start periodic agents out of phase.
     pub fn set_phases(&mut self, phases: &[f64]) -> Result<()> {
         let len = self.goal.len();
-        check::vector("phases", phases, len)?;
+        check::state_vector("phases", phases, len)?;
         self.y[2 * len..].copy_from_slice(phases);
         self.refresh_outputs(None);
         Ok(())
@@ -560,15 +561,24 @@ impl<S: Shape> Team<S> {
             };
         }
         self.refresh_outputs(measured);
-        if let Some(idx) = self.y.iter().position(|v| !v.is_finite()) {
-            let len = self.goal.len();
-            let what = ["x", "z", "phase"][idx / len];
-            let m = idx % len;
+        // The state within MAX_STATE, and the outputs (velocities, accelerations, coupling)
+        // finite: huge gains can overflow them while the state is still bounded.
+        let len = self.goal.len();
+        let finite = |name: &'static str, v: &[f64]| {
+            let m = v.iter().position(|x| !x.is_finite())?;
+            Some((name, m, v[m]))
+        };
+        let bad = first_out_of_bounds(&self.y)
+            .map(|idx| (["x", "z", "phase"][idx / len], idx % len, self.y[idx]))
+            .or_else(|| finite("v", &self.vel))
+            .or_else(|| finite("a", &self.acc))
+            .or_else(|| finite("c", &self.c));
+        if let Some((what, m, value)) = bad {
             return Err(Error::Divergence {
                 step: self.steps,
                 agent: m / self.n_dims,
                 what: format!("{what}[{}]", m % self.n_dims),
-                value: self.y[idx],
+                value,
             });
         }
         Ok(())
@@ -610,8 +620,11 @@ impl<S: Shape> Team<S> {
 
     /// Runs `n_steps` steps of `dt` with the coupling from the DMP states, recording every row
     /// (`n_steps + 1`, the current state first).
+    /// The record is bounded by [`crate::dmp::MAX_RECORD_VALUES`] (an error before any step).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<TeamRollout> {
-        let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, n_steps + 1);
+        check_dt(dt)?;
+        let rows = check_record_size(n_steps, self.record_width())?;
+        let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, rows);
         self.rollout_into(dt, n_steps, &mut out)?;
         Ok(out)
     }
@@ -639,8 +652,9 @@ impl<S: Shape> Team<S> {
                 format!("{} values", measured.len()),
             ));
         }
-        check::all_finite("measured", measured)?;
+        check::all_bounded("measured", measured)?;
         let rows = measured.len() / len;
+        check_record_size(rows, self.record_width())?;
         let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, rows + 1);
         self.record(&mut out);
         for row in measured.chunks(len) {
@@ -648,6 +662,11 @@ impl<S: Shape> Team<S> {
             self.record(&mut out);
         }
         Ok(out)
+    }
+
+    /// Values per recorded row: the time and five `N n` arrays.
+    pub fn record_width(&self) -> usize {
+        1 + 5 * self.goal.len()
     }
 
     fn record(&self, out: &mut TeamRollout) {

@@ -24,9 +24,19 @@ fn check_overlap(overlap: f64) -> Result<f64> {
     }
 }
 
+/// The most kernels per DoF: far above the usual 20-100, and small enough that the ridge
+/// regression's `W x W` normal matrix (8 MB at 1000) is never an allocation that aborts.
+pub const MAX_BASIS: usize = 1000;
+
 fn check_n_basis(n_basis: usize) -> Result<usize> {
     if n_basis == 0 {
         Err(Error::invalid("n_basis", "an integer >= 1", 0))
+    } else if n_basis > MAX_BASIS {
+        Err(Error::invalid(
+            "n_basis",
+            format!("an integer <= {MAX_BASIS} (MAX_BASIS)"),
+            n_basis,
+        ))
     } else {
         Ok(n_basis)
     }

@@ -71,12 +71,7 @@ impl DiscreteParams {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        if self.n_dims == 0 {
-            return Err(Error::invalid("n_dims", "an integer >= 1", 0));
-        }
-        if self.n_basis == 0 {
-            return Err(Error::invalid("n_basis", "an integer >= 1", 0));
-        }
+        super::params::check_sizes(self.n_dims, self.n_basis)?;
         self.transformation.validate()?;
         check::positive("gamma", self.gamma)?;
         self.execution.validate()
@@ -158,7 +153,16 @@ impl DiscreteDmp {
     /// its own `x0` and `g` in the target forcing, so the demonstrations may start and end in
     /// different places; the DMP's start and goal become their means, and the state is reset
     /// there with the mean initial velocity.
+    ///
+    /// A fit that fails leaves the DMP exactly as it was (it runs on a copy).
     pub fn fit(&mut self, demos: &[Demo], opts: &FitOptions) -> Result<FitReport> {
+        let mut trial = self.clone();
+        let report = trial.fit_in_place(demos, opts)?;
+        *self = trial;
+        Ok(report)
+    }
+
+    fn fit_in_place(&mut self, demos: &[Demo], opts: &FitOptions) -> Result<FitReport> {
         let n = self.n_dims();
         let w = self.n_basis();
         check_demos(demos, n, w)?;
@@ -266,6 +270,17 @@ pub(crate) fn check_demos(demos: &[Demo], n: usize, w: usize) -> Result<()> {
         }
     }
     let rows: usize = demos.iter().map(Demo::len).sum();
+    // The regression's design holds rows x W features twice; keep it a bounded allocation.
+    if rows.saturating_mul(w) > crate::formation::MAX_DENSE_ENTRIES {
+        return Err(Error::invalid(
+            "demos",
+            format!(
+                "at most {} samples in all x n_basis",
+                crate::formation::MAX_DENSE_ENTRIES
+            ),
+            format!("{rows} samples x {w} kernels"),
+        ));
+    }
     if rows < w {
         return Err(Error::invalid(
             "demos",

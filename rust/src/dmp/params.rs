@@ -3,6 +3,35 @@
 use crate::error::{check, Error, Result};
 use crate::integrate::StepConfig;
 
+/// Checks the sizes of a DMP: `n_dims >= 1`, `1 <= n_basis <= MAX_BASIS`, and the weight matrix
+/// `n_dims x n_basis` within [`crate::formation::MAX_DENSE_ENTRIES`] (so a mistyped count is an
+/// error, not an allocation that aborts the process).
+pub(crate) fn check_sizes(n_dims: usize, n_basis: usize) -> Result<()> {
+    use super::basis::MAX_BASIS;
+    use crate::formation::MAX_DENSE_ENTRIES;
+    if n_dims == 0 {
+        return Err(Error::invalid("n_dims", "an integer >= 1", 0));
+    }
+    if n_basis == 0 {
+        return Err(Error::invalid("n_basis", "an integer >= 1", 0));
+    }
+    if n_basis > MAX_BASIS {
+        return Err(Error::invalid(
+            "n_basis",
+            format!("an integer <= {MAX_BASIS} (MAX_BASIS)"),
+            n_basis,
+        ));
+    }
+    if n_dims.saturating_mul(n_basis) > MAX_DENSE_ENTRIES {
+        return Err(Error::invalid(
+            "n_dims",
+            format!("n_dims * n_basis <= {MAX_DENSE_ENTRIES}"),
+            format!("{n_dims} x {n_basis}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Which discrete DMP formulation the transformation system uses. All three share
 /// `tau z' = alpha (beta (g - x) - z) + forcing`, `tau x' = z` (eqs 1-2); they differ in the forcing.
 /// With `F(s) = s sum w psi / sum psi` (eq 3):

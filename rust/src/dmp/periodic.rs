@@ -7,7 +7,7 @@ use super::learn::{self, Demo, Design, Regression};
 use super::params::{Execution, Transformation};
 use super::primitive::Dmp;
 use super::shape::PeriodicShape;
-use crate::error::{check, Error, Result};
+use crate::error::{check, Result};
 
 /// A periodic DMP over n DoFs.
 pub type PeriodicDmp = Dmp<PeriodicShape>;
@@ -63,12 +63,7 @@ impl PeriodicParams {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        if self.n_dims == 0 {
-            return Err(Error::invalid("n_dims", "an integer >= 1", 0));
-        }
-        if self.n_basis == 0 {
-            return Err(Error::invalid("n_basis", "an integer >= 1", 0));
-        }
+        super::params::check_sizes(self.n_dims, self.n_basis)?;
         self.transformation().validate()?;
         self.execution.validate()
     }
@@ -159,7 +154,16 @@ impl PeriodicDmp {
     /// point of the cycle, one or more cycles long). The baseline `g` becomes the mean of the
     /// demonstrations, the amplitude 1, and the state is reset to the first sample of the first
     /// demonstration with its velocity at phase 0.
+    ///
+    /// A fit that fails leaves the DMP exactly as it was (it runs on a copy).
     pub fn fit(&mut self, demos: &[Demo], opts: &PeriodicFitOptions) -> Result<FitReport> {
+        let mut trial = self.clone();
+        let report = trial.fit_in_place(demos, opts)?;
+        *self = trial;
+        Ok(report)
+    }
+
+    fn fit_in_place(&mut self, demos: &[Demo], opts: &PeriodicFitOptions) -> Result<FitReport> {
         let n = self.n_dims();
         let w = self.n_basis();
         check_demos(demos, n, w)?;

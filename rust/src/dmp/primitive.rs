@@ -19,7 +19,7 @@ use super::params::{Execution, PhaseMode, Transformation};
 use super::rollout::Rollout;
 use super::shape::Shape;
 use crate::error::{check, Error, Result};
-use crate::integrate::{check_dt, Integrator, OdeSystem};
+use crate::integrate::{check_dt, first_out_of_bounds, Integrator, OdeSystem};
 
 /// One robot's DMPs over `n_dims` DoFs. See [`super::DiscreteDmp`] and [`super::PeriodicDmp`].
 #[derive(Debug, Clone)]
@@ -249,7 +249,7 @@ impl<S: Shape> Dmp<S> {
 
     /// Changes the goal, also mid-movement; the state is kept, so the DMP bends towards it.
     pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
-        check::vector("goal", goal, self.n_dims())?;
+        check::state_vector("goal", goal, self.n_dims())?;
         self.goal.copy_from_slice(goal);
         self.refresh_outputs();
         Ok(())
@@ -266,13 +266,13 @@ impl<S: Shape> Dmp<S> {
     ) -> Result<()> {
         let n = self.n_dims();
         if let Some(s) = start {
-            check::vector("y0", s, n)?;
+            check::state_vector("y0", s, n)?;
         }
         if let Some(g) = goal {
-            check::vector("goal", g, n)?;
+            check::state_vector("goal", g, n)?;
         }
         if let Some(v) = velocity {
-            check::vector("velocity", v, n)?;
+            check::state_vector("velocity", v, n)?;
         }
         if let Some(s) = start {
             self.start.copy_from_slice(s);
@@ -342,7 +342,7 @@ impl<S: Shape> Dmp<S> {
     pub fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
         check_dt(dt)?;
         if let Some(m) = measured {
-            check::vector("measured", m, self.n_dims())?;
+            check::state_vector("measured", m, self.n_dims())?;
         }
         self.step_unchecked(dt, measured)
     }
@@ -364,14 +364,25 @@ impl<S: Shape> Dmp<S> {
         self.steps += 1;
         self.time += dt;
         self.refresh_outputs();
-        if let Some(i) = self.y.iter().position(|v| !v.is_finite()) {
-            let n = self.n_dims();
-            let what = ["x", "z", "phase"][i / n];
+        // The state within MAX_STATE, and the outputs finite (a huge gain can overflow them
+        // while the state is still bounded): one comparison per value.
+        let n = self.n_dims();
+        let bad = first_out_of_bounds(&self.y)
+            .map(|i| (["x", "z", "phase"][i / n], i % n, self.y[i]))
+            .or_else(|| {
+                let k = self.vel.iter().position(|v| !v.is_finite())?;
+                Some(("v", k, self.vel[k]))
+            })
+            .or_else(|| {
+                let k = self.acc.iter().position(|v| !v.is_finite())?;
+                Some(("a", k, self.acc[k]))
+            });
+        if let Some((what, k, value)) = bad {
             return Err(Error::Divergence {
                 step: self.steps,
                 agent: 0,
-                what: format!("{what}[{}]", i % n),
-                value: self.y[i],
+                what: format!("{what}[{k}]"),
+                value,
             });
         }
         Ok(())
@@ -396,8 +407,11 @@ impl<S: Shape> Dmp<S> {
 
     /// Runs `n_steps` steps of `dt` open loop from the current state and records every sample,
     /// the current one included (`n_steps + 1` rows).
+    /// The record is bounded by [`super::MAX_RECORD_VALUES`] (an error beyond it, before any step).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<Rollout> {
-        let mut out = Rollout::with_capacity(self.n_dims(), n_steps + 1);
+        check_dt(dt)?;
+        let rows = super::check_record_size(n_steps, 1 + 4 * self.n_dims())?;
+        let mut out = Rollout::with_capacity(self.n_dims(), rows);
         self.rollout_into(dt, n_steps, &mut out)?;
         Ok(out)
     }

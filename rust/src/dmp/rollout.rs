@@ -1,5 +1,29 @@
 //! The record of a rollout: flat row-major `(T, n)` arrays, ready to hand to numpy.
 
+use crate::error::{Error, Result};
+
+/// The most values (f64, all arrays of a record together) one rollout may record: 2^28, 2 GiB.
+/// A record is allocated up front, so a mistyped step count must be an error rather than an
+/// allocation that aborts the process or a run of hours; longer runs are several rollouts (or
+/// `rollout_into` on a buffer the caller owns).
+pub const MAX_RECORD_VALUES: usize = 1 << 28;
+
+/// Checks that a record of `n_steps + 1` rows of `per_row` values stays within
+/// [`MAX_RECORD_VALUES`] and returns the number of rows.
+pub fn check_record_size(n_steps: usize, per_row: usize) -> Result<usize> {
+    let rows = n_steps.checked_add(1);
+    match rows.and_then(|r| r.checked_mul(per_row)) {
+        Some(total) if total <= MAX_RECORD_VALUES => Ok(n_steps + 1),
+        _ => Err(Error::invalid(
+            "n_steps",
+            format!(
+                "a rollout of at most {MAX_RECORD_VALUES} recorded values (MAX_RECORD_VALUES, 2 GiB; {per_row} per step here), or several rollouts"
+            ),
+            format!("{n_steps} steps"),
+        )),
+    }
+}
+
 /// Samples of a rollout, `len()` rows of `n_dims` columns each.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Rollout {

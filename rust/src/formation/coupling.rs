@@ -25,7 +25,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::error::{check, Result};
+use crate::error::{check, Error, Result};
 
 use super::graph::{check_dense, Formation};
 
@@ -71,6 +71,7 @@ impl Formation {
         self.check_positions("x", x)?;
         let mut out = vec![0.0; self.state_len()];
         self.coupling_into(x, &mut out)?;
+        finite_result("coupling", &out)?;
         Ok(out)
     }
 
@@ -79,14 +80,16 @@ impl Formation {
     pub fn potential(&self, x: &[f64]) -> Result<f64> {
         self.check_positions("x", x)?;
         let n = self.n_dims();
-        Ok(self
+        let p = self
             .edges()
             .iter()
             .map(|e| {
                 let r = distance(&x[e.i * n..][..n], &x[e.j * n..][..n]);
                 0.5 * e.gain * (r - e.distance).powi(2)
             })
-            .sum())
+            .sum();
+        finite_result("potential", &[p])?;
+        Ok(p)
     }
 
     /// The largest relative distance error `max_edges |(|x_i - x_j| - d_ij)| / d_ij`, the
@@ -139,7 +142,21 @@ impl Formation {
                 }
             }
         }
+        finite_result("coupling Jacobian", jac.as_slice())?;
         Ok(jac)
+    }
+}
+
+/// Positions are bounded by `MAX_STATE` and distances too, so only gains beyond about 1e290
+/// can overflow a result: an error naming them rather than a silent inf or NaN.
+fn finite_result(what: &str, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(v) => Err(Error::invalid(
+            "gains",
+            format!("edge gains small enough for a finite {what}"),
+            format!("{what} {v}"),
+        )),
     }
 }
 

@@ -83,6 +83,13 @@ impl Formation {
         for (k, &(a, b, distance, gain)) in edges.iter().enumerate() {
             let (i, j) = check_pair(k, a, b, n_agents)?;
             check::positive(&format!("edges[{k}].distance"), distance)?;
+            if distance > crate::integrate::MAX_STATE {
+                return Err(Error::invalid(
+                    format!("edges[{k}].distance"),
+                    "a distance <= 1e12 m (MAX_STATE)",
+                    distance,
+                ));
+            }
             check::positive(&format!("edges[{k}].gain"), gain)?;
             stored.push(Edge {
                 i,
@@ -214,9 +221,11 @@ impl Formation {
         }
     }
 
-    /// Checks that `x` is a flat position vector of this formation: length `N * n`, all finite.
+    /// Checks that `x` is a flat position vector of this formation: length `N * n`, all finite
+    /// and within [`crate::integrate::MAX_STATE`] (1e12 m), so that distances and the coupling
+    /// never overflow.
     pub fn check_positions(&self, name: &str, x: &[f64]) -> Result<()> {
-        check::vector(name, x, self.state_len())
+        check::state_vector(name, x, self.state_len())
     }
 }
 
@@ -247,7 +256,7 @@ pub(crate) fn agents_in(positions: &[f64], n_dims: usize) -> Result<usize> {
             n_agents,
         ));
     }
-    check::all_finite("positions", positions)?;
+    check::all_bounded("positions", positions)?;
     Ok(n_agents)
 }
 

@@ -24,6 +24,30 @@ fn shape_str(shape: &[usize]) -> String {
     }
 }
 
+/// A count or index given as a Python int (or an integral float, e.g. numpy ints), so that a
+/// negative or non-integral one is an InvalidArgumentError rather than pyo3's OverflowError or
+/// TypeError.
+pub fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> {
+    let repr = || {
+        obj.repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "an object".into())
+    };
+    let value: i64 = obj
+        .extract()
+        .map_err(|_| invalid(name, format!("an integer {what}"), repr()))?;
+    usize::try_from(value).map_err(|_| invalid(name, format!("a non-negative {what}"), value))
+}
+
+/// An optional count (`None` stays `None`).
+pub fn opt_count(
+    obj: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    what: &str,
+) -> PyResult<Option<usize>> {
+    obj.map(|o| count(o, name, what)).transpose()
+}
+
 /// Any numeric array-like as (values in C order, shape).
 pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {

@@ -177,13 +177,26 @@ pub fn report_to_dict<'py>(py: Python<'py>, r: &FitReport) -> PyResult<Bound<'py
     Ok(d)
 }
 
+/// `n_dims` (default 1) and `n_basis` (default `basis`) as counts.
+fn sizes(
+    n_dims: Option<&Bound<'_, PyAny>>,
+    n_basis: Option<&Bound<'_, PyAny>>,
+    basis: usize,
+) -> PyResult<(usize, usize)> {
+    Ok((
+        conv::opt_count(n_dims, "n_dims", "count")?.unwrap_or(1),
+        conv::opt_count(n_basis, "n_basis", "count")?.unwrap_or(basis),
+    ))
+}
+
 pub fn execution(
     phase_mode: &str,
     alpha_err: f64,
     gamma_err: f64,
     scheme: &str,
-    substeps: usize,
+    substeps: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Execution> {
+    let substeps = conv::opt_count(substeps, "substeps", "count")?.unwrap_or(1);
     Ok(Execution {
         phase_mode: PhaseMode::from_name(phase_mode)?,
         feedback: Feedback {
@@ -345,10 +358,11 @@ macro_rules! dmp_pymethods {
             &mut self,
             py: Python<'_>,
             dt: f64,
-            n_steps: Option<usize>,
+            n_steps: Option<&Bound<'_, PyAny>>,
             duration: Option<f64>,
         ) -> PyResult<Rollout> {
             crate::integrate::check_dt(dt)?;
+            let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
             let steps = match (n_steps, duration) {
                 (Some(_), Some(_)) => {
                     return Err(invalid("n_steps", "either n_steps or duration, not both", "both"))
@@ -362,11 +376,9 @@ macro_rules! dmp_pymethods {
                     (d / dt).round() as usize
                 }
             };
-            if steps > 100_000_000 {
-                return Err(invalid("n_steps", "at most 1e8 steps", steps));
-            }
+            let rows = crate::dmp::check_record_size(steps, 1 + 4 * self.inner.n_dims())?;
             let inner = &mut self.inner;
-            let mut record = CoreRollout::with_capacity(inner.n_dims(), steps + 1);
+            let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
             let result = py.detach(|| inner.rollout_into(dt, steps, &mut record));
             with_partial_record(py, result, record, rollout_to_py)
         }
@@ -389,12 +401,12 @@ impl DiscreteDMP {
 
 dmp_pymethods!(DiscreteDMP, {
     #[new]
-    #[pyo3(signature = (n_dims=1, n_basis=50, *, alpha=25.0, beta=None, gamma=None, tau=None,
+    #[pyo3(signature = (n_dims=None, n_basis=None, *, alpha=25.0, beta=None, gamma=None, tau=None,
         formulation="paper", overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0,
-        scheme="euler", substeps=1))]
+        scheme="euler", substeps=None))]
     fn new(
-        n_dims: usize,
-        n_basis: usize,
+        n_dims: Option<&Bound<'_, PyAny>>,
+        n_basis: Option<&Bound<'_, PyAny>>,
         alpha: f64,
         beta: Option<f64>,
         gamma: Option<f64>,
@@ -405,8 +417,9 @@ dmp_pymethods!(DiscreteDMP, {
         alpha_err: f64,
         gamma_err: f64,
         scheme: &str,
-        substeps: usize,
+        substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let (n_dims, n_basis) = sizes(n_dims, n_basis, 50)?;
         let params = DiscreteParams {
             n_dims,
             n_basis,
@@ -429,8 +442,12 @@ dmp_pymethods!(DiscreteDMP, {
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
     /// I's "tau = 20 1/s" read as the rate 1/tau).
     #[staticmethod]
-    #[pyo3(signature = (n_dims=1, n_basis=50))]
-    fn paper(n_dims: usize, n_basis: usize) -> PyResult<Self> {
+    #[pyo3(signature = (n_dims=None, n_basis=None))]
+    fn paper(
+        n_dims: Option<&Bound<'_, PyAny>>,
+        n_basis: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (n_dims, n_basis) = sizes(n_dims, n_basis, 50)?;
         Ok(DiscreteDMP {
             inner: DiscreteDmp::new(&DiscreteParams::paper(n_dims, n_basis))?,
             tau_given: true,
@@ -533,12 +550,12 @@ impl PeriodicDMP {
 
 dmp_pymethods!(PeriodicDMP, {
     #[new]
-    #[pyo3(signature = (n_dims=1, n_basis=25, *, alpha=25.0, beta=None, omega=None,
+    #[pyo3(signature = (n_dims=None, n_basis=None, *, alpha=25.0, beta=None, omega=None,
         overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0, scheme="euler",
-        substeps=1))]
+        substeps=None))]
     fn new(
-        n_dims: usize,
-        n_basis: usize,
+        n_dims: Option<&Bound<'_, PyAny>>,
+        n_basis: Option<&Bound<'_, PyAny>>,
         alpha: f64,
         beta: Option<f64>,
         omega: Option<f64>,
@@ -547,8 +564,9 @@ dmp_pymethods!(PeriodicDMP, {
         alpha_err: f64,
         gamma_err: f64,
         scheme: &str,
-        substeps: usize,
+        substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let (n_dims, n_basis) = sizes(n_dims, n_basis, 25)?;
         let params = PeriodicParams {
             n_dims,
             n_basis,
@@ -566,8 +584,12 @@ dmp_pymethods!(PeriodicDMP, {
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
     #[staticmethod]
-    #[pyo3(signature = (n_dims=1, n_basis=25))]
-    fn paper(n_dims: usize, n_basis: usize) -> PyResult<Self> {
+    #[pyo3(signature = (n_dims=None, n_basis=None))]
+    fn paper(
+        n_dims: Option<&Bound<'_, PyAny>>,
+        n_basis: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (n_dims, n_basis) = sizes(n_dims, n_basis, 25)?;
         Ok(PeriodicDMP {
             inner: PeriodicDmp::new(&PeriodicParams::paper(n_dims, n_basis))?,
             omega_given: true,

@@ -26,14 +26,7 @@ pub struct PyFormation {
     pub(super) inner: core::Formation,
 }
 
-/// A count or index given as a Python int, so that a negative one is an InvalidArgumentError
-/// rather than pyo3's OverflowError.
-fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> {
-    let value: i64 = obj
-        .extract()
-        .map_err(|_| invalid(name, format!("an integer {what}"), repr(obj)))?;
-    usize::try_from(value).map_err(|_| invalid(name, format!("a non-negative {what}"), value))
-}
+use conv::count;
 
 fn agent_index(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
     count(obj, name, "agent index")
@@ -353,23 +346,26 @@ fn equilibrium_to_dict<'py>(
 /// eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
 /// 'saddle', 'unstable'). Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (formation, goals, starts=None, n_starts=64, seed=0, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=100))]
+#[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None))]
 #[allow(clippy::too_many_arguments)]
 fn equilibria<'py>(
     py: Python<'py>,
     formation: &PyFormation,
     goals: &Bound<'py, PyAny>,
     starts: Option<&Bound<'py, PyAny>>,
-    n_starts: usize,
-    seed: u64,
+    n_starts: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
     margin: f64,
     alpha: f64,
     beta: f64,
     kappa: f64,
     tau: f64,
     tol: f64,
-    max_iter: usize,
+    max_iter: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
+    let n_starts = conv::opt_count(n_starts, "n_starts", "count")?.unwrap_or(64);
+    let seed = conv::opt_count(seed, "seed", "seed")?.unwrap_or(0) as u64;
+    let max_iter = conv::opt_count(max_iter, "max_iter", "count")?.unwrap_or(100);
     let f = &formation.inner;
     let g = formation.state(goals, "goals")?;
     let starts = match starts {

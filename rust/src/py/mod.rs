@@ -13,6 +13,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_STATE", crate::integrate::MAX_STATE)?;
+    m.add("MAX_RECORD_VALUES", crate::dmp::MAX_RECORD_VALUES)?;
     errors::register(m)?;
     dmp::register(m)?;
     formation::register(m)?;

@@ -116,7 +116,7 @@ impl CooperativeTeam {
 impl CooperativeTeam {
     #[new]
     #[pyo3(signature = (dmps, formation, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
-        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=1))]
+        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None))]
     fn new(
         dmps: &Bound<'_, PyAny>,
         formation: PyRef<'_, PyFormation>,
@@ -127,7 +127,7 @@ impl CooperativeTeam {
         alpha_err: f64,
         gamma_err: f64,
         scheme: &str,
-        substeps: usize,
+        substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let items: Vec<Bound<'_, PyAny>> = dmps
             .try_iter()
@@ -364,11 +364,12 @@ impl CooperativeTeam {
         &mut self,
         py: Python<'_>,
         dt: f64,
-        n_steps: Option<usize>,
+        n_steps: Option<&Bound<'_, PyAny>>,
         duration: Option<f64>,
         measured: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<TeamRollout> {
         crate::integrate::check_dt(dt)?;
+        let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
         let (na, nd) = (self.n_agents(), self.n_dims());
         if let Some(m) = measured {
             if n_steps.is_some() || duration.is_some() {
@@ -407,11 +408,9 @@ impl CooperativeTeam {
                 (d / dt).round() as usize
             }
         };
-        if steps.saturating_mul(na * nd) > 500_000_000 {
-            return Err(invalid("n_steps", "a rollout of at most 5e8 values", steps));
-        }
+        let rows = crate::dmp::check_record_size(steps, 1 + 5 * na * nd)?;
         let inner = &mut self.inner;
-        let mut record = CoreRollout::with_capacity(na, nd, steps + 1);
+        let mut record = CoreRollout::with_capacity(na, nd, rows);
         let result = py.detach(|| with_team!(inner, t => t.rollout_into(dt, steps, &mut record)));
         with_partial_record(py, result, record, rollout_to_py)
     }
