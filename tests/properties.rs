@@ -135,7 +135,10 @@ fn the_coupling_of_one_edge_is_antisymmetric_and_sums_to_zero_over_any_graph() {
         for k in 0..n {
             let total: f64 = (0..f.n_agents()).map(|i| c[i * n + k]).sum();
             let mag: f64 = (0..f.n_agents()).map(|i| c[i * n + k].abs()).sum();
-            assert!(total.abs() <= 1e-12 * (1.0 + mag), "case {case}: sum {total}");
+            assert!(
+                total.abs() <= 1e-12 * (1.0 + mag),
+                "case {case}: sum {total}"
+            );
         }
         // One edge on its own: c_i = -c_j exactly (the same product, negated).
         let e = f.edges()[0];
@@ -184,9 +187,15 @@ fn the_coupling_jacobian_is_symmetric_and_matches_differences_of_the_coupling() 
             for a in 0..x.len() {
                 // Symmetric to rounding: the blocks of several edges are summed in edge order.
                 let asym = (jac[(a, b)] - jac[(b, a)]).abs();
-                assert!(asym <= 1e-12 * (1.0 + jac[(a, b)].abs()), "case {case}: {asym}");
+                assert!(
+                    asym <= 1e-12 * (1.0 + jac[(a, b)].abs()),
+                    "case {case}: {asym}"
+                );
                 let fd = (cp[a] - cm[a]) / (2.0 * h);
-                assert!((jac[(a, b)] - fd).abs() < 1e-4 * (1.0 + fd.abs()), "case {case}");
+                assert!(
+                    (jac[(a, b)] - fd).abs() < 1e-4 * (1.0 + fd.abs()),
+                    "case {case}"
+                );
             }
         }
     }
@@ -226,7 +235,12 @@ fn random_teams_stay_finite_or_stop_with_a_divergence_never_with_nan() {
         let mut team = Team::new(&dmps, f, coop, Default::default()).unwrap();
         match team.rollout(1e-3, 500) {
             Ok(r) => {
-                assert!(r.x.iter().chain(&r.v).chain(&r.coupling).all(|v| v.is_finite()));
+                assert!(r
+                    .x
+                    .iter()
+                    .chain(&r.v)
+                    .chain(&r.coupling)
+                    .all(|v| v.is_finite()));
                 assert!(r.x.iter().all(|v| v.abs() <= MAX_STATE));
             }
             Err(Error::Divergence {
@@ -255,9 +269,16 @@ fn leaving_max_state_is_a_divergence_with_step_agent_and_value_and_the_record_up
     else {
         panic!("expected a divergence, got {err}");
     };
-    assert!(value.is_finite() && value.abs() > MAX_STATE, "value {value}");
+    assert!(
+        value.is_finite() && value.abs() > MAX_STATE,
+        "value {value}"
+    );
     assert_eq!(agent, 0);
-    assert_eq!(out.len(), step, "rows: the start and every step before the failing one");
+    assert_eq!(
+        out.len(),
+        step,
+        "rows: the start and every step before the failing one"
+    );
     assert!(out.x.iter().all(|v| v.abs() <= MAX_STATE));
 
     // The same in a team: agent 1 carries the absurd forcing.
@@ -365,4 +386,36 @@ fn absurd_sizes_are_errors_not_aborts_or_hangs() {
     let mut dmp = DiscreteDmp::new(&DiscreteParams::default()).unwrap();
     assert!(dmp.rollout(1e-3, 100_000_000).is_err());
     assert!(dmp.rollout(1e-3, usize::MAX).is_err());
+}
+
+/// Regression: nalgebra's `complex_eigenvalues()` gave `-2 + NaN i` for the system Jacobian of
+/// an equilibrium found from goals where two agents coincide.
+#[test]
+fn equilibria_of_coinciding_goals_have_finite_eigenvalues() {
+    use coopdmp::equilibria::{find_equilibria, sampled_starts, Gains, SolverOptions};
+    let f = Formation::from_edges(
+        3,
+        2,
+        &[(0, 1, 1.0, 1.0), (1, 2, 1.0, 1.0), (0, 2, 1.0, 1.0)],
+    )
+    .unwrap();
+    let goals = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let gains = Gains {
+        alpha: 1.0,
+        beta: 1.0,
+        kappa: 1.0,
+        tau: 1.0,
+    };
+    let starts = sampled_starts(&goals, 2, 64, 0.0, 0).unwrap();
+    let found = find_equilibria(&f, &goals, &starts, &gains, &SolverOptions::default()).unwrap();
+    assert!(!found.is_empty());
+    for e in found {
+        assert!(
+            e.eigenvalues
+                .iter()
+                .all(|l| l.re.is_finite() && l.im.is_finite()),
+            "{:?}",
+            e.eigenvalues
+        );
+    }
 }

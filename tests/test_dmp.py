@@ -209,8 +209,10 @@ def test_errors_are_value_errors():
 
 
 def test_divergence_is_reported_not_returned_as_nan():
-    dmp = DiscreteDMP(1, 5, alpha=1e200)
-    dmp.reset(y0=[0.0], goal=[1e200])
+    # Goals beyond MAX_STATE (1e12 m) are refused at reset since the state bound; a goal of
+    # 1e6 m with an absurd alpha still diverges at the first step.
+    dmp = DiscreteDMP(1, 5, alpha=1e100)
+    dmp.reset(y0=[0.0], goal=[1e6])
     with pytest.raises(coopdmp.DivergenceError) as info:
         dmp.rollout(n_steps=100)
     assert info.value.step >= 1 and info.value.agent == 0

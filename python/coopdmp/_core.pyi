@@ -6,6 +6,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+MAX_STATE: float  # 1e12: bound of every DMP/team state entry (m, rad); beyond it DivergenceError
+MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout records (2 GiB)
 
 ArrayLike = npt.ArrayLike
 F64 = npt.NDArray[np.float64]

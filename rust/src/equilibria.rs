@@ -505,7 +505,7 @@ fn eigenvalues(a: DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let max_sweeps = 200 * a.nrows().max(1);
     for eps in [4.0 * f64::EPSILON, 1e-13] {
         if let Some(schur) = Schur::try_new(a.clone(), eps, max_sweeps) {
-            return Ok(schur.complex_eigenvalues().iter().copied().collect());
+            return Ok(block_eigenvalues(&schur.unpack().1));
         }
     }
     Err(Error::invalid(
@@ -513,6 +513,40 @@ fn eigenvalues(a: DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
         "a system Jacobian whose Schur decomposition converges",
         "no convergence",
     ))
+}
+
+/// Eigenvalues of a real quasi-triangular Schur form `t`: its 1x1 blocks and the pairs of its
+/// 2x2 blocks (wherever the subdiagonal entry is not zero).
+///
+/// Regression: nalgebra's `complex_eigenvalues()` returned `-2 + NaN i` for a 2x2 block with a
+/// double real eigenvalue (two agents at coinciding goals). Here the discriminant's sign picks
+/// the real or the complex pair, so finite blocks give finite eigenvalues.
+fn block_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let n = t.nrows();
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        if i + 1 < n && t[(i + 1, i)] != 0.0 {
+            let (a, b, c, d) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
+            let mean = 0.5 * (a + d);
+            let half = 0.5 * (a - d);
+            let disc = half * half + b * c;
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                out.push(Complex::new(mean + r, 0.0));
+                out.push(Complex::new(mean - r, 0.0));
+            } else {
+                let r = (-disc).sqrt();
+                out.push(Complex::new(mean, r));
+                out.push(Complex::new(mean, -r));
+            }
+            i += 2;
+        } else {
+            out.push(Complex::new(t[(i, i)], 0.0));
+            i += 1;
+        }
+    }
+    out
 }
 
 fn l2(v: &[f64]) -> f64 {

@@ -561,6 +561,12 @@ impl<S: Shape> Team<S> {
             };
         }
         self.refresh_outputs(measured);
+        self.check_state()
+    }
+
+    /// A divergence (at the current step count) where the state has left [`MAX_STATE`] or an
+    /// output (velocity, acceleration, coupling) is not finite.
+    fn check_state(&self) -> Result<()> {
         // The state within MAX_STATE, and the outputs (velocities, accelerations, coupling)
         // finite: huge gains can overflow them while the state is still bounded.
         let len = self.goal.len();
@@ -633,6 +639,7 @@ impl<S: Shape> Team<S> {
     /// the last finite state.
     pub fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut TeamRollout) -> Result<()> {
         check_dt(dt)?;
+        self.check_state()?;
         self.record(out);
         for _ in 0..n_steps {
             self.step_unchecked(dt, None)?;
@@ -656,6 +663,7 @@ impl<S: Shape> Team<S> {
         let rows = measured.len() / len;
         check_record_size(rows, self.record_width())?;
         let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, rows + 1);
+        self.check_state()?;
         self.record(&mut out);
         for row in measured.chunks(len) {
             self.step_unchecked(dt, Some(row))?;

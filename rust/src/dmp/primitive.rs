@@ -364,6 +364,12 @@ impl<S: Shape> Dmp<S> {
         self.steps += 1;
         self.time += dt;
         self.refresh_outputs();
+        self.check_state()
+    }
+
+    /// A divergence (at the current step count) where the state has left [`MAX_STATE`] or an
+    /// output is not finite.
+    fn check_state(&self) -> Result<()> {
         // The state within MAX_STATE, and the outputs finite (a huge gain can overflow them
         // while the state is still bounded): one comparison per value.
         let n = self.n_dims();
@@ -420,6 +426,8 @@ impl<S: Shape> Dmp<S> {
     /// last finite state, so the caller can inspect how it happened.
     pub fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
         check_dt(dt)?;
+        // Gains or a tau chosen so that even the current outputs overflow: no row to record.
+        self.check_state()?;
         let n = self.n_dims();
         out.push(
             self.time,

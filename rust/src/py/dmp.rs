@@ -134,7 +134,15 @@ pub fn demos<'py>(
             match obj {
                 None => Ok(None),
                 Some(o) => {
-                    let v: Vec<Bound<'py, PyAny>> = o.try_iter()?.collect::<PyResult<_>>()?;
+                    let not_a_list = |_| {
+                        invalid(
+                            name,
+                            format!("a list of {} arrays (one per demonstration)", ts.len()),
+                            "a non-iterable",
+                        )
+                    };
+                    let v: Vec<Bound<'py, PyAny>> =
+                        o.try_iter().map_err(not_a_list)?.collect::<PyResult<_>>()?;
                     if v.len() != ts.len() {
                         return Err(invalid(
                             name,
