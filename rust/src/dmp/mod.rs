@@ -6,11 +6,13 @@
 //! - [`DiscreteDmp`], [`PeriodicDmp`]: one robot's DMPs over n DoFs, both a [`Dmp`] over a
 //!   [`Shape`].
 //! - [`learn`]: demonstrations, finite differences, regressions, frequency estimation.
+//! - [`lwpr`]: incremental locally weighted regression of the forcing term (the paper's learner).
 
 pub mod basis;
 pub mod canonical;
 mod discrete;
 pub mod learn;
+pub mod lwpr;
 mod params;
 mod periodic;
 mod primitive;

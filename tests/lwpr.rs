@@ -1,0 +1,315 @@
+//! LWPR against batch regressions on a noisy 1-D function, and its structural guarantees: fields
+//! gather where the function curves, updates never allocate once the fields exist, bad input is
+//! refused with the argument's name.
+
+/// Counts this thread's heap allocations, so a test can assert that a stretch of code made none
+/// (tests run on several threads; each counts its own).
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+use coopdmp::dmp::lwpr::{FieldInfo, Lwpr, LwprParams};
+use coopdmp::Error;
+use nalgebra::{DMatrix, DVector};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::f64::consts::PI;
+
+/// Deterministic uniform numbers in [0, 1) (a 64-bit LCG, Knuth's MMIX constants).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Standard normal by Box-Muller.
+    fn normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+    }
+}
+
+/// The test function: a sine whose frequency grows with x, so the curvature grows too
+/// (|f''| ~ (6 pi x)^2 at large x, ~ 3 pi at x = 0).
+fn truth(x: f64) -> f64 {
+    (3.0 * PI * x * x).sin()
+}
+
+const NOISE: f64 = 0.1;
+
+fn samples(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = Rng(seed);
+    let x: Vec<f64> = (0..n).map(|_| rng.uniform()).collect();
+    let y = x.iter().map(|&x| truth(x) + NOISE * rng.normal()).collect();
+    (x, y)
+}
+
+/// Normalised MSE against the noise-free function on a grid: MSE / variance of the truth.
+fn nmse(predict: impl Fn(f64) -> f64) -> f64 {
+    let grid: Vec<f64> = (0..=500).map(|i| i as f64 / 500.0).collect();
+    let t: Vec<f64> = grid.iter().map(|&x| truth(x)).collect();
+    let mean = t.iter().sum::<f64>() / t.len() as f64;
+    let var = t.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / t.len() as f64;
+    let mse = grid
+        .iter()
+        .zip(&t)
+        .map(|(&x, &v)| (predict(x) - v).powi(2))
+        .sum::<f64>()
+        / t.len() as f64;
+    mse / var
+}
+
+/// Batch ridge regression on k normalised Gaussian kernels evenly spaced over [0, 1] crossing at
+/// half height (the representation of the DMP's RBF forcing).
+fn ridge(x: &[f64], y: &[f64], k: usize) -> impl Fn(f64) -> f64 {
+    let centres: Vec<f64> = (0..k).map(|i| i as f64 / (k - 1) as f64).collect();
+    let gap = 1.0 / (k - 1) as f64;
+    let h = -4.0 * 0.5f64.ln() / (gap * gap);
+    let feats = move |x: f64| {
+        let psi: Vec<f64> = centres
+            .iter()
+            .map(|c| (-h * (x - c) * (x - c)).exp())
+            .collect();
+        let s: f64 = psi.iter().sum();
+        DVector::from_iterator(psi.len(), psi.into_iter().map(|p| p / s))
+    };
+    let mut a = DMatrix::<f64>::zeros(k, k);
+    let mut b = DVector::<f64>::zeros(k);
+    for (&xi, &yi) in x.iter().zip(y) {
+        let f = feats(xi);
+        a += &f * f.transpose();
+        b += &f * yi;
+    }
+    let ridge = 1e-9 * a.trace() / k as f64;
+    for i in 0..k {
+        a[(i, i)] += ridge;
+    }
+    let w = a.lu().solve(&b).unwrap();
+    move |x: f64| feats(x).dot(&w)
+}
+
+/// The settings of the comparison: fields start narrow (init_d = 3000, half width 0.02 of the
+/// range), widen where the function is smooth and are pruned where two overlap above 0.9.
+fn comparison_params() -> LwprParams {
+    LwprParams {
+        init_d: 3000.0,
+        w_prune: 0.9,
+        init_alpha: 2.0,
+        ..LwprParams::default()
+    }
+}
+
+fn trained(params: LwprParams, x: &[f64], y: &[f64]) -> Lwpr {
+    let mut model = Lwpr::new(params, 256).unwrap();
+    model.update_batch(x, y).unwrap();
+    model
+}
+
+/// One pass over 20 000 noisy samples (sigma = 0.1, 14 % of the function's RMS) in random
+/// order, for seven seeds. LWPR's nMSE must be within 2x that of batch ridge regression on the
+/// same data with as many evenly spaced kernels as LWPR made fields. Measured:
+/// 14-16 fields, LWPR 0.0033-0.0053, ridge 0.0026-0.0040, ratio 0.82-1.62; for scale,
+/// the noise of one sample has nMSE 0.02 and ridge with half the kernels 0.046.
+#[test]
+fn lwpr_reaches_the_accuracy_of_batch_ridge_with_the_same_number_of_fields() {
+    for seed in 1..=7 {
+        let (x, y) = samples(20_000, seed);
+        let model = trained(comparison_params(), &x, &y);
+        let k = model.n_fields();
+        let e_lwpr = nmse(|x| model.predict_mean(x));
+        let e_ridge = nmse(ridge(&x, &y, k));
+        println!("seed {seed}, fields {k}: nMSE lwpr {e_lwpr:.5}, ridge {e_ridge:.5}");
+        assert!((8..=30).contains(&k), "{k} fields");
+        assert!(e_lwpr < 2.0 * e_ridge, "lwpr {e_lwpr} vs ridge {e_ridge}");
+        assert!(e_lwpr < 0.01, "{e_lwpr}");
+    }
+}
+
+/// The curvature of sin(3 pi x^2) grows about tenfold from the lower to the upper half of [0, 1]:
+/// the leave-one-out descent keeps fields narrow there and widens (and prunes) them where the
+/// function is nearly straight, so the upper half ends with more and narrower fields (measured:
+/// 8-10 fields above 0.5, 5-6 below, mean D about 680 against 370, for seeds 1-7).
+#[test]
+fn fields_gather_where_the_curvature_is_larger() {
+    for seed in 1..=7 {
+        let (x, y) = samples(20_000, seed);
+        let model = trained(comparison_params(), &x, &y);
+        let info = model.field_info();
+        let (lo, hi): (Vec<_>, Vec<_>) = info.iter().partition(|f| f.centre < 0.5);
+        let mean_d = |v: &[&FieldInfo]| v.iter().map(|f| f.d).sum::<f64>() / v.len() as f64;
+        println!(
+            "seed {seed}: lower half {} fields (mean D {:.0}), upper half {} (mean D {:.0})",
+            lo.len(),
+            mean_d(&lo),
+            hi.len(),
+            mean_d(&hi)
+        );
+        assert!(hi.len() >= lo.len() + 2, "{} vs {}", hi.len(), lo.len());
+        assert!(mean_d(&hi) > 1.2 * mean_d(&lo));
+    }
+}
+
+#[test]
+fn the_confidence_bound_is_near_the_noise_inside_the_data_and_grows_outside() {
+    let (x, y) = samples(5_000, 3);
+    let model = trained(LwprParams::default(), &x, &y);
+    let (_, inside) = model.predict(0.3);
+    let (_, outside) = model.predict(1.5);
+    assert!(inside > 0.3 * NOISE && inside < 3.0 * NOISE, "{inside}");
+    assert!(outside > 2.0 * inside, "{outside} vs {inside}");
+    let empty = Lwpr::new(LwprParams::default(), 0).unwrap();
+    assert_eq!(empty.predict(0.5), (0.0, f64::INFINITY));
+}
+
+#[test]
+fn updates_and_predictions_do_not_allocate_once_the_fields_exist() {
+    let (x, y) = samples(4_000, 11);
+    let mut model = trained(LwprParams::default(), &x[..2_000], &y[..2_000]);
+    let fields = model.n_fields();
+    let before = allocations();
+    let mut acc = 0.0;
+    for i in 2_000..4_000 {
+        model.update(x[i], y[i]).unwrap();
+        acc += model.predict_mean(x[i]) + model.predict(x[i]).1;
+    }
+    assert_eq!(allocations() - before, 0);
+    assert_eq!(model.n_fields(), fields);
+    assert!(acc.is_finite());
+}
+
+#[test]
+fn the_same_stream_gives_the_same_bits() {
+    let (x, y) = samples(3_000, 5);
+    let a = trained(comparison_params(), &x, &y);
+    let b = trained(comparison_params(), &x, &y);
+    assert_eq!(a, b);
+    assert_eq!(a.predict(0.42).0.to_bits(), b.predict(0.42).0.to_bits());
+}
+
+#[test]
+fn pruning_removes_near_duplicate_fields() {
+    let (x, y) = samples(5_000, 13);
+    let loose = trained(
+        LwprParams {
+            w_gen: 0.6,
+            ..LwprParams::default()
+        },
+        &x,
+        &y,
+    );
+    let pruned = trained(
+        LwprParams {
+            w_gen: 0.6,
+            w_prune: 0.65,
+            ..LwprParams::default()
+        },
+        &x,
+        &y,
+    );
+    assert!(
+        pruned.n_fields() < loose.n_fields(),
+        "{} vs {}",
+        pruned.n_fields(),
+        loose.n_fields()
+    );
+}
+
+fn name_of(e: Error) -> String {
+    match e {
+        Error::InvalidArgument { name, .. } => name,
+        other => panic!("not an argument error: {other}"),
+    }
+}
+
+#[test]
+fn bad_input_gives_errors_that_name_the_argument() {
+    let mut model = Lwpr::new(LwprParams::default(), 8).unwrap();
+    assert_eq!(name_of(model.update(f64::NAN, 1.0).unwrap_err()), "x");
+    assert_eq!(name_of(model.update(0.5, f64::INFINITY).unwrap_err()), "y");
+    assert_eq!(
+        name_of(model.update_weighted(0.5, 1.0, 0.0).unwrap_err()),
+        "rho"
+    );
+    assert_eq!(
+        name_of(model.update_batch(&[0.1, 0.2], &[1.0]).unwrap_err()),
+        "y"
+    );
+    assert_eq!(
+        name_of(
+            model
+                .update_batch(&[0.1, f64::NAN], &[1.0, 2.0])
+                .unwrap_err()
+        ),
+        "x[1]"
+    );
+    assert_eq!(model.n_updates(), 0, "a refused sample must not be learned");
+    let bad = |p: LwprParams| name_of(Lwpr::new(p, 8).unwrap_err());
+    let d = LwprParams::default();
+    assert_eq!(bad(LwprParams { w_gen: 0.0, ..d }), "w_gen");
+    assert_eq!(
+        bad(LwprParams {
+            w_gen: f64::NAN,
+            ..d
+        }),
+        "w_gen"
+    );
+    assert_eq!(bad(LwprParams { w_prune: 0.05, ..d }), "w_prune");
+    assert_eq!(bad(LwprParams { penalty: -1.0, ..d }), "penalty");
+    assert_eq!(
+        bad(LwprParams {
+            init_lambda: 1.5,
+            ..d
+        }),
+        "init_lambda"
+    );
+    assert_eq!(
+        bad(LwprParams {
+            final_lambda: 0.0,
+            ..d
+        }),
+        "final_lambda"
+    );
+    assert_eq!(
+        bad(LwprParams {
+            tau_lambda: 1.0,
+            ..d
+        }),
+        "tau_lambda"
+    );
+    assert_eq!(bad(LwprParams { init_d: 0.0, ..d }), "init_d");
+    assert_eq!(
+        bad(LwprParams {
+            init_alpha: f64::NAN,
+            ..d
+        }),
+        "init_alpha"
+    );
+    assert_eq!(bad(LwprParams { norm_in: -1.0, ..d }), "norm_in");
+    assert_eq!(bad(LwprParams { meta: true, ..d }), "meta");
+    assert_eq!(name_of(Lwpr::new(d, usize::MAX).unwrap_err()), "capacity");
+}
