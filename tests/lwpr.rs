@@ -313,3 +313,289 @@ fn bad_input_gives_errors_that_name_the_argument() {
     assert_eq!(bad(LwprParams { meta: true, ..d }), "meta");
     assert_eq!(name_of(Lwpr::new(d, usize::MAX).unwrap_err()), "capacity");
 }
+
+// ---- LWPR as the forcing term of a discrete DMP -------------------------------------------
+
+use coopdmp::dmp::{
+    Demo, DiscreteDmp, DiscreteParams, FitOptions, ForcingModel, Formulation, PeriodicDmp,
+    PeriodicFitOptions, PeriodicParams, Regression, StreamOptions,
+};
+
+/// The smooth 2-D demonstration of tests/dmp.rs (minimum-jerk blend plus a bump), T = 2 s.
+fn demo_2d(samples: usize) -> (Vec<f64>, Vec<f64>) {
+    let duration = 2.0;
+    let mut t = Vec::new();
+    let mut y = Vec::new();
+    for i in 0..samples {
+        let ti = duration * i as f64 / (samples - 1) as f64;
+        let u = ti / duration;
+        let mj = 10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5);
+        t.push(ti);
+        y.push(0.1 + 0.5 * mj + 0.08 * (PI * u).sin().powi(2) * (2.0 * PI * u).sin());
+        y.push(-0.2 + 0.3 * mj + 0.1 * (PI * u).sin().powi(3));
+    }
+    (t, y)
+}
+
+fn params_2d(formulation: Formulation) -> DiscreteParams {
+    DiscreteParams {
+        n_dims: 2,
+        n_basis: 50,
+        formulation,
+        ..DiscreteParams::default()
+    }
+}
+
+/// RMS over the demonstration of rollout minus demonstration, relative to each DoF's range.
+fn relative_rms(dmp: &mut DiscreteDmp, t: &[f64], y: &[f64]) -> Vec<f64> {
+    let dt = t[1] - t[0];
+    let steps = t.len() - 1;
+    let roll = dmp.rollout(dt, steps).unwrap();
+    (0..2)
+        .map(|k| {
+            let col: Vec<f64> = y.iter().skip(k).step_by(2).copied().collect();
+            let range = col.iter().cloned().fold(f64::MIN, f64::max)
+                - col.iter().cloned().fold(f64::MAX, f64::min);
+            let se: f64 = (0..=steps)
+                .map(|i| (roll.x[i * 2 + k] - y[i * 2 + k]).powi(2))
+                .sum();
+            (se / (steps + 1) as f64).sqrt() / range
+        })
+        .collect()
+}
+
+fn lwpr_fit(formulation: Formulation, t: &[f64], y: &[f64]) -> DiscreteDmp {
+    let mut dmp = DiscreteDmp::new(&params_2d(formulation)).unwrap();
+    let demo = Demo::new("demo", t, y, 2, None, None).unwrap();
+    let opts = FitOptions {
+        regression: Regression::Lwpr(LwprParams::default()),
+        tau_from_demo: true,
+    };
+    dmp.fit(&[demo], &opts).unwrap();
+    dmp
+}
+
+fn n_fields(dmp: &DiscreteDmp) -> Vec<usize> {
+    match dmp.shape().forcing_model() {
+        ForcingModel::Lwpr(m) => m.models().iter().map(Lwpr::n_fields).collect(),
+        ForcingModel::Rbf => panic!("not an LWPR DMP"),
+    }
+}
+
+/// The batch test of tests/dmp.rs (RMS under 1 % of the range) with LWPR as the regression.
+#[test]
+fn batch_lwpr_fit_reproduces_a_smooth_2d_demonstration_within_one_percent() {
+    let (t, y) = demo_2d(1001);
+    for formulation in [
+        Formulation::Paper,
+        Formulation::Ijspeert2013,
+        Formulation::Pastor2009,
+    ] {
+        let mut dmp = lwpr_fit(formulation, &t, &y);
+        let err = relative_rms(&mut dmp, &t, &y);
+        println!(
+            "{formulation:?}: fields {:?}, relative RMS {err:?}",
+            n_fields(&dmp)
+        );
+        assert!(err.iter().all(|&e| e < 0.01), "{formulation:?}: {err:?}");
+    }
+}
+
+/// Learning while recording at 1 kHz, by online finite differences or with given derivatives,
+/// reproduces the demonstration within the batch tolerance (1 % of the range; measured 0.31 % and
+/// 0.51 % for the two DoFs, every formulation, against 0.31 % / 0.56 % for the batch LWPR fit),
+/// and the samples are learned without a single allocation.
+#[test]
+fn a_dmp_learned_from_a_streamed_demonstration_reproduces_it() {
+    let (t, y) = demo_2d(2001);
+    let demo = Demo::new("demo", &t, &y, 2, None, None).unwrap();
+    for formulation in [
+        Formulation::Paper,
+        Formulation::Ijspeert2013,
+        Formulation::Pastor2009,
+    ] {
+        for given in [false, true] {
+            let mut dmp = DiscreteDmp::new(&params_2d(formulation)).unwrap();
+            let opts = StreamOptions {
+                duration: Some(2.0),
+                ..StreamOptions::default()
+            };
+            let mut stream = dmp.begin_stream(&opts).unwrap();
+            let before = allocations();
+            for i in 0..t.len() {
+                let row = &y[2 * i..2 * i + 2];
+                if given {
+                    let (v, a) = (&demo.yd[2 * i..2 * i + 2], &demo.ydd[2 * i..2 * i + 2]);
+                    stream.sample(t[i], row, Some(v), Some(a)).unwrap();
+                } else {
+                    stream.sample(t[i], row, None, None).unwrap();
+                }
+            }
+            // Fields are created along the way, within the preallocated capacity.
+            assert_eq!(allocations() - before, 0, "allocations while streaming");
+            let report = stream.finish(&mut dmp).unwrap();
+            assert_eq!(report.n_samples, t.len());
+            assert_eq!(dmp.goal(), &y[y.len() - 2..]);
+            assert_eq!(dmp.start(), &y[..2]);
+            let err = relative_rms(&mut dmp, &t, &y);
+            println!("{formulation:?} given {given}: fields {:?}, online forcing rms {:?}, relative RMS {err:?}", n_fields(&dmp), report.forcing_rms);
+            assert!(
+                err.iter().all(|&e| e < 0.01),
+                "{formulation:?} {given}: {err:?}"
+            );
+        }
+    }
+}
+
+/// Three demonstrations of different durations and amplitudes: the spread is reported, the DMP
+/// starts and ends at their means, and its path stays within the spread of the mean path.
+#[test]
+fn lwpr_fit_from_several_demonstrations_reports_their_spread() {
+    let mut demos = Vec::new();
+    let mut paths = Vec::new();
+    for (j, (dur, scale)) in [(2.0, 1.0), (2.4, 1.05), (1.8, 0.95)]
+        .into_iter()
+        .enumerate()
+    {
+        let (t, y) = demo_2d(1001);
+        let t: Vec<f64> = t.iter().map(|v| v * dur / 2.0).collect();
+        let y: Vec<f64> = y.iter().map(|v| v * scale).collect();
+        demos.push(Demo::new(&format!("demos[{j}]"), &t, &y, 2, None, None).unwrap());
+        paths.push(y);
+    }
+    let mut dmp = DiscreteDmp::new(&params_2d(Formulation::Paper)).unwrap();
+    let opts = FitOptions {
+        regression: Regression::Lwpr(LwprParams::default()),
+        tau_from_demo: true,
+    };
+    let report = dmp.fit(&demos, &opts).unwrap();
+    assert_eq!(report.n_samples, 3003);
+    assert!(
+        report.spread.iter().all(|&s| s > 1e-3 && s < 0.05),
+        "{:?}",
+        report.spread
+    );
+    let mean: Vec<f64> = (0..paths[0].len())
+        .map(|i| paths.iter().map(|p| p[i]).sum::<f64>() / 3.0)
+        .collect();
+    assert!((dmp.goal()[0] - mean[mean.len() - 2]).abs() < 1e-12);
+    let t: Vec<f64> = (0..1001).map(|i| 2.0 * i as f64 / 1000.0).collect();
+    let err = relative_rms(&mut dmp, &t, &mean);
+    println!(
+        "spread {:?}, relative RMS to the mean path {err:?}",
+        report.spread
+    );
+    assert!(err.iter().all(|&e| e < 0.02), "{err:?}");
+}
+
+/// The 1 kHz step of a DMP with an LWPR forcing term allocates nothing (the same step code as
+/// the RBF DMP; the models are only read).
+#[test]
+fn stepping_an_lwpr_dmp_does_not_allocate_and_repeats_bit_for_bit() {
+    let (t, y) = demo_2d(1001);
+    let mut dmp = lwpr_fit(Formulation::Paper, &t, &y);
+    let before = allocations();
+    for _ in 0..3000 {
+        dmp.step(1e-3, None).unwrap();
+    }
+    assert_eq!(allocations() - before, 0);
+    let end = dmp.position().to_vec();
+    assert!((end[0] - y[y.len() - 2]).abs() < 2e-3, "{end:?}");
+    dmp.reset(None, None, None).unwrap();
+    let a = dmp.rollout(1e-3, 2500).unwrap();
+    dmp.reset(None, None, None).unwrap();
+    let b = dmp.rollout(1e-3, 2500).unwrap();
+    assert_eq!(a, b);
+    let again = lwpr_fit(Formulation::Paper, &t, &y);
+    assert_eq!(again.shape(), dmp.shape());
+}
+
+#[test]
+fn writing_weights_returns_an_lwpr_dmp_to_rbf() {
+    let (t, y) = demo_2d(1001);
+    let mut dmp = lwpr_fit(Formulation::Paper, &t, &y);
+    let w = vec![0.0; 2 * 50];
+    dmp.set_weights(&w).unwrap();
+    assert_eq!(dmp.shape().forcing_model(), &ForcingModel::Rbf);
+}
+
+#[test]
+fn periodic_dmps_refuse_lwpr_with_a_clear_error() {
+    let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.01).collect();
+    let y: Vec<f64> = t.iter().map(|&t| (2.0 * PI * t).sin()).collect();
+    let demo = Demo::new("demo", &t, &y, 1, None, None).unwrap();
+    let mut dmp = PeriodicDmp::new(&PeriodicParams::default()).unwrap();
+    let opts = PeriodicFitOptions {
+        regression: Regression::Lwpr(LwprParams::default()),
+        omega: Some(2.0 * PI),
+    };
+    assert_eq!(name_of(dmp.fit(&[demo], &opts).unwrap_err()), "regression");
+}
+
+#[test]
+fn bad_stream_input_is_refused_and_changes_nothing() {
+    let mut dmp = DiscreteDmp::new(&params_2d(Formulation::Paper)).unwrap();
+    let before = dmp.shape().clone();
+    let bad = StreamOptions {
+        duration: Some(-1.0),
+        ..StreamOptions::default()
+    };
+    assert_eq!(name_of(dmp.begin_stream(&bad).unwrap_err()), "duration");
+    let bad = StreamOptions {
+        lwpr: LwprParams {
+            w_gen: 2.0,
+            ..LwprParams::default()
+        },
+        duration: None,
+    };
+    assert_eq!(name_of(dmp.begin_stream(&bad).unwrap_err()), "w_gen");
+    let mut st = dmp.begin_stream(&StreamOptions::default()).unwrap();
+    assert_eq!(
+        name_of(st.sample(0.0, &[f64::NAN, 0.0], None, None).unwrap_err()),
+        "y[0]"
+    );
+    assert_eq!(
+        name_of(
+            st.sample(f64::INFINITY, &[0.0, 0.0], None, None)
+                .unwrap_err()
+        ),
+        "t"
+    );
+    assert_eq!(
+        name_of(st.sample(0.0, &[0.0], None, None).unwrap_err()),
+        "y"
+    );
+    st.sample(0.0, &[0.0, 0.0], None, None).unwrap();
+    assert_eq!(
+        name_of(st.sample(0.0, &[0.0, 0.0], None, None).unwrap_err()),
+        "t"
+    );
+    assert_eq!(
+        name_of(
+            st.sample(0.1, &[0.0, 0.0], Some(&[0.0, 0.0]), None)
+                .unwrap_err()
+        ),
+        "yd"
+    );
+    assert_eq!(
+        name_of(
+            st.sample(0.1, &[0.0, 0.0], Some(&[0.0, 0.0]), Some(&[0.0, 0.0]))
+                .unwrap_err()
+        ),
+        "yd"
+    );
+    assert_eq!(st.len(), 1);
+    st.sample(0.1, &[0.1, 0.0], None, None).unwrap();
+    let short = st.clone();
+    assert_eq!(name_of(short.finish(&mut dmp).unwrap_err()), "stream");
+    st.sample(0.2, &[0.2, 0.0], None, None).unwrap();
+    let mut other = DiscreteDmp::new(&DiscreteParams::default()).unwrap();
+    assert_eq!(name_of(st.clone().finish(&mut other).unwrap_err()), "dmp");
+    assert_eq!(
+        dmp.shape(),
+        &before,
+        "refused calls must leave the DMP as it was"
+    );
+    st.finish(&mut dmp).unwrap();
+    assert!(matches!(dmp.shape().forcing_model(), ForcingModel::Lwpr(_)));
+}

@@ -2,7 +2,9 @@
 
 use super::basis::{GaussianBasis, DEFAULT_OVERLAP};
 use super::canonical;
+use super::forcing::{ForcingModel, LwprForcing};
 use super::learn::{self, Demo, Design, Regression};
+use super::lwpr::{Lwpr, LwprParams};
 use super::params::{Execution, Formulation, Transformation};
 use super::primitive::Dmp;
 use super::shape::DiscreteShape;
@@ -122,6 +124,7 @@ impl DiscreteDmp {
             basis,
             weights: vec![0.0; n * params.n_basis],
             start: vec![0.0; n],
+            model: ForcingModel::Rbf,
         };
         let zeros = vec![0.0; n];
         Dmp::from_parts(
@@ -152,7 +155,12 @@ impl DiscreteDmp {
         canonical::discrete_time_of(self.shape.basis.s_min(), self.shape.gamma, self.tr.tau)
     }
 
-    /// Learns the weights from one or several demonstrations of the same movement.
+    /// Learns the forcing term from one or several demonstrations of the same movement.
+    ///
+    /// With [`Regression::Ridge`] or [`Regression::Lwr`] it learns the RBF weights; with
+    /// [`Regression::Lwpr`] one LWPR model per DoF replaces them (the weights are then zero and
+    /// unused, see [`ForcingModel`]), learned in one pass over the samples in time order, demo
+    /// after demo; its `norm_in` is set to the demonstration's length in canonical time.
     ///
     /// Every demonstration is time-normalised to the first one's duration. Its start and end are
     /// its own `x0` and `g` in the target forcing, so the demonstrations may start and end in
@@ -226,9 +234,40 @@ impl DiscreteDmp {
                 row += 1;
             }
         }
-        let weights = learn::solve(&design, &targets, n, opts.regression)?;
-        self.shape.weights = weights;
-        let forcing_rms = residual_rms(&design, &targets, &self.shape.weights, n);
+        let forcing_rms = match opts.regression {
+            Regression::Lwpr(p) => {
+                let forcing = fit_lwpr(
+                    &design.scale,
+                    &targets,
+                    n,
+                    p,
+                    self.shape.formulation,
+                    gamma,
+                    s_min,
+                )?;
+                let rms = (0..n)
+                    .map(|k| {
+                        let se: f64 = (0..rows)
+                            .map(|r| {
+                                let e =
+                                    targets[r * n + k] - forcing.shape_function(k, design.scale[r]);
+                                e * e
+                            })
+                            .sum();
+                        (se / rows as f64).sqrt()
+                    })
+                    .collect();
+                self.shape.weights.iter_mut().for_each(|w| *w = 0.0);
+                self.shape.model = ForcingModel::Lwpr(forcing);
+                rms
+            }
+            regression => {
+                let weights = learn::solve(&design, &targets, n, regression)?;
+                self.shape.weights = weights;
+                self.shape.model = ForcingModel::Rbf;
+                residual_rms(&design, &targets, &self.shape.weights, n)
+            }
+        };
         let mean_of = |f: &dyn Fn(&Demo, usize) -> f64, k: usize| {
             demos.iter().map(|d| f(d, k)).sum::<f64>() / demos.len() as f64
         };
@@ -246,6 +285,40 @@ impl DiscreteDmp {
             spread: spread(demos, n),
         })
     }
+}
+
+/// One LWPR model per DoF learning the target `F*` over the canonical time `u = -ln(s)/gamma`.
+fn fit_lwpr(
+    phases: &[f64],
+    targets: &[f64],
+    n: usize,
+    params: LwprParams,
+    formulation: Formulation,
+    gamma: f64,
+    s_end: f64,
+) -> Result<LwprForcing> {
+    let u_end = -s_end.ln() / gamma;
+    let params = LwprParams {
+        norm_in: u_end,
+        ..params
+    };
+    let mut models = Vec::with_capacity(n);
+    for k in 0..n {
+        let mut model = Lwpr::new(params, 64)?;
+        for (r, &s) in phases.iter().enumerate() {
+            let u = -s.ln() / gamma;
+            model.update(u, targets[r * n + k])?;
+        }
+        models.push(model);
+    }
+    Ok(LwprForcing::new(
+        models,
+        vec![1.0; n],
+        vec![0.0; n],
+        formulation,
+        gamma,
+        s_end,
+    ))
 }
 
 pub(crate) fn check_demos(demos: &[Demo], n: usize, w: usize) -> Result<()> {

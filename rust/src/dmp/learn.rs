@@ -16,7 +16,11 @@
 //! - [`Regression::Lwr`]: locally weighted regression, one independent weighted least-squares fit
 //!   per kernel (Schaal and Atkeson; Ijspeert et al. 2013, eq 2.14). Cheaper and local, slightly
 //!   less accurate because the normalisation couples neighbouring kernels.
+//! - [`Regression::Lwpr`]: incremental LWPR (the paper's learner, [`super::lwpr`]), discrete DMPs
+//!   only: the receptive fields replace the Gaussian basis (see [`super::ForcingModel`]). Periodic
+//!   DMPs are batch-only (ridge or LWR).
 
+use super::lwpr::LwprParams;
 use crate::error::{check, Error, Result};
 use nalgebra::{DMatrix, DVector};
 
@@ -31,6 +35,8 @@ pub enum Regression {
     },
     /// Locally weighted regression per kernel.
     Lwr,
+    /// LWPR, one pass over the samples in time order (discrete DMPs only).
+    Lwpr(LwprParams),
 }
 
 impl Default for Regression {
@@ -40,23 +46,28 @@ impl Default for Regression {
 }
 
 impl Regression {
-    /// Parses `"ridge"` (default lambda) and `"lwr"`.
+    /// Parses `"ridge"` (default lambda), `"lwr"` and `"lwpr"` (default parameters).
     pub fn from_name(name: &str) -> Result<Self> {
         match name {
             "ridge" => Ok(Regression::default()),
             "lwr" => Ok(Regression::Lwr),
+            "lwpr" => Ok(Regression::Lwpr(LwprParams::default())),
             other => Err(Error::invalid(
                 "regression",
-                "one of 'ridge', 'lwr'",
+                "one of 'ridge', 'lwr', 'lwpr'",
                 format!("'{other}'"),
             )),
         }
     }
 
-    /// Validates lambda.
+    /// Validates lambda or the LWPR parameters.
     pub fn validate(&self) -> Result<()> {
-        if let Regression::Ridge { lambda } = self {
-            check::non_negative("lambda", *lambda)?;
+        match self {
+            Regression::Ridge { lambda } => {
+                check::non_negative("lambda", *lambda)?;
+            }
+            Regression::Lwr => {}
+            Regression::Lwpr(p) => p.validate()?,
         }
         Ok(())
     }
@@ -257,6 +268,13 @@ pub(crate) fn solve(
                     weights[k * w + i] = sol[(i, k)];
                 }
             }
+        }
+        Regression::Lwpr(_) => {
+            return Err(Error::invalid(
+                "regression",
+                "'ridge' or 'lwr' for a periodic DMP (LWPR is implemented for discrete DMPs)",
+                "'lwpr'",
+            ))
         }
         Regression::Lwr => {
             for i in 0..w {

@@ -5,12 +5,14 @@
 //! - [`basis`]: Gaussian and von Mises kernels.
 //! - [`DiscreteDmp`], [`PeriodicDmp`]: one robot's DMPs over n DoFs, both a [`Dmp`] over a
 //!   [`Shape`].
+//! - [`DemoStream`]: learning a discrete DMP by LWPR while its demonstration is recorded.
 //! - [`learn`]: demonstrations, finite differences, regressions, frequency estimation.
 //! - [`lwpr`]: incremental locally weighted regression of the forcing term (the paper's learner).
 
 pub mod basis;
 pub mod canonical;
 mod discrete;
+mod forcing;
 pub mod learn;
 pub mod lwpr;
 mod params;
@@ -18,11 +20,14 @@ mod periodic;
 mod primitive;
 mod rollout;
 mod shape;
+mod stream;
 
 pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport};
+pub use forcing::{ForcingModel, LwprForcing};
 pub use learn::{Demo, Regression};
 pub use params::{Execution, Feedback, Formulation, PhaseMode, Transformation};
 pub use periodic::{PeriodicDmp, PeriodicFitOptions, PeriodicParams};
 pub use primitive::{agent_derivative, combine_slowing, Dmp};
 pub use rollout::Rollout;
 pub use shape::{DiscreteShape, PeriodicShape, Shape};
+pub use stream::{DemoStream, StreamOptions};

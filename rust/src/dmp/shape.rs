@@ -5,6 +5,7 @@
 
 use super::basis::{GaussianBasis, VonMisesBasis};
 use super::canonical;
+use super::forcing::ForcingModel;
 use super::params::{Formulation, Transformation};
 
 /// Forcing term and phase dynamics of one DMP kind.
@@ -42,6 +43,8 @@ pub struct DiscreteShape {
     pub(crate) weights: Vec<f64>,
     /// Start `x0` of the current movement (used by the Ijspeert and Pastor formulations).
     pub(crate) start: Vec<f64>,
+    /// What `F(s)` is: the RBF weights above, or LWPR models.
+    pub(crate) model: ForcingModel,
 }
 
 impl DiscreteShape {
@@ -50,13 +53,24 @@ impl DiscreteShape {
         &self.basis
     }
 
-    /// `F(s) = s sum w psi / sum psi` of DoF `k` (eq 3), before the formulation's scaling.
+    /// `F(s)` of DoF `k` (eq 3), before the formulation's scaling: `s sum w psi / sum psi` with
+    /// RBF weights, or the LWPR models' prediction (see [`ForcingModel`]).
     #[inline]
     pub fn shape_function(&self, k: usize, s: f64) -> f64 {
-        let w = self.basis.len();
-        s * self
-            .basis
-            .weighted_mean(s, &self.weights[k * w..(k + 1) * w])
+        match &self.model {
+            ForcingModel::Rbf => {
+                let w = self.basis.len();
+                s * self
+                    .basis
+                    .weighted_mean(s, &self.weights[k * w..(k + 1) * w])
+            }
+            ForcingModel::Lwpr(m) => m.shape_function(k, s),
+        }
+    }
+
+    /// What represents `F(s)`.
+    pub fn forcing_model(&self) -> &ForcingModel {
+        &self.model
     }
 }
 
@@ -87,7 +101,9 @@ impl Shape for DiscreteShape {
     fn weights(&self) -> &[f64] {
         &self.weights
     }
+    /// Writing the weights selects the RBF model (an LWPR model is dropped).
     fn weights_mut(&mut self) -> &mut [f64] {
+        self.model = ForcingModel::Rbf;
         &mut self.weights
     }
     fn on_reset(&mut self, start: &[f64]) {

@@ -8,7 +8,7 @@ use crate::error::{check, Error, Result};
 /// learning in high dimensions*, Neural Computation 17(12), 2005, and the LWPR library of Klanke,
 /// Vijayakumar and Schaal, JMLR 9, 2008). `init_d` and `init_alpha` have no universal value (the
 /// library asks users to tune `init_D`); ours are stated for an input normalised to about `[0, 1]`
-/// (`norm_in`) and were tuned on the tests in `tests/lwpr.rs` and `tests/dmp_lwpr.rs`.
+/// (`norm_in`) and were tuned on the tests in `tests/lwpr.rs`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LwprParams {
     /// `w_gen`: a sample that activates no field above this creates a new field centred on it.

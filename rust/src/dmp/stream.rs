@@ -1,0 +1,358 @@
+//! Learning a discrete DMP while its demonstration is recorded: [`DemoStream`].
+//!
+//! A recording at 1 kHz hands over one sample `(t, y)` at a time (with velocities and
+//! accelerations when the sensor gives them, else by online finite differences). Each sample is
+//! learned at once by the LWPR models of the forcing term, with no allocation once the receptive
+//! fields exist, so learning keeps up with the recording. Two things are unknown until the
+//! recording ends, and enter only then ([`DemoStream::finish`]):
+//!
+//! - the goal `g` (the last sample): the models learn the goal-free part of the target forcing
+//!   (`q` of [`super::LwprForcing`]) and the goal enters as a closed-form offset;
+//! - the duration: the phase of a sample is `s = exp(-gamma (t - t0) / tau)` with the DMP's tau,
+//!   or with `tau = duration` when [`StreamOptions::duration`] announces it (the batch fit's
+//!   `tau_from_demo`).
+//!
+//! Online finite differences use the parabola through the last three samples (the three-point
+//! formulas of [`super::learn::gradient`] for the velocity; its constant second derivative for
+//! the acceleration), so a sample is learned one sample late and the first and last samples use
+//! one-sided formulas. They amplify noise by `1/dt^2`: give filtered `yd`, `ydd` for noisy sensors.
+
+use super::basis::GaussianBasis;
+use super::canonical;
+use super::discrete::{DiscreteDmp, FitReport};
+use super::forcing::{ForcingModel, LwprForcing};
+use super::lwpr::{Lwpr, LwprParams};
+use super::params::Formulation;
+use crate::error::{check, Error, Result};
+
+/// Options of [`DiscreteDmp::begin_stream`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StreamOptions {
+    /// The LWPR parameters of every DoF's model.
+    pub lwpr: LwprParams,
+    /// The recording's expected duration (s): tau is set to it, as a batch fit with
+    /// `tau_from_demo` would. `None` keeps the DMP's tau.
+    pub duration: Option<f64>,
+}
+
+/// A demonstration being learned sample by sample; see the module docs.
+#[derive(Debug, Clone)]
+pub struct DemoStream {
+    n: usize,
+    alpha: f64,
+    beta: f64,
+    tau: f64,
+    gamma: f64,
+    formulation: Formulation,
+    models: Vec<Lwpr>,
+    /// Derivatives given with every sample (`Some(true)`), never (`Some(false)`), not yet known.
+    given: Option<bool>,
+    /// The last three samples (finite-difference mode): times and rows, oldest first.
+    t: [f64; 3],
+    y: Vec<f64>,
+    count: usize,
+    t0: f64,
+    x0: Vec<f64>,
+    v0: Vec<f64>,
+    /// Scratch rows for the derivatives of one sample.
+    yd: Vec<f64>,
+    ydd: Vec<f64>,
+    /// Sum of squared errors of the model's prediction before each update.
+    sq_err: Vec<f64>,
+    learned: usize,
+    last_s: f64,
+}
+
+impl DiscreteDmp {
+    /// Starts learning this DMP's forcing term by LWPR from a demonstration recorded now. The DMP
+    /// itself is untouched until [`DemoStream::finish`].
+    pub fn begin_stream(&self, opts: &StreamOptions) -> Result<DemoStream> {
+        opts.lwpr.validate()?;
+        let tau = match opts.duration {
+            Some(d) => check::positive("duration", d)?,
+            None => self.tr.tau,
+        };
+        let n = self.n_dims();
+        let params = LwprParams {
+            norm_in: 1.0,
+            ..opts.lwpr
+        };
+        let models = (0..n)
+            .map(|_| Lwpr::new(params, 64))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(DemoStream {
+            n,
+            alpha: self.tr.alpha,
+            beta: self.tr.beta,
+            tau,
+            gamma: self.shape.gamma,
+            formulation: self.shape.formulation,
+            models,
+            given: None,
+            t: [0.0; 3],
+            y: vec![0.0; 3 * n],
+            count: 0,
+            t0: 0.0,
+            x0: vec![0.0; n],
+            v0: vec![0.0; n],
+            yd: vec![0.0; n],
+            ydd: vec![0.0; n],
+            sq_err: vec![0.0; n],
+            learned: 0,
+            last_s: 1.0,
+        })
+    }
+}
+
+/// Velocity at the first, middle or last of three samples and the (constant) acceleration of the
+/// parabola through them, per column; `which` is 0, 1 or 2.
+fn parabola(t: &[f64; 3], y: &[f64], n: usize, which: usize, yd: &mut [f64], ydd: &mut [f64]) {
+    let (h1, h2) = (t[1] - t[0], t[2] - t[1]);
+    for k in 0..n {
+        let (a, b, c) = (y[k], y[n + k], y[2 * n + k]);
+        yd[k] = match which {
+            0 => {
+                -(2.0 * h1 + h2) / (h1 * (h1 + h2)) * a + (h1 + h2) / (h1 * h2) * b
+                    - h1 / (h2 * (h1 + h2)) * c
+            }
+            1 => -h2 / (h1 * (h1 + h2)) * a + (h2 - h1) / (h1 * h2) * b + h1 / (h2 * (h1 + h2)) * c,
+            _ => {
+                h2 / (h1 * (h1 + h2)) * a - (h1 + h2) / (h1 * h2) * b
+                    + (2.0 * h2 + h1) / (h2 * (h1 + h2)) * c
+            }
+        };
+        ydd[k] = 2.0 * ((c - b) / h2 - (b - a) / h1) / (h1 + h2);
+    }
+}
+
+impl DemoStream {
+    /// Number of DoFs.
+    pub fn n_dims(&self) -> usize {
+        self.n
+    }
+
+    /// Samples received so far.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// True before the first sample.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The LWPR model of DoF `k` as learned so far (of the goal-free target, see
+    /// [`LwprForcing`]).
+    pub fn model(&self, k: usize) -> &Lwpr {
+        &self.models[k]
+    }
+
+    /// Receives one sample: time `t` (s, increasing), position `y` (n), and optionally velocity
+    /// and acceleration (both or neither, the same choice for every sample). A refused sample
+    /// changes nothing.
+    pub fn sample(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        yd: Option<&[f64]>,
+        ydd: Option<&[f64]>,
+    ) -> Result<()> {
+        let n = self.n;
+        check::finite("t", t)?;
+        check::vector("y", y, n)?;
+        let given = match (yd, ydd) {
+            (Some(v), Some(a)) => {
+                check::vector("yd", v, n)?;
+                check::vector("ydd", a, n)?;
+                true
+            }
+            (None, None) => false,
+            _ => {
+                return Err(Error::invalid(
+                    "yd",
+                    "velocities and accelerations together, or neither",
+                    "only one of them",
+                ))
+            }
+        };
+        if self.given.is_some_and(|g| g != given) {
+            return Err(Error::invalid(
+                "yd",
+                if given {
+                    "no derivatives, like the earlier samples of this stream"
+                } else {
+                    "velocities and accelerations, like the earlier samples of this stream"
+                },
+                if given { "derivatives" } else { "none" },
+            ));
+        }
+        let last_t = if self.count == 0 {
+            f64::NEG_INFINITY
+        } else {
+            self.t[(self.count - 1).min(2)]
+        };
+        if t <= last_t {
+            return Err(Error::invalid(
+                "t",
+                format!("a time after the previous sample's {last_t}"),
+                t,
+            ));
+        }
+        if self.count == 0 {
+            self.t0 = t;
+            self.x0.copy_from_slice(y);
+        }
+        let s = canonical::discrete_phase_at(t - self.t0, self.gamma, self.tau);
+        if s <= 0.0 {
+            return Err(Error::invalid(
+                "t",
+                "a time at which the phase is still above 0 (a recording shorter than about 700 tau / gamma)",
+                t,
+            ));
+        }
+        self.given = Some(given);
+        if let (Some(v), Some(a)) = (yd, ydd) {
+            if self.count == 0 {
+                self.v0.copy_from_slice(v);
+            }
+            self.learn(s, y, v, a)?;
+            self.t[(self.count).min(2)] = t;
+            self.shift_in(y);
+            self.count += 1;
+            return Ok(());
+        }
+        // Finite differences: keep the last three samples; learn the one before this one (and at
+        // the third sample also the first, by the one-sided formula).
+        let slot = self.count.min(2);
+        if self.count >= 3 {
+            self.t.rotate_left(1);
+            self.y.copy_within(n.., 0);
+        }
+        self.t[slot] = t;
+        self.y[slot * n..(slot + 1) * n].copy_from_slice(y);
+        self.count += 1;
+        if self.count >= 3 {
+            let (mut yd, mut ydd) = (std::mem::take(&mut self.yd), std::mem::take(&mut self.ydd));
+            let times = self.t;
+            let rows = std::mem::take(&mut self.y);
+            let result = (|| {
+                if self.count == 3 {
+                    parabola(&times, &rows, n, 0, &mut yd, &mut ydd);
+                    self.v0.copy_from_slice(&yd);
+                    let s0 = canonical::discrete_phase_at(times[0] - self.t0, self.gamma, self.tau);
+                    self.learn(s0, &rows[..n], &yd, &ydd)?;
+                }
+                parabola(&times, &rows, n, 1, &mut yd, &mut ydd);
+                let s1 = canonical::discrete_phase_at(times[1] - self.t0, self.gamma, self.tau);
+                self.learn(s1, &rows[n..2 * n], &yd, &ydd)
+            })();
+            self.yd = yd;
+            self.ydd = ydd;
+            self.y = rows;
+            result?;
+        }
+        Ok(())
+    }
+
+    /// In derivative mode only the last row is kept (for the goal).
+    fn shift_in(&mut self, y: &[f64]) {
+        let n = self.n;
+        self.y[..n].copy_from_slice(y);
+    }
+
+    fn learn(&mut self, s: f64, y: &[f64], yd: &[f64], ydd: &[f64]) -> Result<()> {
+        let u = -s.ln() / self.gamma;
+        let (a, b, tau) = (self.alpha, self.beta, self.tau);
+        for k in 0..self.n {
+            let q = tau * tau * ydd[k] + a * tau * yd[k] + a * b * (y[k] - self.x0[k]);
+            let e = q - self.models[k].predict_mean(u);
+            self.sq_err[k] += e * e;
+            self.models[k].update(u, q)?;
+        }
+        self.learned += 1;
+        self.last_s = self.last_s.min(s);
+        Ok(())
+    }
+
+    /// Ends the recording and gives `dmp` the learned forcing term: start the first sample, goal
+    /// the last, tau as at [`DiscreteDmp::begin_stream`], reset there with the first sample's
+    /// velocity. `forcing_rms` of the report is the RMS of each sample's forcing error *before* it
+    /// was learned (an honest online error, larger than a batch residual); `spread` is 0.
+    /// Nothing of `dmp` changes on error.
+    pub fn finish(mut self, dmp: &mut DiscreteDmp) -> Result<FitReport> {
+        let n = self.n;
+        if dmp.n_dims() != n {
+            return Err(Error::invalid(
+                "dmp",
+                format!("a DMP with n_dims = {n} (the stream's)"),
+                format!("n_dims = {}", dmp.n_dims()),
+            ));
+        }
+        if self.count < 3 {
+            return Err(Error::invalid(
+                "stream",
+                "at least 3 samples",
+                format!("{} samples", self.count),
+            ));
+        }
+        let goal: Vec<f64> = if self.given == Some(true) {
+            self.y[..n].to_vec()
+        } else {
+            // The last sample is learned now, by the backward formula.
+            let (mut yd, mut ydd) = (vec![0.0; n], vec![0.0; n]);
+            parabola(&self.t, &self.y, n, 2, &mut yd, &mut ydd);
+            let last = self.y[2 * n..].to_vec();
+            let s2 = canonical::discrete_phase_at(self.t[2] - self.t0, self.gamma, self.tau);
+            self.learn(s2, &last, &yd, &ydd)?;
+            last
+        };
+        let s_end = self.last_s;
+        let ab = self.alpha * self.beta;
+        let mut gain = vec![1.0; n];
+        let mut offset = vec![0.0; n];
+        for k in 0..n {
+            let amp = goal[k] - self.x0[k];
+            match self.formulation {
+                Formulation::Paper | Formulation::Pastor2009 => offset[k] = ab * amp,
+                Formulation::Ijspeert2013 => {
+                    if amp.abs() <= 1e-9 * self.x0[k].abs().max(goal[k].abs()).max(1.0) {
+                        return Err(Error::invalid(
+                            "stream",
+                            format!("goal != start in DoF {k} for formulation 'ijspeert2013' (it scales the forcing by g - x0); use 'paper' or 'pastor2009'"),
+                            format!("g - x0 = {amp:e}"),
+                        ));
+                    }
+                    gain[k] = 1.0 / amp;
+                    offset[k] = ab;
+                }
+            }
+        }
+        let basis = GaussianBasis::new(dmp.n_basis(), s_end, dmp.shape.basis.overlap())?;
+        let forcing_rms = (0..n)
+            .map(|k| (self.sq_err[k] / self.learned as f64).sqrt() * gain[k].abs())
+            .collect();
+        let forcing = LwprForcing::new(
+            std::mem::take(&mut self.models),
+            gain,
+            offset,
+            self.formulation,
+            self.gamma,
+            s_end,
+        );
+        dmp.tr.alpha = self.alpha;
+        dmp.tr.beta = self.beta;
+        dmp.tr.tau = self.tau;
+        dmp.shape.gamma = self.gamma;
+        dmp.shape.formulation = self.formulation;
+        dmp.shape.basis = basis;
+        dmp.shape.weights.iter_mut().for_each(|w| *w = 0.0);
+        dmp.shape.model = ForcingModel::Lwpr(forcing);
+        let (x0, v0) = (self.x0.clone(), self.v0.clone());
+        dmp.reset(Some(&x0), Some(&goal), Some(&v0))?;
+        Ok(FitReport {
+            n_samples: self.learned,
+            forcing_rms,
+            spread: vec![0.0; n],
+        })
+    }
+}
