@@ -42,6 +42,7 @@
 //! - [`equilibria`]: the fixed points of eq (20) and their stability.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`scene`]: the rapier world where two end-effectors carry a beam.
+//! - [`io`]: saving and loading DMPs, formations and team configurations as versioned JSON.
 //!
 //! The Python bindings (`py`, feature `python`) are the only place that knows about Python.
 
@@ -51,6 +52,7 @@ pub mod error;
 pub mod formation;
 pub mod impedance;
 pub mod integrate;
+pub mod io;
 pub mod scene;
 pub mod team;
 

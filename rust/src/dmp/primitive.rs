@@ -377,6 +377,20 @@ impl<S: Shape> Dmp<S> {
         Ok(())
     }
 
+    /// Steps taken since the last reset.
+    pub(crate) fn step_count(&self) -> usize {
+        self.steps
+    }
+
+    /// Puts back a saved state `[x | z | phase]` (3 n values), time and step count; used by the
+    /// JSON loader (`crate::io`). Ends in `refresh_outputs`, like every mutation.
+    pub(crate) fn restore_state(&mut self, y: &[f64], time: f64, steps: usize) {
+        self.y.copy_from_slice(y);
+        self.time = time;
+        self.steps = steps;
+        self.refresh_outputs();
+    }
+
     /// Recomputes velocity, acceleration and the forcing cache at the current state. Every
     /// mutation of the shape, goal or gains must end here so the cache stays exact.
     pub(crate) fn refresh_outputs(&mut self) {

@@ -61,7 +61,6 @@ impl Lwpr {
     }
 
     /// Rebuilds a model from saved parts (used by [`crate::io`]).
-    #[allow(dead_code)] // the JSON loader (crate::io) uses it
     pub(crate) fn from_parts(params: LwprParams, fields: Vec<Field>, n_updates: u64) -> Self {
         let mut m = Lwpr {
             params,
@@ -88,7 +87,6 @@ impl Lwpr {
         self.n_updates
     }
 
-    #[allow(dead_code)] // the JSON writer (crate::io) uses it
     pub(crate) fn fields(&self) -> &[Field] {
         &self.fields
     }

@@ -1,0 +1,410 @@
+//! Saved discrete and periodic DMPs, with their RBF weights or LWPR models and their state.
+
+use super::reader::{relabel, Node};
+use crate::dmp::basis::GaussianBasis;
+use crate::dmp::lwpr::{Field, Lwpr, LwprParams};
+use crate::dmp::{
+    DiscreteDmp, DiscreteParams, Dmp, Execution, Feedback, ForcingModel, Formulation, LwprForcing,
+    PeriodicDmp, PeriodicParams, PhaseMode, Shape, Transformation,
+};
+use crate::error::Result;
+use crate::integrate::{Scheme, StepConfig};
+use serde_json::{json, Value};
+
+pub(crate) fn execution_to(e: &Execution) -> Value {
+    json!({
+        "phase_mode": e.phase_mode.name(),
+        "feedback": {"alpha_err": e.feedback.alpha_err, "gamma_err": e.feedback.gamma_err},
+        "step": {"scheme": e.step.scheme.name(), "substeps": e.step.substeps},
+    })
+}
+
+pub(crate) fn execution_from(n: &Node) -> Result<Execution> {
+    let m = n.object(&["phase_mode", "feedback", "step"])?;
+    let phase_mode =
+        PhaseMode::from_name(n.get(m, "phase_mode").str()?).map_err(|e| relabel(&n.path, e))?;
+    let fb = n.get(m, "feedback");
+    let fm = fb.object(&["alpha_err", "gamma_err"])?;
+    let feedback = Feedback {
+        alpha_err: fb.get(fm, "alpha_err").f64()?,
+        gamma_err: fb.get(fm, "gamma_err").f64()?,
+    };
+    feedback.validate().map_err(|e| relabel(&fb.path, e))?;
+    let st = n.get(m, "step");
+    let sm = st.object(&["scheme", "substeps"])?;
+    let step = StepConfig {
+        scheme: Scheme::from_name(st.get(sm, "scheme").str()?).map_err(|e| relabel(&st.path, e))?,
+        substeps: st.get(sm, "substeps").usize()?,
+    };
+    step.validate().map_err(|e| relabel(&st.path, e))?;
+    Ok(Execution {
+        phase_mode,
+        feedback,
+        step,
+    })
+}
+
+fn n_dims_from(n: &Node, m: &serde_json::Map<String, Value>) -> Result<usize> {
+    let node = n.get(m, "n_dims");
+    match node.usize()? {
+        0 => Err(node.fail("an integer >= 1")),
+        k => Ok(k),
+    }
+}
+
+fn transformation_to(t: &Transformation) -> Value {
+    json!({"alpha": t.alpha, "beta": t.beta, "tau": t.tau})
+}
+
+fn transformation_from(n: &Node) -> Result<Transformation> {
+    let m = n.object(&["alpha", "beta", "tau"])?;
+    let t = Transformation {
+        alpha: n.get(m, "alpha").f64()?,
+        beta: n.get(m, "beta").f64()?,
+        tau: n.get(m, "tau").f64()?,
+    };
+    t.validate().map_err(|e| relabel(&n.path, e))?;
+    Ok(t)
+}
+
+fn rows_to(values: &[f64], cols: usize) -> Value {
+    Value::Array(values.chunks(cols.max(1)).map(|r| json!(r)).collect())
+}
+
+fn rows_from(n: &Node, rows: usize, cols: usize) -> Result<Vec<f64>> {
+    let a = n.array(Some(rows))?;
+    let mut out = Vec::with_capacity(rows * cols);
+    for i in 0..rows {
+        out.extend(n.at(a, i).f64s(Some(cols))?);
+    }
+    Ok(out)
+}
+
+fn state_to<S: Shape>(d: &Dmp<S>) -> Value {
+    json!({
+        "x": d.position(), "z": d.z(), "phase": d.phase(),
+        "time": d.time(), "steps": d.step_count(),
+    })
+}
+
+/// Sets start, goal and the saved state (the common tail of both kinds).
+fn finish_from<S: Shape>(
+    n: &Node,
+    m: &serde_json::Map<String, Value>,
+    d: &mut Dmp<S>,
+) -> Result<()> {
+    let k = d.n_dims();
+    let start = n.get(m, "start").f64s(Some(k))?;
+    let goal = n.get(m, "goal").f64s(Some(k))?;
+    let st = n.get(m, "state");
+    let sm = st.object(&["x", "z", "phase", "time", "steps"])?;
+    let mut y = st.get(sm, "x").f64s(Some(k))?;
+    y.extend(st.get(sm, "z").f64s(Some(k))?);
+    let ph = st.get(sm, "phase");
+    let phase = ph.f64s(Some(k))?;
+    if S::PERIODIC {
+        // any finite angle
+    } else if let Some(i) = phase.iter().position(|&s| !(s > 0.0 && s <= 1.0)) {
+        return Err(ph.at(ph.array(None)?, i).fail("a discrete phase in (0, 1]"));
+    }
+    y.extend(phase);
+    let time = st.get(sm, "time").f64()?;
+    let steps = st.get(sm, "steps").usize()?;
+    d.reset(Some(&start), Some(&goal), None)
+        .map_err(|e| relabel(&n.path, e))?;
+    d.restore_state(&y, time, steps);
+    Ok(())
+}
+
+fn lwpr_params_to(p: &LwprParams) -> Value {
+    json!({
+        "w_gen": p.w_gen, "w_prune": p.w_prune, "penalty": p.penalty,
+        "init_lambda": p.init_lambda, "final_lambda": p.final_lambda, "tau_lambda": p.tau_lambda,
+        "init_d": p.init_d, "init_alpha": p.init_alpha, "norm_in": p.norm_in, "meta": p.meta,
+    })
+}
+
+const LWPR_PARAM_KEYS: [&str; 10] = [
+    "w_gen",
+    "w_prune",
+    "penalty",
+    "init_lambda",
+    "final_lambda",
+    "tau_lambda",
+    "init_d",
+    "init_alpha",
+    "norm_in",
+    "meta",
+];
+
+fn lwpr_params_from(n: &Node) -> Result<LwprParams> {
+    let m = n.object(&LWPR_PARAM_KEYS)?;
+    let f = |k: &str| n.get(m, k).f64();
+    let p = LwprParams {
+        w_gen: f("w_gen")?,
+        w_prune: f("w_prune")?,
+        penalty: f("penalty")?,
+        init_lambda: f("init_lambda")?,
+        final_lambda: f("final_lambda")?,
+        tau_lambda: f("tau_lambda")?,
+        init_d: f("init_d")?,
+        init_alpha: f("init_alpha")?,
+        norm_in: f("norm_in")?,
+        meta: n.get(m, "meta").bool()?,
+    };
+    p.validate().map_err(|e| relabel(&n.path, e))?;
+    Ok(p)
+}
+
+/// An LWPR model: its parameters, update count and receptive fields (all quantities of `Field`,
+/// in normalised input units, so a loaded model continues learning exactly where it stopped).
+pub(crate) fn lwpr_to(model: &Lwpr) -> Value {
+    let fields: Vec<Value> = model
+        .fields()
+        .iter()
+        .map(|f| {
+            json!({
+                "c": f.c, "m": f.m, "beta": f.beta, "p": f.p, "lambda": f.lambda,
+                "sum_w": f.sum_w, "sum_e2": f.sum_e2, "n_data": f.n_data,
+            })
+        })
+        .collect();
+    json!({
+        "params": lwpr_params_to(model.params()),
+        "n_updates": model.n_updates(),
+        "fields": fields,
+    })
+}
+
+pub(crate) fn lwpr_from(n: &Node) -> Result<Lwpr> {
+    let m = n.object(&["params", "n_updates", "fields"])?;
+    let params = lwpr_params_from(&n.get(m, "params"))?;
+    let n_updates = n.get(m, "n_updates").u64()?;
+    let fs = n.get(m, "fields");
+    let items = fs.array(None)?;
+    let mut fields: Vec<Field> = Vec::with_capacity(items.len());
+    for i in 0..items.len() {
+        let fnode = fs.at(items, i);
+        let fm = fnode.object(&["c", "m", "beta", "p", "lambda", "sum_w", "sum_e2", "n_data"])?;
+        let c = fnode.get(fm, "c").f64()?;
+        if let Some(prev) = fields.last() {
+            if c <= prev.c {
+                return Err(fnode.get(fm, "c").fail(format!(
+                    "a centre above the previous field's {} (fields sorted by centre)",
+                    prev.c
+                )));
+            }
+        }
+        let beta = fnode.get(fm, "beta").f64s(Some(2))?;
+        let p = fnode.get(fm, "p").f64s(Some(4))?;
+        let lambda = fnode.get(fm, "lambda").positive()?;
+        if lambda > 1.0 {
+            return Err(fnode
+                .get(fm, "lambda")
+                .fail("a forgetting factor in (0, 1]"));
+        }
+        let non_neg = |k: &str| {
+            let node = fnode.get(fm, k);
+            let v = node.f64()?;
+            if v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(node.fail("a number >= 0"))
+            }
+        };
+        fields.push(Field {
+            c,
+            m: fnode.get(fm, "m").positive()?,
+            beta: [beta[0], beta[1]],
+            p: [p[0], p[1], p[2], p[3]],
+            lambda,
+            sum_w: non_neg("sum_w")?,
+            sum_e2: non_neg("sum_e2")?,
+            n_data: non_neg("n_data")?,
+        });
+    }
+    Ok(Lwpr::from_parts(params, fields, n_updates))
+}
+
+fn forcing_to(d: &DiscreteDmp) -> Value {
+    match d.shape().forcing_model() {
+        ForcingModel::Rbf => json!({
+            "model": "rbf",
+            "weights": rows_to(d.weights(), d.n_basis()),
+        }),
+        ForcingModel::Lwpr(f) => {
+            let (gain, offset) = f.gain_offset();
+            json!({
+                "model": "lwpr",
+                "gamma": f.gamma,
+                "s_end": f.s_end(),
+                "gain": gain,
+                "offset": offset,
+                "offset_decays": f.offset_decays,
+                "models": f.models().iter().map(lwpr_to).collect::<Vec<_>>(),
+            })
+        }
+    }
+}
+
+/// Reads the forcing model; returns `(weights, model)`.
+fn forcing_from(n: &Node, n_dims: usize, n_basis: usize) -> Result<(Vec<f64>, ForcingModel)> {
+    let kind = n
+        .value
+        .get("model")
+        .ok_or_else(|| n.fail("an object with 'model': 'rbf' or 'lwpr'"))?;
+    let kind_node = Node {
+        path: super::reader::child(&n.path, "model"),
+        value: kind,
+    };
+    match kind_node.str()? {
+        "rbf" => {
+            let m = n.object(&["model", "weights"])?;
+            let w = rows_from(&n.get(m, "weights"), n_dims, n_basis)?;
+            Ok((w, ForcingModel::Rbf))
+        }
+        "lwpr" => {
+            let m = n.object(&[
+                "model",
+                "gamma",
+                "s_end",
+                "gain",
+                "offset",
+                "offset_decays",
+                "models",
+            ])?;
+            let gamma = n.get(m, "gamma").positive()?;
+            let s_end_node = n.get(m, "s_end");
+            let s_end = s_end_node.positive()?;
+            if s_end > 1.0 {
+                return Err(s_end_node.fail("a phase in (0, 1]"));
+            }
+            let gain = n.get(m, "gain").f64s(Some(n_dims))?;
+            let offset = n.get(m, "offset").f64s(Some(n_dims))?;
+            let decays = n.get(m, "offset_decays").bool()?;
+            let ms = n.get(m, "models");
+            let items = ms.array(Some(n_dims))?;
+            let models = (0..n_dims)
+                .map(|k| lwpr_from(&ms.at(items, k)))
+                .collect::<Result<Vec<_>>>()?;
+            let mut forcing =
+                LwprForcing::new(models, gain, offset, Formulation::Paper, gamma, s_end);
+            forcing.offset_decays = decays;
+            Ok((vec![0.0; n_dims * n_basis], ForcingModel::Lwpr(forcing)))
+        }
+        _ => Err(kind_node.fail("'rbf' or 'lwpr'")),
+    }
+}
+
+pub(crate) const DISCRETE_KEYS: [&str; 10] = [
+    "n_dims",
+    "transformation",
+    "gamma",
+    "formulation",
+    "execution",
+    "basis",
+    "forcing",
+    "start",
+    "goal",
+    "state",
+];
+
+pub(crate) fn discrete_to(d: &DiscreteDmp) -> Value {
+    let b = d.shape().basis();
+    json!({
+        "n_dims": d.n_dims(),
+        "transformation": transformation_to(d.transformation()),
+        "gamma": d.shape().gamma,
+        "formulation": d.shape().formulation.name(),
+        "execution": execution_to(d.execution()),
+        "basis": {"n_basis": b.len(), "s_min": b.s_min(), "overlap": b.overlap()},
+        "forcing": forcing_to(d),
+        "start": d.start(),
+        "goal": d.goal(),
+        "state": state_to(d),
+    })
+}
+
+pub(crate) fn discrete_from(n: &Node) -> Result<DiscreteDmp> {
+    let m = n.object(&DISCRETE_KEYS)?;
+    let n_dims = n_dims_from(n, m)?;
+    let transformation = transformation_from(&n.get(m, "transformation"))?;
+    let gamma = n.get(m, "gamma").positive()?;
+    let formulation =
+        Formulation::from_name(n.get(m, "formulation").str()?).map_err(|e| relabel(&n.path, e))?;
+    let execution = execution_from(&n.get(m, "execution"))?;
+    let bn = n.get(m, "basis");
+    let bm = bn.object(&["n_basis", "s_min", "overlap"])?;
+    let n_basis = bn.get(bm, "n_basis").usize()?;
+    let overlap = bn.get(bm, "overlap").f64()?;
+    let basis = GaussianBasis::new(n_basis, bn.get(bm, "s_min").f64()?, overlap)
+        .map_err(|e| relabel(&bn.path, e))?;
+    let params = DiscreteParams {
+        n_dims,
+        n_basis,
+        transformation,
+        gamma,
+        formulation,
+        overlap,
+        execution,
+    };
+    let mut dmp = DiscreteDmp::new(&params).map_err(|e| relabel(&n.path, e))?;
+    let (weights, model) = forcing_from(&n.get(m, "forcing"), n_dims, n_basis)?;
+    dmp.shape.basis = basis;
+    dmp.shape.weights = weights;
+    dmp.shape.model = model;
+    finish_from(n, m, &mut dmp)?;
+    Ok(dmp)
+}
+
+pub(crate) const PERIODIC_KEYS: [&str; 9] = [
+    "n_dims",
+    "transformation",
+    "execution",
+    "basis",
+    "weights",
+    "amplitude",
+    "start",
+    "goal",
+    "state",
+];
+
+pub(crate) fn periodic_to(d: &PeriodicDmp) -> Value {
+    let b = d.shape().basis();
+    json!({
+        "n_dims": d.n_dims(),
+        "transformation": transformation_to(d.transformation()),
+        "execution": execution_to(d.execution()),
+        "basis": {"n_basis": b.len(), "overlap": b.overlap()},
+        "weights": rows_to(d.weights(), d.n_basis()),
+        "amplitude": d.amplitude(),
+        "start": d.start(),
+        "goal": d.goal(),
+        "state": state_to(d),
+    })
+}
+
+pub(crate) fn periodic_from(n: &Node) -> Result<PeriodicDmp> {
+    let m = n.object(&PERIODIC_KEYS)?;
+    let n_dims = n_dims_from(n, m)?;
+    let tr = transformation_from(&n.get(m, "transformation"))?;
+    let execution = execution_from(&n.get(m, "execution"))?;
+    let bn = n.get(m, "basis");
+    let bm = bn.object(&["n_basis", "overlap"])?;
+    let params = PeriodicParams {
+        n_dims,
+        n_basis: bn.get(bm, "n_basis").usize()?,
+        alpha: tr.alpha,
+        beta: tr.beta,
+        omega: 1.0 / tr.tau,
+        overlap: bn.get(bm, "overlap").f64()?,
+        execution,
+    };
+    let mut dmp = PeriodicDmp::new(&params).map_err(|e| relabel(&bn.path, e))?;
+    // tau itself, not 1/(1/tau): the loaded DMP must step with the same bits.
+    dmp.tr.tau = tr.tau;
+    dmp.shape.weights = rows_from(&n.get(m, "weights"), n_dims, params.n_basis)?;
+    dmp.shape.amplitude = n.get(m, "amplitude").f64s(Some(n_dims))?;
+    finish_from(n, m, &mut dmp)?;
+    Ok(dmp)
+}

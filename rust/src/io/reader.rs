@@ -1,0 +1,180 @@
+//! Reading a parsed JSON document field by field, each error naming the field's JSON path.
+
+use crate::error::{Error, Result};
+use serde_json::{Map, Value};
+
+/// The most entries an array of a saved file may have (weights, fields, edges): a bound so that
+/// a corrupted length is an error, not an allocation abort.
+pub const MAX_ENTRIES: usize = 1 << 26;
+
+/// A JSON value and where it sits in the document (`"forcing.models[0].fields[3].m"`).
+#[derive(Clone)]
+pub(crate) struct Node<'a> {
+    pub path: String,
+    pub value: &'a Value,
+}
+
+fn describe(v: &Value) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(b) => b.to_string(),
+        Value::Number(n) => n.to_string(),
+        Value::String(s) => format!("'{}'", s.chars().take(40).collect::<String>()),
+        Value::Array(a) => format!("an array of {} items", a.len()),
+        Value::Object(_) => "an object".into(),
+    }
+}
+
+pub(crate) fn child(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+pub(crate) fn index(path: &str, i: usize) -> String {
+    format!("{path}[{i}]")
+}
+
+impl<'a> Node<'a> {
+    pub fn root(value: &'a Value) -> Self {
+        Node {
+            path: String::new(),
+            value,
+        }
+    }
+
+    fn name(&self) -> &str {
+        if self.path.is_empty() {
+            "(document)"
+        } else {
+            &self.path
+        }
+    }
+
+    /// Field `key` of an object found by [`Node::object`].
+    pub fn get(&self, map: &'a Map<String, Value>, key: &str) -> Node<'a> {
+        Node {
+            path: child(&self.path, key),
+            value: &map[key],
+        }
+    }
+
+    /// Item `i` of an array found by [`Node::array`].
+    pub fn at(&self, items: &'a [Value], i: usize) -> Node<'a> {
+        Node {
+            path: index(&self.path, i),
+            value: &items[i],
+        }
+    }
+
+    pub fn fail(&self, expected: impl Into<String>) -> Error {
+        Error::config(self.name(), expected, describe(self.value))
+    }
+
+    /// This node as an object whose keys are exactly `keys` (all required).
+    pub fn object(&self, keys: &[&str]) -> Result<&'a Map<String, Value>> {
+        let map = self
+            .value
+            .as_object()
+            .ok_or_else(|| self.fail("an object"))?;
+        for k in keys {
+            if !map.contains_key(*k) {
+                return Err(Error::config(
+                    child(&self.path, k),
+                    "a value (missing)",
+                    "nothing",
+                ));
+            }
+        }
+        if let Some(extra) = map.keys().find(|k| !keys.contains(&k.as_str())) {
+            return Err(Error::config(
+                child(&self.path, extra),
+                format!("no such field (known: {})", keys.join(", ")),
+                "a field",
+            ));
+        }
+        Ok(map)
+    }
+
+    pub fn f64(&self) -> Result<f64> {
+        match self.value.as_f64() {
+            Some(v) if v.is_finite() => Ok(v),
+            _ => Err(self.fail("a finite number")),
+        }
+    }
+
+    pub fn positive(&self) -> Result<f64> {
+        let v = self.f64()?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.fail("a number > 0"))
+        }
+    }
+
+    pub fn usize(&self) -> Result<usize> {
+        self.value
+            .as_u64()
+            .and_then(|v| usize::try_from(v).ok())
+            .filter(|&v| v <= MAX_ENTRIES)
+            .ok_or_else(|| self.fail(format!("an integer in 0..={MAX_ENTRIES}")))
+    }
+
+    pub fn u64(&self) -> Result<u64> {
+        self.value
+            .as_u64()
+            .ok_or_else(|| self.fail("an integer >= 0"))
+    }
+
+    pub fn bool(&self) -> Result<bool> {
+        self.value
+            .as_bool()
+            .ok_or_else(|| self.fail("true or false"))
+    }
+
+    pub fn str(&self) -> Result<&'a str> {
+        self.value.as_str().ok_or_else(|| self.fail("a string"))
+    }
+
+    /// An array, of exactly `len` items when given.
+    pub fn array(&self, len: Option<usize>) -> Result<&'a [Value]> {
+        let a = self.value.as_array().ok_or_else(|| match len {
+            Some(n) => self.fail(format!("an array of {n} items")),
+            None => self.fail("an array"),
+        })?;
+        if let Some(n) = len {
+            if a.len() != n {
+                return Err(self.fail(format!("an array of {n} items")));
+            }
+        }
+        if a.len() > MAX_ENTRIES {
+            return Err(self.fail(format!("at most {MAX_ENTRIES} items")));
+        }
+        Ok(a)
+    }
+
+    /// An array of finite numbers, of exactly `len` when given.
+    pub fn f64s(&self, len: Option<usize>) -> Result<Vec<f64>> {
+        let a = self.array(len)?;
+        (0..a.len()).map(|i| self.at(a, i).f64()).collect()
+    }
+}
+
+/// Turns a core validation error about argument `name` into a config error about the JSON field
+/// `path.name`, so a bad saved value is reported where it sits in the file.
+pub(crate) fn relabel(path: &str, err: Error) -> Error {
+    match err {
+        Error::InvalidArgument {
+            name,
+            expected,
+            got,
+        } => Error::Config {
+            field: child(path, &name),
+            expected,
+            got,
+        },
+        other => other,
+    }
+}
