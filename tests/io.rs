@@ -412,6 +412,6 @@ fn foreign_truncated_and_malformed_files_name_the_field() {
     );
     assert_eq!(
         broken::<TeamConfig<DiscreteShape>>(&t, |v| v["cooperation"]["sync"] = 1.0.into()),
-        "sync"
+        "cooperation.sync"
     );
 }
