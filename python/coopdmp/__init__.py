@@ -21,14 +21,18 @@ from coopdmp._core import (
     DivergenceError,
     Formation,
     InvalidArgumentError,
+    Lwpr,
     PeriodicDMP,
     RigidityError,
     Rollout,
     TeamRollout,
     __version__,
     equilibria,
+    from_json,
     henneberg_edges,
+    to_json,
 )
+from coopdmp.io import load, save
 
 __all__ = [
     "ConfigError",
@@ -38,11 +42,16 @@ __all__ = [
     "DivergenceError",
     "Formation",
     "InvalidArgumentError",
+    "Lwpr",
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
     "TeamRollout",
     "__version__",
     "equilibria",
+    "from_json",
     "henneberg_edges",
+    "load",
+    "save",
+    "to_json",
 ]

@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension ``coopdmp._core``."""
 
-from typing import Literal, Sequence, TypedDict, Union
+from typing import Literal, Sequence, TypedDict, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -12,7 +12,8 @@ F64 = npt.NDArray[np.float64]
 Formulation = Literal["paper", "ijspeert2013", "pastor2009"]
 PhaseMode = Literal["per_dof", "shared"]
 Scheme = Literal["euler", "rk4"]
-Regression = Literal["ridge", "lwr"]
+Regression = Literal["ridge", "lwr", "lwpr"]
+PeriodicRegression = Literal["ridge", "lwr"]
 
 class CoopDmpError(ValueError): ...
 class InvalidArgumentError(CoopDmpError): ...
@@ -24,6 +25,64 @@ class DivergenceError(CoopDmpError):
     agent: int
     what: str
     value: float
+
+class LwprParams(TypedDict, total=False):
+    """LWPR meta-parameters (see :class:`Lwpr`); any subset."""
+
+    w_gen: float
+    w_prune: float
+    penalty: float
+    init_lambda: float
+    final_lambda: float
+    tau_lambda: float
+    init_d: float
+    init_alpha: float
+    norm_in: float
+    meta: bool
+
+class LwprFields(TypedDict):
+    centre: F64
+    d: F64
+    slope: F64
+    offset: F64
+    sum_w: F64
+    n_data: F64
+
+class Lwpr:
+    """Incremental LWPR for a scalar input and output (Vijayakumar, D'Souza, Schaal 2005).
+
+    Defaults: w_gen 0.1, w_prune 1.0 (never prunes), penalty 1e-6, forgetting 0.999 -> 0.99999
+    with tau_lambda 0.99, init_d 1000 (1/norm_in^2), init_alpha 2, norm_in 1; meta learning off.
+    """
+
+    def __init__(
+        self,
+        *,
+        w_gen: float = 0.1,
+        w_prune: float = 1.0,
+        penalty: float = 1e-6,
+        init_lambda: float = 0.999,
+        final_lambda: float = 0.99999,
+        tau_lambda: float = 0.99,
+        init_d: float = 1000.0,
+        init_alpha: float = 2.0,
+        norm_in: float = 1.0,
+        capacity: int = 64,
+    ) -> None: ...
+    def update(self, x: float, y: float, rho: float = 1.0) -> None: ...
+    def update_batch(self, x: ArrayLike, y: ArrayLike) -> None: ...
+    @overload
+    def predict(self, x: float) -> tuple[float, float]: ...
+    @overload
+    def predict(self, x: ArrayLike) -> tuple[F64, F64]: ...
+    @property
+    def n_fields(self) -> int: ...
+    @property
+    def n_updates(self) -> int: ...
+    @property
+    def fields(self) -> LwprFields: ...
+    @property
+    def params(self) -> LwprParams: ...
 
 class FitReport(TypedDict):
     n_samples: int
@@ -122,7 +181,26 @@ class DiscreteDMP(_Dmp):
         *,
         regression: Regression = "ridge",
         ridge: float = 1e-9,
+        lwpr: LwprParams | None = None,
     ) -> FitReport: ...
+    def begin_stream(
+        self, duration: float | None = None, *, lwpr: LwprParams | None = None
+    ) -> None:
+        """Start learning by LWPR from a demonstration recorded now (DMP unchanged until end_stream)."""
+    def stream_sample(
+        self,
+        t: float,
+        y: ArrayLike,
+        yd: ArrayLike | None = None,
+        ydd: ArrayLike | None = None,
+    ) -> None:
+        """One recorded sample; yd and ydd both or neither (else online finite differences)."""
+    def end_stream(self) -> FitReport:
+        """Give the DMP the learned forcing term (start = first sample, goal = last)."""
+    @property
+    def forcing_model(self) -> Literal["rbf", "lwpr"]: ...
+    @property
+    def lwpr_models(self) -> list[Lwpr]: ...
     @property
     def tau(self) -> float: ...
     @tau.setter
@@ -166,7 +244,7 @@ class PeriodicDMP(_Dmp):
         ydd: Demos | None = None,
         *,
         omega: float | None = None,
-        regression: Regression = "ridge",
+        regression: PeriodicRegression = "ridge",
         ridge: float = 1e-9,
     ) -> FitReport: ...
     @property
@@ -323,3 +401,11 @@ class CooperativeTeam:
         duration: float | None = None,
         measured: ArrayLike | None = None,
     ) -> TeamRollout: ...
+
+Saveable = Union[DiscreteDMP, PeriodicDMP, Formation, CooperativeTeam]
+
+def to_json(obj: Saveable) -> str:
+    """Versioned JSON text of a DMP, formation or team configuration."""
+
+def from_json(text: str) -> Saveable:
+    """The object saved by to_json; ConfigError names the JSON path of a bad field."""

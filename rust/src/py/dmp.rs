@@ -2,10 +2,11 @@
 
 use super::conv;
 use super::errors::invalid;
+use super::lwpr::{params_from_dict, PyLwpr};
 use crate::dmp::{
-    Demo, DiscreteDmp, DiscreteParams, Execution, Feedback, FitOptions, FitReport, Formulation,
-    PeriodicDmp, PeriodicFitOptions, PeriodicParams, PhaseMode, Regression, Rollout as CoreRollout,
-    Transformation,
+    Demo, DemoStream, DiscreteDmp, DiscreteParams, Execution, Feedback, FitOptions, FitReport,
+    ForcingModel, Formulation, PeriodicDmp, PeriodicFitOptions, PeriodicParams, PhaseMode,
+    Regression, Rollout as CoreRollout, StreamOptions, Transformation,
 };
 use crate::integrate::{Scheme, StepConfig};
 use numpy::{PyArray1, PyArray2};
@@ -140,9 +141,14 @@ pub fn demos<'py>(
         .collect()
 }
 
-pub fn regression(name: &str, ridge: f64) -> PyResult<Regression> {
+pub fn regression(
+    name: &str,
+    ridge: f64,
+    lwpr: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Regression> {
     Ok(match Regression::from_name(name)? {
         Regression::Ridge { .. } => Regression::Ridge { lambda: ridge },
+        Regression::Lwpr(_) => Regression::Lwpr(params_from_dict(lwpr)?),
         r => r,
     })
 }
@@ -356,6 +362,19 @@ macro_rules! dmp_pymethods {
 pub struct DiscreteDMP {
     pub(super) inner: DiscreteDmp,
     tau_given: bool,
+    /// A demonstration being recorded (between `begin_stream` and `end_stream`).
+    stream: Option<DemoStream>,
+}
+
+impl DiscreteDMP {
+    /// Wraps a core DMP (e.g. a loaded one); its tau counts as given.
+    pub(super) fn wrap(inner: DiscreteDmp) -> Self {
+        DiscreteDMP {
+            inner,
+            tau_given: true,
+            stream: None,
+        }
+    }
 }
 
 impl DiscreteDMP {
@@ -400,6 +419,7 @@ dmp_pymethods!(DiscreteDMP, {
         Ok(DiscreteDMP {
             inner: DiscreteDmp::new(&params)?,
             tau_given: tau.is_some(),
+            stream: None,
         })
     }
 
@@ -408,18 +428,19 @@ dmp_pymethods!(DiscreteDMP, {
     #[staticmethod]
     #[pyo3(signature = (n_dims=1, n_basis=50))]
     fn paper(n_dims: usize, n_basis: usize) -> PyResult<Self> {
-        Ok(DiscreteDMP {
-            inner: DiscreteDmp::new(&DiscreteParams::paper(n_dims, n_basis))?,
-            tau_given: true,
-        })
+        Ok(DiscreteDMP::wrap(DiscreteDmp::new(
+            &DiscreteParams::paper(n_dims, n_basis),
+        )?))
     }
 
     /// Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
     /// or several (lists of them). Velocities ``yd`` and accelerations ``ydd`` default to finite
     /// differences. Unless ``tau`` was given to the constructor, tau becomes the first
-    /// demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``) or
-    /// 'lwr'. Returns a dict with ``n_samples``, ``forcing_rms`` and ``spread`` per DoF.
-    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9))]
+    /// demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``),
+    /// 'lwr', or 'lwpr' (the paper's learner: one LWPR model per DoF replaces the kernels;
+    /// ``lwpr`` is a dict of :class:`Lwpr` parameters). Returns a dict with ``n_samples``,
+    /// ``forcing_rms`` and ``spread`` per DoF.
+    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None))]
     fn fit<'py>(
         &mut self,
         py: Python<'py>,
@@ -429,15 +450,98 @@ dmp_pymethods!(DiscreteDMP, {
         ydd: Option<&Bound<'py, PyAny>>,
         regression: &str,
         ridge: f64,
+        lwpr: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
         let opts = FitOptions {
-            regression: self::regression(regression, ridge)?,
+            regression: self::regression(regression, ridge, lwpr)?,
             tau_from_demo: !self.tau_given,
         };
         let inner = &mut self.inner;
         let report = py.detach(|| inner.fit(&demos, &opts))?;
         report_to_dict(py, &report)
+    }
+
+    /// Start learning the forcing term by LWPR from a demonstration recorded now, sample by
+    /// sample (:meth:`stream_sample`, then :meth:`end_stream`). ``duration`` (s): the expected
+    /// length of the recording, which becomes tau (default: tau as given to the constructor, or
+    /// else the current one). ``lwpr``: a dict of :class:`Lwpr` parameters. The DMP is unchanged
+    /// until :meth:`end_stream`.
+    #[pyo3(signature = (duration=None, *, lwpr=None))]
+    fn begin_stream(
+        &mut self,
+        duration: Option<f64>,
+        lwpr: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<()> {
+        let opts = StreamOptions {
+            lwpr: params_from_dict(lwpr)?,
+            duration,
+        };
+        self.stream = Some(self.inner.begin_stream(&opts)?);
+        Ok(())
+    }
+
+    /// One recorded sample: time ``t`` (s, increasing), position ``y`` (n_dims,), and optionally
+    /// velocity ``yd`` and acceleration ``ydd`` (both or neither; else online finite differences).
+    #[pyo3(signature = (t, y, yd=None, ydd=None))]
+    fn stream_sample(
+        &mut self,
+        t: f64,
+        y: &Bound<'_, PyAny>,
+        yd: Option<&Bound<'_, PyAny>>,
+        ydd: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let n = self.inner.n_dims();
+        let yv = conv::vector(y, "y", n)?;
+        let ydv = yd.map(|v| conv::vector(v, "yd", n)).transpose()?;
+        let yddv = ydd.map(|v| conv::vector(v, "ydd", n)).transpose()?;
+        let stream = self
+            .stream
+            .as_mut()
+            .ok_or_else(|| invalid("stream_sample", "a stream begun by begin_stream()", "none"))?;
+        Ok(stream.sample(t, &yv, ydv.as_deref(), yddv.as_deref())?)
+    }
+
+    /// End the recording: the DMP gets the learned forcing term, start = first sample, goal =
+    /// last. Returns a dict like :meth:`fit` (``forcing_rms`` is the online error of each sample
+    /// before it was learned). On error the stream is kept, so more samples can follow.
+    fn end_stream<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let stream = self
+            .stream
+            .take()
+            .ok_or_else(|| invalid("end_stream", "a stream begun by begin_stream()", "none"))?;
+        match stream.clone().finish(&mut self.inner) {
+            Ok(report) => {
+                self.tau_given = true;
+                report_to_dict(py, &report)
+            }
+            Err(e) => {
+                self.stream = Some(stream);
+                Err(e.into())
+            }
+        }
+    }
+
+    /// What represents the forcing term: 'rbf' (weights) or 'lwpr'.
+    #[getter]
+    fn forcing_model(&self) -> &'static str {
+        match self.inner.shape().forcing_model() {
+            ForcingModel::Rbf => "rbf",
+            ForcingModel::Lwpr(_) => "lwpr",
+        }
+    }
+
+    /// The LWPR models (copies), one per DoF, of a DMP learned with 'lwpr'; empty otherwise.
+    #[getter]
+    fn lwpr_models(&self) -> Vec<PyLwpr> {
+        match self.inner.shape().forcing_model() {
+            ForcingModel::Rbf => Vec::new(),
+            ForcingModel::Lwpr(m) => m
+                .models()
+                .iter()
+                .map(|l| PyLwpr { inner: l.clone() })
+                .collect(),
+        }
     }
 
     /// Time constant tau (s) of ``tau z' = ...``. Settable: doubling it plays the same path twice
@@ -503,6 +607,14 @@ pub struct PeriodicDMP {
 }
 
 impl PeriodicDMP {
+    /// Wraps a core DMP (e.g. a loaded one); its omega counts as given.
+    pub(super) fn wrap(inner: PeriodicDmp) -> Self {
+        PeriodicDMP {
+            inner,
+            omega_given: true,
+        }
+    }
+
     fn default_duration(&self) -> f64 {
         self.inner.period()
     }
@@ -545,10 +657,9 @@ dmp_pymethods!(PeriodicDMP, {
     #[staticmethod]
     #[pyo3(signature = (n_dims=1, n_basis=25))]
     fn paper(n_dims: usize, n_basis: usize) -> PyResult<Self> {
-        Ok(PeriodicDMP {
-            inner: PeriodicDmp::new(&PeriodicParams::paper(n_dims, n_basis))?,
-            omega_given: true,
-        })
+        Ok(PeriodicDMP::wrap(PeriodicDmp::new(
+            &PeriodicParams::paper(n_dims, n_basis),
+        )?))
     }
 
     /// Learn from one periodic demonstration or several (each starting at the same point of the
@@ -573,7 +684,7 @@ dmp_pymethods!(PeriodicDMP, {
             None
         });
         let opts = PeriodicFitOptions {
-            regression: self::regression(regression, ridge)?,
+            regression: self::regression(regression, ridge, None)?,
             omega,
         };
         let inner = &mut self.inner;

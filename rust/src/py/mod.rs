@@ -6,6 +6,8 @@ mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod io;
+mod lwpr;
 mod team;
 
 use pyo3::prelude::*;
@@ -17,5 +19,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dmp::register(m)?;
     formation::register(m)?;
     team::register(m)?;
+    lwpr::register(m)?;
+    io::register(m)?;
     Ok(())
 }

@@ -5,6 +5,7 @@ use super::dmp::{execution, DiscreteDMP, PeriodicDMP};
 use super::errors::invalid;
 use super::formation::PyFormation;
 use crate::dmp::{DiscreteShape, PeriodicShape};
+use crate::io::TeamConfig;
 use crate::team::{Cooperation, Team, TeamRollout as CoreRollout};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -89,6 +90,31 @@ macro_rules! with_team {
 pub struct CooperativeTeam {
     pub(super) inner: AnyTeam,
     default_duration: f64,
+    /// What the team was built from (saved by `coopdmp.save`).
+    pub(super) config: AnyConfig,
+}
+
+pub(super) enum AnyConfig {
+    Discrete(TeamConfig<DiscreteShape>),
+    Periodic(TeamConfig<PeriodicShape>),
+}
+
+impl CooperativeTeam {
+    /// Builds the team of a (loaded) configuration.
+    pub(super) fn from_config(config: AnyConfig) -> PyResult<Self> {
+        Ok(match config {
+            AnyConfig::Discrete(c) => CooperativeTeam {
+                inner: AnyTeam::Discrete(c.build()?),
+                default_duration: c.dmps.iter().map(|d| d.duration()).fold(0.0, f64::max),
+                config: AnyConfig::Discrete(c),
+            },
+            AnyConfig::Periodic(c) => CooperativeTeam {
+                inner: AnyTeam::Periodic(c.build()?),
+                default_duration: c.dmps.iter().map(|d| d.period()).fold(0.0, f64::max),
+                config: AnyConfig::Periodic(c),
+            },
+        })
+    }
 }
 
 impl CooperativeTeam {
@@ -161,12 +187,12 @@ impl CooperativeTeam {
                 })?;
                 list.push(d.borrow().inner.clone());
             }
-            let duration = list.iter().map(|d| d.duration()).fold(0.0, f64::max);
-            let team = Team::new(&list, f, coop(Cooperation::paper_discrete()), exec)?;
-            Ok(CooperativeTeam {
-                inner: AnyTeam::Discrete(team),
-                default_duration: duration,
-            })
+            CooperativeTeam::from_config(AnyConfig::Discrete(TeamConfig {
+                dmps: list,
+                formation: f,
+                cooperation: coop(Cooperation::paper_discrete()),
+                execution: exec,
+            }))
         } else if items[0].is_instance_of::<PeriodicDMP>() {
             let mut list = Vec::with_capacity(items.len());
             for (i, it) in items.iter().enumerate() {
@@ -179,12 +205,12 @@ impl CooperativeTeam {
                 })?;
                 list.push(d.borrow().inner.clone());
             }
-            let duration = list.iter().map(|d| d.period()).fold(0.0, f64::max);
-            let team = Team::new(&list, f, coop(Cooperation::paper_periodic()), exec)?;
-            Ok(CooperativeTeam {
-                inner: AnyTeam::Periodic(team),
-                default_duration: duration,
-            })
+            CooperativeTeam::from_config(AnyConfig::Periodic(TeamConfig {
+                dmps: list,
+                formation: f,
+                cooperation: coop(Cooperation::paper_periodic()),
+                execution: exec,
+            }))
         } else {
             Err(invalid(
                 "dmps[0]",

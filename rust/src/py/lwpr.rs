@@ -1,0 +1,204 @@
+//! `Lwpr`: conversion around [`crate::dmp::lwpr::Lwpr`], no math.
+
+use super::conv;
+use super::errors::invalid;
+use crate::dmp::lwpr::{Lwpr as CoreLwpr, LwprParams};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyFloat, PyInt};
+
+/// LWPR parameters from keyword values: a dict of any of the fields of ``Lwpr()``'s signature.
+pub fn params_from_dict(d: Option<&Bound<'_, PyDict>>) -> PyResult<LwprParams> {
+    let mut p = LwprParams::default();
+    let Some(d) = d else { return Ok(p) };
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| invalid("lwpr", "string keys", "another key"))?;
+        let num = || -> PyResult<f64> {
+            v.extract::<f64>()
+                .map_err(|_| invalid(&format!("lwpr['{key}']"), "a number", "another type"))
+        };
+        match key.as_str() {
+            "w_gen" => p.w_gen = num()?,
+            "w_prune" => p.w_prune = num()?,
+            "penalty" => p.penalty = num()?,
+            "init_lambda" => p.init_lambda = num()?,
+            "final_lambda" => p.final_lambda = num()?,
+            "tau_lambda" => p.tau_lambda = num()?,
+            "init_d" => p.init_d = num()?,
+            "init_alpha" => p.init_alpha = num()?,
+            "norm_in" => p.norm_in = num()?,
+            "meta" => p.meta = v.extract::<bool>().map_err(|_| invalid("lwpr['meta']", "a bool", "another type"))?,
+            other => {
+                return Err(invalid(
+                    "lwpr",
+                    "keys among w_gen, w_prune, penalty, init_lambda, final_lambda, tau_lambda, init_d, init_alpha, norm_in, meta",
+                    format!("'{other}'"),
+                ))
+            }
+        }
+    }
+    p.validate()?;
+    Ok(p)
+}
+
+pub fn params_to_dict<'py>(py: Python<'py>, p: &LwprParams) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("w_gen", p.w_gen)?;
+    d.set_item("w_prune", p.w_prune)?;
+    d.set_item("penalty", p.penalty)?;
+    d.set_item("init_lambda", p.init_lambda)?;
+    d.set_item("final_lambda", p.final_lambda)?;
+    d.set_item("tau_lambda", p.tau_lambda)?;
+    d.set_item("init_d", p.init_d)?;
+    d.set_item("init_alpha", p.init_alpha)?;
+    d.set_item("norm_in", p.norm_in)?;
+    d.set_item("meta", p.meta)?;
+    Ok(d)
+}
+
+/// Incremental Locally Weighted Projection Regression for a scalar input and output
+/// (Vijayakumar, D'Souza, Schaal 2005), the learner of the paper's forcing term.
+///
+/// Defaults: ``w_gen=0.1`` (create a field when no field is activated above it), ``w_prune=1.0``
+/// (prune one of two fields both activated above it; 1.0 never prunes), ``penalty=1e-6``,
+/// ``init_lambda=0.999 -> final_lambda=0.99999`` with ``tau_lambda=0.99`` (forgetting schedule),
+/// ``init_d=1000`` (initial distance metric in 1/norm_in^2: half width 0.037 of a unit range),
+/// ``init_alpha=2`` (learning rate of the distance metric), ``norm_in=1`` (input scale).
+/// ``capacity`` fields are preallocated: updates do not allocate until the model holds more.
+#[pyclass(module = "coopdmp._core", name = "Lwpr")]
+#[derive(Clone)]
+pub struct PyLwpr {
+    pub(super) inner: CoreLwpr,
+}
+
+#[pymethods]
+impl PyLwpr {
+    #[new]
+    #[pyo3(signature = (*, w_gen=0.1, w_prune=1.0, penalty=1e-6, init_lambda=0.999,
+        final_lambda=0.99999, tau_lambda=0.99, init_d=1000.0, init_alpha=2.0, norm_in=1.0,
+        capacity=64))]
+    fn new(
+        w_gen: f64,
+        w_prune: f64,
+        penalty: f64,
+        init_lambda: f64,
+        final_lambda: f64,
+        tau_lambda: f64,
+        init_d: f64,
+        init_alpha: f64,
+        norm_in: f64,
+        capacity: i64,
+    ) -> PyResult<Self> {
+        if capacity < 0 {
+            return Err(invalid("capacity", "an integer >= 0", capacity));
+        }
+        let params = LwprParams {
+            w_gen,
+            w_prune,
+            penalty,
+            init_lambda,
+            final_lambda,
+            tau_lambda,
+            init_d,
+            init_alpha,
+            norm_in,
+            meta: false,
+        };
+        Ok(PyLwpr {
+            inner: CoreLwpr::new(params, capacity as usize)?,
+        })
+    }
+
+    /// Learn one sample ``(x, y)``; ``rho`` (> 0) weighs it (default 1).
+    #[pyo3(signature = (x, y, rho=1.0))]
+    fn update(&mut self, x: f64, y: f64, rho: f64) -> PyResult<()> {
+        Ok(self.inner.update_weighted(x, y, rho)?)
+    }
+
+    /// Learn every sample of ``x`` and ``y`` (1-D arrays of one length) in order, in one Rust call
+    /// with the GIL released.
+    fn update_batch(
+        &mut self,
+        py: Python<'_>,
+        x: &Bound<'_, PyAny>,
+        y: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let xv = conv::any_vector(x, "x")?;
+        let yv = conv::vector(y, "y", xv.len())?;
+        let inner = &mut self.inner;
+        Ok(py.detach(|| inner.update_batch(&xv, &yv))?)
+    }
+
+    /// Prediction and confidence bound (one standard deviation) at ``x``: floats for a float,
+    /// arrays of x's shape for a 1-D array.
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<(Py<PyAny>, Py<PyAny>)> {
+        if x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>() {
+            let (y, c) = self.inner.predict(x.extract::<f64>()?);
+            return Ok((
+                y.into_pyobject(py)?.into_any().unbind(),
+                c.into_pyobject(py)?.into_any().unbind(),
+            ));
+        }
+        let xv = conv::any_vector(x, "x")?;
+        let (ys, cs): (Vec<f64>, Vec<f64>) = xv.iter().map(|&v| self.inner.predict(v)).unzip();
+        Ok((
+            PyArray1::from_vec(py, ys).into_any().unbind(),
+            PyArray1::from_vec(py, cs).into_any().unbind(),
+        ))
+    }
+
+    /// Number of receptive fields.
+    #[getter]
+    fn n_fields(&self) -> usize {
+        self.inner.n_fields()
+    }
+
+    /// Samples learned.
+    #[getter]
+    fn n_updates(&self) -> u64 {
+        self.inner.n_updates()
+    }
+
+    /// The receptive fields, sorted by centre: a dict of 1-D arrays ``centre``, ``d`` (distance
+    /// metric, 1/x^2), ``slope``, ``offset`` (local model at the centre), ``sum_w``, ``n_data``.
+    #[getter]
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let info = self.inner.field_info();
+        let d = PyDict::new(py);
+        let col = |f: &dyn Fn(&crate::dmp::lwpr::FieldInfo) -> f64| -> Vec<f64> {
+            info.iter().map(f).collect()
+        };
+        d.set_item("centre", PyArray1::from_vec(py, col(&|f| f.centre)))?;
+        d.set_item("d", PyArray1::from_vec(py, col(&|f| f.d)))?;
+        d.set_item("slope", PyArray1::from_vec(py, col(&|f| f.slope)))?;
+        d.set_item("offset", PyArray1::from_vec(py, col(&|f| f.offset)))?;
+        d.set_item("sum_w", PyArray1::from_vec(py, col(&|f| f.sum_w)))?;
+        d.set_item("n_data", PyArray1::from_vec(py, col(&|f| f.n_data)))?;
+        Ok(d)
+    }
+
+    /// The meta-parameters as a dict.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        params_to_dict(py, self.inner.params())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Lwpr(n_fields={}, n_updates={})",
+            self.inner.n_fields(),
+            self.inner.n_updates()
+        )
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyLwpr>()?;
+    Ok(())
+}
