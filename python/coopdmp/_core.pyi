@@ -25,6 +25,7 @@ class DivergenceError(CoopDmpError):
     agent: int
     what: str
     value: float
+    record: "Rollout | TeamRollout"  # set by rollouts: the rows up to the last finite state
 
 class LwprParams(TypedDict, total=False):
     """LWPR meta-parameters (see :class:`Lwpr`); any subset."""
