@@ -1,6 +1,6 @@
 //! Locally Weighted Projection Regression for a one-dimensional input: the learner the paper
 //! uses for the forcing term (eq 3: "weights, centres and radii ... determined during the
-//! learning process using LWPR [14]").
+//! learning process using LWPR \[14\]").
 //!
 //! LWPR (Vijayakumar, D'Souza, Schaal, Neural Computation 17(12), 2005) covers the input with
 //! receptive fields, each a locally linear model learned incrementally by recursive least squares
