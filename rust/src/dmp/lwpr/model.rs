@@ -10,16 +10,19 @@ pub const MAX_FIELDS: usize = 1 << 16;
 
 /// Incremental locally weighted regression of `y(x)` for a scalar input and output.
 ///
-/// Fields are kept sorted by centre; prediction visits only the fields whose support (activation
-/// exponent below the cutoff) can contain `x`, found by binary search with the largest support
-/// radius, so it costs a few field evaluations whatever the model's size.
+/// Fields are kept sorted by centre, with the running maximum of their supports' upper ends and
+/// the running minimum (from the right) of their lower ends (the support is where the activation
+/// exponent is below the cutoff). Two binary searches in these give the fields that can be active
+/// at `x`, so prediction costs the few fields near `x` whatever the model's size, and gives the
+/// same bits as a sum over all fields.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lwpr {
     params: LwprParams,
     fields: Vec<Field>,
-    /// A lower bound of every field's D: the support radius `sqrt(2 CUTOFF / d_min)` bounds all
-    /// supports. Lowered when a field widens, recomputed when fields are created or pruned.
-    d_min: f64,
+    /// `max_{j <= i} (c_j + r_j)`, non-decreasing; `r = sqrt(2 CUTOFF / D)`.
+    upper_max: Vec<f64>,
+    /// `min_{j >= i} (c_j - r_j)`, non-decreasing.
+    lower_min: Vec<f64>,
     n_updates: u64,
 }
 
@@ -55,20 +58,23 @@ impl Lwpr {
         Ok(Lwpr {
             params,
             fields: Vec::with_capacity(capacity),
-            d_min: f64::INFINITY,
+            upper_max: Vec::with_capacity(capacity),
+            lower_min: Vec::with_capacity(capacity),
             n_updates: 0,
         })
     }
 
     /// Rebuilds a model from saved parts (used by [`crate::io`]).
     pub(crate) fn from_parts(params: LwprParams, fields: Vec<Field>, n_updates: u64) -> Self {
+        let k = fields.len();
         let mut m = Lwpr {
             params,
             fields,
-            d_min: f64::INFINITY,
+            upper_max: Vec::with_capacity(k),
+            lower_min: Vec::with_capacity(k),
             n_updates,
         };
-        m.recompute_d_min();
+        m.recompute_bounds();
         m
     }
 
@@ -107,23 +113,31 @@ impl Lwpr {
             .collect()
     }
 
-    fn recompute_d_min(&mut self) {
-        self.d_min = self
-            .fields
-            .iter()
-            .map(Field::d)
-            .fold(f64::INFINITY, f64::min);
+    /// Rebuilds the support bounds after any change of a centre set or a D; O(fields), in place
+    /// (within the preallocated capacity: no allocation).
+    fn recompute_bounds(&mut self) {
+        let k = self.fields.len();
+        self.upper_max.resize(k, 0.0);
+        self.lower_min.resize(k, 0.0);
+        let radius = |f: &Field| (2.0 * CUTOFF_EXPONENT / f.d()).sqrt();
+        let mut m = f64::NEG_INFINITY;
+        for (i, f) in self.fields.iter().enumerate() {
+            m = m.max(f.c + radius(f));
+            self.upper_max[i] = m;
+        }
+        let mut m = f64::INFINITY;
+        for (i, f) in self.fields.iter().enumerate().rev() {
+            m = m.min(f.c - radius(f));
+            self.lower_min[i] = m;
+        }
     }
 
-    /// Indices of the fields that can be active at the normalised input `xn`.
+    /// Indices of the fields that can be active at the normalised input `xn`: every field
+    /// before `lo` ends below `xn`, every field from `hi` on starts above it.
     #[inline]
     fn window(&self, xn: f64) -> std::ops::Range<usize> {
-        if self.fields.is_empty() {
-            return 0..0;
-        }
-        let radius = (2.0 * CUTOFF_EXPONENT / self.d_min).sqrt();
-        let lo = self.fields.partition_point(|f| f.c < xn - radius);
-        let hi = self.fields.partition_point(|f| f.c <= xn + radius);
+        let lo = self.upper_max.partition_point(|&u| u < xn);
+        let hi = self.lower_min.partition_point(|&l| l <= xn);
         lo..hi.max(lo)
     }
 
@@ -178,11 +192,11 @@ impl Lwpr {
                 p.final_lambda,
                 p.tau_lambda,
             );
-            self.d_min = self.d_min.min(f.d());
         }
         self.n_updates += 1;
         if best.0 < p.w_gen {
             if self.fields.len() >= MAX_FIELDS {
+                self.recompute_bounds();
                 return Err(Error::invalid(
                     "x",
                     format!("an input covered by the {MAX_FIELDS} fields a model may hold"),
@@ -204,7 +218,6 @@ impl Lwpr {
             );
             let at = self.fields.partition_point(|g| g.c < xn);
             self.fields.insert(at, f);
-            self.recompute_d_min();
         } else if second.0 > p.w_prune {
             // Two fields cover this input almost equally: drop the narrower one (larger D).
             let (a, b) = (best.1, second.1);
@@ -214,8 +227,8 @@ impl Lwpr {
                 b
             };
             self.fields.remove(drop);
-            self.recompute_d_min();
         }
+        self.recompute_bounds();
         Ok(())
     }
 
@@ -292,5 +305,46 @@ impl Lwpr {
             (Some(l), None) => Some(&self.fields[l]),
             (None, r) => r,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The windowed sums visit a subset of the fields; every field left out has zero activation,
+    /// so the prediction has the same bits as the sum over all fields.
+    #[test]
+    fn windowed_prediction_equals_the_sum_over_all_fields_bit_for_bit() {
+        let mut m = Lwpr::new(LwprParams::default(), 64).unwrap();
+        let mut state = 1u64;
+        for _ in 0..20_000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            let x = (state >> 11) as f64 / (1u64 << 53) as f64;
+            m.update(x, (9.0 * x * x).sin()).unwrap();
+        }
+        assert!(m.n_fields() > 10);
+        let mut narrower = 0;
+        for i in 0..=2000 {
+            let x = -0.5 + 2.0 * i as f64 / 2000.0;
+            let (mut sw, mut swy) = (0.0, 0.0);
+            for f in &m.fields {
+                let a = f.activation(x);
+                sw += a;
+                swy += a * f.predict(x);
+            }
+            let w = m.window(x);
+            if w.len() < m.n_fields() {
+                narrower += 1;
+            }
+            if sw > 0.0 {
+                // Same terms in the same order (zeros only added outside the window).
+                assert_eq!((swy / sw).to_bits(), m.predict_mean(x).to_bits(), "x = {x}");
+            }
+        }
+        assert!(
+            narrower > 1500,
+            "the window should skip fields almost everywhere: {narrower}"
+        );
     }
 }
