@@ -133,7 +133,7 @@ fn trained(params: LwprParams, x: &[f64], y: &[f64]) -> Lwpr {
 /// One pass over 20 000 noisy samples (sigma = 0.1, 14 % of the function's RMS) in random
 /// order, for seven seeds. LWPR's nMSE must be within 2x that of batch ridge regression on the
 /// same data with as many evenly spaced kernels as LWPR made fields. Measured:
-/// 14-16 fields, LWPR 0.0033-0.0053, ridge 0.0026-0.0040, ratio 0.82-1.62; for scale,
+/// 14-16 fields, LWPR 0.0030-0.0049, ridge 0.0026-0.0040, ratio 0.87-1.81; for scale,
 /// the noise of one sample has nMSE 0.02 and ridge with half the kernels 0.046.
 #[test]
 fn lwpr_reaches_the_accuracy_of_batch_ridge_with_the_same_number_of_fields() {

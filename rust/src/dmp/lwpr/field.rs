@@ -28,7 +28,8 @@
 //!   moves with `w`. We drop them: with `lambda -> 0.99999` they remember the large errors of a
 //!   field's first samples, and on noise-free ordered data they drove fields to widen without
 //!   bound (D from 1000 to 0.2, the example of `mod.rs`); without them every test in
-//!   `tests/lwpr.rs` is as accurate or better (nMSE 0.0033-0.0053 against 0.0038-0.0063).
+//!   `tests/lwpr.rs` was as accurate or better (nMSE over seven seeds 0.0033-0.0053 against
+//!   0.0038-0.0063 with them).
 //! - The descent runs on `ln M` and the cost gradient is divided by `E/W`, the field's mean
 //!   leave-one-out error, so `alpha` is free of the units of `x` and `y` and `M` stays > 0.
 //! - The step of `ln M` is capped at 0.1 per update, against bursts on the first samples.
@@ -74,9 +75,12 @@ pub struct Field {
     pub(crate) n_data: f64,
 }
 
-/// Activation exponents above this count as zero activation (as in the Gaussian basis,
-/// `exp(-36)` = 2.3e-16).
-pub const CUTOFF_EXPONENT: f64 = super::super::basis::CUTOFF_EXPONENT;
+/// Activation exponents `D (x - c)^2 / 2` above this count as zero activation: `exp(-18)` =
+/// 1.5e-8, far below LWPR's usual prediction cutoff of 1e-3, so the jump where a field leaves
+/// the sum is at most 1.5e-8 of the difference of two local predictions (invisible in a DMP's
+/// forcing), while a field's support is 6 standard deviations wide instead of the 8.5 of the
+/// Gaussian basis's `exp(-36)`, which halves the fields a prediction visits.
+pub const CUTOFF_EXPONENT: f64 = 18.0;
 
 impl Field {
     /// A new field at `c` with distance metric `d` and forgetting factor `lambda`.
