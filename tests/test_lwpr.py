@@ -113,6 +113,8 @@ def test_fit_with_lwpr_from_several_demos_reports_their_spread():
     assert report["spread"].shape == (2,) and np.all(report["spread"] > 0)
     with pytest.raises(InvalidArgumentError, match="lwpr"):
         DiscreteDMP(2, 50).fit(t, y, regression="lwpr", lwpr={"colour": 1.0})
+    with pytest.raises(InvalidArgumentError, match="^lwpr: expected LWPR parameters only"):
+        DiscreteDMP(2, 50).fit(t, y, lwpr={"init_d": 2000.0})
     with pytest.raises(InvalidArgumentError, match="^w_prune"):
         DiscreteDMP(2, 50).fit(t, y, regression="lwpr", lwpr={"w_prune": 0.01})
 

@@ -168,6 +168,13 @@ pub fn regression(
     ridge: f64,
     lwpr: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Regression> {
+    if lwpr.is_some() && name != "lwpr" {
+        return Err(invalid(
+            "lwpr",
+            "LWPR parameters only with regression='lwpr'",
+            format!("regression='{name}'"),
+        ));
+    }
     Ok(match Regression::from_name(name)? {
         Regression::Ridge { .. } => Regression::Ridge { lambda: ridge },
         Regression::Lwpr(_) => Regression::Lwpr(params_from_dict(lwpr)?),
