@@ -45,6 +45,7 @@
 
 mod dmp;
 mod formation;
+mod lwpr;
 mod reader;
 mod team;
 
