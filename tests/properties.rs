@@ -104,7 +104,7 @@ fn a_held_formation_has_zero_coupling() {
         let f = Formation::from_positions(&goals, n_dims, &pairs, rng.uniform(0.1, 10.0)).unwrap();
         // Any rigid motion of the goals holds every distance: shift, and rotate in the plane.
         let shift = rng.vec(n_dims, -10.0, 10.0);
-        let angle = rng.uniform(-3.14, 3.14);
+        let angle = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
         let (sn, cs) = angle.sin_cos();
         let mut x = goals.clone();
         for p in x.chunks_mut(n_dims) {
@@ -246,8 +246,9 @@ fn random_teams_stay_finite_or_stop_with_a_divergence_never_with_nan() {
             Err(Error::Divergence {
                 step, agent, value, ..
             }) => {
-                assert!(step >= 1 && step <= 500 && agent < n_agents, "case {case}");
-                assert!(!(value.abs() <= MAX_STATE) || !value.is_finite() || kappa > 1e6);
+                assert!((1..=500).contains(&step) && agent < n_agents, "case {case}");
+                // A state entry beyond the bound, or an output that overflowed.
+                assert!(value.abs() > MAX_STATE || !value.is_finite(), "case {case}");
             }
             Err(e) => panic!("case {case}: unexpected error {e}"),
         }
@@ -260,8 +261,10 @@ fn leaving_max_state_is_a_divergence_with_step_agent_and_value_and_the_record_up
     // state crosses the bound while still finite.
     let mut dmp = DiscreteDmp::new(&DiscreteParams::default()).unwrap();
     dmp.set_weights(&vec![1e15; 50]).unwrap();
-    let mut out = coopdmp::dmp::Rollout::default();
-    out.n_dims = 1;
+    let mut out = coopdmp::dmp::Rollout {
+        n_dims: 1,
+        ..Default::default()
+    };
     let err = dmp.rollout_into(1e-3, 1000, &mut out).unwrap_err();
     let Error::Divergence {
         step, agent, value, ..
@@ -345,11 +348,13 @@ fn a_failed_fit_leaves_the_dmp_unchanged() {
         tau_from_demo: true,
         ..Default::default()
     };
-    let mut p = DiscreteParams::default();
-    p.n_basis = 3;
-    let mut small = DiscreteDmp::new(&p).unwrap();
+    let mut small = DiscreteDmp::new(&DiscreteParams {
+        n_basis: 3,
+        ..DiscreteParams::default()
+    })
+    .unwrap();
     let small_before = small.clone();
-    assert!(small.fit(&[demo.clone()], &opts).is_err());
+    assert!(small.fit(std::slice::from_ref(&demo), &opts).is_err());
     assert_eq!(small.transformation(), small_before.transformation());
     let (mut a, mut b) = (small, small_before);
     a.rollout(1e-3, 100).unwrap();
@@ -374,8 +379,10 @@ fn a_failed_fit_leaves_the_dmp_unchanged() {
 
 #[test]
 fn absurd_sizes_are_errors_not_aborts_or_hangs() {
-    let mut p = DiscreteParams::default();
-    p.n_basis = 1 << 40;
+    let mut p = DiscreteParams {
+        n_basis: 1 << 40,
+        ..DiscreteParams::default()
+    };
     assert!(DiscreteDmp::new(&p).is_err());
     p.n_basis = 50;
     p.n_dims = 1 << 40;

@@ -629,3 +629,104 @@ def test_slow_many_more_constructor_examples(n_dims, n_basis, kw):
     d = contract(lambda: DiscreteDMP(n_dims, n_basis, **kw))
     if d is not None:
         finite_arrays(d.weights, d.position)
+
+
+# --- configuration files (coopdmp.to_json / from_json / load) ---------------------------------------
+
+def saved_texts():
+    t, y = demo(2, 80)
+    lw = DiscreteDMP(2, 10)
+    lw.fit(t, y, regression="lwpr")
+    dmps, f = line_pair(False)
+    pdmps, pf = line_pair(True)
+    objs = [
+        fitted_discrete(2),
+        lw,
+        fitted_periodic(2),
+        f,
+        CooperativeTeam(dmps, f),
+        CooperativeTeam(pdmps, pf, sync=5.0),
+    ]
+    return [coopdmp.to_json(o) for o in objs]
+
+
+SAVED = None
+
+
+def saved():
+    global SAVED
+    if SAVED is None:
+        SAVED = saved_texts()
+    return SAVED
+
+
+def leaves(doc, path=()):
+    """Every (path, value) of a JSON document, containers included."""
+    yield path, doc
+    if isinstance(doc, dict):
+        for k, v in doc.items():
+            yield from leaves(v, path + (k,))
+    elif isinstance(doc, list):
+        for i, v in enumerate(doc):
+            yield from leaves(v, path + (i,))
+
+
+def set_at(doc, path, value):
+    if not path:
+        return value
+    node = doc
+    for p in path[:-1]:
+        node = node[p]
+    node[path[-1]] = value
+    return doc
+
+
+JUNK = [None, True, -1, 0, 2**63, 10**12, 1e300, -1e300, "x", "NaN", [], {}, [1.0] * 3, 0.5, -0.5]
+
+
+def exercise_loaded(obj):
+    """A loaded object must run (or refuse) like any other."""
+    if isinstance(obj, (DiscreteDMP, PeriodicDMP, CooperativeTeam)):
+        try:
+            r = obj.rollout(dt=0.001, n_steps=50)
+            finite_arrays(r.x, r.v, r.a)
+        except CoopDmpError:
+            pass
+    elif isinstance(obj, Formation):
+        contract(lambda: obj.coupling(np.zeros((obj.n_agents, obj.n_dims))))
+
+
+@settings(max_examples=300)
+@given(which=st.integers(0, 5), data=st.data())
+def test_edited_configuration_files_load_or_raise_config_errors(which, data):
+    import json
+
+    text = saved()[which]
+    doc = json.loads(text)
+    paths = [p for p, _ in leaves(doc)]
+    path = data.draw(st.sampled_from(paths))
+    value = data.draw(st.sampled_from(JUNK))
+    edited = json.dumps(set_at(doc, path, value))
+    obj = contract(lambda: coopdmp.from_json(edited))
+    if obj is not None:
+        exercise_loaded(obj)
+
+
+@settings(max_examples=200)
+@given(which=st.integers(0, 5), cut=st.floats(0, 1), flips=st.lists(st.tuples(st.floats(0, 1), st.characters()), max_size=3))
+def test_truncated_and_garbled_configuration_files_raise_config_errors(which, cut, flips):
+    text = saved()[which]
+    chars = list(text[: int(cut * len(text))])
+    for pos, ch in flips:
+        if chars:
+            chars[int(pos * (len(chars) - 1))] = ch
+    garbled = "".join(chars)
+    obj = contract(lambda: coopdmp.from_json(garbled))
+    if obj is not None:
+        exercise_loaded(obj)
+    with pytest.raises(coopdmp.ConfigError, match="^version"):
+        import json
+
+        d = json.loads(text)
+        d["version"] = 999
+        coopdmp.from_json(json.dumps(d))

@@ -21,6 +21,7 @@ from coopdmp._core import (
     DivergenceError,
     Formation,
     InvalidArgumentError,
+    Lwpr,
     MAX_RECORD_VALUES,
     MAX_STATE,
     PeriodicDMP,
@@ -29,8 +30,11 @@ from coopdmp._core import (
     TeamRollout,
     __version__,
     equilibria,
+    from_json,
     henneberg_edges,
+    to_json,
 )
+from coopdmp.io import load, save
 
 __all__ = [
     "ConfigError",
@@ -40,6 +44,7 @@ __all__ = [
     "DivergenceError",
     "Formation",
     "InvalidArgumentError",
+    "Lwpr",
     "MAX_RECORD_VALUES",
     "MAX_STATE",
     "PeriodicDMP",
@@ -48,5 +53,9 @@ __all__ = [
     "TeamRollout",
     "__version__",
     "equilibria",
+    "from_json",
     "henneberg_edges",
+    "load",
+    "save",
+    "to_json",
 ]
