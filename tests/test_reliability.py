@@ -6,12 +6,12 @@ The contract under test: every call either returns finite, correctly shaped resu
 type, or NaN in an output. Scalars of the wrong Python type (a str for ``dt``) raise TypeError as
 everywhere in Python; everything array-like of any dtype, and every number, follows the contract.
 
-Budgets: the "ci" hypothesis profile (default) runs a few thousand examples in all; the "slow"
-marker (``pytest -m slow``) runs the larger budget and the one-hour run.
+Budgets: every property test runs CI_EXAMPLES examples by default (a few thousand in all) and
+has a twin ``..._slow`` with SLOW_EXAMPLES, marked ``slow`` like the one-hour run
+(``pytest -m slow``; the default run deselects them).
 """
 
 import math
-import os
 import threading
 import time
 
@@ -23,13 +23,28 @@ from hypothesis import strategies as st
 import coopdmp
 from coopdmp import CoopDmpError, CooperativeTeam, DiscreteDMP, Formation, PeriodicDMP
 
+CI_EXAMPLES = 400  # per property test, about 4000 in all: well under a minute with a debug build
+SLOW_EXAMPLES = 5000
 settings.register_profile(
-    "ci", max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    "ci", max_examples=CI_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
-settings.register_profile(
-    "slow", max_examples=3000, deadline=None, suppress_health_check=[HealthCheck.too_slow]
-)
-settings.load_profile(os.environ.get("COOPDMP_HYPOTHESIS_PROFILE", "ci"))
+settings.load_profile("ci")
+
+
+def prop(max_examples=None, **strategies):
+    """``@given(**strategies)`` with the CI budget (or ``max_examples``), and a twin
+    ``<name>_slow`` marked ``slow`` with the large budget (``pytest -m slow``)."""
+
+    def deco(fn):
+        ci = given(**strategies)(fn)
+        if max_examples:
+            ci = settings(max_examples=max_examples)(ci)
+        slow = settings(max_examples=SLOW_EXAMPLES)(given(**strategies)(fn))
+        globals()[fn.__name__ + "_slow"] = pytest.mark.slow(slow)
+        return ci
+
+    return deco
+
 
 # --- strategies ---------------------------------------------------------------------------------
 
@@ -120,7 +135,7 @@ dmp_kwargs = st.fixed_dictionaries(
 )
 
 
-@given(
+@prop(
     periodic=st.booleans(),
     n_dims=small_ints,
     n_basis=small_ints,
@@ -137,7 +152,7 @@ def test_dmp_constructors_return_a_dmp_or_raise_a_coopdmp_error(periodic, n_dims
         finite_arrays(d.position, d.phase, d.weights)
 
 
-@given(
+@prop(
     periodic=st.booleans(),
     n_dims=st.integers(1, 3),
     t=arrays(),
@@ -157,7 +172,7 @@ def test_fit_on_random_demos_returns_a_report_or_raises(periodic, n_dims, t, y, 
         finite_arrays(rep["forcing_rms"], d.weights, d.position, d.goal)
 
 
-@given(
+@prop(
     periodic=st.booleans(),
     n_dims=st.integers(1, 3),
     y0=arrays((2,)),
@@ -180,7 +195,7 @@ def test_reset_and_step_with_random_values(periodic, n_dims, y0, goal, velocity,
             finite_arrays(*out)
 
 
-@given(
+@prop(
     periodic=st.booleans(),
     dt=numbers,
     n_steps=st.one_of(st.none(), small_ints, st.sampled_from([10**8, 10**12])),
@@ -235,7 +250,7 @@ def edge_lists(draw, n_agents):
     ]
 
 
-@given(n_agents=small_ints, n_dims=small_ints, data=st.data())
+@prop(n_agents=small_ints, n_dims=small_ints, data=st.data())
 def test_formation_from_edges_and_its_methods(n_agents, n_dims, data):
     edges = data.draw(edge_lists(n_agents if isinstance(n_agents, int) and n_agents < 10 else 3))
     f = contract(lambda: Formation.from_edges(n_agents, n_dims, edges))
@@ -259,7 +274,7 @@ def test_formation_from_edges_and_its_methods(n_agents, n_dims, data):
     f.laman()
 
 
-@given(
+@prop(
     positions=arrays(),
     edges=st.one_of(st.none(), st.lists(st.tuples(st.integers(-1, 4), st.integers(-1, 4)), max_size=6)),
     gain=numbers,
@@ -276,8 +291,8 @@ def test_formation_from_positions(positions, edges, gain, rigidity):
     contract(lambda: coopdmp.henneberg_edges(positions))
 
 
-@settings(max_examples=100)
-@given(
+@prop(
+    max_examples=100,
     goals=arrays((3, 2)),
     starts=st.one_of(st.none(), arrays((2, 3, 2))),
     n_starts=st.one_of(st.integers(-2, 6), st.just(10**9)),
@@ -309,7 +324,7 @@ def line_pair(periodic):
     return dmps, Formation.from_positions([dmps[0].goal, dmps[1].goal], edges=[(0, 1)])
 
 
-@given(
+@prop(
     periodic=st.booleans(),
     kappa=st.one_of(st.none(), numbers),
     eta=st.one_of(st.none(), numbers),
@@ -534,13 +549,14 @@ def test_one_object_shared_by_threads_never_crashes_it_refuses_concurrent_use():
     That is the documented behaviour (one object per thread, or a lock): never a crash, never a
     torn state; every call that runs, runs on a consistent object."""
     team = CooperativeTeam(*line_pair(False))
+    dmp = fitted_discrete(2)
     outcomes = []
     lock = threading.Lock()
 
-    def worker():
+    def worker(obj):
         for _ in range(20):
             try:
-                r = team.rollout(dt=0.001, n_steps=2000)
+                r = obj.rollout(dt=0.001, n_steps=2000)
                 finite_arrays(r.x)
                 res = "ok"
             except RuntimeError as e:
@@ -549,12 +565,12 @@ def test_one_object_shared_by_threads_never_crashes_it_refuses_concurrent_use():
             with lock:
                 outcomes.append(res)
 
-    threads = [threading.Thread(target=worker) for _ in range(4)]
+    threads = [threading.Thread(target=worker, args=(o,)) for o in (team, dmp) * 3]
     for t in threads:
         t.start()
     for t in threads:
         t.join()
-    assert len(outcomes) == 80 and "ok" in outcomes
+    assert len(outcomes) == 120 and "ok" in outcomes
     # Still consistent afterwards: a reset and a rollout equal a fresh team's.
     team.reset()
     fresh = CooperativeTeam(*line_pair(False))
@@ -622,15 +638,6 @@ def test_a_coupled_periodic_pair_runs_one_simulated_hour_without_drift():
     check_long_run(*long_run(60.0))
 
 
-@pytest.mark.slow
-@settings(max_examples=2000, deadline=None)
-@given(n_dims=small_ints, n_basis=small_ints, kw=dmp_kwargs)
-def test_slow_many_more_constructor_examples(n_dims, n_basis, kw):
-    d = contract(lambda: DiscreteDMP(n_dims, n_basis, **kw))
-    if d is not None:
-        finite_arrays(d.weights, d.position)
-
-
 # --- configuration files (coopdmp.to_json / from_json / load) ---------------------------------------
 
 def saved_texts():
@@ -696,8 +703,7 @@ def exercise_loaded(obj):
         contract(lambda: obj.coupling(np.zeros((obj.n_agents, obj.n_dims))))
 
 
-@settings(max_examples=300)
-@given(which=st.integers(0, 5), data=st.data())
+@prop(max_examples=300, which=st.integers(0, 5), data=st.data())
 def test_edited_configuration_files_load_or_raise_config_errors(which, data):
     import json
 
@@ -712,8 +718,7 @@ def test_edited_configuration_files_load_or_raise_config_errors(which, data):
         exercise_loaded(obj)
 
 
-@settings(max_examples=200)
-@given(which=st.integers(0, 5), cut=st.floats(0, 1), flips=st.lists(st.tuples(st.floats(0, 1), st.characters()), max_size=3))
+@prop(max_examples=200, which=st.integers(0, 5), cut=st.floats(0, 1), flips=st.lists(st.tuples(st.floats(0, 1), st.characters()), max_size=3))
 def test_truncated_and_garbled_configuration_files_raise_config_errors(which, cut, flips):
     text = saved()[which]
     chars = list(text[: int(cut * len(text))])
