@@ -9,6 +9,8 @@
 //! - The coupling is minus the gradient of the potential (eq 9), checked by central differences.
 //! - The state bound: a step that leaves [`MAX_STATE`] stops with a divergence naming the step,
 //!   the agent and the value, and a rollout keeps the rows up to it.
+//! - Determinism: stepping N times equals one rollout of N steps bit for bit, and rollouts on
+//!   several threads give the bits of one thread (no hidden shared state, fixed dt).
 
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, PeriodicDmp, PeriodicParams};
 use coopdmp::formation::Formation;
@@ -425,4 +427,118 @@ fn equilibria_of_coinciding_goals_have_finite_eigenvalues() {
             e.eigenvalues
         );
     }
+}
+
+/// A random periodic pair and a random discrete team, for the determinism checks.
+fn random_teams(
+    rng: &mut Rng,
+) -> (
+    Team<coopdmp::dmp::PeriodicShape>,
+    Team<coopdmp::dmp::DiscreteShape>,
+) {
+    let periodic: Vec<PeriodicDmp> = (0..2)
+        .map(|i| {
+            let mut d = PeriodicDmp::new(&PeriodicParams::paper(2, 10)).unwrap();
+            d.set_weights(&rng.vec(20, -1.0, 1.0)).unwrap();
+            d.reset(None, Some(&[0.5 * i as f64, 0.0]), None).unwrap();
+            d
+        })
+        .collect();
+    let f = Formation::from_edges(2, 2, &[(0, 1, 0.5, 1.0)]).unwrap();
+    let coop = Cooperation {
+        sync: 5.0,
+        ..Cooperation::paper_periodic()
+    };
+    let mut p = Team::new(&periodic, f, coop, Default::default()).unwrap();
+    p.set_phases(&[0.0, 0.0, 0.4, 0.4]).unwrap();
+    let goals = rng.vec(6, -1.0, 1.0);
+    let discrete: Vec<DiscreteDmp> = (0..3)
+        .map(|i| {
+            let mut d = DiscreteDmp::new(&DiscreteParams {
+                n_dims: 2,
+                n_basis: 10,
+                ..DiscreteParams::default()
+            })
+            .unwrap();
+            d.set_weights(&rng.vec(20, -20.0, 20.0)).unwrap();
+            d.reset(
+                Some(&rng.vec(2, -1.0, 1.0)),
+                Some(&goals[2 * i..2 * i + 2]),
+                None,
+            )
+            .unwrap();
+            d
+        })
+        .collect();
+    let f = Formation::from_positions(&goals, 2, &[(0, 1), (1, 2), (0, 2)], 1.0).unwrap();
+    let d = Team::new(
+        &discrete,
+        f,
+        Cooperation::paper_discrete(),
+        Default::default(),
+    )
+    .unwrap();
+    (p, d)
+}
+
+#[test]
+fn stepping_n_times_equals_one_rollout_and_two_runs_are_the_same_bits() {
+    let mut rng = Rng(7);
+    for _ in 0..10 {
+        let (p, d) = random_teams(&mut rng);
+        let (mut p1, mut p2, mut d1, mut d2) = (p.clone(), p, d.clone(), d);
+        let rp = p1.rollout(1e-3, 2000).unwrap();
+        let rd = d1.rollout(1e-3, 2000).unwrap();
+        for _ in 0..2000 {
+            p2.step(1e-3, None).unwrap();
+            d2.step(1e-3, None).unwrap();
+        }
+        assert_eq!(p1.positions(), p2.positions());
+        assert_eq!(p1.phases(), p2.phases());
+        assert_eq!(d1.positions(), d2.positions());
+        assert_eq!(&rp.x[rp.x.len() - 4..], p2.positions());
+        assert_eq!(&rd.v[rd.v.len() - 6..], d2.velocities());
+        // A single DMP likewise.
+        let mut a = DiscreteDmp::new(&DiscreteParams::default()).unwrap();
+        a.set_weights(&rng.vec(50, -30.0, 30.0)).unwrap();
+        let mut b = a.clone();
+        let r = a.rollout(1e-3, 1500).unwrap();
+        for _ in 0..1500 {
+            b.step(1e-3, None).unwrap();
+        }
+        assert_eq!(a.state(), b.state());
+        assert_eq!(&r.a[1500..], b.acceleration());
+    }
+}
+
+#[test]
+fn rollouts_on_several_threads_give_the_bits_of_one_thread() {
+    let mut rng = Rng(8);
+    let teams: Vec<_> = (0..6).map(|_| random_teams(&mut rng)).collect();
+    let serial: Vec<_> = teams
+        .iter()
+        .map(|(p, d)| {
+            let (mut p, mut d) = (p.clone(), d.clone());
+            (
+                p.rollout(1e-3, 3000).unwrap(),
+                d.rollout(1e-3, 3000).unwrap(),
+            )
+        })
+        .collect();
+    let parallel: Vec<_> = std::thread::scope(|s| {
+        let handles: Vec<_> = teams
+            .iter()
+            .map(|(p, d)| {
+                s.spawn(move || {
+                    let (mut p, mut d) = (p.clone(), d.clone());
+                    (
+                        p.rollout(1e-3, 3000).unwrap(),
+                        d.rollout(1e-3, 3000).unwrap(),
+                    )
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(serial, parallel);
 }

@@ -234,6 +234,43 @@ def test_setters_then_rollout(periodic, dt, n_steps, duration, weights, goal, ta
     assert np.all(np.abs(roll.x) <= coopdmp.MAX_STATE)
 
 
+lwpr_dicts = st.dictionaries(
+    st.sampled_from(
+        ["w_gen", "w_prune", "penalty", "init_lambda", "final_lambda", "tau_lambda", "init_d",
+         "init_alpha", "norm_in", "meta", "bogus"]
+    ),
+    st.one_of(numbers, st.booleans(), st.just("x")),
+    max_size=4,
+)
+
+
+@prop(
+    max_examples=150,
+    lwpr=lwpr_dicts,
+    duration=st.one_of(st.none(), numbers),
+    samples=st.lists(st.tuples(numbers, numbers), max_size=40),
+    use_stream=st.booleans(),
+)
+def test_lwpr_fit_and_streaming_with_random_parameters_and_samples(lwpr, duration, samples, use_stream):
+    d = DiscreteDMP(1, 10)
+    if use_stream:
+        contract(lambda: d.begin_stream(duration, lwpr=lwpr))
+        t = 0.0
+        for dt, y in samples:
+            t = t + (abs(dt) if isinstance(dt, float) and math.isfinite(dt) else 0.01)
+            contract(lambda: d.stream_sample(t, [y]))
+        rep = contract(lambda: d.end_stream())
+    else:
+        rep = contract(lambda: d.fit(*demo(1, 40), regression="lwpr", lwpr=lwpr))
+    if rep is not None:
+        finite_arrays(rep["forcing_rms"])
+    try:
+        r = d.rollout(dt=0.001, n_steps=200)
+        finite_arrays(r.x, r.v, r.a)
+    except CoopDmpError:
+        pass
+
+
 # --- formations and equilibria --------------------------------------------------------------------
 
 @st.composite
