@@ -772,3 +772,16 @@ def test_truncated_and_garbled_configuration_files_raise_config_errors(which, cu
         d = json.loads(text)
         d["version"] = 999
         coopdmp.from_json(json.dumps(d))
+
+
+def test_undecodable_configuration_files_raise_config_errors(tmp_path):
+    """Regression: a str with an unpaired surrogate raised UnicodeEncodeError from from_json, and
+    a file of non-UTF-8 bytes UnicodeDecodeError from load; both are malformed documents."""
+    with pytest.raises(coopdmp.ConfigError, match=r"^\(document\): expected UTF-8"):
+        coopdmp.from_json("\ud800" + saved()[0])
+    path = tmp_path / "binary.json"
+    path.write_bytes(b"\xff\xfe" + saved()[0].encode())
+    with pytest.raises(coopdmp.ConfigError, match=r"^\(document\): expected UTF-8"):
+        coopdmp.load(path)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^text"):
+        coopdmp.from_json(b"{}")

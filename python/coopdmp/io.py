@@ -13,6 +13,7 @@ import os
 from typing import Union
 
 from coopdmp._core import (
+    ConfigError,
     CooperativeTeam,
     DiscreteDMP,
     Formation,
@@ -50,5 +51,13 @@ def load(path: str | os.PathLike[str]) -> Saveable:
     OSError
         The file cannot be read.
     """
-    with open(os.fspath(path), encoding="utf-8") as f:
-        return from_json(f.read())
+    with open(os.fspath(path), "rb") as f:
+        data = f.read()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        # A binary or mis-encoded file is a malformed document, like a truncated one.
+        raise ConfigError(
+            f"(document): expected UTF-8 text, got an undecodable byte at offset {e.start}"
+        ) from None
+    return from_json(text)

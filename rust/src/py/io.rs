@@ -8,6 +8,7 @@ use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape};
 use crate::formation::Formation;
 use crate::io::{self, TeamConfig};
 use pyo3::prelude::*;
+use pyo3::types::PyString;
 
 /// The versioned JSON text of a :class:`DiscreteDMP`, :class:`PeriodicDMP`, :class:`Formation`
 /// or :class:`CooperativeTeam` (its configuration: DMPs, formation, cooperation, execution).
@@ -44,7 +45,25 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// ConfigError (naming the JSON path of the field) for another version, a malformed or
 /// truncated text.
 #[pyfunction]
-fn from_json(py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
+fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+    let text = text.cast::<PyString>().map_err(|_| {
+        let ty = text
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_else(|_| "an object".into());
+        invalid("text", "a str (the JSON document)", format!("'{ty}'"))
+    })?;
+    // A str with unpaired surrogates has no UTF-8 form: a malformed document, not a
+    // UnicodeEncodeError escaping from the argument conversion.
+    let text = text.to_cow().map_err(|_| {
+        PyErr::from(crate::Error::config(
+            "(document)",
+            "UTF-8 text",
+            "a str with unpaired surrogates",
+        ))
+    })?;
+    let text: &str = &text;
     let kind = io::kind_of(text)?;
     Ok(match kind.as_str() {
         "discrete_dmp" => {
