@@ -56,7 +56,7 @@ numbers = st.one_of(
     st.integers(-5, 5),
 )
 small_ints = st.one_of(st.integers(-3, 6), st.sampled_from([10**9, 2**40, -(2**40)]))
-DTYPES = [np.float64, np.float32, np.int64, np.int8, bool, object]
+DTYPES = [np.float64, np.float32, np.float16, np.int64, np.int8, np.uint64, bool, object, np.complex128]
 
 
 @st.composite
@@ -72,8 +72,9 @@ def arrays(draw, shape=None):
     dtype = draw(st.sampled_from(DTYPES))
     a = np.array(vals, dtype=np.float64).reshape(shape)
     with np.errstate(all="ignore"):
-        if dtype in (np.int64, np.int8):
-            a = np.nan_to_num(a, nan=0, posinf=0, neginf=0).clip(-100, 100).astype(dtype)
+        if dtype in (np.int64, np.int8, np.uint64):
+            lo = 0 if dtype is np.uint64 else -100
+            a = np.nan_to_num(a, nan=0, posinf=0, neginf=0).clip(lo, 100).astype(dtype)
         else:
             a = a.astype(dtype)
     if kind == 1:
@@ -785,3 +786,46 @@ def test_undecodable_configuration_files_raise_config_errors(tmp_path):
         coopdmp.load(path)
     with pytest.raises(coopdmp.InvalidArgumentError, match="^text"):
         coopdmp.from_json(b"{}")
+
+
+def test_complex_and_datetime_arrays_are_refused_not_silently_cast():
+    """Regression: a complex goal lost its imaginary part (with only a ComplexWarning) and a
+    datetime64 one became days since 1970."""
+    d = DiscreteDMP(2, 5)
+    for bad in (
+        np.array([1 + 2j, 3 + 0j]),
+        np.array(["2020-01-01", "2020-01-02"], dtype="datetime64[D]"),
+        np.array([1, 2], dtype="timedelta64[s]"),
+    ):
+        with pytest.raises(coopdmp.InvalidArgumentError, match="^goal: expected an array of real"):
+            d.goal = bad
+
+
+def test_a_configuration_file_without_kind_is_a_config_error_not_a_panic():
+    """Regression: the header reader indexed the JSON object, so a file without "kind" raised
+    pyo3's PanicException."""
+    import json
+
+    for text in saved():
+        d = json.loads(text)
+        del d["kind"]
+        with pytest.raises(coopdmp.ConfigError, match="^kind"):
+            coopdmp.from_json(json.dumps(d))
+
+
+def test_lwpr_parameters_that_overflow_the_fit_are_an_error():
+    """Regression: fit(regression='lwpr', lwpr={'init_lambda': 1e-300}) returned forcing_rms
+    [nan] and a DMP whose first step was NaN; now an error and the DMP unchanged."""
+    d = DiscreteDMP(1, 10)
+    before = coopdmp.to_json(d)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^demos: expected a demonstration"):
+        d.fit(*demo(1, 40), regression="lwpr", lwpr={"init_lambda": 3.3e-304})
+    assert coopdmp.to_json(d) == before
+
+
+def test_equilibria_with_a_tiny_tau_have_finite_eigenvalues():
+    """Regression: the 2x2 blocks' discriminant overflowed (entries ~ 1/tau) into NaN."""
+    f = Formation.from_edges(3, 2, [(0, 1, 1.0, 1.0), (1, 2, 1.0, 1.0), (0, 2, 1.0, 1.0)])
+    goals = [[0.0, 0.0], [0.0, 0.0], [0.0, 1.0]]
+    for e in coopdmp.equilibria(f, goals, n_starts=2, alpha=1.0, beta=1.0, kappa=1.0, tau=3.6e-236):
+        assert np.all(np.isfinite(e["eigenvalues"]))

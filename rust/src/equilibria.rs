@@ -528,17 +528,20 @@ fn block_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
     while i < n {
         if i + 1 < n && t[(i + 1, i)] != 0.0 {
             let (a, b, c, d) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
+            // Scaled so that the squares cannot overflow (a tiny tau gives entries ~ 1/tau).
+            let scale = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+            let (a, b, c, d) = (a / scale, b / scale, c / scale, d / scale);
             let mean = 0.5 * (a + d);
             let half = 0.5 * (a - d);
             let disc = half * half + b * c;
             if disc >= 0.0 {
                 let r = disc.sqrt();
-                out.push(Complex::new(mean + r, 0.0));
-                out.push(Complex::new(mean - r, 0.0));
+                out.push(Complex::new(scale * (mean + r), 0.0));
+                out.push(Complex::new(scale * (mean - r), 0.0));
             } else {
                 let r = (-disc).sqrt();
-                out.push(Complex::new(mean, r));
-                out.push(Complex::new(mean, -r));
+                out.push(Complex::new(scale * mean, scale * r));
+                out.push(Complex::new(scale * mean, -scale * r));
             }
             i += 2;
         } else {

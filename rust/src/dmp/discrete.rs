@@ -272,6 +272,7 @@ impl DiscreteDmp {
                 residual_rms(&design, &targets, &self.shape.weights, n)
             }
         };
+        check_fit(&forcing_rms)?;
         let mean_of = |f: &dyn Fn(&Demo, usize) -> f64, k: usize| {
             demos.iter().map(|d| f(d, k)).sum::<f64>() / demos.len() as f64
         };
@@ -323,6 +324,23 @@ fn fit_lwpr(
         gamma,
         s_end,
     ))
+}
+
+/// A fit whose residual is not finite learned nothing usable: LWPR parameters that overflow its
+/// recursive least squares (a forgetting factor near 0), or demonstrations so large that the
+/// squared forcing overflows. An error rather than a DMP that diverges at its first step.
+///
+/// Regression: `fit(regression='lwpr', lwpr={'init_lambda': 1e-300})` returned a report with
+/// `forcing_rms = [nan]` and a DMP whose first step was NaN.
+pub(crate) fn check_fit(forcing_rms: &[f64]) -> Result<()> {
+    match forcing_rms.iter().position(|r| !r.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(Error::invalid(
+            "demos",
+            "a demonstration (and LWPR parameters) whose fit is finite",
+            format!("forcing rms {} in DoF {k}", forcing_rms[k]),
+        )),
+    }
 }
 
 pub(crate) fn check_demos(demos: &[Demo], n: usize, w: usize) -> Result<()> {

@@ -215,6 +215,7 @@ impl PeriodicDmp {
         self.shape.weights = learn::solve(&design, &targets, n, opts.regression)?;
         self.shape.amplitude.iter_mut().for_each(|r| *r = 1.0);
         let forcing_rms = residual_rms(&design, &targets, &self.shape.weights, n);
+        super::discrete::check_fit(&forcing_rms)?;
         let d0 = &demos[0];
         let start: Vec<f64> = (0..n).map(|k| d0.at(0, k)).collect();
         let v0: Vec<f64> = d0.yd[..n].to_vec();

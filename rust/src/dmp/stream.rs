@@ -328,9 +328,10 @@ impl DemoStream {
             }
         }
         let basis = GaussianBasis::new(dmp.n_basis(), s_end, dmp.shape.basis.overlap())?;
-        let forcing_rms = (0..n)
+        let forcing_rms: Vec<f64> = (0..n)
             .map(|k| (self.sq_err[k] / self.learned as f64).sqrt() * gain[k].abs())
             .collect();
+        super::discrete::check_fit(&forcing_rms)?;
         let forcing = LwprForcing::new(
             std::mem::take(&mut self.models),
             gain,
@@ -339,16 +340,20 @@ impl DemoStream {
             self.gamma,
             s_end,
         );
-        dmp.tr.alpha = self.alpha;
-        dmp.tr.beta = self.beta;
-        dmp.tr.tau = self.tau;
-        dmp.shape.gamma = self.gamma;
-        dmp.shape.formulation = self.formulation;
-        dmp.shape.basis = basis;
-        dmp.shape.weights.iter_mut().for_each(|w| *w = 0.0);
-        dmp.shape.model = ForcingModel::Lwpr(forcing);
+        // On a copy, so that a reset refused at the end (a start beyond MAX_STATE) leaves the DMP
+        // as it was.
+        let mut trial = dmp.clone();
+        trial.tr.alpha = self.alpha;
+        trial.tr.beta = self.beta;
+        trial.tr.tau = self.tau;
+        trial.shape.gamma = self.gamma;
+        trial.shape.formulation = self.formulation;
+        trial.shape.basis = basis;
+        trial.shape.weights.iter_mut().for_each(|w| *w = 0.0);
+        trial.shape.model = ForcingModel::Lwpr(forcing);
         let (x0, v0) = (self.x0.clone(), self.v0.clone());
-        dmp.reset(Some(&x0), Some(&goal), Some(&v0))?;
+        trial.reset(Some(&x0), Some(&goal), Some(&v0))?;
+        *dmp = trial;
         Ok(FitReport {
             n_samples: self.learned,
             forcing_rms,

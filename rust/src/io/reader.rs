@@ -7,6 +7,9 @@ use serde_json::{Map, Value};
 /// a corrupted length is an error, not an allocation abort.
 pub const MAX_ENTRIES: usize = 1 << 26;
 
+/// What a missing field or item reads as.
+static MISSING: Value = Value::Null;
+
 /// A JSON value and where it sits in the document (`"forcing.models[0].fields[3].m"`).
 #[derive(Clone)]
 pub(crate) struct Node<'a> {
@@ -53,19 +56,23 @@ impl<'a> Node<'a> {
         }
     }
 
-    /// Field `key` of an object found by [`Node::object`].
+    /// Field `key` of an object found by [`Node::object`]; a missing one reads as `null`, so
+    /// that its conversion fails with an error naming it.
+    ///
+    /// Regression: this indexed the map, and a document without `"kind"` (checked by no
+    /// `object` call, as the header is read field by field) panicked.
     pub fn get(&self, map: &'a Map<String, Value>, key: &str) -> Node<'a> {
         Node {
             path: child(&self.path, key),
-            value: &map[key],
+            value: map.get(key).unwrap_or(&MISSING),
         }
     }
 
-    /// Item `i` of an array found by [`Node::array`].
+    /// Item `i` of an array found by [`Node::array`] (`null` past its end, as for [`Node::get`]).
     pub fn at(&self, items: &'a [Value], i: usize) -> Node<'a> {
         Node {
             path: index(&self.path, i),
-            value: &items[i],
+            value: items.get(i).unwrap_or(&MISSING),
         }
     }
 

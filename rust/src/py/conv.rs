@@ -6,7 +6,8 @@
 
 use super::errors::invalid;
 use numpy::{
-    AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods,
+    AllowTypeChange, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
@@ -50,6 +51,22 @@ pub fn opt_count(
 
 /// Any numeric array-like as (values in C order, shape).
 pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
+    // numpy would cast these silently (complex: dropping the imaginary part with only a
+    // warning; datetimes: to days since 1970): refuse them instead.
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        let dtype = a.dtype();
+        if matches!(dtype.kind(), b'c' | b'M' | b'm') {
+            let got = dtype
+                .str()
+                .map(|s| s.to_string())
+                .unwrap_or_else(|_| "another dtype".into());
+            return Err(invalid(
+                name,
+                "an array of real numbers (bool, int, float)",
+                format!("dtype {got}"),
+            ));
+        }
+    }
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
         let ty = obj
             .get_type()
