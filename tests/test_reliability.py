@@ -829,3 +829,21 @@ def test_equilibria_with_a_tiny_tau_have_finite_eigenvalues():
     goals = [[0.0, 0.0], [0.0, 0.0], [0.0, 1.0]]
     for e in coopdmp.equilibria(f, goals, n_starts=2, alpha=1.0, beta=1.0, kappa=1.0, tau=3.6e-236):
         assert np.all(np.isfinite(e["eigenvalues"]))
+
+
+def test_fit_with_a_list_of_times_and_positions_that_are_no_list_is_a_coopdmp_error():
+    """Regression: fit([[...]], None) raised TypeError ('NoneType' object is not iterable) from
+    the demonstration list conversion."""
+    d = DiscreteDMP(1, 5)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^y: expected a list"):
+        d.fit([np.linspace(0, 1, 20)], None)
+
+
+def test_outputs_that_already_overflow_are_a_divergence_at_step_0_with_an_empty_record():
+    """Regression: with Omega = 1e300 the acceleration at the start state was inf, and the
+    rollout's first row carried it although every later step was checked."""
+    d = PeriodicDMP(2, 5, omega=1e300)
+    d.goal = [0.0, 1.0]
+    with pytest.raises(coopdmp.DivergenceError) as info:
+        d.rollout(dt=1.0, n_steps=10)
+    assert info.value.step == 0 and len(info.value.record) == 0
