@@ -402,7 +402,13 @@ def test_team_constructor_setters_step_and_rollout(
         return
     assert roll.x.shape == (n * 10 + 1, 2, 2)
     finite_arrays(roll.x, roll.v, roll.a, roll.phase, roll.coupling)
-    contract(lambda: team.rollout(dt=dt, measured=np.broadcast_to(np.asarray(measured, dtype=object), (3, 2, 2))))
+    try:
+        rows = np.broadcast_to(np.asarray(measured, dtype=object), (3, 2, 2))
+    except (ValueError, TypeError):
+        rows = measured  # not broadcastable: hand it over as it is
+    out = contract(lambda: team.rollout(dt=dt, measured=rows))
+    if out is not None:
+        finite_arrays(out.x, out.coupling)
 
 
 def test_team_constructor_with_junk():
@@ -847,3 +853,17 @@ def test_outputs_that_already_overflow_are_a_divergence_at_step_0_with_an_empty_
     with pytest.raises(coopdmp.DivergenceError) as info:
         d.rollout(dt=1.0, n_steps=10)
     assert info.value.step == 0 and len(info.value.record) == 0
+
+
+def test_a_rollout_from_measured_rows_that_diverges_keeps_its_record():
+    """Regression: rollout(measured=...) raised DivergenceError without ``record`` (only the
+    planned rollout attached it)."""
+    dmps, f = line_pair(False)
+    team = CooperativeTeam(dmps, f, kappa=1e12)
+    meas = np.zeros((200, 2, 2))
+    meas[:, 1, 1] = 1e6
+    with pytest.raises(coopdmp.DivergenceError) as info:
+        team.rollout(dt=0.001, measured=meas)
+    rec = info.value.record
+    assert len(rec) == info.value.step and rec.x.shape[1:] == (2, 2)
+    finite_arrays(rec.x, rec.coupling)

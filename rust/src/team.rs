@@ -650,6 +650,19 @@ impl<S: Shape> Team<S> {
 
     /// Runs one step per row of `measured` (`T x N n`, m), the coupling from those positions.
     pub fn rollout_measured(&mut self, dt: f64, measured: &[f64]) -> Result<TeamRollout> {
+        let mut out = TeamRollout::default();
+        self.rollout_measured_into(dt, measured, &mut out)?;
+        Ok(out)
+    }
+
+    /// Like [`Team::rollout_measured`], appending to `out` (reserved here); on a divergence
+    /// `out` keeps every row up to the last finite state.
+    pub fn rollout_measured_into(
+        &mut self,
+        dt: f64,
+        measured: &[f64],
+        out: &mut TeamRollout,
+    ) -> Result<()> {
         check_dt(dt)?;
         let len = self.goal.len();
         if measured.len() % len != 0 {
@@ -662,14 +675,25 @@ impl<S: Shape> Team<S> {
         check::all_bounded("measured", measured)?;
         let rows = measured.len() / len;
         check_record_size(rows, self.record_width())?;
-        let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, rows + 1);
+        out.n_agents = self.n_agents;
+        out.n_dims = self.n_dims;
+        out.t.reserve(rows + 1);
+        for v in [
+            &mut out.x,
+            &mut out.v,
+            &mut out.a,
+            &mut out.phase,
+            &mut out.coupling,
+        ] {
+            v.reserve((rows + 1) * len);
+        }
         self.check_state()?;
-        self.record(&mut out);
+        self.record(out);
         for row in measured.chunks(len) {
             self.step_unchecked(dt, Some(row))?;
-            self.record(&mut out);
+            self.record(out);
         }
-        Ok(out)
+        Ok(())
     }
 
     /// Values per recorded row: the time and five `N n` arrays.

@@ -414,8 +414,15 @@ impl CooperativeTeam {
                 ));
             }
             let inner = &mut self.inner;
-            let r = py.detach(|| with_team!(inner, t => t.rollout_measured(dt, &v)))?;
-            return rollout_to_py(py, r);
+            // Like the planned rollout: a divergence carries the rows recorded up to it.
+            let mut record = CoreRollout {
+                n_agents: na,
+                n_dims: nd,
+                ..CoreRollout::default()
+            };
+            let result =
+                py.detach(|| with_team!(inner, t => t.rollout_measured_into(dt, &v, &mut record)));
+            return with_partial_record(py, result, record, rollout_to_py);
         }
         let steps = match (n_steps, duration) {
             (Some(_), Some(_)) => {
