@@ -14,6 +14,7 @@ Conventions
 """
 
 from coopdmp._core import (
+    BeamScene,
     ConfigError,
     CooperativeTeam,
     CoopDmpError,
@@ -24,13 +25,17 @@ from coopdmp._core import (
     PeriodicDMP,
     RigidityError,
     Rollout,
+    SceneRecords,
     TeamRollout,
+    Timeline,
     __version__,
     equilibria,
     henneberg_edges,
+    run_experiment,
 )
 
 __all__ = [
+    "BeamScene",
     "ConfigError",
     "CooperativeTeam",
     "CoopDmpError",
@@ -41,8 +46,11 @@ __all__ = [
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
+    "SceneRecords",
     "TeamRollout",
+    "Timeline",
     "__version__",
     "equilibria",
     "henneberg_edges",
+    "run_experiment",
 ]

@@ -6,6 +6,7 @@ mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod scene;
 mod team;
 
 use pyo3::prelude::*;
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dmp::register(m)?;
     formation::register(m)?;
     team::register(m)?;
+    scene::register(m)?;
     Ok(())
 }

@@ -1,0 +1,215 @@
+"""Python API of the physics scene (rust/src/py/scene.rs): shapes, the physics seen from Python,
+timeline events in the records, the closed loop with a team, and bad input. The physics itself is
+tested in Rust (tests/scene.rs, tests/experiment.rs); here the numbers check that the bindings
+pass the right values both ways."""
+
+import numpy as np
+import pytest
+
+import coopdmp
+from coopdmp import BeamScene, CooperativeTeam, DiscreteDMP, Formation, SceneRecords, Timeline
+
+K = 160.0  # Table I stiffness (N/m)
+START = np.array([[0.0, 0.0, 0.0], [0.0, 0.5, 0.0]])
+
+
+def test_records_have_the_documented_shapes_and_dtypes():
+    scene = BeamScene(START, beam=None)
+    for _ in range(10):
+        x = scene.step(START)
+    assert x.shape == (2, 3)
+    rec = scene.records
+    assert isinstance(rec, SceneRecords) and len(rec) == 10
+    assert rec.t.shape == (10,) and rec.t[1] == pytest.approx(0.001)
+    for name in ("x", "v", "xd", "vd", "command", "grip_force"):
+        arr = getattr(rec, name)
+        assert arr.shape == (10, 2, 3) and arr.dtype == np.float64, name
+    assert rec.internal_force.shape == rec.formation_error.shape == (10,)
+    assert rec.held.shape == (10, 2) and rec.held.dtype == np.bool_
+    d = rec.to_dict()
+    assert set(d) == {
+        "t", "x", "v", "xd", "vd", "command", "grip_force", "internal_force", "formation_error",
+        "held",
+    }
+    assert scene.time == pytest.approx(0.01) and scene.steps == 10
+    assert scene.positions.shape == scene.velocities.shape == (2, 3)
+    assert not scene.has_beam and scene.beam_center is None
+    assert scene.formation_distance == pytest.approx(0.5)
+
+
+def test_hanging_beam_grips_carry_its_weight():
+    # A 2 kg beam on two grips held in place by the impedance: the vertical grip forces sum to
+    # -m g (the beam pulls the grips down), each grip sags by m g / (2 K).
+    scene = BeamScene(START, beam={"mass": 2.0}, gravity=True)
+    assert scene.has_beam
+    scene.run(np.broadcast_to(START, (6000, 2, 3)))  # the slow pole 1.53 1/s has decayed
+    rec = scene.records
+    fz = rec.grip_force[-1, :, 2]
+    np.testing.assert_allclose(fz.sum(), -2.0 * 9.81, rtol=1e-3)
+    np.testing.assert_allclose(rec.x[-1, :, 2], -2.0 * 9.81 / (2 * K), rtol=1e-2)
+    assert abs(rec.internal_force[-1]) < 1e-6
+
+
+def test_static_squeeze_gives_k_delta_over_two():
+    # Desired grips 2 cm closer than the rigid beam allows: each pushes with K * 0.02 / 2 = 1.6 N,
+    # the beam is in compression (negative internal force).
+    desired = START.copy()
+    desired[1, 1] -= 0.02
+    scene = BeamScene(START)
+    for _ in range(3000):
+        scene.step(desired)
+    assert scene.records.internal_force[-1] == pytest.approx(-K * 0.02 / 2, rel=2e-3)
+
+
+def test_gains_accept_matrices_and_gravity_a_vector():
+    stiff = np.diag([160.0, 320.0, 160.0])
+    scene = BeamScene(START, beam=None, stiffness=stiff, gravity=[0.0, 0.0, -1.0])
+    # Without a beam gravity only acts on the compensated end-effectors: nothing moves.
+    scene.run(np.broadcast_to(START, (100, 2, 3)))
+    np.testing.assert_allclose(scene.positions, START, atol=1e-9)
+
+
+def test_push_and_hold_show_in_the_records():
+    timeline = Timeline().push(1, 0.2, 1.2, [0.0, 8.0, 0.0]).hold(0, 0.5, 0.8)
+    assert timeline.holds == [(0, 0.5, 0.8)]
+    (agent, t0, t1, force), = timeline.pushes
+    assert (agent, t0, t1) == (1, 0.2, 1.2) and list(force) == [0.0, 8.0, 0.0]
+    assert timeline.is_held(0, 0.6) and not timeline.is_held(0, 0.8)
+    scene = BeamScene(START, timeline, beam=None)
+    scene.run(np.broadcast_to(START, (1500, 2, 3)))
+    rec = scene.records
+    # Pushed with 8 N for 1 s, end-effector 1 moves towards the static deflection 8 / K = 5 cm.
+    assert 0.02 < rec.x[1199, 1, 1] - 0.5 < 8.0 / K
+    assert rec.x[199, 1, 1] == pytest.approx(0.5)
+    held = rec.held[:, 0]
+    assert not held[499] and held[500] and held[799] and not held[800]
+    assert not rec.held[:, 1].any()
+    # Held, end-effector 0 does not move and gets no command.
+    assert np.all(rec.x[500:800, 0] == rec.x[500, 0])
+    assert np.all(rec.command[500:800, 0] == 0.0)
+
+
+def line_dmp(start, goal):
+    t = np.linspace(0, 2, 401)
+    u = (t / 2)[:, None]
+    y = np.asarray(start) + (np.asarray(goal) - np.asarray(start)) * (10 * u**3 - 15 * u**4 + 6 * u**5)
+    dmp = DiscreteDMP(2, 30)
+    dmp.fit(t, y)
+    return dmp
+
+
+def pair_team(on=True):
+    goals = np.array([[0.6, 0.0], [0.6, 0.5]])
+    dmps = [line_dmp([0, 0], goals[0]), line_dmp([0, 0.5], goals[1])]
+    team = CooperativeTeam(dmps, Formation.from_positions(goals, edges=[(0, 1)]))
+    return team
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_run_experiment_closes_the_loop_and_writes_the_team_back(on):
+    team = pair_team()
+    timeline = Timeline(cooperation=on).push(1, 0.5, 1.0, [0.0, 8.0, 0.0])
+    rec = coopdmp.run_experiment(team, timeline, duration=1.5, beam=None)
+    assert len(rec) == 1500 and rec.x.shape == (1500, 2, 3)
+    assert rec.phase.shape == rec.coupling.shape == (1500, 2, 2)
+    # The scene starts where the team is; the planner's axes are x, y; z stays at 0.
+    np.testing.assert_allclose(rec.x[0, :, :2], [[0, 0], [0, 0.5]])
+    assert np.all(rec.x[:, :, 2] == 0.0)
+    # The team's state after the loop is its last step's.
+    assert team.time == pytest.approx(1.5)
+    assert team.cooperation == (1.0 if on else 0.0)
+    moved = np.abs(rec.xd[1000, 0, 1])
+    if on:
+        assert moved > 1e-3  # the push reached manipulator 1's DMP
+        assert np.any(rec.coupling[600] != 0.0)
+    else:
+        assert moved == 0.0
+
+
+def test_planned_coupling_lowers_the_internal_force_through_python():
+    # Arm 1's DMP heads 5 cm further out than the 0.5 m beam allows (Section IV-D): 4 N of
+    # tension without cooperation, 4 / (1 + 2 kappa / beta) with the coupling from the plans.
+    goals = np.array([[0.6, 0.0], [0.6, 0.55]])
+    forces = {}
+    for on in (False, True):
+        dmps = [line_dmp([0, 0], goals[0]), line_dmp([0, 0.5], goals[1])]
+        team = CooperativeTeam(dmps, Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)]))
+        rec = coopdmp.run_experiment(
+            team, Timeline(cooperation=on), duration=4.0, coupling="planned"
+        )
+        forces[on] = rec.internal_force[-1]
+    assert forces[False] == pytest.approx(K * 0.05 / 2, rel=0.02)
+    assert forces[True] == pytest.approx(forces[False] / (1 + 2 * 10 / 6.25), rel=0.05)
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(start=np.zeros((3, 3))), r"^start: expected shape \(2, 3\), got \(3, 3\)"),
+        (dict(start=START, beam={"length": 0.4}), r"^start: expected grips beam.length"),
+        (dict(start=START, beam={"mass": -1.0}), r"^beam.mass: expected a finite value > 0"),
+        (dict(start=START, beam={"colour": 1.0}), r"^beam: expected .*got key 'colour'"),
+        (dict(start=START, beam="heavy"), "^beam: expected None, True or a dict"),
+        (dict(start=START, gravity=[0, 0]), "^gravity: expected True, False or a vector"),
+        (dict(start=START, mass=np.diag([1.0, 2.0, 3.0])), "^gains.mass: expected an isotropic"),
+        (dict(start=START, stiffness=-1.0), "^stiffness: expected a symmetric positive definite"),
+        (dict(start=START, damping=np.zeros((2, 2))), "^damping: expected a scalar or a 3 x 3"),
+        (dict(start=START, dt=0.0), "^dt: expected a finite value > 0"),
+        (dict(start=START, solver_iterations=0), "^solver_iterations: expected an integer >= 1"),
+        (dict(start=[[0, 0, 0], [0, 0, 0]], beam=None), "^start: expected two distinct grip"),
+    ],
+)
+def test_bad_scene_arguments_raise_clear_errors(kwargs, match):
+    with pytest.raises(coopdmp.InvalidArgumentError, match=match):
+        BeamScene(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda s: s.step(np.zeros((2, 2))), r"^desired_x: expected shape \(2, 3\)"),
+        (lambda s: s.step(START, desired_v=np.zeros(3)), r"^desired_v: expected"),
+        (lambda s: s.step(np.full((2, 3), np.nan)), r"^desired\[0\].x\[0\]: expected a finite"),
+        (lambda s: s.run(np.zeros((5, 3, 3))), r"^desired_x: expected shape \(T, 2, 3\)"),
+        (lambda s: s.run(np.zeros((5, 2, 3)), np.zeros((4, 2, 3))), r"^desired_v: expected shape \(5, 2, 3\)"),
+    ],
+)
+def test_bad_step_input_raises_clear_errors(call, match):
+    scene = BeamScene(START, beam=None)
+    with pytest.raises(coopdmp.InvalidArgumentError, match=match):
+        call(scene)
+
+
+@pytest.mark.parametrize(
+    "call,match",
+    [
+        (lambda t: t.push(2, 0.0, 1.0, [0, 0, 1]), "^agent: expected an end-effector index 0 or 1, got 2"),
+        (lambda t: t.push(-1, 0.0, 1.0, [0, 0, 1]), "^agent: expected .* got -1"),
+        (lambda t: t.push(0, 1.0, 0.5, [0, 0, 1]), "^t1: expected a time >= t0"),
+        (lambda t: t.push(0, 0.0, 1.0, [0, 1]), r"^force: expected shape \(3,\)"),
+        (lambda t: t.push(0, 0.0, 1.0, [0, np.inf, 1]), r"^force\[1\]: expected a finite"),
+        (lambda t: t.hold(0, np.nan, 1.0), "^t0: expected a finite"),
+        (lambda t: t.cooperation(np.inf, True), "^t: expected a finite"),
+    ],
+)
+def test_bad_timeline_input_raises_clear_errors(call, match):
+    with pytest.raises(coopdmp.InvalidArgumentError, match=match):
+        call(Timeline())
+
+
+def test_bad_experiment_input_raises_clear_errors():
+    team = pair_team()
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^coupling: expected 'measured' or 'planned'"):
+        coopdmp.run_experiment(team, duration=0.1, coupling="plans")
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^duration: expected a finite value >= 0"):
+        coopdmp.run_experiment(team, duration=-1.0)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^ramp"):
+        coopdmp.run_experiment(team, duration=0.1, ramp=-1.0)
+    goals = np.array([[0, 0], [1, 0], [0, 1.0]])
+    three = CooperativeTeam(
+        [line_dmp([0, 0], g) for g in goals], Formation.from_positions(goals, edges=[(0, 1), (1, 2), (0, 2)])
+    )
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^team: expected a team of 2 agents"):
+        coopdmp.run_experiment(three, duration=0.1)
+    # Nothing ran: the team is untouched.
+    assert team.time == 0.0
