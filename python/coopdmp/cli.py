@@ -1,6 +1,9 @@
 """The ``coopdmp`` command line.
 
 ``coopdmp demo`` learns a built-in demonstration, rolls it out and writes a PNG plot.
+``coopdmp reproduce [fig2 fig4 fig5 fig6]`` reruns the paper's experiments, writes one PNG per
+figure and ``metrics.json``, prints a table of the metrics and exits with status 1 if an
+experiment does not show the effect the paper claims.
 """
 
 from __future__ import annotations
@@ -64,12 +67,122 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    import json
+    import time
+
+    from coopdmp import CoopDmpError
+    from coopdmp import plot
+    from coopdmp.experiments import EXPERIMENTS, load_config
+    from coopdmp.experiments.common import merge_params
+
+    names = args.experiments or list(EXPERIMENTS)
+    bad = [n for n in names if n not in EXPERIMENTS]
+    if bad:
+        print(
+            f"coopdmp reproduce: error: EXPERIMENT: expected one of {', '.join(EXPERIMENTS)}, "
+            f"got '{bad[0]}'",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        config = load_config(args.config) if args.config else {}
+        unknown = sorted(set(config) - set(EXPERIMENTS))
+        if unknown:
+            raise ValueError(
+                f"--config: expected tables named {', '.join(EXPERIMENTS)}, got '{unknown[0]}'"
+            )
+        # Every override is checked before anything runs.
+        for name, table in config.items():
+            merge_params(name, EXPERIMENTS[name].DEFAULTS, table)
+    except ValueError as err:  # ConfigError is a ValueError
+        print(f"coopdmp reproduce: error: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    summaries, failed = {}, []
+    for name in names:
+        module = EXPERIMENTS[name]
+        overrides = dict(config.get(name, {}))
+        if args.seed is not None:
+            overrides.setdefault("seed", args.seed)
+        print(f"[{name}] {module.TITLE}", file=sys.stderr, flush=True)
+        try:
+            result = module.run(progress=not args.quiet, **overrides)
+        except CoopDmpError as err:
+            print(f"coopdmp reproduce: error: {err}", file=sys.stderr)
+            return 2
+        figure = plot.FIGURES[name](result, out / f"{name}.png")
+        summary = result.summary()
+        summary["figure"] = figure.name
+        summary["table"] = {
+            "columns": ["quantity", *module.TABLE_COLUMNS],
+            "rows": [list(r) for r in module.table(result)],
+        }
+        summaries[name] = summary
+        if not result.passed:
+            failed.append(name)
+        print(_table(name, result, module), flush=True)
+    total = time.perf_counter() - t0
+    metrics = {"experiments": summaries, "passed": not failed, "wall_s": round(total, 2)}
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    verdict = "all claims hold" if not failed else f"claims NOT shown by: {', '.join(failed)}"
+    print(f"{verdict}; {len(names)} experiment(s) in {total:.1f} s; wrote {out}/metrics.json "
+          f"and {', '.join(f'{n}.png' for n in names)}")
+    return 1 if failed else 0
+
+
+def _table(name: str, result, module) -> str:
+    """The experiment's metrics and checks as a Markdown table (readable in a terminal too)."""
+    header = ("quantity", *module.TABLE_COLUMNS)
+    rows = [header] + [tuple(r) for r in module.table(result)]
+    widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
+    line = lambda r: "| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |"  # noqa: E731
+    lines = [f"\n{result.title} ({result.wall_s:.1f} s)\n", line(header),
+             "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+    lines += [line(r) for r in rows[1:]]
+    lines.append("")
+    for c in result.checks:
+        lines.append(f"- {'PASS' if c.passed else 'FAIL'}: {c.claim} ({c.detail})")
+    for note in result.notes:
+        lines.append(f"- note: {note}")
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="coopdmp", description="Cooperative Dynamic Movement Primitives")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="learn a demonstration, roll it out, write a PNG")
     demo.add_argument("--out", default="coopdmp-out", help="output folder (default: ./coopdmp-out)")
     demo.set_defaults(func=_demo)
+    from coopdmp.experiments import EXPERIMENTS
+
+    rep = sub.add_parser(
+        "reproduce",
+        help="rerun the paper's experiments (Figs. 2, 4, 5, 6): PNGs, metrics.json, a table",
+        description="Rerun the paper's experiments, write <name>.png and metrics.json to --out, "
+        "print a table of the metrics. Exit status 1 if an experiment does not show the effect "
+        "the paper claims, 2 for bad options or configuration.",
+    )
+    rep.add_argument(
+        "experiments",
+        nargs="*",
+        metavar="EXPERIMENT",
+        help=f"which to run: {', '.join(EXPERIMENTS)} (default: all)",
+    )
+    rep.add_argument("--out", default="reproduce-out", help="output folder (default: ./reproduce-out)")
+    rep.add_argument(
+        "--config",
+        metavar="FILE",
+        help="JSON (or TOML, Python >= 3.11) table of overrides per experiment, e.g. "
+        '{"fig4": {"push_force": [0, 15]}}; keys are documented in each '
+        "coopdmp.experiments module",
+    )
+    rep.add_argument("--seed", type=int, default=None, help="seed of the sampled equilibrium "
+                     "search (every run is deterministic otherwise)")
+    rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    rep.set_defaults(func=_reproduce)
     return parser
 
 

@@ -1,0 +1,32 @@
+"""The paper's experiments (Section IV and Fig. 2), one module each, importable and re-runnable:
+
+>>> from coopdmp.experiments import fig4_push
+>>> result = fig4_push.run(push_force=[0.0, 15.0])   # doctest: +SKIP
+>>> result.metrics["on"]["max_error_during_push_m"], result.passed   # doctest: +SKIP
+
+Each module has ``NAME``, ``TITLE``, ``DEFAULTS`` (every parameter, documented in the module's
+docstring) and ``run(progress=False, **overrides) -> ExperimentResult``; :mod:`coopdmp.plot`
+draws a result. ``coopdmp reproduce`` runs them all from the command line.
+"""
+
+from coopdmp.experiments import fig2_equilibria, fig4_push, fig5_sync, fig6_forces
+from coopdmp.experiments.common import Check, ExperimentResult, load_config
+
+#: The experiments by short name, in the order ``coopdmp reproduce`` runs them.
+EXPERIMENTS = {
+    "fig2": fig2_equilibria,
+    "fig4": fig4_push,
+    "fig5": fig5_sync,
+    "fig6": fig6_forces,
+}
+
+__all__ = [
+    "EXPERIMENTS",
+    "Check",
+    "ExperimentResult",
+    "fig2_equilibria",
+    "fig4_push",
+    "fig5_sync",
+    "fig6_forces",
+    "load_config",
+]

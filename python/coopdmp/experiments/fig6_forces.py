@@ -1,0 +1,175 @@
+"""Fig. 6 of the paper: internal forces on a carried beam, with and without cooperation.
+
+The two end-effectors carry a rigid 0.5 m, 1 kg beam on rotationally free (spherical) grips
+(Section IV-D). Each robot's DMP is learned on its own from its own demonstration, and the two
+demonstrations disagree with the beam: manipulator 2's hand ends ``goal_offset`` further out along
+the beam and finishes its motion ``time_scale`` earlier. Through the impedance controllers the
+disagreement becomes an internal force on the beam (eq 11: about K Delta / 2 for a length error
+Delta). With cooperation the DMPs are kept in formation and the force drops.
+
+Finding: the reduction needs the coupling computed from the PLANS (``coupling="planned"``). With
+the coupling from the measured grips the rigid beam keeps the measured distance at d12, so the
+DMPs never see the violation and the force is the same as without cooperation; a third run
+shows this. At rest the planned coupling shrinks the planned length error by 1 + 2 kappa / beta
+(eq 20 for two agents), 2001 for Table I's kappa = 10, beta = 0.01.
+
+Parameters (keys of ``run``'s overrides and of the ``fig6`` table of ``--config``)
+-------------------------------------------------------------------------------------
+demo_duration, duration : float
+    Demonstration and run lengths (s). Default 8, 12.
+length, mass : float
+    Beam length d12 (m) and mass (kg). Default 0.5, 1.
+gravity : bool
+    Whether the beam has weight (it loads the grips vertically, not along the beam). Default
+    False.
+start_center, end_center, turn_deg, bow : as in fig4
+    The carried motion.
+goal_offset : float
+    How much further out manipulator 2's demonstrated goal is (m). Default 0.03.
+time_scale : float
+    Manipulator 2's demonstration finishes in this fraction of the time. Default 0.9.
+n_basis : int
+    Kernels per DoF. Default 50.
+kappa, eta : float
+    Cooperation weights (Table I: 10, 10).
+min_reduction_pct : float
+    Reduction of the peak and RMS internal force the check requires (%). Default 50.
+seed : int
+    Unused (deterministic).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import coopdmp
+
+from .common import ExperimentResult, Progress, beam_carry_demo, merge_params, peak, rms, timed
+
+NAME = "fig6"
+TITLE = "Fig. 6: internal force on the carried beam, with and without cooperation"
+
+#: Column headers of :func:`table`.
+TABLE_COLUMNS = ("without cooperation", "with cooperation")
+
+DEFAULTS = {
+    "demo_duration": 8.0,
+    "duration": 12.0,
+    "length": 0.5,
+    "mass": 1.0,
+    "gravity": False,
+    "start_center": [0.0, 0.0],
+    "end_center": [0.6, 0.3],
+    "turn_deg": 30.0,
+    "bow": 0.1,
+    "goal_offset": 0.03,
+    "time_scale": 0.9,
+    "n_basis": 50,
+    "kappa": 10.0,
+    "eta": 10.0,
+    "min_reduction_pct": 50.0,
+    "seed": 0,
+}
+
+RUNS = (
+    ("off", False, "planned", "without cooperation"),
+    ("planned", True, "planned", "cooperation, coupling from the plans"),
+    ("measured", True, "measured", "cooperation, coupling from measured grips"),
+)
+
+
+def run(progress: bool = False, **overrides) -> ExperimentResult:
+    """Runs the beam without cooperation, with planned and with measured coupling.
+
+    Parameters
+    ----------
+    progress : bool
+        Print a line per run to stderr.
+    **overrides
+        Any key of :data:`DEFAULTS`.
+
+    Returns
+    -------
+    ExperimentResult
+        ``runs["off"]``, ``runs["planned"]``, ``runs["measured"]`` are
+        :class:`coopdmp.SceneRecords`; ``runs["demo"]`` holds the two demonstrations.
+    """
+    p = merge_params(NAME, DEFAULTS, overrides)
+    return timed(lambda: _run(p, progress))
+
+
+def _run(p: dict, progress: bool) -> ExperimentResult:
+    res = ExperimentResult(NAME, TITLE, p)
+    t_demo, hands = beam_carry_demo(
+        p["demo_duration"],
+        p["start_center"],
+        p["end_center"],
+        p["length"],
+        p["turn_deg"],
+        p["bow"],
+        time_scale=(1.0, p["time_scale"]),
+        end_offset=(0.0, p["goal_offset"]),
+    )
+    res.runs["demo"] = {"t": t_demo, "hands": hands}
+    dmps = []
+    for hand in hands:
+        dmp = coopdmp.DiscreteDMP.paper(2, int(p["n_basis"]))
+        dmp.fit(t_demo, hand)
+        dmps.append(dmp)
+    formation = coopdmp.Formation.from_edges(2, 2, [(0, 1, p["length"], 1.0)])
+    step = Progress(NAME, len(RUNS), progress)
+    for key, on, coupling, label in RUNS:
+        team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
+        res.runs[key] = coopdmp.run_experiment(
+            team,
+            coopdmp.Timeline(cooperation=on),
+            duration=p["duration"],
+            coupling=coupling,
+            beam={"length": p["length"], "mass": p["mass"]},
+            gravity=bool(p["gravity"]),
+        )
+        step(label)
+    for key, _, _, _ in RUNS:
+        rec = res.runs[key]
+        plan_error = np.linalg.norm(rec.xd[:, 0] - rec.xd[:, 1], axis=1) - p["length"]
+        res.metrics[key] = {
+            "peak_internal_force_N": peak(rec.internal_force),
+            "rms_internal_force_N": rms(rec.internal_force),
+            "final_internal_force_N": float(rec.internal_force[-1]),
+            "peak_planned_length_error_m": peak(plan_error),
+        }
+    off = res.metrics["off"]
+    for key in ("planned", "measured"):
+        m = res.metrics[key]
+        m["peak_reduction_pct"] = 100 * (1 - m["peak_internal_force_N"] / off["peak_internal_force_N"])
+        m["rms_reduction_pct"] = 100 * (1 - m["rms_internal_force_N"] / off["rms_internal_force_N"])
+    pl, me = res.metrics["planned"], res.metrics["measured"]
+    need = p["min_reduction_pct"]
+    res.check(
+        f"cooperation (planned coupling) lowers the peak and RMS internal force by >= {need:g} %",
+        min(pl["peak_reduction_pct"], pl["rms_reduction_pct"]) >= need,
+        f"peak {off['peak_internal_force_N']:.2f} -> {pl['peak_internal_force_N']:.3f} N "
+        f"({pl['peak_reduction_pct']:.1f} %), RMS {off['rms_internal_force_N']:.2f} -> "
+        f"{pl['rms_internal_force_N']:.3f} N ({pl['rms_reduction_pct']:.1f} %)",
+    )
+    res.notes.append(
+        "Finding: the force reduction needs the coupling from the plans. With the coupling from "
+        f"the measured grips the peak force is {me['peak_internal_force_N']:.2f} N "
+        f"({me['peak_reduction_pct']:.1f} % reduction): the rigid beam keeps the measured "
+        "distance at d12, so the DMPs never see the violation."
+    )
+    return res
+
+
+def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
+    """Rows ``(quantity, without cooperation, with cooperation)`` of the summary table."""
+    off, pl, me = (result.metrics[k] for k in ("off", "planned", "measured"))
+    return [
+        ("peak internal force (N), coupling from plans", f"{off['peak_internal_force_N']:.2f}",
+         f"{pl['peak_internal_force_N']:.3f} (-{pl['peak_reduction_pct']:.1f} %)"),
+        ("RMS internal force (N), coupling from plans", f"{off['rms_internal_force_N']:.2f}",
+         f"{pl['rms_internal_force_N']:.3f} (-{pl['rms_reduction_pct']:.1f} %)"),
+        ("peak internal force (N), coupling from measured grips",
+         f"{off['peak_internal_force_N']:.2f}",
+         f"{me['peak_internal_force_N']:.2f} (-{me['peak_reduction_pct']:.1f} %)"),
+    ]
