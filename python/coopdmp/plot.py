@@ -56,8 +56,8 @@ def fig2(result, path: str | Path) -> Path:
     for i, name in enumerate(("$g_1$", "$g_2$")):
         ax.annotate(name, g[i], textcoords="offset points", xytext=(-6, 10))
     ax.set(xlabel="x (m)", ylabel="y (m)", title="2 agents: paths (open circles: starts)")
-    ax.set_ylim(-0.35, 0.35)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.set_ylim(-0.45, 0.35)
+    ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
 
     ax = axes[1]
@@ -78,7 +78,7 @@ def fig2(result, path: str | Path) -> Path:
         closed_g = np.vstack([g3, g3[:1]])
         closed_x = np.vstack([x3, x3[:1]])
         ax.plot(closed_g[:, 0], closed_g[:, 1], "k--", lw=1, label="goal formation")
-        ax.plot(g3[:, 0], g3[:, 1], "k*", ms=12)
+        ax.plot(g3[:, 0], g3[:, 1], "k*", ms=12, label="goals")
         ax.plot(closed_x[:, 0], closed_x[:, 1], "-", color="C2", lw=1.5,
                 label=f"undesired equilibrium ({three['stability']})")
         ax.plot(x3[:, 0], x3[:, 1], "X", color="C2", ms=10)
@@ -98,8 +98,10 @@ def fig2(result, path: str | Path) -> Path:
             ax.annotate(f"$x_{i + 1}^*$", x3[i], textcoords="offset points", xytext=(5, -12))
     ax.set(xlabel="x (m)", ylabel="y (m)",
            title="3 agents: undesired equilibrium (eq 20)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_xlim(-0.45, 1.45)
+    ax.set_ylim(-0.35, 1.7)
+    ax.set_aspect("equal", adjustable="box")
+    ax.legend(fontsize=7, loc="upper center", ncol=2)
     ax.grid(alpha=0.3)
     fig.suptitle(r"Fig. 2 - equilibria of the cooperative DMPs ($\beta = \kappa = \delta = 1$)")
     fig.tight_layout()

@@ -216,7 +216,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
 def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
     """Rows ``(quantity, value, reference)``: found against eq (20) and the closed form."""
     two, three = result.metrics["two_agents"], result.metrics["three_agents"]
-    x = two["undesired_found_m"]
+    x = np.round(two["undesired_found_m"], 4) + 0.0  # + 0.0 turns -0.0 into 0.0
     return [
         ("2 agents: undesired x1*, x2* (m)", f"({x[0][0]:.4f}, {x[0][1]:.4f}), "
          f"({x[1][0]:.4f}, {x[1][1]:.4f})", "(0.6667, 0), (0.3333, 0) closed form"),

@@ -182,6 +182,13 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         "of distance error, so the formation error stays far below the push's own deflection "
         "(push / K)."
     )
+    res.notes.append(
+        "With cooperation the error rings at about 11 Hz after the push starts and ends (below "
+        "0.4 mm, decaying in about half a second): the loop planner -> impedance -> measured "
+        "position -> coupling has the characteristic polynomial s^3 + (D/M) s^2 + (K/M + "
+        "G D/M) s + G K/M with G = 2 kappa / tau = 400 1/s, a lightly damped pair at "
+        "sqrt(K/M + G D/M) = 69 rad/s."
+    )
     return res
 
 

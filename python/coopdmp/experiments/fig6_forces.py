@@ -158,6 +158,12 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         f"({me['peak_reduction_pct']:.1f} % reduction): the rigid beam keeps the measured "
         "distance at d12, so the DMPs never see the violation."
     )
+    res.notes.append(
+        "What remains with cooperation is a ripple at the rate at which the motion passes the "
+        "DMP kernels (5.9 Hz with 50 kernels, 2.75 Hz with 25; it does not change with dt): the "
+        "desired accelerations of the two fits differ, enter eq (11) through M x_d'', and the "
+        "coupling, which acts on positions, does not remove them."
+    )
     return res
 
 

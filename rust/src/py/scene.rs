@@ -105,7 +105,7 @@ fn gravity(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64>> {
 
 /// The `beam` keyword as given, so that an explicit None (no beam) differs from leaving it out
 /// (a beam).
-pub(super) enum BeamArg {
+enum BeamArg {
     /// Not given.
     Default,
     /// Given, possibly as None.
