@@ -107,7 +107,8 @@ def _reproduce(args: argparse.Namespace) -> int:
         overrides = dict(config.get(name, {}))
         if args.seed is not None:
             overrides.setdefault("seed", args.seed)
-        print(f"[{name}] {module.TITLE}", file=sys.stderr, flush=True)
+        if not args.quiet:
+            print(f"[{name}] {module.TITLE}", file=sys.stderr, flush=True)
         try:
             result = module.run(progress=not args.quiet, **overrides)
         except CoopDmpError as err:
