@@ -172,6 +172,8 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             "resync_time_s": settle_time(t, d, thr, on),
             "final_amplitudes_m": [float(np.ptp(res.runs[key].x[window(t, t[-1] - 2 * np.pi), k, 0]))
                                    for k in (0, 1)],
+            # phi_1 - phi_2 (wrapped) at t = 0, 1, 2, ... s: the phase difference over time.
+            "phase_difference_every_second_rad": d[:: int(round(1.0 / (t[1] - t[0])))].tolist(),
         }
     m = res.metrics["sync"]
     res.check(
