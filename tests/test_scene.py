@@ -213,3 +213,16 @@ def test_bad_experiment_input_raises_clear_errors():
         coopdmp.run_experiment(three, duration=0.1)
     # Nothing ran: the team is untouched.
     assert team.time == 0.0
+
+
+def test_a_run_that_blows_up_keeps_its_records_and_leaves_the_team_alone():
+    # dt = 0.5 s is far beyond the DMP's explicit-Euler limit (about 2 tau / alpha = 0.08 s):
+    # the plans grow until the desired state is no longer finite, and the scene refuses it.
+    team = pair_team()
+    with pytest.raises(coopdmp.CoopDmpError, match=r"^desired\[0\]") as info:
+        coopdmp.run_experiment(team, duration=500.0, dt=0.5, beam=None)
+    rec = info.value.record
+    assert isinstance(rec, SceneRecords) and 0 < len(rec) < 1000
+    assert rec.phase.shape == rec.coupling.shape == (len(rec), 2, 2)
+    assert np.isfinite(rec.xd).all()
+    assert team.time == 0.0

@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList};
 
 use super::conv;
+use super::dmp::with_partial_record;
 use super::errors::invalid;
 use super::team::{AnyTeam, CooperativeTeam};
 use crate::dmp::Shape;
@@ -484,9 +485,10 @@ impl<S: Shape> core::DesiredSource for TracedTeam<S> {
     }
     fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> crate::Result<()> {
         self.trace.phase.extend_from_slice(self.team.phases());
-        core::DesiredSource::step(&mut self.team, dt, measured)?;
+        let result = core::DesiredSource::step(&mut self.team, dt, measured);
+        // Also on a divergence: the scene has recorded this step's row already.
         self.trace.coupling.extend_from_slice(self.team.coupling());
-        Ok(())
+        result
     }
     fn positions(&self) -> &[f64] {
         self.team.positions()
@@ -782,7 +784,8 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 /// The team's planner axes are the first ``team.n_dims`` world axes; the others stay at the
 /// start position. The loop runs in Rust with the GIL released; afterwards ``team`` holds its
 /// final state (time, positions, phases, cooperation), as if it had been stepped from Python.
-/// On an error ``team`` is left as it was.
+/// On an error ``team`` is left as it was; an error raised while running carries the steps
+/// recorded up to it as its ``record`` attribute (a :class:`SceneRecords`).
 ///
 /// Parameters
 /// ----------
@@ -814,7 +817,9 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 /// InvalidArgumentError
 ///     For a team of other than 2 agents or 1-3 DoFs, or a bad scene argument.
 /// DivergenceError
-///     If the DMPs or the physics produced a non-finite state.
+///     If the DMPs or the physics produced a non-finite state (a plan that overflows in its
+///     acceleration first is refused by the scene as an InvalidArgumentError on ``desired``);
+///     ``err.record`` holds the rows before it.
 #[pyfunction]
 #[pyo3(signature = (team, timeline=None, *, duration, coupling="measured", ramp=0.0, start=None,
     beam=BeamArg::Default, gravity=None, mass=None, damping=None, stiffness=None, dt=0.001,
@@ -892,23 +897,29 @@ fn run_experiment(
     let steps = steps as usize;
     config.capacity = steps;
     let timeline = timeline.map(|t| t.inner.clone()).unwrap_or_default();
-    let (records, trace) = match &mut team.inner {
+    let (run, records, trace) = match &mut team.inner {
         AnyTeam::Discrete(t) => {
             let source = traced(t.clone(), steps);
-            let (records, done) =
+            let (run, records, done) =
                 py.detach(|| close_loop(config, timeline, source, coupling, ramp, steps))?;
-            *t = done.team;
-            (records, done.trace)
+            if run.is_ok() {
+                *t = done.team;
+            }
+            (run, records, done.trace)
         }
         AnyTeam::Periodic(t) => {
             let source = traced(t.clone(), steps);
-            let (records, done) =
+            let (run, records, done) =
                 py.detach(|| close_loop(config, timeline, source, coupling, ramp, steps))?;
-            *t = done.team;
-            (records, done.trace)
+            if run.is_ok() {
+                *t = done.team;
+            }
+            (run, records, done.trace)
         }
     };
-    records_to_py(py, &records, Some(trace))
+    with_partial_record(py, run, (records, trace), |py, (r, tr)| {
+        records_to_py(py, &r, Some(tr))
+    })
 }
 
 fn traced<S: Shape>(team: Team<S>, steps: usize) -> TracedTeam<S> {
@@ -923,7 +934,9 @@ fn traced<S: Shape>(team: Team<S>, steps: usize) -> TracedTeam<S> {
     }
 }
 
-/// Builds the scene and runs the experiment loop on `source` for `steps` steps.
+/// Builds the scene and runs the experiment loop on `source` for `steps` steps. The outer error
+/// is a bad configuration (nothing ran); the inner result is the run's, with the records and the
+/// planner as they were when it ended.
 fn close_loop<S: core::DesiredSource>(
     config: SceneConfig,
     timeline: core::Timeline,
@@ -931,13 +944,13 @@ fn close_loop<S: core::DesiredSource>(
     coupling: CouplingSource,
     ramp: f64,
     steps: usize,
-) -> crate::Result<(Records, S)> {
+) -> crate::Result<(crate::Result<()>, Records, S)> {
     let mut experiment = core::Experiment::new(core::Scene::new(config, timeline)?, source)?;
     experiment.set_coupling(coupling);
     experiment.set_cooperation_ramp(ramp)?;
-    experiment.run(steps)?;
+    let run = experiment.run(steps);
     let (scene, source) = experiment.into_parts();
-    Ok((scene.into_records(), source))
+    Ok((run, scene.into_records(), source))
 }
 
 /// Adds `Timeline`, `BeamScene`, `SceneRecords` and `run_experiment` to the module.
