@@ -193,3 +193,11 @@ def test_every_experiment_is_registered_with_its_plot():
     for module in EXPERIMENTS.values():
         assert set(module.DEFAULTS) >= {"seed"}
         assert len(module.TABLE_COLUMNS) == 2
+
+
+def test_figures_are_drawn_small(fig4, fig5, fig6, tmp_path):
+    from coopdmp import plot
+
+    for name, result in (("fig4", fig4), ("fig5", fig5), ("fig6", fig6)):
+        path = plot.FIGURES[name](result, tmp_path / f"{name}.png")
+        assert 10_000 < path.stat().st_size < 200_000, name
