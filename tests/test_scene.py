@@ -205,6 +205,12 @@ def test_bad_experiment_input_raises_clear_errors():
         coopdmp.run_experiment(team, duration=-1.0)
     with pytest.raises(coopdmp.InvalidArgumentError, match="^ramp"):
         coopdmp.run_experiment(team, duration=0.1, ramp=-1.0)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^team: expected a coopdmp.CooperativeTeam"):
+        coopdmp.run_experiment("team", duration=0.1)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^timeline: expected a coopdmp.Timeline"):
+        coopdmp.run_experiment(team, [(1, 0.0, 1.0)], duration=0.1)
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^timeline: expected a coopdmp.Timeline"):
+        BeamScene(START, timeline={"push": 1})
     goals = np.array([[0, 0], [1, 0], [0, 1.0]])
     three = CooperativeTeam(
         [line_dmp([0, 0], g) for g in goals], Formation.from_positions(goals, edges=[(0, 1), (1, 2), (0, 2)])

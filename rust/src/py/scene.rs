@@ -594,7 +594,7 @@ impl BeamScene {
     fn new(
         py: Python<'_>,
         start: Option<&Bound<'_, PyAny>>,
-        timeline: Option<PyRef<'_, PyTimeline>>,
+        timeline: Option<&Bound<'_, PyAny>>,
         beam: BeamArg,
         gravity: Option<&Bound<'_, PyAny>>,
         mass: Option<&Bound<'_, PyAny>>,
@@ -621,7 +621,7 @@ impl BeamScene {
             end_effector_radius,
         }
         .config(py, start)?;
-        let timeline = timeline.map(|t| t.inner.clone()).unwrap_or_default();
+        let timeline = timeline_arg(timeline)?;
         Ok(BeamScene {
             inner: core::Scene::new(config, timeline)?,
         })
@@ -763,6 +763,19 @@ impl BeamScene {
     }
 }
 
+/// The `timeline` argument: a `Timeline` (copied) or None (nothing happens).
+fn timeline_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<core::Timeline> {
+    match obj {
+        None => Ok(core::Timeline::default()),
+        Some(t) => {
+            let t = t
+                .cast::<PyTimeline>()
+                .map_err(|_| invalid("timeline", "a coopdmp.Timeline or None", repr(t)))?;
+            Ok(t.borrow().inner.clone())
+        }
+    }
+}
+
 fn coupling_source(name: &str) -> PyResult<CouplingSource> {
     match name {
         "measured" => Ok(CouplingSource::Measured),
@@ -827,8 +840,8 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 #[allow(clippy::too_many_arguments)]
 fn run_experiment(
     py: Python<'_>,
-    mut team: PyRefMut<'_, CooperativeTeam>,
-    timeline: Option<PyRef<'_, PyTimeline>>,
+    team: &Bound<'_, PyAny>,
+    timeline: Option<&Bound<'_, PyAny>>,
     duration: f64,
     coupling: &str,
     ramp: f64,
@@ -845,6 +858,10 @@ fn run_experiment(
 ) -> PyResult<SceneRecords> {
     let coupling = coupling_source(coupling)?;
     crate::error::check::non_negative("ramp", ramp)?;
+    let team = team
+        .cast::<CooperativeTeam>()
+        .map_err(|_| invalid("team", "a coopdmp.CooperativeTeam of 2 agents", repr(team)))?;
+    let mut team = team.try_borrow_mut()?;
     let (agents, dims, x) = match &team.inner {
         AnyTeam::Discrete(t) => (t.n_agents(), t.n_dims(), t.positions().to_vec()),
         AnyTeam::Periodic(t) => (t.n_agents(), t.n_dims(), t.positions().to_vec()),
@@ -896,7 +913,7 @@ fn run_experiment(
     }
     let steps = steps as usize;
     config.capacity = steps;
-    let timeline = timeline.map(|t| t.inner.clone()).unwrap_or_default();
+    let timeline = timeline_arg(timeline)?;
     let (run, records, trace) = match &mut team.inner {
         AnyTeam::Discrete(t) => {
             let source = traced(t.clone(), steps);
