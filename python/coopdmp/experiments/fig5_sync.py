@@ -9,9 +9,9 @@ cycle (8 s), manipulator 1 held still from 18 s to 22 s, cooperation back on at 
 Three choices that the paper leaves open (see the scene engineer's findings):
 
 - The two DMPs are learned from demonstrations at slightly different frequencies (1.00 and
-  1.01 rad/s by default), so that without cooperation they drift apart. A larger mismatch
-  (1.03 rad/s) leaves a locked offset of 0.05-0.1 rad for every ``sync`` below the stall bound
-  described below, so it would never count as synchronised at 0.05 rad.
+  1.01 rad/s by default), so that without cooperation they drift apart. With 1.03 rad/s the
+  locked phase offset reaches 0.05-0.1 rad for every ``sync`` up to 90 (``sync`` A^2 = 0.9,
+  close to the stall bound described below), too much for the 0.05 rad threshold.
 - The held DMP is slowed by the tracking feedback of eqs (13)-(14) (``alpha_err``,
   ``gamma_err``, from the measured position); that is what leaves the pair out of phase after
   the hold, as in the paper.
