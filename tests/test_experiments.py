@@ -35,8 +35,12 @@ def test_fig4_cooperation_keeps_the_formation_under_a_push(fig4):
     # Without cooperation the push (10 N, K = 160 N/m) stretches the formation by centimetres.
     assert off["max_error_during_push_m"] > 0.03
     # With cooperation the error during and after the push is at least 10x smaller ...
-    for what in ("max_error_during_push_m", "rms_error_during_push_m",
-                 "max_error_after_push_m", "rms_error_after_push_m"):
+    for what in (
+        "max_error_during_push_m",
+        "rms_error_during_push_m",
+        "max_error_after_push_m",
+        "rms_error_after_push_m",
+    ):
         assert on[what] < 0.1 * off[what], what
     # ... because manipulator 1 follows (Fig. 4), while without cooperation it does not move.
     assert on["other_manipulator_response_m"] > 0.01
@@ -99,6 +103,10 @@ def test_overrides_change_one_parameter_and_bad_ones_are_config_errors():
         fig4_push.run(push_force=3.0)
     with pytest.raises(coopdmp.ConfigError, match="^fig5.sync: expected a number"):
         fig5_sync.run(sync="strong")
+    with pytest.raises(coopdmp.ConfigError, match="^fig5.duration: expected a value > fig5.coop_on_t"):
+        fig5_sync.run(duration=20.0)
+    with pytest.raises(coopdmp.ConfigError, match="^fig4.push_t1: expected a value > fig4.push_t0"):
+        fig4_push.params(push_t0=5.0)
     with pytest.raises(coopdmp.ConfigError, match="^fig6.gravity: expected true or false"):
         fig6_forces.run(gravity=1)
 
@@ -126,8 +134,9 @@ def test_cli_reproduce_writes_figures_metrics_and_a_table(tmp_path):
     cfg = tmp_path / "short.json"
     cfg.write_text(json.dumps(SHORT))
     out = tmp_path / "out"
-    r = reproduce("fig2", "fig6", "--config", str(cfg), "--out", str(out), "--seed", "3",
-                  cwd=tmp_path)
+    r = reproduce(
+        "fig2", "fig6", "--config", str(cfg), "--out", str(out), "--seed", "3", cwd=tmp_path
+    )
     assert r.returncode == 0, r.stderr
     assert (out / "fig2.png").stat().st_size > 10_000
     assert (out / "fig6.png").stat().st_size > 10_000
@@ -181,9 +190,12 @@ def test_cli_config_may_be_toml(tmp_path):
     r = reproduce("fig2", "--config", str(cfg), "--out", str(tmp_path), "--quiet", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stderr.count("/4") == 0  # --quiet: no progress lines
-    assert json.loads((tmp_path / "metrics.json").read_text())["experiments"]["fig2"]["params"][
-        "duration"
-    ] == 12.0
+    assert (
+        json.loads((tmp_path / "metrics.json").read_text())["experiments"]["fig2"]["params"][
+            "duration"
+        ]
+        == 12.0
+    )
 
 
 def test_every_experiment_is_registered_with_its_plot():

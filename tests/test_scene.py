@@ -28,7 +28,15 @@ def test_records_have_the_documented_shapes_and_dtypes():
     assert rec.held.shape == (10, 2) and rec.held.dtype == np.bool_
     d = rec.to_dict()
     assert set(d) == {
-        "t", "x", "v", "xd", "vd", "command", "grip_force", "internal_force", "formation_error",
+        "t",
+        "x",
+        "v",
+        "xd",
+        "vd",
+        "command",
+        "grip_force",
+        "internal_force",
+        "formation_error",
         "held",
     }
     assert scene.time == pytest.approx(0.01) and scene.steps == 10
@@ -72,7 +80,7 @@ def test_gains_accept_matrices_and_gravity_a_vector():
 def test_push_and_hold_show_in_the_records():
     timeline = Timeline().push(1, 0.2, 1.2, [0.0, 8.0, 0.0]).hold(0, 0.5, 0.8)
     assert timeline.holds == [(0, 0.5, 0.8)]
-    (agent, t0, t1, force), = timeline.pushes
+    ((agent, t0, t1, force),) = timeline.pushes
     assert (agent, t0, t1) == (1, 0.2, 1.2) and list(force) == [0.0, 8.0, 0.0]
     assert timeline.is_held(0, 0.6) and not timeline.is_held(0, 0.8)
     scene = BeamScene(START, timeline, beam=None)
@@ -92,7 +100,9 @@ def test_push_and_hold_show_in_the_records():
 def line_dmp(start, goal):
     t = np.linspace(0, 2, 401)
     u = (t / 2)[:, None]
-    y = np.asarray(start) + (np.asarray(goal) - np.asarray(start)) * (10 * u**3 - 15 * u**4 + 6 * u**5)
+    y = np.asarray(start) + (np.asarray(goal) - np.asarray(start)) * (
+        10 * u**3 - 15 * u**4 + 6 * u**5
+    )
     dmp = DiscreteDMP(2, 30)
     dmp.fit(t, y)
     return dmp
@@ -171,7 +181,10 @@ def test_bad_scene_arguments_raise_clear_errors(kwargs, match):
         (lambda s: s.step(START, desired_v=np.zeros(3)), r"^desired_v: expected"),
         (lambda s: s.step(np.full((2, 3), np.nan)), r"^desired\[0\].x\[0\]: expected a finite"),
         (lambda s: s.run(np.zeros((5, 3, 3))), r"^desired_x: expected shape \(T, 2, 3\)"),
-        (lambda s: s.run(np.zeros((5, 2, 3)), np.zeros((4, 2, 3))), r"^desired_v: expected shape \(5, 2, 3\)"),
+        (
+            lambda s: s.run(np.zeros((5, 2, 3)), np.zeros((4, 2, 3))),
+            r"^desired_v: expected shape \(5, 2, 3\)",
+        ),
     ],
 )
 def test_bad_step_input_raises_clear_errors(call, match):
@@ -183,7 +196,10 @@ def test_bad_step_input_raises_clear_errors(call, match):
 @pytest.mark.parametrize(
     "call,match",
     [
-        (lambda t: t.push(2, 0.0, 1.0, [0, 0, 1]), "^agent: expected an end-effector index 0 or 1, got 2"),
+        (
+            lambda t: t.push(2, 0.0, 1.0, [0, 0, 1]),
+            "^agent: expected an end-effector index 0 or 1, got 2",
+        ),
         (lambda t: t.push(-1, 0.0, 1.0, [0, 0, 1]), "^agent: expected .* got -1"),
         (lambda t: t.push(0, 1.0, 0.5, [0, 0, 1]), "^t1: expected a time >= t0"),
         (lambda t: t.push(0, 0.0, 1.0, [0, 1]), r"^force: expected shape \(3,\)"),
@@ -199,21 +215,32 @@ def test_bad_timeline_input_raises_clear_errors(call, match):
 
 def test_bad_experiment_input_raises_clear_errors():
     team = pair_team()
-    with pytest.raises(coopdmp.InvalidArgumentError, match="^coupling: expected 'measured' or 'planned'"):
+    with pytest.raises(
+        coopdmp.InvalidArgumentError, match="^coupling: expected 'measured' or 'planned'"
+    ):
         coopdmp.run_experiment(team, duration=0.1, coupling="plans")
-    with pytest.raises(coopdmp.InvalidArgumentError, match="^duration: expected a finite value >= 0"):
+    with pytest.raises(
+        coopdmp.InvalidArgumentError, match="^duration: expected a finite value >= 0"
+    ):
         coopdmp.run_experiment(team, duration=-1.0)
     with pytest.raises(coopdmp.InvalidArgumentError, match="^ramp"):
         coopdmp.run_experiment(team, duration=0.1, ramp=-1.0)
-    with pytest.raises(coopdmp.InvalidArgumentError, match="^team: expected a coopdmp.CooperativeTeam"):
+    with pytest.raises(
+        coopdmp.InvalidArgumentError, match="^team: expected a coopdmp.CooperativeTeam"
+    ):
         coopdmp.run_experiment("team", duration=0.1)
-    with pytest.raises(coopdmp.InvalidArgumentError, match="^timeline: expected a coopdmp.Timeline"):
+    with pytest.raises(
+        coopdmp.InvalidArgumentError, match="^timeline: expected a coopdmp.Timeline"
+    ):
         coopdmp.run_experiment(team, [(1, 0.0, 1.0)], duration=0.1)
-    with pytest.raises(coopdmp.InvalidArgumentError, match="^timeline: expected a coopdmp.Timeline"):
+    with pytest.raises(
+        coopdmp.InvalidArgumentError, match="^timeline: expected a coopdmp.Timeline"
+    ):
         BeamScene(START, timeline={"push": 1})
     goals = np.array([[0, 0], [1, 0], [0, 1.0]])
     three = CooperativeTeam(
-        [line_dmp([0, 0], g) for g in goals], Formation.from_positions(goals, edges=[(0, 1), (1, 2), (0, 2)])
+        [line_dmp([0, 0], g) for g in goals],
+        Formation.from_positions(goals, edges=[(0, 1), (1, 2), (0, 2)]),
     )
     with pytest.raises(coopdmp.InvalidArgumentError, match="^team: expected a team of 2 agents"):
         coopdmp.run_experiment(three, duration=0.1)

@@ -74,7 +74,6 @@ def _reproduce(args: argparse.Namespace) -> int:
     from coopdmp import CoopDmpError
     from coopdmp import plot
     from coopdmp.experiments import EXPERIMENTS, load_config
-    from coopdmp.experiments.common import merge_params
 
     names = args.experiments or list(EXPERIMENTS)
     bad = [n for n in names if n not in EXPERIMENTS]
@@ -94,7 +93,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             )
         # Every override is checked before anything runs.
         for name, table in config.items():
-            merge_params(name, EXPERIMENTS[name].DEFAULTS, table)
+            EXPERIMENTS[name].params(**table)
     except ValueError as err:  # ConfigError is a ValueError
         print(f"coopdmp reproduce: error: {err}", file=sys.stderr)
         return 2
@@ -172,7 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="EXPERIMENT",
         help=f"which to run: {', '.join(EXPERIMENTS)} (default: all)",
     )
-    rep.add_argument("--out", default="reproduce-out", help="output folder (default: ./reproduce-out)")
+    rep.add_argument(
+        "--out", default="reproduce-out", help="output folder (default: ./reproduce-out)"
+    )
     rep.add_argument(
         "--config",
         metavar="FILE",

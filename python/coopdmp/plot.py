@@ -43,16 +43,25 @@ def fig2(result, path: str | Path) -> Path:
     g, closed = two["goals"], two["closed_form"]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
     ax = axes[0]
-    for key, style, label in (("swapped", "-", "start on the goal line"),
-                              ("off_line", ":", f"start {p['off_line']:g} m beside it")):
+    for key, style, label in (
+        ("swapped", "-", "start on the goal line"),
+        ("off_line", ":", f"start {p['off_line']:g} m beside it"),
+    ):
         x = two[key].x[_every(len(two[key].x))]
         for i in range(2):
-            ax.plot(x[:, i, 0], x[:, i, 1], style, color=ARM[i], lw=1.8,
-                    label=f"$x_{i + 1}$, {label}")
+            ax.plot(
+                x[:, i, 0], x[:, i, 1], style, color=ARM[i], lw=1.8, label=f"$x_{i + 1}$, {label}"
+            )
             ax.plot(*x[0, i], "o", color=ARM[i], mfc="white")
     ax.plot(g[:, 0], g[:, 1], "k*", ms=14, label="goals $g_1, g_2$ (desired equilibrium)")
-    ax.plot(closed[:, 0], closed[:, 1], "X", color="C2", ms=11,
-            label="undesired equilibrium (closed form)")
+    ax.plot(
+        closed[:, 0],
+        closed[:, 1],
+        "X",
+        color="C2",
+        ms=11,
+        label="undesired equilibrium (closed form)",
+    )
     for i, name in enumerate(("$g_1$", "$g_2$")):
         ax.annotate(name, g[i], textcoords="offset points", xytext=(-6, 10))
     ax.set(xlabel="x (m)", ylabel="y (m)", title="2 agents: paths (open circles: starts)")
@@ -64,10 +73,19 @@ def fig2(result, path: str | Path) -> Path:
     for key, style in (("swapped", "-"), ("off_line", ":")):
         r = two[key]
         for i in range(2):
-            ax.semilogy(r.t, np.linalg.norm(r.x[:, i] - g[i], axis=1) + 1e-16, style,
-                        color=ARM[i], label=f"$|x_{i + 1} - g_{i + 1}|$, {key.replace('_', ' ')}")
-    ax.set(xlabel="time (s)", ylabel="distance to own goal (m)", ylim=(1e-6, 5),
-           title="on the line: stuck; beside it: at the goals")
+            ax.semilogy(
+                r.t,
+                np.linalg.norm(r.x[:, i] - g[i], axis=1) + 1e-16,
+                style,
+                color=ARM[i],
+                label=f"$|x_{i + 1} - g_{i + 1}|$, {key.replace('_', ' ')}",
+            )
+    ax.set(
+        xlabel="time (s)",
+        ylabel="distance to own goal (m)",
+        ylim=(1e-6, 5),
+        title="on the line: stuck; beside it: at the goals",
+    )
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3, which="both")
 
@@ -79,25 +97,54 @@ def fig2(result, path: str | Path) -> Path:
         closed_x = np.vstack([x3, x3[:1]])
         ax.plot(closed_g[:, 0], closed_g[:, 1], "k--", lw=1, label="goal formation")
         ax.plot(g3[:, 0], g3[:, 1], "k*", ms=12, label="goals")
-        ax.plot(closed_x[:, 0], closed_x[:, 1], "-", color="C2", lw=1.5,
-                label=f"undesired equilibrium ({three['stability']})")
+        ax.plot(
+            closed_x[:, 0],
+            closed_x[:, 1],
+            "-",
+            color="C2",
+            lw=1.5,
+            label=f"undesired equilibrium ({three['stability']})",
+        )
         ax.plot(x3[:, 0], x3[:, 1], "X", color="C2", ms=10)
         scale = 0.35  # arrows at 35 % of their length, so both stay inside the plot
-        ax.quiver(x3[:, 0], x3[:, 1], three["attraction"][:, 0] * scale,
-                  three["attraction"][:, 1] * scale, angles="xy", scale_units="xy", scale=1,
-                  color="C0", width=0.007, label=r"goal attraction $\beta (g - x^*)$ (x 0.35)")
-        ax.quiver(x3[:, 0], x3[:, 1], three["cooperation"][:, 0] * scale,
-                  three["cooperation"][:, 1] * scale, angles="xy", scale_units="xy", scale=1,
-                  color="C3", width=0.007, label=r"cooperation $\kappa\, c(x^*)$ (x 0.35)")
+        ax.quiver(
+            x3[:, 0],
+            x3[:, 1],
+            three["attraction"][:, 0] * scale,
+            three["attraction"][:, 1] * scale,
+            angles="xy",
+            scale_units="xy",
+            scale=1,
+            color="C0",
+            width=0.007,
+            label=r"goal attraction $\beta (g - x^*)$ (x 0.35)",
+        )
+        ax.quiver(
+            x3[:, 0],
+            x3[:, 1],
+            three["cooperation"][:, 0] * scale,
+            three["cooperation"][:, 1] * scale,
+            angles="xy",
+            scale_units="xy",
+            scale=1,
+            color="C3",
+            width=0.007,
+            label=r"cooperation $\kappa\, c(x^*)$ (x 0.35)",
+        )
         xr = three["rollout"].x[_every(len(three["rollout"].x))]
         for i in range(3):
-            ax.plot(xr[:, i, 0], xr[:, i, 1], ":", color="0.55", lw=0.9,
-                    label=f"rollout from {p['nudge'] * 100:g} cm beside it" if i == 0 else None)
+            ax.plot(
+                xr[:, i, 0],
+                xr[:, i, 1],
+                ":",
+                color="0.55",
+                lw=0.9,
+                label=f"rollout from {p['nudge'] * 100:g} cm beside it" if i == 0 else None,
+            )
         for i in range(3):
             ax.annotate(f"$g_{i + 1}$", g3[i], textcoords="offset points", xytext=(5, 5))
             ax.annotate(f"$x_{i + 1}^*$", x3[i], textcoords="offset points", xytext=(5, -12))
-    ax.set(xlabel="x (m)", ylabel="y (m)",
-           title="3 agents: undesired equilibrium (eq 20)")
+    ax.set(xlabel="x (m)", ylabel="y (m)", title="3 agents: undesired equilibrium (eq 20)")
     ax.set_xlim(-0.45, 1.45)
     ax.set_ylim(-0.35, 1.7)
     ax.set_aspect("equal", adjustable="box")
@@ -113,31 +160,66 @@ def fig4(result, path: str | Path) -> Path:
     p = result.params
     t0, t1 = p["push_t0"], p["push_t1"]
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.2), gridspec_kw=dict(height_ratios=(3, 2)))
-    for col, key, title in ((0, "off", "without cooperation (kappa = eta = 0)"),
-                            (1, "on", f"with cooperation (kappa = eta = {p['kappa']:g})")):
+    for col, key, title in (
+        (0, "off", "without cooperation (kappa = eta = 0)"),
+        (1, "on", f"with cooperation (kappa = eta = {p['kappa']:g})"),
+    ):
         rec, quiet = result.runs[key], result.runs[key + "_quiet"]
         ax = axes[0, col]
         t = rec.t
         sl = _every(len(t))
         for i in range(2):
-            ax.plot(quiet.x[sl, i, 0], quiet.x[sl, i, 1], "--", color="0.6", lw=1,
-                    label="undisturbed run" if i == 0 else None)
-            ax.plot(rec.x[sl, i, 0], rec.x[sl, i, 1], color=ARM[i], lw=1.6,
-                    label=f"manipulator {i + 1} (measured)")
+            ax.plot(
+                quiet.x[sl, i, 0],
+                quiet.x[sl, i, 1],
+                "--",
+                color="0.6",
+                lw=1,
+                label="undisturbed run" if i == 0 else None,
+            )
+            ax.plot(
+                rec.x[sl, i, 0],
+                rec.x[sl, i, 1],
+                color=ARM[i],
+                lw=1.6,
+                label=f"manipulator {i + 1} (measured)",
+            )
             during = (t >= t0) & (t < t1 + 1.0)
-            ax.plot(rec.x[during, i, 0], rec.x[during, i, 1], color="C1", lw=3.5, alpha=0.6,
-                    label="push and 1 s after" if i == 0 else None)
+            ax.plot(
+                rec.x[during, i, 0],
+                rec.x[during, i, 1],
+                color="C1",
+                lw=3.5,
+                alpha=0.6,
+                label="push and 1 s after" if i == 0 else None,
+            )
         for when in np.linspace(0, p["demo_duration"], 5):
             k = min(np.searchsorted(t, when), len(t) - 1)
-            ax.plot(rec.x[k, :, 0], rec.x[k, :, 1], "-", color="0.25", lw=1, alpha=0.6,
-                    label="formation every 2 s" if when == 0 else None)
+            ax.plot(
+                rec.x[k, :, 0],
+                rec.x[k, :, 1],
+                "-",
+                color="0.25",
+                lw=1,
+                alpha=0.6,
+                label="formation every 2 s" if when == 0 else None,
+            )
         k = np.searchsorted(t, 0.5 * (t0 + t1))
         agent = int(p["push_agent"])
         f = np.array(p["push_force"]) / np.linalg.norm(p["push_force"]) * 0.08
-        ax.annotate("", xy=rec.x[k, agent, :2] + f, xytext=rec.x[k, agent, :2],
-                    arrowprops=dict(arrowstyle="->", color="C1", lw=2.5))
-        ax.annotate(f"push {np.linalg.norm(p['push_force']):g} N", rec.x[k, agent, :2] + f,
-                    color="C1", textcoords="offset points", xytext=(4, 0))
+        ax.annotate(
+            "",
+            xy=rec.x[k, agent, :2] + f,
+            xytext=rec.x[k, agent, :2],
+            arrowprops=dict(arrowstyle="->", color="C1", lw=2.5),
+        )
+        ax.annotate(
+            f"push {np.linalg.norm(p['push_force']):g} N",
+            rec.x[k, agent, :2] + f,
+            color="C1",
+            textcoords="offset points",
+            xytext=(4, 0),
+        )
         ax.set(xlabel="x (m)", ylabel="y (m)", title=title)
         ax.axis("equal")
         ax.grid(alpha=0.3)
@@ -147,22 +229,27 @@ def fig4(result, path: str | Path) -> Path:
         ax.axvspan(t0, t1, **PUSH, label="push on manipulator 2")
         ax.plot(t, rec.formation_error * 1e3, "k", lw=1.4, label=r"$|x_1 - x_2| - d_{12}$")
         if key == "on":
-            ax.plot(t, rec.formation_error * 1e5, color="C2", lw=1.0,
-                    label=r"the same $\times$ 100")
+            ax.plot(
+                t, rec.formation_error * 1e5, color="C2", lw=1.0, label=r"the same $\times$ 100"
+            )
         tol = p["settle_fraction"] * p["length"] * 1e3
         ax.axhline(tol, color="0.5", ls=":", lw=1, label=f"{p['settle_fraction']:.0%} of d12")
         ax.axhline(-tol, color="0.5", ls=":", lw=1)
         m = result.metrics[key]
-        ax.set(xlabel="time (s)", ylabel="formation error (mm)",
-               title=f"peak error {m['max_error_during_push_m'] * 1e3:.2f} mm; manipulator 1 "
-                     f"moved {m['other_manipulator_response_m'] * 1e3:.1f} mm")
+        ax.set(
+            xlabel="time (s)",
+            ylabel="formation error (mm)",
+            title=f"peak error {m['max_error_during_push_m'] * 1e3:.2f} mm; manipulator 1 "
+            f"moved {m['other_manipulator_response_m'] * 1e3:.1f} mm",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
     lim = max(abs(np.array(axes[1, 0].get_ylim())).max(), 1.0)
     for ax in axes[1]:
         ax.set_ylim(-0.3 * lim, lim)
-    fig.suptitle("Fig. 4 - a push on manipulator 2 mid-motion, no beam; DMP coupling from "
-                 "measured positions")
+    fig.suptitle(
+        "Fig. 4 - a push on manipulator 2 mid-motion, no beam; DMP coupling from measured positions"
+    )
     fig.tight_layout()
     return _save(fig, path)
 
@@ -178,14 +265,24 @@ def fig5(result, path: str | Path) -> Path:
     p = result.params
     fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
     centres = (0.0, p["distance"])
-    for ax, key, title in ((axes[0], "sync", f"cooperation with coopdmp's phase-sync extension "
-                            f"(rho = {p['sync']:g} rad/(m^2 s))"),
-                           (axes[1], "paper", "paper's equations only (rho = 0)")):
+    for ax, key, title in (
+        (
+            axes[0],
+            "sync",
+            f"cooperation with coopdmp's phase-sync extension (rho = {p['sync']:g} rad/(m^2 s))",
+        ),
+        (axes[1], "paper", "paper's equations only (rho = 0)"),
+    ):
         rec = result.runs[key]
         _shade_fig5(ax, p, labels=True)
         for i in range(2):
-            ax.plot(rec.t, (rec.x[:, i, 0] - centres[i]) * 100, color=ARM[i], lw=1.4,
-                    label=f"manipulator {i + 1}")
+            ax.plot(
+                rec.t,
+                (rec.x[:, i, 0] - centres[i]) * 100,
+                color=ARM[i],
+                lw=1.4,
+                label=f"manipulator {i + 1}",
+            )
         ax.set(ylabel="position - centre (cm)", title=title, ylim=(-26, 19))
         ax.legend(fontsize=7, loc="upper left", ncol=4)
         ax.grid(alpha=0.3)
@@ -200,21 +297,33 @@ def fig5(result, path: str | Path) -> Path:
     m = result.metrics["sync"]
     if np.isfinite(m["resync_time_s"]):
         ax.axvline(p["coop_on_t"] + m["resync_time_s"], color="k", ls=":", lw=1)
-        ax.annotate(f"resynchronised {m['resync_time_s']:.1f} s after cooperation returns",
-                    (p["coop_on_t"] + m["resync_time_s"], 1.2), textcoords="offset points",
-                    xytext=(-260, 0), fontsize=8)
+        ax.annotate(
+            f"resynchronised {m['resync_time_s']:.1f} s after cooperation returns",
+            (p["coop_on_t"] + m["resync_time_s"], 1.2),
+            textcoords="offset points",
+            xytext=(-260, 0),
+            fontsize=8,
+        )
     for when, label in ((p["coop_off_t"], "off"), (p["coop_on_t"], "on")):
         for a in axes:
             a.axvline(when, color="0.3", lw=0.8)
-        axes[2].annotate(f"cooperation {label}", (when, np.pi), fontsize=8,
-                         textcoords="offset points", xytext=(3, -12))
-    ax.set(xlabel="time (s)", ylabel=r"phase difference $\phi_1 - \phi_2$ (rad)",
-           ylim=(-np.pi, np.pi))
+        axes[2].annotate(
+            f"cooperation {label}",
+            (when, np.pi),
+            fontsize=8,
+            textcoords="offset points",
+            xytext=(3, -12),
+        )
+    ax.set(
+        xlabel="time (s)", ylabel=r"phase difference $\phi_1 - \phi_2$ (rad)", ylim=(-np.pi, np.pi)
+    )
     ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
-    fig.suptitle(f"Fig. 5 - periodic pair (Omega = {p['omega_1']:g} and {p['omega_2']:g} rad/s, "
-                 f"kappa = eta = {p['kappa']:g}), cooperation off at {p['coop_off_t']:g} s, "
-                 f"held {p['hold_t0']:g}-{p['hold_t1']:g} s, on at {p['coop_on_t']:g} s")
+    fig.suptitle(
+        f"Fig. 5 - periodic pair (Omega = {p['omega_1']:g} and {p['omega_2']:g} rad/s, "
+        f"kappa = eta = {p['kappa']:g}), cooperation off at {p['coop_off_t']:g} s, "
+        f"held {p['hold_t0']:g}-{p['hold_t1']:g} s, on at {p['coop_on_t']:g} s"
+    )
     fig.tight_layout()
     return _save(fig, path)
 
@@ -231,23 +340,37 @@ def fig6(result, path: str | Path) -> Path:
         rec = result.runs[key]
         color, ls = styles[key]
         m = result.metrics[key]
-        axes[0].plot(rec.t, rec.internal_force, ls, color=color, lw=1.5,
-                     label=f"{label} (peak {m['peak_internal_force_N']:.2f} N)")
+        axes[0].plot(
+            rec.t,
+            rec.internal_force,
+            ls,
+            color=color,
+            lw=1.5,
+            label=f"{label} (peak {m['peak_internal_force_N']:.2f} N)",
+        )
         plan = np.linalg.norm(rec.xd[:, 0] - rec.xd[:, 1], axis=1) - p["length"]
         axes[1].plot(rec.t, plan * 1e3, ls, color=color, lw=1.5, label=label)
     pl = result.metrics["planned"]
-    axes[0].set(xlabel="time (s)", ylabel="internal force along the beam (N, + = tension)",
-                title=f"cooperation lowers the peak by {pl['peak_reduction_pct']:.0f} %, "
-                      f"the RMS by {pl['rms_reduction_pct']:.0f} %")
-    axes[1].set(xlabel="time (s)", ylabel=r"planned length error $|x_{d1} - x_{d2}| - d_{12}$ (mm)",
-                title="why: the DMP plans disagree with the beam")
+    axes[0].set(
+        xlabel="time (s)",
+        ylabel="internal force along the beam (N, + = tension)",
+        title=f"cooperation lowers the peak by {pl['peak_reduction_pct']:.0f} %, "
+        f"the RMS by {pl['rms_reduction_pct']:.0f} %",
+    )
+    axes[1].set(
+        xlabel="time (s)",
+        ylabel=r"planned length error $|x_{d1} - x_{d2}| - d_{12}$ (mm)",
+        title="why: the DMP plans disagree with the beam",
+    )
     for ax in axes:
         ax.axhline(0, color="k", lw=0.6)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(f"Fig. 6 - beam ({p['length']:g} m, {p['mass']:g} kg) carried on spherical "
-                 f"grips; manipulator 2's demonstration ends {p['goal_offset'] * 100:g} cm further "
-                 f"out and {100 * (1 - p['time_scale']):.0f} % earlier")
+    fig.suptitle(
+        f"Fig. 6 - beam ({p['length']:g} m, {p['mass']:g} kg) carried on spherical "
+        f"grips; manipulator 2's demonstration ends {p['goal_offset'] * 100:g} cm further "
+        f"out and {100 * (1 - p['time_scale']):.0f} % earlier"
+    )
     fig.tight_layout()
     return _save(fig, path)
 

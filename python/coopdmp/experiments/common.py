@@ -138,6 +138,16 @@ def merge_params(name: str, defaults: Mapping[str, Any], overrides: Mapping[str,
     return params
 
 
+def require_order(name: str, params: Mapping[str, Any], keys: list[str]) -> None:
+    """Checks ``params[keys[0]] < params[keys[1]] < ...`` (a timeline that makes sense); a
+    :class:`coopdmp.ConfigError` names the first pair out of order."""
+    for a, b in zip(keys, keys[1:]):
+        if not params[a] < params[b]:
+            raise ConfigError(
+                f"{name}.{b}: expected a value > {name}.{a} = {params[a]:g}, got {params[b]:g}"
+            )
+
+
 def _coerce(where: str, default: Any, value: Any) -> Any:
     if isinstance(default, bool):
         if not isinstance(value, bool):
@@ -151,9 +161,7 @@ def _coerce(where: str, default: Any, value: Any) -> Any:
         return type(default)(value) if isinstance(default, float) else value
     if isinstance(default, (list, tuple)):
         if not isinstance(value, (list, tuple)) or len(value) != len(default):
-            raise ConfigError(
-                f"{where}: expected a list of {len(default)} values, got {value!r}"
-            )
+            raise ConfigError(f"{where}: expected a list of {len(default)} values, got {value!r}")
         return [_coerce(f"{where}[{i}]", d, v) for i, (d, v) in enumerate(zip(default, value))]
     if isinstance(default, str):
         if not isinstance(value, str):
@@ -175,7 +183,9 @@ def load_config(path: str | Path) -> dict:
     try:
         text = path.read_text()
     except OSError as err:
-        raise ConfigError(f"--config: expected a readable file, got '{path}' ({err.strerror})") from None
+        raise ConfigError(
+            f"--config: expected a readable file, got '{path}' ({err.strerror})"
+        ) from None
     if path.suffix.lower() == ".toml":
         try:
             import tomllib
@@ -192,7 +202,7 @@ def load_config(path: str | Path) -> dict:
             raise ConfigError(f"--config: expected valid JSON, got {err}") from None
     if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
         raise ConfigError(
-            "--config: expected a table per experiment, e.g. {\"fig4\": {\"push_force\": 15.0}}"
+            '--config: expected a table per experiment, e.g. {"fig4": {"push_force": 15.0}}'
         )
     return data
 

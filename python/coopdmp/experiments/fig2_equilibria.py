@@ -89,6 +89,13 @@ def eq20_residual(p: dict, formation, goals: np.ndarray, x: np.ndarray) -> float
     return float(np.max(np.abs(x - goals - p["kappa"] / p["beta"] * formation.coupling(x))))
 
 
+def params(**overrides) -> dict:
+    """The defaults with ``overrides`` applied and checked (unknown keys, wrong types
+    raise :class:`coopdmp.ConfigError`)."""
+    p = merge_params(NAME, DEFAULTS, overrides)
+    return p
+
+
 def run(progress: bool = False, **overrides) -> ExperimentResult:
     """Finds the equilibria, checks them against eq (20) and rolls the teams out.
 
@@ -106,8 +113,7 @@ def run(progress: bool = False, **overrides) -> ExperimentResult:
         :class:`coopdmp.TeamRollout`) and ``"three"`` (goals, the undesired equilibrium, the
         vectors of goal attraction and cooperation at it, and a rollout).
     """
-    p = merge_params(NAME, DEFAULTS, overrides)
-    return timed(lambda: _run(p, progress))
+    return timed(lambda: _run(params(**overrides), progress))
 
 
 def _run(p: dict, progress: bool) -> ExperimentResult:
@@ -150,7 +156,9 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     m2 = res.metrics["two_agents"]
     res.check(
         "2 agents: equilibria are the goals and x1* = g2 + (g1 - g2)/3, x2* = g2 + 2 (g1 - g2)/3",
-        len(desired) == 1 and len(undesired) == 1 and m2["undesired_vs_closed_form_m"] < tol
+        len(desired) == 1
+        and len(undesired) == 1
+        and m2["undesired_vs_closed_form_m"] < tol
         and m2["undesired_eq20_residual_m"] < tol,
         f"{len(desired)} desired, {len(undesired)} undesired; found vs closed form "
         f"{m2['undesired_vs_closed_form_m']:.1e} m, eq (20) residual "
@@ -159,7 +167,8 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     res.check(
         "2 agents: the swapped start on the goal line ends in the undesired equilibrium, "
         "a start beside the line at the goals",
-        m2["swapped_start_end_vs_undesired_m"] < 1e-3 and m2["off_line_start_end_vs_goals_m"] < 1e-3,
+        m2["swapped_start_end_vs_undesired_m"] < 1e-3
+        and m2["off_line_start_end_vs_goals_m"] < 1e-3,
         f"end vs undesired {m2['swapped_start_end_vs_undesired_m']:.1e} m; with "
         f"{p['off_line']:g} m offset, end vs goals {m2['off_line_start_end_vs_goals_m']:.1e} m",
     )
@@ -170,8 +179,12 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     three = coopdmp.Formation.from_edges(
         3, 2, [(0, 1, s, p["delta"]), (1, 2, s, p["delta"]), (0, 2, s, p["delta"])]
     )
-    found3 = coopdmp.equilibria(three, g3, n_starts=int(p["n_starts"]), seed=int(p["seed"]), **gains)
-    undesired3 = sorted((e for e in found3 if not e["is_desired"]), key=lambda e: e["formation_error"])
+    found3 = coopdmp.equilibria(
+        three, g3, n_starts=int(p["n_starts"]), seed=int(p["seed"]), **gains
+    )
+    undesired3 = sorted(
+        (e for e in found3 if not e["is_desired"]), key=lambda e: e["formation_error"]
+    )
     step(f"3 agents: {len(found3)} equilibria, {len(undesired3)} undesired")
     if undesired3:
         x3 = undesired3[0]["position"]
@@ -218,16 +231,29 @@ def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
     two, three = result.metrics["two_agents"], result.metrics["three_agents"]
     x = np.round(two["undesired_found_m"], 4) + 0.0  # + 0.0 turns -0.0 into 0.0
     return [
-        ("2 agents: undesired x1*, x2* (m)", f"({x[0][0]:.4f}, {x[0][1]:.4f}), "
-         f"({x[1][0]:.4f}, {x[1][1]:.4f})", "(0.6667, 0), (0.3333, 0) closed form"),
-        ("2 agents: eq (20) residual / vs closed form (m)",
-         f"{two['undesired_eq20_residual_m']:.1e} / {two['undesired_vs_closed_form_m']:.1e}",
-         f"< {result.params['tolerance']:g}"),
-        ("2 agents: swapped start -> end vs undesired (m)",
-         f"{two['swapped_start_end_vs_undesired_m']:.1e}", "< 1e-3"),
-        ("2 agents: start off the line -> end vs goals (m)",
-         f"{two['off_line_start_end_vs_goals_m']:.1e}", "< 1e-3"),
-        ("3 agents: undesired equilibria found, eq (20) residual (m)",
-         f"{three['n_undesired']}, {three['undesired_eq20_residual_m']:.1e}",
-         f"< {result.params['tolerance']:g}"),
+        (
+            "2 agents: undesired x1*, x2* (m)",
+            f"({x[0][0]:.4f}, {x[0][1]:.4f}), ({x[1][0]:.4f}, {x[1][1]:.4f})",
+            "(0.6667, 0), (0.3333, 0) closed form",
+        ),
+        (
+            "2 agents: eq (20) residual / vs closed form (m)",
+            f"{two['undesired_eq20_residual_m']:.1e} / {two['undesired_vs_closed_form_m']:.1e}",
+            f"< {result.params['tolerance']:g}",
+        ),
+        (
+            "2 agents: swapped start -> end vs undesired (m)",
+            f"{two['swapped_start_end_vs_undesired_m']:.1e}",
+            "< 1e-3",
+        ),
+        (
+            "2 agents: start off the line -> end vs goals (m)",
+            f"{two['off_line_start_end_vs_goals_m']:.1e}",
+            "< 1e-3",
+        ),
+        (
+            "3 agents: undesired equilibria found, eq (20) residual (m)",
+            f"{three['n_undesired']}, {three['undesired_eq20_residual_m']:.1e}",
+            f"< {result.params['tolerance']:g}",
+        ),
     ]

@@ -49,6 +49,7 @@ import coopdmp
 
 from .common import (
     ExperimentResult,
+    require_order,
     Progress,
     beam_carry_demo,
     merge_params,
@@ -99,6 +100,14 @@ def learn(p: dict) -> tuple[np.ndarray, list[np.ndarray], list[coopdmp.DiscreteD
     return t, hands, dmps
 
 
+def params(**overrides) -> dict:
+    """The defaults with ``overrides`` applied and checked (unknown keys, wrong types, a timeline
+    out of order raise :class:`coopdmp.ConfigError`)."""
+    p = merge_params(NAME, DEFAULTS, overrides)
+    require_order(NAME, p, ["push_t0", "push_t1", "duration"])
+    return p
+
+
 def run(progress: bool = False, **overrides) -> ExperimentResult:
     """Runs the four closed loops (cooperation on/off, pushed/undisturbed) and their metrics.
 
@@ -115,8 +124,7 @@ def run(progress: bool = False, **overrides) -> ExperimentResult:
         ``runs`` holds the :class:`coopdmp.SceneRecords` of ``"on"``, ``"off"`` (pushed) and
         ``"on_quiet"``, ``"off_quiet"`` (undisturbed), plus ``"demo"`` (t, hands).
     """
-    p = merge_params(NAME, DEFAULTS, overrides)
-    return timed(lambda: _run(p, progress))
+    return timed(lambda: _run(params(**overrides), progress))
 
 
 def _run(p: dict, progress: bool) -> ExperimentResult:
@@ -155,8 +163,12 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             "max_error_undisturbed_m": peak(quiet.formation_error),
         }
     on, off = res.metrics["on"], res.metrics["off"]
-    for what in ("max_error_during_push_m", "rms_error_during_push_m", "max_error_after_push_m",
-                 "rms_error_after_push_m"):
+    for what in (
+        "max_error_during_push_m",
+        "rms_error_during_push_m",
+        "max_error_after_push_m",
+        "rms_error_after_push_m",
+    ):
         res.metrics[f"reduction_{what[:-2]}_pct"] = _reduction(off[what], on[what])
     need = p["min_reduction_pct"]
     for phase in ("during", "after"):
@@ -173,7 +185,8 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     res.check(
         "without cooperation the other manipulator does not react; with it, it follows (> 1 cm)",
         off["other_manipulator_response_m"] == 0.0 and on["other_manipulator_response_m"] > 0.01,
-        f"manipulator {other + 1} moved {off['other_manipulator_response_m'] * 1e3:.2f} mm without, "
+        f"manipulator {other + 1} moved {off['other_manipulator_response_m'] * 1e3:.2f} mm "
+        "without, "
         f"{on['other_manipulator_response_m'] * 1e3:.1f} mm with cooperation",
     )
     res.notes.append(
@@ -202,16 +215,34 @@ def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
     off, on = result.metrics["off"], result.metrics["on"]
     mm = lambda v: f"{v * 1e3:.2f}"  # noqa: E731
     return [
-        ("peak formation error during the push (mm)", mm(off["max_error_during_push_m"]),
-         mm(on["max_error_during_push_m"])),
-        ("RMS formation error during the push (mm)", mm(off["rms_error_during_push_m"]),
-         mm(on["rms_error_during_push_m"])),
-        ("peak formation error after the push (mm)", mm(off["max_error_after_push_m"]),
-         mm(on["max_error_after_push_m"])),
-        ("RMS formation error after the push (mm)", mm(off["rms_error_after_push_m"]),
-         mm(on["rms_error_after_push_m"])),
-        ("manipulator 1 moves in response (mm)", mm(off["other_manipulator_response_m"]),
-         mm(on["other_manipulator_response_m"])),
-        ("time to fall under 1 % of d12 after the push (s)",
-         f"{off['settle_time_after_push_s']:.2f}", f"{on['settle_time_after_push_s']:.2f}"),
+        (
+            "peak formation error during the push (mm)",
+            mm(off["max_error_during_push_m"]),
+            mm(on["max_error_during_push_m"]),
+        ),
+        (
+            "RMS formation error during the push (mm)",
+            mm(off["rms_error_during_push_m"]),
+            mm(on["rms_error_during_push_m"]),
+        ),
+        (
+            "peak formation error after the push (mm)",
+            mm(off["max_error_after_push_m"]),
+            mm(on["max_error_after_push_m"]),
+        ),
+        (
+            "RMS formation error after the push (mm)",
+            mm(off["rms_error_after_push_m"]),
+            mm(on["rms_error_after_push_m"]),
+        ),
+        (
+            "manipulator 1 moves in response (mm)",
+            mm(off["other_manipulator_response_m"]),
+            mm(on["other_manipulator_response_m"]),
+        ),
+        (
+            "time to fall under 1 % of d12 after the push (s)",
+            f"{off['settle_time_after_push_s']:.2f}",
+            f"{on['settle_time_after_push_s']:.2f}",
+        ),
     ]

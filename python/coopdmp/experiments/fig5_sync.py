@@ -10,7 +10,7 @@ Three choices that the paper leaves open (see the scene engineer's findings):
 
 - The two DMPs are learned from demonstrations at slightly different frequencies (1.00 and
   1.01 rad/s by default), so that without cooperation they drift apart. With 1.03 rad/s the
-  locked phase offset reaches 0.05-0.1 rad for every ``sync`` up to 90 (``sync`` A^2 = 0.9,
+  locked phase offset reaches 0.05-0.12 rad for every ``sync`` up to 90 (``sync`` A^2 = 0.9,
   close to the stall bound described below), too much for the 0.05 rad threshold.
 - The held DMP is slowed by the tracking feedback of eqs (13)-(14) (``alpha_err``,
   ``gamma_err``, from the measured position); that is what leaves the pair out of phase after
@@ -57,7 +57,17 @@ import numpy as np
 
 import coopdmp
 
-from .common import ExperimentResult, Progress, merge_params, periodic_demo, settle_time, timed, window, wrap
+from .common import (
+    ExperimentResult,
+    Progress,
+    merge_params,
+    periodic_demo,
+    require_order,
+    settle_time,
+    timed,
+    window,
+    wrap,
+)
 
 NAME = "fig5"
 TITLE = "Fig. 5: synchronised periodic motion, cooperation off/on, manipulator 1 held"
@@ -122,6 +132,14 @@ def timeline(p: dict) -> coopdmp.Timeline:
     )
 
 
+def params(**overrides) -> dict:
+    """The defaults with ``overrides`` applied and checked (unknown keys, wrong types, a timeline
+    out of order raise :class:`coopdmp.ConfigError`)."""
+    p = merge_params(NAME, DEFAULTS, overrides)
+    require_order(NAME, p, ["coop_off_t", "hold_t0", "hold_t1", "coop_on_t", "duration"])
+    return p
+
+
 def run(progress: bool = False, **overrides) -> ExperimentResult:
     """Runs the pair with the sync extension and with the paper's equations alone (sync = 0).
 
@@ -139,8 +157,7 @@ def run(progress: bool = False, **overrides) -> ExperimentResult:
         ``phase``); ``runs["phase_difference"]`` holds ``phi_1 - phi_2`` wrapped to [-pi, pi) for
         both.
     """
-    p = merge_params(NAME, DEFAULTS, overrides)
-    return timed(lambda: _run(p, progress))
+    return timed(lambda: _run(params(**overrides), progress))
 
 
 def _run(p: dict, progress: bool) -> ExperimentResult:
@@ -167,11 +184,14 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             "phase_difference_at_hold_rad": at(key, t0),
             "phase_difference_after_release_rad": at(key, t1),
             "phase_difference_when_cooperation_returns_rad": at(key, on),
-            "min_phase_difference_release_to_return_rad": float(np.min(np.abs(d[window(t, t1, on)]))),
+            "min_phase_difference_release_to_return_rad": float(
+                np.min(np.abs(d[window(t, t1, on)]))
+            ),
             "final_phase_difference_rad": float(abs(d[-1])),
             "resync_time_s": settle_time(t, d, thr, on),
-            "final_amplitudes_m": [float(np.ptp(res.runs[key].x[window(t, t[-1] - 2 * np.pi), k, 0]))
-                                   for k in (0, 1)],
+            "final_amplitudes_m": [
+                float(np.ptp(res.runs[key].x[window(t, t[-1] - 2 * np.pi), k, 0])) for k in (0, 1)
+            ],
             # phi_1 - phi_2 (wrapped) at t = 0, 1, 2, ... s: the phase difference over time.
             "phase_difference_every_second_rad": d[:: int(round(1.0 / (t[1] - t[0])))].tolist(),
         }
@@ -179,7 +199,8 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     res.check(
         f"with cooperation the pair stays in phase (< {thr:g} rad until {off:g} s)",
         m["max_phase_difference_cooperating_rad"] < thr,
-        f"max |phi_1 - phi_2| = {m['max_phase_difference_cooperating_rad']:.3f} rad over 2-{off:g} s",
+        f"max |phi_1 - phi_2| = {m['max_phase_difference_cooperating_rad']:.3f} rad "
+        f"over 2-{off:g} s",
     )
     res.check(
         "without cooperation they drift apart, and after the hold they are out of phase",
@@ -220,16 +241,29 @@ def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
     when = result.params["coop_on_t"]
     resync = lambda v: "never" if not np.isfinite(v) else f"{v:.1f}"  # noqa: E731
     return [
-        ("max phase difference while cooperating, 2-8 s (rad)",
-         rad(pa["max_phase_difference_cooperating_rad"]),
-         rad(sy["max_phase_difference_cooperating_rad"])),
-        ("phase difference when the hold starts (rad)", rad(pa["phase_difference_at_hold_rad"]),
-         rad(sy["phase_difference_at_hold_rad"])),
-        (f"phase difference when cooperation returns at {when:g} s (rad)",
-         rad(pa["phase_difference_when_cooperation_returns_rad"]),
-         rad(sy["phase_difference_when_cooperation_returns_rad"])),
-        ("time to resynchronise under 0.05 rad (s)", resync(pa["resync_time_s"]),
-         resync(sy["resync_time_s"])),
-        ("final phase difference (rad)", rad(pa["final_phase_difference_rad"]),
-         rad(sy["final_phase_difference_rad"])),
+        (
+            "max phase difference while cooperating, 2-8 s (rad)",
+            rad(pa["max_phase_difference_cooperating_rad"]),
+            rad(sy["max_phase_difference_cooperating_rad"]),
+        ),
+        (
+            "phase difference when the hold starts (rad)",
+            rad(pa["phase_difference_at_hold_rad"]),
+            rad(sy["phase_difference_at_hold_rad"]),
+        ),
+        (
+            f"phase difference when cooperation returns at {when:g} s (rad)",
+            rad(pa["phase_difference_when_cooperation_returns_rad"]),
+            rad(sy["phase_difference_when_cooperation_returns_rad"]),
+        ),
+        (
+            "time to resynchronise under 0.05 rad (s)",
+            resync(pa["resync_time_s"]),
+            resync(sy["resync_time_s"]),
+        ),
+        (
+            "final phase difference (rad)",
+            rad(pa["final_phase_difference_rad"]),
+            rad(sy["final_phase_difference_rad"]),
+        ),
     ]

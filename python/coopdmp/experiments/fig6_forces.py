@@ -78,6 +78,13 @@ RUNS = (
 )
 
 
+def params(**overrides) -> dict:
+    """The defaults with ``overrides`` applied and checked (unknown keys, wrong types
+    raise :class:`coopdmp.ConfigError`)."""
+    p = merge_params(NAME, DEFAULTS, overrides)
+    return p
+
+
 def run(progress: bool = False, **overrides) -> ExperimentResult:
     """Runs the beam without cooperation, with planned and with measured coupling.
 
@@ -94,8 +101,7 @@ def run(progress: bool = False, **overrides) -> ExperimentResult:
         ``runs["off"]``, ``runs["planned"]``, ``runs["measured"]`` are
         :class:`coopdmp.SceneRecords`; ``runs["demo"]`` holds the two demonstrations.
     """
-    p = merge_params(NAME, DEFAULTS, overrides)
-    return timed(lambda: _run(p, progress))
+    return timed(lambda: _run(params(**overrides), progress))
 
 
 def _run(p: dict, progress: bool) -> ExperimentResult:
@@ -141,7 +147,9 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     off = res.metrics["off"]
     for key in ("planned", "measured"):
         m = res.metrics[key]
-        m["peak_reduction_pct"] = 100 * (1 - m["peak_internal_force_N"] / off["peak_internal_force_N"])
+        m["peak_reduction_pct"] = 100 * (
+            1 - m["peak_internal_force_N"] / off["peak_internal_force_N"]
+        )
         m["rms_reduction_pct"] = 100 * (1 - m["rms_internal_force_N"] / off["rms_internal_force_N"])
     pl, me = res.metrics["planned"], res.metrics["measured"]
     need = p["min_reduction_pct"]
@@ -171,11 +179,19 @@ def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
     """Rows ``(quantity, without cooperation, with cooperation)`` of the summary table."""
     off, pl, me = (result.metrics[k] for k in ("off", "planned", "measured"))
     return [
-        ("peak internal force (N), coupling from plans", f"{off['peak_internal_force_N']:.2f}",
-         f"{pl['peak_internal_force_N']:.3f} (-{pl['peak_reduction_pct']:.1f} %)"),
-        ("RMS internal force (N), coupling from plans", f"{off['rms_internal_force_N']:.2f}",
-         f"{pl['rms_internal_force_N']:.3f} (-{pl['rms_reduction_pct']:.1f} %)"),
-        ("peak internal force (N), coupling from measured grips",
-         f"{off['peak_internal_force_N']:.2f}",
-         f"{me['peak_internal_force_N']:.2f} (-{me['peak_reduction_pct']:.1f} %)"),
+        (
+            "peak internal force (N), coupling from plans",
+            f"{off['peak_internal_force_N']:.2f}",
+            f"{pl['peak_internal_force_N']:.3f} (-{pl['peak_reduction_pct']:.1f} %)",
+        ),
+        (
+            "RMS internal force (N), coupling from plans",
+            f"{off['rms_internal_force_N']:.2f}",
+            f"{pl['rms_internal_force_N']:.3f} (-{pl['rms_reduction_pct']:.1f} %)",
+        ),
+        (
+            "peak internal force (N), coupling from measured grips",
+            f"{off['peak_internal_force_N']:.2f}",
+            f"{me['peak_internal_force_N']:.2f} (-{me['peak_reduction_pct']:.1f} %)",
+        ),
     ]
