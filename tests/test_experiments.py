@@ -103,7 +103,9 @@ def test_overrides_change_one_parameter_and_bad_ones_are_config_errors():
         fig4_push.run(push_force=3.0)
     with pytest.raises(coopdmp.ConfigError, match="^fig5.sync: expected a number"):
         fig5_sync.run(sync="strong")
-    with pytest.raises(coopdmp.ConfigError, match="^fig5.duration: expected a value > fig5.coop_on_t"):
+    with pytest.raises(
+        coopdmp.ConfigError, match="^fig5.duration: expected a value > fig5.coop_on_t"
+    ):
         fig5_sync.run(duration=20.0)
     with pytest.raises(coopdmp.ConfigError, match="^fig4.push_t1: expected a value > fig4.push_t0"):
         fig4_push.params(push_t0=5.0)
