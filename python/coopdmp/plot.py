@@ -371,7 +371,18 @@ def fig6(result, path: str | Path) -> Path:
         f"grips; manipulator 2's demonstration ends {p['goal_offset'] * 100:g} cm further "
         f"out and {100 * (1 - p['time_scale']):.0f} % earlier"
     )
-    fig.tight_layout()
+    me = result.metrics["measured"]
+    fig.text(
+        0.5,
+        0.01,
+        "Finding: the reduction needs the DMP coupling computed from the plans. Computed from the "
+        f"measured grips it does nothing ({me['peak_reduction_pct']:.1f} % lower peak):\n"
+        "the rigid beam keeps the measured distance at d12, so the DMPs never see the violation.",
+        ha="center",
+        fontsize=8,
+        style="italic",
+    )
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return _save(fig, path)
 
 
