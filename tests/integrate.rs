@@ -65,3 +65,15 @@ fn substeps_equal_smaller_steps_bit_for_bit() {
     }
     assert_eq!(a.position()[0].to_bits(), b.position()[0].to_bits());
 }
+
+#[test]
+fn time_reads_exact_multiples_of_a_fixed_step() {
+    // Regression: a running sum of dt read 2.4999999999998357 after 2500 steps of 1 ms.
+    let mut dmp = dmp_with(Scheme::SemiImplicitEuler, 1);
+    let roll = dmp.rollout(1e-3, 2500).unwrap();
+    assert_eq!(roll.t[2500], 2500.0 * 1e-3);
+    assert_eq!(dmp.time(), 2.5);
+    // A change of step continues from the current time.
+    dmp.step(0.01, None).unwrap();
+    assert_eq!(dmp.time(), 2.5 + 0.01);
+}

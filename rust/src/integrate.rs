@@ -176,3 +176,54 @@ impl Integrator {
 pub fn check_dt(dt: f64) -> Result<f64> {
     check::positive("dt", dt)
 }
+
+/// Time kept as `base + count * dt` while `dt` stays the same, so that a run at a fixed step reads
+/// exact multiples of it (t = 2.5 after 2500 steps of 1 ms, not 2.4999999999998357 as a running
+/// sum would give); a change of `dt` starts a new base at the current time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clock {
+    base: f64,
+    count: u64,
+    dt: f64,
+}
+
+impl Default for Clock {
+    fn default() -> Self {
+        Clock {
+            base: 0.0,
+            count: 0,
+            dt: f64::NAN,
+        }
+    }
+}
+
+impl Clock {
+    /// A clock reading `time`.
+    pub fn at(time: f64) -> Self {
+        Clock {
+            base: time,
+            ..Clock::default()
+        }
+    }
+
+    /// Advances by one step of `dt`.
+    #[inline]
+    pub fn tick(&mut self, dt: f64) {
+        if dt != self.dt {
+            self.base = self.time();
+            self.count = 0;
+            self.dt = dt;
+        }
+        self.count += 1;
+    }
+
+    /// The current time (s).
+    #[inline]
+    pub fn time(&self) -> f64 {
+        if self.count == 0 {
+            self.base
+        } else {
+            self.base + self.count as f64 * self.dt
+        }
+    }
+}

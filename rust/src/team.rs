@@ -39,7 +39,7 @@ use crate::dmp::{
 };
 use crate::error::{check, Error, Result};
 use crate::formation::Formation;
-use crate::integrate::{check_dt, Integrator, OdeSystem};
+use crate::integrate::{check_dt, Clock, Integrator, OdeSystem};
 
 /// Cooperation weights of eqs (16)-(17), the same for every agent and DoF (Table I); per-DoF
 /// values can be set with [`Team::set_kappa`] and [`Team::set_eta`].
@@ -178,7 +178,7 @@ pub struct Team<S: Shape> {
     /// inputs, same bits); refreshed by every mutation through `refresh_outputs`.
     forcing: Vec<f64>,
     integ: Integrator,
-    time: f64,
+    clock: Clock,
     steps: usize,
 }
 
@@ -352,7 +352,7 @@ impl<S: Shape> Team<S> {
             slow: vec![0.0; len],
             forcing: vec![0.0; len],
             integ: Integrator::new(exec.step, 3 * len)?,
-            time: 0.0,
+            clock: Clock::default(),
             steps: 0,
         };
         team.reset(None, None)?;
@@ -403,7 +403,7 @@ impl<S: Shape> Team<S> {
         self.y[..len].copy_from_slice(&self.start);
         self.y[len..2 * len].fill(0.0);
         self.y[2 * len..].fill(phase0);
-        self.time = 0.0;
+        self.clock = Clock::default();
         self.steps = 0;
         self.scale = self.scale_target;
         let _ = self.formation.coupling_into(&self.start, &mut self.c);
@@ -508,7 +508,7 @@ impl<S: Shape> Team<S> {
 
     /// Time since the last reset (s).
     pub fn time(&self) -> f64 {
-        self.time
+        self.clock.time()
     }
 
     /// Steps since the last reset.
@@ -550,7 +550,7 @@ impl<S: Shape> Team<S> {
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         self.steps += 1;
-        self.time += dt;
+        self.clock.tick(dt);
         if self.scale != self.scale_target {
             let delta = self.scale_rate * dt;
             self.scale = if self.scale < self.scale_target {
@@ -652,7 +652,7 @@ impl<S: Shape> Team<S> {
 
     fn record(&self, out: &mut TeamRollout) {
         let len = self.goal.len();
-        out.t.push(self.time);
+        out.t.push(self.clock.time());
         out.x.extend_from_slice(&self.y[..len]);
         out.v.extend_from_slice(&self.vel);
         out.a.extend_from_slice(&self.acc);

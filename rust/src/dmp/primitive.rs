@@ -19,7 +19,7 @@ use super::params::{Execution, PhaseMode, Transformation};
 use super::rollout::Rollout;
 use super::shape::Shape;
 use crate::error::{check, Error, Result};
-use crate::integrate::{check_dt, Integrator, OdeSystem};
+use crate::integrate::{check_dt, Clock, Integrator, OdeSystem};
 
 /// One robot's DMPs over `n_dims` DoFs. See [`super::DiscreteDmp`] and [`super::PeriodicDmp`].
 #[derive(Debug, Clone)]
@@ -41,7 +41,7 @@ pub struct Dmp<S: Shape> {
     /// every mutation of the shape, goal or gains ends in `refresh_outputs`.
     forcing: Vec<f64>,
     integ: Integrator,
-    time: f64,
+    clock: Clock,
     steps: usize,
 }
 
@@ -173,7 +173,7 @@ impl<S: Shape> Dmp<S> {
             slow: vec![0.0; n],
             forcing: vec![0.0; n],
             integ,
-            time: 0.0,
+            clock: Clock::default(),
             steps: 0,
         };
         dmp.reset(Some(start), None, None)?;
@@ -287,7 +287,7 @@ impl<S: Shape> Dmp<S> {
             self.y[2 * n + k] = self.shape.initial_phase();
         }
         S::on_reset(&mut self.shape, &self.start);
-        self.time = 0.0;
+        self.clock = Clock::default();
         self.steps = 0;
         self.refresh_outputs();
         Ok(())
@@ -329,7 +329,7 @@ impl<S: Shape> Dmp<S> {
 
     /// Time (s) since the last reset.
     pub fn time(&self) -> f64 {
-        self.time
+        self.clock.time()
     }
 
     /// The full state `[x | z | phase]`.
@@ -362,7 +362,7 @@ impl<S: Shape> Dmp<S> {
         // Outputs at the new state: the extra term with the (held) measurement at the new x.
         ode.inputs(&self.y[..self.goal.len()]);
         self.steps += 1;
-        self.time += dt;
+        self.clock.tick(dt);
         self.refresh_outputs();
         if let Some(i) = self.y.iter().position(|v| !v.is_finite()) {
             let n = self.n_dims();
@@ -386,7 +386,7 @@ impl<S: Shape> Dmp<S> {
     /// JSON loader (`crate::io`). Ends in `refresh_outputs`, like every mutation.
     pub(crate) fn restore_state(&mut self, y: &[f64], time: f64, steps: usize) {
         self.y.copy_from_slice(y);
-        self.time = time;
+        self.clock = Clock::at(time);
         self.steps = steps;
         self.refresh_outputs();
     }
@@ -422,7 +422,7 @@ impl<S: Shape> Dmp<S> {
         check_dt(dt)?;
         let n = self.n_dims();
         out.push(
-            self.time,
+            self.clock.time(),
             self.position(),
             &self.vel,
             &self.acc,
@@ -431,7 +431,7 @@ impl<S: Shape> Dmp<S> {
         for _ in 0..n_steps {
             self.step_unchecked(dt, None)?;
             out.push(
-                self.time,
+                self.clock.time(),
                 &self.y[..n],
                 &self.vel,
                 &self.acc,
