@@ -1,0 +1,653 @@
+//! One robot's cooperative DMP as a local controller: the paper's distributed architecture.
+//!
+//! The paper (Section I) calls a control architecture *distributed* when there is no central
+//! coordinating entity: each manipulator has its own local controller, which talks only to the
+//! controllers of its neighbours. Eqs (15)-(17) allow exactly that, because the cooperation term
+//! of agent `i`,
+//!
+//! ```text
+//! c_i = -sum_{j in N_i} delta_ij (x_i - x_j) / |x_i - x_j| (|x_i - x_j| - d_ij)      (eq 10)
+//! ```
+//!
+//! needs only agent `i`'s own position and its neighbours' positions. A [`LocalAgent`] holds one
+//! robot's DMPs (shape, transformation gains, goal), its incident edges (neighbour, `d_ij`,
+//! `delta_ij`) and its cooperation weights, and integrates for its `n` DoFs
+//!
+//! ```text
+//! tau z_k' = alpha (beta (g_k - x_k) - z_k) + f_k(s_k)                          (15)
+//! tau x_k' = z_k + kappa_k c_k                    [+ alpha_err (x~_k - x_k)]    (16, 13)
+//! tau s_k' = -gamma s_k / (1 + eta_k c_k^2        [+ gamma_err (x~_k - x_k)^2]) (17, 14)
+//! ```
+//!
+//! through the same [`agent_derivative`] the single-process [`crate::team::Team`] uses; nothing
+//! of the equations is written twice.
+//!
+//! ## What a step sees, and how it relates to the team
+//!
+//! [`LocalAgent::step`] is given the neighbours' latest positions (flat, in the order of
+//! [`LocalAgent::neighbours`], which is the formation's edge order) and optionally the agent's own
+//! measured position. Mirroring the team's [`crate::team::CouplingSource`]:
+//!
+//! - *planned* (no measurement): `c` from the agent's own DMP state `x` and the neighbours'
+//!   positions. The neighbours' positions are held over the step (they are all the agent knows);
+//!   its own `x` is re-evaluated at every integration stage, as the team does.
+//! - *measured*: `c` from the measured own position and the neighbours' (measured) positions,
+//!   held over the step, with the tracking feedback of eqs (13)-(14) if its gains are set.
+//!
+//! N agents stepped in lockstep, each given the others' positions from the start of the same step,
+//! therefore reproduce a [`crate::team::Team`] built from the same DMPs, formation, weights and
+//! execution settings **bit for bit** in the measured mode (both schemes) and in the planned mode
+//! with semi-implicit Euler and one sub-step (the team then also evaluates `c` once per step, at
+//! the state the step starts from). With RK4 or several sub-steps in the planned mode the team
+//! moves every agent inside a step and the agent cannot know its neighbours' intermediate
+//! positions: holding them makes the coupling first order in `dt`, and the agents differ from the
+//! RK4 team by about as much as the team's own semi-implicit Euler run does (3.2 mm against
+//! 5.4 mm for movements of up to 6.5 m/s at dt = 1 ms), halving with `dt` (`tests/agent.rs`).
+//! Phase synchronisation ([`crate::team::Cooperation::sync`]) is local too and mirrored; the
+//! team's cooperation switch (`set_cooperation`) is not part of an agent.
+//!
+//! ## Holding
+//!
+//! [`LocalAgent::hold`] is what an agent does when it cannot trust its neighbours' data (a
+//! neighbour's state is older than the staleness limit): it stops where it is. Exactly:
+//!
+//! - the position `x` is frozen (commanded velocity and acceleration 0);
+//! - the phase (`s` or `phi`) is frozen: its rate is 0, so the forcing term does not advance;
+//! - the scaled velocity `z` is set to 0 once, when the hold begins: the DMP is brought to rest at
+//!   `x`, as the robot is. On [`LocalAgent::resume`] the DMP therefore starts from rest at the held
+//!   position and phase, and the commanded velocity restarts from `kappa c / tau` (0 when the
+//!   formation is kept) instead of jumping back to the pre-hold speed.
+//!
+//! Goal, gains, time and step count are not frozen: [`LocalAgent::step`] while held still checks
+//! its inputs, computes and reports `c` (for the records) and advances time and the step count,
+//! but leaves the state untouched.
+//!
+//! ## Allocation
+//!
+//! Every buffer is allocated by the constructor; [`LocalAgent::step`] does not allocate except to
+//! build an error message (tested with a counting allocator in `tests/agent.rs`).
+
+use crate::dmp::{
+    agent_derivative, combine_slowing, Dmp, Execution, PhaseMode, Shape, Transformation,
+};
+use crate::error::{check, Error, Result};
+use crate::formation::{Formation, COINCIDENCE_RTOL};
+use crate::integrate::{check_dt, Integrator, OdeSystem};
+use crate::team::Cooperation;
+
+/// One edge of the formation graph seen from the agent that owns this side of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IncidentEdge {
+    /// The neighbouring agent `j` (0-based index in the team).
+    pub neighbour: usize,
+    /// Desired distance `d_ij` (m, > 0) of eq (9); typically 0.1-2 m.
+    pub distance: f64,
+    /// Gain `delta_ij` (dimensionless, > 0) of eq (10); typically 1.
+    pub gain: f64,
+}
+
+/// One robot's cooperative DMP over `n` DoFs (1 to 3), stepped from its own state and its
+/// neighbours' positions (see the module docs).
+#[derive(Debug, Clone)]
+pub struct LocalAgent<S: Shape> {
+    id: usize,
+    n: usize,
+    shape: S,
+    tr: Transformation,
+    exec: Execution,
+    goal: Vec<f64>,
+    start: Vec<f64>,
+    edges: Vec<IncidentEdge>,
+    kappa: Vec<f64>,
+    eta: Vec<f64>,
+    sync: f64,
+    /// `[x | z | phase]`, each block `n` long.
+    y: Vec<f64>,
+    vel: Vec<f64>,
+    acc: Vec<f64>,
+    /// The coupling of the last step, from the state it started at (reported).
+    c: Vec<f64>,
+    /// The coupling at the current integration stage (planned mode, RK4).
+    c_stage: Vec<f64>,
+    extra: Vec<f64>,
+    slow: Vec<f64>,
+    integ: Integrator,
+    held: bool,
+    time: f64,
+    steps: usize,
+    held_steps: usize,
+}
+
+/// Writes agent `i`'s cooperation term (eq 10) into `out` (length `n`).
+///
+/// The sum runs over the edges in the formation's order and each term is computed with the same
+/// operations as [`Formation::coupling_into`] (`x_i - x_j` is the exact negation of the team's
+/// `x_lo - x_hi` when `i` is the higher index, so the sums agree bit for bit). Coinciding agents
+/// contribute nothing, as there.
+fn coupling_of(edges: &[IncidentEdge], own: &[f64], neighbours: &[f64], out: &mut [f64]) {
+    let n = own.len();
+    out.fill(0.0);
+    for (slot, e) in edges.iter().enumerate() {
+        let xj = &neighbours[slot * n..(slot + 1) * n];
+        let mut u = [0.0; 3];
+        for k in 0..n {
+            u[k] = own[k] - xj[k];
+        }
+        let r = u[..n].iter().map(|a| a * a).sum::<f64>().sqrt();
+        if r <= COINCIDENCE_RTOL * e.distance {
+            continue;
+        }
+        let w = e.gain * (r - e.distance) / r;
+        for k in 0..n {
+            out[k] -= w * u[k];
+        }
+    }
+}
+
+struct AgentOde<'a, S: Shape> {
+    shape: &'a S,
+    tr: &'a Transformation,
+    exec: &'a Execution,
+    goal: &'a [f64],
+    kappa: &'a [f64],
+    eta: &'a [f64],
+    sync: f64,
+    edges: &'a [IncidentEdge],
+    neighbours: &'a [f64],
+    measured: Option<&'a [f64]>,
+    /// Coupling held over the step (measured mode).
+    c_held: &'a [f64],
+    c_stage: &'a mut [f64],
+    extra: &'a mut [f64],
+    slow: &'a mut [f64],
+}
+
+impl<S: Shape> AgentOde<'_, S> {
+    /// Coupling (planned: from `x` and the held neighbours; measured: held), extra velocity and
+    /// slowing, in the same operations as the team's `TeamOde::inputs`.
+    fn inputs(&mut self, x: &[f64]) {
+        match self.measured {
+            None => coupling_of(self.edges, x, self.neighbours, self.c_stage),
+            Some(_) => self.c_stage.copy_from_slice(self.c_held),
+        }
+        let fb = self.exec.feedback;
+        for k in 0..x.len() {
+            let c = self.c_stage[k];
+            let mut v = self.kappa[k] * c;
+            let mut q = self.eta[k] * c * c;
+            if let Some(meas) = self.measured {
+                let e = meas[k] - x[k];
+                v += fb.alpha_err * e;
+                q += fb.gamma_err * e * e;
+            }
+            self.extra[k] = v;
+            self.slow[k] = q;
+        }
+        combine_slowing(self.exec.phase_mode, self.slow);
+    }
+}
+
+impl<S: Shape> OdeSystem for AgentOde<'_, S> {
+    fn n_positions(&self) -> usize {
+        self.goal.len()
+    }
+
+    fn derivative(&mut self, y: &[f64], dy: &mut [f64]) {
+        let n = self.goal.len();
+        self.inputs(&y[..n]);
+        let (x, rest) = y.split_at(n);
+        let (z, ph) = rest.split_at(n);
+        let (dx, drest) = dy.split_at_mut(n);
+        let (dz, dph) = drest.split_at_mut(n);
+        agent_derivative(
+            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, dx, dz, dph,
+        );
+        // Phase synchronisation (team.rs module docs): the potential's gradient along the phase.
+        if S::PERIODIC && self.sync > 0.0 {
+            let rho = self.sync;
+            match self.exec.phase_mode {
+                PhaseMode::PerDof => {
+                    for k in 0..n {
+                        dph[k] += rho * self.c_stage[k] * z[k];
+                    }
+                }
+                PhaseMode::Shared => {
+                    let push: f64 = (0..n).map(|k| self.c_stage[k] * z[k]).sum();
+                    dph.iter_mut().for_each(|d| *d += rho * push);
+                }
+            }
+        }
+    }
+
+    fn position_derivative(&mut self, y: &[f64], dpos: &mut [f64]) {
+        // Only z changed since `derivative`; extra depends on x (and the measurement) alone. The
+        // division (not a product with 1/tau) is the team's, so the bits agree.
+        let n = self.goal.len();
+        for k in 0..n {
+            dpos[k] = (y[n + k] + self.extra[k]) / self.tr.tau;
+        }
+    }
+}
+
+impl<S: Shape> LocalAgent<S> {
+    /// Agent `id` running `dmp` (its shape, gains, start and goal) with the incident `edges`
+    /// (`d_ij` in m, `delta_ij`), the cooperation weights and the execution settings (phase mode,
+    /// tracking feedback, integration; taken from `exec`, not from the DMP, as in
+    /// [`crate::team::Team::new`]). The agent starts at the DMP's start, at rest.
+    ///
+    /// Errors: `n_dims` outside 1..=3, an edge to the agent itself or a neighbour listed twice, a
+    /// distance or gain that is not a finite value > 0, negative or non-finite weights, and
+    /// `sync != 0` for a discrete DMP.
+    pub fn new(
+        id: usize,
+        dmp: &Dmp<S>,
+        edges: &[IncidentEdge],
+        cooperation: Cooperation,
+        exec: Execution,
+    ) -> Result<Self> {
+        check::non_negative("kappa", cooperation.kappa)?;
+        check::non_negative("eta", cooperation.eta)?;
+        check::non_negative("sync", cooperation.sync)?;
+        exec.validate()?;
+        let n = dmp.n_dims();
+        if !(1..=3).contains(&n) {
+            return Err(Error::invalid(
+                "dmp",
+                "a DMP with 1, 2 or 3 DoFs (a Cartesian workspace)",
+                format!("n_dims = {n}"),
+            ));
+        }
+        if !S::PERIODIC && cooperation.sync != 0.0 {
+            return Err(Error::invalid(
+                "sync",
+                "0 for a discrete agent (phase synchronisation is for periodic DMPs)",
+                cooperation.sync,
+            ));
+        }
+        for (slot, e) in edges.iter().enumerate() {
+            if e.neighbour == id {
+                return Err(Error::invalid(
+                    format!("edges[{slot}].neighbour"),
+                    format!("an agent other than this one ({id})"),
+                    e.neighbour,
+                ));
+            }
+            if let Some(first) = edges[..slot]
+                .iter()
+                .position(|f| f.neighbour == e.neighbour)
+            {
+                return Err(Error::invalid(
+                    format!("edges[{slot}].neighbour"),
+                    format!("each neighbour once (edges[{first}] already joins it)"),
+                    e.neighbour,
+                ));
+            }
+            check::positive(&format!("edges[{slot}].distance"), e.distance)?;
+            check::positive(&format!("edges[{slot}].gain"), e.gain)?;
+        }
+        let mut agent = LocalAgent {
+            id,
+            n,
+            shape: dmp.shape().clone(),
+            tr: *dmp.transformation(),
+            exec,
+            goal: dmp.goal().to_vec(),
+            start: dmp.start().to_vec(),
+            edges: edges.to_vec(),
+            kappa: vec![cooperation.kappa; n],
+            eta: vec![cooperation.eta; n],
+            sync: cooperation.sync,
+            y: vec![0.0; 3 * n],
+            vel: vec![0.0; n],
+            acc: vec![0.0; n],
+            c: vec![0.0; n],
+            c_stage: vec![0.0; n],
+            extra: vec![0.0; n],
+            slow: vec![0.0; n],
+            integ: Integrator::new(exec.step, 3 * n)?,
+            held: false,
+            time: 0.0,
+            steps: 0,
+            held_steps: 0,
+        };
+        agent.reset(None, None)?;
+        Ok(agent)
+    }
+
+    /// Agent `id` of `formation`: its incident edges are taken from the formation, in the
+    /// formation's edge order (the order [`crate::team::Team`] sums them in). `dmp` must have the
+    /// formation's `n`.
+    pub fn from_formation(
+        id: usize,
+        dmp: &Dmp<S>,
+        formation: &Formation,
+        cooperation: Cooperation,
+        exec: Execution,
+    ) -> Result<Self> {
+        if id >= formation.n_agents() {
+            return Err(Error::invalid(
+                "id",
+                format!("an agent of the formation (0..{})", formation.n_agents()),
+                id,
+            ));
+        }
+        if dmp.n_dims() != formation.n_dims() {
+            return Err(Error::invalid(
+                "dmp",
+                format!(
+                    "n_dims = {} (the formation's dimension)",
+                    formation.n_dims()
+                ),
+                format!("n_dims = {}", dmp.n_dims()),
+            ));
+        }
+        let all = formation.edges();
+        let edges: Vec<IncidentEdge> = formation
+            .neighbours(id)
+            .iter()
+            .map(|nb| IncidentEdge {
+                neighbour: nb.agent,
+                distance: all[nb.edge].distance,
+                gain: all[nb.edge].gain,
+            })
+            .collect();
+        Self::new(id, dmp, &edges, cooperation, exec)
+    }
+
+    /// This agent's index in the team.
+    pub fn id(&self) -> usize {
+        self.id
+    }
+
+    /// DoFs n.
+    pub fn n_dims(&self) -> usize {
+        self.n
+    }
+
+    /// The incident edges, in the order neighbour positions are passed to [`LocalAgent::step`].
+    pub fn edges(&self) -> &[IncidentEdge] {
+        &self.edges
+    }
+
+    /// The neighbours' indices, in the order of [`LocalAgent::edges`].
+    pub fn neighbours(&self) -> impl ExactSizeIterator<Item = usize> + '_ {
+        self.edges.iter().map(|e| e.neighbour)
+    }
+
+    /// Transformation gains and tau.
+    pub fn transformation(&self) -> &Transformation {
+        &self.tr
+    }
+
+    /// Execution settings (phase mode, feedback, integration).
+    pub fn execution(&self) -> &Execution {
+        &self.exec
+    }
+
+    /// Restarts at `start` (length n, m; default: the DMP's start) towards `goal` (default:
+    /// unchanged), at rest, phase at its initial value, time 0, not held.
+    pub fn reset(&mut self, start: Option<&[f64]>, goal: Option<&[f64]>) -> Result<()> {
+        let n = self.n;
+        if let Some(s) = start {
+            check::vector("start", s, n)?;
+        }
+        if let Some(g) = goal {
+            check::vector("goal", g, n)?;
+        }
+        if let Some(s) = start {
+            self.start.copy_from_slice(s);
+        }
+        if let Some(g) = goal {
+            self.goal.copy_from_slice(g);
+        }
+        self.shape.on_reset(&self.start);
+        self.y[..n].copy_from_slice(&self.start);
+        self.y[n..2 * n].fill(0.0);
+        self.y[2 * n..].fill(self.shape.initial_phase());
+        self.c.fill(0.0);
+        self.held = false;
+        self.time = 0.0;
+        self.steps = 0;
+        self.held_steps = 0;
+        self.refresh_outputs(None);
+        Ok(())
+    }
+
+    /// Start of the current movement (m).
+    pub fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    /// Goal `g` (m).
+    pub fn goal(&self) -> &[f64] {
+        &self.goal
+    }
+
+    /// Changes the goal mid-run (length n, finite).
+    pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
+        check::vector("goal", goal, self.n)?;
+        self.goal.copy_from_slice(goal);
+        Ok(())
+    }
+
+    /// Per-DoF `kappa` of eq (16), dimensionless.
+    pub fn kappa(&self) -> &[f64] {
+        &self.kappa
+    }
+
+    /// Sets `kappa` per DoF (length n, each finite and >= 0).
+    pub fn set_kappa(&mut self, kappa: &[f64]) -> Result<()> {
+        check_gains("kappa", kappa, self.n)?;
+        self.kappa.copy_from_slice(kappa);
+        Ok(())
+    }
+
+    /// Per-DoF `eta` of eq (17), 1/m^2.
+    pub fn eta(&self) -> &[f64] {
+        &self.eta
+    }
+
+    /// Sets `eta` per DoF (length n, each finite and >= 0).
+    pub fn set_eta(&mut self, eta: &[f64]) -> Result<()> {
+        check_gains("eta", eta, self.n)?;
+        self.eta.copy_from_slice(eta);
+        Ok(())
+    }
+
+    /// The phase synchronisation gain `rho` (rad/(m^2 s); periodic agents).
+    pub fn sync(&self) -> f64 {
+        self.sync
+    }
+
+    /// Desired position `x` (m).
+    pub fn position(&self) -> &[f64] {
+        &self.y[..self.n]
+    }
+
+    /// Scaled velocity `z` (m).
+    pub fn z(&self) -> &[f64] {
+        &self.y[self.n..2 * self.n]
+    }
+
+    /// Phase of every DoF (`s_k` or `phi_k`).
+    pub fn phase(&self) -> &[f64] {
+        &self.y[2 * self.n..]
+    }
+
+    /// Sets the phases (length n, finite), e.g. to start a periodic agent out of phase.
+    pub fn set_phase(&mut self, phase: &[f64]) -> Result<()> {
+        check::vector("phase", phase, self.n)?;
+        self.y[2 * self.n..].copy_from_slice(phase);
+        Ok(())
+    }
+
+    /// The full state `[x | z | phase]`.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Commanded velocity (m/s) after the last step: `(z + kappa c [+ alpha_err e]) / tau` at the
+    /// new state with the step's coupling; 0 while held.
+    pub fn velocity(&self) -> &[f64] {
+        &self.vel
+    }
+
+    /// Acceleration `z' / tau` (m/s^2) of the transformation system at the current state; 0 while
+    /// held.
+    pub fn acceleration(&self) -> &[f64] {
+        &self.acc
+    }
+
+    /// The cooperation term `c_i` (m, eq 10) of the last step, computed from the state the step
+    /// started at and the neighbour positions given to it (0 after a reset).
+    pub fn coupling(&self) -> &[f64] {
+        &self.c
+    }
+
+    /// True while held (see the module docs).
+    pub fn is_held(&self) -> bool {
+        self.held
+    }
+
+    /// Stops the agent where it is: position and phase frozen, `z` set to 0 (the DMP at rest),
+    /// commanded velocity and acceleration 0, until [`LocalAgent::resume`]. Holding while held
+    /// changes nothing.
+    pub fn hold(&mut self) {
+        if self.held {
+            return;
+        }
+        self.held = true;
+        let n = self.n;
+        self.y[n..2 * n].fill(0.0);
+        self.vel.fill(0.0);
+        self.acc.fill(0.0);
+    }
+
+    /// Ends a hold: the next step integrates again, from rest at the held position and phase.
+    pub fn resume(&mut self) {
+        if self.held {
+            self.held = false;
+            self.refresh_outputs(None);
+        }
+    }
+
+    /// Time since the last reset (s), held steps included.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps since the last reset, held steps included.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Steps taken while held since the last reset.
+    pub fn held_steps(&self) -> usize {
+        self.held_steps
+    }
+
+    /// Advances by `dt` (s) with the neighbours' latest positions `neighbours` (flat, `n` values
+    /// per neighbour in the order of [`LocalAgent::neighbours`], m) and, in the measured mode, the
+    /// agent's own measured position `own_measured` (length n, m; see the module docs).
+    ///
+    /// Errors: `dt` not finite and > 0, a wrong length or a non-finite value in either slice (the
+    /// message names the neighbour slot, its agent and the DoF), and a state that became
+    /// non-finite ([`Error::Divergence`]).
+    pub fn step(
+        &mut self,
+        dt: f64,
+        own_measured: Option<&[f64]>,
+        neighbours: &[f64],
+    ) -> Result<()> {
+        check_dt(dt)?;
+        let n = self.n;
+        if neighbours.len() != self.edges.len() * n {
+            return Err(Error::invalid(
+                "neighbours",
+                format!(
+                    "{} values ({} neighbours x {n} DoFs)",
+                    self.edges.len() * n,
+                    self.edges.len()
+                ),
+                format!("{} values", neighbours.len()),
+            ));
+        }
+        if let Some(idx) = neighbours.iter().position(|v| !v.is_finite()) {
+            let slot = idx / n;
+            return Err(Error::invalid(
+                format!("neighbours[{slot}][{}]", idx % n),
+                format!(
+                    "a finite position (m) of neighbour {}",
+                    self.edges[slot].neighbour
+                ),
+                neighbours[idx],
+            ));
+        }
+        if let Some(m) = own_measured {
+            check::vector("own_measured", m, n)?;
+        }
+        let own = own_measured.unwrap_or(&self.y[..n]);
+        coupling_of(&self.edges, own, neighbours, &mut self.c);
+        self.steps += 1;
+        self.time += dt;
+        if self.held {
+            self.held_steps += 1;
+            return Ok(());
+        }
+        let mut ode = AgentOde {
+            shape: &self.shape,
+            tr: &self.tr,
+            exec: &self.exec,
+            goal: &self.goal,
+            kappa: &self.kappa,
+            eta: &self.eta,
+            sync: self.sync,
+            edges: &self.edges,
+            neighbours,
+            measured: own_measured,
+            c_held: &self.c,
+            c_stage: &mut self.c_stage,
+            extra: &mut self.extra,
+            slow: &mut self.slow,
+        };
+        self.integ.step(&mut ode, &mut self.y, dt);
+        self.refresh_outputs(own_measured);
+        if let Some(idx) = self.y.iter().position(|v| !v.is_finite()) {
+            let what = ["x", "z", "phase"][idx / n];
+            return Err(Error::Divergence {
+                step: self.steps,
+                agent: self.id,
+                what: format!("{what}[{}]", idx % n),
+                value: self.y[idx],
+            });
+        }
+        Ok(())
+    }
+
+    /// Velocity and acceleration at the current state with the last step's coupling held.
+    fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
+        let n = self.n;
+        let fb = self.exec.feedback;
+        for k in 0..n {
+            let c = self.c[k];
+            let mut v = self.kappa[k] * c;
+            if let Some(meas) = measured {
+                v += fb.alpha_err * (meas[k] - self.y[k]);
+            }
+            self.extra[k] = v;
+            let (x, z, ph) = (self.y[k], self.y[n + k], self.y[2 * n + k]);
+            let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
+            self.vel[k] = (z + v) / self.tr.tau;
+            self.acc[k] = (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f)
+                / (self.tr.tau * self.tr.tau);
+        }
+    }
+}
+
+fn check_gains(name: &str, v: &[f64], len: usize) -> Result<()> {
+    check::len(name, v, len)?;
+    for (i, &g) in v.iter().enumerate() {
+        check::non_negative(&format!("{name}[{i}]"), g)?;
+    }
+    Ok(())
+}
