@@ -1,10 +1,10 @@
 //! Cooperative team steps (eqs 15-17): N = 2 agents x 3 DoFs x 50 kernels (the paper's pair in
 //! space), N = 10, 100, 1000 on a minimally rigid (Henneberg) graph, and a 10 s rollout at 1 kHz.
 
+use coopdmp::dmp::DiscreteShape;
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
 use coopdmp::team::{Cooperation, Team};
-use coopdmp::dmp::DiscreteShape;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 
@@ -25,7 +25,9 @@ pub fn team(n_agents: usize) -> Team<DiscreteShape> {
                 ..DiscreteParams::default()
             })
             .unwrap();
-            let w: Vec<f64> = (0..dims * 50).map(|k| 20.0 * ((k + i) as f64 * 0.37).sin()).collect();
+            let w: Vec<f64> = (0..dims * 50)
+                .map(|k| 20.0 * ((k + i) as f64 * 0.37).sin())
+                .collect();
             d.set_weights(&w).unwrap();
             let g = &goals[i * dims..(i + 1) * dims];
             let s: Vec<f64> = g.iter().map(|v| v - 0.2).collect();
@@ -33,7 +35,13 @@ pub fn team(n_agents: usize) -> Team<DiscreteShape> {
             d
         })
         .collect();
-    Team::new(&dmps, formation, Cooperation::paper_discrete(), Execution::default()).unwrap()
+    Team::new(
+        &dmps,
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap()
 }
 
 fn bench_team(c: &mut Criterion) {

@@ -72,15 +72,21 @@ fn stepping_dmps_and_teams_never_allocates() {
             0
         );
         let mut periodic = PeriodicDmp::new(&PeriodicParams::default()).unwrap();
-        assert_eq!(allocations(|| for _ in 0..1000 {
-            periodic.step(1e-3, None).unwrap();
-        }), 0);
+        assert_eq!(
+            allocations(|| for _ in 0..1000 {
+                periodic.step(1e-3, None).unwrap();
+            }),
+            0
+        );
         let goals = [1.0, 0.0, 0.0, 1.0, 0.5, 0.0];
         let formation = Formation::from_positions(&goals, 3, &[(0, 1)], 1.0).unwrap();
         let mut exec = Execution::default();
         exec.step.scheme = scheme;
         let mut team = Team::new(
-            &[dmp(scheme, &[0.0; 3], &goals[..3]), dmp(scheme, &[0.0, 0.7, 0.0], &goals[3..])],
+            &[
+                dmp(scheme, &[0.0; 3], &goals[..3]),
+                dmp(scheme, &[0.0, 0.7, 0.0], &goals[3..]),
+            ],
             formation,
             Cooperation::paper_discrete(),
             exec,

@@ -111,6 +111,10 @@ pub struct LocalAgent<S: Shape> {
     c_stage: Vec<f64>,
     extra: Vec<f64>,
     slow: Vec<f64>,
+    /// Forcing at the current state, reused by the next step's first evaluation (as the team
+    /// does: same inputs, same bits); `forcing_valid` is cleared by every change of goal or phase.
+    forcing: Vec<f64>,
+    forcing_valid: bool,
     integ: Integrator,
     held: bool,
     time: f64,
@@ -160,6 +164,8 @@ struct AgentOde<'a, S: Shape> {
     c_stage: &'a mut [f64],
     extra: &'a mut [f64],
     slow: &'a mut [f64],
+    /// Forcing at the state the step starts from; used by the first derivative evaluation only.
+    first_forcing: Option<&'a [f64]>,
 }
 
 impl<S: Shape> AgentOde<'_, S> {
@@ -199,8 +205,9 @@ impl<S: Shape> OdeSystem for AgentOde<'_, S> {
         let (z, ph) = rest.split_at(n);
         let (dx, drest) = dy.split_at_mut(n);
         let (dz, dph) = drest.split_at_mut(n);
+        let cached = self.first_forcing.take();
         agent_derivative(
-            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, dx, dz, dph,
+            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, cached, dx, dz, dph,
         );
         // Phase synchronisation (team.rs module docs): the potential's gradient along the phase.
         if S::PERIODIC && self.sync > 0.0 {
@@ -304,6 +311,8 @@ impl<S: Shape> LocalAgent<S> {
             c_stage: vec![0.0; n],
             extra: vec![0.0; n],
             slow: vec![0.0; n],
+            forcing: vec![0.0; n],
+            forcing_valid: false,
             integ: Integrator::new(exec.step, 3 * n)?,
             held: false,
             time: 0.0,
@@ -427,6 +436,7 @@ impl<S: Shape> LocalAgent<S> {
     pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
         check::vector("goal", goal, self.n)?;
         self.goal.copy_from_slice(goal);
+        self.forcing_valid = false;
         Ok(())
     }
 
@@ -478,6 +488,7 @@ impl<S: Shape> LocalAgent<S> {
     pub fn set_phase(&mut self, phase: &[f64]) -> Result<()> {
         check::vector("phase", phase, self.n)?;
         self.y[2 * self.n..].copy_from_slice(phase);
+        self.forcing_valid = false;
         Ok(())
     }
 
@@ -609,6 +620,7 @@ impl<S: Shape> LocalAgent<S> {
             c_stage: &mut self.c_stage,
             extra: &mut self.extra,
             slow: &mut self.slow,
+            first_forcing: self.forcing_valid.then_some(&self.forcing[..]),
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         self.refresh_outputs(own_measured);
@@ -624,8 +636,10 @@ impl<S: Shape> LocalAgent<S> {
         Ok(())
     }
 
-    /// Velocity and acceleration at the current state with the last step's coupling held.
+    /// Velocity, acceleration and the forcing cache at the current state, with the last step's
+    /// coupling held.
     fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
+        self.forcing_valid = true;
         let n = self.n;
         let fb = self.exec.feedback;
         for k in 0..n {
@@ -637,6 +651,7 @@ impl<S: Shape> LocalAgent<S> {
             self.extra[k] = v;
             let (x, z, ph) = (self.y[k], self.y[n + k], self.y[2 * n + k]);
             let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
+            self.forcing[k] = f;
             self.vel[k] = (z + v) / self.tr.tau;
             self.acc[k] = (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f)
                 / (self.tr.tau * self.tr.tau);
