@@ -2,6 +2,7 @@
 //!
 //! One file per core module; each has a `register` function called below.
 
+mod agent;
 mod conv;
 mod dmp;
 mod errors;
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dmp::register(m)?;
     formation::register(m)?;
     team::register(m)?;
+    agent::register(m)?;
     Ok(())
 }
