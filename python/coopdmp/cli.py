@@ -1,6 +1,8 @@
 """The ``coopdmp`` command line.
 
 ``coopdmp demo`` learns a built-in demonstration, rolls it out and writes a PNG plot.
+``coopdmp agent --id I --config team.json`` runs one robot's controller of a distributed team
+(needs the ``distributed`` extra, i.e. eclipse-zenoh).
 """
 
 from __future__ import annotations
@@ -64,12 +66,58 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _agent(args: argparse.Namespace) -> int:
+    from coopdmp import ConfigError
+    from coopdmp.distributed import StartTimeout, load, run_agent
+    from coopdmp.distributed.runner import EXIT_START_TIMEOUT, import_zenoh
+
+    try:
+        import_zenoh()
+    except ImportError as err:
+        print(f"coopdmp agent: {err}", file=sys.stderr)
+        return 2
+    try:
+        config = load(args.config)
+        config.agent(args.id)
+    except ConfigError as err:
+        print(f"coopdmp agent: {args.config}: {err}", file=sys.stderr)
+        return 2
+    try:
+        run_agent(
+            config,
+            args.id,
+            duration=args.duration,
+            record=args.record,
+            start_at=args.start_at,
+            log=None if args.quiet else sys.stderr,
+        )
+    except StartTimeout as err:
+        print(f"coopdmp agent: {err}", file=sys.stderr)
+        return EXIT_START_TIMEOUT
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="coopdmp", description="Cooperative Dynamic Movement Primitives")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="learn a demonstration, roll it out, write a PNG")
     demo.add_argument("--out", default="coopdmp-out", help="output folder (default: ./coopdmp-out)")
     demo.set_defaults(func=_demo)
+    agent = sub.add_parser(
+        "agent",
+        help="run one robot's cooperative DMP of a distributed team (Zenoh)",
+        description="Runs agent --id of the team file --config: a fixed-rate loop that publishes "
+        "its state and follows its neighbours' (events as JSON lines on stderr).",
+    )
+    agent.add_argument("--id", type=int, required=True, help="this agent's id in the team file")
+    agent.add_argument("--config", required=True, help="the team JSON file shared by all agents")
+    agent.add_argument("--duration", type=float, default=None, help="seconds of movement (default: the file's)")
+    agent.add_argument("--record", default=None, help="write the run's record here (.npz)")
+    agent.add_argument(
+        "--start-at", type=float, default=None, help="Unix time not to start before (agents sharing a clock)"
+    )
+    agent.add_argument("--quiet", action="store_true", help="do not print events")
+    agent.set_defaults(func=_agent)
     return parser
 
 

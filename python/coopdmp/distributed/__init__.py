@@ -1,0 +1,32 @@
+"""Distributed cooperative DMPs: each robot's controller in its own process, neighbours over Zenoh.
+
+The paper (Section I) calls its architecture distributed: no central coordinator, each
+manipulator's local controller talks only to its neighbours. Here each agent is one process
+running a :class:`coopdmp.LocalAgent` (its share of eqs 15-17, computed in Rust) in a fixed-rate
+loop, publishing its timestamped state and subscribing to its neighbours' (:mod:`.wire` gives the
+message layout). One JSON file (:mod:`.config`) describes the whole team and is shared by every
+agent; ``coopdmp agent --id I --config team.json`` starts one. :func:`collect` merges the agents'
+records into the ``(T, N, n)`` arrays of a team rollout.
+
+Zenoh comes with the ``distributed`` extra (``pip install 'coopdmp[distributed]'``); only
+:func:`run_agent` needs it, the configuration and the records do not.
+"""
+
+from coopdmp.distributed.collect import DistributedRollout, collect, load_record
+from coopdmp.distributed.config import AgentConfig, Inject, TeamConfig, load, parse
+from coopdmp.distributed.runner import AgentRecord, AgentRunner, StartTimeout, run_agent
+
+__all__ = [
+    "AgentConfig",
+    "AgentRecord",
+    "AgentRunner",
+    "DistributedRollout",
+    "Inject",
+    "StartTimeout",
+    "TeamConfig",
+    "collect",
+    "load",
+    "load_record",
+    "parse",
+    "run_agent",
+]

@@ -1,0 +1,464 @@
+"""One agent's control loop: fixed rate, Zenoh state exchange with its neighbours, staleness
+handling, events and records.
+
+The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)::
+
+    wait:  publish own state (WAITING) until every neighbour has been heard from and is READY
+           (or running), then start; optionally not before a common wall-clock time --start-at
+    run:   for k = 0, 1, ...: sleep until t0 + k dt (monotonic clock, absolute deadlines, so
+           jitter does not accumulate into drift)
+             1. take each neighbour's newest state; its age = now - its send time
+             2. a neighbour older than staleness_limit (or never heard) -> hold (event "hold");
+                all fresh again -> resume (event "resume"); a FINISHED neighbour never goes stale
+             3. record the state, step the LocalAgent with the neighbours' positions
+             4. publish the new state
+    end:   publish FINISHED three times, write the record, close the session
+
+Safety: a neighbour that stops publishing (crashed, killed, cut off) is used at its last position
+for at most ``staleness_limit`` s; then every agent that depends on it holds, at rest, until fresh
+data returns. An agent therefore never moves on data older than the limit plus one period.
+
+Events go to stderr as JSON lines, to ``<key_prefix>/agent/<id>/event``, and into the record.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import signal
+import sys
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, TextIO
+
+import numpy as np
+
+from coopdmp.distributed import wire
+from coopdmp.distributed.config import TeamConfig
+
+EXTRA_HINT = (
+    "coopdmp agent needs the Zenoh bindings of the 'distributed' extra: "
+    "pip install 'coopdmp[distributed]' (PyPI package eclipse-zenoh >= 1.0)"
+)
+
+#: Exit status of an agent that gave up waiting for its neighbours.
+EXIT_START_TIMEOUT = 3
+#: Lateness (s, in periods of the loop) after which the schedule is re-anchored instead of caught up.
+REANCHOR_PERIODS = 50
+
+
+class StartTimeout(RuntimeError):
+    """Not every neighbour was heard from within ``start_timeout``."""
+
+
+def import_zenoh():
+    """Imports :mod:`zenoh` or raises :class:`ImportError` naming the extra to install."""
+    try:
+        import zenoh
+    except ImportError as err:
+        raise ImportError(EXTRA_HINT) from err
+    return zenoh
+
+
+@dataclass
+class _Mailbox:
+    """The newest state of one neighbour, written by Zenoh's thread, read by the loop."""
+
+    latest: wire.State | None = None
+    pending: deque = field(default_factory=deque)  # (visible_at_monotonic, State) under injected delay
+    received: int = 0
+    dropped: int = 0
+
+
+class _Recorder:
+    """Preallocated arrays, one row per step: no allocation in the loop while within capacity."""
+
+    def __init__(self, rows: int, n: int, deg: int):
+        self.rows = 0
+        self.cap = max(rows, 1)
+        self.n, self.deg = n, deg
+        self._alloc(self.cap)
+
+    def _alloc(self, cap: int) -> None:
+        n, deg = self.n, self.deg
+
+        def grow(name: str, shape: tuple, fill: float = np.nan, dtype=float):
+            new = np.full(shape, fill, dtype=dtype)
+            old = getattr(self, name, None)
+            if old is not None:
+                new[: self.rows] = old[: self.rows]
+            setattr(self, name, new)
+
+        grow("t", (cap,))
+        grow("wall", (cap,))
+        grow("lateness", (cap,))
+        grow("x", (cap, n))
+        grow("v", (cap, n))
+        grow("phase", (cap, n))
+        grow("coupling", (cap, n))
+        grow("ages", (cap, deg))
+        grow("seq", (cap, deg), -1, np.int64)
+        grow("held", (cap,), False, bool)
+        self.cap = cap
+
+    def row(self) -> int:
+        if self.rows == self.cap:
+            self._alloc(2 * self.cap)
+        self.rows += 1
+        return self.rows - 1
+
+
+@dataclass
+class AgentRecord:
+    """What one agent run produced (see :meth:`save` for the file layout)."""
+
+    meta: dict
+    arrays: dict
+    events: list
+
+    def save(self, path: str | Path) -> None:
+        """Writes the record as ``.npz``: arrays ``t`` (T,) agent time (s), ``wall`` (T,) Unix
+        time of each tick (s), ``x``, ``v``, ``phase``, ``coupling`` (T, n), ``held`` (T,),
+        ``ages`` (T, deg) age (s) of each neighbour's state used by the step (inf: never heard),
+        ``seq`` (T, deg) its sequence number, ``lateness`` (T,) tick start minus its deadline (s),
+        ``neighbours`` (deg,), ``rx_neighbour``, ``rx_seq``, ``rx_latency`` (s, arrival minus send
+        time of every message received); strings ``meta`` and ``events`` (JSON). Row ``k`` is the
+        state at the start of step ``k`` and the coupling that step used: the same instant as
+        row ``k`` of a single-process team rollout."""
+        np.savez(
+            path,
+            meta=np.array(json.dumps(self.meta)),
+            events=np.array(json.dumps(self.events)),
+            **self.arrays,
+        )
+
+
+class AgentRunner:
+    """Runs agent ``agent_id`` of ``config`` in this process.
+
+    Parameters
+    ----------
+    config : TeamConfig
+        The team file, shared by all agents.
+    agent_id : int
+        Which agent this process is.
+    duration : float, optional
+        Seconds of movement (default: the file's ``duration``).
+    start_at : float, optional
+        Unix time (s) not to start before, to align agents that share a clock.
+    measure : callable, optional
+        Returns this robot's measured position (n,); the coupling then uses measured positions
+        (the team's measured mode) and they are what the agent publishes.
+    log : file, optional
+        Where events go as JSON lines (default stderr; None for silence).
+    """
+
+    def __init__(
+        self,
+        config: TeamConfig,
+        agent_id: int,
+        *,
+        duration: float | None = None,
+        start_at: float | None = None,
+        measure: Callable[[], np.ndarray] | None = None,
+        log: TextIO | None = sys.stderr,
+    ):
+        self.config = config
+        self.id = agent_id
+        self.me = config.agent(agent_id)
+        self.agent = config.local_agent(agent_id)
+        self.neighbours = list(self.agent.neighbours)
+        self.slot = {j: s for s, j in enumerate(self.neighbours)}
+        self.duration = config.duration if duration is None else float(duration)
+        self.start_at = start_at
+        self.measure = measure
+        self.log = log
+        self.dt = config.dt
+        self.limit = config.staleness_limit
+        self.events: list[dict] = []
+        self._lock = threading.Lock()
+        self._boxes = [_Mailbox() for _ in self.neighbours]
+        self._rng = random.Random(self.me.inject.seed * 1_000_003 + agent_id)
+        self._stop = threading.Event()
+        steps = int(round(self.duration / self.dt))
+        self.steps = steps
+        self._rx = []  # (neighbour, seq, latency s)
+        self._rec = _Recorder(steps, config.n_dims, len(self.neighbours))
+        self._event_pub = None
+        self.start_wall = float("nan")
+
+    # -- messages --------------------------------------------------------------------------------
+
+    def _on_sample(self, sample) -> None:
+        arrival_ns = time.time_ns()
+        try:
+            state = wire.unpack(bytes(sample.payload.to_bytes()))
+        except ValueError:
+            return
+        s = self.slot.get(state.agent)
+        if s is None:
+            return
+        inj = self.me.inject
+        with self._lock:
+            box = self._boxes[s]
+            box.received += 1
+            if inj.drop > 0.0 and self._rng.random() < inj.drop:
+                box.dropped += 1
+                return
+            self._rx.append((state.agent, state.seq, (arrival_ns - state.t_send_ns) * 1e-9))
+            if inj.delay > 0.0:
+                box.pending.append((time.monotonic() + inj.delay, state))
+            elif box.latest is None or state.seq >= box.latest.seq or state.flags & wire.WAITING:
+                box.latest = state
+
+    def _snapshot(self) -> list[wire.State | None]:
+        """Each neighbour's newest visible state."""
+        now = time.monotonic()
+        out = []
+        with self._lock:
+            for box in self._boxes:
+                while box.pending and box.pending[0][0] <= now:
+                    state = box.pending.popleft()[1]
+                    if box.latest is None or state.seq >= box.latest.seq:
+                        box.latest = state
+                out.append(box.latest)
+        return out
+
+    def _event(self, kind: str, **info) -> None:
+        ev = {"event": kind, "agent": self.id, "t": round(self.agent.time, 6), "wall": time.time(), **info}
+        self.events.append(ev)
+        line = json.dumps(ev)
+        if self.log is not None:
+            print(line, file=self.log, flush=True)
+        if self._event_pub is not None:
+            try:
+                self._event_pub.put(line)
+            except Exception:  # a failing event channel must not stop the controller
+                pass
+
+    # -- the run ---------------------------------------------------------------------------------
+
+    def stop(self) -> None:
+        """Asks the loop to finish at the next period (thread- and signal-safe)."""
+        self._stop.set()
+
+    def run(self) -> AgentRecord:
+        """Opens the Zenoh session, waits for the neighbours, runs the loop, returns the record.
+
+        Raises
+        ------
+        ImportError
+            Without the ``distributed`` extra.
+        StartTimeout
+            If a neighbour was not heard from within the configured ``start_timeout``.
+        """
+        zenoh = import_zenoh()
+        cfg = self.config
+        session = zenoh.open(zenoh.Config.from_json5(json.dumps(cfg.zenoh_json(self.id))))
+        prefix = cfg.key_prefix
+        try:
+            pub = session.declare_publisher(
+                f"{prefix}/agent/{self.id}/state",
+                express=True,
+                congestion_control=zenoh.CongestionControl.DROP,
+            )
+            self._event_pub = session.declare_publisher(f"{prefix}/agent/{self.id}/event")
+            subs = [
+                session.declare_subscriber(f"{prefix}/agent/{j}/state", self._on_sample)
+                for j in self.neighbours
+            ]
+            try:
+                self._wait_for_neighbours(pub)
+                self._loop(pub)
+                self._finish(pub)
+            finally:
+                for s in subs:
+                    s.undeclare()
+                pub.undeclare()
+                self._event_pub.undeclare()
+                self._event_pub = None
+        finally:
+            session.close()
+        return self.record()
+
+    def _publish(self, pub, flags: int) -> None:
+        a = self.agent
+        pos = self.measure() if self.measure is not None else a.position
+        pub.put(wire.pack(self.id, flags | (wire.HELD if a.held else 0), a.steps, time.time_ns(), a.time,
+                          pos, a.velocity))
+
+    def _wait_for_neighbours(self, pub) -> None:
+        deadline = time.monotonic() + self.config.start_timeout
+        next_t = time.monotonic()
+        while True:
+            states = self._snapshot()
+            now_ns = time.time_ns()
+            heard = [s is not None and (now_ns - s.t_send_ns) * 1e-9 <= self.limit for s in states]
+            ready = all(heard)
+            others_ready = all(s is not None and (s.flags & wire.READY or not s.flags & wire.WAITING)
+                               for s in states)
+            self._publish(pub, wire.WAITING | (wire.READY if ready else 0))
+            if ready and others_ready and (self.start_at is None or time.time() >= self.start_at):
+                break
+            if self._stop.is_set():
+                break
+            if time.monotonic() > deadline:
+                missing = [j for j, h in zip(self.neighbours, heard) if not h]
+                self._event("start_timeout", missing=missing)
+                raise StartTimeout(
+                    f"agent {self.id}: neighbours {missing} not heard from within "
+                    f"{self.config.start_timeout} s (endpoints: "
+                    f"{[self.config.agents[j].endpoint for j in missing]})"
+                )
+            next_t += self.dt
+            pause = next_t - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
+            else:
+                next_t = time.monotonic()
+        self.start_wall = time.time()
+        self._event("start", neighbours=self.neighbours)
+
+    def _loop(self, pub) -> None:
+        a, rec, dt, limit = self.agent, self._rec, self.dt, self.limit
+        deg, n = len(self.neighbours), self.config.n_dims
+        nb = np.zeros((deg, n))
+        ages = np.zeros(deg)
+        stale_since: list[int] = []
+        t0 = time.monotonic()
+        for k in range(self.steps):
+            deadline = t0 + k * dt
+            pause = deadline - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
+            woke = time.monotonic()
+            late = woke - deadline
+            if late > REANCHOR_PERIODS * dt:
+                self._event("overrun", late=round(late, 6))
+                t0 += late
+            if self._stop.is_set():
+                self._event("stopped")
+                break
+            states = self._snapshot()
+            now_ns = time.time_ns()
+            stale = []
+            for s, st in enumerate(states):
+                if st is None:
+                    ages[s] = np.inf
+                    stale.append(s)
+                    continue
+                ages[s] = (now_ns - st.t_send_ns) * 1e-9
+                nb[s] = st.position
+                if ages[s] > limit and not st.flags & wire.FINISHED:
+                    stale.append(s)
+            if stale and not a.held:
+                a.hold()
+                stale_since = stale
+                self._event(
+                    "hold",
+                    stale=[{"neighbour": self.neighbours[s], "age": round(float(ages[s]), 6)} for s in stale],
+                )
+            elif not stale and a.held:
+                a.resume()
+                self._event("resume", after=[self.neighbours[s] for s in stale_since])
+            r = rec.row()
+            rec.t[r] = a.time
+            rec.wall[r] = now_ns * 1e-9
+            rec.lateness[r] = late
+            rec.x[r] = a.position
+            rec.v[r] = a.velocity
+            rec.phase[r] = a.phase
+            rec.held[r] = a.held
+            rec.ages[r] = ages
+            for s, st in enumerate(states):
+                rec.seq[r, s] = -1 if st is None else st.seq
+            measured = self.measure() if self.measure is not None else None
+            a.step(dt, nb, measured)
+            rec.coupling[r] = a.coupling
+            self._publish(pub, 0)
+
+    def _finish(self, pub) -> None:
+        for _ in range(3):
+            self._publish(pub, wire.FINISHED)
+            time.sleep(self.dt)
+        with self._lock:
+            counts = [(b.received, b.dropped) for b in self._boxes]
+        self._event(
+            "finished",
+            steps=self.agent.steps,
+            held_steps=self.agent.held_steps,
+            received=[c[0] for c in counts],
+            dropped=[c[1] for c in counts],
+        )
+
+    def record(self) -> AgentRecord:
+        """The record of the run so far."""
+        rec, r = self._rec, self._rec.rows
+        with self._lock:
+            rx = list(self._rx)
+        arrays = {
+            "t": rec.t[:r],
+            "wall": rec.wall[:r],
+            "lateness": rec.lateness[:r],
+            "x": rec.x[:r],
+            "v": rec.v[:r],
+            "phase": rec.phase[:r],
+            "coupling": rec.coupling[:r],
+            "held": rec.held[:r],
+            "ages": rec.ages[:r],
+            "seq": rec.seq[:r],
+            "neighbours": np.asarray(self.neighbours, dtype=np.int64),
+            "rx_neighbour": np.asarray([m[0] for m in rx], dtype=np.int64),
+            "rx_seq": np.asarray([m[1] for m in rx], dtype=np.int64),
+            "rx_latency": np.asarray([m[2] for m in rx], dtype=float),
+        }
+        meta = {
+            "format": "coopdmp-agent-record/1",
+            "agent": self.id,
+            "n_agents": self.config.n_agents,
+            "n_dims": self.config.n_dims,
+            "kind": self.config.kind,
+            "dt": self.dt,
+            "staleness_limit": self.limit,
+            "start_wall": self.start_wall,
+            "config": self.config.source,
+            "inject": {"delay": self.me.inject.delay, "drop": self.me.inject.drop, "seed": self.me.inject.seed},
+        }
+        return AgentRecord(meta, arrays, list(self.events))
+
+
+def run_agent(
+    config: TeamConfig,
+    agent_id: int,
+    *,
+    duration: float | None = None,
+    record: str | Path | None = None,
+    start_at: float | None = None,
+    measure: Callable[[], np.ndarray] | None = None,
+    log: TextIO | None = sys.stderr,
+) -> AgentRecord:
+    """Runs one agent to the end and optionally writes its record (``.npz``).
+
+    SIGTERM and SIGINT (in the main thread) end the loop at the next period; the record is still
+    written. See :class:`AgentRunner` for the parameters.
+
+    Returns
+    -------
+    AgentRecord
+    """
+    runner = AgentRunner(config, agent_id, duration=duration, start_at=start_at, measure=measure, log=log)
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            previous[sig] = signal.signal(sig, lambda *_: runner.stop())
+    try:
+        result = runner.run()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if record is not None:
+        result.save(record)
+    return result

@@ -1,0 +1,104 @@
+"""The state message an agent publishes every control period, and its binary layout.
+
+One message per period on the key ``<key_prefix>/agent/<id>/state``, little-endian, packed with
+:mod:`struct`, ``32 + 16 n`` bytes for ``n`` DoFs (64 bytes in the plane)::
+
+    offset  size  type     field
+    0       2     bytes    magic b"CD"
+    2       1     u8       version (1)
+    3       1     u8       flags: 1 HELD, 2 FINISHED, 4 WAITING (not started yet), 8 READY
+                           (heard from every neighbour)
+    4       2     u16      agent id
+    6       2     u16      n, the DoFs
+    8       8     u64      sequence number: the steps taken so far (0 while waiting)
+    16      8     i64      send time, ns since the Unix epoch (CLOCK_REALTIME of the sender)
+    24      8     f64      the agent's DMP time (s)
+    32      8 n   f64[n]   position (m): the DMP state, or the measured position in the measured mode
+    32+8n   8 n   f64[n]   commanded velocity (m/s)
+
+The age of a message is the receiver's wall clock minus the send time: exact between processes
+of one machine, and as good as the clock synchronisation (PTP, NTP) between machines.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+MAGIC = b"CD"
+VERSION = 1
+
+HELD = 1
+FINISHED = 2
+WAITING = 4
+READY = 8
+
+_HEADER = struct.Struct("<2sBBHHQqd")
+HEADER_SIZE = _HEADER.size  # 32
+
+
+@lru_cache(maxsize=8)
+def _layout(n: int) -> struct.Struct:
+    return struct.Struct(f"<2sBBHHQqd{2 * n}d")
+
+
+@dataclass(frozen=True)
+class State:
+    """A decoded state message (see the module docstring for the fields)."""
+
+    agent: int
+    flags: int
+    seq: int
+    t_send_ns: int
+    t_agent: float
+    position: np.ndarray
+    velocity: np.ndarray
+
+
+def pack(agent: int, flags: int, seq: int, t_send_ns: int, t_agent: float, position, velocity) -> bytes:
+    """Encodes one state message.
+
+    Parameters
+    ----------
+    agent : int
+        Sender id.
+    flags : int
+        Bitwise OR of :data:`HELD`, :data:`FINISHED`, :data:`WAITING`, :data:`READY`.
+    seq : int
+        Steps taken so far.
+    t_send_ns : int
+        Send time, ns since the Unix epoch (``time.time_ns()``).
+    t_agent : float
+        The sender's DMP time (s).
+    position, velocity : sequence of float
+        ``n`` values each (m, m/s).
+
+    Returns
+    -------
+    bytes
+        ``32 + 16 n`` bytes.
+    """
+    n = len(position)
+    return _layout(n).pack(MAGIC, VERSION, flags, agent, n, seq, t_send_ns, t_agent, *position, *velocity)
+
+
+def unpack(buf: bytes) -> State:
+    """Decodes one state message.
+
+    Raises
+    ------
+    ValueError
+        If ``buf`` is not a version-1 coopdmp state message.
+    """
+    if len(buf) < HEADER_SIZE:
+        raise ValueError(f"state message: expected at least {HEADER_SIZE} bytes, got {len(buf)}")
+    magic, version, flags, agent, n, seq, t_ns, t_agent = _HEADER.unpack_from(buf)
+    if magic != MAGIC or version != VERSION:
+        raise ValueError(f"state message: expected magic b'CD' version 1, got {magic!r} version {version}")
+    if len(buf) != HEADER_SIZE + 16 * n:
+        raise ValueError(f"state message: expected {HEADER_SIZE + 16 * n} bytes for n = {n}, got {len(buf)}")
+    values = np.frombuffer(buf, dtype="<f8", count=2 * n, offset=HEADER_SIZE)
+    return State(agent, flags, seq, t_ns, t_agent, values[:n].copy(), values[n:].copy())

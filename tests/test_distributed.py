@@ -1,0 +1,263 @@
+"""Distributed agents: three `coopdmp agent` processes on loopback Zenoh against the single-process
+team, a killed agent, and injected delay and loss.
+
+Every process and Zenoh session starts and stops inside a test; every wait has a timeout and a
+`finally` kills whatever is left, so a failure cannot hang CI. The whole file takes about 15 s.
+
+The bound for "matches the team": agent i at step k uses its neighbours' newest states, which are
+``lag = k - seq`` steps old (message delay plus start skew, both in the records). An agent then
+follows where its neighbours were ``lag`` ago, so its desired position differs from the team's by
+at most about ``v_max * max_lag * dt`` (v_max: the team's peak speed), which the tests check; in
+lockstep (lag 0) the two are bit for bit equal (tests/agent.rs).
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("zenoh")
+
+from coopdmp import ConfigError  # noqa: E402
+from coopdmp.distributed import collect, load, load_record, parse, wire  # noqa: E402
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "distributed_team.json"
+DURATION = 2.0
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def team_file(tmp_path: Path, tag: str, **changes) -> Path:
+    """The example team on fresh loopback ports, with top-level `changes` and per-agent
+    `inject` given as {id: {...}}."""
+    cfg = json.loads(EXAMPLE.read_text())
+    cfg["duration"] = DURATION
+    cfg["zenoh"] = {"key_prefix": f"coopdmp/test/{tag}"}
+    inject = changes.pop("inject", {})
+    cfg.update(changes)
+    for a in cfg["agents"]:
+        a["endpoint"] = f"tcp/127.0.0.1:{free_port()}"
+        if a["id"] in inject:
+            a["inject"] = inject[a["id"]]
+    path = tmp_path / f"{tag}.json"
+    path.write_text(json.dumps(cfg))
+    return path
+
+
+class Agents:
+    """Three agent processes; always reaped."""
+
+    def __init__(self, tmp_path: Path, config: Path, tag: str, start_at: float | None = None):
+        self.records = [tmp_path / f"{tag}{i}.npz" for i in range(3)]
+        self.logs = [tmp_path / f"{tag}{i}.log" for i in range(3)]
+        self.procs = []
+        for i in range(3):
+            cmd = [sys.executable, "-m", "coopdmp", "agent", "--id", str(i), "--config", str(config),
+                   "--record", str(self.records[i])]
+            if start_at is not None:
+                cmd += ["--start-at", repr(start_at)]
+            with open(self.logs[i], "w") as log:
+                self.procs.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
+
+    def wait(self, timeout: float) -> list[int]:
+        end = time.monotonic() + timeout
+        return [p.wait(timeout=max(0.1, end - time.monotonic())) for p in self.procs]
+
+    def kill_all(self) -> None:
+        for p in self.procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait(timeout=5)
+
+    def log(self, i: int) -> str:
+        return self.logs[i].read_text()
+
+
+@pytest.fixture
+def agents():
+    started: list[Agents] = []
+
+    def start(*args, **kwargs) -> Agents:
+        a = Agents(*args, **kwargs)
+        started.append(a)
+        return a
+
+    yield start
+    for a in started:
+        a.kill_all()
+
+
+def max_lag_steps(records) -> int:
+    worst = 0
+    for path in records:
+        r = load_record(path)
+        k = np.arange(len(r["t"]))[:, None]
+        worst = max(worst, int(np.abs(k - r["seq"]).max()))
+    return worst
+
+
+def team_rollout(config, rows: int):
+    return config.team().rollout(dt=config.dt, n_steps=rows - 1)
+
+
+def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_path, agents):
+    path = team_file(tmp_path, "move")
+    run = agents(tmp_path, path, "move", start_at=time.time() + 1.0)
+    assert run.wait(timeout=DURATION + 15) == [0, 0, 0], [run.log(i) for i in range(3)]
+    config = load(path)
+    r = collect(run.records)
+    assert r.x.shape == (int(DURATION * 1000), 3, 2)
+    assert not r.held.any(), r.events
+    goals = np.array([a.goal for a in config.agents])
+    np.testing.assert_allclose(r.x[-1], goals, atol=1e-3)
+    team = team_rollout(config, len(r))
+    v_max = np.linalg.norm(team.v, axis=2).max()
+    lag = max_lag_steps(run.records) * config.dt
+    dx = np.abs(r.x - team.x).max()
+    assert dx <= v_max * lag + 1e-4, f"|x - x_team| = {dx} > v_max {v_max} * lag {lag}"
+    # The record has the team rollout's layout, coupling included.
+    assert r.coupling.shape == team.coupling[: len(r)].shape
+    assert np.abs(r.coupling - team.coupling[: len(r)]).max() < 0.05
+    ages = r.ages[np.isfinite(r.ages)]
+    assert ages.max() < config.staleness_limit
+
+
+def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp_path, agents):
+    limit = 0.025
+    path = team_file(tmp_path, "kill", staleness_limit=limit)
+    start_at = time.time() + 1.0
+    run = agents(tmp_path, path, "kill", start_at=start_at)
+    # Mid-movement: 0.3 s in, the agents move at about 1 m/s.
+    time.sleep(max(0.0, start_at + 0.3 - time.time()))
+    run.procs[2].send_signal(signal.SIGKILL)
+    t_kill = time.time()
+    rcs = run.wait(timeout=DURATION + 15)
+    assert rcs[:2] == [0, 0] and rcs[2] == -signal.SIGKILL, [run.log(i) for i in range(3)]
+    config = load(path)
+    v_max = np.linalg.norm(team_rollout(config, int(DURATION * 1000)).v, axis=2).max()
+    margin = 0.015  # scheduling of the loop on a loaded 2-core machine
+    for i in (0, 1):
+        rec = load_record(run.records[i])
+        holds = [e for e in rec["events"] if e["event"] == "hold"]
+        assert holds and holds[-1]["stale"][0]["neighbour"] == 2, rec["events"]
+        t_hold = holds[-1]["wall"]
+        assert t_hold - t_kill <= limit + margin, f"agent {i} held {t_hold - t_kill} s after the kill"
+        k_kill = int(np.searchsorted(rec["wall"], t_kill))
+        k_hold = int(np.searchsorted(rec["wall"], t_hold))
+        x = rec["x"]
+        moved = np.linalg.norm(x[k_kill:] - x[k_kill], axis=1).max()
+        # The stated distance: at most the team's peak speed for the staleness limit plus margin.
+        assert moved <= v_max * (limit + margin), f"agent {i} moved {moved} m after the kill"
+        # Held means held: not a single bit of motion until the end.
+        assert rec["held"][k_hold + 1 :].all()
+        assert np.array_equal(x[k_hold + 1 :], np.broadcast_to(x[k_hold + 1], x[k_hold + 1 :].shape))
+
+
+def test_injected_delay_and_loss_slow_the_agents_down_but_they_still_arrive(tmp_path, agents):
+    # 10 ms of added delay and 30 % of the messages lost, on every link; started without a common
+    # clock (each agent starts when its neighbours are ready).
+    inject = {i: {"delay": 0.010, "drop": 0.3, "seed": i} for i in range(3)}
+    path = team_file(tmp_path, "lossy", inject=inject)
+    run = agents(tmp_path, path, "lossy")
+    assert run.wait(timeout=DURATION + 15) == [0, 0, 0], [run.log(i) for i in range(3)]
+    config = load(path)
+    r = collect(run.records)
+    assert not r.held.any(), r.events
+    ages = r.ages[np.isfinite(r.ages)]
+    assert ages.min() >= 0.010 and ages.max() < config.staleness_limit
+    goals = np.array([a.goal for a in config.agents])
+    np.testing.assert_allclose(r.x[-1], goals, atol=1e-3)
+    team = team_rollout(config, len(r))
+    v_max = np.linalg.norm(team.v, axis=2).max()
+    lag = max_lag_steps(run.records) * config.dt
+    dx = np.abs(r.x - team.x).max()
+    assert dx <= v_max * lag + 1e-4, f"|x - x_team| = {dx} > v_max {v_max} * lag {lag}"
+    finished = [e for e in r.events if e["event"] == "finished"]
+    assert all(sum(e["dropped"]) > 0 for e in finished)
+
+
+def test_a_delay_beyond_the_staleness_limit_means_nobody_starts(tmp_path, agents):
+    # Agent 0 sees everything 0.2 s late with a 50 ms limit: it never trusts its neighbours, so it
+    # never reports READY, and nobody starts; all give up after start_timeout, nobody has moved.
+    path = team_file(tmp_path, "late", inject={0: {"delay": 0.2}}, start_timeout=1.5)
+    run = agents(tmp_path, path, "late")
+    assert run.wait(timeout=15) == [3, 3, 3]
+    for i in range(3):
+        assert '"event": "start_timeout"' in run.log(i)
+    assert not any(p.exists() for p in run.records)
+
+
+def test_the_state_message_round_trips_and_has_the_documented_size():
+    buf = wire.pack(2, wire.HELD | wire.READY, 1234, 1_700_000_000_123_456_789, 1.234, [0.5, -1.0], [0.1, 0.2])
+    assert len(buf) == 32 + 16 * 2
+    s = wire.unpack(buf)
+    assert (s.agent, s.flags, s.seq, s.t_send_ns, s.t_agent) == (2, 9, 1234, 1_700_000_000_123_456_789, 1.234)
+    np.testing.assert_array_equal(s.position, [0.5, -1.0])
+    np.testing.assert_array_equal(s.velocity, [0.1, 0.2])
+    with pytest.raises(ValueError, match="expected magic"):
+        wire.unpack(b"XX" + buf[2:])
+    with pytest.raises(ValueError, match="expected 64 bytes"):
+        wire.unpack(buf[:-8])
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda c: c.update(n_dims=4), "n_dims: expected 1, 2 or 3, got 4"),
+        (lambda c: c["agents"][1].update(goal=[1.0]), "agents[1].goal: expected a list of 2 finite numbers, got [1.0]"),
+        (lambda c: c.update(staleness_limit=-1), "staleness_limit: expected a number > 0.0, got -1"),
+        (lambda c: c["agents"][2].update(id=0), "agents[2].id: expected a unique id (agent 0 is listed twice), got 0"),
+        (lambda c: c.update(edges=[[0, 5]]), "edges[0]: expected agent ids in 0..2, got [0, 5]"),
+        (lambda c: c["agents"][0].update(inject={"drop": 1.0}), "agents[0].inject.drop: expected a probability in [0, 1), got 1.0"),
+        (lambda c: c.update(kind="wavy"), "kind: expected 'discrete' or 'periodic', got 'wavy'"),
+        (lambda c: c["dmp"].update(tau=0), "dmp.tau: expected a number > 0.0, got 0"),
+        (lambda c: c.update(rate=1000), "rate: expected one of the keys"),
+    ],
+)
+def test_config_errors_name_the_field(change, message):
+    cfg = json.loads(EXAMPLE.read_text())
+    change(cfg)
+    with pytest.raises(ConfigError) as err:
+        parse(cfg)
+    assert str(err.value).startswith(message)
+
+
+def test_the_example_config_builds_the_same_team_as_its_agents():
+    config = load(EXAMPLE)
+    assert (config.n_agents, config.n_dims, config.dt) == (3, 2, 0.001)
+    team = config.team()
+    agents = [config.local_agent(i) for i in range(3)]
+    for _ in range(500):
+        x = np.array([a.position for a in agents])
+        for a in agents:
+            a.step(config.dt, x[a.neighbours])
+        team.step(config.dt)
+    np.testing.assert_array_equal(np.array([a.position for a in agents]), team.positions)
+
+
+def test_agent_cli_fails_clearly_without_zenoh_and_with_a_bad_config(tmp_path):
+    # `sys.modules['zenoh'] = None` makes `import zenoh` fail as if the extra were not installed.
+    code = (
+        "import sys; sys.modules['zenoh'] = None; from coopdmp.cli import main; "
+        f"sys.exit(main(['agent', '--id', '0', '--config', {str(EXAMPLE)!r}]))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 2
+    assert "coopdmp[distributed]" in out.stderr and "eclipse-zenoh" in out.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"format": "coopdmp-team/1", "n_dims": 2, "agents": []}))
+    out = subprocess.run([sys.executable, "-m", "coopdmp", "agent", "--id", "0", "--config", str(bad)],
+                         capture_output=True, text=True, timeout=30)
+    assert out.returncode == 2 and "agents: expected a non-empty list" in out.stderr
