@@ -95,6 +95,7 @@ class _Recorder:
         grow("t", (cap,))
         grow("wall", (cap,))
         grow("lateness", (cap,))
+        grow("busy", (cap,))
         grow("x", (cap, n))
         grow("v", (cap, n))
         grow("phase", (cap, n))
@@ -124,6 +125,7 @@ class AgentRecord:
         time of each tick (s), ``x``, ``v``, ``phase``, ``coupling`` (T, n), ``held`` (T,),
         ``ages`` (T, deg) age (s) of each neighbour's state used by the step (inf: never heard),
         ``seq`` (T, deg) its sequence number, ``lateness`` (T,) tick start minus its deadline (s),
+        ``busy`` (T,) time from the tick's start to the end of its publish (s),
         ``neighbours`` (deg,), ``rx_neighbour``, ``rx_seq``, ``rx_latency`` (s, arrival minus send
         time of every message received); strings ``meta`` and ``events`` (JSON). Row ``k`` is the
         state at the start of step ``k`` and the coupling that step used: the same instant as
@@ -185,7 +187,8 @@ class AgentRunner:
         self._stop = threading.Event()
         steps = int(round(self.duration / self.dt))
         self.steps = steps
-        self._rx = []  # (neighbour, seq, latency s)
+        self._rx = []  # (neighbour, seq, latency s), bounded so that long runs keep a sample
+        self._rx_cap = 2 * (steps + 1000) * max(len(self.neighbours), 1)
         self._rec = _Recorder(steps, config.n_dims, len(self.neighbours))
         self._event_pub = None
         self.start_wall = float("nan")
@@ -208,7 +211,8 @@ class AgentRunner:
             if inj.drop > 0.0 and self._rng.random() < inj.drop:
                 box.dropped += 1
                 return
-            self._rx.append((state.agent, state.seq, (arrival_ns - state.t_send_ns) * 1e-9))
+            if len(self._rx) < self._rx_cap:
+                self._rx.append((state.agent, state.seq, (arrival_ns - state.t_send_ns) * 1e-9))
             if inj.delay > 0.0:
                 box.pending.append((time.monotonic() + inj.delay, state))
             elif box.latest is None or state.seq >= box.latest.seq or state.flags & wire.WAITING:
@@ -379,6 +383,7 @@ class AgentRunner:
             a.step(dt, nb, measured)
             rec.coupling[r] = a.coupling
             self._publish(pub, 0)
+            rec.busy[r] = time.monotonic() - woke
 
     def _finish(self, pub) -> None:
         for _ in range(3):
@@ -403,6 +408,7 @@ class AgentRunner:
             "t": rec.t[:r],
             "wall": rec.wall[:r],
             "lateness": rec.lateness[:r],
+            "busy": rec.busy[:r],
             "x": rec.x[:r],
             "v": rec.v[:r],
             "phase": rec.phase[:r],
