@@ -60,11 +60,14 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def run(duration: float, rate: float, workdir: Path) -> dict:
+def run(duration: float, rate: float, workdir: Path, *, inject: dict | None = None, limit: float = 0.5,
+        kill: tuple[int, float] | None = None) -> dict:
     cfg = json.loads(EXAMPLE.read_text())
-    cfg.update(duration=duration, rate_hz=rate, staleness_limit=0.5, zenoh={"key_prefix": "coopdmp/bench"})
+    cfg.update(duration=duration, rate_hz=rate, staleness_limit=limit, zenoh={"key_prefix": "coopdmp/bench"})
     for a in cfg["agents"]:
         a["endpoint"] = f"tcp/127.0.0.1:{free_port()}"
+        if inject:
+            a["inject"] = dict(inject, seed=a["id"])
     path = workdir / "team.json"
     path.write_text(json.dumps(cfg))
     records = [workdir / f"agent{i}.npz" for i in range(3)]
@@ -77,17 +80,25 @@ def run(duration: float, rate: float, workdir: Path) -> dict:
         )
         for i in range(3)
     ]
+    t_kill = None
     try:
+        if kill is not None:
+            time.sleep(max(0.0, start_at + kill[1] - time.time()))
+            procs[kill[0]].kill()
+            t_kill = time.time()
         rcs = [p.wait(timeout=duration + 30) for p in procs]
     finally:
         for p in procs:
             if p.poll() is None:
                 p.kill()
-    if rcs != [0, 0, 0]:
+    alive = [i for i in range(3) if kill is None or i != kill[0]]
+    if [rcs[i] for i in alive] != [0] * len(alive):
         raise SystemExit(f"agents exited with {rcs}")
     load_after = os.getloadavg()
     config = load(path)
-    r = collect(records)
+    r = collect([records[i] for i in alive], pad=True)
+    if kill is not None:
+        return kill_summary(r, config, t_kill, kill[0])
     dt = config.dt
     lat = np.concatenate(r.rx_latency)
     ages = r.ages[np.isfinite(r.ages)]
@@ -106,6 +117,7 @@ def run(duration: float, rate: float, workdir: Path) -> dict:
         "ticks": int(r.lateness.size),
         "start_skew_ms": float(skew[0] * 1e3),
         "max_dx_vs_team_mm": float(np.abs(r.x - team.x).max() * 1e3),
+        "goal_error_mm": float(np.abs(r.x[-1] - np.array([a.goal for a in config.agents])).max() * 1e3),
         "holds": sum(1 for e in r.events if e["event"] == "hold"),
         "loadavg_before": load_before,
         "loadavg_after": load_after,
@@ -123,6 +135,41 @@ def step_cost(config_path: Path, steps: int = 20000) -> float:
     return (time.perf_counter() - t0) / steps * 1e6
 
 
+def kill_summary(r, config, t_kill: float, victim: int) -> dict:
+    """How the survivors reacted to the kill of ``victim`` at Unix time ``t_kill``."""
+    out = {}
+    for i in range(config.n_agents):
+        if i == victim:
+            continue
+        holds = [e for e in r.events if e["event"] == "hold" and e["agent"] == i]
+        k_kill = int(np.searchsorted(r.wall[:, i], t_kill))
+        moved = float(np.linalg.norm(r.x[k_kill:, i] - r.x[k_kill, i], axis=1).max())
+        out[i] = {
+            "hold_after_ms": (holds[-1]["wall"] - t_kill) * 1e3 if holds else None,
+            "moved_after_kill_mm": moved * 1e3,
+            "speed_at_kill_m_s": float(np.linalg.norm(r.v[k_kill, i])),
+        }
+    return out
+
+
+def faults(rate: float, duration: float) -> None:
+    """Prints how injected delay and loss, and a killed agent, change the run."""
+    print("| injected delay (ms) | drop | max age used (ms) | max abs(x - x_team) (mm) | goal error (mm) | holds |")
+    print("|---|---|---|---|---|---|")
+    for delay, drop in [(0.0, 0.0), (0.005, 0.0), (0.0, 0.3), (0.005, 0.3), (0.02, 0.0), (0.04, 0.0)]:
+        with tempfile.TemporaryDirectory() as tmp:
+            res = run(duration, rate, Path(tmp), inject={"delay": delay, "drop": drop}, limit=0.05)
+        print(f"| {delay * 1e3:g} | {drop:g} | {res['age_us']['max'] / 1e3:.1f} | {res['max_dx_vs_team_mm']:.2f} | "
+              f"{res['goal_error_mm']:.3f} | {res['holds']} |")
+    limit = 0.025
+    with tempfile.TemporaryDirectory() as tmp:
+        res = run(duration, rate, Path(tmp), limit=limit, kill=(2, 0.3))
+    print(f"\nagent 2 killed (SIGKILL) 0.3 s into the movement, staleness limit {limit * 1e3:g} ms:")
+    for i, d in res.items():
+        print(f"- agent {i}: hold {d['hold_after_ms']:.1f} ms after the kill, moved {d['moved_after_kill_mm']:.1f} mm "
+              f"after it (speed at the kill {d['speed_at_kill_m_s']:.2f} m/s), then not at all")
+
+
 def table(name: str, d: dict) -> str:
     return (f"| {name} | {d['median']:.1f} | {d['p90']:.1f} | {d['p99']:.1f} | {d['p99.9']:.1f} | "
             f"{d['max']:.1f} | {d['n']} |")
@@ -133,7 +180,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=10.0, help="seconds of run (default 10)")
     ap.add_argument("--rate", type=float, default=1000.0, help="loop rate in Hz (default 1000)")
     ap.add_argument("--json", default=None, help="also write the numbers here")
+    ap.add_argument("--faults", action="store_true",
+                    help="instead: runs of --duration s with injected delay/loss and with a killed agent")
     args = ap.parse_args(argv)
+    if args.faults:
+        faults(args.rate, args.duration)
+        return 0
     from importlib.metadata import version
 
     import coopdmp
