@@ -227,7 +227,10 @@ def test_the_state_message_round_trips_and_has_the_documented_size():
         (lambda c: c.update(staleness_limit=-1), "staleness_limit: expected a number > 0.0, got -1"),
         (lambda c: c["agents"][2].update(id=0), "agents[2].id: expected a unique id (agent 0 is listed twice), got 0"),
         (lambda c: c.update(edges=[[0, 5]]), "edges[0]: expected agent ids in 0..2, got [0, 5]"),
-        (lambda c: c["agents"][0].update(inject={"drop": 1.0}), "agents[0].inject.drop: expected a probability in [0, 1), got 1.0"),
+        (
+            lambda c: c["agents"][0].update(inject={"drop": 1.0}),
+            "agents[0].inject.drop: expected a probability in [0, 1), got 1.0",
+        ),
         (lambda c: c.update(kind="wavy"), "kind: expected 'discrete' or 'periodic', got 'wavy'"),
         (lambda c: c["dmp"].update(tau=0), "dmp.tau: expected a number > 0.0, got 0"),
         (lambda c: c.update(rate=1000), "rate: expected one of the keys"),
@@ -268,3 +271,58 @@ def test_agent_cli_fails_clearly_without_zenoh_and_with_a_bad_config(tmp_path):
     out = subprocess.run([sys.executable, "-m", "coopdmp", "agent", "--id", "0", "--config", str(bad)],
                          capture_output=True, text=True, timeout=30)
     assert out.returncode == 2 and "agents: expected a non-empty list" in out.stderr
+
+
+def test_a_periodic_team_file_builds_agents_that_equal_its_team():
+    rng = np.random.default_rng(0)
+    cfg = {
+        "kind": "periodic",
+        "n_dims": 2,
+        "cooperation": {"sync": 2.0},
+        "execution": {"phase_mode": "shared"},
+        "dmp": {"n_basis": 10, "omega": 2.0},
+        "edges": [[0, 1], [1, 2], [0, 2]],
+        "agents": [
+            {"id": i, "endpoint": f"tcp/127.0.0.1:{7600 + i}", "start": start,
+             "weights": rng.normal(0, 5, (2, 10)).tolist(), "phase": [0.3 * i, 0.3 * i]}
+            for i, start in enumerate([[0.0, 0.0], [0.0, 0.5], [0.4, 0.3]])
+        ],
+    }
+    config = parse(cfg)
+    assert config.kind == "periodic" and config.cooperation == {"kappa": 1.0, "eta": 1.0, "sync": 2.0}
+    team = config.team()
+    agents = [config.local_agent(i) for i in range(3)]
+    np.testing.assert_array_equal(np.array([a.phase for a in agents]), team.phases)
+    for _ in range(500):
+        x = np.array([a.position for a in agents])
+        for a in agents:
+            a.step(config.dt, x[a.neighbours])
+        team.step(config.dt)
+    np.testing.assert_array_equal(np.array([a.position for a in agents]), team.positions)
+    np.testing.assert_array_equal(np.array([a.phase for a in agents]), team.phases)
+
+
+def test_run_agent_in_process_with_a_measured_position(tmp_path):
+    # A lone agent (no neighbours) run from Python: with tracking feedback (eqs 13-14) a robot that
+    # does not move (its measured position stays at the start) slows the phase, as in the team's
+    # measured mode.
+    from coopdmp.distributed import run_agent
+
+    def config(port):
+        return parse({
+            "n_dims": 2,
+            "execution": {"alpha_err": 5.0, "gamma_err": 1e4},
+            "dmp": {"tau": 2.0},
+            "edges": [],
+            "agents": [{"id": 0, "endpoint": f"tcp/127.0.0.1:{port}", "start": [0.0, 0.0], "goal": [0.5, 0.0]}],
+        })
+
+    free = run_agent(config(free_port()), 0, duration=0.3, log=None)
+    stuck = run_agent(config(free_port()), 0, duration=0.3, record=tmp_path / "stuck.npz", log=None,
+                      measure=lambda: np.array([0.0, 0.0]))
+    assert free.arrays["x"].shape == (300, 2)
+    assert stuck.arrays["phase"][-1, 0] > free.arrays["phase"][-1, 0]  # slowed (s decays from 1)
+    assert stuck.arrays["x"][-1, 0] < free.arrays["x"][-1, 0]  # held back towards the robot
+    saved = load_record(tmp_path / "stuck.npz")
+    np.testing.assert_array_equal(saved["x"], stuck.arrays["x"])
+    assert [e["event"] for e in saved["events"]] == ["start", "finished"]

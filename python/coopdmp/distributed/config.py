@@ -290,12 +290,6 @@ class TeamConfig:
             "scouting": {"delay": 0, "multicast": {"enabled": False}, "gossip": {"enabled": False}},
         }
 
-    def with_changes(self, **changes: Any) -> TeamConfig:
-        """A copy with top-level fields replaced (e.g. ``duration``)."""
-        from dataclasses import replace
-
-        return replace(self, **changes)
-
 
 def load(path: str | Path) -> TeamConfig:
     """Reads and validates a team file.
