@@ -8,8 +8,9 @@ The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)
     run:   for k = 0, 1, ...: sleep until t0 + k dt (monotonic clock, absolute deadlines, so
            jitter does not accumulate into drift)
              1. take each neighbour's newest state; its age = now - its send time
-             2. a neighbour older than staleness_limit (or never heard) -> hold (event "hold");
-                all fresh again -> resume (event "resume"); a FINISHED neighbour never goes stale
+             2. a neighbour older than staleness_limit (or never heard, or still WAITING
+                staleness_limit after this agent started) -> hold (event "hold"); all fresh and
+                running again -> resume (event "resume"); a FINISHED neighbour never goes stale
              3. record the state, step the LocalAgent with the neighbours' positions
              4. publish the new state
     end:   publish FINISHED three times, write the record, close the session
@@ -153,7 +154,8 @@ class AgentRunner:
         Unix time (s) not to start before, to align agents that share a clock.
     measure : callable, optional
         Returns this robot's measured position (n,); the coupling then uses measured positions
-        (the team's measured mode) and they are what the agent publishes.
+        (the team's measured mode) and they are what the agent publishes. Called twice per
+        period: before the step (own position of eqs 10, 13-14) and when publishing.
     log : file, optional
         Where events go as JSON lines (default stderr; None for silence).
     """
@@ -333,6 +335,8 @@ class AgentRunner:
         ages = np.zeros(deg)
         stale_since: list[int] = []
         t0 = time.monotonic()
+        # A neighbour still WAITING this long after our start will not start with us: hold.
+        waiting_grace = max(limit, dt)
         for k in range(self.steps):
             deadline = t0 + k * dt
             pause = deadline - time.monotonic()
@@ -358,12 +362,21 @@ class AgentRunner:
                 nb[s] = st.position
                 if ages[s] > limit and not st.flags & wire.FINISHED:
                     stale.append(s)
+                elif st.flags & wire.WAITING and woke - t0 > waiting_grace:
+                    stale.append(s)
             if stale and not a.held:
                 a.hold()
                 stale_since = stale
                 self._event(
                     "hold",
-                    stale=[{"neighbour": self.neighbours[s], "age": round(float(ages[s]), 6)} for s in stale],
+                    stale=[
+                        {
+                            "neighbour": self.neighbours[s],
+                            "age": round(float(ages[s]), 6),
+                            "waiting": bool(states[s] is not None and states[s].flags & wire.WAITING),
+                        }
+                        for s in stale
+                    ],
                 )
             elif not stale and a.held:
                 a.resume()
