@@ -51,6 +51,7 @@ import numpy as np
 from coopdmp import (
     ConfigError,
     CooperativeTeam,
+    CoopDmpError,
     DiscreteDMP,
     Formation,
     LocalAgent,
@@ -417,8 +418,8 @@ def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
     # rather than in one agent process after the others have started.
     try:
         config.formation()
-    except Exception as err:  # the core's message names the edge
-        raise ConfigError(f"edges: {err}") from None
+    except CoopDmpError as err:  # the core's message names the edge, "edges[k]: ..."
+        raise ConfigError(str(err)) from None
     for i in range(config.n_agents):
         try:
             config.local_agent(i)
@@ -493,6 +494,7 @@ def _parse_edges(raw: Any, ref: Sequence[np.ndarray], gain: float) -> tuple[tupl
     if not isinstance(raw, list):
         raise _fail("edges", "a list of [i, j], [i, j, d_ij] or [i, j, d_ij, delta_ij]", raw)
     out = []
+    implicit = []  # (index in out, i, j): d_ij measured between the reference positions
     for k, e in enumerate(raw):
         where = f"edges[{k}]"
         ok = isinstance(e, list) and 2 <= len(e) <= 4 and all(
@@ -504,11 +506,24 @@ def _parse_edges(raw: Any, ref: Sequence[np.ndarray], gain: float) -> tuple[tupl
         for v in (i, j):
             if not 0 <= v < len(ref):
                 raise _fail(where, f"agent ids in 0..{len(ref) - 1}", e)
-        d = float(e[2]) if len(e) > 2 else float(np.linalg.norm(ref[i] - ref[j]))
+        d = float(e[2]) if len(e) > 2 else math.nan
         delta = float(e[3]) if len(e) > 3 else gain
-        if not (math.isfinite(d) and d > 0):
-            raise _fail(where, "a distance d_ij > 0 (agents at distinct reference positions)", e)
+        if len(e) > 2 and not (math.isfinite(d) and d > 0):
+            raise _fail(where, "a distance d_ij > 0", e)
         if not (math.isfinite(delta) and delta > 0):
             raise _fail(where, "a gain delta_ij > 0", e)
+        if len(e) == 2:
+            implicit.append((len(out), i, j))
         out.append((i, j, d, delta))
+    # The distances of the reference configuration, measured by the core (eq 9's d_ij), one edge
+    # at a time so that an error names the config's own edge; duplicates are caught when the whole
+    # formation is built.
+    positions = np.asarray(ref)
+    for k, i, j in implicit:
+        try:
+            (_, _, d, _), = Formation.from_positions(positions, edges=[(i, j)], rigidity="ignore").edges
+        except CoopDmpError:
+            raise _fail(f"edges[{k}]", "two agents at distinct reference positions (goals; starts if periodic)",
+                        raw[k]) from None
+        out[k] = (i, j, d, out[k][3])
     return tuple(out)
