@@ -326,3 +326,35 @@ def test_run_agent_in_process_with_a_measured_position(tmp_path):
     saved = load_record(tmp_path / "stuck.npz")
     np.testing.assert_array_equal(saved["x"], stuck.arrays["x"])
     assert [e["event"] for e in saved["events"]] == ["start", "finished"]
+
+
+def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp_path, agents):
+    # A chain 0 - 1 - 2 - 3 whose agent 3 is never launched: 2 never hears it, so 2 never gets
+    # READY and 1 never starts. Agent 0 sees 1 READY and starts, but 1 stays WAITING: after one
+    # staleness limit 0 holds rather than carry on alone, and stays held when 1 gives up.
+    limit = 0.05
+    cfg = {
+        "n_dims": 2, "duration": 1.0, "staleness_limit": limit, "start_timeout": 1.5,
+        "dmp": {"tau": 2.0}, "edges": [[0, 1], [1, 2], [2, 3]],
+        "zenoh": {"key_prefix": "coopdmp/test/chain"},
+        "agents": [
+            {"id": i, "endpoint": f"tcp/127.0.0.1:{free_port()}", "start": [0.4 * i, 0.0],
+             "goal": [0.4 * i + 0.5, 0.0]}
+            for i in range(4)
+        ],
+    }
+    path = tmp_path / "chain.json"
+    path.write_text(json.dumps(cfg))
+    run = agents(tmp_path, path, "chain")  # launches agents 0, 1, 2 only
+    rcs = run.wait(timeout=20)
+    assert rcs == [0, 3, 3], [run.log(i) for i in range(3)]
+    rec = load_record(run.records[0])
+    holds = [e for e in rec["events"] if e["event"] == "hold"]
+    assert holds and holds[0]["stale"][0]["neighbour"] == 1 and holds[0]["stale"][0]["waiting"], rec["events"]
+    assert not [e for e in rec["events"] if e["event"] == "resume"]
+    k_hold = int(np.argmax(rec["held"]))
+    assert k_hold <= round(limit / 0.001) + 2
+    # At most the limit's worth of movement at the DMP's speed, then nothing.
+    speed = np.linalg.norm(rec["v"], axis=1).max()
+    moved = np.linalg.norm(rec["x"] - rec["x"][0], axis=1).max()
+    assert moved <= speed * (limit + 0.002) and rec["held"][k_hold:].all()
