@@ -2,7 +2,7 @@
 team, a killed agent, and injected delay and loss.
 
 Every process and Zenoh session starts and stops inside a test; every wait has a timeout and a
-`finally` kills whatever is left, so a failure cannot hang CI. The whole file takes about 15 s.
+`finally` kills whatever is left, so a failure cannot hang CI. The whole file takes about 16 s on two busy cores.
 
 The bound for "matches the team": agent i at step k uses its neighbours' newest states, which are
 ``lag = k - seq`` steps old (message delay plus start skew, both in the records). An agent then
