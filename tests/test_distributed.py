@@ -358,3 +358,21 @@ def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp
     speed = np.linalg.norm(rec["v"], axis=1).max()
     moved = np.linalg.norm(rec["x"] - rec["x"][0], axis=1).max()
     assert moved <= speed * (limit + 0.002) and rec["held"][k_hold:].all()
+
+
+def test_agents_dmps_from_weights_or_a_demonstration():
+    cfg = json.loads(EXAMPLE.read_text())
+    t = np.linspace(0.0, 1.0, 201)
+    y = np.stack([0.4 + 0.6 * t**2 * (3 - 2 * t), 0.1 * np.sin(np.pi * t)], axis=1)
+    cfg["agents"][0]["demo"] = {"t": t.tolist(), "y": y.tolist()}
+    w = np.arange(40.0).reshape(2, 20)
+    cfg["agents"][1]["weights"] = w.tolist()
+    config = parse(cfg)
+    np.testing.assert_array_equal(config.dmp_of(1).weights, w)
+    fitted = config.dmp_of(0)
+    # The demonstration sets the shape; the file's start and goal are where this run goes.
+    np.testing.assert_array_equal(fitted.start, config.agents[0].start)
+    assert np.abs(fitted.weights).max() > 0
+    cfg["agents"][1]["weights"] = w[:, :5].tolist()
+    with pytest.raises(ConfigError, match=r"agents\[1\].weights: expected shape \(2, 20\)"):
+        parse(cfg)
