@@ -130,7 +130,8 @@ def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_
     dx = np.abs(r.x - team.x).max()
     assert dx <= v_max * lag + 1e-4, f"|x - x_team| = {dx} > v_max {v_max} * lag {lag}"
     # The record has the team rollout's layout, coupling included.
-    assert r.coupling.shape == team.coupling[: len(r)].shape
+    for name in ("x", "v", "a", "phase", "coupling"):
+        assert getattr(r, name).shape == getattr(team, name)[: len(r)].shape, name
     assert np.abs(r.coupling - team.coupling[: len(r)]).max() < 0.05
     ages = r.ages[np.isfinite(r.ages)]
     assert ages.max() < config.staleness_limit, ages.max()

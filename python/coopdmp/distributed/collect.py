@@ -24,8 +24,9 @@ class DistributedRollout:
     ----------
     t : ndarray, shape (T,)
         Agent time of each row (s), ``k dt``.
-    x, v, phase, coupling : ndarray, shape (T, N, n)
-        Desired positions (m), commanded velocities (m/s), phases, cooperation terms (m).
+    x, v, a, phase, coupling : ndarray, shape (T, N, n)
+        Desired positions (m), commanded velocities (m/s), accelerations of the transformation
+        systems (m/s^2), phases, cooperation terms (m): the fields of a team rollout.
     held : ndarray of bool, shape (T, N)
         Whether each agent was holding.
     ages : ndarray, shape (T, N, N)
@@ -46,6 +47,7 @@ class DistributedRollout:
     t: np.ndarray
     x: np.ndarray
     v: np.ndarray
+    a: np.ndarray
     phase: np.ndarray
     coupling: np.ndarray
     held: np.ndarray
@@ -127,6 +129,7 @@ def collect(paths: Sequence[str | Path], *, pad: bool = False) -> DistributedRol
         t=np.arange(rows) * dt,
         x=stack("x", (n,)),
         v=stack("v", (n,)),
+        a=stack("a", (n,)),
         phase=stack("phase", (n,)),
         coupling=stack("coupling", (n,)),
         held=stack("held", (), False, bool),

@@ -99,6 +99,7 @@ class _Recorder:
         grow("busy", (cap,))
         grow("x", (cap, n))
         grow("v", (cap, n))
+        grow("a", (cap, n))
         grow("phase", (cap, n))
         grow("coupling", (cap, n))
         grow("ages", (cap, deg))
@@ -123,7 +124,7 @@ class AgentRecord:
 
     def save(self, path: str | Path) -> None:
         """Writes the record as ``.npz``: arrays ``t`` (T,) agent time (s), ``wall`` (T,) Unix
-        time of each tick (s), ``x``, ``v``, ``phase``, ``coupling`` (T, n), ``held`` (T,),
+        time of each tick (s), ``x``, ``v``, ``a``, ``phase``, ``coupling`` (T, n), ``held`` (T,),
         ``ages`` (T, deg) age (s) of each neighbour's state used by the step (inf: never heard),
         ``seq`` (T, deg) its sequence number, ``lateness`` (T,) tick start minus its deadline (s),
         ``busy`` (T,) time from the tick's start to the end of its publish (s),
@@ -387,6 +388,7 @@ class AgentRunner:
             rec.lateness[r] = late
             rec.x[r] = a.position
             rec.v[r] = a.velocity
+            rec.a[r] = a.acceleration
             rec.phase[r] = a.phase
             rec.held[r] = a.held
             rec.ages[r] = ages
@@ -424,6 +426,7 @@ class AgentRunner:
             "busy": rec.busy[:r],
             "x": rec.x[:r],
             "v": rec.v[:r],
+            "a": rec.a[:r],
             "phase": rec.phase[:r],
             "coupling": rec.coupling[:r],
             "held": rec.held[:r],
