@@ -2,6 +2,7 @@
 //!
 //! One file per core module; each has a `register` function called below.
 
+mod agent;
 mod conv;
 mod dmp;
 mod errors;
@@ -21,5 +22,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     team::register(m)?;
     lwpr::register(m)?;
     io::register(m)?;
+    agent::register(m)?;
     Ok(())
 }
