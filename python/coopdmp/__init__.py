@@ -22,6 +22,8 @@ from coopdmp._core import (
     DivergenceError,
     Formation,
     InvalidArgumentError,
+    Lwpr,
+    LocalAgent,
     PeriodicDMP,
     RigidityError,
     Rollout,
@@ -30,9 +32,12 @@ from coopdmp._core import (
     Timeline,
     __version__,
     equilibria,
+    from_json,
     henneberg_edges,
     run_experiment,
+    to_json,
 )
+from coopdmp.io import load, save
 
 __all__ = [
     "BeamScene",
@@ -43,6 +48,8 @@ __all__ = [
     "DivergenceError",
     "Formation",
     "InvalidArgumentError",
+    "Lwpr",
+    "LocalAgent",
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
@@ -51,6 +58,10 @@ __all__ = [
     "Timeline",
     "__version__",
     "equilibria",
+    "from_json",
     "henneberg_edges",
+    "load",
     "run_experiment",
+    "save",
+    "to_json",
 ]

@@ -2,10 +2,13 @@
 //!
 //! One file per core module; each has a `register` function called below.
 
+mod agent;
 mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod io;
+mod lwpr;
 mod scene;
 mod team;
 
@@ -18,6 +21,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dmp::register(m)?;
     formation::register(m)?;
     team::register(m)?;
+    lwpr::register(m)?;
+    io::register(m)?;
+    agent::register(m)?;
     scene::register(m)?;
     Ok(())
 }
