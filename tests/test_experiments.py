@@ -215,3 +215,11 @@ def test_figures_are_drawn_small(fig4, fig5, fig6, tmp_path):
     for name, result in (("fig4", fig4), ("fig5", fig5), ("fig6", fig6)):
         path = plot.FIGURES[name](result, tmp_path / f"{name}.png")
         assert 10_000 < path.stat().st_size < 200_000, name
+
+
+def test_learning_with_lwpr_as_the_paper_does_shows_the_same_effects():
+    r = fig6_forces.run(duration=9.0, regression="lwpr")
+    assert r.metrics["planned"]["peak_reduction_pct"] > 50
+    assert r.metrics["planned"]["rms_reduction_pct"] > 90
+    with pytest.raises(coopdmp.ConfigError, match="^fig4.regression: expected one of 'ridge'"):
+        fig4_push.run(regression="lwp")

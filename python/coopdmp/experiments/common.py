@@ -138,6 +138,13 @@ def merge_params(name: str, defaults: Mapping[str, Any], overrides: Mapping[str,
     return params
 
 
+def require_choice(name: str, params: Mapping[str, Any], key: str, choices: tuple) -> None:
+    """Checks ``params[key]`` is one of ``choices``; else a :class:`coopdmp.ConfigError`."""
+    if params[key] not in choices:
+        allowed = ", ".join(repr(c) for c in choices)
+        raise ConfigError(f"{name}.{key}: expected one of {allowed}, got {params[key]!r}")
+
+
 def require_order(name: str, params: Mapping[str, Any], keys: list[str]) -> None:
     """Checks ``params[keys[0]] < params[keys[1]] < ...`` (a timeline that makes sense); a
     :class:`coopdmp.ConfigError` names the first pair out of order."""

@@ -24,6 +24,9 @@ bow : float
     Sideways bow of the centre's path (m). Default 0.1.
 n_basis : int
     Kernels per DoF. Default 50.
+regression : str
+    How the forcing term is fitted: 'ridge' (default), 'lwr' or 'lwpr' (incremental LWPR, as the
+    paper does; its reproduction error is about 3 mm here, against 0.1 mm with ridge).
 kappa, eta : float
     Cooperation weights of eqs (16)-(17) of the cooperative runs. Default 10, 10 (Table I).
 push_agent : int
@@ -49,6 +52,7 @@ import coopdmp
 
 from .common import (
     ExperimentResult,
+    require_choice,
     require_order,
     Progress,
     beam_carry_demo,
@@ -75,6 +79,7 @@ DEFAULTS = {
     "turn_deg": 30.0,
     "bow": 0.1,
     "n_basis": 50,
+    "regression": "ridge",
     "kappa": 10.0,
     "eta": 10.0,
     "push_agent": 1,
@@ -95,7 +100,7 @@ def learn(p: dict) -> tuple[np.ndarray, list[np.ndarray], list[coopdmp.DiscreteD
     dmps = []
     for hand in hands:
         dmp = coopdmp.DiscreteDMP.paper(2, int(p["n_basis"]))
-        dmp.fit(t, hand)
+        dmp.fit(t, hand, regression=p["regression"])
         dmps.append(dmp)
     return t, hands, dmps
 
@@ -104,6 +109,7 @@ def params(**overrides) -> dict:
     """The defaults with ``overrides`` applied and checked (unknown keys, wrong types, a timeline
     out of order raise :class:`coopdmp.ConfigError`)."""
     p = merge_params(NAME, DEFAULTS, overrides)
+    require_choice(NAME, p, "regression", ("ridge", "lwr", "lwpr"))
     require_order(NAME, p, ["push_t0", "push_t1", "duration"])
     return p
 

@@ -30,6 +30,9 @@ time_scale : float
     Manipulator 2's demonstration finishes in this fraction of the time. Default 0.9.
 n_basis : int
     Kernels per DoF. Default 50.
+regression : str
+    How the forcing term is fitted: 'ridge' (default), 'lwr' or 'lwpr' (incremental LWPR, as the
+    paper does; its reproduction error is about 3 mm here, against 0.1 mm with ridge).
 kappa, eta : float
     Cooperation weights (Table I: 10, 10).
 min_reduction_pct : float
@@ -44,7 +47,16 @@ import numpy as np
 
 import coopdmp
 
-from .common import ExperimentResult, Progress, beam_carry_demo, merge_params, peak, rms, timed
+from .common import (
+    ExperimentResult,
+    Progress,
+    beam_carry_demo,
+    merge_params,
+    peak,
+    require_choice,
+    rms,
+    timed,
+)
 
 NAME = "fig6"
 TITLE = "Fig. 6: internal force on the carried beam, with and without cooperation"
@@ -65,6 +77,7 @@ DEFAULTS = {
     "goal_offset": 0.03,
     "time_scale": 0.9,
     "n_basis": 50,
+    "regression": "ridge",
     "kappa": 10.0,
     "eta": 10.0,
     "min_reduction_pct": 50.0,
@@ -82,6 +95,7 @@ def params(**overrides) -> dict:
     """The defaults with ``overrides`` applied and checked (unknown keys, wrong types
     raise :class:`coopdmp.ConfigError`)."""
     p = merge_params(NAME, DEFAULTS, overrides)
+    require_choice(NAME, p, "regression", ("ridge", "lwr", "lwpr"))
     return p
 
 
@@ -120,7 +134,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     dmps = []
     for hand in hands:
         dmp = coopdmp.DiscreteDMP.paper(2, int(p["n_basis"]))
-        dmp.fit(t_demo, hand)
+        dmp.fit(t_demo, hand, regression=p["regression"])
         dmps.append(dmp)
     formation = coopdmp.Formation.from_edges(2, 2, [(0, 1, p["length"], 1.0)])
     step = Progress(NAME, len(RUNS), progress)
