@@ -867,3 +867,63 @@ def test_a_rollout_from_measured_rows_that_diverges_keeps_its_record():
     rec = info.value.record
     assert len(rec) == info.value.step and rec.x.shape[1:] == (2, 2)
     finite_arrays(rec.x, rec.coupling)
+
+
+# --- the physics scene (coopdmp.BeamScene, Timeline, run_experiment) --------------------------------
+
+@prop(
+    max_examples=60,
+    start=arrays((2, 3)),
+    beam=st.one_of(
+        st.none(),
+        st.booleans(),
+        st.fixed_dictionaries({}, optional={"mass": numbers, "width": numbers, "length": numbers}),
+        st.just("x"),
+    ),
+    gravity=st.one_of(st.none(), st.booleans(), arrays((3,))),
+    gains=st.lists(st.one_of(st.none(), numbers, arrays((3, 3))), min_size=3, max_size=3),
+    dt=numbers,
+    iterations=st.one_of(st.none(), small_ints),
+    desired=arrays((2, 3)),
+    n=st.integers(1, 5),
+)
+def test_beam_scene_with_random_configuration_and_desired_states(
+    start, beam, gravity, gains, dt, iterations, desired, n
+):
+    mass, damping, stiffness = gains
+    kw = dict(beam=beam, gravity=gravity, mass=mass, damping=damping, stiffness=stiffness, dt=dt)
+    if iterations is not None:
+        kw["solver_iterations"] = iterations
+    try:
+        scene = coopdmp.BeamScene(start, **kw)
+    except (CoopDmpError, TypeError) as e:  # TypeError: beam="x" is no bool/dict/None
+        assert not isinstance(e, TypeError) or beam == "x", e
+        return
+    for _ in range(n):
+        p = contract(lambda: scene.step(desired))
+        if p is None:
+            break
+        assert p.shape == (2, 3)
+        finite_arrays(p, scene.velocities)
+    traj = np.broadcast_to(np.asarray(scene.positions), (3, 2, 3)) + 0.01
+    contract(lambda: scene.run(traj))
+    finite_arrays(scene.positions)
+
+
+def test_timeline_with_junk():
+    tl = coopdmp.Timeline()
+    for call in (
+        lambda: tl.cooperation(math.nan, True),
+        lambda: tl.cooperation(-1.0, True),
+        lambda: tl.is_held(-1, 0.0),
+        lambda: tl.is_held(2**70, 0.0),
+    ):
+        contract(call)
+
+
+@timed(5.0)
+def test_absurd_solver_iterations_are_refused_not_a_step_that_never_ends():
+    """Regression: BeamScene(solver_iterations=10**9) was accepted and its first step ran for
+    hours (each iteration a full constraint solve)."""
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^solver_iterations"):
+        coopdmp.BeamScene(solver_iterations=10**9)

@@ -14,6 +14,7 @@ Conventions
 """
 
 from coopdmp._core import (
+    BeamScene,
     ConfigError,
     CooperativeTeam,
     CoopDmpError,
@@ -22,21 +23,26 @@ from coopdmp._core import (
     Formation,
     InvalidArgumentError,
     Lwpr,
+    LocalAgent,
     MAX_RECORD_VALUES,
     MAX_STATE,
     PeriodicDMP,
     RigidityError,
     Rollout,
+    SceneRecords,
     TeamRollout,
+    Timeline,
     __version__,
     equilibria,
     from_json,
     henneberg_edges,
+    run_experiment,
     to_json,
 )
 from coopdmp.io import load, save
 
 __all__ = [
+    "BeamScene",
     "ConfigError",
     "CooperativeTeam",
     "CoopDmpError",
@@ -45,17 +51,21 @@ __all__ = [
     "Formation",
     "InvalidArgumentError",
     "Lwpr",
+    "LocalAgent",
     "MAX_RECORD_VALUES",
     "MAX_STATE",
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
+    "SceneRecords",
     "TeamRollout",
+    "Timeline",
     "__version__",
     "equilibria",
     "from_json",
     "henneberg_edges",
     "load",
+    "run_experiment",
     "save",
     "to_json",
 ]

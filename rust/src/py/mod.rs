@@ -2,12 +2,14 @@
 //!
 //! One file per core module; each has a `register` function called below.
 
+mod agent;
 mod conv;
 mod dmp;
 mod errors;
 mod formation;
 mod io;
 mod lwpr;
+mod scene;
 mod team;
 
 use pyo3::prelude::*;
@@ -23,5 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     team::register(m)?;
     lwpr::register(m)?;
     io::register(m)?;
+    agent::register(m)?;
+    scene::register(m)?;
     Ok(())
 }

@@ -107,6 +107,10 @@ impl Default for SceneConfig {
     }
 }
 
+/// The most solver iterations (= rapier substeps) per step: a bound so that a mistyped count is
+/// an error, not a step that runs for hours (each iteration is a full constraint solve).
+pub const MAX_SOLVER_ITERATIONS: usize = 1000;
+
 impl SceneConfig {
     /// Two free end-effectors (no beam) at `start`, otherwise the defaults.
     pub fn without_beam(start: [Vector3<f64>; END_EFFECTORS]) -> Self {
@@ -135,6 +139,14 @@ impl SceneConfig {
         check::positive("dt", self.dt)?;
         if self.solver_iterations == 0 {
             return Err(Error::invalid("solver_iterations", "an integer >= 1", 0));
+        }
+        // Regression: 1e9 iterations were accepted and the first step never ended.
+        if self.solver_iterations > MAX_SOLVER_ITERATIONS {
+            return Err(Error::invalid(
+                "solver_iterations",
+                format!("an integer <= {MAX_SOLVER_ITERATIONS} (MAX_SOLVER_ITERATIONS)"),
+                self.solver_iterations,
+            ));
         }
         check::positive("end_effector_radius", self.end_effector_radius)?;
         let span = (self.start[1] - self.start[0]).norm();
