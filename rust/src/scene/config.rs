@@ -3,6 +3,7 @@
 
 use nalgebra::Vector3;
 
+use super::arm_config::Robot;
 use crate::error::{check, Error, Result};
 use crate::impedance::ImpedanceGains;
 
@@ -85,6 +86,9 @@ pub struct SceneConfig {
     /// Number of steps the records are allocated for up front; stepping beyond grows them
     /// (one reallocation, amortised doubling). Typical `duration / dt`.
     pub capacity: usize,
+    /// What carries each grip: the reference point masses (default) or two articulated 7-DoF
+    /// arms under Cartesian impedance control.
+    pub robot: Robot,
 }
 
 impl Default for SceneConfig {
@@ -103,6 +107,7 @@ impl Default for SceneConfig {
             end_effector_radius: 0.05,
             desired_distance: None,
             capacity: 10_000,
+            robot: Robot::Point,
         }
     }
 }
@@ -157,6 +162,17 @@ impl SceneConfig {
         }
         if let Some(d) = self.desired_distance {
             check::positive("desired_distance", d)?;
+        }
+        if let Robot::Lwr(arm) = &self.robot {
+            arm.validate()?;
+            let outward = self.start[1] - self.start[0];
+            if outward.xy().norm() < 1e-6 {
+                return Err(Error::invalid(
+                    "start",
+                    "grips apart horizontally (the arm bases sit on the line between them)",
+                    "grips above one another",
+                ));
+            }
         }
         Ok(())
     }

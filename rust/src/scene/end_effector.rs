@@ -1,34 +1,61 @@
 //! The seam between the controller and the mechanics of one end-effector.
 //!
-//! Today an end-effector is a point-like rigid body of mass `m` ([`super::world::PointMass`]);
-//! later an articulated arm (a rapier multibody whose last link carries the grip) can implement
-//! the same trait: it reads the grip's Cartesian position and velocity, turns a Cartesian force
-//! command into link forces (`tau = J^T F`), and names the body and local point the beam's joint
-//! attaches to. The scene's step loop talks to end-effectors only through this trait.
+//! Two implementations: a point-like rigid body of mass `m` ([`super::world::PointMass`], the
+//! reference model) and an articulated 7-DoF arm whose last link carries the grip
+//! ([`super::arm::Arm`]). Each reads the grip's Cartesian position and velocity, turns the
+//! impedance command into forces on its bodies (for the arm joint torques `tau = J^T F` plus
+//! gravity compensation), and names the body and local point the beam's joint attaches to. The
+//! scene's step loop talks to end-effectors only through this trait, in the order `set_held`,
+//! `sense`, `position`/`velocity`, `command`, `actuate`.
 //!
-//! Keep an arm's attach point at its last link's centre of mass (or undo rapier's row
-//! orthogonalisation): the beam's force read-out in `world.rs` is exact because the grip side
-//! of each joint has no lever arm.
+//! Keep an attach point at its body's centre of mass (or undo rapier's row orthogonalisation):
+//! the beam's force read-out in `world.rs` is exact because the grip side of each joint has no
+//! lever arm.
 
 use nalgebra::Vector3;
 
 use super::world::{AttachPoint, World};
+use crate::impedance::{DesiredState, Impedance};
 
 /// One end-effector in the physics world (see the module docs).
-pub(crate) trait EndEffector {
+pub(crate) trait EndEffector: Send + Sync {
+    /// Reads what the controller needs from the world at the start of a step (an arm's joint
+    /// state, Jacobians and mass matrix); nothing for a point mass.
+    fn sense(&mut self, _world: &mut World) {}
     /// Grip position (m, world frame).
     fn position(&self, world: &World) -> Vector3<f64>;
     /// Grip velocity (m/s, world frame).
     fn velocity(&self, world: &World) -> Vector3<f64>;
-    /// The mass the controller's gravity compensation must carry (kg).
-    fn mass(&self) -> f64;
-    /// Sets the Cartesian force (N, world) acting at the grip over the next step, replacing the
-    /// previous one (rapier's user forces would otherwise accumulate across steps).
-    fn apply_force(&self, world: &mut World, force: Vector3<f64>);
+    /// The Cartesian force command of eq (11) at the grip (N) for measured `x` (m) and `v`
+    /// (m/s). A point mass uses the configured `M`, which is its own mass.
+    fn command(
+        &self,
+        impedance: &Impedance,
+        desired: &DesiredState,
+        x: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        impedance.force(desired, x, v)
+    }
+    /// Sets everything acting on the end-effector over the next step, replacing the previous
+    /// step's forces (rapier's user forces would otherwise accumulate): the grip force
+    /// `command` (N), the compensation of its own weight under `gravity` (m/s²), and an external
+    /// `push` (N) at the grip.
+    fn actuate(
+        &mut self,
+        world: &mut World,
+        command: Vector3<f64>,
+        push: Vector3<f64>,
+        gravity: Vector3<f64>,
+    );
     /// Starts (`true`) or ends a hold: fixed where it is now, then released at rest.
     fn set_held(&mut self, world: &mut World, held: bool);
     /// Where a carried object attaches.
     fn attach_point(&self) -> AttachPoint;
     /// Kinetic energy of the moving parts (J).
     fn kinetic_energy(&self, world: &World) -> f64;
+    /// Joint angles (rad), `None` for a point mass.
+    fn joint_angles(&self, _world: &World) -> Option<[f64; super::arm_config::ARM_JOINTS]> {
+        None
+    }
 }

@@ -3,8 +3,10 @@
 //! moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
 //! every step recorded for plotting. [`Experiment`] closes the loop with a DMP planner (Fig. 1).
 //!
-//! rapier is used in this folder only, and named in `world.rs` only; the rest of the crate sees
-//! nalgebra vectors and flat `f64` records.
+//! rapier is used in this folder only, and named in `world.rs` (point masses, beam, world) and
+//! `arm.rs` (the articulated arms) only; the rest of the crate sees nalgebra vectors and flat
+//! `f64` records. `SceneConfig::robot` picks the model: [`Robot::Point`] (the reference) or
+//! [`Robot::Lwr`], two 7-DoF arms under Cartesian impedance control ([`ArmConfig`]).
 //!
 //! ```
 //! use coopdmp::impedance::DesiredState;
@@ -19,6 +21,10 @@
 //! assert_eq!(scene.records().len(), 100);
 //! ```
 
+mod arm;
+mod arm_config;
+mod arm_control;
+mod arm_kinematics;
 mod config;
 mod end_effector;
 mod experiment;
@@ -27,6 +33,7 @@ mod stepping;
 mod timeline;
 mod world;
 
+pub use arm_config::{ArmConfig, Robot, ARM_JOINTS};
 pub use config::{BeamConfig, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
 pub use experiment::{run_experiment, DesiredSource, Experiment};
 pub use record::{Record, Records};

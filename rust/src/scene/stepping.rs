@@ -14,6 +14,9 @@
 
 use nalgebra::Vector3;
 
+use super::arm::Arm;
+use super::arm_config::{Robot, ARM_JOINTS};
+use super::arm_kinematics::base_pose;
 use super::config::{SceneConfig, END_EFFECTORS};
 use super::end_effector::EndEffector;
 use super::record::{Record, Records};
@@ -28,7 +31,8 @@ pub struct Scene {
     impedance: Impedance,
     timeline: Timeline,
     world: World,
-    ends: [PointMass; END_EFFECTORS],
+    /// Point masses or arms, per `config.robot`.
+    ends: [Box<dyn EndEffector>; END_EFFECTORS],
     beam: Option<Beam>,
     formation_distance: f64,
     steps: usize,
@@ -43,9 +47,22 @@ impl Scene {
         // validate() has checked that the mass is isotropic.
         let mass = config.gains.mass[(0, 0)];
         let mut world = World::new(&config);
-        let ends = config
-            .start
-            .map(|x| PointMass::insert(&mut world, &x, mass, config.end_effector_radius));
+        let ends: [Box<dyn EndEffector>; END_EFFECTORS] = match &config.robot {
+            Robot::Point => config.start.map(|x| {
+                Box::new(PointMass::insert(
+                    &mut world,
+                    &x,
+                    mass,
+                    config.end_effector_radius,
+                )) as Box<dyn EndEffector>
+            }),
+            Robot::Lwr(arm) => std::array::from_fn(|k| {
+                // Each base outboard of its grip, reaching towards the other grip.
+                let toward = config.start[1 - k] - config.start[k];
+                let base = base_pose(&arm.rest_posture, &config.start[k], &toward);
+                Box::new(Arm::insert(&mut world, arm, &base)) as Box<dyn EndEffector>
+            }),
+        };
         let beam = config.beam.as_ref().map(|beam| {
             let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
             Beam::insert(&mut world, beam, grips)
@@ -85,14 +102,15 @@ impl Scene {
         for (k, (end, desired)) in self.ends.iter_mut().zip(desired).enumerate() {
             let held = self.timeline.is_held(k, t);
             end.set_held(&mut self.world, held);
+            end.sense(&mut self.world);
             let (x, v) = (end.position(&self.world), end.velocity(&self.world));
             let command = if held {
                 Vector3::zeros()
             } else {
-                self.impedance.force(desired, &x, &v)
+                end.command(&self.impedance, desired, &x, &v)
             };
-            let total = command - self.config.gravity * end.mass() + self.timeline.push_force(k, t);
-            end.apply_force(&mut self.world, total);
+            let push = self.timeline.push_force(k, t);
+            end.actuate(&mut self.world, command, push, self.config.gravity);
             record.x[k] = x;
             record.v[k] = v;
             record.xd[k] = desired.x;
@@ -173,6 +191,11 @@ impl Scene {
             .beam
             .as_ref()
             .map_or(0.0, |b| b.kinetic_energy(&self.world))
+    }
+
+    /// Joint angles of arm `k` now (rad), `None` for point masses. Panics if `k >= 2`.
+    pub fn joint_angles(&self, k: usize) -> Option<[f64; ARM_JOINTS]> {
+        self.ends[k].joint_angles(&self.world)
     }
 
     /// Centre of the beam now (m), `None` without a beam.

@@ -37,18 +37,19 @@ use super::config::{BeamConfig, SceneConfig};
 use super::end_effector::EndEffector;
 
 /// nalgebra -> glam.
-fn to_glam(v: &Vector3<f64>) -> DVec3 {
+pub(super) fn to_glam(v: &Vector3<f64>) -> DVec3 {
     DVec3::new(v.x, v.y, v.z)
 }
 
 /// glam -> nalgebra.
-fn to_na(v: DVec3) -> Vector3<f64> {
+pub(super) fn to_na(v: DVec3) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
 /// The rapier world of one scene, with its fixed time step.
 pub(crate) struct World {
-    physics: PhysicsWorld,
+    /// Open to the arm files of this folder (`arm.rs`), the other rapier users.
+    pub(super) physics: PhysicsWorld,
     substeps: usize,
 }
 
@@ -57,6 +58,13 @@ pub(crate) struct World {
 pub(crate) struct AttachPoint {
     body: RigidBodyHandle,
     local: Vector3<f64>,
+}
+
+impl AttachPoint {
+    /// The point `local` (m, body frame) of `body`; keep it at the body's centre of mass.
+    pub(super) fn new(body: RigidBodyHandle, local: Vector3<f64>) -> Self {
+        Self { body, local }
+    }
 }
 
 impl World {
@@ -123,11 +131,14 @@ impl EndEffector for PointMass {
         to_na(world.physics.bodies[self.body].linvel())
     }
 
-    fn mass(&self) -> f64 {
-        self.mass
-    }
-
-    fn apply_force(&self, world: &mut World, force: Vector3<f64>) {
+    fn actuate(
+        &mut self,
+        world: &mut World,
+        command: Vector3<f64>,
+        push: Vector3<f64>,
+        gravity: Vector3<f64>,
+    ) {
+        let force = command - gravity * self.mass + push;
         let rb = &mut world.physics.bodies[self.body];
         rb.reset_forces(false);
         // Ignored by rapier while the body is kinematic (held), as it should be.

@@ -1,0 +1,124 @@
+//! The robot model of a scene: the reference point masses, or two 7-DoF arms shaped like the
+//! paper's KUKA LWR 4+ (Section IV-A, Fig. 3) with the settings of their Cartesian impedance
+//! controller. Public fields, `Default`, one `validate` that names the bad field.
+
+use crate::error::{check, Error, Result};
+
+/// Number of revolute joints of one arm.
+pub const ARM_JOINTS: usize = 7;
+
+/// What carries the two grips of a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Robot {
+    /// One rigid body of mass `m` per grip, driven by the force of eq (11): the closed loop is
+    /// eq (11) exactly. The reference model of every test.
+    #[default]
+    Point,
+    /// Two articulated LWR-like arms whose flanges hold the grips (see [`ArmConfig`]).
+    Lwr(ArmConfig),
+}
+
+impl Robot {
+    /// The default LWR arms, for a one-line choice in bindings (`Robot::lwr()`).
+    pub fn lwr() -> Self {
+        Self::Lwr(ArmConfig::default())
+    }
+}
+
+/// One arm type, used for both arms: an LWR 4+-like chain of seven revolute joints (axes z, y,
+/// z, y, z, y, z of the base at the zero posture; shoulder 0.31 m above the base, upper arm
+/// 0.40 m, forearm 0.39 m, flange 0.078 m beyond the wrist) on a base fixed to the shared
+/// platform, under the Cartesian impedance controller
+///
+/// ```text
+/// tau = J_v^T F + J_w^T T + N^T tau_0 + g(q)
+/// F     = Lambda(q) x_d'' - D (x' - x_d') - K (x - x_d)     eq (11) with M = Lambda(q)
+/// T     = K_r theta - D_r w                                  orientation held (theta: the
+///                                                            rotation vector from now to start)
+/// tau_0 = -K_n (q - q_rest) - D_n q'                         elbow kept near the rest posture
+/// N^T   = I - J^T Lambda_6 J M^-1                            dynamically consistent null space
+/// ```
+///
+/// `K` and `D` are the scene's `gains.stiffness` and `gains.damping`; the arm's own apparent
+/// mass at the flange `Lambda(q) = (J_v M(q)^-1 J_v^T)^-1` replaces `gains.mass`, as on a
+/// torque-controlled arm that shapes stiffness and damping but not inertia (no force sensor in
+/// the loop). `g(q)` compensates the links' weight, so only the beam's weight reaches the grips.
+///
+/// Placement: arm `k`'s base stands on the line between the two start grips, outboard of grip
+/// `k`, turned so that its rest posture puts the flange exactly on `start[k]`: the arms face
+/// each other across the beam, as on the paper's platform, and a carrying motion of ±0.6 m
+/// across the beam stays inside both workspaces (reach of the wrist 0.79 m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmConfig {
+    /// Rest posture `q_rest` (rad): the start posture and the null-space target. Default
+    /// `(0, 15, 0, 105, 0, -30, 0)` degrees: elbow up, wrist 0.48 m from the shoulder, flange
+    /// pointing horizontally at the other arm.
+    pub rest_posture: [f64; ARM_JOINTS],
+    /// Symmetric joint limits `|q_i| <= limit_i` (rad), enforced by rapier's joint-limit rows.
+    /// LWR 4+: ±170°, ±120°, ±170°, ±120°, ±170°, ±120°, ±170°.
+    pub joint_limits: [f64; ARM_JOINTS],
+    /// Link masses (kg), base side first; the last link carries the grip at its centre of mass.
+    /// Default `2.7, 2.7, 2.6, 2.6, 2.0, 1.8, 1.6`: 16 kg like the LWR 4+.
+    pub link_masses: [f64; ARM_JOINTS],
+    /// Rotational stiffness `K_r` (N m/rad) holding the flange's start orientation; the paper's
+    /// DMPs plan positions only. Typical 30 N m/rad: 0.1 N m tilts the flange by 0.2°.
+    pub rotational_stiffness: f64,
+    /// Rotational damping `D_r` (N m s/rad) of the orientation. Typical 2 N m s/rad.
+    pub rotational_damping: f64,
+    /// Null-space stiffness `K_n` (N m/rad) pulling the posture towards `rest_posture` without
+    /// moving the flange. Typical 10 N m/rad.
+    pub null_stiffness: f64,
+    /// Null-space damping `D_n` (N m s/rad). Typical 2 N m s/rad.
+    pub null_damping: f64,
+}
+
+impl Default for ArmConfig {
+    fn default() -> Self {
+        let deg = std::f64::consts::PI / 180.0;
+        Self {
+            rest_posture: [0.0, 15.0, 0.0, 105.0, 0.0, -30.0, 0.0].map(|a| a * deg),
+            joint_limits: [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 170.0].map(|a| a * deg),
+            link_masses: [2.7, 2.7, 2.6, 2.6, 2.0, 1.8, 1.6],
+            rotational_stiffness: 30.0,
+            rotational_damping: 2.0,
+            null_stiffness: 10.0,
+            null_damping: 2.0,
+        }
+    }
+}
+
+impl ArmConfig {
+    /// Checks every field: limits in `(0, pi]`, the rest posture inside them, masses > 0, gains
+    /// finite and >= 0 (stiffnesses > 0).
+    pub fn validate(&self) -> Result<()> {
+        for i in 0..ARM_JOINTS {
+            let limit = check::positive(&format!("arm.joint_limits[{i}]"), self.joint_limits[i])?;
+            if limit > std::f64::consts::PI {
+                return Err(Error::invalid(
+                    format!("arm.joint_limits[{i}]"),
+                    "a limit <= pi rad",
+                    limit,
+                ));
+            }
+            let q = check::finite(&format!("arm.rest_posture[{i}]"), self.rest_posture[i])?;
+            if q.abs() >= limit {
+                return Err(Error::invalid(
+                    format!("arm.rest_posture[{i}]"),
+                    format!("an angle inside the limit ±{limit} rad"),
+                    q,
+                ));
+            }
+            check::positive(&format!("arm.link_masses[{i}]"), self.link_masses[i])?;
+        }
+        check::positive("arm.rotational_stiffness", self.rotational_stiffness)?;
+        check::non_negative("arm.rotational_damping", self.rotational_damping)?;
+        check::positive("arm.null_stiffness", self.null_stiffness)?;
+        check::non_negative("arm.null_damping", self.null_damping)?;
+        Ok(())
+    }
+
+    /// Total mass of the moving links (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.link_masses.iter().sum()
+    }
+}

@@ -1,0 +1,122 @@
+//! The arm's Cartesian impedance controller as pure math on nalgebra matrices (no rapier): the
+//! joint torques of [`super::ArmConfig`]'s control law from the Jacobians, the mass matrix and
+//! the state that `arm.rs` reads out of the multibody each step (1 kHz at `dt = 1 ms`).
+
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3};
+
+use super::arm_config::{ArmConfig, ARM_JOINTS};
+
+/// Joint-space vector (rad, rad/s or N m).
+pub(crate) type Joints = SVector<f64, ARM_JOINTS>;
+/// Joint-space matrix, e.g. the mass matrix `M(q)` (kg m²).
+pub(crate) type JointMatrix = SMatrix<f64, ARM_JOINTS, ARM_JOINTS>;
+/// Geometric Jacobian of one link, `6 x 7`: rows 0..3 the linear velocity of its centre of mass
+/// (m/s per rad/s), rows 3..6 its angular velocity (world frame).
+pub(crate) type Jacobian = SMatrix<f64, 6, ARM_JOINTS>;
+
+/// What the controller reads from the arm at the start of a step.
+pub(crate) struct ArmState {
+    /// Joint angles `q` (rad).
+    pub q: Joints,
+    /// Joint velocities `q'` (rad/s).
+    pub qd: Joints,
+    /// Jacobian of the grip (the last link's centre of mass).
+    pub jacobian: Jacobian,
+    /// Mass matrix `M(q) = sum_i J_i^T diag(m_i I, I_i) J_i` (kg m²).
+    pub mass_matrix: JointMatrix,
+    /// Gravity compensation `g(q) = -sum_i J_v,i^T m_i g` (N m): the torques that hold the links'
+    /// weight.
+    pub gravity_torque: Joints,
+    /// Orientation of the grip now, world frame.
+    pub rotation: UnitQuaternion<f64>,
+}
+
+/// The arm's apparent translational mass at the grip, `Lambda = (J_v M^-1 J_v^T)^-1` (kg); a
+/// few kg for the LWR-like arm, larger along a stretched direction. `None` at a singularity.
+pub(crate) fn apparent_mass(state: &ArmState) -> Option<Matrix3<f64>> {
+    let m_inv = state.mass_matrix.cholesky()?.inverse();
+    let jv = state.jacobian.fixed_rows::<3>(0);
+    (jv * m_inv * jv.transpose()).try_inverse()
+}
+
+/// Joint torques (N m) of the control law in [`ArmConfig`] for the Cartesian grip force `force`
+/// (N, world; the impedance command of eq (11), or zero while held), holding the orientation
+/// `target` and the rest posture in the null space, plus gravity compensation.
+pub(crate) fn joint_torques(
+    config: &ArmConfig,
+    state: &ArmState,
+    force: &Vector3<f64>,
+    target: &UnitQuaternion<f64>,
+) -> Joints {
+    let j = &state.jacobian;
+    let omega: Vector3<f64> = j.fixed_rows::<3>(3) * state.qd;
+    // Rotation vector of the turn from now back to the target orientation.
+    let theta = (target * state.rotation.inverse()).scaled_axis();
+    let torque = theta * config.rotational_stiffness - omega * config.rotational_damping;
+    let mut wrench = SVector::<f64, 6>::zeros();
+    wrench.fixed_rows_mut::<3>(0).copy_from(force);
+    wrench.fixed_rows_mut::<3>(3).copy_from(&torque);
+    let task = j.transpose() * wrench;
+
+    let rest = Joints::from_column_slice(&config.rest_posture);
+    let tau0 = -(state.q - rest) * config.null_stiffness - state.qd * config.null_damping;
+    task + null_space_projection(state).map_or(Joints::zeros(), |n| n * tau0) + state.gravity_torque
+}
+
+/// `N^T = I - J^T Lambda_6 J M^-1`, with `Lambda_6 = (J M^-1 J^T)^-1`: the torques it passes make
+/// no force or torque at the grip for the arm's own dynamics (Khatib's dynamically consistent
+/// null space), so the posture term cannot disturb the impedance. `None` at a singularity, where
+/// the posture term is dropped.
+fn null_space_projection(state: &ArmState) -> Option<JointMatrix> {
+    let m_inv = state.mass_matrix.cholesky()?.inverse();
+    let j = &state.jacobian;
+    let lambda: Matrix6<f64> = (j * m_inv * j.transpose()).try_inverse()?;
+    Some(JointMatrix::identity() - j.transpose() * lambda * j * m_inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 7-joint state with a full-rank Jacobian and a diagonal mass matrix.
+    fn state() -> ArmState {
+        let mut jacobian = Jacobian::zeros();
+        for i in 0..6 {
+            jacobian[(i, i)] = 1.0 + i as f64 * 0.1;
+        }
+        jacobian[(0, 6)] = 0.5;
+        ArmState {
+            q: Joints::zeros(),
+            qd: Joints::zeros(),
+            jacobian,
+            mass_matrix: JointMatrix::from_diagonal(&Joints::from_fn(|i, _| 1.0 + i as f64)),
+            gravity_torque: Joints::zeros(),
+            rotation: UnitQuaternion::identity(),
+        }
+    }
+
+    #[test]
+    fn null_space_torques_make_no_grip_acceleration() {
+        // J M^-1 N^T tau0 = 0: the posture term does not accelerate the grip.
+        let s = state();
+        let n = null_space_projection(&s).unwrap();
+        let tau0 = Joints::from_fn(|i, _| (i as f64 - 3.0) * 0.7);
+        let m_inv = s.mass_matrix.try_inverse().unwrap();
+        let acc = s.jacobian * m_inv * n * tau0;
+        assert!(acc.norm() < 1e-12, "{acc}");
+        assert!((n * tau0).norm() > 0.1);
+    }
+
+    #[test]
+    fn a_grip_force_maps_through_the_jacobian_transpose() {
+        let s = state();
+        let config = ArmConfig {
+            rest_posture: [0.0; ARM_JOINTS],
+            ..ArmConfig::default()
+        };
+        let force = Vector3::new(1.0, -2.0, 3.0);
+        let tau = joint_torques(&config, &s, &force, &UnitQuaternion::identity());
+        let expected = s.jacobian.fixed_rows::<3>(0).transpose() * force;
+        assert!((tau - expected).norm() < 1e-12);
+    }
+}

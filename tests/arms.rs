@@ -1,0 +1,277 @@
+//! The articulated arms (`Robot::Lwr`) against the mechanics the Cartesian impedance promises.
+//!
+//! An arm is not a point mass: it has 16 kg of links, a configuration-dependent apparent mass,
+//! joint limits and gravity on every link. What must still hold, whatever the implementation:
+//! at rest a constant force at the flange deflects it by `K^-1 F` (the null-space and
+//! orientation terms make no force at the grip at equilibrium); with gravity compensation and a
+//! set point where the flange is, nothing moves; the joints stay inside their limits however
+//! hard the flange is pulled; a DMP path is tracked with the error the impedance law predicts
+//! (none without disturbance, `K^-1 F` under a push); a beam hanging between the flanges loads
+//! them with its weight; and a run is the same to the bit when repeated.
+
+use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
+use coopdmp::formation::Formation;
+use coopdmp::scene::{
+    run_experiment, ArmConfig, BeamConfig, CouplingSource, DesiredState, Records, Robot, Scene,
+    SceneConfig, Timeline, ARM_JOINTS, STANDARD_GRAVITY,
+};
+use coopdmp::team::{Cooperation, Team};
+use nalgebra::Vector3;
+
+const K: f64 = 160.0;
+
+fn gravity() -> Vector3<f64> {
+    Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)
+}
+
+/// The default scene (0.5 m beam along x) with arms, gravity on or off, beam or none.
+fn arms(beam: Option<BeamConfig>, gravity_on: bool) -> SceneConfig {
+    SceneConfig {
+        robot: Robot::lwr(),
+        beam,
+        gravity: if gravity_on {
+            gravity()
+        } else {
+            Vector3::zeros()
+        },
+        ..SceneConfig::default()
+    }
+}
+
+fn hold_set_point(config: SceneConfig, timeline: Timeline, steps: usize) -> Scene {
+    let desired = config.start.map(DesiredState::at_rest);
+    let mut scene = Scene::new(config, timeline).unwrap();
+    for _ in 0..steps {
+        scene.step(&desired).unwrap();
+    }
+    scene
+}
+
+fn position(records: &Records, k: usize, i: usize) -> Vector3<f64> {
+    Vector3::from_column_slice(&records.position(k)[3 * i..3 * i + 3])
+}
+
+#[test]
+fn the_rest_posture_puts_each_flange_on_its_start_position() {
+    let config = arms(Some(BeamConfig::default()), false);
+    let scene = Scene::new(config.clone(), Timeline::default()).unwrap();
+    for k in 0..2 {
+        let x = scene.positions()[k];
+        assert!((x - config.start[k]).norm() < 1e-12, "arm {k} at {x}");
+        let q = scene.joint_angles(k).unwrap();
+        assert_eq!(q, ArmConfig::default().rest_posture.map(|a| q0(a, &q)));
+    }
+    assert!(Scene::new(SceneConfig::default(), Timeline::default())
+        .unwrap()
+        .joint_angles(0)
+        .is_none());
+}
+
+/// `a` where the read-back angle is within rounding of it (the multibody integrates the rest
+/// posture as one displacement), so `assert_eq!` compares postures, not rounding.
+fn q0(a: f64, q: &[f64; ARM_JOINTS]) -> f64 {
+    q.iter()
+        .copied()
+        .find(|b| (a - b).abs() < 1e-12)
+        .unwrap_or(a)
+}
+
+#[test]
+fn with_gravity_compensation_and_no_command_the_arm_holds_still() {
+    // Gravity pulls on 16 kg of links per arm; the controller's g(q) must carry all of it.
+    let config = arms(None, true);
+    let start = config.start;
+    let scene = hold_set_point(config, Timeline::default(), 2000);
+    for k in 0..2 {
+        let drift = (scene.positions()[k] - start[k]).norm();
+        assert!(drift < 1e-5, "arm {k} drifted {drift} m");
+        let q = scene.joint_angles(k).unwrap();
+        let rest = ArmConfig::default().rest_posture;
+        for i in 0..ARM_JOINTS {
+            assert!((q[i] - rest[i]).abs() < 1e-4, "arm {k} joint {i}: {}", q[i]);
+        }
+    }
+    assert!(
+        scene.kinetic_energy() < 1e-9,
+        "{} J",
+        scene.kinetic_energy()
+    );
+}
+
+#[test]
+fn a_static_force_at_the_flange_deflects_it_by_f_over_k() {
+    // Each axis in turn, on arm 0, with gravity on: 10 N gives 6.25 cm at K = 160 N/m.
+    for axis in 0..3 {
+        let mut force = Vector3::zeros();
+        force[axis] = 10.0;
+        let config = arms(None, true);
+        let start = config.start;
+        let mut timeline = Timeline::default();
+        timeline.push(0, 0.0, 100.0, force).unwrap();
+        let scene = hold_set_point(config, timeline, 4000);
+        let deflection = scene.positions()[0] - start[0];
+        let expected = force / K;
+        assert!(
+            (deflection - expected).norm() < 0.05 * expected.norm(),
+            "axis {axis}: {deflection} vs {expected}"
+        );
+        // The other arm does not notice.
+        assert!((scene.positions()[1] - start[1]).norm() < 1e-5);
+    }
+}
+
+#[test]
+fn joint_limits_are_never_passed() {
+    // The set point lies far behind and below the base of arm 0: the controller pulls the arm
+    // into its limits (the elbow folds up and the shoulder leans back) and keeps pulling.
+    let config = arms(None, true);
+    let limits = ArmConfig::default().joint_limits;
+    let mut desired = config.start.map(DesiredState::at_rest);
+    desired[0].x += Vector3::new(-2.0, 0.0, -1.5);
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    let mut closest = f64::INFINITY;
+    for _ in 0..3000 {
+        scene.step(&desired).unwrap();
+        let q = scene.joint_angles(0).unwrap();
+        for i in 0..ARM_JOINTS {
+            let margin = limits[i] - q[i].abs();
+            // rapier's limit rows are stiff but soft: allow a tenth of a degree.
+            assert!(
+                margin > -2e-3,
+                "joint {i} at {} rad past ±{}",
+                q[i],
+                limits[i]
+            );
+            closest = closest.min(margin);
+        }
+    }
+    assert!(closest < 0.02, "no joint came near a limit: {closest} rad");
+}
+
+/// A discrete DMP in the plane from `start` to `goal` (straight, no forcing term).
+fn dmp(start: [f64; 2], goal: [f64; 2]) -> DiscreteDmp {
+    let mut dmp = DiscreteDmp::new(&DiscreteParams {
+        n_dims: 2,
+        n_basis: 10,
+        ..DiscreteParams::default()
+    })
+    .unwrap();
+    dmp.reset(Some(&start), Some(&goal), None).unwrap();
+    dmp
+}
+
+/// The carrying motion of the paper's Fig. 3 and of `tests/experiment.rs`: two grips 0.5 m
+/// apart along y move 0.6 m in +x (about 1 s), without a beam or with one, optionally with a
+/// push on arm 1.
+fn carry(robot: Robot, beam: Option<BeamConfig>, push: Option<Vector3<f64>>) -> Records {
+    let config = SceneConfig {
+        robot,
+        beam,
+        gravity: gravity(),
+        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        ..SceneConfig::default()
+    };
+    let dmps = [dmp([0.0, 0.0], [0.6, 0.0]), dmp([0.0, 0.5], [0.6, 0.5])];
+    let formation = Formation::from_positions(&[0.6, 0.0, 0.6, 0.5], 2, &[(0, 1)], 1.0).unwrap();
+    let team = Team::new(
+        &dmps,
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap();
+    let mut timeline = Timeline::default();
+    if let Some(force) = push {
+        timeline.push(1, 0.0, 10.0, force).unwrap();
+    }
+    run_experiment(config, timeline, team, CouplingSource::Planned, 3.0)
+        .unwrap()
+        .0
+}
+
+fn tracking_error(r: &Records, k: usize, i: usize) -> Vector3<f64> {
+    position(r, k, i) - Vector3::from_column_slice(&r.desired_position(k)[3 * i..3 * i + 3])
+}
+
+#[test]
+fn an_arm_tracks_a_dmp_path_with_the_error_the_impedance_predicts() {
+    // With the apparent-mass feed-forward, eq (11) predicts no error along an undisturbed path;
+    // what remains comes from the Coriolis and centrifugal forces the controller leaves out.
+    let free = carry(Robot::lwr(), None, None);
+    let moved = position(&free, 0, free.len() - 1) - position(&free, 0, 0);
+    assert!(
+        (moved.x - 0.6).abs() < 0.01,
+        "the arm did not carry: {moved}"
+    );
+    let worst = (0..free.len())
+        .map(|i| tracking_error(&free, 0, i).norm())
+        .fold(0.0, f64::max);
+    assert!(worst < 5e-3, "tracking error {worst} m");
+    // A constant push on the moving arm adds the static deflection K^-1 F once the motion has
+    // settled (the planned coupling keeps the plans blind to it).
+    let force = Vector3::new(0.0, 0.0, 8.0);
+    let pushed = carry(Robot::lwr(), None, Some(force));
+    let e = tracking_error(&pushed, 1, pushed.len() - 1);
+    assert!((e - force / K).norm() < 0.05 * force.norm() / K, "{e}");
+}
+
+#[test]
+fn the_beam_hanging_between_two_arms_shows_its_weight_in_the_grip_forces() {
+    let beam = BeamConfig {
+        mass: 2.0,
+        ..BeamConfig::default()
+    };
+    let scene = hold_set_point(arms(Some(beam), true), Timeline::default(), 3000);
+    let weight = beam.mass * STANDARD_GRAVITY;
+    for i in 2900..3000 {
+        let r = scene.records().get(i).unwrap();
+        let (f0, f1) = (r.grip_force[0], r.grip_force[1]);
+        assert!(
+            (f0.z + f1.z + weight).abs() < 0.01 * weight,
+            "sum {} vs -{weight}",
+            f0.z + f1.z
+        );
+        assert!((f0.z - f1.z).abs() < 0.01 * weight, "{f0} vs {f1}");
+        assert!((f0 + f1).xy().norm() < 0.01 * weight);
+    }
+    // Each grip sags by its share of the weight over K.
+    let sag = scene.positions()[0].z - SceneConfig::default().start[0].z;
+    let expected = -weight / 2.0 / K;
+    assert!(
+        (sag - expected).abs() < 0.05 * expected.abs(),
+        "{sag} vs {expected}"
+    );
+}
+
+#[test]
+fn a_held_flange_stays_put_and_is_released_at_rest() {
+    let config = arms(None, true);
+    let start = config.start;
+    let mut desired = config.start.map(DesiredState::at_rest);
+    desired[0].x.x += 0.1;
+    let mut timeline = Timeline::default();
+    timeline.hold(0, 0.0, 1.0).unwrap();
+    let mut scene = Scene::new(config, timeline).unwrap();
+    for _ in 0..1000 {
+        scene.step(&desired).unwrap();
+    }
+    assert!((scene.positions()[0] - start[0]).norm() < 1e-4);
+    assert!(scene.velocities()[0].norm() < 1e-3);
+    for _ in 0..3000 {
+        scene.step(&desired).unwrap();
+    }
+    // Released, the arm goes to its set point.
+    assert!((scene.positions()[0] - desired[0].x).norm() < 1e-3);
+}
+
+#[test]
+fn both_arms_are_bit_identical_across_runs() {
+    let run = || {
+        carry(
+            Robot::lwr(),
+            Some(BeamConfig::default()),
+            Some(Vector3::new(0.0, 5.0, 0.0)),
+        )
+    };
+    assert_eq!(run(), run());
+}
