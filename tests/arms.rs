@@ -195,8 +195,10 @@ fn tracking_error(r: &Records, k: usize, i: usize) -> Vector3<f64> {
 
 #[test]
 fn an_arm_tracks_a_dmp_path_with_the_error_the_impedance_predicts() {
-    // With the apparent-mass feed-forward, eq (11) predicts no error along an undisturbed path;
-    // what remains comes from the Coriolis and centrifugal forces the controller leaves out.
+    // The closed loop is eq (11) with the arm's own inertia, Lambda e'' + D e' + K e = zeta: it
+    // predicts no error along an undisturbed path, even at this DMP's 2.7 m/s and 27 m/s² peak.
+    // What remains (< 1 mm, as small as the point model's one-step lag) comes from the
+    // finite-difference J' and from Lambda changing within a step.
     let free = carry(Robot::lwr(), None, None);
     let moved = position(&free, 0, free.len() - 1) - position(&free, 0, 0);
     assert!(
@@ -206,7 +208,7 @@ fn an_arm_tracks_a_dmp_path_with_the_error_the_impedance_predicts() {
     let worst = (0..free.len())
         .map(|i| tracking_error(&free, 0, i).norm())
         .fold(0.0, f64::max);
-    assert!(worst < 5e-3, "tracking error {worst} m");
+    assert!(worst < 1e-3, "tracking error {worst} m");
     // A constant push on the moving arm adds the static deflection K^-1 F once the motion has
     // settled (the planned coupling keeps the plans blind to it).
     let force = Vector3::new(0.0, 0.0, 8.0);
@@ -257,10 +259,11 @@ fn a_held_flange_stays_put_and_is_released_at_rest() {
     }
     assert!((scene.positions()[0] - start[0]).norm() < 1e-4);
     assert!(scene.velocities()[0].norm() < 1e-3);
-    for _ in 0..3000 {
+    for _ in 0..5000 {
         scene.step(&desired).unwrap();
     }
-    // Released, the arm goes to its set point.
+    // Released, the arm goes to its set point (the overdamped impedance's slow pole is near
+    // K / D = 1.3 1/s, so 5 s leave 0.1 % of the 10 cm).
     assert!((scene.positions()[0] - desired[0].x).norm() < 1e-3);
 }
 

@@ -33,7 +33,7 @@
 //!   (or at `recompute_mass_properties_from_colliders`, which we call on insertion): before, its
 //!   centre of mass is its origin and the multibody's Jacobians use that.
 
-use nalgebra::{Isometry3, Matrix3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Quaternion, SVector, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::{
     FixedJointBuilder, ImpulseJointHandle, MassProperties, Multibody, MultibodyJointHandle,
@@ -41,7 +41,7 @@ use rapier3d_f64::prelude::{
 };
 
 use super::arm_config::{ArmConfig, ARM_JOINTS};
-use super::arm_control::{apparent_mass, joint_torques, ArmState, JointMatrix, Joints};
+use super::arm_control::{feed_forward, joint_torques, ArmState, Jacobian, JointMatrix, Joints};
 use super::arm_kinematics::{joint_offset, link_frames, link_inertia, AXES, COM_HEIGHTS};
 use super::end_effector::EndEffector;
 use super::world::{to_glam, to_na, AttachPoint, World};
@@ -83,6 +83,11 @@ pub(crate) struct Arm {
     target: UnitQuaternion<f64>,
     /// What `sense` read at the start of this step.
     state: ArmState,
+    /// Rotational part of the feed-forward of this step's `command` (N m); zero until then.
+    torque_ff: Vector3<f64>,
+    /// Every link's Jacobian at the previous `sense`, for `J' = (J - J_prev) / dt`; `None` before
+    /// the first.
+    previous: Option<[Jacobian; ARM_JOINTS]>,
     hand: Option<Hand>,
 }
 
@@ -163,8 +168,12 @@ impl Arm {
                 jacobian: Default::default(),
                 mass_matrix: JointMatrix::identity(),
                 gravity_torque: Joints::zeros(),
+                bias_torque: Joints::zeros(),
+                grip_bias: SVector::zeros(),
                 rotation: target,
             },
+            torque_ff: Vector3::zeros(),
+            previous: None,
             hand: None,
         };
         arm.sense(world);
@@ -174,6 +183,7 @@ impl Arm {
     /// The grip's Jacobian, mass matrix and gravity torques as rapier's multibody has them now.
     fn read_state(&mut self, physics: &mut PhysicsWorld) {
         let gravity = to_na(physics.gravity);
+        let dt = physics.integration_parameters.dt;
         let PhysicsWorld {
             bodies,
             multibody_joints,
@@ -185,29 +195,43 @@ impl Arm {
             .0;
         mb.forward_kinematics(bodies, false);
         let s = &mut self.state;
+        s.qd.copy_from(&mb.generalized_velocity().rows(0, ARM_JOINTS));
         s.mass_matrix.fill(0.0);
         s.gravity_torque.fill(0.0);
+        s.bias_torque.fill(0.0);
+        let mut jacobians = [Jacobian::zeros(); ARM_JOINTS];
         for i in 0..ARM_JOINTS {
             // Link 0 of the multibody is the base.
             let link = mb.link(i + 1).expect("seven links");
             s.q[i] = link.joint().coords()[3];
             let j = mb.body_jacobian(i + 1);
-            let jac = super::arm_control::Jacobian::from_fn(|r, c| j[(r, c)]);
+            let jac = Jacobian::from_fn(|r, c| j[(r, c)]);
+            jacobians[i] = jac;
             let rb = &bodies[self.links[i]];
             let rotation = to_unit(*rb.rotation()).to_rotation_matrix();
-            let inertia_world: Matrix3<f64> =
+            let inertia: Matrix3<f64> =
                 rotation * Matrix3::from_diagonal(&self.inertia[i]) * rotation.transpose();
             let m = self.config.link_masses[i];
-            let jv = jac.fixed_rows::<3>(0);
-            let jw = jac.fixed_rows::<3>(3);
-            s.mass_matrix += jv.transpose() * jv * m + jw.transpose() * inertia_world * jw;
+            let (jv, jw) = (jac.fixed_rows::<3>(0), jac.fixed_rows::<3>(3));
+            s.mass_matrix += jv.transpose() * jv * m + jw.transpose() * inertia * jw;
             s.gravity_torque -= jv.transpose() * gravity * m;
+            // Velocity-product terms: the link's acceleration at zero joint acceleration,
+            // J' q' (finite difference over the step), and the gyroscopic torque w x I w.
+            let bias = self
+                .previous
+                .map_or(SVector::<f64, 6>::zeros(), |p| (jac - p[i]) * s.qd / dt);
+            let omega: Vector3<f64> = jw * s.qd;
+            let linear = bias.fixed_rows::<3>(0) * m;
+            let angular = inertia * bias.fixed_rows::<3>(3) + omega.cross(&(inertia * omega));
+            s.bias_torque += jv.transpose() * linear + jw.transpose() * angular;
             if i == ARM_JOINTS - 1 {
                 s.jacobian = jac;
+                s.grip_bias = bias;
                 s.rotation = to_unit(*rb.rotation());
             }
         }
-        s.qd.copy_from(&mb.generalized_velocity().rows(0, ARM_JOINTS));
+        self.previous = Some(jacobians);
+        self.torque_ff = Vector3::zeros();
     }
 
     /// Applies the joint torques `tau` (N m) as equal and opposite link torques about each
@@ -258,19 +282,21 @@ impl EndEffector for Arm {
         to_na(world.physics.bodies[self.grip()].linvel())
     }
 
-    /// Eq (11) with the arm's own apparent mass `Lambda(q)` in place of `M` (see
-    /// [`ArmConfig`]): `F = Lambda x_d'' - D (v - x_d') - K (x - x_d)`. At a singularity, where
-    /// `Lambda` is undefined, the feed-forward is dropped.
+    /// Eq (11) with the arm's own operational-space inertia in place of `M` (see
+    /// [`ArmConfig`]): `F = [Lambda_6 ((x_d'', 0) - J' q')]_v - D (v - x_d') - K (x - x_d)`,
+    /// keeping the rotational part of the feed-forward for `actuate`. At a singularity, where
+    /// `Lambda_6` is undefined, the feed-forward is dropped.
     fn command(
-        &self,
+        &mut self,
         impedance: &Impedance,
         desired: &DesiredState,
         x: &Vector3<f64>,
         v: &Vector3<f64>,
     ) -> Vector3<f64> {
         let g = impedance.gains();
-        let feed_forward = apparent_mass(&self.state).map_or(Vector3::zeros(), |l| l * desired.a);
-        feed_forward - g.damping * (v - desired.v) - g.stiffness * (x - desired.x)
+        let ff = feed_forward(&self.state, &desired.a).unwrap_or_default();
+        self.torque_ff = ff.fixed_rows::<3>(3).into_owned();
+        ff.fixed_rows::<3>(0) - g.damping * (v - desired.v) - g.stiffness * (x - desired.x)
     }
 
     /// Joint torques of the control law, applied as equal and opposite link torques about each
@@ -283,7 +309,13 @@ impl EndEffector for Arm {
         push: Vector3<f64>,
         _gravity: Vector3<f64>,
     ) {
-        let tau = joint_torques(&self.config, &self.state, &command, &self.target);
+        let tau = joint_torques(
+            &self.config,
+            &self.state,
+            &command,
+            &self.torque_ff,
+            &self.target,
+        );
         self.apply_joint_torques(&mut world.physics, &tau, &push);
     }
 

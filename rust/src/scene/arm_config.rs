@@ -31,8 +31,8 @@ impl Robot {
 /// platform, under the Cartesian impedance controller
 ///
 /// ```text
-/// tau = J_v^T F + J_w^T T + N^T tau_0 + g(q)
-/// F     = Lambda(q) x_d'' - D (x' - x_d') - K (x - x_d)     eq (11) with M = Lambda(q)
+/// tau = J_v^T F + J_w^T T + N^T tau_0 + g(q) + c(q, q')
+/// F     = Lambda(q) (x_d'' - J_v' q') - D (x' - x_d') - K (x - x_d)   eq (11), M = Lambda(q)
 /// T     = K_r theta - D_r w                                  orientation held (theta: the
 ///                                                            rotation vector from now to start)
 /// tau_0 = -K_n (q - q_rest) - D_n q'                         elbow kept near the rest posture
@@ -42,7 +42,10 @@ impl Robot {
 /// `K` and `D` are the scene's `gains.stiffness` and `gains.damping`; the arm's own apparent
 /// mass at the flange `Lambda(q) = (J_v M(q)^-1 J_v^T)^-1` replaces `gains.mass`, as on a
 /// torque-controlled arm that shapes stiffness and damping but not inertia (no force sensor in
-/// the loop). `g(q)` compensates the links' weight, so only the beam's weight reaches the grips.
+/// the loop). `g(q)` compensates the links' weight, so only the beam's weight reaches the grips;
+/// `c(q, q')` the Coriolis and centrifugal torques, and with the feed-forward through
+/// `Lambda (x_d'' - J_v' q')` the grip's closed loop is `Lambda(q) e'' + D e' + K e = zeta`:
+/// eq (11) with the arm's own mass. (`J'` is the Jacobian's change over the last step, `/ dt`.)
 ///
 /// Placement: arm `k`'s base stands on the line between the two start grips, outboard of grip
 /// `k`, turned so that its rest posture puts the flange exactly on `start[k]`: the arms face

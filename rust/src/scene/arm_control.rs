@@ -2,7 +2,9 @@
 //! joint torques of [`super::ArmConfig`]'s control law from the Jacobians, the mass matrix and
 //! the state that `arm.rs` reads out of the multibody each step (1 kHz at `dt = 1 ms`).
 
-use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3};
+use std::ops::AddAssign;
+
+use nalgebra::{Matrix6, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use super::arm_config::{ArmConfig, ARM_JOINTS};
 
@@ -27,32 +29,48 @@ pub(crate) struct ArmState {
     /// Gravity compensation `g(q) = -sum_i J_v,i^T m_i g` (N m): the torques that hold the links'
     /// weight.
     pub gravity_torque: Joints,
+    /// Coriolis and centrifugal compensation `c(q, q') = sum_i J_i^T (m_i J_v,i' q',
+    /// I_i J_w,i' q' + w_i x I_i w_i)` (N m): the torques that keep the links' velocity-product
+    /// forces from acting on the grip. Zero at rest.
+    pub bias_torque: Joints,
+    /// The grip's velocity-product acceleration `J' q'` (m/s², then rad/s²): how the grip
+    /// moves at zero joint acceleration.
+    pub grip_bias: SVector<f64, 6>,
     /// Orientation of the grip now, world frame.
     pub rotation: UnitQuaternion<f64>,
 }
 
-/// The arm's apparent translational mass at the grip, `Lambda = (J_v M^-1 J_v^T)^-1` (kg); a
-/// few kg for the LWR-like arm, larger along a stretched direction. `None` at a singularity.
-pub(crate) fn apparent_mass(state: &ArmState) -> Option<Matrix3<f64>> {
+/// The wrench (N, N m) that gives the grip the acceleration `a` (m/s²) and no angular
+/// acceleration for the arm's own dynamics: `Lambda_6 ((a, 0) - J' q')` with the operational
+/// space inertia `Lambda_6 = (J M^-1 J^T)^-1`. Feeding the rotation forward too matters: the
+/// wrist must counter-turn while the grip translates, and a rotational stiffness alone would
+/// lag and drag the grip along. `None` at a singularity.
+pub(crate) fn feed_forward(state: &ArmState, a: &Vector3<f64>) -> Option<SVector<f64, 6>> {
     let m_inv = state.mass_matrix.cholesky()?.inverse();
-    let jv = state.jacobian.fixed_rows::<3>(0);
-    (jv * m_inv * jv.transpose()).try_inverse()
+    let j = &state.jacobian;
+    let lambda: Matrix6<f64> = (j * m_inv * j.transpose()).try_inverse()?;
+    let mut acc = -state.grip_bias;
+    acc.fixed_rows_mut::<3>(0).add_assign(a);
+    Some(lambda * acc)
 }
 
 /// Joint torques (N m) of the control law in [`ArmConfig`] for the Cartesian grip force `force`
-/// (N, world; the impedance command of eq (11), or zero while held), holding the orientation
-/// `target` and the rest posture in the null space, plus gravity compensation.
+/// (N, world; the impedance command of eq (11), or zero while held) and the feed-forward torque
+/// `torque_ff` (N m) of [`feed_forward`], holding the orientation `target` and the rest posture
+/// in the null space, plus gravity, Coriolis and centrifugal compensation.
 pub(crate) fn joint_torques(
     config: &ArmConfig,
     state: &ArmState,
     force: &Vector3<f64>,
+    torque_ff: &Vector3<f64>,
     target: &UnitQuaternion<f64>,
 ) -> Joints {
     let j = &state.jacobian;
     let omega: Vector3<f64> = j.fixed_rows::<3>(3) * state.qd;
     // Rotation vector of the turn from now back to the target orientation.
     let theta = (target * state.rotation.inverse()).scaled_axis();
-    let torque = theta * config.rotational_stiffness - omega * config.rotational_damping;
+    let torque =
+        torque_ff + theta * config.rotational_stiffness - omega * config.rotational_damping;
     let mut wrench = SVector::<f64, 6>::zeros();
     wrench.fixed_rows_mut::<3>(0).copy_from(force);
     wrench.fixed_rows_mut::<3>(3).copy_from(&torque);
@@ -60,7 +78,9 @@ pub(crate) fn joint_torques(
 
     let rest = Joints::from_column_slice(&config.rest_posture);
     let tau0 = -(state.q - rest) * config.null_stiffness - state.qd * config.null_damping;
-    task + null_space_projection(state).map_or(Joints::zeros(), |n| n * tau0) + state.gravity_torque
+    task + null_space_projection(state).map_or(Joints::zeros(), |n| n * tau0)
+        + state.gravity_torque
+        + state.bias_torque
 }
 
 /// `N^T = I - J^T Lambda_6 J M^-1`, with `Lambda_6 = (J M^-1 J^T)^-1`: the torques it passes make
@@ -91,6 +111,8 @@ mod tests {
             jacobian,
             mass_matrix: JointMatrix::from_diagonal(&Joints::from_fn(|i, _| 1.0 + i as f64)),
             gravity_torque: Joints::zeros(),
+            bias_torque: Joints::zeros(),
+            grip_bias: SVector::zeros(),
             rotation: UnitQuaternion::identity(),
         }
     }
@@ -115,7 +137,13 @@ mod tests {
             ..ArmConfig::default()
         };
         let force = Vector3::new(1.0, -2.0, 3.0);
-        let tau = joint_torques(&config, &s, &force, &UnitQuaternion::identity());
+        let tau = joint_torques(
+            &config,
+            &s,
+            &force,
+            &Vector3::zeros(),
+            &UnitQuaternion::identity(),
+        );
         let expected = s.jacobian.fixed_rows::<3>(0).transpose() * force;
         assert!((tau - expected).norm() < 1e-12);
     }

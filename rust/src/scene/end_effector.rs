@@ -27,9 +27,10 @@ pub(crate) trait EndEffector: Send + Sync {
     /// Grip velocity (m/s, world frame).
     fn velocity(&self, world: &World) -> Vector3<f64>;
     /// The Cartesian force command of eq (11) at the grip (N) for measured `x` (m) and `v`
-    /// (m/s). A point mass uses the configured `M`, which is its own mass.
+    /// (m/s). A point mass uses the configured `M`, which is its own mass; an arm keeps what
+    /// `actuate` needs of it.
     fn command(
-        &self,
+        &mut self,
         impedance: &Impedance,
         desired: &DesiredState,
         x: &Vector3<f64>,
