@@ -15,8 +15,8 @@
 //!   become limit rows of the multibody solver. Each revolute DoF gets a default viscous damping
 //!   of 0.1 N m s/rad, which we zero: the controller's damping is the only one.
 //! - `body_jacobian(link)` is `6 x ndofs`, rows 0..3 the linear velocity of the link's *centre of
-//!   mass*, rows 3..6 its angular velocity, world frame, as of the last `forward_kinematics`.
-//!   We call `forward_kinematics` at the start of each step so the Jacobians match the state.
+//!   mass*, rows 3..6 its angular velocity, world frame, as of the last `forward_kinematics`,
+//!   which the solver runs after integrating each substep: after a step they are current.
 //! - User torques, like user forces, persist until cleared, and `reset_forces` clears only the
 //!   force: `reset_torques` clears the torque (forgetting it made the joint torques of each step
 //!   pile up on the previous ones).
@@ -171,6 +171,7 @@ impl Arm {
                 bias_torque: Joints::zeros(),
                 grip_bias: SVector::zeros(),
                 rotation: target,
+                operational: None,
             },
             torque_ff: Vector3::zeros(),
             previous: None,
@@ -181,7 +182,7 @@ impl Arm {
     }
 
     /// The grip's Jacobian, mass matrix and gravity torques as rapier's multibody has them now.
-    fn read_state(&mut self, physics: &mut PhysicsWorld) {
+    fn read_state(&mut self, physics: &PhysicsWorld) {
         let gravity = to_na(physics.gravity);
         let dt = physics.integration_parameters.dt;
         let PhysicsWorld {
@@ -190,10 +191,11 @@ impl Arm {
             ..
         } = physics;
         let mb = multibody_joints
-            .get_mut(self.multibody)
+            .get(self.multibody)
             .expect("the scene never removes an arm's joints")
             .0;
-        mb.forward_kinematics(bodies, false);
+        // No forward kinematics here: rapier's last substep ran it after integrating, and
+        // `insert` after placing the arm, so the link poses and Jacobians are the current ones.
         let s = &mut self.state;
         s.qd.copy_from(&mb.generalized_velocity().rows(0, ARM_JOINTS));
         s.mass_matrix.fill(0.0);
@@ -230,6 +232,7 @@ impl Arm {
                 s.rotation = to_unit(*rb.rotation());
             }
         }
+        s.update_operational_space();
         self.previous = Some(jacobians);
         self.torque_ff = Vector3::zeros();
     }
@@ -271,7 +274,7 @@ impl Arm {
 
 impl EndEffector for Arm {
     fn sense(&mut self, world: &mut World) {
-        self.read_state(&mut world.physics);
+        self.read_state(&world.physics);
     }
 
     fn position(&self, world: &World) -> Vector3<f64> {

@@ -38,6 +38,22 @@ pub(crate) struct ArmState {
     pub grip_bias: SVector<f64, 6>,
     /// Orientation of the grip now, world frame.
     pub rotation: UnitQuaternion<f64>,
+    /// `M^-1` and the operational-space inertia `Lambda_6 = (J M^-1 J^T)^-1` (kg, kg m²), set
+    /// by [`ArmState::update_operational_space`]; `None` at a singularity.
+    pub operational: Option<(JointMatrix, Matrix6<f64>)>,
+}
+
+impl ArmState {
+    /// Computes `operational` from `mass_matrix` and `jacobian` (once per step: the
+    /// feed-forward and the null space both need it).
+    pub fn update_operational_space(&mut self) {
+        self.operational = self.mass_matrix.cholesky().and_then(|c| {
+            let m_inv = c.inverse();
+            let j = &self.jacobian;
+            let lambda = (j * m_inv * j.transpose()).try_inverse()?;
+            Some((m_inv, lambda))
+        });
+    }
 }
 
 /// The wrench (N, N m) that gives the grip the acceleration `a` (m/s²) and no angular
@@ -46,9 +62,7 @@ pub(crate) struct ArmState {
 /// wrist must counter-turn while the grip translates, and a rotational stiffness alone would
 /// lag and drag the grip along. `None` at a singularity.
 pub(crate) fn feed_forward(state: &ArmState, a: &Vector3<f64>) -> Option<SVector<f64, 6>> {
-    let m_inv = state.mass_matrix.cholesky()?.inverse();
-    let j = &state.jacobian;
-    let lambda: Matrix6<f64> = (j * m_inv * j.transpose()).try_inverse()?;
+    let (_, lambda) = state.operational.as_ref()?;
     let mut acc = -state.grip_bias;
     acc.fixed_rows_mut::<3>(0).add_assign(a);
     Some(lambda * acc)
@@ -88,9 +102,8 @@ pub(crate) fn joint_torques(
 /// null space), so the posture term cannot disturb the impedance. `None` at a singularity, where
 /// the posture term is dropped.
 fn null_space_projection(state: &ArmState) -> Option<JointMatrix> {
-    let m_inv = state.mass_matrix.cholesky()?.inverse();
+    let (m_inv, lambda) = state.operational.as_ref()?;
     let j = &state.jacobian;
-    let lambda: Matrix6<f64> = (j * m_inv * j.transpose()).try_inverse()?;
     Some(JointMatrix::identity() - j.transpose() * lambda * j * m_inv)
 }
 
@@ -105,7 +118,7 @@ mod tests {
             jacobian[(i, i)] = 1.0 + i as f64 * 0.1;
         }
         jacobian[(0, 6)] = 0.5;
-        ArmState {
+        let mut s = ArmState {
             q: Joints::zeros(),
             qd: Joints::zeros(),
             jacobian,
@@ -114,7 +127,10 @@ mod tests {
             bias_torque: Joints::zeros(),
             grip_bias: SVector::zeros(),
             rotation: UnitQuaternion::identity(),
-        }
+            operational: None,
+        };
+        s.update_operational_space();
+        s
     }
 
     #[test]

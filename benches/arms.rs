@@ -1,0 +1,100 @@
+//! The scene with two articulated arms carrying the beam under gravity, against the point-mass
+//! reference: one 1 ms step each, and a 1 s carrying run (1000 steps) through the closed loop
+//! with the cooperative DMP team. Real time is 1 ms per step; the arms' scene must run at least
+//! 20 times faster, i.e. a step in under 50 us.
+
+use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
+use coopdmp::formation::Formation;
+use coopdmp::scene::{
+    run_experiment, BeamConfig, CouplingSource, DesiredState, Robot, Scene, SceneConfig, Timeline,
+    STANDARD_GRAVITY,
+};
+use coopdmp::team::{Cooperation, Team};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+use std::hint::black_box;
+
+/// The beam under gravity between the grips of `robot`, with `substeps` solver substeps per
+/// step (rapier's `num_solver_iterations`; the scene's default is 4). rapier rebuilds each arm's
+/// mass matrix every substep, which is most of an arm scene's cost.
+fn config(robot: Robot, substeps: usize) -> SceneConfig {
+    SceneConfig {
+        robot,
+        beam: Some(BeamConfig::default()),
+        gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        capacity: 1000,
+        solver_iterations: substeps,
+        ..SceneConfig::default()
+    }
+}
+
+/// The models benched: name, robot, substeps.
+fn models() -> [(&'static str, Robot, usize); 3] {
+    [
+        ("point", Robot::Point, 4),
+        ("lwr", Robot::lwr(), 4),
+        ("lwr_2substeps", Robot::lwr(), 2),
+    ]
+}
+
+/// The Fig. 3 carrying motion: both grips 0.6 m in +x, 0.5 m apart along y.
+fn team() -> Team<coopdmp::dmp::DiscreteShape> {
+    let dmp = |start: [f64; 2], goal: [f64; 2]| {
+        let mut d = DiscreteDmp::new(&DiscreteParams {
+            n_dims: 2,
+            n_basis: 10,
+            ..DiscreteParams::default()
+        })
+        .unwrap();
+        d.reset(Some(&start), Some(&goal), None).unwrap();
+        d
+    };
+    let dmps = [dmp([0.0, 0.0], [0.6, 0.0]), dmp([0.0, 0.5], [0.6, 0.5])];
+    let formation = Formation::from_positions(&[0.6, 0.0, 0.6, 0.5], 2, &[(0, 1)], 1.0).unwrap();
+    Team::new(
+        &dmps,
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap()
+}
+
+fn bench_arms(c: &mut Criterion) {
+    for (name, robot, substeps) in models() {
+        let cfg = config(robot, substeps);
+        let desired = cfg.start.map(DesiredState::at_rest);
+        let mut scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
+        c.bench_function(&format!("scene_step_{name}_beam"), |b| {
+            b.iter(|| {
+                if scene.steps() >= 1000 {
+                    // Fresh records, so the bench measures stepping, not record growth.
+                    scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
+                }
+                scene.step(black_box(&desired)).unwrap();
+            })
+        });
+    }
+    let mut group = c.benchmark_group("carry_1s");
+    group.sample_size(10);
+    for (name, robot, substeps) in models() {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let (records, _) = run_experiment(
+                    config(robot, substeps),
+                    Timeline::default(),
+                    team(),
+                    CouplingSource::Planned,
+                    1.0,
+                )
+                .unwrap();
+                black_box(records.len())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_arms);
+criterion_main!(benches);
