@@ -21,14 +21,19 @@ from coopdmp._core import (
     DivergenceError,
     Formation,
     InvalidArgumentError,
+    Lwpr,
+    LocalAgent,
     PeriodicDMP,
     RigidityError,
     Rollout,
     TeamRollout,
     __version__,
     equilibria,
+    from_json,
     henneberg_edges,
+    to_json,
 )
+from coopdmp.io import load, save
 
 __all__ = [
     "ConfigError",
@@ -38,11 +43,17 @@ __all__ = [
     "DivergenceError",
     "Formation",
     "InvalidArgumentError",
+    "Lwpr",
+    "LocalAgent",
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
     "TeamRollout",
     "__version__",
     "equilibria",
+    "from_json",
     "henneberg_edges",
+    "load",
+    "save",
+    "to_json",
 ]
