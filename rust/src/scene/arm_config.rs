@@ -31,21 +31,24 @@ impl Robot {
 /// platform, under the Cartesian impedance controller
 ///
 /// ```text
-/// tau = J_v^T F + J_w^T T + N^T tau_0 + g(q) + c(q, q')
-/// F     = Lambda(q) (x_d'' - J_v' q') - D (x' - x_d') - K (x - x_d)   eq (11), M = Lambda(q)
-/// T     = K_r theta - D_r w                                  orientation held (theta: the
-///                                                            rotation vector from now to start)
-/// tau_0 = -K_n (q - q_rest) - D_n q'                         elbow kept near the rest posture
-/// N^T   = I - J^T Lambda_6 J M^-1                            dynamically consistent null space
+/// tau = J^T (F, T_ff + T) + N^T tau_0 + g(q) + c(q, q')
+/// (F_ff, T_ff) = Lambda_6 ((x_d'', 0) - J' q')       operational-space feed-forward
+/// F     = F_ff - D (x' - x_d') - K (x - x_d)           eq (11) with the arm's own inertia
+/// T     = K_r theta - D_r w                           orientation held (theta: the rotation
+///                                                     vector from now back to the start)
+/// tau_0 = -K_n (q - q_rest) - D_n q'                  elbow kept near the rest posture
+/// N^T   = I - J^T Lambda_6 J M^-1                     dynamically consistent null space
 /// ```
 ///
-/// `K` and `D` are the scene's `gains.stiffness` and `gains.damping`; the arm's own apparent
-/// mass at the flange `Lambda(q) = (J_v M(q)^-1 J_v^T)^-1` replaces `gains.mass`, as on a
-/// torque-controlled arm that shapes stiffness and damping but not inertia (no force sensor in
-/// the loop). `g(q)` compensates the links' weight, so only the beam's weight reaches the grips;
-/// `c(q, q')` the Coriolis and centrifugal torques, and with the feed-forward through
-/// `Lambda (x_d'' - J_v' q')` the grip's closed loop is `Lambda(q) e'' + D e' + K e = zeta`:
-/// eq (11) with the arm's own mass. (`J'` is the Jacobian's change over the last step, `/ dt`.)
+/// with `J` the grip's 6 x 7 Jacobian, `M(q)` the joint-space mass matrix, `Lambda_6 = (J M^-1
+/// J^T)^-1` the operational-space inertia and `J'` the Jacobian's change over the last step
+/// divided by `dt`. `K` and `D` are the scene's `gains.stiffness` and `gains.damping`; the arm's
+/// own inertia replaces `gains.mass`, as on a torque-controlled arm that shapes stiffness and
+/// damping but not inertia (no force sensor in the loop). `g(q)` compensates the links' weight,
+/// so only the beam's weight reaches the grips, and `c(q, q')` the Coriolis and centrifugal
+/// torques. The grip's closed loop is then `Lambda(q) e'' + D e' + K e = zeta` (eq 11 with
+/// `M = Lambda(q)`, a few kg): a DMP path is followed without error, a force `zeta` at rest
+/// deflects the grip by `K^-1 zeta`.
 ///
 /// Placement: arm `k`'s base stands on the line between the two start grips, outboard of grip
 /// `k`, turned so that its rest posture puts the flange exactly on `start[k]`: the arms face
