@@ -246,6 +246,39 @@ fn the_beam_hanging_between_two_arms_shows_its_weight_in_the_grip_forces() {
 }
 
 #[test]
+fn grips_pulling_a_rigid_beam_apart_stretch_it_with_k_delta_over_2() {
+    // Two springs in series through a rigid beam: set points 2 cm further apart than the beam
+    // give a tension of K * 0.02 / 2 = 1.6 N, measured through the beam's joints on the flanges.
+    let config = arms(Some(BeamConfig::default()), true);
+    let delta = 0.02;
+    let mut desired = config.start.map(DesiredState::at_rest);
+    desired[0].x.x -= delta / 2.0;
+    desired[1].x.x += delta / 2.0;
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    for _ in 0..3000 {
+        scene.step(&desired).unwrap();
+    }
+    let tension = scene.latest().unwrap().internal_force;
+    let expected = K * delta / 2.0;
+    assert!(
+        (tension - expected).abs() < 0.02 * expected,
+        "{tension} N vs {expected} N"
+    );
+}
+
+#[test]
+fn the_robot_is_chosen_by_name() {
+    assert_eq!(Robot::from_name("point").unwrap(), Robot::Point);
+    assert_eq!(Robot::from_name("lwr").unwrap(), Robot::lwr());
+    assert_eq!(Robot::lwr().name(), "lwr");
+    let err = Robot::from_name("kuka").unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "robot: expected \"point\" or \"lwr\", got kuka"
+    );
+}
+
+#[test]
 fn a_held_flange_stays_put_and_is_released_at_rest() {
     let config = arms(None, true);
     let start = config.start;

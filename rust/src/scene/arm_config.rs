@@ -19,9 +19,27 @@ pub enum Robot {
 }
 
 impl Robot {
-    /// The default LWR arms, for a one-line choice in bindings (`Robot::lwr()`).
+    /// The default LWR arms.
     pub fn lwr() -> Self {
         Self::Lwr(ArmConfig::default())
+    }
+
+    /// `"point"` or `"lwr"` (default arms), as a command line or a binding names the model
+    /// (`coopdmp reproduce --robot lwr`).
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "point" => Ok(Self::Point),
+            "lwr" => Ok(Self::lwr()),
+            other => Err(Error::invalid("robot", "\"point\" or \"lwr\"", other)),
+        }
+    }
+
+    /// The name [`Robot::from_name`] reads: `"point"` or `"lwr"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Point => "point",
+            Self::Lwr(_) => "lwr",
+        }
     }
 }
 
