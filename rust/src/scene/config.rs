@@ -62,7 +62,7 @@ impl BeamConfig {
 pub struct SceneConfig {
     /// Gains of eq (11). The mass must be isotropic, `M = m I`: the end-effector bodies get the
     /// mass `m`, so the closed loop realises (11) exactly. Paper: `M = 10 I`, `D = 120 I`,
-    /// `K = 160 I`.
+    /// `K = 160 I`. Arms (`Robot::Lwr`) use `D` and `K` and their own inertia for `M`.
     pub gains: ImpedanceGains,
     /// Initial positions of the two grip points (m, world frame); the end-effectors start at rest
     /// there. With a beam they must be `beam.length` apart.
@@ -76,9 +76,12 @@ pub struct SceneConfig {
     pub dt: f64,
     /// rapier's `num_solver_iterations`, which is also its number of substeps per step (each of
     /// `dt / n`). More substeps: stiffer joints, smaller joint drift. Typical 4 (rapier's default).
+    /// With arms most of a step's cost is rapier rebuilding each arm's mass matrix once per
+    /// substep; 2 substeps run about 1.5 times faster and keep every arm test but the joint-limit
+    /// one (0.2° past a limit under a 400 N pull), see `benches/arms.rs`.
     pub solver_iterations: usize,
     /// Radius of the end-effector bodies (m); only sets their inertia, `2/5 m r²` (a solid ball).
-    /// They carry no collider, so nothing collides in the scene. Typical 0.05 m.
+    /// They carry no collider, so nothing collides in the scene. Typical 0.05 m. Unused by arms.
     pub end_effector_radius: f64,
     /// Desired grip distance `d12` (m) of the formation error `|x1 - x2| - d12`; `None` takes the
     /// beam length, or the start distance without a beam.

@@ -11,6 +11,11 @@
 //!
 //! then rapier advances the bodies, the beam and its joints by `dt`. The closed loop is
 //! `M (x'' - x_d'') + D e' + K e = zeta` with `zeta` the beam's force plus the push: eq (11).
+//!
+//! With `Robot::Lwr` each end-effector is an arm instead: the command uses the arm's own
+//! operational-space inertia in place of `M`, the arm turns it into joint torques with its own
+//! gravity and Coriolis compensation (`ArmConfig` has the law), and the push acts on its flange;
+//! the closed loop is eq (11) with `M = Lambda(q)`.
 
 use nalgebra::Vector3;
 
