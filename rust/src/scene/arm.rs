@@ -23,12 +23,12 @@
 //! - Link user forces and torques enter the multibody as `J_i^T (f, t)` per link
 //!   (`update_acceleration`). A torque `+tau a` on a joint's child link and `-tau a` on its
 //!   parent, `a` the joint's world axis, is exactly the joint torque `tau`: the two links share
-//!   the angular Jacobian columns of every joint above, so those cancel. `tests/arms.rs` checks
-//!   the generalized acceleration against `M^-1 tau`.
+//!   the angular Jacobian columns of every joint above, so those cancel. The unit test below
+//!   checks one step's joint-velocity change against `dt M^-1 tau`, joint by joint.
 //! - Impulse joints on multibody links are solved as generic constraints, whose rows rapier does
 //!   *not* orthogonalise (`finalize_generic_constraints`, `ORTHOGONALIZE = false`), so the beam's
-//!   force read-out in `world.rs` is exact on an arm too; we still attach at the last link's
-//!   centre of mass, as the point model does.
+//!   force read-out in `world.rs` is exact on an arm too (`tests/arms.rs`: hanging beam, squeeze);
+//!   we still attach at the last link's centre of mass, as the point model does.
 //! - A body's `additional_mass_properties` reach its mass properties only at the first step
 //!   (or at `recompute_mass_properties_from_colliders`, which we call on insertion): before, its
 //!   centre of mass is its origin and the multibody's Jacobians use that.

@@ -1,6 +1,6 @@
-//! The only file that names rapier: the physics world, the point-mass end-effectors, the beam
-//! and its spherical joints, the read-out of joint forces, and every glam <-> nalgebra
-//! conversion.
+//! With `arm.rs` (the articulated arms), the only file that names rapier: the physics world, the
+//! point-mass end-effectors, the beam and its spherical joints, the read-out of joint forces, and
+//! the glam <-> nalgebra vector conversions.
 //!
 //! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
 //!
