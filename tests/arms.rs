@@ -279,6 +279,26 @@ fn the_robot_is_chosen_by_name() {
 }
 
 #[test]
+fn bad_arm_configurations_are_refused_with_the_field_named() {
+    let mut arm = ArmConfig::default();
+    arm.rest_posture[3] = 2.5;
+    let config = SceneConfig {
+        robot: Robot::Lwr(arm),
+        ..SceneConfig::default()
+    };
+    let err = Scene::new(config, Timeline::default()).err().unwrap();
+    assert!(err.to_string().starts_with("arm.rest_posture[3]"), "{err}");
+    // The bases stand on the horizontal line between the grips: there must be one.
+    let config = SceneConfig {
+        robot: Robot::lwr(),
+        start: [Vector3::zeros(), Vector3::new(0.0, 0.0, 0.5)],
+        ..SceneConfig::default()
+    };
+    let err = Scene::new(config, Timeline::default()).err().unwrap();
+    assert!(err.to_string().starts_with("start:"), "{err}");
+}
+
+#[test]
 fn a_held_flange_stays_put_and_is_released_at_rest() {
     let config = arms(None, true);
     let start = config.start;
