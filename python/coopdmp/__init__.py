@@ -14,6 +14,7 @@ Conventions
 """
 
 from coopdmp._core import (
+    BeamScene,
     ConfigError,
     CooperativeTeam,
     CoopDmpError,
@@ -26,16 +27,20 @@ from coopdmp._core import (
     PeriodicDMP,
     RigidityError,
     Rollout,
+    SceneRecords,
     TeamRollout,
+    Timeline,
     __version__,
     equilibria,
     from_json,
     henneberg_edges,
+    run_experiment,
     to_json,
 )
 from coopdmp.io import load, save
 
 __all__ = [
+    "BeamScene",
     "ConfigError",
     "CooperativeTeam",
     "CoopDmpError",
@@ -48,12 +53,15 @@ __all__ = [
     "PeriodicDMP",
     "RigidityError",
     "Rollout",
+    "SceneRecords",
     "TeamRollout",
+    "Timeline",
     "__version__",
     "equilibria",
     "from_json",
     "henneberg_edges",
     "load",
+    "run_experiment",
     "save",
     "to_json",
 ]

@@ -9,6 +9,7 @@ mod errors;
 mod formation;
 mod io;
 mod lwpr;
+mod scene;
 mod team;
 
 use pyo3::prelude::*;
@@ -23,5 +24,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     lwpr::register(m)?;
     io::register(m)?;
     agent::register(m)?;
+    scene::register(m)?;
     Ok(())
 }
