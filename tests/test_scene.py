@@ -58,6 +58,17 @@ def test_hanging_beam_grips_carry_its_weight():
     assert abs(rec.internal_force[-1]) < 1e-6
 
 
+def test_lwr_arms_carry_the_hanging_beam_like_the_point_masses():
+    # robot="lwr": two 7-DoF arms under Cartesian impedance control hold the grips. The weight
+    # reaches the grips and they sag by m g / (2 K), as with the reference point masses; the
+    # arms' own 16 kg each are compensated (tests/arms.rs has the arm physics).
+    scene = BeamScene(START, beam={"mass": 2.0}, gravity=True, robot="lwr")
+    scene.run(np.broadcast_to(START, (3000, 2, 3)))
+    rec = scene.records
+    np.testing.assert_allclose(rec.grip_force[-1, :, 2].sum(), -2.0 * 9.81, rtol=1e-2)
+    np.testing.assert_allclose(rec.x[-1, :, 2], -2.0 * 9.81 / (2 * K), rtol=5e-2)
+
+
 def test_static_squeeze_gives_k_delta_over_two():
     # Desired grips 2 cm closer than the rigid beam allows: each pushes with K * 0.02 / 2 = 1.6 N,
     # the beam is in compression (negative internal force).
@@ -167,6 +178,7 @@ def test_planned_coupling_lowers_the_internal_force_through_python():
         (dict(start=START, dt=0.0), "^dt: expected a finite value > 0"),
         (dict(start=START, solver_iterations=0), "^solver_iterations: expected an integer >= 1"),
         (dict(start=[[0, 0, 0], [0, 0, 0]], beam=None), "^start: expected two distinct grip"),
+        (dict(start=START, robot="kuka"), '^robot: expected "point" or "lwr", got kuka'),
     ],
 )
 def test_bad_scene_arguments_raise_clear_errors(kwargs, match):

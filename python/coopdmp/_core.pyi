@@ -554,6 +554,7 @@ class BeamScene:
         solver_iterations: int = 4,
         desired_distance: float | None = None,
         end_effector_radius: float = 0.05,
+        robot: Literal["point", "lwr"] = "point",
     ) -> None: ...
     def step(
         self,
@@ -607,4 +608,5 @@ def run_experiment(
     solver_iterations: int = 4,
     desired_distance: float | None = None,
     end_effector_radius: float = 0.05,
+    robot: Literal["point", "lwr"] = "point",
 ) -> SceneRecords: ...

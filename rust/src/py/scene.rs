@@ -19,7 +19,8 @@ use super::team::{AnyTeam, CooperativeTeam};
 use crate::dmp::Shape;
 use crate::impedance::{DesiredState, ImpedanceGains};
 use crate::scene::{
-    self as core, BeamConfig, CouplingSource, Records, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY,
+    self as core, BeamConfig, CouplingSource, Records, Robot, SceneConfig, END_EFFECTORS,
+    STANDARD_GRAVITY,
 };
 use crate::team::Team;
 
@@ -173,6 +174,8 @@ struct SceneKwargs<'a, 'py> {
     solver_iterations: Option<&'a Bound<'py, PyAny>>,
     desired_distance: Option<f64>,
     end_effector_radius: f64,
+    /// `"point"` or `"lwr"` ([`Robot::from_name`]).
+    robot: &'a str,
 }
 
 impl SceneKwargs<'_, '_> {
@@ -209,6 +212,7 @@ impl SceneKwargs<'_, '_> {
             solver_iterations,
             end_effector_radius: self.end_effector_radius,
             desired_distance: self.desired_distance,
+            robot: Robot::from_name(self.robot)?,
             ..defaults
         };
         config.validate()?;
@@ -574,6 +578,10 @@ const MAX_STEPS: usize = 10_000_000;
 ///     d12 (m) of the recorded formation error; default the beam length or the start distance.
 /// end_effector_radius : float, default 0.05
 ///     Sets the end-effectors' rotational inertia only (m).
+/// robot : {"point", "lwr"}, default "point"
+///     What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
+///     LWR-like arms under Cartesian impedance control (their own inertia stands in for
+///     ``mass``; bases placed outboard of the start grips).
 ///
 /// Raises
 /// ------
@@ -589,7 +597,7 @@ impl BeamScene {
     #[new]
     #[pyo3(signature = (start=None, timeline=None, *, beam=BeamArg::Default, gravity=None, mass=None,
         damping=None, stiffness=None, dt=0.001, solver_iterations=None, desired_distance=None,
-        end_effector_radius=0.05))]
+        end_effector_radius=0.05, robot="point"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -604,6 +612,7 @@ impl BeamScene {
         solver_iterations: Option<&Bound<'_, PyAny>>,
         desired_distance: Option<f64>,
         end_effector_radius: f64,
+        robot: &str,
     ) -> PyResult<Self> {
         let start = match start {
             Some(s) => pair(s, "start")?,
@@ -619,6 +628,7 @@ impl BeamScene {
             solver_iterations,
             desired_distance,
             end_effector_radius,
+            robot,
         }
         .config(py, start)?;
         let timeline = timeline_arg(timeline)?;
@@ -818,7 +828,7 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 /// start : array_like (2, 3), optional
 ///     Initial grip positions (m); default the team's current positions (zero on the axes beyond
 ///     ``team.n_dims``).
-/// beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius
+/// beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot
 ///     As for :class:`BeamScene` (``beam`` defaults to True).
 ///
 /// Returns
@@ -836,7 +846,7 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 #[pyfunction]
 #[pyo3(signature = (team, timeline=None, *, duration, coupling="measured", ramp=0.0, start=None,
     beam=BeamArg::Default, gravity=None, mass=None, damping=None, stiffness=None, dt=0.001,
-    solver_iterations=None, desired_distance=None, end_effector_radius=0.05))]
+    solver_iterations=None, desired_distance=None, end_effector_radius=0.05, robot="point"))]
 #[allow(clippy::too_many_arguments)]
 fn run_experiment(
     py: Python<'_>,
@@ -855,6 +865,7 @@ fn run_experiment(
     solver_iterations: Option<&Bound<'_, PyAny>>,
     desired_distance: Option<f64>,
     end_effector_radius: f64,
+    robot: &str,
 ) -> PyResult<SceneRecords> {
     let coupling = coupling_source(coupling)?;
     crate::error::check::non_negative("ramp", ramp)?;
@@ -898,6 +909,7 @@ fn run_experiment(
         solver_iterations,
         desired_distance,
         end_effector_radius,
+        robot,
     }
     .config(py, start)?;
     if !(duration.is_finite() && duration >= 0.0) {
