@@ -148,6 +148,28 @@ fn joint_limits_are_never_passed() {
     assert!(closest < 0.02, "no joint came near a limit: {closest} rad");
 }
 
+#[test]
+fn an_out_of_reach_set_point_stretches_the_arm_without_diverging() {
+    // Regression (the paper's Fig. 6 carry run with arms diverged to NaN): a set point 1.5 m
+    // beyond the reach pulls the arm straight, where the operational-space inertia blows up.
+    // The controller must drop those terms there and stay finite, ending stretched towards it.
+    let config = arms(None, true);
+    let start = config.start;
+    let mut desired = config.start.map(DesiredState::at_rest);
+    desired[0].x.x += 1.5;
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    for _ in 0..3000 {
+        scene.step(&desired).unwrap();
+    }
+    let moved = scene.positions()[0].x - start[0].x;
+    assert!(moved > 0.2 && moved < 0.5, "{moved} m");
+    assert!(
+        scene.velocities()[0].norm() < 0.05,
+        "{}",
+        scene.velocities()[0]
+    );
+}
+
 /// A discrete DMP in the plane from `start` to `goal` (straight, no forcing term).
 fn dmp(start: [f64; 2], goal: [f64; 2]) -> DiscreteDmp {
     let mut dmp = DiscreteDmp::new(&DiscreteParams {

@@ -45,16 +45,31 @@ pub(crate) struct ArmState {
 
 impl ArmState {
     /// Computes `operational` from `mass_matrix` and `jacobian` (once per step: the
-    /// feed-forward and the null space both need it).
+    /// feed-forward and the null space both need it). Near a singularity (stretched arm, wrist
+    /// on the first axis) `J M^-1 J^T` loses rank and `Lambda_6` grows without bound along the
+    /// lost direction; beyond a condition number of [`MAX_CONDITION`] the operational-space
+    /// terms are dropped and the arm falls back to the plain `J^T` impedance, which stays
+    /// bounded there.
     pub fn update_operational_space(&mut self) {
         self.operational = self.mass_matrix.cholesky().and_then(|c| {
             let m_inv = c.inverse();
             let j = &self.jacobian;
-            let lambda = (j * m_inv * j.transpose()).try_inverse()?;
+            let inverse_lambda = j * m_inv * j.transpose();
+            let eigen = inverse_lambda.symmetric_eigenvalues();
+            if eigen.min() * MAX_CONDITION < eigen.max() {
+                return None;
+            }
+            let lambda = inverse_lambda.try_inverse()?;
             Some((m_inv, lambda))
         });
     }
 }
+
+/// Largest condition number of `J M^-1 J^T` (mixed units, m²/kg and 1/(kg m²)) for which the
+/// operational-space terms are used. The LWR-like arm's rest posture has 3.5e3, the elbow
+/// opened to 30° from stretched 7e3, to 10° 4e4, to 3° 5e5: the switch comes about 6° from a
+/// stretched elbow.
+pub(crate) const MAX_CONDITION: f64 = 1e5;
 
 /// The wrench (N, N m) that gives the grip the acceleration `a` (m/s²) and no angular
 /// acceleration for the arm's own dynamics: `Lambda_6 ((a, 0) - J' q')` with the operational
