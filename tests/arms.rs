@@ -321,6 +321,100 @@ fn bad_arm_configurations_are_refused_with_the_field_named() {
 }
 
 #[test]
+fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
+    // For the paper's Fig. 6 carry (beam centre 0.6 m along the beam and 0.3 m across, turning
+    // 30°: grip paths of 0.66 m and 0.71 m), each base stands 0.48 m to the side of the middle of
+    // its grip's path and 0.5 m below, so both ends of the path are 0.6 m away. The solved
+    // posture puts each flange on its start, and with gravity the arms hold it.
+    let bases = [
+        Vector3::new(0.2, -0.375, -0.5),
+        Vector3::new(0.82, -0.17, -0.5),
+    ];
+    let config = SceneConfig {
+        robot: Robot::Lwr(ArmConfig {
+            bases: Some(bases),
+            ..ArmConfig::default()
+        }),
+        beam: None,
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let start = config.start;
+    let scene = hold_set_point(config.clone(), Timeline::default(), 1000);
+    for k in 0..2 {
+        let drift = (scene.positions()[k] - start[k]).norm();
+        assert!(
+            drift < 1e-5,
+            "arm {k}: {drift} m, {:?}",
+            scene.joint_angles(k)
+        );
+    }
+    let mut far = config;
+    far.robot = Robot::Lwr(ArmConfig {
+        bases: Some([bases[0], Vector3::new(3.0, 0.0, 0.0)]),
+        ..ArmConfig::default()
+    });
+    let err = Scene::new(far, Timeline::default()).err().unwrap();
+    assert!(
+        err.to_string()
+            .starts_with("arm.bases[1]: expected a base from which start[1] is reachable"),
+        "{err}"
+    );
+}
+
+#[test]
+fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion() {
+    // The Fig. 6 carry as a minimum-jerk motion over 3 s: the beam's centre 0.6 m along and
+    // 0.3 m across, turning 30°, both grips planned on the rigid beam. From bases placed as in
+    // the test above the arms follow to a few millimetres and squeeze the beam by little.
+    let bases = [
+        Vector3::new(0.2, -0.375, -0.5),
+        Vector3::new(0.82, -0.17, -0.5),
+    ];
+    let config = SceneConfig {
+        robot: Robot::Lwr(ArmConfig {
+            bases: Some(bases),
+            ..ArmConfig::default()
+        }),
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let half = BeamConfig::default().length / 2.0;
+    let (t_end, dt) = (3.0, config.dt);
+    let grips = |t: f64| {
+        let u = (t / t_end).clamp(0.0, 1.0);
+        let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+        let centre = Vector3::new(0.6, 0.3, 0.0) * s;
+        let angle = 30f64.to_radians() * s;
+        let along = Vector3::new(angle.cos(), angle.sin(), 0.0) * half;
+        [centre - along, centre + along]
+    };
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    let mut worst = 0.0_f64;
+    for i in 0..4000 {
+        let t = i as f64 * dt;
+        let (x, next, prev) = (grips(t), grips(t + dt), grips(t - dt));
+        let desired: [DesiredState; 2] = std::array::from_fn(|k| DesiredState {
+            x: x[k],
+            v: (next[k] - prev[k]) / (2.0 * dt),
+            a: (next[k] - 2.0 * x[k] + prev[k]) / (dt * dt),
+        });
+        scene.step(&desired).unwrap();
+        for k in 0..2 {
+            // Horizontal only: the beam's weight sags each grip by m g / (2 K) = 3 cm.
+            worst = worst.max((scene.positions()[k] - grips(t + dt)[k]).xy().norm());
+        }
+    }
+    let r = scene.records();
+    let squeeze = r
+        .internal_force()
+        .iter()
+        .fold(0.0_f64, |m, f| m.max(f.abs()));
+    assert!(worst < 3e-3, "worst distance from the plan {worst} m");
+    assert!(squeeze < 0.5, "internal force up to {squeeze} N");
+}
+
+#[test]
 fn a_held_flange_stays_put_and_is_released_at_rest() {
     let config = arms(None, true);
     let start = config.start;

@@ -69,6 +69,20 @@ def test_lwr_arms_carry_the_hanging_beam_like_the_point_masses():
     np.testing.assert_allclose(rec.x[-1, :, 2], -2.0 * 9.81 / (2 * K), rtol=5e-2)
 
 
+def test_lwr_arm_bases_can_be_placed():
+    # Bases beside the middle of each grip's path (tests/arms.rs carries the Fig. 6 motion from
+    # these); the start posture is solved so the flanges start on START.
+    start = np.array([[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]])
+    bases = [[0.2, -0.375, -0.5], [0.82, -0.17, -0.5]]
+    scene = BeamScene(start, beam=None, gravity=True, robot="lwr", arm_bases=bases)
+    scene.run(np.broadcast_to(start, (200, 2, 3)))
+    np.testing.assert_allclose(scene.positions, start, atol=1e-6)
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases: expected None with"):
+        BeamScene(start, robot="point", arm_bases=bases)
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm.bases\[1\]: expected a base"):
+        BeamScene(start, robot="lwr", arm_bases=[bases[0], [3.0, 0.0, 0.0]])
+
+
 def test_static_squeeze_gives_k_delta_over_two():
     # Desired grips 2 cm closer than the rigid beam allows: each pushes with K * 0.02 / 2 = 1.6 N,
     # the beam is in compression (negative internal force).

@@ -555,6 +555,7 @@ class BeamScene:
         desired_distance: float | None = None,
         end_effector_radius: float = 0.05,
         robot: Literal["point", "lwr"] = "point",
+        arm_bases: ArrayLike | None = None,
     ) -> None: ...
     def step(
         self,
@@ -609,4 +610,5 @@ def run_experiment(
     desired_distance: float | None = None,
     end_effector_radius: float = 0.05,
     robot: Literal["point", "lwr"] = "point",
+    arm_bases: ArrayLike | None = None,
 ) -> SceneRecords: ...

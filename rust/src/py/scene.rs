@@ -176,9 +176,30 @@ struct SceneKwargs<'a, 'py> {
     end_effector_radius: f64,
     /// `"point"` or `"lwr"` ([`Robot::from_name`]).
     robot: &'a str,
+    /// (2, 3) base positions of the arms, or None for the default placement.
+    arm_bases: Option<&'a Bound<'py, PyAny>>,
 }
 
 impl SceneKwargs<'_, '_> {
+    /// The robot model of `robot` and `arm_bases`.
+    fn robot(&self) -> PyResult<Robot> {
+        let mut robot = Robot::from_name(self.robot)?;
+        if let Some(obj) = self.arm_bases {
+            let bases = pair(obj, "arm_bases")?;
+            match &mut robot {
+                Robot::Lwr(arm) => arm.bases = Some(bases),
+                Robot::Point => {
+                    return Err(invalid(
+                        "arm_bases",
+                        "None with robot=\"point\" (point masses have no bases)",
+                        repr(obj),
+                    ))
+                }
+            }
+        }
+        Ok(robot)
+    }
+
     /// The scene configuration starting at `start`, validated by the core.
     fn config(
         &self,
@@ -212,7 +233,7 @@ impl SceneKwargs<'_, '_> {
             solver_iterations,
             end_effector_radius: self.end_effector_radius,
             desired_distance: self.desired_distance,
-            robot: Robot::from_name(self.robot)?,
+            robot: self.robot()?,
             ..defaults
         };
         config.validate()?;
@@ -582,6 +603,10 @@ const MAX_STEPS: usize = 10_000_000;
 ///     What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
 ///     LWR-like arms under Cartesian impedance control (their own inertia stands in for
 ///     ``mass``; bases placed outboard of the start grips).
+/// arm_bases : array_like (2, 3), optional
+///     With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
+///     start posture is solved for. Place them beside the middle of each grip's path for runs
+///     that move more than about 0.6 m (the paper's Fig. 6 carry).
 ///
 /// Raises
 /// ------
@@ -597,7 +622,7 @@ impl BeamScene {
     #[new]
     #[pyo3(signature = (start=None, timeline=None, *, beam=BeamArg::Default, gravity=None, mass=None,
         damping=None, stiffness=None, dt=0.001, solver_iterations=None, desired_distance=None,
-        end_effector_radius=0.05, robot="point"))]
+        end_effector_radius=0.05, robot="point", arm_bases=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -613,6 +638,7 @@ impl BeamScene {
         desired_distance: Option<f64>,
         end_effector_radius: f64,
         robot: &str,
+        arm_bases: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let start = match start {
             Some(s) => pair(s, "start")?,
@@ -629,6 +655,7 @@ impl BeamScene {
             desired_distance,
             end_effector_radius,
             robot,
+            arm_bases,
         }
         .config(py, start)?;
         let timeline = timeline_arg(timeline)?;
@@ -828,7 +855,7 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 /// start : array_like (2, 3), optional
 ///     Initial grip positions (m); default the team's current positions (zero on the axes beyond
 ///     ``team.n_dims``).
-/// beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot
+/// beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
 ///     As for :class:`BeamScene` (``beam`` defaults to True).
 ///
 /// Returns
@@ -846,7 +873,7 @@ fn coupling_source(name: &str) -> PyResult<CouplingSource> {
 #[pyfunction]
 #[pyo3(signature = (team, timeline=None, *, duration, coupling="measured", ramp=0.0, start=None,
     beam=BeamArg::Default, gravity=None, mass=None, damping=None, stiffness=None, dt=0.001,
-    solver_iterations=None, desired_distance=None, end_effector_radius=0.05, robot="point"))]
+    solver_iterations=None, desired_distance=None, end_effector_radius=0.05, robot="point", arm_bases=None))]
 #[allow(clippy::too_many_arguments)]
 fn run_experiment(
     py: Python<'_>,
@@ -866,6 +893,7 @@ fn run_experiment(
     desired_distance: Option<f64>,
     end_effector_radius: f64,
     robot: &str,
+    arm_bases: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SceneRecords> {
     let coupling = coupling_source(coupling)?;
     crate::error::check::non_negative("ramp", ramp)?;
@@ -910,6 +938,7 @@ fn run_experiment(
         desired_distance,
         end_effector_radius,
         robot,
+        arm_bases,
     }
     .config(py, start)?;
     if !(duration.is_finite() && duration >= 0.0) {

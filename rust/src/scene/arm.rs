@@ -101,11 +101,16 @@ fn multibody_mut(physics: &mut PhysicsWorld, handle: MultibodyJointHandle) -> &m
 }
 
 impl Arm {
-    /// Inserts an arm whose base has pose `base` (world) at rest in its rest posture.
-    pub(crate) fn insert(world: &mut World, config: &ArmConfig, base: &Isometry3<f64>) -> Self {
+    /// Inserts an arm whose base has pose `base` (world), at rest in `posture` (rad).
+    pub(crate) fn insert(
+        world: &mut World,
+        config: &ArmConfig,
+        base: &Isometry3<f64>,
+        posture: &[f64; ARM_JOINTS],
+    ) -> Self {
         let physics = &mut world.physics;
         let base_body = physics.insert_body(RigidBodyBuilder::fixed().pose(to_pose(base)).build());
-        let frames = link_frames(&config.rest_posture);
+        let frames = link_frames(posture);
         let inertia: [Vector3<f64>; ARM_JOINTS] =
             std::array::from_fn(|i| link_inertia(i, config.link_masses[i]));
         let mut parent = base_body;
@@ -151,7 +156,7 @@ impl Arm {
         mb.forward_kinematics(bodies, true);
         assert_eq!(mb.ndofs(), ARM_JOINTS, "one DoF per revolute joint");
         mb.damping_mut().fill(0.0);
-        mb.apply_displacements(&config.rest_posture);
+        mb.apply_displacements(posture);
         mb.forward_kinematics(bodies, false);
         mb.update_rigid_bodies(bodies, true);
 
@@ -375,7 +380,7 @@ mod tests {
         let mut world = World::new(&config);
         let arm_config = ArmConfig::default();
         let base = base_pose(&arm_config.rest_posture, &Vector3::zeros(), &Vector3::x());
-        let arm = Arm::insert(&mut world, &arm_config, &base);
+        let arm = Arm::insert(&mut world, &arm_config, &base, &arm_config.rest_posture);
         (world, arm)
     }
 

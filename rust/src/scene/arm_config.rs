@@ -2,12 +2,17 @@
 //! paper's KUKA LWR 4+ (Section IV-A, Fig. 3) with the settings of their Cartesian impedance
 //! controller. Public fields, `Default`, one `validate` that names the bad field.
 
+use nalgebra::Vector3;
+
 use crate::error::{check, Error, Result};
 
 /// Number of revolute joints of one arm.
 pub const ARM_JOINTS: usize = 7;
 
 /// What carries the two grips of a scene.
+// A configuration value read once per scene: boxing the arm's 250 bytes would cost `Copy` and
+// the plain literal `Robot::Lwr(ArmConfig { .. })` for nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Robot {
     /// One rigid body of mass `m` per grip, driven by the force of eq (11): the closed loop is
@@ -94,6 +99,12 @@ pub struct ArmConfig {
     pub null_stiffness: f64,
     /// Null-space damping `D_n` (N m s/rad). Typical 2 N m s/rad.
     pub null_damping: f64,
+    /// Where the two bases stand (m, world), each upright and turned to face its start grip;
+    /// the start posture is then solved for (inverse kinematics from the rest posture, same
+    /// flange orientation relative to the base). `None` (default): outboard on the line between
+    /// the grips, at the rest posture (see above). Place them near the middle of each grip's
+    /// path when it moves more than about 0.6 m, as the paper's mobile platform would.
+    pub bases: Option<[Vector3<f64>; 2]>,
 }
 
 impl Default for ArmConfig {
@@ -107,6 +118,7 @@ impl Default for ArmConfig {
             rotational_damping: 2.0,
             null_stiffness: 10.0,
             null_damping: 2.0,
+            bases: None,
         }
     }
 }
@@ -138,6 +150,11 @@ impl ArmConfig {
         check::non_negative("arm.rotational_damping", self.rotational_damping)?;
         check::positive("arm.null_stiffness", self.null_stiffness)?;
         check::non_negative("arm.null_damping", self.null_damping)?;
+        if let Some(bases) = &self.bases {
+            for (k, b) in bases.iter().enumerate() {
+                check::all_finite(&format!("arm.bases[{k}]"), b.as_slice())?;
+            }
+        }
         Ok(())
     }
 

@@ -16,7 +16,8 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-use super::arm_config::ARM_JOINTS;
+use super::arm_config::{ArmConfig, ARM_JOINTS};
+use crate::error::{Error, Result};
 
 /// Joint axes in the link frames (and in the base frame at the zero posture).
 pub(crate) const AXES: [Vector3<f64>; ARM_JOINTS] = {
@@ -92,6 +93,87 @@ pub(crate) fn base_pose(
     Isometry3::from_parts(Translation3::from(grip - rotation * reach), rotation)
 }
 
+/// Base pose (world) and start posture (rad) of arm `k` of two whose grips start at `start`:
+/// outboard at the rest posture ([`base_pose`]) without `config.bases`, else at the given base
+/// facing its grip, with the posture solved for. Errors if a given base cannot reach its grip.
+pub(crate) fn placement(
+    config: &ArmConfig,
+    start: &[Vector3<f64>; 2],
+    k: usize,
+) -> Result<(Isometry3<f64>, [f64; ARM_JOINTS])> {
+    let rest = config.rest_posture;
+    let Some(bases) = &config.bases else {
+        let toward = start[1 - k] - start[k];
+        return Ok((base_pose(&rest, &start[k], &toward), rest));
+    };
+    let toward = start[k] - bases[k];
+    let rotation = UnitQuaternion::from_scaled_axis(Vector3::z() * toward.y.atan2(toward.x));
+    let base = Isometry3::from_parts(Translation3::from(bases[k]), rotation);
+    let target = Isometry3::from_parts(
+        Translation3::from(rotation.inverse() * toward),
+        grip_pose(&rest).rotation,
+    );
+    let posture = solve_posture(&target, &rest, &config.joint_limits).ok_or_else(|| {
+        Error::invalid(
+            format!("arm.bases[{k}]"),
+            format!("a base from which start[{k}] is reachable (about 0.8 m)"),
+            format!("{:?}", bases[k].as_slice()),
+        )
+    })?;
+    Ok((base, posture))
+}
+
+/// The posture (rad) that puts the grip at `target` (relative to the base), found by damped
+/// least squares from `seed` with the redundancy pulled towards `seed`, inside `limits` (rad).
+/// `None` when no posture within the limits reaches it to 1e-9 m and 1e-9 rad.
+pub(crate) fn solve_posture(
+    target: &Isometry3<f64>,
+    seed: &[f64; ARM_JOINTS],
+    limits: &[f64; ARM_JOINTS],
+) -> Option<[f64; ARM_JOINTS]> {
+    use nalgebra::{Matrix6, SMatrix, SVector};
+    let error = |q: &[f64; ARM_JOINTS]| {
+        let pose = grip_pose(q);
+        let mut e = SVector::<f64, 6>::zeros();
+        e.fixed_rows_mut::<3>(0)
+            .copy_from(&(target.translation.vector - pose.translation.vector));
+        e.fixed_rows_mut::<3>(3)
+            .copy_from(&(target.rotation * pose.rotation.inverse()).scaled_axis());
+        e
+    };
+    let mut q = *seed;
+    for _ in 0..500 {
+        let e = error(&q);
+        if e.fixed_rows::<3>(0).norm() < 1e-9 && e.fixed_rows::<3>(3).norm() < 1e-9 {
+            return Some(q);
+        }
+        // Central differences of the error: the Jacobian with a minus sign, accurate to 1e-10.
+        let h = 1e-6;
+        let mut j = SMatrix::<f64, 6, ARM_JOINTS>::zeros();
+        for i in 0..ARM_JOINTS {
+            let (mut up, mut down) = (q, q);
+            up[i] += h;
+            down[i] -= h;
+            j.set_column(i, &((error(&down) - error(&up)) / (2.0 * h)));
+        }
+        // Exact pseudo-inverse, so the pull towards the seed stays in the null space and the
+        // fixed point is e = 0; steps are capped at 0.1 rad to stay in the linear range.
+        let jjt: Matrix6<f64> = j * j.transpose();
+        let pinv = j.transpose() * jjt.try_inverse()?;
+        let toward_seed = SVector::<f64, ARM_JOINTS>::from_fn(|i, _| seed[i] - q[i]);
+        let null = (SMatrix::<f64, ARM_JOINTS, ARM_JOINTS>::identity() - pinv * j) * toward_seed;
+        let mut step = pinv * e + null * 0.1;
+        let size = step.amax();
+        if size > 0.1 {
+            step *= 0.1 / size;
+        }
+        for i in 0..ARM_JOINTS {
+            q[i] = (q[i] + step[i]).clamp(-limits[i], limits[i]);
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -111,6 +193,20 @@ mod tests {
         let grip = grip_pose(&q).translation.vector;
         let length = JOINT_HEIGHTS[6] + FLANGE_OFFSET - JOINT_HEIGHTS[1];
         assert!((grip - Vector3::new(length, 0.0, JOINT_HEIGHTS[1])).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_posture_solver_reaches_a_grip_pose_from_the_rest_posture() {
+        let config = super::super::arm_config::ArmConfig::default();
+        let rest = config.rest_posture;
+        let target = Translation3::new(0.15, 0.2, -0.1) * grip_pose(&rest);
+        let q = solve_posture(&target, &rest, &config.joint_limits).unwrap();
+        let reached = grip_pose(&q);
+        assert!((reached.translation.vector - target.translation.vector).norm() < 1e-9);
+        assert!(reached.rotation.angle_to(&target.rotation) < 1e-9);
+        // Out of reach: none.
+        let far = Translation3::new(2.0, 0.0, 0.0) * grip_pose(&rest);
+        assert!(solve_posture(&far, &rest, &config.joint_limits).is_none());
     }
 
     #[test]

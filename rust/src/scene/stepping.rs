@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 
 use super::arm::Arm;
 use super::arm_config::{Robot, ARM_JOINTS};
-use super::arm_kinematics::base_pose;
+use super::arm_kinematics::placement;
 use super::config::{SceneConfig, END_EFFECTORS};
 use super::end_effector::EndEffector;
 use super::record::{Record, Records};
@@ -61,12 +61,13 @@ impl Scene {
                     config.end_effector_radius,
                 )) as Box<dyn EndEffector>
             }),
-            Robot::Lwr(arm) => std::array::from_fn(|k| {
-                // Each base outboard of its grip, reaching towards the other grip.
-                let toward = config.start[1 - k] - config.start[k];
-                let base = base_pose(&arm.rest_posture, &config.start[k], &toward);
-                Box::new(Arm::insert(&mut world, arm, &base)) as Box<dyn EndEffector>
-            }),
+            Robot::Lwr(arm) => {
+                let [a, b] = [0, 1].map(|k| placement(arm, &config.start, k));
+                let (a, b) = (a?, b?);
+                [a, b].map(|(base, posture)| {
+                    Box::new(Arm::insert(&mut world, arm, &base, &posture)) as Box<dyn EndEffector>
+                })
+            }
         };
         let beam = config.beam.as_ref().map(|beam| {
             let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
