@@ -365,12 +365,21 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
 #[test]
 fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion() {
     // The Fig. 6 carry as a minimum-jerk motion over 3 s: the beam's centre 0.6 m along and
-    // 0.3 m across, turning 30°, both grips planned on the rigid beam. From bases placed as in
-    // the test above the arms follow to a few millimetres and squeeze the beam by little.
-    let bases = [
+    // 0.3 m across, turning 30°, both grips planned on the rigid beam. From the bases that
+    // `ArmConfig::bases_beside` gives for these paths (those of the test above) the arms follow
+    // to a few millimetres and squeeze the beam by little.
+    let half = BeamConfig::default().length / 2.0;
+    let turned = Vector3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0) * half;
+    let centre = Vector3::new(0.6, 0.3, 0.0);
+    let start = SceneConfig::default().start;
+    let bases = ArmConfig::bases_beside(&start, &[centre - turned, centre + turned]);
+    let expected = [
         Vector3::new(0.2, -0.375, -0.5),
         Vector3::new(0.82, -0.17, -0.5),
     ];
+    for k in 0..2 {
+        assert!((bases[k] - expected[k]).norm() < 0.01, "{}", bases[k]);
+    }
     let config = SceneConfig {
         robot: Robot::Lwr(ArmConfig {
             bases: Some(bases),
@@ -379,7 +388,6 @@ fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion()
         gravity: gravity(),
         ..SceneConfig::default()
     };
-    let half = BeamConfig::default().length / 2.0;
     let (t_end, dt) = (3.0, config.dt);
     let grips = |t: f64| {
         let u = (t / t_end).clamp(0.0, 1.0);

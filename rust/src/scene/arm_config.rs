@@ -158,6 +158,23 @@ impl ArmConfig {
         Ok(())
     }
 
+    /// Base positions (m, world) for grips that move from `start` to `goal` along roughly
+    /// straight paths: each base 0.48 m to the right of the middle of its grip's path (seen
+    /// along the motion) and 0.5 m below it, so that both ends of a path up to 0.8 m long lie
+    /// 0.48..0.6 m from the base, well inside the reach, with the elbow bent. A grip that does
+    /// not move gets its base 0.48 m behind it (-y). For [`ArmConfig::bases`].
+    pub fn bases_beside(start: &[Vector3<f64>; 2], goal: &[Vector3<f64>; 2]) -> [Vector3<f64>; 2] {
+        std::array::from_fn(|k| {
+            let path = (goal[k] - start[k]).xy();
+            let right = if path.norm() > 1e-9 {
+                Vector3::new(path.y, -path.x, 0.0).normalize()
+            } else {
+                -Vector3::y()
+            };
+            (start[k] + goal[k]) * 0.5 + right * 0.48 - Vector3::z() * 0.5
+        })
+    }
+
     /// Total mass of the moving links (kg).
     pub fn total_mass(&self) -> f64 {
         self.link_masses.iter().sum()
