@@ -3,11 +3,17 @@
 //! with the cooperative DMP team. Real time is 1 ms per step: 20 times faster than real time is a
 //! step in under 50 us.
 //!
-//! Measured on the shared 2-core build machine (load average about 3, 2026-12-13): point 4.3 us
-//! per step; arms 76 us at 4 substeps (13x real time) and 52 us at 2 substeps (19x); the 1 s
-//! carry at 2.7 m/s peak 124 ms (4 substeps) and 55 ms (2 substeps), slower than at rest because
-//! rapier's multibody energy guard re-solves above 1 rad/s. About 70 % of an arm step is rapier
-//! (`Multibody::update_mass_matrix` once per substep and arm), 5 % the controller.
+//! Measured on the shared 2-core build machine (load average 1.4-1.8, 2026-12-13 22:00,
+//! `cargo bench --bench arms -- --warm-up-time 2 --measurement-time 5`):
+//!
+//! | model                 | step (at rest, beam, gravity) | 1 s carry, closed loop |
+//! |-----------------------|-------------------------------|------------------------|
+//! | point, 4 substeps     | 4.5 us (220x real time)       | 4.8 ms (210x)          |
+//! | arms, 4 substeps      | 82 us (12x)                   | 79 ms (12.6x)          |
+//! | arms, 2 substeps      | 48 us (21x)                   | 46 ms (22x)            |
+//!
+//! About 70 % of an arm step is rapier (`Multibody::update_mass_matrix`, once per substep and
+//! arm, on dynamic-size nalgebra matrices), 5 % the controller: the substep count is the knob.
 
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;

@@ -77,8 +77,9 @@ pub struct SceneConfig {
     /// rapier's `num_solver_iterations`, which is also its number of substeps per step (each of
     /// `dt / n`). More substeps: stiffer joints, smaller joint drift. Typical 4 (rapier's default).
     /// With arms most of a step's cost is rapier rebuilding each arm's mass matrix once per
-    /// substep; 2 substeps run about 1.5 times faster and keep every arm test but the joint-limit
-    /// one (0.2° past a limit under a 400 N pull), see `benches/arms.rs`.
+    /// substep; 2 substeps run 1.7 times faster (21x real time against 12x) and keep every arm
+    /// test but the joint-limit one (0.2° past a limit under a 400 N pull), see
+    /// `benches/arms.rs`.
     pub solver_iterations: usize,
     /// Radius of the end-effector bodies (m); only sets their inertia, `2/5 m r²` (a solid ball).
     /// They carry no collider, so nothing collides in the scene. Typical 0.05 m. Unused by arms.
