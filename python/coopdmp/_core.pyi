@@ -556,6 +556,8 @@ class BeamScene:
         solver_iterations: int = 4,
         desired_distance: float | None = None,
         end_effector_radius: float = 0.05,
+        robot: Literal["point", "lwr"] = "point",
+        arm_bases: ArrayLike | None = None,
     ) -> None: ...
     def step(
         self,
@@ -609,4 +611,6 @@ def run_experiment(
     solver_iterations: int = 4,
     desired_distance: float | None = None,
     end_effector_radius: float = 0.05,
+    robot: Literal["point", "lwr"] = "point",
+    arm_bases: ArrayLike | None = None,
 ) -> SceneRecords: ...
