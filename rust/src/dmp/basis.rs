@@ -8,10 +8,11 @@
 
 use crate::error::{Error, Result};
 
-/// Kernels whose exponent `h (s - c)^2` exceeds this are treated as exactly zero. `exp(-36)` is
-/// 2.3e-16: below the rounding of the normalised sum, so the cut changes no result beyond the last
-/// bit, while the evaluation only touches the few kernels near the phase.
-pub const CUTOFF_EXPONENT: f64 = 36.0;
+/// Kernels whose exponent `h (s - c)^2` exceeds this are treated as exactly zero. `exp(-25)` is
+/// 1.4e-11 of a kernel's peak: far below any fitting error (the forcing changes by at most that
+/// fraction of the weights' spread where a kernel enters), while the evaluation touches only the
+/// about six kernels nearest the phase (at overlap 0.5). 36 (2.3e-16) cost 7 % more per step.
+pub const CUTOFF_EXPONENT: f64 = 25.0;
 
 /// Default overlap of neighbouring kernels.
 pub const DEFAULT_OVERLAP: f64 = 0.5;
