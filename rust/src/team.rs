@@ -532,24 +532,8 @@ impl<S: Shape> Team<S> {
         if let Some(m) = measured {
             let _ = self.formation.coupling_into(m, &mut self.c);
         }
-        let mut ode = TeamOde {
-            n: self.n_dims,
-            shapes: &self.shapes,
-            trs: &self.trs,
-            exec: &self.exec,
-            formation: &self.formation,
-            goal: &self.goal,
-            kappa: &self.kappa,
-            eta: &self.eta,
-            sync: self.sync,
-            scale: self.scale,
-            measured,
-            c: &mut self.c,
-            extra: &mut self.extra,
-            slow: &mut self.slow,
-            first_forcing: Some(&self.forcing),
-        };
-        self.integ.step(&mut ode, &mut self.y, dt);
+        let (mut ode, integ, y) = self.split(measured, true);
+        integ.step(&mut ode, y, dt);
         self.steps += 1;
         self.clock.tick(dt);
         if self.scale != self.scale_target {
@@ -590,10 +574,15 @@ impl<S: Shape> Team<S> {
         Ok(())
     }
 
-    /// Outputs at the current state: coupling (planned) or held (measured), velocity with the
-    /// extra term, acceleration of the transformation system.
-    fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
-        let mut ode = TeamOde {
+    /// The team's equations as an [`OdeSystem`] over the current gains and inputs, with the
+    /// integrator and the state it steps; `cached` lets the first evaluation reuse the forcing of
+    /// the current state (exact: same inputs, same bits).
+    fn split<'a>(
+        &'a mut self,
+        measured: Option<&'a [f64]>,
+        cached: bool,
+    ) -> (TeamOde<'a, S>, &'a mut Integrator, &'a mut [f64]) {
+        let ode = TeamOde {
             n: self.n_dims,
             shapes: &self.shapes,
             trs: &self.trs,
@@ -608,10 +597,17 @@ impl<S: Shape> Team<S> {
             c: &mut self.c,
             extra: &mut self.extra,
             slow: &mut self.slow,
-            first_forcing: None,
+            first_forcing: cached.then_some(&self.forcing[..]),
         };
+        (ode, &mut self.integ, &mut self.y)
+    }
+
+    /// Outputs at the current state: coupling (planned) or held (measured), velocity with the
+    /// extra term, acceleration of the transformation system.
+    fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
         let len = self.goal.len();
-        ode.inputs(&self.y[..len]);
+        let (mut ode, _, y) = self.split(measured, false);
+        ode.inputs(&y[..len]);
         let n = self.n_dims;
         for m in 0..len {
             let i = m / n;
