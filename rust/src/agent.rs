@@ -68,7 +68,7 @@
 //! build an error message (tested with a counting allocator in `tests/agent.rs`).
 
 use crate::dmp::{
-    agent_derivative, combine_slowing, Dmp, Execution, PhaseMode, Shape, Transformation,
+    agent_derivative, combine_slowing, phase_sync, Dmp, Execution, Shape, Transformation,
 };
 use crate::error::{check, Error, Result};
 use crate::formation::{Formation, COINCIDENCE_RTOL};
@@ -211,18 +211,7 @@ impl<S: Shape> OdeSystem for AgentOde<'_, S> {
         );
         // Phase synchronisation (team.rs module docs): the potential's gradient along the phase.
         if S::PERIODIC && self.sync > 0.0 {
-            let rho = self.sync;
-            match self.exec.phase_mode {
-                PhaseMode::PerDof => {
-                    for k in 0..n {
-                        dph[k] += rho * self.c_stage[k] * z[k];
-                    }
-                }
-                PhaseMode::Shared => {
-                    let push: f64 = (0..n).map(|k| self.c_stage[k] * z[k]).sum();
-                    dph.iter_mut().for_each(|d| *d += rho * push);
-                }
-            }
+            phase_sync(self.exec.phase_mode, self.sync, self.c_stage, z, dph);
         }
     }
 

@@ -36,7 +36,7 @@
 
 use crate::dmp::check_record_size;
 use crate::dmp::{
-    agent_derivative, combine_slowing, Dmp, Execution, PhaseMode, Shape, Transformation,
+    agent_derivative, combine_slowing, phase_sync, Dmp, Execution, PhaseMode, Shape, Transformation,
 };
 use crate::error::{check, Error, Result};
 use crate::formation::Formation;
@@ -263,19 +263,10 @@ impl<S: Shape> OdeSystem for TeamOde<'_, S> {
         }
         if S::PERIODIC && self.sync > 0.0 {
             let rho = self.scale * self.sync;
-            match self.exec.phase_mode {
-                PhaseMode::PerDof => {
-                    for m in 0..len {
-                        dph[m] += rho * self.c[m] * z[m];
-                    }
-                }
-                PhaseMode::Shared => {
-                    for i in 0..self.shapes.len() {
-                        let r = i * n..(i + 1) * n;
-                        let push: f64 = r.clone().map(|m| self.c[m] * z[m]).sum();
-                        r.for_each(|m| dph[m] += rho * push);
-                    }
-                }
+            for i in 0..self.shapes.len() {
+                let r = i * n..(i + 1) * n;
+                let (c, zi) = (&self.c[r.clone()], &z[r.clone()]);
+                phase_sync(self.exec.phase_mode, rho, c, zi, &mut dph[r]);
             }
         }
     }

@@ -79,6 +79,24 @@ pub fn agent_derivative<S: Shape>(
     }
 }
 
+/// Adds coopdmp's phase synchronisation (an extension, see the `team` module docs) to one agent's
+/// phase rates: `phi_k' += rho c_k z_k` per DoF, or `rho c . z` on every DoF when the phase is
+/// shared; the gradient of the formation potential along the agent's own phase (`dx/dphi = z`).
+#[inline]
+pub fn phase_sync(mode: PhaseMode, rho: f64, c: &[f64], z: &[f64], dphase: &mut [f64]) {
+    match mode {
+        PhaseMode::PerDof => {
+            for k in 0..dphase.len() {
+                dphase[k] += rho * c[k] * z[k];
+            }
+        }
+        PhaseMode::Shared => {
+            let push: f64 = (0..dphase.len()).map(|k| c[k] * z[k]).sum();
+            dphase.iter_mut().for_each(|d| *d += rho * push);
+        }
+    }
+}
+
 /// Replaces each DoF's slowing by the agent's total when all DoFs share one phase.
 #[inline]
 pub fn combine_slowing(mode: PhaseMode, slow: &mut [f64]) {
