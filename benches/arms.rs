@@ -27,8 +27,9 @@ use nalgebra::Vector3;
 use std::hint::black_box;
 
 /// The beam under gravity between the grips of `robot`, with `substeps` solver substeps per
-/// step (rapier's `num_solver_iterations`; the scene's default is 4). rapier rebuilds each arm's
-/// mass matrix every substep, which is most of an arm scene's cost.
+/// step (rapier's `num_solver_iterations`; the scene's default is 4 with point masses, 2 with
+/// arms). rapier rebuilds each arm's mass matrix every substep, which is most of an arm scene's
+/// cost.
 fn config(robot: Robot, substeps: usize) -> SceneConfig {
     SceneConfig {
         robot,
@@ -41,12 +42,14 @@ fn config(robot: Robot, substeps: usize) -> SceneConfig {
     }
 }
 
-/// The models benched: name, robot, substeps.
+/// The models benched: name, robot, substeps (each robot's default, and arms at the point
+/// masses' 4).
 fn models() -> [(&'static str, Robot, usize); 3] {
+    let (point, lwr) = (Robot::Point, Robot::lwr());
     [
-        ("point", Robot::Point, 4),
-        ("lwr", Robot::lwr(), 4),
-        ("lwr_2substeps", Robot::lwr(), 2),
+        ("point", point, point.default_solver_iterations()),
+        ("lwr", lwr, lwr.default_solver_iterations()),
+        ("lwr_4substeps", lwr, 4),
     ]
 }
 

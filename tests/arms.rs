@@ -34,7 +34,7 @@ fn arms(beam: Option<BeamConfig>, gravity_on: bool) -> SceneConfig {
         } else {
             Vector3::zeros()
         },
-        ..SceneConfig::default()
+        ..SceneConfig::for_robot(Robot::lwr())
     }
 }
 
@@ -120,12 +120,16 @@ fn a_static_force_at_the_flange_deflects_it_by_f_over_k() {
     }
 }
 
-#[test]
-fn joint_limits_are_never_passed() {
-    // The set point lies far behind and below the base of arm 0: the controller pulls the arm
-    // into its limits (the elbow folds up and the shoulder leans back) and keeps pulling.
-    let config = arms(None, true);
-    let limits = ArmConfig::default().joint_limits;
+/// Arm 0 pulled for 3 s towards a set point far behind and below its base, so that the
+/// controller drives it into its limits (the elbow folds up and the shoulder leans back) and
+/// keeps pulling. Returns the smallest margin `limit_i - |q_i|` (rad) seen over the run, over
+/// all joints; negative means past a limit.
+fn closest_to_a_limit(arm: ArmConfig, substeps: usize) -> f64 {
+    let config = SceneConfig {
+        robot: Robot::Lwr(arm),
+        solver_iterations: substeps,
+        ..arms(None, true)
+    };
     let mut desired = config.start.map(DesiredState::at_rest);
     desired[0].x += Vector3::new(-2.0, 0.0, -1.5);
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
@@ -134,18 +138,45 @@ fn joint_limits_are_never_passed() {
         scene.step(&desired).unwrap();
         let q = scene.joint_angles(0).unwrap();
         for i in 0..ARM_JOINTS {
-            let margin = limits[i] - q[i].abs();
-            // rapier's limit rows are stiff but soft: allow a tenth of a degree.
-            assert!(
-                margin > -2e-3,
-                "joint {i} at {} rad past ±{}",
-                q[i],
-                limits[i]
-            );
-            closest = closest.min(margin);
+            closest = closest.min(arm.joint_limits[i] - q[i].abs());
         }
     }
-    assert!(closest < 0.02, "no joint came near a limit: {closest} rad");
+    closest
+}
+
+#[test]
+fn joint_limits_are_never_passed() {
+    // With the controller's guard no joint reaches its mechanical stop, at the arms' default
+    // 2 substeps and at 4, yet the pull takes a joint into the guard band.
+    let arm = ArmConfig::default();
+    for substeps in [2, 4] {
+        let closest = closest_to_a_limit(arm, substeps);
+        assert!(
+            closest > 0.0,
+            "{substeps} substeps: {closest} rad past a limit"
+        );
+        assert!(
+            closest < arm.limit_band,
+            "{substeps} substeps: no joint came into the guard band: {closest} rad"
+        );
+    }
+}
+
+#[test]
+fn without_the_guard_the_stop_alone_lets_a_joint_through_by_speed_times_substep() {
+    // The reason for the guard: rapier's limit rows engage only once a joint is past its
+    // limit, so the same pull without the guard ends past the limit, by more with longer
+    // substeps; rapier's stop still catches it within a fraction of a degree.
+    let arm = ArmConfig {
+        limit_band: 0.0,
+        ..ArmConfig::default()
+    };
+    let (two, four) = (closest_to_a_limit(arm, 2), closest_to_a_limit(arm, 4));
+    assert!(
+        two < four && four < 0.0,
+        "2 substeps {two} rad, 4 substeps {four} rad"
+    );
+    assert!(two > -1e-2, "{two} rad");
 }
 
 #[test]
@@ -191,7 +222,7 @@ fn carry(robot: Robot, beam: Option<BeamConfig>, push: Option<Vector3<f64>>) -> 
         beam,
         gravity: gravity(),
         start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
-        ..SceneConfig::default()
+        ..SceneConfig::for_robot(robot)
     };
     let dmps = [dmp([0.0, 0.0], [0.6, 0.0]), dmp([0.0, 0.5], [0.6, 0.5])];
     let formation = Formation::from_positions(&[0.6, 0.0, 0.6, 0.5], 2, &[(0, 1)], 1.0).unwrap();
@@ -310,6 +341,22 @@ fn bad_arm_configurations_are_refused_with_the_field_named() {
     };
     let err = Scene::new(config, Timeline::default()).err().unwrap();
     assert!(err.to_string().starts_with("arm.rest_posture[3]"), "{err}");
+    let guards = [
+        ("arm.limit_band", -0.1, 10.0),
+        ("arm.limit_band", 2.1, 10.0),
+        ("arm.limit_band", f64::NAN, 10.0),
+        ("arm.limit_frequency", 0.1, 0.0),
+        ("arm.limit_frequency", 0.1, f64::INFINITY),
+    ];
+    for (field, limit_band, limit_frequency) in guards {
+        let arm = ArmConfig {
+            limit_band,
+            limit_frequency,
+            ..ArmConfig::default()
+        };
+        let err = arm.validate().err().unwrap();
+        assert!(err.to_string().starts_with(field), "{err}");
+    }
     // The bases stand on the horizontal line between the grips: there must be one.
     let config = SceneConfig {
         robot: Robot::lwr(),
@@ -337,7 +384,7 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
         }),
         beam: None,
         gravity: gravity(),
-        ..SceneConfig::default()
+        ..SceneConfig::for_robot(Robot::lwr())
     };
     let start = config.start;
     let scene = hold_set_point(config.clone(), Timeline::default(), 1000);
@@ -386,7 +433,7 @@ fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion()
             ..ArmConfig::default()
         }),
         gravity: gravity(),
-        ..SceneConfig::default()
+        ..SceneConfig::for_robot(Robot::lwr())
     };
     let (t_end, dt) = (3.0, config.dt);
     let grips = |t: f64| {

@@ -206,7 +206,8 @@ impl SceneKwargs<'_, '_> {
         py: Python<'_>,
         start: [Vector3<f64>; END_EFFECTORS],
     ) -> PyResult<SceneConfig> {
-        let defaults = SceneConfig::default();
+        let robot = self.robot()?;
+        let defaults = SceneConfig::for_robot(robot);
         let solver_iterations = match self.solver_iterations {
             None => defaults.solver_iterations,
             Some(obj) => {
@@ -233,7 +234,7 @@ impl SceneKwargs<'_, '_> {
             solver_iterations,
             end_effector_radius: self.end_effector_radius,
             desired_distance: self.desired_distance,
-            robot: self.robot()?,
+            robot,
             ..defaults
         };
         config.validate()?;
@@ -593,8 +594,9 @@ const MAX_STEPS: usize = 10_000_000;
 ///     means s I. Default Table I: 10, 120, 160.
 /// dt : float, default 0.001
 ///     Fixed time step (s).
-/// solver_iterations : int, default 4
-///     rapier's solver iterations, which are also its substeps per step.
+/// solver_iterations : int, optional
+///     rapier's solver iterations, which are also its substeps per step. Default 4 with point
+///     masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
 /// desired_distance : float, optional
 ///     d12 (m) of the recorded formation error; default the beam length or the start distance.
 /// end_effector_radius : float, default 0.05

@@ -39,6 +39,18 @@ impl Robot {
         }
     }
 
+    /// The substeps per step a scene with this robot uses by default: 4 for point masses
+    /// (rapier's default), 2 for arms, whose cost is mostly rapier rebuilding the mass matrices
+    /// once per substep. With the joint-limit guard ([`ArmConfig::limit_band`]) every arm test
+    /// holds at 2 as at 4; 2 makes the arm scene about 20 times faster than real time
+    /// (`benches/arms.rs`).
+    pub fn default_solver_iterations(&self) -> usize {
+        match self {
+            Self::Point => 4,
+            Self::Lwr(_) => 2,
+        }
+    }
+
     /// The name [`Robot::from_name`] reads: `"point"` or `"lwr"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -62,6 +74,11 @@ impl Robot {
 /// tau_0 = -K_n (q - q_rest) - D_n q'                  elbow kept near the rest posture
 /// N^T   = I - J^T Lambda_6 J M^-1                     dynamically consistent null space
 /// ```
+///
+/// and, joint by joint, a guard in the last `limit_band` before each limit (see
+/// [`ArmConfig::limit_band`]): the control torque that pushes the joint on towards the limit
+/// fades out linearly across the band, and a spring-damper of the joint's own inertia pushes it
+/// back, so that the controller itself never drives a joint into its mechanical stop.
 ///
 /// with `J` the grip's 6 x 7 Jacobian, `M(q)` the joint-space mass matrix, `Lambda_6 = (J M^-1
 /// J^T)^-1` the operational-space inertia and `J'` the Jacobian's change over the last step
@@ -99,6 +116,18 @@ pub struct ArmConfig {
     pub null_stiffness: f64,
     /// Null-space damping `D_n` (N m s/rad). Typical 2 N m s/rad.
     pub null_damping: f64,
+    /// Width of the joint-limit guard band (rad); 0 turns the guard off. Default 5°. Inside
+    /// the band, at a depth `s` (0 at its inner edge, `limit_band` at the limit), the part of
+    /// `J^T (F, T) + N^T tau_0` that pushes towards the limit is scaled by `1 - s / limit_band`
+    /// and the joint gets `-M_ii (w^2 s + 2 w max(q_i' towards the limit, 0))`, a critically
+    /// damped one-sided bumper of angular frequency `w = 2 pi limit_frequency` on the joint's
+    /// own inertia `M_ii`. Gravity and Coriolis compensation are untouched. Why: rapier's limit
+    /// rows only engage once a joint is past its limit, so a joint driven into its stop
+    /// overshoots by about its speed times the substep; the guard slows it before the stop.
+    pub limit_band: f64,
+    /// Frequency of the guard's bumper (Hz). Default 10 Hz: `w dt = 0.06` at 1 kHz, well inside
+    /// the stable range of the explicit 1 kHz torque update.
+    pub limit_frequency: f64,
     /// Where the two bases stand (m, world), each upright and turned to face its start grip;
     /// the start posture is then solved for (inverse kinematics from the rest posture, same
     /// flange orientation relative to the base). `None` (default): outboard on the line between
@@ -118,6 +147,8 @@ impl Default for ArmConfig {
             rotational_damping: 2.0,
             null_stiffness: 10.0,
             null_damping: 2.0,
+            limit_band: 5.0 * deg,
+            limit_frequency: 10.0,
             bases: None,
         }
     }
@@ -150,6 +181,20 @@ impl ArmConfig {
         check::non_negative("arm.rotational_damping", self.rotational_damping)?;
         check::positive("arm.null_stiffness", self.null_stiffness)?;
         check::non_negative("arm.null_damping", self.null_damping)?;
+        let band = check::non_negative("arm.limit_band", self.limit_band)?;
+        let narrowest = self
+            .joint_limits
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if band >= narrowest {
+            return Err(Error::invalid(
+                "arm.limit_band",
+                format!("a band narrower than the smallest joint limit {narrowest} rad"),
+                band,
+            ));
+        }
+        check::positive("arm.limit_frequency", self.limit_frequency)?;
         if let Some(bases) = &self.bases {
             for (k, b) in bases.iter().enumerate() {
                 check::all_finite(&format!("arm.bases[{k}]"), b.as_slice())?;

@@ -107,9 +107,32 @@ pub(crate) fn joint_torques(
 
     let rest = Joints::from_column_slice(&config.rest_posture);
     let tau0 = -(state.q - rest) * config.null_stiffness - state.qd * config.null_damping;
-    task + null_space_projection(state).map_or(Joints::zeros(), |n| n * tau0)
-        + state.gravity_torque
-        + state.bias_torque
+    let mut control = task + null_space_projection(state).map_or(Joints::zeros(), |n| n * tau0);
+    guard_limits(config, state, &mut control);
+    control + state.gravity_torque + state.bias_torque
+}
+
+/// The joint-limit guard of [`ArmConfig::limit_band`], applied to the control torques `tau`
+/// (N m, without the gravity and Coriolis compensation).
+fn guard_limits(config: &ArmConfig, state: &ArmState, tau: &mut Joints) {
+    let band = config.limit_band;
+    if band <= 0.0 {
+        return;
+    }
+    let w = 2.0 * std::f64::consts::PI * config.limit_frequency;
+    for i in 0..ARM_JOINTS {
+        let depth = state.q[i].abs() - (config.joint_limits[i] - band);
+        if depth <= 0.0 {
+            continue;
+        }
+        // +1 towards the nearer limit.
+        let towards = state.q[i].signum();
+        if tau[i] * towards > 0.0 {
+            tau[i] *= (1.0 - depth / band).max(0.0);
+        }
+        let speed = (state.qd[i] * towards).max(0.0);
+        tau[i] -= towards * state.mass_matrix[(i, i)] * (w * w * depth + 2.0 * w * speed);
+    }
 }
 
 /// `N^T = I - J^T Lambda_6 J M^-1`, with `Lambda_6 = (J M^-1 J^T)^-1`: the torques it passes make
@@ -177,5 +200,37 @@ mod tests {
         );
         let expected = s.jacobian.fixed_rows::<3>(0).transpose() * force;
         assert!((tau - expected).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_guard_fades_the_push_into_a_limit_and_pushes_back() {
+        let config = ArmConfig::default();
+        let mut s = state();
+        let limit = config.joint_limits[2];
+        let band = config.limit_band;
+        let push = Joints::from_element(5.0);
+        // Outside the band nothing changes, whichever way the torque points.
+        s.q[2] = limit - 1.5 * band;
+        let mut tau = push;
+        guard_limits(&config, &s, &mut tau);
+        assert_eq!(tau, push);
+        // At the limit, moving on into it: the push is gone and the bumper pushes back.
+        s.q[2] = limit;
+        s.qd[2] = 0.3;
+        let mut tau = push;
+        guard_limits(&config, &s, &mut tau);
+        assert!(tau[2] < -s.mass_matrix[(2, 2)] * 100.0, "{}", tau[2]);
+        // Half-way into the band at rest: half the push, less the spring.
+        s.q[2] = -(limit - 0.5 * band);
+        s.qd[2] = 0.0;
+        let mut tau = -push;
+        guard_limits(&config, &s, &mut tau);
+        assert!(tau[2] > -2.5 + 1e-9, "{}", tau[2]);
+        // A torque away from the limit is kept, and only the spring is added to it.
+        let mut away = push;
+        guard_limits(&config, &s, &mut away);
+        assert!(away[2] > push[2]);
+        // The other joints are untouched throughout.
+        assert_eq!(tau.remove_row(2), (-push).remove_row(2));
     }
 }

@@ -75,11 +75,11 @@ pub struct SceneConfig {
     /// Fixed time step (s) of the physics and the recording. Typical 1e-3 s.
     pub dt: f64,
     /// rapier's `num_solver_iterations`, which is also its number of substeps per step (each of
-    /// `dt / n`). More substeps: stiffer joints, smaller joint drift. Typical 4 (rapier's default).
-    /// With arms most of a step's cost is rapier rebuilding each arm's mass matrix once per
-    /// substep; 2 substeps run 1.7 times faster (21x real time against 12x) and keep every arm
-    /// test but the joint-limit one (0.2° past a limit under a 400 N pull), see
-    /// `benches/arms.rs`.
+    /// `dt / n`). More substeps: stiffer joints, smaller joint drift. Typical 4 (rapier's
+    /// default) for point masses, 2 for arms ([`Robot::default_solver_iterations`],
+    /// [`SceneConfig::for_robot`]): with arms most of a step's cost is rapier rebuilding each
+    /// arm's mass matrix once per substep, so 2 substeps run about twice as fast as 4 and every
+    /// arm test holds with either (`benches/arms.rs`).
     pub solver_iterations: usize,
     /// Radius of the end-effector bodies (m); only sets their inertia, `2/5 m r²` (a solid ball).
     /// They carry no collider, so nothing collides in the scene. Typical 0.05 m. Unused by arms.
@@ -121,6 +121,16 @@ impl Default for SceneConfig {
 pub const MAX_SOLVER_ITERATIONS: usize = 1000;
 
 impl SceneConfig {
+    /// The defaults with `robot` and its number of substeps
+    /// ([`Robot::default_solver_iterations`]).
+    pub fn for_robot(robot: Robot) -> Self {
+        Self {
+            solver_iterations: robot.default_solver_iterations(),
+            robot,
+            ..Self::default()
+        }
+    }
+
     /// Two free end-effectors (no beam) at `start`, otherwise the defaults.
     pub fn without_beam(start: [Vector3<f64>; END_EFFECTORS]) -> Self {
         Self {
