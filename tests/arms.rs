@@ -217,12 +217,23 @@ fn dmp(start: [f64; 2], goal: [f64; 2]) -> DiscreteDmp {
 /// apart along y move 0.6 m in +x (about 1 s), without a beam or with one, optionally with a
 /// push on arm 1.
 fn carry(robot: Robot, beam: Option<BeamConfig>, push: Option<Vector3<f64>>) -> Records {
+    carry_with(robot, beam, push, robot.default_solver_iterations())
+}
+
+/// [`carry`] with `substeps` solver substeps per step.
+fn carry_with(
+    robot: Robot,
+    beam: Option<BeamConfig>,
+    push: Option<Vector3<f64>>,
+    substeps: usize,
+) -> Records {
     let config = SceneConfig {
         robot,
         beam,
         gravity: gravity(),
         start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
-        ..SceneConfig::for_robot(robot)
+        solver_iterations: substeps,
+        ..SceneConfig::default()
     };
     let dmps = [dmp([0.0, 0.0], [0.6, 0.0]), dmp([0.0, 0.5], [0.6, 0.5])];
     let formation = Formation::from_positions(&[0.6, 0.0, 0.6, 0.5], 2, &[(0, 1)], 1.0).unwrap();
@@ -240,6 +251,42 @@ fn carry(robot: Robot, beam: Option<BeamConfig>, push: Option<Vector3<f64>>) -> 
     run_experiment(config, timeline, team, CouplingSource::Planned, 3.0)
         .unwrap()
         .0
+}
+
+#[test]
+fn two_substeps_agree_with_eight_and_the_error_halves_with_each_doubling() {
+    // The arms' default of 2 substeps is converged for what the experiments measure: the carry
+    // of the beam under a 20 N push along it (internal force about 10.6 N) at 2 and 4 substeps
+    // against 8. The differences shrink at first order, as rapier's substepping does.
+    let push = Some(Vector3::new(0.0, 20.0, 0.0));
+    let run = |substeps| carry_with(Robot::lwr(), Some(BeamConfig::default()), push, substeps);
+    let reference = run(8);
+    let rms = |f: &dyn Fn(usize) -> f64| {
+        ((0..reference.len()).map(|i| f(i).powi(2)).sum::<f64>() / reference.len() as f64).sqrt()
+    };
+    let force = reference.internal_force();
+    let scale = rms(&|i| force[i]);
+    assert!((scale - 10.6).abs() < 0.5, "{scale} N");
+    let errors = [2, 4].map(|substeps| {
+        let r = run(substeps);
+        let mut position_error = 0.0_f64;
+        for i in 0..r.len() {
+            for k in 0..2 {
+                let d = (position(&r, k, i) - position(&reference, k, i)).norm();
+                position_error = position_error.max(d);
+            }
+        }
+        let force_error = rms(&|i| r.internal_force()[i] - force[i]);
+        (position_error, force_error)
+    });
+    let [(x2, f2), (x4, f4)] = errors;
+    assert!(x2 < 2e-3, "2 substeps: grips {x2} m off");
+    assert!(
+        f2 < 0.05 * scale,
+        "2 substeps: internal force {f2} N rms off"
+    );
+    assert!(x2 / x4 > 1.5 && f2 / f4 > 1.5, "{x2} {x4} m, {f2} {f4} N");
+    assert!(f2 / f4 < 3.0, "not first order: {f2} {f4} N");
 }
 
 fn tracking_error(r: &Records, k: usize, i: usize) -> Vector3<f64> {
