@@ -8,7 +8,8 @@
 //! number of substeps, the mass given to the bodies and the timing of the records.
 
 use coopdmp::scene::{
-    BeamConfig, DesiredState, Record, Scene, SceneConfig, Timeline, STANDARD_GRAVITY,
+    BeamConfig, DesiredState, Record, Robot, Scene, SceneConfig, Timeline, ARM_JOINTS,
+    STANDARD_GRAVITY,
 };
 use coopdmp::Error;
 use nalgebra::Vector3;
@@ -331,6 +332,39 @@ fn records_have_the_documented_shapes_and_capacity_grows() {
     assert_eq!(rec.time()[24], 24.0 * 1e-3);
     assert_eq!(scene.time(), 25.0 * 1e-3);
     assert_eq!(rec.get(25), None);
+}
+
+#[test]
+fn arm_records_carry_the_joint_angles_at_the_start_of_each_step() {
+    // Row k holds the joints at t_k, like x: row 0 is the posture before the first step, and a
+    // set point 5 cm away moves them. Point masses have no joints and record none.
+    let config = SceneConfig {
+        robot: Robot::lwr(),
+        beam: None,
+        capacity: 10,
+        ..SceneConfig::default()
+    };
+    let mut desired = at_rest(config.start);
+    desired[1].x.x += 0.05;
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    let before = [
+        scene.joint_angles(0).unwrap(),
+        scene.joint_angles(1).unwrap(),
+    ];
+    for _ in 0..25 {
+        scene.step(&desired).unwrap();
+    }
+    let rec = scene.records();
+    assert_eq!(rec.joint_angles(0).unwrap().len(), ARM_JOINTS * 25);
+    assert_eq!(rec.get(0).unwrap().joint_angles, Some(before));
+    let last = rec.get(24).unwrap().joint_angles.unwrap();
+    assert_eq!(&rec.joint_angles(1).unwrap()[ARM_JOINTS * 24..], &last[1]);
+    assert!(last[1] != before[1], "the moving arm's joints must change");
+
+    let start = SceneConfig::default().start;
+    let points = run_constant(SceneConfig::default(), Timeline::default(), start, 3);
+    assert_eq!(points.records().joint_angles(0), None);
+    assert_eq!(points.records().get(0).unwrap().joint_angles, None);
 }
 
 #[test]

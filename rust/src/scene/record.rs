@@ -8,6 +8,7 @@
 
 use nalgebra::Vector3;
 
+use super::arm_config::ARM_JOINTS;
 use super::config::END_EFFECTORS;
 
 /// One step's record (see the module docs for the timing of each field).
@@ -37,6 +38,9 @@ pub struct Record {
     pub formation_error: f64,
     /// Whether each end-effector was held during the step.
     pub held: [bool; END_EFFECTORS],
+    /// Joint angles of each arm (rad) at the start of the step, `None` for point masses: what a
+    /// run needs to show that the arms stayed inside their joint limits.
+    pub joint_angles: Option<[[f64; ARM_JOINTS]; END_EFFECTORS]>,
 }
 
 /// All records of a run, column by column.
@@ -53,6 +57,8 @@ pub struct Records {
     internal_force: Vec<f64>,
     formation_error: Vec<f64>,
     held: [Vec<f64>; END_EFFECTORS],
+    /// `ARM_JOINTS` values per row and arm; `None` for a scene of point masses.
+    joint_angles: Option<[Vec<f64>; END_EFFECTORS]>,
 }
 
 fn with_capacity3(steps: usize) -> [Vec<f64>; END_EFFECTORS] {
@@ -63,6 +69,16 @@ impl Records {
     /// Empty records with room for `steps` steps; pushing beyond grows the columns (amortised
     /// doubling, so `Scene::step` allocates only then).
     pub fn with_capacity(steps: usize) -> Self {
+        Self::new(steps, false)
+    }
+
+    /// Like [`Records::with_capacity`], with columns for the arms' joint angles too (a scene of
+    /// [`super::Robot::Lwr`]).
+    pub fn with_joint_capacity(steps: usize) -> Self {
+        Self::new(steps, true)
+    }
+
+    fn new(steps: usize, joints: bool) -> Self {
         Self {
             len: 0,
             time: Vec::with_capacity(steps),
@@ -75,11 +91,20 @@ impl Records {
             internal_force: Vec::with_capacity(steps),
             formation_error: Vec::with_capacity(steps),
             held: std::array::from_fn(|_| Vec::with_capacity(steps)),
+            joint_angles: joints
+                .then(|| std::array::from_fn(|_| Vec::with_capacity(ARM_JOINTS * steps))),
         }
     }
 
-    /// Appends one row.
+    /// Appends one row. Its joint angles are kept when the records have columns for them
+    /// (the scene makes the two agree).
     pub(crate) fn push(&mut self, r: &Record) {
+        debug_assert_eq!(self.joint_angles.is_some(), r.joint_angles.is_some());
+        if let (Some(cols), Some(q)) = (&mut self.joint_angles, &r.joint_angles) {
+            for k in 0..END_EFFECTORS {
+                cols[k].extend_from_slice(&q[k]);
+            }
+        }
         self.time.push(r.t);
         for k in 0..END_EFFECTORS {
             self.x[k].extend_from_slice(r.x[k].as_slice());
@@ -125,6 +150,9 @@ impl Records {
             internal_force: self.internal_force[i],
             formation_error: self.formation_error[i],
             held: [self.held[0][i] != 0.0, self.held[1][i] != 0.0],
+            joint_angles: self.joint_angles.as_ref().map(|cols| {
+                std::array::from_fn(|k| std::array::from_fn(|j| cols[k][ARM_JOINTS * i + j]))
+            }),
         })
     }
 
@@ -172,5 +200,9 @@ impl Records {
     /// 1.0 where end-effector `k` was held, else 0.0, `(T,)`.
     pub fn held(&self, k: usize) -> &[f64] {
         &self.held[k]
+    }
+    /// Joint angles of arm `k` (rad), `(T, ARM_JOINTS)`; `None` for point masses.
+    pub fn joint_angles(&self, k: usize) -> Option<&[f64]> {
+        self.joint_angles.as_ref().map(|cols| cols[k].as_slice())
     }
 }

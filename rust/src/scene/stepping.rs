@@ -75,7 +75,10 @@ impl Scene {
         });
         Ok(Self {
             formation_distance: config.formation_distance(),
-            records: Records::with_capacity(config.capacity),
+            records: match config.robot {
+                Robot::Point => Records::with_capacity(config.capacity),
+                Robot::Lwr(_) => Records::with_joint_capacity(config.capacity),
+            },
             impedance,
             timeline,
             world,
@@ -125,6 +128,10 @@ impl Scene {
             record.held[k] = held;
         }
         record.formation_error = (record.x[0] - record.x[1]).norm() - self.formation_distance;
+        // Read after `sense`: the angles at t, like x.
+        if let [Some(a), Some(b)] = [0, 1].map(|k| self.ends[k].joint_angles(&self.world)) {
+            record.joint_angles = Some([a, b]);
+        }
 
         self.world.step();
 
