@@ -83,6 +83,64 @@ def test_lwr_arm_bases_can_be_placed():
         BeamScene(start, robot="lwr", arm_bases=[bases[0], [3.0, 0.0, 0.0]])
 
 
+def test_arm_bases_beside_stand_to_the_right_of_each_grips_path_and_below_it():
+    # The Fig. 6 carry: the beam's centre moves 0.6 m along and 0.3 m across, turning 30 deg.
+    start = np.array([[-0.25, 0.0], [0.25, 0.0]])
+    along = 0.25 * np.array([np.cos(np.pi / 6), np.sin(np.pi / 6)])
+    goal = np.array([[0.6, 0.3] - along, [0.6, 0.3] + along])
+    bases = coopdmp.arm_bases_beside(start, goal)
+    assert bases.shape == (2, 3) and bases.dtype == np.float64
+    for k in range(2):
+        path, middle = goal[k] - start[k], (start[k] + goal[k]) / 2
+        side = bases[k, :2] - middle
+        assert bases[k, 2] == pytest.approx(-0.5)
+        assert np.linalg.norm(side) == pytest.approx(0.48)
+        assert side @ path == pytest.approx(0.0, abs=1e-12)
+        assert path[0] * side[1] - path[1] * side[0] < 0  # to the right, seen along the path
+    # Planar (and 1-D) positions lie in z = 0 (y = 0), as a team's first world axes do.
+    padded = np.hstack([start, np.zeros((2, 1))]), np.hstack([goal, np.zeros((2, 1))])
+    np.testing.assert_array_equal(coopdmp.arm_bases_beside(*padded), bases)
+    np.testing.assert_allclose(
+        coopdmp.arm_bases_beside([[-0.1], [0.4]], [[0.1], [0.6]]),
+        [[0.0, -0.48, -0.5], [0.5, -0.48, -0.5]],
+        atol=1e-15,
+    )
+    # A grip that does not move gets its base behind it (-y).
+    still = coopdmp.arm_bases_beside(start, [goal[0], start[1]])
+    np.testing.assert_allclose(still[1], [0.25, -0.48, -0.5])
+    # The arms stand there, start on the grips and record their joints.
+    scene = BeamScene(np.hstack([start, np.zeros((2, 1))]), beam=None, robot="lwr", arm_bases=bases)
+    scene.run(np.broadcast_to(scene.positions, (20, 2, 3)))
+    rec = scene.records
+    assert rec.joint_angles.shape == (20, 2, 7) and rec.joint_limits.shape == (7,)
+    assert np.all(np.abs(rec.joint_angles) < rec.joint_limits)
+    assert {"joint_angles", "joint_limits"} <= set(rec.to_dict())
+    point = BeamScene(START, beam=None).records
+    assert point.joint_angles is None and point.joint_limits is None
+
+
+@pytest.mark.parametrize(
+    "start,goal,match",
+    [
+        ([[0.0, np.nan], [0.5, 0.0]], [[1, 0], [1.5, 0]], r"^start\[0\]\[1\]: expected a finite"),
+        ([[0, 0], [0.5, 0]], [[1, 0], [np.inf, 0]], r"^goal\[1\]\[0\]: expected a finite value"),
+        ([[0, 0], [0.5, 1e300]], [[1, 0], [1, 0]], r"^start\[1\]\[1\]: expected a value with"),
+        (
+            [[0, 0], [0.5, 0], [1, 0]],
+            [[1, 0], [1.5, 0]],
+            r"^start: expected an array of shape \(2, n\) with n = 1, 2 or 3 \(m\), got shape "
+            r"\(3, 2\)",
+        ),
+        ([[0, 0], [0.5, 0]], [[1, 0, 0, 0], [1, 0, 0, 0]], r"^goal: expected .* got shape \(2, 4\)"),
+        ([0.0, 0.5], [[1, 0], [1.5, 0]], r"^start: expected .* got shape \(2\)"),
+        ("here", [[1, 0], [1.5, 0]], r"^start: expected an array of numbers, got 'str'"),
+    ],
+)
+def test_arm_bases_beside_refuses_bad_input_naming_it(start, goal, match):
+    with pytest.raises(coopdmp.InvalidArgumentError, match=match):
+        coopdmp.arm_bases_beside(start, goal)
+
+
 def test_static_squeeze_gives_k_delta_over_two():
     # Desired grips 2 cm closer than the rigid beam allows: each pushes with K * 0.02 / 2 = 1.6 N,
     # the beam is in compression (negative internal force).

@@ -506,7 +506,8 @@ class Timeline:
 class SceneRecords:
     """Every step of a scene: t (T,); x, v, xd, vd, command, grip_force (T, 2, 3);
     internal_force, formation_error (T,); held (T, 2) bool; from run_experiment also the team's
-    phase and coupling (T, 2, n_dims), else None."""
+    phase and coupling (T, 2, n_dims), else None; with robot="lwr" the arms' joint_angles
+    (T, 2, 7) rad and their symmetric joint_limits (7,) rad, else None."""
 
     @property
     def t(self) -> F64: ...
@@ -532,6 +533,10 @@ class SceneRecords:
     def phase(self) -> F64 | None: ...
     @property
     def coupling(self) -> F64 | None: ...
+    @property
+    def joint_angles(self) -> F64 | None: ...
+    @property
+    def joint_limits(self) -> F64 | None: ...
     def to_dict(self) -> dict[str, npt.NDArray[np.generic]]: ...
     def __len__(self) -> int: ...
 
@@ -614,3 +619,8 @@ def run_experiment(
     robot: Literal["point", "lwr"] = "point",
     arm_bases: ArrayLike | None = None,
 ) -> SceneRecords: ...
+
+def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
+    """Base positions (2, 3) (m) for robot="lwr": each 0.48 m to the right of the middle of its
+    grip's path from start[k] to goal[k] ((2, n) arrays, n = 1-3, m) and 0.5 m below it."""
+

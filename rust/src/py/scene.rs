@@ -19,8 +19,8 @@ use super::team::{AnyTeam, CooperativeTeam};
 use crate::dmp::Shape;
 use crate::impedance::{DesiredState, ImpedanceGains};
 use crate::scene::{
-    self as core, BeamConfig, CouplingSource, Records, Robot, SceneConfig, END_EFFECTORS,
-    STANDARD_GRAVITY,
+    self as core, ArmConfig, BeamConfig, CouplingSource, Records, Robot, SceneConfig, ARM_JOINTS,
+    END_EFFECTORS, STANDARD_GRAVITY,
 };
 use crate::team::Team;
 
@@ -355,7 +355,9 @@ impl PyTimeline {
 /// positive = tension; ``formation_error`` (T,) ``|x1 - x2| - d12`` (m); ``held`` (T, 2).
 /// From :func:`run_experiment` also the team's ``phase`` (its phases at ``t[k]``) and
 /// ``coupling`` (the cooperation term c of eq (10) used over step ``k``, m), both
-/// (T, 2, n_dims); None for a :class:`BeamScene`.
+/// (T, 2, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also ``joint_angles``
+/// (T, 2, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
+/// limits ``|q_i| <= joint_limits[i]``; both None for point masses.
 #[pyclass(frozen, module = "coopdmp._core")]
 pub struct SceneRecords {
     #[pyo3(get)]
@@ -382,6 +384,10 @@ pub struct SceneRecords {
     phase: Option<Py<PyArray3<f64>>>,
     #[pyo3(get)]
     coupling: Option<Py<PyArray3<f64>>>,
+    #[pyo3(get)]
+    joint_angles: Option<Py<PyArray3<f64>>>,
+    #[pyo3(get)]
+    joint_limits: Option<Py<PyArray1<f64>>>,
 }
 
 const RECORD_FIELDS: [&str; 10] = [
@@ -403,8 +409,8 @@ impl SceneRecords {
         self.t.bind(py).len().unwrap_or(0)
     }
 
-    /// The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``
-    /// and ``coupling`` only when present.
+    /// The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
+    /// ``coupling``, ``joint_angles`` and ``joint_limits`` only when present.
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(slf.py());
         for name in RECORD_FIELDS {
@@ -415,6 +421,10 @@ impl SceneRecords {
             d.set_item("phase", p.bind(slf.py()))?;
             d.set_item("coupling", c.bind(slf.py()))?;
         }
+        if let (Some(q), Some(l)) = (&me.joint_angles, &me.joint_limits) {
+            d.set_item("joint_angles", q.bind(slf.py()))?;
+            d.set_item("joint_limits", l.bind(slf.py()))?;
+        }
         Ok(d)
     }
 
@@ -424,25 +434,36 @@ impl SceneRecords {
 }
 
 /// Interleaves the per-end-effector `(T, 3)` columns into one `(T, 2, 3)` array.
-fn column3<'py>(
-    py: Python<'py>,
+fn column3(
+    py: Python<'_>,
     rows: usize,
     cols: [&[f64]; END_EFFECTORS],
 ) -> PyResult<Py<PyArray3<f64>>> {
-    let mut out = Vec::with_capacity(rows * 3 * END_EFFECTORS);
+    interleave(py, rows, cols, 3)
+}
+
+/// Interleaves the per-end-effector `(T, width)` columns into one `(T, 2, width)` array.
+fn interleave(
+    py: Python<'_>,
+    rows: usize,
+    cols: [&[f64]; END_EFFECTORS],
+    width: usize,
+) -> PyResult<Py<PyArray3<f64>>> {
+    let mut out = Vec::with_capacity(rows * width * END_EFFECTORS);
     for i in 0..rows {
         for c in &cols {
-            out.extend_from_slice(&c[3 * i..3 * i + 3]);
+            out.extend_from_slice(&c[width * i..width * (i + 1)]);
         }
     }
     Ok(PyArray1::from_vec(py, out)
-        .reshape([rows, END_EFFECTORS, 3])?
+        .reshape([rows, END_EFFECTORS, width])?
         .unbind())
 }
 
 fn records_to_py(
     py: Python<'_>,
     r: &Records,
+    robot: &Robot,
     planner: Option<PlannerTrace>,
 ) -> PyResult<SceneRecords> {
     let rows = r.len();
@@ -474,6 +495,14 @@ fn records_to_py(
             .as_ref()
             .map(|p| trace3(py, &p.coupling, rows, p.dims))
             .transpose()?,
+        joint_angles: match (r.joint_angles(0), r.joint_angles(1)) {
+            (Some(a), Some(b)) => Some(interleave(py, rows, [a, b], ARM_JOINTS)?),
+            _ => None,
+        },
+        joint_limits: match robot {
+            Robot::Lwr(arm) => Some(conv::to_array1(py, &arm.joint_limits).unbind()),
+            Robot::Point => None,
+        },
     })
 }
 
@@ -606,7 +635,8 @@ const MAX_STEPS: usize = 10_000_000;
 /// arm_bases : array_like (2, 3), optional
 ///     With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
 ///     start posture is solved for. Place them beside the middle of each grip's path for runs
-///     that move more than about 0.6 m (the paper's Fig. 6 carry).
+///     that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
+///     computes such bases from the grips' start and goal.
 ///
 /// Raises
 /// ------
@@ -787,7 +817,7 @@ impl BeamScene {
     /// Every step so far as a :class:`SceneRecords` (new arrays on each access).
     #[getter]
     fn records(&self, py: Python<'_>) -> PyResult<SceneRecords> {
-        records_to_py(py, self.inner.records(), None)
+        records_to_py(py, self.inner.records(), &self.inner.config().robot, None)
     }
 
     fn __repr__(&self) -> String {
@@ -954,6 +984,7 @@ fn run_experiment(
     }
     let steps = steps as usize;
     config.capacity = steps;
+    let robot = config.robot;
     let timeline = timeline_arg(timeline)?;
     let (run, records, trace) = match &mut team.inner {
         AnyTeam::Discrete(t) => {
@@ -976,7 +1007,7 @@ fn run_experiment(
         }
     };
     with_partial_record(py, run, (records, trace), |py, (r, tr)| {
-        records_to_py(py, &r, Some(tr))
+        records_to_py(py, &r, &robot, Some(tr))
     })
 }
 
@@ -1011,11 +1042,74 @@ fn close_loop<S: core::DesiredSource>(
     Ok((run, scene.into_records(), source))
 }
 
-/// Adds `Timeline`, `BeamScene`, `SceneRecords` and `run_experiment` to the module.
+/// A `(2, n)` array of grip positions with `n` in 1..=3, the missing world axes zero (the
+/// convention of a planner's axes in `run_experiment`), each entry finite and bounded.
+fn grip_pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vector3<f64>; END_EFFECTORS]> {
+    let expected = "an array of shape (2, n) with n = 1, 2 or 3 (m)";
+    let (v, shape) = conv::array(obj, name)?;
+    let n = match shape.as_slice() {
+        [2, n] if (1..=3).contains(n) => *n,
+        _ => {
+            let got: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+            return Err(invalid(
+                name,
+                expected,
+                format!("shape ({})", got.join(", ")),
+            ));
+        }
+    };
+    let mut out = [Vector3::zeros(); END_EFFECTORS];
+    for (k, p) in out.iter_mut().enumerate() {
+        let row = &v[k * n..(k + 1) * n];
+        crate::error::check::all_bounded(&format!("{name}[{k}]"), row)?;
+        p.as_mut_slice()[..n].copy_from_slice(row);
+    }
+    Ok(out)
+}
+
+/// Base positions for the two LWR arms (``arm_bases`` of :class:`BeamScene` and
+/// :func:`run_experiment`) when grip ``k`` moves from ``start[k]`` to ``goal[k]`` along a
+/// roughly straight path: each base stands 0.48 m to the right of the middle of its grip's path
+/// (seen along the motion) and 0.5 m below it, so that both ends of a path up to 0.8 m long lie
+/// 0.48-0.6 m from the base, inside the arm's reach with the elbow bent. A grip that does not
+/// move gets its base 0.48 m behind it (-y). The default placement (outboard on the line
+/// between the start grips) suits motions of up to about 0.6 m across the beam; the paper's
+/// carrying motions need these.
+///
+/// Parameters
+/// ----------
+/// start, goal : array_like (2, n)
+///     Start and goal of each grip's path (m), n = 1, 2 or 3; the missing world axes are 0, as
+///     for a team of ``n`` DoFs in :func:`run_experiment`.
+///
+/// Returns
+/// -------
+/// numpy.ndarray (2, 3)
+///     One base position per arm (m, world).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     For another shape or a non-finite entry, naming ``start`` or ``goal`` (``start[1][0]:
+///     expected a finite value, got NaN``).
+#[pyfunction]
+fn arm_bases_beside<'py>(
+    py: Python<'py>,
+    start: &Bound<'py, PyAny>,
+    goal: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let start = grip_pair(start, "start")?;
+    let goal = grip_pair(goal, "goal")?;
+    pair_to_py(py, &ArmConfig::bases_beside(&start, &goal))
+}
+
+/// Adds `Timeline`, `BeamScene`, `SceneRecords`, `run_experiment` and `arm_bases_beside` to
+/// the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTimeline>()?;
     m.add_class::<BeamScene>()?;
     m.add_class::<SceneRecords>()?;
     m.add_function(wrap_pyfunction!(run_experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(arm_bases_beside, m)?)?;
     Ok(())
 }
