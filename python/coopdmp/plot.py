@@ -31,6 +31,12 @@ def _save(fig, path: str | Path) -> Path:
     return path
 
 
+def _robot(result) -> str:
+    """What carried the grips, for a figure's title (nothing for the default point masses)."""
+    robot = result.params.get("robot", "point")
+    return "" if robot == "point" else "\nrobot: two 7-DoF LWR-like arms (Cartesian impedance)"
+
+
 def _every(n: int, target: int = 1500) -> slice:
     """A slice thinning n samples to about ``target`` for drawing."""
     return slice(None, None, max(1, n // target))
@@ -249,6 +255,7 @@ def fig4(result, path: str | Path) -> Path:
         ax.set_ylim(-0.3 * lim, lim)
     fig.suptitle(
         "Fig. 4 - a push on manipulator 2 mid-motion, no beam; DMP coupling from measured positions"
+        + _robot(result)
     )
     fig.tight_layout()
     return _save(fig, path)
@@ -322,7 +329,7 @@ def fig5(result, path: str | Path) -> Path:
     fig.suptitle(
         f"Fig. 5 - periodic pair (Omega = {p['omega_1']:g} and {p['omega_2']:g} rad/s, "
         f"kappa = eta = {p['kappa']:g}), cooperation off at {p['coop_off_t']:g} s, "
-        f"held {p['hold_t0']:g}-{p['hold_t1']:g} s, on at {p['coop_on_t']:g} s"
+        f"held {p['hold_t0']:g}-{p['hold_t1']:g} s, on at {p['coop_on_t']:g} s" + _robot(result)
     )
     fig.tight_layout()
     return _save(fig, path)
@@ -369,7 +376,7 @@ def fig6(result, path: str | Path) -> Path:
     fig.suptitle(
         f"Fig. 6 - beam ({p['length']:g} m, {p['mass']:g} kg) carried on spherical "
         f"grips; manipulator 2's demonstration ends {p['goal_offset'] * 100:g} cm further "
-        f"out and {100 * (1 - p['time_scale']):.0f} % earlier"
+        f"out and {100 * (1 - p['time_scale']):.0f} % earlier" + _robot(result)
     )
     me = result.metrics["measured"]
     fig.text(

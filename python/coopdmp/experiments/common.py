@@ -1,5 +1,5 @@
-"""What the paper's experiments share: the result object, parameter overrides, the
-demonstrations they learn from, and the metrics computed from the records.
+"""What the paper's experiments share: the result object, parameter overrides, the robot model,
+the demonstrations they learn from, and the metrics computed from the records.
 
 Every number that drives a robot (DMP fitting, integration, coupling, impedance, physics) is
 computed in the Rust core; this module only generates demonstration data, selects parameters and
@@ -17,6 +17,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+import coopdmp
 from coopdmp import ConfigError
 
 # ---------------------------------------------------------------------------------------------
@@ -212,6 +213,80 @@ def load_config(path: str | Path) -> dict:
             '--config: expected a table per experiment, e.g. {"fig4": {"push_force": 15.0}}'
         )
     return data
+
+
+# ---------------------------------------------------------------------------------------------
+# Robot model
+
+#: The robot models of the physics experiments (``robot`` key of fig4, fig5, fig6): ``"point"``,
+#: one point mass per grip driven by eq (11) exactly; ``"lwr"``, two 7-DoF LWR-like arms under
+#: Cartesian impedance control (see :class:`coopdmp.BeamScene`).
+ROBOTS = ("point", "lwr")
+
+
+def robot_keywords(p: Mapping[str, Any], start: np.ndarray, goal: np.ndarray) -> dict:
+    """The keywords of :func:`coopdmp.run_experiment` for ``p["robot"]``. For ``"lwr"`` the arm
+    bases stand beside each grip's path from ``start[k]`` to ``goal[k]`` ((2, n) arrays, m;
+    :func:`coopdmp.arm_bases_beside`): the default placement, outboard on the line between the
+    start grips, leaves the workspace on the experiments' 0.6-0.7 m carries."""
+    if p["robot"] == "point":
+        return {"robot": "point"}
+    return {"robot": "lwr", "arm_bases": coopdmp.arm_bases_beside(start, goal)}
+
+
+def check_arms(res: "ExperimentResult", keys: list[str], kwargs: Mapping[str, Any]) -> None:
+    """For the arms: stores how close the runs ``keys`` came to the joint limits and to full
+    stretch (``res.metrics["arms"]``) and checks that they stayed clear of both, so that the
+    experiment's effects are those of the controller and not of a joint stop or of the edge of
+    the workspace. Does nothing for point masses.
+
+    Metrics: ``min_joint_limit_margin_deg``, the smallest ``limit_i - |q_i|`` over runs, time,
+    arms and joints, with the ``..._joint`` (1-7) and ``..._arm`` (1, 2) where it occurred;
+    ``min_elbow_bend_deg``, the smallest ``|q_4|`` (0 = upper arm and forearm in line: the wrist
+    at its full reach of 0.79 m from the shoulder, where the grip cannot move along the arm);
+    ``arm_bases_m``, the bases used.
+    """
+    if kwargs.get("robot") != "lwr":
+        return
+    margin, where, bend = np.inf, (0, 0), np.inf
+    for key in keys:
+        rec = res.runs[key]
+        q, limits = np.asarray(rec.joint_angles), np.asarray(rec.joint_limits)
+        m = limits - np.abs(q)  # (T, 2, 7)
+        i = np.unravel_index(int(np.argmin(m)), m.shape)
+        if m[i] < margin:
+            margin, where = float(m[i]), (int(i[1]), int(i[2]))
+        bend = min(bend, float(np.min(np.abs(q[:, :, ELBOW]))))
+    res.metrics["arms"] = {
+        "min_joint_limit_margin_deg": float(np.rad2deg(margin)),
+        "min_joint_limit_margin_joint": where[1] + 1,
+        "min_joint_limit_margin_arm": where[0] + 1,
+        "min_elbow_bend_deg": float(np.rad2deg(bend)),
+        "arm_bases_m": np.asarray(kwargs["arm_bases"]).tolist(),
+    }
+    a = res.metrics["arms"]
+    res.check(
+        f"the arms stay >= {MIN_LIMIT_MARGIN_DEG:g} deg inside their joint limits and their elbows "
+        f"bent >= {MIN_ELBOW_BEND_DEG:g} deg (inside the reach)",
+        a["min_joint_limit_margin_deg"] >= MIN_LIMIT_MARGIN_DEG
+        and a["min_elbow_bend_deg"] >= MIN_ELBOW_BEND_DEG,
+        f"closest to a limit: {a['min_joint_limit_margin_deg']:.1f} deg (joint "
+        f"{a['min_joint_limit_margin_joint']} of arm {a['min_joint_limit_margin_arm']}); "
+        f"least elbow bend {a['min_elbow_bend_deg']:.1f} deg",
+    )
+
+
+#: Index of the elbow joint (the LWR's joint 4, a pitch joint; 0 rad is the arm stretched out).
+ELBOW = 3
+#: Joint-limit margin the arms must keep (deg). Any positive margin means no joint stop took part
+#: in the run; a run that comes closer than 5 deg is one small change of the motion away from
+#: one, so it is flagged rather than passed. The default runs keep 8.7 deg (fig5) to 20 deg.
+MIN_LIMIT_MARGIN_DEG = 5.0
+#: Elbow bend the arms must keep (deg): the wrist moves along the arm (towards or away from the
+#: shoulder) at l1 l2 sin(q_4) / r per unit elbow rate (l1 = 0.40 m, l2 = 0.39 m, r the
+#: shoulder-wrist distance), zero with the arm stretched out; at 15 deg still 0.05 m/rad (0.28 at
+#: 90 deg), the wrist 0.783 m from the shoulder (reach 0.79 m). The default runs keep 68 deg.
+MIN_ELBOW_BEND_DEG = 15.0
 
 
 # ---------------------------------------------------------------------------------------------

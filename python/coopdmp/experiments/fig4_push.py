@@ -40,6 +40,11 @@ settle_fraction : float
 min_reduction_pct : float
     Reduction of the peak and RMS formation error (during and after the push) that cooperation
     must show for the check to pass (%). Default 50.
+robot : str
+    'point' (default: one point mass per grip, eq (11) exactly) or 'lwr' (two 7-DoF LWR-like
+    arms, bases beside each grip's path from the demonstration's start to its end, see
+    :func:`coopdmp.arm_bases_beside`). The claims are the same for both; with 'lwr' a further
+    check asks the arms to stay clear of their joint limits and of full stretch.
 seed : int
     Unused (the experiment is deterministic); accepted for a uniform interface.
 """
@@ -51,7 +56,9 @@ import numpy as np
 import coopdmp
 
 from .common import (
+    ROBOTS,
     ExperimentResult,
+    check_arms,
     require_choice,
     require_order,
     Progress,
@@ -60,6 +67,7 @@ from .common import (
     peak,
     rms,
     settle_time,
+    robot_keywords,
     timed,
     window,
 )
@@ -88,6 +96,7 @@ DEFAULTS = {
     "push_force": [0.0, 10.0],
     "settle_fraction": 0.01,
     "min_reduction_pct": 50.0,
+    "robot": "point",
     "seed": 0,
 }
 
@@ -110,6 +119,7 @@ def params(**overrides) -> dict:
     out of order raise :class:`coopdmp.ConfigError`)."""
     p = merge_params(NAME, DEFAULTS, overrides)
     require_choice(NAME, p, "regression", ("ridge", "lwr", "lwpr"))
+    require_choice(NAME, p, "robot", ROBOTS)
     require_order(NAME, p, ["push_t0", "push_t1", "duration"])
     return p
 
@@ -138,6 +148,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     t_demo, hands, dmps = learn(p)
     res.runs["demo"] = {"t": t_demo, "hands": hands}
     formation = coopdmp.Formation.from_edges(2, 2, [(0, 1, p["length"], 1.0)])
+    robot = robot_keywords(p, [h[0] for h in hands], [h[-1] for h in hands])
     force = [p["push_force"][0], p["push_force"][1], 0.0]
     step = Progress(NAME, 4, progress)
     for on in (True, False):
@@ -148,7 +159,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
                 timeline.push(int(p["push_agent"]), p["push_t0"], p["push_t1"], force)
             key = ("on" if on else "off") + ("" if pushed else "_quiet")
             res.runs[key] = coopdmp.run_experiment(
-                team, timeline, duration=p["duration"], beam=None, coupling="measured"
+                team, timeline, duration=p["duration"], beam=None, coupling="measured", **robot
             )
             step(f"cooperation {'on ' if on else 'off'}, {'pushed' if pushed else 'undisturbed'}")
 
@@ -195,19 +206,27 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         "without, "
         f"{on['other_manipulator_response_m'] * 1e3:.1f} mm with cooperation",
     )
+    check_arms(res, ["on", "off", "on_quiet", "off_quiet"], robot)
     res.notes.append(
         "Coupling from measured grip positions (a push moves the robot, not its DMP). With "
         "tau = 1/20 s and kappa = 10 the coupling moves the plans at kappa/tau = 200 1/s per unit "
         "of distance error, so the formation error stays far below the push's own deflection "
         "(push / K)."
     )
-    res.notes.append(
+    ring = (
         "With cooperation the error rings at about 11 Hz after the push starts and ends (below "
         "0.4 mm, decaying in about half a second): the loop planner -> impedance -> measured "
         "position -> coupling has the characteristic polynomial s^3 + (D/M) s^2 + (K/M + "
         "G D/M) s + G K/M with G = 2 kappa / tau = 400 1/s, a lightly damped pair at "
         "sqrt(K/M + G D/M) = 69 rad/s."
     )
+    if p["robot"] == "lwr":
+        ring += (
+            " With the arms M is their own operational-space inertia Lambda(q), a few kg, "
+            "anisotropic and posture-dependent, instead of 10 kg: D/M is larger, so the ring "
+            "is faster (about 15 Hz) and gone in about 0.15 s."
+        )
+    res.notes.append(ring)
     return res
 
 

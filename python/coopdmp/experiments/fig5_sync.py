@@ -47,6 +47,10 @@ duration : float
     Length of each run (s). Default 45.
 sync_threshold : float
     Phase difference counted as synchronised (rad). Default 0.05.
+robot : str
+    'point' (default) or 'lwr' (two 7-DoF LWR-like arms, bases beside each grip's stroke from
+    ``-amplitude`` to ``+amplitude``, see :func:`coopdmp.arm_bases_beside`); with 'lwr' a
+    further check asks the arms to stay clear of their joint limits and of full stretch.
 seed : int
     Unused (deterministic).
 """
@@ -58,11 +62,15 @@ import numpy as np
 import coopdmp
 
 from .common import (
+    ROBOTS,
     ExperimentResult,
+    check_arms,
     Progress,
     merge_params,
     periodic_demo,
+    require_choice,
     require_order,
+    robot_keywords,
     settle_time,
     timed,
     window,
@@ -93,6 +101,7 @@ DEFAULTS = {
     "ramp": 1.0,
     "duration": 45.0,
     "sync_threshold": 0.05,
+    "robot": "point",
     "seed": 0,
 }
 
@@ -136,6 +145,7 @@ def params(**overrides) -> dict:
     """The defaults with ``overrides`` applied and checked (unknown keys, wrong types, a timeline
     out of order raise :class:`coopdmp.ConfigError`)."""
     p = merge_params(NAME, DEFAULTS, overrides)
+    require_choice(NAME, p, "robot", ROBOTS)
     require_order(NAME, p, ["coop_off_t", "hold_t0", "hold_t1", "coop_on_t", "duration"])
     return p
 
@@ -164,9 +174,11 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     res = ExperimentResult(NAME, TITLE, p)
     step = Progress(NAME, 2, progress)
     diffs = {}
+    a, d = p["amplitude"], p["distance"]
+    robot = robot_keywords(p, [[-a], [d - a]], [[a], [d + a]])
     for key, sync in (("sync", p["sync"]), ("paper", 0.0)):
         rec = coopdmp.run_experiment(
-            team(p, sync), timeline(p), duration=p["duration"], beam=None, ramp=p["ramp"]
+            team(p, sync), timeline(p), duration=p["duration"], beam=None, ramp=p["ramp"], **robot
         )
         res.runs[key] = rec
         diffs[key] = wrap(rec.phase[:, 0, 0] - rec.phase[:, 1, 0])
@@ -217,6 +229,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         f"peak-to-peak amplitudes {m['final_amplitudes_m'][0]:.3f}, "
         f"{m['final_amplitudes_m'][1]:.3f} m",
     )
+    check_arms(res, ["sync", "paper"], robot)
     paper = res.metrics["paper"]
     res.notes.append(
         "The resynchronisation uses coopdmp's phase-synchronisation extension (rho = "

@@ -37,6 +37,11 @@ kappa, eta : float
     Cooperation weights (Table I: 10, 10).
 min_reduction_pct : float
     Reduction of the peak and RMS internal force the check requires (%). Default 50.
+robot : str
+    'point' (default) or 'lwr' (two 7-DoF LWR-like arms, bases beside each grip's path from
+    its demonstrated start to its demonstrated end, see :func:`coopdmp.arm_bases_beside`);
+    with 'lwr' a further check asks the arms to stay clear of their joint limits and of full
+    stretch.
 seed : int
     Unused (deterministic).
 """
@@ -48,13 +53,16 @@ import numpy as np
 import coopdmp
 
 from .common import (
+    ROBOTS,
     ExperimentResult,
+    check_arms,
     Progress,
     beam_carry_demo,
     merge_params,
     peak,
     require_choice,
     rms,
+    robot_keywords,
     timed,
 )
 
@@ -81,6 +89,7 @@ DEFAULTS = {
     "kappa": 10.0,
     "eta": 10.0,
     "min_reduction_pct": 50.0,
+    "robot": "point",
     "seed": 0,
 }
 
@@ -96,6 +105,7 @@ def params(**overrides) -> dict:
     raise :class:`coopdmp.ConfigError`)."""
     p = merge_params(NAME, DEFAULTS, overrides)
     require_choice(NAME, p, "regression", ("ridge", "lwr", "lwpr"))
+    require_choice(NAME, p, "robot", ROBOTS)
     return p
 
 
@@ -137,6 +147,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         dmp.fit(t_demo, hand, regression=p["regression"])
         dmps.append(dmp)
     formation = coopdmp.Formation.from_edges(2, 2, [(0, 1, p["length"], 1.0)])
+    robot = robot_keywords(p, [h[0] for h in hands], [h[-1] for h in hands])
     step = Progress(NAME, len(RUNS), progress)
     for key, on, coupling, label in RUNS:
         team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
@@ -147,6 +158,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             coupling=coupling,
             beam={"length": p["length"], "mass": p["mass"]},
             gravity=bool(p["gravity"]),
+            **robot,
         )
         step(label)
     for key, _, _, _ in RUNS:
@@ -174,6 +186,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         f"({pl['peak_reduction_pct']:.1f} %), RMS {off['rms_internal_force_N']:.2f} -> "
         f"{pl['rms_internal_force_N']:.3f} N ({pl['rms_reduction_pct']:.1f} %)",
     )
+    check_arms(res, [key for key, _, _, _ in RUNS], robot)
     res.notes.append(
         "Finding: the force reduction needs the coupling from the plans. With the coupling from "
         f"the measured grips the peak force is {me['peak_internal_force_N']:.2f} N "
@@ -185,6 +198,12 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         "DMP kernels (5.9 Hz with 50 kernels, 2.75 Hz with 25; it does not change with dt): the "
         "desired accelerations of the two fits differ, enter eq (11) through M x_d'', and the "
         "coupling, which acts on positions, does not remove them."
+        + (
+            " With the arms M is their operational-space inertia Lambda(q), a few kg instead of "
+            "10, so the ripple is smaller at the same frequency."
+            if p["robot"] == "lwr"
+            else ""
+        )
     )
     return res
 
