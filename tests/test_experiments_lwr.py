@@ -1,10 +1,15 @@
-"""The paper's effects with the arms (``robot="lwr"``) as with the point masses.
+"""The paper's effects with the arms (``robot="lwr"``) as with the point masses, and
+``coopdmp reproduce --robot``.
 
 An arm scene step costs about 80 us in a release build and about 1 ms in a debug one, so the runs
 of the default suite are cut to 0.5-2.4 s of simulated time each (about 15 s in all with a debug
 build on two cores); the full-length runs, about 3 min in a debug build, are marked slow
 (``pytest -m slow``).
 """
+
+import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -103,3 +108,65 @@ def test_the_robot_is_checked_like_any_parameter():
     # fig2 is analytic: it has no robot.
     with pytest.raises(coopdmp.ConfigError, match="^fig2.robot: expected one of the keys"):
         fig2_equilibria.params(robot="lwr")
+
+
+def reproduce(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "coopdmp", "reproduce", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_cli_robot_flag_parses_and_defaults_to_point():
+    from coopdmp.cli import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(["reproduce"]).robot == "point"
+    assert parser.parse_args(["reproduce", "fig4", "--robot", "lwr"]).robot == "lwr"
+
+
+def test_cli_robot_lwr_writes_to_its_own_folder_and_records_the_robot(tmp_path):
+    cfg = tmp_path / "short.json"
+    cfg.write_text(json.dumps({"fig2": {"duration": 12.0}, "fig6": {"duration": 0.5}}))
+    out = tmp_path / "out"
+    r = reproduce("fig2", "fig6", "--robot", "lwr", "--config", str(cfg), "--out", str(out),
+                  cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    # Beside the point masses' results, not over them.
+    assert not (out / "metrics.json").exists()
+    assert (out / "lwr" / "fig6.png").stat().st_size > 10_000
+    metrics = json.loads((out / "lwr" / "metrics.json").read_text())
+    assert metrics["robot"] == "lwr" and metrics["passed"] is True
+    fig6, fig2 = metrics["experiments"]["fig6"], metrics["experiments"]["fig2"]
+    assert fig6["robot"] == "lwr" and fig6["params"]["robot"] == "lwr"
+    assert fig6["metrics"]["arms"]["min_joint_limit_margin_deg"] >= 5.0
+    assert any(c["claim"].startswith("the arms stay") for c in fig6["checks"])
+    assert fig2["robot"] is None and "robot" not in fig2["params"]
+    assert any("Analytic" in n for n in fig2["notes"])
+    assert "robot: lwr" in r.stdout
+
+
+@pytest.mark.parametrize(
+    "args,config,message",
+    [
+        (["--robot", "kuka"], None, "argument --robot: invalid choice: 'kuka'"),
+        (
+            ["fig4", "--robot", "lwr"],
+            '{"fig4": {"robot": "point"}}',
+            "--config: fig4.robot: expected the robot from --robot, not from the file, got 'point'",
+        ),
+    ],
+)
+def test_cli_bad_robot_options_are_refused_before_anything_runs(tmp_path, args, config, message):
+    extra = []
+    if config is not None:
+        cfg = tmp_path / "c.json"
+        cfg.write_text(config)
+        extra = ["--config", str(cfg)]
+    r = reproduce(*args, *extra, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert r.returncode == 2
+    assert message in r.stderr
+    assert not (tmp_path / "o").exists()

@@ -5,7 +5,9 @@
 (needs the ``distributed`` extra, i.e. eclipse-zenoh).
 ``coopdmp reproduce [fig2 fig4 fig5 fig6]`` reruns the paper's experiments, writes one PNG per
 figure and ``metrics.json``, prints a table of the metrics and exits with status 1 if an
-experiment does not show the effect the paper claims.
+experiment does not show the effect the paper claims. ``--robot lwr`` runs the physics
+experiments (fig4, fig5, fig6) with two 7-DoF arms instead of point masses and writes to the
+subfolder ``lwr/`` of ``--out``.
 """
 
 from __future__ import annotations
@@ -124,13 +126,21 @@ def _reproduce(args: argparse.Namespace) -> int:
             raise ValueError(
                 f"--config: expected tables named {', '.join(EXPERIMENTS)}, got '{unknown[0]}'"
             )
+        for name, table in config.items():
+            if "robot" in table:
+                # One robot per run keeps the output folder and metrics.json about one model.
+                raise ValueError(
+                    f"--config: {name}.robot: expected the robot from --robot, not from the "
+                    f"file, got {table['robot']!r}"
+                )
         # Every override is checked before anything runs.
         for name, table in config.items():
             EXPERIMENTS[name].params(**table)
     except ValueError as err:  # ConfigError is a ValueError
         print(f"coopdmp reproduce: error: {err}", file=sys.stderr)
         return 2
-    out = Path(args.out)
+    # The arms' results go beside the point masses', not over them.
+    out = Path(args.out) if args.robot == "point" else Path(args.out) / args.robot
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     summaries, failed = {}, []
@@ -139,6 +149,10 @@ def _reproduce(args: argparse.Namespace) -> int:
         overrides = dict(config.get(name, {}))
         if args.seed is not None:
             overrides.setdefault("seed", args.seed)
+        # fig2 is analytic (eq 20 and DMP rollouts, no physics scene): no robot to choose.
+        physics = "robot" in module.DEFAULTS
+        if physics:
+            overrides["robot"] = args.robot
         if not args.quiet:
             print(f"[{name}] {module.TITLE}", file=sys.stderr, flush=True)
         try:
@@ -146,8 +160,14 @@ def _reproduce(args: argparse.Namespace) -> int:
         except CoopDmpError as err:
             print(f"coopdmp reproduce: error: {err}", file=sys.stderr)
             return 2
+        if not physics and args.robot != "point":
+            result.notes.append(
+                f"Analytic (eq 20 and DMP rollouts without the physics scene): the same with "
+                f"--robot {args.robot} as with the point masses."
+            )
         figure = plot.FIGURES[name](result, out / f"{name}.png")
         summary = result.summary()
+        summary["robot"] = args.robot if physics else None
         summary["figure"] = figure.name
         summary["table"] = {
             "columns": ["quantity", *module.TABLE_COLUMNS],
@@ -158,7 +178,12 @@ def _reproduce(args: argparse.Namespace) -> int:
             failed.append(name)
         print(_table(name, result, module), flush=True)
     total = time.perf_counter() - t0
-    metrics = {"experiments": summaries, "passed": not failed, "wall_s": round(total, 2)}
+    metrics = {
+        "robot": args.robot,
+        "experiments": summaries,
+        "passed": not failed,
+        "wall_s": round(total, 2),
+    }
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     verdict = "all claims hold" if not failed else f"claims NOT shown by: {', '.join(failed)}"
     print(f"{verdict}; {len(names)} experiment(s) in {total:.1f} s; wrote {out}/metrics.json "
@@ -172,7 +197,9 @@ def _table(name: str, result, module) -> str:
     rows = [header] + [tuple(r) for r in module.table(result)]
     widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
     line = lambda r: "| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |"  # noqa: E731
-    lines = [f"\n{result.title} ({result.wall_s:.1f} s)\n", line(header),
+    robot = result.params.get("robot")
+    tag = f", robot: {robot}" if robot else ""
+    lines = [f"\n{result.title} ({result.wall_s:.1f} s{tag})\n", line(header),
              "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
     lines += [line(r) for r in rows[1:]]
     lines.append("")
@@ -231,6 +258,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--seed", type=int, default=None, help="seed of the sampled equilibrium "
                      "search (every run is deterministic otherwise)")
+    rep.add_argument(
+        "--robot",
+        choices=("point", "lwr"),
+        default="point",
+        help="what carries the grips in the physics experiments (fig4, fig5, fig6; fig2 is "
+        "analytic): 'point' masses driven by eq (11) exactly (default) or 'lwr', two 7-DoF "
+        "LWR-like arms under Cartesian impedance control, bases beside each grip's path; "
+        "'lwr' writes to OUT/lwr/",
+    )
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     rep.set_defaults(func=_reproduce)
     return parser
