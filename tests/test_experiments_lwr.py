@@ -2,7 +2,7 @@
 ``coopdmp reproduce --robot``.
 
 An arm scene step costs about 80 us in a release build and about 1 ms in a debug one, so the runs
-of the default suite are cut to 0.5-2.4 s of simulated time each (about 15 s in all with a debug
+of the default suite are cut to 0.5-2.4 s of simulated time each (about 20 s in all with a debug
 build on two cores); the full-length runs, about 3 min in a debug build, are marked slow
 (``pytest -m slow``).
 """
