@@ -3,17 +3,19 @@
 //! with the cooperative DMP team. Real time is 1 ms per step: 20 times faster than real time is a
 //! step in under 50 us.
 //!
-//! Measured on the shared 2-core build machine (load average 1.4-1.8, 2026-12-13 22:00,
+//! Measured on the shared 2-core build machine (load average 1.8-2.7, 2026-12-13 23:52 UTC,
 //! `cargo bench --bench arms -- --warm-up-time 2 --measurement-time 5`):
 //!
-//! | model                 | step (at rest, beam, gravity) | 1 s carry, closed loop |
-//! |-----------------------|-------------------------------|------------------------|
-//! | point, 4 substeps     | 4.5 us (220x real time)       | 4.8 ms (210x)          |
-//! | arms, 4 substeps      | 82 us (12x)                   | 79 ms (12.6x)          |
-//! | arms, 2 substeps      | 48 us (21x)                   | 46 ms (22x)            |
+//! | model                          | step (at rest, beam, gravity) | 1 s carry, closed loop |
+//! |--------------------------------|-------------------------------|------------------------|
+//! | point, 4 substeps (default)    | 4.28 us (234x real time)      | 4.89 ms (204x)         |
+//! | arms, 2 substeps (default)     | 43.3 us (23x)                 | 43.9 ms (22.8x)        |
+//! | arms, 4 substeps               | 81.2 us (12x)                 | 76.4 ms (13.1x)        |
 //!
-//! About 70 % of an arm step is rapier (`Multibody::update_mass_matrix`, once per substep and
-//! arm, on dynamic-size nalgebra matrices), 5 % the controller: the substep count is the knob.
+//! About 80 % of an arm step is rapier (`Multibody::update_mass_matrix`, once per substep and
+//! arm, on dynamic-size nalgebra matrices), under 10 % the controller: the substep count is the
+//! knob, and 2 substeps are converged to within 1.2 mm and 3 % of the internal force of 8
+//! (`tests/arms.rs`).
 
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;

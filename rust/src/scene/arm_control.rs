@@ -55,11 +55,17 @@ impl ArmState {
             let m_inv = c.inverse();
             let j = &self.jacobian;
             let inverse_lambda = j * m_inv * j.transpose();
-            let eigen = inverse_lambda.symmetric_eigenvalues();
-            if eigen.min() * MAX_CONDITION < eigen.max() {
-                return None;
+            // Not positive definite in floating point: far beyond any condition bound.
+            let lambda = inverse_lambda.cholesky()?.inverse();
+            // The condition number is at most trace(A) trace(A^-1) (each trace bounds its
+            // largest eigenvalue); only when that bound does not settle it are the eigenvalues
+            // computed. Same decision as always computing them, at a fraction of the cost.
+            if inverse_lambda.trace() * lambda.trace() >= MAX_CONDITION {
+                let eigen = inverse_lambda.symmetric_eigenvalues();
+                if eigen.min() * MAX_CONDITION < eigen.max() {
+                    return None;
+                }
             }
-            let lambda = inverse_lambda.try_inverse()?;
             Some((m_inv, lambda))
         });
     }
@@ -232,5 +238,27 @@ mod tests {
         assert!(away[2] > push[2]);
         // The other joints are untouched throughout.
         assert_eq!(tau.remove_row(2), (-push).remove_row(2));
+    }
+
+    #[test]
+    fn the_singularity_switch_is_the_eigenvalue_condition_bound() {
+        // Whatever shortcut update_operational_space takes, it keeps the operational-space terms
+        // exactly when cond(J M^-1 J^T) <= MAX_CONDITION: Jacobians from well conditioned to
+        // singular (one row shrinking to zero), on both sides of the bound.
+        let mut kept = 0;
+        for e in 0..60 {
+            let mut s = state();
+            let shrink = 10f64.powf(-0.15 * e as f64);
+            for c in 0..ARM_JOINTS {
+                s.jacobian[(4, c)] *= shrink;
+            }
+            s.update_operational_space();
+            let m_inv = s.mass_matrix.try_inverse().unwrap();
+            let eigen = (s.jacobian * m_inv * s.jacobian.transpose()).symmetric_eigenvalues();
+            let expected = eigen.min() > 0.0 && eigen.max() / eigen.min() <= MAX_CONDITION;
+            assert_eq!(s.operational.is_some(), expected, "shrink {shrink:e}");
+            kept += usize::from(expected);
+        }
+        assert!(kept > 5 && kept < 55, "{kept}");
     }
 }
