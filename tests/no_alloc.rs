@@ -111,41 +111,51 @@ fn stepping_dmps_and_teams_never_allocates() {
 #[test]
 fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_run_length() {
     // rapier 0.36's own pipeline allocates a few small vectors per step (the scene's code adds
-    // none); what must never happen is growth: the count per step is constant over a long run.
+    // none); what must never happen is growth: the count per step is constant over a long run,
+    // with point masses and with arms. Traced with a backtrace-printing allocator: point masses
+    // 3 in release (4 in debug: `ModifiedObjects` re-grown after rapier takes it, the joint set's
+    // active interactions, `StageSync::new`, a debug-only validation), arms 23 (rapier's
+    // multibody `update_mass_matrix` makes 4 per arm and substep: LU and dynamic matrices).
     use coopdmp::impedance::DesiredState;
-    use coopdmp::scene::{BeamConfig, Scene, SceneConfig, Timeline};
+    use coopdmp::scene::{BeamConfig, Robot, Scene, SceneConfig, Timeline};
     use nalgebra::Vector3;
-    let config = SceneConfig {
-        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
-        beam: Some(BeamConfig::default()),
-        capacity: 20_000,
-        ..SceneConfig::default()
-    };
-    let desired = config.start.map(DesiredState::at_rest);
-    let mut scene = Scene::new(config, Timeline::default()).unwrap();
-    for _ in 0..100 {
-        scene.step(&desired).unwrap();
-    }
-    let early = allocations(|| {
-        for _ in 0..1000 {
+    for (robot, bound) in [(Robot::Point, 8), (Robot::lwr(), 40)] {
+        let config = SceneConfig {
+            start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+            beam: Some(BeamConfig::default()),
+            capacity: 20_000,
+            ..SceneConfig::for_robot(robot)
+        };
+        let desired = config.start.map(DesiredState::at_rest);
+        let mut scene = Scene::new(config, Timeline::default()).unwrap();
+        for _ in 0..100 {
             scene.step(&desired).unwrap();
         }
-    });
-    for _ in 0..5000 {
-        scene.step(&desired).unwrap();
-    }
-    let late = allocations(|| {
-        for _ in 0..1000 {
+        let early = allocations(|| {
+            for _ in 0..1000 {
+                scene.step(&desired).unwrap();
+            }
+        });
+        for _ in 0..5000 {
             scene.step(&desired).unwrap();
         }
-    });
-    eprintln!(
-        "beam scene: {} allocations per step (rapier internals)",
-        early as f64 / 1000.0
-    );
-    assert_eq!(
-        early, late,
-        "allocations per 1000 steps changed: {early} -> {late}"
-    );
-    assert!(early <= 8 * 1000, "{early} allocations in 1000 steps");
+        let late = allocations(|| {
+            for _ in 0..1000 {
+                scene.step(&desired).unwrap();
+            }
+        });
+        let name = robot.name();
+        eprintln!(
+            "beam scene ({name}): {} allocations per step (rapier internals)",
+            early as f64 / 1000.0
+        );
+        assert_eq!(
+            early, late,
+            "{name}: allocations per 1000 steps changed: {early} -> {late}"
+        );
+        assert!(
+            early <= bound * 1000,
+            "{name}: {early} allocations in 1000 steps"
+        );
+    }
 }
