@@ -44,6 +44,13 @@ pub enum Error {
         /// What came.
         got: String,
     },
+    /// A bug inside coopdmp, caught where it happened instead of unwinding further: a panic in
+    /// one item of [`crate::batch::rollout_many`] is reported as that item's failure. Never
+    /// caused by user input; please report it.
+    Internal {
+        /// What happened (the panic message).
+        detail: String,
+    },
 }
 
 /// Result alias of the core.
@@ -100,6 +107,10 @@ impl fmt::Display for Error {
                 expected,
                 got,
             } => write!(f, "{field}: expected {expected}, got {got}"),
+            Error::Internal { detail } => write!(
+                f,
+                "internal error (a bug in coopdmp, please report it): {detail}"
+            ),
         }
     }
 }

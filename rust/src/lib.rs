@@ -39,6 +39,7 @@
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
 //! - [`team`]: N agents x n dims of coupled DMPs (eqs 15-17).
+//! - [`batch`]: many independent rollouts (a parameter sweep of teams or DMPs) over threads.
 //! - [`agent`]: one robot's share of eqs (15)-(17), a local controller fed by its neighbours.
 //! - [`equilibria`]: the fixed points of eq (20) and their stability.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
@@ -48,6 +49,7 @@
 //! The Python bindings (`py`, feature `python`) are the only place that knows about Python.
 
 pub mod agent;
+pub mod batch;
 pub mod dmp;
 pub mod equilibria;
 pub mod error;

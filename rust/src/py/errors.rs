@@ -7,11 +7,12 @@
 //!     ├── RigidityError            a formation graph that is not rigid where required
 //!     ├── DivergenceError          a state became non-finite or left its bound
 //!     └── ConfigError              a malformed configuration or saved model
+//! RuntimeError                     an internal error (a bug caught in one item of rollout_many)
 //! ```
 
 use crate::error::Error;
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(
@@ -48,27 +49,46 @@ create_exception!(
 impl From<Error> for PyErr {
     fn from(err: Error) -> PyErr {
         let msg = err.to_string();
-        match err {
-            Error::InvalidArgument { .. } => InvalidArgumentError::new_err(msg),
-            Error::NotRigid { .. } => RigidityError::new_err(msg),
-            Error::Config { .. } => ConfigError::new_err(msg),
-            Error::Divergence {
-                step,
-                agent,
-                what,
-                value,
-            } => Python::attach(|py| {
-                let e = DivergenceError::new_err(msg);
-                let v = e.value(py);
-                // Attributes for programs that react to the failure; setting them cannot fail on
-                // a fresh exception instance, and if it did the message still carries them.
-                let _ = v.setattr("step", step);
-                let _ = v.setattr("agent", agent);
-                let _ = v.setattr("what", what);
-                let _ = v.setattr("value", value);
-                e
-            }),
-        }
+        to_pyerr(err, msg)
+    }
+}
+
+/// The error of item `index` of a batch: the same class and attributes as the item's own
+/// rollout would raise, the message prefixed with ``items[index]:`` and an ``index`` attribute.
+pub fn item_error(err: Error, index: usize) -> PyErr {
+    let msg = format!("items[{index}]: {err}");
+    let e = to_pyerr(err, msg);
+    // Setting an attribute on a fresh exception instance cannot fail; if it did, the message
+    // still names the item.
+    Python::attach(|py| {
+        let _ = e.value(py).setattr("index", index);
+    });
+    e
+}
+
+fn to_pyerr(err: Error, msg: String) -> PyErr {
+    match err {
+        Error::InvalidArgument { .. } => InvalidArgumentError::new_err(msg),
+        Error::NotRigid { .. } => RigidityError::new_err(msg),
+        Error::Config { .. } => ConfigError::new_err(msg),
+        // A bug, not a bad value: outside the ValueError hierarchy on purpose.
+        Error::Internal { .. } => PyRuntimeError::new_err(msg),
+        Error::Divergence {
+            step,
+            agent,
+            what,
+            value,
+        } => Python::attach(|py| {
+            let e = DivergenceError::new_err(msg);
+            let v = e.value(py);
+            // Attributes for programs that react to the failure; setting them cannot fail on
+            // a fresh exception instance, and if it did the message still carries them.
+            let _ = v.setattr("step", step);
+            let _ = v.setattr("agent", agent);
+            let _ = v.setattr("what", what);
+            let _ = v.setattr("value", value);
+            e
+        }),
     }
 }
 

@@ -1,0 +1,337 @@
+//! Many independent rollouts in one call, spread over threads: a parameter sweep of M teams (or
+//! single DMPs), each with its own parameters, start, goal and gains.
+//!
+//! Each item is rolled out from its current state exactly as its own `rollout_into` would roll it
+//! out, and is left at its end state, as a loop of `rollout` calls would leave it.
+//!
+//! ## Determinism
+//!
+//! The items are split into `threads` contiguous blocks whose sizes differ by at most one (block
+//! `w` of `W` holds `M / W` items, one more for the first `M % W` blocks). The calling thread
+//! rolls out the first block, one scoped thread each of the others, every block in input order.
+//! Items share nothing (no buffer, no lock, no counter), so each record is bit for bit the record
+//! of that item rolled out alone, whatever the thread count (tested for 1, 2, 3 and 7 threads
+//! with M not a multiple of them).
+//!
+//! ## Failures
+//!
+//! - Whole-call errors (a bad `dt`, `threads`, step counts or a batch recording more than
+//!   [`MAX_RECORD_VALUES`]) are returned before any item runs; every item is left untouched.
+//! - Otherwise every item is rolled out whatever happens to the others, and the result holds one
+//!   [`Outcome`] per item in input order: its record, or a [`Failure`] with the item's index, the
+//!   error (e.g. [`Error::Divergence`]) and the rows recorded up to it. A failure never stops or
+//!   changes another item, so the other records are still returned, identical to a run without
+//!   the failing item.
+//! - A panic inside one item (a bug: the core does not panic on user input) is caught on that
+//!   item's thread and reported as its [`Error::Internal`]; the other items finish. The threads
+//!   share no lock, so nothing can be poisoned. A worker thread the OS refuses to start leaves its
+//!   block to the calling thread (same records, only slower).
+
+use crate::dmp::{Dmp, Rollout, Shape, MAX_RECORD_VALUES};
+use crate::error::{Error, Result};
+use crate::integrate::check_dt;
+use crate::team::{Team, TeamRollout};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::mpsc;
+
+/// The most worker threads one call may use (a typo such as `threads = 1_000_000` is an error,
+/// not a million OS threads).
+pub const MAX_THREADS: usize = 1024;
+
+/// Something that can be rolled out on its own: a [`Team`], a [`Dmp`], or a user type (a test
+/// double, a wrapper of several kinds, as the Python bindings use).
+pub trait Rollable: Send {
+    /// What one rollout records.
+    type Record: Send + Default;
+
+    /// Values recorded per row (for the size check before anything runs).
+    fn record_width(&self) -> usize;
+
+    /// An empty record with room for `rows` rows.
+    fn empty_record(&self, rows: usize) -> Self::Record;
+
+    /// Runs `n_steps` steps of `dt` (s) from the current state, appending every row (the current
+    /// one first) to `out`; on an error `out` keeps the rows up to it.
+    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Self::Record) -> Result<()>;
+}
+
+impl<S: Shape> Rollable for Team<S> {
+    type Record = TeamRollout;
+
+    fn record_width(&self) -> usize {
+        Team::record_width(self)
+    }
+
+    fn empty_record(&self, rows: usize) -> TeamRollout {
+        TeamRollout::with_capacity(self.n_agents(), self.n_dims(), rows)
+    }
+
+    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut TeamRollout) -> Result<()> {
+        Team::rollout_into(self, dt, n_steps, out)
+    }
+}
+
+impl<S: Shape> Rollable for Dmp<S> {
+    type Record = Rollout;
+
+    fn record_width(&self) -> usize {
+        1 + 4 * self.n_dims()
+    }
+
+    fn empty_record(&self, rows: usize) -> Rollout {
+        Rollout::with_capacity(self.n_dims(), rows)
+    }
+
+    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
+        Dmp::rollout_into(self, dt, n_steps, out)
+    }
+}
+
+impl<R: Rollable + ?Sized> Rollable for &mut R {
+    type Record = R::Record;
+
+    fn record_width(&self) -> usize {
+        (**self).record_width()
+    }
+
+    fn empty_record(&self, rows: usize) -> R::Record {
+        (**self).empty_record(rows)
+    }
+
+    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut R::Record) -> Result<()> {
+        (**self).rollout_into(dt, n_steps, out)
+    }
+}
+
+/// One item that failed: its index in the batch, the error and the rows recorded before it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure<Rec> {
+    /// Index of the item in the batch (0-based).
+    pub index: usize,
+    /// What went wrong, as the item's own rollout would have reported it.
+    pub error: Error,
+    /// The rows recorded up to the last finite state (empty after a panic at the start).
+    pub record: Rec,
+}
+
+/// The result of one item: its record, or how it failed.
+pub type Outcome<Rec> = std::result::Result<Rec, Failure<Rec>>;
+
+/// Rolls out every item for `n_steps` steps of `dt` (s) over `threads` threads (`None`: all
+/// cores, [`std::thread::available_parallelism`]). Returns one [`Outcome`] per item, in input
+/// order; see the module docs for determinism and failures.
+pub fn rollout_many<R: Rollable>(
+    items: &mut [R],
+    dt: f64,
+    n_steps: usize,
+    threads: Option<usize>,
+) -> Result<Vec<Outcome<R::Record>>> {
+    let steps = vec![n_steps; items.len()];
+    rollout_each(items, dt, &steps, threads)
+}
+
+/// Like [`rollout_many`] with a step count per item (`n_steps[i]` for `items[i]`), e.g. each
+/// item's own movement duration.
+pub fn rollout_each<R: Rollable>(
+    items: &mut [R],
+    dt: f64,
+    n_steps: &[usize],
+    threads: Option<usize>,
+) -> Result<Vec<Outcome<R::Record>>> {
+    check_dt(dt)?;
+    let threads = resolve_threads(threads)?;
+    if n_steps.len() != items.len() {
+        return Err(Error::invalid(
+            "n_steps",
+            format!("one step count per item ({})", items.len()),
+            format!("{} counts", n_steps.len()),
+        ));
+    }
+    check_batch_size(items, n_steps)?;
+    if items.is_empty() {
+        return Ok(Vec::new());
+    }
+    let workers = threads.min(items.len());
+    let blocks = partition(items, n_steps, workers);
+    Ok(run_blocks(blocks, dt))
+}
+
+/// The thread count to use: `None` is every core the OS offers us (1 if it cannot tell).
+fn resolve_threads(threads: Option<usize>) -> Result<usize> {
+    match threads {
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        Some(t) if (1..=MAX_THREADS).contains(&t) => Ok(t),
+        Some(t) => Err(Error::invalid(
+            "threads",
+            format!("a count in 1..={MAX_THREADS} (MAX_THREADS), or None for all cores"),
+            t,
+        )),
+    }
+}
+
+/// Every record is allocated up front; the whole batch together stays within
+/// [`MAX_RECORD_VALUES`], so a mistyped count is an error, not an allocation that aborts.
+fn check_batch_size<R: Rollable>(items: &[R], n_steps: &[usize]) -> Result<()> {
+    let total = items
+        .iter()
+        .zip(n_steps)
+        .try_fold(0usize, |sum, (item, &n)| {
+            n.checked_add(1)?
+                .checked_mul(item.record_width())?
+                .checked_add(sum)
+        });
+    match total {
+        Some(t) if t <= MAX_RECORD_VALUES => Ok(()),
+        _ => {
+            let most = n_steps.iter().max().copied().unwrap_or(0);
+            Err(Error::invalid(
+                "n_steps",
+                format!(
+                    "a batch recording at most {MAX_RECORD_VALUES} values in all (MAX_RECORD_VALUES, 2 GiB, every item together), or several batches"
+                ),
+                format!("{} items of up to {most} steps", items.len()),
+            ))
+        }
+    }
+}
+
+/// One contiguous block of items: the index of its first item, the items and their step counts.
+struct Block<'a, R> {
+    first: usize,
+    items: &'a mut [R],
+    n_steps: &'a [usize],
+}
+
+/// `workers` (>= 1) contiguous blocks, sizes differing by at most one, in input order.
+fn partition<'a, R>(
+    mut items: &'a mut [R],
+    mut n_steps: &'a [usize],
+    workers: usize,
+) -> Vec<Block<'a, R>> {
+    let (base, extra) = (items.len() / workers, items.len() % workers);
+    let mut blocks = Vec::with_capacity(workers);
+    let mut first = 0;
+    for w in 0..workers {
+        let len = base + usize::from(w < extra);
+        let (head, tail) = std::mem::take(&mut items).split_at_mut(len);
+        let (steps_head, steps_tail) = n_steps.split_at(len);
+        blocks.push(Block {
+            first,
+            items: head,
+            n_steps: steps_head,
+        });
+        items = tail;
+        n_steps = steps_tail;
+        first += len;
+    }
+    blocks
+}
+
+/// Runs block 0 on the calling thread and each other block on a scoped thread; the outcomes of
+/// all blocks, concatenated in input order.
+fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcome<R::Record>> {
+    let total: usize = blocks.iter().map(|b| b.items.len()).sum();
+    let rest = blocks.split_off(1);
+    let mut out = Vec::with_capacity(total);
+    std::thread::scope(|scope| {
+        // A block travels to its thread through a channel only once the thread runs, so a
+        // thread the OS refuses to start leaves its block here to run inline.
+        let mut pending = Vec::with_capacity(rest.len());
+        for block in rest {
+            let range = (block.first, block.items.len());
+            let (tx, rx) = mpsc::channel::<Block<'_, R>>();
+            let spawned = std::thread::Builder::new()
+                .name(format!("coopdmp-batch-{}", block.first))
+                .spawn_scoped(scope, move || {
+                    rx.recv().map(|b| run_block(b, dt)).unwrap_or_default()
+                });
+            pending.push(match spawned {
+                Ok(handle) => match tx.send(block) {
+                    Ok(()) => Pending::Thread(handle, range),
+                    Err(mpsc::SendError(block)) => Pending::Inline(block),
+                },
+                Err(_) => Pending::Inline(block),
+            });
+        }
+        for block in blocks {
+            out.extend(run_block(block, dt));
+        }
+        for p in pending {
+            match p {
+                Pending::Inline(block) => out.extend(run_block(block, dt)),
+                Pending::Thread(handle, (first, len)) => match handle.join() {
+                    Ok(outcomes) if outcomes.len() == len => out.extend(outcomes),
+                    // Unreachable by construction (every item's panic is caught in run_block);
+                    // kept so that even a bug here reports per item instead of unwinding.
+                    _ => out.extend((first..first + len).map(|index| {
+                        Err(Failure {
+                            index,
+                            error: Error::Internal {
+                                detail: "a batch worker thread stopped before reporting".into(),
+                            },
+                            record: R::Record::default(),
+                        })
+                    })),
+                },
+            }
+        }
+    });
+    out
+}
+
+/// A block waiting for its outcomes: on a thread, or left to the calling thread.
+enum Pending<'scope, 'a, R: Rollable> {
+    Thread(
+        std::thread::ScopedJoinHandle<'scope, Vec<Outcome<R::Record>>>,
+        (usize, usize),
+    ),
+    Inline(Block<'a, R>),
+}
+
+/// Rolls out a block's items one after the other, each in its own `catch_unwind`.
+fn run_block<R: Rollable>(block: Block<'_, R>, dt: f64) -> Vec<Outcome<R::Record>> {
+    let Block {
+        first,
+        items,
+        n_steps,
+    } = block;
+    items
+        .iter_mut()
+        .zip(n_steps)
+        .enumerate()
+        .map(|(k, (item, &n))| run_one(first + k, item, dt, n))
+        .collect()
+}
+
+fn run_one<R: Rollable>(index: usize, item: &mut R, dt: f64, n_steps: usize) -> Outcome<R::Record> {
+    // The size was checked for the whole batch, so this allocation is bounded.
+    let mut record = item.empty_record(n_steps + 1);
+    // After a panic the item is reported failed and never stepped again here, so the broken
+    // invariants it may hold cannot leak into another item's record.
+    let run = catch_unwind(AssertUnwindSafe(|| {
+        item.rollout_into(dt, n_steps, &mut record)
+    }));
+    let error = match run {
+        Ok(Ok(())) => return Ok(record),
+        Ok(Err(e)) => e,
+        Err(payload) => Error::Internal {
+            detail: format!(
+                "a panic in the rollout: {}",
+                panic_message(payload.as_ref())
+            ),
+        },
+    };
+    Err(Failure {
+        index,
+        error,
+        record,
+    })
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
+    payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("(no message)")
+}
