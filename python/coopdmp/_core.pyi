@@ -7,7 +7,8 @@ import numpy.typing as npt
 
 __version__: str
 MAX_STATE: float  # 1e12: bound of every DMP/team state entry (m, rad); beyond it DivergenceError
-MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout records (2 GiB)
+MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout (or rollout_many) records (2 GiB)
+MAX_THREADS: int  # 1024: most worker threads rollout_many may use
 
 ArrayLike = npt.ArrayLike
 F64 = npt.NDArray[np.float64]
@@ -28,6 +29,8 @@ class DivergenceError(CoopDmpError):
     what: str
     value: float
     record: "Rollout | TeamRollout"  # set by rollouts: the rows up to the last finite state
+    index: int  # set by rollout_many: the failing item
+    results: "list[Rollout | TeamRollout | CoopDmpError | RuntimeError]"  # set by rollout_many
 
 class LwprParams(TypedDict, total=False):
     """LWPR meta-parameters (see :class:`Lwpr`); any subset."""
@@ -404,6 +407,78 @@ class CooperativeTeam:
         duration: float | None = None,
         measured: ArrayLike | None = None,
     ) -> TeamRollout: ...
+
+Rollable = Union[CooperativeTeam, DiscreteDMP, PeriodicDMP]
+
+@overload
+def rollout_many(
+    items: Sequence[CooperativeTeam],
+    *,
+    dt: float = 0.001,
+    n_steps: int | None = None,
+    duration: float | None = None,
+    threads: int | None = None,
+    return_exceptions: Literal[False] = False,
+) -> list[TeamRollout]: ...
+@overload
+def rollout_many(
+    items: Sequence[DiscreteDMP | PeriodicDMP],
+    *,
+    dt: float = 0.001,
+    n_steps: int | None = None,
+    duration: float | None = None,
+    threads: int | None = None,
+    return_exceptions: Literal[False] = False,
+) -> list[Rollout]: ...
+@overload
+def rollout_many(
+    items: Sequence[Rollable],
+    *,
+    dt: float = 0.001,
+    n_steps: int | None = None,
+    duration: float | None = None,
+    threads: int | None = None,
+    return_exceptions: bool = False,
+) -> list[TeamRollout | Rollout | CoopDmpError | RuntimeError]:
+    """Roll out many independent teams or DMPs in one call, over threads, GIL released.
+
+    Each item is rolled out from its current state exactly as its own ``rollout(dt=dt,
+    n_steps=n_steps, duration=duration)`` would be, bit for bit whatever ``threads`` is, and is
+    left at its end state.
+
+    Parameters
+    ----------
+    items : sequence of CooperativeTeam, DiscreteDMP or PeriodicDMP
+        M distinct objects (kinds may be mixed), each with its own parameters, start, goal and
+        gains. The same object twice is refused (InvalidArgumentError naming both indices).
+    dt : float
+        Step (s), finite and > 0, the same for every item. Default 1 ms.
+    n_steps : int, optional
+        Steps per item; not with ``duration``.
+    duration : float, optional
+        Seconds per item (finite, >= 0), rounded to whole steps. With neither, each item runs its
+        own default: the longest DMP's duration (discrete) or period (periodic).
+    threads : int, optional
+        Worker threads, 1 to MAX_THREADS; None (default) uses all cores.
+    return_exceptions : bool
+        False (default): every item still runs, then the first failure (lowest index) is raised,
+        with ``index``, ``record`` (its rows up to the failure) and ``results`` (every outcome).
+        True: a failing item's exception takes its place in the returned list.
+
+    Returns
+    -------
+    list
+        One TeamRollout (team) or Rollout (DMP) per item, in input order.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A bad argument, before any item runs (no item changes).
+    DivergenceError
+        An item diverged (``return_exceptions=False``); the others ran to their end.
+    RuntimeError
+        An item is in use by another thread, or (a bug) an item's rollout panicked.
+    """
 
 Saveable = Union[DiscreteDMP, PeriodicDMP, Formation, CooperativeTeam]
 

@@ -49,6 +49,32 @@ pub fn opt_count(
     obj.map(|o| count(o, name, what)).transpose()
 }
 
+/// The step count of a rollout: `n_steps`, or `duration` seconds (default: `default_duration()`)
+/// of `dt` rounded to the nearest step; giving both is an error.
+pub fn rollout_steps(
+    n_steps: Option<usize>,
+    duration: Option<f64>,
+    default_duration: impl FnOnce() -> f64,
+    dt: f64,
+) -> PyResult<usize> {
+    match (n_steps, duration) {
+        (Some(_), Some(_)) => Err(invalid(
+            "n_steps",
+            "either n_steps or duration, not both",
+            "both",
+        )),
+        (Some(n), None) => Ok(n),
+        (None, d) => {
+            let d = d.unwrap_or_else(default_duration);
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(invalid("duration", "a finite value >= 0 (s)", d));
+            }
+            // Saturates for absurd durations; the record size check then refuses them.
+            Ok((d / dt).round() as usize)
+        }
+    }
+}
+
 /// Any numeric array-like as (values in C order, shape).
 pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
     // numpy would cast these silently (complex: dropping the imaginary part with only a

@@ -384,19 +384,7 @@ macro_rules! dmp_pymethods {
         ) -> PyResult<Rollout> {
             crate::integrate::check_dt(dt)?;
             let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
-            let steps = match (n_steps, duration) {
-                (Some(_), Some(_)) => {
-                    return Err(invalid("n_steps", "either n_steps or duration, not both", "both"))
-                }
-                (Some(n), None) => n,
-                (None, d) => {
-                    let d = d.unwrap_or_else(|| self.default_duration());
-                    if !(d.is_finite() && d >= 0.0) {
-                        return Err(invalid("duration", "a finite value >= 0 (s)", d));
-                    }
-                    (d / dt).round() as usize
-                }
-            };
+            let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
             let rows = crate::dmp::check_record_size(steps, 1 + 4 * self.inner.n_dims())?;
             let inner = &mut self.inner;
             let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
@@ -428,7 +416,7 @@ impl DiscreteDMP {
 }
 
 impl DiscreteDMP {
-    fn default_duration(&self) -> f64 {
+    pub(super) fn default_duration(&self) -> f64 {
         self.inner.duration()
     }
 }
@@ -670,7 +658,7 @@ impl PeriodicDMP {
         }
     }
 
-    fn default_duration(&self) -> f64 {
+    pub(super) fn default_duration(&self) -> f64 {
         self.inner.period()
     }
 }

@@ -3,6 +3,7 @@
 //! One file per core module; each has a `register` function called below.
 
 mod agent;
+mod batch;
 mod conv;
 mod dmp;
 mod errors;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dmp::register(m)?;
     formation::register(m)?;
     team::register(m)?;
+    batch::register(m)?;
     lwpr::register(m)?;
     io::register(m)?;
     agent::register(m)?;

@@ -53,7 +53,7 @@ fn to3<'py>(
         .unbind())
 }
 
-fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<TeamRollout> {
+pub(super) fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<TeamRollout> {
     let (rows, na, nd) = (r.len(), r.n_agents, r.n_dims);
     Ok(TeamRollout {
         t: PyArray1::from_vec(py, r.t).unbind(),
@@ -89,7 +89,8 @@ macro_rules! with_team {
 #[pyclass(module = "coopdmp._core")]
 pub struct CooperativeTeam {
     pub(super) inner: AnyTeam,
-    default_duration: f64,
+    /// The longest DMP's duration or period (s): a rollout's default length.
+    pub(super) default_duration: f64,
     /// What the team was built from (saved by `coopdmp.save`).
     pub(super) config: AnyConfig,
 }
@@ -424,23 +425,7 @@ impl CooperativeTeam {
                 py.detach(|| with_team!(inner, t => t.rollout_measured_into(dt, &v, &mut record)));
             return with_partial_record(py, result, record, rollout_to_py);
         }
-        let steps = match (n_steps, duration) {
-            (Some(_), Some(_)) => {
-                return Err(invalid(
-                    "n_steps",
-                    "either n_steps or duration, not both",
-                    "both",
-                ))
-            }
-            (Some(n), None) => n,
-            (None, d) => {
-                let d = d.unwrap_or(self.default_duration);
-                if !(d.is_finite() && d >= 0.0) {
-                    return Err(invalid("duration", "a finite value >= 0 (s)", d));
-                }
-                (d / dt).round() as usize
-            }
-        };
+        let steps = conv::rollout_steps(n_steps, duration, || self.default_duration, dt)?;
         let rows = crate::dmp::check_record_size(steps, 1 + 5 * na * nd)?;
         let inner = &mut self.inner;
         let mut record = CoreRollout::with_capacity(na, nd, rows);
