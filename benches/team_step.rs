@@ -1,6 +1,8 @@
 //! Cooperative team steps (eqs 15-17): N = 2 agents x 3 DoFs x 50 kernels (the paper's pair in
-//! space), N = 10, 100, 1000 on a minimally rigid (Henneberg) graph, and a 10 s rollout at 1 kHz.
+//! space), N = 10, 100, 1000 on a minimally rigid (Henneberg) graph, a 10 s rollout at 1 kHz, and
+//! a sweep of 64 such pairs (one kappa each) rolled out one by one against `batch::rollout_many`.
 
+use coopdmp::batch::{rollout_many, Rollable};
 use coopdmp::dmp::DiscreteShape;
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
@@ -80,5 +82,100 @@ fn bench_team(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_team);
+/// 64 pairs of the 10 s rollout, each with its own kappa (a sweep), reset before each run.
+fn sweep() -> Vec<Team<DiscreteShape>> {
+    (0..64)
+        .map(|k| {
+            let mut t = team(2);
+            t.set_kappa(&[0.3 * k as f64; 6]).unwrap();
+            t
+        })
+        .collect()
+}
+
+fn bench_batch(c: &mut Criterion) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut group = c.benchmark_group("batch_64x_rollout_10s_N2_n3");
+    // One iteration is 64 rollouts of 10 000 steps (about 0.2 s one by one).
+    group.sample_size(10);
+    let mut teams = sweep();
+    // The sweep keeps every record, as a researcher's loop does: 64 x 2.5 MB of fresh memory
+    // per run, whose first touch (page faults) is part of the job for both ways.
+    group.bench_function("sequential", |b| {
+        b.iter(|| {
+            let records: Vec<_> = teams
+                .iter_mut()
+                .map(|t| {
+                    t.reset(None, None).unwrap();
+                    t.rollout(1e-3, 10_000).unwrap()
+                })
+                .collect();
+            black_box(records.len())
+        })
+    });
+    let mut thread_counts = vec![1, cores];
+    thread_counts.dedup();
+    for &threads in &thread_counts {
+        group.bench_with_input(
+            BenchmarkId::new("rollout_many_threads", threads),
+            &threads,
+            |b, &threads| {
+                b.iter(|| {
+                    for t in teams.iter_mut() {
+                        t.reset(None, None).unwrap();
+                    }
+                    let out = rollout_many(&mut teams, 1e-3, 10_000, Some(threads)).unwrap();
+                    black_box(out.len())
+                })
+            },
+        );
+    }
+    group.finish();
+
+    // The same sweep stepped without a record: what the threads give when fresh memory is not
+    // part of the job (the split between compute and first-touch cost of the records).
+    let mut group = c.benchmark_group("batch_64x_steps_10s_N2_n3_unrecorded");
+    group.sample_size(10);
+    let mut bare: Vec<Unrecorded> = sweep().into_iter().map(Unrecorded).collect();
+    for &threads in &thread_counts {
+        group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, &th| {
+            b.iter(|| {
+                for t in bare.iter_mut() {
+                    t.0.reset(None, None).unwrap();
+                }
+                black_box(
+                    rollout_many(&mut bare, 1e-3, 10_000, Some(th))
+                        .unwrap()
+                        .len(),
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
+/// A team rolled out without recording (only the step count is kept).
+struct Unrecorded(Team<DiscreteShape>);
+
+impl Rollable for Unrecorded {
+    type Record = usize;
+
+    fn record_width(&self) -> usize {
+        1
+    }
+
+    fn empty_record(&self, _rows: usize) -> usize {
+        0
+    }
+
+    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut usize) -> coopdmp::Result<()> {
+        for _ in 0..n_steps {
+            self.0.step(dt, None)?;
+            *out += 1;
+        }
+        Ok(())
+    }
+}
+
+criterion_group!(benches, bench_team, bench_batch);
 criterion_main!(benches);
