@@ -8,8 +8,9 @@ before each run):
 - ``rollout_many threads=1``: the batch on one thread (its overhead against the loop)
 - ``rollout_many threads=None``: the batch on all cores
 
-It checks that every batch record equals the loop's bit for bit and prints the machine's core count
-and load average, since on a shared machine the speed-up depends on what else runs. Run it against
+It checks that every batch record equals the loop's bit for bit and prints the machine's core count,
+the load average and, per job, the cores it actually got (process CPU time / wall time): on a shared
+machine the speed-up depends on what else runs. Run it against
 a release build::
 
     maturin develop --release   # or: pip install .
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
 import time
 
@@ -45,15 +47,26 @@ def pair(kappa: float) -> coopdmp.CooperativeTeam:
     return team
 
 
+def minor_faults():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+
 def timed(fn, reset, repeat):
-    """Median wall time of ``fn()`` over ``repeat`` runs, each after ``reset()``; the last result."""
-    times, out = [], None
+    """Medians over ``repeat`` runs of ``fn()``, each after ``reset()`` with the previous result
+    freed: wall time, process CPU time / wall time (the cores the run actually got) and minor page
+    faults (first touches of record memory the allocator did not have at hand); the last result."""
+    walls, cores, faults, out = [], [], [], None
     for _ in range(repeat):
+        out = None
         reset()
-        t0 = time.perf_counter()
+        f0, c0, t0 = minor_faults(), time.process_time(), time.perf_counter()
         out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+        wall = time.perf_counter() - t0
+        walls.append(wall)
+        cores.append((time.process_time() - c0) / wall)
+        faults.append(minor_faults() - f0)
+    med = statistics.median
+    return med(walls), med(cores), med(faults), out
 
 
 def main() -> None:
@@ -76,9 +89,9 @@ def main() -> None:
 
     cores = os.cpu_count()
     load_before = os.getloadavg()
-    t_loop, ref = timed(loop, reset, args.repeat)
-    t_one, one = timed(batch(1), reset, args.repeat)
-    t_all, every = timed(batch(None), reset, args.repeat)
+    t_loop, c_loop, f_loop, ref = timed(loop, reset, args.repeat)
+    t_one, c_one, f_one, one = timed(batch(1), reset, args.repeat)
+    t_all, c_all, f_all, every = timed(batch(None), reset, args.repeat)
     load_after = os.getloadavg()
     fields = ("t", "x", "v", "a", "phase", "coupling")
     for out in (one, every):
@@ -91,13 +104,19 @@ def main() -> None:
     print(f"coopdmp {coopdmp.__version__}, Python {platform.python_version()}, {cores} cores")
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
     print(f"{args.teams} teams x 10 s at 1 kHz (2 agents x 3 DoFs x 50 kernels, coupled)")
-    print(f"{'job':<28} {'median':>10} {'per team':>10} {'speed-up':>9}")
-    for name, t in [
-        ("loop of rollout()", t_loop),
-        ("rollout_many threads=1", t_one),
-        ("rollout_many threads=None", t_all),
+    print(
+        f"{'job':<28} {'median':>10} {'per team':>10} {'speed-up':>9} {'cores got':>10}"
+        f" {'page faults':>12}"
+    )
+    for name, t, c, f in [
+        ("loop of rollout()", t_loop, c_loop, f_loop),
+        ("rollout_many threads=1", t_one, c_one, f_one),
+        ("rollout_many threads=None", t_all, c_all, f_all),
     ]:
-        print(f"{name:<28} {t * 1e3:>8.1f} ms {t / args.teams * 1e3:>7.2f} ms {t_loop / t:>8.2f}x")
+        print(
+            f"{name:<28} {t * 1e3:>8.1f} ms {t / args.teams * 1e3:>7.2f} ms"
+            f" {t_loop / t:>8.2f}x {c:>10.2f} {f:>12.0f}"
+        )
     print("records: identical to the loop's, bit for bit")
 
 

@@ -9,6 +9,7 @@ use coopdmp::formation::Formation;
 use coopdmp::team::{Cooperation, Team};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
+use std::time::Duration;
 
 /// N agents in 3-D with deterministic goals in general position, each DMP with 50 random-ish
 /// weights, the team on a minimally rigid graph, started 0.2 m off its goals.
@@ -96,8 +97,12 @@ fn sweep() -> Vec<Team<DiscreteShape>> {
 fn bench_batch(c: &mut Criterion) {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut group = c.benchmark_group("batch_64x_rollout_10s_N2_n3");
-    // One iteration is 64 rollouts of 10 000 steps (about 0.2 s one by one).
-    group.sample_size(10);
+    // One iteration is 64 rollouts of 10 000 steps (about 0.25 s one by one); short windows,
+    // because on a shared machine a long one rarely finds both cores free throughout.
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
     let mut teams = sweep();
     // The sweep keeps every record, as a researcher's loop does: 64 x 2.5 MB of fresh memory
     // per run, whose first touch (page faults) is part of the job for both ways.
@@ -135,7 +140,10 @@ fn bench_batch(c: &mut Criterion) {
     // The same sweep stepped without a record: what the threads give when fresh memory is not
     // part of the job (the split between compute and first-touch cost of the records).
     let mut group = c.benchmark_group("batch_64x_steps_10s_N2_n3_unrecorded");
-    group.sample_size(10);
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
     let mut bare: Vec<Unrecorded> = sweep().into_iter().map(Unrecorded).collect();
     for &threads in &thread_counts {
         group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, &th| {
