@@ -100,7 +100,8 @@ impl fmt::Display for Error {
                 value,
             } => write!(
                 f,
-                "diverged at step {step}: agent {agent}, {what} = {value}"
+                "diverged at step {step}: agent {agent}, {what} = {}",
+                Readable(*value)
             ),
             Error::Config {
                 field,
@@ -201,3 +202,34 @@ pub mod check {
         all_bounded(name, values)
     }
 }
+
+/// A value as a message shows it: plain decimals for everyday magnitudes, scientific notation
+/// for huge or tiny ones (a diverged state of 4e12 m, not thirteen digits of it).
+struct Readable(f64);
+
+impl std::fmt::Display for Readable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v.is_finite() && v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
+#[cfg(test)]
+mod readable_tests {
+    use super::Readable;
+
+    #[test]
+    fn huge_and_tiny_values_are_shown_in_scientific_notation() {
+        assert_eq!(Readable(4e12).to_string(), "4e12");
+        assert_eq!(Readable(-2.5e-7).to_string(), "-2.5e-7");
+        assert_eq!(Readable(0.5).to_string(), "0.5");
+        assert_eq!(Readable(0.0).to_string(), "0");
+        assert_eq!(Readable(f64::NAN).to_string(), "NaN");
+        assert_eq!(Readable(f64::NEG_INFINITY).to_string(), "-inf");
+    }
+}
+
