@@ -232,4 +232,3 @@ mod readable_tests {
         assert_eq!(Readable(f64::NEG_INFINITY).to_string(), "-inf");
     }
 }
-
