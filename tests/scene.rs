@@ -351,10 +351,14 @@ fn arm_records_carry_the_joint_angles_at_the_start_of_each_step() {
         scene.joint_angles(0).unwrap(),
         scene.joint_angles(1).unwrap(),
     ];
-    for _ in 0..25 {
+    for _ in 0..24 {
         scene.step(&desired).unwrap();
     }
+    // `Scene::joint_angles` is the posture now, which the next step records as its start.
+    let now = scene.joint_angles(1).unwrap();
+    scene.step(&desired).unwrap();
     let rec = scene.records();
+    assert_eq!(rec.get(24).unwrap().joint_angles.unwrap()[1], now);
     assert_eq!(rec.joint_angles(0).unwrap().len(), ARM_JOINTS * 25);
     assert_eq!(rec.get(0).unwrap().joint_angles, Some(before));
     let last = rec.get(24).unwrap().joint_angles.unwrap();

@@ -91,6 +91,11 @@ pub(crate) struct Arm {
     hand: Option<Hand>,
 }
 
+/// Angle of joint `i` (rad) as the multibody has it now (link 0 is the base).
+fn joint_angle(mb: &Multibody, i: usize) -> f64 {
+    mb.link(i + 1).expect("seven links").joint().coords()[3]
+}
+
 /// The arm's multibody. The scene never removes the arm's joints, so it exists.
 fn multibody_mut(physics: &mut PhysicsWorld, handle: MultibodyJointHandle) -> &mut Multibody {
     physics
@@ -209,8 +214,7 @@ impl Arm {
         let mut jacobians = [Jacobian::zeros(); ARM_JOINTS];
         for i in 0..ARM_JOINTS {
             // Link 0 of the multibody is the base.
-            let link = mb.link(i + 1).expect("seven links");
-            s.q[i] = link.joint().coords()[3];
+            s.q[i] = joint_angle(mb, i);
             let j = mb.body_jacobian(i + 1);
             let jac = Jacobian::from_fn(|r, c| j[(r, c)]);
             jacobians[i] = jac;
@@ -361,8 +365,14 @@ impl EndEffector for Arm {
             .sum()
     }
 
-    fn joint_angles(&self, _world: &World) -> Option<[f64; ARM_JOINTS]> {
-        Some(std::array::from_fn(|i| self.state.q[i]))
+    fn joint_angles(&self, world: &World) -> Option<[f64; ARM_JOINTS]> {
+        let mb = world
+            .physics
+            .multibody_joints
+            .get(self.multibody)
+            .expect("the scene never removes an arm's joints")
+            .0;
+        Some(std::array::from_fn(|i| joint_angle(mb, i)))
     }
 }
 
