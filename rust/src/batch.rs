@@ -75,7 +75,7 @@ impl<S: Shape> Rollable for Dmp<S> {
     type Record = Rollout;
 
     fn record_width(&self) -> usize {
-        1 + 4 * self.n_dims()
+        Dmp::record_width(self)
     }
 
     fn empty_record(&self, rows: usize) -> Rollout {

@@ -448,10 +448,15 @@ impl<S: Shape> Dmp<S> {
     /// The record is bounded by [`super::MAX_RECORD_VALUES`] (an error beyond it, before any step).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<Rollout> {
         check_dt(dt)?;
-        let rows = super::check_record_size(n_steps, 1 + 4 * self.n_dims())?;
+        let rows = super::check_record_size(n_steps, self.record_width())?;
         let mut out = Rollout::with_capacity(self.n_dims(), rows);
         self.rollout_into(dt, n_steps, &mut out)?;
         Ok(out)
+    }
+
+    /// Values per recorded row: the time and four `n_dims` arrays.
+    pub fn record_width(&self) -> usize {
+        1 + 4 * self.n_dims()
     }
 
     /// Like [`Dmp::rollout`], appending to `out`. On a divergence `out` keeps every row up to the

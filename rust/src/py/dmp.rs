@@ -385,7 +385,7 @@ macro_rules! dmp_pymethods {
             crate::integrate::check_dt(dt)?;
             let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
             let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
-            let rows = crate::dmp::check_record_size(steps, 1 + 4 * self.inner.n_dims())?;
+            let rows = crate::dmp::check_record_size(steps, self.inner.record_width())?;
             let inner = &mut self.inner;
             let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
             let result = py.detach(|| inner.rollout_into(dt, steps, &mut record));

@@ -426,7 +426,8 @@ impl CooperativeTeam {
             return with_partial_record(py, result, record, rollout_to_py);
         }
         let steps = conv::rollout_steps(n_steps, duration, || self.default_duration, dt)?;
-        let rows = crate::dmp::check_record_size(steps, 1 + 5 * na * nd)?;
+        let width = with_team!(&self.inner, t => t.record_width());
+        let rows = crate::dmp::check_record_size(steps, width)?;
         let inner = &mut self.inner;
         let mut record = CoreRollout::with_capacity(na, nd, rows);
         let result = py.detach(|| with_team!(inner, t => t.rollout_into(dt, steps, &mut record)));
