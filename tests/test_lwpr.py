@@ -82,6 +82,11 @@ def test_lwpr_rejects_bad_input_naming_the_argument():
         m.update_batch([0.1, 0.2, 0.3], [1.0, 2.0])
     with pytest.raises(InvalidArgumentError, match="^x\\[1\\]"):
         m.update_batch([0.1, float("nan")], [1.0, 2.0])
+    # A prediction at a non-finite input is an error, not a silent (0, inf).
+    with pytest.raises(InvalidArgumentError, match="^x: expected a finite value"):
+        m.predict(float("nan"))
+    with pytest.raises(InvalidArgumentError, match="^x\\[2\\]"):
+        m.predict(np.array([0.1, 0.2, np.inf]))
     with pytest.raises(InvalidArgumentError, match="^w_gen"):
         Lwpr(w_gen=1.5)
     with pytest.raises(InvalidArgumentError, match="^init_d"):

@@ -79,6 +79,8 @@ def test_lwr_arm_bases_can_be_placed():
     np.testing.assert_allclose(scene.positions, start, atol=1e-6)
     with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases: expected None with"):
         BeamScene(start, robot="point", arm_bases=bases)
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases\[0\]\[2\]: expected a finite"):
+        BeamScene(start, robot="lwr", arm_bases=[[0.0, 0.0, np.nan], bases[1]])
     with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm.bases\[1\]: expected a base"):
         BeamScene(start, robot="lwr", arm_bases=[bases[0], [3.0, 0.0, 0.0]])
 

@@ -1,6 +1,6 @@
 //! `rollout_many`: conversion around [`crate::batch`], no math.
 
-use super::conv;
+use super::conv::{self, type_name};
 use super::dmp::{rollout_to_py as dmp_to_py, DiscreteDMP, PeriodicDMP};
 use super::errors::{invalid, item_error};
 use super::team::{rollout_to_py as team_to_py, AnyTeam, CooperativeTeam};
@@ -94,13 +94,6 @@ fn record_to_py(py: Python<'_>, r: Record) -> PyResult<Py<PyAny>> {
         Record::Dmp(r) => Py::new(py, dmp_to_py(py, r)?)?.into_any(),
         Record::None => py.None(),
     })
-}
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map(|n| format!("'{n}'"))
-        .unwrap_or_else(|_| "an object".into())
 }
 
 /// The thread count: None (all cores) or an integer in 1..=MAX_THREADS.

@@ -25,9 +25,9 @@ fn shape_str(shape: &[usize]) -> String {
     }
 }
 
-/// A count or index given as a Python int (or an integral float, e.g. numpy ints), so that a
-/// negative or non-integral one is an InvalidArgumentError rather than pyo3's OverflowError or
-/// TypeError.
+/// A count or index given as a Python int or a numpy integer (a float, even an integral one,
+/// is refused), so that a negative or non-integral one is an InvalidArgumentError rather than
+/// pyo3's OverflowError or TypeError.
 pub fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> {
     let repr = || {
         obj.repr()
@@ -75,6 +75,14 @@ pub fn rollout_steps(
     }
 }
 
+/// The quoted type name of `obj` for a message (`'str'`), or "an object".
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| format!("'{n}'"))
+        .unwrap_or_else(|_| "an object".into())
+}
+
 /// Any numeric array-like as (values in C order, shape).
 pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
     // numpy would cast these silently (complex: dropping the imaginary part with only a
@@ -93,14 +101,9 @@ pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usiz
             ));
         }
     }
-    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
-        let ty = obj
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_else(|_| "an object".into());
-        invalid(name, "an array of numbers", format!("'{ty}'"))
-    })?;
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|_| invalid(name, "an array of numbers", type_name(obj)))?;
     let shape = arr.shape().to_vec();
     let values = arr.as_array().iter().copied().collect();
     Ok((values, shape))

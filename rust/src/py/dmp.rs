@@ -9,7 +9,7 @@ use crate::dmp::{
     Regression, Rollout as CoreRollout, StreamOptions, Transformation,
 };
 use crate::integrate::{Scheme, StepConfig};
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
@@ -44,8 +44,6 @@ impl Rollout {
         format!("Rollout(T={}, n_dims={})", x.shape()[0], x.shape()[1])
     }
 }
-
-use numpy::PyUntypedArrayMethods;
 
 /// Turns a rollout's result into Python: the record on success; on failure the core error, with
 /// the rows recorded up to it attached as the exception's ``record`` attribute.

@@ -11,7 +11,7 @@ use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use super::conv;
+use super::conv::{self, count};
 use super::errors::invalid;
 use crate::equilibria::{self as eq, Equilibrium, Gains, SolverOptions, Stability};
 use crate::error::Error;
@@ -25,8 +25,6 @@ use crate::formation::{self as core, RigidityCheck};
 pub struct PyFormation {
     pub(super) inner: core::Formation,
 }
-
-use conv::count;
 
 fn agent_index(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
     count(obj, name, "agent index")

@@ -132,20 +132,22 @@ impl PyLwpr {
     }
 
     /// Prediction and confidence bound (one standard deviation) at ``x``: floats for a float,
-    /// arrays of x's shape for a 1-D array.
+    /// arrays of x's shape for a 1-D array. A non-finite ``x`` is an InvalidArgumentError.
     fn predict<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
     ) -> PyResult<(Py<PyAny>, Py<PyAny>)> {
         if x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>() {
-            let (y, c) = self.inner.predict(x.extract::<f64>()?);
+            let v = crate::error::check::finite("x", x.extract::<f64>()?)?;
+            let (y, c) = self.inner.predict(v);
             return Ok((
                 y.into_pyobject(py)?.into_any().unbind(),
                 c.into_pyobject(py)?.into_any().unbind(),
             ));
         }
         let xv = conv::any_vector(x, "x")?;
+        crate::error::check::all_finite("x", &xv)?;
         let (ys, cs): (Vec<f64>, Vec<f64>) = xv.iter().map(|&v| self.inner.predict(v)).unzip();
         Ok((
             PyArray1::from_vec(py, ys).into_any().unbind(),

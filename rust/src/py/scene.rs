@@ -186,6 +186,10 @@ impl SceneKwargs<'_, '_> {
         let mut robot = Robot::from_name(self.robot)?;
         if let Some(obj) = self.arm_bases {
             let bases = pair(obj, "arm_bases")?;
+            // Named as the caller wrote it (the core would say `arm.bases[k]`).
+            for (k, b) in bases.iter().enumerate() {
+                crate::error::check::all_bounded(&format!("arm_bases[{k}]"), b.as_slice())?;
+            }
             match &mut robot {
                 Robot::Lwr(arm) => arm.bases = Some(bases),
                 Robot::Point => {
