@@ -103,6 +103,11 @@ def test_overrides_change_one_parameter_and_bad_ones_are_config_errors():
         fig4_push.run(push_force=3.0)
     with pytest.raises(coopdmp.ConfigError, match="^fig5.sync: expected a number"):
         fig5_sync.run(sync="strong")
+    with pytest.raises(coopdmp.ConfigError, match="^fig4.push_agent: expected an integer, got 0.9"):
+        fig4_push.params(push_agent=0.9)
+    with pytest.raises(coopdmp.ConfigError, match="^fig4.push_agent: expected one of 0, 1, got 2"):
+        fig4_push.params(push_agent=2)
+    assert fig4_push.params(n_basis=40.0)["n_basis"] == 40
     with pytest.raises(
         coopdmp.ConfigError, match="^fig5.duration: expected a value > fig5.coop_on_t"
     ):

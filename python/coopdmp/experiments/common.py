@@ -166,7 +166,12 @@ def _coerce(where: str, default: Any, value: Any) -> Any:
             raise ConfigError(f"{where}: expected a number, got {value!r}")
         if not np.isfinite(value):
             raise ConfigError(f"{where}: expected a finite number, got {value!r}")
-        return type(default)(value) if isinstance(default, float) else value
+        if isinstance(default, float):
+            return float(value)
+        # A count or an index: 3.0 is 3, but 0.9 is not an agent.
+        if not float(value).is_integer():
+            raise ConfigError(f"{where}: expected an integer, got {value!r}")
+        return int(value)
     if isinstance(default, (list, tuple)):
         if not isinstance(value, (list, tuple)) or len(value) != len(default):
             raise ConfigError(f"{where}: expected a list of {len(default)} values, got {value!r}")

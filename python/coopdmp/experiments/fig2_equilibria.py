@@ -127,7 +127,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     g = np.array([p["goal_1"], p["goal_2"]], float)
     d12 = float(np.linalg.norm(g[0] - g[1]))
     two = coopdmp.Formation.from_edges(2, 2, [(0, 1, d12, p["delta"])])
-    found = coopdmp.equilibria(two, g, n_starts=int(p["n_starts"]), seed=int(p["seed"]), **gains)
+    found = coopdmp.equilibria(two, g, n_starts=p["n_starts"], seed=p["seed"], **gains)
     desired = [e for e in found if e["is_desired"]]
     undesired = [e for e in found if not e["is_desired"]]
     closed = np.array([g[1] + (g[0] - g[1]) / 3, g[1] + 2 * (g[0] - g[1]) / 3])
@@ -180,7 +180,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         3, 2, [(0, 1, s, p["delta"]), (1, 2, s, p["delta"]), (0, 2, s, p["delta"])]
     )
     found3 = coopdmp.equilibria(
-        three, g3, n_starts=int(p["n_starts"]), seed=int(p["seed"]), **gains
+        three, g3, n_starts=p["n_starts"], seed=p["seed"], **gains
     )
     undesired3 = sorted(
         (e for e in found3 if not e["is_desired"]), key=lambda e: e["formation_error"]

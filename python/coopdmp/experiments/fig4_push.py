@@ -108,7 +108,7 @@ def learn(p: dict) -> tuple[np.ndarray, list[np.ndarray], list[coopdmp.DiscreteD
     )
     dmps = []
     for hand in hands:
-        dmp = coopdmp.DiscreteDMP.paper(2, int(p["n_basis"]))
+        dmp = coopdmp.DiscreteDMP.paper(2, p["n_basis"])
         dmp.fit(t, hand, regression=p["regression"])
         dmps.append(dmp)
     return t, hands, dmps
@@ -120,6 +120,7 @@ def params(**overrides) -> dict:
     p = merge_params(NAME, DEFAULTS, overrides)
     require_choice(NAME, p, "regression", ("ridge", "lwr", "lwpr"))
     require_choice(NAME, p, "robot", ROBOTS)
+    require_choice(NAME, p, "push_agent", (0, 1))
     require_order(NAME, p, ["push_t0", "push_t1", "duration"])
     return p
 
@@ -156,7 +157,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
             timeline = coopdmp.Timeline(cooperation=on)
             if pushed:
-                timeline.push(int(p["push_agent"]), p["push_t0"], p["push_t1"], force)
+                timeline.push(p["push_agent"], p["push_t0"], p["push_t1"], force)
             key = ("on" if on else "off") + ("" if pushed else "_quiet")
             res.runs[key] = coopdmp.run_experiment(
                 team, timeline, duration=p["duration"], beam=None, coupling="measured", **robot
@@ -164,7 +165,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             step(f"cooperation {'on ' if on else 'off'}, {'pushed' if pushed else 'undisturbed'}")
 
     t0, t1, d12 = p["push_t0"], p["push_t1"], p["length"]
-    other = 1 - int(p["push_agent"])
+    other = 1 - p["push_agent"]
     for key in ("on", "off"):
         rec, quiet = res.runs[key], res.runs[key + "_quiet"]
         t, e = rec.t, rec.formation_error

@@ -113,7 +113,7 @@ def team(p: dict, sync: float) -> coopdmp.CooperativeTeam:
     dmps = []
     for center, omega in ((0.0, p["omega_1"]), (d, p["omega_2"])):
         t, y = periodic_demo(omega, a, center)
-        dmp = coopdmp.PeriodicDMP.paper(1, int(p["n_basis"]))
+        dmp = coopdmp.PeriodicDMP.paper(1, p["n_basis"])
         dmp.fit(t, y, omega=omega)
         dmps.append(dmp)
     formation = coopdmp.Formation.from_edges(2, 1, [(0, 1, d, 1.0)])

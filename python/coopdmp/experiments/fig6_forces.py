@@ -143,7 +143,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     res.runs["demo"] = {"t": t_demo, "hands": hands}
     dmps = []
     for hand in hands:
-        dmp = coopdmp.DiscreteDMP.paper(2, int(p["n_basis"]))
+        dmp = coopdmp.DiscreteDMP.paper(2, p["n_basis"])
         dmp.fit(t_demo, hand, regression=p["regression"])
         dmps.append(dmp)
     formation = coopdmp.Formation.from_edges(2, 2, [(0, 1, p["length"], 1.0)])
