@@ -243,8 +243,21 @@ impl Impedance {
         x: &Vector3<f64>,
         v: &Vector3<f64>,
     ) -> Vector3<f64> {
+        self.force_with_feed_forward(&(self.gains.mass * desired.a), desired, x, v)
+    }
+
+    /// Eq (11) with the inertial term `M x_d''` replaced by `feed_forward` (N), for a body whose
+    /// inertia is not `M` (an arm's operational-space inertia):
+    /// `F = feed_forward - D (v - x_d') - K (x - x_d)`.
+    pub fn force_with_feed_forward(
+        &self,
+        feed_forward: &Vector3<f64>,
+        desired: &DesiredState,
+        x: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> Vector3<f64> {
         let g = &self.gains;
-        g.mass * desired.a - g.damping * (v - desired.v) - g.stiffness * (x - desired.x)
+        feed_forward - g.damping * (v - desired.v) - g.stiffness * (x - desired.x)
     }
 
     /// The potential energy of the impedance spring, `e^T K e / 2` (J), with `e = x - x_d` (m).

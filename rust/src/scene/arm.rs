@@ -97,6 +97,15 @@ fn joint_angle(mb: &Multibody, i: usize) -> f64 {
 }
 
 /// The arm's multibody. The scene never removes the arm's joints, so it exists.
+fn multibody(physics: &PhysicsWorld, handle: MultibodyJointHandle) -> &Multibody {
+    physics
+        .multibody_joints
+        .get(handle)
+        .expect("the scene never removes an arm's joints")
+        .0
+}
+
+/// [`multibody`], mutable.
 fn multibody_mut(physics: &mut PhysicsWorld, handle: MultibodyJointHandle) -> &mut Multibody {
     physics
         .multibody_joints
@@ -195,15 +204,8 @@ impl Arm {
     fn read_state(&mut self, physics: &PhysicsWorld) {
         let gravity = to_na(physics.gravity);
         let dt = physics.integration_parameters.dt;
-        let PhysicsWorld {
-            bodies,
-            multibody_joints,
-            ..
-        } = physics;
-        let mb = multibody_joints
-            .get(self.multibody)
-            .expect("the scene never removes an arm's joints")
-            .0;
+        let bodies = &physics.bodies;
+        let mb = multibody(physics, self.multibody);
         // No forward kinematics here: rapier's last substep ran it after integrating, and
         // `insert` after placing the arm, so the link poses and Jacobians are the current ones.
         let s = &mut self.state;
@@ -219,7 +221,8 @@ impl Arm {
             let jac = Jacobian::from_fn(|r, c| j[(r, c)]);
             jacobians[i] = jac;
             let rb = &bodies[self.links[i]];
-            let rotation = to_unit(*rb.rotation()).to_rotation_matrix();
+            let orientation = to_unit(*rb.rotation());
+            let rotation = orientation.to_rotation_matrix();
             let inertia: Matrix3<f64> =
                 rotation * Matrix3::from_diagonal(&self.inertia[i]) * rotation.transpose();
             let m = self.config.link_masses[i];
@@ -238,7 +241,7 @@ impl Arm {
             if i == ARM_JOINTS - 1 {
                 s.jacobian = jac;
                 s.grip_bias = bias;
-                s.rotation = to_unit(*rb.rotation());
+                s.rotation = orientation;
             }
         }
         s.update_operational_space();
@@ -305,22 +308,14 @@ impl EndEffector for Arm {
         x: &Vector3<f64>,
         v: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let g = impedance.gains();
         let ff = feed_forward(&self.state, &desired.a).unwrap_or_default();
         self.torque_ff = ff.fixed_rows::<3>(3).into_owned();
-        ff.fixed_rows::<3>(0) - g.damping * (v - desired.v) - g.stiffness * (x - desired.x)
+        impedance.force_with_feed_forward(&ff.fixed_rows::<3>(0).into_owned(), desired, x, v)
     }
 
     /// Joint torques of the control law, applied as equal and opposite link torques about each
-    /// joint's axis (see the module docs); the push acts at the grip. The gravity compensation
-    /// uses rapier's gravity, which is the scene's.
-    fn actuate(
-        &mut self,
-        world: &mut World,
-        command: Vector3<f64>,
-        push: Vector3<f64>,
-        _gravity: Vector3<f64>,
-    ) {
+    /// joint's axis (see the module docs); the push acts at the grip.
+    fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>) {
         let tau = joint_torques(
             &self.config,
             &self.state,
@@ -366,12 +361,7 @@ impl EndEffector for Arm {
     }
 
     fn joint_angles(&self, world: &World) -> Option<[f64; ARM_JOINTS]> {
-        let mb = world
-            .physics
-            .multibody_joints
-            .get(self.multibody)
-            .expect("the scene never removes an arm's joints")
-            .0;
+        let mb = multibody(&world.physics, self.multibody);
         Some(std::array::from_fn(|i| joint_angle(mb, i)))
     }
 }

@@ -40,15 +40,9 @@ pub(crate) trait EndEffector: Send + Sync {
     }
     /// Sets everything acting on the end-effector over the next step, replacing the previous
     /// step's forces (rapier's user forces would otherwise accumulate): the grip force
-    /// `command` (N), the compensation of its own weight under `gravity` (m/s²), and an external
-    /// `push` (N) at the grip.
-    fn actuate(
-        &mut self,
-        world: &mut World,
-        command: Vector3<f64>,
-        push: Vector3<f64>,
-        gravity: Vector3<f64>,
-    );
+    /// `command` (N), the compensation of its own weight under the world's gravity, and an
+    /// external `push` (N) at the grip.
+    fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>);
     /// Starts (`true`) or ends a hold: fixed where it is now, then released at rest.
     fn set_held(&mut self, world: &mut World, held: bool);
     /// Where a carried object attaches.

@@ -141,8 +141,7 @@ impl<S: DesiredSource> Experiment<S> {
     /// One step of the closed loop.
     pub fn step(&mut self) -> Result<()> {
         let n = self.source.dims();
-        let t = self.scene.time();
-        let on = self.scene.timeline().cooperation_on(t);
+        let on = self.scene.cooperation_on();
         if self.cooperation != Some(on) {
             // The first step always tells the planner, so its state matches the timeline's.
             let ramp = if self.cooperation.is_none() {

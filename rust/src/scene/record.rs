@@ -46,7 +46,6 @@ pub struct Record {
 /// All records of a run, column by column.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Records {
-    len: usize,
     time: Vec<f64>,
     x: [Vec<f64>; END_EFFECTORS],
     v: [Vec<f64>; END_EFFECTORS],
@@ -80,7 +79,6 @@ impl Records {
 
     fn new(steps: usize, joints: bool) -> Self {
         Self {
-            len: 0,
             time: Vec::with_capacity(steps),
             x: with_capacity3(steps),
             v: with_capacity3(steps),
@@ -117,22 +115,21 @@ impl Records {
         }
         self.internal_force.push(r.internal_force);
         self.formation_error.push(r.formation_error);
-        self.len += 1;
     }
 
     /// Number of rows `T`.
     pub fn len(&self) -> usize {
-        self.len
+        self.time.len()
     }
 
     /// Whether no step was recorded yet.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.time.is_empty()
     }
 
     /// Row `i` as a [`Record`], or `None` past the end.
     pub fn get(&self, i: usize) -> Option<Record> {
-        if i >= self.len {
+        if i >= self.len() {
             return None;
         }
         let v3 = |col: &[Vec<f64>; END_EFFECTORS], k: usize| {
@@ -158,7 +155,7 @@ impl Records {
 
     /// The last row.
     pub fn last(&self) -> Option<Record> {
-        self.len.checked_sub(1).and_then(|i| self.get(i))
+        self.len().checked_sub(1).and_then(|i| self.get(i))
     }
 
     /// Start times `t_k` (s), shape `(T,)`.

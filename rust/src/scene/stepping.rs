@@ -119,7 +119,7 @@ impl Scene {
                 end.command(&self.impedance, desired, &x, &v)
             };
             let push = self.timeline.push_force(k, t);
-            end.actuate(&mut self.world, command, push, self.config.gravity);
+            end.actuate(&mut self.world, command, push);
             record.x[k] = x;
             record.v[k] = v;
             record.xd[k] = desired.x;

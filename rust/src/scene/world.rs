@@ -131,14 +131,8 @@ impl EndEffector for PointMass {
         to_na(world.physics.bodies[self.body].linvel())
     }
 
-    fn actuate(
-        &mut self,
-        world: &mut World,
-        command: Vector3<f64>,
-        push: Vector3<f64>,
-        gravity: Vector3<f64>,
-    ) {
-        let force = command - gravity * self.mass + push;
+    fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>) {
+        let force = command - to_na(world.physics.gravity) * self.mass + push;
         let rb = &mut world.physics.bodies[self.body];
         rb.reset_forces(false);
         // Ignored by rapier while the body is kinematic (held), as it should be.
