@@ -275,6 +275,12 @@ impl VonMisesBasis {
         self.overlap
     }
 
+    /// Raw (unnormalised) kernel value `Gamma_i(phi)`, used by locally weighted regression.
+    pub fn kernel(&self, i: usize, phi: f64) -> f64 {
+        let e = self.width * (1.0 - (phi - self.centres[i]).cos());
+        (-e).exp()
+    }
+
     /// `sum_i w_i Gamma_i(phi) / sum_i Gamma_i(phi)`. The maximum kernel is 1 (cos = 1), so the
     /// denominator never vanishes and no cutoff fallback is needed.
     #[inline]

@@ -173,6 +173,22 @@ impl Demo {
     }
 }
 
+/// The derivative of the parabola through `(0, a)`, `(h1, b)`, `(h1 + h2, c)` at its first
+/// (`which = 0`), middle (1) or last (2) point: the three-point formulas on a non-uniform grid.
+pub(crate) fn three_point(h1: f64, h2: f64, a: f64, b: f64, c: f64, which: usize) -> f64 {
+    match which {
+        0 => {
+            -(2.0 * h1 + h2) / (h1 * (h1 + h2)) * a + (h1 + h2) / (h1 * h2) * b
+                - h1 / (h2 * (h1 + h2)) * c
+        }
+        1 => -h2 / (h1 * (h1 + h2)) * a + (h2 - h1) / (h1 * h2) * b + h1 / (h2 * (h1 + h2)) * c,
+        _ => {
+            h2 / (h1 * (h1 + h2)) * a - (h1 + h2) / (h1 * h2) * b
+                + (2.0 * h2 + h1) / (h2 * (h1 + h2)) * c
+        }
+    }
+}
+
 /// Second-order finite differences on a possibly non-uniform grid (the three-point formula inside,
 /// one-sided three-point formulas at both ends), per column of a row-major `T x n` array.
 pub fn gradient(t: &[f64], y: &[f64], n: usize) -> Vec<f64> {
@@ -181,20 +197,16 @@ pub fn gradient(t: &[f64], y: &[f64], n: usize) -> Vec<f64> {
     for k in 0..n {
         let v = |i: usize| y[i * n + k];
         for i in 0..len {
-            out[i * n + k] = if i == 0 {
-                let (h1, h2) = (t[1] - t[0], t[2] - t[1]);
-                -(2.0 * h1 + h2) / (h1 * (h1 + h2)) * v(0) + (h1 + h2) / (h1 * h2) * v(1)
-                    - h1 / (h2 * (h1 + h2)) * v(2)
+            // The three samples used and which of them `i` is.
+            let (first, which) = if i == 0 {
+                (0, 0)
             } else if i == len - 1 {
-                let (h1, h2) = (t[i - 1] - t[i - 2], t[i] - t[i - 1]);
-                h2 / (h1 * (h1 + h2)) * v(i - 2) - (h1 + h2) / (h1 * h2) * v(i - 1)
-                    + (2.0 * h2 + h1) / (h2 * (h1 + h2)) * v(i)
+                (i - 2, 2)
             } else {
-                let (h1, h2) = (t[i] - t[i - 1], t[i + 1] - t[i]);
-                -h2 / (h1 * (h1 + h2)) * v(i - 1)
-                    + (h2 - h1) / (h1 * h2) * v(i)
-                    + h1 / (h2 * (h1 + h2)) * v(i + 1)
+                (i - 1, 1)
             };
+            let (h1, h2) = (t[first + 1] - t[first], t[first + 2] - t[first + 1]);
+            out[i * n + k] = three_point(h1, h2, v(first), v(first + 1), v(first + 2), which);
         }
     }
     out

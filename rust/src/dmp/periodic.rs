@@ -198,9 +198,7 @@ impl PeriodicDmp {
                 let feat = &mut design.features[row * w..(row + 1) * w];
                 self.shape.basis.activations(phi, feat);
                 for b in 0..w {
-                    let e = self.shape.basis.width()
-                        * (1.0 - (phi - self.shape.basis.centres()[b]).cos());
-                    design.kernels[row * w + b] = (-e).exp();
+                    design.kernels[row * w + b] = self.shape.basis.kernel(b, phi);
                 }
                 for k in 0..n {
                     let y = d.at(i, k);

@@ -110,17 +110,7 @@ fn parabola(t: &[f64; 3], y: &[f64], n: usize, which: usize, yd: &mut [f64], ydd
     let (h1, h2) = (t[1] - t[0], t[2] - t[1]);
     for k in 0..n {
         let (a, b, c) = (y[k], y[n + k], y[2 * n + k]);
-        yd[k] = match which {
-            0 => {
-                -(2.0 * h1 + h2) / (h1 * (h1 + h2)) * a + (h1 + h2) / (h1 * h2) * b
-                    - h1 / (h2 * (h1 + h2)) * c
-            }
-            1 => -h2 / (h1 * (h1 + h2)) * a + (h2 - h1) / (h1 * h2) * b + h1 / (h2 * (h1 + h2)) * c,
-            _ => {
-                h2 / (h1 * (h1 + h2)) * a - (h1 + h2) / (h1 * h2) * b
-                    + (2.0 * h2 + h1) / (h2 * (h1 + h2)) * c
-            }
-        };
+        yd[k] = super::learn::three_point(h1, h2, a, b, c, which);
         ydd[k] = 2.0 * ((c - b) / h2 - (b - a) / h1) / (h1 + h2);
     }
 }
