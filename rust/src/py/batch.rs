@@ -3,7 +3,7 @@
 use super::conv::{self, type_name};
 use super::dmp::{rollout_to_py as dmp_to_py, DiscreteDMP, PeriodicDMP};
 use super::errors::{invalid, item_error};
-use super::team::{rollout_to_py as team_to_py, AnyTeam, CooperativeTeam};
+use super::team::{rollout_to_py as team_to_py, with_team, AnyTeam, CooperativeTeam};
 use crate::batch::{rollout_each, Rollable, MAX_THREADS};
 use crate::dmp::{DiscreteDmp, PeriodicDmp, Rollout};
 use crate::team::TeamRollout;
@@ -59,8 +59,7 @@ impl Rollable for Item<'_> {
 
     fn record_width(&self) -> usize {
         match self {
-            Item::Team(AnyTeam::Discrete(t)) => t.record_width(),
-            Item::Team(AnyTeam::Periodic(t)) => t.record_width(),
+            Item::Team(team) => with_team!(&**team, t => t.record_width()),
             Item::Discrete(d) => d.record_width(),
             Item::Periodic(d) => d.record_width(),
         }
@@ -68,8 +67,7 @@ impl Rollable for Item<'_> {
 
     fn empty_record(&self, rows: usize) -> Record {
         match self {
-            Item::Team(AnyTeam::Discrete(t)) => Record::Team(t.empty_record(rows)),
-            Item::Team(AnyTeam::Periodic(t)) => Record::Team(t.empty_record(rows)),
+            Item::Team(team) => Record::Team(with_team!(&**team, t => t.empty_record(rows))),
             Item::Discrete(d) => Record::Dmp(d.empty_record(rows)),
             Item::Periodic(d) => Record::Dmp(d.empty_record(rows)),
         }
@@ -77,8 +75,9 @@ impl Rollable for Item<'_> {
 
     fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Record) -> crate::Result<()> {
         match (self, out) {
-            (Item::Team(AnyTeam::Discrete(t)), Record::Team(r)) => t.rollout_into(dt, n_steps, r),
-            (Item::Team(AnyTeam::Periodic(t)), Record::Team(r)) => t.rollout_into(dt, n_steps, r),
+            (Item::Team(team), Record::Team(r)) => {
+                with_team!(&mut **team, t => t.rollout_into(dt, n_steps, r))
+            }
             (Item::Discrete(d), Record::Dmp(r)) => d.rollout_into(dt, n_steps, r),
             (Item::Periodic(d), Record::Dmp(r)) => d.rollout_into(dt, n_steps, r),
             _ => Err(crate::Error::Internal {

@@ -15,7 +15,7 @@ use pyo3::types::{PyBool, PyDict, PyList};
 use super::conv;
 use super::dmp::with_partial_record;
 use super::errors::invalid;
-use super::team::{AnyTeam, CooperativeTeam};
+use super::team::{with_team, AnyTeam, CooperativeTeam};
 use crate::dmp::Shape;
 use crate::impedance::{DesiredState, ImpedanceGains};
 use crate::scene::{
@@ -937,10 +937,8 @@ fn run_experiment(
         .cast::<CooperativeTeam>()
         .map_err(|_| invalid("team", "a coopdmp.CooperativeTeam of 2 agents", repr(team)))?;
     let mut team = team.try_borrow_mut()?;
-    let (agents, dims, x) = match &team.inner {
-        AnyTeam::Discrete(t) => (t.n_agents(), t.n_dims(), t.positions().to_vec()),
-        AnyTeam::Periodic(t) => (t.n_agents(), t.n_dims(), t.positions().to_vec()),
-    };
+    let (agents, dims, x) =
+        with_team!(&team.inner, t => (t.n_agents(), t.n_dims(), t.positions().to_vec()));
     if agents != END_EFFECTORS {
         return Err(invalid(
             "team",
@@ -977,41 +975,26 @@ fn run_experiment(
         arm_bases,
     }
     .config(py, start)?;
-    if !(duration.is_finite() && duration >= 0.0) {
-        return Err(invalid("duration", "a finite value >= 0 (s)", duration));
-    }
-    let steps = (duration / dt).round();
-    if steps > MAX_STEPS as f64 {
+    let steps = conv::rollout_steps(None, Some(duration), || duration, dt)?;
+    if steps > MAX_STEPS {
         return Err(invalid(
             "duration",
             format!("at most 1e7 steps of dt = {dt} s"),
             duration,
         ));
     }
-    let steps = steps as usize;
     config.capacity = steps;
     let robot = config.robot;
     let timeline = timeline_arg(timeline)?;
-    let (run, records, trace) = match &mut team.inner {
-        AnyTeam::Discrete(t) => {
-            let source = traced(t.clone(), steps);
-            let (run, records, done) =
-                py.detach(|| close_loop(config, timeline, source, coupling, ramp, steps))?;
-            if run.is_ok() {
-                *t = done.team;
-            }
-            (run, records, done.trace)
+    let (run, records, trace) = with_team!(&mut team.inner, t => {
+        let source = traced(t.clone(), steps);
+        let (run, records, done) =
+            py.detach(|| close_loop(config, timeline, source, coupling, ramp, steps))?;
+        if run.is_ok() {
+            *t = done.team;
         }
-        AnyTeam::Periodic(t) => {
-            let source = traced(t.clone(), steps);
-            let (run, records, done) =
-                py.detach(|| close_loop(config, timeline, source, coupling, ramp, steps))?;
-            if run.is_ok() {
-                *t = done.team;
-            }
-            (run, records, done.trace)
-        }
-    };
+        (run, records, done.trace)
+    });
     with_partial_record(py, run, (records, trace), |py, (r, tr)| {
         records_to_py(py, &r, &robot, Some(tr))
     })

@@ -79,6 +79,7 @@ macro_rules! with_team {
         }
     };
 }
+pub(super) use with_team;
 
 /// N robots x n DoFs of cooperative DMPs coupled by a formation (eqs 15-17).
 ///
