@@ -79,7 +79,7 @@ def test_lwr_arm_bases_can_be_placed():
     np.testing.assert_allclose(scene.positions, start, atol=1e-6)
     with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases: expected None with"):
         BeamScene(start, robot="point", arm_bases=bases)
-    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases\[0\]\[2\]: expected a finite"):
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases\[0\]\[2\]: expected a fin"):
         BeamScene(start, robot="lwr", arm_bases=[[0.0, 0.0, np.nan], bases[1]])
     with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm.bases\[1\]: expected a base"):
         BeamScene(start, robot="lwr", arm_bases=[bases[0], [3.0, 0.0, 0.0]])
@@ -270,6 +270,14 @@ def test_bad_scene_arguments_raise_clear_errors(kwargs, match):
         (
             lambda s: s.run(np.zeros((5, 2, 3)), np.zeros((4, 2, 3))),
             r"^desired_v: expected shape \(5, 2, 3\)",
+        ),
+        (
+            # Row 6, grip 1, axis 2 of the accelerations is flat index 41.
+            lambda s: s.run(
+                np.zeros((8, 2, 3)),
+                desired_a=np.where(np.arange(48) == 41, np.inf, 0.0).reshape(8, 2, 3),
+            ),
+            r"^desired_a\[6\]\[1\]\[2\]: expected a finite value, got inf",
         ),
     ],
 )

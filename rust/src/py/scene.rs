@@ -585,7 +585,18 @@ fn trajectory(
 ) -> PyResult<(Vec<f64>, usize)> {
     let (v, shape) = conv::array(obj, name)?;
     match shape.as_slice() {
-        [t, 2, 3] if rows.is_none_or(|r| r == *t) => Ok((v, *t)),
+        [t, 2, 3] if rows.is_none_or(|r| r == *t) => {
+            // Named by row, grip and axis here; the scene would only know the grip.
+            if let Some(i) = v.iter().position(|c| !c.is_finite()) {
+                let (row, grip, axis) = (i / 6, i / 3 % 2, i % 3);
+                return Err(invalid(
+                    &format!("{name}[{row}][{grip}][{axis}]"),
+                    "a finite value",
+                    v[i],
+                ));
+            }
+            Ok((v, *t))
+        }
         _ => {
             let t = rows.map_or("T".to_string(), |r| r.to_string());
             let got = shape
