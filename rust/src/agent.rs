@@ -68,7 +68,8 @@
 //! build an error message (tested with a counting allocator in `tests/agent.rs`).
 
 use crate::dmp::{
-    agent_derivative, combine_slowing, phase_sync, Dmp, Execution, Shape, Transformation,
+    agent_derivative, agent_inputs, agent_outputs, phase_sync, Dmp, Execution, Shape,
+    Transformation,
 };
 use crate::error::{check, Error, Result};
 use crate::formation::{Formation, COINCIDENCE_RTOL};
@@ -176,20 +177,17 @@ impl<S: Shape> AgentOde<'_, S> {
             None => coupling_of(self.edges, x, self.neighbours, self.c_stage),
             Some(_) => self.c_stage.copy_from_slice(self.c_held),
         }
-        let fb = self.exec.feedback;
-        for k in 0..x.len() {
-            let c = self.c_stage[k];
-            let mut v = self.kappa[k] * c;
-            let mut q = self.eta[k] * c * c;
-            if let Some(meas) = self.measured {
-                let e = meas[k] - x[k];
-                v += fb.alpha_err * e;
-                q += fb.gamma_err * e * e;
-            }
-            self.extra[k] = v;
-            self.slow[k] = q;
-        }
-        combine_slowing(self.exec.phase_mode, self.slow);
+        agent_inputs(
+            self.exec,
+            1.0,
+            self.kappa,
+            self.eta,
+            self.c_stage,
+            x,
+            self.measured,
+            self.extra,
+            self.slow,
+        );
     }
 }
 
@@ -626,25 +624,36 @@ impl<S: Shape> LocalAgent<S> {
     }
 
     /// Velocity, acceleration and the forcing cache at the current state, with the last step's
-    /// coupling held.
+    /// coupling held (the slowing is recomputed too; only the next step's stages read it, after
+    /// writing their own).
     fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
         self.forcing_valid = true;
         let n = self.n;
-        let fb = self.exec.feedback;
-        for k in 0..n {
-            let c = self.c[k];
-            let mut v = self.kappa[k] * c;
-            if let Some(meas) = measured {
-                v += fb.alpha_err * (meas[k] - self.y[k]);
-            }
-            self.extra[k] = v;
-            let (x, z, ph) = (self.y[k], self.y[n + k], self.y[2 * n + k]);
-            let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
-            self.forcing[k] = f;
-            self.vel[k] = (z + v) / self.tr.tau;
-            self.acc[k] = (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f)
-                / (self.tr.tau * self.tr.tau);
-        }
+        let (x, rest) = self.y.split_at(n);
+        let (z, ph) = rest.split_at(n);
+        agent_inputs(
+            &self.exec,
+            1.0,
+            &self.kappa,
+            &self.eta,
+            &self.c,
+            x,
+            measured,
+            &mut self.extra,
+            &mut self.slow,
+        );
+        agent_outputs(
+            &self.shape,
+            &self.tr,
+            &self.goal,
+            x,
+            z,
+            ph,
+            &self.extra,
+            &mut self.forcing,
+            &mut self.vel,
+            &mut self.acc,
+        );
     }
 }
 

@@ -36,7 +36,8 @@
 
 use crate::dmp::check_record_size;
 use crate::dmp::{
-    agent_derivative, combine_slowing, phase_sync, Dmp, Execution, PhaseMode, Shape, Transformation,
+    agent_derivative, agent_inputs, agent_outputs, phase_sync, Dmp, Execution, Shape,
+    Transformation,
 };
 use crate::error::{check, Error, Result};
 use crate::formation::Formation;
@@ -209,23 +210,20 @@ impl<S: Shape> TeamOde<'_, S> {
             // Lengths are the formation's by construction, so this cannot fail.
             let _ = self.formation.coupling_into(x, self.c);
         }
-        let fb = self.exec.feedback;
-        for m in 0..x.len() {
-            let c = self.c[m];
-            let mut v = self.scale * self.kappa[m] * c;
-            let mut q = self.scale * self.eta[m] * c * c;
-            if let Some(meas) = self.measured {
-                let e = meas[m] - x[m];
-                v += fb.alpha_err * e;
-                q += fb.gamma_err * e * e;
-            }
-            self.extra[m] = v;
-            self.slow[m] = q;
-        }
-        if self.exec.phase_mode == PhaseMode::Shared {
-            for agent in self.slow.chunks_mut(self.n) {
-                combine_slowing(PhaseMode::Shared, agent);
-            }
+        let n = self.n;
+        for i in 0..self.shapes.len() {
+            let r = i * n..(i + 1) * n;
+            agent_inputs(
+                self.exec,
+                self.scale,
+                &self.kappa[r.clone()],
+                &self.eta[r.clone()],
+                &self.c[r.clone()],
+                &x[r.clone()],
+                self.measured.map(|m| &m[r.clone()]),
+                &mut self.extra[r.clone()],
+                &mut self.slow[r],
+            );
         }
     }
 }
@@ -600,14 +598,22 @@ impl<S: Shape> Team<S> {
         let (mut ode, _, y) = self.split(measured, false);
         ode.inputs(&y[..len]);
         let n = self.n_dims;
-        for m in 0..len {
-            let i = m / n;
-            let tr = &self.trs[i];
-            let (x, z, ph) = (self.y[m], self.y[len + m], self.y[2 * len + m]);
-            let f = self.shapes[i].forcing(m % n, ph, self.goal[m], tr);
-            self.forcing[m] = f;
-            self.vel[m] = (z + self.extra[m]) / tr.tau;
-            self.acc[m] = (tr.alpha * (tr.beta * (self.goal[m] - x) - z) + f) / (tr.tau * tr.tau);
+        let (x, rest) = self.y.split_at(len);
+        let (z, ph) = rest.split_at(len);
+        for (i, shape) in self.shapes.iter().enumerate() {
+            let r = i * n..(i + 1) * n;
+            agent_outputs(
+                shape,
+                &self.trs[i],
+                &self.goal[r.clone()],
+                &x[r.clone()],
+                &z[r.clone()],
+                &ph[r.clone()],
+                &self.extra[r.clone()],
+                &mut self.forcing[r.clone()],
+                &mut self.vel[r.clone()],
+                &mut self.acc[r],
+            );
         }
     }
 

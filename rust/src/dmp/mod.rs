@@ -28,6 +28,7 @@ pub use learn::{Demo, Regression};
 pub use params::{Execution, Feedback, Formulation, PhaseMode, Transformation};
 pub use periodic::{PeriodicDmp, PeriodicFitOptions, PeriodicParams};
 pub use primitive::{agent_derivative, combine_slowing, phase_sync, Dmp};
+pub(crate) use primitive::{agent_inputs, agent_outputs};
 pub use rollout::{check_record_size, Rollout, MAX_RECORD_VALUES};
 pub use shape::{DiscreteShape, PeriodicShape, Shape};
 pub use stream::{DemoStream, StreamOptions};

@@ -79,6 +79,72 @@ pub fn agent_derivative<S: Shape>(
     }
 }
 
+/// Writes one agent's extra velocity term `v_k` and phase slowing `q_k` (the inputs of
+/// [`agent_derivative`]) from its cooperation term `c` (m, eq 10):
+///
+/// ```text
+/// v_k = scale kappa_k c_k      [+ alpha_err (x~_k - x_k)]      (eqs 16, 13)
+/// q_k = scale eta_k c_k^2      [+ gamma_err (x~_k - x_k)^2]    (eqs 17, 14)
+/// ```
+///
+/// the bracketed tracking feedback only with a `measured` position `x~`, and the slowing combined
+/// for `exec`'s phase mode. `scale` is the team's cooperation switch in [0, 1]; a lone agent
+/// passes 1.0, which leaves every product exact, so team and agent agree bit for bit. All slices
+/// have length `n` (the agent's DoFs).
+#[inline]
+pub(crate) fn agent_inputs(
+    exec: &Execution,
+    scale: f64,
+    kappa: &[f64],
+    eta: &[f64],
+    c: &[f64],
+    x: &[f64],
+    measured: Option<&[f64]>,
+    extra: &mut [f64],
+    slow: &mut [f64],
+) {
+    let fb = exec.feedback;
+    for k in 0..x.len() {
+        let ck = c[k];
+        let mut v = scale * kappa[k] * ck;
+        let mut q = scale * eta[k] * ck * ck;
+        if let Some(meas) = measured {
+            let e = meas[k] - x[k];
+            v += fb.alpha_err * e;
+            q += fb.gamma_err * e * e;
+        }
+        extra[k] = v;
+        slow[k] = q;
+    }
+    combine_slowing(exec.phase_mode, slow);
+}
+
+/// Writes one agent's outputs at its state `[x | z | phase]` with the extra velocity `extra` (from
+/// [`agent_inputs`]): the forcing (kept for the next step's first evaluation), the commanded
+/// velocity `(z_k + v_k) / tau` (m/s, eq 16) and the transformation system's acceleration
+/// `z_k' / tau` (m/s^2, eq 15). Divisions by `tau` and `tau^2`, where [`Dmp`] multiplies by
+/// `1 / tau`: the two differ in the last bit and each keeps its own. All slices have length `n`.
+#[inline]
+pub(crate) fn agent_outputs<S: Shape>(
+    shape: &S,
+    tr: &Transformation,
+    goal: &[f64],
+    x: &[f64],
+    z: &[f64],
+    phase: &[f64],
+    extra: &[f64],
+    forcing: &mut [f64],
+    vel: &mut [f64],
+    acc: &mut [f64],
+) {
+    for k in 0..x.len() {
+        let f = shape.forcing(k, phase[k], goal[k], tr);
+        forcing[k] = f;
+        vel[k] = (z[k] + extra[k]) / tr.tau;
+        acc[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) / (tr.tau * tr.tau);
+    }
+}
+
 /// Adds coopdmp's phase synchronisation (an extension, see the `team` module docs) to one agent's
 /// phase rates: `phi_k' += rho c_k z_k` per DoF, or `rho c . z` on every DoF when the phase is
 /// shared; the gradient of the formation potential along the agent's own phase (`dx/dphi = z`).
