@@ -239,9 +239,7 @@ impl<S: Shape> LocalAgent<S> {
         cooperation: Cooperation,
         exec: Execution,
     ) -> Result<Self> {
-        check::non_negative("kappa", cooperation.kappa)?;
-        check::non_negative("eta", cooperation.eta)?;
-        check::non_negative("sync", cooperation.sync)?;
+        cooperation.validate()?;
         exec.validate()?;
         let n = dmp.n_dims();
         if !(1..=3).contains(&n) {
@@ -251,13 +249,7 @@ impl<S: Shape> LocalAgent<S> {
                 format!("n_dims = {n}"),
             ));
         }
-        if !S::PERIODIC && cooperation.sync != 0.0 {
-            return Err(Error::invalid(
-                "sync",
-                "0 for a discrete agent (phase synchronisation is for periodic DMPs)",
-                cooperation.sync,
-            ));
-        }
+        cooperation.check_sync_for::<S>("agent")?;
         for (slot, e) in edges.iter().enumerate() {
             if e.neighbour == id {
                 return Err(Error::invalid(
@@ -434,7 +426,7 @@ impl<S: Shape> LocalAgent<S> {
 
     /// Sets `kappa` per DoF (length n, each finite and >= 0).
     pub fn set_kappa(&mut self, kappa: &[f64]) -> Result<()> {
-        check_gains("kappa", kappa, self.n)?;
+        check::gains("kappa", kappa, self.n)?;
         self.kappa.copy_from_slice(kappa);
         Ok(())
     }
@@ -446,7 +438,7 @@ impl<S: Shape> LocalAgent<S> {
 
     /// Sets `eta` per DoF (length n, each finite and >= 0).
     pub fn set_eta(&mut self, eta: &[f64]) -> Result<()> {
-        check_gains("eta", eta, self.n)?;
+        check::gains("eta", eta, self.n)?;
         self.eta.copy_from_slice(eta);
         Ok(())
     }
@@ -655,12 +647,4 @@ impl<S: Shape> LocalAgent<S> {
             &mut self.acc,
         );
     }
-}
-
-fn check_gains(name: &str, v: &[f64], len: usize) -> Result<()> {
-    check::len(name, v, len)?;
-    for (i, &g) in v.iter().enumerate() {
-        check::non_negative(&format!("{name}[{i}]"), g)?;
-    }
-    Ok(())
 }

@@ -195,6 +195,16 @@ pub mod check {
         }
     }
 
+    /// Length `len` and every entry finite and >= 0 (per-DoF gains such as kappa and eta); the
+    /// message names the first bad index.
+    pub fn gains(name: &str, values: &[f64], len: usize) -> Result<()> {
+        self::len(name, values, len)?;
+        for (i, &g) in values.iter().enumerate() {
+            non_negative(&format!("{name}[{i}]"), g)?;
+        }
+        Ok(())
+    }
+
     /// Length `len`, all finite and within [`crate::integrate::MAX_STATE`]: anything that enters a
     /// DMP or team state (starts, goals, measured positions, phases).
     pub fn state_vector(name: &str, values: &[f64], len: usize) -> Result<()> {

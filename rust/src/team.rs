@@ -86,10 +86,24 @@ impl Cooperation {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Every weight finite and >= 0.
+    pub(crate) fn validate(&self) -> Result<()> {
         check::non_negative("kappa", self.kappa)?;
         check::non_negative("eta", self.eta)?;
         check::non_negative("sync", self.sync)?;
+        Ok(())
+    }
+
+    /// `sync` is 0 unless the DMPs are periodic; `noun` ("team", "agent") names what is built in
+    /// the message.
+    pub(crate) fn check_sync_for<S: Shape>(&self, noun: &str) -> Result<()> {
+        if !S::PERIODIC && self.sync != 0.0 {
+            return Err(Error::invalid(
+                "sync",
+                format!("0 for a discrete {noun} (phase synchronisation is for periodic DMPs)"),
+                self.sync,
+            ));
+        }
         Ok(())
     }
 }
@@ -309,13 +323,7 @@ impl<S: Shape> Team<S> {
                 ));
             }
         }
-        if !S::PERIODIC && cooperation.sync != 0.0 {
-            return Err(Error::invalid(
-                "sync",
-                "0 for a discrete team (phase synchronisation is for periodic DMPs)",
-                cooperation.sync,
-            ));
-        }
+        cooperation.check_sync_for::<S>("team")?;
         let len = n_agents * n;
         let goal: Vec<f64> = dmps.iter().flat_map(|d| d.goal().to_vec()).collect();
         let start: Vec<f64> = dmps.iter().flat_map(|d| d.start().to_vec()).collect();
@@ -421,7 +429,7 @@ impl<S: Shape> Team<S> {
 
     /// Sets kappa per DoF (flat `N n`, each finite and >= 0).
     pub fn set_kappa(&mut self, kappa: &[f64]) -> Result<()> {
-        check_gains("kappa", kappa, self.goal.len())?;
+        check::gains("kappa", kappa, self.goal.len())?;
         self.kappa.copy_from_slice(kappa);
         Ok(())
     }
@@ -433,7 +441,7 @@ impl<S: Shape> Team<S> {
 
     /// Sets eta per DoF (flat `N n`, each finite and >= 0).
     pub fn set_eta(&mut self, eta: &[f64]) -> Result<()> {
-        check_gains("eta", eta, self.goal.len())?;
+        check::gains("eta", eta, self.goal.len())?;
         self.eta.copy_from_slice(eta);
         Ok(())
     }
@@ -703,12 +711,4 @@ impl<S: Shape> Team<S> {
         out.phase.extend_from_slice(&self.y[2 * len..]);
         out.coupling.extend_from_slice(&self.c);
     }
-}
-
-fn check_gains(name: &str, v: &[f64], len: usize) -> Result<()> {
-    check::len(name, v, len)?;
-    for (i, &g) in v.iter().enumerate() {
-        check::non_negative(&format!("{name}[{i}]"), g)?;
-    }
-    Ok(())
 }
