@@ -138,6 +138,17 @@ fn a_stretched_pair_is_pulled_together_by_the_hand_computed_amount() {
     assert_eq!(c, vec![0.0, -0.25, 0.0, 0.25]);
 }
 
+/// `coupling_into` is the hot path and does not check values: a NaN position must come out as a
+/// NaN coupling (which the integrators report as a divergence), not be skipped like a pair of
+/// coinciding agents (`NaN <= tol` is false, and the coincidence test must stay written that way).
+#[test]
+fn a_nan_position_gives_a_nan_coupling_not_a_coincidence() {
+    let f = Formation::from_edges(2, 2, &[(0, 1, 1.0, 0.5)]).unwrap();
+    let mut c = vec![0.0; 4];
+    f.coupling_into(&[0.0, f64::NAN, 2.0, 0.0], &mut c).unwrap();
+    assert!(c.iter().all(|v| v.is_nan()), "{c:?}");
+}
+
 #[test]
 fn a_held_formation_has_zero_coupling_and_potential() {
     for dims in 1..=3 {

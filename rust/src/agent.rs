@@ -72,7 +72,7 @@ use crate::dmp::{
     Transformation,
 };
 use crate::error::{check, Error, Result};
-use crate::formation::{Formation, COINCIDENCE_RTOL};
+use crate::formation::{edge_weight, Formation};
 use crate::integrate::{check_dt, Integrator, OdeSystem};
 use crate::team::Cooperation;
 
@@ -125,10 +125,10 @@ pub struct LocalAgent<S: Shape> {
 
 /// Writes agent `i`'s cooperation term (eq 10) into `out` (length `n`).
 ///
-/// The sum runs over the edges in the formation's order and each term is computed with the same
-/// operations as [`Formation::coupling_into`] (`x_i - x_j` is the exact negation of the team's
-/// `x_lo - x_hi` when `i` is the higher index, so the sums agree bit for bit). Coinciding agents
-/// contribute nothing, as there.
+/// The sum runs over the edges in the formation's order and each term's weight is the team's
+/// (`edge_weight`, shared with [`Formation::coupling_into`]; `x_i - x_j` is the exact negation of
+/// the team's `x_lo - x_hi` when `i` is the higher index and the norm is sign-blind, so the sums
+/// agree bit for bit). Coinciding agents contribute nothing, as there.
 fn coupling_of(edges: &[IncidentEdge], own: &[f64], neighbours: &[f64], out: &mut [f64]) {
     let n = own.len();
     out.fill(0.0);
@@ -138,11 +138,9 @@ fn coupling_of(edges: &[IncidentEdge], own: &[f64], neighbours: &[f64], out: &mu
         for k in 0..n {
             u[k] = own[k] - xj[k];
         }
-        let r = u[..n].iter().map(|a| a * a).sum::<f64>().sqrt();
-        if r <= COINCIDENCE_RTOL * e.distance {
+        let Some(w) = edge_weight(&u[..n], e.distance, e.gain) else {
             continue;
-        }
-        let w = e.gain * (r - e.distance) / r;
+        };
         for k in 0..n {
             out[k] -= w * u[k];
         }

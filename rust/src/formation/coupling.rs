@@ -51,12 +51,9 @@ impl Formation {
             for k in 0..n {
                 u[k] = xi[k] - xj[k];
             }
-            let r = norm(&u[..n]);
-            if r <= COINCIDENCE_RTOL * e.distance {
+            let Some(w) = edge_weight(&u[..n], e.distance, e.gain) else {
                 continue;
-            }
-            // delta (r - d) u / r: the pull on i towards j when stretched, the push when squeezed.
-            let w = e.gain * (r - e.distance) / r;
+            };
             for k in 0..n {
                 out[e.i * n + k] -= w * u[k];
                 out[e.j * n + k] += w * u[k];
@@ -125,10 +122,9 @@ impl Formation {
             for k in 0..n {
                 u[k] = x[e.i * n + k] - x[e.j * n + k];
             }
-            let r = norm(&u[..n]);
-            if r <= COINCIDENCE_RTOL * e.distance {
+            let Some(r) = separation(&u[..n], e.distance) else {
                 continue;
-            }
+            };
             let ratio = e.distance / r;
             for a in 0..n {
                 for b in 0..n {
@@ -157,6 +153,30 @@ fn finite_result(what: &str, values: &[f64]) -> Result<()> {
             format!("edge gains small enough for a finite {what}"),
             format!("{what} {v}"),
         )),
+    }
+}
+
+/// The weight `delta (r - d) / r` of one edge's term `-delta (r - d) u / r` in `c_i` (eq 10),
+/// with `u = x_i - x_j` (m), `r = |u|`, `distance` = `d_ij` (m) and `gain` = `delta_ij`: the pull on
+/// `i` towards `j` when stretched, the push when squeezed. `None` for coinciding agents (module
+/// docs). The one place this is computed, for the team ([`Formation::coupling_into`]) and the
+/// distributed agent (`crate::agent`), so both get the same bits.
+#[inline]
+pub(crate) fn edge_weight(u: &[f64], distance: f64, gain: f64) -> Option<f64> {
+    let r = separation(u, distance)?;
+    Some(gain * (r - distance) / r)
+}
+
+/// `|u|` (m) for the difference `u = x_i - x_j` of an edge with desired distance `distance`, or
+/// `None` where the agents coincide (`|u| <= COINCIDENCE_RTOL * d_ij`, module docs). A NaN
+/// `|u|` is not a coincidence: it passes on, so a non-finite state gives a non-finite `c`.
+#[inline]
+fn separation(u: &[f64], distance: f64) -> Option<f64> {
+    let r = norm(u);
+    if r <= COINCIDENCE_RTOL * distance {
+        None
+    } else {
+        Some(r)
     }
 }
 

@@ -29,6 +29,7 @@ mod coupling;
 mod graph;
 mod rigidity;
 
+pub(crate) use coupling::edge_weight;
 pub use coupling::COINCIDENCE_RTOL;
 pub use graph::{Edge, Formation, Neighbour, MAX_AGENTS, MAX_DENSE_ENTRIES};
 pub use rigidity::{
