@@ -25,7 +25,7 @@
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 
 use crate::error::{check, Error, Result};
-use crate::formation::{Formation, MAX_DENSE_ENTRIES};
+use crate::formation::{distance_between, Formation, MAX_DENSE_ENTRIES};
 
 /// The gains of eqs (15)-(16) that shape the equilibria and their stability, one value for all
 /// agents and DoFs.
@@ -414,13 +414,10 @@ fn solve(
     let solution = newton(formation, goals, start, gains, options, scale)?;
     let n = formation.n_dims();
     Ok(solution.filter(|(x, _, _)| {
-        formation.edges().iter().all(|e| {
-            let r: f64 = (0..n)
-                .map(|k| (x[e.i * n + k] - x[e.j * n + k]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            r > options.coincide_tol * e.distance
-        })
+        formation
+            .edges()
+            .iter()
+            .all(|e| distance_between(x, n, e.i, e.j) > options.coincide_tol * e.distance)
     }))
 }
 

@@ -27,7 +27,7 @@ use nalgebra::DMatrix;
 
 use crate::error::{check, Error, Result};
 
-use super::graph::{check_dense, Formation};
+use super::graph::{check_dense, distance_between, Formation};
 
 /// Two agents of an edge closer than `COINCIDENCE_RTOL * d_ij` count as coinciding (see the module
 /// docs). Relative to `d_ij` so the test does not depend on the unit of length.
@@ -81,7 +81,7 @@ impl Formation {
             .edges()
             .iter()
             .map(|e| {
-                let r = distance(&x[e.i * n..][..n], &x[e.j * n..][..n]);
+                let r = distance_between(x, n, e.i, e.j);
                 0.5 * e.gain * (r - e.distance).powi(2)
             })
             .sum();
@@ -98,7 +98,7 @@ impl Formation {
             .edges()
             .iter()
             .map(|e| {
-                let r = distance(&x[e.i * n..][..n], &x[e.j * n..][..n]);
+                let r = distance_between(x, n, e.i, e.j);
                 (r - e.distance).abs() / e.distance
             })
             .fold(0.0, f64::max))
@@ -182,12 +182,4 @@ fn separation(u: &[f64], distance: f64) -> Option<f64> {
 
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|a| a * a).sum::<f64>().sqrt()
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(p, q)| (p - q) * (p - q))
-        .sum::<f64>()
-        .sqrt()
 }

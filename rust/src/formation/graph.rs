@@ -272,7 +272,9 @@ pub(crate) fn check_dense(what: &str, rows: usize, cols: usize) -> Result<()> {
     }
 }
 
-/// Euclidean distance between agents `i` and `j`; the caller guarantees the indices are valid.
+/// Euclidean distance (m) between agents `i` and `j` of the flat `positions`; the caller
+/// guarantees the indices are valid. The one implementation, for the distances a formation is
+/// built from, its potential and error, and the equilibrium solver's coincidence filter.
 pub(crate) fn distance_between(positions: &[f64], n_dims: usize, i: usize, j: usize) -> f64 {
     let (pi, pj) = (
         &positions[i * n_dims..][..n_dims],

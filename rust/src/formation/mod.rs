@@ -31,6 +31,7 @@ mod rigidity;
 
 pub(crate) use coupling::edge_weight;
 pub use coupling::COINCIDENCE_RTOL;
+pub(crate) use graph::distance_between;
 pub use graph::{Edge, Formation, Neighbour, MAX_AGENTS, MAX_DENSE_ENTRIES};
 pub use rigidity::{
     check_rigidity, henneberg_edges, laman, needed_rank, rigidity_matrix, rigidity_report,
