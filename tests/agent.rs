@@ -411,6 +411,115 @@ fn a_diverging_agent_reports_its_id() {
     }
 }
 
+/// Regression: the agent kept time with `time += dt`, which drifts from the team's clock (exact
+/// multiples of dt, `integrate::Clock`): after 1000 steps of 1 ms the sum is 1.0000000000000007.
+#[test]
+fn an_agents_time_is_the_teams_exact_multiple_of_dt() {
+    let (dmps, f) = triangle_discrete();
+    let coop = Cooperation::paper_discrete();
+    let mut team = Team::new(&dmps, f.clone(), coop, euler()).unwrap();
+    let mut a = LocalAgent::from_formation(0, &dmps[0], &f, coop, euler()).unwrap();
+    let nb = [0.0, 0.6, 0.25, 0.55];
+    for i in 0..1000 {
+        if i == 600 {
+            a.hold(); // held steps count as time too
+        }
+        a.step(1e-3, None, &nb).unwrap();
+        team.step(1e-3, None).unwrap();
+    }
+    let naive = (0..1000).fold(0.0, |t: f64, _| t + 1e-3);
+    assert_ne!(
+        naive,
+        1000.0 * 1e-3,
+        "the sum must drift for this test to mean anything"
+    );
+    assert_eq!(a.time(), 1000.0 * 1e-3);
+    assert_eq!(a.time(), team.time());
+    a.reset(None, None).unwrap();
+    assert_eq!(a.time(), 0.0);
+}
+
+/// Regression: the agent accepted starts, goals, phases and measurements beyond `MAX_STATE`
+/// (only finiteness was checked), which the team refuses.
+#[test]
+fn state_inputs_beyond_max_state_are_refused_as_by_the_team() {
+    let (dmps, f) = triangle_discrete();
+    let coop = Cooperation::paper_discrete();
+    let mut a = LocalAgent::from_formation(0, &dmps[0], &f, coop, euler()).unwrap();
+    let far = [2e12, 0.0];
+    let e = a.reset(Some(&far), None).unwrap_err();
+    assert!(message(e).starts_with("start[0]: expected a value with |v| <= 1e12 (MAX_STATE), got "));
+    let e = a.reset(None, Some(&far)).unwrap_err();
+    assert!(message(e).starts_with("goal[0]: expected a value with |v| <= 1e12"));
+    let e = a.set_goal(&far).unwrap_err();
+    assert!(message(e).starts_with("goal[0]: expected a value with |v| <= 1e12"));
+    let e = a.set_phase(&far).unwrap_err();
+    assert!(message(e).starts_with("phase[0]: expected a value with |v| <= 1e12"));
+    let e = a.step(1e-3, Some(&far), &[0.0; 4]).unwrap_err();
+    assert!(message(e).starts_with("own_measured[0]: expected a value with |v| <= 1e12"));
+    let mut team = Team::new(&dmps, f, coop, euler()).unwrap();
+    let e = team
+        .reset(Some(&[2e12, 0.0, 0.0, 0.0, 0.0, 0.0]), None)
+        .unwrap_err();
+    assert!(message(e).starts_with("starts[0]: expected a value with |v| <= 1e12"));
+    // Nothing changed on the failed calls.
+    assert_eq!(a.start(), dmps[0].start());
+    assert_eq!(a.goal(), dmps[0].goal());
+    assert_eq!(a.steps(), 0);
+}
+
+/// Regression: the agent's divergence check only asked whether the state was finite. A huge kappa
+/// throws the state to about 1e295 m, finite but far beyond `MAX_STATE`: the team reports that as
+/// a divergence, and so must the agent, with the same step, DoF and value (planned Euler, where
+/// the two agree bit for bit).
+#[test]
+fn a_state_beyond_max_state_is_a_divergence_as_for_the_team() {
+    let (dmps, f) = triangle_discrete();
+    let coop = Cooperation::paper_discrete();
+    let mut team = Team::new(&dmps, f.clone(), coop, euler()).unwrap();
+    team.set_kappa(&[1e300; 6]).unwrap();
+    let mut a = LocalAgent::from_formation(0, &dmps[0], &f, coop, euler()).unwrap();
+    a.set_kappa(&[1e300; 2]).unwrap();
+    let team_err = team.step(1e-3, None).unwrap_err();
+    let agent_err = a.step(1e-3, None, &[0.0, 0.6, 0.25, 0.55]).unwrap_err();
+    match &agent_err {
+        Error::Divergence {
+            step, agent, value, ..
+        } => {
+            assert_eq!((*step, *agent), (1, 0));
+            assert!(value.is_finite() && value.abs() > 1e12, "{value}");
+        }
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+    assert_eq!(message(agent_err), message(team_err));
+}
+
+/// Regression: the agent did not check its outputs. With tau = 1e-170, tau^2 underflows to 0, so
+/// at rest on the goal (no forcing, no coupling, phase 0: a state that does not move) the
+/// acceleration is 0 / 0: the team reports it, and so must the agent.
+#[test]
+fn a_non_finite_acceleration_is_a_divergence_as_for_the_team() {
+    let mut d = discrete(2, &[0.5, 0.5], &[0.5, 0.5], 0.3);
+    d.set_tau(1e-170).unwrap();
+    let coop = Cooperation::paper_discrete();
+    let mut a = LocalAgent::new(0, &d, &[], coop, euler()).unwrap();
+    a.set_phase(&[0.0, 0.0]).unwrap();
+    let single = Formation::from_edges(1, 2, &[]).unwrap();
+    let mut team = Team::new(&[d], single, coop, euler()).unwrap();
+    team.set_phases(&[0.0, 0.0]).unwrap();
+    let team_err = team.step(1e-3, None).unwrap_err();
+    let agent_err = a.step(1e-3, None, &[]).unwrap_err();
+    assert_eq!(a.position(), &[0.5, 0.5], "the state stays bounded");
+    match &agent_err {
+        Error::Divergence { what, value, .. } => {
+            assert_eq!(what, "a[0]");
+            assert!(!value.is_finite());
+        }
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+    assert_eq!(message(agent_err), message(team_err));
+}
+
 // ---- No allocation in step ---------------------------------------------------------------------
 
 struct Counting;

@@ -73,8 +73,8 @@ use crate::dmp::{
 };
 use crate::error::{check, Error, Result};
 use crate::formation::{edge_weight, Formation};
-use crate::integrate::{check_dt, Integrator, OdeSystem};
-use crate::team::Cooperation;
+use crate::integrate::{check_dt, Clock, Integrator, OdeSystem};
+use crate::team::{first_divergence, Cooperation};
 
 /// One edge of the formation graph seen from the agent that owns this side of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,7 +118,8 @@ pub struct LocalAgent<S: Shape> {
     forcing_valid: bool,
     integ: Integrator,
     held: bool,
-    time: f64,
+    /// Time as the team keeps it: exact multiples of `dt` while `dt` stays the same.
+    clock: Clock,
     steps: usize,
     held_steps: usize,
 }
@@ -292,7 +293,7 @@ impl<S: Shape> LocalAgent<S> {
             forcing_valid: false,
             integ: Integrator::new(exec.step, 3 * n)?,
             held: false,
-            time: 0.0,
+            clock: Clock::default(),
             steps: 0,
             held_steps: 0,
         };
@@ -371,14 +372,15 @@ impl<S: Shape> LocalAgent<S> {
     }
 
     /// Restarts at `start` (length n, m; default: the DMP's start) towards `goal` (default:
-    /// unchanged), at rest, phase at its initial value, time 0, not held.
+    /// unchanged), at rest, phase at its initial value, time 0, not held. Both finite and within
+    /// [`crate::integrate::MAX_STATE`], as for the team.
     pub fn reset(&mut self, start: Option<&[f64]>, goal: Option<&[f64]>) -> Result<()> {
         let n = self.n;
         if let Some(s) = start {
-            check::vector("start", s, n)?;
+            check::state_vector("start", s, n)?;
         }
         if let Some(g) = goal {
-            check::vector("goal", g, n)?;
+            check::state_vector("goal", g, n)?;
         }
         if let Some(s) = start {
             self.start.copy_from_slice(s);
@@ -392,7 +394,7 @@ impl<S: Shape> LocalAgent<S> {
         self.y[2 * n..].fill(self.shape.initial_phase());
         self.c.fill(0.0);
         self.held = false;
-        self.time = 0.0;
+        self.clock = Clock::default();
         self.steps = 0;
         self.held_steps = 0;
         self.refresh_outputs(None);
@@ -409,9 +411,9 @@ impl<S: Shape> LocalAgent<S> {
         &self.goal
     }
 
-    /// Changes the goal mid-run (length n, finite).
+    /// Changes the goal mid-run (length n, finite, within [`crate::integrate::MAX_STATE`]).
     pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
-        check::vector("goal", goal, self.n)?;
+        check::state_vector("goal", goal, self.n)?;
         self.goal.copy_from_slice(goal);
         self.forcing_valid = false;
         Ok(())
@@ -461,9 +463,10 @@ impl<S: Shape> LocalAgent<S> {
         &self.y[2 * self.n..]
     }
 
-    /// Sets the phases (length n, finite), e.g. to start a periodic agent out of phase.
+    /// Sets the phases (length n, finite, within [`crate::integrate::MAX_STATE`]), e.g. to start a
+    /// periodic agent out of phase.
     pub fn set_phase(&mut self, phase: &[f64]) -> Result<()> {
-        check::vector("phase", phase, self.n)?;
+        check::state_vector("phase", phase, self.n)?;
         self.y[2 * self.n..].copy_from_slice(phase);
         self.forcing_valid = false;
         Ok(())
@@ -521,7 +524,7 @@ impl<S: Shape> LocalAgent<S> {
 
     /// Time since the last reset (s), held steps included.
     pub fn time(&self) -> f64 {
-        self.time
+        self.clock.time()
     }
 
     /// Steps since the last reset, held steps included.
@@ -539,8 +542,9 @@ impl<S: Shape> LocalAgent<S> {
     /// agent's own measured position `own_measured` (length n, m; see the module docs).
     ///
     /// Errors: `dt` not finite and > 0, a wrong length or a non-finite value in either slice (the
-    /// message names the neighbour slot, its agent and the DoF), and a state that became
-    /// non-finite ([`Error::Divergence`]).
+    /// message names the neighbour slot, its agent and the DoF), an own measurement beyond
+    /// [`crate::integrate::MAX_STATE`], and, as for the team, a state that left `MAX_STATE` or a
+    /// velocity, acceleration or coupling that is not finite ([`Error::Divergence`]).
     pub fn step(
         &mut self,
         dt: f64,
@@ -572,12 +576,12 @@ impl<S: Shape> LocalAgent<S> {
             ));
         }
         if let Some(m) = own_measured {
-            check::vector("own_measured", m, n)?;
+            check::state_vector("own_measured", m, n)?;
         }
         let own = own_measured.unwrap_or(&self.y[..n]);
         coupling_of(&self.edges, own, neighbours, &mut self.c);
         self.steps += 1;
-        self.time += dt;
+        self.clock.tick(dt);
         if self.held {
             self.held_steps += 1;
             return Ok(());
@@ -601,13 +605,13 @@ impl<S: Shape> LocalAgent<S> {
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         self.refresh_outputs(own_measured);
-        if let Some(idx) = self.y.iter().position(|v| !v.is_finite()) {
-            let what = ["x", "z", "phase"][idx / n];
+        // The team's check: the state within MAX_STATE, velocity, acceleration and coupling finite.
+        if let Some((what, k, value)) = first_divergence(&self.y, &self.vel, &self.acc, &self.c) {
             return Err(Error::Divergence {
                 step: self.steps,
                 agent: self.id,
-                what: format!("{what}[{}]", idx % n),
-                value: self.y[idx],
+                what: format!("{what}[{k}]"),
+                value,
             });
         }
         Ok(())

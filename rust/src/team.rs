@@ -108,6 +108,31 @@ impl Cooperation {
     }
 }
 
+/// The first sign of a divergence after a step, as the team and [`crate::agent::LocalAgent`] check
+/// it: the state `y = [x | z | phase]` (blocks as long as `vel`) within [`MAX_STATE`], and the
+/// outputs (velocities, accelerations, coupling) finite, since huge gains can overflow them while
+/// the state is still bounded. One comparison per value. Returns the block's name, the index
+/// within it and the value.
+///
+/// [`MAX_STATE`]: crate::integrate::MAX_STATE
+pub(crate) fn first_divergence(
+    y: &[f64],
+    vel: &[f64],
+    acc: &[f64],
+    c: &[f64],
+) -> Option<(&'static str, usize, f64)> {
+    let len = vel.len();
+    let finite = |name: &'static str, v: &[f64]| {
+        let m = v.iter().position(|x| !x.is_finite())?;
+        Some((name, m, v[m]))
+    };
+    first_out_of_bounds(y)
+        .map(|idx| (["x", "z", "phase"][idx / len], idx % len, y[idx]))
+        .or_else(|| finite("v", vel))
+        .or_else(|| finite("a", acc))
+        .or_else(|| finite("c", c))
+}
+
 /// Where the coupling term of a step comes from (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CouplingSource {
@@ -548,19 +573,7 @@ impl<S: Shape> Team<S> {
     /// A divergence (at the current step count) where the state has left [`MAX_STATE`] or an
     /// output (velocity, acceleration, coupling) is not finite.
     fn check_state(&self) -> Result<()> {
-        // The state within MAX_STATE, and the outputs (velocities, accelerations, coupling)
-        // finite: huge gains can overflow them while the state is still bounded.
-        let len = self.goal.len();
-        let finite = |name: &'static str, v: &[f64]| {
-            let m = v.iter().position(|x| !x.is_finite())?;
-            Some((name, m, v[m]))
-        };
-        let bad = first_out_of_bounds(&self.y)
-            .map(|idx| (["x", "z", "phase"][idx / len], idx % len, self.y[idx]))
-            .or_else(|| finite("v", &self.vel))
-            .or_else(|| finite("a", &self.acc))
-            .or_else(|| finite("c", &self.c));
-        if let Some((what, m, value)) = bad {
+        if let Some((what, m, value)) = first_divergence(&self.y, &self.vel, &self.acc, &self.c) {
             return Err(Error::Divergence {
                 step: self.steps,
                 agent: m / self.n_dims,
