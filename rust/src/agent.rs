@@ -159,22 +159,28 @@ struct AgentOde<'a, S: Shape> {
     edges: &'a [IncidentEdge],
     neighbours: &'a [f64],
     measured: Option<&'a [f64]>,
-    /// Coupling held over the step (measured mode).
+    /// The coupling `step` computed at the step's start: held over the step (measured mode), the
+    /// first evaluation's (planned mode).
     c_held: &'a [f64],
     c_stage: &'a mut [f64],
     extra: &'a mut [f64],
     slow: &'a mut [f64],
     /// Forcing at the state the step starts from; used by the first derivative evaluation only.
     first_forcing: Option<&'a [f64]>,
+    /// True until the first derivative evaluation, which is at the state the step starts from:
+    /// there `c_held` is the coupling in the planned mode too (`step` computed it from that very
+    /// state and the same neighbours: same inputs, same bits), so it is not computed again.
+    at_start: bool,
 }
 
 impl<S: Shape> AgentOde<'_, S> {
     /// Coupling (planned: from `x` and the held neighbours; measured: held), extra velocity and
     /// slowing, in the same operations as the team's `TeamOde::inputs`.
     fn inputs(&mut self, x: &[f64]) {
+        let at_start = std::mem::take(&mut self.at_start);
         match self.measured {
-            None => coupling_of(self.edges, x, self.neighbours, self.c_stage),
-            Some(_) => self.c_stage.copy_from_slice(self.c_held),
+            None if !at_start => coupling_of(self.edges, x, self.neighbours, self.c_stage),
+            _ => self.c_stage.copy_from_slice(self.c_held),
         }
         agent_inputs(
             self.exec,
@@ -602,6 +608,7 @@ impl<S: Shape> LocalAgent<S> {
             extra: &mut self.extra,
             slow: &mut self.slow,
             first_forcing: self.forcing_valid.then_some(&self.forcing[..]),
+            at_start: true,
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         self.refresh_outputs(own_measured);
