@@ -68,12 +68,13 @@
 //! build an error message (tested with a counting allocator in `tests/agent.rs`).
 
 use crate::dmp::{
-    agent_derivative, combine_slowing, phase_sync, Dmp, Execution, Shape, Transformation,
+    agent_derivative, agent_inputs, agent_outputs, phase_sync, Dmp, Execution, Shape,
+    Transformation,
 };
 use crate::error::{check, Error, Result};
-use crate::formation::{Formation, COINCIDENCE_RTOL};
-use crate::integrate::{check_dt, Integrator, OdeSystem};
-use crate::team::Cooperation;
+use crate::formation::{edge_weight, Formation};
+use crate::integrate::{check_dt, Clock, Integrator, OdeSystem};
+use crate::team::{first_divergence, Cooperation};
 
 /// One edge of the formation graph seen from the agent that owns this side of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,17 +118,18 @@ pub struct LocalAgent<S: Shape> {
     forcing_valid: bool,
     integ: Integrator,
     held: bool,
-    time: f64,
+    /// Time as the team keeps it: exact multiples of `dt` while `dt` stays the same.
+    clock: Clock,
     steps: usize,
     held_steps: usize,
 }
 
 /// Writes agent `i`'s cooperation term (eq 10) into `out` (length `n`).
 ///
-/// The sum runs over the edges in the formation's order and each term is computed with the same
-/// operations as [`Formation::coupling_into`] (`x_i - x_j` is the exact negation of the team's
-/// `x_lo - x_hi` when `i` is the higher index, so the sums agree bit for bit). Coinciding agents
-/// contribute nothing, as there.
+/// The sum runs over the edges in the formation's order and each term's weight is the team's
+/// (`edge_weight`, shared with [`Formation::coupling_into`]; `x_i - x_j` is the exact negation of
+/// the team's `x_lo - x_hi` when `i` is the higher index and the norm is sign-blind, so the sums
+/// agree bit for bit). Coinciding agents contribute nothing, as there.
 fn coupling_of(edges: &[IncidentEdge], own: &[f64], neighbours: &[f64], out: &mut [f64]) {
     let n = own.len();
     out.fill(0.0);
@@ -137,11 +139,9 @@ fn coupling_of(edges: &[IncidentEdge], own: &[f64], neighbours: &[f64], out: &mu
         for k in 0..n {
             u[k] = own[k] - xj[k];
         }
-        let r = u[..n].iter().map(|a| a * a).sum::<f64>().sqrt();
-        if r <= COINCIDENCE_RTOL * e.distance {
+        let Some(w) = edge_weight(&u[..n], e.distance, e.gain) else {
             continue;
-        }
-        let w = e.gain * (r - e.distance) / r;
+        };
         for k in 0..n {
             out[k] -= w * u[k];
         }
@@ -159,37 +159,40 @@ struct AgentOde<'a, S: Shape> {
     edges: &'a [IncidentEdge],
     neighbours: &'a [f64],
     measured: Option<&'a [f64]>,
-    /// Coupling held over the step (measured mode).
+    /// The coupling `step` computed at the step's start: held over the step (measured mode), the
+    /// first evaluation's (planned mode).
     c_held: &'a [f64],
     c_stage: &'a mut [f64],
     extra: &'a mut [f64],
     slow: &'a mut [f64],
     /// Forcing at the state the step starts from; used by the first derivative evaluation only.
     first_forcing: Option<&'a [f64]>,
+    /// True until the first derivative evaluation, which is at the state the step starts from:
+    /// there `c_held` is the coupling in the planned mode too (`step` computed it from that very
+    /// state and the same neighbours: same inputs, same bits), so it is not computed again.
+    at_start: bool,
 }
 
 impl<S: Shape> AgentOde<'_, S> {
     /// Coupling (planned: from `x` and the held neighbours; measured: held), extra velocity and
     /// slowing, in the same operations as the team's `TeamOde::inputs`.
     fn inputs(&mut self, x: &[f64]) {
+        let at_start = std::mem::take(&mut self.at_start);
         match self.measured {
-            None => coupling_of(self.edges, x, self.neighbours, self.c_stage),
-            Some(_) => self.c_stage.copy_from_slice(self.c_held),
+            None if !at_start => coupling_of(self.edges, x, self.neighbours, self.c_stage),
+            _ => self.c_stage.copy_from_slice(self.c_held),
         }
-        let fb = self.exec.feedback;
-        for k in 0..x.len() {
-            let c = self.c_stage[k];
-            let mut v = self.kappa[k] * c;
-            let mut q = self.eta[k] * c * c;
-            if let Some(meas) = self.measured {
-                let e = meas[k] - x[k];
-                v += fb.alpha_err * e;
-                q += fb.gamma_err * e * e;
-            }
-            self.extra[k] = v;
-            self.slow[k] = q;
-        }
-        combine_slowing(self.exec.phase_mode, self.slow);
+        agent_inputs(
+            self.exec,
+            1.0,
+            self.kappa,
+            self.eta,
+            self.c_stage,
+            x,
+            self.measured,
+            self.extra,
+            self.slow,
+        );
     }
 }
 
@@ -241,9 +244,7 @@ impl<S: Shape> LocalAgent<S> {
         cooperation: Cooperation,
         exec: Execution,
     ) -> Result<Self> {
-        check::non_negative("kappa", cooperation.kappa)?;
-        check::non_negative("eta", cooperation.eta)?;
-        check::non_negative("sync", cooperation.sync)?;
+        cooperation.validate()?;
         exec.validate()?;
         let n = dmp.n_dims();
         if !(1..=3).contains(&n) {
@@ -253,13 +254,7 @@ impl<S: Shape> LocalAgent<S> {
                 format!("n_dims = {n}"),
             ));
         }
-        if !S::PERIODIC && cooperation.sync != 0.0 {
-            return Err(Error::invalid(
-                "sync",
-                "0 for a discrete agent (phase synchronisation is for periodic DMPs)",
-                cooperation.sync,
-            ));
-        }
+        cooperation.check_sync_for::<S>("agent")?;
         for (slot, e) in edges.iter().enumerate() {
             if e.neighbour == id {
                 return Err(Error::invalid(
@@ -304,7 +299,7 @@ impl<S: Shape> LocalAgent<S> {
             forcing_valid: false,
             integ: Integrator::new(exec.step, 3 * n)?,
             held: false,
-            time: 0.0,
+            clock: Clock::default(),
             steps: 0,
             held_steps: 0,
         };
@@ -383,14 +378,15 @@ impl<S: Shape> LocalAgent<S> {
     }
 
     /// Restarts at `start` (length n, m; default: the DMP's start) towards `goal` (default:
-    /// unchanged), at rest, phase at its initial value, time 0, not held.
+    /// unchanged), at rest, phase at its initial value, time 0, not held. Both finite and within
+    /// [`crate::integrate::MAX_STATE`], as for the team.
     pub fn reset(&mut self, start: Option<&[f64]>, goal: Option<&[f64]>) -> Result<()> {
         let n = self.n;
         if let Some(s) = start {
-            check::vector("start", s, n)?;
+            check::state_vector("start", s, n)?;
         }
         if let Some(g) = goal {
-            check::vector("goal", g, n)?;
+            check::state_vector("goal", g, n)?;
         }
         if let Some(s) = start {
             self.start.copy_from_slice(s);
@@ -404,7 +400,7 @@ impl<S: Shape> LocalAgent<S> {
         self.y[2 * n..].fill(self.shape.initial_phase());
         self.c.fill(0.0);
         self.held = false;
-        self.time = 0.0;
+        self.clock = Clock::default();
         self.steps = 0;
         self.held_steps = 0;
         self.refresh_outputs(None);
@@ -421,9 +417,9 @@ impl<S: Shape> LocalAgent<S> {
         &self.goal
     }
 
-    /// Changes the goal mid-run (length n, finite).
+    /// Changes the goal mid-run (length n, finite, within [`crate::integrate::MAX_STATE`]).
     pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
-        check::vector("goal", goal, self.n)?;
+        check::state_vector("goal", goal, self.n)?;
         self.goal.copy_from_slice(goal);
         self.forcing_valid = false;
         Ok(())
@@ -436,7 +432,7 @@ impl<S: Shape> LocalAgent<S> {
 
     /// Sets `kappa` per DoF (length n, each finite and >= 0).
     pub fn set_kappa(&mut self, kappa: &[f64]) -> Result<()> {
-        check_gains("kappa", kappa, self.n)?;
+        check::gains("kappa", kappa, self.n)?;
         self.kappa.copy_from_slice(kappa);
         Ok(())
     }
@@ -448,7 +444,7 @@ impl<S: Shape> LocalAgent<S> {
 
     /// Sets `eta` per DoF (length n, each finite and >= 0).
     pub fn set_eta(&mut self, eta: &[f64]) -> Result<()> {
-        check_gains("eta", eta, self.n)?;
+        check::gains("eta", eta, self.n)?;
         self.eta.copy_from_slice(eta);
         Ok(())
     }
@@ -473,9 +469,10 @@ impl<S: Shape> LocalAgent<S> {
         &self.y[2 * self.n..]
     }
 
-    /// Sets the phases (length n, finite), e.g. to start a periodic agent out of phase.
+    /// Sets the phases (length n, finite, within [`crate::integrate::MAX_STATE`]), e.g. to start a
+    /// periodic agent out of phase.
     pub fn set_phase(&mut self, phase: &[f64]) -> Result<()> {
-        check::vector("phase", phase, self.n)?;
+        check::state_vector("phase", phase, self.n)?;
         self.y[2 * self.n..].copy_from_slice(phase);
         self.forcing_valid = false;
         Ok(())
@@ -533,7 +530,7 @@ impl<S: Shape> LocalAgent<S> {
 
     /// Time since the last reset (s), held steps included.
     pub fn time(&self) -> f64 {
-        self.time
+        self.clock.time()
     }
 
     /// Steps since the last reset, held steps included.
@@ -551,8 +548,9 @@ impl<S: Shape> LocalAgent<S> {
     /// agent's own measured position `own_measured` (length n, m; see the module docs).
     ///
     /// Errors: `dt` not finite and > 0, a wrong length or a non-finite value in either slice (the
-    /// message names the neighbour slot, its agent and the DoF), and a state that became
-    /// non-finite ([`Error::Divergence`]).
+    /// message names the neighbour slot, its agent and the DoF), an own measurement beyond
+    /// [`crate::integrate::MAX_STATE`], and, as for the team, a state that left `MAX_STATE` or a
+    /// velocity, acceleration or coupling that is not finite ([`Error::Divergence`]).
     pub fn step(
         &mut self,
         dt: f64,
@@ -584,12 +582,12 @@ impl<S: Shape> LocalAgent<S> {
             ));
         }
         if let Some(m) = own_measured {
-            check::vector("own_measured", m, n)?;
+            check::state_vector("own_measured", m, n)?;
         }
         let own = own_measured.unwrap_or(&self.y[..n]);
         coupling_of(&self.edges, own, neighbours, &mut self.c);
         self.steps += 1;
-        self.time += dt;
+        self.clock.tick(dt);
         if self.held {
             self.held_steps += 1;
             return Ok(());
@@ -610,48 +608,52 @@ impl<S: Shape> LocalAgent<S> {
             extra: &mut self.extra,
             slow: &mut self.slow,
             first_forcing: self.forcing_valid.then_some(&self.forcing[..]),
+            at_start: true,
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         self.refresh_outputs(own_measured);
-        if let Some(idx) = self.y.iter().position(|v| !v.is_finite()) {
-            let what = ["x", "z", "phase"][idx / n];
+        // The team's check: the state within MAX_STATE, velocity, acceleration and coupling finite.
+        if let Some((what, k, value)) = first_divergence(&self.y, &self.vel, &self.acc, &self.c) {
             return Err(Error::Divergence {
                 step: self.steps,
                 agent: self.id,
-                what: format!("{what}[{}]", idx % n),
-                value: self.y[idx],
+                what: format!("{what}[{k}]"),
+                value,
             });
         }
         Ok(())
     }
 
     /// Velocity, acceleration and the forcing cache at the current state, with the last step's
-    /// coupling held.
+    /// coupling held (the slowing is recomputed too; only the next step's stages read it, after
+    /// writing their own).
     fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
         self.forcing_valid = true;
         let n = self.n;
-        let fb = self.exec.feedback;
-        for k in 0..n {
-            let c = self.c[k];
-            let mut v = self.kappa[k] * c;
-            if let Some(meas) = measured {
-                v += fb.alpha_err * (meas[k] - self.y[k]);
-            }
-            self.extra[k] = v;
-            let (x, z, ph) = (self.y[k], self.y[n + k], self.y[2 * n + k]);
-            let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
-            self.forcing[k] = f;
-            self.vel[k] = (z + v) / self.tr.tau;
-            self.acc[k] = (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f)
-                / (self.tr.tau * self.tr.tau);
-        }
+        let (x, rest) = self.y.split_at(n);
+        let (z, ph) = rest.split_at(n);
+        agent_inputs(
+            &self.exec,
+            1.0,
+            &self.kappa,
+            &self.eta,
+            &self.c,
+            x,
+            measured,
+            &mut self.extra,
+            &mut self.slow,
+        );
+        agent_outputs(
+            &self.shape,
+            &self.tr,
+            &self.goal,
+            x,
+            z,
+            ph,
+            &self.extra,
+            &mut self.forcing,
+            &mut self.vel,
+            &mut self.acc,
+        );
     }
-}
-
-fn check_gains(name: &str, v: &[f64], len: usize) -> Result<()> {
-    check::len(name, v, len)?;
-    for (i, &g) in v.iter().enumerate() {
-        check::non_negative(&format!("{name}[{i}]"), g)?;
-    }
-    Ok(())
 }

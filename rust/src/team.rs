@@ -36,7 +36,8 @@
 
 use crate::dmp::check_record_size;
 use crate::dmp::{
-    agent_derivative, combine_slowing, phase_sync, Dmp, Execution, PhaseMode, Shape, Transformation,
+    agent_derivative, agent_inputs, agent_outputs, phase_sync, Dmp, Execution, Shape,
+    Transformation,
 };
 use crate::error::{check, Error, Result};
 use crate::formation::Formation;
@@ -85,12 +86,51 @@ impl Cooperation {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Every weight finite and >= 0.
+    pub(crate) fn validate(&self) -> Result<()> {
         check::non_negative("kappa", self.kappa)?;
         check::non_negative("eta", self.eta)?;
         check::non_negative("sync", self.sync)?;
         Ok(())
     }
+
+    /// `sync` is 0 unless the DMPs are periodic; `noun` ("team", "agent") names what is built in
+    /// the message.
+    pub(crate) fn check_sync_for<S: Shape>(&self, noun: &str) -> Result<()> {
+        if !S::PERIODIC && self.sync != 0.0 {
+            return Err(Error::invalid(
+                "sync",
+                format!("0 for a discrete {noun} (phase synchronisation is for periodic DMPs)"),
+                self.sync,
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The first sign of a divergence after a step, as the team and [`crate::agent::LocalAgent`] check
+/// it: the state `y = [x | z | phase]` (blocks as long as `vel`) within [`MAX_STATE`], and the
+/// outputs (velocities, accelerations, coupling) finite, since huge gains can overflow them while
+/// the state is still bounded. One comparison per value. Returns the block's name, the index
+/// within it and the value.
+///
+/// [`MAX_STATE`]: crate::integrate::MAX_STATE
+pub(crate) fn first_divergence(
+    y: &[f64],
+    vel: &[f64],
+    acc: &[f64],
+    c: &[f64],
+) -> Option<(&'static str, usize, f64)> {
+    let len = vel.len();
+    let finite = |name: &'static str, v: &[f64]| {
+        let m = v.iter().position(|x| !x.is_finite())?;
+        Some((name, m, v[m]))
+    };
+    first_out_of_bounds(y)
+        .map(|idx| (["x", "z", "phase"][idx / len], idx % len, y[idx]))
+        .or_else(|| finite("v", vel))
+        .or_else(|| finite("a", acc))
+        .or_else(|| finite("c", c))
 }
 
 /// Where the coupling term of a step comes from (see the module docs).
@@ -209,23 +249,20 @@ impl<S: Shape> TeamOde<'_, S> {
             // Lengths are the formation's by construction, so this cannot fail.
             let _ = self.formation.coupling_into(x, self.c);
         }
-        let fb = self.exec.feedback;
-        for m in 0..x.len() {
-            let c = self.c[m];
-            let mut v = self.scale * self.kappa[m] * c;
-            let mut q = self.scale * self.eta[m] * c * c;
-            if let Some(meas) = self.measured {
-                let e = meas[m] - x[m];
-                v += fb.alpha_err * e;
-                q += fb.gamma_err * e * e;
-            }
-            self.extra[m] = v;
-            self.slow[m] = q;
-        }
-        if self.exec.phase_mode == PhaseMode::Shared {
-            for agent in self.slow.chunks_mut(self.n) {
-                combine_slowing(PhaseMode::Shared, agent);
-            }
+        let n = self.n;
+        for i in 0..self.shapes.len() {
+            let r = i * n..(i + 1) * n;
+            agent_inputs(
+                self.exec,
+                self.scale,
+                &self.kappa[r.clone()],
+                &self.eta[r.clone()],
+                &self.c[r.clone()],
+                &x[r.clone()],
+                self.measured.map(|m| &m[r.clone()]),
+                &mut self.extra[r.clone()],
+                &mut self.slow[r],
+            );
         }
     }
 }
@@ -311,13 +348,7 @@ impl<S: Shape> Team<S> {
                 ));
             }
         }
-        if !S::PERIODIC && cooperation.sync != 0.0 {
-            return Err(Error::invalid(
-                "sync",
-                "0 for a discrete team (phase synchronisation is for periodic DMPs)",
-                cooperation.sync,
-            ));
-        }
+        cooperation.check_sync_for::<S>("team")?;
         let len = n_agents * n;
         let goal: Vec<f64> = dmps.iter().flat_map(|d| d.goal().to_vec()).collect();
         let start: Vec<f64> = dmps.iter().flat_map(|d| d.start().to_vec()).collect();
@@ -423,7 +454,7 @@ impl<S: Shape> Team<S> {
 
     /// Sets kappa per DoF (flat `N n`, each finite and >= 0).
     pub fn set_kappa(&mut self, kappa: &[f64]) -> Result<()> {
-        check_gains("kappa", kappa, self.goal.len())?;
+        check::gains("kappa", kappa, self.goal.len())?;
         self.kappa.copy_from_slice(kappa);
         Ok(())
     }
@@ -435,7 +466,7 @@ impl<S: Shape> Team<S> {
 
     /// Sets eta per DoF (flat `N n`, each finite and >= 0).
     pub fn set_eta(&mut self, eta: &[f64]) -> Result<()> {
-        check_gains("eta", eta, self.goal.len())?;
+        check::gains("eta", eta, self.goal.len())?;
         self.eta.copy_from_slice(eta);
         Ok(())
     }
@@ -542,19 +573,7 @@ impl<S: Shape> Team<S> {
     /// A divergence (at the current step count) where the state has left [`MAX_STATE`] or an
     /// output (velocity, acceleration, coupling) is not finite.
     fn check_state(&self) -> Result<()> {
-        // The state within MAX_STATE, and the outputs (velocities, accelerations, coupling)
-        // finite: huge gains can overflow them while the state is still bounded.
-        let len = self.goal.len();
-        let finite = |name: &'static str, v: &[f64]| {
-            let m = v.iter().position(|x| !x.is_finite())?;
-            Some((name, m, v[m]))
-        };
-        let bad = first_out_of_bounds(&self.y)
-            .map(|idx| (["x", "z", "phase"][idx / len], idx % len, self.y[idx]))
-            .or_else(|| finite("v", &self.vel))
-            .or_else(|| finite("a", &self.acc))
-            .or_else(|| finite("c", &self.c));
-        if let Some((what, m, value)) = bad {
+        if let Some((what, m, value)) = first_divergence(&self.y, &self.vel, &self.acc, &self.c) {
             return Err(Error::Divergence {
                 step: self.steps,
                 agent: m / self.n_dims,
@@ -600,14 +619,22 @@ impl<S: Shape> Team<S> {
         let (mut ode, _, y) = self.split(measured, false);
         ode.inputs(&y[..len]);
         let n = self.n_dims;
-        for m in 0..len {
-            let i = m / n;
-            let tr = &self.trs[i];
-            let (x, z, ph) = (self.y[m], self.y[len + m], self.y[2 * len + m]);
-            let f = self.shapes[i].forcing(m % n, ph, self.goal[m], tr);
-            self.forcing[m] = f;
-            self.vel[m] = (z + self.extra[m]) / tr.tau;
-            self.acc[m] = (tr.alpha * (tr.beta * (self.goal[m] - x) - z) + f) / (tr.tau * tr.tau);
+        let (x, rest) = self.y.split_at(len);
+        let (z, ph) = rest.split_at(len);
+        for (i, shape) in self.shapes.iter().enumerate() {
+            let r = i * n..(i + 1) * n;
+            agent_outputs(
+                shape,
+                &self.trs[i],
+                &self.goal[r.clone()],
+                &x[r.clone()],
+                &z[r.clone()],
+                &ph[r.clone()],
+                &self.extra[r.clone()],
+                &mut self.forcing[r.clone()],
+                &mut self.vel[r.clone()],
+                &mut self.acc[r],
+            );
         }
     }
 
@@ -697,12 +724,4 @@ impl<S: Shape> Team<S> {
         out.phase.extend_from_slice(&self.y[2 * len..]);
         out.coupling.extend_from_slice(&self.c);
     }
-}
-
-fn check_gains(name: &str, v: &[f64], len: usize) -> Result<()> {
-    check::len(name, v, len)?;
-    for (i, &g) in v.iter().enumerate() {
-        check::non_negative(&format!("{name}[{i}]"), g)?;
-    }
-    Ok(())
 }
