@@ -42,6 +42,7 @@ from coopdmp._core import (
     run_experiment,
     to_json,
 )
+from coopdmp._extras import MissingExtraError
 from coopdmp.io import load, save
 
 __all__ = [
@@ -56,6 +57,7 @@ __all__ = [
     "Lwpr",
     "LocalAgent",
     "MAX_RECORD_VALUES",
+    "MissingExtraError",
     "MAX_STATE",
     "MAX_THREADS",
     "PeriodicDMP",

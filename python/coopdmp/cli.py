@@ -30,12 +30,16 @@ def demonstration(samples: int = 1001, duration: float = 3.0) -> tuple[np.ndarra
 
 
 def _demo(args: argparse.Namespace) -> int:
-    import matplotlib
+    from coopdmp import DiscreteDMP
+    from coopdmp._extras import MissingExtraError, require
 
+    try:
+        matplotlib = require("matplotlib", "plot", "coopdmp demo")
+    except MissingExtraError as err:
+        print(f"coopdmp demo: {err}", file=sys.stderr)
+        return 2
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from coopdmp import DiscreteDMP
 
     t, y = demonstration()
     dmp = DiscreteDMP(2, 50)
@@ -107,8 +111,14 @@ def _reproduce(args: argparse.Namespace) -> int:
     import time
 
     from coopdmp import CoopDmpError
-    from coopdmp import plot
+    from coopdmp._extras import MissingExtraError
     from coopdmp.experiments import EXPERIMENTS, load_config
+
+    try:
+        from coopdmp import plot
+    except MissingExtraError as err:
+        print(f"coopdmp reproduce: {err}", file=sys.stderr)
+        return 2
 
     names = args.experiments or list(EXPERIMENTS)
     bad = [n for n in names if n not in EXPERIMENTS]
@@ -211,7 +221,10 @@ def _table(name: str, result, module) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from coopdmp import __version__
+
     parser = argparse.ArgumentParser(prog="coopdmp", description="Cooperative Dynamic Movement Primitives")
+    parser.add_argument("--version", action="version", version=f"coopdmp {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="learn a demonstration, roll it out, write a PNG")
     demo.add_argument("--out", default="coopdmp-out", help="output folder (default: ./coopdmp-out)")

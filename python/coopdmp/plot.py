@@ -9,11 +9,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
+from coopdmp._extras import require
+
+matplotlib = require("matplotlib", "plot", "coopdmp.plot")
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 #: Colours of manipulator 1 and 2.
 ARM = ("C0", "C3")

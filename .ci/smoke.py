@@ -1,0 +1,44 @@
+"""Smoke test of an installed coopdmp (a wheel or an sdist build), run from outside the source tree.
+
+Checks that the package imports from site-packages (not from the checkout), that the native core
+learns and rolls out a DMP and a cooperative team, that a bad argument is a coopdmp error, and that
+the console script answers. Exits non-zero with a message on the first failure.
+"""
+
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+
+import coopdmp
+
+here = pathlib.Path(coopdmp.__file__).resolve()
+assert "site-packages" in here.parts, f"coopdmp imported from {here}, not from the installed package"
+
+t = np.linspace(0.0, 1.0, 501)
+y = np.stack([0.3 * t**2, np.sin(t)], axis=1)
+dmp = coopdmp.DiscreteDMP(2, 30)
+dmp.fit(t, y)
+roll = dmp.rollout(dt=0.002)
+assert np.all(np.isfinite(roll.x)) and np.allclose(roll.x[-1], y[-1], atol=0.05), roll.x[-1]
+
+other = coopdmp.DiscreteDMP(2, 30)
+other.fit(t, y + [1.0, 0.0])
+formation = coopdmp.Formation.from_positions([y[-1], y[-1] + [1.0, 0.0]])
+team = coopdmp.CooperativeTeam([dmp, other], formation)
+team_roll = team.rollout(dt=0.002, duration=1.0)
+assert np.all(np.isfinite(team_roll.x)), "team rollout not finite"
+
+try:
+    coopdmp.DiscreteDMP(2, 30).fit(t, np.full_like(y, np.nan))
+except coopdmp.CoopDmpError as err:
+    assert "y" in str(err), err
+else:
+    raise AssertionError("a NaN demonstration was accepted")
+
+# The console script of the environment that runs this file (activated or not).
+script = pathlib.Path(sys.executable).parent / "coopdmp"
+version = subprocess.run([str(script), "--version"], capture_output=True, text=True, check=True)
+assert version.stdout.strip() == f"coopdmp {coopdmp.__version__}", version.stdout
+print(f"smoke test passed: coopdmp {coopdmp.__version__} from {here.parent}")
