@@ -17,6 +17,7 @@ from types import ModuleType
 EXTRAS = {
     "plot": ("matplotlib",),
     "distributed": ("eclipse-zenoh",),
+    "ros": ("rosbags",),
 }
 
 

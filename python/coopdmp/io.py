@@ -22,9 +22,11 @@ from coopdmp._core import (
     to_json,
 )
 
+from coopdmp.bags import BagDemo, demos_from_bag  # demonstrations from ROS bags (extra 'ros')
+
 Saveable = Union[DiscreteDMP, PeriodicDMP, Formation, CooperativeTeam]
 
-__all__ = ["load", "save"]
+__all__ = ["BagDemo", "demos_from_bag", "load", "save"]
 
 
 def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
