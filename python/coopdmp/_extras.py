@@ -18,6 +18,7 @@ EXTRAS = {
     "plot": ("matplotlib",),
     "distributed": ("eclipse-zenoh",),
     "ros": ("rosbags",),
+    "sweep": ("distributed",),
 }
 
 
