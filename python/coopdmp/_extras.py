@@ -19,6 +19,7 @@ EXTRAS = {
     "distributed": ("eclipse-zenoh",),
     "ros": ("rosbags",),
     "sweep": ("distributed",),
+    "viz": ("rerun-sdk",),
 }
 
 

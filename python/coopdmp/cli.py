@@ -7,7 +7,9 @@
 figure and ``metrics.json``, prints a table of the metrics and exits with status 1 if an
 experiment does not show the effect the paper claims. ``--robot lwr`` runs the physics
 experiments (fig4, fig5, fig6) with two 7-DoF arms instead of point masses and writes to the
-subfolder ``lwr/`` of ``--out``.
+subfolder ``lwr/`` of ``--out``; ``--rerun`` also writes one ``.rrd`` per experiment and
+``--animate`` one ``.gif``.
+``coopdmp view FILE.rrd`` opens a recording in the Rerun viewer (the ``viz`` extra).
 """
 
 from __future__ import annotations
@@ -116,6 +118,11 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     try:
         from coopdmp import plot
+
+        if args.rerun:
+            from coopdmp import replay
+
+            replay._rr()
     except MissingExtraError as err:
         print(f"coopdmp reproduce: {err}", file=sys.stderr)
         return 2
@@ -153,7 +160,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.robot == "point" else Path(args.out) / args.robot
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    summaries, failed = {}, []
+    summaries, failed, files = {}, [], []
     for name in names:
         module = EXPERIMENTS[name]
         overrides = dict(config.get(name, {}))
@@ -179,11 +186,23 @@ def _reproduce(args: argparse.Namespace) -> int:
         summary = result.summary()
         summary["robot"] = args.robot if physics else None
         summary["figure"] = figure.name
+        written = [figure.name]
+        if args.rerun:
+            runs = replay.loggable_runs(result.runs)
+            if runs:
+                summary["rerun"] = replay.write_rrd(runs, out / f"{name}.rrd").name
+                written.append(summary["rerun"])
+        if args.animate:
+            scene_runs = _animated_runs(result.runs)
+            if scene_runs:
+                summary["animation"] = plot.animate(scene_runs, out / f"{name}.gif").name
+                written.append(summary["animation"])
         summary["table"] = {
             "columns": ["quantity", *module.TABLE_COLUMNS],
             "rows": [list(r) for r in module.table(result)],
         }
         summaries[name] = summary
+        files += written
         if not result.passed:
             failed.append(name)
         print(_table(name, result, module), flush=True)
@@ -197,8 +216,38 @@ def _reproduce(args: argparse.Namespace) -> int:
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     verdict = "all claims hold" if not failed else f"claims NOT shown by: {', '.join(failed)}"
     print(f"{verdict}; {len(names)} experiment(s) in {total:.1f} s; wrote {out}/metrics.json "
-          f"and {', '.join(f'{n}.png' for n in names)}")
+          f"and {', '.join(files)}")
     return 1 if failed else 0
+
+
+def _animated_runs(runs: dict) -> dict:
+    """The scene runs of an experiment worth animating: every SceneRecords run but the
+    undisturbed references (``*_quiet``), at most three side by side."""
+    from coopdmp import SceneRecords
+
+    chosen = {k: v for k, v in runs.items() if isinstance(v, SceneRecords) and not k.endswith("_quiet")}
+    return dict(list(chosen.items())[:3])
+
+
+def _view(args: argparse.Namespace) -> int:
+    import subprocess
+
+    from coopdmp import CoopDmpError
+    from coopdmp._extras import MissingExtraError
+
+    try:
+        from coopdmp import replay
+
+        entities = replay.check_rrd(args.file)
+    except (MissingExtraError, CoopDmpError) as err:
+        print(f"coopdmp view: {err}", file=sys.stderr)
+        return 2
+    command = replay.view_command(args.file, web=True if args.web else None)
+    print(f"{args.file}: {len(entities)} entities; running: {' '.join(command)}", file=sys.stderr)
+    if args.print_command:
+        print(" ".join(command))
+        return 0
+    return subprocess.call(command)
 
 
 def _table(name: str, result, module) -> str:
@@ -281,7 +330,28 @@ def build_parser() -> argparse.ArgumentParser:
         "'lwr' writes to OUT/lwr/",
     )
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    rep.add_argument(
+        "--rerun",
+        action="store_true",
+        help="also write <name>.rrd per experiment for the Rerun viewer (extra 'viz'; open with "
+        "coopdmp view)",
+    )
+    rep.add_argument(
+        "--animate", action="store_true", help="also write <name>.gif, an animation of the scene runs"
+    )
     rep.set_defaults(func=_reproduce)
+    view = sub.add_parser(
+        "view",
+        help="open a .rrd recording in the Rerun viewer (extra 'viz')",
+        description="Checks that FILE is a Rerun recording and opens it in the viewer shipped with "
+        "rerun-sdk: the native viewer when a display is set, else the web viewer on localhost.",
+    )
+    view.add_argument("file", metavar="FILE", help="a .rrd file (coopdmp reproduce --rerun)")
+    view.add_argument("--web", action="store_true", help="serve the web viewer even with a display")
+    view.add_argument(
+        "--print-command", action="store_true", help="print the viewer command instead of running it"
+    )
+    view.set_defaults(func=_view)
     return parser
 
 

@@ -397,3 +397,245 @@ def fig6(result, path: str | Path) -> Path:
 
 #: Plot function per experiment name.
 FIGURES = {"fig2": fig2, "fig4": fig4, "fig5": fig5, "fig6": fig6}
+
+
+# --- Helpers for users' own runs ---------------------------------------------------------------
+
+
+def _finish(fig, path):
+    fig.tight_layout()
+    if path is None:
+        return fig
+    _save(fig, path)
+    return fig
+
+
+def _check(obj, cls, name):
+    from coopdmp._core import InvalidArgumentError
+
+    if not isinstance(obj, cls):
+        raise InvalidArgumentError(f"{name}: expected a coopdmp.{cls.__name__}, got {type(obj).__name__}")
+
+
+def rollout(r, demo=None, path: str | Path | None = None):
+    """One DMP rollout: each DoF over time (with the demonstration if given) and the phase.
+
+    Parameters
+    ----------
+    r : coopdmp.Rollout
+    demo : (t, y) tuple, optional
+        The demonstration, ``t`` (T,) s and ``y`` (T, n) m, drawn dashed.
+    path : str or Path, optional
+        Write a PNG there; the figure is returned either way.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from coopdmp._core import Rollout
+
+    _check(r, Rollout, "r")
+    n = r.x.shape[1]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for d in range(n):
+        axes[0].plot(r.t, r.x[:, d], color=f"C{d}", label=f"x[{d}]")
+        if demo is not None:
+            axes[0].plot(demo[0], np.asarray(demo[1])[:, d], "--", color=f"C{d}", lw=1, alpha=0.7)
+    axes[0].set(xlabel="time (s)", ylabel="position (m)", title="rollout" + (" (dashed: demonstration)" if demo is not None else ""))
+    phase = r.phase if r.phase.ndim == 1 else r.phase[:, 0]
+    axes[1].plot(r.t, phase, "k")
+    axes[1].set(xlabel="time (s)", ylabel="phase", title="canonical system")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return _finish(fig, path)
+
+
+def team(r, formation=None, path: str | Path | None = None):
+    """A team rollout: paths in the plane of the first two DoFs, the formation error per edge
+    over time (given the formation), the phases and the coupling norms.
+
+    Parameters
+    ----------
+    r : coopdmp.TeamRollout
+    formation : coopdmp.Formation, optional
+        Plot ``|x_i - x_j| - d_ij`` (m) per edge.
+    path : str or Path, optional
+        Write a PNG there; the figure is returned either way.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from coopdmp._core import Formation, InvalidArgumentError, TeamRollout
+
+    _check(r, TeamRollout, "r")
+    if formation is not None:
+        _check(formation, Formation, "formation")
+        if formation.n_agents != r.x.shape[1]:
+            raise InvalidArgumentError(
+                f"formation: expected {r.x.shape[1]} agents like the rollout, got {formation.n_agents}"
+            )
+    N, n = r.x.shape[1], r.x.shape[2]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    for a in range(N):
+        if n >= 2:
+            axes[0].plot(r.x[:, a, 0], r.x[:, a, 1], color=f"C{a}", label=f"agent {a}")
+            axes[0].plot(*r.x[0, a, :2], "o", color=f"C{a}", ms=4)
+            axes[0].plot(*r.x[-1, a, :2], "s", color=f"C{a}", ms=4)
+        else:
+            axes[0].plot(r.t, r.x[:, a, 0], color=f"C{a}", label=f"agent {a}")
+    axes[0].set(xlabel="x[0] (m)" if n >= 2 else "time (s)", ylabel="x[1] (m)" if n >= 2 else "x (m)",
+                title="paths (o start, s end)")
+    if n >= 2:
+        axes[0].axis("equal")
+    if formation is not None:
+        for i, j, d, _ in formation.edges:
+            err = np.linalg.norm(r.x[:, i] - r.x[:, j], axis=-1) - d
+            axes[1].plot(r.t, err * 1e3, label=f"edge {i}-{j}")
+        axes[1].set(title="formation error")
+        axes[1].legend(fontsize=8)
+    else:
+        for a in range(N):
+            axes[1].plot(r.t, np.linalg.norm(r.coupling[:, a], axis=-1) * 1e3, color=f"C{a}")
+        axes[1].set(title="coupling |c_i| (no formation given)")
+    axes[1].set(xlabel="time (s)", ylabel="mm")
+    for a in range(N):
+        axes[2].plot(r.t, r.phase[:, a, 0], color=f"C{a}")
+    axes[2].set(xlabel="time (s)", ylabel="phase (DoF 0)", title="phases")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return _finish(fig, path)
+
+
+def scene(records, path: str | Path | None = None):
+    """A scene run: the grip forces, the internal force along the object, the formation error,
+    with the held intervals shaded.
+
+    Parameters
+    ----------
+    records : coopdmp.SceneRecords
+    path : str or Path, optional
+        Write a PNG there; the figure is returned either way.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from coopdmp._core import SceneRecords
+
+    _check(records, SceneRecords, "records")
+    r = records
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    for g in range(r.x.shape[1]):
+        axes[0].plot(r.t, np.linalg.norm(r.grip_force[:, g], axis=-1), color=ARM[g % 2], label=f"grip {g}")
+        held = r.held[:, g]
+        if held.any():
+            for ax in axes:
+                ax.fill_between(r.t, 0, 1, where=held, transform=ax.get_xaxis_transform(), **HOLD)
+    axes[0].set(xlabel="time (s)", ylabel="|grip force| (N)", title="grip forces")
+    axes[1].plot(r.t, r.internal_force, "k")
+    axes[1].axhline(0, color="0.5", lw=0.6)
+    axes[1].set(xlabel="time (s)", ylabel="N (+ = tension)", title="internal force")
+    axes[2].plot(r.t, r.formation_error * 1e3, "k")
+    axes[2].set(xlabel="time (s)", ylabel="mm", title="formation error")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return _finish(fig, path)
+
+
+def animate(runs, path: str | Path, *, fps: int = 20, max_frames: int = 150) -> Path:
+    """An animated GIF of one or more scene runs side by side: the grips, the object between
+    them, the plans (dotted) and the grip forces (arrows, ``FORCE_ARROW_M_PER_N`` m per N), seen
+    along the axis in which the grips move least.
+
+    The static part of each frame is drawn once and the moving artists blitted over it, so a
+    frame costs a few milliseconds rather than a full figure draw.
+
+    Parameters
+    ----------
+    runs : SceneRecords or dict name -> SceneRecords
+    path : str or Path
+        A ``.gif`` file.
+    fps : int
+        Frames per second of the file (the animation plays in real time, thinned to fit).
+    max_frames : int
+        At most this many frames (longer runs are then shown faster than real time).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    from PIL import Image
+
+    from coopdmp._core import InvalidArgumentError, SceneRecords
+
+    if isinstance(runs, SceneRecords):
+        runs = {"run": runs}
+    if not isinstance(runs, dict) or not runs or not all(isinstance(v, SceneRecords) for v in runs.values()):
+        raise InvalidArgumentError("runs: expected SceneRecords or a non-empty dict of them")
+    for name, value in (("fps", fps), ("max_frames", max_frames)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise InvalidArgumentError(f"{name}: expected a positive int, got {value!r}")
+    path = Path(path)
+    if path.suffix != ".gif":
+        raise InvalidArgumentError(f"path: expected a .gif file, got {str(path)!r}")
+    recs = list(runs.items())
+    every = np.concatenate([r.x.reshape(-1, 3) for _, r in recs] + [r.xd.reshape(-1, 3) for _, r in recs])
+    view = np.sort(np.argsort(np.ptp(every, axis=0))[1:])  # drop the axis with the least motion
+    lo, hi = every[:, view].min(axis=0), every[:, view].max(axis=0)
+    # A square window around everything that moves, so that the panel keeps its shape.
+    half = 0.55 * max(float((hi - lo).max()), 0.1)
+    centre = 0.5 * (lo + hi)
+    lo, hi = centre - half, centre + half
+    duration = max(float(r.t[-1]) for _, r in recs)
+    frames = int(min(max_frames, max(2, np.ceil(duration * fps))))
+    times = np.linspace(0.0, duration, frames)
+    fig, axes = plt.subplots(1, len(recs), figsize=(5 * len(recs), 4.6), squeeze=False)
+    panels = []
+    for ax, (name, r) in zip(axes[0], recs):
+        for g in range(r.x.shape[1]):
+            ax.plot(r.xd[:, g, view[0]], r.xd[:, g, view[1]], ":", color=ARM[g % 2], lw=1)
+        beam, = ax.plot([], [], "-", color="0.3", lw=4, solid_capstyle="round", animated=True)
+        grips, = ax.plot([], [], "o", color="k", ms=6, animated=True)
+        zeros = np.zeros(r.x.shape[1])
+        arrows = ax.quiver(zeros, zeros, zeros, zeros, color="C1", angles="xy", scale_units="xy",
+                           scale=1.0 / FORCE_ARROW_M_PER_N, width=0.006, animated=True)
+        label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8, animated=True,
+                        bbox=dict(facecolor="white", alpha=0.8, lw=0))
+        ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]),
+               xlabel=f"{'xyz'[view[0]]} (m)", ylabel=f"{'xyz'[view[1]]} (m)", title=name)
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        panels.append((r, beam, grips, arrows, label))
+    fig.tight_layout()
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k in range(frames):
+        canvas.restore_region(background)
+        for r, beam, grips, arrows, label in panels:
+            i = min(int(np.searchsorted(r.t, times[k])), len(r.t) - 1)
+            p = r.x[i][:, view]
+            beam.set_data(p[:, 0], p[:, 1])
+            grips.set_data(p[:, 0], p[:, 1])
+            arrows.set_offsets(p)
+            f = r.grip_force[i][:, view]
+            arrows.set_UVC(f[:, 0], f[:, 1])
+            label.set_text(f"t = {r.t[i]:.2f} s   internal force {r.internal_force[i]:+.2f} N")
+            for artist in (beam, arrows, grips, label):
+                fig.draw_artist(artist)
+        rgba = np.asarray(canvas.buffer_rgba())
+        images.append(Image.fromarray(rgba[..., :3].copy()).quantize(colors=64))
+    plt.close(fig)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+    return path
+
+
+#: Length of a force arrow in an animation per newton (m/N).
+FORCE_ARROW_M_PER_N = 0.01
