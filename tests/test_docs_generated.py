@@ -1,0 +1,49 @@
+"""docs/reproduce.md is rendered from its template and the kept metrics (docs/generate.py), so
+its numbers cannot drift from the runs: the committed file must be the rendering, every
+placeholder must resolve, and the kept metrics must be runs in which every claim held.
+(.ci/run also reruns `coopdmp reproduce` and checks the kept metrics against the fresh ones.)"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def generator():
+    spec = importlib.util.spec_from_file_location("docs_generate", ROOT / "docs" / "generate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_committed_report_is_the_rendering_of_its_template():
+    assert generator().main(["--check"]) == 0
+
+
+def test_every_placeholder_resolves_and_no_brace_is_left():
+    gen = generator()
+    runs = {k: json.loads(p.read_text()) for k, p in gen.KEPT.items()}
+    text = gen.render(runs, gen.TEMPLATE.read_text())
+    assert "{{" not in text  # (a JSON example may end in "}}")
+    assert text.count("| quantity") >= 5  # the four experiment tables and the comparison
+
+
+def test_the_kept_runs_held_every_claim_with_the_robot_they_name():
+    gen = generator()
+    for robot, path in gen.KEPT.items():
+        metrics = json.loads(path.read_text())
+        assert metrics["robot"] == robot and metrics["passed"] is True
+        assert set(metrics["experiments"]) == {"fig2", "fig4", "fig5", "fig6"}
+
+
+def test_a_changed_number_is_caught(tmp_path):
+    gen = generator()
+    point = json.loads(gen.KEPT["point"].read_text())
+    point["experiments"]["fig6"]["metrics"]["planned"]["peak_reduction_pct"] += 1.0
+    fresh = tmp_path / "point.json"
+    fresh.write_text(json.dumps(point))
+    assert gen.main(["--point", str(fresh), "--check-metrics"]) == 1
+    assert gen.main(["--check-metrics"]) == 0
