@@ -1,6 +1,8 @@
 //! Saved models replay bit for bit, and every malformed or foreign file is refused with the JSON
 //! path of the offending field.
 
+use coopdmp::agent::LocalAgent;
+use coopdmp::dmp::lwpr::Lwpr;
 use coopdmp::dmp::lwpr::LwprParams;
 use coopdmp::dmp::{
     Demo, DiscreteDmp, DiscreteParams, DiscreteShape, Execution, FitOptions, Formulation,
@@ -9,7 +11,7 @@ use coopdmp::dmp::{
 };
 use coopdmp::formation::Formation;
 use coopdmp::io::{self, TeamConfig};
-use coopdmp::team::Cooperation;
+use coopdmp::team::{Cooperation, Team, TeamRollout};
 use coopdmp::Error;
 use std::f64::consts::PI;
 
@@ -199,27 +201,45 @@ fn team_config() -> TeamConfig<DiscreteShape> {
     }
 }
 
-#[test]
-fn team_configurations_rebuild_teams_that_run_bit_for_bit() {
-    let config = team_config();
-    let back: TeamConfig<DiscreteShape> = io::from_json(&io::to_json(&config)).unwrap();
-    let (mut a, mut b) = (config.build().unwrap(), back.build().unwrap());
-    let (ra, rb) = (
-        a.rollout(1e-3, 2000).unwrap(),
-        b.rollout(1e-3, 2000).unwrap(),
-    );
-    assert_eq!(ra.x.len(), rb.x.len());
-    assert!(ra
-        .x
-        .iter()
-        .zip(&rb.x)
-        .all(|(p, q)| p.to_bits() == q.to_bits()));
-    assert!(ra
-        .coupling
-        .iter()
-        .zip(&rb.coupling)
-        .all(|(p, q)| p.to_bits() == q.to_bits()));
+fn team_bits(a: &TeamRollout, b: &TeamRollout) {
+    assert_eq!(a.len(), b.len());
+    for (name, u, v) in [
+        ("t", &a.t, &b.t),
+        ("x", &a.x, &b.x),
+        ("v", &a.v, &b.v),
+        ("a", &a.a, &b.a),
+        ("phase", &a.phase, &b.phase),
+        ("coupling", &a.coupling, &b.coupling),
+    ] {
+        assert_eq!(u.len(), v.len(), "{name}");
+        for (i, (p, q)) in u.iter().zip(v).enumerate() {
+            assert_eq!(p.to_bits(), q.to_bits(), "{name}[{i}]: {p} vs {q}");
+        }
+    }
+}
 
+/// Saves and loads `team`, then rolls both out: every recorded value equal bit for bit.
+fn team_round_trip<S: coopdmp::dmp::Shape>(team: &mut Team<S>, steps: usize)
+where
+    Team<S>: io::Saved,
+{
+    let text = io::to_json(&*team);
+    let mut back: Team<S> = io::from_json(&text).unwrap();
+    assert_eq!(
+        io::to_json(&back),
+        text,
+        "a loaded team writes the text it came from"
+    );
+    team_bits(
+        &back.rollout(1e-3, steps).unwrap(),
+        &team.rollout(1e-3, steps).unwrap(),
+    );
+}
+
+#[test]
+fn teams_replay_bit_for_bit_after_a_round_trip() {
+    let mut team = team_config().build().unwrap();
+    team_round_trip(&mut team, 2000);
     let p = TeamConfig::<PeriodicShape> {
         dmps: vec![periodic(), periodic()],
         formation: Formation::from_edges(2, 2, &[(0, 1, 0.2, 1.0)]).unwrap(),
@@ -229,17 +249,349 @@ fn team_configurations_rebuild_teams_that_run_bit_for_bit() {
         },
         execution: Execution::default(),
     };
-    let back: TeamConfig<PeriodicShape> = io::from_json(&io::to_json(&p)).unwrap();
-    let (mut a, mut b) = (p.build().unwrap(), back.build().unwrap());
-    let (ra, rb) = (
-        a.rollout(1e-3, 2000).unwrap(),
-        b.rollout(1e-3, 2000).unwrap(),
+    let mut team = p.build().unwrap();
+    team.set_phases(&[0.0, 0.0, 0.7, 0.7]).unwrap();
+    team_round_trip(&mut team, 2000);
+}
+
+/// Regression (issue 16, data loss): a save kept the configuration the team was built with, so
+/// every change made since (gains per DoF, goals, the cooperation switch...) was lost and the
+/// loaded team replayed another movement. Each setter, then a save: the same movement.
+#[test]
+fn a_saved_team_keeps_every_change_made_since_it_was_built() {
+    let fresh = || team_config().build().unwrap();
+    let edits: Vec<(&str, Box<dyn Fn(&mut Team<DiscreteShape>)>)> = vec![
+        (
+            "set_kappa",
+            Box::new(|t| t.set_kappa(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap()),
+        ),
+        (
+            "set_eta",
+            Box::new(|t| t.set_eta(&[0.5, 0.0, 9.0, 1.0, 2.0, 30.0]).unwrap()),
+        ),
+        (
+            "set_goals",
+            Box::new(|t| t.set_goals(&[0.7, 0.1, 1.0, 0.2, 1.4, 0.0]).unwrap()),
+        ),
+        (
+            "set_phases",
+            Box::new(|t| t.set_phases(&[0.9, 0.8, 0.7, 0.6, 0.5, 0.4]).unwrap()),
+        ),
+        (
+            "reset",
+            Box::new(|t| {
+                t.reset(
+                    Some(&[0.1, -0.3, 0.4, -0.2, 1.0, 0.0]),
+                    Some(&[0.6, 0.2, 1.0, 0.1, 1.5, 0.1]),
+                )
+                .unwrap()
+            }),
+        ),
+        (
+            "set_cooperation off",
+            Box::new(|t| t.set_cooperation(false, 0.0).unwrap()),
+        ),
+        (
+            "a ramp in progress",
+            Box::new(|t| {
+                t.step(1e-3, None).unwrap();
+                t.set_cooperation(false, 0.5).unwrap();
+                for _ in 0..100 {
+                    t.step(1e-3, None).unwrap();
+                }
+            }),
+        ),
+        (
+            "mid-run",
+            Box::new(|t| {
+                for _ in 0..700 {
+                    t.step(1e-3, None).unwrap();
+                }
+            }),
+        ),
+        (
+            "a measured step",
+            Box::new(|t| {
+                t.step(1e-3, Some(&[0.05, -0.15, 0.5, -0.2, 0.85, -0.25]))
+                    .unwrap();
+            }),
+        ),
+        (
+            "another dt",
+            Box::new(|t| {
+                t.step(1e-3, None).unwrap();
+                t.step(2.5e-4, None).unwrap();
+            }),
+        ),
+    ];
+    for (name, edit) in edits {
+        let mut team = fresh();
+        edit(&mut team);
+        let untouched = fresh();
+        assert_ne!(
+            io::to_json(&team),
+            io::to_json(&untouched),
+            "{name} changes what is saved"
+        );
+        team_round_trip(&mut team, 1500);
+    }
+    // Execution settings of the team: feedback, RK4, shared phase.
+    let mut c = team_config();
+    c.execution = Execution {
+        phase_mode: coopdmp::dmp::PhaseMode::Shared,
+        feedback: coopdmp::dmp::Feedback {
+            alpha_err: 2.0,
+            gamma_err: 5.0,
+        },
+        step: coopdmp::integrate::StepConfig {
+            scheme: coopdmp::integrate::Scheme::Rk4,
+            substeps: 2,
+        },
+    };
+    let mut team = c.build().unwrap();
+    team.step(1e-3, Some(&[0.05, -0.15, 0.5, -0.2, 0.85, -0.25]))
+        .unwrap();
+    team_round_trip(&mut team, 800);
+}
+
+#[test]
+fn a_saved_dmp_keeps_every_change_made_since_it_was_built() {
+    let edits: Vec<(&str, Box<dyn Fn(&mut DiscreteDmp)>)> = vec![
+        ("set_goal", Box::new(|d| d.set_goal(&[0.9, -0.4]).unwrap())),
+        ("set_tau", Box::new(|d| d.set_tau(3.7).unwrap())),
+        (
+            "set_weights",
+            Box::new(|d| {
+                let w: Vec<f64> = (0..60).map(|i| (i as f64 * 0.37).sin() * 40.0).collect();
+                d.set_weights(&w).unwrap()
+            }),
+        ),
+        (
+            "reset with a velocity",
+            Box::new(|d| {
+                d.reset(Some(&[0.2, 0.1]), Some(&[0.7, 0.0]), Some(&[0.3, -0.1]))
+                    .unwrap()
+            }),
+        ),
+        (
+            "a measured step",
+            Box::new(|d| {
+                let mut e = *d.execution();
+                e.feedback.alpha_err = 3.0;
+                e.feedback.gamma_err = 10.0;
+                d.set_execution(e).unwrap();
+                d.step(1e-3, Some(&[0.3, 0.0])).unwrap();
+            }),
+        ),
+        (
+            "another dt",
+            Box::new(|d| {
+                d.step(1e-3, None).unwrap();
+                d.step(3e-4, None).unwrap();
+            }),
+        ),
+    ];
+    for (name, edit) in edits {
+        let mut dmp = fitted(Regression::default(), 0.1);
+        edit(&mut dmp);
+        let text = io::to_json(&dmp);
+        assert_ne!(
+            text,
+            io::to_json(&fitted(Regression::default(), 0.1)),
+            "{name}"
+        );
+        let mut back: DiscreteDmp = io::from_json(&text).unwrap();
+        let (a, b) = (
+            back.rollout(1e-3, 1500).unwrap(),
+            dmp.rollout(1e-3, 1500).unwrap(),
+        );
+        same_bits(&a, &b);
+        assert_eq!(
+            a.t.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
+            b.t.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
+            "{name}: times"
+        );
+        assert_eq!(
+            a.a.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
+            b.a.iter().map(|t| t.to_bits()).collect::<Vec<_>>(),
+            "{name}: accelerations"
+        );
+    }
+    let mut p = periodic();
+    p.set_omega(3.3).unwrap();
+    p.set_amplitude(&[0.4, 2.0]).unwrap();
+    p.set_goal(&[0.1, -0.1]).unwrap();
+    let mut back: PeriodicDmp = io::from_json(&io::to_json(&p)).unwrap();
+    same_bits(
+        &back.rollout(1e-3, 2000).unwrap(),
+        &p.rollout(1e-3, 2000).unwrap(),
     );
-    assert!(ra
-        .x
-        .iter()
-        .zip(&rb.x)
-        .all(|(p, q)| p.to_bits() == q.to_bits()));
+}
+
+fn agent_of(i: usize) -> LocalAgent<DiscreteShape> {
+    let c = team_config();
+    LocalAgent::from_formation(i, &c.dmps[i], &c.formation, c.cooperation, c.execution).unwrap()
+}
+
+/// Steps a saved and a loaded agent with the same neighbour positions: the same bits.
+fn agent_round_trip(agent: &mut LocalAgent<DiscreteShape>) {
+    let text = io::to_json(&*agent);
+    let mut back: LocalAgent<DiscreteShape> = io::from_json(&text).unwrap();
+    assert_eq!(io::to_json(&back), text);
+    let bits = |a: &LocalAgent<DiscreteShape>| {
+        let mut v: Vec<u64> = a.state().iter().map(|x| x.to_bits()).collect();
+        v.extend(
+            a.velocity()
+                .iter()
+                .chain(a.acceleration())
+                .chain(a.coupling())
+                .map(|x| x.to_bits()),
+        );
+        v.push(a.time().to_bits());
+        v.push(a.steps() as u64);
+        v
+    };
+    assert_eq!(bits(&back), bits(agent));
+    for k in 0..600 {
+        let u = k as f64 * 1e-3;
+        let nb = [0.4 + u, -0.1, 0.9 - u, 0.2 * u];
+        agent.step(1e-3, None, &nb).unwrap();
+        back.step(1e-3, None, &nb).unwrap();
+        assert_eq!(bits(&back), bits(agent), "step {k}");
+    }
+}
+
+#[test]
+fn a_saved_agent_keeps_every_change_made_since_it_was_built() {
+    let edits: Vec<(&str, Box<dyn Fn(&mut LocalAgent<DiscreteShape>)>)> = vec![
+        ("as built", Box::new(|_| {})),
+        ("set_kappa", Box::new(|a| a.set_kappa(&[2.0, 7.0]).unwrap())),
+        ("set_eta", Box::new(|a| a.set_eta(&[0.0, 20.0]).unwrap())),
+        ("set_goal", Box::new(|a| a.set_goal(&[1.2, 0.3]).unwrap())),
+        (
+            "set_phase",
+            Box::new(|a| a.set_phase(&[0.5, 0.25]).unwrap()),
+        ),
+        (
+            "a measured step",
+            Box::new(|a| {
+                a.step(1e-3, Some(&[0.47, -0.19]), &[0.1, -0.1, 0.8, 0.0])
+                    .unwrap()
+            }),
+        ),
+        (
+            "held",
+            Box::new(|a| {
+                a.step(1e-3, None, &[0.1, -0.1, 0.8, 0.0]).unwrap();
+                a.hold();
+                a.step(1e-3, None, &[0.1, -0.1, 0.8, 0.0]).unwrap();
+            }),
+        ),
+        (
+            "resumed",
+            Box::new(|a| {
+                a.hold();
+                a.step(1e-3, None, &[0.1, -0.1, 0.8, 0.0]).unwrap();
+                a.resume();
+            }),
+        ),
+    ];
+    for (name, edit) in edits {
+        let mut agent = agent_of(1);
+        edit(&mut agent);
+        agent_round_trip(&mut agent);
+        let _ = name;
+    }
+}
+
+#[test]
+fn lwpr_models_and_records_round_trip_exactly() {
+    let mut m = Lwpr::new(LwprParams::default(), 4).unwrap();
+    for i in 0..400 {
+        let x = i as f64 / 399.0;
+        m.update(x, (6.0 * x).sin()).unwrap();
+    }
+    let mut back: Lwpr = io::from_json(&io::to_json(&m)).unwrap();
+    assert_eq!(back, m);
+    for i in 0..300 {
+        let x = 1.2 * i as f64 / 299.0 - 0.1;
+        let (p, q) = (m.predict(x), back.predict(x));
+        assert_eq!(
+            (p.0.to_bits(), p.1.to_bits()),
+            (q.0.to_bits(), q.1.to_bits())
+        );
+        m.update(x, x.cos()).unwrap();
+        back.update(x, x.cos()).unwrap();
+    }
+    assert_eq!(back, m);
+    let r = fitted(Regression::default(), 0.1)
+        .rollout(1e-3, 50)
+        .unwrap();
+    let rb: Rollout = io::from_json(&io::to_json(&r)).unwrap();
+    same_bits(&rb, &r);
+    let tr = team_config().build().unwrap().rollout(1e-3, 40).unwrap();
+    let tb: TeamRollout = io::from_json(&io::to_json(&tr)).unwrap();
+    team_bits(&tb, &tr);
+}
+
+/// Version 1 files (written by coopdmp 0.1.0, `tests/data/v1`) still load, and replay what that
+/// version replayed, bit for bit.
+#[test]
+fn version_1_files_still_load_and_replay_as_they_did() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/v1");
+    let read = |name: &str| std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
+    let reference: serde_json::Value = serde_json::from_str(&read("rollouts_x.json")).unwrap();
+    let flat = |key: &str| -> Vec<u64> {
+        fn walk(v: &serde_json::Value, out: &mut Vec<u64>) {
+            match v {
+                serde_json::Value::Array(a) => a.iter().for_each(|x| walk(x, out)),
+                other => out.push(other.as_f64().unwrap().to_bits()),
+            }
+        }
+        let mut out = Vec::new();
+        walk(&reference[key], &mut out);
+        out
+    };
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for name in [
+        "discrete_dmp_lwpr",
+        "periodic_dmp",
+        "discrete_team",
+        "periodic_team",
+    ] {
+        assert_eq!(io::version_of(&read(&format!("{name}.json"))).unwrap(), 1);
+    }
+    let mut d: DiscreteDmp = io::from_json(&read("discrete_dmp_lwpr.json")).unwrap();
+    assert_eq!(
+        bits(&d.rollout(1e-3, 300).unwrap().x),
+        flat("discrete_dmp_lwpr")
+    );
+    let mut p: PeriodicDmp = io::from_json(&read("periodic_dmp.json")).unwrap();
+    assert_eq!(bits(&p.rollout(1e-3, 300).unwrap().x), flat("periodic_dmp"));
+    let f: Formation = io::from_json(&read("formation.json")).unwrap();
+    assert_eq!(f.n_agents(), 3);
+    let mut t: Team<DiscreteShape> = io::from_json(&read("discrete_team.json")).unwrap();
+    assert_eq!(t.kappa(), &[5.0; 6]);
+    assert_eq!(
+        bits(&t.rollout(1e-3, 300).unwrap().x),
+        flat("discrete_team")
+    );
+    let mut t: Team<PeriodicShape> = io::from_json(&read("periodic_team.json")).unwrap();
+    assert_eq!(
+        bits(&t.rollout(1e-3, 300).unwrap().x),
+        flat("periodic_team")
+    );
+    // Saved again, they are version 2 files of the same objects.
+    let again: Team<PeriodicShape> = io::from_json(&io::to_json(&t)).unwrap();
+    assert_eq!(io::to_json(&again), io::to_json(&t));
+    // The kinds new in version 2 need version 2.
+    let mut lw: serde_json::Value =
+        serde_json::from_str(&io::to_json(&Lwpr::new(LwprParams::default(), 0).unwrap())).unwrap();
+    lw["version"] = 1.into();
+    assert_eq!(
+        field_of(io::from_json::<Lwpr>(&lw.to_string()).unwrap_err()),
+        "version"
+    );
 }
 
 fn field_of(e: Error) -> String {
@@ -265,7 +617,7 @@ fn foreign_truncated_and_malformed_files_name_the_field() {
     let text = io::to_json(&dmp);
     // Header.
     assert_eq!(
-        broken::<DiscreteDmp>(&text, |v| v["version"] = 2.into()),
+        broken::<DiscreteDmp>(&text, |v| v["version"] = 3.into()),
         "version"
     );
     assert_eq!(
@@ -395,23 +747,85 @@ fn foreign_truncated_and_malformed_files_name_the_field() {
         broken::<Formation>(&f, |v| v["n_dims"] = 5.into()),
         "n_dims"
     );
-    let t = io::to_json(&team_config());
+    let t = io::to_json(&team_config().build().unwrap());
     assert_eq!(
-        broken::<TeamConfig<DiscreteShape>>(&t, |v| {
+        broken::<Team<DiscreteShape>>(&t, |v| {
             v["dmps"].as_array_mut().unwrap().pop();
         }),
         "dmps"
     );
     assert_eq!(
-        broken::<TeamConfig<DiscreteShape>>(&t, |v| v["cooperation"]["eta"] = (-1.0).into()),
-        "cooperation.eta"
+        broken::<Team<DiscreteShape>>(&t, |v| v["cooperation"]["eta"][1][0] = (-1.0).into()),
+        "cooperation.eta[1][0]"
     );
     assert_eq!(
-        broken::<TeamConfig<DiscreteShape>>(&t, |v| v["dmps"][2]["goal"][0] = "x".into()),
+        broken::<Team<DiscreteShape>>(&t, |v| v["dmps"][2]["goal"][0] = "x".into()),
         "dmps[2].goal[0]"
     );
     assert_eq!(
-        broken::<TeamConfig<DiscreteShape>>(&t, |v| v["cooperation"]["sync"] = 1.0.into()),
+        broken::<Team<DiscreteShape>>(&t, |v| v["cooperation"]["sync"] = 1.0.into()),
         "cooperation.sync"
+    );
+    // Loaded values pass the setters' checks (issue 15): states within MAX_STATE, time >= 0,
+    // a clock that reads the saved time, a switch that the team can be in, LWPR inverse
+    // covariances positive definite.
+    assert_eq!(
+        broken::<DiscreteDmp>(&text, |v| v["state"]["x"][1] = 1e308.into()),
+        "state.x[1]"
+    );
+    assert_eq!(
+        broken::<DiscreteDmp>(&text, |v| v["goal"][0] = 1e13.into()),
+        "goal[0]"
+    );
+    assert_eq!(
+        broken::<DiscreteDmp>(&text, |v| v["state"]["time"] = (-1e308).into()),
+        "state.time"
+    );
+    assert_eq!(
+        broken::<DiscreteDmp>(&text, |v| v["state"]["time"] = 3.0.into()),
+        "state.clock"
+    );
+    assert_eq!(
+        broken::<DiscreteDmp>(&text, |v| v["forcing"]["models"][0]["fields"][1]["p"] =
+            serde_json::json!([1.0, 2.0, 2.0, 1.0])),
+        "forcing.models[0].fields[1].p"
+    );
+    assert_eq!(
+        broken::<Team<DiscreteShape>>(&t, |v| v["cooperation"]["switch"]["scale"] = 1.5.into()),
+        "cooperation.switch.scale"
+    );
+    assert_eq!(
+        broken::<Team<DiscreteShape>>(&t, |v| v["cooperation"]["switch"]["target"] = 0.5.into()),
+        "cooperation.switch.target"
+    );
+    assert_eq!(
+        broken::<Team<DiscreteShape>>(&t, |v| v["cooperation"]["kappa"][2][1] = (-2.0).into()),
+        "cooperation.kappa[2][1]"
+    );
+    assert_eq!(
+        broken::<Team<DiscreteShape>>(&t, |v| v["dmps"][1]["state"]["steps"] = 4.into()),
+        "dmps[1].state"
+    );
+    assert_eq!(
+        broken::<Team<DiscreteShape>>(&t, |v| v["dmps"][2]["execution"]["step"]["scheme"] =
+            "rk4".into()),
+        "dmps[2].execution"
+    );
+    assert_eq!(
+        broken::<Team<DiscreteShape>>(&t, |v| v["coupling"][0][0] = serde_json::Value::Null),
+        "coupling[0][0]"
+    );
+    let a = io::to_json(&agent_of(0));
+    assert_eq!(
+        broken::<LocalAgent<DiscreteShape>>(&a, |v| v["edges"][0]["distance"] = 0.0.into()),
+        "edges[0].distance"
+    );
+    assert_eq!(
+        broken::<LocalAgent<DiscreteShape>>(&a, |v| v["held_steps"] = 5.into()),
+        "held_steps"
+    );
+    assert_eq!(
+        broken::<LocalAgent<DiscreteShape>>(&a, |v| v["cooperation"]["eta"][1] = (-1.0).into()),
+        "cooperation.eta[1]"
     );
 }

@@ -657,3 +657,110 @@ impl<S: Shape> LocalAgent<S> {
         );
     }
 }
+
+// Live state for saving (io)
+impl<S: Shape> LocalAgent<S> {
+    /// The agent's DMP as it stands: shape, transformation, start, goal, state `[x | z | phase]`,
+    /// clock, step count and the extra velocity term of its outputs, with the agent's execution.
+    pub(crate) fn member(&self) -> Result<Dmp<S>> {
+        Dmp::from_live(
+            self.tr,
+            self.exec,
+            self.shape.clone(),
+            &self.start,
+            &self.goal,
+            crate::dmp::LiveState {
+                y: &self.y,
+                clock: self.clock,
+                steps: self.steps,
+                extra: &self.extra,
+            },
+        )
+    }
+
+    /// Puts back a saved state: `[x | z | phase]`, clock, step counts, hold flag, and the coupling
+    /// and extra velocity term of the outputs. Outputs (0 while held) and the forcing cache are
+    /// recomputed from them. Values are the caller's to check.
+    pub(crate) fn restore_live(
+        &mut self,
+        y: &[f64],
+        clock: Clock,
+        steps: usize,
+        held: bool,
+        held_steps: usize,
+        c: &[f64],
+        extra: &[f64],
+    ) {
+        self.y.copy_from_slice(y);
+        self.clock = clock;
+        self.steps = steps;
+        self.held = held;
+        self.held_steps = held_steps;
+        self.c.copy_from_slice(c);
+        self.extra.copy_from_slice(extra);
+        let n = self.n;
+        let (x, rest) = self.y.split_at(n);
+        let (z, ph) = rest.split_at(n);
+        agent_outputs(
+            &self.shape,
+            &self.tr,
+            &self.goal,
+            x,
+            z,
+            ph,
+            &self.extra,
+            &mut self.forcing,
+            &mut self.vel,
+            &mut self.acc,
+        );
+        self.forcing_valid = true;
+        if held {
+            self.vel.fill(0.0);
+            self.acc.fill(0.0);
+        }
+    }
+
+    /// Agent `id` of `team` as it stands: its DMP (shape, tau, start, goal, state, clock), its
+    /// edges of the team's formation, its per-DoF kappa and eta, the team's sync and execution,
+    /// and the coupling of the team's current outputs. Stepped in lockstep with the other
+    /// agents so made, it reproduces the team as the module docs say (the team's cooperation
+    /// switch is not part of an agent: a team switched off or ramping is refused).
+    pub fn from_team(team: &crate::team::Team<S>, id: usize) -> Result<Self> {
+        if id >= team.n_agents() {
+            return Err(Error::invalid(
+                "id",
+                format!("an agent of the team (0..{})", team.n_agents()),
+                id,
+            ));
+        }
+        let (scale, target, _) = team.switch();
+        if scale != 1.0 || target != 1.0 {
+            return Err(Error::invalid(
+                "team",
+                "a team with cooperation fully on (agents have no cooperation switch)",
+                format!("cooperation scale {scale} heading to {target}"),
+            ));
+        }
+        let dmp = team.member(id)?;
+        let cooperation = Cooperation {
+            kappa: 0.0,
+            eta: 0.0,
+            sync: team.sync(),
+        };
+        let mut agent =
+            Self::from_formation(id, &dmp, team.formation(), cooperation, *team.execution())?;
+        let r = id * agent.n..(id + 1) * agent.n;
+        agent.set_kappa(&team.kappa()[r.clone()])?;
+        agent.set_eta(&team.eta()[r.clone()])?;
+        agent.restore_live(
+            dmp.state(),
+            dmp.clock(),
+            dmp.step_count(),
+            false,
+            0,
+            &team.coupling()[r],
+            dmp.extra(),
+        );
+        Ok(agent)
+    }
+}

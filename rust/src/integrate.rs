@@ -254,3 +254,17 @@ impl Clock {
         }
     }
 }
+
+// Live state for saving (io)
+impl Clock {
+    /// `(base, count, dt)`: what the clock reads and how it goes on (`dt` is NaN before the first
+    /// tick). A saved object keeps all three, so its next readings are the same bits.
+    pub(crate) fn parts(&self) -> (f64, u64, f64) {
+        (self.base, self.count, self.dt)
+    }
+
+    /// The clock of [`Clock::parts`].
+    pub(crate) fn from_parts(base: f64, count: u64, dt: f64) -> Self {
+        Clock { base, count, dt }
+    }
+}

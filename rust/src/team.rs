@@ -725,3 +725,75 @@ impl<S: Shape> Team<S> {
         out.coupling.extend_from_slice(&self.c);
     }
 }
+
+// Live state for saving (io)
+impl<S: Shape> Team<S> {
+    /// Agent `i`'s DMP as it stands in the team: its shape, transformation, start, goal and state,
+    /// with the team's execution settings and clock, and the agent's extra velocity term (kappa c
+    /// plus any feedback) in its outputs.
+    pub(crate) fn member(&self, i: usize) -> Result<Dmp<S>> {
+        let (len, n) = (self.goal.len(), self.n_dims);
+        let r = i * n..(i + 1) * n;
+        let mut y = Vec::with_capacity(3 * n);
+        for block in 0..3 {
+            y.extend_from_slice(&self.y[block * len + r.start..block * len + r.end]);
+        }
+        Dmp::from_live(
+            self.trs[i],
+            self.exec,
+            self.shapes[i].clone(),
+            &self.start[r.clone()],
+            &self.goal[r.clone()],
+            crate::dmp::LiveState {
+                y: &y,
+                clock: self.clock,
+                steps: self.steps,
+                extra: &self.extra[r],
+            },
+        )
+    }
+
+    /// The cooperation switch: `(scale, target, rate)`, rate in 1/s (infinite: no ramp).
+    pub(crate) fn switch(&self) -> (f64, f64, f64) {
+        (self.scale, self.scale_target, self.scale_rate)
+    }
+
+    /// Puts back a saved state: the cooperation switch, `[x | z | phase]` (`3 N n`, block-major as
+    /// [`Team::positions`] and [`Team::phases`]), clock, step count, and the coupling and extra
+    /// velocity term the outputs were computed with (flat `N n`). Outputs and the forcing cache
+    /// are recomputed from them. Values are the caller's to check.
+    pub(crate) fn restore_live(
+        &mut self,
+        switch: (f64, f64, f64),
+        y: &[f64],
+        clock: Clock,
+        steps: usize,
+        c: &[f64],
+        extra: &[f64],
+    ) {
+        (self.scale, self.scale_target, self.scale_rate) = switch;
+        self.y.copy_from_slice(y);
+        self.clock = clock;
+        self.steps = steps;
+        self.c.copy_from_slice(c);
+        self.extra.copy_from_slice(extra);
+        let (len, n) = (self.goal.len(), self.n_dims);
+        let (x, rest) = self.y.split_at(len);
+        let (z, ph) = rest.split_at(len);
+        for (i, shape) in self.shapes.iter().enumerate() {
+            let r = i * n..(i + 1) * n;
+            agent_outputs(
+                shape,
+                &self.trs[i],
+                &self.goal[r.clone()],
+                &x[r.clone()],
+                &z[r.clone()],
+                &ph[r.clone()],
+                &self.extra[r.clone()],
+                &mut self.forcing[r.clone()],
+                &mut self.vel[r.clone()],
+                &mut self.acc[r],
+            );
+        }
+    }
+}

@@ -32,3 +32,5 @@ pub(crate) use primitive::{agent_inputs, agent_outputs};
 pub use rollout::{check_record_size, Rollout, MAX_RECORD_VALUES};
 pub use shape::{DiscreteShape, PeriodicShape, Shape};
 pub use stream::{DemoStream, StreamOptions};
+// Live state for saving (io)
+pub(crate) use primitive::LiveState;

@@ -483,15 +483,6 @@ impl<S: Shape> Dmp<S> {
         self.steps
     }
 
-    /// Puts back a saved state `[x | z | phase]` (3 n values), time and step count; used by the
-    /// JSON loader (`crate::io`). Ends in `refresh_outputs`, like every mutation.
-    pub(crate) fn restore_state(&mut self, y: &[f64], time: f64, steps: usize) {
-        self.y.copy_from_slice(y);
-        self.clock = Clock::at(time);
-        self.steps = steps;
-        self.refresh_outputs();
-    }
-
     /// Recomputes velocity, acceleration and the forcing cache at the current state. Every
     /// mutation of the shape, goal or gains must end here so the cache stays exact.
     pub(crate) fn refresh_outputs(&mut self) {
@@ -551,4 +542,53 @@ impl<S: Shape> Dmp<S> {
         }
         Ok(())
     }
+}
+
+// Live state for saving (io)
+impl<S: Shape> Dmp<S> {
+    /// The extra velocity term `v_k` (m) of the last step's outputs (the tracking feedback of eq
+    /// 13 with the measurement it was given; 0 after an open-loop step or a reset).
+    pub(crate) fn extra(&self) -> &[f64] {
+        &self.extra
+    }
+
+    /// The clock behind [`Dmp::time`].
+    pub(crate) fn clock(&self) -> Clock {
+        self.clock
+    }
+
+    /// A DMP with these parts in this live state: `[x | z | phase]`, clock, step count and the
+    /// extra velocity term of the outputs (used by the JSON loader and by teams and agents
+    /// handing out their members' DMPs). Values are the caller's to check.
+    pub(crate) fn from_live(
+        tr: Transformation,
+        exec: Execution,
+        shape: S,
+        start: &[f64],
+        goal: &[f64],
+        live: LiveState<'_>,
+    ) -> Result<Self> {
+        let mut dmp = Dmp::from_parts(tr, exec, shape, start, goal)?;
+        dmp.restore_live(live);
+        Ok(dmp)
+    }
+
+    /// Puts back a live state (see [`Dmp::from_live`]); ends in `refresh_outputs`.
+    pub(crate) fn restore_live(&mut self, live: LiveState<'_>) {
+        self.y.copy_from_slice(live.y);
+        self.clock = live.clock;
+        self.steps = live.steps;
+        self.extra.copy_from_slice(live.extra);
+        self.refresh_outputs();
+    }
+}
+
+/// The state of a DMP that is not its parameters: `[x | z | phase]`, clock, step count and the
+/// extra velocity term of its outputs.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LiveState<'a> {
+    pub y: &'a [f64],
+    pub clock: Clock,
+    pub steps: usize,
+    pub extra: &'a [f64],
 }

@@ -3,12 +3,13 @@
 use super::lwpr::{lwpr_from, lwpr_to};
 use super::reader::{relabel, Node};
 use crate::dmp::basis::GaussianBasis;
+use crate::dmp::LiveState;
 use crate::dmp::{
     DiscreteDmp, DiscreteParams, Dmp, Execution, Feedback, ForcingModel, Formulation, LwprForcing,
     PeriodicDmp, PeriodicParams, PhaseMode, Shape, Transformation,
 };
 use crate::error::Result;
-use crate::integrate::{Scheme, StepConfig};
+use crate::integrate::{Clock, Scheme, StepConfig};
 use serde_json::{json, Value};
 
 pub(crate) fn execution_to(e: &Execution) -> Value {
@@ -67,23 +68,104 @@ fn transformation_from(n: &Node) -> Result<Transformation> {
     Ok(t)
 }
 
-fn rows_to(values: &[f64], cols: usize) -> Value {
+pub(crate) fn rows_to(values: &[f64], cols: usize) -> Value {
     Value::Array(values.chunks(cols.max(1)).map(|r| json!(r)).collect())
 }
 
 fn rows_from(n: &Node, rows: usize, cols: usize) -> Result<Vec<f64>> {
-    let a = n.array(Some(rows))?;
-    let mut out = Vec::with_capacity(rows * cols);
-    for i in 0..rows {
-        out.extend(n.at(a, i).f64s(Some(cols))?);
-    }
-    Ok(out)
+    n.rows(rows, cols, |v| v.f64())
 }
 
+/// A clock as `{base, count, dt}` (`dt` null before the first tick, when it is NaN).
+pub(crate) fn clock_to(c: Clock) -> Value {
+    let (base, count, dt) = c.parts();
+    json!({"base": base, "count": count, "dt": if dt.is_nan() { Value::Null } else { json!(dt) }})
+}
+
+/// A clock whose reading must be `time` (the `time` field beside it), as the object's own ticks
+/// could have left it: base finite and >= 0, `dt` null exactly when `count` is 0, else > 0.
+pub(crate) fn clock_from(n: &Node, time: f64) -> Result<Clock> {
+    let m = n.object(&["base", "count", "dt"])?;
+    let base = n.get(m, "base").non_negative()?;
+    let count = n.get(m, "count").u64()?;
+    let dn = n.get(m, "dt");
+    let dt = match (count, dn.value.is_null()) {
+        (0, true) => f64::NAN,
+        (0, false) => return Err(dn.fail("null (no step since the base)")),
+        (_, true) => return Err(dn.fail("the step (s, > 0) counted by count")),
+        _ => dn.positive()?,
+    };
+    let clock = Clock::from_parts(base, count, dt);
+    if clock.time().to_bits() != time.to_bits() {
+        return Err(n.fail(format!(
+            "a clock reading the saved time {time} (base + count dt = {})",
+            clock.time()
+        )));
+    }
+    Ok(clock)
+}
+
+/// The live state of a DMP (or of an agent in a team, whose DMP it is).
 fn state_to<S: Shape>(d: &Dmp<S>) -> Value {
     json!({
-        "x": d.position(), "z": d.z(), "phase": d.phase(),
-        "time": d.time(), "steps": d.step_count(),
+        "x": d.position(), "z": d.z(), "phase": d.phase(), "extra": d.extra(),
+        "time": d.time(), "clock": clock_to(d.clock()), "steps": d.step_count(),
+    })
+}
+
+const STATE_KEYS_V1: [&str; 5] = ["x", "z", "phase", "time", "steps"];
+const STATE_KEYS: [&str; 7] = ["x", "z", "phase", "extra", "time", "clock", "steps"];
+
+/// A state read from a file: `[x | z | phase]`, clock, steps and the extra velocity term.
+pub(crate) struct SavedState {
+    pub y: Vec<f64>,
+    pub clock: Clock,
+    pub steps: usize,
+    pub extra: Vec<f64>,
+}
+
+impl SavedState {
+    pub fn live(&self) -> LiveState<'_> {
+        LiveState {
+            y: &self.y,
+            clock: self.clock,
+            steps: self.steps,
+            extra: &self.extra,
+        }
+    }
+}
+
+/// Reads a state of `k` DoFs, every value checked as the setters check it (positions, `z` and
+/// phases within `MAX_STATE`, discrete phases in (0, 1], time >= 0).
+fn state_from<S: Shape>(st: &Node, k: usize, version: u64) -> Result<SavedState> {
+    let sm = st.object(if version >= 2 {
+        &STATE_KEYS
+    } else {
+        &STATE_KEYS_V1
+    })?;
+    let mut y = st.get(sm, "x").each(k, |v| v.bounded())?;
+    y.extend(st.get(sm, "z").each(k, |v| v.bounded())?);
+    let ph = st.get(sm, "phase");
+    let phase = ph.each(k, |v| v.bounded())?;
+    if !S::PERIODIC {
+        if let Some(i) = phase.iter().position(|&s| !(s > 0.0 && s <= 1.0)) {
+            return Err(ph.at(ph.array(None)?, i).fail("a discrete phase in (0, 1]"));
+        }
+    }
+    y.extend(phase);
+    let time = st.get(sm, "time").non_negative()?;
+    let steps = st.get(sm, "steps").usize()?;
+    let (clock, extra) = if version >= 2 {
+        let clock = clock_from(&st.get(sm, "clock"), time)?;
+        (clock, st.get(sm, "extra").each(k, |v| v.bounded())?)
+    } else {
+        (Clock::at(time), vec![0.0; k])
+    };
+    Ok(SavedState {
+        y,
+        clock,
+        steps,
+        extra,
     })
 }
 
@@ -92,27 +174,15 @@ fn finish_from<S: Shape>(
     n: &Node,
     m: &serde_json::Map<String, Value>,
     d: &mut Dmp<S>,
+    version: u64,
 ) -> Result<()> {
     let k = d.n_dims();
-    let start = n.get(m, "start").f64s(Some(k))?;
-    let goal = n.get(m, "goal").f64s(Some(k))?;
-    let st = n.get(m, "state");
-    let sm = st.object(&["x", "z", "phase", "time", "steps"])?;
-    let mut y = st.get(sm, "x").f64s(Some(k))?;
-    y.extend(st.get(sm, "z").f64s(Some(k))?);
-    let ph = st.get(sm, "phase");
-    let phase = ph.f64s(Some(k))?;
-    if S::PERIODIC {
-        // any finite angle
-    } else if let Some(i) = phase.iter().position(|&s| !(s > 0.0 && s <= 1.0)) {
-        return Err(ph.at(ph.array(None)?, i).fail("a discrete phase in (0, 1]"));
-    }
-    y.extend(phase);
-    let time = st.get(sm, "time").f64()?;
-    let steps = st.get(sm, "steps").usize()?;
+    let start = n.get(m, "start").each(k, |v| v.bounded())?;
+    let goal = n.get(m, "goal").each(k, |v| v.bounded())?;
+    let state = state_from::<S>(&n.get(m, "state"), k, version)?;
     d.reset(Some(&start), Some(&goal), None)
         .map_err(|e| relabel(&n.path, e))?;
-    d.restore_state(&y, time, steps);
+    d.restore_live(state.live());
     Ok(())
 }
 
@@ -215,7 +285,7 @@ pub(crate) fn discrete_to(d: &DiscreteDmp) -> Value {
     })
 }
 
-pub(crate) fn discrete_from(n: &Node) -> Result<DiscreteDmp> {
+pub(crate) fn discrete_from(n: &Node, version: u64) -> Result<DiscreteDmp> {
     let m = n.object(&DISCRETE_KEYS)?;
     let n_dims = n_dims_from(n, m)?;
     let transformation = transformation_from(&n.get(m, "transformation"))?;
@@ -243,7 +313,7 @@ pub(crate) fn discrete_from(n: &Node) -> Result<DiscreteDmp> {
     dmp.shape.basis = basis;
     dmp.shape.weights = weights;
     dmp.shape.model = model;
-    finish_from(n, m, &mut dmp)?;
+    finish_from(n, m, &mut dmp, version)?;
     Ok(dmp)
 }
 
@@ -274,7 +344,7 @@ pub(crate) fn periodic_to(d: &PeriodicDmp) -> Value {
     })
 }
 
-pub(crate) fn periodic_from(n: &Node) -> Result<PeriodicDmp> {
+pub(crate) fn periodic_from(n: &Node, version: u64) -> Result<PeriodicDmp> {
     let m = n.object(&PERIODIC_KEYS)?;
     let n_dims = n_dims_from(n, m)?;
     let tr = transformation_from(&n.get(m, "transformation"))?;
@@ -295,6 +365,6 @@ pub(crate) fn periodic_from(n: &Node) -> Result<PeriodicDmp> {
     dmp.tr.tau = tr.tau;
     dmp.shape.weights = rows_from(&n.get(m, "weights"), n_dims, params.n_basis)?;
     dmp.shape.amplitude = n.get(m, "amplitude").f64s(Some(n_dims))?;
-    finish_from(n, m, &mut dmp)?;
+    finish_from(n, m, &mut dmp, version)?;
     Ok(dmp)
 }

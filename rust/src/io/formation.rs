@@ -16,6 +16,11 @@ pub(crate) fn formation_to(f: &Formation) -> Value {
     json!({"n_agents": f.n_agents(), "n_dims": f.n_dims(), "edges": edges})
 }
 
+/// A formation saved on its own (the same fields in every version).
+pub(crate) fn formation_doc_from(n: &Node, _version: u64) -> Result<Formation> {
+    formation_from(n)
+}
+
 /// Reads a formation; [`Formation::from_edges`] checks indices, duplicates, distances and gains,
 /// and its errors (`edges[3].gain`) are reported under this node's path.
 pub(crate) fn formation_from(n: &Node) -> Result<Formation> {

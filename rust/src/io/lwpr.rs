@@ -65,6 +65,11 @@ pub(crate) fn lwpr_to(model: &Lwpr) -> Value {
     })
 }
 
+/// A model saved on its own (kind `lwpr`, version 2 on).
+pub(crate) fn lwpr_doc_from(n: &Node, _version: u64) -> Result<Lwpr> {
+    lwpr_from(n)
+}
+
 pub(crate) fn lwpr_from(n: &Node) -> Result<Lwpr> {
     let m = n.object(&["params", "n_updates", "fields"])?;
     let params = lwpr_params_from(&n.get(m, "params"))?;
@@ -85,7 +90,15 @@ pub(crate) fn lwpr_from(n: &Node) -> Result<Lwpr> {
             }
         }
         let beta = fnode.get(fm, "beta").f64s(Some(2))?;
-        let p = fnode.get(fm, "p").f64s(Some(4))?;
+        let pn = fnode.get(fm, "p");
+        let p = pn.f64s(Some(4))?;
+        // The inverse covariance of a field is symmetric positive definite by construction (a
+        // prior of P0 I updated by rank-one downdates that keep it so); an edited one would give
+        // NaN confidences and diverging updates.
+        let det = p[0] * p[3] - p[1] * p[2];
+        if !(p[0] > 0.0 && p[3] > 0.0 && det > 0.0 && det.is_finite()) {
+            return Err(pn.fail("a positive definite 2 x 2 matrix [p00, p01, p10, p11]"));
+        }
         let lambda = fnode.get(fm, "lambda").positive()?;
         if lambda > 1.0 {
             return Err(fnode

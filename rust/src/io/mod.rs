@@ -1,35 +1,60 @@
-//! Saving and loading learned DMPs, formations and team configurations as JSON.
+//! Saving and loading learned DMPs, LWPR models, formations, teams, local agents and records as
+//! JSON: the live state of each object, so a loaded one does exactly what the saved one would
+//! have done next.
 //!
 //! Every file is one JSON object with a header and the object's own fields:
 //!
 //! ```text
-//! {"format": "coopdmp", "kind": "<kind>", "version": 1, ...fields of the kind...}
+//! {"format": "coopdmp", "kind": "<kind>", "version": 2, ...fields of the kind...}
 //! ```
 //!
-//! | kind | Rust type | fields (version 1) |
+//! | kind | Rust type | fields (version 2) |
 //! |---|---|---|
 //! | `discrete_dmp` | [`DiscreteDmp`] | `n_dims`, `transformation {alpha, beta, tau}`, `gamma`, `formulation`, `execution`, `basis {n_basis, s_min, overlap}`, `forcing`, `start`, `goal`, `state` |
 //! | `periodic_dmp` | [`PeriodicDmp`] | `n_dims`, `transformation`, `execution`, `basis {n_basis, overlap}`, `weights`, `amplitude`, `start`, `goal`, `state` |
+//! | `lwpr` | [`Lwpr`] | `params`, `n_updates`, `fields` (as one model of an LWPR forcing) |
 //! | `formation` | [`Formation`] | `n_agents`, `n_dims`, `edges [{i, j, distance, gain}]` |
-//! | `discrete_team`, `periodic_team` | [`TeamConfig`] | `dmps [DMP fields without header]`, `formation [fields]`, `cooperation {kappa, eta, sync}`, `execution` |
+//! | `discrete_team`, `periodic_team` | [`Team`] | `dmps [DMP fields]`, `formation [fields]`, `cooperation {kappa, eta, sync, switch}`, `execution`, `coupling` |
+//! | `discrete_agent`, `periodic_agent` | [`LocalAgent`] | `id`, `dmp [DMP fields]`, `edges [{neighbour, distance, gain}]`, `cooperation {kappa, eta, sync}`, `execution`, `coupling`, `held`, `held_steps` |
+//! | `rollout` | [`Rollout`] | `n_dims`, `t`, `x`, `v`, `a`, `phase` (rows of the record) |
+//! | `team_rollout` | [`TeamRollout`] | `n_agents`, `n_dims`, `t`, `x`, `v`, `a`, `phase`, `coupling` (`T x N x n`) |
 //!
 //! with `execution = {phase_mode: "per_dof" | "shared", feedback: {alpha_err, gamma_err}, step:
 //! {scheme: "euler" | "rk4", substeps}}`, `weights` a list of `n_dims` lists of `n_basis` numbers,
-//! `state = {x, z, phase, time, steps}` (the DMP's state when saved: a loaded DMP continues where
-//! the saved one was; the feedback term of its last step is not kept) and `forcing` either
-//! `{model: "rbf", weights}` or `{model: "lwpr", gamma, s_end, gain, offset, offset_decays, models}`
-//! with one LWPR model per DoF: `{params: {w_gen, w_prune, penalty, init_lambda, final_lambda,
-//! tau_lambda, init_d, init_alpha, norm_in, meta}, n_updates, fields: [{c, m, beta, p, lambda,
-//! sum_w, sum_e2, n_data}]}` (a loaded model can keep learning where it stopped).
+//! `state = {x, z, phase, extra, time, clock {base, count, dt}, steps}` (the DMP's state when
+//! saved, the extra velocity term `v_k` of its outputs (feedback, coupling) and its clock, so that
+//! a loaded DMP continues where the saved one was, reported velocities and times included) and
+//! `forcing` either `{model: "rbf", weights}` or `{model: "lwpr", gamma, s_end, gain, offset,
+//! offset_decays, models}` with one LWPR model per DoF: `{params: {w_gen, w_prune, penalty,
+//! init_lambda, final_lambda, tau_lambda, init_d, init_alpha, norm_in, meta}, n_updates, fields:
+//! [{c, m, beta, p, lambda, sum_w, sum_e2, n_data}]}` (a loaded model can keep learning where it
+//! stopped).
+//!
+//! A team is saved from the live object, never from what it was built from: `dmps[i]` is agent
+//! `i`'s DMP as it stands in the team (its shape, tau, start, goal and state, with the team's
+//! execution and clock), `cooperation.kappa` and `cooperation.eta` are `N x n` (the per-DoF values
+//! set since), `cooperation.switch = {scale, target, rate}` is the cooperation switch with any
+//! ramp in progress (`rate` in 1/s, `null` for a switch at once) and `coupling` (`N x n`, m) the
+//! cooperation term the current outputs were computed with. A local agent likewise keeps its
+//! per-DoF gains, its coupling and its hold.
+//!
+//! ## Versions
+//!
+//! Version 2 (this crate) writes the live state above. Version 1 files still load: a version 1
+//! DMP has no `extra` and `clock` (0 and a clock reading `time`), a version 1 team has scalar
+//! `kappa`, `eta` and `sync` and is rebuilt as [`Team::new`] builds it from its DMPs (that was
+//! what version 1 promised). The kinds new in version 2 (`lwpr`, agents, records) need version 2.
 //!
 //! Numbers are written in the shortest form that parses back to the same `f64` (serde_json with
 //! `float_roundtrip`), so a loaded object replays the saved one bit for bit.
 //!
-//! Loading is strict: the header must match (another `version` is refused, not guessed at), every
-//! field must be present and no unknown field may appear, numbers must be finite, and the object
-//! is validated as its constructor would. Every failure is an [`Error::Config`] whose `field` is
-//! the JSON path (`"forcing.models[1].fields[4].m"`, `"version"`), and nothing is returned half
-//! loaded.
+//! Loading is strict: the header must match (an unknown `version` is refused, not guessed at),
+//! every field must be present and no unknown field may appear, numbers must be finite, and every
+//! value passes the check of the setter that would set it (states and goals within
+//! [`crate::integrate::MAX_STATE`], gains >= 0, phases of discrete DMPs in (0, 1], LWPR inverse
+//! covariances positive definite, ...). Every failure is an [`Error::Config`] whose `field` is
+//! the JSON path (`"forcing.models[1].fields[4].m"`, `"cooperation.kappa[1][0]"`, `"version"`),
+//! and nothing is returned half loaded.
 //!
 //! ```
 //! use coopdmp::dmp::{DiscreteDmp, DiscreteParams};
@@ -43,36 +68,46 @@
 //! # Ok::<(), coopdmp::Error>(())
 //! ```
 
+mod agent;
 mod dmp;
 mod formation;
 mod lwpr;
 mod reader;
+mod record;
 mod team;
 
 pub use reader::MAX_ENTRIES;
 pub use team::TeamConfig;
 
-use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape};
+use crate::agent::LocalAgent;
+use crate::dmp::lwpr::Lwpr;
+use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape, Rollout};
 use crate::error::{Error, Result};
 use crate::formation::Formation;
+use crate::team::{Team, TeamRollout};
 use reader::Node;
 use serde_json::{Map, Value};
 
 /// The `format` of every file.
 pub const FORMAT: &str = "coopdmp";
-/// The schema version this crate writes and reads.
-pub const VERSION: u64 = 1;
+/// The schema version this crate writes.
+pub const VERSION: u64 = 2;
+/// The oldest schema version this crate reads.
+pub const MIN_VERSION: u64 = 1;
 
 /// An object that can be saved as one JSON file of one `kind`.
 pub trait Saved: Sized {
     /// The `kind` of its files.
     const KIND: &'static str;
-    /// The object's fields (without the header).
+    /// The first schema version with this kind.
+    #[doc(hidden)]
+    const SINCE: u64 = MIN_VERSION;
+    /// The object's fields (without the header), in the current [`VERSION`].
     #[doc(hidden)]
     fn to_fields(&self) -> Value;
-    /// The object from a document whose header was checked.
+    /// The object from a document of schema `version` whose header was checked.
     #[doc(hidden)]
-    fn from_fields(doc: &Map<String, Value>) -> Result<Self>;
+    fn from_fields(doc: &Map<String, Value>, version: u64) -> Result<Self>;
 }
 
 /// The JSON text of `obj` (pretty-printed; keys in alphabetical order, the header among them).
@@ -88,8 +123,8 @@ pub fn to_json<T: Saved>(obj: &T) -> String {
     serde_json::to_string_pretty(&Value::Object(out)).unwrap_or_default()
 }
 
-/// Parses a document and checks its header; returns the object and its kind.
-fn parse(text: &str) -> Result<(Value, String)> {
+/// Parses a document and checks its header; returns the object, its kind and its version.
+fn parse(text: &str) -> Result<(Value, String, u64)> {
     let value: Value = serde_json::from_str(text).map_err(|e| {
         Error::config(
             "(document)",
@@ -114,25 +149,38 @@ fn parse(text: &str) -> Result<(Value, String)> {
         return Err(root.get(map, "format").fail(format!("'{FORMAT}'")));
     }
     let version = header("version")?;
-    if version.as_u64() != Some(VERSION) {
-        return Err(root
-            .get(map, "version")
-            .fail(format!("{VERSION} (the schema version this coopdmp reads)")));
-    }
+    let version = match version.as_u64() {
+        Some(v) if (MIN_VERSION..=VERSION).contains(&v) => v,
+        _ => {
+            return Err(root.get(map, "version").fail(format!(
+                "{MIN_VERSION} to {VERSION} (the schema versions this coopdmp reads)"
+            )))
+        }
+    };
     let kind = root.get(map, "kind");
     header("kind")?;
     let kind = kind.str()?.to_string();
-    Ok((value, kind))
+    Ok((value, kind, version))
 }
 
 /// The `kind` of a saved document (after checking its header), e.g. to choose the type to load.
 pub fn kind_of(text: &str) -> Result<String> {
-    parse(text).map(|(_, k)| k)
+    parse(text).map(|(_, k, _)| k)
+}
+
+/// The schema `version` of a saved document (after checking its header).
+pub fn version_of(text: &str) -> Result<u64> {
+    parse(text).map(|(_, _, v)| v)
 }
 
 /// Loads an object of type `T` from JSON text; see the module docs for what is checked.
 pub fn from_json<T: Saved>(text: &str) -> Result<T> {
-    let (value, kind) = parse(text)?;
+    let (value, kind, version) = parse(text)?;
+    from_value(value, &kind, version)
+}
+
+/// Loads an object of type `T` from a parsed document of `kind` and `version`.
+fn from_value<T: Saved>(value: Value, kind: &str, version: u64) -> Result<T> {
     if kind != T::KIND {
         return Err(Error::config(
             "kind",
@@ -140,27 +188,38 @@ pub fn from_json<T: Saved>(text: &str) -> Result<T> {
             format!("'{kind}'"),
         ));
     }
-    let mut map = value.as_object().cloned().unwrap_or_default();
+    if version < T::SINCE {
+        return Err(Error::config(
+            "version",
+            format!("{} or later for kind '{kind}'", T::SINCE),
+            version,
+        ));
+    }
+    let mut map = match value {
+        Value::Object(m) => m,
+        _ => Map::new(),
+    };
     for k in ["format", "kind", "version"] {
         map.remove(k);
     }
-    T::from_fields(&map)
+    T::from_fields(&map, version)
 }
 
-fn body<'a>(value: &'a Value) -> Node<'a> {
+fn body(value: &Value) -> Node<'_> {
     Node::root(value)
 }
 
 macro_rules! saved {
-    ($ty:ty, $kind:literal, $to:path, $from:path) => {
+    ($ty:ty, $kind:literal, $since:expr, $to:path, $from:path) => {
         impl Saved for $ty {
             const KIND: &'static str = $kind;
+            const SINCE: u64 = $since;
             fn to_fields(&self) -> Value {
                 $to(self)
             }
-            fn from_fields(doc: &Map<String, Value>) -> Result<Self> {
+            fn from_fields(doc: &Map<String, Value>, version: u64) -> Result<Self> {
                 let value = Value::Object(doc.clone());
-                $from(&body(&value))
+                $from(&body(&value), version)
             }
         }
     };
@@ -169,30 +228,64 @@ macro_rules! saved {
 saved!(
     DiscreteDmp,
     "discrete_dmp",
+    1,
     dmp::discrete_to,
     dmp::discrete_from
 );
 saved!(
     PeriodicDmp,
     "periodic_dmp",
+    1,
     dmp::periodic_to,
     dmp::periodic_from
 );
+saved!(Lwpr, "lwpr", 2, lwpr::lwpr_to, lwpr::lwpr_doc_from);
 saved!(
     Formation,
     "formation",
+    1,
     formation::formation_to,
-    formation::formation_from
+    formation::formation_doc_from
 );
 saved!(
-    TeamConfig<DiscreteShape>,
+    Team<DiscreteShape>,
     "discrete_team",
+    1,
     team::discrete_team_to,
     team::discrete_team_from
 );
 saved!(
-    TeamConfig<PeriodicShape>,
+    Team<PeriodicShape>,
     "periodic_team",
+    1,
     team::periodic_team_to,
     team::periodic_team_from
+);
+saved!(
+    LocalAgent<DiscreteShape>,
+    "discrete_agent",
+    2,
+    agent::discrete_agent_to,
+    agent::discrete_agent_from
+);
+saved!(
+    LocalAgent<PeriodicShape>,
+    "periodic_agent",
+    2,
+    agent::periodic_agent_to,
+    agent::periodic_agent_from
+);
+saved!(
+    Rollout,
+    "rollout",
+    2,
+    record::rollout_to,
+    record::rollout_from
+);
+saved!(
+    TeamRollout,
+    "team_rollout",
+    2,
+    record::team_rollout_to,
+    record::team_rollout_from
 );

@@ -162,6 +162,49 @@ impl<'a> Node<'a> {
         Ok(a)
     }
 
+    /// A finite number >= 0.
+    pub fn non_negative(&self) -> Result<f64> {
+        let v = self.f64()?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.fail("a number >= 0"))
+        }
+    }
+
+    /// A finite number within the state bound [`crate::integrate::MAX_STATE`], as the setters
+    /// of states, starts and goals check it.
+    pub fn bounded(&self) -> Result<f64> {
+        let v = self.f64()?;
+        let max = crate::integrate::MAX_STATE;
+        if v.abs() <= max {
+            Ok(v)
+        } else {
+            Err(self.fail(format!("a value with |v| <= {max:e} (MAX_STATE)")))
+        }
+    }
+
+    /// An array of exactly `len` items, each read by `item` (whose errors name the item).
+    pub fn each(&self, len: usize, item: impl Fn(&Node<'a>) -> Result<f64>) -> Result<Vec<f64>> {
+        let a = self.array(Some(len))?;
+        (0..len).map(|i| item(&self.at(a, i))).collect()
+    }
+
+    /// `rows` arrays of `cols` items each, flattened row-major; errors name `[row][col]`.
+    pub fn rows(
+        &self,
+        rows: usize,
+        cols: usize,
+        item: impl Fn(&Node<'a>) -> Result<f64>,
+    ) -> Result<Vec<f64>> {
+        let a = self.array(Some(rows))?;
+        let mut out = Vec::with_capacity(rows * cols);
+        for i in 0..rows {
+            out.extend(self.at(a, i).each(cols, &item)?);
+        }
+        Ok(out)
+    }
+
     /// An array of finite numbers, of exactly `len` when given.
     pub fn f64s(&self, len: Option<usize>) -> Result<Vec<f64>> {
         let a = self.array(len)?;

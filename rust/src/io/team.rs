@@ -1,20 +1,20 @@
-//! Saved team configurations: one DMP per agent, the formation, the cooperation weights and the
-//! execution settings, from which [`TeamConfig::build`] makes a [`Team`].
+//! Saved teams: the live [`Team`], rebuilt from the object as it stands (each agent's DMP with
+//! its state, per-DoF gains, the cooperation switch, the coupling of the current outputs), never
+//! from a copy of what it was built from.
 
 use super::dmp::{
-    discrete_from, discrete_to, execution_from, execution_to, periodic_from, periodic_to,
+    discrete_from, discrete_to, execution_from, execution_to, periodic_from, periodic_to, rows_to,
 };
 use super::formation::{formation_from, formation_to};
 use super::reader::{relabel, Node};
 use crate::dmp::{DiscreteShape, Dmp, Execution, PeriodicShape, Shape};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::formation::Formation;
 use crate::team::{Cooperation, Team};
 use serde_json::{json, Value};
 
-/// Everything a [`Team`] is built from. A team's run-time changes (per-DoF `kappa`/`eta`, the
-/// cooperation switch, its state) are not part of it: a saved configuration rebuilds the team as
-/// [`Team::new`] made it.
+/// What a [`Team`] is built from: [`TeamConfig::build`] is [`Team::new`] on these parts. It is
+/// not what is saved: `coopdmp::io::to_json(&team)` saves the live team (see the module docs).
 #[derive(Debug, Clone)]
 pub struct TeamConfig<S: Shape> {
     /// One learned DMP per agent, all with the formation's `n_dims`.
@@ -39,88 +39,204 @@ impl<S: Shape> TeamConfig<S> {
     }
 }
 
-pub(crate) const KEYS: [&str; 4] = ["dmps", "formation", "cooperation", "execution"];
+pub(crate) const KEYS: [&str; 5] = ["dmps", "formation", "cooperation", "execution", "coupling"];
+const KEYS_V1: [&str; 4] = ["dmps", "formation", "cooperation", "execution"];
 
-fn cooperation_to(c: &Cooperation) -> Value {
-    json!({"kappa": c.kappa, "eta": c.eta, "sync": c.sync})
-}
-
-fn cooperation_from(n: &Node) -> Result<Cooperation> {
-    let m = n.object(&["kappa", "eta", "sync"])?;
-    let gain = |k: &str| {
-        let node = n.get(m, k);
-        let v = node.f64()?;
-        if v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(node.fail("a number >= 0"))
-        }
+/// The cooperation switch `{scale, target, rate}` (`rate` null for a switch at once).
+pub(crate) fn switch_to((scale, target, rate): (f64, f64, f64)) -> Value {
+    let rate = if rate.is_finite() {
+        json!(rate)
+    } else {
+        Value::Null
     };
-    Ok(Cooperation {
-        kappa: gain("kappa")?,
-        eta: gain("eta")?,
-        sync: gain("sync")?,
-    })
+    json!({"scale": scale, "target": target, "rate": rate})
 }
 
-fn team_to<S: Shape>(c: &TeamConfig<S>, dmp_to: impl Fn(&Dmp<S>) -> Value) -> Value {
+/// The switch as [`Team::set_cooperation`] and the steps can leave it: scale in [0, 1], target
+/// 0 or 1, rate > 0 (1/s) or null.
+fn switch_from(n: &Node) -> Result<(f64, f64, f64)> {
+    let m = n.object(&["scale", "target", "rate"])?;
+    let sn = n.get(m, "scale");
+    let scale = sn.non_negative()?;
+    if scale > 1.0 {
+        return Err(sn.fail("a cooperation scale in [0, 1]"));
+    }
+    let tn = n.get(m, "target");
+    let target = tn.f64()?;
+    if target != 0.0 && target != 1.0 {
+        return Err(tn.fail("0 (off) or 1 (on)"));
+    }
+    let rn = n.get(m, "rate");
+    let rate = if rn.value.is_null() {
+        f64::INFINITY
+    } else {
+        rn.positive()?
+    };
+    Ok((scale, target, rate))
+}
+
+/// A team's live state, agent `i`'s DMP as `dmps[i]`.
+fn team_to<S: Shape>(t: &Team<S>, dmp_to: impl Fn(&Dmp<S>) -> Value) -> Value {
+    let n = t.n_dims();
+    let dmps: Vec<Value> = (0..t.n_agents())
+        .map(|i| match t.member(i) {
+            Ok(d) => dmp_to(&d),
+            // A member is rebuilt from parts the team validated; it cannot fail.
+            Err(_) => Value::Null,
+        })
+        .collect();
     json!({
-        "dmps": c.dmps.iter().map(dmp_to).collect::<Vec<_>>(),
-        "formation": formation_to(&c.formation),
-        "cooperation": cooperation_to(&c.cooperation),
-        "execution": execution_to(&c.execution),
+        "dmps": dmps,
+        "formation": formation_to(t.formation()),
+        "cooperation": {
+            "kappa": rows_to(t.kappa(), n),
+            "eta": rows_to(t.eta(), n),
+            "sync": t.sync(),
+            "switch": switch_to(t.switch()),
+        },
+        "execution": execution_to(t.execution()),
+        "coupling": rows_to(t.coupling(), n),
     })
 }
 
-/// Reads the parts and builds the team once, so a configuration that loads is one that runs
-/// (wrong DMP count, dimension mismatch, negative gains are reported here, not at first use).
+/// Team::new names the cooperation weights by their own names: report them where they sit.
+fn in_cooperation(path: &str, e: Error) -> Error {
+    match relabel(path, e) {
+        Error::Config {
+            field,
+            expected,
+            got,
+        } if ["kappa", "eta", "sync"].contains(&field.as_str()) => Error::Config {
+            field: format!("cooperation.{field}"),
+            expected,
+            got,
+        },
+        other => other,
+    }
+}
+
+/// Clocks equal bit for bit (a clock before its first tick holds a NaN step).
+pub(crate) fn same_clock(a: crate::integrate::Clock, b: crate::integrate::Clock) -> bool {
+    let (p, q) = (a.parts(), b.parts());
+    p.0.to_bits() == q.0.to_bits() && p.1 == q.1 && p.2.to_bits() == q.2.to_bits()
+}
+
+fn gain(n: &Node) -> Result<f64> {
+    n.non_negative()
+}
+
+/// Version 1: scalar weights, and the team as [`Team::new`] builds it from its DMPs.
+fn team_from_v1<S: Shape>(
+    n: &Node,
+    dmp_from: impl Fn(&Node, u64) -> Result<Dmp<S>>,
+) -> Result<Team<S>> {
+    let m = n.object(&KEYS_V1)?;
+    let dn = n.get(m, "dmps");
+    let items = dn.array(None)?;
+    let dmps = (0..items.len())
+        .map(|i| dmp_from(&dn.at(items, i), 1))
+        .collect::<Result<Vec<_>>>()?;
+    let cn = n.get(m, "cooperation");
+    let cm = cn.object(&["kappa", "eta", "sync"])?;
+    let cooperation = Cooperation {
+        kappa: gain(&cn.get(cm, "kappa"))?,
+        eta: gain(&cn.get(cm, "eta"))?,
+        sync: gain(&cn.get(cm, "sync"))?,
+    };
+    let config = TeamConfig {
+        dmps,
+        formation: formation_from(&n.get(m, "formation"))?,
+        cooperation,
+        execution: execution_from(&n.get(m, "execution"))?,
+    };
+    config.build().map_err(|e| in_cooperation(&n.path, e))
+}
+
+/// Reads the members, builds the team once (a file that loads is one that runs: wrong DMP count,
+/// dimension mismatch, sync for a discrete team are reported here) and puts its live state back.
 fn team_from<S: Shape>(
     n: &Node,
-    dmp_from: impl Fn(&Node) -> Result<Dmp<S>>,
-) -> Result<TeamConfig<S>> {
+    version: u64,
+    dmp_from: impl Fn(&Node, u64) -> Result<Dmp<S>>,
+) -> Result<Team<S>> {
+    if version < 2 {
+        return team_from_v1(n, dmp_from);
+    }
     let m = n.object(&KEYS)?;
     let dn = n.get(m, "dmps");
     let items = dn.array(None)?;
     let dmps = (0..items.len())
-        .map(|i| dmp_from(&dn.at(items, i)))
+        .map(|i| dmp_from(&dn.at(items, i), version))
         .collect::<Result<Vec<_>>>()?;
-    let config = TeamConfig {
-        dmps,
-        formation: formation_from(&n.get(m, "formation"))?,
-        cooperation: cooperation_from(&n.get(m, "cooperation"))?,
-        execution: execution_from(&n.get(m, "execution"))?,
+    let formation = formation_from(&n.get(m, "formation"))?;
+    let execution = execution_from(&n.get(m, "execution"))?;
+    let cn = n.get(m, "cooperation");
+    let cm = cn.object(&["kappa", "eta", "sync", "switch"])?;
+    let sync = gain(&cn.get(cm, "sync"))?;
+    let placeholder = Cooperation {
+        kappa: 0.0,
+        eta: 0.0,
+        sync,
     };
-    config.build().map_err(|e| {
-        let e = relabel(&n.path, e);
-        match e {
-            // Team::new names the cooperation weights by their own names.
-            crate::Error::Config {
-                field,
-                expected,
-                got,
-            } if ["kappa", "eta", "sync"].contains(&field.as_str()) => crate::Error::Config {
-                field: format!("cooperation.{field}"),
-                expected,
-                got,
-            },
-            other => other,
+    let mut team = Team::new(&dmps, formation, placeholder, execution)
+        .map_err(|e| in_cooperation(&n.path, e))?;
+    let (na, nd) = (team.n_agents(), team.n_dims());
+    let kappa = cn.get(cm, "kappa").rows(na, nd, gain)?;
+    let eta = cn.get(cm, "eta").rows(na, nd, gain)?;
+    let switch = switch_from(&cn.get(cm, "switch"))?;
+    let coupling = n.get(m, "coupling").rows(na, nd, |v| v.bounded())?;
+    // One clock and one execution for the whole team: every member must carry the team's.
+    let Some(first) = dmps.first() else {
+        return Err(dn.fail("at least one DMP (one per agent)"));
+    };
+    let (clock, steps) = (first.clock(), first.step_count());
+    for (i, d) in dmps.iter().enumerate() {
+        let at = dn.at(items, i);
+        if !same_clock(d.clock(), clock) || d.step_count() != steps {
+            return Err(Error::config(
+                format!("{}.state", at.path),
+                "the clock and step count of dmps[0] (one clock per team)",
+                format!("time {} after {} steps", d.time(), d.step_count()),
+            ));
         }
-    })?;
-    Ok(config)
+        if *d.execution() != execution {
+            return Err(Error::config(
+                format!("{}.execution", at.path),
+                "the team's execution (members run with it)",
+                "other settings",
+            ));
+        }
+    }
+    team.set_kappa(&kappa)
+        .map_err(|e| in_cooperation(&n.path, e))?;
+    team.set_eta(&eta).map_err(|e| in_cooperation(&n.path, e))?;
+    let len = na * nd;
+    let mut y = vec![0.0; 3 * len];
+    let mut extra = vec![0.0; len];
+    for (i, d) in dmps.iter().enumerate() {
+        let state = d.state();
+        for block in 0..3 {
+            y[block * len + i * nd..block * len + (i + 1) * nd]
+                .copy_from_slice(&state[block * nd..(block + 1) * nd]);
+        }
+        extra[i * nd..(i + 1) * nd].copy_from_slice(d.extra());
+    }
+    team.restore_live(switch, &y, clock, steps, &coupling, &extra);
+    Ok(team)
 }
 
-pub(crate) fn discrete_team_to(c: &TeamConfig<DiscreteShape>) -> Value {
-    team_to(c, discrete_to)
+pub(crate) fn discrete_team_to(t: &Team<DiscreteShape>) -> Value {
+    team_to(t, discrete_to)
 }
 
-pub(crate) fn discrete_team_from(n: &Node) -> Result<TeamConfig<DiscreteShape>> {
-    team_from(n, discrete_from)
+pub(crate) fn discrete_team_from(n: &Node, version: u64) -> Result<Team<DiscreteShape>> {
+    team_from(n, version, discrete_from)
 }
 
-pub(crate) fn periodic_team_to(c: &TeamConfig<PeriodicShape>) -> Value {
-    team_to(c, periodic_to)
+pub(crate) fn periodic_team_to(t: &Team<PeriodicShape>) -> Value {
+    team_to(t, periodic_to)
 }
 
-pub(crate) fn periodic_team_from(n: &Node) -> Result<TeamConfig<PeriodicShape>> {
-    team_from(n, periodic_from)
+pub(crate) fn periodic_team_from(n: &Node, version: u64) -> Result<Team<PeriodicShape>> {
+    team_from(n, version, periodic_from)
 }
