@@ -46,7 +46,7 @@ def test_discrete_dmps_round_trip_through_a_file(tmp_path, regression):
     path = tmp_path / "dmp.json"
     coopdmp.save(dmp, path)
     head = json.loads(path.read_text())
-    assert (head["format"], head["kind"], head["version"]) == ("coopdmp", "discrete_dmp", 1)
+    assert (head["format"], head["kind"], head["version"]) == ("coopdmp", "discrete_dmp", 2)
     back = coopdmp.load(path)
     assert isinstance(back, DiscreteDMP) and back.forcing_model == dmp.forcing_model
     assert back.formulation == "pastor2009"
@@ -90,8 +90,8 @@ def test_foreign_truncated_and_edited_files_raise_config_errors(tmp_path):
         change(d)
         return json.dumps(d)
 
-    with pytest.raises(ConfigError, match="^version: expected 1"):
-        coopdmp.from_json(edited(lambda d: d.update(version=2)))
+    with pytest.raises(ConfigError, match="^version: expected 1 to 2 \\(the schema versions"):
+        coopdmp.from_json(edited(lambda d: d.update(version=3)))
     with pytest.raises(ConfigError, match="^format: "):
         coopdmp.from_json(edited(lambda d: d.update(format="pickle")))
     with pytest.raises(ConfigError, match="^kind: "):

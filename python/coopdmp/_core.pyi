@@ -9,6 +9,7 @@ __version__: str
 MAX_STATE: float  # 1e12: bound of every DMP/team state entry (m, rad); beyond it DivergenceError
 MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout (or rollout_many) records (2 GiB)
 MAX_THREADS: int  # 1024: most worker threads rollout_many may use
+SCHEMA_VERSION: int  # 2: the JSON schema version to_json writes (from_json reads 1 and 2)
 
 ArrayLike = npt.ArrayLike
 F64 = npt.NDArray[np.float64]
@@ -360,6 +361,24 @@ class CooperativeTeam:
     @property
     def kind(self) -> Literal["discrete", "periodic"]: ...
     @property
+    def dmps(self) -> list[DiscreteDMP] | list[PeriodicDMP]:
+        """Copies of the agents' DMPs as they stand in the team (shape, tau, start, goal,
+        state); the team copied the DMPs it was built from, and changing a copy changes nothing
+        in the team."""
+    @property
+    def formation(self) -> Formation:
+        """The formation graph (immutable)."""
+    def local_agent(self, id: int) -> LocalAgent:
+        """Agent ``id`` as a :class:`LocalAgent`, as it stands in the team (DMP, state, per-DoF
+        gains, sync, execution, edges); N agents so made, stepped in lockstep, reproduce the
+        team.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``id`` outside 0..N-1, or a team whose cooperation is switched off or ramping.
+        """
+    @property
     def n_agents(self) -> int: ...
     @property
     def n_dims(self) -> int: ...
@@ -480,13 +499,49 @@ def rollout_many(
         An item is in use by another thread, or (a bug) an item's rollout panicked.
     """
 
-Saveable = Union[DiscreteDMP, PeriodicDMP, Formation, CooperativeTeam]
+Saveable = Union[
+    DiscreteDMP,
+    PeriodicDMP,
+    Lwpr,
+    Formation,
+    CooperativeTeam,
+    "LocalAgent",
+    Rollout,
+    TeamRollout,
+]
 
 def to_json(obj: Saveable) -> str:
-    """Versioned JSON text of a DMP, formation or team configuration."""
+    """Versioned JSON text of an object's live state.
+
+    Parameters
+    ----------
+    obj : DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+        A team or agent is saved as it stands: per-DoF kappa and eta, goals, starts, phases and
+        state, the cooperation switch with any ramp in progress, its clock; a DMP with its state.
+
+    Returns
+    -------
+    str
+        ``{"format": "coopdmp", "kind": ..., "version": 2, ...}``; the loaded object's rollout
+        equals this object's bit for bit.
+
+    Raises
+    ------
+    InvalidArgumentError
+        Another type.
+    RuntimeError
+        The object is in use by another thread.
+    """
 
 def from_json(text: str) -> Saveable:
-    """The object saved by to_json; ConfigError names the JSON path of a bad field."""
+    """The object saved by to_json (schema version 1 or 2); its ``kind`` picks the class.
+
+    Raises
+    ------
+    ConfigError
+        An unknown version, a malformed, truncated or edited text; the message names the JSON
+        path of the bad field, and every value is checked as its setter checks it.
+    """
 
 class LocalAgent:
     """One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs)."""

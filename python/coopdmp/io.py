@@ -1,15 +1,24 @@
-"""Saving and loading learned DMPs, formations and team configurations.
+"""Saving, loading, copying and pickling coopdmp objects.
 
 The files are the versioned JSON of the Rust core (``coopdmp._core.to_json``): this module only
 reads and writes them. See the Rust docs of ``coopdmp::io`` for the schema; every file starts
-with ``{"format": "coopdmp", "kind": ..., "version": 1}``. No pickle: a file from another
-version, a truncated or edited one raises :class:`coopdmp.ConfigError` naming the JSON path of
-the field (``"forcing.models[0].fields[3].m"``), and nothing is half loaded.
+with ``{"format": "coopdmp", "kind": ..., "version": 2}`` and version 1 files still load. A file
+holds the object's live state (a team's per-DoF gains, goals, phases, cooperation switch and ramp,
+its clock), so the loaded object does what the saved one would do next, bit for bit.
+
+``copy.copy``, ``copy.deepcopy`` and ``pickle`` go through the same text: importing coopdmp
+registers a reducer (``copyreg``) for every class :func:`save` takes, so a pickled team is its
+JSON file, checked on unpickling as :func:`load` checks it, and ``multiprocessing.Pool`` or
+joblib sweeps over teams work. Unpickling runs no code from the stream other than
+:func:`restore`: a foreign, truncated or edited file raises :class:`coopdmp.ConfigError` naming
+the JSON path of the field (``"forcing.models[0].fields[3].m"``), and nothing is half loaded.
 """
 
 from __future__ import annotations
 
+import copyreg
 import os
+import tempfile
 from typing import Union
 
 from coopdmp._core import (
@@ -17,37 +26,93 @@ from coopdmp._core import (
     CooperativeTeam,
     DiscreteDMP,
     Formation,
+    LocalAgent,
+    Lwpr,
     PeriodicDMP,
+    Rollout,
+    TeamRollout,
     from_json,
     to_json,
 )
 
-Saveable = Union[DiscreteDMP, PeriodicDMP, Formation, CooperativeTeam]
+Saveable = Union[
+    DiscreteDMP,
+    PeriodicDMP,
+    Lwpr,
+    Formation,
+    CooperativeTeam,
+    LocalAgent,
+    Rollout,
+    TeamRollout,
+]
 
-__all__ = ["load", "save"]
+#: The classes that :func:`save`, ``copy`` and ``pickle`` take.
+SAVEABLE_CLASSES = (
+    DiscreteDMP,
+    PeriodicDMP,
+    Lwpr,
+    Formation,
+    CooperativeTeam,
+    LocalAgent,
+    Rollout,
+    TeamRollout,
+)
+
+__all__ = ["SAVEABLE_CLASSES", "load", "restore", "save"]
 
 
 def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
-    """Write ``obj`` (a DMP, a formation or a team's configuration) to ``path`` as JSON.
+    """Write ``obj``'s live state to ``path`` as JSON.
 
-    The text is written to a temporary file next to ``path`` and renamed over it, so an
-    interrupted save never leaves a truncated file behind.
+    Parameters
+    ----------
+    obj : DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+        The object; a team or agent is saved as it stands now (gains, goals, state).
+    path : str or os.PathLike
+        Where to write. The text goes to a fresh temporary file next to ``path`` (a unique name
+        per call, so concurrent saves from several threads do not share it) and is renamed over
+        ``path``: an interrupted save never leaves a truncated file behind.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``obj`` is not one of the classes above (nothing is written).
+    RuntimeError
+        ``obj`` is in use by another thread.
     """
     text = to_json(obj)
     path = os.fspath(path)
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    directory = os.path.dirname(path) or "."
+    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 def load(path: str | os.PathLike[str]) -> Saveable:
     """Read an object saved by :func:`save`; its ``kind`` picks the class.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file written by :func:`save` (schema version 1 or 2).
+
+    Returns
+    -------
+    DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+
     Raises
     ------
     ConfigError
-        Another version, a malformed or truncated file (the message names the JSON path).
+        An unknown version, a malformed, truncated or edited file (the message names the JSON
+        path of the field).
     OSError
         The file cannot be read.
     """
@@ -61,3 +126,21 @@ def load(path: str | os.PathLike[str]) -> Saveable:
             f"(document): expected UTF-8 text, got an undecodable byte at offset {e.start}"
         ) from None
     return from_json(text)
+
+
+def restore(text: str) -> Saveable:
+    """The object of a JSON text: what ``pickle`` and ``copy`` call to rebuild an object.
+
+    The same as :func:`coopdmp.from_json`; kept as a module-level function so that pickles name
+    ``coopdmp.io.restore`` and stay loadable whatever the extension module is called.
+    """
+    return from_json(text)
+
+
+def _reduce(obj: Saveable) -> tuple[object, tuple[str]]:
+    return restore, (to_json(obj),)
+
+
+for _cls in SAVEABLE_CLASSES:
+    copyreg.pickle(_cls, _reduce)
+del _cls

@@ -16,7 +16,7 @@ use crate::team::Cooperation;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-enum AnyAgent {
+pub(super) enum AnyAgent {
     Discrete(CoreAgent<DiscreteShape>),
     Periodic(CoreAgent<PeriodicShape>),
 }
@@ -110,7 +110,7 @@ fn repr(obj: &Bound<'_, PyAny>) -> String {
 /// reproduce the team bit for bit (planned coupling with 'euler', or measured coupling).
 #[pyclass(module = "coopdmp._core")]
 pub struct LocalAgent {
-    inner: AnyAgent,
+    pub(super) inner: AnyAgent,
 }
 
 impl LocalAgent {
@@ -391,6 +391,19 @@ impl LocalAgent {
             self.neighbours()
         )
     }
+}
+
+/// Agent `id` of a team (see `CooperativeTeam.local_agent`).
+pub(super) fn local_agent_of_team(
+    py: Python<'_>,
+    team: &super::team::AnyTeam,
+    id: usize,
+) -> PyResult<Py<PyAny>> {
+    let inner = match team {
+        super::team::AnyTeam::Discrete(t) => AnyAgent::Discrete(CoreAgent::from_team(t, id)?),
+        super::team::AnyTeam::Periodic(t) => AnyAgent::Periodic(CoreAgent::from_team(t, id)?),
+    };
+    Ok(Py::new(py, LocalAgent { inner })?.into_any())
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

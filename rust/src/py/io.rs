@@ -1,49 +1,137 @@
-//! `to_json` and `from_json`: conversion around [`crate::io`], no parsing here.
+//! `to_json` and `from_json`: conversion around [`crate::io`], no parsing here. The same text is
+//! what `pickle` and `copy` carry (`coopdmp.io` registers the reducers).
 
-use super::dmp::{DiscreteDMP, PeriodicDMP};
+use super::agent::{AnyAgent, LocalAgent};
+use super::dmp::{rollout_to_py, DiscreteDMP, PeriodicDMP, Rollout};
 use super::errors::invalid;
 use super::formation::PyFormation;
-use super::team::{AnyConfig, CooperativeTeam};
-use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape};
+use super::lwpr::PyLwpr;
+use super::team::{rollout_to_py as team_rollout_to_py, AnyTeam, CooperativeTeam, TeamRollout};
+use crate::agent::LocalAgent as CoreAgent;
+use crate::dmp::lwpr::Lwpr;
+use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape, Rollout as CoreRollout};
 use crate::formation::Formation;
-use crate::io::{self, TeamConfig};
+use crate::io;
+use crate::team::{Team, TeamRollout as CoreTeamRollout};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
-/// The versioned JSON text of a :class:`DiscreteDMP`, :class:`PeriodicDMP`, :class:`Formation`
-/// or :class:`CooperativeTeam` (its configuration: DMPs, formation, cooperation, execution).
+/// The classes `to_json` takes, as its error message lists them.
+const SAVEABLE: &str = "a DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, \
+    LocalAgent, Rollout or TeamRollout";
+
+/// A busy object (another thread is inside one of its calls) is a RuntimeError, never a panic.
+fn busy(what: &str) -> PyErr {
+    PyRuntimeError::new_err(format!(
+        "{what}: the object is in use by another thread (a call on it is running); save it \
+         when that call has returned"
+    ))
+}
+
+/// A record array read back from a result object's attribute, with its shape checked.
+fn record_array(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let (v, got) = super::conv::array(&obj.getattr(name)?, name)?;
+    if got != shape {
+        return Err(invalid(
+            name,
+            format!("shape {shape:?}"),
+            format!("{got:?}"),
+        ));
+    }
+    Ok(v)
+}
+
+fn rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreRollout> {
+    let (t, shape) = super::conv::array(&obj.getattr("t")?, "t")?;
+    let x = obj.getattr("x")?;
+    let (_, xs) = super::conv::array(&x, "x")?;
+    let n = xs.get(1).copied().unwrap_or(0);
+    let dims = [shape[0], n];
+    Ok(CoreRollout {
+        n_dims: n,
+        x: record_array(obj, "x", &dims)?,
+        v: record_array(obj, "v", &dims)?,
+        a: record_array(obj, "a", &dims)?,
+        phase: record_array(obj, "phase", &dims)?,
+        t,
+    })
+}
+
+fn team_rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreTeamRollout> {
+    let (t, shape) = super::conv::array(&obj.getattr("t")?, "t")?;
+    let (_, xs) = super::conv::array(&obj.getattr("x")?, "x")?;
+    let (na, n) = (
+        xs.get(1).copied().unwrap_or(0),
+        xs.get(2).copied().unwrap_or(0),
+    );
+    let dims = [shape[0], na, n];
+    Ok(CoreTeamRollout {
+        n_agents: na,
+        n_dims: n,
+        x: record_array(obj, "x", &dims)?,
+        v: record_array(obj, "v", &dims)?,
+        a: record_array(obj, "a", &dims)?,
+        phase: record_array(obj, "phase", &dims)?,
+        coupling: record_array(obj, "coupling", &dims)?,
+        t,
+    })
+}
+
+/// The versioned JSON text of a :class:`DiscreteDMP`, :class:`PeriodicDMP`, :class:`Lwpr`,
+/// :class:`Formation`, :class:`CooperativeTeam`, :class:`LocalAgent`, :class:`Rollout` or
+/// :class:`TeamRollout`: the object's live state (a team's per-DoF gains, goals, phases, the
+/// cooperation switch and its state included), so that the loaded object does what this one
+/// would do next, bit for bit.
 #[pyfunction]
 fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(d) = obj.cast::<DiscreteDMP>() {
-        return Ok(io::to_json(&d.borrow().inner));
+        let d = d.try_borrow().map_err(|_| busy("obj"))?;
+        return Ok(io::to_json(&d.inner));
     }
     if let Ok(d) = obj.cast::<PeriodicDMP>() {
-        return Ok(io::to_json(&d.borrow().inner));
+        let d = d.try_borrow().map_err(|_| busy("obj"))?;
+        return Ok(io::to_json(&d.inner));
     }
     if let Ok(f) = obj.cast::<PyFormation>() {
         return Ok(io::to_json(&f.get().inner));
     }
+    if let Ok(m) = obj.cast::<PyLwpr>() {
+        let m = m.try_borrow().map_err(|_| busy("obj"))?;
+        return Ok(io::to_json(&m.inner));
+    }
     if let Ok(t) = obj.cast::<CooperativeTeam>() {
-        return Ok(match &t.borrow().config {
-            AnyConfig::Discrete(c) => io::to_json(c),
-            AnyConfig::Periodic(c) => io::to_json(c),
+        let t = t.try_borrow().map_err(|_| busy("obj"))?;
+        return Ok(match &t.inner {
+            AnyTeam::Discrete(t) => io::to_json(t),
+            AnyTeam::Periodic(t) => io::to_json(t),
         });
+    }
+    if let Ok(a) = obj.cast::<LocalAgent>() {
+        let a = a.try_borrow().map_err(|_| busy("obj"))?;
+        return Ok(match &a.inner {
+            AnyAgent::Discrete(a) => io::to_json(a),
+            AnyAgent::Periodic(a) => io::to_json(a),
+        });
+    }
+    if obj.cast::<Rollout>().is_ok() {
+        return Ok(io::to_json(&rollout_of(obj)?));
+    }
+    if obj.cast::<TeamRollout>().is_ok() {
+        return Ok(io::to_json(&team_rollout_of(obj)?));
     }
     let ty = obj
         .get_type()
         .name()
         .map(|n| n.to_string())
         .unwrap_or_else(|_| "an object".into());
-    Err(invalid(
-        "obj",
-        "a DiscreteDMP, PeriodicDMP, Formation or CooperativeTeam",
-        format!("'{ty}'"),
-    ))
+    Err(invalid("obj", SAVEABLE, format!("'{ty}'")))
 }
 
-/// The object saved in a JSON text by :func:`to_json`; its ``kind`` picks the class. Raises
-/// ConfigError (naming the JSON path of the field) for another version, a malformed or
-/// truncated text.
+/// The object saved in a JSON text by :func:`to_json` (this version's or version 1's); its
+/// ``kind`` picks the class. Raises ConfigError (naming the JSON path of the field) for an
+/// unknown version, a malformed, truncated or edited text (every value is checked as the setter
+/// that would set it checks it).
 #[pyfunction]
 fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
     let text = text.cast::<PyString>().map_err(|_| {
@@ -74,29 +162,65 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
             let d: PeriodicDmp = io::from_json(text)?;
             Py::new(py, PeriodicDMP::wrap(d))?.into_any()
         }
+        "lwpr" => {
+            let m: Lwpr = io::from_json(text)?;
+            Py::new(py, PyLwpr { inner: m })?.into_any()
+        }
         "formation" => {
             let f: Formation = io::from_json(text)?;
             Py::new(py, PyFormation { inner: f })?.into_any()
         }
         "discrete_team" => {
-            let c: TeamConfig<DiscreteShape> = io::from_json(text)?;
-            Py::new(py, CooperativeTeam::from_config(AnyConfig::Discrete(c))?)?.into_any()
+            let t: Team<DiscreteShape> = io::from_json(text)?;
+            Py::new(py, CooperativeTeam::from_team(AnyTeam::Discrete(t)))?.into_any()
         }
         "periodic_team" => {
-            let c: TeamConfig<PeriodicShape> = io::from_json(text)?;
-            Py::new(py, CooperativeTeam::from_config(AnyConfig::Periodic(c))?)?.into_any()
+            let t: Team<PeriodicShape> = io::from_json(text)?;
+            Py::new(py, CooperativeTeam::from_team(AnyTeam::Periodic(t)))?.into_any()
         }
-        other => return Err(crate::Error::config(
-            "kind",
-            "one of 'discrete_dmp', 'periodic_dmp', 'formation', 'discrete_team', 'periodic_team'",
-            format!("'{other}'"),
-        )
-        .into()),
+        "discrete_agent" => {
+            let a: CoreAgent<DiscreteShape> = io::from_json(text)?;
+            Py::new(
+                py,
+                LocalAgent {
+                    inner: AnyAgent::Discrete(a),
+                },
+            )?
+            .into_any()
+        }
+        "periodic_agent" => {
+            let a: CoreAgent<PeriodicShape> = io::from_json(text)?;
+            Py::new(
+                py,
+                LocalAgent {
+                    inner: AnyAgent::Periodic(a),
+                },
+            )?
+            .into_any()
+        }
+        "rollout" => {
+            let r: CoreRollout = io::from_json(text)?;
+            Py::new(py, rollout_to_py(py, r)?)?.into_any()
+        }
+        "team_rollout" => {
+            let r: CoreTeamRollout = io::from_json(text)?;
+            Py::new(py, team_rollout_to_py(py, r)?)?.into_any()
+        }
+        other => {
+            return Err(crate::Error::config(
+                "kind",
+                "one of 'discrete_dmp', 'periodic_dmp', 'lwpr', 'formation', 'discrete_team', \
+             'periodic_team', 'discrete_agent', 'periodic_agent', 'rollout', 'team_rollout'",
+                format!("'{other}'"),
+            )
+            .into())
+        }
     })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(to_json, m)?)?;
     m.add_function(wrap_pyfunction!(from_json, m)?)?;
+    m.add("SCHEMA_VERSION", io::VERSION)?;
     Ok(())
 }

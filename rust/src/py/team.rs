@@ -92,8 +92,6 @@ pub struct CooperativeTeam {
     pub(super) inner: AnyTeam,
     /// The longest DMP's duration or period (s): a rollout's default length.
     pub(super) default_duration: f64,
-    /// What the team was built from (saved by `coopdmp.save`).
-    pub(super) config: AnyConfig,
 }
 
 pub(super) enum AnyConfig {
@@ -102,20 +100,29 @@ pub(super) enum AnyConfig {
 }
 
 impl CooperativeTeam {
-    /// Builds the team of a (loaded) configuration.
+    /// Builds the team of a configuration (what the constructor was given).
     pub(super) fn from_config(config: AnyConfig) -> PyResult<Self> {
         Ok(match config {
-            AnyConfig::Discrete(c) => CooperativeTeam {
-                inner: AnyTeam::Discrete(c.build()?),
-                default_duration: c.dmps.iter().map(|d| d.duration()).fold(0.0, f64::max),
-                config: AnyConfig::Discrete(c),
-            },
-            AnyConfig::Periodic(c) => CooperativeTeam {
-                inner: AnyTeam::Periodic(c.build()?),
-                default_duration: c.dmps.iter().map(|d| d.period()).fold(0.0, f64::max),
-                config: AnyConfig::Periodic(c),
-            },
+            AnyConfig::Discrete(c) => Self::from_team(AnyTeam::Discrete(c.build()?)),
+            AnyConfig::Periodic(c) => Self::from_team(AnyTeam::Periodic(c.build()?)),
         })
+    }
+
+    /// Wraps a team (built or loaded); the default rollout length is read from its members.
+    pub(super) fn from_team(inner: AnyTeam) -> Self {
+        let longest = |d: &mut dyn Iterator<Item = f64>| d.fold(0.0, f64::max);
+        let default_duration = match &inner {
+            AnyTeam::Discrete(t) => longest(
+                &mut (0..t.n_agents()).filter_map(|i| t.member(i).ok().map(|d| d.duration())),
+            ),
+            AnyTeam::Periodic(t) => {
+                longest(&mut (0..t.n_agents()).filter_map(|i| t.member(i).ok().map(|d| d.period())))
+            }
+        };
+        CooperativeTeam {
+            inner,
+            default_duration,
+        }
     }
 }
 
@@ -433,6 +440,42 @@ impl CooperativeTeam {
         let mut record = CoreRollout::with_capacity(na, nd, rows);
         let result = py.detach(|| with_team!(inner, t => t.rollout_into(dt, steps, &mut record)));
         with_partial_record(py, result, record, rollout_to_py)
+    }
+
+    /// Copies of the agents' DMPs as they stand in the team (shape, tau, start, goal, state):
+    /// the team copied the DMPs it was built from, and changing these copies changes nothing
+    /// in the team.
+    #[getter]
+    fn dmps(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        match &self.inner {
+            AnyTeam::Discrete(t) => (0..t.n_agents())
+                .map(|i| Ok(Py::new(py, DiscreteDMP::wrap(t.member(i)?))?.into_any()))
+                .collect(),
+            AnyTeam::Periodic(t) => (0..t.n_agents())
+                .map(|i| Ok(Py::new(py, PeriodicDMP::wrap(t.member(i)?))?.into_any()))
+                .collect(),
+        }
+    }
+
+    /// The formation graph (a :class:`Formation`, immutable).
+    #[getter]
+    fn formation(&self) -> PyFormation {
+        PyFormation {
+            inner: with_team!(&self.inner, t => t.formation().clone()),
+        }
+    }
+
+    /// Agent ``id`` of this team as a :class:`LocalAgent`, as it stands (DMP, state, per-DoF
+    /// gains, sync, execution, edges); N agents so made and stepped in lockstep reproduce the
+    /// team (see :class:`LocalAgent`). Raises InvalidArgumentError for an ``id`` outside
+    /// 0..N-1 or a team whose cooperation is switched off or ramping.
+    fn local_agent(&self, py: Python<'_>, id: i64) -> PyResult<Py<PyAny>> {
+        let n = self.n_agents();
+        let id = usize::try_from(id)
+            .ok()
+            .filter(|&i| i < n)
+            .ok_or_else(|| invalid("id", format!("an agent of the team (0..{n})"), id))?;
+        super::agent::local_agent_of_team(py, &self.inner, id)
     }
 
     fn __repr__(&self) -> String {
