@@ -26,8 +26,8 @@ import pytest
 
 pytest.importorskip("zenoh")
 
-from coopdmp import ConfigError  # noqa: E402
-from coopdmp.distributed import collect, load, load_record, parse, wire  # noqa: E402
+from coopdmp import ConfigError, CooperativeTeam, DiscreteDMP, Formation, PeriodicDMP  # noqa: E402
+from coopdmp.distributed import collect, load, load_record, parse, wire, write  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "distributed_team.json"
 DURATION = 2.0
@@ -43,11 +43,12 @@ def team_file(tmp_path: Path, tag: str, **changes) -> Path:
     """The example team on fresh loopback ports, with top-level `changes` and per-agent
     `inject` given as {id: {...}}."""
     cfg = json.loads(EXAMPLE.read_text())
-    cfg["duration"] = DURATION
-    cfg["zenoh"] = {"key_prefix": f"coopdmp/test/{tag}"}
+    sec = cfg["distributed"]
+    sec["duration"] = DURATION
+    sec["zenoh"] = {"key_prefix": f"coopdmp/test/{tag}"}
     inject = changes.pop("inject", {})
-    cfg.update(changes)
-    for a in cfg["agents"]:
+    sec.update(changes)
+    for a in sec["agents"]:
         a["endpoint"] = f"tcp/127.0.0.1:{free_port()}"
         if a["id"] in inject:
             a["inject"] = inject[a["id"]]
@@ -223,18 +224,23 @@ def test_the_state_message_round_trips_and_has_the_documented_size():
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda c: c.update(n_dims=4), "n_dims: expected 1, 2 or 3, got 4"),
-        (lambda c: c["agents"][1].update(goal=[1.0]), "agents[1].goal: expected a list of 2 finite numbers, got [1.0]"),
-        (lambda c: c.update(staleness_limit=-1), "staleness_limit: expected a number > 0.0, got -1"),
-        (lambda c: c["agents"][2].update(id=0), "agents[2].id: expected a unique id (agent 0 is listed twice), got 0"),
-        (lambda c: c.update(edges=[[0, 5]]), "edges[0]: expected agent ids in 0..2, got [0, 5]"),
+        # The team part: the core's loader (the same messages as coopdmp.load).
+        (lambda c: c["dmps"][1].update(goal=[1.0]), "dmps[1].goal: expected an array of 2 items, got an array of 1 items"),
+        (lambda c: c["formation"]["edges"][0].update(j=5), "formation.edges[0]: expected"),
+        (lambda c: c["dmps"][0]["transformation"].update(tau=0), "dmps[0].transformation.tau: expected a finite value > 0, got 0"),
+        (lambda c: c["cooperation"]["kappa"][2].__setitem__(1, -1), "cooperation.kappa[2][1]: expected a number >= 0, got -1"),
+        (lambda c: c.update(kind="wavy"), "kind: expected 'discrete_team' or 'periodic_team', got 'wavy'"),
+        (lambda c: c.update(format="coopdmp-team/1"), "format: expected 'coopdmp' (a core team file"),
+        # The distributed section.
+        (lambda c: c["distributed"].update(staleness_limit=-1), "distributed.staleness_limit: expected a number > 0.0, got -1"),
+        (lambda c: c["distributed"]["agents"][2].update(id=0), "distributed.agents[2].id: expected a unique id (agent 0 is listed twice), got 0"),
         (
-            lambda c: c["agents"][0].update(inject={"drop": 1.0}),
-            "agents[0].inject.drop: expected a probability in [0, 1), got 1.0",
+            lambda c: c["distributed"]["agents"][0].update(inject={"drop": 1.0}),
+            "distributed.agents[0].inject.drop: expected a probability in [0, 1), got 1.0",
         ),
-        (lambda c: c.update(kind="wavy"), "kind: expected 'discrete' or 'periodic', got 'wavy'"),
-        (lambda c: c["dmp"].update(tau=0), "dmp.tau: expected a number > 0.0, got 0"),
-        (lambda c: c.update(rate=1000), "rate: expected one of the keys"),
+        (lambda c: c["distributed"].update(rate=1000), "distributed.rate: expected one of the keys"),
+        (lambda c: c["distributed"]["agents"].pop(), "distributed.agents: expected a list of 3 agent objects"),
+        (lambda c: c.pop("distributed"), "distributed: expected the section of the distributed settings"),
     ],
 )
 def test_config_errors_name_the_field(change, message):
@@ -268,30 +274,34 @@ def test_agent_cli_fails_clearly_without_zenoh_and_with_a_bad_config(tmp_path):
     assert out.returncode == 2
     assert "coopdmp[distributed]" in out.stderr and "eclipse-zenoh" in out.stderr
     bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"format": "coopdmp-team/1", "n_dims": 2, "agents": []}))
+    bad.write_text(json.dumps({"format": "coopdmp", "kind": "discrete_team", "version": 2,
+                               "distributed": {"agents": []}}))
     out = subprocess.run([sys.executable, "-m", "coopdmp", "agent", "--id", "0", "--config", str(bad)],
                          capture_output=True, text=True, timeout=30)
-    assert out.returncode == 2 and "agents: expected a non-empty list" in out.stderr
+    assert out.returncode == 2 and "dmps: expected a value (missing)" in out.stderr
+
+
+def endpoints(n: int, base: int = 7600) -> list[str]:
+    return [f"tcp/127.0.0.1:{base + i}" for i in range(n)]
 
 
 def test_a_periodic_team_file_builds_agents_that_equal_its_team():
     rng = np.random.default_rng(0)
-    cfg = {
-        "kind": "periodic",
-        "n_dims": 2,
-        "cooperation": {"sync": 2.0},
-        "execution": {"phase_mode": "shared"},
-        "dmp": {"n_basis": 10, "omega": 2.0},
-        "edges": [[0, 1], [1, 2], [0, 2]],
-        "agents": [
-            {"id": i, "endpoint": f"tcp/127.0.0.1:{7600 + i}", "start": start,
-             "weights": rng.normal(0, 5, (2, 10)).tolist(), "phase": [0.3 * i, 0.3 * i]}
-            for i, start in enumerate([[0.0, 0.0], [0.0, 0.5], [0.4, 0.3]])
-        ],
-    }
-    config = parse(cfg)
-    assert config.kind == "periodic" and config.cooperation == {"kappa": 1.0, "eta": 1.0, "sync": 2.0}
+    starts = [[0.0, 0.0], [0.0, 0.5], [0.4, 0.3]]
+    dmps = []
+    for s in starts:
+        d = PeriodicDMP(2, 10, omega=2.0, phase_mode="shared")
+        d.weights = rng.normal(0, 5, (2, 10))
+        d.reset(y0=s, goal=s)
+        dmps.append(d)
+    formation = Formation.from_positions(np.array(starts), edges=[(0, 1), (1, 2), (0, 2)])
+    source = CooperativeTeam(dmps, formation, sync=2.0, phase_mode="shared")
+    source.phases = [[0.3 * i, 0.3 * i] for i in range(3)]
+    config = parse(write(source, endpoints(3)))
+    assert config.kind == "periodic"
     team = config.team()
+    assert team.sync == 2.0 and (team.kappa == 1.0).all()
+    np.testing.assert_array_equal(team.phases, source.phases)
     agents = [config.local_agent(i) for i in range(3)]
     np.testing.assert_array_equal(np.array([a.phase for a in agents]), team.phases)
     for _ in range(500):
@@ -303,6 +313,12 @@ def test_a_periodic_team_file_builds_agents_that_equal_its_team():
     np.testing.assert_array_equal(np.array([a.phase for a in agents]), team.phases)
 
 
+def lone_team(alpha_err=0.0, gamma_err=0.0):
+    d = DiscreteDMP(2, 20, tau=2.0, alpha_err=alpha_err, gamma_err=gamma_err)
+    d.reset(y0=[0.0, 0.0], goal=[0.5, 0.0])
+    return CooperativeTeam([d], Formation.from_edges(1, 2, []), alpha_err=alpha_err, gamma_err=gamma_err)
+
+
 def test_run_agent_in_process_with_a_measured_position(tmp_path):
     # A lone agent (no neighbours) run from Python: with tracking feedback (eqs 13-14) a robot that
     # does not move (its measured position stays at the start) slows the phase, as in the team's
@@ -310,13 +326,7 @@ def test_run_agent_in_process_with_a_measured_position(tmp_path):
     from coopdmp.distributed import run_agent
 
     def config(port):
-        return parse({
-            "n_dims": 2,
-            "execution": {"alpha_err": 5.0, "gamma_err": 1e4},
-            "dmp": {"tau": 2.0},
-            "edges": [],
-            "agents": [{"id": 0, "endpoint": f"tcp/127.0.0.1:{port}", "start": [0.0, 0.0], "goal": [0.5, 0.0]}],
-        })
+        return parse(write(lone_team(alpha_err=5.0, gamma_err=1e4), [f"tcp/127.0.0.1:{port}"]))
 
     free = run_agent(config(free_port()), 0, duration=0.3, log=None)
     stuck = run_agent(config(free_port()), 0, duration=0.3, record=tmp_path / "stuck.npz", log=None,
@@ -334,16 +344,15 @@ def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp
     # READY and 1 never starts. Agent 0 sees 1 READY and starts, but 1 stays WAITING: after one
     # staleness limit 0 holds rather than carry on alone, and stays held when 1 gives up.
     limit = 0.05
-    cfg = {
-        "n_dims": 2, "duration": 1.0, "staleness_limit": limit, "start_timeout": 1.5,
-        "dmp": {"tau": 2.0}, "edges": [[0, 1], [1, 2], [2, 3]],
-        "zenoh": {"key_prefix": "coopdmp/test/chain"},
-        "agents": [
-            {"id": i, "endpoint": f"tcp/127.0.0.1:{free_port()}", "start": [0.4 * i, 0.0],
-             "goal": [0.4 * i + 0.5, 0.0]}
-            for i in range(4)
-        ],
-    }
+    dmps = []
+    for i in range(4):
+        d = DiscreteDMP(2, 20, tau=2.0)
+        d.reset(y0=[0.4 * i, 0.0], goal=[0.4 * i + 0.5, 0.0])
+        dmps.append(d)
+    goals = np.array([d.goal for d in dmps])
+    chain = CooperativeTeam(dmps, Formation.from_positions(goals, edges=[(0, 1), (1, 2), (2, 3)], rigidity="ignore"))
+    cfg = write(chain, [f"tcp/127.0.0.1:{free_port()}" for _ in range(4)], duration=1.0,
+                staleness_limit=limit, start_timeout=1.5, key_prefix="coopdmp/test/chain")
     path = tmp_path / "chain.json"
     path.write_text(json.dumps(cfg))
     run = agents(tmp_path, path, "chain")  # launches agents 0, 1, 2 only
@@ -361,19 +370,33 @@ def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp
     assert moved <= speed * (limit + 0.002) and rec["held"][k_hold:].all()
 
 
-def test_agents_dmps_from_weights_or_a_demonstration():
-    cfg = json.loads(EXAMPLE.read_text())
+def test_fitted_dmps_and_changed_gains_travel_in_the_file_bit_for_bit():
+    # The file is the core's team file: a DMP fitted to a demonstration, per-DoF gains and moved
+    # goals set after the team was built all reach every agent exactly.
     t = np.linspace(0.0, 1.0, 201)
     y = np.stack([0.4 + 0.6 * t**2 * (3 - 2 * t), 0.1 * np.sin(np.pi * t)], axis=1)
-    cfg["agents"][0]["demo"] = {"t": t.tolist(), "y": y.tolist()}
-    w = np.arange(40.0).reshape(2, 20)
-    cfg["agents"][1]["weights"] = w.tolist()
-    config = parse(cfg)
-    np.testing.assert_array_equal(config.dmp_of(1).weights, w)
-    fitted = config.dmp_of(0)
-    # The demonstration sets the shape; the file's start and goal are where this run goes.
-    np.testing.assert_array_equal(fitted.start, config.agents[0].start)
-    assert np.abs(fitted.weights).max() > 0
-    cfg["agents"][1]["weights"] = w[:, :5].tolist()
-    with pytest.raises(ConfigError, match=r"agents\[1\].weights: expected shape \(2, 20\)"):
-        parse(cfg)
+    base = load(EXAMPLE).team()
+    dmps = base.dmps
+    dmps[0].fit(t, y)
+    dmps[0].reset(y0=[0.4, 0.0], goal=[1.0, 0.0])
+    team = CooperativeTeam(dmps, base.formation)
+    team.kappa = [[10.0, 8.0], [10.0, 10.0], [6.0, 10.0]]
+    config = parse(write(team, endpoints(3)))
+    np.testing.assert_array_equal(config.dmp_of(0).weights, dmps[0].weights)
+    np.testing.assert_array_equal(config.team().kappa, team.kappa)
+    np.testing.assert_array_equal(config.agents[0].start, [0.4, 0.0])
+    agents = [config.local_agent(i) for i in range(3)]
+    np.testing.assert_array_equal(agents[2].kappa, [6.0, 10.0])
+    ra, rb = team.rollout(dt=config.dt, n_steps=400), config.team().rollout(dt=config.dt, n_steps=400)
+    np.testing.assert_array_equal(ra.x, rb.x)
+
+
+def test_the_migrated_example_builds_the_team_its_coopdmp_team_1_version_built():
+    # examples/distributed_team.json was a coopdmp-team/1 file (DMP parameters, starts and goals,
+    # edges with distances from the goals); migrated to the core's team file, it must build the
+    # very team the old file built: positions recorded from the old version, bit for bit.
+    ref = np.array(json.loads((Path(__file__).parent / "data" / "v1" / "distributed_example_x.json").read_text()))
+    config = load(EXAMPLE)
+    np.testing.assert_array_equal(config.team().rollout(dt=config.dt, n_steps=300).x, ref)
+    assert [a.endpoint for a in config.agents] == [f"tcp/127.0.0.1:{7451 + i}" for i in range(3)]
+    assert (config.duration, config.staleness_limit, config.key_prefix) == (2.0, 0.05, "coopdmp/example")

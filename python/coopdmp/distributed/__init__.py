@@ -4,8 +4,8 @@ The paper (Section I) calls its architecture distributed: no central coordinator
 manipulator's local controller talks only to its neighbours. Here each agent is one process
 running a :class:`coopdmp.LocalAgent` (its share of eqs 15-17, computed in Rust) in a fixed-rate
 loop, publishing its timestamped state and subscribing to its neighbours' (:mod:`.wire` gives the
-message layout). One JSON file (:mod:`.config`) describes the whole team and is shared by every
-agent; ``coopdmp agent --id I --config team.json`` starts one. :func:`collect` merges the agents'
+message layout). One JSON file (:mod:`.config`: the core's team file plus a ``distributed`` section)
+describes the whole team and is shared by every agent; ``coopdmp agent --id I --config team.json`` starts one. :func:`collect` merges the agents'
 records into the ``(T, N, n)`` arrays of a team rollout.
 
 Zenoh comes with the ``distributed`` extra (``pip install 'coopdmp[distributed]'``); only
@@ -13,7 +13,7 @@ Zenoh comes with the ``distributed`` extra (``pip install 'coopdmp[distributed]'
 """
 
 from coopdmp.distributed.collect import DistributedRollout, collect, load_record
-from coopdmp.distributed.config import AgentConfig, Inject, TeamConfig, load, parse
+from coopdmp.distributed.config import AgentConfig, Inject, TeamConfig, load, parse, write
 from coopdmp.distributed.runner import AgentRecord, AgentRunner, StartTimeout, run_agent
 
 __all__ = [
@@ -29,4 +29,5 @@ __all__ = [
     "load_record",
     "parse",
     "run_agent",
+    "write",
 ]

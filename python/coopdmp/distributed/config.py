@@ -1,41 +1,36 @@
-"""The team configuration shared by every agent of a distributed run: one JSON file.
+"""The team file shared by every agent of a distributed run: one JSON file.
 
 Every agent process reads the same file and picks its own entry by ``--id``; nothing else is
-exchanged before the run, so the file is the whole agreement between the controllers. Schema
-(``format`` ``"coopdmp-team/1"``; fields with a default may be left out)::
+exchanged before the run, so the file is the whole agreement between the controllers. It is the
+core's team file (``coopdmp.save(team, path)``: kind ``discrete_team`` or ``periodic_team``, the
+agents' fitted DMPs with their starts, goals and phases, the formation, the per-DoF gains, the
+execution settings; validated by the Rust loader, errors naming the JSON path) plus one section,
+``distributed``, with what only a distributed run needs (validated here)::
 
     {
-      "format": "coopdmp-team/1",
-      "kind": "discrete",              # or "periodic"
-      "n_dims": 2,                     # workspace dimension n, 1..3
-      "rate_hz": 1000.0,               # control loop rate; dt = 1 / rate_hz (s)
-      "duration": 3.0,                 # s of movement per run (CLI --duration overrides)
-      "staleness_limit": 0.05,         # s: a neighbour's state older than this makes an agent hold
-      "start_timeout": 10.0,           # s to wait for every neighbour before giving up
-      "cooperation": {"kappa": 10.0, "eta": 10.0, "sync": 0.0},   # eqs 16-17; default Table I
-      "execution": {"phase_mode": "per_dof", "scheme": "euler", "substeps": 1,
-                    "alpha_err": 0.0, "gamma_err": 0.0},
-      "dmp": {"n_basis": 20, "alpha": 25.0, "beta": 6.25,          # shared DMP parameters
-              "tau": 1.0, "gamma": 4.605, "formulation": "paper"}, # periodic: "omega" (rad/s)
-      "edges": [[0, 1], [1, 2], [0, 2, 0.58], [..., d_ij, delta_ij]],
-      "edge_gain": 1.0,                # delta_ij of edges that give none
-      "zenoh": {"key_prefix": "coopdmp/team"},
-      "agents": [
-        {"id": 0, "endpoint": "tcp/127.0.0.1:7447",
-         "start": [0.0, 0.0], "goal": [1.0, 0.0],   # m; periodic: goal = baseline g
-         "weights": [[...n_basis...], ...],         # optional, n rows; default 0 (spring-damper)
-         "demo": {"t": [...], "y": [[...], ...]},   # optional instead of weights: fitted
-         "dmp": {...},                              # optional per-agent overrides of "dmp"
-         "phase": [...],                            # optional initial phases (periodic)
-         "inject": {"delay": 0.0, "drop": 0.0, "seed": 0}},   # test faults, receiving side
-        ...
-      ]
+      "format": "coopdmp", "kind": "discrete_team", "version": 2,
+      "dmps": [...], "formation": {...}, "cooperation": {...}, "execution": {...},
+      "coupling": [...],                 # the core's team fields (see coopdmp::io)
+      "comment": "...",                  # optional, anywhere at the top level
+      "distributed": {
+        "rate_hz": 1000.0,               # control loop rate; dt = 1 / rate_hz (s)
+        "duration": 3.0,                 # s of movement per run (CLI --duration overrides)
+        "staleness_limit": 0.05,         # s: a neighbour's state older than this makes an agent hold
+        "start_timeout": 10.0,           # s to wait for every neighbour before giving up
+        "zenoh": {"key_prefix": "coopdmp/team"},
+        "agents": [                      # one per agent of the team, ids 0..N-1 in any order
+          {"id": 0, "endpoint": "tcp/127.0.0.1:7447",
+           "inject": {"delay": 0.0, "drop": 0.0, "seed": 0}},   # optional test faults
+          ...
+        ]
+      }
     }
 
-Edges ``[i, j]`` take ``d_ij`` from the goals (discrete) or the starts (periodic) as
-``|p_i - p_j|``. Agents are listed with ids ``0..N-1`` (any order). Errors are
-:class:`coopdmp.ConfigError` with the message ``"field: expected X, got Y"``, the field written
-as a JSON path (``agents[1].goal``).
+Fields of ``distributed`` with a default may be left out. :func:`write` makes such a file from a
+:class:`coopdmp.CooperativeTeam` (fit the DMPs, build the team, set gains, goals and phases, then
+write it with the endpoints). Errors are :class:`coopdmp.ConfigError` with the message
+``"field: expected X, got Y"``, the field written as a JSON path (``dmps[1].goal[0]``,
+``distributed.agents[2].endpoint``).
 """
 
 from __future__ import annotations
@@ -44,7 +39,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence, Union
+from typing import Any, Mapping, Sequence, Union
 
 import numpy as np
 
@@ -56,16 +51,22 @@ from coopdmp import (
     Formation,
     LocalAgent,
     PeriodicDMP,
+    from_json,
+    to_json,
 )
 
-FORMAT = "coopdmp-team/1"
+#: The ``format`` of the file: the core's.
+FORMAT = "coopdmp"
+#: The distributed-only section.
+SECTION = "distributed"
+#: The distributed format before the core's team schema was used (no longer read).
+LEGACY_FORMAT = "coopdmp-team/1"
 
 Dmp = Union[DiscreteDMP, PeriodicDMP]
 
-_DMP_KEYS = {
-    "discrete": {"n_basis", "alpha", "beta", "tau", "gamma", "formulation", "overlap"},
-    "periodic": {"n_basis", "alpha", "beta", "omega", "overlap"},
-}
+_KINDS = {"discrete_team": "discrete", "periodic_team": "periodic"}
+_SECTION_KEYS = {"rate_hz", "duration", "staleness_limit", "start_timeout", "zenoh", "agents", "comment"}
+_AGENT_KEYS = {"id", "endpoint", "inject", "comment"}
 
 
 def _fail(path: str, expected: str, got: Any) -> ConfigError:
@@ -91,29 +92,6 @@ def _number(obj: dict, key: str, path: str, default: float | None = None, *, low
     if low is not None and (v <= low if strict else v < low):
         raise _fail(where, f"a number {'>' if strict else '>='} {low}", v)
     return float(v)
-
-
-def _vector(value: Any, path: str, n: int) -> np.ndarray:
-    ok = isinstance(value, list) and len(value) == n and all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value
-    )
-    if not ok:
-        raise _fail(path, f"a list of {n} finite numbers", value)
-    return np.asarray(value, dtype=float)
-
-
-def _matrix(value: Any, path: str, rows: int | None, cols: int | None) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise _fail(path, "a list of lists of numbers", value) from None
-    shape_ok = arr.ndim == 2 and (rows is None or arr.shape[0] == rows) and (
-        cols is None or arr.shape[1] == cols
-    )
-    if not shape_ok or not np.all(np.isfinite(arr)):
-        want = f"({'T' if rows is None else rows}, {'n' if cols is None else cols})"
-        raise _fail(path, f"a finite {want} list of lists", value)
-    return arr
 
 
 def _dict(obj: dict, key: str, path: str, allowed: set[str]) -> dict:
@@ -149,17 +127,14 @@ class Inject:
 
 @dataclass(frozen=True)
 class AgentConfig:
-    """One agent's entry of the team file (see the module docstring)."""
+    """One agent's entry: its id, endpoint and injected faults, and (read from the team) where
+    it starts and where it goes."""
 
     id: int
     endpoint: str
+    inject: Inject
     start: np.ndarray
     goal: np.ndarray
-    weights: np.ndarray | None
-    demo: tuple[np.ndarray, np.ndarray] | None
-    dmp: dict
-    phase: np.ndarray | None
-    inject: Inject
 
 
 @dataclass(frozen=True)
@@ -172,12 +147,9 @@ class TeamConfig:
     duration: float
     staleness_limit: float
     start_timeout: float
-    cooperation: dict
-    execution: dict
-    dmp: dict
-    edges: tuple[tuple[int, int, float, float], ...]
     key_prefix: str
     agents: tuple[AgentConfig, ...]
+    team_json: str = field(repr=False)
     source: str = "<dict>"
     raw: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -197,83 +169,25 @@ class TeamConfig:
             raise _fail("id", f"an agent id in 0..{len(self.agents) - 1}", i)
         return self.agents[i]
 
+    def team(self) -> CooperativeTeam:
+        """The single-process :class:`coopdmp.CooperativeTeam` of the file (a fresh one per call)."""
+        return from_json(self.team_json)
+
+    def formation(self) -> Formation:
+        """The neighbour graph with every edge's ``d_ij`` and ``delta_ij``."""
+        return self.team().formation
+
     def neighbours(self, i: int) -> list[int]:
         """The neighbours of agent ``i`` in the formation's edge order."""
         return self.formation().neighbours(i)
 
-    def formation(self) -> Formation:
-        """The neighbour graph with every edge's ``d_ij`` and ``delta_ij``."""
-        return Formation.from_edges(self.n_agents, self.n_dims, list(self.edges))
-
     def dmp_of(self, i: int) -> Dmp:
-        """Agent ``i``'s DMP at its start, towards its goal."""
-        a = self.agent(i)
-        p = {**self.dmp, **a.dmp}
-        n_basis = int(p.get("n_basis", 20 if self.kind == "discrete" else 15))
-        ex = self.execution
-        common = dict(
-            alpha=float(p.get("alpha", 25.0)),
-            beta=p.get("beta"),
-            overlap=float(p.get("overlap", 0.5)),
-            phase_mode=ex["phase_mode"],
-            scheme=ex["scheme"],
-            substeps=ex["substeps"],
-        )
-        if self.kind == "discrete":
-            dmp: Dmp = DiscreteDMP(
-                self.n_dims,
-                n_basis,
-                gamma=p.get("gamma"),
-                tau=p.get("tau"),
-                formulation=p.get("formulation", "paper"),
-                **common,
-            )
-        else:
-            dmp = PeriodicDMP(self.n_dims, n_basis, omega=p.get("omega"), **common)
-        if a.demo is not None:
-            dmp.fit(a.demo[0], a.demo[1])
-        elif a.weights is not None:
-            if a.weights.shape != (self.n_dims, n_basis):
-                raise _fail(
-                    f"agents[{i}].weights",
-                    f"shape ({self.n_dims}, {n_basis}) (n_dims, n_basis)",
-                    list(a.weights.shape),
-                )
-            dmp.weights = a.weights
-        dmp.reset(y0=a.start, goal=a.goal)
-        return dmp
-
-    def _coop(self) -> dict:
-        return dict(kappa=self.cooperation["kappa"], eta=self.cooperation["eta"],
-                    sync=self.cooperation["sync"])
-
-    def _exec(self) -> dict:
-        ex = self.execution
-        return dict(phase_mode=ex["phase_mode"], alpha_err=ex["alpha_err"], gamma_err=ex["gamma_err"],
-                    scheme=ex["scheme"], substeps=ex["substeps"])
+        """Agent ``i``'s DMP as the file holds it (a copy)."""
+        return self.team().dmps[i]
 
     def local_agent(self, i: int) -> LocalAgent:
-        """Agent ``i``'s :class:`coopdmp.LocalAgent`, edges from the formation, phases set."""
-        agent = LocalAgent(self.dmp_of(i), i, self.formation(), **self._coop(), **self._exec())
-        if self.agents[i].phase is not None:
-            agent.phase = self.agents[i].phase
-        return agent
-
-    def team(self) -> CooperativeTeam:
-        """The single-process :class:`coopdmp.CooperativeTeam` with the same parameters."""
-        team = CooperativeTeam(
-            [self.dmp_of(i) for i in range(self.n_agents)],
-            self.formation(),
-            **self._coop(),
-            **self._exec(),
-        )
-        if any(a.phase is not None for a in self.agents):
-            phases = team.phases.copy()
-            for a in self.agents:
-                if a.phase is not None:
-                    phases[a.id] = a.phase
-            team.phases = phases
-        return team
+        """Agent ``i``'s :class:`coopdmp.LocalAgent`: the team's member ``i`` as it stands."""
+        return self.team().local_agent(self.agent(i).id)
 
     def zenoh_json(self, i: int) -> dict:
         """Zenoh session configuration of agent ``i``: peer mode, listening on its endpoint,
@@ -322,7 +236,8 @@ def load(path: str | Path) -> TeamConfig:
 
 
 def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
-    """Validates a team configuration given as a decoded JSON object (see the module docstring).
+    """Validates a team file given as a decoded JSON object (see the module docstring): the team
+    by the core's loader, the ``distributed`` section here.
 
     Raises
     ------
@@ -331,154 +246,87 @@ def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
     """
     if not isinstance(obj, dict):
         raise _fail("config", "a JSON object", obj)
-    allowed = {"format", "kind", "n_dims", "rate_hz", "duration", "staleness_limit", "start_timeout",
-               "cooperation", "execution", "dmp", "edges", "edge_gain", "zenoh", "agents", "comment"}
-    unknown = sorted(set(obj) - allowed)
-    if unknown:
-        raise _fail(unknown[0], f"one of the keys {sorted(allowed)}", unknown[0])
-    if obj.get("format", FORMAT) != FORMAT:
-        raise _fail("format", repr(FORMAT), obj["format"])
-    kind = obj.get("kind", "discrete")
-    if kind not in ("discrete", "periodic"):
-        raise _fail("kind", "'discrete' or 'periodic'", kind)
-    n_dims = obj.get("n_dims")
-    if isinstance(n_dims, bool) or not isinstance(n_dims, int) or not 1 <= n_dims <= 3:
-        raise _fail("n_dims", "1, 2 or 3", n_dims)
-    rate = _number(obj, "rate_hz", "", 1000.0, low=0.0, strict=True)
-    duration = _number(obj, "duration", "", 3.0, low=0.0, strict=True)
-    stale = _number(obj, "staleness_limit", "", 0.05, low=0.0, strict=True)
-    start_timeout = _number(obj, "start_timeout", "", 10.0, low=0.0, strict=True)
-    if stale < 1.0 / rate:
-        raise _fail("staleness_limit", f"at least one control period ({1.0 / rate} s)", stale)
-
-    paper = (10.0, 10.0) if kind == "discrete" else (1.0, 1.0)
-    c = _dict(obj, "cooperation", "", {"kappa", "eta", "sync"})
-    cooperation = {
-        "kappa": _number(c, "kappa", "cooperation", paper[0], low=0.0),
-        "eta": _number(c, "eta", "cooperation", paper[1], low=0.0),
-        "sync": _number(c, "sync", "cooperation", 0.0, low=0.0),
-    }
-    e = _dict(obj, "execution", "", {"phase_mode", "scheme", "substeps", "alpha_err", "gamma_err"})
-    execution = {
-        "phase_mode": e.get("phase_mode", "per_dof"),
-        "scheme": e.get("scheme", "euler"),
-        "substeps": e.get("substeps", 1),
-        "alpha_err": _number(e, "alpha_err", "execution", 0.0, low=0.0),
-        "gamma_err": _number(e, "gamma_err", "execution", 0.0, low=0.0),
-    }
-    if execution["phase_mode"] not in ("per_dof", "shared"):
-        raise _fail("execution.phase_mode", "'per_dof' or 'shared'", execution["phase_mode"])
-    if execution["scheme"] not in ("euler", "rk4"):
-        raise _fail("execution.scheme", "'euler' or 'rk4'", execution["scheme"])
-    sub = execution["substeps"]
-    if isinstance(sub, bool) or not isinstance(sub, int) or sub < 1:
-        raise _fail("execution.substeps", "an integer >= 1", sub)
-    dmp = _check_dmp(_dict(obj, "dmp", "", _DMP_KEYS[kind]), "dmp", kind)
-
-    z = _dict(obj, "zenoh", "", {"key_prefix"})
-    prefix = z.get("key_prefix", "coopdmp/team")
-    if not isinstance(prefix, str) or not prefix or any(ch in prefix for ch in "*$#?") or prefix.endswith("/"):
-        raise _fail("zenoh.key_prefix", "a key expression without wildcards or a trailing '/'", prefix)
-
-    raw_agents = obj.get("agents")
-    if not isinstance(raw_agents, list) or not raw_agents:
-        raise _fail("agents", "a non-empty list of agent objects", raw_agents)
+    if obj.get("format") == LEGACY_FORMAT:
+        raise _fail(
+            "format",
+            f"{FORMAT!r} (a core team file with a {SECTION!r} section; {LEGACY_FORMAT} files are "
+            "no longer read: build the team and write it with coopdmp.distributed.write)",
+            obj["format"],
+        )
+    kind = obj.get("kind")
+    if kind not in _KINDS:
+        raise _fail("kind", "'discrete_team' or 'periodic_team'", kind)
+    if SECTION not in obj:
+        raise _fail(SECTION, "the section of the distributed settings (required)", "nothing")
+    sec = _dict(obj, SECTION, "", _SECTION_KEYS)
+    settings = _parse_section(sec)
+    team_doc = {k: v for k, v in obj.items() if k not in (SECTION, "comment")}
+    team_json = json.dumps(team_doc)
+    team = from_json(team_json)  # the core's checks; ConfigError names the field
+    n = team.n_agents
+    raw_agents = sec.get("agents")
+    if not isinstance(raw_agents, list) or len(raw_agents) != n:
+        raise _fail(f"{SECTION}.agents", f"a list of {n} agent objects (one per agent of the team)", raw_agents)
+    starts = np.array([d.start for d in team.dmps])
+    goals = team.goals
     agents: dict[int, AgentConfig] = {}
     for k, a in enumerate(raw_agents):
-        ag = _parse_agent(a, f"agents[{k}]", kind, n_dims, len(raw_agents))
-        if ag.id in agents:
-            raise _fail(f"agents[{k}].id", f"a unique id (agent {ag.id} is listed twice)", ag.id)
-        agents[ag.id] = ag
-    ordered = tuple(agents[i] for i in range(len(agents)))
+        i, endpoint, inject = _parse_agent(a, f"{SECTION}.agents[{k}]", n)
+        if i in agents:
+            raise _fail(f"{SECTION}.agents[{k}].id", f"a unique id (agent {i} is listed twice)", i)
+        agents[i] = AgentConfig(i, endpoint, inject, starts[i].copy(), goals[i].copy())
+    ordered = tuple(agents[i] for i in range(n))
     endpoints = [a.endpoint for a in ordered]
-    for a in ordered:
-        if endpoints.count(a.endpoint) > 1:
-            raise _fail(f"agents[{a.id}].endpoint", "an endpoint of its own", a.endpoint)
-
-    gain = _number(obj, "edge_gain", "", 1.0, low=0.0, strict=True)
-    ref = [a.goal if kind == "discrete" else a.start for a in ordered]
-    edges = _parse_edges(obj.get("edges"), ref, gain)
+    for k, a in enumerate(raw_agents):
+        if endpoints.count(a["endpoint"]) > 1:
+            raise _fail(f"{SECTION}.agents[{k}].endpoint", "an endpoint of its own", a["endpoint"])
     config = TeamConfig(
-        kind=kind,
-        n_dims=n_dims,
-        rate_hz=rate,
-        duration=duration,
-        staleness_limit=stale,
-        start_timeout=start_timeout,
-        cooperation=cooperation,
-        execution=execution,
-        dmp=dmp,
-        edges=edges,
-        key_prefix=prefix,
+        kind=_KINDS[kind],
+        n_dims=team.n_dims,
         agents=ordered,
+        team_json=team_json,
         source=source,
         raw=obj,
+        **settings,
     )
-    # Build everything once so that a bad value (e.g. alpha = 0) fails here, naming the field,
-    # rather than in one agent process after the others have started.
-    try:
-        config.formation()
-    except CoopDmpError as err:  # the core's message names the edge, "edges[k]: ..."
-        raise ConfigError(str(err)) from None
-    for i in range(config.n_agents):
+    # Build every agent once so that what an agent cannot be (more than 3 DoFs, a team switched
+    # off) fails here rather than in one agent process after the others have started.
+    for i in range(n):
         try:
-            config.local_agent(i)
-        except ConfigError:
-            raise
-        except Exception as err:
-            raise ConfigError(f"agents[{i}] (its DMP): {err}") from None
+            team.local_agent(i)
+        except CoopDmpError as err:
+            raise ConfigError(f"dmps[{i}] (agent {i}): {err}") from None
     return config
 
 
-def _check_dmp(d: dict, path: str, kind: str) -> dict:
-    out = dict(d)
-    for key in ("alpha", "beta", "tau", "gamma", "omega"):
-        if key in d:
-            _number(d, key, path, low=0.0, strict=True)
-    if "overlap" in d:
-        v = _number(d, "overlap", path)
-        if not 0.0 < v < 1.0:
-            raise _fail(f"{path}.overlap", "a number in (0, 1)", v)
-    if "n_basis" in d:
-        nb = d["n_basis"]
-        if isinstance(nb, bool) or not isinstance(nb, int) or nb < 1:
-            raise _fail(f"{path}.n_basis", "an integer >= 1", nb)
-    if "formulation" in d and d["formulation"] not in ("paper", "ijspeert2013", "pastor2009"):
-        raise _fail(f"{path}.formulation", "'paper', 'ijspeert2013' or 'pastor2009'", d["formulation"])
-    return out
+def _parse_section(sec: dict) -> dict:
+    path = SECTION
+    rate = _number(sec, "rate_hz", path, 1000.0, low=0.0, strict=True)
+    duration = _number(sec, "duration", path, 3.0, low=0.0, strict=True)
+    stale = _number(sec, "staleness_limit", path, 0.05, low=0.0, strict=True)
+    start_timeout = _number(sec, "start_timeout", path, 10.0, low=0.0, strict=True)
+    if stale < 1.0 / rate:
+        raise _fail(f"{path}.staleness_limit", f"at least one control period ({1.0 / rate} s)", stale)
+    z = _dict(sec, "zenoh", path, {"key_prefix"})
+    prefix = z.get("key_prefix", "coopdmp/team")
+    if not isinstance(prefix, str) or not prefix or any(ch in prefix for ch in "*$#?") or prefix.endswith("/"):
+        raise _fail(f"{path}.zenoh.key_prefix", "a key expression without wildcards or a trailing '/'", prefix)
+    return dict(rate_hz=rate, duration=duration, staleness_limit=stale, start_timeout=start_timeout,
+                key_prefix=prefix)
 
 
-def _parse_agent(a: Any, path: str, kind: str, n: int, count: int) -> AgentConfig:
+def _parse_agent(a: Any, path: str, count: int) -> tuple[int, str, Inject]:
     if not isinstance(a, dict):
         raise _fail(path, "an agent object", a)
-    allowed = {"id", "endpoint", "start", "goal", "weights", "demo", "dmp", "phase", "inject", "comment"}
-    unknown = sorted(set(a) - allowed)
+    unknown = sorted(set(a) - _AGENT_KEYS)
     if unknown:
-        raise _fail(f"{path}.{unknown[0]}", f"one of the keys {sorted(allowed)}", unknown[0])
+        raise _fail(f"{path}.{unknown[0]}", f"one of the keys {sorted(_AGENT_KEYS)}", unknown[0])
     i = a.get("id")
     if isinstance(i, bool) or not isinstance(i, int) or not 0 <= i < count:
         raise _fail(f"{path}.id", f"an integer in 0..{count - 1} (ids are 0..N-1)", i)
     ep = a.get("endpoint")
     if not isinstance(ep, str) or "/" not in ep:
         raise _fail(f"{path}.endpoint", "a zenoh endpoint such as 'tcp/127.0.0.1:7447'", ep)
-    start = _vector(a.get("start"), f"{path}.start", n)
-    goal = _vector(a.get("goal", a.get("start")), f"{path}.goal", n)
-    weights = None
-    if "weights" in a:
-        weights = _matrix(a["weights"], f"{path}.weights", n, None)
-    demo = None
-    if "demo" in a:
-        if weights is not None:
-            raise _fail(f"{path}.demo", "either weights or demo, not both", "both")
-        d = a["demo"]
-        if not isinstance(d, dict) or set(d) != {"t", "y"}:
-            raise _fail(f"{path}.demo", "an object with 't' and 'y'", d)
-        t = np.asarray(d["t"], dtype=float) if isinstance(d["t"], list) else None
-        if t is None or t.ndim != 1 or t.size < 3 or not np.all(np.isfinite(t)):
-            raise _fail(f"{path}.demo.t", "a list of at least 3 finite times (s)", d["t"])
-        demo = (t, _matrix(d["y"], f"{path}.demo.y", t.size, n))
-    own = _check_dmp(_dict(a, "dmp", path, _DMP_KEYS[kind]), f"{path}.dmp", kind)
-    phase = _vector(a["phase"], f"{path}.phase", n) if "phase" in a else None
     inj = _dict(a, "inject", path, {"delay", "drop", "seed"})
     drop = _number(inj, "drop", f"{path}.inject", 0.0, low=0.0)
     if drop >= 1.0:
@@ -487,43 +335,54 @@ def _parse_agent(a: Any, path: str, kind: str, n: int, count: int) -> AgentConfi
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise _fail(f"{path}.inject.seed", "an integer", seed)
     inject = Inject(delay=_number(inj, "delay", f"{path}.inject", 0.0, low=0.0), drop=drop, seed=seed)
-    return AgentConfig(i, ep, start, goal, weights, demo, own, phase, inject)
+    return i, ep, inject
 
 
-def _parse_edges(raw: Any, ref: Sequence[np.ndarray], gain: float) -> tuple[tuple[int, int, float, float], ...]:
-    if not isinstance(raw, list):
-        raise _fail("edges", "a list of [i, j], [i, j, d_ij] or [i, j, d_ij, delta_ij]", raw)
-    out = []
-    implicit = []  # (index in out, i, j): d_ij measured between the reference positions
-    for k, e in enumerate(raw):
-        where = f"edges[{k}]"
-        ok = isinstance(e, list) and 2 <= len(e) <= 4 and all(
-            isinstance(v, int) and not isinstance(v, bool) for v in e[:2]
-        ) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in e[2:])
-        if not ok:
-            raise _fail(where, "[i, j], [i, j, d_ij] or [i, j, d_ij, delta_ij]", e)
-        i, j = e[0], e[1]
-        for v in (i, j):
-            if not 0 <= v < len(ref):
-                raise _fail(where, f"agent ids in 0..{len(ref) - 1}", e)
-        d = float(e[2]) if len(e) > 2 else math.nan
-        delta = float(e[3]) if len(e) > 3 else gain
-        if len(e) > 2 and not (math.isfinite(d) and d > 0):
-            raise _fail(where, "a distance d_ij > 0", e)
-        if not (math.isfinite(delta) and delta > 0):
-            raise _fail(where, "a gain delta_ij > 0", e)
-        if len(e) == 2:
-            implicit.append((len(out), i, j))
-        out.append((i, j, d, delta))
-    # The distances of the reference configuration, measured by the core (eq 9's d_ij), one edge
-    # at a time so that an error names the config's own edge; duplicates are caught when the whole
-    # formation is built.
-    positions = np.asarray(ref)
-    for k, i, j in implicit:
-        try:
-            (_, _, d, _), = Formation.from_positions(positions, edges=[(i, j)], rigidity="ignore").edges
-        except CoopDmpError:
-            raise _fail(f"edges[{k}]", "two agents at distinct reference positions (goals; starts if periodic)",
-                        raw[k]) from None
-        out[k] = (i, j, d, out[k][3])
-    return tuple(out)
+def write(
+    team: CooperativeTeam,
+    endpoints: Sequence[str],
+    *,
+    rate_hz: float = 1000.0,
+    duration: float = 3.0,
+    staleness_limit: float = 0.05,
+    start_timeout: float = 10.0,
+    key_prefix: str = "coopdmp/team",
+    inject: Mapping[int, Mapping[str, float]] | None = None,
+    comment: str | None = None,
+) -> dict:
+    """The team file of ``team`` as it stands, for agents listening on ``endpoints``.
+
+    Parameters
+    ----------
+    team : CooperativeTeam
+        The team (its DMPs, starts, goals, phases, gains and execution settings go in the file).
+    endpoints : sequence of str
+        Agent ``i``'s zenoh endpoint, e.g. ``'tcp/127.0.0.1:7447'``.
+    rate_hz, duration, staleness_limit, start_timeout, key_prefix
+        The distributed settings (see the module docstring).
+    inject : dict, optional
+        ``{agent id: {"delay": s, "drop": p, "seed": k}}``: faults for tests.
+    comment : str, optional
+        A note kept at the top of the file.
+
+    Returns
+    -------
+    dict
+        The decoded file (``json.dump`` it), validated by :func:`parse`.
+    """
+    obj = json.loads(to_json(team))
+    section: dict[str, Any] = {
+        "rate_hz": rate_hz,
+        "duration": duration,
+        "staleness_limit": staleness_limit,
+        "start_timeout": start_timeout,
+        "zenoh": {"key_prefix": key_prefix},
+        "agents": [{"id": i, "endpoint": ep} for i, ep in enumerate(endpoints)],
+    }
+    for i, faults in (inject or {}).items():
+        section["agents"][i]["inject"] = dict(faults)
+    obj[SECTION] = section
+    if comment is not None:
+        obj["comment"] = comment
+    parse(obj)
+    return obj
