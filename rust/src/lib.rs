@@ -57,6 +57,7 @@ pub mod formation;
 pub mod impedance;
 pub mod integrate;
 pub mod io;
+pub mod realtime;
 pub mod scene;
 pub mod team;
 

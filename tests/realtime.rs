@@ -1,0 +1,388 @@
+//! The real-time runner's logic on a simulated clock: no test here sleeps, so every number is
+//! exact and the same on a loaded machine. Deadlines are absolute (`start + k T`, no drift),
+//! each catch-up policy schedules overruns as documented, the statistics equal hand-computed
+//! values, and the watchdogs trip and recover after exactly `K` silent periods.
+//!
+//! The cooperative loop against the in-process scene must reproduce the offline closed loop
+//! (`run_experiment`) bit for bit: it is the same order of reads, commands and planner steps.
+
+use coopdmp::dmp::Execution;
+use coopdmp::formation::Formation;
+use coopdmp::realtime::{
+    run_loop, CatchUp, Clock, Flow, FnTask, LoopConfig, ManualClock, ManualTime, Pacing, Robot,
+    RobotCommand, RobotState, Runner, RunnerConfig, SceneRobot, SleepStrategy, Task, Tick, Watch,
+    Watchdog,
+};
+use coopdmp::scene::{run_experiment, CouplingSource, SceneConfig, Timeline};
+use coopdmp::team::{Cooperation, Team};
+use coopdmp::Result;
+
+mod realtime_common;
+use realtime_common::{discrete, team};
+
+const MS: u64 = 1_000_000;
+
+fn runner(catch_up: CatchUp, ticks: usize) -> Runner {
+    let config = RunnerConfig {
+        rate: 1000.0,
+        sleep: SleepStrategy::Sleep,
+        catch_up,
+        pacing: Pacing::Host,
+    };
+    Runner::new(config, ticks).unwrap()
+}
+
+/// Runs `ticks` ticks whose work takes `compute(k)` ns; returns the release times.
+fn run_with(
+    runner: &mut Runner,
+    clock: &mut ManualClock,
+    ticks: usize,
+    compute: impl Fn(usize) -> u64,
+) -> Vec<u64> {
+    let time: ManualTime = clock.time();
+    let mut releases = Vec::new();
+    let mut task = FnTask(|t: &Tick| {
+        releases.push(t.release_ns);
+        time.advance(compute(t.index));
+        Ok(Flow::Continue)
+    });
+    runner.run(clock, ticks, &mut task).unwrap();
+    releases
+}
+
+#[test]
+fn releases_are_absolute_and_do_not_drift_with_compute_time() {
+    let mut clock = ManualClock::new();
+    clock.time().advance(12_345); // the epoch need not be 0
+    let mut r = runner(CatchUp::Skip, 10_000);
+    let releases = run_with(&mut r, &mut clock, 10_000, |k| {
+        100_000 + (k as u64 % 7) * 90_000
+    });
+    for (k, rel) in releases.iter().enumerate() {
+        assert_eq!(*rel, 12_345 + k as u64 * MS);
+    }
+    let s = r.timing().summary();
+    assert_eq!((s.ticks, s.missed, s.skipped), (10_000, 0, 0));
+    assert_eq!(s.lateness_us.max, 0.0);
+    assert_eq!(s.period_error_us.max, 0.0);
+    assert_eq!(s.compute_us.min, 100.0);
+    assert_eq!(s.compute_us.max, 640.0);
+}
+
+#[test]
+fn lateness_and_period_error_follow_the_wake_up_delays() {
+    // Wake-ups 0, 10, 50 us late in turn: the first tick (released at the call) never waits.
+    let mut clock = ManualClock::with_wake_delays(vec![10_000, 50_000, 0]);
+    let mut r = runner(CatchUp::Skip, 7);
+    run_with(&mut r, &mut clock, 7, |_| 1000);
+    let t = r.timing();
+    assert_eq!(t.lateness_ns, [0, 10_000, 50_000, 0, 10_000, 50_000, 0]);
+    assert_eq!(
+        t.period_error_ns,
+        [0, 10_000, 40_000, -50_000, 10_000, 40_000, -50_000]
+    );
+    let s = t.summary();
+    assert_eq!(s.lateness_us.max, 50.0);
+    assert_eq!(s.lateness_us.mean, 120.0 / 7.0);
+    assert_eq!(s.period_error_us.min, -50.0);
+    assert_eq!(s.on_time_share, 1.0);
+}
+
+/// Tick 5 takes 3.5 ms, every other tick 0.1 ms.
+fn overrun(k: usize) -> u64 {
+    if k == 5 {
+        3_500_000
+    } else {
+        100_000
+    }
+}
+
+#[test]
+fn burst_runs_every_late_slot_back_to_back() {
+    let mut clock = ManualClock::new();
+    let mut r = runner(CatchUp::Burst, 12);
+    let releases = run_with(&mut r, &mut clock, 12, overrun);
+    assert_eq!(releases, (0..12).map(|k| k * MS).collect::<Vec<_>>());
+    let t = r.timing();
+    // Tick 5 ends at 8.5 ms; 6, 7, 8 start at 8.5, 8.6, 8.7 ms; 9 is on time again.
+    assert_eq!(
+        &t.lateness_ns[5..10],
+        &[0, 2_500_000, 1_600_000, 700_000, 0]
+    );
+    let s = t.summary();
+    assert_eq!((s.missed, s.skipped, s.longest_miss_run), (3, 0, 3));
+    assert_eq!(s.on_time_share, 9.0 / 12.0);
+}
+
+#[test]
+fn skip_waits_for_the_next_slot_on_the_grid_and_counts_the_skipped_ones() {
+    let mut clock = ManualClock::new();
+    let mut r = runner(CatchUp::Skip, 12);
+    let releases = run_with(&mut r, &mut clock, 12, overrun);
+    let expected: Vec<u64> = (0..6).chain(9..15).map(|k| k * MS).collect();
+    assert_eq!(releases, expected);
+    let s = r.timing().summary();
+    assert_eq!((s.missed, s.skipped, s.longest_miss_run), (4, 3, 1));
+    assert_eq!(s.on_time_share, 11.0 / 15.0);
+}
+
+#[test]
+fn restart_shifts_the_grid_to_the_end_of_the_late_tick() {
+    let mut clock = ManualClock::new();
+    let mut r = runner(CatchUp::Restart, 9);
+    let releases = run_with(&mut r, &mut clock, 9, overrun);
+    let expected: Vec<u64> = (0..6)
+        .map(|k| k * MS)
+        .chain((0..3).map(|k| 8_500_000 + k * MS))
+        .collect();
+    assert_eq!(releases, expected);
+    let s = r.timing().summary();
+    assert_eq!((s.missed, s.skipped), (1, 0));
+}
+
+#[test]
+fn a_tick_that_stops_or_fails_ends_the_run_with_its_ticks_recorded() {
+    let mut clock = ManualClock::new();
+    let mut r = runner(CatchUp::Skip, 10);
+    let mut stop = FnTask(|t: &Tick| {
+        Ok(if t.index == 3 {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        })
+    });
+    r.run(&mut clock, 10, &mut stop).unwrap();
+    assert_eq!(r.timing().len(), 4);
+    let mut fail = FnTask(|t: &Tick| {
+        if t.index == 2 {
+            Err(coopdmp::Error::invalid("x", "y", "z"))
+        } else {
+            Ok(Flow::Continue)
+        }
+    });
+    assert!(r.run(&mut clock, 10, &mut fail).is_err());
+    assert_eq!(r.timing().len(), 3);
+}
+
+#[test]
+fn bad_runner_settings_are_refused_by_name() {
+    for rate in [0.0, -1.0, f64::NAN, f64::INFINITY, 0.5, 2e6] {
+        let err = Runner::new(
+            RunnerConfig {
+                rate,
+                ..RunnerConfig::default()
+            },
+            1,
+        )
+        .unwrap_err();
+        assert!(err.to_string().starts_with("rate:"), "{err}");
+    }
+    let spin = RunnerConfig {
+        sleep: SleepStrategy::SleepThenSpin { spin_ns: 2 * MS },
+        ..RunnerConfig::default()
+    };
+    assert!(Runner::new(spin, 1)
+        .unwrap_err()
+        .to_string()
+        .starts_with("spin:"));
+    assert!(CatchUp::from_name("later").is_err());
+}
+
+/// Releases from outside: arrivals at scripted gaps, the robot's clock.
+struct Arrivals {
+    time: ManualTime,
+    gaps: Vec<u64>,
+    k: usize,
+}
+
+impl Task<ManualClock> for Arrivals {
+    fn wait_release(&mut self, clock: &mut ManualClock) -> Result<u64> {
+        self.time.advance(self.gaps[self.k % self.gaps.len()]);
+        self.k += 1;
+        Ok(clock.now())
+    }
+    fn tick(&mut self, _: &Tick) -> Result<Flow> {
+        self.time.advance(200_000);
+        Ok(Flow::Continue)
+    }
+}
+
+#[test]
+fn externally_paced_ticks_measure_the_arrival_spacing() {
+    let mut clock = ManualClock::new();
+    let config = RunnerConfig {
+        pacing: Pacing::External,
+        ..RunnerConfig::default()
+    };
+    let mut r = Runner::new(config, 4).unwrap();
+    // A gap counts from the end of the previous tick (200 us of work).
+    let mut task = Arrivals {
+        time: clock.time(),
+        gaps: vec![800_000, 850_000, 750_000, 900_000],
+        k: 0,
+    };
+    r.run(&mut clock, 4, &mut task).unwrap();
+    assert_eq!(r.timing().period_error_ns, [0, 50_000, -50_000, 100_000]);
+    assert_eq!(r.timing().lateness_ns, [0; 4]);
+}
+
+#[test]
+fn the_watchdog_trips_after_k_silent_periods_and_recovers_on_valid_input() {
+    let mut w = Watchdog::new(3);
+    assert!(w.holding(), "nothing has come yet");
+    assert_eq!(w.period(true), Watch::Fresh);
+    let seen: Vec<Watch> = (0..5).map(|_| w.period(false)).collect();
+    use Watch::*;
+    assert_eq!(seen, [Coasting, Coasting, Holding, Holding, Holding]);
+    assert_eq!((w.trips(), w.held_periods()), (1, 3));
+    assert_eq!(w.period(true), Fresh);
+    assert!(!w.holding());
+    w.period(false);
+    w.period(false);
+    assert_eq!(w.period(false), Holding);
+    assert_eq!(w.trips(), 2);
+}
+
+#[test]
+fn the_loop_against_the_scene_is_the_offline_closed_loop_bit_for_bit() {
+    let ticks = 400;
+    for coupling in [CouplingSource::Measured, CouplingSource::Planned] {
+        let (offline, _) = run_experiment(
+            SceneConfig::default(),
+            Timeline::default(),
+            team(),
+            coupling,
+            ticks as f64 * 1e-3,
+        )
+        .unwrap();
+        let mut robot = SceneRobot::new(SceneConfig::default(), Timeline::default()).unwrap();
+        let mut planner = team();
+        let config = LoopConfig {
+            coupling,
+            ..LoopConfig::default()
+        };
+        let report = run_loop(
+            &mut planner,
+            &mut robot,
+            &mut ManualClock::new(),
+            &config,
+            ticks,
+        )
+        .unwrap();
+        let online = robot.scene().records();
+        assert_eq!(online.len(), ticks);
+        for k in 0..2 {
+            assert_eq!(online.position(k), offline.position(k));
+            assert_eq!(online.desired_position(k), offline.desired_position(k));
+            assert_eq!(online.grip_force(k), offline.grip_force(k));
+        }
+        // The loop's own records are the scene's, row for row.
+        for i in [0, 1, ticks - 1] {
+            let row = online.get(i).unwrap();
+            assert_eq!(report.records.time[i], row.t);
+            assert_eq!(report.records.x[6 * i + 3], row.x[1].x);
+            assert_eq!(report.records.xd[6 * i + 4], row.xd[1].y);
+        }
+        assert!(report.records.fresh.iter().all(|f| *f));
+        assert_eq!((report.watchdog_trips, report.held_periods), (0, 0));
+    }
+}
+
+/// A robot that answers with states for `live` reads, then goes silent, then comes back.
+struct Flaky {
+    state: RobotState,
+    reads: usize,
+    silent: std::ops::Range<usize>,
+    commands: Vec<RobotCommand>,
+}
+
+impl Robot for Flaky {
+    fn read_state(&mut self, state: &mut RobotState) -> Result<bool> {
+        let k = self.reads;
+        self.reads += 1;
+        let fresh = !self.silent.contains(&k);
+        if fresh {
+            self.state.seq += 1;
+            self.state.time = k as f64 * 1e-3;
+            self.state.x[0][0] = -0.25 + 1e-4 * k as f64;
+        }
+        *state = self.state;
+        Ok(fresh)
+    }
+    fn write_command(&mut self, command: &RobotCommand) -> Result<()> {
+        self.commands.push(*command);
+        Ok(())
+    }
+}
+
+#[test]
+fn the_controller_holds_the_last_measured_position_when_states_stop() {
+    let mut robot = Flaky {
+        state: RobotState {
+            x: [[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]],
+            ..RobotState::default()
+        },
+        reads: 0,
+        silent: 10..40,
+        commands: Vec::new(),
+    };
+    let mut planner = team();
+    let config = LoopConfig {
+        watchdog: 5,
+        ..LoopConfig::default()
+    };
+    let report = run_loop(
+        &mut planner,
+        &mut robot,
+        &mut ManualClock::new(),
+        &config,
+        60,
+    )
+    .unwrap();
+    let holding = &report.records.holding;
+    // Reads 10..14 coast on the last state, 14..40 hold, 40 on is fresh again.
+    assert!(holding[..14].iter().all(|h| !h));
+    assert!(holding[14..40].iter().all(|h| *h));
+    assert!(holding[40..].iter().all(|h| !h));
+    assert_eq!((report.watchdog_trips, report.held_periods), (1, 26));
+    let last_x = -0.25 + 1e-4 * 9.0;
+    for c in &robot.commands[14..40] {
+        assert_eq!(c.x[0][0], last_x);
+        assert_eq!((c.v, c.a), ([[0.0; 3]; 2], [[0.0; 3]; 2]));
+        assert_eq!(c.state_seq, 10);
+    }
+    // The planner advanced only outside the hold: 60 ticks minus 26 held.
+    assert_eq!(planner.steps(), 60 - 26);
+    // Every command is newer than the one before.
+    assert!(robot.commands.windows(2).all(|w| w[1].seq == w[0].seq + 1));
+}
+
+#[test]
+fn a_planner_of_the_wrong_size_is_refused() {
+    let dmps = [
+        discrete(&[0.0, 0.0], &[1.0, 0.0], 0.0),
+        discrete(&[1.0, 0.0], &[2.0, 0.0], 0.0),
+        discrete(&[0.0, 1.0], &[1.0, 1.0], 0.0),
+    ];
+    let f = Formation::minimally_rigid(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0], 2, 1.0).unwrap();
+    let mut three = Team::new(
+        &dmps,
+        f,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap();
+    let mut robot = SceneRobot::new(SceneConfig::default(), Timeline::default()).unwrap();
+    let err = run_loop(
+        &mut three,
+        &mut robot,
+        &mut ManualClock::new(),
+        &LoopConfig::default(),
+        1,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().starts_with("team: expected 2 agents"),
+        "{err}"
+    );
+}
