@@ -19,8 +19,10 @@
 //! tau s_k' = -gamma s_k / (1 + eta_k c_k^2        [+ gamma_err (x~_k - x_k)^2]) (17, 14)
 //! ```
 //!
-//! through the same [`agent_derivative`] the single-process [`crate::team::Team`] uses; nothing
-//! of the equations is written twice.
+//! through the cooperative law ([`crate::cooperative`]): the same ODE and the same per-agent
+//! function the single-process [`crate::team::Team`] runs for each of its agents, with `c` from
+//! the agent's incident edges instead of the whole formation. Nothing of the equations is written
+//! twice.
 //!
 //! ## What a step sees, and how it relates to the team
 //!
@@ -67,14 +69,12 @@
 //! Every buffer is allocated by the constructor; [`LocalAgent::step`] does not allocate except to
 //! build an error message (tested with a counting allocator in `tests/agent.rs`).
 
-use crate::dmp::{
-    agent_derivative, agent_inputs, agent_outputs, phase_sync, Dmp, Execution, Shape,
-    Transformation,
-};
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::cooperative::{Common, Cooperation, LawOde, StageCoupling};
+use crate::dmp::{Dmp, Execution, ForcingCache, Shape, Transformation};
+use crate::error::{Error, Result};
 use crate::formation::{edge_weight, Formation};
-use crate::integrate::{check_dt, Clock, Integrator, OdeSystem};
-use crate::team::{first_divergence, Cooperation};
+use crate::integrate::{check_dt, Clock, Integrator};
 
 /// One edge of the formation graph seen from the agent that owns this side of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,9 +113,8 @@ pub struct LocalAgent<S: Shape> {
     extra: Vec<f64>,
     slow: Vec<f64>,
     /// Forcing at the current state, reused by the next step's first evaluation (as the team
-    /// does: same inputs, same bits); `forcing_valid` is cleared by every change of goal or phase.
-    forcing: Vec<f64>,
-    forcing_valid: bool,
+    /// does); invalidated by every change of goal or phase.
+    forcing: ForcingCache,
     integ: Integrator,
     held: bool,
     /// Time as the team keeps it: exact multiples of `dt` while `dt` stays the same.
@@ -148,82 +147,29 @@ fn coupling_of(edges: &[IncidentEdge], own: &[f64], neighbours: &[f64], out: &mu
     }
 }
 
-struct AgentOde<'a, S: Shape> {
-    shape: &'a S,
-    tr: &'a Transformation,
-    exec: &'a Execution,
-    goal: &'a [f64],
-    kappa: &'a [f64],
-    eta: &'a [f64],
-    sync: f64,
+/// An agent stage's coupling: from the stage's own position and the held neighbours (planned),
+/// or the coupling `step` computed from the measurements, held.
+struct EdgeCoupling<'a> {
     edges: &'a [IncidentEdge],
     neighbours: &'a [f64],
-    measured: Option<&'a [f64]>,
     /// The coupling `step` computed at the step's start: held over the step (measured mode), the
     /// first evaluation's (planned mode).
-    c_held: &'a [f64],
-    c_stage: &'a mut [f64],
-    extra: &'a mut [f64],
-    slow: &'a mut [f64],
-    /// Forcing at the state the step starts from; used by the first derivative evaluation only.
-    first_forcing: Option<&'a [f64]>,
+    held: &'a [f64],
+    planned: bool,
     /// True until the first derivative evaluation, which is at the state the step starts from:
-    /// there `c_held` is the coupling in the planned mode too (`step` computed it from that very
+    /// there `held` is the coupling in the planned mode too (`step` computed it from that very
     /// state and the same neighbours: same inputs, same bits), so it is not computed again.
     at_start: bool,
 }
 
-impl<S: Shape> AgentOde<'_, S> {
-    /// Coupling (planned: from `x` and the held neighbours; measured: held), extra velocity and
-    /// slowing, in the same operations as the team's `TeamOde::inputs`.
-    fn inputs(&mut self, x: &[f64]) {
+impl StageCoupling for EdgeCoupling<'_> {
+    #[inline]
+    fn stage(&mut self, x: &[f64], c: &mut [f64]) {
         let at_start = std::mem::take(&mut self.at_start);
-        match self.measured {
-            None if !at_start => coupling_of(self.edges, x, self.neighbours, self.c_stage),
-            _ => self.c_stage.copy_from_slice(self.c_held),
-        }
-        agent_inputs(
-            self.exec,
-            1.0,
-            self.kappa,
-            self.eta,
-            self.c_stage,
-            x,
-            self.measured,
-            self.extra,
-            self.slow,
-        );
-    }
-}
-
-impl<S: Shape> OdeSystem for AgentOde<'_, S> {
-    fn n_positions(&self) -> usize {
-        self.goal.len()
-    }
-
-    fn derivative(&mut self, y: &[f64], dy: &mut [f64]) {
-        let n = self.goal.len();
-        self.inputs(&y[..n]);
-        let (x, rest) = y.split_at(n);
-        let (z, ph) = rest.split_at(n);
-        let (dx, drest) = dy.split_at_mut(n);
-        let (dz, dph) = drest.split_at_mut(n);
-        let cached = self.first_forcing.take();
-        agent_derivative(
-            self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, cached, dx, dz, dph,
-        );
-        // Phase synchronisation (team.rs module docs): the potential's gradient along the phase.
-        if S::PERIODIC && self.sync > 0.0 {
-            phase_sync(self.exec.phase_mode, self.sync, self.c_stage, z, dph);
-        }
-    }
-
-    fn position_derivative(&mut self, y: &[f64], dpos: &mut [f64]) {
-        // Only z changed since `derivative`; extra depends on x (and the measurement) alone. The
-        // division (not a product with 1/tau) is the team's, so the bits agree.
-        let n = self.goal.len();
-        for k in 0..n {
-            dpos[k] = (y[n + k] + self.extra[k]) / self.tr.tau;
+        if self.planned && !at_start {
+            coupling_of(self.edges, x, self.neighbours, c);
+        } else {
+            c.copy_from_slice(self.held);
         }
     }
 }
@@ -295,8 +241,7 @@ impl<S: Shape> LocalAgent<S> {
             c_stage: vec![0.0; n],
             extra: vec![0.0; n],
             slow: vec![0.0; n],
-            forcing: vec![0.0; n],
-            forcing_valid: false,
+            forcing: ForcingCache::new(n),
             integ: Integrator::new(exec.step, 3 * n)?,
             held: false,
             clock: Clock::default(),
@@ -421,7 +366,7 @@ impl<S: Shape> LocalAgent<S> {
     pub fn set_goal(&mut self, goal: &[f64]) -> Result<()> {
         check::state_vector("goal", goal, self.n)?;
         self.goal.copy_from_slice(goal);
-        self.forcing_valid = false;
+        self.forcing.invalidate();
         Ok(())
     }
 
@@ -474,7 +419,7 @@ impl<S: Shape> LocalAgent<S> {
     pub fn set_phase(&mut self, phase: &[f64]) -> Result<()> {
         check::state_vector("phase", phase, self.n)?;
         self.y[2 * self.n..].copy_from_slice(phase);
-        self.forcing_valid = false;
+        self.forcing.invalidate();
         Ok(())
     }
 
@@ -592,68 +537,91 @@ impl<S: Shape> LocalAgent<S> {
             self.held_steps += 1;
             return Ok(());
         }
-        let mut ode = AgentOde {
-            shape: &self.shape,
-            tr: &self.tr,
-            exec: &self.exec,
+        let (mut ode, integ, y, forcing, _) = self.parts(own_measured, neighbours);
+        ode.first_forcing = forcing.first();
+        integ.step(&mut ode, y, dt);
+        self.refresh_outputs(own_measured);
+        // The team's check, for this agent's DoFs.
+        check::divergence(
+            self.steps, n, self.id, &self.y, &self.vel, &self.acc, &self.c,
+        )
+    }
+
+    /// The agent's equations as one [`crate::integrate::OdeSystem`] (the cooperative law for
+    /// this agent, `c` from its incident edges: held from `self.c` at the first evaluation and in
+    /// the measured mode, from the stage's position and the held `neighbours` otherwise), with the
+    /// integrator, the state it steps, the forcing cache and the output buffers.
+    #[allow(clippy::type_complexity)]
+    fn parts<'a>(
+        &'a mut self,
+        measured: Option<&'a [f64]>,
+        neighbours: &'a [f64],
+    ) -> (
+        LawOde<'a, S, EdgeCoupling<'a>>,
+        &'a mut Integrator,
+        &'a mut [f64],
+        &'a mut ForcingCache,
+        [&'a mut [f64]; 2],
+    ) {
+        let ode = LawOde {
+            n: self.n,
+            shapes: std::slice::from_ref(&self.shape),
+            trs: std::slice::from_ref(&self.tr),
             goal: &self.goal,
             kappa: &self.kappa,
             eta: &self.eta,
-            sync: self.sync,
-            edges: &self.edges,
-            neighbours,
-            measured: own_measured,
-            c_held: &self.c,
-            c_stage: &mut self.c_stage,
+            common: Common {
+                exec: &self.exec,
+                scale: 1.0,
+                sync: self.sync,
+            },
+            measured,
+            coupling: EdgeCoupling {
+                edges: &self.edges,
+                neighbours,
+                held: &self.c,
+                planned: measured.is_none(),
+                at_start: true,
+            },
+            c: &mut self.c_stage,
             extra: &mut self.extra,
             slow: &mut self.slow,
-            first_forcing: self.forcing_valid.then_some(&self.forcing[..]),
-            at_start: true,
+            first_forcing: None,
         };
-        self.integ.step(&mut ode, &mut self.y, dt);
-        self.refresh_outputs(own_measured);
-        // The team's check: the state within MAX_STATE, velocity, acceleration and coupling finite.
-        if let Some((what, k, value)) = first_divergence(&self.y, &self.vel, &self.acc, &self.c) {
-            return Err(Error::Divergence {
-                step: self.steps,
-                agent: self.id,
-                what: format!("{what}[{k}]"),
-                value,
-            });
-        }
-        Ok(())
+        let outputs = [&mut self.vel[..], &mut self.acc[..]];
+        (
+            ode,
+            &mut self.integ,
+            &mut self.y,
+            &mut self.forcing,
+            outputs,
+        )
     }
 
     /// Velocity, acceleration and the forcing cache at the current state, with the last step's
     /// coupling held (the slowing is recomputed too; only the next step's stages read it, after
     /// writing their own).
     fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
-        self.forcing_valid = true;
-        let n = self.n;
-        let (x, rest) = self.y.split_at(n);
-        let (z, ph) = rest.split_at(n);
-        agent_inputs(
-            &self.exec,
-            1.0,
-            &self.kappa,
-            &self.eta,
-            &self.c,
-            x,
-            measured,
-            &mut self.extra,
-            &mut self.slow,
-        );
-        agent_outputs(
-            &self.shape,
-            &self.tr,
-            &self.goal,
-            x,
-            z,
-            ph,
-            &self.extra,
-            &mut self.forcing,
-            &mut self.vel,
-            &mut self.acc,
-        );
+        let (mut ode, _, y, forcing, [vel, acc]) = self.parts(measured, &[]);
+        ode.outputs(y, forcing.store(), vel, acc);
+    }
+
+    /// The agent's derivative (`dy`, and the position part alone in `dpos`) at any state `y`
+    /// for the neighbours' positions `neighbours` (tests: the promise that it is the team's).
+    #[cfg(test)]
+    pub(crate) fn derivative_at(
+        &mut self,
+        y: &[f64],
+        own_measured: Option<&[f64]>,
+        neighbours: &[f64],
+        dy: &mut [f64],
+        dpos: &mut [f64],
+    ) {
+        use crate::integrate::OdeSystem;
+        let own = own_measured.unwrap_or(&y[..self.n]);
+        coupling_of(&self.edges, own, neighbours, &mut self.c);
+        let (mut ode, ..) = self.parts(own_measured, neighbours);
+        ode.derivative(y, dy);
+        ode.position_derivative(y, dpos);
     }
 }

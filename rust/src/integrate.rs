@@ -12,27 +12,15 @@
 //!
 //! A step of `dt` may be split into `substeps` equal sub-steps.
 
-use crate::error::{check, Error, Result};
+use crate::check;
+use crate::error::{Error, Result};
 
-/// The bound every DMP and team state entry must stay within: positions and scaled velocities
-/// `z` in m, phases in rad (discrete phases stay in [0, 1]). 1e12 m is far beyond any workspace
-/// (and a periodic phase at 1 rad/s reaches it after 30 000 years), yet far below where f64
-/// arithmetic on the state overflows. A step that leaves it (or produces a non-finite value)
-/// stops with [`Error::Divergence`]; inputs that would put the state outside it (starts, goals,
-/// measured positions, phases) are rejected as invalid arguments.
-pub const MAX_STATE: f64 = 1e12;
+/// The state bound, defined with the checks against it ([`crate::check`]).
+pub use crate::check::MAX_STATE;
 
 /// The most sub-steps per step: a bound so that a mistyped count is an error, not a hang
 /// (a 1 kHz loop with 1000 sub-steps integrates at 1 MHz already).
 pub const MAX_SUBSTEPS: usize = 1000;
-
-/// Index of the first entry of `y` that is non-finite or beyond [`MAX_STATE`]: one comparison per
-/// value (`!(|v| <= MAX)` is also true for NaN).
-#[inline]
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // deliberately true for NaN: that is the point
-pub fn first_out_of_bounds(y: &[f64]) -> Option<usize> {
-    y.iter().position(|v| !(v.abs() <= MAX_STATE))
-}
 
 /// Fixed-step integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -72,7 +60,7 @@ impl Scheme {
 /// Inputs that are held over a step (a measured position, a coupling term from measurements)
 /// belong to the implementor; anything computed from `y` must be computed inside
 /// [`OdeSystem::derivative`] so that RK4 stages see it.
-pub trait OdeSystem {
+pub(crate) trait OdeSystem {
     /// Number of leading state entries that are positions (advanced last by semi-implicit Euler).
     fn n_positions(&self) -> usize;
     /// Writes `F(y)` into `dy` (same length as `y`).
@@ -119,7 +107,7 @@ impl StepConfig {
 
 /// Preallocated work buffers for one state size; stepping never allocates.
 #[derive(Debug, Clone)]
-pub struct Integrator {
+pub(crate) struct Integrator {
     config: StepConfig,
     len: usize,
     // k1..k4 and a stage state, each `len` long, in one allocation.
@@ -135,11 +123,6 @@ impl Integrator {
             len,
             work: vec![0.0; 5 * len],
         })
-    }
-
-    /// The settings.
-    pub fn config(&self) -> StepConfig {
-        self.config
     }
 
     /// Changes the settings (no reallocation).
@@ -200,7 +183,7 @@ impl Integrator {
 }
 
 /// Validates a step size: finite and > 0 (seconds).
-pub fn check_dt(dt: f64) -> Result<f64> {
+pub(crate) fn check_dt(dt: f64) -> Result<f64> {
     check::positive("dt", dt)
 }
 
@@ -208,7 +191,7 @@ pub fn check_dt(dt: f64) -> Result<f64> {
 /// exact multiples of it (t = 2.5 after 2500 steps of 1 ms, not 2.4999999999998357 as a running
 /// sum would give); a change of `dt` starts a new base at the current time.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Clock {
+pub(crate) struct Clock {
     base: f64,
     count: u64,
     dt: f64,

@@ -34,25 +34,33 @@
 //!
 //! ## Modules
 //!
-//! - [`error`]: the one error enum.
-//! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
-//! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
-//! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
-//! - [`team`]: N agents x n dims of coupled DMPs (eqs 15-17).
-//! - [`batch`]: many independent rollouts (a parameter sweep of teams or DMPs) over threads.
-//! - [`agent`]: one robot's share of eqs (15)-(17), a local controller fed by its neighbours.
-//! - [`equilibria`]: the fixed points of eq (20) and their stability.
-//! - [`impedance`]: the Cartesian impedance law (eq 11).
-//! - [`scene`]: the rapier world where two end-effectors carry a beam.
-//! - [`io`]: saving and loading DMPs, formations and team configurations as versioned JSON.
+//! Dependencies run one way, from the bottom of this list up: each module uses only those below
+//! it.
 //!
-//! The Python bindings (`py`, feature `python`) are the only place that knows about Python.
+//! - [`scene`]: the rapier world where two end-effectors carry a beam, and the closed loop.
+//! - [`io`]: saving and loading DMPs, formations and team configurations as versioned JSON.
+//! - [`batch`]: many independent rollouts (a parameter sweep of teams or DMPs) over threads.
+//! - [`team`]: N agents x n dims of coupled DMPs (eqs 15-17) in one process.
+//! - [`agent`]: one robot's share of eqs (15)-(17), a local controller fed by its neighbours.
+//! - [`cooperative`]: the cooperative law itself (eqs 15-17), the one both of the above run.
+//! - [`equilibria`]: the fixed points of eq (20) and their stability.
+//! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
+//! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
+//! - [`impedance`]: the Cartesian impedance law (eq 11).
+//! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
+//! - `check` (internal): argument checks, the state bound [`MAX_STATE`] and the divergence check.
+//! - [`Error`]: the one error enum.
+//!
+//! The items most programs need are re-exported here; the modules hold the rest. The Python
+//! bindings (`py`, feature `python`) are the only place that knows about Python.
 
 pub mod agent;
 pub mod batch;
+mod check;
+pub mod cooperative;
 pub mod dmp;
 pub mod equilibria;
-pub mod error;
+mod error;
 pub mod formation;
 pub mod impedance;
 pub mod integrate;
@@ -63,4 +71,15 @@ pub mod team;
 #[cfg(feature = "python")]
 mod py;
 
+pub use agent::{IncidentEdge, LocalAgent};
+pub use cooperative::{Cooperation, CouplingSource};
+pub use dmp::{
+    Demo, DiscreteDmp, DiscreteParams, Dmp, Execution, Feedback, FitOptions, Formulation,
+    PeriodicDmp, PeriodicFitOptions, PeriodicParams, PhaseMode, Rollout, Transformation,
+};
 pub use error::{Error, Result};
+pub use formation::{Formation, RigidityCheck};
+pub use impedance::{DesiredState, Impedance, ImpedanceGains};
+pub use integrate::{Scheme, StepConfig, MAX_STATE};
+pub use scene::{Records, Scene, SceneConfig, Timeline};
+pub use team::{Team, TeamRollout};

@@ -1,32 +1,9 @@
 //! The cooperative team: N agents x n DoFs of DMPs coupled by the formation term (eqs 15-17).
 //!
-//! For agent `i`, DoF `k`, with `c = c(x)` the cooperation term of eq (10):
-//!
-//! ```text
-//! tau z_ik' = alpha (beta (g_ik - x_ik) - z_ik) + f_ik(s_ik)                        (15)
-//! tau x_ik' = z_ik + kappa_ik c_ik                     [+ alpha_err (x~_ik - x_ik)]  (16, 13)
-//! tau s_ik' = -gamma s_ik / (1 + eta_ik c_ik^2         [+ gamma_err (x~_ik - x_ik)^2]) (17, 14)
-//! ```
-//!
-//! Periodic teams use eqs (6)-(8) with the same coupling (`phi_ik' = Omega / (1 + eta c^2)`).
-//!
-//! ## Where the coupling comes from
-//!
-//! - [`CouplingSource`] *planned*: `c` from the DMP states `x` (re-evaluated at every RK4 stage).
-//!   The team is then a closed system of DMPs, as in the paper's equilibrium analysis (eqs 18-20).
-//! - *measured*: `c` from measured robot positions passed to [`Team::step`], held over the step.
-//!   This is what the paper's experiments need (Section IV): a push displaces one robot under its
-//!   impedance controller, not its DMP; only through measured positions does the push reach the
-//!   neighbours' DMPs (Fig. 4) and a held arm slow the others (Fig. 5).
-//!
-//! ## Phase synchronisation (an extension, off by default)
-//!
-//! For two agents `c_1 = -c_2`, so eq (17) slows both phases by exactly the same factor: the
-//! paper's equations keep the phase difference of two periodic agents constant and can only pull
-//! their *positions* together through `kappa c`. [`Cooperation::sync`] (`rho`, rad/(m^2 s)) adds
-//! the gradient of the formation potential (eq 9) with respect to each agent's own phase,
-//! `phi_ik' += rho c_ik z_ik` (because `dx/dphi = z`), which speeds up the agent that lags and slows
-//! the one ahead, so the phases lock. It applies to periodic teams only; 0 reproduces the paper.
+//! The equations, where the coupling comes from ([`CouplingSource`]: planned from the DMP states,
+//! measured from the robots) and the phase synchronisation extension are the cooperative law's,
+//! documented in [`crate::cooperative`]; a team integrates all its agents under that law with `c`
+//! from its [`Formation`], the same per-agent function a [`crate::agent::LocalAgent`] runs.
 //!
 //! ## Switching cooperation
 //!
@@ -34,113 +11,16 @@
 //! linearly over a ramp. The commanded position is the integrated state, so it never jumps; with a
 //! ramp the commanded velocity does not jump either.
 
+use crate::check;
+use crate::cooperative::{Common, LawOde, StageCoupling};
 use crate::dmp::check_record_size;
-use crate::dmp::{
-    agent_derivative, agent_inputs, agent_outputs, phase_sync, Dmp, Execution, Shape,
-    Transformation,
-};
-use crate::error::{check, Error, Result};
+use crate::dmp::{Dmp, Execution, ForcingCache, Shape, Transformation};
+use crate::error::{Error, Result};
 use crate::formation::Formation;
-use crate::integrate::{check_dt, first_out_of_bounds, Clock, Integrator, OdeSystem};
+use crate::integrate::{check_dt, Clock, Integrator};
 
-/// Cooperation weights of eqs (16)-(17), the same for every agent and DoF (Table I); per-DoF
-/// values can be set with [`Team::set_kappa`] and [`Team::set_eta`].
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Cooperation {
-    /// `kappa` (eq 16), dimensionless, >= 0: how strongly the coupling moves the DMP state. Paper:
-    /// 10 (discrete), 1 (periodic).
-    pub kappa: f64,
-    /// `eta` (eq 17), 1/m^2, >= 0: how strongly a formation error slows the phase. Paper: 10
-    /// (discrete), 1 (periodic).
-    pub eta: f64,
-    /// `rho`, rad/(m^2 s), >= 0: phase synchronisation of periodic agents (extension, see the
-    /// module docs); 0 for discrete teams and for the paper's equations.
-    pub sync: f64,
-}
-
-impl Cooperation {
-    /// Table I, discrete movements: kappa = eta = 10.
-    pub fn paper_discrete() -> Self {
-        Cooperation {
-            kappa: 10.0,
-            eta: 10.0,
-            sync: 0.0,
-        }
-    }
-
-    /// Table I, periodic movements: kappa = eta = 1.
-    pub fn paper_periodic() -> Self {
-        Cooperation {
-            kappa: 1.0,
-            eta: 1.0,
-            sync: 0.0,
-        }
-    }
-
-    /// No cooperation (Table I, "without cooperation").
-    pub fn off() -> Self {
-        Cooperation {
-            kappa: 0.0,
-            eta: 0.0,
-            sync: 0.0,
-        }
-    }
-
-    /// Every weight finite and >= 0.
-    pub(crate) fn validate(&self) -> Result<()> {
-        check::non_negative("kappa", self.kappa)?;
-        check::non_negative("eta", self.eta)?;
-        check::non_negative("sync", self.sync)?;
-        Ok(())
-    }
-
-    /// `sync` is 0 unless the DMPs are periodic; `noun` ("team", "agent") names what is built in
-    /// the message.
-    pub(crate) fn check_sync_for<S: Shape>(&self, noun: &str) -> Result<()> {
-        if !S::PERIODIC && self.sync != 0.0 {
-            return Err(Error::invalid(
-                "sync",
-                format!("0 for a discrete {noun} (phase synchronisation is for periodic DMPs)"),
-                self.sync,
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// The first sign of a divergence after a step, as the team and [`crate::agent::LocalAgent`] check
-/// it: the state `y = [x | z | phase]` (blocks as long as `vel`) within [`MAX_STATE`], and the
-/// outputs (velocities, accelerations, coupling) finite, since huge gains can overflow them while
-/// the state is still bounded. One comparison per value. Returns the block's name, the index
-/// within it and the value.
-///
-/// [`MAX_STATE`]: crate::integrate::MAX_STATE
-pub(crate) fn first_divergence(
-    y: &[f64],
-    vel: &[f64],
-    acc: &[f64],
-    c: &[f64],
-) -> Option<(&'static str, usize, f64)> {
-    let len = vel.len();
-    let finite = |name: &'static str, v: &[f64]| {
-        let m = v.iter().position(|x| !x.is_finite())?;
-        Some((name, m, v[m]))
-    };
-    first_out_of_bounds(y)
-        .map(|idx| (["x", "z", "phase"][idx / len], idx % len, y[idx]))
-        .or_else(|| finite("v", vel))
-        .or_else(|| finite("a", acc))
-        .or_else(|| finite("c", c))
-}
-
-/// Where the coupling term of a step comes from (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CouplingSource {
-    /// From the DMP states.
-    Planned,
-    /// From measured positions given to the step.
-    Measured,
-}
+/// Defined with the cooperative law; re-exported here, where the team's users have found them.
+pub use crate::cooperative::{Cooperation, CouplingSource};
 
 /// One recorded rollout of a team: rows of `N * n` values, agent-major.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -215,105 +95,26 @@ pub struct Team<S: Shape> {
     c: Vec<f64>,
     extra: Vec<f64>,
     slow: Vec<f64>,
-    /// Forcing at the current state, reused by the next step's first evaluation (exact: same
-    /// inputs, same bits); refreshed by every mutation through `refresh_outputs`.
-    forcing: Vec<f64>,
+    /// Forcing at the current state, reused by the next step's first evaluation; stored by
+    /// every mutation through `refresh_outputs`.
+    forcing: ForcingCache,
     integ: Integrator,
     clock: Clock,
     steps: usize,
 }
 
-struct TeamOde<'a, S: Shape> {
-    n: usize,
-    shapes: &'a [S],
-    trs: &'a [Transformation],
-    exec: &'a Execution,
+/// A team stage's coupling: from the stage's positions (planned) or held from the measurement.
+struct FormationCoupling<'a> {
     formation: &'a Formation,
-    goal: &'a [f64],
-    kappa: &'a [f64],
-    eta: &'a [f64],
-    sync: f64,
-    scale: f64,
-    measured: Option<&'a [f64]>,
-    c: &'a mut [f64],
-    extra: &'a mut [f64],
-    slow: &'a mut [f64],
-    /// Forcing at the state the step starts from; used by the first derivative evaluation only.
-    first_forcing: Option<&'a [f64]>,
+    planned: bool,
 }
 
-impl<S: Shape> TeamOde<'_, S> {
-    /// Coupling (planned: from `x`; measured: already in `c`), extra velocity and slowing.
-    fn inputs(&mut self, x: &[f64]) {
-        if self.measured.is_none() {
+impl StageCoupling for FormationCoupling<'_> {
+    #[inline]
+    fn stage(&mut self, x: &[f64], c: &mut [f64]) {
+        if self.planned {
             // Lengths are the formation's by construction, so this cannot fail.
-            let _ = self.formation.coupling_into(x, self.c);
-        }
-        let n = self.n;
-        for i in 0..self.shapes.len() {
-            let r = i * n..(i + 1) * n;
-            agent_inputs(
-                self.exec,
-                self.scale,
-                &self.kappa[r.clone()],
-                &self.eta[r.clone()],
-                &self.c[r.clone()],
-                &x[r.clone()],
-                self.measured.map(|m| &m[r.clone()]),
-                &mut self.extra[r.clone()],
-                &mut self.slow[r],
-            );
-        }
-    }
-}
-
-impl<S: Shape> OdeSystem for TeamOde<'_, S> {
-    fn n_positions(&self) -> usize {
-        self.goal.len()
-    }
-
-    fn derivative(&mut self, y: &[f64], dy: &mut [f64]) {
-        let len = self.goal.len();
-        let n = self.n;
-        self.inputs(&y[..len]);
-        let (x, rest) = y.split_at(len);
-        let (z, ph) = rest.split_at(len);
-        let (dx, drest) = dy.split_at_mut(len);
-        let (dz, dph) = drest.split_at_mut(len);
-        let cached = self.first_forcing.take();
-        for (i, shape) in self.shapes.iter().enumerate() {
-            let r = i * n..(i + 1) * n;
-            agent_derivative(
-                shape,
-                &self.trs[i],
-                &self.goal[r.clone()],
-                &x[r.clone()],
-                &z[r.clone()],
-                &ph[r.clone()],
-                &self.extra[r.clone()],
-                &self.slow[r.clone()],
-                cached.map(|f| &f[r.clone()]),
-                &mut dx[r.clone()],
-                &mut dz[r.clone()],
-                &mut dph[r.clone()],
-            );
-        }
-        if S::PERIODIC && self.sync > 0.0 {
-            let rho = self.scale * self.sync;
-            for i in 0..self.shapes.len() {
-                let r = i * n..(i + 1) * n;
-                let (c, zi) = (&self.c[r.clone()], &z[r.clone()]);
-                phase_sync(self.exec.phase_mode, rho, c, zi, &mut dph[r]);
-            }
-        }
-    }
-
-    fn position_derivative(&mut self, y: &[f64], dpos: &mut [f64]) {
-        // Only z changed since `derivative`; extra depends on x (and measurements) alone.
-        let len = self.goal.len();
-        let n = self.n;
-        for m in 0..len {
-            dpos[m] = (y[len + m] + self.extra[m]) / self.trs[m / n].tau;
+            let _ = self.formation.coupling_into(x, c);
         }
     }
 }
@@ -373,7 +174,7 @@ impl<S: Shape> Team<S> {
             c: vec![0.0; len],
             extra: vec![0.0; len],
             slow: vec![0.0; len],
-            forcing: vec![0.0; len],
+            forcing: ForcingCache::new(len),
             integ: Integrator::new(exec.step, 3 * len)?,
             clock: Clock::default(),
             steps: 0,
@@ -554,8 +355,7 @@ impl<S: Shape> Team<S> {
         if let Some(m) = measured {
             let _ = self.formation.coupling_into(m, &mut self.c);
         }
-        let (mut ode, integ, y) = self.split(measured, true);
-        integ.step(&mut ode, y, dt);
+        self.integrate(dt, measured);
         self.steps += 1;
         self.clock.tick(dt);
         if self.scale != self.scale_target {
@@ -570,72 +370,104 @@ impl<S: Shape> Team<S> {
         self.check_state()
     }
 
-    /// A divergence (at the current step count) where the state has left [`MAX_STATE`] or an
-    /// output (velocity, acceleration, coupling) is not finite.
+    /// A divergence (at the current step count) where the state has left
+    /// [`crate::integrate::MAX_STATE`] or an output (velocity, acceleration, coupling) is not
+    /// finite: the check of DMPs, teams and agents ([`crate::check`]).
     fn check_state(&self) -> Result<()> {
-        if let Some((what, m, value)) = first_divergence(&self.y, &self.vel, &self.acc, &self.c) {
-            return Err(Error::Divergence {
-                step: self.steps,
-                agent: m / self.n_dims,
-                what: format!("{what}[{}]", m % self.n_dims),
-                value,
-            });
-        }
-        Ok(())
+        check::divergence(
+            self.steps,
+            self.n_dims,
+            0,
+            &self.y,
+            &self.vel,
+            &self.acc,
+            &self.c,
+        )
     }
 
-    /// The team's equations as an [`OdeSystem`] over the current gains and inputs, with the
-    /// integrator and the state it steps; `cached` lets the first evaluation reuse the forcing of
-    /// the current state (exact: same inputs, same bits).
-    fn split<'a>(
+    /// The team's equations as one [`crate::integrate::OdeSystem`] (the cooperative law over all
+    /// agents, `c` from the formation) over the current gains and inputs, with the integrator,
+    /// the state it steps, the forcing cache and the output buffers (velocity, acceleration).
+    #[allow(clippy::type_complexity)]
+    fn parts<'a>(
         &'a mut self,
         measured: Option<&'a [f64]>,
-        cached: bool,
-    ) -> (TeamOde<'a, S>, &'a mut Integrator, &'a mut [f64]) {
-        let ode = TeamOde {
+    ) -> (
+        LawOde<'a, S, FormationCoupling<'a>>,
+        &'a mut Integrator,
+        &'a mut [f64],
+        &'a mut ForcingCache,
+        [&'a mut [f64]; 2],
+    ) {
+        let ode = LawOde {
             n: self.n_dims,
             shapes: &self.shapes,
             trs: &self.trs,
-            exec: &self.exec,
-            formation: &self.formation,
             goal: &self.goal,
             kappa: &self.kappa,
             eta: &self.eta,
-            sync: self.sync,
-            scale: self.scale,
+            common: Common {
+                exec: &self.exec,
+                scale: self.scale,
+                sync: self.sync,
+            },
             measured,
+            coupling: FormationCoupling {
+                formation: &self.formation,
+                planned: measured.is_none(),
+            },
             c: &mut self.c,
             extra: &mut self.extra,
             slow: &mut self.slow,
-            first_forcing: cached.then_some(&self.forcing[..]),
+            first_forcing: None,
         };
-        (ode, &mut self.integ, &mut self.y)
+        let outputs = [&mut self.vel[..], &mut self.acc[..]];
+        (
+            ode,
+            &mut self.integ,
+            &mut self.y,
+            &mut self.forcing,
+            outputs,
+        )
+    }
+
+    /// Integrates one step of `dt`; the first evaluation reuses the cached forcing.
+    fn integrate(&mut self, dt: f64, measured: Option<&[f64]>) {
+        let (mut ode, integ, y, forcing, _) = self.parts(measured);
+        ode.first_forcing = forcing.first();
+        integ.step(&mut ode, y, dt);
     }
 
     /// Outputs at the current state: coupling (planned) or held (measured), velocity with the
-    /// extra term, acceleration of the transformation system.
+    /// extra term, acceleration of the transformation system, and the forcing cache.
     fn refresh_outputs(&mut self, measured: Option<&[f64]>) {
-        let len = self.goal.len();
-        let (mut ode, _, y) = self.split(measured, false);
-        ode.inputs(&y[..len]);
-        let n = self.n_dims;
-        let (x, rest) = self.y.split_at(len);
-        let (z, ph) = rest.split_at(len);
-        for (i, shape) in self.shapes.iter().enumerate() {
-            let r = i * n..(i + 1) * n;
-            agent_outputs(
-                shape,
-                &self.trs[i],
-                &self.goal[r.clone()],
-                &x[r.clone()],
-                &z[r.clone()],
-                &ph[r.clone()],
-                &self.extra[r.clone()],
-                &mut self.forcing[r.clone()],
-                &mut self.vel[r.clone()],
-                &mut self.acc[r],
-            );
+        let (mut ode, _, y, forcing, [vel, acc]) = self.parts(measured);
+        ode.outputs(y, forcing.store(), vel, acc);
+    }
+
+    /// The team's derivative (`dy`, and the position part alone in `dpos`) at any state `y`
+    /// (tests: the promise that each agent's block is the agent's own).
+    #[cfg(test)]
+    pub(crate) fn derivative_at(
+        &mut self,
+        y: &[f64],
+        measured: Option<&[f64]>,
+        dy: &mut [f64],
+        dpos: &mut [f64],
+    ) {
+        use crate::integrate::OdeSystem;
+        if let Some(m) = measured {
+            let _ = self.formation.coupling_into(m, &mut self.c);
         }
+        let (mut ode, ..) = self.parts(measured);
+        ode.derivative(y, dy);
+        ode.position_derivative(y, dpos);
+    }
+
+    /// Drops the forcing cache (tests: the cache changes no bit).
+    #[cfg(test)]
+    pub(crate) fn invalidate_forcing(&mut self) {
+        self.forcing.invalidate();
     }
 
     /// Runs `n_steps` steps of `dt` with the coupling from the DMP states, recording every row

@@ -10,6 +10,7 @@
 //! - [`lwpr`]: incremental locally weighted regression of the forcing term (the paper's learner).
 
 pub mod basis;
+mod cache;
 pub mod canonical;
 mod discrete;
 mod forcing;
@@ -22,13 +23,18 @@ mod rollout;
 mod shape;
 mod stream;
 
+pub(crate) use cache::ForcingCache;
 pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport};
 pub use forcing::{ForcingModel, LwprForcing};
 pub use learn::{Demo, Regression};
 pub use params::{Execution, Feedback, Formulation, PhaseMode, Transformation};
 pub use periodic::{PeriodicDmp, PeriodicFitOptions, PeriodicParams};
-pub use primitive::{agent_derivative, combine_slowing, phase_sync, Dmp};
-pub(crate) use primitive::{agent_inputs, agent_outputs};
+pub use primitive::Dmp;
+pub(crate) use primitive::{combine_slowing, dmp_derivative};
+// The cooperative parts once kept here, at their old paths for code written against them; they
+// live in `crate::cooperative` (the cooperative law builds on this module, not the reverse).
+#[allow(unused_imports)]
+pub(crate) use crate::cooperative::phase_sync;
 pub use rollout::{check_record_size, Rollout, MAX_RECORD_VALUES};
 pub use shape::{DiscreteShape, PeriodicShape, Shape};
 pub use stream::{DemoStream, StreamOptions};

@@ -12,14 +12,17 @@
 //! ```
 //!
 //! A single DMP with tracking feedback uses `v_k = alpha_err (x~_k - x_k)` and
-//! `q_k = gamma_err (x~_k - x_k)^2` (eqs 13-14); the cooperative team adds `kappa c_k` and
-//! `eta c_k^2` (eqs 16-17) through the same hooks ([`agent_derivative`]).
+//! `q_k = gamma_err (x~_k - x_k)^2` (eqs 13-14); the cooperative law ([`crate::cooperative`])
+//! adds `kappa c_k` and `eta c_k^2` (eqs 16-17) through the same hooks: [`dmp_derivative`] is the
+//! one implementation of these equations, for a lone DMP and for every agent of a team.
 
+use super::cache::ForcingCache;
 use super::params::{Execution, PhaseMode, Transformation};
 use super::rollout::Rollout;
 use super::shape::Shape;
-use crate::error::{check, Error, Result};
-use crate::integrate::{check_dt, first_out_of_bounds, Clock, Integrator, OdeSystem};
+use crate::check;
+use crate::error::Result;
+use crate::integrate::{check_dt, Clock, Integrator, OdeSystem};
 
 /// One robot's DMPs over `n_dims` DoFs. See [`super::DiscreteDmp`] and [`super::PeriodicDmp`].
 #[derive(Debug, Clone)]
@@ -36,24 +39,23 @@ pub struct Dmp<S: Shape> {
     acc: Vec<f64>,
     extra: Vec<f64>,
     slow: Vec<f64>,
-    /// Forcing at the current state, shared by the outputs and the first derivative evaluation of
-    /// the next step: one kernel evaluation per Euler step. Exact (same inputs, same bits) because
-    /// every mutation of the shape, goal or gains ends in `refresh_outputs`.
-    forcing: Vec<f64>,
+    /// Forcing at the current state ([`ForcingCache`]); every mutation of the shape, goal or gains
+    /// ends in `refresh_outputs`, which stores it, so it is always valid.
+    forcing: ForcingCache,
     integ: Integrator,
     clock: Clock,
     steps: usize,
 }
 
-/// Writes the derivatives of eqs (12)-(17) for one agent's `n` DoFs.
+/// Writes the derivatives of eqs (12)-(17) for one robot's `n` DoFs, given its inputs.
 ///
 /// `extra[k]` is added to `z_k` in the velocity equation and the phase rate of DoF `k` is divided by
 /// `1 + slow[k]`; both are computed by the caller (feedback, coupling), already combined for the
 /// phase mode. `forcing`, when given, holds the forcing at exactly these phases (computed for the
 /// outputs of the previous step), which saves the kernel evaluation. All slices have length `n`
-/// (the agent's DoFs).
+/// (the robot's DoFs).
 #[inline]
-pub fn agent_derivative<S: Shape>(
+pub(crate) fn dmp_derivative<S: Shape>(
     shape: &S,
     tr: &Transformation,
     goal: &[f64],
@@ -79,93 +81,10 @@ pub fn agent_derivative<S: Shape>(
     }
 }
 
-/// Writes one agent's extra velocity term `v_k` and phase slowing `q_k` (the inputs of
-/// [`agent_derivative`]) from its cooperation term `c` (m, eq 10):
-///
-/// ```text
-/// v_k = scale kappa_k c_k      [+ alpha_err (x~_k - x_k)]      (eqs 16, 13)
-/// q_k = scale eta_k c_k^2      [+ gamma_err (x~_k - x_k)^2]    (eqs 17, 14)
-/// ```
-///
-/// the bracketed tracking feedback only with a `measured` position `x~`, and the slowing combined
-/// for `exec`'s phase mode. `scale` is the team's cooperation switch in [0, 1]; a lone agent
-/// passes 1.0, which leaves every product exact, so team and agent agree bit for bit. All slices
-/// have length `n` (the agent's DoFs).
+/// Replaces each DoF's slowing by the robot's total when all DoFs share one phase (eqs 14, 17
+/// with [`PhaseMode::Shared`]).
 #[inline]
-pub(crate) fn agent_inputs(
-    exec: &Execution,
-    scale: f64,
-    kappa: &[f64],
-    eta: &[f64],
-    c: &[f64],
-    x: &[f64],
-    measured: Option<&[f64]>,
-    extra: &mut [f64],
-    slow: &mut [f64],
-) {
-    let fb = exec.feedback;
-    for k in 0..x.len() {
-        let ck = c[k];
-        let mut v = scale * kappa[k] * ck;
-        let mut q = scale * eta[k] * ck * ck;
-        if let Some(meas) = measured {
-            let e = meas[k] - x[k];
-            v += fb.alpha_err * e;
-            q += fb.gamma_err * e * e;
-        }
-        extra[k] = v;
-        slow[k] = q;
-    }
-    combine_slowing(exec.phase_mode, slow);
-}
-
-/// Writes one agent's outputs at its state `[x | z | phase]` with the extra velocity `extra` (from
-/// [`agent_inputs`]): the forcing (kept for the next step's first evaluation), the commanded
-/// velocity `(z_k + v_k) / tau` (m/s, eq 16) and the transformation system's acceleration
-/// `z_k' / tau` (m/s^2, eq 15). Divisions by `tau` and `tau^2`, where [`Dmp`] multiplies by
-/// `1 / tau`: the two differ in the last bit and each keeps its own. All slices have length `n`.
-#[inline]
-pub(crate) fn agent_outputs<S: Shape>(
-    shape: &S,
-    tr: &Transformation,
-    goal: &[f64],
-    x: &[f64],
-    z: &[f64],
-    phase: &[f64],
-    extra: &[f64],
-    forcing: &mut [f64],
-    vel: &mut [f64],
-    acc: &mut [f64],
-) {
-    for k in 0..x.len() {
-        let f = shape.forcing(k, phase[k], goal[k], tr);
-        forcing[k] = f;
-        vel[k] = (z[k] + extra[k]) / tr.tau;
-        acc[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) / (tr.tau * tr.tau);
-    }
-}
-
-/// Adds coopdmp's phase synchronisation (an extension, see the `team` module docs) to one agent's
-/// phase rates: `phi_k' += rho c_k z_k` per DoF, or `rho c . z` on every DoF when the phase is
-/// shared; the gradient of the formation potential along the agent's own phase (`dx/dphi = z`).
-#[inline]
-pub fn phase_sync(mode: PhaseMode, rho: f64, c: &[f64], z: &[f64], dphase: &mut [f64]) {
-    match mode {
-        PhaseMode::PerDof => {
-            for k in 0..dphase.len() {
-                dphase[k] += rho * c[k] * z[k];
-            }
-        }
-        PhaseMode::Shared => {
-            let push: f64 = (0..dphase.len()).map(|k| c[k] * z[k]).sum();
-            dphase.iter_mut().for_each(|d| *d += rho * push);
-        }
-    }
-}
-
-/// Replaces each DoF's slowing by the agent's total when all DoFs share one phase.
-#[inline]
-pub fn combine_slowing(mode: PhaseMode, slow: &mut [f64]) {
+pub(crate) fn combine_slowing(mode: PhaseMode, slow: &mut [f64]) {
     if mode == PhaseMode::Shared {
         let total: f64 = slow.iter().sum();
         slow.iter_mut().for_each(|q| *q = total);
@@ -217,7 +136,7 @@ impl<S: Shape> OdeSystem for SingleOde<'_, S> {
         let (dx, drest) = dy.split_at_mut(n);
         let (dz, dph) = drest.split_at_mut(n);
         let cached = self.first_forcing.take();
-        agent_derivative(
+        dmp_derivative(
             self.shape, self.tr, self.goal, x, z, ph, self.extra, self.slow, cached, dx, dz, dph,
         );
     }
@@ -255,7 +174,7 @@ impl<S: Shape> Dmp<S> {
             acc: vec![0.0; n],
             extra: vec![0.0; n],
             slow: vec![0.0; n],
-            forcing: vec![0.0; n],
+            forcing: ForcingCache::new(n),
             integ,
             clock: Clock::default(),
             steps: 0,
@@ -440,7 +359,7 @@ impl<S: Shape> Dmp<S> {
             measured,
             extra: &mut self.extra,
             slow: &mut self.slow,
-            first_forcing: Some(&self.forcing),
+            first_forcing: self.forcing.first(),
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         // Outputs at the new state: the extra term with the (held) measurement at the new x.
@@ -451,31 +370,11 @@ impl<S: Shape> Dmp<S> {
         self.check_state()
     }
 
-    /// A divergence (at the current step count) where the state has left [`MAX_STATE`] or an
-    /// output is not finite.
+    /// A divergence (at the current step count) where the state has left
+    /// [`crate::check::MAX_STATE`] or an output is not finite: the team's check, with no coupling.
     fn check_state(&self) -> Result<()> {
-        // The state within MAX_STATE, and the outputs finite (a huge gain can overflow them
-        // while the state is still bounded): one comparison per value.
         let n = self.n_dims();
-        let bad = first_out_of_bounds(&self.y)
-            .map(|i| (["x", "z", "phase"][i / n], i % n, self.y[i]))
-            .or_else(|| {
-                let k = self.vel.iter().position(|v| !v.is_finite())?;
-                Some(("v", k, self.vel[k]))
-            })
-            .or_else(|| {
-                let k = self.acc.iter().position(|v| !v.is_finite())?;
-                Some(("a", k, self.acc[k]))
-            });
-        if let Some((what, k, value)) = bad {
-            return Err(Error::Divergence {
-                step: self.steps,
-                agent: 0,
-                what: format!("{what}[{k}]"),
-                value,
-            });
-        }
-        Ok(())
+        check::divergence(self.steps, n, 0, &self.y, &self.vel, &self.acc, &[])
     }
 
     /// Steps taken since the last reset.
@@ -497,12 +396,13 @@ impl<S: Shape> Dmp<S> {
     pub(crate) fn refresh_outputs(&mut self) {
         let n = self.n_dims();
         let inv_tau = 1.0 / self.tr.tau;
+        let forcing = self.forcing.store();
         for k in 0..n {
             let x = self.y[k];
             let z = self.y[n + k];
             let ph = self.y[2 * n + k];
             let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
-            self.forcing[k] = f;
+            forcing[k] = f;
             self.vel[k] = (z + self.extra[k]) * inv_tau;
             self.acc[k] =
                 (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f) * inv_tau * inv_tau;

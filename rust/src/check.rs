@@ -1,0 +1,231 @@
+//! Bounds and checks: what the core accepts as an argument and what a state may hold.
+//!
+//! Two kinds of check, both against the one state bound [`MAX_STATE`]:
+//!
+//! - at an entry point, each argument (the functions below, named after what they require), so
+//!   that a bad value is an [`Error::InvalidArgument`] naming it before anything is stepped;
+//! - after a step, the state and its outputs ([`divergence`]), the one check DMPs, teams and
+//!   local agents share, so that a run that blows up stops with an [`Error::Divergence`] naming
+//!   the step, the agent and the quantity.
+//!
+//! Each argument check returns the value (or `()`) on success so calls chain. This module
+//! depends on [`crate::error`] only; the integrators, DMPs and formations build on it.
+
+use crate::error::{Error, Result};
+
+/// The bound every DMP and team state entry must stay within: positions and scaled velocities
+/// `z` in m, phases in rad (discrete phases stay in [0, 1]). 1e12 m is far beyond any workspace
+/// (and a periodic phase at 1 rad/s reaches it after 30 000 years), yet far below where f64
+/// arithmetic on the state overflows. A step that leaves it (or produces a non-finite value)
+/// stops with [`Error::Divergence`]; inputs that would put the state outside it (starts, goals,
+/// measured positions, phases) are rejected as invalid arguments.
+pub const MAX_STATE: f64 = 1e12;
+
+/// Index of the first entry of `y` that is non-finite or beyond [`MAX_STATE`]: one comparison per
+/// value (`!(|v| <= MAX)` is also true for NaN).
+#[inline]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // deliberately true for NaN: that is the point
+pub(crate) fn first_out_of_bounds(y: &[f64]) -> Option<usize> {
+    y.iter().position(|v| !(v.abs() <= MAX_STATE))
+}
+
+/// The first sign of a divergence after a step: the state `y = [x | z | phase]` (three blocks as
+/// long as `vel`) within [`MAX_STATE`], then the outputs finite (velocities `v`, accelerations
+/// `a`, coupling `c`; empty for a single DMP), since huge gains can overflow them while the state
+/// is still bounded. One comparison per value. Returns the block's name, the index within it and
+/// the value.
+pub(crate) fn first_divergence(
+    y: &[f64],
+    vel: &[f64],
+    acc: &[f64],
+    c: &[f64],
+) -> Option<(&'static str, usize, f64)> {
+    let len = vel.len();
+    let finite = |name: &'static str, v: &[f64]| {
+        let m = v.iter().position(|x| !x.is_finite())?;
+        Some((name, m, v[m]))
+    };
+    first_out_of_bounds(y)
+        .map(|idx| (["x", "z", "phase"][idx / len], idx % len, y[idx]))
+        .or_else(|| finite("v", vel))
+        .or_else(|| finite("a", acc))
+        .or_else(|| finite("c", c))
+}
+
+/// The divergence check of a DMP, a team and a local agent after step `step`: the first entry
+/// [`first_divergence`] finds, as an [`Error::Divergence`] naming the agent and the DoF. The
+/// blocks hold `n_dims` values per agent, agent-major; `first_agent` is the index of the first
+/// agent they hold (0 for a team or a single DMP, its id for a local agent).
+pub(crate) fn divergence(
+    step: usize,
+    n_dims: usize,
+    first_agent: usize,
+    y: &[f64],
+    vel: &[f64],
+    acc: &[f64],
+    c: &[f64],
+) -> Result<()> {
+    match first_divergence(y, vel, acc, c) {
+        None => Ok(()),
+        Some((what, m, value)) => Err(Error::Divergence {
+            step,
+            agent: first_agent + m / n_dims,
+            what: format!("{what}[{}]", m % n_dims),
+            value,
+        }),
+    }
+}
+
+/// `value` is finite and strictly positive (time constants, dt, masses, frequencies).
+pub fn positive(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, "a finite value > 0", value))
+    }
+}
+
+/// `value` is finite and >= 0 (gains that may be switched off).
+pub fn non_negative(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, "a finite value >= 0", value))
+    }
+}
+
+/// `value` is finite.
+pub fn finite(name: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::invalid(name, "a finite value", value))
+    }
+}
+
+/// Every entry of `values` is finite; the message names the first bad index.
+pub fn all_finite(name: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(Error::invalid(
+            format!("{name}[{i}]"),
+            "a finite value",
+            values[i],
+        )),
+    }
+}
+
+/// `values.len() == len`.
+pub fn len(name: &str, values: &[f64], len: usize) -> Result<()> {
+    if values.len() == len {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("length {len}"),
+            format!("length {}", values.len()),
+        ))
+    }
+}
+
+/// Length `len` and all finite.
+pub fn vector(name: &str, values: &[f64], len: usize) -> Result<()> {
+    self::len(name, values, len)?;
+    all_finite(name, values)
+}
+
+/// Every entry is finite and within the state bound [`MAX_STATE`]; the message names the first
+/// bad index (non-finite values get the plain "a finite value").
+pub fn all_bounded(name: &str, values: &[f64]) -> Result<()> {
+    all_finite(name, values)?;
+    match values.iter().position(|v| v.abs() > MAX_STATE) {
+        None => Ok(()),
+        Some(i) => Err(Error::invalid(
+            format!("{name}[{i}]"),
+            format!("a value with |v| <= {MAX_STATE:e} (MAX_STATE)"),
+            values[i],
+        )),
+    }
+}
+
+/// Length `len` and every entry finite and >= 0 (per-DoF gains such as kappa and eta); the
+/// message names the first bad index.
+pub fn gains(name: &str, values: &[f64], len: usize) -> Result<()> {
+    self::len(name, values, len)?;
+    for (i, &g) in values.iter().enumerate() {
+        non_negative(&format!("{name}[{i}]"), g)?;
+    }
+    Ok(())
+}
+
+/// Length `len`, all finite and within [`MAX_STATE`]: anything that enters a DMP or team state
+/// (starts, goals, measured positions, phases).
+pub fn state_vector(name: &str, values: &[f64], len: usize) -> Result<()> {
+    self::len(name, values, len)?;
+    all_bounded(name, values)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(x: [f64; 2], z: [f64; 2], ph: [f64; 2]) -> Vec<f64> {
+        [x, z, ph].concat()
+    }
+
+    #[test]
+    fn a_bounded_finite_state_with_finite_outputs_has_no_divergence() {
+        let y = state([1.0, -MAX_STATE], [0.0, 2.0], [1.0, 0.5]);
+        assert_eq!(
+            divergence(7, 2, 0, &y, &[0.0; 2], &[1e300; 2], &[0.0; 2]),
+            Ok(())
+        );
+    }
+
+    #[test]
+    fn the_state_is_checked_before_the_outputs_and_each_block_is_named() {
+        let vel = [f64::NAN, 0.0];
+        for (idx, name) in [(1, "x[1]"), (2, "z[0]"), (5, "phase[1]")] {
+            let mut y = state([0.0; 2], [0.0; 2], [0.0; 2]);
+            y[idx] = 2.0 * MAX_STATE;
+            let err = divergence(3, 2, 0, &y, &vel, &[0.0; 2], &[]).unwrap_err();
+            assert_eq!(
+                err,
+                Error::Divergence {
+                    step: 3,
+                    agent: 0,
+                    what: name.into(),
+                    value: 2.0 * MAX_STATE
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn outputs_are_checked_in_the_order_velocity_acceleration_coupling() {
+        let y = state([0.0; 2], [0.0; 2], [0.0; 2]);
+        let inf = f64::INFINITY;
+        let case = |vel: [f64; 2], acc: [f64; 2], c: [f64; 2]| match divergence(
+            1, 1, 4, &y, &vel, &acc, &c,
+        )
+        .unwrap_err()
+        {
+            Error::Divergence { agent, what, .. } => (agent, what),
+            other => panic!("{other:?}"),
+        };
+        // One DoF per agent here: index 1 is the second agent, 4 + 1.
+        assert_eq!(case([0.0, inf], [inf; 2], [inf; 2]), (5, "v[0]".into()));
+        assert_eq!(case([0.0; 2], [inf, 0.0], [inf; 2]), (4, "a[0]".into()));
+        assert_eq!(case([0.0; 2], [0.0; 2], [0.0, -inf]), (5, "c[0]".into()));
+    }
+
+    #[test]
+    fn nan_is_out_of_bounds_as_is_anything_beyond_max_state() {
+        assert_eq!(first_out_of_bounds(&[0.0, MAX_STATE, -MAX_STATE]), None);
+        assert_eq!(first_out_of_bounds(&[0.0, f64::NAN]), Some(1));
+        assert_eq!(
+            first_out_of_bounds(&[MAX_STATE * (1.0 + 1e-15), 0.0]),
+            Some(0)
+        );
+    }
+}
