@@ -21,6 +21,11 @@ use crate::error::{Error, Result};
 /// measured positions, phases) are rejected as invalid arguments.
 pub const MAX_STATE: f64 = 1e12;
 
+/// The most entries of a dense matrix (rigidity matrix, Jacobians, regression designs) this crate
+/// builds: 2^27 values, 1 GiB of f64, e.g. a 3000 x 3000 rigidity matrix of 1000 agents in 3-D is
+/// 9e6. A bound so that a mistyped size is an error, not an allocation that aborts the process.
+pub const MAX_DENSE_ENTRIES: usize = 1 << 27;
+
 /// Index of the first entry of `y` that is non-finite or beyond [`MAX_STATE`]: one comparison per
 /// value (`!(|v| <= MAX)` is also true for NaN).
 #[inline]

@@ -35,7 +35,8 @@
 //! ## Modules
 //!
 //! Dependencies run one way, from the bottom of this list up: each module uses only those below
-//! it.
+//! it (apart from a few re-exports that keep an item's first path valid, such as
+//! `dmp::phase_sync`, and the tests).
 //!
 //! - [`scene`]: the rapier world where two end-effectors carry a beam, and the closed loop.
 //! - [`io`]: saving and loading DMPs, formations and team configurations as versioned JSON.

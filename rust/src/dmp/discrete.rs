@@ -362,12 +362,12 @@ pub(crate) fn check_demos(demos: &[Demo], n: usize, w: usize) -> Result<()> {
     }
     let rows: usize = demos.iter().map(Demo::len).sum();
     // The regression's design holds rows x W features twice; keep it a bounded allocation.
-    if rows.saturating_mul(w) > crate::formation::MAX_DENSE_ENTRIES {
+    if rows.saturating_mul(w) > crate::check::MAX_DENSE_ENTRIES {
         return Err(Error::invalid(
             "demos",
             format!(
                 "at most {} samples in all x n_basis",
-                crate::formation::MAX_DENSE_ENTRIES
+                crate::check::MAX_DENSE_ENTRIES
             ),
             format!("{rows} samples x {w} kernels"),
         ));

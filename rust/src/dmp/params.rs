@@ -4,11 +4,11 @@ use crate::error::{check, Error, Result};
 use crate::integrate::StepConfig;
 
 /// Checks the sizes of a DMP: `n_dims >= 1`, `1 <= n_basis <= MAX_BASIS`, and the weight matrix
-/// `n_dims x n_basis` within [`crate::formation::MAX_DENSE_ENTRIES`] (so a mistyped count is an
+/// `n_dims x n_basis` within [`crate::check::MAX_DENSE_ENTRIES`] (so a mistyped count is an
 /// error, not an allocation that aborts the process).
 pub(crate) fn check_sizes(n_dims: usize, n_basis: usize) -> Result<()> {
     use super::basis::MAX_BASIS;
-    use crate::formation::MAX_DENSE_ENTRIES;
+    use crate::check::MAX_DENSE_ENTRIES;
     if n_dims == 0 {
         return Err(Error::invalid("n_dims", "an integer >= 1", 0));
     }

@@ -8,16 +8,13 @@
 
 use crate::error::{check, Error, Result};
 
-use super::rigidity::henneberg_edges;
-
 /// The most agents a formation may have, far above the paper's teams and the 1 kHz budget
 /// (about a thousand agents); a bound so that a mistyped count is an error, not an abort on
 /// allocation.
 pub const MAX_AGENTS: usize = 1 << 24;
 
-/// The most entries of a dense matrix (rigidity matrix, Jacobians) this crate builds: 2^27
-/// values, 1 GiB of f64, e.g. a 3000 x 3000 rigidity matrix of 1000 agents in 3-D is 9e6.
-pub const MAX_DENSE_ENTRIES: usize = 1 << 27;
+/// Defined with the other bounds ([`crate::check`]); re-exported where users have found it.
+pub use crate::check::MAX_DENSE_ENTRIES;
 
 /// One undirected edge of the formation graph, stored with `i < j`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,7 +80,7 @@ impl Formation {
         for (k, &(a, b, distance, gain)) in edges.iter().enumerate() {
             let (i, j) = check_pair(k, a, b, n_agents)?;
             check::positive(&format!("edges[{k}].distance"), distance)?;
-            if distance > crate::integrate::MAX_STATE {
+            if distance > crate::check::MAX_STATE {
                 return Err(Error::invalid(
                     format!("edges[{k}].distance"),
                     "a distance <= 1e12 m (MAX_STATE)",
@@ -137,18 +134,6 @@ impl Formation {
         }
         check_duplicates(&edges)?;
         Ok(Self::assemble(n_agents, n_dims, edges))
-    }
-
-    /// Builds a minimally rigid formation for a configuration: the edge set proposed by
-    /// [`henneberg_edges`] (Henneberg type-I steps), distances taken from `positions` as in
-    /// [`Formation::from_positions`], every gain `gain`.
-    ///
-    /// Fails with [`Error::NotRigid`] where no rigid edge set exists for the points (all
-    /// collinear in 2-D, all coplanar in 3-D, coinciding agents).
-    pub fn minimally_rigid(positions: &[f64], n_dims: usize, gain: f64) -> Result<Self> {
-        check::positive("gain", gain)?;
-        let pairs = henneberg_edges(positions, n_dims)?;
-        Self::from_positions(positions, n_dims, &pairs, gain)
     }
 
     fn assemble(n_agents: usize, n_dims: usize, edges: Vec<Edge>) -> Self {
@@ -222,7 +207,7 @@ impl Formation {
     }
 
     /// Checks that `x` is a flat position vector of this formation: length `N * n`, all finite
-    /// and within [`crate::integrate::MAX_STATE`] (1e12 m), so that distances and the coupling
+    /// and within [`crate::check::MAX_STATE`] (1e12 m), so that distances and the coupling
     /// never overflow.
     pub fn check_positions(&self, name: &str, x: &[f64]) -> Result<()> {
         check::state_vector(name, x, self.state_len())

@@ -3,7 +3,9 @@
 //!
 //! - [`Formation`] (`graph.rs`): the undirected graph, flat edge list plus CSR neighbour lists.
 //! - rigidity (`rigidity.rs`): rigidity matrix, infinitesimal and minimal rigidity, Laman's count,
-//!   Henneberg constructions, the [`RigidityCheck`] policy.
+//!   Henneberg constructions and the minimally rigid constructor
+//!   ([`Formation::minimally_rigid`]), the [`RigidityCheck`] policy. It builds on the graph; the
+//!   graph does not know it.
 //! - coupling (`coupling.rs`): `c(x)` (eq 10), the potential (eq 9) and the Jacobian `dc/dx`, as
 //!   methods of [`Formation`].
 //!

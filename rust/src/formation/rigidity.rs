@@ -8,9 +8,25 @@
 
 use nalgebra::{DMatrix, SVD};
 
+use crate::check;
 use crate::error::{Error, Result};
 
 use super::graph::{agents_in, check_dense, check_dims, Formation};
+
+/// The rigid constructor lives with rigidity, so that the graph does not depend on this module.
+impl Formation {
+    /// Builds a minimally rigid formation for a configuration: the edge set proposed by
+    /// [`henneberg_edges`] (Henneberg type-I steps), distances taken from `positions` as in
+    /// [`Formation::from_positions`], every gain `gain`.
+    ///
+    /// Fails with [`Error::NotRigid`] where no rigid edge set exists for the points (all
+    /// collinear in 2-D, all coplanar in 3-D, coinciding agents).
+    pub fn minimally_rigid(positions: &[f64], n_dims: usize, gain: f64) -> Result<Self> {
+        check::positive("gain", gain)?;
+        let pairs = henneberg_edges(positions, n_dims)?;
+        Self::from_positions(positions, n_dims, &pairs, gain)
+    }
+}
 
 /// Relative tolerance of every rank decision in this module: a singular value counts as zero when
 /// it is at most `RANK_RTOL` times the largest one, and a direction counts as dependent on others

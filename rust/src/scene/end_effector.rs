@@ -1,7 +1,7 @@
 //! The seam between the controller and the mechanics of one end-effector.
 //!
-//! Two implementations: a point-like rigid body of mass `m` ([`super::world::PointMass`], the
-//! reference model) and an articulated 7-DoF arm whose last link carries the grip
+//! Two implementations: a point-like rigid body of mass `m` ([`super::point_mass::PointMass`],
+//! the reference model) and an articulated 7-DoF arm whose last link carries the grip
 //! ([`super::arm::Arm`]). Each reads the grip's Cartesian position and velocity, turns the
 //! impedance command into forces on its bodies (for the arm joint torques `tau = J^T F` plus
 //! gravity compensation), and names the body and local point the beam's joint attaches to. The

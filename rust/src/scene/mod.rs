@@ -3,8 +3,8 @@
 //! moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
 //! every step recorded for plotting. [`Experiment`] closes the loop with a DMP planner (Fig. 1).
 //!
-//! rapier is used in this folder only, and named in `world.rs` (point masses, beam, world) and
-//! `arm.rs` (the articulated arms) only; the rest of the crate sees nalgebra vectors and flat
+//! rapier is used in this folder only, and named in `world.rs` (beam, world), `point_mass.rs`
+//! and `arm.rs` (the two end-effector models) only; the rest of the crate sees nalgebra vectors and flat
 //! `f64` records. `SceneConfig::robot` picks the model: [`Robot::Point`] (the reference) or
 //! [`Robot::Lwr`], two 7-DoF arms under Cartesian impedance control ([`ArmConfig`]).
 //!
@@ -28,6 +28,7 @@ mod arm_kinematics;
 mod config;
 mod end_effector;
 mod experiment;
+mod point_mass;
 mod record;
 mod stepping;
 mod timeline;

@@ -24,9 +24,10 @@ use super::arm_config::{Robot, ARM_JOINTS};
 use super::arm_kinematics::placement;
 use super::config::{SceneConfig, END_EFFECTORS};
 use super::end_effector::EndEffector;
+use super::point_mass::PointMass;
 use super::record::{Record, Records};
 use super::timeline::Timeline;
-use super::world::{Beam, PointMass, World};
+use super::world::{Beam, World};
 use crate::error::{Error, Result};
 use crate::impedance::{DesiredState, Impedance};
 

@@ -1,6 +1,6 @@
-//! With `arm.rs` (the articulated arms), the only file that names rapier: the physics world, the
-//! point-mass end-effectors, the beam and its spherical joints, the read-out of joint forces, and
-//! the glam <-> nalgebra vector conversions.
+//! With `point_mass.rs` and `arm.rs` (the two end-effector models), the only file that names
+//! rapier: the physics world, the beam and its spherical joints, the read-out of joint forces,
+//! and the glam <-> nalgebra vector conversions.
 //!
 //! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
 //!
@@ -30,11 +30,10 @@ use nalgebra::Vector3;
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::{
     ImpulseJointHandle, MassProperties, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
-    RigidBodyType, SphericalJointBuilder,
+    SphericalJointBuilder,
 };
 
 use super::config::{BeamConfig, SceneConfig};
-use super::end_effector::EndEffector;
 
 /// nalgebra -> glam.
 pub(super) fn to_glam(v: &Vector3<f64>) -> DVec3 {
@@ -88,93 +87,6 @@ impl World {
     /// Length of one solver substep (s): what the last-substep joint impulses are divided by.
     fn substep_dt(&self) -> f64 {
         self.physics.integration_parameters.dt / self.substeps as f64
-    }
-}
-
-/// A point-like end-effector: a dynamic rigid body of mass `m` with the inertia of a solid ball,
-/// no collider (so nothing collides with it), never sleeping.
-pub(crate) struct PointMass {
-    body: RigidBodyHandle,
-    mass: f64,
-    held: bool,
-}
-
-impl PointMass {
-    /// Inserts a body of `mass` (kg) and ball `radius` (m) at rest at `x` (m).
-    pub(crate) fn insert(world: &mut World, x: &Vector3<f64>, mass: f64, radius: f64) -> Self {
-        let inertia = 0.4 * mass * radius * radius;
-        let body = RigidBodyBuilder::dynamic()
-            .translation(to_glam(x))
-            .additional_mass_properties(MassProperties::new(
-                DVec3::ZERO,
-                mass,
-                DVec3::splat(inertia),
-            ))
-            // A sleeping body reports no joint forces and ignores small commands.
-            .can_sleep(false)
-            .build();
-        let body = world.physics.insert_body(body);
-        Self {
-            body,
-            mass,
-            held: false,
-        }
-    }
-}
-
-impl EndEffector for PointMass {
-    fn position(&self, world: &World) -> Vector3<f64> {
-        to_na(world.physics.bodies[self.body].translation())
-    }
-
-    fn velocity(&self, world: &World) -> Vector3<f64> {
-        to_na(world.physics.bodies[self.body].linvel())
-    }
-
-    fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>) {
-        let force = command - to_na(world.physics.gravity) * self.mass + push;
-        let rb = &mut world.physics.bodies[self.body];
-        rb.reset_forces(false);
-        // Ignored by rapier while the body is kinematic (held), as it should be.
-        rb.add_force(to_glam(&force), true);
-    }
-
-    fn set_held(&mut self, world: &mut World, held: bool) {
-        if held == self.held {
-            return;
-        }
-        let rb = &mut world.physics.bodies[self.body];
-        rb.reset_forces(false);
-        // Held and released at rest. rapier ignores `set_linvel` on a position-based kinematic
-        // body (its velocity comes from the next pose), so zero it on the dynamic side of the
-        // switch: before holding, after releasing.
-        let stop = |rb: &mut rapier3d_f64::prelude::RigidBody| {
-            rb.set_linvel(DVec3::ZERO, true);
-            rb.set_angvel(DVec3::ZERO, true);
-        };
-        if held {
-            stop(rb);
-            // A position-based kinematic body whose next pose is its current one stays put and
-            // has infinite mass for the joint solver: a hand holding the gripper.
-            rb.set_body_type(RigidBodyType::KinematicPositionBased, true);
-            let pose = *rb.position();
-            rb.set_next_kinematic_position(pose);
-        } else {
-            rb.set_body_type(RigidBodyType::Dynamic, true);
-            stop(rb);
-        }
-        self.held = held;
-    }
-
-    fn attach_point(&self) -> AttachPoint {
-        AttachPoint {
-            body: self.body,
-            local: Vector3::zeros(),
-        }
-    }
-
-    fn kinetic_energy(&self, world: &World) -> f64 {
-        world.physics.bodies[self.body].kinetic_energy()
     }
 }
 
