@@ -355,3 +355,271 @@ fn team_fig5_a_held_arm_slows_the_other_only_with_cooperation() {
         .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(differs > 3e-3, "arm 1's plan ignored the hold: {differs} m");
 }
+
+// ---------------------------------------------------------------------------------------------
+// The one runner, `run_experiment_with`: options (ramp, coupling source, planner trace), and
+// what it hands back on success and on an error. The Python `run_experiment` is a call of it.
+
+use coopdmp::scene::{run_experiment_with, ExperimentOptions, ExperimentRun};
+use coopdmp::Error;
+
+/// [`Followers`] that records every `set_cooperation(on, ramp)` and fails at step `fail_at`
+/// with a divergence, as a DMP whose state left its bound would.
+struct Recorder {
+    inner: Followers,
+    calls: Vec<(bool, f64)>,
+    steps: usize,
+    fail_at: Option<usize>,
+}
+
+impl Recorder {
+    fn new(fail_at: Option<usize>) -> Self {
+        Self {
+            inner: Followers::new([0.0, 0.0, 0.0, 0.5], [0.2, 0.0, 0.2, 0.5]),
+            calls: Vec::new(),
+            steps: 0,
+            fail_at,
+        }
+    }
+}
+
+impl DesiredSource for Recorder {
+    fn agents(&self) -> usize {
+        self.inner.agents()
+    }
+    fn dims(&self) -> usize {
+        self.inner.dims()
+    }
+    fn set_cooperation(&mut self, on: bool, ramp: f64) -> Result<()> {
+        self.calls.push((on, ramp));
+        self.inner.set_cooperation(on, ramp)
+    }
+    fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        if self.fail_at == Some(self.steps) {
+            return Err(Error::Divergence {
+                step: self.steps,
+                agent: 1,
+                what: "x[0]".into(),
+                value: f64::INFINITY,
+            });
+        }
+        self.steps += 1;
+        self.inner.step(dt, measured)
+    }
+    fn positions(&self) -> &[f64] {
+        self.inner.positions()
+    }
+    fn velocities(&self) -> &[f64] {
+        self.inner.velocities()
+    }
+    fn accelerations(&self) -> &[f64] {
+        self.inner.accelerations()
+    }
+}
+
+fn free_pair() -> SceneConfig {
+    SceneConfig::without_beam([Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)])
+}
+
+fn switching_timeline() -> Timeline {
+    let mut timeline = Timeline::new(true);
+    timeline
+        .cooperation(0.1, false)
+        .unwrap()
+        .cooperation(0.2, true)
+        .unwrap();
+    timeline
+}
+
+#[test]
+fn the_ramp_of_the_options_reaches_the_planner_with_every_switch_but_the_first() {
+    let options = ExperimentOptions {
+        ramp: 0.25,
+        ..ExperimentOptions::for_duration(0.3)
+    };
+    let run = run_experiment_with(
+        free_pair(),
+        switching_timeline(),
+        Recorder::new(None),
+        &options,
+    )
+    .unwrap();
+    // The first call only tells the planner the timeline's state at t = 0, at once.
+    assert_eq!(
+        run.source.calls,
+        vec![(true, 0.0), (false, 0.25), (true, 0.25)]
+    );
+    assert_eq!(run.records.len(), 300);
+    assert!(run.trace.is_none());
+}
+
+#[test]
+fn a_ramped_switch_scales_the_team_cooperation_linearly() {
+    // Cooperation off at 0.2 s over a 0.5 s ramp, run to 0.45 s: 250 team steps of 1 ms each
+    // lower the scale by dt / ramp = 0.002, so it ends at 1 - 250 * 0.002 = 0.5. Without the
+    // ramp it is 0 from the switch on.
+    let mut timeline = Timeline::new(true);
+    timeline.cooperation(0.2, false).unwrap();
+    let scale = |ramp: f64| {
+        let options = ExperimentOptions {
+            ramp,
+            ..ExperimentOptions::for_duration(0.45)
+        };
+        let start = [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)];
+        let run = run_experiment_with(
+            SceneConfig::without_beam(start),
+            timeline.clone(),
+            team(0.0),
+            &options,
+        )
+        .unwrap();
+        run.source.cooperation()
+    };
+    assert!((scale(0.5) - 0.5).abs() < 1e-12, "{}", scale(0.5));
+    assert_eq!(scale(0.0), 0.0);
+}
+
+#[test]
+fn the_planner_trace_is_the_team_own_phases_and_coupling_step_by_step() {
+    // With the coupling from the plans the team never sees the scene: its trace must be what
+    // the same team stepped alone gives, bit for bit: the phases at the start of each step and
+    // the coupling term it used over the step.
+    let options = ExperimentOptions {
+        coupling: CouplingSource::Planned,
+        trace: true,
+        ..ExperimentOptions::for_duration(0.5)
+    };
+    let start = [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)];
+    let run = run_experiment_with(
+        SceneConfig::without_beam(start),
+        Timeline::new(true),
+        team(0.05),
+        &options,
+    )
+    .unwrap();
+    let trace = run.trace.as_ref().unwrap();
+    assert_eq!((trace.len(), trace.dims()), (500, 2));
+    assert_eq!(trace.len(), run.records.len());
+    let mut alone = team(0.05);
+    for k in 0..500 {
+        assert_eq!(
+            &trace.phase()[4 * k..4 * k + 4],
+            alone.phases(),
+            "phase row {k}"
+        );
+        alone.step(0.001, None).unwrap();
+        assert_eq!(
+            &trace.coupling()[4 * k..4 * k + 4],
+            alone.coupling(),
+            "row {k}"
+        );
+    }
+    assert!(trace.coupling().iter().any(|&c| c != 0.0));
+    assert_eq!(run.source.positions(), alone.positions());
+}
+
+#[test]
+fn a_divergence_mid_run_hands_back_the_rows_recorded_before_it() {
+    let options = ExperimentOptions::for_duration(0.3);
+    let full = run_experiment_with(
+        free_pair(),
+        switching_timeline(),
+        Recorder::new(None),
+        &options,
+    )
+    .unwrap();
+    let err = run_experiment_with(
+        free_pair(),
+        switching_timeline(),
+        Recorder::new(Some(120)),
+        &options,
+    )
+    .unwrap_err();
+    assert!(matches!(err.error, Error::Divergence { step: 120, .. }));
+    let run = err.run.expect("the loop had started");
+    // The scene stepped 121 times (rows 0..=120); the planner failed on its 121st step.
+    assert_eq!(run.records.len(), 121);
+    assert_eq!(run.source.steps, 120);
+    for i in 0..121 {
+        assert_eq!(run.records.get(i), full.records.get(i), "row {i}");
+    }
+}
+
+#[test]
+fn a_team_that_blows_up_keeps_its_records_and_trace_up_to_the_error() {
+    // dt = 0.5 s is far beyond explicit Euler's limit for these DMPs: the plans grow until the
+    // team's state leaves its bound (a Divergence) or the desired state is refused by the scene.
+    let config = SceneConfig {
+        dt: 0.5,
+        ..free_pair()
+    };
+    let options = ExperimentOptions {
+        trace: true,
+        ..ExperimentOptions::for_duration(500.0)
+    };
+    let err = run_experiment_with(config, Timeline::new(true), team(0.0), &options).unwrap_err();
+    let ExperimentRun { records, trace, .. } = *err.run.expect("the loop had started");
+    assert!(
+        0 < records.len() && records.len() < 1000,
+        "{}",
+        records.len()
+    );
+    assert_eq!(trace.unwrap().len(), records.len());
+    assert!(records.desired_position(0).iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn a_run_refused_before_its_first_step_hands_back_no_rows() {
+    let options = ExperimentOptions {
+        ramp: -1.0,
+        ..ExperimentOptions::for_duration(0.1)
+    };
+    let err = run_experiment_with(
+        free_pair(),
+        Timeline::new(true),
+        Recorder::new(None),
+        &options,
+    )
+    .unwrap_err();
+    assert!(err.run.is_none());
+    assert!(err.to_string().starts_with("ramp: expected"), "{err}");
+    // A planner without phases cannot be traced.
+    let options = ExperimentOptions {
+        trace: true,
+        ..ExperimentOptions::for_duration(0.1)
+    };
+    let err = run_experiment_with(
+        free_pair(),
+        Timeline::new(true),
+        Recorder::new(None),
+        &options,
+    )
+    .unwrap_err();
+    assert!(err.run.is_none());
+    assert!(
+        err.to_string()
+            .starts_with("source.phases(): expected 4 values"),
+        "{err}"
+    );
+}
+
+#[test]
+fn run_experiment_is_run_experiment_with_the_default_options() {
+    let (records, planner) = run_experiment(
+        free_pair(),
+        switching_timeline(),
+        Recorder::new(None),
+        CouplingSource::Measured,
+        0.3,
+    )
+    .unwrap();
+    let run = run_experiment_with(
+        free_pair(),
+        switching_timeline(),
+        Recorder::new(None),
+        &ExperimentOptions::for_duration(0.3),
+    )
+    .unwrap();
+    assert_eq!(records, run.records);
+    assert_eq!(planner.inner.positions(), run.source.inner.positions());
+}

@@ -16,14 +16,19 @@
 //!
 //! The planner is anything implementing [`DesiredSource`]; its methods mirror the team
 //! integrator's, and [`crate::team::Team`] implements it by forwarding (`step(dt,
-//! Some(measured))`, coupling from the measured positions).
+//! Some(measured))`, coupling from the measured positions). A planner that also exposes its
+//! phases and coupling terms can be traced step by step ([`Experiment::trace_planner`],
+//! [`PlannerTrace`]).
+//!
+//! [`Experiment`] is the loop; [`super::run_experiment_with`] builds the scene, runs the loop
+//! for a duration with the given [`super::ExperimentOptions`] and hands back what it recorded,
+//! also on an error. The Python bindings' `run_experiment` is that function.
 
 use nalgebra::Vector3;
 
-use super::config::{SceneConfig, END_EFFECTORS};
-use super::record::Records;
+use super::config::END_EFFECTORS;
 use super::stepping::Scene;
-use super::timeline::Timeline;
+use super::trace::PlannerTrace;
 use crate::dmp::Shape;
 use crate::error::{check, Error, Result};
 use crate::impedance::DesiredState;
@@ -51,6 +56,16 @@ pub trait DesiredSource {
     fn velocities(&self) -> &[f64];
     /// Desired accelerations now (m/s², `2 n`).
     fn accelerations(&self) -> &[f64];
+    /// The planner's phases now (`2 n`), for a [`PlannerTrace`]; `None` (the default) for a
+    /// planner without phases, which cannot be traced.
+    fn phases(&self) -> Option<&[f64]> {
+        None
+    }
+    /// The coupling term c of eq (10) used over the last step (m, `2 n`), for a
+    /// [`PlannerTrace`]; `None` (the default) for a planner that does not expose it.
+    fn coupling(&self) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// The cooperative DMP team (eqs 15-17) as the planner.
@@ -76,6 +91,12 @@ impl<S: Shape> DesiredSource for Team<S> {
     fn accelerations(&self) -> &[f64] {
         Team::accelerations(self)
     }
+    fn phases(&self) -> Option<&[f64]> {
+        Some(Team::phases(self))
+    }
+    fn coupling(&self) -> Option<&[f64]> {
+        Some(Team::coupling(self))
+    }
 }
 
 /// A scene driven by a planner (see the module docs).
@@ -87,6 +108,8 @@ pub struct Experiment<S: DesiredSource> {
     cooperation: Option<bool>,
     ramp: f64,
     coupling: CouplingSource,
+    /// The planner's phases and coupling per step, when asked for.
+    trace: Option<PlannerTrace>,
 }
 
 impl<S: DesiredSource> Experiment<S> {
@@ -114,6 +137,7 @@ impl<S: DesiredSource> Experiment<S> {
             cooperation: None,
             ramp: 0.0,
             coupling: CouplingSource::Measured,
+            trace: None,
         })
     }
 
@@ -136,6 +160,31 @@ impl<S: DesiredSource> Experiment<S> {
     pub fn set_cooperation_ramp(&mut self, ramp: f64) -> Result<()> {
         self.ramp = check::non_negative("ramp", ramp)?;
         Ok(())
+    }
+
+    /// Records the planner's phases and coupling terms from the next step on (see
+    /// [`PlannerTrace`]), with room for `steps` rows. Refused for a planner that exposes no
+    /// phases or coupling ([`DesiredSource::phases`], [`DesiredSource::coupling`]) or exposes
+    /// them with another length than `2 n`.
+    pub fn trace_planner(&mut self, steps: usize) -> Result<()> {
+        let n = self.source.dims();
+        let len = END_EFFECTORS * n;
+        let expected = format!("{len} values (a planner that exposes them, to be traced)");
+        match self.source.phases() {
+            Some(p) => check::len("source.phases()", p, len)?,
+            None => return Err(Error::invalid("source.phases()", expected, "None")),
+        }
+        match self.source.coupling() {
+            Some(c) => check::len("source.coupling()", c, len)?,
+            None => return Err(Error::invalid("source.coupling()", expected, "None")),
+        }
+        self.trace = Some(PlannerTrace::with_capacity(n, steps));
+        Ok(())
+    }
+
+    /// The planner's trace so far, if [`Experiment::trace_planner`] was called.
+    pub fn trace(&self) -> Option<&PlannerTrace> {
+        self.trace.as_ref()
     }
 
     /// One step of the closed loop.
@@ -174,7 +223,15 @@ impl<S: DesiredSource> Experiment<S> {
             CouplingSource::Measured => Some(self.measured.as_slice()),
             CouplingSource::Planned => None,
         };
-        self.source.step(self.scene.config().dt, measured)
+        if let (Some(trace), Some(phase)) = (&mut self.trace, self.source.phases()) {
+            trace.push_phase(phase);
+        }
+        let result = self.source.step(self.scene.config().dt, measured);
+        // Also on a failed step: the scene has recorded this step's row already.
+        if let (Some(trace), Some(c)) = (&mut self.trace, self.source.coupling()) {
+            trace.push_coupling(c);
+        }
+        result
     }
 
     /// Runs `steps` steps.
@@ -196,6 +253,11 @@ impl<S: DesiredSource> Experiment<S> {
     pub fn into_parts(self) -> (Scene, S) {
         (self.scene, self.source)
     }
+
+    /// Scene, planner and the planner's trace (if traced), taken apart.
+    pub fn into_parts_traced(self) -> (Scene, S, Option<PlannerTrace>) {
+        (self.scene, self.source, self.trace)
+    }
 }
 
 /// The first `n` world axes from `values`, zero elsewhere.
@@ -203,25 +265,4 @@ fn embed(values: &[f64]) -> Vector3<f64> {
     let mut v = Vector3::zeros();
     v.as_mut_slice()[..values.len()].copy_from_slice(values);
     v
-}
-
-/// Builds the scene of `config` and `timeline`, runs the closed loop with `source` and the given
-/// `coupling` for `duration` seconds (`round(duration / dt)` steps) and returns every record
-/// with the planner.
-pub fn run_experiment<S: DesiredSource>(
-    mut config: SceneConfig,
-    timeline: Timeline,
-    source: S,
-    coupling: CouplingSource,
-    duration: f64,
-) -> Result<(Records, S)> {
-    check::non_negative("duration", duration)?;
-    check::positive("dt", config.dt)?;
-    let steps = (duration / config.dt).round() as usize;
-    config.capacity = config.capacity.max(steps);
-    let mut experiment = Experiment::new(Scene::new(config, timeline)?, source)?;
-    experiment.set_coupling(coupling);
-    experiment.run(steps)?;
-    let (scene, source) = experiment.into_parts();
-    Ok((scene.into_records(), source))
 }

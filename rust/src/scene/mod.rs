@@ -1,7 +1,9 @@
 //! The physics scene of the paper's Section IV: two impedance-controlled end-effectors (eq 11)
 //! in a rapier3d-f64 world, carrying a rigid beam on rotationally free grips (Section IV-D) or
 //! moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
-//! every step recorded for plotting. [`Experiment`] closes the loop with a DMP planner (Fig. 1).
+//! every step recorded for plotting. [`Experiment`] closes the loop with a DMP planner (Fig. 1);
+//! [`run_experiment_with`] runs it for a duration with a ramp and a planner trace, the one
+//! driver of that loop (the Python `run_experiment` calls it).
 //!
 //! rapier is used in this folder only, and named in `world.rs` (point masses, beam, world) and
 //! `arm.rs` (the articulated arms) only; the rest of the crate sees nalgebra vectors and flat
@@ -29,16 +31,22 @@ mod config;
 mod end_effector;
 mod experiment;
 mod record;
+mod run;
 mod stepping;
 mod timeline;
+mod trace;
 mod world;
 
 pub use arm_config::{ArmConfig, Robot, ARM_JOINTS};
 pub use config::{BeamConfig, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
-pub use experiment::{run_experiment, DesiredSource, Experiment};
+pub use experiment::{DesiredSource, Experiment};
 pub use record::{Record, Records};
+pub use run::{
+    run_experiment, run_experiment_with, ExperimentError, ExperimentOptions, ExperimentRun,
+};
 pub use stepping::Scene;
 pub use timeline::{Hold, Push, Timeline};
+pub use trace::PlannerTrace;
 
 /// Re-exported for [`Experiment::set_coupling`]; defined with the team.
 pub use crate::team::CouplingSource;
