@@ -623,3 +623,46 @@ fn run_experiment_is_run_experiment_with_the_default_options() {
     assert_eq!(records, run.records);
     assert_eq!(planner.inner.positions(), run.source.inner.positions());
 }
+
+/// The sources of the Python bindings, every `.rs` file under `rust/src/py`.
+fn binding_sources() -> Vec<(std::path::PathBuf, String)> {
+    let mut out = Vec::new();
+    let mut dirs = vec![std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rust/src/py")];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                out.push((path, text));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_python_run_experiment_is_a_call_of_the_core_runner() {
+    // STYLE.md: "the path users run must be the path the Rust tests run". The bindings may
+    // convert around the closed loop but not drive it: no binding builds an Experiment, steps
+    // one or implements a planner; `run_experiment` calls `run_experiment_with`, which the
+    // tests above run.
+    let sources = binding_sources();
+    assert!(sources.len() > 10, "found {} binding files", sources.len());
+    for (path, text) in &sources {
+        for forbidden in ["Experiment::new", "impl DesiredSource", "DesiredSource for"] {
+            assert!(
+                !text.contains(forbidden),
+                "{} contains {forbidden:?}",
+                path.display()
+            );
+        }
+    }
+    let callers: Vec<_> = sources
+        .iter()
+        .filter(|(_, text)| text.contains("run_experiment_with("))
+        .map(|(path, _)| path.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(callers, vec!["experiment.rs".to_string()]);
+}

@@ -1,7 +1,12 @@
-"""Python API of the physics scene (rust/src/py/scene.rs): shapes, the physics seen from Python,
+"""Python API of the physics scene (rust/src/py/scene/): shapes, the physics seen from Python,
 timeline events in the records, the closed loop with a team, and bad input. The physics itself is
 tested in Rust (tests/scene.rs, tests/experiment.rs); here the numbers check that the bindings
 pass the right values both ways."""
+
+import ast
+import inspect
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -354,3 +359,58 @@ def test_a_run_that_blows_up_keeps_its_records_and_leaves_the_team_alone():
     assert rec.phase.shape == rec.coupling.shape == (len(rec), 2, 2)
     assert np.isfinite(rec.xd).all()
     assert team.time == 0.0
+
+
+def _stub():
+    """The stub ``_core.pyi`` parsed: top-level functions, classes and TypedDicts by name."""
+    path = Path(coopdmp.__file__).with_name("_core.pyi")
+    text = path.read_text()
+    tree = ast.parse(text)
+    return text, {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+
+
+def _stub_signature(fn: ast.FunctionDef, defs: dict) -> list:
+    """(name, kind, default) per parameter of a stub function, ``**kwargs: Unpack[TD]`` read as
+    TD's keys, keyword-only, with no default written (their defaults are in TD's comments)."""
+    a = fn.args
+    out = []
+    positional = a.posonlyargs + a.args
+    defaults = [None] * (len(positional) - len(a.defaults)) + list(a.defaults)
+    for arg, d in zip(positional, defaults):
+        if arg.arg != "self":
+            out.append((arg.arg, "POSITIONAL_OR_KEYWORD", d))
+    for arg, d in zip(a.kwonlyargs, a.kw_defaults):
+        out.append((arg.arg, "KEYWORD_ONLY", d))
+    if a.kwarg is not None:
+        ann = a.kwarg.annotation
+        assert isinstance(ann, ast.Subscript) and ast.unparse(ann.value) == "Unpack", ast.unparse(ann)
+        td = defs[ast.unparse(ann.slice)]
+        for item in td.body:
+            if isinstance(item, ast.AnnAssign):
+                out.append((item.target.id, "KEYWORD_ONLY", "shared"))
+    return out
+
+
+@pytest.mark.parametrize("name", ["BeamScene", "run_experiment"])
+def test_the_stub_matches_the_runtime_signatures(name):
+    # The scene keywords are written once on each side (`scene_keywords!` in the bindings,
+    # `SceneKeywords` in the stub): the two lists, their order and kinds must agree, and so must
+    # every default the stub writes out.
+    text, defs = _stub()
+    node = defs[name]
+    fn = node if isinstance(node, ast.FunctionDef) else next(
+        f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__init__"
+    )
+    stub = _stub_signature(fn, defs)
+    runtime = inspect.signature(getattr(coopdmp, name)).parameters.values()
+    assert [(n, k) for n, k, _ in stub] == [(p.name, p.kind.name) for p in runtime]
+    for (n, _, d), p in zip(stub, runtime):
+        if d is None:
+            assert p.default is inspect.Parameter.empty, n
+        elif d == "shared":
+            # Where the runtime default is the value itself, the stub's comment names it.
+            if p.default is not None and p.default is not Ellipsis:
+                shown = f'"{p.default}"' if isinstance(p.default, str) else repr(p.default)
+                assert re.search(rf"^    {n}: .*# default {re.escape(shown)}(\s|$)", text, re.M), n
+        else:
+            assert ast.literal_eval(d) == p.default, n

@@ -2,6 +2,8 @@
 
 from typing import Literal, Sequence, TypedDict, Union, overload
 
+from typing_extensions import Unpack  # typing.Unpack from Python 3.11 on
+
 import numpy as np
 import numpy.typing as npt
 
@@ -618,6 +620,22 @@ class SceneRecords:
 BeamArg = Union[None, bool, dict[str, float]]
 Gain = Union[float, ArrayLike]
 
+class SceneKeywords(TypedDict, total=False):
+    """The keyword-only arguments :class:`BeamScene` and :func:`run_experiment` share (one list
+    in the Rust bindings, ``scene_keywords!``), each with its default when left out."""
+
+    beam: BeamArg  # default True (a 1 kg beam spanning the start grips)
+    gravity: bool | ArrayLike  # default False
+    mass: Gain  # default 10.0 (Table I, kg)
+    damping: Gain  # default 120.0 (Table I, N s/m)
+    stiffness: Gain  # default 160.0 (Table I, N/m)
+    dt: float  # default 0.001 (s)
+    solver_iterations: int | None  # default None (4 with point masses, 2 with arms)
+    desired_distance: float | None  # default None (the beam length or the start distance)
+    end_effector_radius: float  # default 0.05 (m)
+    robot: Literal["point", "lwr"]  # default "point"
+    arm_bases: ArrayLike | None  # default None (outboard of the start grips)
+
 class BeamScene:
     """Two impedance-controlled end-effectors (eq 11) in a rapier world, optionally carrying a
     beam on spherical grips (Section IV-D), with a Timeline's disturbances."""
@@ -626,18 +644,7 @@ class BeamScene:
         self,
         start: ArrayLike | None = None,
         timeline: Timeline | None = None,
-        *,
-        beam: BeamArg = True,
-        gravity: bool | ArrayLike = False,
-        mass: Gain = 10.0,
-        damping: Gain = 120.0,
-        stiffness: Gain = 160.0,
-        dt: float = 0.001,
-        solver_iterations: int | None = None,
-        desired_distance: float | None = None,
-        end_effector_radius: float = 0.05,
-        robot: Literal["point", "lwr"] = "point",
-        arm_bases: ArrayLike | None = None,
+        **kwargs: Unpack[SceneKeywords],
     ) -> None: ...
     def step(
         self,
@@ -682,17 +689,7 @@ def run_experiment(
     coupling: Literal["measured", "planned"] = "measured",
     ramp: float = 0.0,
     start: ArrayLike | None = None,
-    beam: BeamArg = True,
-    gravity: bool | ArrayLike = False,
-    mass: Gain = 10.0,
-    damping: Gain = 120.0,
-    stiffness: Gain = 160.0,
-    dt: float = 0.001,
-    solver_iterations: int | None = None,
-    desired_distance: float | None = None,
-    end_effector_radius: float = 0.05,
-    robot: Literal["point", "lwr"] = "point",
-    arm_bases: ArrayLike | None = None,
+    **kwargs: Unpack[SceneKeywords],
 ) -> SceneRecords: ...
 
 def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:

@@ -5,7 +5,7 @@
 //! weights; stepped with its neighbours' latest positions as an `(n_neighbours, n_dims)` array in
 //! the order of `neighbours`.
 
-use super::conv;
+use super::conv::{self, repr};
 use super::dmp::{execution, DiscreteDMP, PeriodicDMP};
 use super::errors::invalid;
 use super::formation::PyFormation;
@@ -92,12 +92,6 @@ fn edges_of(obj: &Bound<'_, PyAny>) -> PyResult<Edges> {
     Ok(Edges::List(list))
 }
 
-fn repr(obj: &Bound<'_, PyAny>) -> String {
-    obj.repr()
-        .map(|r| r.to_string())
-        .unwrap_or_else(|_| "an object".into())
-}
-
 /// One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs).
 ///
 /// ``dmp`` is a fitted :class:`DiscreteDMP` or :class:`PeriodicDMP` (copied: its shape, gains,
@@ -166,7 +160,7 @@ impl LocalAgent {
             return Err(invalid(
                 "dmp",
                 "a DiscreteDMP or a PeriodicDMP",
-                format!("'{}'", dmp.get_type().name()?),
+                conv::type_name(dmp),
             ));
         };
         Ok(LocalAgent { inner })

@@ -1,6 +1,6 @@
 //! `rollout_many`: conversion around [`crate::batch`], no math.
 
-use super::conv::{self, type_name};
+use super::conv::{self, repr, type_name};
 use super::dmp::{rollout_to_py as dmp_to_py, DiscreteDMP, PeriodicDMP};
 use super::errors::{invalid, item_error};
 use super::team::{rollout_to_py as team_to_py, with_team, AnyTeam, CooperativeTeam};
@@ -99,13 +99,9 @@ fn record_to_py(py: Python<'_>, r: Record) -> PyResult<Py<PyAny>> {
 fn threads(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
     let Some(obj) = obj else { return Ok(None) };
     let expected = format!("an integer in 1..={MAX_THREADS}, or None for all cores");
-    let value: i64 = obj.extract().map_err(|_| {
-        let got = obj
-            .repr()
-            .map(|r| r.to_string())
-            .unwrap_or_else(|_| type_name(obj));
-        invalid("threads", &expected, got)
-    })?;
+    let value: i64 = obj
+        .extract()
+        .map_err(|_| invalid("threads", &expected, repr(obj)))?;
     match usize::try_from(value) {
         Ok(t) if (1..=MAX_THREADS).contains(&t) => Ok(Some(t)),
         _ => Err(invalid("threads", &expected, value)),

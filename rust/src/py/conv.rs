@@ -3,6 +3,9 @@
 //!
 //! Values are copied into plain `Vec<f64>` in C order, so the core never sees a strided or
 //! non-contiguous buffer; NaN/inf checks stay in the core, which names the offending index.
+//!
+//! How a refused value appears in a message ([`repr`], [`type_name`], [`shape_str`]) is decided
+//! here too, for every binding.
 
 use super::errors::invalid;
 use numpy::{
@@ -11,32 +14,13 @@ use numpy::{
 };
 use pyo3::prelude::*;
 
-fn shape_str(shape: &[usize]) -> String {
-    match shape {
-        [n] => format!("({n},)"),
-        _ => format!(
-            "({})",
-            shape
-                .iter()
-                .map(|d| d.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    }
-}
-
 /// A count or index given as a Python int or a numpy integer (a float, even an integral one,
 /// is refused), so that a negative or non-integral one is an InvalidArgumentError rather than
 /// pyo3's OverflowError or TypeError.
 pub fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> {
-    let repr = || {
-        obj.repr()
-            .map(|r| r.to_string())
-            .unwrap_or_else(|_| "an object".into())
-    };
     let value: i64 = obj
         .extract()
-        .map_err(|_| invalid(name, format!("an integer {what}"), repr()))?;
+        .map_err(|_| invalid(name, format!("an integer {what}"), repr(obj)))?;
     usize::try_from(value).map_err(|_| invalid(name, format!("a non-negative {what}"), value))
 }
 
@@ -73,6 +57,33 @@ pub fn rollout_steps(
             Ok((d / dt).round() as usize)
         }
     }
+}
+
+// --- How values appear in messages: one format for every binding. ---
+
+/// A shape as Python writes a tuple: `(3,)`, `(2, 3)`, `()`.
+pub fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", dims_str(shape)),
+    }
+}
+
+/// The sizes of a shape joined by commas, `2, 3`, for messages that write the parentheses
+/// themselves (`got shape (2)`, as the scene's and the equilibrium search's messages do).
+pub fn dims_str(shape: &[usize]) -> String {
+    shape
+        .iter()
+        .map(|d| d.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `repr(obj)` for a message ("got [1, 2]"), or "an object" if its `__repr__` fails.
+pub fn repr(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr()
+        .map(|r| r.to_string())
+        .unwrap_or_else(|_| "an object".into())
 }
 
 /// The quoted type name of `obj` for a message (`'str'`), or "an object".

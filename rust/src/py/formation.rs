@@ -11,7 +11,7 @@ use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use super::conv::{self, count};
+use super::conv::{self, count, repr};
 use super::errors::invalid;
 use crate::equilibria::{self as eq, Equilibrium, Gains, SolverOptions, Stability};
 use crate::error::Error;
@@ -28,12 +28,6 @@ pub struct PyFormation {
 
 fn agent_index(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
     count(obj, name, "agent index")
-}
-
-fn repr(obj: &Bound<'_, PyAny>) -> String {
-    obj.repr()
-        .map(|r| r.to_string())
-        .unwrap_or_else(|_| "an object".into())
 }
 
 /// The items of a sequence of tuples, each of exactly `width` entries.
@@ -377,14 +371,7 @@ fn equilibria<'py>(
                 return Err(invalid(
                     "starts",
                     format!("shape (K, {n}, {d}) or ({n}, {d})"),
-                    format!(
-                        "shape ({})",
-                        shape
-                            .iter()
-                            .map(|d| d.to_string())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
+                    format!("shape ({})", conv::dims_str(&shape)),
                 ));
             }
             v

@@ -1,5 +1,6 @@
 //! `to_json` and `from_json`: conversion around [`crate::io`], no parsing here.
 
+use super::conv::type_name;
 use super::dmp::{DiscreteDMP, PeriodicDMP};
 use super::errors::invalid;
 use super::formation::PyFormation;
@@ -29,15 +30,10 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
             AnyConfig::Periodic(c) => io::to_json(c),
         });
     }
-    let ty = obj
-        .get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "an object".into());
     Err(invalid(
         "obj",
         "a DiscreteDMP, PeriodicDMP, Formation or CooperativeTeam",
-        format!("'{ty}'"),
+        type_name(obj),
     ))
 }
 
@@ -46,14 +42,9 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// truncated text.
 #[pyfunction]
 fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-    let text = text.cast::<PyString>().map_err(|_| {
-        let ty = text
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_else(|_| "an object".into());
-        invalid("text", "a str (the JSON document)", format!("'{ty}'"))
-    })?;
+    let text = text
+        .cast::<PyString>()
+        .map_err(|_| invalid("text", "a str (the JSON document)", type_name(text)))?;
     // A str with unpaired surrogates has no UTF-8 form: a malformed document, not a
     // UnicodeEncodeError escaping from the argument conversion.
     let text = text.to_cow().map_err(|_| {

@@ -1,0 +1,272 @@
+//! `BeamScene`: the physics scene stepped from Python, one desired state or a whole desired
+//! trajectory at a time.
+
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+
+use super::grips::{pair, pair_to_py};
+use super::kwargs::{scene_keywords, BeamArg, SceneKwargs};
+use super::records::{records_to_py, SceneRecords};
+use super::timeline::{timeline_arg, PyTimeline};
+use super::MAX_STEPS;
+use crate::impedance::DesiredState;
+use crate::py::conv;
+use crate::py::errors::invalid;
+use crate::scene::{Scene, SceneConfig, END_EFFECTORS};
+
+/// The desired state of one step from `(2, 3)` arrays; missing velocity and acceleration are 0.
+fn desired_pair(
+    x: &Bound<'_, PyAny>,
+    v: Option<&Bound<'_, PyAny>>,
+    a: Option<&Bound<'_, PyAny>>,
+) -> PyResult<[DesiredState; END_EFFECTORS]> {
+    let x = pair(x, "desired_x")?;
+    let zero = [Vector3::zeros(); END_EFFECTORS];
+    let v = v.map(|v| pair(v, "desired_v")).transpose()?.unwrap_or(zero);
+    let a = a.map(|a| pair(a, "desired_a")).transpose()?.unwrap_or(zero);
+    Ok(std::array::from_fn(|k| DesiredState {
+        x: x[k],
+        v: v[k],
+        a: a[k],
+    }))
+}
+
+/// A `(T, 2, 3)` array as flat values and T; `rows` fixes T where known.
+fn trajectory(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    rows: Option<usize>,
+) -> PyResult<(Vec<f64>, usize)> {
+    let (v, shape) = conv::array(obj, name)?;
+    match shape.as_slice() {
+        [t, 2, 3] if rows.is_none_or(|r| r == *t) => {
+            // Named by row, grip and axis here; the scene would only know the grip.
+            if let Some(i) = v.iter().position(|c| !c.is_finite()) {
+                let (row, grip, axis) = (i / 6, i / 3 % 2, i % 3);
+                return Err(invalid(
+                    &format!("{name}[{row}][{grip}][{axis}]"),
+                    "a finite value",
+                    v[i],
+                ));
+            }
+            Ok((v, *t))
+        }
+        _ => {
+            let t = rows.map_or("T".to_string(), |r| r.to_string());
+            Err(invalid(
+                name,
+                format!("shape ({t}, 2, 3)"),
+                format!("({})", conv::dims_str(&shape)),
+            ))
+        }
+    }
+}
+
+/// Two impedance-controlled end-effectors (eq 11) in a rapier physics world, optionally carrying
+/// a rigid beam on rotationally free grips (Section IV-D), with the disturbances of a
+/// :class:`Timeline`. Every step is recorded (:attr:`records`).
+///
+/// Parameters
+/// ----------
+/// start : array_like (2, 3), optional
+///     Initial grip positions (m, world frame); default (-0.25, 0, 0) and (0.25, 0, 0).
+/// timeline : Timeline, optional
+///     Pushes, holds and cooperation switches; default: nothing happens.
+/// beam : None, bool or dict, default True
+///     None or False: two free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
+///     square section spanning the start positions. A dict sets any of ``length`` (m, must equal
+///     the start distance), ``mass`` (kg), ``width`` (m).
+/// gravity : bool or array_like (3,), default False
+///     True is (0, 0, -9.81) m/s^2. The end-effectors' own weight is compensated; only the
+///     beam's weight reaches the grips.
+/// mass, damping, stiffness : float or array_like (3, 3)
+///     Impedance gains M (kg, must be isotropic), D (N s/m), K (N/m) of eq (11); a scalar s
+///     means s I. Default Table I: 10, 120, 160.
+/// dt : float, default 0.001
+///     Fixed time step (s).
+/// solver_iterations : int, optional
+///     rapier's solver iterations, which are also its substeps per step. Default 4 with point
+///     masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
+/// desired_distance : float, optional
+///     d12 (m) of the recorded formation error; default the beam length or the start distance.
+/// end_effector_radius : float, default 0.05
+///     Sets the end-effectors' rotational inertia only (m).
+/// robot : {"point", "lwr"}, default "point"
+///     What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
+///     LWR-like arms under Cartesian impedance control (their own inertia stands in for
+///     ``mass``; bases placed outboard of the start grips).
+/// arm_bases : array_like (2, 3), optional
+///     With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
+///     start posture is solved for. Place them beside the middle of each grip's path for runs
+///     that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
+///     computes such bases from the grips' start and goal.
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     For a bad shape or value, naming the argument (``start``, ``beam.mass``, ``mass`` ...).
+#[pyclass(module = "coopdmp._core")]
+pub struct BeamScene {
+    inner: Scene,
+}
+
+scene_keywords! {
+#[pymethods]
+impl BeamScene {
+    #[new]
+    fn new(
+        py: Python<'py>,
+        start: Option<Bound<'py, PyAny>>,
+        timeline: Option<Bound<'py, PyAny>>
+    ) -> PyResult<Self>,
+    signature(start=None, timeline=None, *),
+    scene keywords: kw
+    {
+        let start = match &start {
+            Some(s) => pair(s, "start")?,
+            None => SceneConfig::default().start,
+        };
+        let config = kw.config(py, start)?;
+        let timeline = timeline_arg(timeline.as_ref())?;
+        Ok(BeamScene {
+            inner: Scene::new(config, timeline)?,
+        })
+    }
+
+    /// Advances one ``dt`` tracking ``desired_x`` (2, 3) (m), with ``desired_v`` (m/s) and
+    /// ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (2, 3)
+    /// after the step.
+    #[pyo3(signature = (desired_x, desired_v=None, desired_a=None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        desired_x: &Bound<'py, PyAny>,
+        desired_v: Option<&Bound<'py, PyAny>>,
+        desired_a: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let desired = desired_pair(desired_x, desired_v, desired_a)?;
+        self.inner.step(&desired)?;
+        pair_to_py(py, &self.inner.positions())
+    }
+
+    /// Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
+    /// released: ``desired_x`` (T, 2, 3) (m), ``desired_v``, ``desired_a`` the same shape
+    /// (default 0). Stops at the first bad row with an error; the rows before it stay stepped.
+    #[pyo3(signature = (desired_x, desired_v=None, desired_a=None))]
+    fn run(
+        &mut self,
+        py: Python<'_>,
+        desired_x: &Bound<'_, PyAny>,
+        desired_v: Option<&Bound<'_, PyAny>>,
+        desired_a: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let (x, rows) = trajectory(desired_x, "desired_x", None)?;
+        let v = desired_v
+            .map(|v| trajectory(v, "desired_v", Some(rows)))
+            .transpose()?;
+        let a = desired_a
+            .map(|a| trajectory(a, "desired_a", Some(rows)))
+            .transpose()?;
+        if rows > MAX_STEPS {
+            return Err(invalid("desired_x", "at most 1e7 rows", rows));
+        }
+        let at = |flat: &Option<(Vec<f64>, usize)>, i: usize| {
+            flat.as_ref().map_or(Vector3::zeros(), |(f, _)| {
+                Vector3::from_column_slice(&f[3 * i..3 * i + 3])
+            })
+        };
+        let desired: Vec<[DesiredState; END_EFFECTORS]> = (0..rows)
+            .map(|i| {
+                std::array::from_fn(|k| DesiredState {
+                    x: Vector3::from_column_slice(&x[6 * i + 3 * k..6 * i + 3 * k + 3]),
+                    v: at(&v, 2 * i + k),
+                    a: at(&a, 2 * i + k),
+                })
+            })
+            .collect();
+        let scene = &mut self.inner;
+        py.detach(|| scene.run(&desired))?;
+        Ok(())
+    }
+
+    /// Measured grip positions now (m), shape (2, 3).
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        pair_to_py(py, &self.inner.positions())
+    }
+
+    /// Measured grip velocities now (m/s), shape (2, 3).
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        pair_to_py(py, &self.inner.velocities())
+    }
+
+    /// Start time of the next step, ``steps * dt`` (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.steps()
+    }
+
+    /// The fixed time step (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.config().dt
+    }
+
+    /// d12 (m) of the recorded formation error.
+    #[getter]
+    fn formation_distance(&self) -> f64 {
+        self.inner.config().formation_distance()
+    }
+
+    /// Whether the end-effectors carry a beam.
+    #[getter]
+    fn has_beam(&self) -> bool {
+        self.inner.config().beam.is_some()
+    }
+
+    /// Centre of the beam now (m), shape (3,), or None without a beam.
+    #[getter]
+    fn beam_center<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .beam_center()
+            .map(|c| conv::to_array1(py, c.as_slice()))
+    }
+
+    /// Kinetic energy of the end-effectors and the beam now (J).
+    #[getter]
+    fn kinetic_energy(&self) -> f64 {
+        self.inner.kinetic_energy()
+    }
+
+    /// A copy of the scene's timeline.
+    #[getter]
+    fn timeline(&self) -> PyTimeline {
+        PyTimeline {
+            inner: self.inner.timeline().clone(),
+        }
+    }
+
+    /// Every step so far as a :class:`SceneRecords` (new arrays on each access).
+    #[getter]
+    fn records(&self, py: Python<'_>) -> PyResult<SceneRecords> {
+        records_to_py(py, self.inner.records(), &self.inner.config().robot, None)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "BeamScene(beam={}, steps={}, time={})",
+            self.has_beam(),
+            self.inner.steps(),
+            self.inner.time()
+        )
+    }
+}
+}

@@ -1,0 +1,267 @@
+//! The scene's keyword arguments (start aside): beam, gravity, impedance gains, dt, solver
+//! iterations, formation distance, grip radius, robot and arm bases, read into a validated
+//! [`SceneConfig`]. The list is written once, in [`scene_keywords`], for both functions that take
+//! them.
+
+use nalgebra::{Matrix3, Vector3};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict};
+
+use super::grips::{pair, vector3};
+use crate::impedance::ImpedanceGains;
+use crate::py::conv;
+use crate::py::errors::invalid;
+use crate::scene::{BeamConfig, Robot, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
+
+/// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
+/// when not given.
+fn gain(
+    obj: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    default: Matrix3<f64>,
+) -> PyResult<Matrix3<f64>> {
+    let Some(obj) = obj else { return Ok(default) };
+    if !obj.is_instance_of::<PyBool>() {
+        if let Ok(s) = obj.extract::<f64>() {
+            return Ok(Matrix3::identity() * s);
+        }
+    }
+    let (v, _, _) = conv::matrix(obj, name, Some(3), Some(3))
+        .map_err(|_| invalid(name, "a scalar or a 3 x 3 matrix", conv::repr(obj)))?;
+    Ok(Matrix3::from_row_slice(&v))
+}
+
+/// `gravity`: True (standard gravity along -z), False (none) or a (3,) vector (m/s^2).
+fn gravity(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64>> {
+    let Some(obj) = obj else {
+        return Ok(Vector3::zeros());
+    };
+    if obj.is_instance_of::<PyBool>() {
+        let on: bool = obj.extract()?;
+        return Ok(if on {
+            Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)
+        } else {
+            Vector3::zeros()
+        });
+    }
+    vector3(obj, "gravity").map_err(|_| {
+        invalid(
+            "gravity",
+            "True, False or a vector of shape (3,) (m/s^2)",
+            conv::repr(obj),
+        )
+    })
+}
+
+/// The `beam` keyword as given, so that an explicit None (no beam) differs from leaving it out
+/// (a beam).
+pub(super) enum BeamArg {
+    /// Not given.
+    Default,
+    /// Given, possibly as None.
+    Given(Py<PyAny>),
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for BeamArg {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Ok(BeamArg::Given(obj.to_owned().unbind()))
+    }
+}
+
+/// `beam`: None/False (no beam), True (a 1 kg, 3 cm beam spanning the start positions) or a
+/// mapping with any of `length`, `mass`, `width`; a missing length is the start distance.
+/// Not given: a beam (True).
+fn beam(py: Python<'_>, arg: &BeamArg, span: f64) -> PyResult<Option<BeamConfig>> {
+    let default = BeamConfig {
+        length: span,
+        ..BeamConfig::default()
+    };
+    let BeamArg::Given(obj) = arg else {
+        return Ok(Some(default));
+    };
+    let obj = obj.bind(py);
+    if obj.is_none() {
+        return Ok(None);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        let on: bool = obj.extract()?;
+        return Ok(on.then_some(default));
+    }
+    let expected = "None, True or a dict with keys 'length', 'mass', 'width'";
+    let dict = obj
+        .cast::<PyDict>()
+        .map_err(|_| invalid("beam", expected, conv::repr(obj)))?;
+    let mut b = default;
+    for (key, value) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| invalid("beam", expected, format!("key {}", conv::repr(&key))))?;
+        let v: f64 = value
+            .extract()
+            .map_err(|_| invalid(&format!("beam.{key}"), "a number", conv::repr(&value)))?;
+        match key.as_str() {
+            "length" => b.length = v,
+            "mass" => b.mass = v,
+            "width" => b.width = v,
+            other => return Err(invalid("beam", expected, format!("key '{other}'"))),
+        }
+    }
+    Ok(Some(b))
+}
+
+/// The scene's keywords, shared by `BeamScene(...)` and `run_experiment(...)`, written once:
+/// name, Rust type (as pyo3 extracts it: `'py` the GIL lifetime, `'a` a borrow for the call)
+/// and default (pyo3 signature syntax). Both functions and [`SceneKwargs`] are generated from this list, so a keyword
+/// added here reaches both signatures and the struct; the stub (`_core.pyi`, `SceneKeywords`)
+/// is held to them by `tests/test_scene.py::test_the_stub_matches_the_runtime_signatures`.
+///
+/// Use: `scene_keywords! { struct SceneKwargs; }` (the struct, once, here), or a
+/// `#[pyfunction]` / a `#[pymethods]` block whose first method reads
+///
+/// ```text
+/// fn name(own params) -> Ret, signature(own signature), scene keywords: kw { body }
+/// ```
+///
+/// which becomes `fn name<'a, 'py>(own params, <the keywords>) -> Ret` with
+/// `#[pyo3(signature = (own signature, <the keywords with their defaults>))]`, the body seeing
+/// the keywords as `kw: SceneKwargs<'a, 'py>`. The own signature ends where the keywords begin
+/// (usually with `*`, making them keyword-only).
+macro_rules! scene_keywords {
+    (@with [$($(#[$doc:meta])* $k:ident: [$($t:tt)+] = [$($d:tt)+]),* $(,)?]
+        struct $name:ident;
+    ) => {
+        /// The scene keywords as given (None = the default); see [`scene_keywords`].
+        pub(super) struct $name<'a, 'py> {
+            $($(#[$doc])* pub(super) $k: $($t)+,)*
+        }
+    };
+    (@with [$($(#[$doc:meta])* $k:ident: [$($t:tt)+] = [$($d:tt)+]),* $(,)?]
+        $(#[$attr:meta])*
+        $vis:vis fn $name:ident($($params:tt)*) -> $ret:ty, signature($($sig:tt)*), scene keywords: $kw:ident
+        $body:block
+    ) => {
+        $(#[$attr])*
+        #[pyo3(signature = ($($sig)*, $($k = $($d)+),*))]
+        $vis fn $name<'a, 'py>($($params)*, $($k: $($t)+),*) -> $ret {
+            let $kw = SceneKwargs { $($k),* };
+            $body
+        }
+    };
+    (@with [$($(#[$doc:meta])* $k:ident: [$($t:tt)+] = [$($d:tt)+]),* $(,)?]
+        #[pymethods]
+        impl $cls:ident {
+            $(#[$attr:meta])*
+            fn $name:ident($($params:tt)*) -> $ret:ty, signature($($sig:tt)*), scene keywords: $kw:ident
+            $body:block
+            $($rest:tt)*
+        }
+    ) => {
+        #[pymethods]
+        impl $cls {
+            $(#[$attr])*
+            #[pyo3(signature = ($($sig)*, $($k = $($d)+),*))]
+            fn $name<'a, 'py>($($params)*, $($k: $($t)+),*) -> $ret {
+                let $kw = SceneKwargs { $($k),* };
+                $body
+            }
+            $($rest)*
+        }
+    };
+    ($($input:tt)*) => {
+        scene_keywords! { @with [
+            /// `beam`: not given (a beam), None/False, True or a dict ([`beam`]).
+            beam: [BeamArg] = [BeamArg::Default],
+            /// True, False or a (3,) vector (m/s^2); None = False.
+            gravity: [Option<Bound<'py, PyAny>>] = [None],
+            /// M of eq (11), a scalar or 3 x 3 (kg); None = Table I.
+            mass: [Option<Bound<'py, PyAny>>] = [None],
+            /// D of eq (11) (N s/m); None = Table I.
+            damping: [Option<Bound<'py, PyAny>>] = [None],
+            /// K of eq (11) (N/m); None = Table I.
+            stiffness: [Option<Bound<'py, PyAny>>] = [None],
+            /// Fixed time step (s).
+            dt: [f64] = [0.001],
+            /// rapier's solver iterations (= substeps); None = the robot's default.
+            solver_iterations: [Option<Bound<'py, PyAny>>] = [None],
+            /// d12 of the recorded formation error (m); None = beam length or start distance.
+            desired_distance: [Option<f64>] = [None],
+            /// Sets the end-effectors' rotational inertia only (m).
+            end_effector_radius: [f64] = [0.05],
+            /// `"point"` or `"lwr"` ([`Robot::from_name`]).
+            robot: [&'a str] = ["point"],
+            /// (2, 3) base positions of the arms, or None for the default placement.
+            arm_bases: [Option<Bound<'py, PyAny>>] = [None],
+        ] $($input)* }
+    };
+}
+pub(super) use scene_keywords;
+
+scene_keywords! { struct SceneKwargs; }
+
+impl SceneKwargs<'_, '_> {
+    /// The robot model of `robot` and `arm_bases`.
+    fn robot(&self) -> PyResult<Robot> {
+        let mut robot = Robot::from_name(self.robot)?;
+        if let Some(obj) = &self.arm_bases {
+            let bases = pair(obj, "arm_bases")?;
+            // Named as the caller wrote it (the core would say `arm.bases[k]`).
+            for (k, b) in bases.iter().enumerate() {
+                crate::error::check::all_bounded(&format!("arm_bases[{k}]"), b.as_slice())?;
+            }
+            match &mut robot {
+                Robot::Lwr(arm) => arm.bases = Some(bases),
+                Robot::Point => {
+                    return Err(invalid(
+                        "arm_bases",
+                        "None with robot=\"point\" (point masses have no bases)",
+                        conv::repr(obj),
+                    ))
+                }
+            }
+        }
+        Ok(robot)
+    }
+
+    /// The scene configuration starting at `start`, validated by the core.
+    pub(super) fn config(
+        &self,
+        py: Python<'_>,
+        start: [Vector3<f64>; END_EFFECTORS],
+    ) -> PyResult<SceneConfig> {
+        let robot = self.robot()?;
+        let defaults = SceneConfig::for_robot(robot);
+        let solver_iterations = match &self.solver_iterations {
+            None => defaults.solver_iterations,
+            Some(obj) => {
+                let n: i64 = obj.extract().map_err(|_| {
+                    invalid("solver_iterations", "an integer >= 1", conv::repr(obj))
+                })?;
+                usize::try_from(n)
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .ok_or_else(|| invalid("solver_iterations", "an integer >= 1", n))?
+            }
+        };
+        let paper = ImpedanceGains::paper();
+        let config = SceneConfig {
+            gains: ImpedanceGains {
+                mass: gain(self.mass.as_ref(), "mass", paper.mass)?,
+                damping: gain(self.damping.as_ref(), "damping", paper.damping)?,
+                stiffness: gain(self.stiffness.as_ref(), "stiffness", paper.stiffness)?,
+            },
+            start,
+            beam: beam(py, &self.beam, (start[1] - start[0]).norm())?,
+            gravity: gravity(self.gravity.as_ref())?,
+            dt: self.dt,
+            solver_iterations,
+            end_effector_radius: self.end_effector_radius,
+            desired_distance: self.desired_distance,
+            robot,
+            ..defaults
+        };
+        config.validate()?;
+        Ok(config)
+    }
+}

@@ -1,0 +1,175 @@
+//! `SceneRecords`: the core's flat record columns (and a planner's trace) as numpy arrays of
+//! one row per step and one slice per end-effector.
+
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::py::conv;
+use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS, END_EFFECTORS};
+
+/// Every step of a scene, as float64 numpy arrays (``held`` is bool). Row ``k`` is step ``k``:
+/// the state at its start ``t[k] = k dt``, the desired state and command applied over the step,
+/// and the beam forces that resulted.
+///
+/// Attributes: ``t`` (T,) s; ``x``, ``v`` measured positions (m) and velocities (m/s), ``xd``,
+/// ``vd`` desired ones, ``command`` the impedance force of eq (11) (N), ``grip_force`` the force
+/// of the beam on each grip (N), all (T, 2, 3); ``internal_force`` (T,) N along the beam,
+/// positive = tension; ``formation_error`` (T,) ``|x1 - x2| - d12`` (m); ``held`` (T, 2).
+/// From :func:`run_experiment` also the team's ``phase`` (its phases at ``t[k]``) and
+/// ``coupling`` (the cooperation term c of eq (10) used over step ``k``, m), both
+/// (T, 2, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also ``joint_angles``
+/// (T, 2, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
+/// limits ``|q_i| <= joint_limits[i]``; both None for point masses.
+#[pyclass(frozen, module = "coopdmp._core")]
+pub struct SceneRecords {
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    x: Py<PyArray3<f64>>,
+    #[pyo3(get)]
+    v: Py<PyArray3<f64>>,
+    #[pyo3(get)]
+    xd: Py<PyArray3<f64>>,
+    #[pyo3(get)]
+    vd: Py<PyArray3<f64>>,
+    #[pyo3(get)]
+    command: Py<PyArray3<f64>>,
+    #[pyo3(get)]
+    grip_force: Py<PyArray3<f64>>,
+    #[pyo3(get)]
+    internal_force: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    formation_error: Py<PyArray1<f64>>,
+    #[pyo3(get)]
+    held: Py<PyArray2<bool>>,
+    #[pyo3(get)]
+    phase: Option<Py<PyArray3<f64>>>,
+    #[pyo3(get)]
+    coupling: Option<Py<PyArray3<f64>>>,
+    #[pyo3(get)]
+    joint_angles: Option<Py<PyArray3<f64>>>,
+    #[pyo3(get)]
+    joint_limits: Option<Py<PyArray1<f64>>>,
+}
+
+const RECORD_FIELDS: [&str; 10] = [
+    "t",
+    "x",
+    "v",
+    "xd",
+    "vd",
+    "command",
+    "grip_force",
+    "internal_force",
+    "formation_error",
+    "held",
+];
+
+#[pymethods]
+impl SceneRecords {
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len().unwrap_or(0)
+    }
+
+    /// The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
+    /// ``coupling``, ``joint_angles`` and ``joint_limits`` only when present.
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(slf.py());
+        for name in RECORD_FIELDS {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        let me = slf.get();
+        if let (Some(p), Some(c)) = (&me.phase, &me.coupling) {
+            d.set_item("phase", p.bind(slf.py()))?;
+            d.set_item("coupling", c.bind(slf.py()))?;
+        }
+        if let (Some(q), Some(l)) = (&me.joint_angles, &me.joint_limits) {
+            d.set_item("joint_angles", q.bind(slf.py()))?;
+            d.set_item("joint_limits", l.bind(slf.py()))?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!("SceneRecords(T={})", self.__len__(py))
+    }
+}
+
+/// Interleaves the per-end-effector `(T, 3)` columns into one `(T, 2, 3)` array.
+fn column3(
+    py: Python<'_>,
+    rows: usize,
+    cols: [&[f64]; END_EFFECTORS],
+) -> PyResult<Py<PyArray3<f64>>> {
+    interleave(py, rows, cols, 3)
+}
+
+/// Interleaves the per-end-effector `(T, width)` columns into one `(T, 2, width)` array.
+fn interleave(
+    py: Python<'_>,
+    rows: usize,
+    cols: [&[f64]; END_EFFECTORS],
+    width: usize,
+) -> PyResult<Py<PyArray3<f64>>> {
+    let mut out = Vec::with_capacity(rows * width * END_EFFECTORS);
+    for i in 0..rows {
+        for c in &cols {
+            out.extend_from_slice(&c[width * i..width * (i + 1)]);
+        }
+    }
+    Ok(PyArray1::from_vec(py, out)
+        .reshape([rows, END_EFFECTORS, width])?
+        .unbind())
+}
+
+/// The core's records (and the planner's trace, from `run_experiment`) as numpy arrays.
+pub(super) fn records_to_py(
+    py: Python<'_>,
+    r: &Records,
+    robot: &Robot,
+    planner: Option<&PlannerTrace>,
+) -> PyResult<SceneRecords> {
+    let rows = r.len();
+    let both = |col: fn(&Records, usize) -> &[f64]| [col(r, 0), col(r, 1)];
+    let mut held = Vec::with_capacity(rows * END_EFFECTORS);
+    for i in 0..rows {
+        for k in 0..END_EFFECTORS {
+            held.push(r.held(k)[i] != 0.0);
+        }
+    }
+    Ok(SceneRecords {
+        t: conv::to_array1(py, r.time()).unbind(),
+        x: column3(py, rows, both(Records::position))?,
+        v: column3(py, rows, both(Records::velocity))?,
+        xd: column3(py, rows, both(Records::desired_position))?,
+        vd: column3(py, rows, both(Records::desired_velocity))?,
+        command: column3(py, rows, both(Records::command))?,
+        grip_force: column3(py, rows, both(Records::grip_force))?,
+        internal_force: conv::to_array1(py, r.internal_force()).unbind(),
+        formation_error: conv::to_array1(py, r.formation_error()).unbind(),
+        held: PyArray1::from_vec(py, held)
+            .reshape([rows, END_EFFECTORS])?
+            .unbind(),
+        phase: planner
+            .map(|p| trace3(py, p.phase(), rows, p.dims()))
+            .transpose()?,
+        coupling: planner
+            .map(|p| trace3(py, p.coupling(), rows, p.dims()))
+            .transpose()?,
+        joint_angles: match (r.joint_angles(0), r.joint_angles(1)) {
+            (Some(a), Some(b)) => Some(interleave(py, rows, [a, b], ARM_JOINTS)?),
+            _ => None,
+        },
+        joint_limits: match robot {
+            Robot::Lwr(arm) => Some(conv::to_array1(py, &arm.joint_limits).unbind()),
+            Robot::Point => None,
+        },
+    })
+}
+
+fn trace3(py: Python<'_>, v: &[f64], rows: usize, dims: usize) -> PyResult<Py<PyArray3<f64>>> {
+    Ok(PyArray1::from_slice(py, v)
+        .reshape([rows, END_EFFECTORS, dims])?
+        .unbind())
+}

@@ -1,0 +1,126 @@
+//! `Timeline`: the schedule of pushes, holds and cooperation switches of one run.
+
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+use super::grips::{agent_index, vector3};
+use crate::py::conv;
+use crate::py::errors::invalid;
+use crate::scene::Timeline;
+
+/// The schedule of disturbances of one run (Section IV): pushes on an end-effector (Fig. 4),
+/// holds (Fig. 5, 18-22 s) and cooperation switches (Fig. 5, 8 s and 26 s).
+///
+/// Intervals are half-open, ``[t0, t1)``, in seconds; end-effectors are 0 and 1 (the paper's
+/// manipulators 1 and 2). ``push``, ``hold`` and ``cooperation`` return the timeline, so calls
+/// chain: ``Timeline().push(1, 4.0, 5.0, [0, 10, 0]).cooperation(8.0, False)``.
+#[pyclass(module = "coopdmp._core", name = "Timeline")]
+#[derive(Clone)]
+pub struct PyTimeline {
+    pub(super) inner: Timeline,
+}
+
+#[pymethods]
+impl PyTimeline {
+    /// An empty timeline; cooperation starts ``cooperation`` (on by default, as in the paper).
+    #[new]
+    #[pyo3(signature = (cooperation=true))]
+    fn new(cooperation: bool) -> Self {
+        PyTimeline {
+            inner: Timeline::new(cooperation),
+        }
+    }
+
+    /// Adds a constant ``force`` (N, world frame, shape (3,)) on end-effector ``agent`` over
+    /// ``[t0, t1)`` (s). At rest it deflects the end-effector by ``K^-1 force`` (eq 11).
+    fn push<'py>(
+        mut slf: PyRefMut<'py, Self>,
+        agent: &Bound<'py, PyAny>,
+        t0: f64,
+        t1: f64,
+        force: &Bound<'py, PyAny>,
+    ) -> PyResult<PyRefMut<'py, Self>> {
+        let k = agent_index(agent)?;
+        let f = vector3(force, "force")?;
+        slf.inner.push(k, t0, t1, f)?;
+        Ok(slf)
+    }
+
+    /// Holds end-effector ``agent`` fixed where it is over ``[t0, t1)`` (s), as a hand would;
+    /// released at rest.
+    fn hold<'py>(
+        mut slf: PyRefMut<'py, Self>,
+        agent: &Bound<'py, PyAny>,
+        t0: f64,
+        t1: f64,
+    ) -> PyResult<PyRefMut<'py, Self>> {
+        let k = agent_index(agent)?;
+        slf.inner.hold(k, t0, t1)?;
+        Ok(slf)
+    }
+
+    /// Switches the DMP coupling (eqs 16-17) ``on`` or off from time ``t`` (s) on.
+    fn cooperation(mut slf: PyRefMut<'_, Self>, t: f64, on: bool) -> PyResult<PyRefMut<'_, Self>> {
+        slf.inner.cooperation(t, on)?;
+        Ok(slf)
+    }
+
+    /// Whether cooperation is on at ``t`` (s).
+    fn cooperation_on(&self, t: f64) -> bool {
+        self.inner.cooperation_on(t)
+    }
+
+    /// Whether end-effector ``agent`` is held at ``t`` (s).
+    fn is_held(&self, agent: &Bound<'_, PyAny>, t: f64) -> PyResult<bool> {
+        Ok(self.inner.is_held(agent_index(agent)?, t))
+    }
+
+    /// The pushes as ``(agent, t0, t1, force)`` tuples, in insertion order.
+    #[getter]
+    fn pushes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for p in self.inner.pushes() {
+            let force = conv::to_array1(py, p.force.as_slice());
+            out.append((p.agent, p.t0, p.t1, force))?;
+        }
+        Ok(out)
+    }
+
+    /// The holds as ``(agent, t0, t1)`` tuples, in insertion order.
+    #[getter]
+    fn holds(&self) -> Vec<(usize, f64, f64)> {
+        self.inner
+            .holds()
+            .iter()
+            .map(|h| (h.agent, h.t0, h.t1))
+            .collect()
+    }
+
+    /// The cooperation switches as ``(t, on)`` tuples, sorted by time.
+    #[getter]
+    fn switches(&self) -> Vec<(f64, bool)> {
+        self.inner.switches().to_vec()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Timeline(pushes={}, holds={}, switches={})",
+            self.inner.pushes().len(),
+            self.inner.holds().len(),
+            self.inner.switches().len()
+        )
+    }
+}
+
+/// The `timeline` argument: a `Timeline` (copied) or None (nothing happens).
+pub(super) fn timeline_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Timeline> {
+    match obj {
+        None => Ok(Timeline::default()),
+        Some(t) => {
+            let t = t
+                .cast::<PyTimeline>()
+                .map_err(|_| invalid("timeline", "a coopdmp.Timeline or None", conv::repr(t)))?;
+            Ok(t.borrow().inner.clone())
+        }
+    }
+}
