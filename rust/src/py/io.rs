@@ -2,6 +2,7 @@
 //! what `pickle` and `copy` carry (`coopdmp.io` registers the reducers).
 
 use super::agent::{AnyAgent, LocalAgent};
+use super::conv::type_name;
 use super::dmp::{rollout_to_py, DiscreteDMP, PeriodicDMP, Rollout};
 use super::errors::invalid;
 use super::formation::PyFormation;
@@ -120,12 +121,7 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     if obj.cast::<TeamRollout>().is_ok() {
         return Ok(io::to_json(&team_rollout_of(obj)?));
     }
-    let ty = obj
-        .get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "an object".into());
-    Err(invalid("obj", SAVEABLE, format!("'{ty}'")))
+    Err(invalid("obj", SAVEABLE, type_name(obj)))
 }
 
 /// The object saved in a JSON text by :func:`to_json` (this version's or version 1's); its
@@ -134,14 +130,9 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// that would set it checks it).
 #[pyfunction]
 fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-    let text = text.cast::<PyString>().map_err(|_| {
-        let ty = text
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_else(|_| "an object".into());
-        invalid("text", "a str (the JSON document)", format!("'{ty}'"))
-    })?;
+    let text = text
+        .cast::<PyString>()
+        .map_err(|_| invalid("text", "a str (the JSON document)", type_name(text)))?;
     // A str with unpaired surrogates has no UTF-8 form: a malformed document, not a
     // UnicodeEncodeError escaping from the argument conversion.
     let text = text.to_cow().map_err(|_| {
