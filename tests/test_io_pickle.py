@@ -129,3 +129,12 @@ def test_a_process_pool_sweeps_over_teams():
         assert err == local_err
         assert isinstance(done, CooperativeTeam) and done.time == local_done.time == 2.0
         np.testing.assert_array_equal(done.positions, local_done.positions)
+
+
+def test_records_have_short_reprs_and_dicts_of_their_arrays():
+    r = fitted().rollout(dt=0.001, n_steps=9)
+    tr = make_team().rollout(dt=0.001, n_steps=9)
+    assert repr(r) == "Rollout(T=10, n_dims=2)"
+    assert repr(tr) == "TeamRollout(T=10, n_agents=2, n_dims=2)"
+    assert set(tr.to_dict()) == {"t", "x", "v", "a", "phase", "coupling"}
+    assert tr.to_dict()["x"] is tr.x and r.to_dict()["phase"] is r.phase

@@ -110,6 +110,8 @@ class Rollout:
     @property
     def phase(self) -> F64: ...
     def __len__(self) -> int: ...
+    def to_dict(self) -> dict[str, F64]:
+        """The arrays keyed by attribute name (t, x, v, a, phase; the same arrays, not copies)."""
 
 Demos = Union[ArrayLike, Sequence[ArrayLike]]
 
@@ -340,6 +342,8 @@ class TeamRollout:
     @property
     def coupling(self) -> F64: ...
     def __len__(self) -> int: ...
+    def to_dict(self) -> dict[str, F64]:
+        """The arrays keyed by attribute name (t, x, v, a, phase, coupling; not copies)."""
 
 class CooperativeTeam:
     """N robots x n DoFs of DMPs coupled by a formation (eqs 15-17)."""

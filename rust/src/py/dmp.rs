@@ -43,6 +43,16 @@ impl Rollout {
         let x = self.x.bind(py);
         format!("Rollout(T={}, n_dims={})", x.shape()[0], x.shape()[1])
     }
+
+    /// The arrays as a dict keyed by attribute name (``t``, ``x``, ``v``, ``a``, ``phase``; the
+    /// same arrays, not copies).
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(slf.py());
+        for name in ["t", "x", "v", "a", "phase"] {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok(d)
+    }
 }
 
 /// Turns a rollout's result into Python: the record on success; on failure the core error, with

@@ -39,6 +39,25 @@ impl TeamRollout {
     fn __len__(&self, py: Python<'_>) -> usize {
         self.t.bind(py).len()
     }
+
+    /// ``TeamRollout(T=..., n_agents=..., n_dims=...)``: shapes, not arrays.
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let s = self.x.bind(py).shape().to_vec();
+        format!(
+            "TeamRollout(T={}, n_agents={}, n_dims={})",
+            s[0], s[1], s[2]
+        )
+    }
+
+    /// The arrays as a dict keyed by attribute name (``t``, ``x``, ``v``, ``a``, ``phase``,
+    /// ``coupling``; the same arrays, not copies).
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let d = pyo3::types::PyDict::new(slf.py());
+        for name in ["t", "x", "v", "a", "phase", "coupling"] {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok(d)
+    }
 }
 
 fn to3<'py>(
