@@ -201,6 +201,9 @@ fn team_config() -> TeamConfig<DiscreteShape> {
     }
 }
 
+/// A named change made to an object before it is saved.
+type Edit<T> = (&'static str, Box<dyn Fn(&mut T)>);
+
 fn team_bits(a: &TeamRollout, b: &TeamRollout) {
     assert_eq!(a.len(), b.len());
     for (name, u, v) in [
@@ -260,7 +263,7 @@ fn teams_replay_bit_for_bit_after_a_round_trip() {
 #[test]
 fn a_saved_team_keeps_every_change_made_since_it_was_built() {
     let fresh = || team_config().build().unwrap();
-    let edits: Vec<(&str, Box<dyn Fn(&mut Team<DiscreteShape>)>)> = vec![
+    let edits: Vec<Edit<Team<DiscreteShape>>> = vec![
         (
             "set_kappa",
             Box::new(|t| t.set_kappa(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap()),
@@ -356,7 +359,7 @@ fn a_saved_team_keeps_every_change_made_since_it_was_built() {
 
 #[test]
 fn a_saved_dmp_keeps_every_change_made_since_it_was_built() {
-    let edits: Vec<(&str, Box<dyn Fn(&mut DiscreteDmp)>)> = vec![
+    let edits: Vec<Edit<DiscreteDmp>> = vec![
         ("set_goal", Box::new(|d| d.set_goal(&[0.9, -0.4]).unwrap())),
         ("set_tau", Box::new(|d| d.set_tau(3.7).unwrap())),
         (
@@ -476,7 +479,7 @@ fn agent_round_trip(agent: &mut LocalAgent<DiscreteShape>) {
 
 #[test]
 fn a_saved_agent_keeps_every_change_made_since_it_was_built() {
-    let edits: Vec<(&str, Box<dyn Fn(&mut LocalAgent<DiscreteShape>)>)> = vec![
+    let edits: Vec<Edit<LocalAgent<DiscreteShape>>> = vec![
         ("as built", Box::new(|_| {})),
         ("set_kappa", Box::new(|a| a.set_kappa(&[2.0, 7.0]).unwrap())),
         ("set_eta", Box::new(|a| a.set_eta(&[0.0, 20.0]).unwrap())),
