@@ -112,6 +112,44 @@ def run_coopdmp(demos, variants=COOPDMP_VARIANTS):
     return rows
 
 
+def generalisation(demos, formulation, regression="ridge"):
+    """How the replayed path moves when the goal moves by 10 % of the extent.
+
+    For each demonstration: the replay to its own goal, then to the goal moved by 10 % of the
+    largest per-axis range along the start-goal direction and across it (perpendicular; along
+    x when start and goal nearly coincide). Returned per direction: the mean and worst over the
+    set of the RMS (over time) displacement of the path divided by the goal's displacement
+    (a path that follows the goal rigidly gives 1, one that bends towards it gradually less;
+    the same number for every formulation would mean they generalise alike) and the worst of
+    the largest displacement divided by the goal's.
+    """
+    import coopdmp
+
+    out = {}
+    for direction in ("along", "across"):
+        rms, peak = [], []
+        for d in demos:
+            dmp = coopdmp.DiscreteDMP(2, N_BASIS, formulation=formulation, scheme="rk4", substeps=2)
+            dmp.fit(d.t, d.y, regression=regression)
+            y0, g = d.y[0], d.y[-1]
+            v0 = np.asarray(dmp.velocity)
+            n = len(d.t) - 1
+            base = np.asarray(dmp.rollout(dt=1.0 / d.rate, n_steps=n).x)
+            ext = float(np.max(np.ptp(d.y, axis=0)))
+            e = g - y0
+            e = e / np.linalg.norm(e) if np.linalg.norm(e) > 0.05 * ext else np.array([1.0, 0.0])
+            if direction == "across":
+                e = np.array([-e[1], e[0]])
+            dg = 0.1 * ext * e
+            dmp.reset(y0=y0, goal=g + dg, velocity=v0)
+            moved = np.asarray(dmp.rollout(dt=1.0 / d.rate, n_steps=n).x)
+            disp = np.linalg.norm(moved - base, axis=1) / np.linalg.norm(dg)
+            rms.append(float(np.sqrt(np.mean(disp**2))))
+            peak.append(float(disp.max()))
+        out[direction] = (float(np.mean(rms)), float(np.max(rms)), float(np.max(peak)))
+    return out
+
+
 def run_peer(python: str, fast: bool):
     cmd = [python, os.path.abspath(__file__), "--peer-only"] + (["--fast"] if fast else [])
     out = subprocess.run(cmd, check=True, capture_output=True, text=True)
@@ -141,11 +179,21 @@ def main():
     ap.add_argument("--fast", action="store_true", help="the CI subset (demos_hard.fast_set)")
     ap.add_argument("--markdown", action="store_true")
     ap.add_argument("--json", help="write every error to this file")
+    ap.add_argument(
+        "--generalise", action="store_true", help="goal moved by 10 %% of the extent, per formulation"
+    )
     args = ap.parse_args()
     demos = demos_hard.fast_set() if args.fast else demos_hard.hard_set()
     if args.peer_only:
         errors, fit_s = mp_variant(demos)
         print(json.dumps([summary("movement_primitives DMP", demos, errors, fit_s)]))
+        return
+    if args.generalise:
+        print("| formulation | goal moved | RMS path shift / goal shift, mean | worst | peak, worst |")
+        print("|---|---|---|---|---|")
+        for f in ("paper", "pastor2009", "ijspeert2013"):
+            for direction, (m, w, p) in generalisation(demos, f).items():
+                print(f"| {f} | {direction} | {m:.2f} | {w:.2f} | {p:.2f} |")
         return
     rows = []
     if args.peer_python:

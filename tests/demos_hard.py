@@ -169,8 +169,13 @@ def _movement(kind: str, rng: np.random.Generator):
 MOVEMENTS = ("w", "zigzag", "star", "cycloid", "loops", "cursive_l", "hook", "scribble")
 
 
-def hard_set(seed: int = SEED, per_movement: int = PER_MOVEMENT) -> list[HardDemo]:
-    """Every demonstration of the set (``len(MOVEMENTS) * per_movement`` of them)."""
+def hard_set(
+    seed: int = SEED, per_movement: int = PER_MOVEMENT, noise_scale: float = 1.0
+) -> list[HardDemo]:
+    """Every demonstration of the set (``len(MOVEMENTS) * per_movement`` of them).
+
+    ``noise_scale`` multiplies the sensor noise (0: the noise-free strokes, same draws otherwise).
+    """
     rng = np.random.default_rng(seed)
     out = []
     for kind in MOVEMENTS:
@@ -189,15 +194,18 @@ def hard_set(seed: int = SEED, per_movement: int = PER_MOVEMENT) -> list[HardDem
             rate = float(rng.choice(RATES))
             t, y = _sample(path, times, duration, rate)
             extent = float(np.max(np.ptp(y, axis=0)))
-            noise = float(rng.uniform(0.0005, 0.004)) * extent
-            y = y + rng.normal(0.0, noise, y.shape)
+            # The same draws whatever noise_scale, so scaled sets differ in the noise only.
+            noise = float(rng.uniform(0.0005, 0.004)) * extent * noise_scale
+            y = y + noise * rng.standard_normal(y.shape)
             out.append(HardDemo(f"{kind}-{i}", kind, t, y, rate, noise))
     return out
 
 
 def fast_set(seed: int = SEED) -> list[HardDemo]:
-    """A small deterministic subset for CI: the first demonstration of the four hardest kinds."""
-    keep = {"w-0", "cycloid-0", "zigzag-0", "star-0"}
+    """A small deterministic subset for CI: the demonstrations that were the worst case of some
+    library or variant in benches/RESULTS-learning.md (a 500 Hz W, stars at 60 and 100 Hz, a
+    zigzag, a cursive l at 500 Hz)."""
+    keep = {"w-2", "star-1", "star-4", "zigzag-0", "cursive_l-0"}
     return [d for d in hard_set(seed) if d.name in keep]
 
 

@@ -94,6 +94,10 @@ class FitReport(TypedDict):
     n_samples: int
     forcing_rms: F64
     spread: F64
+    replay_error: F64
+    """Per demonstration, relative RMS error of an open-loop replay (fraction of the demo's
+    largest per-axis range); above 0.05 ``fit`` warns (UserWarning). Empty for streams and
+    periodic DMPs."""
 
 class Rollout:
     """Record of a rollout: t (T,), x, v, a, phase (T, n_dims)."""

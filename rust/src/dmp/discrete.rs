@@ -100,7 +100,22 @@ pub struct FitReport {
     /// Spread between demonstrations: per DoF, the RMS over time of the standard deviation across
     /// the time-normalised demonstrations (0 for a single demonstration), m.
     pub spread: Vec<f64>,
+    /// Per demonstration, how well the fitted DMP reproduces it: the RMS over the samples of the
+    /// position error of an open-loop replay from the demonstration's own start (and initial
+    /// velocity) to its own goal, divided by its largest per-axis range (dimensionless; 0.01 =
+    /// 1 % of the range). The replay runs on a copy with RK4 steps of at most 5 ms (RK4's error
+    /// there is below 1e-6 of the range at alpha = 25, tau >= 0.5 s), so the number measures the
+    /// fit, not the user's integrator. Above [`POOR_FIT`] the fit is poor (more
+    /// kernels, or a smoother demonstration, are needed); Python warns. Empty for a streamed
+    /// demonstration (its samples are not kept) and for periodic DMPs.
+    pub replay_error: Vec<f64>,
 }
+
+/// The replay error (relative RMS, see [`FitReport::replay_error`]) above which a fit counts as
+/// poor: 5 % of the range. The hard set of `tests/demos_hard.py` (sharp turns, cusps, noise) is
+/// reproduced with 50 kernels to at most 3 %, movement_primitives' worst demonstration there is
+/// 6.2 %; 5 % is where a replayed stroke visibly departs from its demonstration.
+pub const POOR_FIT: f64 = 0.05;
 
 impl DiscreteDmp {
     /// A DMP with zero weights (it moves as a plain spring-damper) at start = goal = 0.
@@ -284,12 +299,56 @@ impl DiscreteDmp {
             .map(|k| mean_of(&|d, k| d.yd[k] * d.duration() / t_ref, k))
             .collect();
         self.reset(Some(&start), Some(&goal), Some(&v0))?;
+        let replay_error = demos
+            .iter()
+            .map(|d| replay_error(self, d, t_ref))
+            .collect::<Result<Vec<f64>>>()?;
+        self.reset(Some(&start), Some(&goal), Some(&v0))?;
         Ok(FitReport {
             n_samples: rows,
             forcing_rms,
             spread: spread(demos, n),
+            replay_error,
         })
     }
+}
+
+/// The relative RMS replay error of `demo` (time-normalised to `t_ref`) by `dmp`, on a copy:
+/// see [`FitReport::replay_error`].
+fn replay_error(dmp: &DiscreteDmp, demo: &Demo, t_ref: f64) -> Result<f64> {
+    use crate::integrate::{Scheme, StepConfig};
+    const MAX_STEP: f64 = 5e-3;
+    let n = demo.n_dims;
+    let ratio = t_ref / demo.duration();
+    let mut copy = dmp.clone();
+    copy.set_execution(Execution {
+        feedback: Default::default(),
+        step: StepConfig {
+            scheme: Scheme::Rk4,
+            substeps: 1,
+        },
+        ..dmp.exec
+    })?;
+    let last = demo.len() - 1;
+    let start: Vec<f64> = (0..n).map(|k| demo.at(0, k)).collect();
+    let goal: Vec<f64> = (0..n).map(|k| demo.at(last, k)).collect();
+    let v0: Vec<f64> = (0..n).map(|k| demo.yd[k] / ratio).collect();
+    copy.reset(Some(&start), Some(&goal), Some(&v0))?;
+    let mut sq = 0.0;
+    for i in 1..demo.len() {
+        let dt = (demo.t[i] - demo.t[i - 1]) * ratio;
+        let m = (dt / MAX_STEP).ceil().max(1.0);
+        for _ in 0..m as usize {
+            copy.step(dt / m, None)?;
+        }
+        let x = copy.position();
+        sq += (0..n).map(|k| (x[k] - demo.at(i, k)).powi(2)).sum::<f64>();
+    }
+    let range = (0..n)
+        .map(|k| demo_range(demo, k))
+        .fold(0.0_f64, f64::max)
+        .max(f64::MIN_POSITIVE);
+    Ok((sq / demo.len() as f64).sqrt() / range)
 }
 
 /// One LWPR model per DoF learning the target `F*` over the canonical time `u = -ln(s)/gamma`.
@@ -308,11 +367,22 @@ fn fit_lwpr(
         ..params
     };
     let mut models = Vec::with_capacity(n);
+    let inputs: Vec<f64> = phases.iter().map(|&s| -s.ln() / gamma).collect();
+    check::all_finite("demos", &inputs)?;
     for k in 0..n {
         let mut model = Lwpr::new(params, 64)?;
-        for (r, &s) in phases.iter().enumerate() {
-            let u = -s.ln() / gamma;
-            model.update(u, targets[r * n + k])?;
+        for (r, &u) in inputs.iter().enumerate() {
+            let y = targets[r * n + k];
+            check::finite("demos", y)?;
+            if let Some(i) = model.update_created(u, y)? {
+                // Back-fill: the new field also learns the earlier samples it covers, nearest
+                // first, so its line is fitted on both sides of its centre (Lwpr::teach_field).
+                for q in (0..r).rev() {
+                    if !model.teach_field(i, inputs[q], targets[q * n + k]) {
+                        break;
+                    }
+                }
+            }
         }
         models.push(model);
     }

@@ -1,7 +1,7 @@
 //! Learning the forcing weights from demonstrations.
 //!
 //! A demonstration is positions `y(t)` of shape `(T, n)` (velocities and accelerations given, or
-//! taken by second-order finite differences). From it the *target forcing* is what the forcing
+//! taken by finite differences, [`gradient`]). From it the *target forcing* is what the forcing
 //! term must be for the transformation system to reproduce the demonstration exactly:
 //!
 //! ```text
@@ -189,25 +189,34 @@ pub(crate) fn three_point(h1: f64, h2: f64, a: f64, b: f64, c: f64, which: usize
     }
 }
 
-/// Second-order finite differences on a possibly non-uniform grid (the three-point formula inside,
-/// one-sided three-point formulas at both ends), per column of a row-major `T x n` array.
+/// Finite differences on a possibly non-uniform grid, per column of a row-major `T x n` array:
+/// the second-order three-point formula inside, **first-order** one-sided differences at both
+/// ends (numpy's `gradient` with `edge_order=1`).
+///
+/// Why first order at the ends (docs/learning.md): the target forcing of a discrete DMP needs
+/// `y''`, taken as the gradient of the gradient. On a uniform grid with white sensor noise of
+/// standard deviation `sigma`, the second-order one-sided formulas give the first sample an
+/// acceleration `(5 y0 - 11 y1 + 7 y2 - y3) / (4 h^2)`, noise `3.5 sigma / h^2`; first-order ends
+/// give `(y0 - 2 y1 + y2) / (2 h^2)`, noise `1.2 sigma / h^2` (inside: `0.61 sigma / h^2`). The first
+/// kernel of the basis (`s = 1`) spans only the first one to five samples of a demonstration, so
+/// its weight, the DMP's initial acceleration, took that noise, and the replay integrated it
+/// over the whole movement: on the hard set (`tests/demos_hard.py`) the worst relative RMS error of
+/// a 50-kernel ridge fit fell from 10.5 % to 2.9 % with this change, the mean from 1.9 % to 0.95 %;
+/// on the same strokes without noise both schemes give the same errors. The price is an O(h) bias
+/// at the two end samples of a noise-free demonstration (their derivatives are those of the
+/// neighbouring interval), which the fit does not see.
 pub fn gradient(t: &[f64], y: &[f64], n: usize) -> Vec<f64> {
     let len = t.len();
     let mut out = vec![0.0; y.len()];
     for k in 0..n {
         let v = |i: usize| y[i * n + k];
-        for i in 0..len {
-            // The three samples used and which of them `i` is.
-            let (first, which) = if i == 0 {
-                (0, 0)
-            } else if i == len - 1 {
-                (i - 2, 2)
-            } else {
-                (i - 1, 1)
-            };
-            let (h1, h2) = (t[first + 1] - t[first], t[first + 2] - t[first + 1]);
-            out[i * n + k] = three_point(h1, h2, v(first), v(first + 1), v(first + 2), which);
+        out[k] = (v(1) - v(0)) / (t[1] - t[0]);
+        for i in 1..len - 1 {
+            let (h1, h2) = (t[i] - t[i - 1], t[i + 1] - t[i]);
+            out[i * n + k] = three_point(h1, h2, v(i - 1), v(i), v(i + 1), 1);
         }
+        let last = len - 1;
+        out[last * n + k] = (v(last) - v(last - 1)) / (t[last] - t[last - 1]);
     }
     out
 }

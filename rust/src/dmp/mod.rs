@@ -22,7 +22,7 @@ mod rollout;
 mod shape;
 mod stream;
 
-pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport};
+pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport, POOR_FIT};
 pub use forcing::{ForcingModel, LwprForcing};
 pub use learn::{Demo, Regression};
 pub use params::{Execution, Feedback, Formulation, PhaseMode, Transformation};

@@ -222,6 +222,7 @@ impl PeriodicDmp {
             n_samples: rows,
             forcing_rms,
             spread: spread(demos, n),
+            replay_error: Vec::new(),
         })
     }
 }

@@ -12,10 +12,10 @@
 //!   or with `tau = duration` when [`StreamOptions::duration`] announces it (the batch fit's
 //!   `tau_from_demo`).
 //!
-//! Online finite differences use the parabola through the last three samples (the three-point
-//! formulas of [`super::learn::gradient`] for the velocity; its constant second derivative for
-//! the acceleration), so a sample is learned one sample late and the first and last samples use
-//! one-sided formulas. They amplify noise by `1/dt^2`: give filtered `yd`, `ydd` for noisy sensors.
+//! Online finite differences are the batch fit's, [`super::learn::gradient`] applied twice
+//! (three-point formulas inside, first-order differences at both ends), so a streamed recording
+//! learns the same targets as a batch fit of it; a sample is learned two samples late. They
+//! amplify noise by `1/dt^2` (docs/learning.md): give filtered `yd`, `ydd` for noisy sensors.
 
 use super::basis::GaussianBasis;
 use super::canonical;
@@ -54,6 +54,10 @@ pub struct DemoStream {
     t0: f64,
     x0: Vec<f64>,
     v0: Vec<f64>,
+    /// The last three velocities (finite-difference mode), their times, how many were computed.
+    vel: Vec<f64>,
+    vt: [f64; 3],
+    n_vel: usize,
     /// Scratch rows for the derivatives of one sample.
     yd: Vec<f64>,
     ydd: Vec<f64>,
@@ -61,7 +65,16 @@ pub struct DemoStream {
     sq_err: Vec<f64>,
     learned: usize,
     last_s: f64,
+    /// The last [`BACKFILL`] learned inputs `u` and targets `q` (row-major, n per sample), a
+    /// ring: a field created by a sample also learns the earlier samples it covers from here.
+    hist_u: Vec<f64>,
+    hist_q: Vec<f64>,
 }
+
+/// Samples a new field can be back-filled with (see `Lwpr::teach_field`): at the kernel-budget
+/// defaults ([`LwprParams::for_kernels`]) a field's support reaches `sqrt(50 / D)` of the
+/// movement back, 7 % at 50 kernels: 140 samples of a 2 s recording at 1 kHz. Preallocated.
+pub const BACKFILL: usize = 512;
 
 impl DiscreteDmp {
     /// Starts learning this DMP's forcing term by LWPR from a demonstration recorded now. The DMP
@@ -95,24 +108,29 @@ impl DiscreteDmp {
             t0: 0.0,
             x0: vec![0.0; n],
             v0: vec![0.0; n],
+            vel: vec![0.0; 3 * n],
+            vt: [0.0; 3],
+            n_vel: 0,
             yd: vec![0.0; n],
             ydd: vec![0.0; n],
             sq_err: vec![0.0; n],
             learned: 0,
             last_s: 1.0,
+            hist_u: vec![0.0; BACKFILL],
+            hist_q: vec![0.0; BACKFILL * n],
         })
     }
 }
 
-/// Velocity at the first, middle or last of three samples and the (constant) acceleration of the
-/// parabola through them, per column; `which` is 0, 1 or 2.
-fn parabola(t: &[f64; 3], y: &[f64], n: usize, which: usize, yd: &mut [f64], ydd: &mut [f64]) {
-    let (h1, h2) = (t[1] - t[0], t[2] - t[1]);
-    for k in 0..n {
-        let (a, b, c) = (y[k], y[n + k], y[2 * n + k]);
-        yd[k] = super::learn::three_point(h1, h2, a, b, c, which);
-        ydd[k] = 2.0 * ((c - b) / h2 - (b - a) / h1) / (h1 + h2);
-    }
+/// Which difference of the kept velocities gives a learned sample's acceleration.
+#[derive(Clone, Copy)]
+enum Acc {
+    /// First sample: `(v1 - v0) / (t1 - t0)`.
+    Forward,
+    /// Inside: the three-point formula over the three kept velocities (the middle one's sample).
+    Middle,
+    /// Last sample: `(vL - v(L-1)) / (tL - t(L-1))`.
+    Backward,
 }
 
 impl DemoStream {
@@ -211,8 +229,10 @@ impl DemoStream {
             self.count += 1;
             return Ok(());
         }
-        // Finite differences: keep the last three samples; learn the one before this one (and at
-        // the third sample also the first, by the one-sided formula).
+        // Finite differences, the batch's `learn::gradient` applied twice, online: the last three
+        // positions give the velocity of the middle one (first sample: first-order difference),
+        // the last three velocities the acceleration of their middle one, so sample j - 2 is
+        // learned when sample j arrives (sample 0 at sample 2, by the first-order difference).
         let slot = self.count.min(2);
         if self.count >= 3 {
             self.t.rotate_left(1);
@@ -221,27 +241,78 @@ impl DemoStream {
         self.t[slot] = t;
         self.y[slot * n..(slot + 1) * n].copy_from_slice(y);
         self.count += 1;
-        if self.count >= 3 {
-            let (mut yd, mut ydd) = (std::mem::take(&mut self.yd), std::mem::take(&mut self.ydd));
-            let times = self.t;
-            let rows = std::mem::take(&mut self.y);
-            let result = (|| {
-                if self.count == 3 {
-                    parabola(&times, &rows, n, 0, &mut yd, &mut ydd);
-                    self.v0.copy_from_slice(&yd);
-                    let s0 = canonical::discrete_phase_at(times[0] - self.t0, self.gamma, self.tau);
-                    self.learn(s0, &rows[..n], &yd, &ydd)?;
-                }
-                parabola(&times, &rows, n, 1, &mut yd, &mut ydd);
-                let s1 = canonical::discrete_phase_at(times[1] - self.t0, self.gamma, self.tau);
-                self.learn(s1, &rows[n..2 * n], &yd, &ydd)
-            })();
-            self.yd = yd;
-            self.ydd = ydd;
-            self.y = rows;
-            result?;
+        let times = self.t;
+        let mut v = std::mem::take(&mut self.yd);
+        if self.count == 2 {
+            for k in 0..n {
+                v[k] = (self.y[n + k] - self.y[k]) / (times[1] - times[0]);
+            }
+            self.v0.copy_from_slice(&v);
+            self.push_velocity(times[0], &v);
+        } else if self.count >= 3 {
+            let (h1, h2) = (times[1] - times[0], times[2] - times[1]);
+            for k in 0..n {
+                let (a, b, c) = (self.y[k], self.y[n + k], self.y[2 * n + k]);
+                v[k] = super::learn::three_point(h1, h2, a, b, c, 1);
+            }
+            self.push_velocity(times[1], &v);
         }
-        Ok(())
+        self.yd = v;
+        match self.count {
+            0..=2 => Ok(()),
+            3 => self.learn_kept(0, 0, Acc::Forward),
+            _ => self.learn_kept(0, 1, Acc::Middle),
+        }
+    }
+
+    /// Appends a velocity row (and its time) to the ring of the last three.
+    fn push_velocity(&mut self, t: f64, v: &[f64]) {
+        let n = self.n;
+        let slot = self.n_vel.min(2);
+        if self.n_vel >= 3 {
+            self.vt.rotate_left(1);
+            self.vel.copy_within(n.., 0);
+        }
+        self.vt[slot] = t;
+        self.vel[slot * n..(slot + 1) * n].copy_from_slice(v);
+        self.n_vel += 1;
+    }
+
+    /// Learns the kept position `pos` (0-2, oldest first) with the kept velocity `vs` and an
+    /// acceleration from the kept velocities: first-order forward or backward differences at the
+    /// ends of the recording, the three-point formula over the three kept ones inside.
+    fn learn_kept(&mut self, pos: usize, vs: usize, acc: Acc) -> Result<()> {
+        let n = self.n;
+        let vt = self.vt;
+        let mut a = std::mem::take(&mut self.ydd);
+        let vel = std::mem::take(&mut self.vel);
+        let y = std::mem::take(&mut self.y);
+        let v = |slot: usize, k: usize| vel[slot * n + k];
+        for (k, ak) in a.iter_mut().enumerate() {
+            *ak = match acc {
+                Acc::Forward => (v(vs + 1, k) - v(vs, k)) / (vt[vs + 1] - vt[vs]),
+                Acc::Backward => (v(vs, k) - v(vs - 1, k)) / (vt[vs] - vt[vs - 1]),
+                Acc::Middle => super::learn::three_point(
+                    vt[1] - vt[0],
+                    vt[2] - vt[1],
+                    v(0, k),
+                    v(1, k),
+                    v(2, k),
+                    1,
+                ),
+            };
+        }
+        let s = canonical::discrete_phase_at(vt[vs] - self.t0, self.gamma, self.tau);
+        let result = self.learn(
+            s,
+            &y[pos * n..(pos + 1) * n],
+            &vel[vs * n..(vs + 1) * n],
+            &a,
+        );
+        self.ydd = a;
+        self.vel = vel;
+        self.y = y;
+        result
     }
 
     /// In derivative mode only the last row is kept (for the goal).
@@ -253,12 +324,26 @@ impl DemoStream {
     fn learn(&mut self, s: f64, y: &[f64], yd: &[f64], ydd: &[f64]) -> Result<()> {
         let u = -s.ln() / self.gamma;
         let (a, b, tau) = (self.alpha, self.beta, self.tau);
-        for k in 0..self.n {
+        let n = self.n;
+        let slot = self.learned % BACKFILL;
+        let kept = self.learned.min(BACKFILL);
+        for k in 0..n {
             let q = tau * tau * ydd[k] + a * tau * yd[k] + a * b * (y[k] - self.x0[k]);
             let e = q - self.models[k].predict_mean(u);
             self.sq_err[k] += e * e;
-            self.models[k].update(u, q)?;
+            check::finite("y", q)?;
+            check::finite("t", u)?;
+            if let Some(i) = self.models[k].update_created(u, q)? {
+                for back in 1..=kept {
+                    let j = (slot + BACKFILL - back) % BACKFILL;
+                    if !self.models[k].teach_field(i, self.hist_u[j], self.hist_q[j * n + k]) {
+                        break;
+                    }
+                }
+            }
+            self.hist_q[slot * n + k] = q;
         }
+        self.hist_u[slot] = u;
         self.learned += 1;
         self.last_s = self.last_s.min(s);
         Ok(())
@@ -288,13 +373,17 @@ impl DemoStream {
         let goal: Vec<f64> = if self.given == Some(true) {
             self.y[..n].to_vec()
         } else {
-            // The last sample is learned now, by the backward formula.
-            let (mut yd, mut ydd) = (vec![0.0; n], vec![0.0; n]);
-            parabola(&self.t, &self.y, n, 2, &mut yd, &mut ydd);
-            let last = self.y[2 * n..].to_vec();
-            let s2 = canonical::discrete_phase_at(self.t[2] - self.t0, self.gamma, self.tau);
-            self.learn(s2, &last, &yd, &ydd)?;
-            last
+            // The last two samples are learned now: the last velocity by the backward
+            // difference, then the middle of the last three velocities and the last one.
+            let mut v = std::mem::take(&mut self.yd);
+            for k in 0..n {
+                v[k] = (self.y[2 * n + k] - self.y[n + k]) / (self.t[2] - self.t[1]);
+            }
+            self.push_velocity(self.t[2], &v);
+            self.yd = v;
+            self.learn_kept(1, 1, Acc::Middle)?;
+            self.learn_kept(2, 2, Acc::Backward)?;
+            self.y[2 * n..].to_vec()
         };
         let s_end = self.last_s;
         let ab = self.alpha * self.beta;
@@ -348,6 +437,7 @@ impl DemoStream {
             n_samples: self.learned,
             forcing_rms,
             spread: vec![0.0; n],
+            replay_error: Vec::new(),
         })
     }
 }

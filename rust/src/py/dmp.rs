@@ -2,7 +2,8 @@
 
 use super::conv;
 use super::errors::invalid;
-use super::lwpr::{params_from_dict, PyLwpr};
+use super::lwpr::{params_over, PyLwpr};
+use crate::dmp::lwpr::LwprParams;
 use crate::dmp::{
     Demo, DemoStream, DiscreteDmp, DiscreteParams, Execution, Feedback, FitOptions, FitReport,
     ForcingModel, Formulation, PeriodicDmp, PeriodicFitOptions, PeriodicParams, PhaseMode,
@@ -169,10 +170,13 @@ pub fn demos<'py>(
         .collect()
 }
 
+/// The regression named `name`; LWPR starts from the defaults for `n_basis` kernels
+/// ([`LwprParams::for_kernels`]) and takes the fields the `lwpr` dict names.
 pub fn regression(
     name: &str,
     ridge: f64,
     lwpr: Option<&Bound<'_, PyDict>>,
+    n_basis: usize,
 ) -> PyResult<Regression> {
     if lwpr.is_some() && name != "lwpr" {
         return Err(invalid(
@@ -183,7 +187,9 @@ pub fn regression(
     }
     Ok(match Regression::from_name(name)? {
         Regression::Ridge { .. } => Regression::Ridge { lambda: ridge },
-        Regression::Lwpr(_) => Regression::Lwpr(params_from_dict(lwpr)?),
+        Regression::Lwpr(_) => {
+            Regression::Lwpr(params_over(LwprParams::for_kernels(n_basis), lwpr)?)
+        }
         r => r,
     })
 }
@@ -193,6 +199,28 @@ pub fn report_to_dict<'py>(py: Python<'py>, r: &FitReport) -> PyResult<Bound<'py
     d.set_item("n_samples", r.n_samples)?;
     d.set_item("forcing_rms", conv::to_array1(py, &r.forcing_rms))?;
     d.set_item("spread", conv::to_array1(py, &r.spread))?;
+    d.set_item("replay_error", conv::to_array1(py, &r.replay_error))?;
+    if let Some((j, e)) = r
+        .replay_error
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| **e > crate::dmp::POOR_FIT)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+    {
+        let msg = format!(
+            "poor fit: demonstration {j} is replayed with a relative RMS error of {:.1} % of its range \
+             (above {:.0} %); use more kernels (n_basis) or a smoother demonstration",
+            100.0 * e,
+            100.0 * crate::dmp::POOR_FIT
+        );
+        let msg = std::ffi::CString::new(msg).unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &msg,
+            1,
+        )?;
+    }
     Ok(d)
 }
 
@@ -479,8 +507,10 @@ dmp_pymethods!(DiscreteDMP, {
     /// differences. Unless ``tau`` was given to the constructor, tau becomes the first
     /// demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``),
     /// 'lwr', or 'lwpr' (the paper's learner: one LWPR model per DoF replaces the kernels;
-    /// ``lwpr`` is a dict of :class:`Lwpr` parameters). Returns a dict with ``n_samples``,
-    /// ``forcing_rms`` and ``spread`` per DoF.
+    /// ``lwpr`` is a dict of :class:`Lwpr` parameters over the kernel-budget defaults: as many
+    /// fields as ``n_basis``, see docs/learning.md). Returns a dict with ``n_samples``,
+    /// ``forcing_rms`` and ``spread`` per DoF and ``replay_error`` per demonstration (relative RMS
+    /// error of an open-loop replay); warns (UserWarning) when a replay error exceeds 5 %.
     #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None))]
     fn fit<'py>(
         &mut self,
@@ -495,7 +525,7 @@ dmp_pymethods!(DiscreteDMP, {
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
         let opts = FitOptions {
-            regression: self::regression(regression, ridge, lwpr)?,
+            regression: self::regression(regression, ridge, lwpr, self.inner.n_basis())?,
             tau_from_demo: !self.tau_given,
         };
         let inner = &mut self.inner;
@@ -515,7 +545,7 @@ dmp_pymethods!(DiscreteDMP, {
         lwpr: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<()> {
         let opts = StreamOptions {
-            lwpr: params_from_dict(lwpr)?,
+            lwpr: params_over(LwprParams::for_kernels(self.inner.n_basis()), lwpr)?,
             duration,
         };
         self.stream = Some(self.inner.begin_stream(&opts)?);
@@ -730,7 +760,7 @@ dmp_pymethods!(PeriodicDMP, {
             None
         });
         let opts = PeriodicFitOptions {
-            regression: self::regression(regression, ridge, None)?,
+            regression: self::regression(regression, ridge, None, self.inner.n_basis())?,
             omega,
         };
         let inner = &mut self.inner;

@@ -7,9 +7,10 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt};
 
-/// LWPR parameters from keyword values: a dict of any of the fields of ``Lwpr()``'s signature.
-pub fn params_from_dict(d: Option<&Bound<'_, PyDict>>) -> PyResult<LwprParams> {
-    let mut p = LwprParams::default();
+/// LWPR parameters from keyword values: `base` with the fields the dict names (any of the fields
+/// of ``Lwpr()``'s signature) replaced. A DMP's fit starts from [`LwprParams::for_kernels`].
+pub fn params_over(base: LwprParams, d: Option<&Bound<'_, PyDict>>) -> PyResult<LwprParams> {
+    let mut p = base;
     let Some(d) = d else { return Ok(p) };
     for (k, v) in d.iter() {
         let key: String = k

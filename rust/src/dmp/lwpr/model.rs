@@ -154,6 +154,7 @@ impl Lwpr {
         check::finite("y", y)?;
         check::positive("rho", rho)?;
         self.update_unchecked(x / self.params.norm_in, y, rho)
+            .map(|_| ())
     }
 
     /// Learns every sample of `x`, `y` (same length) in order.
@@ -167,7 +168,8 @@ impl Lwpr {
         Ok(())
     }
 
-    pub(crate) fn update_unchecked(&mut self, xn: f64, y: f64, rho: f64) -> Result<()> {
+    /// One LWPR update; returns the index of the field this sample created, if it created one.
+    pub(crate) fn update_unchecked(&mut self, xn: f64, y: f64, rho: f64) -> Result<Option<usize>> {
         let p = self.params;
         let mut best = (0.0_f64, usize::MAX);
         let mut second = (0.0_f64, usize::MAX);
@@ -194,6 +196,7 @@ impl Lwpr {
             );
         }
         self.n_updates += 1;
+        let mut created = None;
         if best.0 < p.w_gen {
             if self.fields.len() >= MAX_FIELDS {
                 self.recompute_bounds();
@@ -218,6 +221,7 @@ impl Lwpr {
             );
             let at = self.fields.partition_point(|g| g.c < xn);
             self.fields.insert(at, f);
+            created = Some(at);
         } else if second.0 > p.w_prune {
             // Two fields cover this input almost equally: drop the narrower one (larger D).
             let (a, b) = (best.1, second.1);
@@ -229,7 +233,42 @@ impl Lwpr {
             self.fields.remove(drop);
         }
         self.recompute_bounds();
-        Ok(())
+        Ok(created)
+    }
+
+    /// Learns one sample `(x, y)` (input units) and returns the index of the field it created,
+    /// if it created one; see [`Lwpr::teach_field`].
+    pub(crate) fn update_created(&mut self, x: f64, y: f64) -> Result<Option<usize>> {
+        self.update_unchecked(x / self.params.norm_in, y, 1.0)
+    }
+
+    /// Teaches field `i` alone one sample `(x, y)` (input units) that it would have seen had it
+    /// existed; returns false (and learns nothing) where the sample lies outside the field's
+    /// support. Used to back-fill a field created in the middle of time-ordered data (see
+    /// `fit_lwpr` in `discrete.rs`): one pass over a demonstration in time order creates each
+    /// field at the first sample it covers, so without this it learns only the samples after its
+    /// centre and extrapolates its line backwards over the samples before it.
+    pub(crate) fn teach_field(&mut self, i: usize, x: f64, y: f64) -> bool {
+        let p = self.params;
+        let xn = x / p.norm_in;
+        let f = &mut self.fields[i];
+        let a = f.activation(xn);
+        if a <= 0.0 {
+            return false;
+        }
+        f.update(
+            xn,
+            y,
+            a,
+            p.penalty,
+            p.init_alpha,
+            p.final_lambda,
+            p.tau_lambda,
+        );
+        if p.init_alpha > 0.0 {
+            self.recompute_bounds();
+        }
+        true
     }
 
     /// Prediction at `x`: the activation-weighted mean of the local models, and a confidence

@@ -66,6 +66,28 @@ impl Default for LwprParams {
     }
 }
 
+impl LwprParams {
+    /// Defaults for the forcing term of a DMP whose kernel budget is `n_basis` (docs/learning.md):
+    /// the input is the canonical time normalised by the demonstration's length (`norm_in`, set by
+    /// the fit to the demonstration's duration in canonical time), and `init_d` places a new field
+    /// wherever the nearest one has decayed to `w_gen`. With `exp(-D d^2 / 2) = w_gen` at the
+    /// kernel spacing `d = 1 / (n_basis - 1)`, `D = 2 ln(1 / w_gen) (n_basis - 1)^2`: as many
+    /// fields, as wide, as the Gaussian basis has kernels (`D = 11057` for 50 kernels). The
+    /// distance metric is not adapted (`init_alpha = 0`): on the hard set (`tests/demos_hard.py`)
+    /// the gradient descent on `D` narrowed fields onto the noise of the target forcing and
+    /// raised the worst replay error; the kernel budget already fixes the resolution. The other
+    /// fields keep the LWPR defaults.
+    pub fn for_kernels(n_basis: usize) -> LwprParams {
+        let d = n_basis.max(2) as f64 - 1.0;
+        let base = LwprParams::default();
+        LwprParams {
+            init_d: 2.0 * (1.0 / base.w_gen).ln() * d * d,
+            init_alpha: 0.0,
+            ..base
+        }
+    }
+}
+
 fn in_open_closed(name: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
     if v.is_finite() && v > lo && v <= hi {
         Ok(())
