@@ -198,7 +198,8 @@ pub(crate) fn three_point(h1: f64, h2: f64, a: f64, b: f64, c: f64, which: usize
 /// standard deviation `sigma`, the second-order one-sided formulas give the first sample an
 /// acceleration `(5 y0 - 11 y1 + 7 y2 - y3) / (4 h^2)`, noise `3.5 sigma / h^2`; first-order ends
 /// give `(y0 - 2 y1 + y2) / (2 h^2)`, noise `1.2 sigma / h^2` (inside: `0.61 sigma / h^2`). The first
-/// kernel of the basis (`s = 1`) spans only the first one to five samples of a demonstration, so
+/// kernel of the basis (`s = 1`) is above half height only over the first 1 % of the movement at
+/// 50 kernels (under one sample of a 1.2 s demonstration at 60 Hz, 14 at 500 Hz over 1.4 s), so
 /// its weight, the DMP's initial acceleration, took that noise, and the replay integrated it
 /// over the whole movement: on the hard set (`tests/demos_hard.py`) the worst relative RMS error of
 /// a 50-kernel ridge fit fell from 10.5 % to 2.9 % with this change, the mean from 1.9 % to 0.95 %;
