@@ -24,7 +24,7 @@ mod shape;
 mod stream;
 
 pub(crate) use cache::ForcingCache;
-pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport};
+pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport, POOR_FIT};
 pub use forcing::{ForcingModel, LwprForcing};
 pub use learn::{Demo, Regression};
 pub use params::{Execution, Feedback, Formulation, PhaseMode, Transformation};
