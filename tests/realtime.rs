@@ -119,11 +119,20 @@ fn skip_waits_for_the_next_slot_on_the_grid_and_counts_the_skipped_ones() {
     let mut clock = ManualClock::new();
     let mut r = runner(CatchUp::Skip, 12);
     let releases = run_with(&mut r, &mut clock, 12, overrun);
-    let expected: Vec<u64> = (0..6).chain(9..15).map(|k| k * MS).collect();
+    // 12 periods: slots 6, 7, 8 skipped, so 9 ticks ran and the run ended on time.
+    let expected: Vec<u64> = (0..6).chain(9..12).map(|k| k * MS).collect();
     assert_eq!(releases, expected);
     let s = r.timing().summary();
-    assert_eq!((s.missed, s.skipped, s.longest_miss_run), (4, 3, 1));
-    assert_eq!(s.on_time_share, 11.0 / 15.0);
+    assert_eq!(
+        (s.ticks, s.missed, s.skipped, s.longest_miss_run),
+        (9, 4, 3, 1)
+    );
+    assert_eq!(s.on_time_share, 8.0 / 12.0);
+    // A skip that would pass the end of the run is cut at the end.
+    let mut r = runner(CatchUp::Skip, 7);
+    let releases = run_with(&mut r, &mut ManualClock::new(), 7, overrun);
+    assert_eq!(releases.len(), 6);
+    assert_eq!(r.timing().skipped, 1);
 }
 
 #[test]

@@ -699,3 +699,88 @@ def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
     """Base positions (2, 3) (m) for robot="lwr": each 0.48 m to the right of the middle of its
     grip's path from start[k] to goal[k] ((2, n) arrays, n = 1-3, m) and 0.5 m below it."""
 
+
+# --- real-time loop (rust/src/py/realtime.rs) -----------------------------------------------
+
+class SceneRobot:
+    """The rapier scene in process as the robot of a RealtimeLoop, stepped once per tick."""
+
+    def __init__(
+        self,
+        start: ArrayLike | None = None,
+        *,
+        beam: bool = True,
+        robot: Literal["point", "lwr"] = "point",
+        gravity: ArrayLike | None = None,
+    ) -> None: ...
+
+class UdpRobot:
+    """A robot in another process over UDP (e.g. a SimRobot); a run connects first."""
+
+    def __init__(self, port: int, *, host: str = "127.0.0.1", connect_timeout: float = 1.0) -> None: ...
+
+class LoopResult:
+    """Per-tick arrays and the timing summary of a RealtimeLoop run."""
+
+    t: F64
+    x: F64
+    xd: F64
+    fresh: npt.NDArray[np.bool_]
+    holding: npt.NDArray[np.bool_]
+    robot_holding: npt.NDArray[np.bool_]
+    round_trip_us: F64
+    lateness_us: F64
+    period_error_us: F64
+    compute_us: F64
+    summary: dict[str, object]
+    realtime: dict[str, str]
+    def __len__(self) -> int: ...
+
+class RealtimeLoop:
+    """A cooperative team against a robot at a fixed rate, in a Rust thread without the GIL."""
+
+    def __init__(
+        self,
+        team: CooperativeTeam,
+        robot: SceneRobot | UdpRobot,
+        rate: float = 1000.0,
+        *,
+        clocked_by: Literal["host", "robot"] = "host",
+        sleep: Literal["sleep_spin", "sleep", "spin"] = "sleep_spin",
+        spin_us: float = 100.0,
+        catch_up: Literal["skip", "burst", "restart"] = "skip",
+        watchdog: int = 20,
+        coupling: Literal["measured", "planned"] = "measured",
+        priority: int | None = None,
+        cpu: int | None = None,
+        lock_memory: bool = False,
+    ) -> None: ...
+    def run(self, duration: float) -> LoopResult: ...
+
+class SimRobot:
+    """The simulated UDP robot: the rapier scene at a fixed rate in a Rust thread."""
+
+    def __init__(
+        self,
+        port: int = 0,
+        *,
+        host: str = "127.0.0.1",
+        rate: float = 1000.0,
+        watchdog: int = 20,
+        max_command_age: int = 10,
+        duration: float = 60.0,
+        start: ArrayLike | None = None,
+        beam: bool = True,
+        robot: Literal["point", "lwr"] = "point",
+        gravity: ArrayLike | None = None,
+        sleep: Literal["sleep_spin", "sleep", "spin"] = "sleep_spin",
+        spin_us: float = 100.0,
+        priority: int | None = None,
+        cpu: int | None = None,
+        lock_memory: bool = False,
+    ) -> None: ...
+    @property
+    def port(self) -> int: ...
+    @property
+    def running(self) -> bool: ...
+    def stop(self) -> dict[str, object]: ...

@@ -8,6 +8,9 @@ figure and ``metrics.json``, prints a table of the metrics and exits with status
 experiment does not show the effect the paper claims. ``--robot lwr`` runs the physics
 experiments (fig4, fig5, fig6) with two 7-DoF arms instead of point masses and writes to the
 subfolder ``lwr/`` of ``--out``.
+``coopdmp loop CONFIG.json`` runs a cooperative team against a robot at a fixed rate (the
+real-time loop, in Rust) and prints its timing statistics; ``coopdmp sim-robot`` serves the
+simulated UDP robot (the rapier scene at 1 kHz) for it.
 """
 
 from __future__ import annotations
@@ -210,6 +213,73 @@ def _table(name: str, result, module) -> str:
     return "\n".join(lines)
 
 
+def _loop(args: argparse.Namespace) -> int:
+    from coopdmp.realtime import format_summary, load_config
+
+    try:
+        config = load_config(args.config)
+    except (ValueError, OSError) as err:  # ConfigError and InvalidArgumentError are ValueErrors
+        print(f"coopdmp loop: {args.config}: {err}", file=sys.stderr)
+        return 2
+    duration = args.duration if args.duration is not None else config.duration
+    try:
+        result = config.loop.run(duration)
+    except ValueError as err:
+        print(f"coopdmp loop: {err}", file=sys.stderr)
+        return 1
+    print(format_summary(result.summary))
+    for name, outcome in result.realtime.items():
+        if outcome != "not requested":
+            print(f"{name}: {outcome}")
+    record = args.record if args.record is not None else config.record
+    if record is not None:
+        np.savez(
+            record,
+            **{k: getattr(result, k) for k in ("t", "x", "xd", "fresh", "holding", "robot_holding",
+                                               "round_trip_us", "lateness_us", "period_error_us",
+                                               "compute_us")},
+        )
+    return 0
+
+
+def _sim_robot(args: argparse.Namespace) -> int:
+    import time
+
+    from coopdmp import SimRobot
+    from coopdmp.realtime import format_summary
+
+    try:
+        robot = SimRobot(
+            args.port,
+            host=args.host,
+            rate=args.rate,
+            watchdog=args.watchdog,
+            duration=args.duration,
+            beam=not args.no_beam,
+            robot=args.robot,
+        )
+    except ValueError as err:
+        print(f"coopdmp sim-robot: {err}", file=sys.stderr)
+        return 2
+    print(f"coopdmp sim-robot: listening on {args.host}:{robot.port} for {args.duration} s", flush=True)
+    try:
+        while robot.running:
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        pass
+    try:
+        report = robot.stop()
+    except ValueError as err:
+        print(f"coopdmp sim-robot: {err}", file=sys.stderr)
+        return 1
+    summary = dict(report["summary"])
+    summary["round_trip_us"] = report["round_trip_us"]
+    print(format_summary(summary))
+    print(", ".join(f"{k} {v}" for k, v in report.items()
+                    if k.startswith("commands_") or k in ("watchdog_trips", "held_periods")))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="coopdmp", description="Cooperative Dynamic Movement Primitives")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -269,6 +339,33 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     rep.set_defaults(func=_reproduce)
+    loop = sub.add_parser(
+        "loop",
+        help="run a cooperative team against a robot in real time, print its timing",
+        description="Runs the real-time loop of CONFIG (JSON; keys in coopdmp.realtime) and prints "
+        "lateness, period error and compute time (min/mean/std/p50/p99/p99.9/max), misses and page "
+        "faults. Exit status 2 for a bad configuration, 1 if the run failed.",
+    )
+    loop.add_argument("config", metavar="CONFIG", help="the loop's JSON configuration")
+    loop.add_argument("--duration", type=float, default=None, help="seconds (default: the file's)")
+    loop.add_argument("--record", default=None, help="write the per-tick arrays here (.npz)")
+    loop.set_defaults(func=_loop)
+    sim = sub.add_parser(
+        "sim-robot",
+        help="serve the simulated UDP robot (the rapier scene at a fixed rate)",
+        description="A robot for `coopdmp loop` with robot kind 'udp': the rapier scene stepped at "
+        "--rate, a state packet per period, the newest valid command applied, holding after "
+        "--watchdog silent periods. Runs for --duration s or until Ctrl-C, then prints its timing "
+        "and the command round trips it measured.",
+    )
+    sim.add_argument("--port", type=int, default=50000, help="UDP port (default 50000; 0: any)")
+    sim.add_argument("--host", default="127.0.0.1", help="address to listen on (default loopback)")
+    sim.add_argument("--rate", type=float, default=1000.0, help="robot rate, Hz (default 1000)")
+    sim.add_argument("--watchdog", type=int, default=20, help="silent periods before holding (default 20)")
+    sim.add_argument("--duration", type=float, default=60.0, help="seconds to run at most (default 60)")
+    sim.add_argument("--robot", choices=("point", "lwr"), default="point", help="the model (default point)")
+    sim.add_argument("--no-beam", action="store_true", help="grips without the beam")
+    sim.set_defaults(func=_sim_robot)
     return parser
 
 

@@ -10,6 +10,7 @@ mod errors;
 mod formation;
 mod io;
 mod lwpr;
+mod realtime;
 mod scene;
 mod team;
 
@@ -29,5 +30,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     io::register(m)?;
     agent::register(m)?;
     scene::register(m)?;
+    realtime::register(m)?;
     Ok(())
 }

@@ -181,9 +181,11 @@ impl Runner {
         self.timing
     }
 
-    /// Runs `task` for `ticks` ticks (or until it stops or fails) on `clock`. The first release
-    /// is the time of the call; the timing record is replaced. On an error the ticks run so far
-    /// stay recorded.
+    /// Runs `task` over `ticks` periods (or until it stops or fails) on `clock`. The first
+    /// release is the time of the call; the timing record is replaced. With [`CatchUp::Skip`]
+    /// skipped slots count as periods, so a run lasts `ticks T` of the clock however many ticks
+    /// were skipped (fewer ticks ran then); otherwise every period gets its tick. On an error the
+    /// ticks run so far stay recorded.
     pub fn run<C: Clock>(
         &mut self,
         clock: &mut C,
@@ -212,7 +214,10 @@ impl Runner {
         let mut base = clock.now();
         let mut slot: u64 = 0;
         let mut previous_wake: Option<u64> = None;
-        for index in 0..ticks {
+        // Slots of the schedule passed, run or skipped: a run covers `ticks` of them.
+        let mut passed: u64 = 0;
+        let mut index = 0;
+        while passed < ticks as u64 {
             let release = base + slot * t;
             clock.sleep_until(release, self.config.sleep);
             let wake = clock.now();
@@ -228,6 +233,8 @@ impl Runner {
             if flow? == Flow::Stop {
                 break;
             }
+            index += 1;
+            passed += 1;
             slot += 1;
             let next = base + slot * t;
             if end > next {
@@ -236,7 +243,10 @@ impl Runner {
                     CatchUp::Skip => {
                         // The first slot at or after `end`.
                         let first = (end - base).div_ceil(t);
-                        self.timing.skipped += first - slot;
+                        // Never beyond the end of the run.
+                        let skip = (first - slot).min(ticks as u64 - passed);
+                        self.timing.skipped += skip;
+                        passed += skip;
                         slot = first;
                     }
                     CatchUp::Restart => {

@@ -118,7 +118,7 @@ impl SimRobotServer {
             .map_err(|e| Error::invalid("socket", "a bound UDP socket", e))
     }
 
-    /// Runs in the calling thread for `duration` seconds of robot time, or until `stop` is set
+    /// Runs in the calling thread for `duration` seconds of its clock, or until `stop` is set
     /// (checked every period). Building the scene happens here, so the server can be moved to
     /// the thread that runs it.
     pub fn run(self, duration: f64, stop: &AtomicBool) -> Result<SimRobotReport> {

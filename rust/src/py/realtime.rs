@@ -1,0 +1,751 @@
+//! `RealtimeLoop`, `SceneRobot`, `UdpRobot`, `SimRobot`: conversion around [`crate::realtime`],
+//! no loop logic. The loop runs in a Rust thread of its own with the GIL released; no Python
+//! code is called between its first and last tick.
+
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+use super::conv;
+use super::errors::invalid;
+use super::team::{with_team, AnyTeam, CooperativeTeam};
+use crate::realtime::{
+    run_loop, CatchUp, Distribution, LinkCounters, LoopConfig, LoopReport, MonotonicClock, Outcome,
+    Pacing, RealtimeRequest, RealtimeStatus, RunnerConfig, SceneRobot as CoreScene, SimRobotConfig,
+    SimRobotReport, SimRobotServer, SleepStrategy, Summary, Timing, UdpRobot as CoreUdp,
+};
+use crate::scene::{ArmConfig, Robot as Model, SceneConfig, Timeline};
+use crate::team::CouplingSource;
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyRuntimeWarning;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// The scene of a robot description: point masses or arms, with or without the beam.
+fn scene_config(
+    start: Option<&Bound<'_, PyAny>>,
+    beam: bool,
+    robot: &str,
+    gravity: Option<&Bound<'_, PyAny>>,
+) -> PyResult<SceneConfig> {
+    let mut config = match robot {
+        "point" => SceneConfig::default(),
+        "lwr" => SceneConfig::for_robot(Model::Lwr(ArmConfig::default())),
+        other => {
+            return Err(invalid(
+                "robot",
+                "one of 'point', 'lwr'",
+                format!("'{other}'"),
+            ))
+        }
+    };
+    if let Some(s) = start {
+        let (v, _, _) = conv::matrix(s, "start", Some(2), Some(3))?;
+        config.start = [
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        ];
+    }
+    if let Some(g) = gravity {
+        let g = conv::vector(g, "gravity", 3)?;
+        config.gravity = Vector3::new(g[0], g[1], g[2]);
+    }
+    if beam {
+        if let Some(b) = &mut config.beam {
+            b.length = (config.start[1] - config.start[0]).norm();
+        }
+    } else {
+        config.beam = None;
+    }
+    config.validate()?;
+    Ok(config)
+}
+
+fn sleep_strategy(sleep: &str, spin_us: f64) -> PyResult<SleepStrategy> {
+    match sleep {
+        "sleep" => Ok(SleepStrategy::Sleep),
+        "spin" => Ok(SleepStrategy::Spin),
+        "sleep_spin" => {
+            let spin = crate::error::check::non_negative("spin_us", spin_us)?;
+            Ok(SleepStrategy::SleepThenSpin {
+                spin_ns: (spin * 1e3).round() as u64,
+            })
+        }
+        other => Err(invalid(
+            "sleep",
+            "one of 'sleep', 'sleep_spin', 'spin'",
+            format!("'{other}'"),
+        )),
+    }
+}
+
+fn ticks_for(duration: f64, rate: f64) -> PyResult<usize> {
+    let d = crate::error::check::positive("duration", duration)?;
+    let ticks = (d * rate).round();
+    // 1e8 ticks = 28 hours at 1 kHz, 2.4 GB of timing and records: beyond any test bench.
+    if !(1.0..=1e8).contains(&ticks) {
+        return Err(invalid(
+            "duration",
+            "between one tick and 1e8 ticks (duration * rate)",
+            format!("{d} s at {rate} Hz"),
+        ));
+    }
+    Ok(ticks as usize)
+}
+
+fn address(host: &str, port: u16, name: &str) -> PyResult<SocketAddr> {
+    (host, port)
+        .to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| invalid(name, "a resolvable host", format!("'{host}'")))
+}
+
+fn request(
+    priority: Option<i32>,
+    cpu: Option<usize>,
+    lock_memory: bool,
+) -> PyResult<RealtimeRequest> {
+    if let Some(p) = priority {
+        if !(1..=99).contains(&p) {
+            return Err(invalid("priority", "a SCHED_FIFO priority in 1..=99", p));
+        }
+    }
+    Ok(RealtimeRequest {
+        priority,
+        cpu,
+        lock_memory,
+    })
+}
+
+/// Shows what the operating system refused, once per call site (Python's warning filter).
+fn warn_refusals(py: Python<'_>, status: &RealtimeStatus) -> PyResult<()> {
+    let refusals = status.refusals();
+    if !refusals.is_empty() {
+        let msg =
+            std::ffi::CString::new(format!("coopdmp real-time loop: {}", refusals.join("; ")))
+                .unwrap_or_default();
+        PyErr::warn(py, &py.get_type::<PyRuntimeWarning>(), &msg, 1)?;
+    }
+    Ok(())
+}
+
+/// The rapier scene in process as the robot of a :class:`RealtimeLoop`: two point masses
+/// (``robot="point"``) or two 7-DoF arms (``"lwr"``) under the impedance law (eq 11), carrying
+/// the beam (``beam=True``) or free, stepped once per tick with ``dt = 1 / rate``.
+///
+/// Parameters
+/// ----------
+/// start : array_like, shape (2, 3), optional
+///     Grip positions (m); default (-0.25, 0, 0) and (0.25, 0, 0). With a beam, its length is
+///     their distance.
+/// beam : bool
+///     Whether the grips carry the beam.
+/// robot : {"point", "lwr"}
+///     The model.
+/// gravity : array_like, shape (3,), optional
+///     Gravity (m/s^2); default none.
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     For a bad shape or value, naming the argument.
+#[pyclass(frozen, module = "coopdmp._core", name = "SceneRobot")]
+pub struct PySceneRobot {
+    config: SceneConfig,
+}
+
+#[pymethods]
+impl PySceneRobot {
+    #[new]
+    #[pyo3(signature = (start=None, *, beam=true, robot="point", gravity=None))]
+    fn new(
+        start: Option<&Bound<'_, PyAny>>,
+        beam: bool,
+        robot: &str,
+        gravity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            config: scene_config(start, beam, robot, gravity)?,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SceneRobot(robot={}, beam={})",
+            match self.config.robot {
+                Model::Point => "'point'",
+                Model::Lwr(_) => "'lwr'",
+            },
+            if self.config.beam.is_some() {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+/// A robot in another process over UDP (the :mod:`coopdmp` packet format, e.g. a
+/// :class:`SimRobot` or ``coopdmp sim-robot``). A loop connects at the start of each run.
+///
+/// Parameters
+/// ----------
+/// port : int
+///     The robot's UDP port.
+/// host : str
+///     The robot's host; default loopback.
+/// connect_timeout : float
+///     How long a run waits for the robot's first state (s), > 0.
+#[pyclass(frozen, module = "coopdmp._core", name = "UdpRobot")]
+pub struct PyUdpRobot {
+    server: SocketAddr,
+    connect_timeout: f64,
+}
+
+#[pymethods]
+impl PyUdpRobot {
+    #[new]
+    #[pyo3(signature = (port, *, host="127.0.0.1", connect_timeout=1.0))]
+    fn new(port: u16, host: &str, connect_timeout: f64) -> PyResult<Self> {
+        crate::error::check::positive("connect_timeout", connect_timeout)?;
+        Ok(Self {
+            server: address(host, port, "host")?,
+            connect_timeout,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("UdpRobot({})", self.server)
+    }
+}
+
+enum RobotSpec {
+    Scene(Box<SceneConfig>),
+    Udp(SocketAddr, f64),
+}
+
+/// A cooperative team against a robot at a fixed rate, in a Rust thread with the GIL released.
+///
+/// Each tick reads the robot's state, sends the team's desired state for now and advances the
+/// team by one period with the measured positions (eqs 15-17; ``coupling="planned"`` couples the
+/// desired positions instead). No Python code runs inside the loop.
+///
+/// Parameters
+/// ----------
+/// team : CooperativeTeam
+///     Two agents (the robot's two end-effectors) of 1-3 dims; advanced in place by a run.
+/// robot : SceneRobot or UdpRobot
+///     The robot.
+/// rate : float
+///     Loop rate (Hz), 1 to 1e6. Typical: 1000.
+/// clocked_by : {"host", "robot"}
+///     ``"host"``: absolute deadlines on the monotonic clock; ``"robot"``: a tick per state packet
+///     (a UDP robot; waits at most one period for each).
+/// sleep : {"sleep_spin", "sleep", "spin"}
+///     How to wait for a deadline; ``sleep_spin`` spins the last ``spin_us`` microseconds.
+/// spin_us : float
+///     Spin window (us), >= 0 and at most one period. Typical: 100.
+/// catch_up : {"skip", "burst", "restart"}
+///     After an overrun: skip passed slots, run them back to back, or restart the grid.
+/// watchdog : int
+///     Ticks without a new state before the loop holds the last measured position (>= 1).
+/// coupling : {"measured", "planned"}
+///     Where the team's coupling comes from.
+/// priority, cpu, lock_memory
+///     Best effort ``SCHED_FIFO`` priority (1-99), CPU pinning and ``mlockall``; a refusal is
+///     warned about (``RuntimeWarning``) and the loop runs anyway.
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     For a bad argument, naming it.
+#[pyclass(module = "coopdmp._core")]
+pub struct RealtimeLoop {
+    team: Py<CooperativeTeam>,
+    robot: RobotSpec,
+    config: LoopConfig,
+}
+
+#[pymethods]
+impl RealtimeLoop {
+    #[new]
+    #[pyo3(signature = (team, robot, rate=1000.0, *, clocked_by="host", sleep="sleep_spin",
+        spin_us=100.0, catch_up="skip", watchdog=20, coupling="measured", priority=None, cpu=None,
+        lock_memory=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        team: &Bound<'_, PyAny>,
+        robot: &Bound<'_, PyAny>,
+        rate: f64,
+        clocked_by: &str,
+        sleep: &str,
+        spin_us: f64,
+        catch_up: &str,
+        watchdog: u32,
+        coupling: &str,
+        priority: Option<i32>,
+        cpu: Option<usize>,
+        lock_memory: bool,
+    ) -> PyResult<Self> {
+        let team: Py<CooperativeTeam> = team
+            .cast::<CooperativeTeam>()
+            .map_err(|_| {
+                invalid(
+                    "team",
+                    "a CooperativeTeam of 2 agents",
+                    conv::type_name(team),
+                )
+            })?
+            .clone()
+            .unbind();
+        let robot = if let Ok(s) = robot.cast::<PySceneRobot>() {
+            RobotSpec::Scene(Box::new(s.get().config.clone()))
+        } else if let Ok(u) = robot.cast::<PyUdpRobot>() {
+            RobotSpec::Udp(u.get().server, u.get().connect_timeout)
+        } else {
+            return Err(invalid(
+                "robot",
+                "a SceneRobot or UdpRobot",
+                conv::type_name(robot),
+            ));
+        };
+        let pacing = match clocked_by {
+            "host" => Pacing::Host,
+            "robot" => Pacing::External,
+            other => {
+                return Err(invalid(
+                    "clocked_by",
+                    "one of 'host', 'robot'",
+                    format!("'{other}'"),
+                ))
+            }
+        };
+        if pacing == Pacing::External && matches!(robot, RobotSpec::Scene(_)) {
+            return Err(invalid(
+                "clocked_by",
+                "'host' for a SceneRobot (it has no clock of its own)",
+                "'robot'",
+            ));
+        }
+        if watchdog == 0 {
+            return Err(invalid("watchdog", "an integer >= 1 (ticks)", 0));
+        }
+        let coupling = match coupling {
+            "measured" => CouplingSource::Measured,
+            "planned" => CouplingSource::Planned,
+            other => {
+                return Err(invalid(
+                    "coupling",
+                    "one of 'measured', 'planned'",
+                    format!("'{other}'"),
+                ))
+            }
+        };
+        let runner = RunnerConfig {
+            rate,
+            sleep: sleep_strategy(sleep, spin_us)?,
+            catch_up: CatchUp::from_name(catch_up)?,
+            pacing,
+        };
+        // Checks rate and the spin window against the period now, not at the first run.
+        crate::realtime::Runner::new(runner, 0)?;
+        Ok(Self {
+            team,
+            robot,
+            config: LoopConfig {
+                runner,
+                watchdog,
+                coupling,
+                realtime: request(priority, cpu, lock_memory)?,
+            },
+        })
+    }
+
+    /// Runs for ``duration`` seconds (``round(duration * rate)`` ticks) and returns a
+    /// :class:`LoopResult`. The team is advanced in place.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     For a bad duration, a team of the wrong size, or a UDP robot that sends no state
+    ///     within its ``connect_timeout``.
+    /// DivergenceError
+    ///     If the team or the scene diverged.
+    fn run(&self, py: Python<'_>, duration: f64) -> PyResult<LoopResult> {
+        let ticks = ticks_for(duration, self.config.runner.rate)?;
+        let mut team = self.team.bind(py).try_borrow_mut().map_err(|_| {
+            invalid(
+                "team",
+                "a team not in use elsewhere",
+                "a team already borrowed",
+            )
+        })?;
+        let config = self.config;
+        let mut scene = match &self.robot {
+            RobotSpec::Scene(c) => Some(c.clone()),
+            RobotSpec::Udp(..) => None,
+        };
+        let udp = match &self.robot {
+            RobotSpec::Udp(a, t) => Some((*a, *t)),
+            RobotSpec::Scene(_) => None,
+        };
+        let period = config.runner.period_ns()? as f64 * 1e-9;
+        let inner = &mut team.inner;
+        let report = py.detach(|| {
+            std::thread::scope(|s| {
+                s.spawn(|| -> crate::Result<LoopReport> {
+                    let mut clock = MonotonicClock::new();
+                    with_team!(inner, t => match (scene.take(), udp) {
+                        (Some(mut c), _) => {
+                            c.dt = period;
+                            c.capacity = ticks;
+                            let mut robot = CoreScene::new(*c, Timeline::default())?;
+                            run_loop(t, &mut robot, &mut clock, &config, ticks)
+                        }
+                        (None, Some((addr, timeout))) => {
+                            let mut robot = CoreUdp::connect(addr, timeout)?;
+                            run_loop(t, &mut robot, &mut clock, &config, ticks)
+                        }
+                        (None, None) => Err(crate::Error::Internal {
+                            detail: "a loop without a robot".into(),
+                        }),
+                    })
+                })
+                .join()
+                .unwrap_or_else(|_| {
+                    Err(crate::Error::Internal {
+                        detail: "the real-time loop's thread panicked".into(),
+                    })
+                })
+            })
+        })?;
+        warn_refusals(py, &report.realtime)?;
+        loop_result(py, report)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "RealtimeLoop(rate={}, clocked_by='{}')",
+            self.config.runner.rate,
+            match self.config.runner.pacing {
+                Pacing::Host => "host",
+                Pacing::External => "robot",
+            }
+        )
+    }
+}
+
+/// What a :class:`RealtimeLoop` run saw. Arrays per tick: ``t`` (robot time stamp, s),
+/// ``x`` and ``xd`` (measured and commanded positions, (T, 2, 3), m), ``fresh``, ``holding``,
+/// ``robot_holding`` (bool), ``round_trip_us`` (the robot's last round trip, 0 in process),
+/// ``lateness_us``, ``period_error_us``, ``compute_us``. ``summary``: a dict of the timing
+/// statistics (``lateness_us``, ``period_error_us``, ``compute_us`` each with ``min``,
+/// ``mean``, ``std``, ``p50``, ``p99``, ``p999``, ``max``; ``missed``, ``longest_miss_run``,
+/// ``on_time_share``, ``page_faults_minor``/``_major``, the link's packet counters and the
+/// watchdog's trips). ``realtime``: what the operating system granted.
+#[pyclass(frozen, module = "coopdmp._core")]
+pub struct LoopResult {
+    #[pyo3(get)]
+    t: Py<PyAny>,
+    #[pyo3(get)]
+    x: Py<PyAny>,
+    #[pyo3(get)]
+    xd: Py<PyAny>,
+    #[pyo3(get)]
+    fresh: Py<PyAny>,
+    #[pyo3(get)]
+    holding: Py<PyAny>,
+    #[pyo3(get)]
+    robot_holding: Py<PyAny>,
+    #[pyo3(get)]
+    round_trip_us: Py<PyAny>,
+    #[pyo3(get)]
+    lateness_us: Py<PyAny>,
+    #[pyo3(get)]
+    period_error_us: Py<PyAny>,
+    #[pyo3(get)]
+    compute_us: Py<PyAny>,
+    #[pyo3(get)]
+    summary: Py<PyDict>,
+    #[pyo3(get)]
+    realtime: Py<PyDict>,
+}
+
+#[pymethods]
+impl LoopResult {
+    fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
+        self.t.bind(py).len()
+    }
+}
+
+fn bools(py: Python<'_>, v: &[bool]) -> Py<PyAny> {
+    PyArray1::from_iter(py, v.iter().copied())
+        .into_any()
+        .unbind()
+}
+
+fn micros(py: Python<'_>, v: impl Iterator<Item = f64>) -> Py<PyAny> {
+    PyArray1::from_iter(py, v.map(|ns| ns * 1e-3))
+        .into_any()
+        .unbind()
+}
+
+fn distribution<'py>(py: Python<'py>, d: &Distribution) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (k, v) in [
+        ("min", d.min),
+        ("mean", d.mean),
+        ("std", d.std),
+        ("p50", d.p50),
+        ("p99", d.p99),
+        ("p999", d.p999),
+        ("max", d.max),
+    ] {
+        out.set_item(k, v)?;
+    }
+    Ok(out)
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("ticks", s.ticks)?;
+    out.set_item("lateness_us", distribution(py, &s.lateness_us)?)?;
+    out.set_item("period_error_us", distribution(py, &s.period_error_us)?)?;
+    out.set_item("compute_us", distribution(py, &s.compute_us)?)?;
+    out.set_item("missed", s.missed)?;
+    out.set_item("skipped", s.skipped)?;
+    out.set_item("longest_miss_run", s.longest_miss_run)?;
+    out.set_item("on_time_share", s.on_time_share)?;
+    out.set_item("page_faults_minor", s.page_faults.minor)?;
+    out.set_item("page_faults_major", s.page_faults.major)?;
+    Ok(out)
+}
+
+fn counters_into(out: &Bound<'_, PyDict>, prefix: &str, c: &LinkCounters) -> PyResult<()> {
+    for (k, v) in [
+        ("accepted", c.accepted),
+        ("malformed", c.malformed),
+        ("out_of_order", c.out_of_order),
+        ("stale", c.stale),
+        ("io_errors", c.io_errors),
+    ] {
+        out.set_item(format!("{prefix}{k}"), v)?;
+    }
+    Ok(())
+}
+
+fn round_trips<'py>(py: Python<'py>, rt: &[u64]) -> PyResult<Bound<'py, PyDict>> {
+    let us: Vec<f64> = rt.iter().map(|&v| v as f64 * 1e-3).collect();
+    distribution(py, &Distribution::of(&us))
+}
+
+fn status_dict<'py>(py: Python<'py>, s: &RealtimeStatus) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (k, o) in [
+        ("priority", &s.priority),
+        ("cpu", &s.cpu),
+        ("lock_memory", &s.lock_memory),
+    ] {
+        let v = match o {
+            Outcome::NotRequested => "not requested".to_string(),
+            Outcome::Applied => "applied".to_string(),
+            Outcome::Refused(why) => format!("refused: {why}"),
+        };
+        out.set_item(k, v)?;
+    }
+    Ok(out)
+}
+
+fn timing_arrays(py: Python<'_>, t: &Timing) -> [Py<PyAny>; 3] {
+    [
+        micros(py, t.lateness_ns.iter().map(|&v| v as f64)),
+        micros(py, t.period_error_ns.iter().map(|&v| v as f64)),
+        micros(py, t.compute_ns.iter().map(|&v| v as f64)),
+    ]
+}
+
+fn loop_result(py: Python<'_>, r: LoopReport) -> PyResult<LoopResult> {
+    let rows = r.records.len();
+    let summary = summary_dict(py, &r.timing.summary())?;
+    counters_into(&summary, "packets_", &r.counters)?;
+    summary.set_item("watchdog_trips", r.watchdog_trips)?;
+    summary.set_item("held_ticks", r.held_periods)?;
+    let measured: Vec<u64> = r
+        .records
+        .round_trip_ns
+        .iter()
+        .zip(&r.records.fresh)
+        .filter(|(rt, fresh)| **fresh && **rt > 0)
+        .map(|(rt, _)| *rt)
+        .collect();
+    summary.set_item("round_trip_us", round_trips(py, &measured)?)?;
+    let [lateness, period_error, compute] = timing_arrays(py, &r.timing);
+    let pairs = |v: Vec<f64>| -> PyResult<Py<PyAny>> {
+        Ok(PyArray1::from_vec(py, v)
+            .reshape([rows, 2, 3])?
+            .into_any()
+            .unbind())
+    };
+    Ok(LoopResult {
+        t: PyArray1::from_vec(py, r.records.time).into_any().unbind(),
+        x: pairs(r.records.x)?,
+        xd: pairs(r.records.xd)?,
+        fresh: bools(py, &r.records.fresh),
+        holding: bools(py, &r.records.holding),
+        robot_holding: bools(py, &r.records.robot_holding),
+        round_trip_us: micros(py, r.records.round_trip_ns.iter().map(|&v| v as f64)),
+        lateness_us: lateness,
+        period_error_us: period_error,
+        compute_us: compute,
+        summary: summary.unbind(),
+        realtime: status_dict(py, &r.realtime)?.unbind(),
+    })
+}
+
+/// The simulated robot of the UDP link: the rapier scene at ``rate`` Hz in a Rust thread,
+/// sending a state packet every period to the controller that announced itself and applying
+/// the newest valid command; after ``watchdog`` periods without one it holds where the silence
+/// began.
+///
+/// Parameters
+/// ----------
+/// port : int
+///     UDP port to listen on; 0 picks a free one (read :attr:`port`).
+/// host : str
+///     Address to listen on; default loopback.
+/// rate : float
+///     Robot rate (Hz). Typical: 1000.
+/// watchdog : int
+///     Periods without a valid command before holding (>= 1).
+/// max_command_age : int
+///     Commands answering a state older than this many periods are stale (1-255).
+/// duration : float
+///     The longest the robot runs (s): its timing arrays are preallocated for it.
+/// start, beam, robot, gravity
+///     The scene, as for :class:`SceneRobot`.
+/// sleep, spin_us, priority, cpu, lock_memory
+///     As for :class:`RealtimeLoop`, for the robot's thread.
+#[pyclass(module = "coopdmp._core")]
+pub struct SimRobot {
+    port: u16,
+    stop: Arc<AtomicBool>,
+    thread: Mutex<Option<JoinHandle<crate::Result<SimRobotReport>>>>,
+}
+
+#[pymethods]
+impl SimRobot {
+    #[new]
+    #[pyo3(signature = (port=0, *, host="127.0.0.1", rate=1000.0, watchdog=20,
+        max_command_age=10, duration=60.0, start=None, beam=true, robot="point", gravity=None,
+        sleep="sleep_spin", spin_us=100.0, priority=None, cpu=None, lock_memory=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        port: u16,
+        host: &str,
+        rate: f64,
+        watchdog: u32,
+        max_command_age: u64,
+        duration: f64,
+        start: Option<&Bound<'_, PyAny>>,
+        beam: bool,
+        robot: &str,
+        gravity: Option<&Bound<'_, PyAny>>,
+        sleep: &str,
+        spin_us: f64,
+        priority: Option<i32>,
+        cpu: Option<usize>,
+        lock_memory: bool,
+    ) -> PyResult<Self> {
+        ticks_for(duration, rate)?;
+        let config = SimRobotConfig {
+            scene: scene_config(start, beam, robot, gravity)?,
+            rate,
+            watchdog,
+            max_command_age,
+            sleep: sleep_strategy(sleep, spin_us)?,
+            realtime: request(priority, cpu, lock_memory)?,
+        };
+        let server = SimRobotServer::bind(address(host, port, "host")?, config)?;
+        let port = server.local_addr()?.port();
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = stop.clone();
+        let thread = std::thread::spawn(move || server.run(duration, &flag));
+        Ok(Self {
+            port,
+            stop,
+            thread: Mutex::new(Some(thread)),
+        })
+    }
+
+    /// The UDP port the robot listens on.
+    #[getter]
+    fn port(&self) -> u16 {
+        self.port
+    }
+
+    /// Whether the robot still runs (it ends after ``duration`` or :meth:`stop`).
+    #[getter]
+    fn running(&self) -> bool {
+        self.thread
+            .lock()
+            .map(|t| t.as_ref().is_some_and(|h| !h.is_finished()))
+            .unwrap_or(false)
+    }
+
+    /// Stops the robot (if still running) and returns its report: a dict with ``summary`` (its
+    /// own loop's timing), ``round_trip_us`` (distribution of the command round trips it
+    /// measured, us), ``round_trip_samples_us`` (array), the command counters, the watchdog's
+    /// ``trips`` and ``held_periods``, and ``commands_applied``.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     When called a second time.
+    fn stop<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.stop.store(true, Ordering::Relaxed);
+        let handle = self
+            .thread
+            .lock()
+            .ok()
+            .and_then(|mut t| t.take())
+            .ok_or_else(|| invalid("stop", "a running SimRobot", "one already stopped"))?;
+        let report = py.detach(|| {
+            handle.join().unwrap_or_else(|_| {
+                Err(crate::Error::Internal {
+                    detail: "the simulated robot's thread panicked".into(),
+                })
+            })
+        })?;
+        warn_refusals(py, &report.realtime)?;
+        let out = PyDict::new(py);
+        out.set_item("summary", summary_dict(py, &report.timing.summary())?)?;
+        out.set_item("round_trip_us", round_trips(py, &report.round_trip_ns)?)?;
+        out.set_item(
+            "round_trip_samples_us",
+            micros(py, report.round_trip_ns.iter().map(|&v| v as f64)),
+        )?;
+        counters_into(&out, "commands_", &report.counters)?;
+        out.set_item("commands_applied", report.commands_applied)?;
+        out.set_item("watchdog_trips", report.watchdog_trips)?;
+        out.set_item("held_periods", report.held_periods)?;
+        out.set_item("realtime", status_dict(py, &report.realtime)?)?;
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("SimRobot(port={}, running={})", self.port, self.running())
+    }
+}
+
+/// Adds the classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<RealtimeLoop>()?;
+    m.add_class::<LoopResult>()?;
+    m.add_class::<PySceneRobot>()?;
+    m.add_class::<PyUdpRobot>()?;
+    m.add_class::<SimRobot>()?;
+    Ok(())
+}
