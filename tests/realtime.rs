@@ -395,3 +395,42 @@ fn a_planner_of_the_wrong_size_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn a_force_command_accelerates_a_free_point_mass_by_f_over_m() {
+    // No beam, no gravity: the scene's impedance law with zero tracking error commands exactly
+    // M x_d'' = F, so each grip accelerates at F / m (m = 10 kg): v(t) = F t / m.
+    let start = SceneConfig::default().start;
+    let mut robot = SceneRobot::new(SceneConfig::without_beam(start), Timeline::default()).unwrap();
+    let mut state = RobotState::default();
+    let command = RobotCommand {
+        kind: coopdmp::realtime::CommandKind::Force,
+        force: [[2.0, 0.0, 0.0], [0.0, -5.0, 1.0]],
+        ..RobotCommand::default()
+    };
+    for _ in 0..100 {
+        robot.write_command(&command).unwrap();
+    }
+    assert!(robot.read_state(&mut state).unwrap());
+    let t = 0.1;
+    for k in 0..2 {
+        for d in 0..3 {
+            let expected = command.force[k][d] * t / 10.0;
+            assert!(
+                (state.v[k][d] - expected).abs() < 1e-9,
+                "v[{k}][{d}] = {}",
+                state.v[k][d]
+            );
+        }
+    }
+    assert_eq!(state.time, 0.1);
+    // A NaN is refused before anything is stepped.
+    let mut bad = command;
+    bad.force[1][2] = f64::NAN;
+    assert!(robot
+        .write_command(&bad)
+        .unwrap_err()
+        .to_string()
+        .starts_with("command:"));
+    assert_eq!(robot.scene().steps(), 100);
+}

@@ -740,6 +740,14 @@ impl SimRobot {
     }
 }
 
+impl Drop for SimRobot {
+    /// A robot dropped without `stop()` ends within a period instead of running out its
+    /// duration.
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
 /// Adds the classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RealtimeLoop>()?;
