@@ -119,11 +119,20 @@ fn skip_waits_for_the_next_slot_on_the_grid_and_counts_the_skipped_ones() {
     let mut clock = ManualClock::new();
     let mut r = runner(CatchUp::Skip, 12);
     let releases = run_with(&mut r, &mut clock, 12, overrun);
-    let expected: Vec<u64> = (0..6).chain(9..15).map(|k| k * MS).collect();
+    // 12 periods: slots 6, 7, 8 skipped, so 9 ticks ran and the run ended on time.
+    let expected: Vec<u64> = (0..6).chain(9..12).map(|k| k * MS).collect();
     assert_eq!(releases, expected);
     let s = r.timing().summary();
-    assert_eq!((s.missed, s.skipped, s.longest_miss_run), (4, 3, 1));
-    assert_eq!(s.on_time_share, 11.0 / 15.0);
+    assert_eq!(
+        (s.ticks, s.missed, s.skipped, s.longest_miss_run),
+        (9, 4, 3, 1)
+    );
+    assert_eq!(s.on_time_share, 8.0 / 12.0);
+    // A skip that would pass the end of the run is cut at the end.
+    let mut r = runner(CatchUp::Skip, 7);
+    let releases = run_with(&mut r, &mut ManualClock::new(), 7, overrun);
+    assert_eq!(releases.len(), 6);
+    assert_eq!(r.timing().skipped, 1);
 }
 
 #[test]
@@ -385,4 +394,43 @@ fn a_planner_of_the_wrong_size_is_refused() {
         err.to_string().starts_with("team: expected 2 agents"),
         "{err}"
     );
+}
+
+#[test]
+fn a_force_command_accelerates_a_free_point_mass_by_f_over_m() {
+    // No beam, no gravity: the scene's impedance law with zero tracking error commands exactly
+    // M x_d'' = F, so each grip accelerates at F / m (m = 10 kg): v(t) = F t / m.
+    let start = SceneConfig::default().start;
+    let mut robot = SceneRobot::new(SceneConfig::without_beam(start), Timeline::default()).unwrap();
+    let mut state = RobotState::default();
+    let command = RobotCommand {
+        kind: coopdmp::realtime::CommandKind::Force,
+        force: [[2.0, 0.0, 0.0], [0.0, -5.0, 1.0]],
+        ..RobotCommand::default()
+    };
+    for _ in 0..100 {
+        robot.write_command(&command).unwrap();
+    }
+    assert!(robot.read_state(&mut state).unwrap());
+    let t = 0.1;
+    for k in 0..2 {
+        for d in 0..3 {
+            let expected = command.force[k][d] * t / 10.0;
+            assert!(
+                (state.v[k][d] - expected).abs() < 1e-9,
+                "v[{k}][{d}] = {}",
+                state.v[k][d]
+            );
+        }
+    }
+    assert_eq!(state.time, 0.1);
+    // A NaN is refused before anything is stepped.
+    let mut bad = command;
+    bad.force[1][2] = f64::NAN;
+    assert!(robot
+        .write_command(&bad)
+        .unwrap_err()
+        .to_string()
+        .starts_with("command:"));
+    assert_eq!(robot.scene().steps(), 100);
 }
