@@ -560,7 +560,7 @@ fn a_team_that_blows_up_keeps_its_records_and_trace_up_to_the_error() {
     let err = run_experiment_with(config, Timeline::new(true), team(0.0), &options).unwrap_err();
     let ExperimentRun { records, trace, .. } = *err.run.expect("the loop had started");
     assert!(
-        0 < records.len() && records.len() < 1000,
+        !records.is_empty() && records.len() < 1000,
         "{}",
         records.len()
     );

@@ -48,7 +48,7 @@ impl ExperimentOptions {
 
 /// What a run leaves behind: complete ([`run_experiment_with`]'s `Ok`) or up to the step that
 /// failed ([`ExperimentError::run`]).
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct ExperimentRun<S> {
     /// One row per step the scene took.
     pub records: Records,
@@ -61,7 +61,7 @@ pub struct ExperimentRun<S> {
 }
 
 /// A run that failed: the error and, when the loop had started, what it recorded before.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct ExperimentError<S> {
     /// What went wrong.
     pub error: Error,
@@ -71,13 +71,33 @@ pub struct ExperimentError<S> {
     pub run: Option<Box<ExperimentRun<S>>>,
 }
 
+// By hand, so that a planner need not be `Debug` for `unwrap` and `?` to work: the planner is
+// left out, the records are summed up by their length.
+impl<S> fmt::Debug for ExperimentRun<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("ExperimentRun")
+            .field("records", &format_args!("{} rows", self.records.len()))
+            .field("trace", &self.trace.as_ref().map(PlannerTrace::len))
+            .finish_non_exhaustive()
+    }
+}
+
+impl<S> fmt::Debug for ExperimentError<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("ExperimentError")
+            .field("error", &self.error)
+            .field("run", &self.run)
+            .finish()
+    }
+}
+
 impl<S> fmt::Display for ExperimentError<S> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         self.error.fmt(f)
     }
 }
 
-impl<S: fmt::Debug> std::error::Error for ExperimentError<S> {}
+impl<S> std::error::Error for ExperimentError<S> {}
 
 /// The error alone, for callers that do not want the partial run (`?` into [`crate::Result`]).
 impl<S> From<ExperimentError<S>> for Error {
