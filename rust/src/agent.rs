@@ -669,19 +669,16 @@ impl<S: Shape> LocalAgent<S> {
         let n = self.n;
         let (x, rest) = self.y.split_at(n);
         let (z, ph) = rest.split_at(n);
-        agent_outputs(
+        crate::cooperative::outputs_with_extra(
             &self.shape,
             &self.tr,
             &self.goal,
-            x,
-            z,
-            ph,
+            [x, z, ph],
             &self.extra,
-            &mut self.forcing,
+            self.forcing.store(),
             &mut self.vel,
             &mut self.acc,
         );
-        self.forcing_valid = true;
         if held {
             self.vel.fill(0.0);
             self.acc.fill(0.0);

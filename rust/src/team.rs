@@ -612,17 +612,16 @@ impl<S: Shape> Team<S> {
         let (len, n) = (self.goal.len(), self.n_dims);
         let (x, rest) = self.y.split_at(len);
         let (z, ph) = rest.split_at(len);
+        let forcing = self.forcing.store();
         for (i, shape) in self.shapes.iter().enumerate() {
             let r = i * n..(i + 1) * n;
-            agent_outputs(
+            crate::cooperative::outputs_with_extra(
                 shape,
                 &self.trs[i],
                 &self.goal[r.clone()],
-                &x[r.clone()],
-                &z[r.clone()],
-                &ph[r.clone()],
+                [&x[r.clone()], &z[r.clone()], &ph[r.clone()]],
                 &self.extra[r.clone()],
-                &mut self.forcing[r.clone()],
+                &mut forcing[r.clone()],
                 &mut self.vel[r.clone()],
                 &mut self.acc[r],
             );

@@ -132,12 +132,27 @@ pub(crate) fn agent_outputs<S: Shape>(
     acc: &mut [f64],
 ) {
     inputs(law, common, c, x, measured, extra, slow);
-    let tr = law.tr;
+    outputs_with_extra(law.shape, law.tr, law.goal, [x, z, phase], extra, forcing, vel, acc);
+}
+
+/// The outputs of [`agent_outputs`] for an extra velocity `v` already known (kept in `extra`,
+/// e.g. restored from a saved state, where the measurement it came from is gone).
+#[inline]
+pub(crate) fn outputs_with_extra<S: Shape>(
+    shape: &S,
+    tr: &Transformation,
+    goal: &[f64],
+    [x, z, phase]: [&[f64]; 3],
+    extra: &[f64],
+    forcing: &mut [f64],
+    vel: &mut [f64],
+    acc: &mut [f64],
+) {
     for k in 0..x.len() {
-        let f = law.shape.forcing(k, phase[k], law.goal[k], tr);
+        let f = shape.forcing(k, phase[k], goal[k], tr);
         forcing[k] = f;
         vel[k] = (z[k] + extra[k]) / tr.tau;
-        acc[k] = (tr.alpha * (tr.beta * (law.goal[k] - x[k]) - z[k]) + f) / (tr.tau * tr.tau);
+        acc[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) / (tr.tau * tr.tau);
     }
 }
 

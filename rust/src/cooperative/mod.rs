@@ -47,7 +47,7 @@ mod law;
 mod ode;
 
 pub use cooperation::{Cooperation, CouplingSource};
-pub(crate) use law::{phase_sync, Common};
+pub(crate) use law::{outputs_with_extra, phase_sync, Common};
 pub(crate) use ode::{LawOde, StageCoupling};
 
 #[cfg(test)]
