@@ -211,3 +211,21 @@ def test_loaded_values_pass_the_setters_checks():
     for change, message in cases:
         with pytest.raises(coopdmp.ConfigError, match=message):
             coopdmp.from_json(edited(change))
+
+
+def test_a_team_whose_gains_overflow_the_next_step_saves_loads_and_diverges_the_same():
+    """Regression (found by the Dask sweep test): kappa = 1e300 is a gain the setter accepts, and
+    its outputs (kappa c, about 1e298 m) are beyond MAX_STATE. The file holds them; loading must not
+    refuse what the object held, and the loaded team fails at the same step with the same record."""
+    t = team()
+    t.kappa = 1e300
+    t.reset(starts=[[0.0, 0.0], [0.45, -0.2], [0.9, -0.2]])  # agent 0 off the formation: c != 0
+    assert np.abs(json.loads(coopdmp.to_json(t))["dmps"][0]["state"]["extra"]).max() > 1e12
+    loaded = round_trip(t)
+    with pytest.raises(coopdmp.DivergenceError) as original:
+        t.rollout(dt=1e-3, duration=1.0)
+    with pytest.raises(coopdmp.DivergenceError) as again:
+        loaded.rollout(dt=1e-3, duration=1.0)
+    assert (original.value.step, original.value.what) == (again.value.step, again.value.what)
+    for f in ("t", "x", "v", "a", "phase", "coupling"):
+        assert getattr(original.value.record, f).tobytes() == getattr(again.value.record, f).tobytes()

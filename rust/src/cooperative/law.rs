@@ -132,7 +132,16 @@ pub(crate) fn agent_outputs<S: Shape>(
     acc: &mut [f64],
 ) {
     inputs(law, common, c, x, measured, extra, slow);
-    outputs_with_extra(law.shape, law.tr, law.goal, [x, z, phase], extra, forcing, vel, acc);
+    outputs_with_extra(
+        law.shape,
+        law.tr,
+        law.goal,
+        [x, z, phase],
+        extra,
+        forcing,
+        vel,
+        acc,
+    );
 }
 
 /// The outputs of [`agent_outputs`] for an extra velocity `v` already known (kept in `extra`,

@@ -97,7 +97,9 @@ fn agent_from<S: Shape>(
     // Validated above: cannot fail.
     agent.set_kappa(&kappa)?;
     agent.set_eta(&eta)?;
-    let coupling = n.get(m, "coupling").each(k, |v| v.bounded())?;
+    // Outputs, not state: kappa c may exceed MAX_STATE for gains a setter accepts (the next
+    // step's divergence check refuses it there), so a file holds what the object held.
+    let coupling = n.get(m, "coupling").each(k, |v| v.f64())?;
     let held = n.get(m, "held").bool()?;
     let hn = n.get(m, "held_steps");
     let held_steps = hn.usize()?;

@@ -157,7 +157,10 @@ fn state_from<S: Shape>(st: &Node, k: usize, version: u64) -> Result<SavedState>
     let steps = st.get(sm, "steps").usize()?;
     let (clock, extra) = if version >= 2 {
         let clock = clock_from(&st.get(sm, "clock"), time)?;
-        (clock, st.get(sm, "extra").each(k, |v| v.bounded())?)
+        // The extra velocity is an output (kappa c + the feedback term), not state: for gains a
+        // setter accepts it may exceed MAX_STATE, and the next step's divergence check is
+        // where that is refused. A file holds what the object held.
+        (clock, st.get(sm, "extra").each(k, |v| v.f64())?)
     } else {
         (Clock::at(time), vec![0.0; k])
     };

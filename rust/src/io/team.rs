@@ -184,7 +184,9 @@ fn team_from<S: Shape>(
     let kappa = cn.get(cm, "kappa").rows(na, nd, gain)?;
     let eta = cn.get(cm, "eta").rows(na, nd, gain)?;
     let switch = switch_from(&cn.get(cm, "switch"))?;
-    let coupling = n.get(m, "coupling").rows(na, nd, |v| v.bounded())?;
+    // Outputs, not state: kappa c may exceed MAX_STATE for gains a setter accepts (the next
+    // step's divergence check refuses it there), so a file holds what the object held.
+    let coupling = n.get(m, "coupling").rows(na, nd, |v| v.f64())?;
     // One clock and one execution for the whole team: every member must carry the team's.
     let Some(first) = dmps.first() else {
         return Err(dn.fail("at least one DMP (one per agent)"));
