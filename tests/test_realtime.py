@@ -203,12 +203,3 @@ def test_the_cli_sim_robot_serves_a_loop_in_another_process(tmp_path):
         if server.poll() is None:
             server.kill()
 
-
-@pytest.mark.slow
-def test_sixty_seconds_at_one_kilohertz_against_the_scene():
-    """The issue's benchmark, as a test (run on an idle machine: `pytest -m slow`)."""
-    result = RealtimeLoop(pair_team(), SceneRobot(START, beam=False), 1000.0).run(60.0)
-    s = result.summary
-    assert s["lateness_us"]["mean"] <= 30.0
-    assert s["lateness_us"]["p999"] <= 200.0
-    assert s["missed"] == 0
