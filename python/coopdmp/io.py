@@ -37,17 +37,6 @@ from coopdmp._core import (
 
 from coopdmp.bags import BagDemo, demos_from_bag  # demonstrations from ROS bags (extra 'ros')
 
-Saveable = Union[
-    DiscreteDMP,
-    PeriodicDMP,
-    Lwpr,
-    Formation,
-    CooperativeTeam,
-    LocalAgent,
-    Rollout,
-    TeamRollout,
-]
-
 #: The classes that :func:`save`, ``copy`` and ``pickle`` take.
 SAVEABLE_CLASSES = (
     DiscreteDMP,
@@ -59,6 +48,8 @@ SAVEABLE_CLASSES = (
     Rollout,
     TeamRollout,
 )
+
+Saveable = Union[SAVEABLE_CLASSES]  # the same classes, as one annotation
 
 __all__ = ["BagDemo", "SAVEABLE_CLASSES", "demos_from_bag", "load", "restore", "save"]
 
