@@ -2,9 +2,9 @@
 //! space), N = 10, 100, 1000 on a minimally rigid (Henneberg) graph, a 10 s rollout at 1 kHz, and
 //! a sweep of 64 such pairs (one kappa each) rolled out one by one against `batch::rollout_many`.
 
-use coopdmp::batch::{rollout_many, Rollable};
-use coopdmp::dmp::DiscreteShape;
+use coopdmp::batch::{rollout_each, rollout_many, Rollable};
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
+use coopdmp::dmp::{DiscreteShape, Shape};
 use coopdmp::formation::Formation;
 use coopdmp::team::{Cooperation, Team};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -14,12 +14,24 @@ use std::time::Duration;
 /// N agents in 3-D with deterministic goals in general position, each DMP with 50 random-ish
 /// weights, the team on a minimally rigid graph, started 0.2 m off its goals.
 pub fn team(n_agents: usize) -> Team<DiscreteShape> {
+    let (goals, dmps) = members(n_agents);
+    let formation = Formation::minimally_rigid(&goals, 3, 1.0).unwrap();
+    Team::new(
+        &dmps,
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap()
+}
+
+/// The goals (flat, N x 3) and DMPs of [`team`].
+fn members(n_agents: usize) -> (Vec<f64>, Vec<DiscreteDmp>) {
     let dims = 3;
     let steps = [2f64.sqrt(), 3f64.sqrt(), 5f64.sqrt()];
     let goals: Vec<f64> = (0..n_agents * dims)
         .map(|m| 4.0 * ((m / dims + 1) as f64 * steps[m % dims]).fract())
         .collect();
-    let formation = Formation::minimally_rigid(&goals, dims, 1.0).unwrap();
     let dmps: Vec<DiscreteDmp> = (0..n_agents)
         .map(|i| {
             let mut d = DiscreteDmp::new(&DiscreteParams {
@@ -38,13 +50,7 @@ pub fn team(n_agents: usize) -> Team<DiscreteShape> {
             d
         })
         .collect();
-    Team::new(
-        &dmps,
-        formation,
-        Cooperation::paper_discrete(),
-        Execution::default(),
-    )
-    .unwrap()
+    (goals, dmps)
 }
 
 fn bench_team(c: &mut Criterion) {
@@ -74,6 +80,43 @@ fn bench_team(c: &mut Criterion) {
         });
     }
     group.finish();
+    // The floor of the arithmetic a step of the pair must do: the forcing of its 6 DoFs (50
+    // kernels each, only those within the cutoff evaluated) at distinct phases, as the coupled
+    // pair's per-DoF phases are (eq 17 slows each DoF by its own eta c_k^2), and the coupling
+    // of its one edge (eq 10). A semi-implicit Euler step evaluates each once.
+    let pair = team(2);
+    let phases: Vec<f64> = (0..6).map(|k| 0.55 - 0.004 * k as f64).collect();
+    let goals = pair.goals().to_vec();
+    let (_, dmps) = members(2);
+    let shapes: Vec<_> = dmps
+        .iter()
+        .map(|d| (d.shape().clone(), *d.transformation()))
+        .collect();
+    let mut forcing = [0.0; 6];
+    c.bench_function("step_floor/forcing_6dof_50k_distinct_phases", |b| {
+        b.iter(|| {
+            for (i, (shape, tr)) in shapes.iter().enumerate() {
+                let r = 3 * i..3 * i + 3;
+                shape.forcing_all(
+                    black_box(&phases[r.clone()]),
+                    &goals[r.clone()],
+                    tr,
+                    &mut forcing[r],
+                );
+            }
+            black_box(forcing[0])
+        })
+    });
+    let x = pair.positions().to_vec();
+    let mut coupling = [0.0; 6];
+    c.bench_function("step_floor/coupling_N2_n3_one_edge", |b| {
+        b.iter(|| {
+            pair.formation()
+                .coupling_into(black_box(&x), &mut coupling)
+                .unwrap();
+            black_box(coupling[0])
+        })
+    });
     let mut pair = team(2);
     c.bench_function("team_rollout_10s_1kHz_N2_n3", |b| {
         b.iter(|| {
@@ -137,6 +180,27 @@ fn bench_batch(c: &mut Criterion) {
     }
     group.finish();
 
+    // The same sweep recording every 10th step (`record_every`): 16 MB of records per run
+    // instead of 160 MB, the same rows as the full records' every 10th.
+    let mut group = c.benchmark_group("batch_64x_rollout_10s_N2_n3_record_every_10");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    for &threads in &thread_counts {
+        group.bench_with_input(BenchmarkId::new("threads", threads), &threads, |b, &th| {
+            b.iter(|| {
+                for t in teams.iter_mut() {
+                    t.reset(None, None).unwrap();
+                }
+                let steps = [10_000; 64];
+                let out = rollout_each(&mut teams, 1e-3, &steps, 10, Some(th)).unwrap();
+                black_box(out.len())
+            })
+        });
+    }
+    group.finish();
+
     // The same sweep stepped without a record: what the threads give when fresh memory is not
     // part of the job (the split between compute and first-touch cost of the records).
     let mut group = c.benchmark_group("batch_64x_steps_10s_N2_n3_unrecorded");
@@ -176,7 +240,13 @@ impl Rollable for Unrecorded {
         0
     }
 
-    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut usize) -> coopdmp::Result<()> {
+    fn rollout_into(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        _record_every: usize,
+        out: &mut usize,
+    ) -> coopdmp::Result<()> {
         for _ in 0..n_steps {
             self.0.step(dt, None)?;
             *out += 1;

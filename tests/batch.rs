@@ -121,7 +121,7 @@ fn a_second_batch_continues_from_where_the_first_left_each_item() {
 fn step_counts_per_item_give_records_of_those_lengths() {
     let steps = [0, 1, 250, 999, 7];
     let mut batch = teams(5);
-    let out = rollout_each(&mut batch, 2e-3, &steps, Some(2)).unwrap();
+    let out = rollout_each(&mut batch, 2e-3, &steps, 1, Some(2)).unwrap();
     for (i, o) in out.iter().enumerate() {
         let r = o.as_ref().unwrap();
         assert_eq!(r.len(), steps[i] + 1);
@@ -246,7 +246,13 @@ impl Rollable for Flaky {
         Vec::with_capacity(rows)
     }
 
-    fn rollout_into(&mut self, _dt: f64, n_steps: usize, out: &mut Vec<usize>) -> Result<()> {
+    fn rollout_into(
+        &mut self,
+        _dt: f64,
+        n_steps: usize,
+        _record_every: usize,
+        out: &mut Vec<usize>,
+    ) -> Result<()> {
         for s in 0..=n_steps {
             if self.index == self.panic_at && s == 3 {
                 panic!("flaky item {}", self.index);
@@ -305,7 +311,10 @@ fn bad_arguments_are_refused_before_any_item_moves() {
         rollout_many(&mut batch, 1e-3, 10, Some(MAX_THREADS + 1)),
         "threads",
     );
-    assert_invalid(rollout_each(&mut batch, 1e-3, &[10, 10], None), "n_steps");
+    assert_invalid(
+        rollout_each(&mut batch, 1e-3, &[10, 10], 1, None),
+        "n_steps",
+    );
     // Each item alone fits MAX_RECORD_VALUES, the batch together does not.
     let width = batch[0].record_width();
     let each = MAX_RECORD_VALUES / width / 2;
@@ -339,4 +348,118 @@ fn borrowed_items_batch_like_owned_ones() {
         ));
     }
     assert!(owned.iter().all(|t| t.steps() == 300));
+}
+
+/// The rows `0, k, 2k, ...` and the last of a full record: what `record_every = k` must keep.
+fn thinned(full: &TeamRollout, k: usize) -> TeamRollout {
+    let rows = full.len();
+    let keep: Vec<usize> = (0..rows).filter(|r| r % k == 0 || r + 1 == rows).collect();
+    let w = full.n_agents * full.n_dims;
+    let pick = |v: &[f64]| -> Vec<f64> {
+        keep.iter()
+            .flat_map(|&r| v[r * w..(r + 1) * w].iter().copied())
+            .collect()
+    };
+    TeamRollout {
+        n_agents: full.n_agents,
+        n_dims: full.n_dims,
+        t: keep.iter().map(|&r| full.t[r]).collect(),
+        x: pick(&full.x),
+        v: pick(&full.v),
+        a: pick(&full.a),
+        phase: pick(&full.phase),
+        coupling: pick(&full.coupling),
+    }
+}
+
+#[test]
+fn record_every_keeps_the_full_records_rows_0_k_2k_and_the_last_bit_for_bit() {
+    use coopdmp::dmp::recorded_rows;
+    for (n_steps, k) in [
+        (1000usize, 10usize),
+        (1003, 10),
+        (7, 3),
+        (5, 1),
+        (4, 9),
+        (0, 4),
+    ] {
+        let full = team(3).rollout(1e-3, n_steps).unwrap();
+        let thin = team(3).rollout_every(1e-3, n_steps, k).unwrap();
+        assert_eq!(
+            thin.len(),
+            recorded_rows(n_steps, k),
+            "{n_steps} steps every {k}"
+        );
+        assert!(
+            same_bits(&thin, &thinned(&full, k)),
+            "{n_steps} steps every {k}"
+        );
+        // The thinned record is exactly as large as its rows: no capacity beyond them.
+        assert_eq!(thin.x.capacity(), thin.x.len());
+        // The team is left in the same state either way.
+        let (mut a, mut b) = (team(3), team(3));
+        a.rollout(1e-3, n_steps).unwrap();
+        b.rollout_every(1e-3, n_steps, k).unwrap();
+        assert_eq!(a.positions(), b.positions());
+    }
+    // Measured coupling: one step per row of the measurement.
+    let measured: Vec<f64> = team(4).rollout(1e-3, 600).unwrap().x[6..]
+        .iter()
+        .map(|v| v + 0.01)
+        .collect();
+    let mut full = TeamRollout::default();
+    team(4)
+        .rollout_measured_into(1e-3, &measured, &mut full)
+        .unwrap();
+    let mut thin = TeamRollout::default();
+    team(4)
+        .rollout_measured_into_every(1e-3, &measured, 7, &mut thin)
+        .unwrap();
+    assert!(same_bits(&thin, &thinned(&full, 7)));
+    // A DMP alone.
+    let mut d = DiscreteDmp::new(&DiscreteParams::default()).unwrap();
+    d.set_weights(&vec![3.0; d.n_dims() * d.n_basis()]).unwrap();
+    let mut e = d.clone();
+    let full = d.rollout(1e-3, 1001).unwrap();
+    let thin = e.rollout_every(1e-3, 1001, 25).unwrap();
+    let keep: Vec<usize> = (0..full.len())
+        .filter(|r| r % 25 == 0 || r + 1 == full.len())
+        .collect();
+    assert_eq!(thin.t, keep.iter().map(|&r| full.t[r]).collect::<Vec<_>>());
+    let n = d.n_dims();
+    let xs: Vec<f64> = keep
+        .iter()
+        .flat_map(|&r| full.x[r * n..(r + 1) * n].to_vec())
+        .collect();
+    assert_eq!(thin.x, xs);
+}
+
+#[test]
+fn a_batch_recording_every_kth_step_gives_each_items_own_thinned_record() {
+    let full: Vec<TeamRollout> = teams(5)
+        .iter_mut()
+        .map(|t| t.rollout(1e-3, 800).unwrap())
+        .collect();
+    let mut batch = teams(5);
+    let out = rollout_each(&mut batch, 1e-3, &[800; 5], 9, Some(2)).unwrap();
+    for (i, o) in out.into_iter().enumerate() {
+        assert!(same_bits(&o.unwrap(), &thinned(&full[i], 9)), "item {i}");
+    }
+}
+
+#[test]
+fn record_every_zero_is_refused_before_any_step() {
+    let mut t = team(1);
+    let before = t.positions().to_vec();
+    for r in [
+        t.rollout_every(1e-3, 10, 0).map(|_| ()),
+        rollout_each(&mut [team(1)], 1e-3, &[10], 0, None).map(|_| ()),
+    ] {
+        match r {
+            Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "record_every"),
+            other => panic!("expected record_every refused, got {other:?}"),
+        }
+    }
+    assert_eq!(t.positions(), &before[..]);
+    assert_eq!(t.steps(), 0);
 }

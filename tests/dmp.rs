@@ -438,3 +438,95 @@ fn windowed_kernel_evaluation_equals_the_sum_over_all_kernels_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn one_kernel_evaluation_for_dofs_of_equal_phase_gives_each_dofs_own_sum_bit_for_bit() {
+    use coopdmp::dmp::basis::{GaussianBasis, VonMisesBasis};
+    let (w, rows) = (50usize, 3usize);
+    let weights: Vec<f64> = (0..w * rows)
+        .map(|i| (i as f64 * 0.71).sin() * 30.0)
+        .collect();
+    let gauss = GaussianBasis::new(w, 0.01, 0.5).unwrap();
+    let von_mises = VonMisesBasis::new(w, 0.5).unwrap();
+    let mut out = vec![0.0; rows];
+    for j in 0..=3000 {
+        // Past both ends too, where the Gaussian sum falls back to the nearest weight.
+        let s = -0.2 + 1.5 * j as f64 / 3000.0;
+        gauss.weighted_means(s, &weights, &mut out);
+        for r in 0..rows {
+            let alone = gauss.weighted_mean(s, &weights[r * w..(r + 1) * w]);
+            assert_eq!(out[r].to_bits(), alone.to_bits(), "gauss s={s} row {r}");
+        }
+        let phi = 8.0 * s;
+        von_mises.weighted_means(phi, &weights, &mut out);
+        for r in 0..rows {
+            let alone = von_mises.weighted_mean(phi, &weights[r * w..(r + 1) * w]);
+            assert_eq!(
+                out[r].to_bits(),
+                alone.to_bits(),
+                "von Mises phi={phi} row {r}"
+            );
+        }
+    }
+}
+
+#[test]
+fn forcing_of_all_dofs_at_once_equals_the_forcing_of_each_dof_bit_for_bit() {
+    use coopdmp::dmp::Shape;
+    let n = 6;
+    let weights: Vec<f64> = (0..n * 50)
+        .map(|i| (i as f64 * 0.37).cos() * 25.0)
+        .collect();
+    // Runs of equal phases, a lone phase, and phases equal but not adjacent.
+    let phases = [
+        [0.7, 0.7, 0.7, 0.7, 0.7, 0.7],
+        [0.7, 0.7, 0.3, 0.3, 0.3, 0.7],
+        [0.9, 0.5, 0.9, 0.5, 0.02, 0.02],
+    ];
+    let goal: Vec<f64> = (0..n).map(|k| 0.3 * k as f64 - 0.5).collect();
+    let start: Vec<f64> = (0..n).map(|k| -0.2 * k as f64).collect();
+    let mut out = vec![0.0; n];
+    for formulation in [
+        Formulation::Paper,
+        Formulation::Ijspeert2013,
+        Formulation::Pastor2009,
+    ] {
+        let mut dmp = DiscreteDmp::new(&DiscreteParams {
+            n_dims: n,
+            n_basis: 50,
+            formulation,
+            ..DiscreteParams::default()
+        })
+        .unwrap();
+        dmp.set_weights(&weights).unwrap();
+        dmp.reset(Some(&start), Some(&goal), None).unwrap();
+        let (shape, tr) = (dmp.shape(), dmp.transformation());
+        for ph in &phases {
+            shape.forcing_all(ph, &goal, tr, &mut out);
+            for k in 0..n {
+                let alone = shape.forcing(k, ph[k], goal[k], tr);
+                assert_eq!(
+                    out[k].to_bits(),
+                    alone.to_bits(),
+                    "{formulation:?} {ph:?} {k}"
+                );
+            }
+        }
+    }
+    let mut per = PeriodicDmp::new(&PeriodicParams {
+        n_dims: n,
+        n_basis: 50,
+        ..PeriodicParams::default()
+    })
+    .unwrap();
+    per.set_weights(&weights).unwrap();
+    let (shape, tr) = (per.shape(), per.transformation());
+    for ph in &phases {
+        let ph: Vec<f64> = ph.iter().map(|p| 9.0 * p).collect();
+        shape.forcing_all(&ph, &goal, tr, &mut out);
+        for k in 0..n {
+            let alone = shape.forcing(k, ph[k], goal[k], tr);
+            assert_eq!(out[k].to_bits(), alone.to_bits(), "periodic {ph:?} {k}");
+        }
+    }
+}

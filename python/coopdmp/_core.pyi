@@ -161,9 +161,24 @@ class _Dmp:
         velocity: ArrayLike | None = None,
     ) -> None: ...
     def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]: ...
+    def step_into(
+        self, out: F64, dt: float = 0.001, measured: ArrayLike | None = None
+    ) -> None:
+        """The step of :meth:`step` written into ``out``, a writeable C-contiguous float64 array
+        of shape (3, n_dims): position (m), velocity (m/s), acceleration (m/s^2) in its rows.
+        Nothing is allocated per call. ``out`` is checked before the step (InvalidArgumentError
+        naming ``out``), so a refused call changes nothing."""
     def rollout(
-        self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
-    ) -> Rollout: ...
+        self,
+        dt: float = 0.001,
+        n_steps: int | None = None,
+        duration: float | None = None,
+        *,
+        record_every: int | None = None,
+    ) -> Rollout:
+        """Roll out from the current state (GIL released). ``record_every=k`` keeps the current
+        state, the state after every k-th step and after the last step: the full record's rows
+        0, k, 2k, ... and its last, bit for bit."""
 
 class DiscreteDMP(_Dmp):
     """Discrete DMP over n_dims DoFs (eqs 1-4, feedback eqs 12-14)."""
@@ -429,13 +444,27 @@ class CooperativeTeam:
     def step(
         self, dt: float = 0.001, measured: ArrayLike | None = None
     ) -> tuple[F64, F64, F64]: ...
+    def step_into(
+        self, out: F64, dt: float = 0.001, measured: ArrayLike | None = None
+    ) -> None:
+        """The step of :meth:`step` written into ``out``, a writeable C-contiguous float64 array
+        of shape (3, N, n): positions (m), velocities (m/s), accelerations (m/s^2) in ``out[0]``,
+        ``out[1]``, ``out[2]``. Nothing is allocated per call (the step for kHz loops driven from
+        Python); a C-contiguous float64 ``measured`` (N, n) is read in place. ``out`` is checked
+        before the step (InvalidArgumentError naming ``out``), so a refused call changes
+        nothing."""
     def rollout(
         self,
         dt: float = 0.001,
         n_steps: int | None = None,
         duration: float | None = None,
         measured: ArrayLike | None = None,
-    ) -> TeamRollout: ...
+        *,
+        record_every: int | None = None,
+    ) -> TeamRollout:
+        """Roll out in one Rust call (GIL released). ``record_every=k`` keeps the current state,
+        the state after every k-th step and after the last step: the full record's rows 0, k,
+        2k, ... and its last, bit for bit, in a record k times smaller."""
 
 Rollable = Union[CooperativeTeam, DiscreteDMP, PeriodicDMP]
 
@@ -448,6 +477,7 @@ def rollout_many(
     duration: float | None = None,
     threads: int | None = None,
     return_exceptions: Literal[False] = False,
+    record_every: int | None = None,
 ) -> list[TeamRollout]: ...
 @overload
 def rollout_many(
@@ -458,6 +488,7 @@ def rollout_many(
     duration: float | None = None,
     threads: int | None = None,
     return_exceptions: Literal[False] = False,
+    record_every: int | None = None,
 ) -> list[Rollout]: ...
 @overload
 def rollout_many(
@@ -468,6 +499,7 @@ def rollout_many(
     duration: float | None = None,
     threads: int | None = None,
     return_exceptions: bool = False,
+    record_every: int | None = None,
 ) -> list[TeamRollout | Rollout | CoopDmpError | RuntimeError]:
     """Roll out many independent teams or DMPs in one call, over threads, GIL released.
 
@@ -493,6 +525,9 @@ def rollout_many(
         False (default): every item still runs, then the first failure (lowest index) is raised,
         with ``index``, ``record`` (its rows up to the failure) and ``results`` (every outcome).
         True: a failing item's exception takes its place in the returned list.
+    record_every : int, optional
+        Steps between recorded rows (default 1, every row): each record keeps the current state,
+        the state after every ``record_every``-th step and after the last step.
 
     Returns
     -------

@@ -27,7 +27,7 @@
 //!   share no lock, so nothing can be poisoned. A worker thread the OS refuses to start leaves its
 //!   block to the calling thread (same records, only slower).
 
-use crate::dmp::{Dmp, Rollout, Shape, MAX_RECORD_VALUES};
+use crate::dmp::{check_record_every, recorded_rows, Dmp, Rollout, Shape, MAX_RECORD_VALUES};
 use crate::error::{Error, Result};
 use crate::integrate::check_dt;
 use crate::team::{Team, TeamRollout};
@@ -50,9 +50,17 @@ pub trait Rollable: Send {
     /// An empty record with room for `rows` rows.
     fn empty_record(&self, rows: usize) -> Self::Record;
 
-    /// Runs `n_steps` steps of `dt` (s) from the current state, appending every row (the current
+    /// Runs `n_steps` steps of `dt` (s) from the current state, appending the current state, the
+    /// state after every `record_every`-th step and after the last step to `out`
+    /// ([`crate::dmp::recorded_rows`]; every row for 1)
     /// one first) to `out`; on an error `out` keeps the rows up to it.
-    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Self::Record) -> Result<()>;
+    fn rollout_into(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut Self::Record,
+    ) -> Result<()>;
 }
 
 impl<S: Shape> Rollable for Team<S> {
@@ -66,8 +74,14 @@ impl<S: Shape> Rollable for Team<S> {
         TeamRollout::with_capacity(self.n_agents(), self.n_dims(), rows)
     }
 
-    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut TeamRollout) -> Result<()> {
-        Team::rollout_into(self, dt, n_steps, out)
+    fn rollout_into(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut TeamRollout,
+    ) -> Result<()> {
+        Team::rollout_into_every(self, dt, n_steps, record_every, out)
     }
 }
 
@@ -82,8 +96,14 @@ impl<S: Shape> Rollable for Dmp<S> {
         Rollout::with_capacity(self.n_dims(), rows)
     }
 
-    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
-        Dmp::rollout_into(self, dt, n_steps, out)
+    fn rollout_into(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut Rollout,
+    ) -> Result<()> {
+        Dmp::rollout_into_every(self, dt, n_steps, record_every, out)
     }
 }
 
@@ -98,8 +118,14 @@ impl<R: Rollable + ?Sized> Rollable for &mut R {
         (**self).empty_record(rows)
     }
 
-    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut R::Record) -> Result<()> {
-        (**self).rollout_into(dt, n_steps, out)
+    fn rollout_into(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut R::Record,
+    ) -> Result<()> {
+        (**self).rollout_into(dt, n_steps, record_every, out)
     }
 }
 
@@ -127,18 +153,21 @@ pub fn rollout_many<R: Rollable>(
     threads: Option<usize>,
 ) -> Result<Vec<Outcome<R::Record>>> {
     let steps = vec![n_steps; items.len()];
-    rollout_each(items, dt, &steps, threads)
+    rollout_each(items, dt, &steps, 1, threads)
 }
 
 /// Like [`rollout_many`] with a step count per item (`n_steps[i]` for `items[i]`), e.g. each
-/// item's own movement duration.
+/// item's own movement duration, recording a row every `record_every` steps
+/// ([`Rollable::rollout_into`]; 1 records every row, as [`rollout_many`] does).
 pub fn rollout_each<R: Rollable>(
     items: &mut [R],
     dt: f64,
     n_steps: &[usize],
+    record_every: usize,
     threads: Option<usize>,
 ) -> Result<Vec<Outcome<R::Record>>> {
     check_dt(dt)?;
+    let every = check_record_every(record_every)?;
     let threads = resolve_threads(threads)?;
     if n_steps.len() != items.len() {
         return Err(Error::invalid(
@@ -147,13 +176,13 @@ pub fn rollout_each<R: Rollable>(
             format!("{} counts", n_steps.len()),
         ));
     }
-    check_batch_size(items, n_steps)?;
+    check_batch_size(items, n_steps, every)?;
     if items.is_empty() {
         return Ok(Vec::new());
     }
     let workers = threads.min(items.len());
     let blocks = partition(items, n_steps, workers);
-    Ok(run_blocks(blocks, dt))
+    Ok(run_blocks(blocks, Pace { dt, every }))
 }
 
 /// The thread count to use: `None` is every core the OS offers us (1 if it cannot tell).
@@ -171,12 +200,12 @@ fn resolve_threads(threads: Option<usize>) -> Result<usize> {
 
 /// Every record is allocated up front; the whole batch together stays within
 /// [`MAX_RECORD_VALUES`], so a mistyped count is an error, not an allocation that aborts.
-fn check_batch_size<R: Rollable>(items: &[R], n_steps: &[usize]) -> Result<()> {
+fn check_batch_size<R: Rollable>(items: &[R], n_steps: &[usize], every: usize) -> Result<()> {
     let total = items
         .iter()
         .zip(n_steps)
         .try_fold(0usize, |sum, (item, &n)| {
-            n.checked_add(1)?
+            recorded_rows(n, every)
                 .checked_mul(item.record_width())?
                 .checked_add(sum)
         });
@@ -229,7 +258,7 @@ fn partition<'a, R>(
 
 /// Runs block 0 on the calling thread and each other block on a scoped thread; the outcomes of
 /// all blocks, concatenated in input order.
-fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcome<R::Record>> {
+fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, pace: Pace) -> Vec<Outcome<R::Record>> {
     let total: usize = blocks.iter().map(|b| b.items.len()).sum();
     let rest = blocks.split_off(1);
     let mut out = Vec::with_capacity(total);
@@ -243,7 +272,7 @@ fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcom
             let spawned = std::thread::Builder::new()
                 .name(format!("coopdmp-batch-{}", block.first))
                 .spawn_scoped(scope, move || {
-                    rx.recv().map(|b| run_block(b, dt)).unwrap_or_default()
+                    rx.recv().map(|b| run_block(b, pace)).unwrap_or_default()
                 });
             pending.push(match spawned {
                 Ok(handle) => match tx.send(block) {
@@ -254,11 +283,11 @@ fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcom
             });
         }
         for block in blocks {
-            out.extend(run_block(block, dt));
+            out.extend(run_block(block, pace));
         }
         for p in pending {
             match p {
-                Pending::Inline(block) => out.extend(run_block(block, dt)),
+                Pending::Inline(block) => out.extend(run_block(block, pace)),
                 Pending::Thread(handle, (first, len)) => match handle.join() {
                     Ok(outcomes) if outcomes.len() == len => out.extend(outcomes),
                     // Unreachable by construction (every item's panic is caught in run_block);
@@ -279,6 +308,13 @@ fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcom
     out
 }
 
+/// The step (s) and the steps between recorded rows, the same for every item of a batch.
+#[derive(Debug, Clone, Copy)]
+struct Pace {
+    dt: f64,
+    every: usize,
+}
+
 /// A block waiting for its outcomes: on a thread, or left to the calling thread.
 enum Pending<'scope, 'a, R: Rollable> {
     Thread(
@@ -289,7 +325,7 @@ enum Pending<'scope, 'a, R: Rollable> {
 }
 
 /// Rolls out a block's items one after the other, each in its own `catch_unwind`.
-fn run_block<R: Rollable>(block: Block<'_, R>, dt: f64) -> Vec<Outcome<R::Record>> {
+fn run_block<R: Rollable>(block: Block<'_, R>, pace: Pace) -> Vec<Outcome<R::Record>> {
     let Block {
         first,
         items,
@@ -299,17 +335,22 @@ fn run_block<R: Rollable>(block: Block<'_, R>, dt: f64) -> Vec<Outcome<R::Record
         .iter_mut()
         .zip(n_steps)
         .enumerate()
-        .map(|(k, (item, &n))| run_one(first + k, item, dt, n))
+        .map(|(k, (item, &n))| run_one(first + k, item, pace, n))
         .collect()
 }
 
-fn run_one<R: Rollable>(index: usize, item: &mut R, dt: f64, n_steps: usize) -> Outcome<R::Record> {
+fn run_one<R: Rollable>(
+    index: usize,
+    item: &mut R,
+    pace: Pace,
+    n_steps: usize,
+) -> Outcome<R::Record> {
     // The size was checked for the whole batch, so this allocation is bounded.
-    let mut record = item.empty_record(n_steps + 1);
+    let mut record = item.empty_record(recorded_rows(n_steps, pace.every));
     // After a panic the item is reported failed and never stepped again here, so the broken
     // invariants it may hold cannot leak into another item's record.
     let run = catch_unwind(AssertUnwindSafe(|| {
-        item.rollout_into(dt, n_steps, &mut record)
+        item.rollout_into(pace.dt, n_steps, pace.every, &mut record)
     }));
     let error = match run {
         Ok(Ok(())) => return Ok(record),

@@ -13,7 +13,7 @@
 
 use crate::check;
 use crate::cooperative::{Common, LawOde, StageCoupling};
-use crate::dmp::check_record_size;
+use crate::dmp::{check_record_every, check_recording, is_recorded};
 use crate::dmp::{Dmp, Execution, ForcingCache, Shape, Transformation};
 use crate::error::{Error, Result};
 use crate::formation::Formation;
@@ -474,22 +474,50 @@ impl<S: Shape> Team<S> {
     /// (`n_steps + 1`, the current state first).
     /// The record is bounded by [`crate::dmp::MAX_RECORD_VALUES`] (an error before any step).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<TeamRollout> {
+        self.rollout_every(dt, n_steps, 1)
+    }
+
+    /// Like [`Team::rollout`], recording the current state, the state after every
+    /// `record_every`-th step and the state after the last step
+    /// ([`crate::dmp::recorded_rows`] rows): the rows `0, k, 2k, ...` and the last of a full
+    /// record, bit for bit, in a record `k` times smaller (hour-long runs, sweeps).
+    pub fn rollout_every(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+    ) -> Result<TeamRollout> {
         check_dt(dt)?;
-        let rows = check_record_size(n_steps, self.record_width())?;
+        let rows = check_recording(n_steps, record_every, self.record_width())?;
         let mut out = TeamRollout::with_capacity(self.n_agents, self.n_dims, rows);
-        self.rollout_into(dt, n_steps, &mut out)?;
+        self.rollout_into_every(dt, n_steps, record_every, &mut out)?;
         Ok(out)
     }
 
     /// Like [`Team::rollout`], appending to `out`; on a divergence `out` keeps every row up to
     /// the last finite state.
     pub fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut TeamRollout) -> Result<()> {
+        self.rollout_into_every(dt, n_steps, 1, out)
+    }
+
+    /// Like [`Team::rollout_every`], appending to `out`; on a divergence `out` keeps the rows
+    /// recorded before it (with `record_every = 1`, every row up to the last finite state).
+    pub fn rollout_into_every(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut TeamRollout,
+    ) -> Result<()> {
         check_dt(dt)?;
+        let every = check_record_every(record_every)?;
         self.check_state()?;
         self.record(out);
-        for _ in 0..n_steps {
+        for step in 1..=n_steps {
             self.step_unchecked(dt, None)?;
-            self.record(out);
+            if is_recorded(step, n_steps, every) {
+                self.record(out);
+            }
         }
         Ok(())
     }
@@ -509,7 +537,20 @@ impl<S: Shape> Team<S> {
         measured: &[f64],
         out: &mut TeamRollout,
     ) -> Result<()> {
+        self.rollout_measured_into_every(dt, measured, 1, out)
+    }
+
+    /// Like [`Team::rollout_measured_into`], recording as [`Team::rollout_every`] does (a step per
+    /// row of `measured`, a recorded row every `record_every` steps and after the last).
+    pub fn rollout_measured_into_every(
+        &mut self,
+        dt: f64,
+        measured: &[f64],
+        record_every: usize,
+        out: &mut TeamRollout,
+    ) -> Result<()> {
         check_dt(dt)?;
+        let every = check_record_every(record_every)?;
         let len = self.goal.len();
         if measured.len() % len != 0 {
             return Err(Error::invalid(
@@ -519,11 +560,11 @@ impl<S: Shape> Team<S> {
             ));
         }
         check::all_bounded("measured", measured)?;
-        let rows = measured.len() / len;
-        check_record_size(rows, self.record_width())?;
+        let n_steps = measured.len() / len;
+        let rows = check_recording(n_steps, every, self.record_width())?;
         out.n_agents = self.n_agents;
         out.n_dims = self.n_dims;
-        out.t.reserve(rows + 1);
+        out.t.reserve(rows);
         for v in [
             &mut out.x,
             &mut out.v,
@@ -531,13 +572,15 @@ impl<S: Shape> Team<S> {
             &mut out.phase,
             &mut out.coupling,
         ] {
-            v.reserve((rows + 1) * len);
+            v.reserve(rows * len);
         }
         self.check_state()?;
         self.record(out);
-        for row in measured.chunks(len) {
+        for (step, row) in (1..).zip(measured.chunks(len)) {
             self.step_unchecked(dt, Some(row))?;
-            self.record(out);
+            if is_recorded(step, n_steps, every) {
+                self.record(out);
+            }
         }
         Ok(())
     }

@@ -157,9 +157,9 @@ pub(crate) fn outputs_with_extra<S: Shape>(
     vel: &mut [f64],
     acc: &mut [f64],
 ) {
+    shape.forcing_all(phase, goal, tr, forcing);
     for k in 0..x.len() {
-        let f = shape.forcing(k, phase[k], goal[k], tr);
-        forcing[k] = f;
+        let f = forcing[k];
         vel[k] = (z[k] + extra[k]) / tr.tau;
         acc[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) / (tr.tau * tr.tau);
     }

@@ -178,6 +178,36 @@ impl GaussianBasis {
         }
     }
 
+    /// [`GaussianBasis::weighted_mean`] of several weight rows (`weights` holds `out.len()` rows
+    /// of W) at one phase, each kernel evaluated once for all rows: the DoFs of a DMP whose
+    /// phases coincide (one shared phase, or per-DoF phases that have not drifted apart). Each
+    /// row's sums run over the same kernels in the same order as `weighted_mean`'s, so every
+    /// result is bit for bit the one `weighted_mean` gives.
+    #[inline]
+    pub fn weighted_means(&self, s: f64, weights: &[f64], out: &mut [f64]) {
+        let w = self.centres.len();
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let mut den = 0.0;
+        for i in self.window(s) {
+            let d = s - self.centres[i];
+            let e = self.widths[i] * d * d;
+            if e < CUTOFF_EXPONENT {
+                let psi = (-e).exp();
+                for (r, o) in out.iter_mut().enumerate() {
+                    *o += weights[r * w + i] * psi;
+                }
+                den += psi;
+            }
+        }
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = if den > 0.0 {
+                *o / den
+            } else {
+                self.nearest_weight(s, &weights[r * w..(r + 1) * w])
+            };
+        }
+    }
+
     /// Outside every kernel's support the normalised sum tends to the nearest kernel's weight
     /// (the limit of the ratio); using that keeps the forcing continuous instead of dropping to 0.
     fn nearest_weight(&self, s: f64, weights: &[f64]) -> f64 {
@@ -296,6 +326,26 @@ impl VonMisesBasis {
             }
         }
         num / den
+    }
+
+    /// [`VonMisesBasis::weighted_mean`] of several weight rows at one phase, each kernel
+    /// evaluated once (see [`GaussianBasis::weighted_means`]); bit for bit the same results.
+    #[inline]
+    pub fn weighted_means(&self, phi: f64, weights: &[f64], out: &mut [f64]) {
+        let w = self.centres.len();
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let mut den = 0.0;
+        for i in 0..w {
+            let e = self.width * (1.0 - (phi - self.centres[i]).cos());
+            if e < CUTOFF_EXPONENT {
+                let g = (-e).exp();
+                for (r, o) in out.iter_mut().enumerate() {
+                    *o += weights[r * w + i] * g;
+                }
+                den += g;
+            }
+        }
+        out.iter_mut().for_each(|o| *o /= den);
     }
 
     /// Normalised activations into `out` (length W).

@@ -35,7 +35,10 @@ pub(crate) use primitive::{combine_slowing, dmp_derivative};
 // live in `crate::cooperative` (the cooperative law builds on this module, not the reverse).
 #[allow(unused_imports)]
 pub(crate) use crate::cooperative::phase_sync;
-pub use rollout::{check_record_size, Rollout, MAX_RECORD_VALUES};
+pub use rollout::{
+    check_record_every, check_record_size, check_recording, is_recorded, recorded_rows, Rollout,
+    MAX_RECORD_EVERY, MAX_RECORD_VALUES,
+};
 pub use shape::{DiscreteShape, PeriodicShape, Shape};
 pub use stream::{DemoStream, StreamOptions};
 // Live state for saving (io)

@@ -70,10 +70,14 @@ pub(crate) fn dmp_derivative<S: Shape>(
     dphase: &mut [f64],
 ) {
     let inv_tau = 1.0 / tr.tau;
+    if forcing.is_none() {
+        // dz holds the forcing until each DoF's own line below replaces it.
+        shape.forcing_all(phase, goal, tr, dz);
+    }
     for k in 0..x.len() {
         let f = match forcing {
             Some(f) => f[k],
-            None => shape.forcing(k, phase[k], goal[k], tr),
+            None => dz[k],
         };
         dz[k] = (tr.alpha * (tr.beta * (goal[k] - x[k]) - z[k]) + f) * inv_tau;
         dx[k] = (z[k] + extra[k]) * inv_tau;
@@ -388,12 +392,12 @@ impl<S: Shape> Dmp<S> {
         let n = self.n_dims();
         let inv_tau = 1.0 / self.tr.tau;
         let forcing = self.forcing.store();
+        self.shape
+            .forcing_all(&self.y[2 * n..], &self.goal, &self.tr, forcing);
         for k in 0..n {
             let x = self.y[k];
             let z = self.y[n + k];
-            let ph = self.y[2 * n + k];
-            let f = self.shape.forcing(k, ph, self.goal[k], &self.tr);
-            forcing[k] = f;
+            let f = forcing[k];
             self.vel[k] = (z + self.extra[k]) * inv_tau;
             self.acc[k] =
                 (self.tr.alpha * (self.tr.beta * (self.goal[k] - x) - z) + f) * inv_tau * inv_tau;
@@ -404,10 +408,23 @@ impl<S: Shape> Dmp<S> {
     /// the current one included (`n_steps + 1` rows).
     /// The record is bounded by [`super::MAX_RECORD_VALUES`] (an error beyond it, before any step).
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<Rollout> {
+        self.rollout_every(dt, n_steps, 1)
+    }
+
+    /// Like [`Dmp::rollout`], recording the current state, the state after every
+    /// `record_every`-th step and the state after the last step
+    /// ([`super::recorded_rows`] rows): the same rows as a full record's rows `0, k, 2k, ...`
+    /// and its last, bit for bit, in a record `k` times smaller.
+    pub fn rollout_every(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+    ) -> Result<Rollout> {
         check_dt(dt)?;
-        let rows = super::check_record_size(n_steps, self.record_width())?;
+        let rows = super::check_recording(n_steps, record_every, self.record_width())?;
         let mut out = Rollout::with_capacity(self.n_dims(), rows);
-        self.rollout_into(dt, n_steps, &mut out)?;
+        self.rollout_into_every(dt, n_steps, record_every, &mut out)?;
         Ok(out)
     }
 
@@ -419,28 +436,41 @@ impl<S: Shape> Dmp<S> {
     /// Like [`Dmp::rollout`], appending to `out`. On a divergence `out` keeps every row up to the
     /// last finite state, so the caller can inspect how it happened.
     pub fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
+        self.rollout_into_every(dt, n_steps, 1, out)
+    }
+
+    /// Like [`Dmp::rollout_every`], appending to `out`. On a divergence `out` keeps the rows
+    /// recorded before it (with `record_every = 1`, every row up to the last finite state).
+    pub fn rollout_into_every(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut Rollout,
+    ) -> Result<()> {
         check_dt(dt)?;
+        let every = super::check_record_every(record_every)?;
         // Gains or a tau chosen so that even the current outputs overflow: no row to record.
         self.check_state()?;
+        self.record(out);
+        for step in 1..=n_steps {
+            self.step_unchecked(dt, None)?;
+            if super::is_recorded(step, n_steps, every) {
+                self.record(out);
+            }
+        }
+        Ok(())
+    }
+
+    fn record(&self, out: &mut Rollout) {
         let n = self.n_dims();
         out.push(
             self.clock.time(),
-            self.position(),
+            &self.y[..n],
             &self.vel,
             &self.acc,
-            self.phase(),
+            &self.y[2 * n..],
         );
-        for _ in 0..n_steps {
-            self.step_unchecked(dt, None)?;
-            out.push(
-                self.clock.time(),
-                &self.y[..n],
-                &self.vel,
-                &self.acc,
-                &self.y[2 * n..],
-            );
-        }
-        Ok(())
     }
 }
 

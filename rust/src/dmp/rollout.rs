@@ -24,6 +24,58 @@ pub fn check_record_size(n_steps: usize, per_row: usize) -> Result<usize> {
     }
 }
 
+/// The most steps between recorded rows: far beyond any useful thinning (a row every 10^9 steps
+/// is one row per 11.6 days at 1 kHz), small enough that no row count can overflow.
+pub const MAX_RECORD_EVERY: usize = 1 << 30;
+
+/// Checks `record_every` (record the current state, then every `record_every`-th step, and the
+/// last step) and returns it.
+pub fn check_record_every(record_every: usize) -> Result<usize> {
+    if (1..=MAX_RECORD_EVERY).contains(&record_every) {
+        Ok(record_every)
+    } else {
+        Err(Error::invalid(
+            "record_every",
+            format!("an integer in 1..={MAX_RECORD_EVERY} (steps between recorded rows)"),
+            record_every,
+        ))
+    }
+}
+
+/// Rows a rollout of `n_steps` records with a row every `record_every` steps: the current state,
+/// the states after steps `record_every`, `2 record_every`, ..., and the state after the last
+/// step when it is not one of those (`n_steps + 1` rows for `record_every = 1`).
+/// Saturates at `usize::MAX` (a count no record size check lets through).
+pub fn recorded_rows(n_steps: usize, record_every: usize) -> usize {
+    let every = record_every.max(1);
+    (n_steps / every)
+        .saturating_add(1)
+        .saturating_add(usize::from(n_steps % every != 0))
+}
+
+/// Whether the state after step `step` (1-based) of `n_steps` is recorded.
+#[inline]
+pub fn is_recorded(step: usize, n_steps: usize, record_every: usize) -> bool {
+    step % record_every == 0 || step == n_steps
+}
+
+/// [`check_record_size`] for a rollout recording every `record_every`-th step: checks both and
+/// returns the number of rows.
+pub fn check_recording(n_steps: usize, record_every: usize, per_row: usize) -> Result<usize> {
+    let every = check_record_every(record_every)?;
+    let rows = recorded_rows(n_steps, every);
+    match rows.checked_mul(per_row) {
+        Some(total) if total <= MAX_RECORD_VALUES => Ok(rows),
+        _ => Err(Error::invalid(
+            "n_steps",
+            format!(
+                "a rollout of at most {MAX_RECORD_VALUES} recorded values (MAX_RECORD_VALUES, 2 GiB; {per_row} per recorded row here), a larger record_every, or several rollouts"
+            ),
+            format!("{n_steps} steps recording every {every}"),
+        )),
+    }
+}
+
 /// Samples of a rollout, `len()` rows of `n_dims` columns each.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Rollout {

@@ -19,6 +19,15 @@ pub trait Shape: Clone + Send + Sync + std::fmt::Debug {
     /// The forcing added to `tau z'` for DoF `k` at its phase (eq 3 with the chosen formulation,
     /// or eq 5). `goal` is that DoF's current goal (Ijspeert and Pastor formulations use it).
     fn forcing(&self, k: usize, phase: f64, goal: f64, tr: &Transformation) -> f64;
+    /// [`Shape::forcing`] of every DoF into `out` (all slices of the shape's `n` DoFs), bit for
+    /// bit the same values. Shapes override it to evaluate their kernels once for DoFs whose
+    /// phases coincide.
+    #[inline]
+    fn forcing_all(&self, phase: &[f64], goal: &[f64], tr: &Transformation, out: &mut [f64]) {
+        for k in 0..out.len() {
+            out[k] = self.forcing(k, phase[k], goal[k], tr);
+        }
+    }
     /// Phase rate (eq 4 or eq 8) divided by `1 + slowing` (eqs 14, 17).
     fn phase_rate(&self, phase: f64, tau: f64, slowing: f64) -> f64;
     /// Phase at the start of a movement (1 for discrete, 0 for periodic).
@@ -68,6 +77,17 @@ impl DiscreteShape {
         }
     }
 
+    /// The forcing of DoF `k` from its shape function value `f = F(s)` (eq 3) in the chosen
+    /// formulation.
+    #[inline]
+    fn formulate(&self, k: usize, f: f64, s: f64, goal: f64, tr: &Transformation) -> f64 {
+        match self.formulation {
+            Formulation::Paper => f,
+            Formulation::Ijspeert2013 => f * (goal - self.start[k]),
+            Formulation::Pastor2009 => f - tr.alpha * tr.beta * (goal - self.start[k]) * s,
+        }
+    }
+
     /// What represents `F(s)`.
     pub fn forcing_model(&self) -> &ForcingModel {
         &self.model
@@ -84,11 +104,22 @@ impl Shape for DiscreteShape {
     }
     #[inline]
     fn forcing(&self, k: usize, s: f64, goal: f64, tr: &Transformation) -> f64 {
-        let f = self.shape_function(k, s);
-        match self.formulation {
-            Formulation::Paper => f,
-            Formulation::Ijspeert2013 => f * (goal - self.start[k]),
-            Formulation::Pastor2009 => f - tr.alpha * tr.beta * (goal - self.start[k]) * s,
+        self.formulate(k, self.shape_function(k, s), s, goal, tr)
+    }
+    #[inline]
+    fn forcing_all(&self, phase: &[f64], goal: &[f64], tr: &Transformation, out: &mut [f64]) {
+        match (&self.model, one_phase(phase)) {
+            (ForcingModel::Rbf, Some(s)) => {
+                self.basis.weighted_means(s, &self.weights, out);
+                for k in 0..out.len() {
+                    out[k] = self.formulate(k, s * out[k], s, goal[k], tr);
+                }
+            }
+            _ => {
+                for k in 0..out.len() {
+                    out[k] = self.forcing(k, phase[k], goal[k], tr);
+                }
+            }
         }
     }
     #[inline]
@@ -145,6 +176,22 @@ impl Shape for PeriodicShape {
                 .weighted_mean(phi, &self.weights[k * w..(k + 1) * w])
     }
     #[inline]
+    fn forcing_all(&self, phase: &[f64], goal: &[f64], tr: &Transformation, out: &mut [f64]) {
+        match one_phase(phase) {
+            Some(phi) => {
+                self.basis.weighted_means(phi, &self.weights, out);
+                for k in 0..out.len() {
+                    out[k] *= self.amplitude[k];
+                }
+            }
+            None => {
+                for k in 0..out.len() {
+                    out[k] = self.forcing(k, phase[k], goal[k], tr);
+                }
+            }
+        }
+    }
+    #[inline]
     fn phase_rate(&self, _phi: f64, tau: f64, slowing: f64) -> f64 {
         canonical::periodic_rate(tau, slowing)
     }
@@ -157,4 +204,13 @@ impl Shape for PeriodicShape {
     fn weights_mut(&mut self) -> &mut [f64] {
         &mut self.weights
     }
+}
+
+/// The phase all DoFs share (the same bits; a shared phase, or per-DoF phases that have not
+/// drifted apart), for which one kernel evaluation serves every DoF; None for a single DoF or
+/// phases that differ.
+#[inline]
+fn one_phase(phase: &[f64]) -> Option<f64> {
+    let (&first, rest) = phase.split_first()?;
+    (!rest.is_empty() && rest.iter().all(|p| p.to_bits() == first.to_bits())).then_some(first)
 }

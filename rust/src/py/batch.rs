@@ -73,13 +73,19 @@ impl Rollable for Item<'_> {
         }
     }
 
-    fn rollout_into(&mut self, dt: f64, n_steps: usize, out: &mut Record) -> crate::Result<()> {
+    fn rollout_into(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        every: usize,
+        out: &mut Record,
+    ) -> crate::Result<()> {
         match (self, out) {
             (Item::Team(team), Record::Team(r)) => {
-                with_team!(&mut **team, t => t.rollout_into(dt, n_steps, r))
+                with_team!(&mut **team, t => t.rollout_into_every(dt, n_steps, every, r))
             }
-            (Item::Discrete(d), Record::Dmp(r)) => d.rollout_into(dt, n_steps, r),
-            (Item::Periodic(d), Record::Dmp(r)) => d.rollout_into(dt, n_steps, r),
+            (Item::Discrete(d), Record::Dmp(r)) => d.rollout_into_every(dt, n_steps, every, r),
+            (Item::Periodic(d), Record::Dmp(r)) => d.rollout_into_every(dt, n_steps, every, r),
             _ => Err(crate::Error::Internal {
                 detail: "a batch record of the wrong kind".into(),
             }),
@@ -179,6 +185,11 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 /// return_exceptions : bool, default False
 ///     What a failing item gives. False: every item still runs, then the first failure (lowest
 ///     index) is raised. True: its exception takes its place in the returned list.
+/// record_every : int, default 1
+///     Steps between recorded rows: each record holds the current state, the state after every
+///     ``record_every``-th step and the state after the last step (the same rows, bit for bit,
+///     as a full record's rows 0, k, 2k, ... and its last), so a sweep of long runs keeps its
+///     records small.
 ///
 /// Returns
 /// -------
@@ -189,7 +200,8 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 /// Raises
 /// ------
 /// InvalidArgumentError
-///     A bad argument (``items``, ``items[j]``, ``dt``, ``n_steps``, ``duration``, ``threads``),
+///     A bad argument (``items``, ``items[j]``, ``dt``, ``n_steps``, ``duration``, ``threads``,
+///     ``record_every``),
 ///     raised before any item runs; no item is changed.
 /// DivergenceError
 ///     An item diverged (with ``return_exceptions=False``). Besides ``step``, ``agent``, ``what``
@@ -201,7 +213,7 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 ///     items still finish.
 #[pyfunction]
 #[pyo3(signature = (items, *, dt=0.001, n_steps=None, duration=None, threads=None,
-    return_exceptions=false))]
+    return_exceptions=false, record_every=None))]
 pub fn rollout_many<'py>(
     py: Python<'py>,
     items: &Bound<'py, PyAny>,
@@ -210,6 +222,7 @@ pub fn rollout_many<'py>(
     duration: Option<f64>,
     threads: Option<&Bound<'py, PyAny>>,
     return_exceptions: bool,
+    record_every: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let objects: Vec<Bound<'py, PyAny>> = items
         .try_iter()
@@ -225,13 +238,15 @@ pub fn rollout_many<'py>(
     crate::integrate::check_dt(dt)?;
     let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
     let threads = self::threads(threads)?;
+    let every = conv::opt_count(record_every, "record_every", "count")?.unwrap_or(1);
+    crate::dmp::check_record_every(every)?;
     let mut guards = guards(&objects)?;
     let steps = guards
         .iter()
         .map(|g| conv::rollout_steps(n_steps, duration, || g.default_duration(), dt))
         .collect::<PyResult<Vec<usize>>>()?;
     let mut work: Vec<Item<'_>> = guards.iter_mut().map(Guard::item).collect();
-    let outcomes = py.detach(|| rollout_each(&mut work, dt, &steps, threads))?;
+    let outcomes = py.detach(|| rollout_each(&mut work, dt, &steps, every, threads))?;
     drop(work);
     drop(guards);
 

@@ -2,6 +2,7 @@
 
 use super::conv;
 use super::errors::invalid;
+use super::into;
 use super::lwpr::{params_over, PyLwpr};
 use crate::dmp::lwpr::LwprParams;
 use crate::dmp::{
@@ -407,24 +408,53 @@ macro_rules! dmp_pymethods {
             ))
         }
 
+        /// The step of :meth:`step`, written into ``out`` instead of three new arrays: ``out``
+        /// is a writeable, C-contiguous float64 array of shape (3, n_dims) that receives the
+        /// position (m), velocity (m/s) and acceleration (m/s^2) in its rows. Nothing is
+        /// allocated per call (the step for loops driven from Python at kHz rates); ``measured``
+        /// (n_dims,) is read in place when it is a C-contiguous float64 array. ``out`` is checked before the step, so a refused call changes nothing.
+        /// Returns None.
+        #[pyo3(signature = (out, dt=0.001, measured=None))]
+        fn step_into(
+            &mut self,
+            out: &Bound<'_, PyAny>,
+            dt: f64,
+            measured: Option<&Bound<'_, PyAny>>,
+        ) -> PyResult<()> {
+            let n = self.inner.n_dims();
+            let target = into::out_array(out, &[3, n])?;
+            let m = into::Measured::read(measured, &[n], |m| conv::vector(m, "measured", n))?;
+            self.inner.step(dt, m.values())?;
+            into::write(
+                target,
+                &[self.inner.position(), self.inner.velocity(), self.inner.acceleration()],
+            );
+            Ok(())
+        }
+
         /// Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
         /// ``duration`` seconds; default: the learned movement's duration). One Rust call with the
-        /// GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples.
-        #[pyo3(signature = (dt=0.001, n_steps=None, duration=None))]
+        /// GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples, or with
+        /// ``record_every = k`` the current state, the state after every k-th step and the state
+        /// after the last step (the same rows, bit for bit, as the full record's rows 0, k,
+        /// 2k, ... and its last).
+        #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, *, record_every=None))]
         fn rollout(
             &mut self,
             py: Python<'_>,
             dt: f64,
             n_steps: Option<&Bound<'_, PyAny>>,
             duration: Option<f64>,
+            record_every: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Rollout> {
             crate::integrate::check_dt(dt)?;
             let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
+            let every = conv::opt_count(record_every, "record_every", "count")?.unwrap_or(1);
             let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
-            let rows = crate::dmp::check_record_size(steps, self.inner.record_width())?;
+            let rows = crate::dmp::check_recording(steps, every, self.inner.record_width())?;
             let inner = &mut self.inner;
             let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
-            let result = py.detach(|| inner.rollout_into(dt, steps, &mut record));
+            let result = py.detach(|| inner.rollout_into_every(dt, steps, every, &mut record));
             with_partial_record(py, result, record, rollout_to_py)
         }
         }

@@ -8,6 +8,7 @@ mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod into;
 mod io;
 mod lwpr;
 mod realtime;
@@ -31,5 +32,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     agent::register(m)?;
     scene::register(m)?;
     realtime::register(m)?;
+    into::register(m)?;
     Ok(())
 }

@@ -4,6 +4,7 @@ use super::conv;
 use super::dmp::{execution, with_partial_record, DiscreteDMP, PeriodicDMP};
 use super::errors::invalid;
 use super::formation::PyFormation;
+use super::into;
 use crate::dmp::{DiscreteShape, PeriodicShape};
 use crate::io::TeamConfig;
 use crate::team::{Cooperation, Team, TeamRollout as CoreRollout};
@@ -409,11 +410,38 @@ impl CooperativeTeam {
         ))
     }
 
+    /// The step of :meth:`step`, written into ``out`` instead of three new arrays: ``out`` is a
+    /// writeable, C-contiguous float64 array of shape (3, N, n) that receives the positions (m),
+    /// velocities (m/s) and accelerations (m/s^2) in ``out[0]``, ``out[1]``, ``out[2]``. Nothing
+    /// is allocated per call, which makes it the step for loops driven from Python at kHz rates;
+    /// ``measured`` (N, n) is read in place when it is a C-contiguous float64 array. ``out`` is checked before the step, so a refused call changes nothing.
+    /// Returns None.
+    #[pyo3(signature = (out, dt=0.001, measured=None))]
+    fn step_into(
+        &mut self,
+        out: &Bound<'_, PyAny>,
+        dt: f64,
+        measured: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let (na, nd) = (self.n_agents(), self.n_dims());
+        let target = into::out_array(out, &[3, na, nd])?;
+        let m = into::Measured::read(measured, &[na, nd], |m| self.flat(m, "measured"))?;
+        with_team!(&mut self.inner, t => t.step(dt, m.values()))?;
+        with_team!(&self.inner, t => into::write(
+            target,
+            &[t.positions(), t.velocities(), t.accelerations()],
+        ));
+        Ok(())
+    }
+
     /// Roll the team out in one Rust call with the GIL released: ``n_steps`` steps of ``dt`` (or
     /// ``duration`` seconds; default the longest DMP's duration or period) with the coupling from
     /// the DMP states, or one step per row of ``measured`` (T, N, n). Returns a
-    /// :class:`TeamRollout` with the current state first.
-    #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, measured=None))]
+    /// :class:`TeamRollout` with the current state first and a row after every step, or with
+    /// ``record_every = k`` a row after every k-th step and after the last (the same rows, bit
+    /// for bit, as the full record's rows 0, k, 2k, ... and its last).
+    #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, measured=None, *,
+        record_every=None))]
     fn rollout(
         &mut self,
         py: Python<'_>,
@@ -421,9 +449,12 @@ impl CooperativeTeam {
         n_steps: Option<&Bound<'_, PyAny>>,
         duration: Option<f64>,
         measured: Option<&Bound<'_, PyAny>>,
+        record_every: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<TeamRollout> {
         crate::integrate::check_dt(dt)?;
         let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
+        let every = conv::opt_count(record_every, "record_every", "count")?.unwrap_or(1);
+        crate::dmp::check_record_every(every)?;
         let (na, nd) = (self.n_agents(), self.n_dims());
         if let Some(m) = measured {
             if n_steps.is_some() || duration.is_some() {
@@ -449,15 +480,18 @@ impl CooperativeTeam {
                 ..CoreRollout::default()
             };
             let result =
-                py.detach(|| with_team!(inner, t => t.rollout_measured_into(dt, &v, &mut record)));
+                py.detach(|| {
+                with_team!(inner, t => t.rollout_measured_into_every(dt, &v, every, &mut record))
+            });
             return with_partial_record(py, result, record, rollout_to_py);
         }
         let steps = conv::rollout_steps(n_steps, duration, || self.default_duration, dt)?;
         let width = with_team!(&self.inner, t => t.record_width());
-        let rows = crate::dmp::check_record_size(steps, width)?;
+        let rows = crate::dmp::check_recording(steps, every, width)?;
         let inner = &mut self.inner;
         let mut record = CoreRollout::with_capacity(na, nd, rows);
-        let result = py.detach(|| with_team!(inner, t => t.rollout_into(dt, steps, &mut record)));
+        let result = py
+            .detach(|| with_team!(inner, t => t.rollout_into_every(dt, steps, every, &mut record)));
         with_partial_record(py, result, record, rollout_to_py)
     }
 
