@@ -14,7 +14,7 @@ machine the speed-up depends on what else runs. Run it against
 a release build::
 
     maturin develop --release   # or: pip install .
-    python benches/batch_rollouts.py [--teams 64] [--repeat 5]
+    python benches/batch_rollouts.py [--teams 64] [--repeat 5] [--record-every 10]
 """
 
 from __future__ import annotations
@@ -73,7 +73,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--teams", type=int, default=64)
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument(
+        "--record-every",
+        type=int,
+        default=1,
+        help="steps between recorded rows in every job (1: every row, 160 MB per sweep of 64)",
+    )
     args = parser.parse_args()
+    record_every = args.record_every
     teams = [pair(k) for k in np.linspace(0.0, 20.0, args.teams)]
     starts = [team.positions.copy() for team in teams]
 
@@ -82,10 +89,12 @@ def main() -> None:
             team.reset(starts=start)
 
     def loop():
-        return [team.rollout(dt=1e-3, duration=10.0) for team in teams]
+        return [team.rollout(dt=1e-3, duration=10.0, record_every=record_every) for team in teams]
 
     def batch(threads):
-        return lambda: coopdmp.rollout_many(teams, dt=1e-3, duration=10.0, threads=threads)
+        return lambda: coopdmp.rollout_many(
+            teams, dt=1e-3, duration=10.0, threads=threads, record_every=record_every
+        )
 
     cores = os.cpu_count()
     load_before = os.getloadavg()
@@ -103,7 +112,10 @@ def main() -> None:
 
     print(f"coopdmp {coopdmp.__version__}, Python {platform.python_version()}, {cores} cores")
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
-    print(f"{args.teams} teams x 10 s at 1 kHz (2 agents x 3 DoFs x 50 kernels, coupled)")
+    print(
+        f"{args.teams} teams x 10 s at 1 kHz (2 agents x 3 DoFs x 50 kernels, coupled),"
+        f" a row recorded every {record_every} steps ({len(ref[0].t)} rows per team)"
+    )
     print(
         f"{'job':<28} {'median':>10} {'per team':>10} {'speed-up':>9} {'cores got':>10}"
         f" {'page faults':>12}"
