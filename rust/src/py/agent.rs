@@ -152,10 +152,10 @@ impl LocalAgent {
         };
         let inner = if let Ok(d) = dmp.cast::<DiscreteDMP>() {
             let c = coop(Cooperation::paper_discrete());
-            AnyAgent::Discrete(build(id, &d.borrow().inner, &edges, c, exec)?)
+            AnyAgent::Discrete(build(id, &conv::borrow(d, "dmp")?.inner, &edges, c, exec)?)
         } else if let Ok(d) = dmp.cast::<PeriodicDMP>() {
             let c = coop(Cooperation::paper_periodic());
-            AnyAgent::Periodic(build(id, &d.borrow().inner, &edges, c, exec)?)
+            AnyAgent::Periodic(build(id, &conv::borrow(d, "dmp")?.inner, &edges, c, exec)?)
         } else {
             return Err(invalid(
                 "dmp",

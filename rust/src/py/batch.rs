@@ -7,7 +7,6 @@ use super::team::{rollout_to_py as team_to_py, with_team, AnyTeam, CooperativeTe
 use crate::batch::{rollout_each, Rollable, MAX_THREADS};
 use crate::dmp::{DiscreteDmp, PeriodicDmp, Rollout};
 use crate::team::TeamRollout;
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use std::collections::HashMap;
@@ -133,19 +132,13 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
             ));
         }
         seen.insert(obj.as_ptr(), j);
-        let in_use = |_| {
-            PyRuntimeError::new_err(format!(
-                "{name}: expected an object no other thread is using, got one that is in use \
-                 (borrowed); wait for the other call or pass a copy"
-            ))
-        };
         out.push(if let Ok(t) = obj.cast::<CooperativeTeam>() {
-            Guard::Team(t.try_borrow_mut().map_err(in_use)?)
+            Guard::Team(conv::borrow_mut(t, &name)?)
         } else if let Ok(d) = obj.cast::<DiscreteDMP>() {
-            Guard::Discrete(d.try_borrow_mut().map_err(in_use)?)
+            Guard::Discrete(conv::borrow_mut(d, &name)?)
         } else {
             let d = obj.cast::<PeriodicDMP>()?;
-            Guard::Periodic(d.try_borrow_mut().map_err(in_use)?)
+            Guard::Periodic(conv::borrow_mut(d, &name)?)
         });
     }
     Ok(out)

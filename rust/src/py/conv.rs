@@ -2,7 +2,8 @@
 //! scalars), reject anything else with an exact message, and hand back float64 numpy arrays.
 //!
 //! Values are copied into plain `Vec<f64>` in C order, so the core never sees a strided or
-//! non-contiguous buffer; NaN/inf checks stay in the core, which names the offending index.
+//! non-contiguous buffer. NaN/inf checks of vectors stay in the core, which names the offending
+//! index; a matrix's are made here, naming the entry by row and column.
 //!
 //! How a refused value appears in a message ([`repr`], [`type_name`], [`shape_str`]) is decided
 //! here too, for every binding.
@@ -12,12 +13,43 @@ use numpy::{
     AllowTypeChange, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods,
     PyUntypedArray, PyUntypedArrayMethods,
 };
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use pyo3::PyClass;
+
+/// A busy object (another thread is inside one of its calls, holding it mutably) is a
+/// RuntimeError naming the argument, never a panic: every binding that reads an argument's
+/// object goes through [`borrow`].
+pub fn busy(name: &str) -> PyErr {
+    PyRuntimeError::new_err(format!(
+        "{name}: the object is in use by another thread (a call on it is running); use it \
+         when that call has returned"
+    ))
+}
+
+/// A shared borrow of a Python-held coopdmp object passed as argument `name`, or the
+/// [`busy`] error while another thread holds it (pyo3's `borrow` would panic instead).
+pub fn borrow<'py, T: PyClass>(obj: &Bound<'py, T>, name: &str) -> PyResult<PyRef<'py, T>> {
+    obj.try_borrow().map_err(|_| busy(name))
+}
+
+/// An exclusive borrow of argument `name`'s object, or the [`busy`] error while another
+/// thread uses it.
+pub fn borrow_mut<'py, T: PyClass<Frozen = pyo3::pyclass::boolean_struct::False>>(
+    obj: &Bound<'py, T>,
+    name: &str,
+) -> PyResult<PyRefMut<'py, T>> {
+    obj.try_borrow_mut().map_err(|_| busy(name))
+}
 
 /// A count or index given as a Python int or a numpy integer (a float, even an integral one,
 /// is refused), so that a negative or non-integral one is an InvalidArgumentError rather than
 /// pyo3's OverflowError or TypeError.
 pub fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> {
+    // Python's bool is an int subclass: `True` would count as 1, which nobody means.
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(invalid(name, format!("an integer {what}"), repr(obj)));
+    }
     let value: i64 = obj
         .extract()
         .map_err(|_| invalid(name, format!("an integer {what}"), repr(obj)))?;
@@ -95,20 +127,61 @@ pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
 }
 
 /// Any numeric array-like as (values in C order, shape).
+///
+/// Accepted: numpy arrays of integer or float dtype, lists and tuples of numbers, numbers.
+/// Refused, each with its own message, what numpy would convert silently but a user would not
+/// mean: booleans (`True` read as 1), strings (`"1.5"` parsed), complex numbers (imaginary part
+/// dropped), datetimes, structured and object dtypes, and masked arrays with masked entries
+/// (numpy ignores the mask and hands over the hidden values).
 pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usize>)> {
-    // numpy would cast these silently (complex: dropping the imaginary part with only a
-    // warning; datetimes: to days since 1970): refuse them instead.
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(invalid(name, "a number or an array of numbers", repr(obj)));
+    }
+    if let Some(masked) = masked_count(obj)? {
+        return Err(invalid(
+            name,
+            "an array without masked entries (fill them or drop them first)",
+            format!("a masked array with {masked} masked entries"),
+        ));
+    }
+    // Lists and tuples go through numpy without a target dtype first, so that their element
+    // type is judged as an array's would be (numpy's float conversion parses strings).
+    let owned;
+    let obj = if obj.cast::<PyUntypedArray>().is_err()
+        && (obj.is_instance_of::<pyo3::types::PyList>()
+            || obj.is_instance_of::<pyo3::types::PyTuple>())
+    {
+        let np = obj.py().import("numpy")?;
+        owned = np.call_method1("asarray", (obj,)).map_err(|_| {
+            invalid(
+                name,
+                "an array of numbers (a rectangular nested list)",
+                type_name(obj),
+            )
+        })?;
+        &owned
+    } else {
+        obj
+    };
     if let Ok(a) = obj.cast::<PyUntypedArray>() {
         let dtype = a.dtype();
-        if matches!(dtype.kind(), b'c' | b'M' | b'm') {
+        if !matches!(dtype.kind(), b'i' | b'u' | b'f') {
             let got = dtype
                 .str()
                 .map(|s| s.to_string())
                 .unwrap_or_else(|_| "another dtype".into());
+            let what = match dtype.kind() {
+                b'b' => "booleans",
+                b'U' | b'S' => "strings",
+                b'c' => "complex numbers",
+                b'M' | b'm' => "datetimes",
+                b'V' => "a structured dtype",
+                _ => "objects",
+            };
             return Err(invalid(
                 name,
-                "an array of real numbers (bool, int, float)",
-                format!("dtype {got}"),
+                "an array of real numbers (int or float dtype)",
+                format!("{what} (dtype {got})"),
             ));
         }
     }
@@ -118,6 +191,35 @@ pub fn array(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(Vec<f64>, Vec<usiz
     let shape = arr.shape().to_vec();
     let values = arr.as_array().iter().copied().collect();
     Ok((values, shape))
+}
+
+/// The number of masked entries if `obj` is a numpy masked array with any, else `None`.
+fn masked_count(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+    if !obj.hasattr("mask")? {
+        return Ok(None);
+    }
+    let ma = obj.py().import("numpy.ma")?;
+    if !obj.is_instance(&ma.getattr("MaskedArray")?)? {
+        return Ok(None);
+    }
+    let n: usize = ma
+        .call_method1("count_masked", (obj,))?
+        .extract()
+        .unwrap_or(1);
+    Ok((n > 0).then_some(n))
+}
+
+/// Every entry of a `(rows, cols)` matrix finite, or an error naming the entry by row and
+/// column (`y[3, 1]: expected a finite value, got NaN`), not by its flattened index.
+fn finite_entries(name: &str, v: &[f64], cols: usize) -> PyResult<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(invalid(
+            &format!("{name}[{}, {}]", k / cols.max(1), k % cols.max(1)),
+            "a finite value",
+            v[k],
+        )),
+    }
 }
 
 /// A vector of exactly `len` entries; a scalar is accepted when `len == 1`.
@@ -170,6 +272,7 @@ pub fn matrix(
             shape_str(&shape),
         ));
     }
+    finite_entries(name, &v, c)?;
     Ok((v, r, c))
 }
 

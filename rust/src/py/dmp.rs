@@ -113,7 +113,15 @@ pub fn demos<'py>(
                ydd: Option<Bound<'_, PyAny>>|
      -> PyResult<Demo> {
         let tv = conv::any_vector(t, &format!("{name}t"))?;
-        let (yv, _, _) = conv::matrix(y, &format!("{name}y"), Some(tv.len()), Some(n_dims))?;
+        let (yv, rows, _) = conv::matrix(y, &format!("{name}y"), None, Some(n_dims))?;
+        // One time per sample: a mismatch is the time vector's fault as much as y's; name t.
+        if rows != tv.len() {
+            return Err(invalid(
+                &format!("{name}t"),
+                format!("length {rows} (one time per row of {name}y)"),
+                format!("length {}", tv.len()),
+            ));
+        }
         let ydv = match yd {
             Some(v) => {
                 Some(conv::matrix(&v, &format!("{name}yd"), Some(tv.len()), Some(n_dims))?.0)

@@ -2,7 +2,7 @@
 //! what `pickle` and `copy` carry (`coopdmp.io` registers the reducers).
 
 use super::agent::{AnyAgent, LocalAgent};
-use super::conv::type_name;
+use super::conv::{borrow, type_name};
 use super::dmp::{rollout_to_py, DiscreteDMP, PeriodicDMP, Rollout};
 use super::errors::invalid;
 use super::formation::PyFormation;
@@ -14,21 +14,12 @@ use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape, Rollout
 use crate::formation::Formation;
 use crate::io;
 use crate::team::{Team, TeamRollout as CoreTeamRollout};
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
 /// The classes `to_json` takes, as its error message lists them.
 const SAVEABLE: &str = "a DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, \
     LocalAgent, Rollout or TeamRollout";
-
-/// A busy object (another thread is inside one of its calls) is a RuntimeError, never a panic.
-fn busy(what: &str) -> PyErr {
-    PyRuntimeError::new_err(format!(
-        "{what}: the object is in use by another thread (a call on it is running); save it \
-         when that call has returned"
-    ))
-}
 
 /// A record array read back from a result object's attribute, with its shape checked.
 fn record_array(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
@@ -87,29 +78,29 @@ fn team_rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreTeamRollout> {
 #[pyfunction]
 fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(d) = obj.cast::<DiscreteDMP>() {
-        let d = d.try_borrow().map_err(|_| busy("obj"))?;
+        let d = borrow(d, "obj")?;
         return Ok(io::to_json(&d.inner));
     }
     if let Ok(d) = obj.cast::<PeriodicDMP>() {
-        let d = d.try_borrow().map_err(|_| busy("obj"))?;
+        let d = borrow(d, "obj")?;
         return Ok(io::to_json(&d.inner));
     }
     if let Ok(f) = obj.cast::<PyFormation>() {
         return Ok(io::to_json(&f.get().inner));
     }
     if let Ok(m) = obj.cast::<PyLwpr>() {
-        let m = m.try_borrow().map_err(|_| busy("obj"))?;
+        let m = borrow(m, "obj")?;
         return Ok(io::to_json(&m.inner));
     }
     if let Ok(t) = obj.cast::<CooperativeTeam>() {
-        let t = t.try_borrow().map_err(|_| busy("obj"))?;
+        let t = borrow(t, "obj")?;
         return Ok(match &t.inner {
             AnyTeam::Discrete(t) => io::to_json(t),
             AnyTeam::Periodic(t) => io::to_json(t),
         });
     }
     if let Ok(a) = obj.cast::<LocalAgent>() {
-        let a = a.try_borrow().map_err(|_| busy("obj"))?;
+        let a = borrow(a, "obj")?;
         return Ok(match &a.inner {
             AnyAgent::Discrete(a) => io::to_json(a),
             AnyAgent::Periodic(a) => io::to_json(a),

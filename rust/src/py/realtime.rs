@@ -376,13 +376,7 @@ impl RealtimeLoop {
     ///     If the team or the scene diverged.
     fn run(&self, py: Python<'_>, duration: f64) -> PyResult<LoopResult> {
         let ticks = ticks_for(duration, self.config.runner.rate)?;
-        let mut team = self.team.bind(py).try_borrow_mut().map_err(|_| {
-            invalid(
-                "team",
-                "a team not in use elsewhere",
-                "a team already borrowed",
-            )
-        })?;
+        let mut team = super::conv::borrow_mut(self.team.bind(py), "team")?;
         let config = self.config;
         let mut scene = match &self.robot {
             RobotSpec::Scene(c) => Some(c.clone()),

@@ -213,7 +213,7 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                list.push(d.borrow().inner.clone());
+                list.push(conv::borrow(d, &format!("dmps[{i}]"))?.inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Discrete(TeamConfig {
                 dmps: list,
@@ -231,7 +231,7 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                list.push(d.borrow().inner.clone());
+                list.push(conv::borrow(d, &format!("dmps[{i}]"))?.inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Periodic(TeamConfig {
                 dmps: list,

@@ -96,7 +96,7 @@ scene_keywords! {
         let team = team
             .cast::<CooperativeTeam>()
             .map_err(|_| invalid("team", "a coopdmp.CooperativeTeam of 2 agents", conv::repr(team)))?;
-        let mut team = team.try_borrow_mut()?;
+        let mut team = conv::borrow_mut(team, "team")?;
         let (agents, dims, x) =
             with_team!(&team.inner, t => (t.n_agents(), t.n_dims(), t.positions().to_vec()));
         if agents != END_EFFECTORS {

@@ -120,7 +120,7 @@ pub(super) fn timeline_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Timeline>
             let t = t
                 .cast::<PyTimeline>()
                 .map_err(|_| invalid("timeline", "a coopdmp.Timeline or None", conv::repr(t)))?;
-            Ok(t.borrow().inner.clone())
+            Ok(conv::borrow(t, "timeline")?.inner.clone())
         }
     }
 }
