@@ -845,3 +845,55 @@ fn foreign_truncated_and_malformed_files_name_the_field() {
         "cooperation.eta[1]"
     );
 }
+
+/// Regression (issue 15): serde_json keeps the last of two equal keys, so a file with `"tau"`
+/// twice loaded whichever came last. The reader refuses the second, naming its path.
+#[test]
+fn duplicate_json_keys_are_refused_naming_the_key() {
+    let text = io::to_json(&fitted(Regression::Rbf, 0.0));
+    let dup = text.replacen("\"tau\": ", "\"tau\": 1.0, \"tau\": ", 1);
+    let err = io::from_json::<DiscreteDmp>(&dup).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "transformation.tau: expected each key once in an object, got a duplicate key"
+    );
+    let dup = text.replacen("{", "{\"goal\": [0, 0], ", 1);
+    assert_eq!(
+        field_of(io::from_json::<DiscreteDmp>(&dup).unwrap_err()),
+        "goal"
+    );
+}
+
+/// The checksum written on save detects an edit that every field check accepts; a file
+/// without it (version 1, or edited on purpose) still loads.
+#[test]
+fn an_edited_file_fails_its_checksum_and_one_without_checksum_loads() {
+    let dmp = fitted(Regression::Rbf, 0.0);
+    let text = io::to_json(&dmp);
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["checksum"].as_str().unwrap().starts_with("fnv1a64:"));
+    v["goal"][0] = (v["goal"][0].as_f64().unwrap() + 0.25).into();
+    assert_eq!(
+        field_of(io::from_json::<DiscreteDmp>(&v.to_string()).unwrap_err()),
+        "checksum"
+    );
+    v.as_object_mut().unwrap().remove("checksum");
+    let edited: DiscreteDmp = io::from_json(&v.to_string()).unwrap();
+    assert_eq!(edited.goal()[0], dmp.goal()[0] + 0.25);
+    // Compact or pretty, the same content has the same checksum.
+    let compact: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let back: DiscreteDmp = io::from_json(&compact.to_string()).unwrap();
+    assert_eq!(io::to_json(&back), text);
+}
+
+#[test]
+fn a_document_over_the_size_limit_is_refused_before_parsing() {
+    let text = io::to_json(&fitted(Regression::Rbf, 0.0));
+    let err = io::from_json_limited::<DiscreteDmp>(&text, text.len() - 1).unwrap_err();
+    assert_eq!(field_of(err), "(document)");
+    assert!(io::from_json_limited::<DiscreteDmp>(&text, text.len()).is_ok());
+    // Not even valid JSON past the limit: the size is checked first.
+    let huge = "x".repeat(io::MAX_DOCUMENT_BYTES + 1);
+    let err = io::from_json::<DiscreteDmp>(&huge).unwrap_err().to_string();
+    assert!(err.contains("at most 67108864 bytes"), "{err}");
+}

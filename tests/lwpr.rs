@@ -599,3 +599,23 @@ fn bad_stream_input_is_refused_and_changes_nothing() {
     st.finish(&mut dmp).unwrap();
     assert!(matches!(dmp.shape().forcing_model(), ForcingModel::Lwpr(_)));
 }
+
+/// Regression (issue 15): `predict(1e155)` returned `(3.6e154, NaN)` (the leverage term squares
+/// the input) and `update(1e300, 1.0)` made a field at 1e300 with a NaN confidence. Inputs and
+/// targets beyond `MAX_STATE` are refused, and a checked prediction is finite.
+#[test]
+fn lwpr_huge_inputs_are_refused_and_checked_predictions_are_finite() {
+    let x: Vec<f64> = (0..50).map(|i| i as f64 / 49.0).collect();
+    let y: Vec<f64> = x.iter().map(|v| v.sin()).collect();
+    let mut model = trained(LwprParams::default(), &x, &y);
+    assert!(model.predict_checked(1e155).is_err());
+    let (p, c) = model.predict_checked(coopdmp::MAX_STATE).unwrap();
+    assert!(p.is_finite() && c.is_finite());
+    let before = model.n_fields();
+    assert!(model.update(1e300, 1.0).is_err());
+    assert!(model.update(0.5, 1e300).is_err());
+    assert!(model.update_batch(&[0.5, 1e300], &[0.0, 0.0]).is_err());
+    assert_eq!(model.n_fields(), before);
+    let empty = Lwpr::new(LwprParams::default(), 0).unwrap();
+    assert_eq!(empty.predict_checked(0.5).unwrap(), (0.0, f64::INFINITY));
+}

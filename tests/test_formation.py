@@ -123,9 +123,9 @@ def test_coupling_refuses_wrong_shapes_and_nan():
         f.coupling(np.zeros((3, 3)))
     bad = TRIANGLE.copy()
     bad[1, 1] = np.nan
-    with pytest.raises(InvalidArgumentError, match=r"x\[3\]: expected a finite value, got NaN"):
+    with pytest.raises(InvalidArgumentError, match=r"x\[1\]\[1\]: expected a finite value, got NaN"):
         f.coupling(bad)
-    with pytest.raises(InvalidArgumentError, match=r"positions\[3\]: expected a finite value"):
+    with pytest.raises(InvalidArgumentError, match=r"positions\[1\]\[1\]: expected a finite value"):
         f.rigidity(bad)
     with pytest.raises(InvalidArgumentError, match="x: expected an array of numbers"):
         f.potential("here")

@@ -25,8 +25,13 @@ from coopdmp import CoopDmpError, CooperativeTeam, DiscreteDMP, Formation, Perio
 
 CI_EXAMPLES = 400  # per property test, about 4000 in all: well under a minute with a debug build
 SLOW_EXAMPLES = 5000
+# derandomize: the examples are a fixed function of each test (reproducible in CI and locally).
 settings.register_profile(
-    "ci", max_examples=CI_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    "ci",
+    max_examples=CI_EXAMPLES,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 settings.load_profile("ci")
 

@@ -7,15 +7,19 @@ the wrong kind); never a ``pyo3_runtime.PanicException`` (a ``BaseException`` th
 ``except Exception`` misses), never a silent NaN.
 """
 
+import json
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import coopdmp
 from coopdmp import (
+    ConfigError,
     CoopDmpError,
+    InvalidArgumentError,
     CooperativeTeam,
     DiscreteDMP,
     Formation,
@@ -204,3 +208,294 @@ def test_borrowing_a_busy_argument_names_it():
             time.sleep(0.001)
     t.join()
     assert messages, "the rollout ended before any call found the DMP busy"
+
+
+# --- files ----------------------------------------------------------------------------------------
+
+
+def saved_dmp():
+    d = DiscreteDMP(2, 10)
+    d.fit(*demo())
+    return coopdmp.to_json(d)
+
+
+def edited(text, change):
+    doc = json.loads(text)
+    change(doc)
+    return json.dumps(doc)
+
+
+def test_duplicate_json_keys_are_refused_naming_the_key():
+    text = saved_dmp()
+    # serde_json (and Python's json) keep the last of two equal keys: a file with "tau" twice
+    # loaded whichever came last. Now refused, the message naming the key's path.
+    dup = text.replace('"tau": ', '"tau": 1.0, "tau": ', 1)
+    with pytest.raises(ConfigError, match=r"^transformation\.tau: expected each key once in an object, got a duplicate key"):
+        coopdmp.from_json(dup)
+    dup = text.replace('"kind": ', '"kind": "lwpr", "kind": ', 1)
+    with pytest.raises(ConfigError, match=r"^kind: expected each key once"):
+        coopdmp.from_json(dup)
+
+
+def test_an_out_of_range_tau_in_a_file_is_reported_as_tau():
+    """Regression: transformation.tau = 1e308 was reported as 's_min ... got 0'."""
+    bad = edited(saved_dmp(), lambda d: d["transformation"].update(tau=1e308))
+    with pytest.raises(ConfigError, match=r"^transformation\.tau: expected a value in \[1e-6, 1e6\] s, got 1e308"):
+        coopdmp.from_json(bad)
+
+
+def test_an_edited_file_fails_its_checksum_and_one_without_checksum_loads(tmp_path):
+    text = saved_dmp()
+    doc = json.loads(text)
+    assert doc["checksum"].startswith("fnv1a64:") and len(doc["checksum"]) == 8 + 16
+    # An edit every setter accepts (another valid goal) is caught by the checksum alone.
+    changed = edited(text, lambda d: d["goal"].__setitem__(0, d["goal"][0] + 0.25))
+    with pytest.raises(ConfigError, match=r"^checksum: expected the checksum of the document's content \(fnv1a64:[0-9a-f]{16}\): the file was edited"):
+        coopdmp.from_json(changed)
+    path = tmp_path / "edited.json"
+    path.write_text(changed)
+    with pytest.raises(ConfigError, match="^checksum"):
+        coopdmp.load(path)
+    # Without the field (an older file, or one edited on purpose) it loads.
+    unchecked = edited(changed, lambda d: d.pop("checksum"))
+    assert coopdmp.from_json(unchecked).goal[0] == pytest.approx(doc["goal"][0] + 0.25)
+    # Re-indenting or reordering keys keeps the content, so the checksum still holds.
+    assert coopdmp.to_json(coopdmp.from_json(json.dumps(doc, indent=None))) == text
+    with pytest.raises(ConfigError, match="^checksum: expected a string"):
+        coopdmp.from_json(edited(text, lambda d: d.update(checksum=5)))
+
+
+def test_version_1_files_without_checksum_still_load():
+    files = sorted((Path(__file__).parent / "data" / "v1").glob("*.json"))
+    loaded = 0
+    for p in files:
+        doc = json.loads(p.read_text())
+        if not isinstance(doc, dict) or doc.get("format") != "coopdmp":
+            continue
+        assert "checksum" not in doc
+        coopdmp.load(p)
+        loaded += 1
+    assert loaded >= 2
+
+
+# --- silent non-finite results --------------------------------------------------------------------
+
+
+def test_lwpr_predict_huge_input_is_refused():
+    """Regression: predict(1e155) returned (3.6e154, nan)."""
+    m = Lwpr()
+    m.update_batch(np.linspace(0, 1, 50), np.sin(np.linspace(0, 1, 50)))
+    with pytest.raises(InvalidArgumentError, match=r"^x: expected a value with \|v\| <= 1e12"):
+        m.predict(1e155)
+    with pytest.raises(InvalidArgumentError, match=r"^x\[1\]: expected a value with \|v\| <= 1e12 \(MAX_STATE\), got 1e155"):
+        m.predict(np.array([0.5, 1e155]))
+    y, c = m.predict(coopdmp.MAX_STATE)
+    assert np.isfinite(y) and np.isfinite(c)
+    assert Lwpr().predict(0.5) == (0.0, float("inf"))  # an empty model: documented
+
+
+def test_lwpr_update_huge_sample_is_refused():
+    """Regression: Lwpr().update(1e300, 1.0) made a field at 1e300 with NaN confidence."""
+    m = Lwpr()
+    for x, y in ((1e300, 1.0), (0.5, 1e300)):
+        with pytest.raises(InvalidArgumentError, match=r"^[xy]: expected a value with \|v\| <= 1e12"):
+            m.update(x, y)
+    with pytest.raises(InvalidArgumentError, match=r"^x\[1\]: expected a value with \|v\| <= 1e12"):
+        m.update_batch([0.0, 1e300], [0.0, 0.0])
+    assert m.n_fields == 0 and m.n_updates == 0
+
+
+def test_beam_scene_tiny_mass_is_refused():
+    """Regression: BeamScene(mass=1e-300, damping=0) reached 1.6e291 m/s and NaN energy."""
+    with pytest.raises(InvalidArgumentError, match=r"^gains\.mass: expected a value in \[1e-6, 1e6\] kg, got 1e-300"):
+        coopdmp.BeamScene(mass=1e-300, damping=0.0)
+    with pytest.raises(InvalidArgumentError, match=r"^beam\.mass: expected a value in \[1e-6, 1e6\] kg"):
+        coopdmp.BeamScene(beam={"mass": 1e9})
+
+
+def test_dmp_tiny_tau_is_refused():
+    """Regression: a DMP with tau = 5e-324 reported NaN velocities."""
+    d = DiscreteDMP(1, 5)
+    with pytest.raises(InvalidArgumentError, match=r"^tau: expected a value in \[1e-6, 1e6\] s, got 5e-324"):
+        d.tau = 5e-324
+    with pytest.raises(InvalidArgumentError, match=r"^omega: expected a value in \[1e-6, 1e6\] rad/s"):
+        PeriodicDMP.paper(1, 5).omega = 1e300
+    r = d.rollout(n_steps=10)
+    assert np.all(np.isfinite(r.v))
+
+
+def test_equilibria_extreme_gains_are_refused():
+    """Regression: equilibria with extreme gains returned NaN eigenvalues labelled marginal."""
+    f = Formation.from_edges(2, 1, [(0, 1, 1.0, 1.0)])
+    goals = [[0.0], [1.0]]
+    for gain in ("alpha", "beta", "kappa"):
+        with pytest.raises(InvalidArgumentError, match=rf"^{gain}: expected a value in \[1e-9, 1e9\], got 1e300"):
+            coopdmp.equilibria(f, goals, **{gain: 1e300})
+    for e in coopdmp.equilibria(f, goals, kappa=1e9, beta=1e-9):
+        assert np.all(np.isfinite(e["eigenvalues"])), e
+
+
+# --- lenient conversions --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "value, got",
+    [
+        (np.ma.masked_array([1.0, 2.0], mask=[False, True]), "a masked array with 1 masked entries"),
+        (np.array(["1.5", "2"]), r"strings \(dtype <U3\)"),
+        (["1.5", "2"], r"strings \(dtype <U3\)"),
+        (np.array([(1.0,), (2.0,)], dtype=[("a", float)]), "a structured dtype"),
+        (np.array([True, False]), r"booleans \(dtype bool\)"),
+        (True, "True"),
+        (np.array([1.0, None], dtype=object), r"objects \(dtype object\)"),
+    ],
+)
+def test_lenient_conversions_are_refused(value, got):
+    d = DiscreteDMP(2, 5)
+    before = d.goal.copy()
+    with pytest.raises(InvalidArgumentError, match=rf"^goal: expected .*, got {got}"):
+        d.goal = value
+    assert np.array_equal(d.goal, before)
+    # What a user means still works: an unmasked masked array, ints, a plain list.
+    d.goal = np.ma.masked_array([1.0, 2.0], mask=[False, False])
+    d.goal = np.array([1, 2], dtype=np.int8)
+    d.goal = [0.5, 0.25]
+    assert np.array_equal(d.goal, [0.5, 0.25])
+
+
+def test_true_is_not_a_count():
+    with pytest.raises(InvalidArgumentError, match=r"^n_steps: expected an integer .*, got True"):
+        DiscreteDMP(1, 5).rollout(n_steps=True)
+
+
+def test_fit_names_t_when_its_length_is_wrong():
+    """Regression (issue 16): a t of the wrong length was blamed on y."""
+    t, y = demo()
+    with pytest.raises(InvalidArgumentError, match=r"^t: expected length 60 \(one time per row of y\), got length 59"):
+        DiscreteDMP(2, 10).fit(t[:-1], y)
+
+
+def test_a_bad_matrix_entry_is_named_by_row_and_column():
+    t, y = demo()
+    y = y.copy()
+    y[3, 1] = np.nan
+    with pytest.raises(InvalidArgumentError, match=r"^y\[3\]\[1\]: expected a finite value, got NaN"):
+        DiscreteDMP(2, 10).fit(t, y)
+    with pytest.raises(InvalidArgumentError, match=r"^positions\[1\]\[0\]: expected a finite value, got inf"):
+        Formation.from_positions([[0.0, 0.0], [np.inf, 0.0]])
+
+
+# --- memory before limits -------------------------------------------------------------------------
+
+
+def test_a_file_over_max_bytes_is_refused_before_it_is_read(tmp_path):
+    text = saved_dmp()
+    path = tmp_path / "dmp.json"
+    path.write_text(text)
+    small = len(text) - 1
+    with pytest.raises(ConfigError, match=rf"^\(document\): expected a document of at most {small} bytes .*got {len(text)} bytes"):
+        coopdmp.load(path, max_bytes=small)
+    with pytest.raises(ConfigError, match=rf"^\(document\): expected a document of at most {small} bytes"):
+        coopdmp.from_json(text, max_bytes=small)
+    assert coopdmp.load(path, max_bytes=len(text)).n_basis == 10
+    assert coopdmp.MAX_DOCUMENT_BYTES == 64 << 20
+    with pytest.raises(InvalidArgumentError, match="^max_bytes"):
+        coopdmp.from_json(text, max_bytes=-1)
+
+
+LIMITED_LOAD = r"""
+import json, resource, sys
+import coopdmp
+path, factor = sys.argv[1], float(sys.argv[2])
+size = len(open(path, "rb").read())
+with open("/proc/self/statm") as f:
+    vm = int(f.read().split()[0]) * resource.getpagesize()
+limit = vm + int(factor * size)
+resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+try:
+    coopdmp.load(path)
+except coopdmp.ConfigError as e:
+    print("ConfigError", str(e)[:200])
+"""
+
+
+def test_an_overlong_array_in_a_file_is_refused_within_a_memory_limit(tmp_path):
+    """Regression: a 256 MB file with one overlong weights row took 6.9 GB before it was refused,
+    and aborted the process under a 4 GB limit. Here a 4 MB file whose weights row has 2 million
+    entries is refused as a ConfigError with the address space limited to what the interpreter
+    already maps plus 40 times the file size."""
+    import subprocess
+    import sys
+
+    doc = json.loads(saved_dmp())
+    doc.pop("checksum")
+    doc["forcing"]["weights"][0] = [0] * 2_000_000
+    path = tmp_path / "overlong.json"
+    path.write_text(json.dumps(doc, separators=(",", ":")))
+    assert 4e6 <= path.stat().st_size <= 5e6
+    out = subprocess.run(
+        [sys.executable, "-c", LIMITED_LOAD, str(path), "40"], capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.startswith("ConfigError forcing.weights[0]: expected an array of 10 items"), out.stdout
+
+
+# --- work that freezes Python ---------------------------------------------------------------------
+
+
+def test_from_positions_is_minimally_rigid_without_an_svd():
+    """Regression: from_positions ran an SVD of the |E| x Nn rigidity matrix after building a
+    Henneberg edge set that is rigid by construction: 3.1 s at N = 600 in 3-D. Now the edge
+    counts of minimal rigidity hold at N = 1500 (a fraction of a second), and on small cases the
+    rank check agrees."""
+    rng = np.random.default_rng(3)
+    for n, dims in ((1500, 3), (1500, 2)):
+        f = Formation.from_positions(rng.normal(size=(n, dims)))
+        assert len(f.edges) == (3 * n - 6 if dims == 3 else 2 * n - 3)
+    for n, dims in ((12, 3), (9, 2), (3, 2), (4, 3)):
+        p = rng.normal(size=(n, dims))
+        report = Formation.from_positions(p).rigidity(p)
+        assert report["minimally_rigid"] and report["rank"] == report["needed_rank"], report
+    with pytest.raises(coopdmp.RigidityError):
+        Formation.from_positions([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
+
+
+def test_ctrl_c_stops_a_long_rollout_within_a_bounded_time():
+    """Regression: Ctrl-C during a 40-million-step rollout arrived after 10.7 s (at its end)."""
+    import _thread
+
+    # About 0.2 ms per step (100 RK4 substeps): the rollout below would take some 20 s.
+    d = DiscreteDMP(1, 10, scheme="rk4", substeps=100)
+    timer = threading.Timer(0.2, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        d.rollout(dt=0.001, n_steps=100_000)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert 0.2 <= elapsed < 0.2 + 0.5, elapsed
+    assert 0.0 < d.time < 100.0  # stopped part way, where it was
+
+
+# --- the probes, reproducible ---------------------------------------------------------------------
+
+import robustness_probe  # noqa: E402  (tests/ is on the path under pytest's rootdir)
+
+PROBE_EXAMPLES = 12  # per probe: a few seconds in all; the table in docs/robustness.md uses 500
+
+
+def check_probes(examples):
+    results = robustness_probe.run_all(examples)
+    for name, tally in results.items():
+        bad = {k: v for k, v in tally.items() if k not in ("ok", "clean error")}
+        assert not bad, (name, dict(tally))
+        assert tally["ok"] > 0 and tally["clean error"] > 0, (name, dict(tally))
+
+
+def test_the_probes_find_only_results_and_documented_errors():
+    check_probes(PROBE_EXAMPLES)
+
+
+@pytest.mark.slow
+def test_the_probes_find_only_results_and_documented_errors_slow():
+    check_probes(500)

@@ -89,10 +89,10 @@ def test_periodic_team_and_sync_extension():
     [
         (lambda t: t.step(0.0), "^dt"),
         (lambda t: t.step(0.001, measured=np.zeros((3, 2))), r"^measured: expected shape \(2, 2\)"),
-        (lambda t: t.step(0.001, measured=np.full((2, 2), np.nan)), r"^measured\[0\]"),
+        (lambda t: t.step(0.001, measured=np.full((2, 2), np.nan)), r"^measured\[0\]\[0\]: expected a finite value, got NaN"),
         (lambda t: t.reset(starts=np.zeros(4)), "^starts"),
         (lambda t: setattr(t, "kappa", -1.0), r"^kappa\[0\]"),
-        (lambda t: setattr(t, "goals", [[np.inf, 0], [0, 0]]), r"^goals\[0\]"),
+        (lambda t: setattr(t, "goals", [[np.inf, 0], [0, 0]]), r"^goals\[0\]\[0\]: expected a finite value, got inf"),
         (lambda t: t.set_cooperation(True, ramp=-1.0), "^ramp"),
         (lambda t: t.rollout(n_steps=5, duration=1.0), "^n_steps"),
         (lambda t: t.rollout(measured=np.zeros((5, 2, 3))), "^measured"),

@@ -9,6 +9,10 @@ import numpy.typing as npt
 
 __version__: str
 MAX_STATE: float  # 1e12: bound of every DMP/team state entry (m, rad); beyond it DivergenceError
+TIME_CONSTANT_RANGE: tuple[float, float]  # (1e-6, 1e6): tau in s, Omega in rad/s
+MASS_RANGE: tuple[float, float]  # (1e-6, 1e6) kg: a scene's end-effector and beam masses
+GAIN_RANGE: tuple[float, float]  # (1e-9, 1e9): alpha, beta, kappa of equilibria()
+MAX_DOCUMENT_BYTES: int  # 64 MiB: the largest text from_json and load read unless max_bytes is given
 MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout (or rollout_many) records (2 GiB)
 MAX_THREADS: int  # 1024: most worker threads rollout_many may use
 SCHEMA_VERSION: int  # 2: the JSON schema version to_json writes (from_json reads 1 and 2)
@@ -543,14 +547,24 @@ def to_json(obj: Saveable) -> str:
         The object is in use by another thread.
     """
 
-def from_json(text: str) -> Saveable:
+def from_json(text: str, *, max_bytes: int = ...) -> Saveable:
     """The object saved by to_json (schema version 1 or 2); its ``kind`` picks the class.
+
+    Parameters
+    ----------
+    text : str
+        The JSON document.
+    max_bytes : int, optional
+        The largest document read (default ``MAX_DOCUMENT_BYTES``, 64 MiB).
 
     Raises
     ------
     ConfigError
         An unknown version, a malformed, truncated or edited text; the message names the JSON
-        path of the bad field, and every value is checked as its setter checks it.
+        path of the bad field, and every value is checked as its setter checks it. A key given
+        twice in one object is refused, as is an edit that passes every check but not the
+        document's ``checksum`` (a file without that field, e.g. of version 1, loads), and a
+        text longer than ``max_bytes``.
     """
 
 class LocalAgent:

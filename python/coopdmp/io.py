@@ -26,6 +26,7 @@ from coopdmp._core import (
     CooperativeTeam,
     DiscreteDMP,
     Formation,
+    MAX_DOCUMENT_BYTES,
     LocalAgent,
     Lwpr,
     PeriodicDMP,
@@ -89,13 +90,17 @@ def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
         raise
 
 
-def load(path: str | os.PathLike[str]) -> Saveable:
+def load(path: str | os.PathLike[str], *, max_bytes: int = MAX_DOCUMENT_BYTES) -> Saveable:
     """Read an object saved by :func:`save`; its ``kind`` picks the class.
 
     Parameters
     ----------
     path : str or os.PathLike
         A file written by :func:`save` (schema version 1 or 2).
+    max_bytes : int, optional
+        The largest file read (default ``MAX_DOCUMENT_BYTES``, 64 MiB): a larger one is a
+        ConfigError before it is read, so that a huge or crafted file cannot take the memory
+        (reading costs up to about 16 times the file size). Raise it for larger models.
 
     Returns
     -------
@@ -105,12 +110,21 @@ def load(path: str | os.PathLike[str]) -> Saveable:
     ------
     ConfigError
         An unknown version, a malformed, truncated or edited file (the message names the JSON
-        path of the field).
+        path of the field; an edit that passes every check fails the ``checksum``), or a file
+        larger than ``max_bytes``.
     OSError
         The file cannot be read.
     """
     with open(os.fspath(path), "rb") as f:
-        data = f.read()
+        size = os.fstat(f.fileno()).st_size
+        if size > max_bytes:
+            raise ConfigError(
+                f"(document): expected a document of at most {max_bytes} bytes "
+                f"(MAX_DOCUMENT_BYTES = {MAX_DOCUMENT_BYTES}; pass max_bytes to read a larger "
+                f"one), got {size} bytes"
+            )
+        # One byte past the limit is enough to know a file grew after fstat.
+        data = f.read(max_bytes + 1)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -118,7 +132,7 @@ def load(path: str | os.PathLike[str]) -> Saveable:
         raise ConfigError(
             f"(document): expected UTF-8 text, got an undecodable byte at offset {e.start}"
         ) from None
-    return from_json(text)
+    return from_json(text, max_bytes=max_bytes)
 
 
 def restore(text: str) -> Saveable:

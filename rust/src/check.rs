@@ -90,6 +90,70 @@ pub fn positive(name: &str, value: f64) -> Result<f64> {
     }
 }
 
+/// The range a time constant (`tau`, s) or its inverse, a rate (`Omega`, rad/s or 1/s), may
+/// take: 1 us to about 11.6 days. Outside it the products a step forms (`z / tau`, `dt / tau`)
+/// underflow or overflow f64 long before any movement is represented: `tau = 5e-324` made
+/// every velocity NaN.
+pub const TIME_CONSTANT_RANGE: (f64, f64) = (1e-6, 1e6);
+
+/// The range a mass may take (kg): 1 mg to 1000 t. A rigid-body mass of 1e-300 kg with no
+/// damping accelerated to 1.6e291 m/s in one run; the range keeps `force / mass` in f64.
+pub const MASS_RANGE: (f64, f64) = (1e-6, 1e6);
+
+/// The range a positive gain of the equilibrium analysis (alpha, beta, kappa; dimensionless or
+/// 1/s) may take: beyond it the Jacobian's entries (products of gains) overflow or lose every
+/// digit, and its eigenvalues came back NaN and were labelled marginal.
+pub const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
+
+/// `value` is finite and > 0 (the plain message of [`positive`] otherwise), and within
+/// `range = (lo, hi)` inclusive, in `unit`; a value outside names the range.
+pub fn in_range(name: &str, value: f64, range: (f64, f64), unit: &str) -> Result<f64> {
+    positive(name, value)?;
+    let (lo, hi) = range;
+    if (lo..=hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            name,
+            format!(
+                "a value in [{lo:e}, {hi:e}]{}{unit}",
+                if unit.is_empty() { "" } else { " " }
+            ),
+            crate::error::Readable(value),
+        ))
+    }
+}
+
+/// A time constant in s within [`TIME_CONSTANT_RANGE`].
+pub fn time_constant(name: &str, value: f64) -> Result<f64> {
+    in_range(name, value, TIME_CONSTANT_RANGE, "s")
+}
+
+/// A rate (an angular frequency in rad/s, or 1/s) within [`TIME_CONSTANT_RANGE`].
+pub fn rate(name: &str, value: f64) -> Result<f64> {
+    in_range(name, value, TIME_CONSTANT_RANGE, "rad/s")
+}
+
+/// A mass in kg within [`MASS_RANGE`].
+pub fn mass(name: &str, value: f64) -> Result<f64> {
+    in_range(name, value, MASS_RANGE, "kg")
+}
+
+/// `value` is finite and within [`MAX_STATE`] (inputs that are not state, such as an LWPR
+/// model's input and target, but that must stay where f64 arithmetic on them is exact enough).
+pub fn bounded(name: &str, value: f64) -> Result<f64> {
+    finite(name, value)?;
+    if value.abs() <= MAX_STATE {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("a value with |v| <= {MAX_STATE:e} (MAX_STATE)"),
+            crate::error::Readable(value),
+        ))
+    }
+}
+
 /// `value` is finite and >= 0 (gains that may be switched off).
 pub fn non_negative(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
@@ -232,5 +296,23 @@ mod tests {
             first_out_of_bounds(&[MAX_STATE * (1.0 + 1e-15), 0.0]),
             Some(0)
         );
+    }
+
+    #[test]
+    fn physical_parameters_outside_their_stated_range_are_refused() {
+        assert_eq!(time_constant("tau", 1e-6), Ok(1e-6));
+        assert_eq!(
+            time_constant("tau", 5e-324).unwrap_err().to_string(),
+            "tau: expected a value in [1e-6, 1e6] s, got 5e-324"
+        );
+        // Non-positive and non-finite values keep the plain message of `positive`.
+        assert_eq!(
+            time_constant("tau", 0.0).unwrap_err().to_string(),
+            "tau: expected a finite value > 0, got 0"
+        );
+        assert!(mass("m", 1e-300).is_err() && mass("m", 1e6).is_ok());
+        assert!(in_range("kappa", 1e300, GAIN_RANGE, "").is_err());
+        assert_eq!(bounded("x", -MAX_STATE), Ok(-MAX_STATE));
+        assert!(bounded("x", 1e155).is_err() && bounded("x", f64::NAN).is_err());
     }
 }

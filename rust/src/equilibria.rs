@@ -57,10 +57,14 @@ impl Default for Gains {
 
 impl Gains {
     fn validate(&self) -> Result<()> {
-        check::positive("alpha", self.alpha)?;
-        check::positive("beta", self.beta)?;
-        check::positive("kappa", self.kappa)?;
-        check::positive("tau", self.tau)?;
+        for (name, g) in [
+            ("alpha", self.alpha),
+            ("beta", self.beta),
+            ("kappa", self.kappa),
+        ] {
+            check::in_range(name, g, check::GAIN_RANGE, "")?;
+        }
+        check::time_constant("tau", self.tau)?;
         Ok(())
     }
 }
@@ -570,6 +574,21 @@ fn describe(
         .zip(goals)
         .all(|(a, b)| (a - b).abs() <= options.desired_tol * scale);
     let mut eigenvalues = eigenvalues(system_jacobian(formation, &x, gains)?)?;
+    // A non-finite eigenvalue would be classified as marginal (NaN compares false both ways):
+    // refuse it instead; within GAIN_RANGE this means the equilibrium itself is extreme.
+    if let Some(l) = eigenvalues
+        .iter()
+        .find(|l| !(l.re.is_finite() && l.im.is_finite()))
+    {
+        return Err(Error::invalid(
+            "gains",
+            "gains and goals whose linearisation has finite eigenvalues",
+            format!(
+                "an eigenvalue {} + {}i at the equilibrium found",
+                l.re, l.im
+            ),
+        ));
+    }
     eigenvalues.sort_by(|p, q| p.re.total_cmp(&q.re).then(p.im.total_cmp(&q.im)));
     let stability = classify(&eigenvalues, options.marginal_tol);
     Ok(Equilibrium {

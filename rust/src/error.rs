@@ -124,7 +124,7 @@ pub(crate) use crate::check;
 
 /// A value as a message shows it: plain decimals for everyday magnitudes, scientific notation
 /// for huge or tiny ones (a diverged state of 4e12 m, not thirteen digits of it).
-struct Readable(f64);
+pub(crate) struct Readable(pub(crate) f64);
 
 impl std::fmt::Display for Readable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -49,7 +49,8 @@
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
-//! - `check` (internal): argument checks, the state bound [`MAX_STATE`] and the divergence check.
+//! - `check` (internal): argument checks, the state bound [`MAX_STATE`], the ranges of physical
+//!   parameters ([`TIME_CONSTANT_RANGE`], [`MASS_RANGE`], [`GAIN_RANGE`]) and the divergence check.
 //! - [`Error`]: the one error enum.
 //!
 //! The items most programs need are re-exported here; the modules hold the rest. The Python
@@ -74,6 +75,7 @@ pub mod team;
 mod py;
 
 pub use agent::{IncidentEdge, LocalAgent};
+pub use check::{GAIN_RANGE, MASS_RANGE, TIME_CONSTANT_RANGE};
 pub use cooperative::{Cooperation, CouplingSource};
 pub use dmp::{
     Demo, DiscreteDmp, DiscreteParams, Dmp, Execution, Feedback, FitOptions, Formulation,

@@ -145,11 +145,11 @@ pub struct Transformation {
 }
 
 impl Transformation {
-    /// All three finite and > 0.
+    /// All three finite and > 0; tau within [`crate::TIME_CONSTANT_RANGE`].
     pub fn validate(&self) -> Result<()> {
         check::positive("alpha", self.alpha)?;
         check::positive("beta", self.beta)?;
-        check::positive("tau", self.tau)?;
+        check::time_constant("tau", self.tau)?;
         Ok(())
     }
 }

@@ -90,7 +90,7 @@ pub struct PeriodicFitOptions {
 impl PeriodicDmp {
     /// A periodic DMP with zero weights, baseline 0, amplitude 1.
     pub fn new(params: &PeriodicParams) -> Result<Self> {
-        check::positive("omega", params.omega)?;
+        check::rate("omega", params.omega)?;
         params.validate()?;
         let n = params.n_dims;
         let shape = PeriodicShape {
@@ -128,7 +128,7 @@ impl PeriodicDmp {
 
     /// Sets Omega (rad/s, > 0): the same oscillation at another speed.
     pub fn set_omega(&mut self, omega: f64) -> Result<()> {
-        check::positive("omega", omega)?;
+        check::rate("omega", omega)?;
         self.set_tau(1.0 / omega)
     }
 
@@ -168,7 +168,7 @@ impl PeriodicDmp {
         let w = self.n_basis();
         check_demos(demos, n, w)?;
         let omega = match opts.omega {
-            Some(o) => check::positive("omega", o)?,
+            Some(o) => check::rate("omega", o)?,
             None => learn::estimate_frequency(&demos[0])?,
         };
         self.tr.tau = 1.0 / omega;

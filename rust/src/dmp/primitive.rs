@@ -422,7 +422,6 @@ impl<S: Shape> Dmp<S> {
         check_dt(dt)?;
         // Gains or a tau chosen so that even the current outputs overflow: no row to record.
         self.check_state()?;
-        let n = self.n_dims();
         out.push(
             self.clock.time(),
             self.position(),
@@ -430,6 +429,15 @@ impl<S: Shape> Dmp<S> {
             &self.acc,
             self.phase(),
         );
+        self.rollout_append(dt, n_steps, out)
+    }
+
+    /// The steps of [`Dmp::rollout_into`] without its first row: `n_steps` more rows appended
+    /// to `out`, so that a long rollout can run in chunks (the bindings check for Ctrl-C between
+    /// them) with the same bits as one call.
+    pub fn rollout_append(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
+        check_dt(dt)?;
+        let n = self.n_dims();
         for _ in 0..n_steps {
             self.step_unchecked(dt, None)?;
             out.push(

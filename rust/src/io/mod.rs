@@ -107,7 +107,7 @@ pub trait Saved: Sized {
     fn to_fields(&self) -> Value;
     /// The object from a document of schema `version` whose header was checked.
     #[doc(hidden)]
-    fn from_fields(doc: &Map<String, Value>, version: u64) -> Result<Self>;
+    fn from_fields(doc: &Value, version: u64) -> Result<Self>;
 }
 
 /// The JSON text of `obj` (pretty-printed; keys in alphabetical order, the header among them).
@@ -119,23 +119,33 @@ pub fn to_json<T: Saved>(obj: &T) -> String {
     if let Value::Object(fields) = obj.to_fields() {
         out.extend(fields);
     }
+    let sum = checksum(&out);
+    out.insert(CHECKSUM.into(), sum.into());
     // Serialising a Value with string keys and finite numbers cannot fail.
     serde_json::to_string_pretty(&Value::Object(out)).unwrap_or_default()
 }
 
-/// Parses a document and checks its header; returns the object, its kind and its version.
-fn parse(text: &str) -> Result<(Value, String, u64)> {
-    let value: Value = serde_json::from_str(text).map_err(|e| {
-        Error::config(
+/// The largest document [`from_json`], [`kind_of`] and [`version_of`] read: 64 MiB, about
+/// 1.3 million formation edges or 4 million saved numbers. Reading a document costs up to about
+/// 16 times its size in memory (a parsed number takes 32 bytes, and `"0,"` is 2); the cap keeps
+/// a crafted or corrupted file from taking the machine's memory. Larger files load through
+/// [`from_json_limited`] (in Python, the `max_bytes` keyword of `load` and `from_json`).
+pub const MAX_DOCUMENT_BYTES: usize = 64 << 20;
+
+/// Parses a document of at most `max_bytes` bytes and checks its header; returns the object,
+/// its kind and its version.
+fn parse(text: &str, max_bytes: usize) -> Result<(Value, String, u64)> {
+    if text.len() > max_bytes {
+        return Err(Error::config(
             "(document)",
-            "a JSON document",
             format!(
-                "invalid JSON at line {}, column {}: {e}",
-                e.line(),
-                e.column()
+                "a document of at most {max_bytes} bytes (MAX_DOCUMENT_BYTES = \
+                 {MAX_DOCUMENT_BYTES}; pass max_bytes to read a larger one)"
             ),
-        )
-    })?;
+            format!("{} bytes", text.len()),
+        ));
+    }
+    let value = reader::parse_checked(text)?;
     let root = Node::root(&value);
     let map = value
         .as_object()
@@ -165,18 +175,94 @@ fn parse(text: &str) -> Result<(Value, String, u64)> {
 
 /// The `kind` of a saved document (after checking its header), e.g. to choose the type to load.
 pub fn kind_of(text: &str) -> Result<String> {
-    parse(text).map(|(_, k, _)| k)
+    kind_of_limited(text, MAX_DOCUMENT_BYTES)
+}
+
+/// [`kind_of`] for a document of at most `max_bytes` bytes.
+pub fn kind_of_limited(text: &str, max_bytes: usize) -> Result<String> {
+    parse(text, max_bytes).map(|(_, k, _)| k)
 }
 
 /// The schema `version` of a saved document (after checking its header).
 pub fn version_of(text: &str) -> Result<u64> {
-    parse(text).map(|(_, _, v)| v)
+    parse(text, MAX_DOCUMENT_BYTES).map(|(_, _, v)| v)
 }
 
 /// Loads an object of type `T` from JSON text; see the module docs for what is checked.
 pub fn from_json<T: Saved>(text: &str) -> Result<T> {
-    let (value, kind, version) = parse(text)?;
-    from_value(value, &kind, version)
+    from_json_limited(text, MAX_DOCUMENT_BYTES)
+}
+
+/// [`from_json`] for a document of at most `max_bytes` bytes instead of
+/// [`MAX_DOCUMENT_BYTES`].
+pub fn from_json_limited<T: Saved>(text: &str, max_bytes: usize) -> Result<T> {
+    let (mut value, kind, version) = parse(text, max_bytes)?;
+    // The integrity check is computed before the fields are read but reported after them: a
+    // value the setters refuse is named as such, and an edit they accept is caught here.
+    let integrity = match &mut value {
+        Value::Object(map) => match map.remove(CHECKSUM) {
+            None => None,
+            Some(Value::String(claimed)) => Some((claimed, checksum(map))),
+            Some(other) => {
+                return Err(Error::config(
+                    CHECKSUM,
+                    "a string 'fnv1a64:<16 hex digits>'",
+                    other,
+                ))
+            }
+        },
+        _ => None,
+    };
+    let obj = from_value(value, &kind, version)?;
+    match integrity {
+        Some((claimed, actual)) if claimed != actual => Err(Error::config(
+            CHECKSUM,
+            format!(
+                "the checksum of the document's content ({actual}): the file was edited or \
+                 corrupted after it was saved (delete the checksum field to load an edited \
+                 file deliberately)"
+            ),
+            format!("'{}'", claimed.chars().take(40).collect::<String>()),
+        )),
+        _ => Ok(obj),
+    }
+}
+
+/// The field holding the integrity check of a saved document.
+pub const CHECKSUM: &str = "checksum";
+
+/// The integrity check of a document: FNV-1a (64 bit) over its compact JSON text without the
+/// `checksum` field, as `"fnv1a64:<16 hex digits>"`. It detects edits and corruption, not
+/// tampering (anyone can recompute it). The compact text of a parsed document is the text it
+/// was computed from: keys are sorted and numbers are written in their shortest round-trip form.
+fn checksum(doc: &Map<String, Value>) -> String {
+    struct Fnv(u64);
+    impl std::io::Write for Fnv {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            for &b in bytes {
+                self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+            Ok(bytes.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let skipped = doc.iter().filter(|(k, _)| k.as_str() != CHECKSUM);
+    // The map written key by key (a Map holding the checksum is never cloned to drop it).
+    let _ = std::io::Write::write_all(&mut h, b"{");
+    for (n, (k, v)) in skipped.enumerate() {
+        if n > 0 {
+            let _ = std::io::Write::write_all(&mut h, b",");
+        }
+        // Writing strings and finite numbers into a hasher cannot fail.
+        let _ = serde_json::to_writer(&mut h, k);
+        let _ = std::io::Write::write_all(&mut h, b":");
+        let _ = serde_json::to_writer(&mut h, v);
+    }
+    let _ = std::io::Write::write_all(&mut h, b"}");
+    format!("fnv1a64:{:016x}", h.0)
 }
 
 /// Loads an object of type `T` from a parsed document of `kind` and `version`.
@@ -195,14 +281,13 @@ fn from_value<T: Saved>(value: Value, kind: &str, version: u64) -> Result<T> {
             version,
         ));
     }
-    let mut map = match value {
-        Value::Object(m) => m,
-        _ => Map::new(),
-    };
-    for k in ["format", "kind", "version"] {
-        map.remove(k);
+    let mut value = value;
+    if let Value::Object(map) = &mut value {
+        for k in ["format", "kind", "version"] {
+            map.remove(k);
+        }
     }
-    T::from_fields(&map, version)
+    T::from_fields(&value, version)
 }
 
 fn body(value: &Value) -> Node<'_> {
@@ -217,9 +302,8 @@ macro_rules! saved {
             fn to_fields(&self) -> Value {
                 $to(self)
             }
-            fn from_fields(doc: &Map<String, Value>, version: u64) -> Result<Self> {
-                let value = Value::Object(doc.clone());
-                $from(&body(&value), version)
+            fn from_fields(doc: &Value, version: u64) -> Result<Self> {
+                $from(&body(doc), version)
             }
         }
     };

@@ -228,3 +228,168 @@ pub(crate) fn relabel(path: &str, err: Error) -> Error {
         other => other,
     }
 }
+
+/// Where a value being parsed sits, as a chain of segments built on the stack (no string per
+/// value); turned into a JSON path (`"dmps[1].goal"`) only for an error.
+#[derive(Clone, Copy)]
+enum Seg<'p> {
+    Root,
+    Key(&'p Seg<'p>, &'p str),
+    Index(&'p Seg<'p>, usize),
+}
+
+impl Seg<'_> {
+    fn path(&self) -> String {
+        match self {
+            Seg::Root => String::new(),
+            Seg::Key(parent, key) => child(&parent.path(), key),
+            Seg::Index(parent, i) => index(&parent.path(), *i),
+        }
+    }
+}
+
+/// The first refusal of a parse, kept with its field so that it reaches the caller as a
+/// [`Error::Config`] naming the path rather than as serde's text.
+#[derive(Default)]
+struct Refusal(std::cell::RefCell<Option<Error>>);
+
+impl Refusal {
+    fn refuse<E: serde::de::Error>(&self, err: Error) -> E {
+        let msg = err.to_string();
+        self.0.borrow_mut().get_or_insert(err);
+        E::custom(msg)
+    }
+}
+
+/// A JSON value read as [`serde_json::Value`] would be, except that a key given twice in one
+/// object is refused (serde_json keeps the last silently) and an array is refused as soon as it
+/// holds more than [`MAX_ENTRIES`] items, before it grows further.
+struct Checked<'p> {
+    at: Seg<'p>,
+    refusal: &'p Refusal,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for Checked<'_> {
+    type Value = Value;
+    fn deserialize<D: serde::Deserializer<'de>>(
+        self,
+        d: D,
+    ) -> std::result::Result<Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for Checked<'_> {
+    type Value = Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> std::result::Result<Value, E> {
+        Ok(Value::Bool(v))
+    }
+    fn visit_i64<E>(self, v: i64) -> std::result::Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_u64<E>(self, v: u64) -> std::result::Result<Value, E> {
+        Ok(Value::from(v))
+    }
+    fn visit_f64<E>(self, v: f64) -> std::result::Result<Value, E> {
+        // JSON cannot spell a non-finite number: serde_json refuses 1e400 before this.
+        Ok(serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number))
+    }
+    fn visit_str<E>(self, v: &str) -> std::result::Result<Value, E> {
+        Ok(Value::String(v.to_owned()))
+    }
+    fn visit_string<E>(self, v: String) -> std::result::Result<Value, E> {
+        Ok(Value::String(v))
+    }
+    fn visit_unit<E>(self) -> std::result::Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_none<E>(self) -> std::result::Result<Value, E> {
+        Ok(Value::Null)
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Value, A::Error> {
+        let mut items = Vec::new();
+        loop {
+            let at = Seg::Index(&self.at, items.len());
+            let seed = Checked {
+                at,
+                refusal: self.refusal,
+            };
+            match seq.next_element_seed(seed)? {
+                None => break,
+                Some(v) => {
+                    if items.len() == MAX_ENTRIES {
+                        let path = self.at.path();
+                        return Err(self.refusal.refuse(Error::config(
+                            if path.is_empty() {
+                                "(document)".into()
+                            } else {
+                                path
+                            },
+                            format!("an array of at most {MAX_ENTRIES} items (MAX_ENTRIES)"),
+                            "a longer one",
+                        )));
+                    }
+                    items.push(v);
+                }
+            }
+        }
+        Ok(Value::Array(items))
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut access: A,
+    ) -> std::result::Result<Value, A::Error> {
+        let mut map = Map::new();
+        while let Some(key) = access.next_key::<String>()? {
+            if map.contains_key(&key) {
+                return Err(self.refusal.refuse(Error::config(
+                    child(&self.at.path(), &key),
+                    "each key once in an object",
+                    "a duplicate key",
+                )));
+            }
+            let value = access.next_value_seed(Checked {
+                at: Seg::Key(&self.at, &key),
+                refusal: self.refusal,
+            })?;
+            map.insert(key, value);
+        }
+        Ok(Value::Object(map))
+    }
+}
+
+/// Parses JSON text into a [`Value`], refusing duplicate keys and overlong arrays while it
+/// reads (see [`Checked`]); a syntax error names its line and column.
+pub(crate) fn parse_checked(text: &str) -> Result<Value> {
+    use serde::de::DeserializeSeed;
+    let refusal = Refusal::default();
+    let mut de = serde_json::Deserializer::from_str(text);
+    let parsed = Checked {
+        at: Seg::Root,
+        refusal: &refusal,
+    }
+    .deserialize(&mut de)
+    .and_then(|v| de.end().map(|()| v));
+    parsed.map_err(|e| {
+        refusal.0.into_inner().unwrap_or_else(|| {
+            Error::config(
+                "(document)",
+                "a JSON document",
+                format!(
+                    "invalid JSON at line {}, column {}: {e}",
+                    e.line(),
+                    e.column()
+                ),
+            )
+        })
+    })
+}

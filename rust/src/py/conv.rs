@@ -3,7 +3,7 @@
 //!
 //! Values are copied into plain `Vec<f64>` in C order, so the core never sees a strided or
 //! non-contiguous buffer. NaN/inf checks of vectors stay in the core, which names the offending
-//! index; a matrix's are made here, naming the entry by row and column.
+//! index; [`finite_matrix`] checks a matrix here, naming the entry by row and column.
 //!
 //! How a refused value appears in a message ([`repr`], [`type_name`], [`shape_str`]) is decided
 //! here too, for every binding.
@@ -210,12 +210,12 @@ fn masked_count(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
 }
 
 /// Every entry of a `(rows, cols)` matrix finite, or an error naming the entry by row and
-/// column (`y[3, 1]: expected a finite value, got NaN`), not by its flattened index.
+/// column (`y[3][1]: expected a finite value, got NaN`), not by its flattened index.
 fn finite_entries(name: &str, v: &[f64], cols: usize) -> PyResult<()> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(k) => Err(invalid(
-            &format!("{name}[{}, {}]", k / cols.max(1), k % cols.max(1)),
+            &format!("{name}[{}][{}]", k / cols.max(1), k % cols.max(1)),
             "a finite value",
             v[k],
         )),
@@ -272,6 +272,18 @@ pub fn matrix(
             shape_str(&shape),
         ));
     }
+    Ok((v, r, c))
+}
+
+/// [`matrix`] with every entry finite, a bad one named by row and column (`y[3][1]`, the
+/// convention of the scene's and the files' messages) rather than by its flattened index.
+pub fn finite_matrix(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    rows: Option<usize>,
+    cols: Option<usize>,
+) -> PyResult<(Vec<f64>, usize, usize)> {
+    let (v, r, c) = matrix(obj, name, rows, cols)?;
     finite_entries(name, &v, c)?;
     Ok((v, r, c))
 }

@@ -113,7 +113,7 @@ pub fn demos<'py>(
                ydd: Option<Bound<'_, PyAny>>|
      -> PyResult<Demo> {
         let tv = conv::any_vector(t, &format!("{name}t"))?;
-        let (yv, rows, _) = conv::matrix(y, &format!("{name}y"), None, Some(n_dims))?;
+        let (yv, rows, _) = conv::finite_matrix(y, &format!("{name}y"), None, Some(n_dims))?;
         // One time per sample: a mismatch is the time vector's fault as much as y's; name t.
         if rows != tv.len() {
             return Err(invalid(
@@ -124,14 +124,14 @@ pub fn demos<'py>(
         }
         let ydv = match yd {
             Some(v) => {
-                Some(conv::matrix(&v, &format!("{name}yd"), Some(tv.len()), Some(n_dims))?.0)
+                Some(conv::finite_matrix(&v, &format!("{name}yd"), Some(tv.len()), Some(n_dims))?.0)
             }
             None => None,
         };
         let yddv = match ydd {
-            Some(v) => {
-                Some(conv::matrix(&v, &format!("{name}ydd"), Some(tv.len()), Some(n_dims))?.0)
-            }
+            Some(v) => Some(
+                conv::finite_matrix(&v, &format!("{name}ydd"), Some(tv.len()), Some(n_dims))?.0,
+            ),
             None => None,
         };
         Ok(Demo::new(
@@ -416,8 +416,9 @@ macro_rules! dmp_pymethods {
         }
 
         /// Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
-        /// ``duration`` seconds; default: the learned movement's duration). One Rust call with the
-        /// GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples.
+        /// ``duration`` seconds; default: the learned movement's duration), with the GIL
+        /// released; Ctrl-C stops it within about 20 ms (KeyboardInterrupt, the DMP left where
+        /// it stopped). Returns a :class:`Rollout` of ``n_steps + 1`` samples.
         #[pyo3(signature = (dt=0.001, n_steps=None, duration=None))]
         fn rollout(
             &mut self,
@@ -432,7 +433,14 @@ macro_rules! dmp_pymethods {
             let rows = crate::dmp::check_record_size(steps, self.inner.record_width())?;
             let inner = &mut self.inner;
             let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
-            let result = py.detach(|| inner.rollout_into(dt, steps, &mut record));
+            let mut first = true;
+            let result = super::interrupt::chunked(py, steps, |n| {
+                if std::mem::take(&mut first) {
+                    inner.rollout_into(dt, n, &mut record)
+                } else {
+                    inner.rollout_append(dt, n, &mut record)
+                }
+            })?;
             with_partial_record(py, result, record, rollout_to_py)
         }
         }

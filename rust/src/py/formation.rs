@@ -73,7 +73,7 @@ fn positions(
     agents: Option<usize>,
     dims: Option<usize>,
 ) -> PyResult<(Vec<f64>, usize)> {
-    let (v, _, cols) = conv::matrix(obj, name, agents, dims)?;
+    let (v, _, cols) = conv::finite_matrix(obj, name, agents, dims)?;
     Ok((v, cols))
 }
 
@@ -166,11 +166,15 @@ impl PyFormation {
     ) -> PyResult<Self> {
         let policy = policy(rigidity)?;
         let (p, dims) = self::positions(positions, "positions", None, None)?;
-        let inner = match edges {
-            None => core::Formation::minimally_rigid(&p, dims, gain)?,
-            Some(e) => core::Formation::from_positions(&p, dims, &pairs(e)?, gain)?,
-        };
-        if policy != RigidityCheck::Ignore {
+        let given = edges.map(pairs).transpose()?;
+        let inner = py.detach(|| match &given {
+            None => core::Formation::minimally_rigid(&p, dims, gain),
+            Some(e) => core::Formation::from_positions(&p, dims, e, gain),
+        })?;
+        // A Henneberg edge set is infinitesimally rigid by construction (each agent adds an
+        // invertible d x d block of rows, see `henneberg_edges`): no SVD to repeat it, which
+        // was O((Nd)^3) and took 3.1 s at N = 600.
+        if policy != RigidityCheck::Ignore && given.is_some() {
             // The core's Refuse message is the one to show, raised or as a warning.
             match core::check_rigidity(&inner, &p, RigidityCheck::Refuse) {
                 Err(err @ Error::NotRigid { .. }) if policy == RigidityCheck::Warn => {

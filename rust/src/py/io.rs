@@ -119,8 +119,18 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// ``kind`` picks the class. Raises ConfigError (naming the JSON path of the field) for an
 /// unknown version, a malformed, truncated or edited text (every value is checked as the setter
 /// that would set it checks it).
+///
+/// ``max_bytes`` (default ``MAX_DOCUMENT_BYTES``, 64 MiB) is the largest text read: a longer
+/// one is a ConfigError before anything is parsed.
 #[pyfunction]
-fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+#[pyo3(signature = (text, *, max_bytes=None))]
+fn from_json(
+    py: Python<'_>,
+    text: &Bound<'_, PyAny>,
+    max_bytes: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    let limit = super::conv::opt_count(max_bytes, "max_bytes", "number of bytes")?
+        .unwrap_or(io::MAX_DOCUMENT_BYTES);
     let text = text
         .cast::<PyString>()
         .map_err(|_| invalid("text", "a str (the JSON document)", type_name(text)))?;
@@ -134,34 +144,34 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         ))
     })?;
     let text: &str = &text;
-    let kind = io::kind_of(text)?;
+    let kind = io::kind_of_limited(text, limit)?;
     Ok(match kind.as_str() {
         "discrete_dmp" => {
-            let d: DiscreteDmp = io::from_json(text)?;
+            let d: DiscreteDmp = io::from_json_limited(text, limit)?;
             Py::new(py, DiscreteDMP::wrap(d))?.into_any()
         }
         "periodic_dmp" => {
-            let d: PeriodicDmp = io::from_json(text)?;
+            let d: PeriodicDmp = io::from_json_limited(text, limit)?;
             Py::new(py, PeriodicDMP::wrap(d))?.into_any()
         }
         "lwpr" => {
-            let m: Lwpr = io::from_json(text)?;
+            let m: Lwpr = io::from_json_limited(text, limit)?;
             Py::new(py, PyLwpr { inner: m })?.into_any()
         }
         "formation" => {
-            let f: Formation = io::from_json(text)?;
+            let f: Formation = io::from_json_limited(text, limit)?;
             Py::new(py, PyFormation { inner: f })?.into_any()
         }
         "discrete_team" => {
-            let t: Team<DiscreteShape> = io::from_json(text)?;
+            let t: Team<DiscreteShape> = io::from_json_limited(text, limit)?;
             Py::new(py, CooperativeTeam::from_team(AnyTeam::Discrete(t)))?.into_any()
         }
         "periodic_team" => {
-            let t: Team<PeriodicShape> = io::from_json(text)?;
+            let t: Team<PeriodicShape> = io::from_json_limited(text, limit)?;
             Py::new(py, CooperativeTeam::from_team(AnyTeam::Periodic(t)))?.into_any()
         }
         "discrete_agent" => {
-            let a: CoreAgent<DiscreteShape> = io::from_json(text)?;
+            let a: CoreAgent<DiscreteShape> = io::from_json_limited(text, limit)?;
             Py::new(
                 py,
                 LocalAgent {
@@ -171,7 +181,7 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
             .into_any()
         }
         "periodic_agent" => {
-            let a: CoreAgent<PeriodicShape> = io::from_json(text)?;
+            let a: CoreAgent<PeriodicShape> = io::from_json_limited(text, limit)?;
             Py::new(
                 py,
                 LocalAgent {
@@ -181,11 +191,11 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
             .into_any()
         }
         "rollout" => {
-            let r: CoreRollout = io::from_json(text)?;
+            let r: CoreRollout = io::from_json_limited(text, limit)?;
             Py::new(py, rollout_to_py(py, r)?)?.into_any()
         }
         "team_rollout" => {
-            let r: CoreTeamRollout = io::from_json(text)?;
+            let r: CoreTeamRollout = io::from_json_limited(text, limit)?;
             Py::new(py, team_rollout_to_py(py, r)?)?.into_any()
         }
         other => {

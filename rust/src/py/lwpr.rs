@@ -133,15 +133,15 @@ impl PyLwpr {
     }
 
     /// Prediction and confidence bound (one standard deviation) at ``x``: floats for a float,
-    /// arrays of x's shape for a 1-D array. A non-finite ``x`` is an InvalidArgumentError.
+    /// arrays of x's shape for a 1-D array. A non-finite ``x``, one beyond MAX_STATE, or one where the
+    /// prediction is not finite is an InvalidArgumentError.
     fn predict<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
     ) -> PyResult<(Py<PyAny>, Py<PyAny>)> {
         if x.is_instance_of::<PyFloat>() || x.is_instance_of::<PyInt>() {
-            let v = crate::error::check::finite("x", x.extract::<f64>()?)?;
-            let (y, c) = self.inner.predict(v);
+            let (y, c) = self.inner.predict_checked(x.extract::<f64>()?)?;
             return Ok((
                 y.into_pyobject(py)?.into_any().unbind(),
                 c.into_pyobject(py)?.into_any().unbind(),
@@ -149,7 +149,18 @@ impl PyLwpr {
         }
         let xv = conv::any_vector(x, "x")?;
         crate::error::check::all_finite("x", &xv)?;
-        let (ys, cs): (Vec<f64>, Vec<f64>) = xv.iter().map(|&v| self.inner.predict(v)).unzip();
+        let mut ys = Vec::with_capacity(xv.len());
+        let mut cs = Vec::with_capacity(xv.len());
+        for (i, &v) in xv.iter().enumerate() {
+            let (y, c) = self.inner.predict_checked(v).map_err(|e| match e {
+                crate::Error::InvalidArgument { expected, got, .. } => {
+                    crate::Error::invalid(format!("x[{i}]"), expected, got)
+                }
+                other => other,
+            })?;
+            ys.push(y);
+            cs.push(c);
+        }
         Ok((
             PyArray1::from_vec(py, ys).into_any().unbind(),
             PyArray1::from_vec(py, cs).into_any().unbind(),

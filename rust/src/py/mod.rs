@@ -8,6 +8,7 @@ mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod interrupt;
 mod io;
 mod lwpr;
 mod realtime;
@@ -21,6 +22,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MAX_STATE", crate::integrate::MAX_STATE)?;
     m.add("MAX_RECORD_VALUES", crate::dmp::MAX_RECORD_VALUES)?;
+    m.add("MAX_DOCUMENT_BYTES", crate::io::MAX_DOCUMENT_BYTES)?;
+    m.add("TIME_CONSTANT_RANGE", crate::TIME_CONSTANT_RANGE)?;
+    m.add("MASS_RANGE", crate::MASS_RANGE)?;
+    m.add("GAIN_RANGE", crate::GAIN_RANGE)?;
     errors::register(m)?;
     dmp::register(m)?;
     formation::register(m)?;

@@ -153,7 +153,7 @@ impl CooperativeTeam {
 
     fn flat(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
         let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
-        let (v, _, _) = conv::matrix(obj, name, Some(na), Some(nd))?;
+        let (v, _, _) = conv::finite_matrix(obj, name, Some(na), Some(nd))?;
         Ok(v)
     }
 

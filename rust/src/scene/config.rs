@@ -40,10 +40,11 @@ impl Default for BeamConfig {
 }
 
 impl BeamConfig {
-    /// Checks length, mass and width are finite and > 0.
+    /// Checks length, mass and width are finite and > 0, the mass within
+    /// [`crate::MASS_RANGE`].
     pub fn validate(&self) -> Result<()> {
         check::positive("beam.length", self.length)?;
-        check::positive("beam.mass", self.mass)?;
+        check::mass("beam.mass", self.mass)?;
         check::positive("beam.width", self.width)?;
         Ok(())
     }
@@ -150,7 +151,7 @@ impl SceneConfig {
                 format!("{:?}", self.gains.mass.as_slice()),
             )
         })?;
-        check::positive("gains.mass", m)?;
+        check::mass("gains.mass", m)?;
         for (k, x) in self.start.iter().enumerate() {
             check::all_finite(&format!("start[{k}]"), x.as_slice())?;
         }

@@ -162,9 +162,14 @@ impl Scene {
             value,
         };
         for k in 0..END_EFFECTORS {
+            // Positions and velocities within the state bound (NaN fails `<=` too), the same
+            // bound as a DMP's state: a light, undamped body once reached 1.6e291 m/s here.
             let x = self.ends[k].position(&self.world);
-            if let Some(bad) = x.iter().find(|c| !c.is_finite()) {
-                return Err(divergence(k, "position", *bad));
+            if let Some(i) = crate::check::first_out_of_bounds(x.as_slice()) {
+                return Err(divergence(k, "position", x[i]));
+            }
+            if let Some(i) = crate::check::first_out_of_bounds(record.v[k].as_slice()) {
+                return Err(divergence(k, "velocity", record.v[k][i]));
             }
             if let Some(bad) = record.grip_force[k].iter().find(|c| !c.is_finite()) {
                 return Err(divergence(k, "grip force", *bad));

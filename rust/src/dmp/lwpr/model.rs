@@ -150,8 +150,8 @@ impl Lwpr {
     /// activation, so the model minimises `sum rho_i w_i (y_i - y(x_i))^2` locally. A DMP uses
     /// `rho = s^2` to learn `F(s)/s` with the errors of `F(s)`. Field creation ignores `rho`.
     pub fn update_weighted(&mut self, x: f64, y: f64, rho: f64) -> Result<()> {
-        check::finite("x", x)?;
-        check::finite("y", y)?;
+        check::bounded("x", x)?;
+        check::bounded("y", y)?;
         check::positive("rho", rho)?;
         self.update_unchecked(x / self.params.norm_in, y, rho)
             .map(|_| ())
@@ -160,8 +160,8 @@ impl Lwpr {
     /// Learns every sample of `x`, `y` (same length) in order.
     pub fn update_batch(&mut self, x: &[f64], y: &[f64]) -> Result<()> {
         check::len("y", y, x.len())?;
-        check::all_finite("x", x)?;
-        check::all_finite("y", y)?;
+        check::all_bounded("x", x)?;
+        check::all_bounded("y", y)?;
         for (&xi, &yi) in x.iter().zip(y) {
             self.update_unchecked(xi / self.params.norm_in, yi, 1.0)?;
         }
@@ -313,6 +313,24 @@ impl Lwpr {
                 ),
                 None => (0.0, f64::INFINITY),
             }
+        }
+    }
+
+    /// [`Lwpr::predict`] for an input from outside: `x` finite and within [`crate::MAX_STATE`],
+    /// and a result that is finite (the bound may be infinite only for an empty model), else an
+    /// error naming `x`. `predict(1e155)` returned `(3.6e154, NaN)`: the leverage term squares x.
+    pub fn predict_checked(&self, x: f64) -> Result<(f64, f64)> {
+        check::bounded("x", x)?;
+        let (y, c) = self.predict(x);
+        let c_ok = c.is_finite() || (self.fields.is_empty() && c == f64::INFINITY);
+        if y.is_finite() && c_ok {
+            Ok((y, c))
+        } else {
+            Err(Error::invalid(
+                "x",
+                "an input where the model's prediction and bound are finite",
+                format!("x = {x} (prediction {y}, bound {c})"),
+            ))
         }
     }
 
