@@ -850,7 +850,7 @@ fn foreign_truncated_and_malformed_files_name_the_field() {
 /// twice loaded whichever came last. The reader refuses the second, naming its path.
 #[test]
 fn duplicate_json_keys_are_refused_naming_the_key() {
-    let text = io::to_json(&fitted(Regression::Rbf, 0.0));
+    let text = io::to_json(&fitted(Regression::Lwr, 0.0));
     let dup = text.replacen("\"tau\": ", "\"tau\": 1.0, \"tau\": ", 1);
     let err = io::from_json::<DiscreteDmp>(&dup).unwrap_err();
     assert_eq!(
@@ -868,7 +868,7 @@ fn duplicate_json_keys_are_refused_naming_the_key() {
 /// without it (version 1, or edited on purpose) still loads.
 #[test]
 fn an_edited_file_fails_its_checksum_and_one_without_checksum_loads() {
-    let dmp = fitted(Regression::Rbf, 0.0);
+    let dmp = fitted(Regression::Lwr, 0.0);
     let text = io::to_json(&dmp);
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert!(v["checksum"].as_str().unwrap().starts_with("fnv1a64:"));
@@ -888,7 +888,7 @@ fn an_edited_file_fails_its_checksum_and_one_without_checksum_loads() {
 
 #[test]
 fn a_document_over_the_size_limit_is_refused_before_parsing() {
-    let text = io::to_json(&fitted(Regression::Rbf, 0.0));
+    let text = io::to_json(&fitted(Regression::Lwr, 0.0));
     let err = io::from_json_limited::<DiscreteDmp>(&text, text.len() - 1).unwrap_err();
     assert_eq!(field_of(err), "(document)");
     assert!(io::from_json_limited::<DiscreteDmp>(&text, text.len()).is_ok());
