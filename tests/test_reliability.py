@@ -835,11 +835,16 @@ def test_lwpr_parameters_that_overflow_the_fit_are_an_error():
 
 
 def test_equilibria_with_a_tiny_tau_have_finite_eigenvalues():
-    """Regression: the 2x2 blocks' discriminant overflowed (entries ~ 1/tau) into NaN."""
+    """Regression: the 2x2 blocks' discriminant overflowed (entries ~ 1/tau) into NaN. Since
+    issue 15 a tau below TIME_CONSTANT_RANGE is refused; at the range's ends the eigenvalues
+    are finite."""
     f = Formation.from_edges(3, 2, [(0, 1, 1.0, 1.0), (1, 2, 1.0, 1.0), (0, 2, 1.0, 1.0)])
     goals = [[0.0, 0.0], [0.0, 0.0], [0.0, 1.0]]
-    for e in coopdmp.equilibria(f, goals, n_starts=2, alpha=1.0, beta=1.0, kappa=1.0, tau=3.6e-236):
-        assert np.all(np.isfinite(e["eigenvalues"]))
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^tau: expected a value in \[1e-6, 1e6\] s"):
+        coopdmp.equilibria(f, goals, n_starts=2, tau=3.6e-236)
+    for tau in coopdmp.TIME_CONSTANT_RANGE:
+        for e in coopdmp.equilibria(f, goals, n_starts=2, alpha=1.0, beta=1.0, kappa=1.0, tau=tau):
+            assert np.all(np.isfinite(e["eigenvalues"]))
 
 
 def test_fit_with_a_list_of_times_and_positions_that_are_no_list_is_a_coopdmp_error():
@@ -852,8 +857,9 @@ def test_fit_with_a_list_of_times_and_positions_that_are_no_list_is_a_coopdmp_er
 
 def test_outputs_that_already_overflow_are_a_divergence_at_step_0_with_an_empty_record():
     """Regression: with Omega = 1e300 the acceleration at the start state was inf, and the
-    rollout's first row carried it although every later step was checked."""
-    d = PeriodicDMP(2, 5, omega=1e300)
+    rollout's first row carried it although every later step was checked. (Omega is now
+    bounded by TIME_CONSTANT_RANGE; the largest one with a huge alpha overflows the same way.)"""
+    d = PeriodicDMP(2, 5, omega=1e6, alpha=1e300)
     d.goal = [0.0, 1.0]
     with pytest.raises(coopdmp.DivergenceError) as info:
         d.rollout(dt=1.0, n_steps=10)
