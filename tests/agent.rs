@@ -494,30 +494,32 @@ fn a_state_beyond_max_state_is_a_divergence_as_for_the_team() {
     assert_eq!(message(agent_err), message(team_err));
 }
 
-/// Regression: the agent did not check its outputs. With tau = 1e-170, tau^2 underflows to 0, so
-/// at rest on the goal (no forcing, no coupling, phase 0: a state that does not move) the
-/// acceleration is 0 / 0: the team reports it, and so must the agent.
+/// Regression: the agent did not check its outputs. With tau = 1e-170, tau^2 underflowed to 0,
+/// so at rest on the goal the acceleration was 0 / 0 while the state stayed bounded. Since
+/// issue 15 such a tau is refused at the source (`TIME_CONSTANT_RANGE`); within the range an
+/// acceleration `zdot / tau` cannot overflow while the step keeps `z` within `MAX_STATE`, so
+/// the agent's output check (shared with the team, `check::divergence`) is a second line of
+/// defence, and the test above holds the agent's divergence messages to the team's.
 #[test]
 fn a_non_finite_acceleration_is_a_divergence_as_for_the_team() {
     let mut d = discrete(2, &[0.5, 0.5], &[0.5, 0.5], 0.3);
-    d.set_tau(1e-170).unwrap();
+    match d.set_tau(1e-170) {
+        Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "tau"),
+        other => panic!("expected tau to be refused, got {other:?}"),
+    }
+    d.set_tau(coopdmp::TIME_CONSTANT_RANGE.0).unwrap();
     let coop = Cooperation::paper_discrete();
     let mut a = LocalAgent::new(0, &d, &[], coop, euler()).unwrap();
     a.set_phase(&[0.0, 0.0]).unwrap();
     let single = Formation::from_edges(1, 2, &[]).unwrap();
     let mut team = Team::new(&[d], single, coop, euler()).unwrap();
     team.set_phases(&[0.0, 0.0]).unwrap();
-    let team_err = team.step(1e-3, None).unwrap_err();
-    let agent_err = a.step(1e-3, None, &[]).unwrap_err();
-    assert_eq!(a.position(), &[0.5, 0.5], "the state stays bounded");
-    match &agent_err {
-        Error::Divergence { what, value, .. } => {
-            assert_eq!(what, "a[0]");
-            assert!(!value.is_finite());
-        }
-        other => panic!("expected a divergence, got {other:?}"),
-    }
-    assert_eq!(message(agent_err), message(team_err));
+    // At rest on the goal with the smallest tau: both stay there, with finite outputs.
+    team.step(1e-3, None).unwrap();
+    a.step(1e-3, None, &[]).unwrap();
+    assert_eq!(a.position(), &[0.5, 0.5]);
+    assert_eq!(team.positions(), &[0.5, 0.5]);
+    assert!(a.acceleration().iter().all(|v| v.is_finite()));
 }
 
 // ---- No allocation in step ---------------------------------------------------------------------
