@@ -448,18 +448,48 @@ impl<S: Shape> Dmp<S> {
         record_every: usize,
         out: &mut Rollout,
     ) -> Result<()> {
+        self.rollout_start(dt, record_every, out)?;
+        self.rollout_span(dt, 0, n_steps, n_steps, record_every, out)
+    }
+
+    /// The first row of a rollout (the current state), after checking `dt`, `record_every` and
+    /// the state: with [`Dmp::rollout_span`], a rollout in chunks (the bindings check for
+    /// Ctrl-C between them) with the same bits as one call.
+    pub fn rollout_start(&mut self, dt: f64, record_every: usize, out: &mut Rollout) -> Result<()> {
         check_dt(dt)?;
-        let every = super::check_record_every(record_every)?;
+        super::check_record_every(record_every)?;
         // Gains or a tau chosen so that even the current outputs overflow: no row to record.
         self.check_state()?;
         self.record(out);
-        for step in 1..=n_steps {
+        Ok(())
+    }
+
+    /// Steps `done + 1 ..= done + n` of a rollout of `total` steps, recording those
+    /// [`super::is_recorded`] keeps (every `record_every`-th and the last).
+    pub fn rollout_span(
+        &mut self,
+        dt: f64,
+        done: usize,
+        n: usize,
+        total: usize,
+        record_every: usize,
+        out: &mut Rollout,
+    ) -> Result<()> {
+        check_dt(dt)?;
+        let every = super::check_record_every(record_every)?;
+        for step in done + 1..=done + n {
             self.step_unchecked(dt, None)?;
-            if super::is_recorded(step, n_steps, every) {
+            if super::is_recorded(step, total, every) {
                 self.record(out);
             }
         }
         Ok(())
+    }
+
+    /// The steps of [`Dmp::rollout_into`] without its first row: `n_steps` more rows appended
+    /// to `out` (a [`Dmp::rollout_span`] recording every step).
+    pub fn rollout_append(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
+        self.rollout_span(dt, 0, n_steps, n_steps, 1, out)
     }
 
     fn record(&self, out: &mut Rollout) {

@@ -114,17 +114,25 @@ pub fn demos<'py>(
                ydd: Option<Bound<'_, PyAny>>|
      -> PyResult<Demo> {
         let tv = conv::any_vector(t, &format!("{name}t"))?;
-        let (yv, _, _) = conv::matrix(y, &format!("{name}y"), Some(tv.len()), Some(n_dims))?;
+        let (yv, rows, _) = conv::finite_matrix(y, &format!("{name}y"), None, Some(n_dims))?;
+        // One time per sample: a mismatch is the time vector's fault as much as y's; name t.
+        if rows != tv.len() {
+            return Err(invalid(
+                &format!("{name}t"),
+                format!("length {rows} (one time per row of {name}y)"),
+                format!("length {}", tv.len()),
+            ));
+        }
         let ydv = match yd {
             Some(v) => {
-                Some(conv::matrix(&v, &format!("{name}yd"), Some(tv.len()), Some(n_dims))?.0)
+                Some(conv::finite_matrix(&v, &format!("{name}yd"), Some(tv.len()), Some(n_dims))?.0)
             }
             None => None,
         };
         let yddv = match ydd {
-            Some(v) => {
-                Some(conv::matrix(&v, &format!("{name}ydd"), Some(tv.len()), Some(n_dims))?.0)
-            }
+            Some(v) => Some(
+                conv::finite_matrix(&v, &format!("{name}ydd"), Some(tv.len()), Some(n_dims))?.0,
+            ),
             None => None,
         };
         Ok(Demo::new(
@@ -433,8 +441,9 @@ macro_rules! dmp_pymethods {
         }
 
         /// Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
-        /// ``duration`` seconds; default: the learned movement's duration). One Rust call with the
-        /// GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples, or with
+        /// ``duration`` seconds; default: the learned movement's duration), with the GIL
+        /// released; Ctrl-C stops it within about 20 ms (KeyboardInterrupt, the DMP left where
+        /// it stopped). Returns a :class:`Rollout` of ``n_steps + 1`` samples, or with
         /// ``record_every = k`` the current state, the state after every k-th step and the state
         /// after the last step (the same rows, bit for bit, as the full record's rows 0, k,
         /// 2k, ... and its last).
@@ -454,7 +463,15 @@ macro_rules! dmp_pymethods {
             let rows = crate::dmp::check_recording(steps, every, self.inner.record_width())?;
             let inner = &mut self.inner;
             let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
-            let result = py.detach(|| inner.rollout_into_every(dt, steps, every, &mut record));
+            let (mut first, mut done) = (true, 0usize);
+            let result = super::interrupt::chunked(py, steps, |n| {
+                if std::mem::take(&mut first) {
+                    inner.rollout_start(dt, every, &mut record)?;
+                }
+                let r = inner.rollout_span(dt, done, n, steps, every, &mut record);
+                done += n;
+                r
+            })?;
             with_partial_record(py, result, record, rollout_to_py)
         }
         }

@@ -2,7 +2,7 @@
 //! what `pickle` and `copy` carry (`coopdmp.io` registers the reducers).
 
 use super::agent::{AnyAgent, LocalAgent};
-use super::conv::type_name;
+use super::conv::{borrow, type_name};
 use super::dmp::{rollout_to_py, DiscreteDMP, PeriodicDMP, Rollout};
 use super::errors::invalid;
 use super::formation::PyFormation;
@@ -14,21 +14,12 @@ use crate::dmp::{DiscreteDmp, DiscreteShape, PeriodicDmp, PeriodicShape, Rollout
 use crate::formation::Formation;
 use crate::io;
 use crate::team::{Team, TeamRollout as CoreTeamRollout};
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
 /// The classes `to_json` takes, as its error message lists them.
 const SAVEABLE: &str = "a DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, \
     LocalAgent, Rollout or TeamRollout";
-
-/// A busy object (another thread is inside one of its calls) is a RuntimeError, never a panic.
-fn busy(what: &str) -> PyErr {
-    PyRuntimeError::new_err(format!(
-        "{what}: the object is in use by another thread (a call on it is running); save it \
-         when that call has returned"
-    ))
-}
 
 /// A record array read back from a result object's attribute, with its shape checked.
 fn record_array(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
@@ -87,29 +78,29 @@ fn team_rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreTeamRollout> {
 #[pyfunction]
 fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(d) = obj.cast::<DiscreteDMP>() {
-        let d = d.try_borrow().map_err(|_| busy("obj"))?;
+        let d = borrow(d, "obj")?;
         return Ok(io::to_json(&d.inner));
     }
     if let Ok(d) = obj.cast::<PeriodicDMP>() {
-        let d = d.try_borrow().map_err(|_| busy("obj"))?;
+        let d = borrow(d, "obj")?;
         return Ok(io::to_json(&d.inner));
     }
     if let Ok(f) = obj.cast::<PyFormation>() {
         return Ok(io::to_json(&f.get().inner));
     }
     if let Ok(m) = obj.cast::<PyLwpr>() {
-        let m = m.try_borrow().map_err(|_| busy("obj"))?;
+        let m = borrow(m, "obj")?;
         return Ok(io::to_json(&m.inner));
     }
     if let Ok(t) = obj.cast::<CooperativeTeam>() {
-        let t = t.try_borrow().map_err(|_| busy("obj"))?;
+        let t = borrow(t, "obj")?;
         return Ok(match &t.inner {
             AnyTeam::Discrete(t) => io::to_json(t),
             AnyTeam::Periodic(t) => io::to_json(t),
         });
     }
     if let Ok(a) = obj.cast::<LocalAgent>() {
-        let a = a.try_borrow().map_err(|_| busy("obj"))?;
+        let a = borrow(a, "obj")?;
         return Ok(match &a.inner {
             AnyAgent::Discrete(a) => io::to_json(a),
             AnyAgent::Periodic(a) => io::to_json(a),
@@ -128,8 +119,18 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 /// ``kind`` picks the class. Raises ConfigError (naming the JSON path of the field) for an
 /// unknown version, a malformed, truncated or edited text (every value is checked as the setter
 /// that would set it checks it).
+///
+/// ``max_bytes`` (default ``MAX_DOCUMENT_BYTES``, 64 MiB) is the largest text read: a longer
+/// one is a ConfigError before anything is parsed.
 #[pyfunction]
-fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+#[pyo3(signature = (text, *, max_bytes=None))]
+fn from_json(
+    py: Python<'_>,
+    text: &Bound<'_, PyAny>,
+    max_bytes: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Py<PyAny>> {
+    let limit = super::conv::opt_count(max_bytes, "max_bytes", "number of bytes")?
+        .unwrap_or(io::MAX_DOCUMENT_BYTES);
     let text = text
         .cast::<PyString>()
         .map_err(|_| invalid("text", "a str (the JSON document)", type_name(text)))?;
@@ -143,34 +144,34 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         ))
     })?;
     let text: &str = &text;
-    let kind = io::kind_of(text)?;
+    let kind = io::kind_of_limited(text, limit)?;
     Ok(match kind.as_str() {
         "discrete_dmp" => {
-            let d: DiscreteDmp = io::from_json(text)?;
+            let d: DiscreteDmp = io::from_json_limited(text, limit)?;
             Py::new(py, DiscreteDMP::wrap(d))?.into_any()
         }
         "periodic_dmp" => {
-            let d: PeriodicDmp = io::from_json(text)?;
+            let d: PeriodicDmp = io::from_json_limited(text, limit)?;
             Py::new(py, PeriodicDMP::wrap(d))?.into_any()
         }
         "lwpr" => {
-            let m: Lwpr = io::from_json(text)?;
+            let m: Lwpr = io::from_json_limited(text, limit)?;
             Py::new(py, PyLwpr { inner: m })?.into_any()
         }
         "formation" => {
-            let f: Formation = io::from_json(text)?;
+            let f: Formation = io::from_json_limited(text, limit)?;
             Py::new(py, PyFormation { inner: f })?.into_any()
         }
         "discrete_team" => {
-            let t: Team<DiscreteShape> = io::from_json(text)?;
+            let t: Team<DiscreteShape> = io::from_json_limited(text, limit)?;
             Py::new(py, CooperativeTeam::from_team(AnyTeam::Discrete(t)))?.into_any()
         }
         "periodic_team" => {
-            let t: Team<PeriodicShape> = io::from_json(text)?;
+            let t: Team<PeriodicShape> = io::from_json_limited(text, limit)?;
             Py::new(py, CooperativeTeam::from_team(AnyTeam::Periodic(t)))?.into_any()
         }
         "discrete_agent" => {
-            let a: CoreAgent<DiscreteShape> = io::from_json(text)?;
+            let a: CoreAgent<DiscreteShape> = io::from_json_limited(text, limit)?;
             Py::new(
                 py,
                 LocalAgent {
@@ -180,7 +181,7 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
             .into_any()
         }
         "periodic_agent" => {
-            let a: CoreAgent<PeriodicShape> = io::from_json(text)?;
+            let a: CoreAgent<PeriodicShape> = io::from_json_limited(text, limit)?;
             Py::new(
                 py,
                 LocalAgent {
@@ -190,11 +191,11 @@ fn from_json(py: Python<'_>, text: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
             .into_any()
         }
         "rollout" => {
-            let r: CoreRollout = io::from_json(text)?;
+            let r: CoreRollout = io::from_json_limited(text, limit)?;
             Py::new(py, rollout_to_py(py, r)?)?.into_any()
         }
         "team_rollout" => {
-            let r: CoreTeamRollout = io::from_json(text)?;
+            let r: CoreTeamRollout = io::from_json_limited(text, limit)?;
             Py::new(py, team_rollout_to_py(py, r)?)?.into_any()
         }
         other => {

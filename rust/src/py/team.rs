@@ -154,7 +154,7 @@ impl CooperativeTeam {
 
     fn flat(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
         let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
-        let (v, _, _) = conv::matrix(obj, name, Some(na), Some(nd))?;
+        let (v, _, _) = conv::finite_matrix(obj, name, Some(na), Some(nd))?;
         Ok(v)
     }
 
@@ -214,7 +214,7 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                list.push(d.borrow().inner.clone());
+                list.push(conv::borrow(d, &format!("dmps[{i}]"))?.inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Discrete(TeamConfig {
                 dmps: list,
@@ -232,7 +232,7 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                list.push(d.borrow().inner.clone());
+                list.push(conv::borrow(d, &format!("dmps[{i}]"))?.inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Periodic(TeamConfig {
                 dmps: list,
