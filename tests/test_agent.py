@@ -23,7 +23,7 @@ def triangle():
     for i in range(3):
         d = DiscreteDMP(2, 20)
         d.weights = 30.0 * np.sin(0.37 * np.arange(40).reshape(2, 20) + i)
-        d.reset(y0=STARTS[i], goal=GOALS[i])
+        d.reset(start=STARTS[i], goal=GOALS[i])
         dmps.append(d)
     return dmps, formation
 

@@ -292,7 +292,7 @@ def test_a_periodic_team_file_builds_agents_that_equal_its_team():
     for s in starts:
         d = PeriodicDMP(2, 10, omega=2.0, phase_mode="shared")
         d.weights = rng.normal(0, 5, (2, 10))
-        d.reset(y0=s, goal=s)
+        d.reset(start=s, goal=s)
         dmps.append(d)
     formation = Formation.from_positions(np.array(starts), edges=[(0, 1), (1, 2), (0, 2)])
     source = CooperativeTeam(dmps, formation, sync=2.0, phase_mode="shared")
@@ -315,7 +315,7 @@ def test_a_periodic_team_file_builds_agents_that_equal_its_team():
 
 def lone_team(alpha_err=0.0, gamma_err=0.0):
     d = DiscreteDMP(2, 20, tau=2.0, alpha_err=alpha_err, gamma_err=gamma_err)
-    d.reset(y0=[0.0, 0.0], goal=[0.5, 0.0])
+    d.reset(start=[0.0, 0.0], goal=[0.5, 0.0])
     return CooperativeTeam([d], Formation.from_edges(1, 2, []), alpha_err=alpha_err, gamma_err=gamma_err)
 
 
@@ -347,7 +347,7 @@ def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp
     dmps = []
     for i in range(4):
         d = DiscreteDMP(2, 20, tau=2.0)
-        d.reset(y0=[0.4 * i, 0.0], goal=[0.4 * i + 0.5, 0.0])
+        d.reset(start=[0.4 * i, 0.0], goal=[0.4 * i + 0.5, 0.0])
         dmps.append(d)
     goals = np.array([d.goal for d in dmps])
     chain = CooperativeTeam(dmps, Formation.from_positions(goals, edges=[(0, 1), (1, 2), (2, 3)], rigidity="ignore"))
@@ -378,7 +378,7 @@ def test_fitted_dmps_and_changed_gains_travel_in_the_file_bit_for_bit():
     base = load(EXAMPLE).team()
     dmps = base.dmps
     dmps[0].fit(t, y)
-    dmps[0].reset(y0=[0.4, 0.0], goal=[1.0, 0.0])
+    dmps[0].reset(start=[0.4, 0.0], goal=[1.0, 0.0])
     team = CooperativeTeam(dmps, base.formation)
     team.kappa = [[10.0, 8.0], [10.0, 10.0], [6.0, 10.0]]
     config = parse(write(team, endpoints(3)))

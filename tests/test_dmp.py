@@ -54,7 +54,7 @@ def test_several_demos_lists_and_int_inputs_are_accepted():
     rep = dmp.fit([t, t * 1.5], [y, y + 0.01])
     assert rep["n_samples"] == 602
     assert np.all(rep["spread"] > 0)
-    dmp.reset(y0=[0, 0], goal=[1, 1])  # ints and lists
+    dmp.reset(start=[0, 0], goal=[1, 1])  # ints and lists
     np.testing.assert_array_equal(dmp.goal, [1.0, 1.0])
 
 
@@ -90,7 +90,7 @@ def test_paper_preset_reads_tau_as_a_rate():
     dmp = DiscreteDMP.paper(2)
     assert dmp.tau == pytest.approx(0.05)
     assert (dmp.alpha, dmp.beta, dmp.gamma) == (5.0, 0.01, 0.01)
-    dmp.reset(y0=[0, 0], goal=[1, 1])
+    dmp.reset(start=[0, 0], goal=[1, 1])
     roll = dmp.rollout(dt=0.001, n_steps=5000)
     np.testing.assert_allclose(roll.phase[:, 0], np.exp(-0.2 * roll.t), rtol=1e-3)
 
@@ -108,11 +108,11 @@ def test_tau_scaling_plays_the_same_path_in_twice_the_time():
 
 def test_feedback_slows_the_phase():
     dmp = DiscreteDMP(1, 10, alpha_err=5.0, gamma_err=1e4)
-    dmp.reset(y0=[0.0], goal=[1.0])
+    dmp.reset(start=[0.0], goal=[1.0])
     for _ in range(200):
         dmp.step(0.001, measured=dmp.position - 0.05)
     free = DiscreteDMP(1, 10)
-    free.reset(y0=[0.0], goal=[1.0])
+    free.reset(start=[0.0], goal=[1.0])
     free.rollout(n_steps=200)
     assert 1 - dmp.phase[0] < 0.1 * (1 - free.phase[0])
 
@@ -178,7 +178,7 @@ def test_bad_periodic_arguments():
         (lambda d: d.step(float("nan")), "^dt"),
         (lambda d: d.step(0.001, measured=[1.0]), r"^measured: expected shape \(2,\), got \(1,\)"),
         (lambda d: d.step(0.001, measured=[np.nan, 0.0]), r"^measured\[0\]"),
-        (lambda d: d.reset(y0=[np.inf, 0.0]), r"^y0\[0\]"),
+        (lambda d: d.reset(start=[np.inf, 0.0]), r"^start\[0\]"),
         (lambda d: d.reset(goal=[[1.0, 2.0]]), "^goal"),
         (lambda d: d.rollout(dt=-0.1), "^dt"),
         (lambda d: d.rollout(duration=float("inf")), "^duration"),
@@ -212,7 +212,7 @@ def test_divergence_is_reported_not_returned_as_nan():
     # Goals beyond MAX_STATE (1e12 m) are refused at reset since the state bound; a goal of
     # 1e6 m with an absurd alpha still diverges at the first step.
     dmp = DiscreteDMP(1, 5, alpha=1e100)
-    dmp.reset(y0=[0.0], goal=[1e6])
+    dmp.reset(start=[0.0], goal=[1e6])
     with pytest.raises(coopdmp.DivergenceError) as info:
         dmp.rollout(n_steps=100)
     assert info.value.step >= 1 and info.value.agent == 0

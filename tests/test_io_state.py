@@ -74,6 +74,9 @@ TEAM_EDITS = {
     "a ramp in progress": lambda t: (t.set_cooperation(False, ramp=0.4), t.rollout(dt=0.001, n_steps=120)),
     "mid-run": lambda t: t.rollout(dt=0.001, n_steps=600),
     "a measured step": lambda t: t.step(0.001, measured=t.positions + 0.05),
+    "time scale": lambda t: (t.rollout(dt=0.001, n_steps=200), t.scale_time(1.7)),
+    "time scale mid-ramp": lambda t: (t.set_cooperation(False, ramp=0.4), t.rollout(dt=0.001, n_steps=120),
+                                      t.scale_time(0.6)),
 }
 
 
@@ -86,6 +89,7 @@ def test_every_team_change_survives_a_save(edit):
     for name in ("kappa", "eta", "goals", "positions", "velocities", "phases", "coupling"):
         np.testing.assert_array_equal(getattr(back, name), getattr(t, name), err_msg=name)
     assert (back.cooperation, back.time, back.sync) == (t.cooperation, t.time, t.sync)
+    np.testing.assert_array_equal(back.tau, t.tau)
     same_rollouts(back, t, FIELDS + ("coupling",), dt=0.001, n_steps=1000)
 
 
@@ -107,7 +111,7 @@ DMP_EDITS = {
     "goal": lambda d: setattr(d, "goal", [0.9, -0.4]),
     "tau": lambda d: setattr(d, "tau", 2.7),
     "weights": lambda d: setattr(d, "weights", np.sin(np.arange(30.0)).reshape(2, 15) * 30),
-    "reset with a velocity": lambda d: d.reset(y0=[0.2, 0.1], goal=[0.7, 0.0], velocity=[0.3, -0.1]),
+    "reset with a velocity": lambda d: d.reset(start=[0.2, 0.1], goal=[0.7, 0.0], velocity=[0.3, -0.1]),
     "mid-run": lambda d: d.rollout(dt=0.001, n_steps=444),
     "another dt": lambda d: (d.step(0.001), d.step(0.0003)),
 }
@@ -154,6 +158,7 @@ AGENT_EDITS = {
     "reset": lambda a: a.reset(start=[0.5, -0.1], goal=[1.0, 0.2]),
     "a measured step": lambda a: a.step(0.001, [[0.1, -0.1], [0.8, 0.0]], measured=[0.47, -0.19]),
     "held": lambda a: (a.step(0.001, [[0.1, -0.1], [0.8, 0.0]]), a.hold()),
+    "time scale": lambda a: (a.step(0.001, [[0.1, -0.1], [0.8, 0.0]]), a.scale_time(1.7)),
 }
 
 

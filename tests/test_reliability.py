@@ -187,7 +187,7 @@ def test_reset_and_step_with_random_values(periodic, n_dims, y0, goal, velocity,
     d = fitted_periodic(n_dims) if periodic else fitted_discrete(n_dims)
     d2 = DiscreteDMP(2, 5, alpha_err=5.0, gamma_err=100.0)
     for dmp in (d, d2):
-        contract(lambda: dmp.reset(y0=y0, goal=goal, velocity=velocity))
+        contract(lambda: dmp.reset(start=y0, goal=goal, velocity=velocity))
         for _ in range(n):
             out = contract(lambda: dmp.step(dt, measured=measured))
             if out is None:
@@ -358,7 +358,7 @@ def line_pair(periodic):
         dmps = [fitted_periodic(2), fitted_periodic(2, offset=0.5)]
         return dmps, Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)])
     dmps = [fitted_discrete(2), fitted_discrete(2)]
-    dmps[1].reset(y0=[0.0, 0.5], goal=dmps[0].goal + [0.0, 0.5])
+    dmps[1].reset(start=[0.0, 0.5], goal=dmps[0].goal + [0.0, 0.5])
     return dmps, Formation.from_positions([dmps[0].goal, dmps[1].goal], edges=[(0, 1)])
 
 
@@ -434,7 +434,7 @@ def test_divergence_beyond_max_state_names_step_agent_and_value_and_keeps_the_re
 
 def test_inputs_beyond_max_state_are_rejected():
     d = DiscreteDMP(1, 5)
-    for call in (lambda: d.reset(y0=[2e12]), lambda: d.step(0.001, measured=[1e300])):
+    for call in (lambda: d.reset(start=[2e12]), lambda: d.step(0.001, measured=[1e300])):
         with pytest.raises(coopdmp.InvalidArgumentError, match=r"MAX_STATE"):
             call()
 

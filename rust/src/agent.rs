@@ -666,6 +666,12 @@ impl<S: Shape> LocalAgent<S> {
         self.held_steps = held_steps;
         self.c.copy_from_slice(c);
         self.extra.copy_from_slice(extra);
+        self.outputs_from_extra();
+    }
+
+    /// Outputs (0 while held) and the forcing cache at the current state for the extra velocity
+    /// term already in `extra`.
+    fn outputs_from_extra(&mut self) {
         let n = self.n;
         let (x, rest) = self.y.split_at(n);
         let (z, ph) = rest.split_at(n);
@@ -679,7 +685,7 @@ impl<S: Shape> LocalAgent<S> {
             &mut self.vel,
             &mut self.acc,
         );
-        if held {
+        if self.held {
             self.vel.fill(0.0);
             self.acc.fill(0.0);
         }
@@ -727,5 +733,22 @@ impl<S: Shape> LocalAgent<S> {
             dmp.extra(),
         );
         Ok(agent)
+    }
+}
+
+// Time scale
+impl<S: Shape> LocalAgent<S> {
+    /// Plays the rest of the agent's movement `factor` times slower (`factor > 1`) or faster
+    /// (`< 1`): tau is multiplied by `factor` and the phase synchronisation gain rho divided by
+    /// it, as [`crate::team::Team::scale_time`] does for a whole team (N agents scaled by one
+    /// factor still reproduce the scaled team). Outputs are recomputed; the state, the elapsed
+    /// time and the hold are kept.
+    pub fn scale_time(&mut self, factor: f64) -> Result<()> {
+        check::positive("factor", factor)?;
+        let tau = check::positive("tau times factor", self.tr.tau * factor)?;
+        self.tr.tau = tau;
+        self.sync /= factor;
+        self.outputs_from_extra();
+        Ok(())
     }
 }

@@ -41,6 +41,11 @@ pub struct TeamRollout {
     pub phase: Vec<f64>,
     /// Cooperation terms `c` (m).
     pub coupling: Vec<f64>,
+    /// Formation error of each row (dimensionless): the largest relative distance error of the
+    /// desired positions over the edges, `max_(i,j) | |x_i - x_j| - d_ij | / d_ij`, the
+    /// deviation from the minimum of the potential of eq (9)
+    /// ([`Formation::formation_error`]); 0 when every edge holds its distance.
+    pub formation_error: Vec<f64>,
 }
 
 impl TeamRollout {
@@ -56,6 +61,7 @@ impl TeamRollout {
             a: Vec::with_capacity(m),
             phase: Vec::with_capacity(m),
             coupling: Vec::with_capacity(m),
+            formation_error: Vec::with_capacity(rows),
         }
     }
 
@@ -524,6 +530,7 @@ impl<S: Shape> Team<S> {
         out.n_agents = self.n_agents;
         out.n_dims = self.n_dims;
         out.t.reserve(rows + 1);
+        out.formation_error.reserve(rows + 1);
         for v in [
             &mut out.x,
             &mut out.v,
@@ -542,9 +549,9 @@ impl<S: Shape> Team<S> {
         Ok(())
     }
 
-    /// Values per recorded row: the time and five `N n` arrays.
+    /// Values per recorded row: the time, five `N n` arrays and the formation error.
     pub fn record_width(&self) -> usize {
-        1 + 5 * self.goal.len()
+        2 + 5 * self.goal.len()
     }
 
     fn record(&self, out: &mut TeamRollout) {
@@ -555,6 +562,8 @@ impl<S: Shape> Team<S> {
         out.a.extend_from_slice(&self.acc);
         out.phase.extend_from_slice(&self.y[2 * len..]);
         out.coupling.extend_from_slice(&self.c);
+        out.formation_error
+            .push(self.formation.formation_error_unchecked(&self.y[..len]));
     }
 }
 
@@ -590,6 +599,28 @@ impl<S: Shape> Team<S> {
         (self.scale, self.scale_target, self.scale_rate)
     }
 
+    /// Outputs (velocity, acceleration, forcing cache) at the current state for the extra
+    /// velocity term already in `extra` (kept from the last step, or restored from a file).
+    fn outputs_from_extra(&mut self) {
+        let (len, n) = (self.goal.len(), self.n_dims);
+        let (x, rest) = self.y.split_at(len);
+        let (z, ph) = rest.split_at(len);
+        let forcing = self.forcing.store();
+        for (i, shape) in self.shapes.iter().enumerate() {
+            let r = i * n..(i + 1) * n;
+            crate::cooperative::outputs_with_extra(
+                shape,
+                &self.trs[i],
+                &self.goal[r.clone()],
+                [&x[r.clone()], &z[r.clone()], &ph[r.clone()]],
+                &self.extra[r.clone()],
+                &mut forcing[r.clone()],
+                &mut self.vel[r.clone()],
+                &mut self.acc[r],
+            );
+        }
+    }
+
     /// Puts back a saved state: the cooperation switch, `[x | z | phase]` (`3 N n`, block-major as
     /// [`Team::positions`] and [`Team::phases`]), clock, step count, and the coupling and extra
     /// velocity term the outputs were computed with (flat `N n`). Outputs and the forcing cache
@@ -609,22 +640,48 @@ impl<S: Shape> Team<S> {
         self.steps = steps;
         self.c.copy_from_slice(c);
         self.extra.copy_from_slice(extra);
-        let (len, n) = (self.goal.len(), self.n_dims);
-        let (x, rest) = self.y.split_at(len);
-        let (z, ph) = rest.split_at(len);
-        let forcing = self.forcing.store();
-        for (i, shape) in self.shapes.iter().enumerate() {
-            let r = i * n..(i + 1) * n;
-            crate::cooperative::outputs_with_extra(
-                shape,
-                &self.trs[i],
-                &self.goal[r.clone()],
-                [&x[r.clone()], &z[r.clone()], &ph[r.clone()]],
-                &self.extra[r.clone()],
-                &mut forcing[r.clone()],
-                &mut self.vel[r.clone()],
-                &mut self.acc[r],
-            );
+        self.outputs_from_extra();
+    }
+}
+
+// Time scale
+impl<S: Shape> Team<S> {
+    /// Agent `i`'s tau (s), `i < N`: its DMP's time constant as it stands in the team.
+    pub fn tau(&self, i: usize) -> Result<f64> {
+        self.trs.get(i).map(|tr| tr.tau).ok_or_else(|| {
+            Error::invalid(
+                "i",
+                format!("an agent of the team (0..{})", self.n_agents),
+                i,
+            )
+        })
+    }
+
+    /// Plays the rest of the movement `factor` times slower (`factor > 1`) or faster (`< 1`):
+    /// every agent's tau is multiplied by `factor`, and the two rates of the team that are not
+    /// divided by a tau, the phase synchronisation gain rho (rad/(m^2 s)) and the rate of a
+    /// cooperation ramp in progress (1/s), are divided by it. Every equation of the team
+    /// (eqs 15-17 with the feedback of eqs 13-14 and the synchronisation) is then the old one
+    /// in the time `t / factor`: from the current state the team follows the same path, the
+    /// time along it stretched by `factor` (velocities divided by it, accelerations by its
+    /// square). `z = tau x'` is a scaled velocity, so the state needs no change; the outputs
+    /// are recomputed. Elapsed time and the recorded past are not rescaled, and `dt` stays the
+    /// caller's. Since tau, rho and the ramp are the live state a file saves, a saved team
+    /// replays the scaled one bit for bit. Rounding: scaling by `k` then `1/k` returns tau to
+    /// within an ulp, exactly when `k` is a power of two.
+    pub fn scale_time(&mut self, factor: f64) -> Result<()> {
+        check::positive("factor", factor)?;
+        let mut trs = self.trs.clone();
+        for (i, tr) in trs.iter_mut().enumerate() {
+            tr.tau *= factor;
+            check::positive(&format!("tau of agent {i} times factor"), tr.tau)?;
         }
+        self.trs = trs;
+        self.sync /= factor;
+        if self.scale_rate.is_finite() {
+            self.scale_rate /= factor;
+        }
+        self.outputs_from_extra();
+        Ok(())
     }
 }

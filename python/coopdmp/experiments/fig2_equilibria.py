@@ -79,7 +79,7 @@ def team(p: dict, goals: np.ndarray, starts: np.ndarray, formation) -> coopdmp.C
     dmps = []
     for g, s in zip(goals, starts):
         dmp = coopdmp.DiscreteDMP(2, 1, alpha=p["alpha"], beta=p["beta"], tau=p["tau"])
-        dmp.reset(y0=s, goal=g)
+        dmp.reset(start=s, goal=g)
         dmps.append(dmp)
     return coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=1.0)
 

@@ -230,6 +230,15 @@ impl<S: Shape> Dmp<S> {
         &self.shape
     }
 
+    /// True for a DMP that has learned nothing and has nowhere to go: its forcing term is zero
+    /// (no fit, no weights) and, for a discrete DMP, its goal is its start. Such a DMP stands
+    /// still, which is what a constructor returns before `fit`; a team refuses it. (A
+    /// forcing-free discrete DMP with a goal away from its start is a plain point attractor,
+    /// eqs 1-2 with f = 0, and counts as ready.)
+    pub fn is_unfitted(&self) -> bool {
+        !self.shape.has_forcing() && (S::PERIODIC || self.start == self.goal)
+    }
+
     /// Weights, `n_dims x n_basis` row-major.
     pub fn weights(&self) -> &[f64] {
         self.shape.weights()

@@ -27,6 +27,11 @@ pub trait Shape: Clone + Send + Sync + std::fmt::Debug {
     fn weights(&self) -> &[f64];
     /// Mutable weights (same layout).
     fn weights_mut(&mut self) -> &mut [f64];
+    /// True when the forcing term is not identically zero: some weight is non-zero, or (a
+    /// discrete DMP fitted by LWPR) the forcing comes from a learned model.
+    fn has_forcing(&self) -> bool {
+        self.weights().iter().any(|&w| w != 0.0)
+    }
     /// Called when a movement (re)starts at `start`; discrete formulations remember `x0`.
     fn on_reset(&mut self, _start: &[f64]) {}
 }
@@ -105,6 +110,9 @@ impl Shape for DiscreteShape {
     fn weights_mut(&mut self) -> &mut [f64] {
         self.model = ForcingModel::Rbf;
         &mut self.weights
+    }
+    fn has_forcing(&self) -> bool {
+        matches!(self.model, ForcingModel::Lwpr(_)) || self.weights.iter().any(|&w| w != 0.0)
     }
     fn on_reset(&mut self, start: &[f64]) {
         self.start.copy_from_slice(start);

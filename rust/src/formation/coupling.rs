@@ -93,15 +93,54 @@ impl Formation {
     /// measure of how well `x` holds the formation (0 when held; 0 for a graph with no edges).
     pub fn formation_error(&self, x: &[f64]) -> Result<f64> {
         self.check_positions("x", x)?;
+        Ok(self.formation_error_unchecked(x))
+    }
+
+    /// [`Formation::formation_error`] for positions of the formation's length (a team's own
+    /// state, recorded every row); no check.
+    pub(crate) fn formation_error_unchecked(&self, x: &[f64]) -> f64 {
         let n = self.n_dims();
-        Ok(self
-            .edges()
+        self.edges()
             .iter()
             .map(|e| {
                 let r = distance_between(x, n, e.i, e.j);
                 (r - e.distance).abs() / e.distance
             })
-            .fold(0.0, f64::max))
+            .fold(0.0, f64::max)
+    }
+
+    /// The edges whose desired distance `x` does not hold within `rel_tol` (relative to
+    /// `d_ij`): `(i, j, d_ij, |x_i - x_j|)` in m, in edge order. For goals, where a mismatch
+    /// means the team cannot reach its goals and hold the formation at once (eq 20).
+    pub fn mismatched_edges(
+        &self,
+        x: &[f64],
+        rel_tol: f64,
+    ) -> Result<Vec<(usize, usize, f64, f64)>> {
+        self.check_positions("x", x)?;
+        let n = self.n_dims();
+        Ok(self
+            .edges()
+            .iter()
+            .filter_map(|e| {
+                let r = distance_between(x, n, e.i, e.j);
+                ((r - e.distance).abs() > rel_tol * e.distance).then_some((e.i, e.j, e.distance, r))
+            })
+            .collect())
+    }
+
+    /// The edges `(i, j)` whose two agents are at the same position in `x`: the direction of
+    /// their coupling (eq 10) is undefined there and the edge contributes nothing until they
+    /// part.
+    pub fn coinciding_edges(&self, x: &[f64]) -> Result<Vec<(usize, usize)>> {
+        self.check_positions("x", x)?;
+        let n = self.n_dims();
+        Ok(self
+            .edges()
+            .iter()
+            .filter(|e| distance_between(x, n, e.i, e.j) == 0.0)
+            .map(|e| (e.i, e.j))
+            .collect())
     }
 
     /// The Jacobian `dc/dx` (`N n x N n`, dense, 1/1 as `c` and `x` are both in m), analytic.

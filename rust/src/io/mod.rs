@@ -17,7 +17,7 @@
 //! | `discrete_team`, `periodic_team` | [`Team`] | `dmps [DMP fields]`, `formation [fields]`, `cooperation {kappa, eta, sync, switch}`, `execution`, `coupling` |
 //! | `discrete_agent`, `periodic_agent` | [`LocalAgent`] | `id`, `dmp [DMP fields]`, `edges [{neighbour, distance, gain}]`, `cooperation {kappa, eta, sync}`, `execution`, `coupling`, `held`, `held_steps` |
 //! | `rollout` | [`Rollout`] | `n_dims`, `t`, `x`, `v`, `a`, `phase` (rows of the record) |
-//! | `team_rollout` | [`TeamRollout`] | `n_agents`, `n_dims`, `t`, `x`, `v`, `a`, `phase`, `coupling` (`T x N x n`) |
+//! | `team_rollout` | [`TeamRollout`] | `n_agents`, `n_dims`, `t`, `x`, `v`, `a`, `phase`, `coupling` (`T x N x n`), `formation_error` (`T`) |
 //!
 //! with `execution = {phase_mode: "per_dof" | "shared", feedback: {alpha_err, gamma_err}, step:
 //! {scheme: "euler" | "rk4", substeps}}`, `weights` a list of `n_dims` lists of `n_basis` numbers,

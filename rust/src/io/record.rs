@@ -66,12 +66,21 @@ pub(crate) fn team_rollout_to(r: &TeamRollout) -> Value {
         "n_agents": na, "n_dims": n, "t": r.t,
         "x": cube_to(&r.x, na, n), "v": cube_to(&r.v, na, n), "a": cube_to(&r.a, na, n),
         "phase": cube_to(&r.phase, na, n), "coupling": cube_to(&r.coupling, na, n),
+        "formation_error": r.formation_error,
     })
 }
 
 pub(crate) fn team_rollout_from(n: &Node, _version: u64) -> Result<TeamRollout> {
     let m = n.object(&[
-        "n_agents", "n_dims", "t", "x", "v", "a", "phase", "coupling",
+        "n_agents",
+        "n_dims",
+        "t",
+        "x",
+        "v",
+        "a",
+        "phase",
+        "coupling",
+        "formation_error",
     ])?;
     let na = dims(n, m, "n_agents")?;
     let k = dims(n, m, "n_dims")?;
@@ -86,6 +95,7 @@ pub(crate) fn team_rollout_from(n: &Node, _version: u64) -> Result<TeamRollout> 
         a: col("a")?,
         phase: col("phase")?,
         coupling: col("coupling")?,
+        formation_error: n.get(m, "formation_error").f64s(Some(rows))?,
         t,
     })
 }

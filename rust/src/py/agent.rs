@@ -7,7 +7,7 @@
 
 use super::conv::{self, repr};
 use super::dmp::{execution, DiscreteDMP, PeriodicDMP};
-use super::errors::invalid;
+use super::errors::{invalid, NotFittedError};
 use super::formation::PyFormation;
 use crate::agent::{IncidentEdge, LocalAgent as CoreAgent};
 use crate::dmp::{DiscreteShape, Dmp, Execution, PeriodicShape, Shape};
@@ -150,10 +150,22 @@ impl LocalAgent {
             eta: eta.unwrap_or(paper.eta),
             sync,
         };
+        let unfitted = || {
+            NotFittedError::new_err(
+                "dmp: expected a fitted DMP (fit it, or give it weights, or a goal away from its \
+                 start), got one that learned nothing and would stand still",
+            )
+        };
         let inner = if let Ok(d) = dmp.cast::<DiscreteDMP>() {
+            if d.borrow().inner.is_unfitted() {
+                return Err(unfitted());
+            }
             let c = coop(Cooperation::paper_discrete());
             AnyAgent::Discrete(build(id, &d.borrow().inner, &edges, c, exec)?)
         } else if let Ok(d) = dmp.cast::<PeriodicDMP>() {
+            if d.borrow().inner.is_unfitted() {
+                return Err(unfitted());
+            }
             let c = coop(Cooperation::paper_periodic());
             AnyAgent::Periodic(build(id, &d.borrow().inner, &edges, c, exec)?)
         } else {
@@ -326,6 +338,30 @@ impl LocalAgent {
     /// End a hold: the next step integrates again, from rest at the held position and phase.
     fn resume(&mut self) {
         with_agent!(&mut self.inner, a => a.resume())
+    }
+
+    /// The time constant tau (s) of the agent's DMP. Change it with :meth:`scale_time`.
+    #[getter]
+    fn tau(&self) -> f64 {
+        with_agent!(&self.inner, a => a.transformation().tau)
+    }
+
+    /// Replay the agent ``factor`` times slower (``factor > 1``) or faster (``< 1``) from where
+    /// it stands: tau times ``factor``, ``sync`` divided by it, as
+    /// :meth:`CooperativeTeam.scale_time` does for a team (N agents scaled by one factor
+    /// reproduce the scaled team). Saved by :func:`to_json` with the rest of the live state.
+    ///
+    /// Parameters
+    /// ----------
+    /// factor : float
+    ///     Time stretch, finite and > 0 (dimensionless).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``factor`` not finite and > 0, or a scaled tau that is not.
+    fn scale_time(&mut self, factor: f64) -> PyResult<()> {
+        Ok(with_agent!(&mut self.inner, a => a.scale_time(factor))?)
     }
 
     /// Restart at ``start`` (default: the DMP's start) towards ``goal`` (default: unchanged), at

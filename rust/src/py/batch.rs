@@ -24,7 +24,7 @@ enum Guard<'py> {
 impl Guard<'_> {
     fn default_duration(&self) -> f64 {
         match self {
-            Guard::Team(t) => t.default_duration,
+            Guard::Team(t) => t.default_duration(),
             Guard::Discrete(d) => d.default_duration(),
             Guard::Periodic(d) => d.default_duration(),
         }

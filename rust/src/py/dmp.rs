@@ -78,6 +78,35 @@ pub fn with_partial_record<R, T: pyo3::PyClass + Into<pyo3::PyClassInitializer<T
     }
 }
 
+/// The value of argument `new`, or of its deprecated alias `old` with a `DeprecationWarning`
+/// (both given: refused, naming both).
+pub(super) fn deprecated_alias<'a, 'py>(
+    py: Python<'py>,
+    new: Option<&'a Bound<'py, PyAny>>,
+    new_name: &str,
+    old: Option<&'a Bound<'py, PyAny>>,
+    old_name: &str,
+) -> PyResult<Option<&'a Bound<'py, PyAny>>> {
+    match (new, old) {
+        (Some(_), Some(_)) => Err(invalid(
+            new_name,
+            format!("{new_name} alone ({old_name} is its deprecated alias)"),
+            format!("both {new_name} and {old_name}"),
+        )),
+        (None, Some(v)) => {
+            let msg = format!("{old_name}= is deprecated; use {new_name}= (the same value)");
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+                &std::ffi::CString::new(msg)?,
+                1,
+            )?;
+            Ok(Some(v))
+        }
+        (v, None) => Ok(v),
+    }
+}
+
 pub fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<Rollout> {
     let rows = r.len();
     let n = r.n_dims;
@@ -371,20 +400,40 @@ macro_rules! dmp_pymethods {
             self.inner.execution().step.scheme.name()
         }
 
-        /// Restart at ``y0`` (default: the start of the last movement) towards ``goal`` (default:
-        /// unchanged) with initial ``velocity`` (m/s, default 0); phase and time reset.
-        #[pyo3(signature = (y0=None, goal=None, velocity=None))]
+        /// Restart at ``start`` (default: the start of the last movement) towards ``goal``
+        /// (default: unchanged) with initial ``velocity`` (m/s, default 0); phase and time reset.
+        ///
+        /// Parameters
+        /// ----------
+        /// start : array_like, shape (n_dims,), optional
+        ///     Start position (m), finite, within ``MAX_STATE``.
+        /// goal : array_like, shape (n_dims,), optional
+        ///     Goal (m), finite, within ``MAX_STATE``.
+        /// velocity : array_like, shape (n_dims,), optional
+        ///     Initial velocity (m/s); default at rest.
+        /// y0 : array_like, optional
+        ///     Deprecated alias of ``start`` (DeprecationWarning); not with ``start``.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     A wrong shape or a non-finite or out-of-range entry (named by argument and
+        ///     index), or both ``start`` and ``y0``. Nothing changes then.
+        #[pyo3(signature = (start=None, goal=None, velocity=None, *, y0=None))]
         fn reset(
             &mut self,
-            y0: Option<&Bound<'_, PyAny>>,
+            py: Python<'_>,
+            start: Option<&Bound<'_, PyAny>>,
             goal: Option<&Bound<'_, PyAny>>,
             velocity: Option<&Bound<'_, PyAny>>,
+            y0: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<()> {
             let n = self.inner.n_dims();
-            let y0 = y0.map(|v| conv::vector(v, "y0", n)).transpose()?;
+            let start = deprecated_alias(py, start, "start", y0, "y0")?;
+            let start = start.map(|v| conv::vector(v, "start", n)).transpose()?;
             let goal = goal.map(|v| conv::vector(v, "goal", n)).transpose()?;
             let vel = velocity.map(|v| conv::vector(v, "velocity", n)).transpose()?;
-            Ok(self.inner.reset(y0.as_deref(), goal.as_deref(), vel.as_deref())?)
+            Ok(self.inner.reset(start.as_deref(), goal.as_deref(), vel.as_deref())?)
         }
 
         /// Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).

@@ -4,15 +4,21 @@
 //! ValueError
 //! └── CoopDmpError                 every coopdmp error
 //!     ├── InvalidArgumentError     a bad argument: shape, value, range
+//!     │   └── NotFittedError       a DMP that learned nothing where a fitted one is needed
 //!     ├── RigidityError            a formation graph that is not rigid where required
 //!     ├── DivergenceError          a state became non-finite or left its bound
 //!     └── ConfigError              a malformed configuration or saved model
 //! RuntimeError                     an internal error (a bug caught in one item of rollout_many)
+//!
+//! UserWarning
+//! └── CoopDmpWarning               every coopdmp warning
+//!     └── FormationWarning         goals that break the formation's distances, agents that
+//!                                  coincide (no coupling direction), a graph that is not rigid
 //! ```
 
 use crate::error::Error;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(
@@ -45,6 +51,37 @@ create_exception!(
     CoopDmpError,
     "A configuration file or saved model is malformed or of another version."
 );
+
+create_exception!(
+    _core,
+    NotFittedError,
+    InvalidArgumentError,
+    "A DMP that has learned nothing (no fit, no weights; a discrete one with its goal at its \
+     start) was given where a fitted one is needed."
+);
+create_exception!(
+    _core,
+    CoopDmpWarning,
+    PyUserWarning,
+    "Root of every coopdmp warning (a UserWarning)."
+);
+create_exception!(
+    _core,
+    FormationWarning,
+    CoopDmpWarning,
+    "Goals that do not hold the formation's distances, neighbours at the same position (their \
+     coupling has no direction), or a formation graph that is not rigid."
+);
+
+/// Issues a :class:`FormationWarning` with `msg`, attributed to the caller's line.
+pub fn warn_formation(py: Python<'_>, msg: &str) -> PyResult<()> {
+    PyErr::warn(
+        py,
+        &py.get_type::<FormationWarning>(),
+        &std::ffi::CString::new(msg)?,
+        1,
+    )
+}
 
 impl From<Error> for PyErr {
     fn from(err: Error) -> PyErr {
@@ -108,5 +145,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RigidityError", py.get_type::<RigidityError>())?;
     m.add("DivergenceError", py.get_type::<DivergenceError>())?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("NotFittedError", py.get_type::<NotFittedError>())?;
+    m.add("CoopDmpWarning", py.get_type::<CoopDmpWarning>())?;
+    m.add("FormationWarning", py.get_type::<FormationWarning>())?;
     Ok(())
 }

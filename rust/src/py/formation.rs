@@ -4,10 +4,7 @@
 //! Positions cross the boundary as `(N, n)` arrays (one row per agent) and become the core's flat,
 //! agent-major vectors; edges cross as sequences of tuples.
 
-use std::ffi::CString;
-
 use numpy::{Complex64, PyArray1, PyArray2};
-use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -154,7 +151,7 @@ impl PyFormation {
     /// ``gain`` on every edge. ``edges`` is a sequence of pairs ``(i, j)``; ``None`` proposes a
     /// minimally rigid set by Henneberg steps. ``rigidity``: ``'refuse'`` raises RigidityError
     /// for a graph that is not infinitesimally rigid at ``positions``, ``'warn'`` warns
-    /// (UserWarning), ``'ignore'`` skips the check.
+    /// (:class:`FormationWarning`, a UserWarning), ``'ignore'`` skips the check.
     #[staticmethod]
     #[pyo3(signature = (positions, edges=None, gain=1.0, rigidity="refuse"))]
     fn from_positions(
@@ -174,8 +171,7 @@ impl PyFormation {
             // The core's Refuse message is the one to show, raised or as a warning.
             match core::check_rigidity(&inner, &p, RigidityCheck::Refuse) {
                 Err(err @ Error::NotRigid { .. }) if policy == RigidityCheck::Warn => {
-                    let msg = CString::new(err.to_string()).unwrap_or_default();
-                    PyErr::warn(py, &py.get_type::<PyUserWarning>(), &msg, 1)?;
+                    super::errors::warn_formation(py, &err.to_string())?;
                 }
                 other => {
                     other?;

@@ -75,6 +75,7 @@ fn team_rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreTeamRollout> {
         a: record_array(obj, "a", &dims)?,
         phase: record_array(obj, "phase", &dims)?,
         coupling: record_array(obj, "coupling", &dims)?,
+        formation_error: record_array(obj, "formation_error", &[shape[0]])?,
         t,
     })
 }

@@ -2,7 +2,7 @@
 
 use super::conv;
 use super::dmp::{execution, with_partial_record, DiscreteDMP, PeriodicDMP};
-use super::errors::invalid;
+use super::errors::{invalid, warn_formation, NotFittedError};
 use super::formation::PyFormation;
 use crate::dmp::{DiscreteShape, PeriodicShape};
 use crate::io::TeamConfig;
@@ -32,6 +32,11 @@ pub struct TeamRollout {
     /// Cooperation terms c (m), eq (10).
     #[pyo3(get)]
     coupling: Py<PyArray3<f64>>,
+    /// Formation error of each row, shape (T,), dimensionless: the largest relative distance
+    /// error over the edges, ``max_(i,j) | |x_i - x_j| - d_ij | / d_ij``, of the desired
+    /// positions ``x`` (the deviation from the minimum of the potential of eq 9).
+    #[pyo3(get)]
+    formation_error: Py<PyArray1<f64>>,
 }
 
 #[pymethods]
@@ -50,10 +55,10 @@ impl TeamRollout {
     }
 
     /// The arrays as a dict keyed by attribute name (``t``, ``x``, ``v``, ``a``, ``phase``,
-    /// ``coupling``; the same arrays, not copies).
+    /// ``coupling``, ``formation_error``; the same arrays, not copies).
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         let d = pyo3::types::PyDict::new(slf.py());
-        for name in ["t", "x", "v", "a", "phase", "coupling"] {
+        for name in ["t", "x", "v", "a", "phase", "coupling", "formation_error"] {
             d.set_item(name, slf.getattr(name)?)?;
         }
         Ok(d)
@@ -81,6 +86,7 @@ pub(super) fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<TeamRoll
         a: to3(py, r.a, rows, na, nd)?,
         phase: to3(py, r.phase, rows, na, nd)?,
         coupling: to3(py, r.coupling, rows, na, nd)?,
+        formation_error: PyArray1::from_vec(py, r.formation_error).unbind(),
     })
 }
 
@@ -109,8 +115,6 @@ pub(super) use with_team;
 #[pyclass(module = "coopdmp._core")]
 pub struct CooperativeTeam {
     pub(super) inner: AnyTeam,
-    /// The longest DMP's duration or period (s): a rollout's default length.
-    pub(super) default_duration: f64,
 }
 
 pub(super) enum AnyConfig {
@@ -127,22 +131,70 @@ impl CooperativeTeam {
         })
     }
 
-    /// Wraps a team (built or loaded); the default rollout length is read from its members.
+    /// Wraps a team (built or loaded).
     pub(super) fn from_team(inner: AnyTeam) -> Self {
+        CooperativeTeam { inner }
+    }
+
+    /// A rollout's default length (s): the longest member's duration (discrete) or period
+    /// (periodic), read from the live team (so a time scale lengthens it).
+    pub(super) fn default_duration(&self) -> f64 {
         let longest = |d: &mut dyn Iterator<Item = f64>| d.fold(0.0, f64::max);
-        let default_duration = match &inner {
+        match &self.inner {
             AnyTeam::Discrete(t) => longest(
                 &mut (0..t.n_agents()).filter_map(|i| t.member(i).ok().map(|d| d.duration())),
             ),
             AnyTeam::Periodic(t) => {
                 longest(&mut (0..t.n_agents()).filter_map(|i| t.member(i).ok().map(|d| d.period())))
             }
-        };
-        CooperativeTeam {
-            inner,
-            default_duration,
         }
     }
+
+    /// Warns (:class:`FormationWarning`) about goals whose distances differ from the formation's
+    /// (`goals`) and about neighbours at the same position (`positions`).
+    fn warn_geometry(&self, py: Python<'_>, goals: bool, positions: bool) -> PyResult<()> {
+        let f = with_team!(&self.inner, t => t.formation().clone());
+        if goals {
+            let g = with_team!(&self.inner, t => t.goals().to_vec());
+            for (i, j, d, r) in f.mismatched_edges(&g, GOAL_TOLERANCE)? {
+                warn_formation(
+                    py,
+                    &format!(
+                        "goals: edge ({i}, {j}) wants a distance of {d} m, the goals are {r} m \
+                         apart (mismatch {:+.3e} m); the team cannot reach its goals and hold the \
+                         formation at once (eq 20)",
+                        r - d
+                    ),
+                )?;
+            }
+        }
+        if positions {
+            let x = with_team!(&self.inner, t => t.positions().to_vec());
+            for (i, j) in f.coinciding_edges(&x)? {
+                warn_formation(
+                    py,
+                    &format!(
+                        "positions: agents {i} and {j} (an edge) are at the same position; their \
+                         coupling (eq 10) has no direction and is 0 until they part"
+                    ),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Relative tolerance on `|g_i - g_j|` against `d_ij` before the goals count as not holding the
+/// formation (a fraction of `d_ij`; 1e-6 lets goals read from demonstrations or rounded in a
+/// file pass).
+const GOAL_TOLERANCE: f64 = 1e-6;
+
+/// The refusal of an unfitted member ([`crate::dmp::Dmp::is_unfitted`]).
+fn not_fitted(i: usize) -> PyErr {
+    NotFittedError::new_err(format!(
+        "dmps[{i}]: expected a fitted DMP (fit it, or give it weights, or a goal away from its \
+         start), got one that learned nothing and would stand still"
+    ))
 }
 
 impl CooperativeTeam {
@@ -172,6 +224,7 @@ impl CooperativeTeam {
     #[pyo3(signature = (dmps, formation, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
         alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None))]
     fn new(
+        py: Python<'_>,
         dmps: &Bound<'_, PyAny>,
         formation: PyRef<'_, PyFormation>,
         kappa: Option<f64>,
@@ -203,7 +256,7 @@ impl CooperativeTeam {
             eta: eta.unwrap_or(paper.eta),
             sync,
         };
-        if items[0].is_instance_of::<DiscreteDMP>() {
+        let team = if items[0].is_instance_of::<DiscreteDMP>() {
             let mut list = Vec::with_capacity(items.len());
             for (i, it) in items.iter().enumerate() {
                 let d = it.cast::<DiscreteDMP>().map_err(|_| {
@@ -213,6 +266,9 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
+                if d.borrow().inner.is_unfitted() {
+                    return Err(not_fitted(i));
+                }
                 list.push(d.borrow().inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Discrete(TeamConfig {
@@ -231,6 +287,9 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
+                if d.borrow().inner.is_unfitted() {
+                    return Err(not_fitted(i));
+                }
                 list.push(d.borrow().inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Periodic(TeamConfig {
@@ -245,7 +304,9 @@ impl CooperativeTeam {
                 "a DiscreteDMP or a PeriodicDMP",
                 "another type",
             ))
-        }
+        }?;
+        team.warn_geometry(py, true, true)?;
+        Ok(team)
     }
 
     /// 'discrete' or 'periodic'.
@@ -312,9 +373,10 @@ impl CooperativeTeam {
     }
 
     #[setter]
-    fn set_goals(&mut self, goals: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_goals(&mut self, py: Python<'_>, goals: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = self.flat(goals, "goals")?;
-        Ok(with_team!(&mut self.inner, t => t.set_goals(&v))?)
+        with_team!(&mut self.inner, t => t.set_goals(&v))?;
+        self.warn_geometry(py, true, false)
     }
 
     /// kappa per agent and DoF (eq 16), shape (N, n). Settable with a scalar or an (N, n) array.
@@ -377,12 +439,52 @@ impl CooperativeTeam {
     #[pyo3(signature = (starts=None, goals=None))]
     fn reset(
         &mut self,
+        py: Python<'_>,
         starts: Option<&Bound<'_, PyAny>>,
         goals: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let s = starts.map(|v| self.flat(v, "starts")).transpose()?;
         let g = goals.map(|v| self.flat(v, "goals")).transpose()?;
-        Ok(with_team!(&mut self.inner, t => t.reset(s.as_deref(), g.as_deref()))?)
+        with_team!(&mut self.inner, t => t.reset(s.as_deref(), g.as_deref()))?;
+        self.warn_geometry(py, g.is_some(), s.is_some())
+    }
+
+    /// Each agent's time constant tau (s), shape (N,): its DMP's tau as it stands in the team.
+    /// Change all of them together with :meth:`scale_time`.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let taus = with_team!(&self.inner, t => (0..t.n_agents())
+            .map(|i| t.tau(i))
+            .collect::<crate::error::Result<Vec<f64>>>())?;
+        Ok(PyArray1::from_vec(py, taus))
+    }
+
+    /// Replay the team ``factor`` times slower (``factor > 1``) or faster (``factor < 1``), from
+    /// where it stands.
+    ///
+    /// Every agent's tau is multiplied by ``factor``; the two rates not divided by a tau, the
+    /// phase synchronisation gain ``sync`` (rad/(m^2 s)) and the rate of a cooperation ramp in
+    /// progress (1/s), are divided by it. Eqs (15)-(17), with the feedback of eqs (13)-(14)
+    /// and the synchronisation, are then the unscaled equations in the time ``t / factor``:
+    /// the team follows the same paths, reaching each point ``factor`` times later (velocities
+    /// divided by ``factor``, accelerations by ``factor**2``). The state needs no change
+    /// (``z = tau x'`` is a scaled velocity); the outputs are recomputed. Time already elapsed
+    /// is not rescaled and ``dt`` stays yours to choose. The scaled taus, sync and ramp are
+    /// the team's live state, so :func:`to_json` saves them and a loaded team replays the
+    /// scaled one bit for bit. Scaling by ``k`` then ``1/k`` restores tau to within an ulp
+    /// (exactly for powers of two).
+    ///
+    /// Parameters
+    /// ----------
+    /// factor : float
+    ///     Time stretch, finite and > 0 (dimensionless); 2 plays the movement in twice the time.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``factor`` not finite and > 0, or a scaled tau that is not (nothing changes then).
+    fn scale_time(&mut self, factor: f64) -> PyResult<()> {
+        Ok(with_team!(&mut self.inner, t => t.scale_time(factor))?)
     }
 
     /// Advance the whole team by ``dt`` seconds. With ``measured`` (N, n) the coupling comes from
@@ -452,7 +554,7 @@ impl CooperativeTeam {
                 py.detach(|| with_team!(inner, t => t.rollout_measured_into(dt, &v, &mut record)));
             return with_partial_record(py, result, record, rollout_to_py);
         }
-        let steps = conv::rollout_steps(n_steps, duration, || self.default_duration, dt)?;
+        let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
         let width = with_team!(&self.inner, t => t.record_width());
         let rows = crate::dmp::check_record_size(steps, width)?;
         let inner = &mut self.inner;
