@@ -55,6 +55,7 @@ def test_defaults_edges_and_state():
     a.kappa = 3.0
     np.testing.assert_array_equal(a.kappa, [3.0, 3.0])
     p = PeriodicDMP(2, 10)
+    p.weights = np.full((2, 10), 0.1)  # something to play: an agent refuses an unfitted DMP
     b = LocalAgent(p, 1, [(0, 0.5)], sync=2.0)
     assert b.kind == "periodic" and b.sync == 2.0
     np.testing.assert_array_equal(b.kappa, [1.0, 1.0])  # Table I, periodic

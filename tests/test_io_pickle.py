@@ -136,5 +136,5 @@ def test_records_have_short_reprs_and_dicts_of_their_arrays():
     tr = make_team().rollout(dt=0.001, n_steps=9)
     assert repr(r) == "Rollout(T=10, n_dims=2)"
     assert repr(tr) == "TeamRollout(T=10, n_agents=2, n_dims=2)"
-    assert set(tr.to_dict()) == {"t", "x", "v", "a", "phase", "coupling"}
+    assert set(tr.to_dict()) == {"t", "x", "v", "a", "phase", "coupling", "formation_error"}
     assert tr.to_dict()["x"] is tr.x and r.to_dict()["phase"] is r.phase

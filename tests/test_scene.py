@@ -363,8 +363,9 @@ def test_a_run_that_blows_up_keeps_its_records_and_leaves_the_team_alone():
 
 def _stub():
     """The stub ``_core.pyi`` parsed: top-level functions, classes and TypedDicts by name."""
-    path = Path(coopdmp.__file__).with_name("_core.pyi")
-    text = path.read_text()
+    here = Path(coopdmp.__file__)
+    # The TypedDicts (SceneKeywords) live in coopdmp/types.py, which the stub imports.
+    text = here.with_name("_core.pyi").read_text() + "\n" + here.with_name("types.py").read_text()
     tree = ast.parse(text)
     return text, {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
 
@@ -377,7 +378,7 @@ def _stub_signature(fn: ast.FunctionDef, defs: dict) -> list:
     positional = a.posonlyargs + a.args
     defaults = [None] * (len(positional) - len(a.defaults)) + list(a.defaults)
     for arg, d in zip(positional, defaults):
-        if arg.arg != "self":
+        if arg.arg not in ("self", "cls"):
             out.append((arg.arg, "POSITIONAL_OR_KEYWORD", d))
     for arg, d in zip(a.kwonlyargs, a.kw_defaults):
         out.append((arg.arg, "KEYWORD_ONLY", d))
@@ -399,7 +400,7 @@ def test_the_stub_matches_the_runtime_signatures(name):
     text, defs = _stub()
     node = defs[name]
     fn = node if isinstance(node, ast.FunctionDef) else next(
-        f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__init__"
+        f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__new__"
     )
     stub = _stub_signature(fn, defs)
     runtime = inspect.signature(getattr(coopdmp, name)).parameters.values()

@@ -184,12 +184,22 @@ def test_a_team_of_unfitted_dmps_is_refused_by_name():
     with pytest.raises(NotFittedError, match=r"^dmp:"):
         LocalAgent(DiscreteDMP(2), 0, f)
     assert issubclass(NotFittedError, InvalidArgumentError)
-    # A forcing-free DMP with somewhere to go is a point attractor (eqs 1-2), not a mistake.
+    with pytest.raises(NotFittedError, match=r"^dmps\[1\]"):
+        CooperativeTeam([fitted, DiscreteDMP.paper(2)], f)
+    # What the user set up stands: a forcing-free DMP given somewhere to go (a point
+    # attractor, eqs 1-2), one fitted to a robot that stays put, one given weights.
     free = DiscreteDMP(2, 1)
     free.reset(start=[0.0, 0.5], goal=[1.0, 0.5])
+    still = DiscreteDMP(2, 10)
+    still.fit(np.linspace(0, 1, 50), np.tile([1.0, 0.5], (50, 1)))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        CooperativeTeam([fitted, free], f)
+        for other in (free, still, coopdmp.from_json(coopdmp.to_json(still))):
+            CooperativeTeam([fitted, other], f)
+    weighted = DiscreteDMP(2, 5)
+    weighted.weights = np.ones((2, 5))
+    with pytest.warns(FormationWarning):  # accepted; its goal (0, 0) is 1 m from fitted's
+        CooperativeTeam([fitted, weighted], f)
 
 
 def test_goals_that_break_the_formation_warn_naming_the_edge_and_the_mismatch():

@@ -1,11 +1,67 @@
 """Type stubs of the Rust extension ``coopdmp._core``."""
 
-from typing import Literal, Sequence, TypedDict, Union, overload
+from typing import Literal, Sequence, Union, final, overload
 
-from typing_extensions import Unpack  # typing.Unpack from Python 3.11 on
+from typing_extensions import Self, Unpack  # typing.Self, typing.Unpack from Python 3.11 on
 
 import numpy as np
 import numpy.typing as npt
+
+from coopdmp.types import (
+    ArrayLike,
+    Demos,
+    EquilibriumDict,
+    F64,
+    FitReport,
+    Formulation,
+    LwprFields,
+    LwprParams,
+    PeriodicRegression,
+    PhaseMode,
+    Regression,
+    RigidityPolicy,
+    SceneKeywords,
+    Scheme,
+)
+
+__all__ = [
+    "__version__",
+    "MAX_STATE",
+    "MAX_RECORD_VALUES",
+    "CoopDmpError",
+    "InvalidArgumentError",
+    "RigidityError",
+    "DivergenceError",
+    "ConfigError",
+    "NotFittedError",
+    "CoopDmpWarning",
+    "FormationWarning",
+    "DiscreteDMP",
+    "PeriodicDMP",
+    "Rollout",
+    "Formation",
+    "henneberg_edges",
+    "equilibria",
+    "CooperativeTeam",
+    "TeamRollout",
+    "rollout_many",
+    "MAX_THREADS",
+    "Lwpr",
+    "to_json",
+    "from_json",
+    "SCHEMA_VERSION",
+    "LocalAgent",
+    "Timeline",
+    "BeamScene",
+    "SceneRecords",
+    "run_experiment",
+    "arm_bases_beside",
+    "RealtimeLoop",
+    "LoopResult",
+    "SceneRobot",
+    "UdpRobot",
+    "SimRobot",
+]
 
 __version__: str
 MAX_STATE: float  # 1e12: bound of every DMP/team state entry (m, rad); beyond it DivergenceError
@@ -13,18 +69,13 @@ MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout (or rollout_man
 MAX_THREADS: int  # 1024: most worker threads rollout_many may use
 SCHEMA_VERSION: int  # 2: the JSON schema version to_json writes (from_json reads 1 and 2)
 
-ArrayLike = npt.ArrayLike
-F64 = npt.NDArray[np.float64]
-Formulation = Literal["paper", "ijspeert2013", "pastor2009"]
-PhaseMode = Literal["per_dof", "shared"]
-Scheme = Literal["euler", "rk4"]
-Regression = Literal["ridge", "lwr", "lwpr"]
-PeriodicRegression = Literal["ridge", "lwr"]
-
 class CoopDmpError(ValueError): ...
 class InvalidArgumentError(CoopDmpError): ...
+class NotFittedError(InvalidArgumentError): ...
 class RigidityError(CoopDmpError): ...
 class ConfigError(CoopDmpError): ...
+class CoopDmpWarning(UserWarning): ...
+class FormationWarning(CoopDmpWarning): ...
 
 class DivergenceError(CoopDmpError):
     step: int
@@ -35,28 +86,7 @@ class DivergenceError(CoopDmpError):
     index: int  # set by rollout_many: the failing item
     results: "list[Rollout | TeamRollout | CoopDmpError | RuntimeError]"  # set by rollout_many
 
-class LwprParams(TypedDict, total=False):
-    """LWPR meta-parameters (see :class:`Lwpr`); any subset."""
-
-    w_gen: float
-    w_prune: float
-    penalty: float
-    init_lambda: float
-    final_lambda: float
-    tau_lambda: float
-    init_d: float
-    init_alpha: float
-    norm_in: float
-    meta: bool
-
-class LwprFields(TypedDict):
-    centre: F64
-    d: F64
-    slope: F64
-    offset: F64
-    sum_w: F64
-    n_data: F64
-
+@final
 class Lwpr:
     """Incremental LWPR for a scalar input and output (Vijayakumar, D'Souza, Schaal 2005).
 
@@ -64,8 +94,8 @@ class Lwpr:
     with tau_lambda 0.99, init_d 1000 (1/norm_in^2), init_alpha 2, norm_in 1; meta learning off.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         w_gen: float = 0.1,
         w_prune: float = 1.0,
@@ -77,7 +107,7 @@ class Lwpr:
         init_alpha: float = 2.0,
         norm_in: float = 1.0,
         capacity: int = 64,
-    ) -> None: ...
+    ) -> Self: ...
     def update(self, x: float, y: float, rho: float = 1.0) -> None: ...
     def update_batch(self, x: ArrayLike, y: ArrayLike) -> None: ...
     @overload
@@ -93,15 +123,7 @@ class Lwpr:
     @property
     def params(self) -> LwprParams: ...
 
-class FitReport(TypedDict):
-    n_samples: int
-    forcing_rms: F64
-    spread: F64
-    replay_error: F64
-    """Per demonstration, relative RMS error of an open-loop replay (fraction of the demo's
-    largest per-axis range); above 0.05 ``fit`` warns (UserWarning). Empty for streams and
-    periodic DMPs."""
-
+@final
 class Rollout:
     """Record of a rollout: t (T,), x, v, a, phase (T, n_dims)."""
 
@@ -118,8 +140,6 @@ class Rollout:
     def __len__(self) -> int: ...
     def to_dict(self) -> dict[str, F64]:
         """The arrays keyed by attribute name (t, x, v, a, phase; the same arrays, not copies)."""
-
-Demos = Union[ArrayLike, Sequence[ArrayLike]]
 
 class _Dmp:
     @property
@@ -156,20 +176,41 @@ class _Dmp:
     def scheme(self) -> Scheme: ...
     def reset(
         self,
-        y0: ArrayLike | None = None,
+        start: ArrayLike | None = None,
         goal: ArrayLike | None = None,
         velocity: ArrayLike | None = None,
-    ) -> None: ...
+        *,
+        y0: ArrayLike | None = None,
+    ) -> None:
+        """Restart at ``start`` towards ``goal`` with initial ``velocity``; phase and time reset.
+
+        Parameters
+        ----------
+        start : array_like, shape (n_dims,), optional
+            Start position (m); default the start of the last movement.
+        goal : array_like, shape (n_dims,), optional
+            Goal (m); default unchanged.
+        velocity : array_like, shape (n_dims,), optional
+            Initial velocity (m/s); default at rest.
+        y0 : array_like, optional
+            Deprecated alias of ``start`` (DeprecationWarning); not with ``start``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A wrong shape, a non-finite or out-of-range entry, or both ``start`` and ``y0``.
+        """
     def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]: ...
     def rollout(
         self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
     ) -> Rollout: ...
 
+@final
 class DiscreteDMP(_Dmp):
     """Discrete DMP over n_dims DoFs (eqs 1-4, feedback eqs 12-14)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         n_dims: int = 1,
         n_basis: int = 50,
         *,
@@ -184,7 +225,7 @@ class DiscreteDMP(_Dmp):
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def paper(n_dims: int = 1, n_basis: int = 50) -> DiscreteDMP: ...
     def fit(
@@ -231,11 +272,12 @@ class DiscreteDMP(_Dmp):
     @property
     def duration(self) -> float: ...
 
+@final
 class PeriodicDMP(_Dmp):
     """Periodic DMP over n_dims DoFs (eqs 5-8)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         n_dims: int = 1,
         n_basis: int = 25,
         *,
@@ -248,7 +290,7 @@ class PeriodicDMP(_Dmp):
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def paper(n_dims: int = 1, n_basis: int = 25) -> PeriodicDMP: ...
     def fit(
@@ -275,8 +317,7 @@ class PeriodicDMP(_Dmp):
     @property
     def centres(self) -> F64: ...
 
-RigidityPolicy = Literal["refuse", "warn", "ignore"]
-
+@final
 class Formation:
     """Undirected neighbour graph with desired distances d_ij (m) and gains delta_ij (eqs 9-10)."""
 
@@ -307,16 +348,6 @@ class Formation:
 
 def henneberg_edges(positions: ArrayLike) -> list[tuple[int, int]]: ...
 
-class EquilibriumDict(TypedDict):
-    position: F64
-    residual: float
-    iterations: int
-    is_desired: bool
-    at_goal: bool
-    formation_error: float
-    eigenvalues: npt.NDArray[np.complex128]
-    stability: Literal["stable", "marginal", "saddle", "unstable"]
-
 def equilibria(
     formation: Formation,
     goals: ArrayLike,
@@ -332,6 +363,7 @@ def equilibria(
     max_iter: int = 100,
 ) -> list[EquilibriumDict]: ...
 
+@final
 class TeamRollout:
     """Record of a team rollout: t (T,), x, v, a, phase, coupling (T, N, n)."""
 
@@ -348,14 +380,25 @@ class TeamRollout:
     @property
     def coupling(self) -> F64: ...
     def __len__(self) -> int: ...
-    def to_dict(self) -> dict[str, F64]:
-        """The arrays keyed by attribute name (t, x, v, a, phase, coupling; not copies)."""
+    @property
+    def formation_error(self) -> F64:
+        """Formation error of each row, shape (T,), dimensionless.
 
+        The largest relative distance error over the formation's edges,
+        ``max_(i,j) | |x_i - x_j| - d_ij | / d_ij``, of the row's desired positions ``x``: how
+        far the row is from the minimum of the potential of eq (9) (0 when every edge holds its
+        distance). The same measure as :attr:`CooperativeTeam.formation_error`.
+        """
+    def to_dict(self) -> dict[str, F64]:
+        """The arrays keyed by attribute name (t, x, v, a, phase, coupling, formation_error;
+        the same arrays, not copies)."""
+
+@final
 class CooperativeTeam:
     """N robots x n DoFs of DMPs coupled by a formation (eqs 15-17)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         dmps: Sequence[DiscreteDMP] | Sequence[PeriodicDMP],
         formation: Formation,
         *,
@@ -367,7 +410,7 @@ class CooperativeTeam:
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def kind(self) -> Literal["discrete", "periodic"]: ...
     @property
@@ -424,8 +467,42 @@ class CooperativeTeam:
     def time(self) -> float: ...
     @property
     def formation_error(self) -> float: ...
+    @property
+    def tau(self) -> F64:
+        """Each agent's time constant tau (s), shape (N,). Change them together with
+        :meth:`scale_time`."""
+    def scale_time(self, factor: float) -> None:
+        """Replay the team ``factor`` times slower (``factor > 1``) or faster (``< 1``) from
+        where it stands.
+
+        Every agent's tau is multiplied by ``factor``; ``sync`` (rad/(m^2 s)) and the rate of a
+        cooperation ramp in progress (1/s) are divided by it. Eqs (15)-(17) are then the
+        unscaled ones in the time ``t / factor``: the same paths, each point reached
+        ``factor`` times later (velocities divided by ``factor``, accelerations by
+        ``factor**2``). Elapsed time is not rescaled and ``dt`` stays yours. The scaled values
+        are live state: :func:`to_json` saves them and a loaded team replays bit for bit.
+
+        Parameters
+        ----------
+        factor : float
+            Time stretch, finite and > 0 (dimensionless).
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``factor`` not finite and > 0, or a scaled tau that is not (nothing changes).
+        """
     def set_cooperation(self, on: bool, ramp: float = 0.0) -> None: ...
-    def reset(self, starts: ArrayLike | None = None, goals: ArrayLike | None = None) -> None: ...
+    def reset(self, starts: ArrayLike | None = None, goals: ArrayLike | None = None) -> None:
+        """Restart every agent at ``starts`` (N, n) m (default: the DMPs' starts) towards
+        ``goals`` (N, n) m (default: unchanged), at rest, phases and time reset.
+
+        Warns
+        -----
+        FormationWarning
+            New goals whose distances differ from the formation's (naming the edge and the
+            mismatch in m), or new starts where two neighbours coincide.
+        """
     def step(
         self, dt: float = 0.001, measured: ArrayLike | None = None
     ) -> tuple[F64, F64, F64]: ...
@@ -437,7 +514,7 @@ class CooperativeTeam:
         measured: ArrayLike | None = None,
     ) -> TeamRollout: ...
 
-Rollable = Union[CooperativeTeam, DiscreteDMP, PeriodicDMP]
+_Rollable = Union[CooperativeTeam, DiscreteDMP, PeriodicDMP]
 
 @overload
 def rollout_many(
@@ -461,7 +538,7 @@ def rollout_many(
 ) -> list[Rollout]: ...
 @overload
 def rollout_many(
-    items: Sequence[Rollable],
+    items: Sequence[_Rollable],
     *,
     dt: float = 0.001,
     n_steps: int | None = None,
@@ -509,7 +586,7 @@ def rollout_many(
         An item is in use by another thread, or (a bug) an item's rollout panicked.
     """
 
-Saveable = Union[
+_Saveable = Union[
     DiscreteDMP,
     PeriodicDMP,
     Lwpr,
@@ -520,7 +597,7 @@ Saveable = Union[
     TeamRollout,
 ]
 
-def to_json(obj: Saveable) -> str:
+def to_json(obj: _Saveable) -> str:
     """Versioned JSON text of an object's live state.
 
     Parameters
@@ -543,7 +620,7 @@ def to_json(obj: Saveable) -> str:
         The object is in use by another thread.
     """
 
-def from_json(text: str) -> Saveable:
+def from_json(text: str) -> _Saveable:
     """The object saved by to_json (schema version 1 or 2); its ``kind`` picks the class.
 
     Raises
@@ -553,11 +630,12 @@ def from_json(text: str) -> Saveable:
         path of the bad field, and every value is checked as its setter checks it.
     """
 
+@final
 class LocalAgent:
     """One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         dmp: DiscreteDMP | PeriodicDMP,
         id: int,
         edges: Formation | Sequence[tuple[int, float] | tuple[int, float, float]],
@@ -570,7 +648,7 @@ class LocalAgent:
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def kind(self) -> Literal["discrete", "periodic"]: ...
     @property
@@ -619,6 +697,18 @@ class LocalAgent:
     def steps(self) -> int: ...
     @property
     def held_steps(self) -> int: ...
+    @property
+    def tau(self) -> float:
+        """The time constant tau (s) of the agent's DMP; change it with :meth:`scale_time`."""
+    def scale_time(self, factor: float) -> None:
+        """Replay the agent ``factor`` times slower (> 1) or faster (< 1): tau times
+        ``factor``, ``sync`` divided by it, as :meth:`CooperativeTeam.scale_time`.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``factor`` not finite and > 0, or a scaled tau that is not.
+        """
     def hold(self) -> None: ...
     def resume(self) -> None: ...
     def reset(self, start: ArrayLike | None = None, goal: ArrayLike | None = None) -> None: ...
@@ -626,11 +716,12 @@ class LocalAgent:
         self, dt: float, neighbours: ArrayLike, measured: ArrayLike | None = None
     ) -> tuple[F64, F64, F64]: ...
 
+@final
 class Timeline:
     """Pushes, holds and cooperation switches of one run (Section IV); intervals [t0, t1) in s,
     end-effectors 0 and 1. push, hold and cooperation return the timeline, so calls chain."""
 
-    def __init__(self, cooperation: bool = True) -> None: ...
+    def __new__(cls, cooperation: bool = True) -> Self: ...
     def push(self, agent: int, t0: float, t1: float, force: ArrayLike) -> Timeline: ...
     def hold(self, agent: int, t0: float, t1: float) -> Timeline: ...
     def cooperation(self, t: float, on: bool) -> Timeline: ...
@@ -643,6 +734,7 @@ class Timeline:
     @property
     def switches(self) -> list[tuple[float, bool]]: ...
 
+@final
 class SceneRecords:
     """Every step of a scene: t (T,); x, v, xd, vd, command, grip_force (T, 2, 3);
     internal_force, formation_error (T,); held (T, 2) bool; from run_experiment also the team's
@@ -680,35 +772,17 @@ class SceneRecords:
     def to_dict(self) -> dict[str, npt.NDArray[np.generic]]: ...
     def __len__(self) -> int: ...
 
-BeamArg = Union[None, bool, dict[str, float]]
-Gain = Union[float, ArrayLike]
-
-class SceneKeywords(TypedDict, total=False):
-    """The keyword-only arguments :class:`BeamScene` and :func:`run_experiment` share (one list
-    in the Rust bindings, ``scene_keywords!``), each with its default when left out."""
-
-    beam: BeamArg  # default True (a 1 kg beam spanning the start grips)
-    gravity: bool | ArrayLike  # default False
-    mass: Gain  # default 10.0 (Table I, kg)
-    damping: Gain  # default 120.0 (Table I, N s/m)
-    stiffness: Gain  # default 160.0 (Table I, N/m)
-    dt: float  # default 0.001 (s)
-    solver_iterations: int | None  # default None (4 with point masses, 2 with arms)
-    desired_distance: float | None  # default None (the beam length or the start distance)
-    end_effector_radius: float  # default 0.05 (m)
-    robot: Literal["point", "lwr"]  # default "point"
-    arm_bases: ArrayLike | None  # default None (outboard of the start grips)
-
+@final
 class BeamScene:
     """Two impedance-controlled end-effectors (eq 11) in a rapier world, optionally carrying a
     beam on spherical grips (Section IV-D), with a Timeline's disturbances."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         start: ArrayLike | None = None,
         timeline: Timeline | None = None,
         **kwargs: Unpack[SceneKeywords],
-    ) -> None: ...
+    ) -> Self: ...
     def step(
         self,
         desired_x: ArrayLike,
@@ -762,23 +836,26 @@ def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
 
 # --- real-time loop (rust/src/py/realtime.rs) -----------------------------------------------
 
+@final
 class SceneRobot:
     """The rapier scene in process as the robot of a RealtimeLoop, stepped once per tick."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         start: ArrayLike | None = None,
         *,
         beam: bool = True,
         robot: Literal["point", "lwr"] = "point",
         gravity: ArrayLike | None = None,
-    ) -> None: ...
+    ) -> Self: ...
 
+@final
 class UdpRobot:
     """A robot in another process over UDP (e.g. a SimRobot); a run connects first."""
 
-    def __init__(self, port: int, *, host: str = "127.0.0.1", connect_timeout: float = 1.0) -> None: ...
+    def __new__(cls, port: int, *, host: str = "127.0.0.1", connect_timeout: float = 1.0) -> Self: ...
 
+@final
 class LoopResult:
     """Per-tick arrays and the timing summary of a RealtimeLoop run."""
 
@@ -796,11 +873,12 @@ class LoopResult:
     realtime: dict[str, str]
     def __len__(self) -> int: ...
 
+@final
 class RealtimeLoop:
     """A cooperative team against a robot at a fixed rate, in a Rust thread without the GIL."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         team: CooperativeTeam,
         robot: SceneRobot | UdpRobot,
         rate: float = 1000.0,
@@ -814,14 +892,15 @@ class RealtimeLoop:
         priority: int | None = None,
         cpu: int | None = None,
         lock_memory: bool = False,
-    ) -> None: ...
+    ) -> Self: ...
     def run(self, duration: float) -> LoopResult: ...
 
+@final
 class SimRobot:
     """The simulated UDP robot: the rapier scene at a fixed rate in a Rust thread."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         port: int = 0,
         *,
         host: str = "127.0.0.1",
@@ -838,7 +917,7 @@ class SimRobot:
         priority: int | None = None,
         cpu: int | None = None,
         lock_memory: bool = False,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def port(self) -> int: ...
     @property

@@ -48,6 +48,8 @@ seed : int
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 import coopdmp
@@ -150,7 +152,11 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     robot = robot_keywords(p, [h[0] for h in hands], [h[-1] for h in hands])
     step = Progress(NAME, len(RUNS), progress)
     for key, on, coupling, label in RUNS:
-        team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
+        with warnings.catch_warnings():
+            # On purpose: the demonstrated grips end further apart than the beam is long, so
+            # the formation squeezes it (the internal force this figure measures).
+            warnings.simplefilter("ignore", coopdmp.FormationWarning)
+            team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
         res.runs[key] = coopdmp.run_experiment(
             team,
             coopdmp.Timeline(cooperation=on),

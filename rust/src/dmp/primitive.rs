@@ -278,7 +278,7 @@ impl<S: Shape> Dmp<S> {
     ) -> Result<()> {
         let n = self.n_dims();
         if let Some(s) = start {
-            check::state_vector("y0", s, n)?;
+            check::state_vector("start", s, n)?;
         }
         if let Some(g) = goal {
             check::state_vector("goal", g, n)?;

@@ -128,7 +128,9 @@ impl LocalAgent {
 impl LocalAgent {
     #[new]
     #[pyo3(signature = (dmp, id, edges, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
-        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None))]
+        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None),
+        text_signature = "(dmp, id, edges, *, kappa=None, eta=None, sync=0.0, \
+            phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, scheme='euler', substeps=1)")]
     fn new(
         dmp: &Bound<'_, PyAny>,
         id: i64,
@@ -157,13 +159,13 @@ impl LocalAgent {
             )
         };
         let inner = if let Ok(d) = dmp.cast::<DiscreteDMP>() {
-            if d.borrow().inner.is_unfitted() {
+            if super::team::unfitted(&d.borrow().inner, d.borrow().configured) {
                 return Err(unfitted());
             }
             let c = coop(Cooperation::paper_discrete());
             AnyAgent::Discrete(build(id, &d.borrow().inner, &edges, c, exec)?)
         } else if let Ok(d) = dmp.cast::<PeriodicDMP>() {
-            if d.borrow().inner.is_unfitted() {
+            if super::team::unfitted(&d.borrow().inner, d.borrow().configured) {
                 return Err(unfitted());
             }
             let c = coop(Cooperation::paper_periodic());

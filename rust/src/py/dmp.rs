@@ -325,7 +325,9 @@ macro_rules! dmp_pymethods {
         #[setter]
         fn set_weights(&mut self, w: &Bound<'_, PyAny>) -> PyResult<()> {
             let (v, _, _) = conv::matrix(w, "weights", Some(self.inner.n_dims()), Some(self.inner.n_basis()))?;
-            Ok(self.inner.set_weights(&v)?)
+            self.inner.set_weights(&v)?;
+            self.configured = true;
+            Ok(())
         }
 
         /// Goal g (m), shape (n_dims,). Settable mid-run.
@@ -337,7 +339,9 @@ macro_rules! dmp_pymethods {
         #[setter(goal)]
         fn set_goal_py(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
             let v = conv::vector(g, "goal", self.inner.n_dims())?;
-            Ok(self.inner.set_goal(&v)?)
+            self.inner.set_goal(&v)?;
+            self.configured = true;
+            Ok(())
         }
 
         /// Start of the current movement (m), shape (n_dims,).
@@ -433,7 +437,9 @@ macro_rules! dmp_pymethods {
             let start = start.map(|v| conv::vector(v, "start", n)).transpose()?;
             let goal = goal.map(|v| conv::vector(v, "goal", n)).transpose()?;
             let vel = velocity.map(|v| conv::vector(v, "velocity", n)).transpose()?;
-            Ok(self.inner.reset(start.as_deref(), goal.as_deref(), vel.as_deref())?)
+            self.inner.reset(start.as_deref(), goal.as_deref(), vel.as_deref())?;
+            self.configured |= start.is_some() || goal.is_some() || vel.is_some();
+            Ok(())
         }
 
         /// Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).
@@ -485,6 +491,9 @@ macro_rules! dmp_pymethods {
 pub struct DiscreteDMP {
     pub(super) inner: DiscreteDmp,
     tau_given: bool,
+    /// Fitted, loaded or given weights, a goal or a start by the user: a DMP that stands still
+    /// (`is_unfitted`) on purpose; a team refuses only one that is neither (a `NotFittedError`).
+    pub(super) configured: bool,
     /// A demonstration being recorded (between `begin_stream` and `end_stream`).
     stream: Option<DemoStream>,
 }
@@ -495,6 +504,7 @@ impl DiscreteDMP {
         DiscreteDMP {
             inner,
             tau_given: true,
+            configured: true,
             stream: None,
         }
     }
@@ -510,7 +520,10 @@ dmp_pymethods!(DiscreteDMP, {
     #[new]
     #[pyo3(signature = (n_dims=None, n_basis=None, *, alpha=25.0, beta=None, gamma=None, tau=None,
         formulation="paper", overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0,
-        scheme="euler", substeps=None))]
+        scheme="euler", substeps=None),
+        text_signature = "(n_dims=1, n_basis=50, *, alpha=25.0, beta=None, gamma=None, tau=None, \
+            formulation='paper', overlap=0.5, phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, \
+            scheme='euler', substeps=1)")]
     fn new(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
@@ -543,6 +556,7 @@ dmp_pymethods!(DiscreteDMP, {
         Ok(DiscreteDMP {
             inner: DiscreteDmp::new(&params)?,
             tau_given: tau.is_some(),
+            configured: false,
             stream: None,
         })
     }
@@ -550,15 +564,15 @@ dmp_pymethods!(DiscreteDMP, {
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
     /// I's "tau = 20 1/s" read as the rate 1/tau).
     #[staticmethod]
-    #[pyo3(signature = (n_dims=None, n_basis=None))]
+    #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=50)")]
     fn paper(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (n_dims, n_basis) = sizes(n_dims, n_basis, 50)?;
-        Ok(DiscreteDMP::wrap(DiscreteDmp::new(
-            &DiscreteParams::paper(n_dims, n_basis),
-        )?))
+        let mut d = DiscreteDMP::wrap(DiscreteDmp::new(&DiscreteParams::paper(n_dims, n_basis))?);
+        d.configured = false;
+        Ok(d)
     }
 
     /// Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
@@ -589,6 +603,7 @@ dmp_pymethods!(DiscreteDMP, {
         };
         let inner = &mut self.inner;
         let report = py.detach(|| inner.fit(&demos, &opts))?;
+        self.configured = true;
         report_to_dict(py, &report)
     }
 
@@ -643,6 +658,7 @@ dmp_pymethods!(DiscreteDMP, {
         match stream.clone().finish(&mut self.inner) {
             Ok(report) => {
                 self.tau_given = true;
+                self.configured = true;
                 report_to_dict(py, &report)
             }
             Err(e) => {
@@ -734,6 +750,8 @@ dmp_pymethods!(DiscreteDMP, {
 pub struct PeriodicDMP {
     pub(super) inner: PeriodicDmp,
     omega_given: bool,
+    /// As [`DiscreteDMP`]'s.
+    pub(super) configured: bool,
 }
 
 impl PeriodicDMP {
@@ -742,6 +760,7 @@ impl PeriodicDMP {
         PeriodicDMP {
             inner,
             omega_given: true,
+            configured: true,
         }
     }
 
@@ -754,7 +773,10 @@ dmp_pymethods!(PeriodicDMP, {
     #[new]
     #[pyo3(signature = (n_dims=None, n_basis=None, *, alpha=25.0, beta=None, omega=None,
         overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0, scheme="euler",
-        substeps=None))]
+        substeps=None),
+        text_signature = "(n_dims=1, n_basis=25, *, alpha=25.0, beta=None, omega=None, \
+            overlap=0.5, phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, scheme='euler', \
+            substeps=1)")]
     fn new(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
@@ -781,20 +803,21 @@ dmp_pymethods!(PeriodicDMP, {
         Ok(PeriodicDMP {
             inner: PeriodicDmp::new(&params)?,
             omega_given: omega.is_some(),
+            configured: false,
         })
     }
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
     #[staticmethod]
-    #[pyo3(signature = (n_dims=None, n_basis=None))]
+    #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=25)")]
     fn paper(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (n_dims, n_basis) = sizes(n_dims, n_basis, 25)?;
-        Ok(PeriodicDMP::wrap(PeriodicDmp::new(
-            &PeriodicParams::paper(n_dims, n_basis),
-        )?))
+        let mut d = PeriodicDMP::wrap(PeriodicDmp::new(&PeriodicParams::paper(n_dims, n_basis))?);
+        d.configured = false;
+        Ok(d)
     }
 
     /// Learn from one periodic demonstration or several (each starting at the same point of the
@@ -824,6 +847,7 @@ dmp_pymethods!(PeriodicDMP, {
         };
         let inner = &mut self.inner;
         let report = py.detach(|| inner.fit(&demos, &opts))?;
+        self.configured = true;
         report_to_dict(py, &report)
     }
 
@@ -855,7 +879,9 @@ dmp_pymethods!(PeriodicDMP, {
     #[setter]
     fn set_amplitude(&mut self, r: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = conv::vector(r, "amplitude", self.inner.n_dims())?;
-        Ok(self.inner.set_amplitude(&v)?)
+        self.inner.set_amplitude(&v)?;
+        self.configured = true;
+        Ok(())
     }
 
     /// Kernel centres in phi (rad), shape (n_basis,).

@@ -334,7 +334,9 @@ fn equilibrium_to_dict<'py>(
 /// eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
 /// 'saddle', 'unstable'). Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None))]
+#[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None),
+    text_signature = "(formation, goals, starts=None, n_starts=64, seed=0, margin=0.0, alpha=5.0, \
+        beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=100)")]
 #[allow(clippy::too_many_arguments)]
 fn equilibria<'py>(
     py: Python<'py>,

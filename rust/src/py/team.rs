@@ -160,9 +160,10 @@ impl CooperativeTeam {
                 warn_formation(
                     py,
                     &format!(
-                        "goals: edge ({i}, {j}) wants a distance of {d} m, the goals are {r} m \
+                        "goals: edge ({i}, {j}) wants a distance of {d} m, the goals are {} m \
                          apart (mismatch {:+.3e} m); the team cannot reach its goals and hold the \
                          formation at once (eq 20)",
+                        short(r),
                         r - d
                     ),
                 )?;
@@ -184,10 +185,22 @@ impl CooperativeTeam {
     }
 }
 
+/// `x` to 9 decimals without trailing zeros (a distance computed by a square root, shown as
+/// the user would write it: 0.53, not 0.5299999999999999).
+fn short(x: f64) -> String {
+    let s = format!("{x:.9}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// Relative tolerance on `|g_i - g_j|` against `d_ij` before the goals count as not holding the
 /// formation (a fraction of `d_ij`; 1e-6 lets goals read from demonstrations or rounded in a
 /// file pass).
 const GOAL_TOLERANCE: f64 = 1e-6;
+
+/// Never fitted nor configured, and standing still ([`crate::dmp::Dmp::is_unfitted`]).
+pub(super) fn unfitted<S: crate::dmp::Shape>(d: &crate::dmp::Dmp<S>, configured: bool) -> bool {
+    !configured && d.is_unfitted()
+}
 
 /// The refusal of an unfitted member ([`crate::dmp::Dmp::is_unfitted`]).
 fn not_fitted(i: usize) -> PyErr {
@@ -222,7 +235,9 @@ impl CooperativeTeam {
 impl CooperativeTeam {
     #[new]
     #[pyo3(signature = (dmps, formation, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
-        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None))]
+        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None),
+        text_signature = "(dmps, formation, *, kappa=None, eta=None, sync=0.0, \
+            phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, scheme='euler', substeps=1)")]
     fn new(
         py: Python<'_>,
         dmps: &Bound<'_, PyAny>,
@@ -266,7 +281,7 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                if d.borrow().inner.is_unfitted() {
+                if unfitted(&d.borrow().inner, d.borrow().configured) {
                     return Err(not_fitted(i));
                 }
                 list.push(d.borrow().inner.clone());
@@ -287,7 +302,7 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                if d.borrow().inner.is_unfitted() {
+                if unfitted(&d.borrow().inner, d.borrow().configured) {
                     return Err(not_fitted(i));
                 }
                 list.push(d.borrow().inner.clone());
