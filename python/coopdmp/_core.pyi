@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension ``coopdmp._core``."""
 
-from typing import Literal, Sequence, Union, final, overload
+from typing import Callable, Literal, Sequence, Union, final, overload
 
 from typing_extensions import Self, Unpack  # typing.Self, typing.Unpack from Python 3.11 on
 
@@ -525,6 +525,7 @@ def rollout_many(
     duration: float | None = None,
     threads: int | None = None,
     return_exceptions: Literal[False] = False,
+    progress: bool | Callable[[int, int], object] = False,
 ) -> list[TeamRollout]: ...
 @overload
 def rollout_many(
@@ -535,6 +536,7 @@ def rollout_many(
     duration: float | None = None,
     threads: int | None = None,
     return_exceptions: Literal[False] = False,
+    progress: bool | Callable[[int, int], object] = False,
 ) -> list[Rollout]: ...
 @overload
 def rollout_many(
@@ -545,6 +547,7 @@ def rollout_many(
     duration: float | None = None,
     threads: int | None = None,
     return_exceptions: bool = False,
+    progress: bool | Callable[[int, int], object] = False,
 ) -> list[TeamRollout | Rollout | CoopDmpError | RuntimeError]:
     """Roll out many independent teams or DMPs in one call, over threads, GIL released.
 
@@ -570,6 +573,11 @@ def rollout_many(
         False (default): every item still runs, then the first failure (lowest index) is raised,
         with ``index``, ``record`` (its rows up to the failure) and ``results`` (every outcome).
         True: a failing item's exception takes its place in the returned list.
+    progress : bool or callable
+        True: a progress bar (tqdm if installed, else a stderr line); a callable: called as
+        ``progress(done, total)`` from the calling thread about every 0.1 s. Progress is also
+        logged (INFO) to the ``logging`` logger ``"coopdmp"`` when that is enabled. Records are
+        the same either way.
 
     Returns
     -------

@@ -9,7 +9,8 @@
 //! The items are split into `threads` contiguous blocks whose sizes differ by at most one (block
 //! `w` of `W` holds `M / W` items, one more for the first `M % W` blocks). The calling thread
 //! rolls out the first block, one scoped thread each of the others, every block in input order.
-//! Items share nothing (no buffer, no lock, no counter), so each record is bit for bit the record
+//! Items share nothing (no buffer, no lock; only a progress counter that no item reads), so
+//! each record is bit for bit the record
 //! of that item rolled out alone, whatever the thread count (tested for 1, 2, 3 and 7 threads
 //! with M not a multiple of them).
 //!
@@ -32,6 +33,7 @@ use crate::error::{Error, Result};
 use crate::integrate::check_dt;
 use crate::team::{Team, TeamRollout};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 
 /// The most worker threads one call may use (a typo such as `threads = 1_000_000` is an error,
@@ -138,6 +140,19 @@ pub fn rollout_each<R: Rollable>(
     n_steps: &[usize],
     threads: Option<usize>,
 ) -> Result<Vec<Outcome<R::Record>>> {
+    rollout_each_counted(items, dt, n_steps, threads, &AtomicUsize::new(0))
+}
+
+/// Like [`rollout_each`], adding 1 to `done` as each item finishes (whatever its outcome), so
+/// that another thread can report progress. The counter is written, never read, by the
+/// workers (a relaxed increment after an item's record is complete): records are unchanged.
+pub fn rollout_each_counted<R: Rollable>(
+    items: &mut [R],
+    dt: f64,
+    n_steps: &[usize],
+    threads: Option<usize>,
+    done: &AtomicUsize,
+) -> Result<Vec<Outcome<R::Record>>> {
     check_dt(dt)?;
     let threads = resolve_threads(threads)?;
     if n_steps.len() != items.len() {
@@ -153,7 +168,7 @@ pub fn rollout_each<R: Rollable>(
     }
     let workers = threads.min(items.len());
     let blocks = partition(items, n_steps, workers);
-    Ok(run_blocks(blocks, dt))
+    Ok(run_blocks(blocks, dt, done))
 }
 
 /// The thread count to use: `None` is every core the OS offers us (1 if it cannot tell).
@@ -229,7 +244,11 @@ fn partition<'a, R>(
 
 /// Runs block 0 on the calling thread and each other block on a scoped thread; the outcomes of
 /// all blocks, concatenated in input order.
-fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcome<R::Record>> {
+fn run_blocks<R: Rollable>(
+    mut blocks: Vec<Block<'_, R>>,
+    dt: f64,
+    done: &AtomicUsize,
+) -> Vec<Outcome<R::Record>> {
     let total: usize = blocks.iter().map(|b| b.items.len()).sum();
     let rest = blocks.split_off(1);
     let mut out = Vec::with_capacity(total);
@@ -243,7 +262,9 @@ fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcom
             let spawned = std::thread::Builder::new()
                 .name(format!("coopdmp-batch-{}", block.first))
                 .spawn_scoped(scope, move || {
-                    rx.recv().map(|b| run_block(b, dt)).unwrap_or_default()
+                    rx.recv()
+                        .map(|b| run_block(b, dt, done))
+                        .unwrap_or_default()
                 });
             pending.push(match spawned {
                 Ok(handle) => match tx.send(block) {
@@ -254,11 +275,11 @@ fn run_blocks<R: Rollable>(mut blocks: Vec<Block<'_, R>>, dt: f64) -> Vec<Outcom
             });
         }
         for block in blocks {
-            out.extend(run_block(block, dt));
+            out.extend(run_block(block, dt, done));
         }
         for p in pending {
             match p {
-                Pending::Inline(block) => out.extend(run_block(block, dt)),
+                Pending::Inline(block) => out.extend(run_block(block, dt, done)),
                 Pending::Thread(handle, (first, len)) => match handle.join() {
                     Ok(outcomes) if outcomes.len() == len => out.extend(outcomes),
                     // Unreachable by construction (every item's panic is caught in run_block);
@@ -289,7 +310,11 @@ enum Pending<'scope, 'a, R: Rollable> {
 }
 
 /// Rolls out a block's items one after the other, each in its own `catch_unwind`.
-fn run_block<R: Rollable>(block: Block<'_, R>, dt: f64) -> Vec<Outcome<R::Record>> {
+fn run_block<R: Rollable>(
+    block: Block<'_, R>,
+    dt: f64,
+    done: &AtomicUsize,
+) -> Vec<Outcome<R::Record>> {
     let Block {
         first,
         items,
@@ -299,7 +324,11 @@ fn run_block<R: Rollable>(block: Block<'_, R>, dt: f64) -> Vec<Outcome<R::Record
         .iter_mut()
         .zip(n_steps)
         .enumerate()
-        .map(|(k, (item, &n))| run_one(first + k, item, dt, n))
+        .map(|(k, (item, &n))| {
+            let outcome = run_one(first + k, item, dt, n);
+            done.fetch_add(1, Ordering::Relaxed);
+            outcome
+        })
         .collect()
 }
 

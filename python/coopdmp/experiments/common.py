@@ -19,6 +19,7 @@ import numpy as np
 
 import coopdmp
 from coopdmp import ConfigError
+from coopdmp.progress import LOGGER
 
 # ---------------------------------------------------------------------------------------------
 # Results
@@ -299,8 +300,9 @@ MIN_ELBOW_BEND_DEG = 15.0
 
 
 class Progress:
-    """Plain-text progress lines on stderr (``[fig5] 2/3 paper equations only ... 0.8 s``);
-    silent when ``enabled`` is False."""
+    """Plain-text progress lines on stderr (``[fig5] 2/3 paper equations only ... 0.8 s``),
+    silent when ``enabled`` is False; each line is also an INFO record of the ``coopdmp`` logger
+    (:mod:`coopdmp.progress`)."""
 
     def __init__(self, name: str, total: int, enabled: bool = True):
         self.name, self.total, self.enabled = name, total, enabled
@@ -309,13 +311,12 @@ class Progress:
 
     def __call__(self, what: str) -> None:
         self.done += 1
+        elapsed = time.perf_counter() - self.t0
+        line = f"[{self.name}] {self.done}/{self.total} {what} ({elapsed:.1f} s)"
+        # Logged whatever `enabled` says (coopdmp.progress: the logger "coopdmp", INFO).
+        LOGGER.info("reproduce %s", line)
         if self.enabled:
-            elapsed = time.perf_counter() - self.t0
-            print(
-                f"[{self.name}] {self.done}/{self.total} {what} ({elapsed:.1f} s)",
-                file=sys.stderr,
-                flush=True,
-            )
+            print(line, file=sys.stderr, flush=True)
 
 
 def timed(fn: Callable[[], ExperimentResult]) -> ExperimentResult:

@@ -4,13 +4,14 @@ use super::conv::{self, repr, type_name};
 use super::dmp::{rollout_to_py as dmp_to_py, DiscreteDMP, PeriodicDMP};
 use super::errors::{invalid, item_error};
 use super::team::{rollout_to_py as team_to_py, with_team, AnyTeam, CooperativeTeam};
-use crate::batch::{rollout_each, Rollable, MAX_THREADS};
+use crate::batch::{rollout_each, rollout_each_counted, Rollable, MAX_THREADS};
 use crate::dmp::{DiscreteDmp, PeriodicDmp, Rollout};
 use crate::team::TeamRollout;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 const ITEMS: &str = "a list of CooperativeTeam, DiscreteDMP or PeriodicDMP objects";
 
@@ -179,6 +180,12 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 /// return_exceptions : bool, default False
 ///     What a failing item gives. False: every item still runs, then the first failure (lowest
 ///     index) is raised. True: its exception takes its place in the returned list.
+/// progress : bool or callable, default False
+///     True: a progress bar (tqdm if installed, else a stderr line); a callable: called as
+///     ``progress(done, total)`` from the calling thread as items finish (about every 0.1 s).
+///     Whatever this is, progress is logged at INFO level to the ``logging`` logger
+///     ``"coopdmp"`` when it is enabled (see :mod:`coopdmp.progress`); with neither, nothing
+///     is polled. Records are the same either way.
 ///
 /// Returns
 /// -------
@@ -201,7 +208,9 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 ///     items still finish.
 #[pyfunction]
 #[pyo3(signature = (items, *, dt=0.001, n_steps=None, duration=None, threads=None,
-    return_exceptions=false))]
+    return_exceptions=false, progress=None),
+    text_signature = "(items, *, dt=0.001, n_steps=None, duration=None, threads=None, \
+        return_exceptions=False, progress=False)")]
 pub fn rollout_many<'py>(
     py: Python<'py>,
     items: &Bound<'py, PyAny>,
@@ -210,6 +219,7 @@ pub fn rollout_many<'py>(
     duration: Option<f64>,
     threads: Option<&Bound<'py, PyAny>>,
     return_exceptions: bool,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let objects: Vec<Bound<'py, PyAny>> = items
         .try_iter()
@@ -230,8 +240,19 @@ pub fn rollout_many<'py>(
         .iter()
         .map(|g| conv::rollout_steps(n_steps, duration, || g.default_duration(), dt))
         .collect::<PyResult<Vec<usize>>>()?;
+    let reporter = progress_reporter(py, progress, objects.len())?;
     let mut work: Vec<Item<'_>> = guards.iter_mut().map(Guard::item).collect();
-    let outcomes = py.detach(|| rollout_each(&mut work, dt, &steps, threads))?;
+    let outcomes = match &reporter {
+        None => py.detach(|| rollout_each(&mut work, dt, &steps, threads))?,
+        Some(rep) => {
+            let done = AtomicUsize::new(0);
+            let result = with_progress(py, rep, &done, || {
+                rollout_each_counted(&mut work, dt, &steps, threads, &done)
+            });
+            rep.call_method0("close")?;
+            result??
+        }
+    };
     drop(work);
     drop(guards);
 
@@ -260,6 +281,66 @@ pub fn rollout_many<'py>(
         }
         _ => Ok(results),
     }
+}
+
+/// `coopdmp.progress.reporter(progress, "rollout_many", total)`: None when nothing is to be
+/// reported. `progress` must be None, a bool or a callable.
+fn progress_reporter<'py>(
+    py: Python<'py>,
+    progress: Option<&Bound<'py, PyAny>>,
+    total: usize,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let arg = match progress {
+        None => pyo3::types::PyBool::new(py, false).to_owned().into_any(),
+        Some(p) if p.is_instance_of::<pyo3::types::PyBool>() || p.is_callable() => p.clone(),
+        Some(p) => {
+            return Err(invalid(
+                "progress",
+                "a bool or a callable progress(done, total)",
+                type_name(p),
+            ))
+        }
+    };
+    let rep = py
+        .import("coopdmp.progress")?
+        .call_method1("reporter", (arg, "rollout_many", total))?;
+    Ok((!rep.is_none()).then_some(rep))
+}
+
+/// Runs `work` on a scoped thread while this thread, every 0.1 s with the GIL released in
+/// between, reports `done` to `rep.update` (and once more at the end). A Python error from the
+/// reporter is returned after the work has finished (the items are never left half run).
+fn with_progress<'py, T: Send>(
+    py: Python<'py>,
+    rep: &Bound<'py, PyAny>,
+    done: &AtomicUsize,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let mut report_error = None;
+    let out = std::thread::scope(|scope| {
+        let handle = scope.spawn(work);
+        while !handle.is_finished() {
+            py.detach(|| {
+                let until = std::time::Instant::now() + std::time::Duration::from_millis(100);
+                while !handle.is_finished() && std::time::Instant::now() < until {
+                    std::thread::sleep(std::time::Duration::from_millis(2));
+                }
+            });
+            if report_error.is_none() {
+                if let Err(e) = rep.call_method1("update", (done.load(Ordering::Relaxed),)) {
+                    report_error = Some(e);
+                }
+            }
+        }
+        handle.join()
+    });
+    let out =
+        out.map_err(|_| PyRuntimeError::new_err("rollout_many: the batch thread panicked"))?;
+    if let Some(e) = report_error {
+        return Err(e);
+    }
+    rep.call_method1("update", (done.load(Ordering::Relaxed),))?;
+    Ok(out)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

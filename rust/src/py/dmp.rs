@@ -233,6 +233,36 @@ pub fn regression(
     })
 }
 
+/// One INFO record on the ``coopdmp`` logger after a fit (what, regression, demonstrations,
+/// samples, wall time): the progress report of fits over many demonstrations
+/// (``coopdmp.progress``). Nothing is formatted when the logger is not enabled for INFO.
+fn log_fit(
+    py: Python<'_>,
+    what: &str,
+    regression: &str,
+    n_demos: usize,
+    report: &FitReport,
+    started: std::time::Instant,
+) -> PyResult<()> {
+    let logger = py.import("coopdmp.progress")?.getattr("LOGGER")?;
+    const INFO: i32 = 20;
+    if logger.call_method1("isEnabledFor", (INFO,))?.is_truthy()? {
+        let secs = started.elapsed().as_secs_f64();
+        logger.call_method1(
+            "info",
+            (
+                "%s: %s regression, %d demonstrations, %d samples (%.2f s)",
+                what,
+                regression,
+                n_demos,
+                report.n_samples,
+                secs,
+            ),
+        )?;
+    }
+    Ok(())
+}
+
 pub fn report_to_dict<'py>(py: Python<'py>, r: &FitReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("n_samples", r.n_samples)?;
@@ -602,8 +632,17 @@ dmp_pymethods!(DiscreteDMP, {
             tau_from_demo: !self.tau_given,
         };
         let inner = &mut self.inner;
+        let started = std::time::Instant::now();
         let report = py.detach(|| inner.fit(&demos, &opts))?;
         self.configured = true;
+        log_fit(
+            py,
+            "DiscreteDMP.fit",
+            regression,
+            demos.len(),
+            &report,
+            started,
+        )?;
         report_to_dict(py, &report)
     }
 
@@ -846,8 +885,17 @@ dmp_pymethods!(PeriodicDMP, {
             omega,
         };
         let inner = &mut self.inner;
+        let started = std::time::Instant::now();
         let report = py.detach(|| inner.fit(&demos, &opts))?;
         self.configured = true;
+        log_fit(
+            py,
+            "PeriodicDMP.fit",
+            regression,
+            demos.len(),
+            &report,
+            started,
+        )?;
         report_to_dict(py, &report)
     }
 
