@@ -740,6 +740,9 @@ class Timeline:
     @property
     def holds(self) -> list[tuple[int, float, float]]: ...
     @property
+    def initial_cooperation(self) -> bool:
+        """Whether cooperation is on before the first switch (the constructor's argument)."""
+    @property
     def switches(self) -> list[tuple[float, bool]]: ...
 
 @final
@@ -778,6 +781,10 @@ class SceneRecords:
     @property
     def joint_limits(self) -> F64 | None: ...
     def to_dict(self) -> dict[str, npt.NDArray[np.generic]]: ...
+    @staticmethod
+    def _from_dict(d: dict[str, npt.NDArray[np.generic]]) -> SceneRecords:
+        """Records from :meth:`to_dict`'s dict (copies, shapes and dtypes checked); what
+        ``pickle`` and ``copy`` use."""
     def __len__(self) -> int: ...
 
 @final
@@ -880,6 +887,11 @@ class LoopResult:
     summary: dict[str, object]
     realtime: dict[str, str]
     def __len__(self) -> int: ...
+    def to_dict(self) -> dict[str, object]:
+        """Every field keyed by name (the same objects, not copies)."""
+    @staticmethod
+    def _from_dict(d: dict[str, object]) -> LoopResult:
+        """A result from :meth:`to_dict`'s dict (copies); what ``pickle`` and ``copy`` use."""
 
 @final
 class RealtimeLoop:

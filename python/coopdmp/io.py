@@ -12,6 +12,12 @@ JSON file, checked on unpickling as :func:`load` checks it, and ``multiprocessin
 joblib sweeps over teams work. Unpickling runs no code from the stream other than
 :func:`restore`: a foreign, truncated or edited file raises :class:`coopdmp.ConfigError` naming
 the JSON path of the field (``"forcing.models[0].fields[3].m"``), and nothing is half loaded.
+
+The scene's and the real-time loop's results (:class:`SceneRecords`, :class:`LoopResult`) and a
+:class:`Timeline` are plain data without a JSON kind: they pickle as their arrays, rebuilt by
+:func:`restore_records` (shapes and dtypes checked) and :func:`restore_timeline` (the timeline's
+calls replayed). Objects holding a live resource (:data:`UNPICKLABLE`: a physics world, a socket,
+a thread) refuse ``copy`` and ``pickle`` with a ``TypeError`` saying what to do instead.
 """
 
 from __future__ import annotations
@@ -22,15 +28,23 @@ import tempfile
 from typing import Union
 
 from coopdmp._core import (
+    BeamScene,
     ConfigError,
     CooperativeTeam,
     DiscreteDMP,
     Formation,
     LocalAgent,
+    LoopResult,
     Lwpr,
     PeriodicDMP,
+    RealtimeLoop,
     Rollout,
+    SceneRecords,
+    SceneRobot,
+    SimRobot,
     TeamRollout,
+    Timeline,
+    UdpRobot,
     from_json,
     to_json,
 )
@@ -51,7 +65,17 @@ SAVEABLE_CLASSES = (
 
 Saveable = Union[SAVEABLE_CLASSES]  # the same classes, as one annotation
 
-__all__ = ["BagDemo", "SAVEABLE_CLASSES", "demos_from_bag", "load", "restore", "save"]
+__all__ = [
+    "BagDemo",
+    "SAVEABLE_CLASSES",
+    "UNPICKLABLE",
+    "demos_from_bag",
+    "load",
+    "restore",
+    "restore_records",
+    "restore_timeline",
+    "save",
+]
 
 
 def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
@@ -136,4 +160,63 @@ def _reduce(obj: Saveable) -> tuple[object, tuple[str]]:
 
 for _cls in SAVEABLE_CLASSES:
     copyreg.pickle(_cls, _reduce)
+del _cls
+
+
+# --- records and schedules of the scene and the real-time loop ---------------------------------
+# They are plain data without a JSON kind: they pickle as their arrays (numpy's own pickling),
+# rebuilt by the class's checked ``_from_dict`` (shapes and dtypes) or, for a Timeline, by
+# replaying its public calls.
+
+
+def restore_records(cls_name: str, fields: dict) -> SceneRecords | LoopResult:
+    """A :class:`SceneRecords` or :class:`LoopResult` from its ``to_dict()`` (what ``pickle``
+    and ``copy`` call)."""
+    cls = {"SceneRecords": SceneRecords, "LoopResult": LoopResult}[cls_name]
+    return cls._from_dict(fields)
+
+
+def restore_timeline(initial: bool, pushes: list, holds: list, switches: list) -> Timeline:
+    """A :class:`Timeline` rebuilt by the calls that made it, in their order (what ``pickle``
+    and ``copy`` call); each call checks its values as it did the first time."""
+    tl = Timeline(cooperation=initial)
+    for agent, t0, t1, force in pushes:
+        tl.push(agent, t0, t1, force)
+    for agent, t0, t1 in holds:
+        tl.hold(agent, t0, t1)
+    for t, on in switches:
+        tl.cooperation(t, on)
+    return tl
+
+
+def _reduce_records(obj: SceneRecords | LoopResult) -> tuple[object, tuple[str, dict]]:
+    return restore_records, (type(obj).__name__, obj.to_dict())
+
+
+def _reduce_timeline(tl: Timeline) -> tuple[object, tuple[bool, list, list, list]]:
+    return restore_timeline, (tl.initial_cooperation, tl.pushes, tl.holds, tl.switches)
+
+
+#: Classes that hold a live resource (a rapier world, a socket, a thread) and cannot be copied
+#: or pickled, with what to do instead.
+UNPICKLABLE = {
+    BeamScene: "it holds a live rapier physics world; build a new one from the same arguments "
+    "(and pickle its .records)",
+    SceneRobot: "it holds a live rapier physics world; build a new one from the same arguments",
+    UdpRobot: "it names a robot behind a UDP socket; build a new one with the same port and host",
+    SimRobot: "it runs a simulated robot in a thread bound to a socket; start another one",
+    RealtimeLoop: "it owns a robot and a team for a run; build a new one from copies of them",
+}
+
+
+def _refuse(obj: object) -> None:
+    name = type(obj).__name__
+    raise TypeError(f"cannot copy or pickle a {name}: {UNPICKLABLE[type(obj)]}")
+
+
+copyreg.pickle(SceneRecords, _reduce_records)
+copyreg.pickle(LoopResult, _reduce_records)
+copyreg.pickle(Timeline, _reduce_timeline)
+for _cls in UNPICKLABLE:
+    copyreg.pickle(_cls, _refuse)
 del _cls

@@ -474,10 +474,75 @@ pub struct LoopResult {
     realtime: Py<PyDict>,
 }
 
+/// The entries of :meth:`LoopResult.to_dict`, in field order.
+const LOOP_FIELDS: [&str; 12] = [
+    "t",
+    "x",
+    "xd",
+    "fresh",
+    "holding",
+    "robot_holding",
+    "round_trip_us",
+    "lateness_us",
+    "period_error_us",
+    "compute_us",
+    "summary",
+    "realtime",
+];
+
 #[pymethods]
 impl LoopResult {
     fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
         self.t.bind(py).len()
+    }
+
+    /// ``LoopResult(ticks=T)``: the length, not the arrays.
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!("LoopResult(ticks={})", self.__len__(py)?))
+    }
+
+    /// Every field keyed by name (the per-tick arrays, ``summary`` and ``realtime``; the same
+    /// objects, not copies).
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(slf.py());
+        for name in LOOP_FIELDS {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok(d)
+    }
+
+    /// A result from the dict :meth:`to_dict` returns (copies of its entries): how ``pickle``
+    /// and ``copy`` rebuild one (``coopdmp.io``). Raises InvalidArgumentError for a missing
+    /// entry or a ``summary``/``realtime`` that is not a dict.
+    #[staticmethod]
+    fn _from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let get = |k: &str| -> PyResult<Py<PyAny>> {
+            let v = d
+                .get_item(k)?
+                .ok_or_else(|| invalid("result", format!("a '{k}' entry"), "none"))?;
+            Ok(v.call_method0("copy")?.unbind())
+        };
+        let dict = |k: &str| -> PyResult<Py<PyDict>> {
+            get(k)?
+                .into_bound(d.py())
+                .cast_into::<PyDict>()
+                .map(Bound::unbind)
+                .map_err(|_| invalid(k, "a dict", "another type"))
+        };
+        Ok(LoopResult {
+            t: get("t")?,
+            x: get("x")?,
+            xd: get("xd")?,
+            fresh: get("fresh")?,
+            holding: get("holding")?,
+            robot_holding: get("robot_holding")?,
+            round_trip_us: get("round_trip_us")?,
+            lateness_us: get("lateness_us")?,
+            period_error_us: get("period_error_us")?,
+            compute_us: get("compute_us")?,
+            summary: dict("summary")?,
+            realtime: dict("realtime")?,
+        })
     }
 }
 

@@ -71,6 +71,11 @@ fn check_interval(agent: usize, t0: f64, t1: f64) -> Result<()> {
 }
 
 impl Timeline {
+    /// Whether cooperation is on before the first switch.
+    pub fn initial_cooperation(&self) -> bool {
+        self.initial_cooperation
+    }
+
     /// An empty timeline whose cooperation starts `on` (the paper's runs start cooperating).
     pub fn new(initial_cooperation: bool) -> Self {
         Self {

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::py::conv;
+use crate::py::errors::invalid;
 use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS, END_EFFECTORS};
 
 /// Every step of a scene, as float64 numpy arrays (``held`` is bool). Row ``k`` is step ``k``:
@@ -94,9 +95,119 @@ impl SceneRecords {
     fn __repr__(&self, py: Python<'_>) -> String {
         format!("SceneRecords(T={})", self.__len__(py))
     }
+
+    /// Records from the dict :meth:`to_dict` returns (copies of its arrays, every shape and
+    /// dtype checked): how ``pickle`` and ``copy`` rebuild records (``coopdmp.io``).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A missing entry, or an array of the wrong dtype or shape (named).
+    #[staticmethod]
+    fn _from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let t = array::<PyArray1<f64>>(d, "t")?;
+        let rows = t.bind(d.py()).len()?;
+        let three = |k: &str| -> PyResult<Py<PyArray3<f64>>> {
+            let a = array::<PyArray3<f64>>(d, k)?;
+            shaped(d.py(), &a, k, &[rows, END_EFFECTORS, 3])?;
+            Ok(a)
+        };
+        let one = |k: &str| -> PyResult<Py<PyArray1<f64>>> {
+            let a = array::<PyArray1<f64>>(d, k)?;
+            shaped(d.py(), &a, k, &[rows])?;
+            Ok(a)
+        };
+        let held = array::<PyArray2<bool>>(d, "held")?;
+        shaped(d.py(), &held, "held", &[rows, END_EFFECTORS])?;
+        let pair = |a: &str, b: &str| -> PyResult<Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>> {
+            match (d.get_item(a)?, d.get_item(b)?) {
+                (Some(x), Some(y)) => Ok(Some((x, y))),
+                (None, None) => Ok(None),
+                _ => Err(invalid(
+                    "records",
+                    format!("both '{a}' and '{b}' or neither"),
+                    "one",
+                )),
+            }
+        };
+        let (phase, coupling) = match pair("phase", "coupling")? {
+            Some(_) => {
+                let p = array::<PyArray3<f64>>(d, "phase")?;
+                let dims = numpy::PyUntypedArrayMethods::shape(p.bind(d.py()))
+                    .get(2)
+                    .copied()
+                    .unwrap_or(0);
+                shaped(d.py(), &p, "phase", &[rows, END_EFFECTORS, dims])?;
+                let c = array::<PyArray3<f64>>(d, "coupling")?;
+                shaped(d.py(), &c, "coupling", &[rows, END_EFFECTORS, dims])?;
+                (Some(p), Some(c))
+            }
+            None => (None, None),
+        };
+        let (joint_angles, joint_limits) = match pair("joint_angles", "joint_limits")? {
+            Some(_) => {
+                let q = array::<PyArray3<f64>>(d, "joint_angles")?;
+                shaped(
+                    d.py(),
+                    &q,
+                    "joint_angles",
+                    &[rows, END_EFFECTORS, ARM_JOINTS],
+                )?;
+                let l = array::<PyArray1<f64>>(d, "joint_limits")?;
+                shaped(d.py(), &l, "joint_limits", &[ARM_JOINTS])?;
+                (Some(q), Some(l))
+            }
+            None => (None, None),
+        };
+        Ok(SceneRecords {
+            x: three("x")?,
+            v: three("v")?,
+            xd: three("xd")?,
+            vd: three("vd")?,
+            command: three("command")?,
+            grip_force: three("grip_force")?,
+            internal_force: one("internal_force")?,
+            formation_error: one("formation_error")?,
+            held,
+            phase,
+            coupling,
+            joint_angles,
+            joint_limits,
+            t,
+        })
+    }
 }
 
 /// Interleaves the per-end-effector `(T, 3)` columns into one `(T, 2, 3)` array.
+/// A copy of entry `key` of `d` as a numpy array of type `A` (dtype and number of axes).
+fn array<A: pyo3::PyTypeCheck>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Py<A>> {
+    let v = d
+        .get_item(key)?
+        .ok_or_else(|| invalid("records", format!("a '{key}' entry"), "none"))?;
+    let copy = v
+        .call_method0("copy")
+        .map_err(|_| invalid(key, "a numpy array", conv::type_name(&v)))?;
+    Ok(copy
+        .cast_into::<A>()
+        .map_err(|_| {
+            invalid(
+                key,
+                "a float64 (held: bool) numpy array of the record's axes",
+                conv::type_name(&v),
+            )
+        })?
+        .unbind())
+}
+
+/// Refuses an array of `key` whose shape is not `want`.
+fn shaped<A>(py: Python<'_>, a: &Py<A>, key: &str, want: &[usize]) -> PyResult<()> {
+    let got: Vec<usize> = a.bind(py).as_any().getattr("shape")?.extract()?;
+    if got != want {
+        return Err(invalid(key, format!("shape {want:?}"), format!("{got:?}")));
+    }
+    Ok(())
+}
+
 fn column3(
     py: Python<'_>,
     rows: usize,

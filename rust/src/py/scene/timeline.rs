@@ -97,6 +97,12 @@ impl PyTimeline {
     }
 
     /// The cooperation switches as ``(t, on)`` tuples, sorted by time.
+    /// Whether cooperation is on before the first switch (the constructor's ``cooperation``).
+    #[getter]
+    fn initial_cooperation(&self) -> bool {
+        self.inner.initial_cooperation()
+    }
+
     #[getter]
     fn switches(&self) -> Vec<(f64, bool)> {
         self.inner.switches().to_vec()
