@@ -69,15 +69,42 @@ MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout (or rollout_man
 MAX_THREADS: int  # 1024: most worker threads rollout_many may use
 SCHEMA_VERSION: int  # 2: the JSON schema version to_json writes (from_json reads 1 and 2)
 
-class CoopDmpError(ValueError): ...
-class InvalidArgumentError(CoopDmpError): ...
-class NotFittedError(InvalidArgumentError): ...
-class RigidityError(CoopDmpError): ...
-class ConfigError(CoopDmpError): ...
-class CoopDmpWarning(UserWarning): ...
-class FormationWarning(CoopDmpWarning): ...
+class CoopDmpError(ValueError):
+    """Root of every coopdmp error (a ValueError)."""
+class InvalidArgumentError(CoopDmpError):
+    """An argument had the wrong shape, a non-finite value or a value out of range."""
+class NotFittedError(InvalidArgumentError):
+    """A DMP that has learned nothing (no fit, no weights; a discrete one with its goal at its start) was given where a fitted one is needed."""
+class RigidityError(CoopDmpError):
+    """A formation graph is not rigid where rigidity was required."""
+class ConfigError(CoopDmpError):
+    """A configuration file or saved model is malformed or of another version."""
+class CoopDmpWarning(UserWarning):
+    """Root of every coopdmp warning (a UserWarning)."""
+class FormationWarning(CoopDmpWarning):
+    """Goals that do not hold the formation's distances, neighbours at the same position (their coupling has no direction), or a formation graph that is not rigid."""
 
 class DivergenceError(CoopDmpError):
+    """A state became non-finite or left ``MAX_STATE``.
+
+    Attributes
+    ----------
+    step : int
+        The step (since the last reset) at which it happened.
+    agent : int
+        The agent (0 for a lone DMP).
+    what : str
+        Which quantity ('position', 'velocity', 'phase', ...).
+    value : float
+        Its value.
+    record : Rollout or TeamRollout
+        Set by rollouts: the rows up to the last finite state.
+    index : int
+        Set by rollout_many: the failing item.
+    results : list
+        Set by rollout_many: every item's outcome.
+    """
+
     step: int
     agent: int
     what: str
@@ -107,73 +134,111 @@ class Lwpr:
         init_alpha: float = 2.0,
         norm_in: float = 1.0,
         capacity: int = 64,
-    ) -> Self: ...
-    def update(self, x: float, y: float, rho: float = 1.0) -> None: ...
-    def update_batch(self, x: ArrayLike, y: ArrayLike) -> None: ...
+    ) -> Self:
+        """Incremental Locally Weighted Projection Regression for a scalar input and output
+        (Vijayakumar, D'Souza, Schaal 2005), the learner of the paper's forcing term.
+
+        Defaults: ``w_gen=0.1`` (create a field when no field is activated above it), ``w_prune=1.0``
+        (prune one of two fields both activated above it; 1.0 never prunes), ``penalty=1e-6``,
+        ``init_lambda=0.999 -> final_lambda=0.99999`` with ``tau_lambda=0.99`` (forgetting schedule),
+        ``init_d=1000`` (initial distance metric in 1/norm_in^2: half width 0.037 of a unit range),
+        ``init_alpha=2`` (learning rate of the distance metric), ``norm_in=1`` (input scale).
+        ``capacity`` fields are preallocated: updates do not allocate until the model holds more."""
+    def update(self, x: float, y: float, rho: float = 1.0) -> None:
+        """Learn one sample ``(x, y)``; ``rho`` (> 0) weighs it (default 1)."""
+    def update_batch(self, x: ArrayLike, y: ArrayLike) -> None:
+        """Learn every sample of ``x`` and ``y`` (1-D arrays of one length) in order, in one Rust call
+        with the GIL released."""
     @overload
     def predict(self, x: float) -> tuple[float, float]: ...
     @overload
-    def predict(self, x: ArrayLike) -> tuple[F64, F64]: ...
+    def predict(self, x: ArrayLike) -> tuple[F64, F64]:
+        """Prediction and confidence bound (one standard deviation) at ``x``: floats for a float,
+        arrays of x's shape for a 1-D array. A non-finite ``x`` is an InvalidArgumentError."""
     @property
-    def n_fields(self) -> int: ...
+    def n_fields(self) -> int:
+        """Number of receptive fields."""
     @property
-    def n_updates(self) -> int: ...
+    def n_updates(self) -> int:
+        """Samples learned."""
     @property
-    def fields(self) -> LwprFields: ...
+    def fields(self) -> LwprFields:
+        """The receptive fields, sorted by centre: a dict of 1-D arrays ``centre``, ``d`` (distance
+        metric, 1/x^2), ``slope``, ``offset`` (local model at the centre), ``sum_w``, ``n_data``."""
     @property
-    def params(self) -> LwprParams: ...
+    def params(self) -> LwprParams:
+        """The meta-parameters as a dict."""
 
 @final
 class Rollout:
     """Record of a rollout: t (T,), x, v, a, phase (T, n_dims)."""
 
     @property
-    def t(self) -> F64: ...
+    def t(self) -> F64:
+        """Time of each sample (s), shape (T,)."""
     @property
-    def x(self) -> F64: ...
+    def x(self) -> F64:
+        """Positions (m), shape (T, n_dims)."""
     @property
-    def v(self) -> F64: ...
+    def v(self) -> F64:
+        """Velocities (m/s), shape (T, n_dims)."""
     @property
-    def a(self) -> F64: ...
+    def a(self) -> F64:
+        """Accelerations (m/s^2), shape (T, n_dims)."""
     @property
-    def phase(self) -> F64: ...
+    def phase(self) -> F64:
+        """Phases (s_k or phi_k), shape (T, n_dims)."""
     def __len__(self) -> int: ...
     def to_dict(self) -> dict[str, F64]:
         """The arrays keyed by attribute name (t, x, v, a, phase; the same arrays, not copies)."""
 
 class _Dmp:
     @property
-    def n_dims(self) -> int: ...
+    def n_dims(self) -> int:
+        """Number of DoFs."""
     @property
-    def n_basis(self) -> int: ...
+    def n_basis(self) -> int:
+        """Kernels per DoF."""
     @property
-    def weights(self) -> F64: ...
+    def weights(self) -> F64:
+        """Weights, shape (n_dims, n_basis). Settable."""
     @weights.setter
     def weights(self, w: ArrayLike) -> None: ...
     @property
-    def goal(self) -> F64: ...
+    def goal(self) -> F64:
+        """Goal g (m), shape (n_dims,). Settable mid-run."""
     @goal.setter
     def goal(self, g: ArrayLike) -> None: ...
     @property
-    def start(self) -> F64: ...
+    def start(self) -> F64:
+        """Start of the current movement (m), shape (n_dims,)."""
     @property
-    def alpha(self) -> float: ...
+    def alpha(self) -> float:
+        """alpha of eq (1), dimensionless."""
     @property
-    def beta(self) -> float: ...
+    def beta(self) -> float:
+        """beta of eq (1), dimensionless."""
     @property
-    def position(self) -> F64: ...
+    def position(self) -> F64:
+        """Current position x (m)."""
     @property
-    def velocity(self) -> F64: ...
+    def velocity(self) -> F64:
+        """Current velocity (m/s)."""
     @property
-    def acceleration(self) -> F64: ...
+    def acceleration(self) -> F64:
+        """Current acceleration (m/s^2)."""
     @property
-    def phase(self) -> F64: ...
+    def phase(self) -> F64:
+        """Current phase of every DoF."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Time since the last reset (s)."""
     @property
-    def phase_mode(self) -> PhaseMode: ...
+    def phase_mode(self) -> PhaseMode:
+        """Phase mode: 'per_dof' or 'shared'."""
     @property
-    def scheme(self) -> Scheme: ...
+    def scheme(self) -> Scheme:
+        """Integration scheme: 'euler' or 'rk4'."""
     def reset(
         self,
         start: ArrayLike | None = None,
@@ -200,10 +265,15 @@ class _Dmp:
         InvalidArgumentError
             A wrong shape, a non-finite or out-of-range entry, or both ``start`` and ``y0``.
         """
-    def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]: ...
+    def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]:
+        """Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).
+        Returns ``(position, velocity, acceleration)``, each of shape (n_dims,)."""
     def rollout(
         self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
-    ) -> Rollout: ...
+    ) -> Rollout:
+        """Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
+        ``duration`` seconds; default: the learned movement's duration). One Rust call with the
+        GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples."""
 
 @final
 class DiscreteDMP(_Dmp):
@@ -225,9 +295,12 @@ class DiscreteDMP(_Dmp):
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> Self: ...
+    ) -> Self:
+        """A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14)."""
     @staticmethod
-    def paper(n_dims: int = 1, n_basis: int = 50) -> DiscreteDMP: ...
+    def paper(n_dims: int = 1, n_basis: int = 50) -> DiscreteDMP:
+        """The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
+        I's "tau = 20 1/s" read as the rate 1/tau)."""
     def fit(
         self,
         t: Demos,
@@ -238,7 +311,16 @@ class DiscreteDMP(_Dmp):
         regression: Regression = "ridge",
         ridge: float = 1e-9,
         lwpr: LwprParams | None = None,
-    ) -> FitReport: ...
+    ) -> FitReport:
+        """Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
+        or several (lists of them). Velocities ``yd`` and accelerations ``ydd`` default to finite
+        differences. Unless ``tau`` was given to the constructor, tau becomes the first
+        demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``),
+        'lwr', or 'lwpr' (the paper's learner: one LWPR model per DoF replaces the kernels;
+        ``lwpr`` is a dict of :class:`Lwpr` parameters over the kernel-budget defaults: as many
+        fields as ``n_basis``, see docs/learning.md). Returns a dict with ``n_samples``,
+        ``forcing_rms`` and ``spread`` per DoF and ``replay_error`` per demonstration (relative RMS
+        error of an open-loop replay); warns (UserWarning) when a replay error exceeds 5 %."""
     def begin_stream(
         self, duration: float | None = None, *, lwpr: LwprParams | None = None
     ) -> None:
@@ -254,23 +336,32 @@ class DiscreteDMP(_Dmp):
     def end_stream(self) -> FitReport:
         """Give the DMP the learned forcing term (start = first sample, goal = last)."""
     @property
-    def forcing_model(self) -> Literal["rbf", "lwpr"]: ...
+    def forcing_model(self) -> Literal["rbf", "lwpr"]:
+        """What represents the forcing term: 'rbf' (weights) or 'lwpr'."""
     @property
-    def lwpr_models(self) -> list[Lwpr]: ...
+    def lwpr_models(self) -> list[Lwpr]:
+        """The LWPR models (copies), one per DoF, of a DMP learned with 'lwpr'; empty otherwise."""
     @property
-    def tau(self) -> float: ...
+    def tau(self) -> float:
+        """Time constant tau (s) of ``tau z' = ...``. Settable: doubling it plays the same path twice
+        as slowly."""
     @tau.setter
     def tau(self, tau: float) -> None: ...
     @property
-    def gamma(self) -> float: ...
+    def gamma(self) -> float:
+        """gamma of eq (4), dimensionless."""
     @property
-    def formulation(self) -> Formulation: ...
+    def formulation(self) -> Formulation:
+        """The forcing formulation: 'paper', 'ijspeert2013' or 'pastor2009'."""
     @property
-    def centres(self) -> F64: ...
+    def centres(self) -> F64:
+        """Kernel centres in the phase s (decreasing), shape (n_basis,)."""
     @property
-    def widths(self) -> F64: ...
+    def widths(self) -> F64:
+        """Kernel widths h (eq 3), shape (n_basis,)."""
     @property
-    def duration(self) -> float: ...
+    def duration(self) -> float:
+        """Nominal duration (s) of the learned movement at the current tau."""
 
 @final
 class PeriodicDMP(_Dmp):
@@ -290,9 +381,11 @@ class PeriodicDMP(_Dmp):
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> Self: ...
+    ) -> Self:
+        """A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi)."""
     @staticmethod
-    def paper(n_dims: int = 1, n_basis: int = 25) -> PeriodicDMP: ...
+    def paper(n_dims: int = 1, n_basis: int = 25) -> PeriodicDMP:
+        """The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s)."""
     def fit(
         self,
         t: Demos,
@@ -303,19 +396,26 @@ class PeriodicDMP(_Dmp):
         omega: float | None = None,
         regression: PeriodicRegression = "ridge",
         ridge: float = 1e-9,
-    ) -> FitReport: ...
+    ) -> FitReport:
+        """Learn from one periodic demonstration or several (each starting at the same point of the
+        cycle). ``omega`` (rad/s): the demonstration's frequency; default the constructor's
+        ``omega`` if one was given, else estimated from the data (needs about 1.5 cycles)."""
     @property
-    def omega(self) -> float: ...
+    def omega(self) -> float:
+        """Frequency Omega (rad/s). Settable."""
     @omega.setter
     def omega(self, omega: float) -> None: ...
     @property
-    def period(self) -> float: ...
+    def period(self) -> float:
+        """Period 2 pi / Omega (s)."""
     @property
-    def amplitude(self) -> F64: ...
+    def amplitude(self) -> F64:
+        """Amplitude r per DoF (eq 5), 1 = as demonstrated. Settable."""
     @amplitude.setter
     def amplitude(self, r: ArrayLike) -> None: ...
     @property
-    def centres(self) -> F64: ...
+    def centres(self) -> F64:
+        """Kernel centres in phi (rad), shape (n_basis,)."""
 
 @final
 class Formation:
@@ -324,29 +424,54 @@ class Formation:
     @staticmethod
     def from_edges(
         n_agents: int, n_dims: int, edges: Sequence[tuple[int, int, float, float]]
-    ) -> Formation: ...
+    ) -> Formation:
+        """Formation from explicit edges ``(i, j, d_ij, delta_ij)``: agent indices (0-based, either
+        order), desired distance (m, > 0), gain (> 0, typically 1).
+
+        Raises InvalidArgumentError for an index out of range, a self-edge, a pair given twice,
+        or a distance or gain that is not a finite value > 0."""
     @staticmethod
     def from_positions(
         positions: ArrayLike,
         edges: Sequence[tuple[int, int]] | None = None,
         gain: float = 1.0,
         rigidity: RigidityPolicy = "refuse",
-    ) -> Formation: ...
+    ) -> Formation:
+        """Formation whose distances are those of ``positions`` (N, n), e.g. the goals, with gain
+        ``gain`` on every edge. ``edges`` is a sequence of pairs ``(i, j)``; ``None`` proposes a
+        minimally rigid set by Henneberg steps. ``rigidity``: ``'refuse'`` raises RigidityError
+        for a graph that is not infinitesimally rigid at ``positions``, ``'warn'`` warns
+        (:class:`FormationWarning`, a UserWarning), ``'ignore'`` skips the check."""
     @property
-    def n_agents(self) -> int: ...
+    def n_agents(self) -> int:
+        """Number of agents N."""
     @property
-    def n_dims(self) -> int: ...
+    def n_dims(self) -> int:
+        """Workspace dimension n."""
     @property
-    def edges(self) -> list[tuple[int, int, float, float]]: ...
-    def neighbours(self, i: int) -> list[int]: ...
-    def coupling(self, x: ArrayLike) -> F64: ...
-    def potential(self, x: ArrayLike) -> float: ...
-    def formation_error(self, x: ArrayLike) -> float: ...
-    def jacobian(self, x: ArrayLike) -> F64: ...
-    def rigidity(self, positions: ArrayLike) -> dict[str, object]: ...
-    def laman(self) -> dict[str, object]: ...
+    def edges(self) -> list[tuple[int, int, float, float]]:
+        """The edges as a list of ``(i, j, d_ij, delta_ij)`` with ``i < j``."""
+    def neighbours(self, i: int) -> list[int]:
+        """The neighbours of agent ``i``, sorted by edge index."""
+    def coupling(self, x: ArrayLike) -> F64:
+        """The cooperation term c(x) of eq (10) at positions ``x`` (N, n), shape (N, n), in m."""
+    def potential(self, x: ArrayLike) -> float:
+        """The formation potential sum delta_ij (|x_i - x_j| - d_ij)^2 / 2 (eq 9) at ``x`` (N, n),
+        in m^2; ``coupling(x)`` is minus its gradient."""
+    def formation_error(self, x: ArrayLike) -> float:
+        """The largest relative edge-length error max |(|x_i - x_j| - d_ij)| / d_ij at ``x`` (N, n)."""
+    def jacobian(self, x: ArrayLike) -> F64:
+        """The Jacobian dc/dx at ``x`` (N, n), shape (N n, N n), rows and columns agent-major."""
+    def rigidity(self, positions: ArrayLike) -> dict[str, object]:
+        """Rigidity at ``positions``: dict with rank, needed_rank, rigid, minimally_rigid, n_edges,
+        n_agents, n_dims."""
+    def laman(self) -> dict[str, object]:
+        """Laman's count for the graph as a plane framework: dict with n_edges, needed_edges,
+        independent, first_redundant_edge (or None), laman."""
 
-def henneberg_edges(positions: ArrayLike) -> list[tuple[int, int]]: ...
+def henneberg_edges(positions: ArrayLike) -> list[tuple[int, int]]:
+    """A minimally rigid edge set for ``positions`` (N, n) by Henneberg type-I steps, as a list of
+    pairs ``(i, j)``, ``i < j``. Raises RigidityError where none exists (e.g. all collinear in 2-D)."""
 
 def equilibria(
     formation: Formation,
@@ -361,24 +486,36 @@ def equilibria(
     tau: float = 1.0,
     tol: float = 1e-11,
     max_iter: int = 100,
-) -> list[EquilibriumDict]: ...
+) -> list[EquilibriumDict]:
+    """Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), found by Newton
+    from ``starts`` (shape (K, N, n) or (N, n)) or, when ``None``, from ``n_starts`` seeded
+    samples around ``goals`` (N, n). Gains are scalars for all agents and DoFs. Returns a list of
+    dicts: position (N, n), residual, iterations, is_desired, at_goal, formation_error,
+    eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
+    'saddle', 'unstable'). Runs without the GIL."""
 
 @final
 class TeamRollout:
     """Record of a team rollout: t (T,), x, v, a, phase, coupling (T, N, n)."""
 
     @property
-    def t(self) -> F64: ...
+    def t(self) -> F64:
+        """Time of each sample (s), shape (T,)."""
     @property
-    def x(self) -> F64: ...
+    def x(self) -> F64:
+        """Desired positions (m)."""
     @property
-    def v(self) -> F64: ...
+    def v(self) -> F64:
+        """Desired velocities (m/s)."""
     @property
-    def a(self) -> F64: ...
+    def a(self) -> F64:
+        """Accelerations of the transformation systems (m/s^2)."""
     @property
-    def phase(self) -> F64: ...
+    def phase(self) -> F64:
+        """Phases."""
     @property
-    def coupling(self) -> F64: ...
+    def coupling(self) -> F64:
+        """Cooperation terms c (m), eq (10)."""
     def __len__(self) -> int: ...
     @property
     def formation_error(self) -> F64:
@@ -410,9 +547,53 @@ class CooperativeTeam:
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> Self: ...
+    ) -> Self:
+        """N robots x n DoFs of cooperative DMPs coupled by a formation (eqs 15-17).
+
+        The team copies the DMPs it is built from (read them back with :attr:`dmps`); later changes
+        to the originals change nothing in the team.
+
+        Parameters
+        ----------
+        dmps : sequence of DiscreteDMP, or of PeriodicDMP
+            N fitted DMPs, one per agent, all of one kind and with the formation's n_dims.
+        formation : Formation
+            The neighbour graph with desired distances d_ij (m) and gains delta_ij.
+        kappa : float, optional
+            Weight of the cooperation term in the transformation system (eq 16), dimensionless,
+            >= 0; default Table I: 10 (discrete), 1 (periodic).
+        eta : float, optional
+            Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, >= 0; default as
+            ``kappa``.
+        sync : float, default 0.0
+            Phase synchronisation gain rho of periodic agents (rad/(m^2 s)); an extension, 0 = the
+            paper's equations. Must be 0 for discrete teams.
+        phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+            One phase per DoF (eq 17) or one per agent.
+        alpha_err, gamma_err : float, default 0.0
+            Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), active with measured
+            positions.
+        scheme : {'euler', 'rk4'}, default 'euler'
+            Fixed-step integration.
+        substeps : int, default 1
+            Integration substeps per step.
+
+        Raises
+        ------
+        NotFittedError
+            A DMP that was never fitted nor given weights, a start or a goal (named ``dmps[i]``).
+        InvalidArgumentError
+            Mixed kinds, a DMP count other than the formation's N, a dimension mismatch, a gain
+            that is not finite and >= 0, ``sync`` on a discrete team.
+
+        Warns
+        -----
+        FormationWarning
+            Goals whose distances differ from the formation's (naming the edge and the mismatch in
+            m), or neighbours that start at the same position (no coupling direction)."""
     @property
-    def kind(self) -> Literal["discrete", "periodic"]: ...
+    def kind(self) -> Literal["discrete", "periodic"]:
+        """'discrete' or 'periodic'."""
     @property
     def dmps(self) -> list[DiscreteDMP] | list[PeriodicDMP]:
         """Copies of the agents' DMPs as they stand in the team (shape, tau, start, goal,
@@ -432,41 +613,55 @@ class CooperativeTeam:
             ``id`` outside 0..N-1, or a team whose cooperation is switched off or ramping.
         """
     @property
-    def n_agents(self) -> int: ...
+    def n_agents(self) -> int:
+        """Agents N."""
     @property
-    def n_dims(self) -> int: ...
+    def n_dims(self) -> int:
+        """DoFs per agent n."""
     @property
-    def positions(self) -> F64: ...
+    def positions(self) -> F64:
+        """Desired positions (m), shape (N, n)."""
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """Desired velocities (m/s), shape (N, n)."""
     @property
-    def accelerations(self) -> F64: ...
+    def accelerations(self) -> F64:
+        """Accelerations (m/s^2), shape (N, n)."""
     @property
-    def phases(self) -> F64: ...
+    def phases(self) -> F64:
+        """Phases, shape (N, n)."""
     @phases.setter
     def phases(self, p: ArrayLike) -> None: ...
     @property
-    def coupling(self) -> F64: ...
+    def coupling(self) -> F64:
+        """Cooperation terms c of the last step (m), shape (N, n), eq (10)."""
     @property
-    def goals(self) -> F64: ...
+    def goals(self) -> F64:
+        """Goals (m), shape (N, n). Settable mid-run."""
     @goals.setter
     def goals(self, g: ArrayLike) -> None: ...
     @property
-    def kappa(self) -> F64: ...
+    def kappa(self) -> F64:
+        """kappa per agent and DoF (eq 16), shape (N, n). Settable with a scalar or an (N, n) array."""
     @kappa.setter
     def kappa(self, k: float | ArrayLike) -> None: ...
     @property
-    def eta(self) -> F64: ...
+    def eta(self) -> F64:
+        """eta per agent and DoF (eq 17, 1/m^2), shape (N, n). Settable like kappa."""
     @eta.setter
     def eta(self, e: float | ArrayLike) -> None: ...
     @property
-    def sync(self) -> float: ...
+    def sync(self) -> float:
+        """The phase synchronisation gain rho (rad/(m^2 s))."""
     @property
-    def cooperation(self) -> float: ...
+    def cooperation(self) -> float:
+        """The current cooperation scale in [0, 1]."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Time since the last reset (s)."""
     @property
-    def formation_error(self) -> float: ...
+    def formation_error(self) -> float:
+        """Largest relative distance error of the desired positions over the edges."""
     @property
     def tau(self) -> F64:
         """Each agent's time constant tau (s), shape (N,). Change them together with
@@ -492,7 +687,9 @@ class CooperativeTeam:
         InvalidArgumentError
             ``factor`` not finite and > 0, or a scaled tau that is not (nothing changes).
         """
-    def set_cooperation(self, on: bool, ramp: float = 0.0) -> None: ...
+    def set_cooperation(self, on: bool, ramp: float = 0.0) -> None:
+        """Switch cooperation on or off (kappa, eta and sync scaled to 0), at once or linearly over
+        ``ramp`` seconds. The commanded position never jumps."""
     def reset(self, starts: ArrayLike | None = None, goals: ArrayLike | None = None) -> None:
         """Restart every agent at ``starts`` (N, n) m (default: the DMPs' starts) towards
         ``goals`` (N, n) m (default: unchanged), at rest, phases and time reset.
@@ -505,14 +702,61 @@ class CooperativeTeam:
         """
     def step(
         self, dt: float = 0.001, measured: ArrayLike | None = None
-    ) -> tuple[F64, F64, F64]: ...
+    ) -> tuple[F64, F64, F64]:
+        """Advance the whole team by one step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured : array_like, shape (N, n), optional
+            Measured positions (m): the coupling comes from them and the tracking feedback of
+            eqs (13)-(14) acts (execution, as in the paper's experiments). Without, the coupling
+            comes from the DMP states (planning).
+
+        Returns
+        -------
+        positions, velocities, accelerations : ndarray, shape (N, n)
+            Desired positions (m), velocities (m/s) and accelerations (m/s^2) after the step.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``dt`` or ``measured`` (shape, non-finite entry by row and column).
+        DivergenceError
+            The state left ``MAX_STATE`` or an output became non-finite."""
     def rollout(
         self,
         dt: float = 0.001,
         n_steps: int | None = None,
         duration: float | None = None,
         measured: ArrayLike | None = None,
-    ) -> TeamRollout: ...
+    ) -> TeamRollout:
+        """Roll the team out in one Rust call with the GIL released.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        n_steps : int, optional
+            Steps to run; not with ``duration`` or ``measured``.
+        duration : float, optional
+            Seconds to run, rounded to whole steps. With neither, the longest DMP's duration
+            (discrete) or period (periodic), as the team stands (a time scale lengthens it).
+        measured : array_like, shape (T, N, n), optional
+            One step per row, the coupling from the row's measured positions (m).
+
+        Returns
+        -------
+        TeamRollout
+            The current state first, then one row per step.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad argument, or a record over ``MAX_RECORD_VALUES`` (before any step).
+        DivergenceError
+            The team diverged; its ``record`` holds the rows up to the last finite state."""
 
 _Rollable = Union[CooperativeTeam, DiscreteDMP, PeriodicDMP]
 
@@ -656,55 +900,85 @@ class LocalAgent:
         gamma_err: float = 0.0,
         scheme: Scheme = "euler",
         substeps: int = 1,
-    ) -> Self: ...
+    ) -> Self:
+        """One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs).
+
+        ``dmp`` is a fitted :class:`DiscreteDMP` or :class:`PeriodicDMP` (copied: its shape, gains,
+        start and goal); ``id`` this agent's index in the team; ``edges`` a :class:`Formation` (the
+        agent's edges are taken from it, in its edge order) or a sequence of ``(neighbour, d_ij)`` /
+        ``(neighbour, d_ij, delta_ij)`` tuples (m, dimensionless; delta defaults to 1). ``kappa`` (eq 16)
+        and ``eta`` (eq 17, 1/m^2) default to Table I (10 discrete, 1 periodic); ``sync`` (rad/(m^2 s))
+        is the phase synchronisation of periodic agents. The execution settings are those of
+        :class:`CooperativeTeam`. Agents built like the team's members and stepped in lockstep
+        reproduce the team bit for bit (planned coupling with 'euler', or measured coupling)."""
     @property
-    def kind(self) -> Literal["discrete", "periodic"]: ...
+    def kind(self) -> Literal["discrete", "periodic"]:
+        """'discrete' or 'periodic'."""
     @property
-    def id(self) -> int: ...
+    def id(self) -> int:
+        """This agent's index in the team."""
     @property
-    def n_dims(self) -> int: ...
+    def n_dims(self) -> int:
+        """DoFs n."""
     @property
-    def neighbours(self) -> list[int]: ...
+    def neighbours(self) -> list[int]:
+        """The neighbours' indices, in the order their positions are passed to :meth:`step`."""
     @property
-    def edges(self) -> list[tuple[int, float, float]]: ...
+    def edges(self) -> list[tuple[int, float, float]]:
+        """The incident edges as ``(neighbour, d_ij, delta_ij)`` tuples, in neighbour order."""
     @property
-    def position(self) -> F64: ...
+    def position(self) -> F64:
+        """Desired position x (m), shape (n,)."""
     @property
-    def velocity(self) -> F64: ...
+    def velocity(self) -> F64:
+        """Commanded velocity (m/s) after the last step; 0 while held."""
     @property
-    def acceleration(self) -> F64: ...
+    def acceleration(self) -> F64:
+        """Acceleration of the transformation system (m/s^2); 0 while held."""
     @property
-    def z(self) -> F64: ...
+    def z(self) -> F64:
+        """Scaled velocity z (m), shape (n,)."""
     @property
-    def phase(self) -> F64: ...
+    def phase(self) -> F64:
+        """Phase of every DoF (s_k or phi_k). Settable, e.g. to start out of phase."""
     @phase.setter
     def phase(self, p: ArrayLike) -> None: ...
     @property
-    def coupling(self) -> F64: ...
+    def coupling(self) -> F64:
+        """The cooperation term c_i (m, eq 10) of the last step, from the state it started at."""
     @property
-    def goal(self) -> F64: ...
+    def goal(self) -> F64:
+        """Goal g (m), shape (n,). Settable mid-run."""
     @goal.setter
     def goal(self, g: ArrayLike) -> None: ...
     @property
-    def start(self) -> F64: ...
+    def start(self) -> F64:
+        """Start of the current movement (m)."""
     @property
-    def kappa(self) -> F64: ...
+    def kappa(self) -> F64:
+        """kappa per DoF (eq 16), shape (n,). Settable with a scalar or an (n,) array."""
     @kappa.setter
     def kappa(self, k: float | ArrayLike) -> None: ...
     @property
-    def eta(self) -> F64: ...
+    def eta(self) -> F64:
+        """eta per DoF (eq 17, 1/m^2), shape (n,). Settable like kappa."""
     @eta.setter
     def eta(self, e: float | ArrayLike) -> None: ...
     @property
-    def sync(self) -> float: ...
+    def sync(self) -> float:
+        """The phase synchronisation gain rho (rad/(m^2 s))."""
     @property
-    def held(self) -> bool: ...
+    def held(self) -> bool:
+        """True while held (see :meth:`hold`)."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Time since the last reset (s), held steps included."""
     @property
-    def steps(self) -> int: ...
+    def steps(self) -> int:
+        """Steps since the last reset, held steps included."""
     @property
-    def held_steps(self) -> int: ...
+    def held_steps(self) -> int:
+        """Steps taken while held since the last reset."""
     @property
     def tau(self) -> float:
         """The time constant tau (s) of the agent's DMP; change it with :meth:`scale_time`."""
@@ -717,33 +991,58 @@ class LocalAgent:
         InvalidArgumentError
             ``factor`` not finite and > 0, or a scaled tau that is not.
         """
-    def hold(self) -> None: ...
-    def resume(self) -> None: ...
-    def reset(self, start: ArrayLike | None = None, goal: ArrayLike | None = None) -> None: ...
+    def hold(self) -> None:
+        """Stop where it is: position and phase frozen, z set to 0 (the DMP at rest), commanded
+        velocity and acceleration 0, until :meth:`resume`."""
+    def resume(self) -> None:
+        """End a hold: the next step integrates again, from rest at the held position and phase."""
+    def reset(self, start: ArrayLike | None = None, goal: ArrayLike | None = None) -> None:
+        """Restart at ``start`` (default: the DMP's start) towards ``goal`` (default: unchanged), at
+        rest, phase and time reset, not held."""
     def step(
         self, dt: float, neighbours: ArrayLike, measured: ArrayLike | None = None
-    ) -> tuple[F64, F64, F64]: ...
+    ) -> tuple[F64, F64, F64]:
+        """Advance by ``dt`` seconds with the neighbours' latest positions ``neighbours`` (shape
+        (n_neighbours, n_dims), in the order of :attr:`neighbours`, m) and, for measured coupling,
+        this robot's measured position ``measured`` (shape (n_dims,)). Returns ``(position,
+        velocity, acceleration)``, each of shape (n_dims,)."""
 
 @final
 class Timeline:
     """Pushes, holds and cooperation switches of one run (Section IV); intervals [t0, t1) in s,
     end-effectors 0 and 1. push, hold and cooperation return the timeline, so calls chain."""
 
-    def __new__(cls, cooperation: bool = True) -> Self: ...
-    def push(self, agent: int, t0: float, t1: float, force: ArrayLike) -> Timeline: ...
-    def hold(self, agent: int, t0: float, t1: float) -> Timeline: ...
-    def cooperation(self, t: float, on: bool) -> Timeline: ...
-    def cooperation_on(self, t: float) -> bool: ...
-    def is_held(self, agent: int, t: float) -> bool: ...
+    def __new__(cls, cooperation: bool = True) -> Self:
+        """The schedule of disturbances of one run (Section IV): pushes on an end-effector (Fig. 4),
+        holds (Fig. 5, 18-22 s) and cooperation switches (Fig. 5, 8 s and 26 s).
+
+        Intervals are half-open, ``[t0, t1)``, in seconds; end-effectors are 0 and 1 (the paper's
+        manipulators 1 and 2). ``push``, ``hold`` and ``cooperation`` return the timeline, so calls
+        chain: ``Timeline().push(1, 4.0, 5.0, [0, 10, 0]).cooperation(8.0, False)``."""
+    def push(self, agent: int, t0: float, t1: float, force: ArrayLike) -> Timeline:
+        """Adds a constant ``force`` (N, world frame, shape (3,)) on end-effector ``agent`` over
+        ``[t0, t1)`` (s). At rest it deflects the end-effector by ``K^-1 force`` (eq 11)."""
+    def hold(self, agent: int, t0: float, t1: float) -> Timeline:
+        """Holds end-effector ``agent`` fixed where it is over ``[t0, t1)`` (s), as a hand would;
+        released at rest."""
+    def cooperation(self, t: float, on: bool) -> Timeline:
+        """Switches the DMP coupling (eqs 16-17) ``on`` or off from time ``t`` (s) on."""
+    def cooperation_on(self, t: float) -> bool:
+        """Whether cooperation is on at ``t`` (s)."""
+    def is_held(self, agent: int, t: float) -> bool:
+        """Whether end-effector ``agent`` is held at ``t`` (s)."""
     @property
-    def pushes(self) -> list[tuple[int, float, float, F64]]: ...
+    def pushes(self) -> list[tuple[int, float, float, F64]]:
+        """The pushes as ``(agent, t0, t1, force)`` tuples, in insertion order."""
     @property
-    def holds(self) -> list[tuple[int, float, float]]: ...
+    def holds(self) -> list[tuple[int, float, float]]:
+        """The holds as ``(agent, t0, t1)`` tuples, in insertion order."""
     @property
     def initial_cooperation(self) -> bool:
         """Whether cooperation is on before the first switch (the constructor's argument)."""
     @property
-    def switches(self) -> list[tuple[float, bool]]: ...
+    def switches(self) -> list[tuple[float, bool]]:
+        """Cooperation switches ``(t, on)`` (s, bool), sorted by time."""
 
 @final
 class SceneRecords:
@@ -753,34 +1052,52 @@ class SceneRecords:
     (T, 2, 7) rad and their symmetric joint_limits (7,) rad, else None."""
 
     @property
-    def t(self) -> F64: ...
+    def t(self) -> F64:
+        """Time at the start of each step (s), shape (T,)."""
     @property
-    def x(self) -> F64: ...
+    def x(self) -> F64:
+        """Measured end-effector positions (m), shape (T, 2, 3)."""
     @property
-    def v(self) -> F64: ...
+    def v(self) -> F64:
+        """Measured end-effector velocities (m/s), shape (T, 2, 3)."""
     @property
-    def xd(self) -> F64: ...
+    def xd(self) -> F64:
+        """Desired positions fed to the impedance law of eq (11) (m), shape (T, 2, 3)."""
     @property
-    def vd(self) -> F64: ...
+    def vd(self) -> F64:
+        """Desired velocities (m/s), shape (T, 2, 3)."""
     @property
-    def command(self) -> F64: ...
+    def command(self) -> F64:
+        """Impedance force of eq (11) applied over the step (N), shape (T, 2, 3)."""
     @property
-    def grip_force(self) -> F64: ...
+    def grip_force(self) -> F64:
+        """Force of the beam on each grip (N), shape (T, 2, 3); 0 without a beam."""
     @property
-    def internal_force(self) -> F64: ...
+    def internal_force(self) -> F64:
+        """Internal force along the beam (N), shape (T,); positive = tension."""
     @property
-    def formation_error(self) -> F64: ...
+    def formation_error(self) -> F64:
+        """``|x1 - x2| - d12`` of the measured positions (m), shape (T,)."""
     @property
-    def held(self) -> npt.NDArray[np.bool_]: ...
+    def held(self) -> npt.NDArray[np.bool_]:
+        """Whether each end-effector is held by the timeline, shape (T, 2), bool."""
     @property
-    def phase(self) -> F64 | None: ...
+    def phase(self) -> F64 | None:
+        """The team's phases at ``t[k]``, shape (T, 2, n_dims) (run_experiment), else None."""
     @property
-    def coupling(self) -> F64 | None: ...
+    def coupling(self) -> F64 | None:
+        """Cooperation term c of eq (10) used over step ``k`` (m), shape (T, 2, n_dims)
+        (run_experiment), else None."""
     @property
-    def joint_angles(self) -> F64 | None: ...
+    def joint_angles(self) -> F64 | None:
+        """The arms' joint angles at ``t[k]`` (rad), shape (T, 2, 7) (robot="lwr"), else None."""
     @property
-    def joint_limits(self) -> F64 | None: ...
-    def to_dict(self) -> dict[str, npt.NDArray[np.generic]]: ...
+    def joint_limits(self) -> F64 | None:
+        """Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
+        else None."""
+    def to_dict(self) -> dict[str, npt.NDArray[np.generic]]:
+        """The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
+        ``coupling``, ``joint_angles`` and ``joint_limits`` only when present."""
     @staticmethod
     def _from_dict(d: dict[str, npt.NDArray[np.generic]]) -> SceneRecords:
         """Records from :meth:`to_dict`'s dict (copies, shapes and dtypes checked); what
@@ -797,41 +1114,101 @@ class BeamScene:
         start: ArrayLike | None = None,
         timeline: Timeline | None = None,
         **kwargs: Unpack[SceneKeywords],
-    ) -> Self: ...
+    ) -> Self:
+        """Two impedance-controlled end-effectors (eq 11) in a rapier physics world, optionally carrying
+        a rigid beam on rotationally free grips (Section IV-D), with the disturbances of a
+        :class:`Timeline`. Every step is recorded (:attr:`records`).
+
+        Parameters
+        ----------
+        start : array_like (2, 3), optional
+            Initial grip positions (m, world frame); default (-0.25, 0, 0) and (0.25, 0, 0).
+        timeline : Timeline, optional
+            Pushes, holds and cooperation switches; default: nothing happens.
+        beam : None, bool or dict, default True
+            None or False: two free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
+            square section spanning the start positions. A dict sets any of ``length`` (m, must equal
+            the start distance), ``mass`` (kg), ``width`` (m).
+        gravity : bool or array_like (3,), default False
+            True is (0, 0, -9.81) m/s^2. The end-effectors' own weight is compensated; only the
+            beam's weight reaches the grips.
+        mass, damping, stiffness : float or array_like (3, 3)
+            Impedance gains M (kg, must be isotropic), D (N s/m), K (N/m) of eq (11); a scalar s
+            means s I. Default Table I: 10, 120, 160.
+        dt : float, default 0.001
+            Fixed time step (s).
+        solver_iterations : int, optional
+            rapier's solver iterations, which are also its substeps per step. Default 4 with point
+            masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
+        desired_distance : float, optional
+            d12 (m) of the recorded formation error; default the beam length or the start distance.
+        end_effector_radius : float, default 0.05
+            Sets the end-effectors' rotational inertia only (m).
+        robot : {"point", "lwr"}, default "point"
+            What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
+            LWR-like arms under Cartesian impedance control (their own inertia stands in for
+            ``mass``; bases placed outboard of the start grips).
+        arm_bases : array_like (2, 3), optional
+            With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
+            start posture is solved for. Place them beside the middle of each grip's path for runs
+            that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
+            computes such bases from the grips' start and goal.
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a bad shape or value, naming the argument (``start``, ``beam.mass``, ``mass`` ...)."""
     def step(
         self,
         desired_x: ArrayLike,
         desired_v: ArrayLike | None = None,
         desired_a: ArrayLike | None = None,
-    ) -> F64: ...
+    ) -> F64:
+        """Advances one ``dt`` tracking ``desired_x`` (2, 3) (m), with ``desired_v`` (m/s) and
+        ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (2, 3)
+        after the step."""
     def run(
         self,
         desired_x: ArrayLike,
         desired_v: ArrayLike | None = None,
         desired_a: ArrayLike | None = None,
-    ) -> None: ...
+    ) -> None:
+        """Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
+        released: ``desired_x`` (T, 2, 3) (m), ``desired_v``, ``desired_a`` the same shape
+        (default 0). Stops at the first bad row with an error; the rows before it stay stepped."""
     @property
-    def positions(self) -> F64: ...
+    def positions(self) -> F64:
+        """Measured grip positions now (m), shape (2, 3)."""
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """Measured grip velocities now (m/s), shape (2, 3)."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Start time of the next step, ``steps * dt`` (s)."""
     @property
-    def steps(self) -> int: ...
+    def steps(self) -> int:
+        """Steps taken."""
     @property
-    def dt(self) -> float: ...
+    def dt(self) -> float:
+        """The fixed time step (s)."""
     @property
-    def formation_distance(self) -> float: ...
+    def formation_distance(self) -> float:
+        """d12 (m) of the recorded formation error."""
     @property
-    def has_beam(self) -> bool: ...
+    def has_beam(self) -> bool:
+        """Whether the end-effectors carry a beam."""
     @property
-    def beam_center(self) -> F64 | None: ...
+    def beam_center(self) -> F64 | None:
+        """Centre of the beam now (m), shape (3,), or None without a beam."""
     @property
-    def kinetic_energy(self) -> float: ...
+    def kinetic_energy(self) -> float:
+        """Kinetic energy of the end-effectors and the beam now (J)."""
     @property
-    def timeline(self) -> Timeline: ...
+    def timeline(self) -> Timeline:
+        """A copy of the scene's timeline."""
     @property
-    def records(self) -> SceneRecords: ...
+    def records(self) -> SceneRecords:
+        """Every step so far as a :class:`SceneRecords` (new arrays on each access)."""
 
 def run_experiment(
     team: CooperativeTeam,
@@ -842,7 +1219,52 @@ def run_experiment(
     ramp: float = 0.0,
     start: ArrayLike | None = None,
     **kwargs: Unpack[SceneKeywords],
-) -> SceneRecords: ...
+) -> SceneRecords:
+    """Closes the loop of the paper's Fig. 1 for ``duration`` seconds: the two-agent
+    :class:`CooperativeTeam` ``team`` plans the desired trajectories, the scene's impedance
+    controllers track them, and the team's coupling comes from the grip positions measured at
+    the start of each step (``coupling="measured"``) or from its own plans (``"planned"``). The
+    timeline's cooperation switches reach the team at once (``ramp=0``) or over ``ramp`` seconds.
+
+    The team's planner axes are the first ``team.n_dims`` world axes; the others stay at the
+    start position. The loop runs in Rust with the GIL released; afterwards ``team`` holds its
+    final state (time, positions, phases, cooperation), as if it had been stepped from Python.
+    On an error ``team`` is left as it was; an error raised while running carries the steps
+    recorded up to it as its ``record`` attribute (a :class:`SceneRecords`).
+
+    Parameters
+    ----------
+    team : CooperativeTeam
+        Two agents, 1 to 3 DoFs each.
+    timeline : Timeline, optional
+        Pushes, holds and cooperation switches; default: nothing, cooperation on.
+    duration : float
+        Seconds to run (``round(duration / dt)`` steps).
+    coupling : {'measured', 'planned'}, default 'measured'
+        Where the coupling term of eqs (16)-(17) comes from. 'measured' makes a push or a held arm
+        reach the other DMP (Figs. 4, 5); 'planned' keeps disagreeing plans in formation before
+        the impedance sees them, which lowers the internal force on a beam (Fig. 6). With a rigid
+        beam the measured distance hardly changes, so 'measured' cannot do that.
+    ramp : float, default 0
+        Seconds over which a cooperation switch takes effect.
+    start : array_like (2, 3), optional
+        Initial grip positions (m); default the team's current positions (zero on the axes beyond
+        ``team.n_dims``).
+    beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
+        As for :class:`BeamScene` (``beam`` defaults to True).
+
+    Returns
+    -------
+    SceneRecords
+
+    Raises
+    ------
+    InvalidArgumentError
+        For a team of other than 2 agents or 1-3 DoFs, or a bad scene argument.
+    DivergenceError
+        If the DMPs or the physics produced a non-finite state (a plan that overflows in its
+        acceleration first is refused by the scene as an InvalidArgumentError on ``desired``);
+        ``err.record`` holds the rows before it."""
 
 def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
     """Base positions (2, 3) (m) for robot="lwr": each 0.48 m to the right of the middle of its
@@ -862,13 +1284,44 @@ class SceneRobot:
         beam: bool = True,
         robot: Literal["point", "lwr"] = "point",
         gravity: ArrayLike | None = None,
-    ) -> Self: ...
+    ) -> Self:
+        """The rapier scene in process as the robot of a :class:`RealtimeLoop`: two point masses
+        (``robot="point"``) or two 7-DoF arms (``"lwr"``) under the impedance law (eq 11), carrying
+        the beam (``beam=True``) or free, stepped once per tick with ``dt = 1 / rate``.
+
+        Parameters
+        ----------
+        start : array_like, shape (2, 3), optional
+            Grip positions (m); default (-0.25, 0, 0) and (0.25, 0, 0). With a beam, its length is
+            their distance.
+        beam : bool
+            Whether the grips carry the beam.
+        robot : {"point", "lwr"}
+            The model.
+        gravity : array_like, shape (3,), optional
+            Gravity (m/s^2); default none.
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a bad shape or value, naming the argument."""
 
 @final
 class UdpRobot:
     """A robot in another process over UDP (e.g. a SimRobot); a run connects first."""
 
-    def __new__(cls, port: int, *, host: str = "127.0.0.1", connect_timeout: float = 1.0) -> Self: ...
+    def __new__(cls, port: int, *, host: str = "127.0.0.1", connect_timeout: float = 1.0) -> Self:
+        """A robot in another process over UDP (the :mod:`coopdmp` packet format, e.g. a
+        :class:`SimRobot` or ``coopdmp sim-robot``). A loop connects at the start of each run.
+
+        Parameters
+        ----------
+        port : int
+            The robot's UDP port.
+        host : str
+            The robot's host; default loopback.
+        connect_timeout : float
+            How long a run waits for the robot's first state (s), > 0."""
 
 @final
 class LoopResult:
@@ -912,8 +1365,53 @@ class RealtimeLoop:
         priority: int | None = None,
         cpu: int | None = None,
         lock_memory: bool = False,
-    ) -> Self: ...
-    def run(self, duration: float) -> LoopResult: ...
+    ) -> Self:
+        """A cooperative team against a robot at a fixed rate, in a Rust thread with the GIL released.
+
+        Each tick reads the robot's state, sends the team's desired state for now and advances the
+        team by one period with the measured positions (eqs 15-17; ``coupling="planned"`` couples the
+        desired positions instead). No Python code runs inside the loop.
+
+        Parameters
+        ----------
+        team : CooperativeTeam
+            Two agents (the robot's two end-effectors) of 1-3 dims; advanced in place by a run.
+        robot : SceneRobot or UdpRobot
+            The robot.
+        rate : float
+            Loop rate (Hz), 1 to 1e6. Typical: 1000.
+        clocked_by : {"host", "robot"}
+            ``"host"``: absolute deadlines on the monotonic clock; ``"robot"``: a tick per state packet
+            (a UDP robot; waits at most one period for each).
+        sleep : {"sleep_spin", "sleep", "spin"}
+            How to wait for a deadline; ``sleep_spin`` spins the last ``spin_us`` microseconds.
+        spin_us : float
+            Spin window (us), >= 0 and at most one period. Typical: 100.
+        catch_up : {"skip", "burst", "restart"}
+            After an overrun: skip passed slots, run them back to back, or restart the grid.
+        watchdog : int
+            Ticks without a new state before the loop holds the last measured position (>= 1).
+        coupling : {"measured", "planned"}
+            Where the team's coupling comes from.
+        priority, cpu, lock_memory
+            Best effort ``SCHED_FIFO`` priority (1-99), CPU pinning and ``mlockall``; a refusal is
+            warned about (``RuntimeWarning``) and the loop runs anyway.
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a bad argument, naming it."""
+    def run(self, duration: float) -> LoopResult:
+        """Runs for ``duration`` seconds (``round(duration * rate)`` ticks) and returns a
+        :class:`LoopResult`. The team is advanced in place.
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a bad duration, a team of the wrong size, or a UDP robot that sends no state
+            within its ``connect_timeout``.
+        DivergenceError
+            If the team or the scene diverged."""
 
 @final
 class SimRobot:
@@ -937,9 +1435,43 @@ class SimRobot:
         priority: int | None = None,
         cpu: int | None = None,
         lock_memory: bool = False,
-    ) -> Self: ...
+    ) -> Self:
+        """The simulated robot of the UDP link: the rapier scene at ``rate`` Hz in a Rust thread,
+        sending a state packet every period to the controller that announced itself and applying
+        the newest valid command; after ``watchdog`` periods without one it holds where the silence
+        began.
+
+        Parameters
+        ----------
+        port : int
+            UDP port to listen on; 0 picks a free one (read :attr:`port`).
+        host : str
+            Address to listen on; default loopback.
+        rate : float
+            Robot rate (Hz). Typical: 1000.
+        watchdog : int
+            Periods without a valid command before holding (>= 1).
+        max_command_age : int
+            Commands answering a state older than this many periods are stale (1-255).
+        duration : float
+            The longest the robot runs (s): its timing arrays are preallocated for it.
+        start, beam, robot, gravity
+            The scene, as for :class:`SceneRobot`.
+        sleep, spin_us, priority, cpu, lock_memory
+            As for :class:`RealtimeLoop`, for the robot's thread."""
     @property
-    def port(self) -> int: ...
+    def port(self) -> int:
+        """The UDP port the robot listens on."""
     @property
-    def running(self) -> bool: ...
-    def stop(self) -> dict[str, object]: ...
+    def running(self) -> bool:
+        """Whether the robot still runs (it ends after ``duration`` or :meth:`stop`)."""
+    def stop(self) -> dict[str, object]:
+        """Stops the robot (if still running) and returns its report: a dict with ``summary`` (its
+        own loop's timing), ``round_trip_us`` (distribution of the command round trips it
+        measured, us), ``round_trip_samples_us`` (array), the command counters, the watchdog's
+        ``trips`` and ``held_periods``, and ``commands_applied``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            When called a second time."""

@@ -448,28 +448,40 @@ impl RealtimeLoop {
 /// watchdog's trips). ``realtime``: what the operating system granted.
 #[pyclass(frozen, module = "coopdmp._core")]
 pub struct LoopResult {
+    /// Robot time stamp of each tick (s), shape (T,).
     #[pyo3(get)]
     t: Py<PyAny>,
+    /// Measured positions (m), shape (T, 2, 3).
     #[pyo3(get)]
     x: Py<PyAny>,
+    /// Commanded (desired) positions (m), shape (T, 2, 3).
     #[pyo3(get)]
     xd: Py<PyAny>,
+    /// Whether a fresh measurement arrived for the tick, shape (T,), bool.
     #[pyo3(get)]
     fresh: Py<PyAny>,
+    /// Whether the loop held the team (no fresh measurement), shape (T,), bool.
     #[pyo3(get)]
     holding: Py<PyAny>,
+    /// Whether the robot held its last command (watchdog), shape (T,), bool.
     #[pyo3(get)]
     robot_holding: Py<PyAny>,
+    /// The robot's last command round trip (us), shape (T,); 0 in process.
     #[pyo3(get)]
     round_trip_us: Py<PyAny>,
+    /// Lateness of each tick after its deadline (us), shape (T,).
     #[pyo3(get)]
     lateness_us: Py<PyAny>,
+    /// Tick period minus the nominal period (us), shape (T,).
     #[pyo3(get)]
     period_error_us: Py<PyAny>,
+    /// Compute time of each tick (us), shape (T,).
     #[pyo3(get)]
     compute_us: Py<PyAny>,
+    /// Timing statistics (see the class docstring), a dict.
     #[pyo3(get)]
     summary: Py<PyDict>,
+    /// What the operating system granted per real-time setting, a dict of str.
     #[pyo3(get)]
     realtime: Py<PyDict>,
 }

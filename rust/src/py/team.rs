@@ -108,10 +108,47 @@ pub(super) use with_team;
 
 /// N robots x n DoFs of cooperative DMPs coupled by a formation (eqs 15-17).
 ///
-/// ``dmps`` is a list of N fitted :class:`DiscreteDMP` or N :class:`PeriodicDMP` (one per agent, all
-/// with the formation's n_dims); ``formation`` a :class:`Formation`. ``kappa`` (eq 16) and ``eta``
-/// (eq 17, 1/m^2) default to Table I: 10 for discrete, 1 for periodic teams. ``sync`` (rad/(m^2 s))
-/// is the phase synchronisation of periodic agents (an extension; 0 = the paper's equations).
+/// The team copies the DMPs it is built from (read them back with :attr:`dmps`); later changes
+/// to the originals change nothing in the team.
+///
+/// Parameters
+/// ----------
+/// dmps : sequence of DiscreteDMP, or of PeriodicDMP
+///     N fitted DMPs, one per agent, all of one kind and with the formation's n_dims.
+/// formation : Formation
+///     The neighbour graph with desired distances d_ij (m) and gains delta_ij.
+/// kappa : float, optional
+///     Weight of the cooperation term in the transformation system (eq 16), dimensionless,
+///     >= 0; default Table I: 10 (discrete), 1 (periodic).
+/// eta : float, optional
+///     Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, >= 0; default as
+///     ``kappa``.
+/// sync : float, default 0.0
+///     Phase synchronisation gain rho of periodic agents (rad/(m^2 s)); an extension, 0 = the
+///     paper's equations. Must be 0 for discrete teams.
+/// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+///     One phase per DoF (eq 17) or one per agent.
+/// alpha_err, gamma_err : float, default 0.0
+///     Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), active with measured
+///     positions.
+/// scheme : {'euler', 'rk4'}, default 'euler'
+///     Fixed-step integration.
+/// substeps : int, default 1
+///     Integration substeps per step.
+///
+/// Raises
+/// ------
+/// NotFittedError
+///     A DMP that was never fitted nor given weights, a start or a goal (named ``dmps[i]``).
+/// InvalidArgumentError
+///     Mixed kinds, a DMP count other than the formation's N, a dimension mismatch, a gain
+///     that is not finite and >= 0, ``sync`` on a discrete team.
+///
+/// Warns
+/// -----
+/// FormationWarning
+///     Goals whose distances differ from the formation's (naming the edge and the mismatch in
+///     m), or neighbours that start at the same position (no coupling direction).
 #[pyclass(module = "coopdmp._core")]
 pub struct CooperativeTeam {
     pub(super) inner: AnyTeam,
@@ -502,9 +539,28 @@ impl CooperativeTeam {
         Ok(with_team!(&mut self.inner, t => t.scale_time(factor))?)
     }
 
-    /// Advance the whole team by ``dt`` seconds. With ``measured`` (N, n) the coupling comes from
-    /// those measured positions (execution, as in the paper's experiments); without, from the DMP
-    /// states (planning). Returns ``(positions, velocities, accelerations)``, each (N, n).
+    /// Advance the whole team by one step.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// measured : array_like, shape (N, n), optional
+    ///     Measured positions (m): the coupling comes from them and the tracking feedback of
+    ///     eqs (13)-(14) acts (execution, as in the paper's experiments). Without, the coupling
+    ///     comes from the DMP states (planning).
+    ///
+    /// Returns
+    /// -------
+    /// positions, velocities, accelerations : ndarray, shape (N, n)
+    ///     Desired positions (m), velocities (m/s) and accelerations (m/s^2) after the step.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``dt`` or ``measured`` (shape, non-finite entry by row and column).
+    /// DivergenceError
+    ///     The state left ``MAX_STATE`` or an output became non-finite.
     #[pyo3(signature = (dt=0.001, measured=None))]
     #[allow(clippy::type_complexity)]
     fn step<'py>(
@@ -526,10 +582,31 @@ impl CooperativeTeam {
         ))
     }
 
-    /// Roll the team out in one Rust call with the GIL released: ``n_steps`` steps of ``dt`` (or
-    /// ``duration`` seconds; default the longest DMP's duration or period) with the coupling from
-    /// the DMP states, or one step per row of ``measured`` (T, N, n). Returns a
-    /// :class:`TeamRollout` with the current state first.
+    /// Roll the team out in one Rust call with the GIL released.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// n_steps : int, optional
+    ///     Steps to run; not with ``duration`` or ``measured``.
+    /// duration : float, optional
+    ///     Seconds to run, rounded to whole steps. With neither, the longest DMP's duration
+    ///     (discrete) or period (periodic), as the team stands (a time scale lengthens it).
+    /// measured : array_like, shape (T, N, n), optional
+    ///     One step per row, the coupling from the row's measured positions (m).
+    ///
+    /// Returns
+    /// -------
+    /// TeamRollout
+    ///     The current state first, then one row per step.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad argument, or a record over ``MAX_RECORD_VALUES`` (before any step).
+    /// DivergenceError
+    ///     The team diverged; its ``record`` holds the rows up to the last finite state.
     #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, measured=None))]
     fn rollout(
         &mut self,

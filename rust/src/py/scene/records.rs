@@ -24,32 +24,48 @@ use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS, END_EFFECTORS};
 /// limits ``|q_i| <= joint_limits[i]``; both None for point masses.
 #[pyclass(frozen, module = "coopdmp._core")]
 pub struct SceneRecords {
+    /// Time at the start of each step (s), shape (T,).
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
+    /// Measured end-effector positions (m), shape (T, 2, 3).
     #[pyo3(get)]
     x: Py<PyArray3<f64>>,
+    /// Measured end-effector velocities (m/s), shape (T, 2, 3).
     #[pyo3(get)]
     v: Py<PyArray3<f64>>,
+    /// Desired positions fed to the impedance law of eq (11) (m), shape (T, 2, 3).
     #[pyo3(get)]
     xd: Py<PyArray3<f64>>,
+    /// Desired velocities (m/s), shape (T, 2, 3).
     #[pyo3(get)]
     vd: Py<PyArray3<f64>>,
+    /// Impedance force of eq (11) applied over the step (N), shape (T, 2, 3).
     #[pyo3(get)]
     command: Py<PyArray3<f64>>,
+    /// Force of the beam on each grip (N), shape (T, 2, 3); 0 without a beam.
     #[pyo3(get)]
     grip_force: Py<PyArray3<f64>>,
+    /// Internal force along the beam (N), shape (T,); positive = tension.
     #[pyo3(get)]
     internal_force: Py<PyArray1<f64>>,
+    /// ``|x1 - x2| - d12`` of the measured positions (m), shape (T,).
     #[pyo3(get)]
     formation_error: Py<PyArray1<f64>>,
+    /// Whether each end-effector is held by the timeline, shape (T, 2), bool.
     #[pyo3(get)]
     held: Py<PyArray2<bool>>,
+    /// The team's phases at ``t[k]``, shape (T, 2, n_dims) (run_experiment), else None.
     #[pyo3(get)]
     phase: Option<Py<PyArray3<f64>>>,
+    /// Cooperation term c of eq (10) used over step ``k`` (m), shape (T, 2, n_dims)
+    /// (run_experiment), else None.
     #[pyo3(get)]
     coupling: Option<Py<PyArray3<f64>>>,
+    /// The arms' joint angles at ``t[k]`` (rad), shape (T, 2, 7) (robot="lwr"), else None.
     #[pyo3(get)]
     joint_angles: Option<Py<PyArray3<f64>>>,
+    /// Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
+    /// else None.
     #[pyo3(get)]
     joint_limits: Option<Py<PyArray1<f64>>>,
 }
@@ -178,7 +194,6 @@ impl SceneRecords {
     }
 }
 
-/// Interleaves the per-end-effector `(T, 3)` columns into one `(T, 2, 3)` array.
 /// A copy of entry `key` of `d` as a numpy array of type `A` (dtype and number of axes).
 fn array<A: pyo3::PyTypeCheck>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Py<A>> {
     let v = d
@@ -208,6 +223,7 @@ fn shaped<A>(py: Python<'_>, a: &Py<A>, key: &str, want: &[usize]) -> PyResult<(
     Ok(())
 }
 
+/// Interleaves the per-end-effector `(T, 3)` columns into one `(T, 2, 3)` array.
 fn column3(
     py: Python<'_>,
     rows: usize,

@@ -103,6 +103,7 @@ impl PyTimeline {
         self.inner.initial_cooperation()
     }
 
+    /// Cooperation switches ``(t, on)`` (s, bool), sorted by time.
     #[getter]
     fn switches(&self) -> Vec<(f64, bool)> {
         self.inner.switches().to_vec()
