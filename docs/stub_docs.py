@@ -7,6 +7,7 @@ that read the stub show the same text.
 
     python docs/stub_docs.py --write   # fill the missing docstrings from the built module
     python docs/stub_docs.py --check   # exit 1, listing them, if any is missing
+    python docs/stub_docs.py --refresh DiscreteDMP.fit ...   # recopy these from the runtime
 
 Hand-written stub docstrings (longer numpydoc sections, overload notes) are left as they are.
 """
@@ -114,13 +115,36 @@ def fill(text: str, core) -> tuple[str, list[str]]:
     return "\n".join(lines), sorted(left)
 
 
+def strip(text: str, names: list[str]) -> str:
+    """The stub with the docstrings of ``names`` (qualnames) replaced by ``...``."""
+    lines = text.split("\n")
+    nodes = [(q, n) for q, n in targets(ast.parse(text)) if q in names and ast.get_docstring(n)]
+    unknown = set(names) - {q for q, _ in nodes}
+    if unknown:
+        raise SystemExit(f"no documented stub item named {sorted(unknown)}")
+    for _, node in sorted(nodes, key=lambda qn: -qn[1].lineno):
+        doc = node.body[0]
+        first, last = doc.lineno - 1, doc.end_lineno - 1
+        if isinstance(node, ast.FunctionDef) and len(node.body) == 1:
+            sig_end = first - 1
+            lines[sig_end] = lines[sig_end] + " ..."
+            del lines[first : last + 1]
+        else:
+            raise SystemExit(f"{node.name}: only a def whose body is its docstring can be refreshed")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--write", action="store_true", help="fill the stub's missing docstrings")
     ap.add_argument("--check", action="store_true", help="fail if any docstring is missing")
+    ap.add_argument("--refresh", nargs="+", default=[], metavar="NAME",
+                    help="recopy these items' docstrings from the runtime (implies --write)")
     args = ap.parse_args(argv)
     text = STUB.read_text()
-    if args.write:
+    if args.refresh:
+        text = strip(text, args.refresh)
+    if args.write or args.refresh:
         import coopdmp._core as core
 
         text, left = fill(text, core)

@@ -345,3 +345,74 @@ fn bad_input_gives_clear_errors() {
     assert!(team.set_cooperation(true, f64::NAN).is_err());
     assert!(team.reset(Some(&[0.0; 2]), None).is_err());
 }
+
+/// A periodic pair out of phase with the synchronisation on, so that every term of the law acts:
+/// the transformation system, the coupling, the phase slowing and the synchronisation.
+fn synced_pair() -> Team<coopdmp::dmp::PeriodicShape> {
+    let formation = Formation::from_edges(2, 2, &[(0, 1, 0.5, 1.0)]).unwrap();
+    let coop = Cooperation {
+        sync: 20.0,
+        ..Cooperation::paper_periodic()
+    };
+    let exec = Execution {
+        phase_mode: PhaseMode::Shared,
+        ..Execution::default()
+    };
+    let mut team = Team::new(
+        &[periodic_agent(0.0), periodic_agent(0.6)],
+        formation,
+        coop,
+        exec,
+    )
+    .unwrap();
+    team.set_phases(&[0.0, 0.0, 1.0, 1.0]).unwrap();
+    team
+}
+
+/// Every equation of the team reads `tau y' = F(y)` once the synchronisation gain and a ramp's
+/// rate (the rates not divided by a tau) are divided by the factor: scaling time by `k` is the
+/// substitution `t -> t / k`. With `k = 2` and the step doubled every product in the integrator
+/// is the unscaled one times an exact power of two, so the two runs agree to the last bit.
+#[test]
+fn scaling_time_by_two_with_twice_the_step_replays_the_same_path_bit_for_bit() {
+    let (mut a, mut b) = (synced_pair(), synced_pair());
+    a.rollout(1e-3, 300).unwrap();
+    b.rollout(1e-3, 300).unwrap();
+    a.set_cooperation(false, 1.0).unwrap();
+    b.set_cooperation(false, 1.0).unwrap();
+    b.scale_time(2.0).unwrap();
+    assert_eq!(b.tau(1).unwrap(), 2.0 * a.tau(1).unwrap());
+    assert_eq!(b.sync(), a.sync() / 2.0);
+    let ra = a.rollout(1e-3, 4000).unwrap();
+    let rb = b.rollout(2e-3, 4000).unwrap();
+    assert_eq!(ra.x, rb.x);
+    assert_eq!(ra.phase, rb.phase);
+    let half: Vec<f64> = ra.v.iter().map(|v| v / 2.0).collect();
+    assert_eq!(rb.v, half);
+    assert_eq!(a.cooperation(), b.cooperation());
+    assert!(
+        ra.coupling.iter().any(|c| c.abs() > 1e-3),
+        "the coupling is at work"
+    );
+    // Nonsense factors change nothing.
+    let before = b.positions().to_vec();
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(b.scale_time(bad).is_err());
+    }
+    assert_eq!(b.tau(0).unwrap(), 2.0 * a.tau(0).unwrap());
+    assert_eq!(b.positions(), &before[..]);
+}
+
+#[test]
+fn a_rollout_records_the_formation_error_of_every_row() {
+    let mut team = synced_pair();
+    let r = team.rollout(1e-3, 500).unwrap();
+    assert_eq!(r.formation_error.len(), r.len());
+    let f = team.formation().clone();
+    for (row, fe) in r.x.chunks(4).zip(&r.formation_error) {
+        let d = ((row[0] - row[2]).powi(2) + (row[1] - row[3]).powi(2)).sqrt();
+        assert!((fe - (d - 0.5).abs() / 0.5).abs() < 1e-15);
+        assert_eq!(*fe, f.formation_error(row).unwrap());
+    }
+    assert!(r.formation_error.iter().any(|&e| e > 0.01));
+}

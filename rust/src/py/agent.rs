@@ -380,10 +380,30 @@ impl LocalAgent {
         Ok(with_agent!(&mut self.inner, a => a.reset(s.as_deref(), g.as_deref()))?)
     }
 
-    /// Advance by ``dt`` seconds with the neighbours' latest positions ``neighbours`` (shape
-    /// (n_neighbours, n_dims), in the order of :attr:`neighbours`, m) and, for measured coupling,
-    /// this robot's measured position ``measured`` (shape (n_dims,)). Returns ``(position,
-    /// velocity, acceleration)``, each of shape (n_dims,).
+    /// Advance by one step with the neighbours' latest positions.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float
+    ///     Step (s), finite and > 0.
+    /// neighbours : array_like, shape (n_neighbours, n_dims)
+    ///     The neighbours' positions (m), in the order of :attr:`neighbours`.
+    /// measured : array_like, shape (n_dims,), optional
+    ///     This robot's measured position (m): measured coupling and the tracking feedback of
+    ///     eqs (13)-(14); without, the coupling uses the agent's own desired position.
+    ///
+    /// Returns
+    /// -------
+    /// position, velocity, acceleration : ndarray, shape (n_dims,)
+    ///     Desired position (m), velocity (m/s) and acceleration (m/s^2) after the step (0
+    ///     velocity and acceleration while held).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``dt``, or a wrong shape or non-finite entry in ``neighbours`` / ``measured``.
+    /// DivergenceError
+    ///     The state left ``MAX_STATE`` or an output became non-finite.
     #[pyo3(signature = (dt, neighbours, measured=None))]
     #[allow(clippy::type_complexity)]
     fn step<'py>(

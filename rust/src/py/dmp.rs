@@ -472,8 +472,26 @@ macro_rules! dmp_pymethods {
             Ok(())
         }
 
-        /// Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).
-        /// Returns ``(position, velocity, acceleration)``, each of shape (n_dims,).
+        /// Advance by one step.
+        ///
+        /// Parameters
+        /// ----------
+        /// dt : float, default 0.001
+        ///     Step (s), finite and > 0.
+        /// measured : array_like, shape (n_dims,), optional
+        ///     The measured position x~ (m) of the feedback of eqs (13)-(14).
+        ///
+        /// Returns
+        /// -------
+        /// position, velocity, acceleration : ndarray, shape (n_dims,)
+        ///     m, m/s and m/s^2 after the step.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     A bad ``dt`` or ``measured``.
+        /// DivergenceError
+        ///     The state left ``MAX_STATE`` or an output became non-finite.
         #[pyo3(signature = (dt=0.001, measured=None))]
         fn step<'py>(
             &mut self,
@@ -492,9 +510,29 @@ macro_rules! dmp_pymethods {
             ))
         }
 
-        /// Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
-        /// ``duration`` seconds; default: the learned movement's duration). One Rust call with the
-        /// GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples.
+        /// Run open loop from the current state, in one Rust call with the GIL released.
+        ///
+        /// Parameters
+        /// ----------
+        /// dt : float, default 0.001
+        ///     Step (s), finite and > 0.
+        /// n_steps : int, optional
+        ///     Steps to run; not with ``duration``.
+        /// duration : float, optional
+        ///     Seconds to run, rounded to whole steps; with neither, the learned movement's
+        ///     duration (discrete) or period (periodic).
+        ///
+        /// Returns
+        /// -------
+        /// Rollout
+        ///     ``n_steps + 1`` samples, the current state first.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     A bad argument, or a record over ``MAX_RECORD_VALUES``.
+        /// DivergenceError
+        ///     The DMP diverged; its ``record`` holds the rows up to the last finite state.
         #[pyo3(signature = (dt=0.001, n_steps=None, duration=None))]
         fn rollout(
             &mut self,
@@ -605,15 +643,44 @@ dmp_pymethods!(DiscreteDMP, {
         Ok(d)
     }
 
-    /// Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
-    /// or several (lists of them). Velocities ``yd`` and accelerations ``ydd`` default to finite
-    /// differences. Unless ``tau`` was given to the constructor, tau becomes the first
-    /// demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``),
-    /// 'lwr', or 'lwpr' (the paper's learner: one LWPR model per DoF replaces the kernels;
-    /// ``lwpr`` is a dict of :class:`Lwpr` parameters over the kernel-budget defaults: as many
-    /// fields as ``n_basis``, see docs/learning.md). Returns a dict with ``n_samples``,
-    /// ``forcing_rms`` and ``spread`` per DoF and ``replay_error`` per demonstration (relative RMS
-    /// error of an open-loop replay); warns (UserWarning) when a replay error exceeds 5 %.
+    /// Learn the forcing term from one demonstration or several.
+    ///
+    /// Unless ``tau`` was given to the constructor, tau becomes the first demonstration's
+    /// duration. Start and goal become the first demonstration's first and last samples.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : array_like, shape (T,), or a list of them
+    ///     Sample times (s), increasing.
+    /// y : array_like, shape (T, n_dims), or a list of them
+    ///     Positions (m).
+    /// yd, ydd : array_like, shape (T, n_dims), optional
+    ///     Velocities (m/s) and accelerations (m/s^2), both or neither; default finite
+    ///     differences.
+    /// regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+    ///     'lwpr' is the paper's learner: one LWPR model per DoF replaces the kernels.
+    /// ridge : float, default 1e-9
+    ///     Relative ridge regularisation (ridge and lwr).
+    /// lwpr : dict, optional
+    ///     :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
+    ///     ``n_basis``; see docs/learning.md).
+    ///
+    /// Returns
+    /// -------
+    /// FitReport
+    ///     ``n_samples``; ``forcing_rms`` and ``spread`` per DoF; ``replay_error`` per
+    ///     demonstration (see :class:`coopdmp.types.FitReport`). One INFO record goes to the
+    ///     ``coopdmp`` logger (progress of fits over many demonstrations).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression.
+    ///
+    /// Warns
+    /// -----
+    /// UserWarning
+    ///     A replay error above 5 % (a poor fit: more kernels or a smoother demonstration).
     #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None))]
     fn fit<'py>(
         &mut self,

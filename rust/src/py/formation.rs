@@ -112,11 +112,27 @@ impl PyFormation {
 
 #[pymethods]
 impl PyFormation {
-    /// Formation from explicit edges ``(i, j, d_ij, delta_ij)``: agent indices (0-based, either
-    /// order), desired distance (m, > 0), gain (> 0, typically 1).
+    /// Formation from explicit edges.
     ///
-    /// Raises InvalidArgumentError for an index out of range, a self-edge, a pair given twice,
-    /// or a distance or gain that is not a finite value > 0.
+    /// Parameters
+    /// ----------
+    /// n_agents : int
+    ///     Agents N (>= 1).
+    /// n_dims : int
+    ///     Workspace dimension n (>= 1).
+    /// edges : sequence of (i, j, d_ij, delta_ij)
+    ///     Agent indices (0-based, either order), desired distance d_ij (m, > 0) and gain
+    ///     delta_ij of eq (10) (dimensionless, > 0, typically 1).
+    ///
+    /// Returns
+    /// -------
+    /// Formation
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     An index out of range, a self-edge, a pair given twice, or a distance or gain that is
+    ///     not a finite value > 0.
     #[staticmethod]
     fn from_edges(
         n_agents: &Bound<'_, PyAny>,
