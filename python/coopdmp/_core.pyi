@@ -266,14 +266,52 @@ class _Dmp:
             A wrong shape, a non-finite or out-of-range entry, or both ``start`` and ``y0``.
         """
     def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]:
-        """Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).
-        Returns ``(position, velocity, acceleration)``, each of shape (n_dims,)."""
+        """Advance by one step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured : array_like, shape (n_dims,), optional
+            The measured position x~ (m) of the feedback of eqs (13)-(14).
+
+        Returns
+        -------
+        position, velocity, acceleration : ndarray, shape (n_dims,)
+            m, m/s and m/s^2 after the step.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``dt`` or ``measured``.
+        DivergenceError
+            The state left ``MAX_STATE`` or an output became non-finite."""
     def rollout(
         self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
     ) -> Rollout:
-        """Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
-        ``duration`` seconds; default: the learned movement's duration). One Rust call with the
-        GIL released. Returns a :class:`Rollout` of ``n_steps + 1`` samples."""
+        """Run open loop from the current state, in one Rust call with the GIL released.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        n_steps : int, optional
+            Steps to run; not with ``duration``.
+        duration : float, optional
+            Seconds to run, rounded to whole steps; with neither, the learned movement's
+            duration (discrete) or period (periodic).
+
+        Returns
+        -------
+        Rollout
+            ``n_steps + 1`` samples, the current state first.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad argument, or a record over ``MAX_RECORD_VALUES``.
+        DivergenceError
+            The DMP diverged; its ``record`` holds the rows up to the last finite state."""
 
 @final
 class DiscreteDMP(_Dmp):
@@ -312,15 +350,44 @@ class DiscreteDMP(_Dmp):
         ridge: float = 1e-9,
         lwpr: LwprParams | None = None,
     ) -> FitReport:
-        """Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
-        or several (lists of them). Velocities ``yd`` and accelerations ``ydd`` default to finite
-        differences. Unless ``tau`` was given to the constructor, tau becomes the first
-        demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``),
-        'lwr', or 'lwpr' (the paper's learner: one LWPR model per DoF replaces the kernels;
-        ``lwpr`` is a dict of :class:`Lwpr` parameters over the kernel-budget defaults: as many
-        fields as ``n_basis``, see docs/learning.md). Returns a dict with ``n_samples``,
-        ``forcing_rms`` and ``spread`` per DoF and ``replay_error`` per demonstration (relative RMS
-        error of an open-loop replay); warns (UserWarning) when a replay error exceeds 5 %."""
+        """Learn the forcing term from one demonstration or several.
+
+        Unless ``tau`` was given to the constructor, tau becomes the first demonstration's
+        duration. Start and goal become the first demonstration's first and last samples.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,), or a list of them
+            Sample times (s), increasing.
+        y : array_like, shape (T, n_dims), or a list of them
+            Positions (m).
+        yd, ydd : array_like, shape (T, n_dims), optional
+            Velocities (m/s) and accelerations (m/s^2), both or neither; default finite
+            differences.
+        regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+            'lwpr' is the paper's learner: one LWPR model per DoF replaces the kernels.
+        ridge : float, default 1e-9
+            Relative ridge regularisation (ridge and lwr).
+        lwpr : dict, optional
+            :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
+            ``n_basis``; see docs/learning.md).
+
+        Returns
+        -------
+        FitReport
+            ``n_samples``; ``forcing_rms`` and ``spread`` per DoF; ``replay_error`` per
+            demonstration (see :class:`coopdmp.types.FitReport`). One INFO record goes to the
+            ``coopdmp`` logger (progress of fits over many demonstrations).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad shape, a non-finite sample, times not increasing, an unknown regression.
+
+        Warns
+        -----
+        UserWarning
+            A replay error above 5 % (a poor fit: more kernels or a smoother demonstration)."""
     def begin_stream(
         self, duration: float | None = None, *, lwpr: LwprParams | None = None
     ) -> None:
@@ -425,11 +492,27 @@ class Formation:
     def from_edges(
         n_agents: int, n_dims: int, edges: Sequence[tuple[int, int, float, float]]
     ) -> Formation:
-        """Formation from explicit edges ``(i, j, d_ij, delta_ij)``: agent indices (0-based, either
-        order), desired distance (m, > 0), gain (> 0, typically 1).
+        """Formation from explicit edges.
 
-        Raises InvalidArgumentError for an index out of range, a self-edge, a pair given twice,
-        or a distance or gain that is not a finite value > 0."""
+        Parameters
+        ----------
+        n_agents : int
+            Agents N (>= 1).
+        n_dims : int
+            Workspace dimension n (>= 1).
+        edges : sequence of (i, j, d_ij, delta_ij)
+            Agent indices (0-based, either order), desired distance d_ij (m, > 0) and gain
+            delta_ij of eq (10) (dimensionless, > 0, typically 1).
+
+        Returns
+        -------
+        Formation
+
+        Raises
+        ------
+        InvalidArgumentError
+            An index out of range, a self-edge, a pair given twice, or a distance or gain that is
+            not a finite value > 0."""
     @staticmethod
     def from_positions(
         positions: ArrayLike,
@@ -1002,10 +1085,30 @@ class LocalAgent:
     def step(
         self, dt: float, neighbours: ArrayLike, measured: ArrayLike | None = None
     ) -> tuple[F64, F64, F64]:
-        """Advance by ``dt`` seconds with the neighbours' latest positions ``neighbours`` (shape
-        (n_neighbours, n_dims), in the order of :attr:`neighbours`, m) and, for measured coupling,
-        this robot's measured position ``measured`` (shape (n_dims,)). Returns ``(position,
-        velocity, acceleration)``, each of shape (n_dims,)."""
+        """Advance by one step with the neighbours' latest positions.
+
+        Parameters
+        ----------
+        dt : float
+            Step (s), finite and > 0.
+        neighbours : array_like, shape (n_neighbours, n_dims)
+            The neighbours' positions (m), in the order of :attr:`neighbours`.
+        measured : array_like, shape (n_dims,), optional
+            This robot's measured position (m): measured coupling and the tracking feedback of
+            eqs (13)-(14); without, the coupling uses the agent's own desired position.
+
+        Returns
+        -------
+        position, velocity, acceleration : ndarray, shape (n_dims,)
+            Desired position (m), velocity (m/s) and acceleration (m/s^2) after the step (0
+            velocity and acceleration while held).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``dt``, or a wrong shape or non-finite entry in ``neighbours`` / ``measured``.
+        DivergenceError
+            The state left ``MAX_STATE`` or an output became non-finite."""
 
 @final
 class Timeline:
