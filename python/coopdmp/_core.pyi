@@ -334,7 +334,41 @@ class DiscreteDMP(_Dmp):
         scheme: Scheme = "euler",
         substeps: int = 1,
     ) -> Self:
-        """A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14)."""
+        """A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14).
+
+        Parameters
+        ----------
+        n_dims : int, default 1
+            DoFs, >= 1 (the weights n_dims x n_basis within a size bound).
+        n_basis : int, default 50
+            Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
+        alpha : float, default 25.0
+            Damping of the transformation system (eq 1), dimensionless, > 0.
+        beta : float, optional
+            Stiffness relative to alpha, > 0; default ``alpha / 4`` (critically damped).
+        gamma : float, optional
+            Decay of the canonical system (eq 4), > 0; default ln(100) (phase 0.01 at ``t = tau``).
+        tau : float, optional
+            Time constant (s), > 0; default 1 s, replaced by the first demonstration's duration
+            on :meth:`fit` unless given here.
+        formulation : {'paper', 'ijspeert2013', 'pastor2009'}, default 'paper'
+            The forcing formulation (the paper's eq 3, or with the ``(g - x0)`` factor, or Pastor
+            2009's).
+        overlap : float, default 0.5
+            Value at which neighbouring kernels cross, in (0, 1).
+        phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+            One phase per DoF or one shared phase.
+        alpha_err, gamma_err : float, default 0.0
+            Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), >= 0.
+        scheme : {'euler', 'rk4'}, default 'euler'
+            Fixed-step integration.
+        substeps : int, default 1
+            Integration substeps per step (1 to 1000).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value out of its range (named)."""
     @staticmethod
     def paper(n_dims: int = 1, n_basis: int = 50) -> DiscreteDMP:
         """The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
@@ -449,7 +483,36 @@ class PeriodicDMP(_Dmp):
         scheme: Scheme = "euler",
         substeps: int = 1,
     ) -> Self:
-        """A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi)."""
+        """A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi).
+
+        Parameters
+        ----------
+        n_dims : int, default 1
+            DoFs, >= 1 (the weights n_dims x n_basis within a size bound).
+        n_basis : int, default 25
+            von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
+        alpha : float, default 25.0
+            Damping of the transformation system (eq 6), > 0.
+        beta : float, optional
+            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+        omega : float, optional
+            Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when
+            not given.
+        overlap : float, default 0.5
+            Value at which neighbouring kernels cross, in (0, 1).
+        phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+            One phase per DoF or one shared phase.
+        alpha_err, gamma_err : float, default 0.0
+            Tracking feedback gains of eqs (13)-(14), >= 0.
+        scheme : {'euler', 'rk4'}, default 'euler'
+            Fixed-step integration.
+        substeps : int, default 1
+            Integration substeps per step (1 to 1000).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value out of its range (named)."""
     @staticmethod
     def paper(n_dims: int = 1, n_basis: int = 25) -> PeriodicDMP:
         """The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s)."""
@@ -986,14 +1049,33 @@ class LocalAgent:
     ) -> Self:
         """One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs).
 
-        ``dmp`` is a fitted :class:`DiscreteDMP` or :class:`PeriodicDMP` (copied: its shape, gains,
-        start and goal); ``id`` this agent's index in the team; ``edges`` a :class:`Formation` (the
-        agent's edges are taken from it, in its edge order) or a sequence of ``(neighbour, d_ij)`` /
-        ``(neighbour, d_ij, delta_ij)`` tuples (m, dimensionless; delta defaults to 1). ``kappa`` (eq 16)
-        and ``eta`` (eq 17, 1/m^2) default to Table I (10 discrete, 1 periodic); ``sync`` (rad/(m^2 s))
-        is the phase synchronisation of periodic agents. The execution settings are those of
-        :class:`CooperativeTeam`. Agents built like the team's members and stepped in lockstep
-        reproduce the team bit for bit (planned coupling with 'euler', or measured coupling)."""
+        Agents built like the team's members and stepped in lockstep reproduce the team bit for bit
+        (planned coupling with 'euler', or measured coupling).
+
+        Parameters
+        ----------
+        dmp : DiscreteDMP or PeriodicDMP
+            A fitted DMP, copied (its shape, gains, tau, start and goal).
+        id : int
+            This agent's index in the team (>= 0).
+        edges : Formation or sequence of (neighbour, d_ij) / (neighbour, d_ij, delta_ij)
+            A formation (the agent's edges are taken from it, in its edge order) or the incident
+            edges: neighbour index, desired distance (m, > 0), gain (dimensionless, > 0, default 1).
+        kappa : float, optional
+            Eq (16) weight, >= 0; default Table I: 10 (discrete), 1 (periodic).
+        eta : float, optional
+            Eq (17) weight (1/m^2), >= 0; default as ``kappa``.
+        sync : float, default 0.0
+            Phase synchronisation of periodic agents (rad/(m^2 s)).
+        phase_mode, alpha_err, gamma_err, scheme, substeps
+            As for :class:`CooperativeTeam`.
+
+        Raises
+        ------
+        NotFittedError
+            A DMP that was never fitted nor given weights, a start or a goal.
+        InvalidArgumentError
+            A bad id, edge, gain or setting (named)."""
     @property
     def kind(self) -> Literal["discrete", "periodic"]:
         """'discrete' or 'periodic'."""

@@ -94,14 +94,33 @@ fn edges_of(obj: &Bound<'_, PyAny>) -> PyResult<Edges> {
 
 /// One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs).
 ///
-/// ``dmp`` is a fitted :class:`DiscreteDMP` or :class:`PeriodicDMP` (copied: its shape, gains,
-/// start and goal); ``id`` this agent's index in the team; ``edges`` a :class:`Formation` (the
-/// agent's edges are taken from it, in its edge order) or a sequence of ``(neighbour, d_ij)`` /
-/// ``(neighbour, d_ij, delta_ij)`` tuples (m, dimensionless; delta defaults to 1). ``kappa`` (eq 16)
-/// and ``eta`` (eq 17, 1/m^2) default to Table I (10 discrete, 1 periodic); ``sync`` (rad/(m^2 s))
-/// is the phase synchronisation of periodic agents. The execution settings are those of
-/// :class:`CooperativeTeam`. Agents built like the team's members and stepped in lockstep
-/// reproduce the team bit for bit (planned coupling with 'euler', or measured coupling).
+/// Agents built like the team's members and stepped in lockstep reproduce the team bit for bit
+/// (planned coupling with 'euler', or measured coupling).
+///
+/// Parameters
+/// ----------
+/// dmp : DiscreteDMP or PeriodicDMP
+///     A fitted DMP, copied (its shape, gains, tau, start and goal).
+/// id : int
+///     This agent's index in the team (>= 0).
+/// edges : Formation or sequence of (neighbour, d_ij) / (neighbour, d_ij, delta_ij)
+///     A formation (the agent's edges are taken from it, in its edge order) or the incident
+///     edges: neighbour index, desired distance (m, > 0), gain (dimensionless, > 0, default 1).
+/// kappa : float, optional
+///     Eq (16) weight, >= 0; default Table I: 10 (discrete), 1 (periodic).
+/// eta : float, optional
+///     Eq (17) weight (1/m^2), >= 0; default as ``kappa``.
+/// sync : float, default 0.0
+///     Phase synchronisation of periodic agents (rad/(m^2 s)).
+/// phase_mode, alpha_err, gamma_err, scheme, substeps
+///     As for :class:`CooperativeTeam`.
+///
+/// Raises
+/// ------
+/// NotFittedError
+///     A DMP that was never fitted nor given weights, a start or a goal.
+/// InvalidArgumentError
+///     A bad id, edge, gain or setting (named).
 #[pyclass(module = "coopdmp._core")]
 pub struct LocalAgent {
     pub(super) inner: AnyAgent,

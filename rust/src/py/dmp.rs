@@ -555,6 +555,40 @@ macro_rules! dmp_pymethods {
 }
 
 /// A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14).
+///
+/// Parameters
+/// ----------
+/// n_dims : int, default 1
+///     DoFs, >= 1 (the weights n_dims x n_basis within a size bound).
+/// n_basis : int, default 50
+///     Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
+/// alpha : float, default 25.0
+///     Damping of the transformation system (eq 1), dimensionless, > 0.
+/// beta : float, optional
+///     Stiffness relative to alpha, > 0; default ``alpha / 4`` (critically damped).
+/// gamma : float, optional
+///     Decay of the canonical system (eq 4), > 0; default ln(100) (phase 0.01 at ``t = tau``).
+/// tau : float, optional
+///     Time constant (s), > 0; default 1 s, replaced by the first demonstration's duration
+///     on :meth:`fit` unless given here.
+/// formulation : {'paper', 'ijspeert2013', 'pastor2009'}, default 'paper'
+///     The forcing formulation (the paper's eq 3, or with the ``(g - x0)`` factor, or Pastor
+///     2009's).
+/// overlap : float, default 0.5
+///     Value at which neighbouring kernels cross, in (0, 1).
+/// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+///     One phase per DoF or one shared phase.
+/// alpha_err, gamma_err : float, default 0.0
+///     Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), >= 0.
+/// scheme : {'euler', 'rk4'}, default 'euler'
+///     Fixed-step integration.
+/// substeps : int, default 1
+///     Integration substeps per step (1 to 1000).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     A value out of its range (named).
 #[pyclass(module = "coopdmp._core")]
 pub struct DiscreteDMP {
     pub(super) inner: DiscreteDmp,
@@ -852,6 +886,35 @@ dmp_pymethods!(DiscreteDMP, {
 });
 
 /// A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi).
+///
+/// Parameters
+/// ----------
+/// n_dims : int, default 1
+///     DoFs, >= 1 (the weights n_dims x n_basis within a size bound).
+/// n_basis : int, default 25
+///     von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
+/// alpha : float, default 25.0
+///     Damping of the transformation system (eq 6), > 0.
+/// beta : float, optional
+///     Stiffness relative to alpha, > 0; default ``alpha / 4``.
+/// omega : float, optional
+///     Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when
+///     not given.
+/// overlap : float, default 0.5
+///     Value at which neighbouring kernels cross, in (0, 1).
+/// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+///     One phase per DoF or one shared phase.
+/// alpha_err, gamma_err : float, default 0.0
+///     Tracking feedback gains of eqs (13)-(14), >= 0.
+/// scheme : {'euler', 'rk4'}, default 'euler'
+///     Fixed-step integration.
+/// substeps : int, default 1
+///     Integration substeps per step (1 to 1000).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     A value out of its range (named).
 #[pyclass(module = "coopdmp._core")]
 pub struct PeriodicDMP {
     pub(super) inner: PeriodicDmp,
