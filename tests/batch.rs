@@ -59,6 +59,7 @@ fn same_bits(a: &TeamRollout, b: &TeamRollout) -> bool {
             (&a.a, &b.a),
             (&a.phase, &b.phase),
             (&a.coupling, &b.coupling),
+            (&a.formation_error, &b.formation_error),
         ]
         .iter()
         .all(|(p, q)| bits(p) == bits(q))
@@ -369,6 +370,7 @@ fn thinned(full: &TeamRollout, k: usize) -> TeamRollout {
         a: pick(&full.a),
         phase: pick(&full.phase),
         coupling: pick(&full.coupling),
+        formation_error: keep.iter().map(|&r| full.formation_error[r]).collect(),
     }
 }
 

@@ -7,7 +7,7 @@
 
 use super::conv::{self, repr};
 use super::dmp::{execution, DiscreteDMP, PeriodicDMP};
-use super::errors::invalid;
+use super::errors::{invalid, NotFittedError};
 use super::formation::PyFormation;
 use crate::agent::{IncidentEdge, LocalAgent as CoreAgent};
 use crate::dmp::{DiscreteShape, Dmp, Execution, PeriodicShape, Shape};
@@ -94,14 +94,33 @@ fn edges_of(obj: &Bound<'_, PyAny>) -> PyResult<Edges> {
 
 /// One robot's cooperative DMP as a local controller (eqs 15-17 for its own n DoFs).
 ///
-/// ``dmp`` is a fitted :class:`DiscreteDMP` or :class:`PeriodicDMP` (copied: its shape, gains,
-/// start and goal); ``id`` this agent's index in the team; ``edges`` a :class:`Formation` (the
-/// agent's edges are taken from it, in its edge order) or a sequence of ``(neighbour, d_ij)`` /
-/// ``(neighbour, d_ij, delta_ij)`` tuples (m, dimensionless; delta defaults to 1). ``kappa`` (eq 16)
-/// and ``eta`` (eq 17, 1/m^2) default to Table I (10 discrete, 1 periodic); ``sync`` (rad/(m^2 s))
-/// is the phase synchronisation of periodic agents. The execution settings are those of
-/// :class:`CooperativeTeam`. Agents built like the team's members and stepped in lockstep
-/// reproduce the team bit for bit (planned coupling with 'euler', or measured coupling).
+/// Agents built like the team's members and stepped in lockstep reproduce the team bit for bit
+/// (planned coupling with 'euler', or measured coupling).
+///
+/// Parameters
+/// ----------
+/// dmp : DiscreteDMP or PeriodicDMP
+///     A fitted DMP, copied (its shape, gains, tau, start and goal).
+/// id : int
+///     This agent's index in the team (>= 0).
+/// edges : Formation or sequence of (neighbour, d_ij) / (neighbour, d_ij, delta_ij)
+///     A formation (the agent's edges are taken from it, in its edge order) or the incident
+///     edges: neighbour index, desired distance (m, > 0), gain (dimensionless, > 0, default 1).
+/// kappa : float, optional
+///     Eq (16) weight, >= 0; default Table I: 10 (discrete), 1 (periodic).
+/// eta : float, optional
+///     Eq (17) weight (1/m^2), >= 0; default as ``kappa``.
+/// sync : float, default 0.0
+///     Phase synchronisation of periodic agents (rad/(m^2 s)).
+/// phase_mode, alpha_err, gamma_err, scheme, substeps
+///     As for :class:`CooperativeTeam`.
+///
+/// Raises
+/// ------
+/// NotFittedError
+///     A DMP that was never fitted nor given weights, a start or a goal.
+/// InvalidArgumentError
+///     A bad id, edge, gain or setting (named).
 #[pyclass(module = "coopdmp._core")]
 pub struct LocalAgent {
     pub(super) inner: AnyAgent,
@@ -128,7 +147,9 @@ impl LocalAgent {
 impl LocalAgent {
     #[new]
     #[pyo3(signature = (dmp, id, edges, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
-        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None))]
+        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None),
+        text_signature = "(dmp, id, edges, *, kappa=None, eta=None, sync=0.0, \
+            phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, scheme='euler', substeps=1)")]
     fn new(
         dmp: &Bound<'_, PyAny>,
         id: i64,
@@ -150,10 +171,22 @@ impl LocalAgent {
             eta: eta.unwrap_or(paper.eta),
             sync,
         };
+        let unfitted = || {
+            NotFittedError::new_err(
+                "dmp: expected a fitted DMP (fit it, or give it weights, or a goal away from its \
+                 start), got one that learned nothing and would stand still",
+            )
+        };
         let inner = if let Ok(d) = dmp.cast::<DiscreteDMP>() {
+            if super::team::unfitted(&d.borrow().inner, d.borrow().configured) {
+                return Err(unfitted());
+            }
             let c = coop(Cooperation::paper_discrete());
             AnyAgent::Discrete(build(id, &conv::borrow(d, "dmp")?.inner, &edges, c, exec)?)
         } else if let Ok(d) = dmp.cast::<PeriodicDMP>() {
+            if super::team::unfitted(&d.borrow().inner, d.borrow().configured) {
+                return Err(unfitted());
+            }
             let c = coop(Cooperation::paper_periodic());
             AnyAgent::Periodic(build(id, &conv::borrow(d, "dmp")?.inner, &edges, c, exec)?)
         } else {
@@ -328,6 +361,30 @@ impl LocalAgent {
         with_agent!(&mut self.inner, a => a.resume())
     }
 
+    /// The time constant tau (s) of the agent's DMP. Change it with :meth:`scale_time`.
+    #[getter]
+    fn tau(&self) -> f64 {
+        with_agent!(&self.inner, a => a.transformation().tau)
+    }
+
+    /// Replay the agent ``factor`` times slower (``factor > 1``) or faster (``< 1``) from where
+    /// it stands: tau times ``factor``, ``sync`` divided by it, as
+    /// :meth:`CooperativeTeam.scale_time` does for a team (N agents scaled by one factor
+    /// reproduce the scaled team). Saved by :func:`to_json` with the rest of the live state.
+    ///
+    /// Parameters
+    /// ----------
+    /// factor : float
+    ///     Time stretch, finite and > 0 (dimensionless).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``factor`` not finite and > 0, or a scaled tau that is not.
+    fn scale_time(&mut self, factor: f64) -> PyResult<()> {
+        Ok(with_agent!(&mut self.inner, a => a.scale_time(factor))?)
+    }
+
     /// Restart at ``start`` (default: the DMP's start) towards ``goal`` (default: unchanged), at
     /// rest, phase and time reset, not held.
     #[pyo3(signature = (start=None, goal=None))]
@@ -342,10 +399,30 @@ impl LocalAgent {
         Ok(with_agent!(&mut self.inner, a => a.reset(s.as_deref(), g.as_deref()))?)
     }
 
-    /// Advance by ``dt`` seconds with the neighbours' latest positions ``neighbours`` (shape
-    /// (n_neighbours, n_dims), in the order of :attr:`neighbours`, m) and, for measured coupling,
-    /// this robot's measured position ``measured`` (shape (n_dims,)). Returns ``(position,
-    /// velocity, acceleration)``, each of shape (n_dims,).
+    /// Advance by one step with the neighbours' latest positions.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float
+    ///     Step (s), finite and > 0.
+    /// neighbours : array_like, shape (n_neighbours, n_dims)
+    ///     The neighbours' positions (m), in the order of :attr:`neighbours`.
+    /// measured : array_like, shape (n_dims,), optional
+    ///     This robot's measured position (m): measured coupling and the tracking feedback of
+    ///     eqs (13)-(14); without, the coupling uses the agent's own desired position.
+    ///
+    /// Returns
+    /// -------
+    /// position, velocity, acceleration : ndarray, shape (n_dims,)
+    ///     Desired position (m), velocity (m/s) and acceleration (m/s^2) after the step (0
+    ///     velocity and acceleration while held).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``dt``, or a wrong shape or non-finite entry in ``neighbours`` / ``measured``.
+    /// DivergenceError
+    ///     The state left ``MAX_STATE`` or an output became non-finite.
     #[pyo3(signature = (dt, neighbours, measured=None))]
     #[allow(clippy::type_complexity)]
     fn step<'py>(

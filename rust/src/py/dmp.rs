@@ -79,6 +79,35 @@ pub fn with_partial_record<R, T: pyo3::PyClass + Into<pyo3::PyClassInitializer<T
     }
 }
 
+/// The value of argument `new`, or of its deprecated alias `old` with a `DeprecationWarning`
+/// (both given: refused, naming both).
+pub(super) fn deprecated_alias<'a, 'py>(
+    py: Python<'py>,
+    new: Option<&'a Bound<'py, PyAny>>,
+    new_name: &str,
+    old: Option<&'a Bound<'py, PyAny>>,
+    old_name: &str,
+) -> PyResult<Option<&'a Bound<'py, PyAny>>> {
+    match (new, old) {
+        (Some(_), Some(_)) => Err(invalid(
+            new_name,
+            format!("{new_name} alone ({old_name} is its deprecated alias)"),
+            format!("both {new_name} and {old_name}"),
+        )),
+        (None, Some(v)) => {
+            let msg = format!("{old_name}= is deprecated; use {new_name}= (the same value)");
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+                &std::ffi::CString::new(msg)?,
+                1,
+            )?;
+            Ok(Some(v))
+        }
+        (v, None) => Ok(v),
+    }
+}
+
 pub fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<Rollout> {
     let rows = r.len();
     let n = r.n_dims;
@@ -213,6 +242,36 @@ pub fn regression(
     })
 }
 
+/// One INFO record on the ``coopdmp`` logger after a fit (what, regression, demonstrations,
+/// samples, wall time): the progress report of fits over many demonstrations
+/// (``coopdmp.progress``). Nothing is formatted when the logger is not enabled for INFO.
+fn log_fit(
+    py: Python<'_>,
+    what: &str,
+    regression: &str,
+    n_demos: usize,
+    report: &FitReport,
+    started: std::time::Instant,
+) -> PyResult<()> {
+    let logger = py.import("coopdmp.progress")?.getattr("LOGGER")?;
+    const INFO: i32 = 20;
+    if logger.call_method1("isEnabledFor", (INFO,))?.is_truthy()? {
+        let secs = started.elapsed().as_secs_f64();
+        logger.call_method1(
+            "info",
+            (
+                "%s: %s regression, %d demonstrations, %d samples (%.2f s)",
+                what,
+                regression,
+                n_demos,
+                report.n_samples,
+                secs,
+            ),
+        )?;
+    }
+    Ok(())
+}
+
 pub fn report_to_dict<'py>(py: Python<'py>, r: &FitReport) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("n_samples", r.n_samples)?;
@@ -305,7 +364,9 @@ macro_rules! dmp_pymethods {
         #[setter]
         fn set_weights(&mut self, w: &Bound<'_, PyAny>) -> PyResult<()> {
             let (v, _, _) = conv::matrix(w, "weights", Some(self.inner.n_dims()), Some(self.inner.n_basis()))?;
-            Ok(self.inner.set_weights(&v)?)
+            self.inner.set_weights(&v)?;
+            self.configured = true;
+            Ok(())
         }
 
         /// Goal g (m), shape (n_dims,). Settable mid-run.
@@ -317,7 +378,9 @@ macro_rules! dmp_pymethods {
         #[setter(goal)]
         fn set_goal_py(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
             let v = conv::vector(g, "goal", self.inner.n_dims())?;
-            Ok(self.inner.set_goal(&v)?)
+            self.inner.set_goal(&v)?;
+            self.configured = true;
+            Ok(())
         }
 
         /// Start of the current movement (m), shape (n_dims,).
@@ -380,24 +443,64 @@ macro_rules! dmp_pymethods {
             self.inner.execution().step.scheme.name()
         }
 
-        /// Restart at ``y0`` (default: the start of the last movement) towards ``goal`` (default:
-        /// unchanged) with initial ``velocity`` (m/s, default 0); phase and time reset.
-        #[pyo3(signature = (y0=None, goal=None, velocity=None))]
+        /// Restart at ``start`` (default: the start of the last movement) towards ``goal``
+        /// (default: unchanged) with initial ``velocity`` (m/s, default 0); phase and time reset.
+        ///
+        /// Parameters
+        /// ----------
+        /// start : array_like, shape (n_dims,), optional
+        ///     Start position (m), finite, within ``MAX_STATE``.
+        /// goal : array_like, shape (n_dims,), optional
+        ///     Goal (m), finite, within ``MAX_STATE``.
+        /// velocity : array_like, shape (n_dims,), optional
+        ///     Initial velocity (m/s); default at rest.
+        /// y0 : array_like, optional
+        ///     Deprecated alias of ``start`` (DeprecationWarning); not with ``start``.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     A wrong shape or a non-finite or out-of-range entry (named by argument and
+        ///     index), or both ``start`` and ``y0``. Nothing changes then.
+        #[pyo3(signature = (start=None, goal=None, velocity=None, *, y0=None))]
         fn reset(
             &mut self,
-            y0: Option<&Bound<'_, PyAny>>,
+            py: Python<'_>,
+            start: Option<&Bound<'_, PyAny>>,
             goal: Option<&Bound<'_, PyAny>>,
             velocity: Option<&Bound<'_, PyAny>>,
+            y0: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<()> {
             let n = self.inner.n_dims();
-            let y0 = y0.map(|v| conv::vector(v, "y0", n)).transpose()?;
+            let start = deprecated_alias(py, start, "start", y0, "y0")?;
+            let start = start.map(|v| conv::vector(v, "start", n)).transpose()?;
             let goal = goal.map(|v| conv::vector(v, "goal", n)).transpose()?;
             let vel = velocity.map(|v| conv::vector(v, "velocity", n)).transpose()?;
-            Ok(self.inner.reset(y0.as_deref(), goal.as_deref(), vel.as_deref())?)
+            self.inner.reset(start.as_deref(), goal.as_deref(), vel.as_deref())?;
+            self.configured |= start.is_some() || goal.is_some() || vel.is_some();
+            Ok(())
         }
 
-        /// Advance by ``dt`` seconds; ``measured`` is the measured position x~ of eqs (13)-(14).
-        /// Returns ``(position, velocity, acceleration)``, each of shape (n_dims,).
+        /// Advance by one step.
+        ///
+        /// Parameters
+        /// ----------
+        /// dt : float, default 0.001
+        ///     Step (s), finite and > 0.
+        /// measured : array_like, shape (n_dims,), optional
+        ///     The measured position x~ (m) of the feedback of eqs (13)-(14).
+        ///
+        /// Returns
+        /// -------
+        /// position, velocity, acceleration : ndarray, shape (n_dims,)
+        ///     m, m/s and m/s^2 after the step.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     A bad ``dt`` or ``measured``.
+        /// DivergenceError
+        ///     The state left ``MAX_STATE`` or an output became non-finite.
         #[pyo3(signature = (dt=0.001, measured=None))]
         fn step<'py>(
             &mut self,
@@ -420,8 +523,9 @@ macro_rules! dmp_pymethods {
         /// is a writeable, C-contiguous float64 array of shape (3, n_dims) that receives the
         /// position (m), velocity (m/s) and acceleration (m/s^2) in its rows. Nothing is
         /// allocated per call (the step for loops driven from Python at kHz rates); ``measured``
-        /// (n_dims,) is read in place when it is a C-contiguous float64 array. ``out`` is checked before the step, so a refused call changes nothing.
-        /// Returns None.
+        /// (n_dims,) is read in place when it is a C-contiguous float64 array. ``out`` is
+        /// checked before the step (InvalidArgumentError naming ``out``), so a refused call
+        /// changes nothing. Returns None.
         #[pyo3(signature = (out, dt=0.001, measured=None))]
         fn step_into(
             &mut self,
@@ -440,13 +544,34 @@ macro_rules! dmp_pymethods {
             Ok(())
         }
 
-        /// Run open loop from the current state for ``n_steps`` steps of ``dt`` (or for
-        /// ``duration`` seconds; default: the learned movement's duration), with the GIL
-        /// released; Ctrl-C stops it within about 20 ms (KeyboardInterrupt, the DMP left where
-        /// it stopped). Returns a :class:`Rollout` of ``n_steps + 1`` samples, or with
-        /// ``record_every = k`` the current state, the state after every k-th step and the state
-        /// after the last step (the same rows, bit for bit, as the full record's rows 0, k,
-        /// 2k, ... and its last).
+        /// Run open loop from the current state, with the GIL released; Ctrl-C stops it within
+        /// about 20 ms (KeyboardInterrupt, the DMP left where it stopped).
+        ///
+        /// Parameters
+        /// ----------
+        /// dt : float, default 0.001
+        ///     Step (s), finite and > 0.
+        /// n_steps : int, optional
+        ///     Steps to run; not with ``duration``.
+        /// duration : float, optional
+        ///     Seconds to run, rounded to whole steps; with neither, the learned movement's
+        ///     duration (discrete) or period (periodic).
+        /// record_every : int, default 1
+        ///     Steps between recorded rows: the current state, the state after every
+        ///     ``record_every``-th step and after the last step are kept (the same rows, bit for
+        ///     bit, as the full record's rows 0, k, 2k, ... and its last).
+        ///
+        /// Returns
+        /// -------
+        /// Rollout
+        ///     ``n_steps + 1`` samples (fewer with ``record_every``), the current state first.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     A bad argument, or a record over ``MAX_RECORD_VALUES``.
+        /// DivergenceError
+        ///     The DMP diverged; its ``record`` holds the rows up to the last finite state.
         #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, *, record_every=None))]
         fn rollout(
             &mut self,
@@ -479,10 +604,47 @@ macro_rules! dmp_pymethods {
 }
 
 /// A discrete DMP over ``n_dims`` Cartesian DoFs (eqs 1-4, feedback eqs 12-14).
+///
+/// Parameters
+/// ----------
+/// n_dims : int, default 1
+///     DoFs, >= 1 (the weights n_dims x n_basis within a size bound).
+/// n_basis : int, default 50
+///     Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
+/// alpha : float, default 25.0
+///     Damping of the transformation system (eq 1), dimensionless, > 0.
+/// beta : float, optional
+///     Stiffness relative to alpha, > 0; default ``alpha / 4`` (critically damped).
+/// gamma : float, optional
+///     Decay of the canonical system (eq 4), > 0; default ln(100) (phase 0.01 at ``t = tau``).
+/// tau : float, optional
+///     Time constant (s), > 0; default 1 s, replaced by the first demonstration's duration
+///     on :meth:`fit` unless given here.
+/// formulation : {'paper', 'ijspeert2013', 'pastor2009'}, default 'paper'
+///     The forcing formulation (the paper's eq 3, or with the ``(g - x0)`` factor, or Pastor
+///     2009's).
+/// overlap : float, default 0.5
+///     Value at which neighbouring kernels cross, in (0, 1).
+/// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+///     One phase per DoF or one shared phase.
+/// alpha_err, gamma_err : float, default 0.0
+///     Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), >= 0.
+/// scheme : {'euler', 'rk4'}, default 'euler'
+///     Fixed-step integration.
+/// substeps : int, default 1
+///     Integration substeps per step (1 to 1000).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     A value out of its range (named).
 #[pyclass(module = "coopdmp._core")]
 pub struct DiscreteDMP {
     pub(super) inner: DiscreteDmp,
     tau_given: bool,
+    /// Fitted, loaded or given weights, a goal or a start by the user: a DMP that stands still
+    /// (`is_unfitted`) on purpose; a team refuses only one that is neither (a `NotFittedError`).
+    pub(super) configured: bool,
     /// A demonstration being recorded (between `begin_stream` and `end_stream`).
     stream: Option<DemoStream>,
 }
@@ -493,6 +655,7 @@ impl DiscreteDMP {
         DiscreteDMP {
             inner,
             tau_given: true,
+            configured: true,
             stream: None,
         }
     }
@@ -508,7 +671,10 @@ dmp_pymethods!(DiscreteDMP, {
     #[new]
     #[pyo3(signature = (n_dims=None, n_basis=None, *, alpha=25.0, beta=None, gamma=None, tau=None,
         formulation="paper", overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0,
-        scheme="euler", substeps=None))]
+        scheme="euler", substeps=None),
+        text_signature = "(n_dims=1, n_basis=50, *, alpha=25.0, beta=None, gamma=None, tau=None, \
+            formulation='paper', overlap=0.5, phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, \
+            scheme='euler', substeps=1)")]
     fn new(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
@@ -541,6 +707,7 @@ dmp_pymethods!(DiscreteDMP, {
         Ok(DiscreteDMP {
             inner: DiscreteDmp::new(&params)?,
             tau_given: tau.is_some(),
+            configured: false,
             stream: None,
         })
     }
@@ -548,26 +715,55 @@ dmp_pymethods!(DiscreteDMP, {
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
     /// I's "tau = 20 1/s" read as the rate 1/tau).
     #[staticmethod]
-    #[pyo3(signature = (n_dims=None, n_basis=None))]
+    #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=50)")]
     fn paper(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (n_dims, n_basis) = sizes(n_dims, n_basis, 50)?;
-        Ok(DiscreteDMP::wrap(DiscreteDmp::new(
-            &DiscreteParams::paper(n_dims, n_basis),
-        )?))
+        let mut d = DiscreteDMP::wrap(DiscreteDmp::new(&DiscreteParams::paper(n_dims, n_basis))?);
+        d.configured = false;
+        Ok(d)
     }
 
-    /// Learn the weights from one demonstration (``t`` of shape (T,), ``y`` of shape (T, n_dims))
-    /// or several (lists of them). Velocities ``yd`` and accelerations ``ydd`` default to finite
-    /// differences. Unless ``tau`` was given to the constructor, tau becomes the first
-    /// demonstration's duration. ``regression`` is 'ridge' (default, with relative ``ridge``),
-    /// 'lwr', or 'lwpr' (the paper's learner: one LWPR model per DoF replaces the kernels;
-    /// ``lwpr`` is a dict of :class:`Lwpr` parameters over the kernel-budget defaults: as many
-    /// fields as ``n_basis``, see docs/learning.md). Returns a dict with ``n_samples``,
-    /// ``forcing_rms`` and ``spread`` per DoF and ``replay_error`` per demonstration (relative RMS
-    /// error of an open-loop replay); warns (UserWarning) when a replay error exceeds 5 %.
+    /// Learn the forcing term from one demonstration or several.
+    ///
+    /// Unless ``tau`` was given to the constructor, tau becomes the first demonstration's
+    /// duration. Start and goal become the first demonstration's first and last samples.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : array_like, shape (T,), or a list of them
+    ///     Sample times (s), increasing.
+    /// y : array_like, shape (T, n_dims), or a list of them
+    ///     Positions (m).
+    /// yd, ydd : array_like, shape (T, n_dims), optional
+    ///     Velocities (m/s) and accelerations (m/s^2), both or neither; default finite
+    ///     differences.
+    /// regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+    ///     'lwpr' is the paper's learner: one LWPR model per DoF replaces the kernels.
+    /// ridge : float, default 1e-9
+    ///     Relative ridge regularisation (ridge and lwr).
+    /// lwpr : dict, optional
+    ///     :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
+    ///     ``n_basis``; see docs/learning.md).
+    ///
+    /// Returns
+    /// -------
+    /// FitReport
+    ///     ``n_samples``; ``forcing_rms`` and ``spread`` per DoF; ``replay_error`` per
+    ///     demonstration (see :class:`coopdmp.types.FitReport`). One INFO record goes to the
+    ///     ``coopdmp`` logger (progress of fits over many demonstrations).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression.
+    ///
+    /// Warns
+    /// -----
+    /// UserWarning
+    ///     A replay error above 5 % (a poor fit: more kernels or a smoother demonstration).
     #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None))]
     fn fit<'py>(
         &mut self,
@@ -586,7 +782,17 @@ dmp_pymethods!(DiscreteDMP, {
             tau_from_demo: !self.tau_given,
         };
         let inner = &mut self.inner;
+        let started = std::time::Instant::now();
         let report = py.detach(|| inner.fit(&demos, &opts))?;
+        self.configured = true;
+        log_fit(
+            py,
+            "DiscreteDMP.fit",
+            regression,
+            demos.len(),
+            &report,
+            started,
+        )?;
         report_to_dict(py, &report)
     }
 
@@ -641,6 +847,7 @@ dmp_pymethods!(DiscreteDMP, {
         match stream.clone().finish(&mut self.inner) {
             Ok(report) => {
                 self.tau_given = true;
+                self.configured = true;
                 report_to_dict(py, &report)
             }
             Err(e) => {
@@ -728,10 +935,41 @@ dmp_pymethods!(DiscreteDMP, {
 });
 
 /// A periodic DMP over ``n_dims`` DoFs (eqs 5-8, feedback eqs 12-14 on the phase phi).
+///
+/// Parameters
+/// ----------
+/// n_dims : int, default 1
+///     DoFs, >= 1 (the weights n_dims x n_basis within a size bound).
+/// n_basis : int, default 25
+///     von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
+/// alpha : float, default 25.0
+///     Damping of the transformation system (eq 6), > 0.
+/// beta : float, optional
+///     Stiffness relative to alpha, > 0; default ``alpha / 4``.
+/// omega : float, optional
+///     Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when
+///     not given.
+/// overlap : float, default 0.5
+///     Value at which neighbouring kernels cross, in (0, 1).
+/// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+///     One phase per DoF or one shared phase.
+/// alpha_err, gamma_err : float, default 0.0
+///     Tracking feedback gains of eqs (13)-(14), >= 0.
+/// scheme : {'euler', 'rk4'}, default 'euler'
+///     Fixed-step integration.
+/// substeps : int, default 1
+///     Integration substeps per step (1 to 1000).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     A value out of its range (named).
 #[pyclass(module = "coopdmp._core")]
 pub struct PeriodicDMP {
     pub(super) inner: PeriodicDmp,
     omega_given: bool,
+    /// As [`DiscreteDMP`]'s.
+    pub(super) configured: bool,
 }
 
 impl PeriodicDMP {
@@ -740,6 +978,7 @@ impl PeriodicDMP {
         PeriodicDMP {
             inner,
             omega_given: true,
+            configured: true,
         }
     }
 
@@ -752,7 +991,10 @@ dmp_pymethods!(PeriodicDMP, {
     #[new]
     #[pyo3(signature = (n_dims=None, n_basis=None, *, alpha=25.0, beta=None, omega=None,
         overlap=0.5, phase_mode="per_dof", alpha_err=0.0, gamma_err=0.0, scheme="euler",
-        substeps=None))]
+        substeps=None),
+        text_signature = "(n_dims=1, n_basis=25, *, alpha=25.0, beta=None, omega=None, \
+            overlap=0.5, phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, scheme='euler', \
+            substeps=1)")]
     fn new(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
@@ -779,20 +1021,21 @@ dmp_pymethods!(PeriodicDMP, {
         Ok(PeriodicDMP {
             inner: PeriodicDmp::new(&params)?,
             omega_given: omega.is_some(),
+            configured: false,
         })
     }
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
     #[staticmethod]
-    #[pyo3(signature = (n_dims=None, n_basis=None))]
+    #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=25)")]
     fn paper(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (n_dims, n_basis) = sizes(n_dims, n_basis, 25)?;
-        Ok(PeriodicDMP::wrap(PeriodicDmp::new(
-            &PeriodicParams::paper(n_dims, n_basis),
-        )?))
+        let mut d = PeriodicDMP::wrap(PeriodicDmp::new(&PeriodicParams::paper(n_dims, n_basis))?);
+        d.configured = false;
+        Ok(d)
     }
 
     /// Learn from one periodic demonstration or several (each starting at the same point of the
@@ -821,7 +1064,17 @@ dmp_pymethods!(PeriodicDMP, {
             omega,
         };
         let inner = &mut self.inner;
+        let started = std::time::Instant::now();
         let report = py.detach(|| inner.fit(&demos, &opts))?;
+        self.configured = true;
+        log_fit(
+            py,
+            "PeriodicDMP.fit",
+            regression,
+            demos.len(),
+            &report,
+            started,
+        )?;
         report_to_dict(py, &report)
     }
 
@@ -853,7 +1106,9 @@ dmp_pymethods!(PeriodicDMP, {
     #[setter]
     fn set_amplitude(&mut self, r: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = conv::vector(r, "amplitude", self.inner.n_dims())?;
-        Ok(self.inner.set_amplitude(&v)?)
+        self.inner.set_amplitude(&v)?;
+        self.configured = true;
+        Ok(())
     }
 
     /// Kernel centres in phi (rad), shape (n_basis,).

@@ -4,10 +4,7 @@
 //! Positions cross the boundary as `(N, n)` arrays (one row per agent) and become the core's flat,
 //! agent-major vectors; edges cross as sequences of tuples.
 
-use std::ffi::CString;
-
 use numpy::{Complex64, PyArray1, PyArray2};
-use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -115,11 +112,27 @@ impl PyFormation {
 
 #[pymethods]
 impl PyFormation {
-    /// Formation from explicit edges ``(i, j, d_ij, delta_ij)``: agent indices (0-based, either
-    /// order), desired distance (m, > 0), gain (> 0, typically 1).
+    /// Formation from explicit edges.
     ///
-    /// Raises InvalidArgumentError for an index out of range, a self-edge, a pair given twice,
-    /// or a distance or gain that is not a finite value > 0.
+    /// Parameters
+    /// ----------
+    /// n_agents : int
+    ///     Agents N (>= 1).
+    /// n_dims : int
+    ///     Workspace dimension n (>= 1).
+    /// edges : sequence of (i, j, d_ij, delta_ij)
+    ///     Agent indices (0-based, either order), desired distance d_ij (m, > 0) and gain
+    ///     delta_ij of eq (10) (dimensionless, > 0, typically 1).
+    ///
+    /// Returns
+    /// -------
+    /// Formation
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     An index out of range, a self-edge, a pair given twice, or a distance or gain that is
+    ///     not a finite value > 0.
     #[staticmethod]
     fn from_edges(
         n_agents: &Bound<'_, PyAny>,
@@ -154,7 +167,7 @@ impl PyFormation {
     /// ``gain`` on every edge. ``edges`` is a sequence of pairs ``(i, j)``; ``None`` proposes a
     /// minimally rigid set by Henneberg steps. ``rigidity``: ``'refuse'`` raises RigidityError
     /// for a graph that is not infinitesimally rigid at ``positions``, ``'warn'`` warns
-    /// (UserWarning), ``'ignore'`` skips the check.
+    /// (:class:`FormationWarning`, a UserWarning), ``'ignore'`` skips the check.
     #[staticmethod]
     #[pyo3(signature = (positions, edges=None, gain=1.0, rigidity="refuse"))]
     fn from_positions(
@@ -178,8 +191,7 @@ impl PyFormation {
             // The core's Refuse message is the one to show, raised or as a warning.
             match core::check_rigidity(&inner, &p, RigidityCheck::Refuse) {
                 Err(err @ Error::NotRigid { .. }) if policy == RigidityCheck::Warn => {
-                    let msg = CString::new(err.to_string()).unwrap_or_default();
-                    PyErr::warn(py, &py.get_type::<PyUserWarning>(), &msg, 1)?;
+                    super::errors::warn_formation(py, &err.to_string())?;
                 }
                 other => {
                     other?;
@@ -342,7 +354,9 @@ fn equilibrium_to_dict<'py>(
 /// eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
 /// 'saddle', 'unstable'). Runs without the GIL.
 #[pyfunction]
-#[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None))]
+#[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None),
+    text_signature = "(formation, goals, starts=None, n_starts=64, seed=0, margin=0.0, alpha=5.0, \
+        beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=100)")]
 #[allow(clippy::too_many_arguments)]
 fn equilibria<'py>(
     py: Python<'py>,

@@ -442,36 +442,113 @@ impl RealtimeLoop {
 /// watchdog's trips). ``realtime``: what the operating system granted.
 #[pyclass(frozen, module = "coopdmp._core")]
 pub struct LoopResult {
+    /// Robot time stamp of each tick (s), shape (T,).
     #[pyo3(get)]
     t: Py<PyAny>,
+    /// Measured positions (m), shape (T, 2, 3).
     #[pyo3(get)]
     x: Py<PyAny>,
+    /// Commanded (desired) positions (m), shape (T, 2, 3).
     #[pyo3(get)]
     xd: Py<PyAny>,
+    /// Whether a fresh measurement arrived for the tick, shape (T,), bool.
     #[pyo3(get)]
     fresh: Py<PyAny>,
+    /// Whether the loop held the team (no fresh measurement), shape (T,), bool.
     #[pyo3(get)]
     holding: Py<PyAny>,
+    /// Whether the robot held its last command (watchdog), shape (T,), bool.
     #[pyo3(get)]
     robot_holding: Py<PyAny>,
+    /// The robot's last command round trip (us), shape (T,); 0 in process.
     #[pyo3(get)]
     round_trip_us: Py<PyAny>,
+    /// Lateness of each tick after its deadline (us), shape (T,).
     #[pyo3(get)]
     lateness_us: Py<PyAny>,
+    /// Tick period minus the nominal period (us), shape (T,).
     #[pyo3(get)]
     period_error_us: Py<PyAny>,
+    /// Compute time of each tick (us), shape (T,).
     #[pyo3(get)]
     compute_us: Py<PyAny>,
+    /// Timing statistics (see the class docstring), a dict.
     #[pyo3(get)]
     summary: Py<PyDict>,
+    /// What the operating system granted per real-time setting, a dict of str.
     #[pyo3(get)]
     realtime: Py<PyDict>,
 }
+
+/// The entries of :meth:`LoopResult.to_dict`, in field order.
+const LOOP_FIELDS: [&str; 12] = [
+    "t",
+    "x",
+    "xd",
+    "fresh",
+    "holding",
+    "robot_holding",
+    "round_trip_us",
+    "lateness_us",
+    "period_error_us",
+    "compute_us",
+    "summary",
+    "realtime",
+];
 
 #[pymethods]
 impl LoopResult {
     fn __len__(&self, py: Python<'_>) -> PyResult<usize> {
         self.t.bind(py).len()
+    }
+
+    /// ``LoopResult(ticks=T)``: the length, not the arrays.
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!("LoopResult(ticks={})", self.__len__(py)?))
+    }
+
+    /// Every field keyed by name (the per-tick arrays, ``summary`` and ``realtime``; the same
+    /// objects, not copies).
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(slf.py());
+        for name in LOOP_FIELDS {
+            d.set_item(name, slf.getattr(name)?)?;
+        }
+        Ok(d)
+    }
+
+    /// A result from the dict :meth:`to_dict` returns (copies of its entries): how ``pickle``
+    /// and ``copy`` rebuild one (``coopdmp.io``). Raises InvalidArgumentError for a missing
+    /// entry or a ``summary``/``realtime`` that is not a dict.
+    #[staticmethod]
+    fn _from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let get = |k: &str| -> PyResult<Py<PyAny>> {
+            let v = d
+                .get_item(k)?
+                .ok_or_else(|| invalid("result", format!("a '{k}' entry"), "none"))?;
+            Ok(v.call_method0("copy")?.unbind())
+        };
+        let dict = |k: &str| -> PyResult<Py<PyDict>> {
+            get(k)?
+                .into_bound(d.py())
+                .cast_into::<PyDict>()
+                .map(Bound::unbind)
+                .map_err(|_| invalid(k, "a dict", "another type"))
+        };
+        Ok(LoopResult {
+            t: get("t")?,
+            x: get("x")?,
+            xd: get("xd")?,
+            fresh: get("fresh")?,
+            holding: get("holding")?,
+            robot_holding: get("robot_holding")?,
+            round_trip_us: get("round_trip_us")?,
+            lateness_us: get("lateness_us")?,
+            period_error_us: get("period_error_us")?,
+            compute_us: get("compute_us")?,
+            summary: dict("summary")?,
+            realtime: dict("realtime")?,
+        })
     }
 }
 

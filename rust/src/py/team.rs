@@ -2,7 +2,7 @@
 
 use super::conv;
 use super::dmp::{execution, with_partial_record, DiscreteDMP, PeriodicDMP};
-use super::errors::invalid;
+use super::errors::{invalid, warn_formation, NotFittedError};
 use super::formation::PyFormation;
 use super::into;
 use crate::dmp::{DiscreteShape, PeriodicShape};
@@ -33,6 +33,11 @@ pub struct TeamRollout {
     /// Cooperation terms c (m), eq (10).
     #[pyo3(get)]
     coupling: Py<PyArray3<f64>>,
+    /// Formation error of each row, shape (T,), dimensionless: the largest relative distance
+    /// error over the edges, ``max_(i,j) | |x_i - x_j| - d_ij | / d_ij``, of the desired
+    /// positions ``x`` (the deviation from the minimum of the potential of eq 9).
+    #[pyo3(get)]
+    formation_error: Py<PyArray1<f64>>,
 }
 
 #[pymethods]
@@ -51,10 +56,10 @@ impl TeamRollout {
     }
 
     /// The arrays as a dict keyed by attribute name (``t``, ``x``, ``v``, ``a``, ``phase``,
-    /// ``coupling``; the same arrays, not copies).
+    /// ``coupling``, ``formation_error``; the same arrays, not copies).
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         let d = pyo3::types::PyDict::new(slf.py());
-        for name in ["t", "x", "v", "a", "phase", "coupling"] {
+        for name in ["t", "x", "v", "a", "phase", "coupling", "formation_error"] {
             d.set_item(name, slf.getattr(name)?)?;
         }
         Ok(d)
@@ -82,6 +87,7 @@ pub(super) fn rollout_to_py(py: Python<'_>, r: CoreRollout) -> PyResult<TeamRoll
         a: to3(py, r.a, rows, na, nd)?,
         phase: to3(py, r.phase, rows, na, nd)?,
         coupling: to3(py, r.coupling, rows, na, nd)?,
+        formation_error: PyArray1::from_vec(py, r.formation_error).unbind(),
     })
 }
 
@@ -103,15 +109,50 @@ pub(super) use with_team;
 
 /// N robots x n DoFs of cooperative DMPs coupled by a formation (eqs 15-17).
 ///
-/// ``dmps`` is a list of N fitted :class:`DiscreteDMP` or N :class:`PeriodicDMP` (one per agent, all
-/// with the formation's n_dims); ``formation`` a :class:`Formation`. ``kappa`` (eq 16) and ``eta``
-/// (eq 17, 1/m^2) default to Table I: 10 for discrete, 1 for periodic teams. ``sync`` (rad/(m^2 s))
-/// is the phase synchronisation of periodic agents (an extension; 0 = the paper's equations).
+/// The team copies the DMPs it is built from (read them back with :attr:`dmps`); later changes
+/// to the originals change nothing in the team.
+///
+/// Parameters
+/// ----------
+/// dmps : sequence of DiscreteDMP, or of PeriodicDMP
+///     N fitted DMPs, one per agent, all of one kind and with the formation's n_dims.
+/// formation : Formation
+///     The neighbour graph with desired distances d_ij (m) and gains delta_ij.
+/// kappa : float, optional
+///     Weight of the cooperation term in the transformation system (eq 16), dimensionless,
+///     >= 0; default Table I: 10 (discrete), 1 (periodic).
+/// eta : float, optional
+///     Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, >= 0; default as
+///     ``kappa``.
+/// sync : float, default 0.0
+///     Phase synchronisation gain rho of periodic agents (rad/(m^2 s)); an extension, 0 = the
+///     paper's equations. Must be 0 for discrete teams.
+/// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
+///     One phase per DoF (eq 17) or one per agent.
+/// alpha_err, gamma_err : float, default 0.0
+///     Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), active with measured
+///     positions.
+/// scheme : {'euler', 'rk4'}, default 'euler'
+///     Fixed-step integration.
+/// substeps : int, default 1
+///     Integration substeps per step.
+///
+/// Raises
+/// ------
+/// NotFittedError
+///     A DMP that was never fitted nor given weights, a start or a goal (named ``dmps[i]``).
+/// InvalidArgumentError
+///     Mixed kinds, a DMP count other than the formation's N, a dimension mismatch, a gain
+///     that is not finite and >= 0, ``sync`` on a discrete team.
+///
+/// Warns
+/// -----
+/// FormationWarning
+///     Goals whose distances differ from the formation's (naming the edge and the mismatch in
+///     m), or neighbours that start at the same position (no coupling direction).
 #[pyclass(module = "coopdmp._core")]
 pub struct CooperativeTeam {
     pub(super) inner: AnyTeam,
-    /// The longest DMP's duration or period (s): a rollout's default length.
-    pub(super) default_duration: f64,
 }
 
 pub(super) enum AnyConfig {
@@ -128,22 +169,83 @@ impl CooperativeTeam {
         })
     }
 
-    /// Wraps a team (built or loaded); the default rollout length is read from its members.
+    /// Wraps a team (built or loaded).
     pub(super) fn from_team(inner: AnyTeam) -> Self {
+        CooperativeTeam { inner }
+    }
+
+    /// A rollout's default length (s): the longest member's duration (discrete) or period
+    /// (periodic), read from the live team (so a time scale lengthens it).
+    pub(super) fn default_duration(&self) -> f64 {
         let longest = |d: &mut dyn Iterator<Item = f64>| d.fold(0.0, f64::max);
-        let default_duration = match &inner {
+        match &self.inner {
             AnyTeam::Discrete(t) => longest(
                 &mut (0..t.n_agents()).filter_map(|i| t.member(i).ok().map(|d| d.duration())),
             ),
             AnyTeam::Periodic(t) => {
                 longest(&mut (0..t.n_agents()).filter_map(|i| t.member(i).ok().map(|d| d.period())))
             }
-        };
-        CooperativeTeam {
-            inner,
-            default_duration,
         }
     }
+
+    /// Warns (:class:`FormationWarning`) about goals whose distances differ from the formation's
+    /// (`goals`) and about neighbours at the same position (`positions`).
+    fn warn_geometry(&self, py: Python<'_>, goals: bool, positions: bool) -> PyResult<()> {
+        let f = with_team!(&self.inner, t => t.formation().clone());
+        if goals {
+            let g = with_team!(&self.inner, t => t.goals().to_vec());
+            for (i, j, d, r) in f.mismatched_edges(&g, GOAL_TOLERANCE)? {
+                warn_formation(
+                    py,
+                    &format!(
+                        "goals: edge ({i}, {j}) wants a distance of {d} m, the goals are {} m \
+                         apart (mismatch {:+.3e} m); the team cannot reach its goals and hold the \
+                         formation at once (eq 20)",
+                        short(r),
+                        r - d
+                    ),
+                )?;
+            }
+        }
+        if positions {
+            let x = with_team!(&self.inner, t => t.positions().to_vec());
+            for (i, j) in f.coinciding_edges(&x)? {
+                warn_formation(
+                    py,
+                    &format!(
+                        "positions: agents {i} and {j} (an edge) are at the same position; their \
+                         coupling (eq 10) has no direction and is 0 until they part"
+                    ),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `x` to 9 decimals without trailing zeros (a distance computed by a square root, shown as
+/// the user would write it: 0.53, not 0.5299999999999999).
+fn short(x: f64) -> String {
+    let s = format!("{x:.9}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Relative tolerance on `|g_i - g_j|` against `d_ij` before the goals count as not holding the
+/// formation (a fraction of `d_ij`; 1e-6 lets goals read from demonstrations or rounded in a
+/// file pass).
+const GOAL_TOLERANCE: f64 = 1e-6;
+
+/// Never fitted nor configured, and standing still ([`crate::dmp::Dmp::is_unfitted`]).
+pub(super) fn unfitted<S: crate::dmp::Shape>(d: &crate::dmp::Dmp<S>, configured: bool) -> bool {
+    !configured && d.is_unfitted()
+}
+
+/// The refusal of an unfitted member ([`crate::dmp::Dmp::is_unfitted`]).
+fn not_fitted(i: usize) -> PyErr {
+    NotFittedError::new_err(format!(
+        "dmps[{i}]: expected a fitted DMP (fit it, or give it weights, or a goal away from its \
+         start), got one that learned nothing and would stand still"
+    ))
 }
 
 impl CooperativeTeam {
@@ -171,8 +273,11 @@ impl CooperativeTeam {
 impl CooperativeTeam {
     #[new]
     #[pyo3(signature = (dmps, formation, *, kappa=None, eta=None, sync=0.0, phase_mode="per_dof",
-        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None))]
+        alpha_err=0.0, gamma_err=0.0, scheme="euler", substeps=None),
+        text_signature = "(dmps, formation, *, kappa=None, eta=None, sync=0.0, \
+            phase_mode='per_dof', alpha_err=0.0, gamma_err=0.0, scheme='euler', substeps=1)")]
     fn new(
+        py: Python<'_>,
         dmps: &Bound<'_, PyAny>,
         formation: PyRef<'_, PyFormation>,
         kappa: Option<f64>,
@@ -204,7 +309,7 @@ impl CooperativeTeam {
             eta: eta.unwrap_or(paper.eta),
             sync,
         };
-        if items[0].is_instance_of::<DiscreteDMP>() {
+        let team = if items[0].is_instance_of::<DiscreteDMP>() {
             let mut list = Vec::with_capacity(items.len());
             for (i, it) in items.iter().enumerate() {
                 let d = it.cast::<DiscreteDMP>().map_err(|_| {
@@ -214,7 +319,11 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                list.push(conv::borrow(d, &format!("dmps[{i}]"))?.inner.clone());
+                let dmp = conv::borrow(d, &format!("dmps[{i}]"))?;
+                if unfitted(&dmp.inner, dmp.configured) {
+                    return Err(not_fitted(i));
+                }
+                list.push(dmp.inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Discrete(TeamConfig {
                 dmps: list,
@@ -232,7 +341,11 @@ impl CooperativeTeam {
                         "another type",
                     )
                 })?;
-                list.push(conv::borrow(d, &format!("dmps[{i}]"))?.inner.clone());
+                let dmp = conv::borrow(d, &format!("dmps[{i}]"))?;
+                if unfitted(&dmp.inner, dmp.configured) {
+                    return Err(not_fitted(i));
+                }
+                list.push(dmp.inner.clone());
             }
             CooperativeTeam::from_config(AnyConfig::Periodic(TeamConfig {
                 dmps: list,
@@ -246,7 +359,9 @@ impl CooperativeTeam {
                 "a DiscreteDMP or a PeriodicDMP",
                 "another type",
             ))
-        }
+        }?;
+        team.warn_geometry(py, true, true)?;
+        Ok(team)
     }
 
     /// 'discrete' or 'periodic'.
@@ -313,9 +428,10 @@ impl CooperativeTeam {
     }
 
     #[setter]
-    fn set_goals(&mut self, goals: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_goals(&mut self, py: Python<'_>, goals: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = self.flat(goals, "goals")?;
-        Ok(with_team!(&mut self.inner, t => t.set_goals(&v))?)
+        with_team!(&mut self.inner, t => t.set_goals(&v))?;
+        self.warn_geometry(py, true, false)
     }
 
     /// kappa per agent and DoF (eq 16), shape (N, n). Settable with a scalar or an (N, n) array.
@@ -378,17 +494,76 @@ impl CooperativeTeam {
     #[pyo3(signature = (starts=None, goals=None))]
     fn reset(
         &mut self,
+        py: Python<'_>,
         starts: Option<&Bound<'_, PyAny>>,
         goals: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let s = starts.map(|v| self.flat(v, "starts")).transpose()?;
         let g = goals.map(|v| self.flat(v, "goals")).transpose()?;
-        Ok(with_team!(&mut self.inner, t => t.reset(s.as_deref(), g.as_deref()))?)
+        with_team!(&mut self.inner, t => t.reset(s.as_deref(), g.as_deref()))?;
+        self.warn_geometry(py, g.is_some(), s.is_some())
     }
 
-    /// Advance the whole team by ``dt`` seconds. With ``measured`` (N, n) the coupling comes from
-    /// those measured positions (execution, as in the paper's experiments); without, from the DMP
-    /// states (planning). Returns ``(positions, velocities, accelerations)``, each (N, n).
+    /// Each agent's time constant tau (s), shape (N,): its DMP's tau as it stands in the team.
+    /// Change all of them together with :meth:`scale_time`.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let taus = with_team!(&self.inner, t => (0..t.n_agents())
+            .map(|i| t.tau(i))
+            .collect::<crate::error::Result<Vec<f64>>>())?;
+        Ok(PyArray1::from_vec(py, taus))
+    }
+
+    /// Replay the team ``factor`` times slower (``factor > 1``) or faster (``factor < 1``), from
+    /// where it stands.
+    ///
+    /// Every agent's tau is multiplied by ``factor``; the two rates not divided by a tau, the
+    /// phase synchronisation gain ``sync`` (rad/(m^2 s)) and the rate of a cooperation ramp in
+    /// progress (1/s), are divided by it. Eqs (15)-(17), with the feedback of eqs (13)-(14)
+    /// and the synchronisation, are then the unscaled equations in the time ``t / factor``:
+    /// the team follows the same paths, reaching each point ``factor`` times later (velocities
+    /// divided by ``factor``, accelerations by ``factor**2``). The state needs no change
+    /// (``z = tau x'`` is a scaled velocity); the outputs are recomputed. Time already elapsed
+    /// is not rescaled and ``dt`` stays yours to choose. The scaled taus, sync and ramp are
+    /// the team's live state, so :func:`to_json` saves them and a loaded team replays the
+    /// scaled one bit for bit. Scaling by ``k`` then ``1/k`` restores tau to within an ulp
+    /// (exactly for powers of two).
+    ///
+    /// Parameters
+    /// ----------
+    /// factor : float
+    ///     Time stretch, finite and > 0 (dimensionless); 2 plays the movement in twice the time.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``factor`` not finite and > 0, or a scaled tau that is not (nothing changes then).
+    fn scale_time(&mut self, factor: f64) -> PyResult<()> {
+        Ok(with_team!(&mut self.inner, t => t.scale_time(factor))?)
+    }
+
+    /// Advance the whole team by one step.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// measured : array_like, shape (N, n), optional
+    ///     Measured positions (m): the coupling comes from them and the tracking feedback of
+    ///     eqs (13)-(14) acts (execution, as in the paper's experiments). Without, the coupling
+    ///     comes from the DMP states (planning).
+    ///
+    /// Returns
+    /// -------
+    /// positions, velocities, accelerations : ndarray, shape (N, n)
+    ///     Desired positions (m), velocities (m/s) and accelerations (m/s^2) after the step.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``dt`` or ``measured`` (shape, non-finite entry by row and column).
+    /// DivergenceError
+    ///     The state left ``MAX_STATE`` or an output became non-finite.
     #[pyo3(signature = (dt=0.001, measured=None))]
     #[allow(clippy::type_complexity)]
     fn step<'py>(
@@ -414,8 +589,9 @@ impl CooperativeTeam {
     /// writeable, C-contiguous float64 array of shape (3, N, n) that receives the positions (m),
     /// velocities (m/s) and accelerations (m/s^2) in ``out[0]``, ``out[1]``, ``out[2]``. Nothing
     /// is allocated per call, which makes it the step for loops driven from Python at kHz rates;
-    /// ``measured`` (N, n) is read in place when it is a C-contiguous float64 array. ``out`` is checked before the step, so a refused call changes nothing.
-    /// Returns None.
+    /// ``measured`` (N, n) is read in place when it is a C-contiguous float64 array. ``out`` is
+    /// checked before the step (InvalidArgumentError naming ``out``), so a refused call changes
+    /// nothing. Returns None.
     #[pyo3(signature = (out, dt=0.001, measured=None))]
     fn step_into(
         &mut self,
@@ -434,12 +610,35 @@ impl CooperativeTeam {
         Ok(())
     }
 
-    /// Roll the team out in one Rust call with the GIL released: ``n_steps`` steps of ``dt`` (or
-    /// ``duration`` seconds; default the longest DMP's duration or period) with the coupling from
-    /// the DMP states, or one step per row of ``measured`` (T, N, n). Returns a
-    /// :class:`TeamRollout` with the current state first and a row after every step, or with
-    /// ``record_every = k`` a row after every k-th step and after the last (the same rows, bit
-    /// for bit, as the full record's rows 0, k, 2k, ... and its last).
+    /// Roll the team out in one Rust call with the GIL released.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// n_steps : int, optional
+    ///     Steps to run; not with ``duration`` or ``measured``.
+    /// duration : float, optional
+    ///     Seconds to run, rounded to whole steps. With neither, the longest DMP's duration
+    ///     (discrete) or period (periodic), as the team stands (a time scale lengthens it).
+    /// measured : array_like, shape (T, N, n), optional
+    ///     One step per row, the coupling from the row's measured positions (m).
+    /// record_every : int, default 1
+    ///     Steps between recorded rows: the current state, the state after every
+    ///     ``record_every``-th step and after the last step are kept (the same rows, bit for
+    ///     bit, as the full record's rows 0, k, 2k, ... and its last).
+    ///
+    /// Returns
+    /// -------
+    /// TeamRollout
+    ///     The current state first, then one row per step (per ``record_every`` steps).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad argument, or a record over ``MAX_RECORD_VALUES`` (before any step).
+    /// DivergenceError
+    ///     The team diverged; its ``record`` holds the rows up to the last finite state.
     #[pyo3(signature = (dt=0.001, n_steps=None, duration=None, measured=None, *,
         record_every=None))]
     fn rollout(
@@ -485,7 +684,7 @@ impl CooperativeTeam {
             });
             return with_partial_record(py, result, record, rollout_to_py);
         }
-        let steps = conv::rollout_steps(n_steps, duration, || self.default_duration, dt)?;
+        let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
         let width = with_team!(&self.inner, t => t.record_width());
         let rows = crate::dmp::check_recording(steps, every, width)?;
         let inner = &mut self.inner;
