@@ -28,6 +28,10 @@ __all__ = [
     "__version__",
     "MAX_STATE",
     "MAX_RECORD_VALUES",
+    "TIME_CONSTANT_RANGE",
+    "MASS_RANGE",
+    "GAIN_RANGE",
+    "MAX_DOCUMENT_BYTES",
     "CoopDmpError",
     "InvalidArgumentError",
     "RigidityError",
@@ -61,6 +65,7 @@ __all__ = [
     "SceneRobot",
     "UdpRobot",
     "SimRobot",
+    "_CallFloor",
 ]
 
 __version__: str
@@ -1060,7 +1065,7 @@ def to_json(obj: _Saveable) -> str:
         The object is in use by another thread.
     """
 
-def from_json(text: str, *, max_bytes: int = ...) -> _Saveable:
+def from_json(text: str, *, max_bytes: int | None = None) -> _Saveable:
     """The object saved by to_json (schema version 1 or 2); its ``kind`` picks the class.
 
     Parameters
@@ -1712,3 +1717,15 @@ class SimRobot:
         ------
         InvalidArgumentError
             When called a second time."""
+
+@final
+class _CallFloor:
+    """Benchmark-only (``benches/python_step.py``): methods that do no work, with the arguments
+    of ``step_into`` and the outputs of ``step``, to measure the cost of a call from Python."""
+    def __new__(cls) -> Self: ...
+    def noop(self, out: object, dt: float = 0.001, measured: object | None = None) -> None:
+        """Takes ``step_into``'s arguments and does nothing."""
+    def write(self, out: F64, dt: float = 0.001, measured: object | None = None) -> None:
+        """Checks ``out`` as a team's ``step_into`` does (shape (3, 2, 3)) and writes zeros."""
+    def three_arrays(self, rows: int = 2, cols: int = 3) -> tuple[F64, F64, F64]:
+        """Three new (rows, cols) float64 arrays, as ``step`` returns."""
