@@ -66,6 +66,8 @@ class Lwpr:
 
     Defaults: w_gen 0.1, w_prune 1.0 (never prunes), penalty 1e-6, forgetting 0.999 -> 0.99999
     with tau_lambda 0.99, init_d 1000 (1/norm_in^2), init_alpha 2, norm_in 1; meta learning off.
+    Inputs and targets must be finite with ``|v| <= MAX_STATE``; a prediction that would not be
+    finite is an InvalidArgumentError (an empty model predicts 0 with an infinite bound).
     """
 
     def __init__(
@@ -223,7 +225,8 @@ class DiscreteDMP(_Dmp):
     @property
     def tau(self) -> float: ...
     @tau.setter
-    def tau(self, tau: float) -> None: ...
+    def tau(self, tau: float) -> None:
+        """Time constant in s, within TIME_CONSTANT_RANGE (1e-6 to 1e6 s)."""
     @property
     def gamma(self) -> float: ...
     @property
@@ -269,7 +272,8 @@ class PeriodicDMP(_Dmp):
     @property
     def omega(self) -> float: ...
     @omega.setter
-    def omega(self, omega: float) -> None: ...
+    def omega(self, omega: float) -> None:
+        """Frequency in rad/s, within TIME_CONSTANT_RANGE (1e-6 to 1e6 rad/s)."""
     @property
     def period(self) -> float: ...
     @property
@@ -703,7 +707,7 @@ class SceneKeywords(TypedDict, total=False):
 
     beam: BeamArg  # default True (a 1 kg beam spanning the start grips)
     gravity: bool | ArrayLike  # default False
-    mass: Gain  # default 10.0 (Table I, kg)
+    mass: Gain  # default 10.0 (Table I, kg); within MASS_RANGE (1e-6 to 1e6 kg)
     damping: Gain  # default 120.0 (Table I, N s/m)
     stiffness: Gain  # default 160.0 (Table I, N/m)
     dt: float  # default 0.001 (s)

@@ -347,16 +347,33 @@ pub fn henneberg_edges(positions: &[f64], n_dims: usize) -> Result<Vec<(usize, u
     for a in (0..n_agents).filter(|&a| !in_base[a]) {
         let mut candidates: Vec<(f64, usize)> =
             placed.iter().map(|&b| (norm(diff(a, b)), b)).collect();
-        candidates.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let order = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
+        // The nearest few in order first (a selection, O(placed)), the full sort only if they
+        // do not span d directions: the same choice as sorting everything, without the
+        // O(N log N) sort per agent (O(N^2 log N) in all; 1500 agents now take milliseconds).
+        let near = (4 * d).min(candidates.len());
+        if near < candidates.len() {
+            candidates.select_nth_unstable_by(near, order);
+        }
+        candidates[..near].sort_by(order);
         let mut span = Vec::with_capacity(d);
         let mut chosen = Vec::with_capacity(d);
-        for &(_, b) in &candidates {
-            if chosen.len() == d {
-                break;
+        let pick = |list: &[(f64, usize)], span: &mut Vec<[f64; 3]>, chosen: &mut Vec<usize>| {
+            span.clear();
+            chosen.clear();
+            for &(_, b) in list {
+                if chosen.len() == d {
+                    break;
+                }
+                if extend_basis(span, diff(b, a)) {
+                    chosen.push(b);
+                }
             }
-            if extend_basis(&mut span, diff(b, a)) {
-                chosen.push(b);
-            }
+        };
+        pick(&candidates[..near], &mut span, &mut chosen);
+        if chosen.len() < d && near < candidates.len() {
+            candidates.sort_by(order);
+            pick(&candidates, &mut span, &mut chosen);
         }
         if chosen.len() < d {
             return Err(Error::NotRigid {
