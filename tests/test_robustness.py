@@ -186,7 +186,7 @@ def test_borrowing_a_busy_argument_names_it():
 
     def long():
         started.set()
-        d.rollout(dt=0.001, n_steps=3_000_000)
+        d.rollout(dt=0.001, n_steps=500_000)
 
     t = threading.Thread(target=long)
     t.start()
