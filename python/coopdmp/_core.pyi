@@ -128,6 +128,8 @@ class Lwpr:
 
     Defaults: w_gen 0.1, w_prune 1.0 (never prunes), penalty 1e-6, forgetting 0.999 -> 0.99999
     with tau_lambda 0.99, init_d 1000 (1/norm_in^2), init_alpha 2, norm_in 1; meta learning off.
+    Inputs and targets must be finite with ``|v| <= MAX_STATE``; a prediction that would not be
+    finite is an InvalidArgumentError (an empty model predicts 0 with an infinite bound).
     """
 
     def __new__(
@@ -473,7 +475,8 @@ class DiscreteDMP(_Dmp):
         """Time constant tau (s) of ``tau z' = ...``. Settable: doubling it plays the same path twice
         as slowly."""
     @tau.setter
-    def tau(self, tau: float) -> None: ...
+    def tau(self, tau: float) -> None:
+        """Time constant in s, within TIME_CONSTANT_RANGE (1e-6 to 1e6 s)."""
     @property
     def gamma(self) -> float:
         """gamma of eq (4), dimensionless."""
@@ -560,7 +563,8 @@ class PeriodicDMP(_Dmp):
     def omega(self) -> float:
         """Frequency Omega (rad/s). Settable."""
     @omega.setter
-    def omega(self, omega: float) -> None: ...
+    def omega(self, omega: float) -> None:
+        """Frequency in rad/s, within TIME_CONSTANT_RANGE (1e-6 to 1e6 rad/s)."""
     @property
     def period(self) -> float:
         """Period 2 pi / Omega (s)."""

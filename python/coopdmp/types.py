@@ -170,7 +170,7 @@ class SceneKeywords(TypedDict, total=False):
 
     beam: BeamArg  # default True (a 1 kg beam spanning the start grips)
     gravity: Optional[Union[bool, ArrayLike]]  # default None (off)
-    mass: Optional[Gain]  # default None (10.0 kg, Table I)
+    mass: Optional[Gain]  # default None (10.0 kg, Table I); within MASS_RANGE (1e-6 to 1e6 kg)
     damping: Optional[Gain]  # default None (120.0 N s/m, Table I)
     stiffness: Optional[Gain]  # default None (160.0 N/m, Table I)
     dt: float  # default 0.001 (s)

@@ -178,17 +178,19 @@ impl LocalAgent {
             )
         };
         let inner = if let Ok(d) = dmp.cast::<DiscreteDMP>() {
-            if super::team::unfitted(&d.borrow().inner, d.borrow().configured) {
+            let d = conv::borrow(d, "dmp")?;
+            if super::team::unfitted(&d.inner, d.configured) {
                 return Err(unfitted());
             }
             let c = coop(Cooperation::paper_discrete());
-            AnyAgent::Discrete(build(id, &conv::borrow(d, "dmp")?.inner, &edges, c, exec)?)
+            AnyAgent::Discrete(build(id, &d.inner, &edges, c, exec)?)
         } else if let Ok(d) = dmp.cast::<PeriodicDMP>() {
-            if super::team::unfitted(&d.borrow().inner, d.borrow().configured) {
+            let d = conv::borrow(d, "dmp")?;
+            if super::team::unfitted(&d.inner, d.configured) {
                 return Err(unfitted());
             }
             let c = coop(Cooperation::paper_periodic());
-            AnyAgent::Periodic(build(id, &conv::borrow(d, "dmp")?.inner, &edges, c, exec)?)
+            AnyAgent::Periodic(build(id, &d.inner, &edges, c, exec)?)
         } else {
             return Err(invalid(
                 "dmp",
