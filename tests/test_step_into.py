@@ -147,7 +147,7 @@ def test_record_every_in_a_measured_rollout_and_in_rollout_many():
         np.testing.assert_array_equal(bits(t.x), bits(f.x[::50]))
 
 
-@pytest.mark.parametrize("bad", [0, -1, 2.5, "10", np.nan])
+@pytest.mark.parametrize("bad", [0, -1, 2.5, True, "10", np.nan])
 def test_record_every_refuses_anything_but_a_positive_count(bad):
     team = pair()
     before = coopdmp.to_json(team)
