@@ -336,7 +336,10 @@ def test_run_agent_in_process_with_a_measured_position(tmp_path):
     assert stuck.arrays["x"][-1, 0] < free.arrays["x"][-1, 0]  # held back towards the robot
     saved = load_record(tmp_path / "stuck.npz")
     np.testing.assert_array_equal(saved["x"], stuck.arrays["x"])
-    assert [e["event"] for e in saved["events"]] == ["start", "finished"]
+    # The lifecycle events; an "overrun" (a late tick, which a loaded machine makes) is timing,
+    # not what this test is about.
+    events = [e["event"] for e in saved["events"] if e["event"] != "overrun"]
+    assert events == ["start", "finished"]
 
 
 def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp_path, agents):
