@@ -477,6 +477,38 @@ def test_ctrl_c_stops_a_long_rollout_within_a_bounded_time():
     assert 0.0 < d.time < 100.0  # stopped part way, where it was
 
 
+def test_ctrl_c_stops_a_long_team_rollout_within_a_bounded_time():
+    """Team rollouts, planned and measured, run in chunks too; the chunks change no bit."""
+    import _thread
+
+    def team():
+        ds = []
+        for i in range(2):
+            d = DiscreteDMP(1, 10)
+            d.reset(start=[0.1 * i], goal=[1.0 + 0.1 * i])
+            ds.append(d)
+        # 100 RK4 substeps: about 0.1 ms per step, so the rollouts below would take 20 s.
+        edges = [(0, 1, 0.1, 1.0)]
+        return CooperativeTeam(ds, Formation.from_edges(2, 1, edges), scheme="rk4", substeps=100)
+
+    a, b = team(), team()
+    whole = a.rollout(dt=0.001, n_steps=3000)  # several chunks, the same bits as one call
+    assert whole.x.shape == (3001, 2, 1)
+    pieces = [b.rollout(dt=0.001, n_steps=1000) for _ in range(3)]
+    np.testing.assert_array_equal(whole.x[-1], pieces[-1].x[-1])
+    for kwargs in ({"n_steps": 200_000}, {"measured": np.zeros((200_000, 2, 1))}):
+        t = team()
+        timer = threading.Timer(0.2, _thread.interrupt_main)
+        start = time.perf_counter()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            t.rollout(dt=0.001, **kwargs)
+        elapsed = time.perf_counter() - start
+        timer.join()
+        assert 0.2 <= elapsed < 0.2 + 0.5, (kwargs.keys(), elapsed)
+        assert 0.0 < t.time < 200.0
+
+
 # --- the probes, reproducible ---------------------------------------------------------------------
 
 import robustness_probe  # noqa: E402  (tests/ is on the path under pytest's rootdir)

@@ -919,7 +919,8 @@ class CooperativeTeam:
         *,
         record_every: int | None = None,
     ) -> TeamRollout:
-        """Roll the team out in one Rust call with the GIL released.
+        """Roll the team out with the GIL released; Ctrl-C stops it within about 20 ms
+        (KeyboardInterrupt, the team left where it stopped).
 
         Parameters
         ----------

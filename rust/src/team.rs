@@ -515,13 +515,56 @@ impl<S: Shape> Team<S> {
         record_every: usize,
         out: &mut TeamRollout,
     ) -> Result<()> {
+        self.rollout_start(dt, record_every, out)?;
+        self.rollout_span(dt, 0, n_steps, n_steps, record_every, None, out)
+    }
+
+    /// The first row of a rollout (the current state), after checking `dt`, `record_every` and
+    /// the state: with [`Team::rollout_span`], a rollout in chunks (the bindings check for
+    /// Ctrl-C between them) with the same bits as one call.
+    pub fn rollout_start(
+        &mut self,
+        dt: f64,
+        record_every: usize,
+        out: &mut TeamRollout,
+    ) -> Result<()> {
         check_dt(dt)?;
-        let every = check_record_every(record_every)?;
+        check_record_every(record_every)?;
         self.check_state()?;
         self.record(out);
-        for step in 1..=n_steps {
-            self.step_unchecked(dt, None)?;
-            if is_recorded(step, n_steps, every) {
+        Ok(())
+    }
+
+    /// Steps `done + 1 ..= done + n` of a rollout of `total` steps, recording those
+    /// [`crate::dmp::is_recorded`] keeps; the coupling from the DMP states, or from `measured`
+    /// (the `n` rows of these steps, `n x N n`, m, checked by the caller as
+    /// [`Team::rollout_measured_start`] does).
+    pub fn rollout_span(
+        &mut self,
+        dt: f64,
+        done: usize,
+        n: usize,
+        total: usize,
+        record_every: usize,
+        measured: Option<&[f64]>,
+        out: &mut TeamRollout,
+    ) -> Result<()> {
+        check_dt(dt)?;
+        let every = check_record_every(record_every)?;
+        let len = self.goal.len();
+        if let Some(m) = measured {
+            if m.len() != n * len {
+                return Err(Error::invalid(
+                    "measured",
+                    format!("{n} rows of N n = {len} values"),
+                    format!("{} values", m.len()),
+                ));
+            }
+        }
+        for (k, step) in (done + 1..=done + n).enumerate() {
+            let row = measured.map(|m| &m[k * len..(k + 1) * len]);
+            self.step_unchecked(dt, row)?;
+            if is_recorded(step, total, every) {
                 self.record(out);
             }
         }
@@ -555,6 +598,20 @@ impl<S: Shape> Team<S> {
         record_every: usize,
         out: &mut TeamRollout,
     ) -> Result<()> {
+        let n_steps = self.rollout_measured_start(dt, measured, record_every, out)?;
+        self.rollout_span(dt, 0, n_steps, n_steps, record_every, Some(measured), out)
+    }
+
+    /// The first row of a measured rollout, after checking `dt`, `record_every`, `measured`
+    /// (`T x N n`, m) and the record's size, with room reserved for every row; returns the
+    /// number of steps `T` (see [`Team::rollout_span`]).
+    pub fn rollout_measured_start(
+        &mut self,
+        dt: f64,
+        measured: &[f64],
+        record_every: usize,
+        out: &mut TeamRollout,
+    ) -> Result<usize> {
         check_dt(dt)?;
         let every = check_record_every(record_every)?;
         let len = self.goal.len();
@@ -583,13 +640,7 @@ impl<S: Shape> Team<S> {
         }
         self.check_state()?;
         self.record(out);
-        for (step, row) in (1..).zip(measured.chunks(len)) {
-            self.step_unchecked(dt, Some(row))?;
-            if is_recorded(step, n_steps, every) {
-                self.record(out);
-            }
-        }
-        Ok(())
+        Ok(n_steps)
     }
 
     /// Values per recorded row: the time, five `N n` arrays and the formation error.

@@ -610,7 +610,8 @@ impl CooperativeTeam {
         Ok(())
     }
 
-    /// Roll the team out in one Rust call with the GIL released.
+    /// Roll the team out with the GIL released; Ctrl-C stops it within about 20 ms
+    /// (KeyboardInterrupt, the team left where it stopped).
     ///
     /// Parameters
     /// ----------
@@ -678,10 +679,20 @@ impl CooperativeTeam {
                 n_dims: nd,
                 ..CoreRollout::default()
             };
-            let result =
-                py.detach(|| {
-                with_team!(inner, t => t.rollout_measured_into_every(dt, &v, every, &mut record))
-            });
+            // In chunks with the GIL released, Ctrl-C checked between them (same bits).
+            let (total, len) = (shape[0], na * nd);
+            let (mut first, mut done) = (true, 0usize);
+            let result = super::interrupt::chunked(py, total, |n| {
+                with_team!(&mut *inner, t => {
+                    if std::mem::take(&mut first) {
+                        t.rollout_measured_start(dt, &v, every, &mut record)?;
+                    }
+                    let rows = &v[done * len..(done + n) * len];
+                    let r = t.rollout_span(dt, done, n, total, every, Some(rows), &mut record);
+                    done += n;
+                    r
+                })
+            })?;
             return with_partial_record(py, result, record, rollout_to_py);
         }
         let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
@@ -689,8 +700,18 @@ impl CooperativeTeam {
         let rows = crate::dmp::check_recording(steps, every, width)?;
         let inner = &mut self.inner;
         let mut record = CoreRollout::with_capacity(na, nd, rows);
-        let result = py
-            .detach(|| with_team!(inner, t => t.rollout_into_every(dt, steps, every, &mut record)));
+        // In chunks with the GIL released, Ctrl-C checked between them (same bits).
+        let (mut first, mut done) = (true, 0usize);
+        let result = super::interrupt::chunked(py, steps, |n| {
+            with_team!(&mut *inner, t => {
+                if std::mem::take(&mut first) {
+                    t.rollout_start(dt, every, &mut record)?;
+                }
+                let r = t.rollout_span(dt, done, n, steps, every, None, &mut record);
+                done += n;
+                r
+            })
+        })?;
         with_partial_record(py, result, record, rollout_to_py)
     }
 
