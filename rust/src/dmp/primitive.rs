@@ -495,12 +495,6 @@ impl<S: Shape> Dmp<S> {
         Ok(())
     }
 
-    /// The steps of [`Dmp::rollout_into`] without its first row: `n_steps` more rows appended
-    /// to `out` (a [`Dmp::rollout_span`] recording every step).
-    pub fn rollout_append(&mut self, dt: f64, n_steps: usize, out: &mut Rollout) -> Result<()> {
-        self.rollout_span(dt, 0, n_steps, n_steps, 1, out)
-    }
-
     fn record(&self, out: &mut Rollout) {
         let n = self.n_dims();
         out.push(

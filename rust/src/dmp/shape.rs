@@ -24,9 +24,7 @@ pub trait Shape: Clone + Send + Sync + std::fmt::Debug {
     /// phases coincide.
     #[inline]
     fn forcing_all(&self, phase: &[f64], goal: &[f64], tr: &Transformation, out: &mut [f64]) {
-        for k in 0..out.len() {
-            out[k] = self.forcing(k, phase[k], goal[k], tr);
-        }
+        forcing_each(self, phase, goal, tr, out);
     }
     /// Phase rate (eq 4 or eq 8) divided by `1 + slowing` (eqs 14, 17).
     fn phase_rate(&self, phase: f64, tau: f64, slowing: f64) -> f64;
@@ -120,11 +118,7 @@ impl Shape for DiscreteShape {
                     out[k] = self.formulate(k, s * out[k], s, goal[k], tr);
                 }
             }
-            _ => {
-                for k in 0..out.len() {
-                    out[k] = self.forcing(k, phase[k], goal[k], tr);
-                }
-            }
+            _ => forcing_each(self, phase, goal, tr, out),
         }
     }
     #[inline]
@@ -192,11 +186,7 @@ impl Shape for PeriodicShape {
                     out[k] *= self.amplitude[k];
                 }
             }
-            None => {
-                for k in 0..out.len() {
-                    out[k] = self.forcing(k, phase[k], goal[k], tr);
-                }
-            }
+            None => forcing_each(self, phase, goal, tr, out),
         }
     }
     #[inline]
@@ -211,6 +201,21 @@ impl Shape for PeriodicShape {
     }
     fn weights_mut(&mut self) -> &mut [f64] {
         &mut self.weights
+    }
+}
+
+/// [`Shape::forcing`] of each DoF at its own phase: what [`Shape::forcing_all`] does when the
+/// phases differ.
+#[inline]
+fn forcing_each<S: Shape>(
+    shape: &S,
+    phase: &[f64],
+    goal: &[f64],
+    tr: &Transformation,
+    out: &mut [f64],
+) {
+    for k in 0..out.len() {
+        out[k] = shape.forcing(k, phase[k], goal[k], tr);
     }
 }
 

@@ -588,14 +588,11 @@ macro_rules! dmp_pymethods {
             let rows = crate::dmp::check_recording(steps, every, self.inner.record_width())?;
             let inner = &mut self.inner;
             let mut record = CoreRollout::with_capacity(inner.n_dims(), rows);
-            let (mut first, mut done) = (true, 0usize);
-            let result = super::interrupt::chunked(py, steps, |n| {
-                if std::mem::take(&mut first) {
+            let result = super::interrupt::chunked(py, steps, |done, n| {
+                if done == 0 {
                     inner.rollout_start(dt, every, &mut record)?;
                 }
-                let r = inner.rollout_span(dt, done, n, steps, every, &mut record);
-                done += n;
-                r
+                inner.rollout_span(dt, done, n, steps, every, &mut record)
             })?;
             with_partial_record(py, result, record, rollout_to_py)
         }

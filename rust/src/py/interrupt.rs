@@ -13,13 +13,13 @@ use std::time::{Duration, Instant};
 /// every chunk; the bound is 100 ms).
 pub const CHUNK_SECONDS: f64 = 0.02;
 
-/// Runs `work(n)` for chunks of `n` steps until `total` steps are done (at least one call, with
-/// `n = 0` when `total` is 0), the GIL released during each chunk and `check_signals` between
-/// them. Returns the core's result (an error stops at once), or the signal's exception (e.g.
+/// Runs `work(done, n)` for chunks of `n` steps, `done` of them done before, until `total` steps
+/// are done (at least one call, with `n = 0` when `total` is 0; `done = 0` marks the first), the
+/// GIL released during each chunk and `check_signals` between them. Returns the core's result (an error stops at once), or the signal's exception (e.g.
 /// KeyboardInterrupt) if one arrived; the object then stays where the last chunk left it.
 pub fn chunked<F>(py: Python<'_>, total: usize, mut work: F) -> PyResult<crate::Result<()>>
 where
-    F: FnMut(usize) -> crate::Result<()> + Send,
+    F: FnMut(usize, usize) -> crate::Result<()> + Send,
 {
     let target = Duration::from_secs_f64(CHUNK_SECONDS);
     let mut done = 0usize;
@@ -27,7 +27,7 @@ where
     let mut n = total.min(16);
     loop {
         let start = Instant::now();
-        let result = py.detach(|| work(n));
+        let result = py.detach(|| work(done, n));
         if result.is_err() {
             return Ok(result);
         }

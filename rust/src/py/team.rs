@@ -681,16 +681,13 @@ impl CooperativeTeam {
             };
             // In chunks with the GIL released, Ctrl-C checked between them (same bits).
             let (total, len) = (shape[0], na * nd);
-            let (mut first, mut done) = (true, 0usize);
-            let result = super::interrupt::chunked(py, total, |n| {
+            let result = super::interrupt::chunked(py, total, |done, n| {
                 with_team!(&mut *inner, t => {
-                    if std::mem::take(&mut first) {
+                    if done == 0 {
                         t.rollout_measured_start(dt, &v, every, &mut record)?;
                     }
                     let rows = &v[done * len..(done + n) * len];
-                    let r = t.rollout_span(dt, done, n, total, every, Some(rows), &mut record);
-                    done += n;
-                    r
+                    t.rollout_span(dt, done, n, total, every, Some(rows), &mut record)
                 })
             })?;
             return with_partial_record(py, result, record, rollout_to_py);
@@ -701,15 +698,12 @@ impl CooperativeTeam {
         let inner = &mut self.inner;
         let mut record = CoreRollout::with_capacity(na, nd, rows);
         // In chunks with the GIL released, Ctrl-C checked between them (same bits).
-        let (mut first, mut done) = (true, 0usize);
-        let result = super::interrupt::chunked(py, steps, |n| {
+        let result = super::interrupt::chunked(py, steps, |done, n| {
             with_team!(&mut *inner, t => {
-                if std::mem::take(&mut first) {
+                if done == 0 {
                     t.rollout_start(dt, every, &mut record)?;
                 }
-                let r = t.rollout_span(dt, done, n, steps, every, None, &mut record);
-                done += n;
-                r
+                t.rollout_span(dt, done, n, steps, every, None, &mut record)
             })
         })?;
         with_partial_record(py, result, record, rollout_to_py)
