@@ -3,6 +3,7 @@
 
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution, PeriodicDmp, PeriodicParams};
 use coopdmp::formation::Formation;
+use coopdmp::grasp::{PointGrasp, RigidGrasp};
 use coopdmp::integrate::Scheme;
 use coopdmp::team::{Cooperation, Team};
 
@@ -123,4 +124,28 @@ fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_ru
             "{name}: {early} allocations in 1000 steps"
         );
     }
+}
+
+#[test]
+fn splitting_grip_wrenches_never_allocates() {
+    use nalgebra::Vector3;
+    let p = [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.5, 0.0, 0.0),
+        Vector3::new(0.25, 0.4, 0.0),
+    ];
+    let rigid = RigidGrasp::new(&p, None).unwrap();
+    let point = PointGrasp::new(&p, None).unwrap();
+    let wrenches: Vec<f64> = (0..18).map(|k| (k as f64 * 0.7).sin()).collect();
+    let mut internal = vec![0.0; 18];
+    let mut split = point.zero_split();
+    assert_eq!(
+        allocations(|| {
+            for _ in 0..1000 {
+                rigid.internal_into(&wrenches, &mut internal).unwrap();
+                point.split_into(&wrenches[..9], &mut split).unwrap();
+            }
+        }),
+        0
+    );
 }

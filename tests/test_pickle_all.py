@@ -69,6 +69,8 @@ PICKLABLE = {
     "Rollout": lambda: fitted(0.0).rollout(n_steps=20),
     "TeamRollout": lambda: team().rollout(n_steps=20),
     "Timeline": timeline,
+    "RigidGrasp": lambda: coopdmp.RigidGrasp([[0, 0, 0], [0.5, 0, 0.1]], length_scale=0.3),
+    "PointGrasp": lambda: coopdmp.PointGrasp([[0, 0, 0], [0.5, 0, 0], [0.2, 0.4, 0]], [(0, 1), (1, 2)]),
     "SceneRecords": scene_records,
     "LoopResult": loop_result,
 }

@@ -16,8 +16,10 @@ from coopdmp.types import (
     Formulation,
     LwprFields,
     LwprParams,
+    PairInternalDict,
     PeriodicRegression,
     PhaseMode,
+    PointSplitDict,
     Regression,
     RigidityPolicy,
     SceneKeywords,
@@ -46,6 +48,8 @@ __all__ = [
     "Formation",
     "henneberg_edges",
     "equilibria",
+    "RigidGrasp",
+    "PointGrasp",
     "CooperativeTeam",
     "TeamRollout",
     "rollout_many",
@@ -669,6 +673,105 @@ def equilibria(
     dicts: position (N, n), residual, iterations, is_desired, at_goal, formation_error,
     eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
     'saddle', 'unstable'). Runs without the GIL."""
+
+@final
+class RigidGrasp:
+    """Rigid grips on one object: their wrenches (N, 6), what the object exerts on each grip,
+    split into the part that moves the object and the internal part (grasp-matrix null space,
+    moments weighed by ``1 / length_scale``, m)."""
+
+    def __new__(cls, points: ArrayLike, length_scale: float | None = None) -> Self:
+        """Rigid grips on one object: the split of their wrenches into the part that moves the object
+        and the internal part that only stresses it (grasp-matrix null space; see the docs of
+        ``coopdmp.grasp`` in the Rust crate for the derivation).
+
+        Parameters
+        ----------
+        points : array_like, shape (N, 3)
+            Grip points (m, world frame), 2 <= N <= 64, pairwise distinct.
+        length_scale : float, optional
+            L (m): moments count like forces of ``|m| / L`` in the split. Default: the RMS distance of
+            the grips from their centroid (half the grip distance for two grips). Only the shear modes
+            depend on it.
+
+        Wrenches are ``(N, 6)``: per grip the force (N) and the moment about the grip point (N m)
+        that the object exerts on the grip, world frame."""
+    @property
+    def n_grips(self) -> int:
+        """Number of grips N."""
+    @property
+    def points(self) -> F64:
+        """The grip points (m), shape (N, 3)."""
+    @property
+    def length_scale(self) -> float:
+        """The length scale L of the split's metric (m)."""
+    @property
+    def centroid(self) -> F64:
+        """The grips' centroid (m), the reference point of :meth:`grasp_matrix` and
+        :meth:`net_wrench`."""
+    @property
+    def internal_dim(self) -> int:
+        """Dimension of the internal wrenches, 6N - 6."""
+    def grasp_matrix(self) -> F64:
+        """The grasp matrix G (6, 6N) about the centroid: ``G @ wrenches.ravel()`` is the net force
+        and moment."""
+    def net_wrench(self, wrenches: ArrayLike) -> F64:
+        """Net force (N) and moment (N m) of ``wrenches`` (N, 6) about the centroid, shape (6,)."""
+    def split(self, wrenches: ArrayLike) -> tuple[F64, F64]:
+        """Split ``wrenches`` (N, 6) into ``(motion, internal)``, each (N, 6): ``motion + internal``
+        is the input and ``internal`` has zero net force and moment."""
+    def pair_internal(self, wrenches: ArrayLike) -> PairInternalDict:
+        """The six internal modes of two grips as a dict: ``axial_force`` (N, > 0 = tension, the
+        scene's ``internal_force``), ``twist`` (N m about the axis from grip 0 to grip 1, on grip
+        0), ``bending`` (3,) N m and ``shear`` (3,) N, both on grip 0 and perpendicular to the
+        axis. Raises InvalidArgumentError for a grasp of more than two grips."""
+    def to_dict(self) -> dict[str, object]:
+        """What rebuilds this grasp: ``{"points": (N, 3), "length_scale": L}``."""
+
+@final
+class PointGrasp:
+    """Point grips on one object: their forces (N, 3) split into the motion part, the internal
+    part and a tension per edge of the grip graph (least-norm where not unique)."""
+
+    def __new__(cls, points: ArrayLike, edges: Sequence[tuple[int, int]] | None = None) -> Self:
+        """Point grips (forces only, rotationally free) on one object: the split of their forces into
+        the part that moves the object, the internal part, and that part as a tension per edge of
+        the grip graph.
+
+        Parameters
+        ----------
+        points : array_like, shape (N, 3)
+            Grip points (m, world frame), 2 <= N <= 64, pairwise distinct.
+        edges : sequence of (int, int), optional
+            The grip graph. Default: every pair ``(i, j)``, ``i < j``, in lexicographic order.
+
+        Forces are ``(N, 3)``: what the object exerts on each grip (N), world frame. Tensions are
+        unique for up to four grips in general position; beyond, the least-norm tensions are given
+        (:attr:`tensions_unique`). Grips in one plane with N >= 4 have internal forces across the
+        plane that no tension reaches: they come back as ``residual`` (:attr:`tensions_span`)."""
+    @property
+    def n_grips(self) -> int:
+        """Number of grips N."""
+    @property
+    def points(self) -> F64:
+        """The grip points (m), shape (N, 3)."""
+    @property
+    def edges(self) -> list[tuple[int, int]]:
+        """The grip graph's edges, in the order of the tensions."""
+    @property
+    def internal_dim(self) -> int:
+        """Dimension of the internal forces (3N - 6 in general position, 1 for two grips)."""
+    @property
+    def tensions_unique(self) -> bool:
+        """Whether the tensions are unique."""
+    @property
+    def tensions_span(self) -> bool:
+        """Whether every internal force is a combination of edge tensions."""
+    def split(self, forces: ArrayLike) -> PointSplitDict:
+        """Split ``forces`` (N, 3): a dict with ``motion``, ``internal``, ``residual`` (each (N, 3),
+        N) and ``tensions`` (E,) N, positive = the object pulls the edge's grips together."""
+    def to_dict(self) -> dict[str, object]:
+        """What rebuilds this grasp: ``{"points": (N, 3), "edges": [(i, j), ...]}``."""
 
 @final
 class TeamRollout:

@@ -22,7 +22,9 @@ __all__ = [
     "Gain",
     "LwprFields",
     "LwprParams",
+    "PairInternalDict",
     "PeriodicRegression",
+    "PointSplitDict",
     "PhaseMode",
     "Regression",
     "RigidityPolicy",
@@ -140,6 +142,33 @@ class EquilibriumDict(TypedDict):
     formation_error: float
     eigenvalues: npt.NDArray[np.complex128]
     stability: Literal["stable", "marginal", "saddle", "unstable"]
+
+
+class PairInternalDict(TypedDict):
+    """The internal wrench of two rigid grips in its modes (:meth:`coopdmp.RigidGrasp.pair_internal`).
+
+    ``axial_force`` N (> 0 = tension); ``twist`` N m about the axis from grip 0 to grip 1, on
+    grip 0; ``bending`` (3,) N m and ``shear`` (3,) N on grip 0, perpendicular to the axis. Grip 1
+    feels the opposite of each.
+    """
+
+    axial_force: float
+    twist: float
+    bending: F64
+    shear: F64
+
+
+class PointSplitDict(TypedDict):
+    """The split of point-grip forces (:meth:`coopdmp.PointGrasp.split`).
+
+    ``motion``, ``internal``, ``residual``: (N, 3) N; ``tensions``: (E,) N per edge of the grip
+    graph, > 0 = the object pulls the edge's grips together.
+    """
+
+    motion: F64
+    internal: F64
+    tensions: F64
+    residual: F64
 
 
 class SceneKeywords(TypedDict, total=False):

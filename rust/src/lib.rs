@@ -46,6 +46,7 @@
 //! - [`cooperative`]: the cooperative law itself (eqs 15-17), the one both of the above run.
 //! - [`equilibria`]: the fixed points of eq (20) and their stability.
 //! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
+//! - [`grasp`]: the internal part of the grip wrenches on one object (grasp matrix, edge tensions).
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
@@ -64,6 +65,7 @@ pub mod dmp;
 pub mod equilibria;
 mod error;
 pub mod formation;
+pub mod grasp;
 pub mod impedance;
 pub mod integrate;
 pub mod io;

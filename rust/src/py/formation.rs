@@ -52,7 +52,7 @@ fn tuples<'py>(
     Ok(out)
 }
 
-fn pairs(obj: &Bound<'_, PyAny>) -> PyResult<Vec<(usize, usize)>> {
+pub(super) fn pairs(obj: &Bound<'_, PyAny>) -> PyResult<Vec<(usize, usize)>> {
     tuples(obj, "edges", 2, "a pair (i, j)")?
         .iter()
         .enumerate()

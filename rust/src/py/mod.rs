@@ -8,6 +8,7 @@ mod conv;
 mod dmp;
 mod errors;
 mod formation;
+mod grasp;
 mod interrupt;
 mod into;
 mod io;
@@ -30,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     dmp::register(m)?;
     formation::register(m)?;
+    grasp::register(m)?;
     team::register(m)?;
     batch::register(m)?;
     lwpr::register(m)?;
