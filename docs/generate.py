@@ -85,6 +85,10 @@ def compare(runs: dict) -> str:
          *both(lambda m: f"{lookup(m, 'fig6.off.rms_internal_force_N'):.2f} -> {lookup(m, 'fig6.planned.rms_internal_force_N'):.3f} (-{lookup(m, 'fig6.planned.rms_reduction_pct'):.1f} %)")),
         ("Fig. 6: peak internal force, measured coupling (N)",
          *both(lambda m: f"{lookup(m, 'fig6.measured.peak_internal_force_N'):.2f} (-{lookup(m, 'fig6.measured.peak_reduction_pct'):.1f} %)")),
+        ("Fig. 6: peak internal force, measured coupling + force term (N)",
+         *both(lambda m: f"{lookup(m, 'fig6.force.peak_internal_force_N'):.3f} (-{lookup(m, 'fig6.force.peak_reduction_pct'):.1f} %)")),
+        ("Fig. 6: peak internal force, force term + ILC, last repetition (N)",
+         *both(lambda m: f"{lookup(m, 'fig6.ilc.peak_internal_force_N'):.3f} (-{lookup(m, 'fig6.ilc.peak_reduction_pct'):.1f} %)")),
     ]
     arms = [a["experiments"][f]["metrics"]["arms"] for f in ("fig4", "fig5", "fig6")]
     rows += [

@@ -81,6 +81,23 @@ def test_fig6_cooperation_from_the_plans_lowers_the_internal_force(fig6):
     assert fig6.passed
 
 
+def test_fig6_the_force_term_and_its_ilc_lower_the_internal_force(fig6):
+    off, fo, il = (fig6.metrics[k] for k in ("off", "force", "ilc"))
+    # At rest the force term shifts each plan by kappa_F F / beta towards the other, so the
+    # stretch K Delta / 2 settles at (K Delta / 2) / (1 + K kappa_F / beta) = 2.4 N / 5, from
+    # above, with the DMPs' slow pole beta / tau = 0.2 1/s: within 10 % 10 s into the run (the
+    # equilibrium itself is checked exactly in tests/force_coupling.rs).
+    kappa_f, k, beta = fig6.params["force_gain"], 160.0, 0.01
+    want = off["final_internal_force_N"] / (1 + k * kappa_f / beta)
+    assert want < fo["final_internal_force_N"] < 1.1 * want
+    assert fo["peak_reduction_pct"] >= 50
+    peaks = il["peak_by_repetition_N"]
+    assert len(peaks) == 6 and all(b < a for a, b in zip(peaks, peaks[1:]))
+    assert peaks[5] <= peaks[0] / 5
+    # The first repetition has nothing learned: it is the force-term run, bit for bit.
+    assert peaks[0] == fo["peak_internal_force_N"]
+
+
 def test_fig2_equilibria_match_eq20():
     r = fig2_equilibria.run(duration=20.0)
     two, three = r.metrics["two_agents"], r.metrics["three_agents"]
@@ -154,7 +171,7 @@ def test_cli_reproduce_writes_figures_metrics_and_a_table(tmp_path):
     assert metrics["experiments"]["fig6"]["params"]["duration"] == 9.0
     assert "| peak internal force (N), coupling from plans" in r.stdout
     assert "all claims hold" in r.stdout
-    assert "[fig6] 1/3" in r.stderr  # progress
+    assert "[fig6] 1/10" in r.stderr  # progress
 
 
 def test_cli_exit_status_1_when_a_claim_is_not_shown(tmp_path):

@@ -933,6 +933,57 @@ class CooperativeTeam:
     def sync(self) -> float:
         """The phase synchronisation gain rho (rad/(m^2 s))."""
     @property
+    def force_gain(self) -> float:
+        """The force coupling gain kappa_F (m/N, >= 0; 0 = off, the default): each agent's plan
+        yields to the internal force on its grip, ``b = kappa_F F`` added to eq (16)'s extra
+        velocity (m). At rest it shifts an agent's equilibrium by ``b / beta``, so a pair under
+        an impedance of stiffness K carrying a length error settles at ``1 / (1 + K kappa_F /
+        beta)`` of the uncoupled internal force. The forces come from :meth:`set_forces` (or
+        from the scene in :func:`run_experiment`)."""
+    @force_gain.setter
+    def force_gain(self, gain: float) -> None: ...
+    @property
+    def forces(self) -> F64:
+        """The internal grip forces last given (N), shape (N, n); zero after a reset."""
+    def set_forces(self, forces: ArrayLike) -> None:
+        """Gives the team the internal part of the force the object exerted on each agent's grip
+        over the last step (N, shape (N, n)): what the force coupling and the force recording
+        use from the next step on. :func:`run_experiment` calls it every step."""
+    @property
+    def force_recording(self) -> bool:
+        """Whether the forces given to :meth:`set_forces` are recorded (for
+        :meth:`learn_feedforward`); a reset empties the record. Not saved."""
+    @force_recording.setter
+    def force_recording(self, on: bool) -> None: ...
+    @property
+    def recorded_forces(self) -> F64:
+        """The forces recorded since the last reset (N), shape (T, N, n)."""
+    @property
+    def feedforward(self) -> F64:
+        """The learned feedforward psi (m), shape (T, N, n): row k is added to eq (16)'s extra
+        velocity at step k since the reset (the last row holds past the end); (0, N, n) = none.
+        Settable (an empty array removes it); saved with the team."""
+    @feedforward.setter
+    def feedforward(self, rows: ArrayLike) -> None: ...
+    def learn_feedforward(
+        self, forces: ArrayLike | None = None, *, gain: float, lead: int = 0, forgetting: float = 1.0
+    ) -> None:
+        """One repetition of iterative learning control of the force coupling: ``psi[k] <-
+        forgetting * (psi[k] + gain * F[min(k + lead, T - 1)])`` (Gams et al., IEEE T-RO 2014),
+        from ``forces`` (T, N, n) N, or by default from :attr:`recorded_forces`. The first update
+        starts from zero; later ones need the same T.
+
+        Parameters
+        ----------
+        forces : array_like, shape (T, N, n), optional
+            Internal grip forces over one repetition (N), one row per step from the reset.
+        gain : float
+            Learning gain lambda (m/N, > 0); about beta / K for a pair under stiffness K.
+        lead : int, default 0
+            Phase lead (steps): the force ``lead`` steps later updates step k.
+        forgetting : float, default 1.0
+            Forgetting factor in (0, 1]."""
+    @property
     def cooperation(self) -> float:
         """The current cooperation scale in [0, 1]."""
     @property

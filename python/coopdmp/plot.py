@@ -344,8 +344,16 @@ def fig6(result, path: str | Path) -> Path:
 
     p = result.params
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
-    styles = {"off": ("C3", "-"), "planned": ("C0", "-"), "measured": ("0.4", "--")}
-    for key, _, _, label in RUNS:
+    styles = {
+        "off": ("C3", "-"),
+        "planned": ("C0", "-"),
+        "measured": ("0.4", "--"),
+        "force": ("C2", "-"),
+        "ilc": ("C4", "-"),
+    }
+    n_ilc = len(result.metrics["ilc"]["peak_by_repetition_N"])
+    runs = list(RUNS) + [("ilc", True, "measured", f"force term + ILC, repetition {n_ilc}")]
+    for key, _, _, label in runs:
         rec = result.runs[key]
         color, ls = styles[key]
         m = result.metrics[key]

@@ -570,6 +570,7 @@ impl<S: Shape> LocalAgent<S> {
             goal: &self.goal,
             kappa: &self.kappa,
             eta: &self.eta,
+            bias: None,
             common: Common {
                 exec: &self.exec,
                 scale: 1.0,

@@ -101,6 +101,17 @@ pub struct Team<S: Shape> {
     c: Vec<f64>,
     extra: Vec<f64>,
     slow: Vec<f64>,
+    /// Force coupling `kappa_F` (m/N, 0 = off) and the internal forces last measured (N, flat
+    /// `N n`), held until the next [`Team::set_forces`]; see [`crate::cooperative`]'s `force.rs`.
+    force_gain: f64,
+    forces: Vec<f64>,
+    /// Learned feedforward `psi` (m): rows of `N n`, row `k` used at step `k`; empty = none.
+    feedforward: Vec<f64>,
+    /// The offsets `b` of the current step (m, flat `N n`).
+    bias: Vec<f64>,
+    /// Every force given to [`Team::set_forces`] since the last reset, while recording
+    /// ([`Team::set_force_recording`]): the input of the next [`Team::learn_feedforward`].
+    force_log: Option<Vec<f64>>,
     /// Forcing at the current state, reused by the next step's first evaluation; stored by
     /// every mutation through `refresh_outputs`.
     forcing: ForcingCache,
@@ -180,6 +191,11 @@ impl<S: Shape> Team<S> {
             c: vec![0.0; len],
             extra: vec![0.0; len],
             slow: vec![0.0; len],
+            force_gain: 0.0,
+            forces: vec![0.0; len],
+            feedforward: Vec::new(),
+            bias: vec![0.0; len],
+            force_log: None,
             forcing: ForcingCache::new(len),
             integ: Integrator::new(exec.step, 3 * len)?,
             clock: Clock::default(),
@@ -236,6 +252,11 @@ impl<S: Shape> Team<S> {
         self.clock = Clock::default();
         self.steps = 0;
         self.scale = self.scale_target;
+        self.forces.fill(0.0);
+        if let Some(log) = &mut self.force_log {
+            log.clear();
+        }
+        self.update_bias();
         let _ = self.formation.coupling_into(&self.start, &mut self.c);
         self.refresh_outputs(None);
         Ok(())
@@ -294,6 +315,115 @@ impl<S: Shape> Team<S> {
         } else {
             self.scale_rate = 1.0 / ramp;
         }
+        Ok(())
+    }
+
+    /// Whether the force coupling or a learned feedforward acts (else `b` is left out and the
+    /// team computes exactly what it did without them).
+    fn bias_on(&self) -> bool {
+        self.force_gain != 0.0 || !self.feedforward.is_empty()
+    }
+
+    /// `b = scale (kappa_F F + psi[step])` for the coming step.
+    fn update_bias(&mut self) {
+        if !self.bias_on() {
+            return;
+        }
+        let len = self.bias.len();
+        let row = match self.feedforward.len() / len {
+            0 => None,
+            rows => Some(&self.feedforward[self.steps.min(rows - 1) * len..][..len]),
+        };
+        for k in 0..len {
+            let psi = row.map_or(0.0, |r| r[k]);
+            self.bias[k] = self.scale * (self.force_gain * self.forces[k] + psi);
+        }
+    }
+
+    /// The force coupling gain `kappa_F` (m/N; 0 = off).
+    pub fn force_gain(&self) -> f64 {
+        self.force_gain
+    }
+
+    /// Sets the force coupling gain `kappa_F` (m/N, finite, >= 0; 0 switches it off): each
+    /// agent's plan yields to the internal force on its grip (see the `force.rs` docs of
+    /// [`crate::cooperative`]), in every later step.
+    pub fn set_force_coupling(&mut self, gain: f64) -> Result<()> {
+        self.force_gain = check::non_negative("force_gain", gain)?;
+        self.update_bias();
+        Ok(())
+    }
+
+    /// The internal grip forces last given to [`Team::set_forces`] (N, flat `N n`; zero after a
+    /// reset).
+    pub fn forces(&self) -> &[f64] {
+        &self.forces
+    }
+
+    /// The internal part of the force the object exerts on each agent's grip (N, flat `N n`,
+    /// world axes of the team), measured over the last step: what the force coupling feels in
+    /// the following steps, until the next call. Without a force gain and feedforward, unused.
+    pub fn set_forces(&mut self, forces: &[f64]) -> Result<()> {
+        check::state_vector("forces", forces, self.forces.len())?;
+        self.forces.copy_from_slice(forces);
+        if let Some(log) = &mut self.force_log {
+            log.extend_from_slice(forces);
+        }
+        self.update_bias();
+        Ok(())
+    }
+
+    /// Starts (`true`, with an empty log) or stops (`false`, dropping it) recording the forces
+    /// given to [`Team::set_forces`]; a reset empties the log and keeps recording. Not saved.
+    pub fn set_force_recording(&mut self, on: bool) {
+        self.force_log = on.then(Vec::new);
+    }
+
+    /// Whether forces are being recorded.
+    pub fn force_recording(&self) -> bool {
+        self.force_log.is_some()
+    }
+
+    /// The forces recorded since the last reset (rows of `N n`, N; empty when not recording).
+    pub fn recorded_forces(&self) -> &[f64] {
+        self.force_log.as_deref().unwrap_or(&[])
+    }
+
+    /// The learned feedforward `psi` (m, rows of `N n`, one per step since reset; empty = none).
+    pub fn feedforward(&self) -> &[f64] {
+        &self.feedforward
+    }
+
+    /// Replaces the learned feedforward (rows of `N n` offsets, m; empty removes it), e.g.
+    /// restored from a file.
+    pub fn set_feedforward(&mut self, rows: &[f64]) -> Result<()> {
+        let len = self.forces.len();
+        if rows.len() % len != 0 {
+            return Err(Error::invalid(
+                "feedforward",
+                format!("rows of {len} offsets (N n)"),
+                format!("{} values", rows.len()),
+            ));
+        }
+        check::all_bounded("feedforward", rows)?;
+        self.feedforward = rows.to_vec();
+        self.update_bias();
+        Ok(())
+    }
+
+    /// One repetition's iterative learning: updates the feedforward from the internal forces
+    /// recorded over the repetition (rows of `N n`, N, one per step from the reset on), with
+    /// the law of the `force.rs` docs of [`crate::cooperative`]. The first update starts from
+    /// zero; later ones need the same row count.
+    pub fn learn_feedforward(
+        &mut self,
+        forces: &[f64],
+        gains: &crate::cooperative::IlcGains,
+    ) -> Result<()> {
+        let mut psi = self.feedforward.clone();
+        crate::cooperative::ilc_update(&mut psi, forces, self.forces.len(), gains)?;
+        self.feedforward = psi;
+        self.update_bias();
         Ok(())
     }
 
@@ -361,6 +491,7 @@ impl<S: Shape> Team<S> {
         if let Some(m) = measured {
             let _ = self.formation.coupling_into(m, &mut self.c);
         }
+        self.update_bias();
         self.integrate(dt, measured);
         self.steps += 1;
         self.clock.tick(dt);
@@ -412,6 +543,7 @@ impl<S: Shape> Team<S> {
             goal: &self.goal,
             kappa: &self.kappa,
             eta: &self.eta,
+            bias: self.bias_on().then_some(&self.bias[..]),
             common: Common {
                 exec: &self.exec,
                 scale: self.scale,

@@ -13,6 +13,16 @@ DMPs never see the violation and the force is the same as without cooperation; a
 shows this. At rest the planned coupling shrinks the planned length error by 1 + 2 kappa / beta
 (eq 20 for two agents), 2001 for Table I's kappa = 10, beta = 0.01.
 
+Beyond the paper, cooperation that feels the load (issue 18): a fourth run keeps the measured
+coupling and adds the force coupling term (:attr:`coopdmp.CooperativeTeam.force_gain`), each
+plan yielding to the internal force its grip measures; then the same team repeats the carry and
+learns a feedforward of that term by iterative learning control
+(:meth:`coopdmp.CooperativeTeam.learn_feedforward`), the internal force falling from one
+repetition to the next. The force term reaches each grip's commanded velocity within the step and,
+through eq (11)'s damping D, the force again: the loop is stable for ``force_gain < tau / D``
+(4.2e-4 m/N with Table I's tau = 0.05 s, D = 120 N s/m; measured: 4e-4 stable, 5e-4 not); the
+default 2.5e-4 keeps a factor 1.7 from it.
+
 Parameters (keys of ``run``'s overrides and of the ``fig6`` table of ``--config``)
 -------------------------------------------------------------------------------------
 demo_duration, duration : float
@@ -37,6 +47,15 @@ kappa, eta : float
     Cooperation weights (Table I: 10, 10).
 min_reduction_pct : float
     Reduction of the peak and RMS internal force the check requires (%). Default 50.
+force_gain : float
+    kappa_F of the force coupling run (m/N). Default 2.5e-4.
+ilc_gain, ilc_lead : float, int
+    Learning gain lambda (m/N) and phase lead (steps) of the ILC. Default 2e-4, 0.
+ilc_repetitions : int
+    Repetitions of the carry with learning (the first with nothing learned). Default 6.
+min_ilc_factor : float
+    How many times lower the last repetition's peak internal force must be than the first's.
+    Default 5.
 robot : str
     'point' (default) or 'lwr' (two 7-DoF LWR-like arms, bases beside each grip's path from
     its demonstrated start to its demonstrated end, see :func:`coopdmp.arm_bases_beside`);
@@ -91,6 +110,11 @@ DEFAULTS = {
     "kappa": 10.0,
     "eta": 10.0,
     "min_reduction_pct": 50.0,
+    "force_gain": 2.5e-4,
+    "ilc_gain": 2e-4,
+    "ilc_lead": 0,
+    "ilc_repetitions": 6,
+    "min_ilc_factor": 5.0,
     "robot": "point",
     "seed": 0,
 }
@@ -99,6 +123,7 @@ RUNS = (
     ("off", False, "planned", "without cooperation"),
     ("planned", True, "planned", "cooperation, coupling from the plans"),
     ("measured", True, "measured", "cooperation, coupling from measured grips"),
+    ("force", True, "measured", "measured coupling with the force term"),
 )
 
 
@@ -106,6 +131,11 @@ def params(**overrides) -> dict:
     """The defaults with ``overrides`` applied and checked (unknown keys, wrong types
     raise :class:`coopdmp.ConfigError`)."""
     p = merge_params(NAME, DEFAULTS, overrides)
+    for key, least in (("ilc_repetitions", 2), ("ilc_lead", 0)):
+        v = p[key]
+        if isinstance(v, bool) or int(v) != v or v < least:
+            raise coopdmp.ConfigError(f"{NAME}.{key}: expected an integer >= {least}, got {v!r}")
+        p[key] = int(v)
     require_choice(NAME, p, "regression", ("ridge", "lwr", "lwpr"))
     require_choice(NAME, p, "robot", ROBOTS)
     return p
@@ -124,8 +154,10 @@ def run(progress: bool = False, **overrides) -> ExperimentResult:
     Returns
     -------
     ExperimentResult
-        ``runs["off"]``, ``runs["planned"]``, ``runs["measured"]`` are
-        :class:`coopdmp.SceneRecords`; ``runs["demo"]`` holds the two demonstrations.
+        ``runs["off"]``, ``runs["planned"]``, ``runs["measured"]``, ``runs["force"]`` and
+        ``runs["ilc"]`` (the last repetition) are :class:`coopdmp.SceneRecords`;
+        ``runs["ilc_first"]`` is the first repetition; ``runs["demo"]`` holds the two
+        demonstrations.
     """
     return timed(lambda: _run(params(**overrides), progress))
 
@@ -150,14 +182,10 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         dmps.append(dmp)
     formation = coopdmp.Formation.from_edges(2, 2, [(0, 1, p["length"], 1.0)])
     robot = robot_keywords(p, [h[0] for h in hands], [h[-1] for h in hands])
-    step = Progress(NAME, len(RUNS), progress)
-    for key, on, coupling, label in RUNS:
-        with warnings.catch_warnings():
-            # On purpose: the demonstrated grips end further apart than the beam is long, so
-            # the formation squeezes it (the internal force this figure measures).
-            warnings.simplefilter("ignore", coopdmp.FormationWarning)
-            team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
-        res.runs[key] = coopdmp.run_experiment(
+    step = Progress(NAME, len(RUNS) + p["ilc_repetitions"], progress)
+
+    def carry(team, on, coupling):
+        return coopdmp.run_experiment(
             team,
             coopdmp.Timeline(cooperation=on),
             duration=p["duration"],
@@ -166,7 +194,35 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             gravity=bool(p["gravity"]),
             **robot,
         )
+
+    def new_team(force_gain):
+        with warnings.catch_warnings():
+            # On purpose: the demonstrated grips end further apart than the beam is long, so
+            # the formation squeezes it (the internal force this figure measures).
+            warnings.simplefilter("ignore", coopdmp.FormationWarning)
+            team = coopdmp.CooperativeTeam(dmps, formation, kappa=p["kappa"], eta=p["eta"])
+        team.force_gain = force_gain
+        return team
+
+    for key, on, coupling, label in RUNS:
+        team = new_team(p["force_gain"] if key == "force" else 0.0)
+        res.runs[key] = carry(team, on, coupling)
         step(label)
+    # The ILC: the force-coupled team repeats the carry, learning after each repetition.
+    team = new_team(p["force_gain"])
+    team.force_recording = True
+    peaks, rmss = [], []
+    for rep in range(p["ilc_repetitions"]):
+        team.reset()
+        rec = carry(team, True, "measured")
+        peaks.append(peak(rec.internal_force))
+        rmss.append(rms(rec.internal_force))
+        if rep == 0:
+            res.runs["ilc_first"] = rec
+        if rep + 1 < p["ilc_repetitions"]:
+            team.learn_feedforward(gain=p["ilc_gain"], lead=p["ilc_lead"])
+        step(f"ILC repetition {rep + 1}")
+    res.runs["ilc"] = rec
     for key, _, _, _ in RUNS:
         rec = res.runs[key]
         plan_error = np.linalg.norm(rec.xd[:, 0] - rec.xd[:, 1], axis=1) - p["length"]
@@ -176,8 +232,17 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             "final_internal_force_N": float(rec.internal_force[-1]),
             "peak_planned_length_error_m": peak(plan_error),
         }
+    res.metrics["ilc"] = {
+        "peak_internal_force_N": peaks[-1],
+        "rms_internal_force_N": rmss[-1],
+        "peak_by_repetition_N": peaks,
+        "rms_by_repetition_N": rmss,
+        "peak_factor": peaks[0] / peaks[-1] if peaks[-1] > 0 else float("inf"),
+        "repetitions": len(peaks),
+    }
+    res.metrics["force"]["force_gain_m_per_N"] = p["force_gain"]
     off = res.metrics["off"]
-    for key in ("planned", "measured"):
+    for key in ("planned", "measured", "force", "ilc"):
         m = res.metrics[key]
         m["peak_reduction_pct"] = 100 * (
             1 - m["peak_internal_force_N"] / off["peak_internal_force_N"]
@@ -192,7 +257,22 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         f"({pl['peak_reduction_pct']:.1f} %), RMS {off['rms_internal_force_N']:.2f} -> "
         f"{pl['rms_internal_force_N']:.3f} N ({pl['rms_reduction_pct']:.1f} %)",
     )
-    check_arms(res, [key for key, _, _, _ in RUNS], robot)
+    fo, il = res.metrics["force"], res.metrics["ilc"]
+    res.check(
+        f"the force term (measured coupling) lowers the peak internal force by >= {need:g} %",
+        fo["peak_reduction_pct"] >= need,
+        f"peak {off['peak_internal_force_N']:.2f} -> {fo['peak_internal_force_N']:.3f} N "
+        f"({fo['peak_reduction_pct']:.1f} %) with force_gain = {p['force_gain']:g} m/N",
+    )
+    factor = p["min_ilc_factor"]
+    falling = all(b < a for a, b in zip(peaks, peaks[1:]))
+    res.check(
+        f"the ILC lowers the peak internal force at every repetition, to <= 1/{factor:g} of the "
+        f"first after {len(peaks) - 1} updates",
+        falling and il["peak_factor"] >= factor,
+        "peaks " + " -> ".join(f"{v:.3f}" for v in peaks) + " N",
+    )
+    check_arms(res, [key for key, _, _, _ in RUNS] + ["ilc"], robot)
     res.notes.append(
         "Finding: the force reduction needs the coupling from the plans. With the coupling from "
         f"the measured grips the peak force is {me['peak_internal_force_N']:.2f} N "
@@ -217,6 +297,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
 def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
     """Rows ``(quantity, without cooperation, with cooperation)`` of the summary table."""
     off, pl, me = (result.metrics[k] for k in ("off", "planned", "measured"))
+    fo, il = result.metrics["force"], result.metrics["ilc"]
     return [
         (
             "peak internal force (N), coupling from plans",
@@ -232,5 +313,15 @@ def table(result: ExperimentResult) -> list[tuple[str, str, str]]:
             "peak internal force (N), coupling from measured grips",
             f"{off['peak_internal_force_N']:.2f}",
             f"{me['peak_internal_force_N']:.2f} (-{me['peak_reduction_pct']:.1f} %)",
+        ),
+        (
+            "peak internal force (N), measured coupling + force term",
+            f"{off['peak_internal_force_N']:.2f}",
+            f"{fo['peak_internal_force_N']:.3f} (-{fo['peak_reduction_pct']:.1f} %)",
+        ),
+        (
+            f"peak internal force (N), force term + ILC, repetition {il['repetitions']}",
+            f"{off['peak_internal_force_N']:.2f}",
+            f"{il['peak_internal_force_N']:.3f} (-{il['peak_reduction_pct']:.1f} %)",
         ),
     ]

@@ -6,14 +6,16 @@
 //! optionally its measured position `x~`, the law is
 //!
 //! ```text
-//! v_k = scale kappa_k c_k      [+ alpha_err (x~_k - x_k)]      (eqs 16, 13)
+//! v_k = scale kappa_k c_k      [+ alpha_err (x~_k - x_k)]  [+ b_k]   (eqs 16, 13)
 //! q_k = scale eta_k c_k^2      [+ gamma_err (x~_k - x_k)^2]    (eqs 17, 14)
 //! tau z_k' = alpha (beta (g_k - x_k) - z_k) + f_k(phase_k)     (eq 15)
 //! tau x_k' = z_k + v_k                                         (eq 16)
 //! phase_k' = rate(phase_k) / (1 + q_k)  [+ scale rho c . z]    (eq 17, phase synchronisation)
 //! ```
 //!
-//! with `q` combined over the DoFs when they share one phase. The last three lines are the DMP's
+//! with `q` combined over the DoFs when they share one phase. `b` is the team's force coupling and
+//! learned feedforward ([`crate::team::Team::set_force_coupling`]), constant over a step and
+//! absent unless switched on (then no bit changes). The last three lines are the DMP's
 //! own ([`crate::dmp::dmp_derivative`], shared with a lone DMP); this file adds what cooperation
 //! puts into them. `scale` is the team's cooperation switch in [0, 1]; a local agent passes 1.0,
 //! which leaves every product exact, so a team and its agents compute the same bits.
@@ -33,6 +35,8 @@ pub(crate) struct AgentLaw<'a, S: Shape> {
     pub kappa: &'a [f64],
     /// `eta_k` (eq 17), 1/m^2.
     pub eta: &'a [f64],
+    /// The extra offset `b_k` of `v` (m), if any: force coupling and learned feedforward.
+    pub bias: Option<&'a [f64]>,
 }
 
 /// What every agent of a team shares at one instant.
@@ -67,6 +71,9 @@ fn inputs<S: Shape>(
             let e = meas[k] - x[k];
             v += fb.alpha_err * e;
             q += fb.gamma_err * e * e;
+        }
+        if let Some(b) = law.bias {
+            v += b[k];
         }
         extra[k] = v;
         slow[k] = q;

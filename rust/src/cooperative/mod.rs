@@ -12,6 +12,7 @@
 //!
 //! - [`Cooperation`] (`cooperation.rs`): the weights `kappa`, `eta` (Table I) and `rho`;
 //!   [`CouplingSource`]: where `c` comes from.
+//! - `force.rs`: the force coupling and its iterative learning (an extension, off by default).
 //! - `law.rs`: the law for one agent, given its `c`: its derivative and its outputs.
 //! - `ode.rs`: a block of agents as one ODE: the coupling of each integration stage, then the law
 //!   per agent.
@@ -43,10 +44,13 @@
 //! the one ahead, so the phases lock. It applies to periodic teams only; 0 reproduces the paper.
 
 mod cooperation;
+mod force;
 mod law;
 mod ode;
 
 pub use cooperation::{Cooperation, CouplingSource};
+pub(crate) use force::ilc_update;
+pub use force::IlcGains;
 pub(crate) use law::{outputs_with_extra, phase_sync, Common};
 pub(crate) use ode::{LawOde, StageCoupling};
 

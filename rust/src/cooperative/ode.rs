@@ -26,6 +26,8 @@ pub(crate) struct LawOde<'a, S: Shape, C: StageCoupling> {
     pub goal: &'a [f64],
     pub kappa: &'a [f64],
     pub eta: &'a [f64],
+    /// The offsets `b` of `v` (flat `N n`, m; see `law.rs`), if any.
+    pub bias: Option<&'a [f64]>,
     pub common: Common<'a>,
     /// Measured positions (flat `N n`, m) in the measured mode: the tracking feedback's `x~`.
     pub measured: Option<&'a [f64]>,
@@ -51,7 +53,8 @@ impl<'a, S: Shape, C: StageCoupling> LawOde<'a, S, C> {
             tr: &trs[i],
             goal: &goal[r.clone()],
             kappa: &kappa[r.clone()],
-            eta: &eta[r],
+            eta: &eta[r.clone()],
+            bias: self.bias.map(|b| &b[r]),
         }
     }
 

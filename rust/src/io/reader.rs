@@ -82,6 +82,11 @@ impl<'a> Node<'a> {
 
     /// This node as an object whose keys are exactly `keys` (all required).
     pub fn object(&self, keys: &[&str]) -> Result<&'a Map<String, Value>> {
+        self.object_with(keys, &[])
+    }
+
+    /// This node as an object with every key of `keys` and any of `optional`, nothing else.
+    pub fn object_with(&self, keys: &[&str], optional: &[&str]) -> Result<&'a Map<String, Value>> {
         let map = self
             .value
             .as_object()
@@ -95,10 +100,12 @@ impl<'a> Node<'a> {
                 ));
             }
         }
-        if let Some(extra) = map.keys().find(|k| !keys.contains(&k.as_str())) {
+        let known = |k: &str| keys.contains(&k) || optional.contains(&k);
+        if let Some(extra) = map.keys().find(|k| !known(k.as_str())) {
+            let all: Vec<&str> = keys.iter().chain(optional).copied().collect();
             return Err(Error::config(
                 child(&self.path, extra),
-                format!("no such field (known: {})", keys.join(", ")),
+                format!("no such field (known: {})", all.join(", ")),
                 "a field",
             ));
         }

@@ -85,18 +85,42 @@ fn team_to<S: Shape>(t: &Team<S>, dmp_to: impl Fn(&Dmp<S>) -> Value) -> Value {
             Err(_) => Value::Null,
         })
         .collect();
+    let mut cooperation = json!({
+        "kappa": rows_to(t.kappa(), n),
+        "eta": rows_to(t.eta(), n),
+        "sync": t.sync(),
+        "switch": switch_to(t.switch()),
+    });
+    // Written only where the force coupling is used, so files without it stay as they were.
+    if t.force_gain() != 0.0 || !t.feedforward().is_empty() {
+        cooperation["force"] = json!({
+            "gain": t.force_gain(),
+            "forces": rows_to(t.forces(), n),
+            "feedforward": rows_to(t.feedforward(), t.forces().len().max(1)),
+        });
+    }
     json!({
         "dmps": dmps,
         "formation": formation_to(t.formation()),
-        "cooperation": {
-            "kappa": rows_to(t.kappa(), n),
-            "eta": rows_to(t.eta(), n),
-            "sync": t.sync(),
-            "switch": switch_to(t.switch()),
-        },
+        "cooperation": cooperation,
         "execution": execution_to(t.execution()),
         "coupling": rows_to(t.coupling(), n),
     })
+}
+
+/// The force coupling of a saved team (`cooperation.force`): gain, held forces, feedforward.
+fn force_from<S: Shape>(n: &Node, team: &mut Team<S>) -> Result<()> {
+    let m = n.object(&["gain", "forces", "feedforward"])?;
+    let (na, nd) = (team.n_agents(), team.n_dims());
+    let gain = gain(&n.get(m, "gain"))?;
+    let forces = n.get(m, "forces").rows(na, nd, |v| v.bounded())?;
+    let fn_ = n.get(m, "feedforward");
+    let rows = fn_.array(None)?.len();
+    let feedforward = fn_.rows(rows, na * nd, |v| v.bounded())?;
+    team.set_force_coupling(gain)
+        .and_then(|_| team.set_forces(&forces))
+        .and_then(|_| team.set_feedforward(&feedforward))
+        .map_err(|e| relabel(&n.path, e))
 }
 
 /// Team::new names the cooperation weights by their own names: report them where they sit.
@@ -171,7 +195,7 @@ fn team_from<S: Shape>(
     let formation = formation_from(&n.get(m, "formation"))?;
     let execution = execution_from(&n.get(m, "execution"))?;
     let cn = n.get(m, "cooperation");
-    let cm = cn.object(&["kappa", "eta", "sync", "switch"])?;
+    let cm = cn.object_with(&["kappa", "eta", "sync", "switch"], &["force"])?;
     let sync = gain(&cn.get(cm, "sync"))?;
     let placeholder = Cooperation {
         kappa: 0.0,
@@ -222,6 +246,9 @@ fn team_from<S: Shape>(
                 .copy_from_slice(&state[block * nd..(block + 1) * nd]);
         }
         extra[i * nd..(i + 1) * nd].copy_from_slice(d.extra());
+    }
+    if cm.contains_key("force") {
+        force_from(&cn.get(cm, "force"), &mut team)?;
     }
     team.restore_live(switch, &y, clock, steps, &coupling, &extra);
     Ok(team)

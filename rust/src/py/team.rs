@@ -260,6 +260,36 @@ impl CooperativeTeam {
         Ok(v)
     }
 
+    /// Rows of `N n` values as a (T, N, n) array.
+    fn rows3<'py>(&self, py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
+        let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
+        let rows = v.len() / (na * nd);
+        Ok(PyArray1::from_slice(py, v)
+            .reshape([rows, na, nd])?
+            .into_any())
+    }
+
+    /// A (T, N, n) array argument as flat rows (T >= 0, finite).
+    fn rows3_arg(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+        let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
+        let (v, shape) = conv::array(obj, name)?;
+        if shape.len() != 3 || shape[1] != na || shape[2] != nd {
+            return Err(invalid(
+                name,
+                format!("shape (T, {na}, {nd})"),
+                conv::shape_str(&shape),
+            ));
+        }
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Err(invalid(
+                &format!("{name}[{}]", k / (na * nd)),
+                "finite values",
+                v[k],
+            ));
+        }
+        Ok(v)
+    }
+
     fn gains(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
         let (na, nd) = with_team!(&self.inner, t => (t.n_agents(), t.n_dims()));
         if let Ok(g) = obj.extract::<f64>() {
@@ -462,6 +492,103 @@ impl CooperativeTeam {
     #[getter]
     fn sync(&self) -> f64 {
         with_team!(&self.inner, t => t.sync())
+    }
+
+    /// The force coupling gain kappa_F (m/N, >= 0; 0 = off, the default): each agent's plan
+    /// yields to the internal force on its grip, ``b = kappa_F F`` added to eq (16)'s extra
+    /// velocity (m). At rest it shifts an agent's equilibrium by ``b / beta``, so a pair under
+    /// an impedance of stiffness K carrying a length error settles at ``1 / (1 + K kappa_F /
+    /// beta)`` of the uncoupled internal force. The forces come from :meth:`set_forces` (or
+    /// from the scene in :func:`run_experiment`).
+    #[getter]
+    fn force_gain(&self) -> f64 {
+        with_team!(&self.inner, t => t.force_gain())
+    }
+
+    #[setter]
+    fn set_force_gain(&mut self, gain: f64) -> PyResult<()> {
+        Ok(with_team!(&mut self.inner, t => t.set_force_coupling(gain))?)
+    }
+
+    /// The internal grip forces last given (N), shape (N, n); zero after a reset.
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.shape2(py, with_team!(&self.inner, t => t.forces()))
+    }
+
+    /// Gives the team the internal part of the force the object exerted on each agent's grip
+    /// over the last step (N, shape (N, n)): what the force coupling and the force recording
+    /// use from the next step on. :func:`run_experiment` calls it every step.
+    fn set_forces(&mut self, forces: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.flat(forces, "forces")?;
+        Ok(with_team!(&mut self.inner, t => t.set_forces(&v))?)
+    }
+
+    /// Whether the forces given to :meth:`set_forces` are recorded (for
+    /// :meth:`learn_feedforward`); a reset empties the record. Not saved.
+    #[getter]
+    fn force_recording(&self) -> bool {
+        with_team!(&self.inner, t => t.force_recording())
+    }
+
+    #[setter]
+    fn set_force_recording(&mut self, on: bool) {
+        with_team!(&mut self.inner, t => t.set_force_recording(on))
+    }
+
+    /// The forces recorded since the last reset (N), shape (T, N, n).
+    #[getter]
+    fn recorded_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.rows3(py, with_team!(&self.inner, t => t.recorded_forces()))
+    }
+
+    /// The learned feedforward psi (m), shape (T, N, n): row k is added to eq (16)'s extra
+    /// velocity at step k since the reset (the last row holds past the end); (0, N, n) = none.
+    /// Settable (an empty array removes it); saved with the team.
+    #[getter]
+    fn feedforward<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.rows3(py, with_team!(&self.inner, t => t.feedforward()))
+    }
+
+    #[setter]
+    fn set_feedforward(&mut self, rows: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = self.rows3_arg(rows, "feedforward")?;
+        Ok(with_team!(&mut self.inner, t => t.set_feedforward(&v))?)
+    }
+
+    /// One repetition of iterative learning control of the force coupling: ``psi[k] <-
+    /// forgetting * (psi[k] + gain * F[min(k + lead, T - 1)])`` (Gams et al., IEEE T-RO 2014),
+    /// from ``forces`` (T, N, n) N, or by default from :attr:`recorded_forces`. The first update
+    /// starts from zero; later ones need the same T.
+    ///
+    /// Parameters
+    /// ----------
+    /// forces : array_like, shape (T, N, n), optional
+    ///     Internal grip forces over one repetition (N), one row per step from the reset.
+    /// gain : float
+    ///     Learning gain lambda (m/N, > 0); about beta / K for a pair under stiffness K.
+    /// lead : int, default 0
+    ///     Phase lead (steps): the force ``lead`` steps later updates step k.
+    /// forgetting : float, default 1.0
+    ///     Forgetting factor in (0, 1].
+    #[pyo3(signature = (forces=None, *, gain, lead=0, forgetting=1.0))]
+    fn learn_feedforward(
+        &mut self,
+        forces: Option<&Bound<'_, PyAny>>,
+        gain: f64,
+        lead: usize,
+        forgetting: f64,
+    ) -> PyResult<()> {
+        let gains = crate::cooperative::IlcGains {
+            gain,
+            lead,
+            forgetting,
+        };
+        let f = match forces {
+            Some(obj) => self.rows3_arg(obj, "forces")?,
+            None => with_team!(&self.inner, t => t.recorded_forces().to_vec()),
+        };
+        Ok(with_team!(&mut self.inner, t => t.learn_feedforward(&f, &gains))?)
     }
 
     /// The current cooperation scale in [0, 1].

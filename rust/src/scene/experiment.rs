@@ -66,6 +66,13 @@ pub trait DesiredSource {
     fn coupling(&self) -> Option<&[f64]> {
         None
     }
+    /// The internal part of the force the object exerted on each grip over the last step (N,
+    /// `2 n`), for a planner with force coupling (see [`crate::cooperative`]'s `force.rs`);
+    /// ignored by default.
+    fn set_forces(&mut self, forces: &[f64]) -> Result<()> {
+        let _ = forces;
+        Ok(())
+    }
 }
 
 /// The cooperative DMP team (eqs 15-17) as the planner.
@@ -97,6 +104,9 @@ impl<S: Shape> DesiredSource for Team<S> {
     fn coupling(&self) -> Option<&[f64]> {
         Some(Team::coupling(self))
     }
+    fn set_forces(&mut self, forces: &[f64]) -> Result<()> {
+        Team::set_forces(self, forces)
+    }
 }
 
 /// A scene driven by a planner (see the module docs).
@@ -105,6 +115,8 @@ pub struct Experiment<S: DesiredSource> {
     source: S,
     /// Measured positions handed to the planner, `2 n` entries, reused every step.
     measured: Vec<f64>,
+    /// Internal grip forces handed to the planner, `2 n` entries, reused every step.
+    forces: Vec<f64>,
     cooperation: Option<bool>,
     ramp: f64,
     coupling: CouplingSource,
@@ -134,6 +146,7 @@ impl<S: DesiredSource> Experiment<S> {
             scene,
             source,
             measured: vec![0.0; len],
+            forces: vec![0.0; len],
             cooperation: None,
             ramp: 0.0,
             coupling: CouplingSource::Measured,
@@ -219,6 +232,7 @@ impl<S: DesiredSource> Experiment<S> {
             d
         });
         self.scene.step(&desired)?;
+        self.hand_forces(n)?;
         let measured = match self.coupling {
             CouplingSource::Measured => Some(self.measured.as_slice()),
             CouplingSource::Planned => None,
@@ -232,6 +246,26 @@ impl<S: DesiredSource> Experiment<S> {
             trace.push_coupling(c);
         }
         result
+    }
+
+    /// Hands the planner the internal grip forces of the step just taken: `t u` on grip 0 and
+    /// `-t u` on grip 1, `t` the beam's axial tension (N) and `u` the unit vector from grip 0 to
+    /// grip 1 now (the internal part of two point grips' forces, [`crate::grasp::PointGrasp`]).
+    /// Zero without a beam.
+    fn hand_forces(&mut self, n: usize) -> Result<()> {
+        let Some(record) = self.scene.latest() else {
+            return Ok(());
+        };
+        let p = self.scene.positions();
+        let d = p[1] - p[0];
+        let len = d.norm();
+        let u = if len > 0.0 { d / len } else { Vector3::zeros() };
+        let t = record.internal_force;
+        for k in 0..n {
+            self.forces[k] = t * u[k];
+            self.forces[n + k] = -t * u[k];
+        }
+        self.source.set_forces(&self.forces)
     }
 
     /// Runs `steps` steps.
