@@ -58,8 +58,11 @@ def test_fig4_with_the_arms_cooperation_keeps_the_formation_and_the_other_arm_yi
 
 
 def test_fig6_with_the_arms_planned_coupling_lowers_the_internal_force():
-    lwr = fig6_forces.run(robot="lwr", duration=1.0)
-    point = fig6_forces.run(robot="point", duration=1.0)
+    # 1 s of the carry: too short for the force term's and the ILC's claims (they act through
+    # the DMPs' 0.2 1/s pole), which test_experiments.py checks on the whole carry.
+    short = {"duration": 1.0, "min_force_reduction_pct": 0.0, "min_ilc_factor": 1.0}
+    lwr = fig6_forces.run(robot="lwr", **short)
+    point = fig6_forces.run(robot="point", **short)
     off, pl, me = (lwr.metrics[k] for k in ("off", "planned", "measured"))
     # The squeeze is K Delta / 2 of the plans' disagreement, the same for both robots.
     assert off["peak_internal_force_N"] == pytest.approx(
@@ -130,7 +133,8 @@ def test_cli_robot_flag_parses_and_defaults_to_point():
 
 def test_cli_robot_lwr_writes_to_its_own_folder_and_records_the_robot(tmp_path):
     cfg = tmp_path / "short.json"
-    cfg.write_text(json.dumps({"fig2": {"duration": 12.0}, "fig6": {"duration": 0.5}}))
+    cfg.write_text(json.dumps({"fig2": {"duration": 12.0}, "fig6": {
+        "duration": 0.5, "min_force_reduction_pct": 0.0, "min_ilc_factor": 1.0}}))
     out = tmp_path / "out"
     r = reproduce("fig2", "fig6", "--robot", "lwr", "--config", str(cfg), "--out", str(out),
                   cwd=tmp_path)

@@ -11,6 +11,7 @@ from coopdmp.types import (
     ArrayLike,
     Demos,
     EquilibriumDict,
+    EquilibriumSearchDict,
     F64,
     FitReport,
     Formulation,
@@ -48,6 +49,7 @@ __all__ = [
     "Formation",
     "henneberg_edges",
     "equilibria",
+    "equilibrium_search",
     "RigidGrasp",
     "PointGrasp",
     "CooperativeTeam",
@@ -657,7 +659,7 @@ def equilibria(
     formation: Formation,
     goals: ArrayLike,
     starts: ArrayLike | None = None,
-    n_starts: int = 64,
+    n_starts: int | None = None,
     seed: int = 0,
     margin: float = 0.0,
     alpha: float = 5.0,
@@ -667,12 +669,48 @@ def equilibria(
     tol: float = 1e-11,
     max_iter: int = 100,
 ) -> list[EquilibriumDict]:
-    """Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), found by Newton
-    from ``starts`` (shape (K, N, n) or (N, n)) or, when ``None``, from ``n_starts`` seeded
-    samples around ``goals`` (N, n). Gains are scalars for all agents and DoFs. Returns a list of
-    dicts: position (N, n), residual, iterations, is_desired, at_goal, formation_error,
-    eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
-    'saddle', 'unstable'). Runs without the GIL."""
+    """Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), for ``goals``
+    (N, n). By default (no ``starts``, no ``n_starts``) and for up to 8 agents every one that
+    :func:`equilibrium_search` finds: all of them in one dimension, and from edge-tension and
+    position starts otherwise (complete against independent counts for N <= 3, and against the
+    union of every other search on 36 random problems for N <= 4); desired first, then by
+    increasing potential. Beyond 8 agents, Newton from 64 sampled starts. With ``starts`` (shape (K, N, n) or (N, n)) or ``n_starts`` (seeded samples around
+    the goals), those reached by Newton from them, in the order found. Gains are scalars for all
+    agents and DoFs. Returns a list of dicts: position (N, n), residual, iterations, is_desired,
+    at_goal, formation_error, eigenvalues (complex, of the linearised (z, x) system, 1/s),
+    stability ('stable', 'marginal', 'saddle', 'unstable'). Runs without the GIL."""
+
+def equilibrium_search(
+    formation: Formation,
+    goals: ArrayLike,
+    *,
+    alpha: float = 5.0,
+    beta: float = 1.0,
+    kappa: float = 1.0,
+    tau: float = 1.0,
+    tol: float = 1e-11,
+    max_iter: int | None = None,
+    grid: int | None = None,
+    random_per_edge: int | None = None,
+    seed: int | None = None,
+    margin: float = 0.0,
+) -> EquilibriumSearchDict:
+    """Every equilibrium of eq (20) for ``goals`` (N, n), and how complete the search is.
+
+    For n = 1 the 2^E sign patterns of the piecewise-linear coupling are enumerated: the list is
+    exact. Otherwise Newton runs in the edge tensions ``t_e = k delta_e (1 - d_e / r_e)`` (eq 20
+    is linear in x for given tensions, so E unknowns whatever n) from a grid of ``grid`` edge
+    lengths per edge (where E <= 3, default 12) and ``random_per_edge`` random ones per edge
+    (default 192), half in edge lengths and half in positions (each also read as edge lengths);
+    mirror images through the goals' affine hull are tried where it is lower-dimensional.
+
+    Returns
+    -------
+    dict
+        ``equilibria`` (list of dicts as :func:`equilibria` returns, desired first, then by
+        increasing potential), ``method`` ('enumeration' or 'tensions'), ``exact`` (complete by
+        construction), ``starts``, ``found_by_halves`` (found by the even starts, the odd ones,
+        both) and ``estimated_total`` (the Chapman estimate of the count from the two halves)."""
 
 @final
 class RigidGrasp:

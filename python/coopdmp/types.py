@@ -16,6 +16,7 @@ __all__ = [
     "BeamArg",
     "Demos",
     "EquilibriumDict",
+    "EquilibriumSearchDict",
     "F64",
     "FitReport",
     "Formulation",
@@ -142,6 +143,22 @@ class EquilibriumDict(TypedDict):
     formation_error: float
     eigenvalues: npt.NDArray[np.complex128]
     stability: Literal["stable", "marginal", "saddle", "unstable"]
+
+
+class EquilibriumSearchDict(TypedDict):
+    """What :func:`coopdmp.equilibrium_search` found and how complete it is.
+
+    ``equilibria`` (desired first, then by increasing potential); ``method`` ('enumeration' for
+    n = 1, exact; 'tensions' otherwise); ``exact``; ``starts`` tried; ``found_by_halves`` (by the
+    even starts, the odd ones, both); ``estimated_total`` (Chapman estimate from the halves).
+    """
+
+    equilibria: list[EquilibriumDict]
+    method: Literal["enumeration", "tensions"]
+    exact: bool
+    starts: int
+    found_by_halves: tuple[int, int, int]
+    estimated_total: float
 
 
 class PairInternalDict(TypedDict):

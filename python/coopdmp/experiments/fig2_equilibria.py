@@ -33,11 +33,13 @@ nudge : float
 duration, dt : float
     Rollout length and step (s). Default 40, 0.001.
 n_starts : int
-    Sampled Newton starts of the equilibrium search. Default 64.
+    0 (default): the complete search of :func:`coopdmp.equilibrium_search` (exact for the
+    enumerable cases, every equilibrium of a triangle); > 0: Newton from that many sampled
+    starts instead (the search before it: 64 starts found 7 of the triangle's 8).
 tolerance : float
     Largest admissible eq (20) residual and distance to the closed form (m). Default 1e-6.
 seed : int
-    Seed of the sampled Newton starts. Default 0.
+    Seed of the random starts. Default 0.
 """
 
 from __future__ import annotations
@@ -68,7 +70,7 @@ DEFAULTS = {
     "nudge": 0.01,
     "duration": 40.0,
     "dt": 0.001,
-    "n_starts": 64,
+    "n_starts": 0,
     "tolerance": 1e-6,
     "seed": 0,
 }
@@ -87,6 +89,13 @@ def team(p: dict, goals: np.ndarray, starts: np.ndarray, formation) -> coopdmp.C
 def eq20_residual(p: dict, formation, goals: np.ndarray, x: np.ndarray) -> float:
     """max |x - g - (kappa / beta) c(x)| (m): zero at an equilibrium of eq (20)."""
     return float(np.max(np.abs(x - goals - p["kappa"] / p["beta"] * formation.coupling(x))))
+
+
+def _equilibria(formation, goals, p: dict, gains: dict) -> list:
+    """The complete search (``n_starts == 0``) or Newton from ``n_starts`` sampled starts."""
+    if p["n_starts"] == 0:
+        return coopdmp.equilibria(formation, goals, seed=p["seed"], **gains)
+    return coopdmp.equilibria(formation, goals, n_starts=p["n_starts"], seed=p["seed"], **gains)
 
 
 def params(**overrides) -> dict:
@@ -127,7 +136,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     g = np.array([p["goal_1"], p["goal_2"]], float)
     d12 = float(np.linalg.norm(g[0] - g[1]))
     two = coopdmp.Formation.from_edges(2, 2, [(0, 1, d12, p["delta"])])
-    found = coopdmp.equilibria(two, g, n_starts=p["n_starts"], seed=p["seed"], **gains)
+    found = _equilibria(two, g, p, gains)
     desired = [e for e in found if e["is_desired"]]
     undesired = [e for e in found if not e["is_desired"]]
     closed = np.array([g[1] + (g[0] - g[1]) / 3, g[1] + 2 * (g[0] - g[1]) / 3])
@@ -179,9 +188,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     three = coopdmp.Formation.from_edges(
         3, 2, [(0, 1, s, p["delta"]), (1, 2, s, p["delta"]), (0, 2, s, p["delta"])]
     )
-    found3 = coopdmp.equilibria(
-        three, g3, n_starts=p["n_starts"], seed=p["seed"], **gains
-    )
+    found3 = _equilibria(three, g3, p, gains)
     undesired3 = sorted(
         (e for e in found3 if not e["is_desired"]), key=lambda e: e["formation_error"]
     )

@@ -49,6 +49,9 @@ min_reduction_pct : float
     Reduction of the peak and RMS internal force the check requires (%). Default 50.
 force_gain : float
     kappa_F of the force coupling run (m/N). Default 2.5e-4.
+min_force_reduction_pct : float
+    Reduction of the peak internal force the force term must reach (%). Default 50; the term
+    acts through the DMPs' slow pole, so runs much shorter than the carry need less.
 ilc_gain, ilc_lead : float, int
     Learning gain lambda (m/N) and phase lead (steps) of the ILC. Default 2e-4, 0.
 ilc_repetitions : int
@@ -111,6 +114,7 @@ DEFAULTS = {
     "eta": 10.0,
     "min_reduction_pct": 50.0,
     "force_gain": 2.5e-4,
+    "min_force_reduction_pct": 50.0,
     "ilc_gain": 2e-4,
     "ilc_lead": 0,
     "ilc_repetitions": 6,
@@ -258,9 +262,10 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         f"{pl['rms_internal_force_N']:.3f} N ({pl['rms_reduction_pct']:.1f} %)",
     )
     fo, il = res.metrics["force"], res.metrics["ilc"]
+    need_force = p["min_force_reduction_pct"]
     res.check(
-        f"the force term (measured coupling) lowers the peak internal force by >= {need:g} %",
-        fo["peak_reduction_pct"] >= need,
+        f"the force term (measured coupling) lowers the peak internal force by >= {need_force:g} %",
+        fo["peak_reduction_pct"] >= need_force,
         f"peak {off['peak_internal_force_N']:.2f} -> {fo['peak_internal_force_N']:.3f} N "
         f"({fo['peak_reduction_pct']:.1f} %) with force_gain = {p['force_gain']:g} m/N",
     )

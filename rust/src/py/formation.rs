@@ -347,15 +347,19 @@ fn equilibrium_to_dict<'py>(
     Ok(d)
 }
 
-/// Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), found by Newton
-/// from ``starts`` (shape (K, N, n) or (N, n)) or, when ``None``, from ``n_starts`` seeded
-/// samples around ``goals`` (N, n). Gains are scalars for all agents and DoFs. Returns a list of
-/// dicts: position (N, n), residual, iterations, is_desired, at_goal, formation_error,
-/// eigenvalues (complex, of the linearised (z, x) system, 1/s), stability ('stable', 'marginal',
-/// 'saddle', 'unstable'). Runs without the GIL.
+/// Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), for ``goals``
+/// (N, n). By default (no ``starts``, no ``n_starts``) and for up to 8 agents every one that
+/// :func:`equilibrium_search` finds: all of them in one dimension, and from edge-tension and
+/// position starts otherwise (complete against independent counts for N <= 3, and against the
+/// union of every other search on 36 random problems for N <= 4); desired first, then by
+/// increasing potential. Beyond 8 agents, Newton from 64 sampled starts. With ``starts`` (shape (K, N, n) or (N, n)) or ``n_starts`` (seeded samples around
+/// the goals), those reached by Newton from them, in the order found. Gains are scalars for all
+/// agents and DoFs. Returns a list of dicts: position (N, n), residual, iterations, is_desired,
+/// at_goal, formation_error, eigenvalues (complex, of the linearised (z, x) system, 1/s),
+/// stability ('stable', 'marginal', 'saddle', 'unstable'). Runs without the GIL.
 #[pyfunction]
 #[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None),
-    text_signature = "(formation, goals, starts=None, n_starts=64, seed=0, margin=0.0, alpha=5.0, \
+    text_signature = "(formation, goals, starts=None, n_starts=None, seed=0, margin=0.0, alpha=5.0, \
         beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=100)")]
 #[allow(clippy::too_many_arguments)]
 fn equilibria<'py>(
@@ -373,13 +377,32 @@ fn equilibria<'py>(
     tol: f64,
     max_iter: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let n_starts = conv::opt_count(n_starts, "n_starts", "count")?.unwrap_or(64);
+    let n_starts = conv::opt_count(n_starts, "n_starts", "count")?;
     let seed = conv::opt_count(seed, "seed", "seed")?.unwrap_or(0) as u64;
     let max_iter = conv::opt_count(max_iter, "max_iter", "count")?.unwrap_or(100);
     let f = &formation.inner;
     let g = formation.state(goals, "goals")?;
+    let gains = Gains {
+        alpha,
+        beta,
+        kappa,
+        tau,
+    };
+    let options = SolverOptions {
+        tol,
+        max_iter,
+        ..SolverOptions::default()
+    };
+    if starts.is_none() && n_starts.is_none() {
+        let found = py.detach(|| eq::default_equilibria(f, &g, &gains, &options, seed, margin))?;
+        let out = PyList::empty(py);
+        for e in found {
+            out.append(equilibrium_to_dict(py, e, f)?)?;
+        }
+        return Ok(out);
+    }
     let starts = match starts {
-        None => eq::sampled_starts(&g, f.n_dims(), n_starts, margin, seed)?,
+        None => eq::sampled_starts(&g, f.n_dims(), n_starts.unwrap_or(64), margin, seed)?,
         Some(s) => {
             let (v, shape) = conv::array(s, "starts")?;
             let (n, d) = (f.n_agents(), f.n_dims());
@@ -395,17 +418,6 @@ fn equilibria<'py>(
             v
         }
     };
-    let gains = Gains {
-        alpha,
-        beta,
-        kappa,
-        tau,
-    };
-    let options = SolverOptions {
-        tol,
-        max_iter,
-        ..SolverOptions::default()
-    };
     let found = py.detach(|| eq::find_equilibria(f, &g, &starts, &gains, &options))?;
     let out = PyList::empty(py);
     for e in found {
@@ -414,10 +426,87 @@ fn equilibria<'py>(
     Ok(out)
 }
 
+/// Every equilibrium of eq (20) for ``goals`` (N, n), and how complete the search is.
+///
+/// For n = 1 the 2^E sign patterns of the piecewise-linear coupling are enumerated: the list is
+/// exact. Otherwise Newton runs in the edge tensions ``t_e = k delta_e (1 - d_e / r_e)`` (eq 20
+/// is linear in x for given tensions, so E unknowns whatever n) from a grid of ``grid`` edge
+/// lengths per edge (where E <= 3, default 12) and ``random_per_edge`` random ones per edge
+/// (default 192), half in edge lengths and half in positions (each also read as edge lengths);
+/// mirror images through the goals' affine hull are tried where it is lower-dimensional.
+///
+/// Returns
+/// -------
+/// dict
+///     ``equilibria`` (list of dicts as :func:`equilibria` returns, desired first, then by
+///     increasing potential), ``method`` ('enumeration' or 'tensions'), ``exact`` (complete by
+///     construction), ``starts``, ``found_by_halves`` (found by the even starts, the odd ones,
+///     both) and ``estimated_total`` (the Chapman estimate of the count from the two halves).
+#[pyfunction]
+#[pyo3(signature = (formation, goals, *, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None, grid=None, random_per_edge=None, seed=None, margin=0.0))]
+#[allow(clippy::too_many_arguments)]
+fn equilibrium_search<'py>(
+    py: Python<'py>,
+    formation: &PyFormation,
+    goals: &Bound<'py, PyAny>,
+    alpha: f64,
+    beta: f64,
+    kappa: f64,
+    tau: f64,
+    tol: f64,
+    max_iter: Option<&Bound<'py, PyAny>>,
+    grid: Option<&Bound<'py, PyAny>>,
+    random_per_edge: Option<&Bound<'py, PyAny>>,
+    seed: Option<&Bound<'py, PyAny>>,
+    margin: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let defaults = eq::SearchOptions::default();
+    let search = eq::SearchOptions {
+        grid: conv::opt_count(grid, "grid", "count")?.unwrap_or(defaults.grid),
+        random_per_edge: conv::opt_count(random_per_edge, "random_per_edge", "count")?
+            .unwrap_or(defaults.random_per_edge),
+        seed: conv::opt_count(seed, "seed", "seed")?.unwrap_or(0) as u64,
+        margin,
+    };
+    let options = SolverOptions {
+        tol,
+        max_iter: conv::opt_count(max_iter, "max_iter", "count")?.unwrap_or(100),
+        ..SolverOptions::default()
+    };
+    let gains = Gains {
+        alpha,
+        beta,
+        kappa,
+        tau,
+    };
+    let f = &formation.inner;
+    let g = formation.state(goals, "goals")?;
+    let report = py.detach(|| eq::search_equilibria(f, &g, &gains, &options, &search))?;
+    let list = PyList::empty(py);
+    for e in report.equilibria {
+        list.append(equilibrium_to_dict(py, e, f)?)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("equilibria", list)?;
+    d.set_item(
+        "method",
+        match report.method {
+            eq::SearchMethod::Enumeration => "enumeration",
+            eq::SearchMethod::Tensions => "tensions",
+        },
+    )?;
+    d.set_item("exact", report.exact)?;
+    d.set_item("starts", report.starts)?;
+    d.set_item("found_by_halves", report.found_by_halves)?;
+    d.set_item("estimated_total", report.estimated_total)?;
+    Ok(d)
+}
+
 /// Adds `Formation`, `henneberg_edges` and `equilibria` to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyFormation>()?;
     m.add_function(wrap_pyfunction!(henneberg_edges, m)?)?;
     m.add_function(wrap_pyfunction!(equilibria, m)?)?;
+    m.add_function(wrap_pyfunction!(equilibrium_search, m)?)?;
     Ok(())
 }

@@ -18,9 +18,20 @@
 //! Rigid motions of the whole formation do not show up as zero eigenvalues here, unlike in pure
 //! formation control: the goals pin position and orientation.
 //!
+//! [`search_equilibria`] (`search.rs`) looks for every equilibrium: exactly in one dimension (an
+//! enumeration of the piecewise-linear pieces), from a grid of edge-tension starts otherwise, and
+//! says how complete the search is.
+//!
 //! Gains are scalars shared by all agents and DoFs (the paper's Table I uses equal values); the
 //! per-agent `alpha_i,k` etc. of eqs (15)-(17) are not supported here. Matrices are dense
 //! (`N n x N n` and `2 N n x 2 N n`): this is an analysis tool for teams of tens of agents.
+
+mod search;
+
+pub use search::{
+    default_equilibria, search_equilibria, SearchMethod, SearchOptions, SearchReport,
+    DEFAULT_STARTS, MAX_EXACT_EDGES, RHO_RANGE, SEARCH_AGENTS,
+};
 
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 
