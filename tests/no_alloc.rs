@@ -74,6 +74,45 @@ fn stepping_dmps_and_teams_never_allocates() {
 }
 
 #[test]
+fn stepping_quaternion_and_pose_dmps_never_allocates() {
+    use coopdmp::orientation::{exp, PoseDmp, PoseParams, QuaternionDmp, QuaternionParams};
+    let fb = coopdmp::dmp::Feedback {
+        alpha_err: 1.0,
+        gamma_err: 10.0,
+    };
+    let mut quat = QuaternionDmp::new(&QuaternionParams {
+        feedback: fb,
+        substeps: 2,
+        ..QuaternionParams::default()
+    })
+    .unwrap();
+    let w: Vec<f64> = (0..150).map(|k| (k as f64 * 0.3).sin()).collect();
+    quat.set_weights(&w).unwrap();
+    quat.set_goal(&exp(&[0.3, 0.2, 0.1])).unwrap();
+    let measured = exp(&[0.0, 0.1, 0.0]);
+    let mut pose = PoseDmp::new(&PoseParams {
+        position_feedback: fb,
+        orientation_feedback: fb,
+        ..PoseParams::default()
+    })
+    .unwrap();
+    pose.set_goal(Some(&[0.3, 0.0, 0.1]), Some(&exp(&[0.0, 0.0, 0.5])))
+        .unwrap();
+    assert_eq!(
+        allocations(|| {
+            for _ in 0..1000 {
+                quat.step(1e-3, None).unwrap();
+                quat.step(1e-3, Some(&measured)).unwrap();
+                pose.step(1e-3, None, None).unwrap();
+                pose.step(1e-3, Some(&[0.0, 0.01, 0.0]), Some(&measured))
+                    .unwrap();
+            }
+        }),
+        0
+    );
+}
+
+#[test]
 fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_run_length() {
     // rapier 0.36's own pipeline allocates a few small vectors per step (the scene's code adds
     // none); what must never happen is growth: the count per step is constant over a long run,

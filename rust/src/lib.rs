@@ -46,6 +46,7 @@
 //! - [`cooperative`]: the cooperative law itself (eqs 15-17), the one both of the above run.
 //! - [`equilibria`]: the fixed points of eq (20) and their stability.
 //! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
+//! - [`orientation`]: unit quaternions (w, x, y, z), rotation matrices, quaternion and pose DMPs.
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
@@ -67,6 +68,7 @@ pub mod formation;
 pub mod impedance;
 pub mod integrate;
 pub mod io;
+pub mod orientation;
 pub mod realtime;
 pub mod scene;
 pub mod team;

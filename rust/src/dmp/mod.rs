@@ -24,6 +24,7 @@ mod shape;
 mod stream;
 
 pub(crate) use cache::ForcingCache;
+pub(crate) use discrete::{check_fit, residual_rms};
 pub use discrete::{DiscreteDmp, DiscreteParams, FitOptions, FitReport, POOR_FIT};
 pub use forcing::{ForcingModel, LwprForcing};
 pub use learn::{Demo, Regression};

@@ -105,6 +105,9 @@ struct SingleOde<'a, S: Shape> {
     slow: &'a mut [f64],
     /// Forcing at the state the step starts from; used by the first derivative evaluation only.
     first_forcing: Option<&'a [f64]>,
+    /// Slowing added to every DoF's phase from outside this DMP (a pose DMP's orientation
+    /// error, [`crate::orientation::PoseDmp`]); 0 for a DMP stepped alone.
+    extra_slow: f64,
 }
 
 impl<S: Shape> SingleOde<'_, S> {
@@ -123,6 +126,10 @@ impl<S: Shape> SingleOde<'_, S> {
                 self.extra.iter_mut().for_each(|v| *v = 0.0);
                 self.slow.iter_mut().for_each(|v| *v = 0.0);
             }
+        }
+        if self.extra_slow != 0.0 {
+            let q = self.extra_slow;
+            self.slow.iter_mut().for_each(|v| *v += q);
         }
     }
 }
@@ -360,10 +367,26 @@ impl<S: Shape> Dmp<S> {
         if let Some(m) = measured {
             check::state_vector("measured", m, self.n_dims())?;
         }
-        self.step_unchecked(dt, measured)
+        self.step_unchecked(dt, measured, 0.0)
     }
 
-    fn step_unchecked(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+    /// [`Dmp::step`] with `extra_slow` (>= 0, finite; the caller's) added to the phase slowing
+    /// `q_k` of every DoF: the hook through which a pose DMP slows its one phase by the
+    /// orientation error as well.
+    pub(crate) fn step_slowed(
+        &mut self,
+        dt: f64,
+        measured: Option<&[f64]>,
+        extra_slow: f64,
+    ) -> Result<()> {
+        check_dt(dt)?;
+        if let Some(m) = measured {
+            check::state_vector("measured", m, self.n_dims())?;
+        }
+        self.step_unchecked(dt, measured, extra_slow)
+    }
+
+    fn step_unchecked(&mut self, dt: f64, measured: Option<&[f64]>, extra_slow: f64) -> Result<()> {
         let mut ode = SingleOde {
             tr: &self.tr,
             exec: &self.exec,
@@ -373,6 +396,7 @@ impl<S: Shape> Dmp<S> {
             extra: &mut self.extra,
             slow: &mut self.slow,
             first_forcing: self.forcing.first(),
+            extra_slow,
         };
         self.integ.step(&mut ode, &mut self.y, dt);
         // Outputs at the new state: the extra term with the (held) measurement at the new x.
@@ -487,7 +511,7 @@ impl<S: Shape> Dmp<S> {
         check_dt(dt)?;
         let every = super::check_record_every(record_every)?;
         for step in done + 1..=done + n {
-            self.step_unchecked(dt, None)?;
+            self.step_unchecked(dt, None, 0.0)?;
             if super::is_recorded(step, total, every) {
                 self.record(out);
             }
