@@ -590,3 +590,62 @@ fn the_pose_dmp_steps_both_parts_on_one_phase_as_each_would_alone() {
         Err(Error::InvalidArgument { name, .. }) if name == "tau"
     ));
 }
+
+#[test]
+fn saved_quaternion_and_pose_dmps_continue_mid_run_bit_for_bit() {
+    use coopdmp::io;
+    let (t, q) = smooth_demo();
+    let demo = OrientationDemo::from_quaternions("demo", &t, &flat(&q)).unwrap();
+    let mut d = QuaternionDmp::new(&QuaternionParams {
+        feedback: Feedback {
+            alpha_err: 1.5,
+            gamma_err: 30.0,
+        },
+        substeps: 2,
+        formulation: Formulation::Pastor2009,
+        ..params(20)
+    })
+    .unwrap();
+    d.fit(&[demo.clone()], &FitOptions::default()).unwrap();
+    let measured = exp(&[0.01, 0.0, 0.02]);
+    for _ in 0..300 {
+        d.step(1e-3, Some(&measured)).unwrap();
+    }
+    let mut back: QuaternionDmp = io::from_json(&io::to_json(&d)).unwrap();
+    assert_eq!(
+        back.rollout(1e-3, 500).unwrap(),
+        d.rollout(1e-3, 500).unwrap()
+    );
+
+    let y: Vec<f64> = t
+        .iter()
+        .flat_map(|&ti| [0.1 * ti, 0.0, -0.2 * ti * ti])
+        .collect();
+    let pdemo = Demo::new("demo", &t, &y, 3, None, None).unwrap();
+    let mut pose = PoseDmp::new(&PoseParams {
+        orientation_feedback: Feedback {
+            alpha_err: 0.0,
+            gamma_err: 50.0,
+        },
+        ..PoseParams::default()
+    })
+    .unwrap();
+    pose.fit(&[pdemo], &[demo], &FitOptions::default()).unwrap();
+    for _ in 0..200 {
+        pose.step(1e-3, None, Some(&measured)).unwrap();
+    }
+    let text = io::to_json(&pose);
+    let mut back: PoseDmp = io::from_json(&text).unwrap();
+    assert_eq!(
+        back.rollout(1e-3, 400).unwrap(),
+        pose.rollout(1e-3, 400).unwrap()
+    );
+    // A saved goal that is not a unit quaternion is refused where it sits in the file.
+    let mut doc: serde_json::Value = serde_json::from_str(&io::to_json(&d)).unwrap();
+    doc.as_object_mut().unwrap().remove("checksum");
+    doc["goal"] = serde_json::json!([2.0, 0.0, 0.0, 0.0]);
+    match io::from_json::<QuaternionDmp>(&doc.to_string()) {
+        Err(Error::Config { field, .. }) => assert_eq!(field, "goal"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -44,7 +44,17 @@ def objects():
     team = make_team()
     team.kappa = [[1.0, 2.0], [3.0, 4.0]]
     agent = LocalAgent(fitted(0.45), 1, team.formation, kappa=3.0)
+    half = 0.3 * t[:200]
+    quats = np.column_stack([np.cos(half), np.sin(half), 0 * half, 0 * half])
+    q = coopdmp.QuaternionDMP(10, alpha_err=1.0, gamma_err=20.0)
+    q.fit(t[:200], quats)
+    q.step(1e-3, measured=[1.0, 0.0, 0.0, 0.0])
+    pose = coopdmp.PoseDMP(10, substeps=2)
+    pose.fit(t[:200], np.column_stack([t[:200], 0 * half, half]), quats)
+    pose.step(1e-3)
     return {
+        "QuaternionDMP": q,
+        "PoseDMP": pose,
         "DiscreteDMP": fitted(0.1, "lwpr"),
         "PeriodicDMP": p,
         "Lwpr": m,
@@ -78,8 +88,13 @@ def test_copies_are_the_same_object_bit_for_bit(name, how):
             np.testing.assert_array_equal(getattr(twin, field), getattr(obj, field))
     if hasattr(obj, "rollout"):
         ra, rb = obj.rollout(dt=0.001, n_steps=500), twin.rollout(dt=0.001, n_steps=500)
-        np.testing.assert_array_equal(ra.x, rb.x)
-        np.testing.assert_array_equal(ra.v, rb.v)
+        if isinstance(ra, dict):  # the orientation DMPs' records
+            assert ra.keys() == rb.keys()
+            for field in ra:
+                np.testing.assert_array_equal(ra[field], rb[field])
+        else:
+            np.testing.assert_array_equal(ra.x, rb.x)
+            np.testing.assert_array_equal(ra.v, rb.v)
 
 
 def test_a_copy_is_independent_of_its_original():

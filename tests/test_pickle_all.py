@@ -23,6 +23,25 @@ def fitted(offset):
     return d
 
 
+def orientation_demo():
+    t = np.linspace(0.0, 1.0, 51)
+    half = 0.4 * (10 * t**3 - 15 * t**4 + 6 * t**5)
+    return t, np.column_stack([np.cos(half), np.zeros_like(t), np.zeros_like(t), np.sin(half)])
+
+
+def fitted_quaternion():
+    d = coopdmp.QuaternionDMP(8)
+    d.fit(*orientation_demo())
+    return d
+
+
+def fitted_pose():
+    t, q = orientation_demo()
+    d = coopdmp.PoseDMP(8)
+    d.fit(t, np.column_stack([t, 0.5 * t, 0.0 * t]), q)
+    return d
+
+
 def team():
     f = coopdmp.Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)])
     return coopdmp.CooperativeTeam([fitted(0.0), fitted(0.5)], f)
@@ -62,6 +81,8 @@ def values(obj):
 PICKLABLE = {
     "DiscreteDMP": lambda: fitted(0.0),
     "PeriodicDMP": lambda: coopdmp.PeriodicDMP(2, 8),
+    "QuaternionDMP": fitted_quaternion,
+    "PoseDMP": fitted_pose,
     "Lwpr": lambda: coopdmp.Lwpr(),
     "Formation": lambda: coopdmp.Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)]),
     "CooperativeTeam": team,

@@ -9,6 +9,8 @@ Conventions
 - Positions in m, time in s, arrays are float64 of shape (T, n_dims) for trajectories.
 - ``tau`` is a time constant in seconds (``tau z' = ...``). The ``paper`` presets read Table I's
   "tau = 20 1/s" as the rate 1/tau, i.e. tau = 0.05 s.
+- Orientations are unit quaternions ``[w, x, y, z]`` (scalar first) everywhere;
+  :func:`quat_from_scipy` / :func:`quat_to_scipy` reorder from and to scipy's ``[x, y, z, w]``.
 - The default discrete formulation is the paper's eq (3); 'ijspeert2013' and 'pastor2009' are
   available by name.
 """
@@ -31,11 +33,14 @@ from coopdmp._core import (
     MAX_RECORD_VALUES,
     MAX_STATE,
     MAX_THREADS,
+    NORM_TOLERANCE,
     GAIN_RANGE,
     MASS_RANGE,
     TIME_CONSTANT_RANGE,
     NotFittedError,
     PeriodicDMP,
+    PoseDMP,
+    QuaternionDMP,
     RealtimeLoop,
     RigidityError,
     Rollout,
@@ -50,12 +55,15 @@ from coopdmp._core import (
     equilibria,
     from_json,
     henneberg_edges,
+    matrix_from_quat,
+    quat_from_matrix,
     rollout_many,
     run_experiment,
     to_json,
 )
 from coopdmp._extras import MissingExtraError
 from coopdmp.io import load, save
+from coopdmp.orientation import quat_from_scipy, quat_to_scipy
 
 __all__ = [
     "BeamScene",
@@ -76,11 +84,14 @@ __all__ = [
     "MissingExtraError",
     "MAX_STATE",
     "MAX_THREADS",
+    "NORM_TOLERANCE",
     "GAIN_RANGE",
     "MASS_RANGE",
     "TIME_CONSTANT_RANGE",
     "NotFittedError",
     "PeriodicDMP",
+    "PoseDMP",
+    "QuaternionDMP",
     "RealtimeLoop",
     "RigidityError",
     "Rollout",
@@ -96,6 +107,10 @@ __all__ = [
     "from_json",
     "henneberg_edges",
     "load",
+    "matrix_from_quat",
+    "quat_from_matrix",
+    "quat_from_scipy",
+    "quat_to_scipy",
     "rollout_many",
     "run_experiment",
     "save",

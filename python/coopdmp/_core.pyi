@@ -66,6 +66,11 @@ __all__ = [
     "UdpRobot",
     "SimRobot",
     "_CallFloor",
+    "QuaternionDMP",
+    "PoseDMP",
+    "quat_from_matrix",
+    "matrix_from_quat",
+    "NORM_TOLERANCE",
 ]
 
 __version__: str
@@ -1036,9 +1041,495 @@ def rollout_many(
         An item is in use by another thread, or (a bug) an item's rollout panicked.
     """
 
+NORM_TOLERANCE: float  # 1e-3: how far from 1 the norm of a quaternion (w, x, y, z) may be
+
+@final
+class QuaternionDMP:
+    """Discrete DMP of a unit quaternion (w, x, y, z) (Ude et al. 2014; feedback eqs 13-14)."""
+
+    def __new__(
+        cls,
+        n_basis: int = 50,
+        *,
+        alpha: float = 25.0,
+        beta: float | None = None,
+        gamma: float | None = None,
+        tau: float | None = None,
+        formulation: Formulation = "paper",
+        overlap: float = 0.5,
+        alpha_err: float = 0.0,
+        gamma_err: float = 0.0,
+        substeps: int = 1,
+    ) -> Self:
+        """A discrete DMP of an orientation, a unit quaternion (w, x, y, z) (Ude, Nemec, Petric,
+        Morimoto, ICRA 2014): ``tau eta' = alpha (beta 2 log(g conj q) - eta) + f(s)``, ``q``
+        integrated by the exponential map (it never leaves the unit sphere), the phase, kernels and
+        forcing of :class:`DiscreteDMP` over the three rotation components, and the feedback and
+        phase slowing of eqs (13)-(14) on the orientation error ``2 log(q~ conj q)`` (rad).
+
+        Parameters
+        ----------
+        n_basis : int, default 50
+            Gaussian kernels per rotation component, 1 to 1000.
+        alpha : float, default 25.0
+            Damping (eq 1), dimensionless, > 0.
+        beta : float, optional
+            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+        gamma : float, optional
+            Decay of the phase (eq 4), > 0; default ln(100).
+        tau : float, optional
+            Time constant (s), > 0; default 1 s, replaced by the demonstration's duration on
+            :meth:`fit` unless given here.
+        formulation : {'paper', 'ijspeert2013', 'pastor2009'}, default 'paper'
+            The forcing formulation, with ``g - x0`` read as ``2 log(g conj q0)``.
+        overlap : float, default 0.5
+            Value at which neighbouring kernels cross, in (0, 1).
+        alpha_err : float, default 0.0
+            Feedback gain of eq (13) on the orientation error, dimensionless, >= 0.
+        gamma_err : float, default 0.0
+            Phase slowing of eq (14), 1/rad^2, >= 0.
+        substeps : int, default 1
+            Integration substeps per step (1 to 1000).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value out of its range (named).
+
+        References
+        ----------
+        A. Ude, B. Nemec, T. Petric, J. Morimoto, "Orientation in Cartesian space dynamic movement
+        primitives", ICRA 2014."""
+    def fit(
+        self,
+        t: ArrayLike | Sequence[ArrayLike],
+        q: ArrayLike | Sequence[ArrayLike],
+        *,
+        regression: Literal["ridge", "lwr"] = "ridge",
+        ridge: float = 1e-9,
+    ) -> dict[str, object]:
+        """Learn the forcing term from one orientation demonstration or several.
+
+        Signs are made continuous first (each sample flipped to the hemisphere of the one
+        before). Unless ``tau`` was given to the constructor, tau becomes the first
+        demonstration's duration. Start and goal become the demonstrations' (mean) first and last
+        orientations.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,), or a list of them
+            Sample times (s), strictly increasing, at least 3.
+        q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
+            Unit quaternions (w, x, y, z; norm within ``NORM_TOLERANCE`` of 1) or rotation
+            matrices.
+        regression : {'ridge', 'lwr'}, default 'ridge'
+            The regression of the weights.
+        ridge : float, default 1e-9
+            Relative ridge regularisation.
+
+        Returns
+        -------
+        dict
+            ``n_samples``; ``forcing_rms`` (3,); ``replay_error`` per demonstration (RMS angle,
+            rad, of an open-loop replay at 0.1 ms steps); ``flips`` per demonstration (samples
+            whose sign was flipped).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad shape, a non-finite or non-unit sample (named by index), times not increasing."""
+    def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]:
+        """Advance by one step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured : array_like, shape (4,), optional
+            The measured orientation q~ (w, x, y, z) of the feedback.
+
+        Returns
+        -------
+        q : ndarray, shape (4,)
+            Orientation after the step (w, x, y, z).
+        omega : ndarray, shape (3,)
+            Angular velocity (rad/s, world frame).
+        domega : ndarray, shape (3,)
+            Angular acceleration (rad/s^2).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``dt`` or ``measured``.
+        DivergenceError
+            The state left ``MAX_STATE`` or became non-finite."""
+    def rollout(
+        self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
+    ) -> dict[str, F64]:
+        """Run open loop from the current state, with the GIL released (Ctrl-C stops it).
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        n_steps : int, optional
+            Steps to run; not with ``duration``.
+        duration : float, optional
+            Seconds to run, rounded to whole steps; with neither, the learned movement's duration.
+
+        Returns
+        -------
+        dict
+            ``t`` (T,), ``q`` (T, 4), ``omega`` (T, 3), ``domega`` (T, 3), ``phase`` (T,); the
+            current state first, ``T = n_steps + 1``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad argument, or a record over ``MAX_RECORD_VALUES``.
+        DivergenceError
+            The DMP diverged; its ``record`` holds the rows up to it."""
+    def reset(
+        self,
+        start: ArrayLike | None = None,
+        goal: ArrayLike | None = None,
+        omega: ArrayLike | None = None,
+    ) -> None:
+        """Restart at ``start`` (default: the last start) towards ``goal`` (default: unchanged)
+        with angular velocity ``omega``; phase and time reset.
+
+        Parameters
+        ----------
+        start : array_like, shape (4,), optional
+            Start orientation (w, x, y, z), flipped to the hemisphere of the last start.
+        goal : array_like, shape (4,), optional
+            Goal orientation, flipped to the hemisphere of the current goal.
+        omega : array_like, shape (3,), optional
+            Initial angular velocity (rad/s, world frame); default at rest.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A wrong shape, a non-finite entry or a non-unit quaternion; nothing changes then."""
+    @property
+    def n_basis(self) -> int:
+        """Kernels per rotation component."""
+    @property
+    def weights(self) -> F64:
+        """Weights, shape (3, n_basis) (one row per rotation component). Settable."""
+    @weights.setter
+    def weights(self, w: ArrayLike) -> None: ...
+    @property
+    def goal(self) -> F64:
+        """Goal orientation (w, x, y, z), shape (4,). Settable mid-run (the sign nearest the
+        current goal is kept)."""
+    @goal.setter
+    def goal(self, g: ArrayLike) -> None: ...
+    @property
+    def start(self) -> F64:
+        """Start of the current movement (w, x, y, z), shape (4,)."""
+    @property
+    def orientation(self) -> F64:
+        """Current orientation (w, x, y, z), shape (4,)."""
+    @property
+    def angular_velocity(self) -> F64:
+        """Current angular velocity (rad/s, world frame), shape (3,)."""
+    @property
+    def angular_acceleration(self) -> F64:
+        """Current angular acceleration (rad/s^2), shape (3,)."""
+    @property
+    def phase(self) -> float:
+        """Current phase s (eq 4)."""
+    @property
+    def time(self) -> float:
+        """Time since the last reset (s)."""
+    @property
+    def tau(self) -> float:
+        """Time constant tau (s). Settable: doubling it plays the same path twice as slowly."""
+    @tau.setter
+    def tau(self, tau: float) -> None: ...
+    @property
+    def alpha(self) -> float:
+        """alpha of eq (1), dimensionless."""
+    @property
+    def beta(self) -> float:
+        """beta of eq (1), dimensionless."""
+    @property
+    def gamma(self) -> float:
+        """gamma of eq (4), dimensionless."""
+    @property
+    def formulation(self) -> Formulation:
+        """The forcing formulation: 'paper', 'ijspeert2013' or 'pastor2009'."""
+    @property
+    def alpha_err(self) -> float:
+        """Feedback gain alpha_err (eq 13), dimensionless."""
+    @property
+    def gamma_err(self) -> float:
+        """Phase slowing gamma_err (eq 14), 1/rad^2."""
+    @property
+    def duration(self) -> float:
+        """Nominal duration (s) of the learned movement at the current tau."""
+
+@final
+class PoseDMP:
+    """Cartesian pose DMP: a 3-D position DMP and a QuaternionDMP on one phase."""
+
+    def __new__(
+        cls,
+        n_basis: int = 50,
+        *,
+        alpha: float = 25.0,
+        beta: float | None = None,
+        gamma: float | None = None,
+        tau: float | None = None,
+        formulation: Formulation = "paper",
+        overlap: float = 0.5,
+        alpha_err: float = 0.0,
+        gamma_err: float = 0.0,
+        alpha_err_rot: float = 0.0,
+        gamma_err_rot: float = 0.0,
+        substeps: int = 1,
+    ) -> Self:
+        """A Cartesian pose DMP: a 3-D position DMP (:class:`DiscreteDMP`, shared phase) and a
+        :class:`QuaternionDMP` on one phase, with the same kernels, gains and tau. With feedback the
+        phase is slowed by both errors: ``tau s' = -gamma s / (1 + gamma_err |e_x|^2 +
+        gamma_err_rot |e_q|^2)``; the ratio ``gamma_err_rot / gamma_err`` (m^2/rad^2) weighs radians
+        against metres.
+
+        Parameters
+        ----------
+        n_basis : int, default 50
+            Gaussian kernels per component, 1 to 1000.
+        alpha : float, default 25.0
+            Damping (eq 1), > 0.
+        beta : float, optional
+            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+        gamma : float, optional
+            Decay of the phase (eq 4), > 0; default ln(100).
+        tau : float, optional
+            Time constant (s), > 0; default 1 s, replaced by the demonstration's duration on
+            :meth:`fit` unless given here.
+        formulation : {'paper', 'ijspeert2013', 'pastor2009'}, default 'paper'
+            The forcing formulation of both parts.
+        overlap : float, default 0.5
+            Value at which neighbouring kernels cross, in (0, 1).
+        alpha_err, gamma_err : float, default 0.0
+            Position feedback of eqs (13)-(14): dimensionless and 1/m^2, >= 0.
+        alpha_err_rot, gamma_err_rot : float, default 0.0
+            Orientation feedback: dimensionless and 1/rad^2, >= 0.
+        substeps : int, default 1
+            Integration substeps per step (1 to 1000).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value out of its range (named)."""
+    def fit(
+        self,
+        t: ArrayLike | Sequence[ArrayLike],
+        x: ArrayLike | Sequence[ArrayLike],
+        q: ArrayLike | Sequence[ArrayLike],
+        *,
+        regression: Literal["ridge", "lwr"] = "ridge",
+        ridge: float = 1e-9,
+    ) -> dict[str, dict[str, object]]:
+        """Learn both parts from one pose demonstration or several.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,), or a list of them
+            Sample times (s), strictly increasing, at least 3.
+        x : array_like, shape (T, 3), or a list of them
+            Positions (m).
+        q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
+            Unit quaternions (w, x, y, z) or rotation matrices.
+        regression : {'ridge', 'lwr'}, default 'ridge'
+            The regression of the weights.
+        ridge : float, default 1e-9
+            Relative ridge regularisation.
+
+        Returns
+        -------
+        dict
+            ``position``: the report of :meth:`DiscreteDMP.fit`; ``orientation``: that of
+            :meth:`QuaternionDMP.fit`.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad shape, a non-finite or non-unit sample, times not increasing."""
+    def step(
+        self,
+        dt: float = 0.001,
+        measured_position: ArrayLike | None = None,
+        measured_orientation: ArrayLike | None = None,
+    ) -> tuple[F64, F64]:
+        """Advance by one step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured_position : array_like, shape (3,), optional
+            Measured position (m) for the feedback.
+        measured_orientation : array_like, shape (4,), optional
+            Measured orientation (w, x, y, z) for the feedback.
+
+        Returns
+        -------
+        x : ndarray, shape (3,)
+            Position after the step (m).
+        q : ndarray, shape (4,)
+            Orientation after the step (w, x, y, z).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``dt`` or measurement.
+        DivergenceError
+            The state left ``MAX_STATE`` or became non-finite."""
+    def rollout(
+        self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
+    ) -> dict[str, F64]:
+        """Run open loop from the current state, with the GIL released (Ctrl-C stops it).
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        n_steps : int, optional
+            Steps to run; not with ``duration``.
+        duration : float, optional
+            Seconds to run, rounded to whole steps; with neither, the learned movement's duration.
+
+        Returns
+        -------
+        dict
+            ``t`` (T,), ``x``, ``v``, ``a`` (T, 3), ``q`` (T, 4), ``omega``, ``domega`` (T, 3),
+            ``phase`` (T,); the current state first.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad argument, or a record over ``MAX_RECORD_VALUES``.
+        DivergenceError
+            The DMP diverged; its ``record`` holds the rows up to it."""
+    def reset(
+        self,
+        start_position: ArrayLike | None = None,
+        start_orientation: ArrayLike | None = None,
+        goal_position: ArrayLike | None = None,
+        goal_orientation: ArrayLike | None = None,
+    ) -> None:
+        """Restart both parts; phase and time reset, at rest.
+
+        Parameters
+        ----------
+        start_position : array_like, shape (3,), optional
+            Start position (m); default the last start.
+        start_orientation : array_like, shape (4,), optional
+            Start orientation (w, x, y, z); default the last start.
+        goal_position : array_like, shape (3,), optional
+            Goal position (m); default unchanged.
+        goal_orientation : array_like, shape (4,), optional
+            Goal orientation; default unchanged.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A wrong shape, a non-finite entry or a non-unit quaternion; nothing changes then."""
+    @property
+    def n_basis(self) -> int:
+        """Kernels per component."""
+    @property
+    def goal_position(self) -> F64:
+        """Goal position (m), shape (3,). Settable mid-run."""
+    @goal_position.setter
+    def goal_position(self, g: ArrayLike) -> None: ...
+    @property
+    def goal_orientation(self) -> F64:
+        """Goal orientation (w, x, y, z), shape (4,). Settable mid-run."""
+    @goal_orientation.setter
+    def goal_orientation(self, g: ArrayLike) -> None: ...
+    @property
+    def start_position(self) -> F64:
+        """Start position of the current movement (m), shape (3,)."""
+    @property
+    def start_orientation(self) -> F64:
+        """Start orientation of the current movement (w, x, y, z), shape (4,)."""
+    @property
+    def position(self) -> F64:
+        """Current position (m), shape (3,)."""
+    @property
+    def velocity(self) -> F64:
+        """Current velocity (m/s), shape (3,)."""
+    @property
+    def orientation(self) -> F64:
+        """Current orientation (w, x, y, z), shape (4,)."""
+    @property
+    def angular_velocity(self) -> F64:
+        """Current angular velocity (rad/s, world frame), shape (3,)."""
+    @property
+    def phase(self) -> float:
+        """The one phase s (eq 4)."""
+    @property
+    def time(self) -> float:
+        """Time since the last reset (s)."""
+    @property
+    def tau(self) -> float:
+        """Time constant tau (s) of both parts. Settable (temporal scaling)."""
+    @tau.setter
+    def tau(self, tau: float) -> None: ...
+    @property
+    def position_weights(self) -> F64:
+        """Weights of the position part, shape (3, n_basis)."""
+    @property
+    def orientation_weights(self) -> F64:
+        """Weights of the orientation part, shape (3, n_basis)."""
+    @property
+    def duration(self) -> float:
+        """Nominal duration (s) of the learned movement at the current tau."""
+
+def quat_from_matrix(m: ArrayLike) -> F64:
+    """The unit quaternion (w, x, y, z; w >= 0) of a rotation matrix, by Shepperd's method.
+
+    Parameters
+    ----------
+    m : array_like, shape (3, 3) or (T, 3, 3)
+        Rotation matrices (``R^T R = I`` within ``NORM_TOLERANCE``, ``det R = +1``).
+
+    Returns
+    -------
+    ndarray, shape (4,) or (T, 4)
+        Quaternions (w, x, y, z) with ``w >= 0``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A wrong shape, a non-finite entry, a matrix that is not a rotation (named by index)."""
+def matrix_from_quat(q: ArrayLike) -> F64:
+    """The rotation matrix of a unit quaternion (w, x, y, z): ``R v = q v conj(q)``.
+
+    Parameters
+    ----------
+    q : array_like, shape (4,) or (T, 4)
+        Unit quaternions (norm within ``NORM_TOLERANCE`` of 1; normalised).
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (T, 3, 3)
+        Rotation matrices.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A wrong shape, a non-finite entry, a quaternion that is not unit (named by index)."""
+
 _Saveable = Union[
     DiscreteDMP,
     PeriodicDMP,
+    QuaternionDMP,
+    PoseDMP,
     Lwpr,
     Formation,
     CooperativeTeam,
@@ -1052,7 +1543,7 @@ def to_json(obj: _Saveable) -> str:
 
     Parameters
     ----------
-    obj : DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
         A team or agent is saved as it stands: per-DoF kappa and eta, goals, starts, phases and
         state, the cooperation switch with any ramp in progress, its clock; a DMP with its state.
 

@@ -38,6 +38,8 @@ from coopdmp._core import (
     LoopResult,
     Lwpr,
     PeriodicDMP,
+    PoseDMP,
+    QuaternionDMP,
     RealtimeLoop,
     Rollout,
     SceneRecords,
@@ -56,6 +58,8 @@ from coopdmp.bags import BagDemo, demos_from_bag  # demonstrations from ROS bags
 SAVEABLE_CLASSES = (
     DiscreteDMP,
     PeriodicDMP,
+    QuaternionDMP,
+    PoseDMP,
     Lwpr,
     Formation,
     CooperativeTeam,
@@ -84,7 +88,7 @@ def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
 
     Parameters
     ----------
-    obj : DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
         The object; a team or agent is saved as it stands now (gains, goals, state).
     path : str or os.PathLike
         Where to write. The text goes to a fresh temporary file next to ``path`` (a unique name
@@ -128,7 +132,7 @@ def load(path: str | os.PathLike[str], *, max_bytes: int = MAX_DOCUMENT_BYTES) -
 
     Returns
     -------
-    DiscreteDMP, PeriodicDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
 
     Raises
     ------

@@ -53,11 +53,11 @@ fn n_dims_from(n: &Node, m: &serde_json::Map<String, Value>) -> Result<usize> {
     }
 }
 
-fn transformation_to(t: &Transformation) -> Value {
+pub(crate) fn transformation_to(t: &Transformation) -> Value {
     json!({"alpha": t.alpha, "beta": t.beta, "tau": t.tau})
 }
 
-fn transformation_from(n: &Node) -> Result<Transformation> {
+pub(crate) fn transformation_from(n: &Node) -> Result<Transformation> {
     let m = n.object(&["alpha", "beta", "tau"])?;
     let t = Transformation {
         alpha: n.get(m, "alpha").f64()?,
@@ -72,7 +72,7 @@ pub(crate) fn rows_to(values: &[f64], cols: usize) -> Value {
     Value::Array(values.chunks(cols.max(1)).map(|r| json!(r)).collect())
 }
 
-fn rows_from(n: &Node, rows: usize, cols: usize) -> Result<Vec<f64>> {
+pub(crate) fn rows_from(n: &Node, rows: usize, cols: usize) -> Result<Vec<f64>> {
     n.rows(rows, cols, |v| v.f64())
 }
 

@@ -12,6 +12,8 @@
 //! |---|---|---|
 //! | `discrete_dmp` | [`DiscreteDmp`] | `n_dims`, `transformation {alpha, beta, tau}`, `gamma`, `formulation`, `execution`, `basis {n_basis, s_min, overlap}`, `forcing`, `start`, `goal`, `state` |
 //! | `periodic_dmp` | [`PeriodicDmp`] | `n_dims`, `transformation`, `execution`, `basis {n_basis, overlap}`, `weights`, `amplitude`, `start`, `goal`, `state` |
+//! | `quaternion_dmp` | [`crate::orientation::QuaternionDmp`] | `transformation`, `gamma`, `formulation`, `feedback {alpha_err, gamma_err}`, `substeps`, `basis {n_basis, s_min, overlap}`, `weights` (3 rows), `start`, `goal` (w x y z), `state {q, eta, phase, extra, time, clock, steps}` |
+//! | `pose_dmp` | [`crate::orientation::PoseDmp`] | `position` (the fields of a `discrete_dmp`), `orientation` (those of a `quaternion_dmp`), `substeps` |
 //! | `lwpr` | [`Lwpr`] | `params`, `n_updates`, `fields` (as one model of an LWPR forcing) |
 //! | `formation` | [`Formation`] | `n_agents`, `n_dims`, `edges [{i, j, distance, gain}]` |
 //! | `discrete_team`, `periodic_team` | [`Team`] | `dmps [DMP fields]`, `formation [fields]`, `cooperation {kappa, eta, sync, switch}`, `execution`, `coupling` |
@@ -72,6 +74,7 @@ mod agent;
 mod dmp;
 mod formation;
 mod lwpr;
+mod orientation;
 mod reader;
 mod record;
 mod team;
@@ -315,6 +318,20 @@ saved!(
     1,
     dmp::discrete_to,
     dmp::discrete_from
+);
+saved!(
+    crate::orientation::QuaternionDmp,
+    "quaternion_dmp",
+    2,
+    orientation::quaternion_to,
+    orientation::quaternion_from
+);
+saved!(
+    crate::orientation::PoseDmp,
+    "pose_dmp",
+    2,
+    orientation::pose_to,
+    orientation::pose_from
 );
 saved!(
     PeriodicDmp,

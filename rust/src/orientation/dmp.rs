@@ -430,7 +430,7 @@ impl QuaternionDmp {
         Ok(())
     }
 
-    fn refresh_amplitude(&mut self) {
+    pub(crate) fn refresh_amplitude(&mut self) {
         self.amp = error(&self.goal, &self.start);
     }
 
@@ -451,7 +451,7 @@ impl QuaternionDmp {
     /// Runs `n_steps` steps of `dt` open loop and records every sample, the current one first.
     pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<OrientationRollout> {
         check_dt(dt)?;
-        let rows = crate::dmp::check_record_size(n_steps, 11)?;
+        let rows = crate::dmp::check_record_size(n_steps, OrientationRollout::WIDTH)?;
         let mut out = OrientationRollout::with_capacity(rows);
         self.rollout_start(&mut out);
         self.rollout_span(dt, n_steps, &mut out)?;
@@ -490,6 +490,9 @@ pub struct OrientationRollout {
 }
 
 impl OrientationRollout {
+    /// Values per recorded row.
+    pub const WIDTH: usize = 1 + 4 + 3 + 3 + 1;
+
     /// An empty record with room for `rows` rows.
     pub fn with_capacity(rows: usize) -> Self {
         OrientationRollout {

@@ -47,11 +47,12 @@ mod matrix;
 mod pose;
 mod quaternion;
 
+pub(crate) use dmp::check_substeps;
 pub use dmp::{OrientationRollout, QuaternionDmp, QuaternionParams};
 pub use learn::{OrientationDemo, OrientationFitReport};
 pub use logexp::{angle_between, error, exp, log};
 pub use matrix::{matrix_from_quat, quat_from_matrix};
-pub use pose::{PoseDmp, PoseFitReport, PoseParams};
+pub use pose::{PoseDmp, PoseFitReport, PoseParams, PoseRollout};
 pub use quaternion::{
     closest, conj, dot, make_continuous, mul, norm, unit, Quat, IDENTITY, NORM_TOLERANCE,
 };

@@ -290,3 +290,116 @@ fn position_execution(feedback: Feedback) -> Execution {
         },
     }
 }
+
+/// The record of a [`PoseDmp`] rollout: flat row-major arrays.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PoseRollout {
+    /// Times (s), `T`.
+    pub t: Vec<f64>,
+    /// Positions (m), `T x 3`.
+    pub x: Vec<f64>,
+    /// Velocities (m/s), `T x 3`.
+    pub v: Vec<f64>,
+    /// Accelerations (m/s^2), `T x 3`.
+    pub a: Vec<f64>,
+    /// Orientations (w x y z), `T x 4`.
+    pub q: Vec<f64>,
+    /// Angular velocities (rad/s), `T x 3`.
+    pub omega: Vec<f64>,
+    /// Angular accelerations (rad/s^2), `T x 3`.
+    pub domega: Vec<f64>,
+    /// The one phase `s`, `T`.
+    pub phase: Vec<f64>,
+}
+
+impl PoseRollout {
+    /// Values per recorded row.
+    pub const WIDTH: usize = 1 + 3 * 3 + 4 + 3 + 3 + 1;
+
+    /// An empty record with room for `rows` rows.
+    pub fn with_capacity(rows: usize) -> Self {
+        PoseRollout {
+            t: Vec::with_capacity(rows),
+            x: Vec::with_capacity(3 * rows),
+            v: Vec::with_capacity(3 * rows),
+            a: Vec::with_capacity(3 * rows),
+            q: Vec::with_capacity(4 * rows),
+            omega: Vec::with_capacity(3 * rows),
+            domega: Vec::with_capacity(3 * rows),
+            phase: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Rows recorded.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// True before the first row.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    fn push(&mut self, d: &PoseDmp) {
+        self.t.push(d.time());
+        self.x.extend_from_slice(d.position.position());
+        self.v.extend_from_slice(d.position.velocity());
+        self.a.extend_from_slice(d.position.acceleration());
+        self.q.extend_from_slice(d.orientation.orientation());
+        self.omega
+            .extend_from_slice(d.orientation.angular_velocity());
+        self.domega
+            .extend_from_slice(d.orientation.angular_acceleration());
+        self.phase.push(d.phase());
+    }
+}
+
+impl PoseDmp {
+    /// Runs `n_steps` open-loop steps of `dt`, recording every sample, the current one first.
+    pub fn rollout(&mut self, dt: f64, n_steps: usize) -> Result<PoseRollout> {
+        check_dt(dt)?;
+        let rows = crate::dmp::check_record_size(n_steps, PoseRollout::WIDTH)?;
+        let mut out = PoseRollout::with_capacity(rows);
+        self.rollout_start(&mut out);
+        self.rollout_span(dt, n_steps, &mut out)?;
+        Ok(out)
+    }
+
+    /// The first row of a rollout (the current state).
+    pub fn rollout_start(&self, out: &mut PoseRollout) {
+        out.push(self);
+    }
+
+    /// `n` more open-loop steps of `dt`, each recorded (chunks give the bits of one call).
+    pub fn rollout_span(&mut self, dt: f64, n: usize, out: &mut PoseRollout) -> Result<()> {
+        for _ in 0..n {
+            self.step(dt, None, None)?;
+            out.push(self);
+        }
+        Ok(())
+    }
+
+    /// Nominal duration (s) of the learned movement at the current tau.
+    pub fn duration(&self) -> f64 {
+        self.orientation.duration()
+    }
+
+    /// Replaces the weights of both parts (`3 x n_basis` each, row-major); nothing changes when
+    /// either is refused.
+    pub fn set_weights(&mut self, position: &[f64], orientation: &[f64]) -> Result<()> {
+        let mut trial = self.clone();
+        trial.position.set_weights(position)?;
+        trial.orientation.set_weights(orientation)?;
+        *self = trial;
+        Ok(())
+    }
+
+    /// Sets the feedback gains of both parts (`position`: 1/m^2, `orientation`: 1/rad^2 for
+    /// `gamma_err`).
+    pub fn set_feedback(&mut self, position: Feedback, orientation: Feedback) -> Result<()> {
+        position.validate()?;
+        orientation.validate()?;
+        self.position.set_execution(position_execution(position))?;
+        self.orientation.set_feedback(orientation)
+    }
+}

@@ -12,6 +12,7 @@ mod interrupt;
 mod into;
 mod io;
 mod lwpr;
+mod orientation;
 mod realtime;
 mod scene;
 mod team;
@@ -38,5 +39,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     scene::register(m)?;
     realtime::register(m)?;
     into::register(m)?;
+    orientation::register(m)?;
     Ok(())
 }
