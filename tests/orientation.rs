@@ -606,7 +606,8 @@ fn saved_quaternion_and_pose_dmps_continue_mid_run_bit_for_bit() {
         ..params(20)
     })
     .unwrap();
-    d.fit(&[demo.clone()], &FitOptions::default()).unwrap();
+    d.fit(std::slice::from_ref(&demo), &FitOptions::default())
+        .unwrap();
     let measured = exp(&[0.01, 0.0, 0.02]);
     for _ in 0..300 {
         d.step(1e-3, Some(&measured)).unwrap();
