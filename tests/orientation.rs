@@ -650,3 +650,93 @@ fn saved_quaternion_and_pose_dmps_continue_mid_run_bit_for_bit() {
         other => panic!("{other:?}"),
     }
 }
+
+/// A rhythmic demonstration: two swings about different axes at omega and 2 omega around a
+/// tilted centre, `q(t) = exp(r(t) / 2) c`.
+fn rhythmic(t: f64, omega: f64) -> Quat {
+    let c = exp(&[0.2, 0.1, -0.3]);
+    let r = [
+        0.3 * (omega * t).sin(),
+        0.15 * (2.0 * omega * t + 1.0).sin(),
+        0.1 * (omega * t).cos(),
+    ];
+    mul(&exp(&scaled(&r, 0.5)), &c)
+}
+
+#[test]
+fn a_periodic_quaternion_dmp_learns_and_repeats_a_rhythmic_orientation() {
+    use coopdmp::dmp::PeriodicFitOptions;
+    use coopdmp::orientation::{PeriodicQuaternionDmp, PeriodicQuaternionParams};
+    let omega = 2.0 * PI / 1.3;
+    let t: Vec<f64> = (0..1301).map(|i| i as f64 * 2.6 / 1300.0).collect(); // two cycles
+    let q: Vec<Quat> = t.iter().map(|&ti| rhythmic(ti, omega)).collect();
+    let demo = OrientationDemo::from_quaternions("demo", &t, &flat(&q)).unwrap();
+    for given in [Some(omega), None] {
+        let mut d = PeriodicQuaternionDmp::new(&PeriodicQuaternionParams {
+            n_basis: 40,
+            ..PeriodicQuaternionParams::default()
+        })
+        .unwrap();
+        d.fit(
+            std::slice::from_ref(&demo),
+            &PeriodicFitOptions {
+                omega: given,
+                ..PeriodicFitOptions::default()
+            },
+        )
+        .unwrap();
+        // Omega estimated from the demonstration to better than 0.1 %.
+        assert!((d.omega() - omega).abs() < 1e-3 * omega, "{}", d.omega());
+        // Replayed for four cycles (twice the demonstration) at 0.1 ms steps: within 0.06 deg
+        // of the rhythm at every 10 ms, in the first cycle and in the fourth (measured:
+        // 6.4e-4 rad at most, with Omega given or estimated).
+        let dt = 1e-4;
+        let mut worst = 0.0_f64;
+        for i in 1..=520 {
+            for _ in 0..100 {
+                d.step(dt, None).unwrap();
+            }
+            let want = rhythmic(i as f64 * 0.01 * d.omega() / omega, omega);
+            worst = worst.max(angle_between(d.orientation(), &want));
+            assert!((norm(d.orientation()) - 1.0).abs() < 1e-13);
+        }
+        assert!(worst < 1e-3, "omega {given:?}: {worst:e}");
+        // Twice the amplitude doubles the forcing; Omega doubled halves the period.
+        d.set_amplitude(&[2.0, 2.0, 2.0]).unwrap();
+        d.set_omega(2.0 * omega).unwrap();
+        assert!((d.period() - 1.3 / 2.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn a_saved_periodic_quaternion_dmp_continues_bit_for_bit() {
+    use coopdmp::dmp::PeriodicFitOptions;
+    use coopdmp::orientation::{PeriodicQuaternionDmp, PeriodicQuaternionParams};
+    let omega = 2.0 * PI;
+    let t: Vec<f64> = (0..401).map(|i| i as f64 * 2.0 / 400.0).collect();
+    let q: Vec<Quat> = t.iter().map(|&ti| rhythmic(ti, omega)).collect();
+    let demo = OrientationDemo::from_quaternions("demo", &t, &flat(&q)).unwrap();
+    let mut d = PeriodicQuaternionDmp::new(&PeriodicQuaternionParams {
+        n_basis: 15,
+        feedback: Feedback {
+            alpha_err: 1.0,
+            gamma_err: 10.0,
+        },
+        ..PeriodicQuaternionParams::default()
+    })
+    .unwrap();
+    d.fit(&[demo], &PeriodicFitOptions::default()).unwrap();
+    d.set_amplitude(&[1.0, 0.5, 2.0]).unwrap();
+    for _ in 0..700 {
+        d.step(1e-3, Some(&IDENTITY)).unwrap();
+    }
+    let text = coopdmp::io::to_json(&d);
+    let mut back: PeriodicQuaternionDmp = coopdmp::io::from_json(&text).unwrap();
+    assert_eq!(
+        back.rollout(1e-3, 300).unwrap(),
+        d.rollout(1e-3, 300).unwrap()
+    );
+    back.reset(None, None, None).unwrap();
+    d.reset(None, None, None).unwrap();
+    assert_eq!(back.orientation(), d.orientation());
+}

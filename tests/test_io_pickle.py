@@ -52,7 +52,11 @@ def objects():
     pose = coopdmp.PoseDMP(10, substeps=2)
     pose.fit(t[:200], np.column_stack([t[:200], 0 * half, half]), quats)
     pose.step(1e-3)
+    pq = coopdmp.PeriodicQuaternionDMP(10)
+    pq.fit(t, np.column_stack([np.cos(0.2 * np.sin(2 * math.pi * t)), np.sin(0.2 * np.sin(2 * math.pi * t)), 0 * t, 0 * t]))
+    pq.step(1e-3)
     return {
+        "PeriodicQuaternionDMP": pq,
         "QuaternionDMP": q,
         "PoseDMP": pose,
         "DiscreteDMP": fitted(0.1, "lwpr"),

@@ -144,7 +144,7 @@ def test_quaternion_dmp_step_reset_goal_and_tau():
     d.tau = 2.4
     d.reset()
     assert d.time == 0.0 and d.phase == 1.0 and d.duration == pytest.approx(2.4)
-    d.reset(goal=[1.0, 0.0, 0.0, 0.0], omega=[0.0, 0.0, 1.0])
+    d.reset(goal=[1.0, 0.0, 0.0, 0.0], angular_velocity=[0.0, 0.0, 1.0])
     np.testing.assert_allclose(d.angular_velocity, [0.0, 0.0, 1.0])
     for _ in range(5000):
         d.step(1e-3, measured=d.orientation)
@@ -159,7 +159,7 @@ def test_quaternion_dmp_step_reset_goal_and_tau():
         (lambda d: setattr(d, "tau", 0.0), r"^tau: expected a finite value > 0"),
         (lambda d: d.step(1e-3, measured=[1.0, 0.0, 0.0, np.nan]), r"^measured\[3\]: expected a finite value"),
         (lambda d: d.step(-1.0), r"^dt: expected a finite value > 0"),
-        (lambda d: d.reset(omega=[0.0, 1.0]), r"^omega: expected shape \(3,\)"),
+        (lambda d: d.reset(angular_velocity=[0.0, 1.0]), r"^angular_velocity: expected shape \(3,\)"),
         (lambda d: d.fit(np.linspace(0, 1, 10), np.ones((10, 3))), r"^q: expected quaternions of shape \(T, 4\)"),
         (lambda d: d.fit(np.linspace(0, 1, 9), demo(10)[2]), r"^t: expected length 10"),
         (lambda d: d.fit(np.linspace(0, 1, 10), 2 * demo(10)[2]), r"^demo\.q\[0\]: expected a unit quaternion"),
@@ -216,3 +216,30 @@ def test_saved_and_pickled_orientation_dmps_continue_bit_for_bit():
             a, b = twin.rollout(n_steps=50), obj.rollout(n_steps=50)
             for k in a:
                 np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_a_periodic_quaternion_dmp_learns_the_frequency_and_repeats_the_rhythm():
+    omega = 2 * np.pi / 0.8
+    t = np.linspace(0.0, 2.4, 601)  # three cycles
+    half = 0.5 * np.column_stack([0.3 * np.sin(omega * t), 0.1 * np.cos(2 * omega * t), 0 * t])
+    angle = np.linalg.norm(half, axis=1, keepdims=True)
+    q = np.column_stack([np.cos(angle[:, 0]), np.sin(angle) * half / np.maximum(angle, 1e-300)])
+    d = coopdmp.PeriodicQuaternionDMP(30)
+    report = d.fit(t, q)
+    assert d.omega == pytest.approx(omega, rel=1e-3) and report["replay_error"].shape == (0,)
+    r = d.rollout(dt=1e-3, duration=2 * d.period)
+    assert r["q"].shape[1] == 4 and r["phase"][-1] == pytest.approx(d.omega * r["t"][-1], rel=1e-12)
+    assert r["t"][-1] == pytest.approx(2 * d.period, abs=1e-3)
+    np.testing.assert_allclose(np.linalg.norm(r["q"], axis=1), 1.0, atol=1e-13)
+    # The replay (1 ms Euler steps) stays within 0.5 deg of the rhythm over two cycles.
+    want = np.interp(r["t"] * d.omega / omega, t, np.arange(len(t)))
+    idx = np.round(want).astype(int)
+    close = np.abs(want - idx) < 1e-6
+    ang = 2 * np.arccos(np.clip(np.abs(np.sum(r["q"][close] * q[idx[close]], axis=1)), 0, 1))
+    assert close.sum() > 100 and ang.max() < np.radians(0.5)
+    d.amplitude = [2.0, 2.0, 2.0]
+    np.testing.assert_array_equal(d.amplitude, [2.0, 2.0, 2.0])
+    with pytest.raises(InvalidArgumentError, match=r"^omega: expected a finite value > 0"):
+        d.omega = -1.0
+    with pytest.raises(InvalidArgumentError, match=r"^amplitude: expected shape \(3,\)"):
+        d.amplitude = [1.0]

@@ -35,6 +35,14 @@ def fitted_quaternion():
     return d
 
 
+def fitted_periodic_quaternion():
+    t = np.linspace(0.0, 2.0, 201)
+    half = 0.2 * np.sin(2 * np.pi * t)
+    d = coopdmp.PeriodicQuaternionDMP(8, omega=2 * np.pi)
+    d.fit(t, np.column_stack([np.cos(half), np.sin(half), np.zeros_like(t), np.zeros_like(t)]))
+    return d
+
+
 def fitted_pose():
     t, q = orientation_demo()
     d = coopdmp.PoseDMP(8)
@@ -83,6 +91,7 @@ PICKLABLE = {
     "PeriodicDMP": lambda: coopdmp.PeriodicDMP(2, 8),
     "QuaternionDMP": fitted_quaternion,
     "PoseDMP": fitted_pose,
+    "PeriodicQuaternionDMP": fitted_periodic_quaternion,
     "Lwpr": lambda: coopdmp.Lwpr(),
     "Formation": lambda: coopdmp.Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)]),
     "CooperativeTeam": team,

@@ -67,6 +67,7 @@ __all__ = [
     "SimRobot",
     "_CallFloor",
     "QuaternionDMP",
+    "PeriodicQuaternionDMP",
     "PoseDMP",
     "quat_from_matrix",
     "matrix_from_quat",
@@ -1193,7 +1194,7 @@ class QuaternionDMP:
         self,
         start: ArrayLike | None = None,
         goal: ArrayLike | None = None,
-        omega: ArrayLike | None = None,
+        angular_velocity: ArrayLike | None = None,
     ) -> None:
         """Restart at ``start`` (default: the last start) towards ``goal`` (default: unchanged)
         with angular velocity ``omega``; phase and time reset.
@@ -1269,6 +1270,221 @@ class QuaternionDMP:
     @property
     def duration(self) -> float:
         """Nominal duration (s) of the learned movement at the current tau."""
+
+@final
+class PeriodicQuaternionDMP:
+    """Rhythmic DMP of a unit quaternion (w, x, y, z) (Abu-Dakka et al.; eqs 5-8, 13-14)."""
+
+    def __new__(
+        cls,
+        n_basis: int = 25,
+        *,
+        alpha: float = 25.0,
+        beta: float | None = None,
+        omega: float | None = None,
+        overlap: float = 0.5,
+        alpha_err: float = 0.0,
+        gamma_err: float = 0.0,
+        substeps: int = 1,
+    ) -> Self:
+        """A rhythmic DMP of an orientation, a unit quaternion (w, x, y, z) (Abu-Dakka, Saveriano,
+        Peternel, arXiv 2110.10510): the transformation system of :class:`QuaternionDMP` with the
+        periodic forcing of :class:`PeriodicDMP` (eqs 5-8; von Mises kernels, amplitude r per
+        rotation component) around the goal orientation, and the feedback of eqs (13)-(14) on the
+        orientation error.
+
+        Parameters
+        ----------
+        n_basis : int, default 25
+            von Mises kernels per rotation component, 1 to 1000.
+        alpha : float, default 25.0
+            Damping (eq 6), > 0.
+        beta : float, optional
+            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+        omega : float, optional
+            Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when not
+            given.
+        overlap : float, default 0.5
+            Value at which neighbouring kernels cross, in (0, 1).
+        alpha_err : float, default 0.0
+            Feedback gain of eq (13) on the orientation error, >= 0.
+        gamma_err : float, default 0.0
+            Phase slowing of eq (14), 1/rad^2, >= 0.
+        substeps : int, default 1
+            Integration substeps per step (1 to 1000).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value out of its range (named)."""
+    def fit(
+        self,
+        t: ArrayLike | Sequence[ArrayLike],
+        q: ArrayLike | Sequence[ArrayLike],
+        *,
+        omega: float | None = None,
+        regression: Literal["ridge", "lwr"] = "ridge",
+        ridge: float = 1e-9,
+    ) -> dict[str, object]:
+        """Learn from one periodic orientation demonstration or several (each starting at the same
+        point of the cycle). The goal becomes the mean orientation, the amplitude 1.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,), or a list of them
+            Sample times (s), strictly increasing.
+        q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
+            Unit quaternions (w, x, y, z) or rotation matrices.
+        omega : float, optional
+            The demonstration's frequency (rad/s); default the constructor's if given, else
+            estimated from the data (needs about 1.5 cycles).
+        regression : {'ridge', 'lwr'}, default 'ridge'
+            The regression of the weights.
+        ridge : float, default 1e-9
+            Relative ridge regularisation.
+
+        Returns
+        -------
+        dict
+            ``n_samples``, ``forcing_rms`` (3,), ``replay_error`` (empty for periodic DMPs),
+            ``flips``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad shape, a non-finite or non-unit sample, times not increasing, a period that
+            cannot be estimated."""
+    def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]:
+        """Advance by one step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured : array_like, shape (4,), optional
+            The measured orientation q~ (w, x, y, z) of the feedback.
+
+        Returns
+        -------
+        q : ndarray, shape (4,)
+            Orientation after the step (w, x, y, z).
+        omega : ndarray, shape (3,)
+            Angular velocity (rad/s, world frame).
+        domega : ndarray, shape (3,)
+            Angular acceleration (rad/s^2).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``dt`` or ``measured``.
+        DivergenceError
+            The state left ``MAX_STATE`` or became non-finite."""
+    def rollout(
+        self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
+    ) -> dict[str, F64]:
+        """Run open loop from the current state, with the GIL released (Ctrl-C stops it).
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        n_steps : int, optional
+            Steps to run; not with ``duration``.
+        duration : float, optional
+            Seconds to run, rounded to whole steps; with neither, the learned movement's duration
+            (discrete) or period (periodic).
+
+        Returns
+        -------
+        dict
+            ``t`` (T,), ``q`` (T, 4), ``omega`` (T, 3), ``domega`` (T, 3), ``phase`` (T,); the
+            current state first, ``T = n_steps + 1``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad argument, or a record over ``MAX_RECORD_VALUES``.
+        DivergenceError
+            The DMP diverged; its ``record`` holds the rows up to it."""
+    def reset(
+        self,
+        start: ArrayLike | None = None,
+        goal: ArrayLike | None = None,
+        angular_velocity: ArrayLike | None = None,
+    ) -> None:
+        """Restart at ``start`` (default: the last start) towards ``goal`` (default: unchanged)
+        with ``angular_velocity``; phase and time reset.
+
+        Parameters
+        ----------
+        start : array_like, shape (4,), optional
+            Start orientation (w, x, y, z), flipped to the hemisphere of the last start.
+        goal : array_like, shape (4,), optional
+            Goal orientation, flipped to the hemisphere of the current goal.
+        angular_velocity : array_like, shape (3,), optional
+            Initial angular velocity (rad/s, world frame); default at rest.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A wrong shape, a non-finite entry or a non-unit quaternion; nothing changes then."""
+    @property
+    def n_basis(self) -> int:
+        """Kernels per rotation component."""
+    @property
+    def weights(self) -> F64:
+        """Weights, shape (3, n_basis) (one row per rotation component). Settable."""
+    @weights.setter
+    def weights(self, w: ArrayLike) -> None: ...
+    @property
+    def goal(self) -> F64:
+        """Goal orientation (w, x, y, z), shape (4,). Settable mid-run (the sign nearest the
+        current goal is kept)."""
+    @goal.setter
+    def goal(self, g: ArrayLike) -> None: ...
+    @property
+    def start(self) -> F64:
+        """Start of the current movement (w, x, y, z), shape (4,)."""
+    @property
+    def orientation(self) -> F64:
+        """Current orientation (w, x, y, z), shape (4,)."""
+    @property
+    def angular_velocity(self) -> F64:
+        """Current angular velocity (rad/s, world frame), shape (3,)."""
+    @property
+    def angular_acceleration(self) -> F64:
+        """Current angular acceleration (rad/s^2), shape (3,)."""
+    @property
+    def phase(self) -> float:
+        """Current phase s (eq 4)."""
+    @property
+    def time(self) -> float:
+        """Time since the last reset (s)."""
+    @property
+    def alpha(self) -> float:
+        """alpha of eq (1), dimensionless."""
+    @property
+    def beta(self) -> float:
+        """beta of eq (1), dimensionless."""
+    @property
+    def alpha_err(self) -> float:
+        """Feedback gain alpha_err (eq 13), dimensionless."""
+    @property
+    def gamma_err(self) -> float:
+        """Phase slowing gamma_err (eq 14), 1/rad^2."""
+    @property
+    def omega(self) -> float:
+        """Frequency Omega (rad/s). Settable."""
+    @omega.setter
+    def omega(self, omega: float) -> None: ...
+    @property
+    def period(self) -> float:
+        """Period 2 pi / Omega (s)."""
+    @property
+    def amplitude(self) -> F64:
+        """Amplitude r per rotation component (eq 5), 1 = as demonstrated. Settable."""
+    @amplitude.setter
+    def amplitude(self, r: ArrayLike) -> None: ...
 
 @final
 class PoseDMP:
@@ -1529,6 +1745,7 @@ _Saveable = Union[
     DiscreteDMP,
     PeriodicDMP,
     QuaternionDMP,
+    PeriodicQuaternionDMP,
     PoseDMP,
     Lwpr,
     Formation,
@@ -1543,7 +1760,7 @@ def to_json(obj: _Saveable) -> str:
 
     Parameters
     ----------
-    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
         A team or agent is saved as it stands: per-DoF kappa and eta, goals, starts, phases and
         state, the cooperation switch with any ramp in progress, its clock; a DMP with its state.
 

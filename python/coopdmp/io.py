@@ -38,6 +38,7 @@ from coopdmp._core import (
     LoopResult,
     Lwpr,
     PeriodicDMP,
+    PeriodicQuaternionDMP,
     PoseDMP,
     QuaternionDMP,
     RealtimeLoop,
@@ -59,6 +60,7 @@ SAVEABLE_CLASSES = (
     DiscreteDMP,
     PeriodicDMP,
     QuaternionDMP,
+    PeriodicQuaternionDMP,
     PoseDMP,
     Lwpr,
     Formation,
@@ -88,7 +90,7 @@ def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
 
     Parameters
     ----------
-    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
         The object; a team or agent is saved as it stands now (gains, goals, state).
     path : str or os.PathLike
         Where to write. The text goes to a fresh temporary file next to ``path`` (a unique name
@@ -132,7 +134,7 @@ def load(path: str | os.PathLike[str], *, max_bytes: int = MAX_DOCUMENT_BYTES) -
 
     Returns
     -------
-    DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
 
     Raises
     ------

@@ -13,6 +13,7 @@
 //! | `discrete_dmp` | [`DiscreteDmp`] | `n_dims`, `transformation {alpha, beta, tau}`, `gamma`, `formulation`, `execution`, `basis {n_basis, s_min, overlap}`, `forcing`, `start`, `goal`, `state` |
 //! | `periodic_dmp` | [`PeriodicDmp`] | `n_dims`, `transformation`, `execution`, `basis {n_basis, overlap}`, `weights`, `amplitude`, `start`, `goal`, `state` |
 //! | `quaternion_dmp` | [`crate::orientation::QuaternionDmp`] | `transformation`, `gamma`, `formulation`, `feedback {alpha_err, gamma_err}`, `substeps`, `basis {n_basis, s_min, overlap}`, `weights` (3 rows), `start`, `goal` (w x y z), `state {q, eta, phase, extra, time, clock, steps}` |
+//! | `periodic_quaternion_dmp` | [`crate::orientation::PeriodicQuaternionDmp`] | `transformation`, `feedback`, `substeps`, `basis {n_basis, overlap}`, `weights`, `amplitude` (3), `start`, `goal`, `state` |
 //! | `pose_dmp` | [`crate::orientation::PoseDmp`] | `position` (the fields of a `discrete_dmp`), `orientation` (those of a `quaternion_dmp`), `substeps` |
 //! | `lwpr` | [`Lwpr`] | `params`, `n_updates`, `fields` (as one model of an LWPR forcing) |
 //! | `formation` | [`Formation`] | `n_agents`, `n_dims`, `edges [{i, j, distance, gain}]` |
@@ -325,6 +326,13 @@ saved!(
     2,
     orientation::quaternion_to,
     orientation::quaternion_from
+);
+saved!(
+    crate::orientation::PeriodicQuaternionDmp,
+    "periodic_quaternion_dmp",
+    2,
+    orientation::periodic_quaternion_to,
+    orientation::periodic_quaternion_from
 );
 saved!(
     crate::orientation::PoseDmp,

@@ -7,10 +7,14 @@ use super::dmp::{
 };
 use super::reader::{relabel, Node};
 use crate::dmp::basis::GaussianBasis;
+use crate::dmp::Shape;
 use crate::dmp::{Feedback, Formulation, PhaseMode};
 use crate::error::Result;
 use crate::integrate::Scheme;
-use crate::orientation::{PoseDmp, QuaternionDmp, QuaternionParams, NORM_TOLERANCE};
+use crate::orientation::{
+    OrientationDmp, PeriodicQuaternionDmp, PeriodicQuaternionParams, PoseDmp, QuaternionDmp,
+    QuaternionParams, NORM_TOLERANCE,
+};
 use serde_json::{json, Value};
 
 pub(crate) const QUATERNION_KEYS: [&str; 10] = [
@@ -26,6 +30,42 @@ pub(crate) const QUATERNION_KEYS: [&str; 10] = [
     "state",
 ];
 
+fn state_to<S: Shape>(d: &OrientationDmp<S>) -> Value {
+    json!({
+        "q": d.orientation(), "eta": d.eta(), "phase": d.phase(), "extra": d.extra,
+        "time": d.time(), "clock": clock_to(d.clock), "steps": d.steps,
+    })
+}
+
+/// Reads the live state into `d`; a discrete phase must lie in (0, 1], a periodic one within
+/// `MAX_STATE`.
+fn state_from<S: Shape>(st: &Node, d: &mut OrientationDmp<S>, periodic: bool) -> Result<()> {
+    let sm = st.object(&["q", "eta", "phase", "extra", "time", "clock", "steps"])?;
+    d.q = quat_from(&st.get(sm, "q"))?;
+    d.eta = vec3(&st.get(sm, "eta"))?;
+    let ph = st.get(sm, "phase");
+    d.s = ph.bounded()?;
+    if !periodic && !(d.s > 0.0 && d.s <= 1.0) {
+        return Err(ph.fail("a discrete phase in (0, 1]"));
+    }
+    let ex = st.get(sm, "extra").each(3, |x| x.f64())?;
+    d.extra = [ex[0], ex[1], ex[2]];
+    let time = st.get(sm, "time").non_negative()?;
+    d.clock = clock_from(&st.get(sm, "clock"), time)?;
+    d.steps = st.get(sm, "steps").usize()?;
+    Ok(())
+}
+
+fn feedback_from(fbn: &Node) -> Result<Feedback> {
+    let fm = fbn.object(&["alpha_err", "gamma_err"])?;
+    let feedback = Feedback {
+        alpha_err: fbn.get(fm, "alpha_err").f64()?,
+        gamma_err: fbn.get(fm, "gamma_err").f64()?,
+    };
+    feedback.validate().map_err(|e| relabel(&fbn.path, e))?;
+    Ok(feedback)
+}
+
 pub(crate) fn quaternion_to(d: &QuaternionDmp) -> Value {
     let b = d.shape().basis();
     let fb = d.feedback();
@@ -39,10 +79,7 @@ pub(crate) fn quaternion_to(d: &QuaternionDmp) -> Value {
         "weights": rows_to(d.weights(), d.n_basis()),
         "start": d.start(),
         "goal": d.goal(),
-        "state": {
-            "q": d.orientation(), "eta": d.eta(), "phase": d.phase(), "extra": d.extra,
-            "time": d.time(), "clock": clock_to(d.clock), "steps": d.steps,
-        },
+        "state": state_to(d),
     })
 }
 
@@ -72,12 +109,7 @@ pub(crate) fn quaternion_from(n: &Node, _version: u64) -> Result<QuaternionDmp> 
     let gamma = n.get(m, "gamma").positive()?;
     let formulation =
         Formulation::from_name(n.get(m, "formulation").str()?).map_err(|e| relabel(&n.path, e))?;
-    let fbn = n.get(m, "feedback");
-    let fm = fbn.object(&["alpha_err", "gamma_err"])?;
-    let feedback = Feedback {
-        alpha_err: fbn.get(fm, "alpha_err").f64()?,
-        gamma_err: fbn.get(fm, "gamma_err").f64()?,
-    };
+    let feedback = feedback_from(&n.get(m, "feedback"))?;
     let bn = n.get(m, "basis");
     let bm = bn.object(&["n_basis", "s_min", "overlap"])?;
     let n_basis = bn.get(bm, "n_basis").usize()?;
@@ -97,20 +129,7 @@ pub(crate) fn quaternion_from(n: &Node, _version: u64) -> Result<QuaternionDmp> 
     d.shape.weights = rows_from(&n.get(m, "weights"), 3, n_basis)?;
     d.start = quat_from(&n.get(m, "start"))?;
     d.goal = quat_from(&n.get(m, "goal"))?;
-    let st = n.get(m, "state");
-    let sm = st.object(&["q", "eta", "phase", "extra", "time", "clock", "steps"])?;
-    d.q = quat_from(&st.get(sm, "q"))?;
-    d.eta = vec3(&st.get(sm, "eta"))?;
-    let ph = st.get(sm, "phase");
-    d.s = ph.f64()?;
-    if !(d.s > 0.0 && d.s <= 1.0) {
-        return Err(ph.fail("a discrete phase in (0, 1]"));
-    }
-    let ex = st.get(sm, "extra").each(3, |x| x.f64())?;
-    d.extra = [ex[0], ex[1], ex[2]];
-    let time = st.get(sm, "time").non_negative()?;
-    d.clock = clock_from(&st.get(sm, "clock"), time)?;
-    d.steps = st.get(sm, "steps").usize()?;
+    state_from(&n.get(m, "state"), &mut d, false)?;
     d.refresh_amplitude();
     d.refresh_outputs();
     Ok(d)
@@ -152,4 +171,59 @@ pub(crate) fn pose_from(n: &Node, version: u64) -> Result<PoseDmp> {
         orientation,
         substeps,
     })
+}
+
+pub(crate) const PERIODIC_QUATERNION_KEYS: [&str; 9] = [
+    "transformation",
+    "feedback",
+    "substeps",
+    "basis",
+    "weights",
+    "amplitude",
+    "start",
+    "goal",
+    "state",
+];
+
+pub(crate) fn periodic_quaternion_to(d: &PeriodicQuaternionDmp) -> Value {
+    let fb = d.feedback();
+    json!({
+        "transformation": transformation_to(d.transformation()),
+        "feedback": {"alpha_err": fb.alpha_err, "gamma_err": fb.gamma_err},
+        "substeps": d.substeps(),
+        "basis": {"n_basis": d.n_basis(), "overlap": d.shape().basis().overlap()},
+        "weights": rows_to(d.weights(), d.n_basis()),
+        "amplitude": d.amplitude(),
+        "start": d.start(),
+        "goal": d.goal(),
+        "state": state_to(d),
+    })
+}
+
+pub(crate) fn periodic_quaternion_from(n: &Node, _version: u64) -> Result<PeriodicQuaternionDmp> {
+    let m = n.object(&PERIODIC_QUATERNION_KEYS)?;
+    let tr = transformation_from(&n.get(m, "transformation"))?;
+    let bn = n.get(m, "basis");
+    let bm = bn.object(&["n_basis", "overlap"])?;
+    let n_basis = bn.get(bm, "n_basis").usize()?;
+    let params = PeriodicQuaternionParams {
+        n_basis,
+        alpha: tr.alpha,
+        beta: tr.beta,
+        omega: 1.0 / tr.tau,
+        overlap: bn.get(bm, "overlap").f64()?,
+        feedback: feedback_from(&n.get(m, "feedback"))?,
+        substeps: n.get(m, "substeps").usize()?,
+    };
+    let mut d = PeriodicQuaternionDmp::new(&params).map_err(|e| relabel(&n.path, e))?;
+    // tau itself, not 1/(1/tau): the loaded DMP must step with the same bits.
+    d.tr.tau = tr.tau;
+    d.shape.weights = rows_from(&n.get(m, "weights"), 3, n_basis)?;
+    d.shape.amplitude = n.get(m, "amplitude").f64s(Some(3))?;
+    d.start = quat_from(&n.get(m, "start"))?;
+    d.goal = quat_from(&n.get(m, "goal"))?;
+    state_from(&n.get(m, "state"), &mut d, true)?;
+    d.refresh_amplitude();
+    d.refresh_outputs();
+    Ok(d)
 }

@@ -109,14 +109,16 @@ pub(crate) fn check_substeps(substeps: usize) -> Result<()> {
     }
 }
 
-/// A discrete DMP of an orientation (see the module docs for its equations).
+/// A DMP of an orientation over a [`Shape`] (see the module docs for its equations):
+/// [`QuaternionDmp`] (discrete) or [`super::PeriodicQuaternionDmp`].
 #[derive(Debug, Clone)]
-pub struct QuaternionDmp {
+pub struct OrientationDmp<S: Shape> {
     pub(crate) tr: Transformation,
     pub(crate) feedback: Feedback,
     pub(crate) substeps: usize,
-    /// Forcing over the 3 rotation components; its `start` stays 0 (the amplitude is passed in).
-    pub(crate) shape: DiscreteShape,
+    /// Forcing over the 3 rotation components (a discrete shape's `start` stays 0: the
+    /// amplitude is passed in).
+    pub(crate) shape: S,
     pub(crate) start: Quat,
     pub(crate) goal: Quat,
     pub(crate) q: Quat,
@@ -130,6 +132,41 @@ pub struct QuaternionDmp {
     forcing: ForcingCache,
     pub(crate) clock: Clock,
     pub(crate) steps: usize,
+}
+
+/// A discrete DMP of an orientation (see the module docs for its equations).
+pub type QuaternionDmp = OrientationDmp<DiscreteShape>;
+
+impl<S: Shape> OrientationDmp<S> {
+    /// A DMP with zero weights at rest at the identity, on `shape`.
+    pub(crate) fn from_shape(
+        transformation: Transformation,
+        feedback: Feedback,
+        substeps: usize,
+        shape: S,
+    ) -> Self {
+        let s = shape.initial_phase();
+        let mut d = OrientationDmp {
+            tr: transformation,
+            feedback,
+            substeps,
+            shape,
+            start: IDENTITY,
+            goal: IDENTITY,
+            q: IDENTITY,
+            eta: [0.0; 3],
+            s,
+            amp: [0.0; 3],
+            extra: [0.0; 3],
+            omega: [0.0; 3],
+            domega: [0.0; 3],
+            forcing: ForcingCache::new(3),
+            clock: Clock::default(),
+            steps: 0,
+        };
+        d.refresh_outputs();
+        d
+    }
 }
 
 impl QuaternionDmp {
@@ -147,26 +184,12 @@ impl QuaternionDmp {
             start: vec![0.0; 3],
             model: ForcingModel::Rbf,
         };
-        let mut d = QuaternionDmp {
-            tr: params.transformation,
-            feedback: params.feedback,
-            substeps: params.substeps,
+        Ok(OrientationDmp::from_shape(
+            params.transformation,
+            params.feedback,
+            params.substeps,
             shape,
-            start: IDENTITY,
-            goal: IDENTITY,
-            q: IDENTITY,
-            eta: [0.0; 3],
-            s: 1.0,
-            amp: [0.0; 3],
-            extra: [0.0; 3],
-            omega: [0.0; 3],
-            domega: [0.0; 3],
-            forcing: ForcingCache::new(3),
-            clock: Clock::default(),
-            steps: 0,
-        };
-        d.refresh_outputs();
-        Ok(d)
+        ))
     }
 
     /// The parameters this DMP would be rebuilt from.
@@ -182,13 +205,21 @@ impl QuaternionDmp {
         }
     }
 
+    /// Nominal duration (s) of the learned movement at the current tau (as
+    /// [`crate::dmp::DiscreteDmp::duration`]).
+    pub fn duration(&self) -> f64 {
+        canonical::discrete_time_of(self.shape.basis.s_min(), self.shape.gamma, self.tr.tau)
+    }
+}
+
+impl<S: Shape> OrientationDmp<S> {
     /// Kernels per rotation component.
     pub fn n_basis(&self) -> usize {
-        self.shape.basis.len()
+        self.shape.n_basis()
     }
 
-    /// The learned shape (kernels, weights, formulation).
-    pub fn shape(&self) -> &DiscreteShape {
+    /// The learned shape (kernels, weights; a discrete one's formulation).
+    pub fn shape(&self) -> &S {
         &self.shape
     }
 
@@ -237,7 +268,7 @@ impl QuaternionDmp {
 
     /// Weights, `3 x n_basis` row-major (one row per rotation component).
     pub fn weights(&self) -> &[f64] {
-        &self.shape.weights
+        self.shape.weights()
     }
 
     /// Replaces the weights (`3 * n_basis` finite values).
@@ -297,7 +328,7 @@ impl QuaternionDmp {
             Some(w) => [tau * w[0], tau * w[1], tau * w[2]],
             None => [0.0; 3],
         };
-        self.s = 1.0;
+        self.s = self.shape.initial_phase();
         self.extra = [0.0; 3];
         self.clock = Clock::default();
         self.steps = 0;
@@ -328,7 +359,7 @@ impl QuaternionDmp {
         &self.eta
     }
 
-    /// Phase `s` (eq 4).
+    /// Phase: `s` (eq 4) of a discrete DMP, `phi` (rad, eq 8) of a periodic one.
     pub fn phase(&self) -> f64 {
         self.s
     }
@@ -336,12 +367,6 @@ impl QuaternionDmp {
     /// Time (s) since the last reset.
     pub fn time(&self) -> f64 {
         self.clock.time()
-    }
-
-    /// Nominal duration (s) of the learned movement at the current tau (as
-    /// [`crate::dmp::DiscreteDmp::duration`]).
-    pub fn duration(&self) -> f64 {
-        canonical::discrete_time_of(self.shape.basis.s_min(), self.shape.gamma, self.tr.tau)
     }
 
     /// Advances by `dt` (s). `measured` (a unit quaternion, w x y z) is the measured orientation
@@ -353,7 +378,7 @@ impl QuaternionDmp {
         let h = dt / self.substeps as f64;
         for _ in 0..self.substeps {
             let slow = self.advance(h, self.s, m.as_ref());
-            self.s += h * canonical::discrete_rate(self.s, self.shape.gamma, self.tr.tau, slow);
+            self.s += h * self.shape.phase_rate(self.s, self.tr.tau, slow);
             self.clock.tick(h);
         }
         self.finish_step(m.as_ref())
@@ -411,8 +436,9 @@ impl QuaternionDmp {
     }
 
     fn check_state(&self) -> Result<()> {
-        let blocks: [(&str, &[f64]); 4] = [
+        let blocks: [(&str, &[f64]); 5] = [
             ("q", &self.q),
+            ("phase", std::slice::from_ref(&self.s)),
             ("eta", &self.eta),
             ("omega", &self.omega),
             ("domega", &self.domega),
@@ -485,7 +511,7 @@ pub struct OrientationRollout {
     pub omega: Vec<f64>,
     /// Angular accelerations (rad/s^2), `T x 3`.
     pub domega: Vec<f64>,
-    /// Phase `s`, `T`.
+    /// Phase (`s` or `phi`), `T`.
     pub phase: Vec<f64>,
 }
 
@@ -504,7 +530,7 @@ impl OrientationRollout {
         }
     }
 
-    fn push(&mut self, d: &QuaternionDmp) {
+    fn push<S: Shape>(&mut self, d: &OrientationDmp<S>) {
         self.t.push(d.time());
         self.q.extend_from_slice(&d.q);
         self.omega.extend_from_slice(&d.omega);

@@ -166,7 +166,7 @@ pub struct OrientationFitReport {
 
 /// The mean of unit quaternions near each other: the normalised sum after flipping each to the
 /// first's hemisphere (the chordal mean).
-fn mean_quat(qs: &[Quat]) -> Quat {
+pub(crate) fn mean_quat(qs: &[Quat]) -> Quat {
     let mut acc = [0.0; 4];
     for q in qs {
         let q = closest(q, &qs[0]);
@@ -207,43 +207,8 @@ impl QuaternionDmp {
             ));
         }
         let w = self.n_basis();
-        if demos.is_empty() {
-            return Err(Error::invalid(
-                "demos",
-                "at least one demonstration",
-                "none",
-            ));
-        }
-        let rows: usize = demos.iter().map(OrientationDemo::len).sum();
-        if rows < w {
-            return Err(Error::invalid(
-                "demos",
-                format!("at least n_basis = {w} samples"),
-                format!("{rows} samples"),
-            ));
-        }
-        if rows.saturating_mul(w) > crate::check::MAX_DENSE_ENTRIES {
-            return Err(Error::invalid(
-                "demos",
-                format!(
-                    "at most {} samples in all x n_basis",
-                    crate::check::MAX_DENSE_ENTRIES
-                ),
-                format!("{rows} samples x {w} kernels"),
-            ));
-        }
-        // The demonstrations start in the first one's hemisphere (their means are taken there).
-        let first = demos[0].q[0];
-        let demos: Vec<OrientationDemo> = demos
-            .iter()
-            .map(|d| {
-                let mut d = d.clone();
-                if closest(&d.q[0], &first) != d.q[0] {
-                    d.q.iter_mut().for_each(|q| *q = q.map(|v| -v));
-                }
-                d
-            })
-            .collect();
+        let rows = check_sizes(demos, w)?;
+        let demos = same_hemisphere(demos);
         let t_ref = demos[0].duration();
         if opts.tau_from_demo {
             self.tr.tau = t_ref;
@@ -328,12 +293,61 @@ impl QuaternionDmp {
             flips: demos.iter().map(|d| d.flips).collect(),
         })
     }
+}
 
+impl<S: crate::dmp::Shape> super::dmp::OrientationDmp<S> {
     /// Start and goal exactly as given (no hemisphere choice): a fit's own.
     pub(crate) fn set_start_goal_exact(&mut self, start: Quat, goal: Quat) {
         self.start = start;
         self.goal = goal;
     }
+}
+
+/// The demonstrations flipped, each as a whole, so that it starts in the first one's
+/// hemisphere (their means are taken there).
+pub(crate) fn same_hemisphere(demos: &[OrientationDemo]) -> Vec<OrientationDemo> {
+    let first = demos[0].q[0];
+    demos
+        .iter()
+        .map(|d| {
+            let mut d = d.clone();
+            if closest(&d.q[0], &first) != d.q[0] {
+                d.q.iter_mut().for_each(|q| *q = q.map(|v| -v));
+            }
+            d
+        })
+        .collect()
+}
+
+/// At least one demonstration, at least `w` samples in all, a design within the size bound;
+/// returns the number of samples.
+pub(crate) fn check_sizes(demos: &[OrientationDemo], w: usize) -> Result<usize> {
+    if demos.is_empty() {
+        return Err(Error::invalid(
+            "demos",
+            "at least one demonstration",
+            "none",
+        ));
+    }
+    let rows: usize = demos.iter().map(OrientationDemo::len).sum();
+    if rows < w {
+        return Err(Error::invalid(
+            "demos",
+            format!("at least n_basis = {w} samples"),
+            format!("{rows} samples"),
+        ));
+    }
+    if rows.saturating_mul(w) > crate::check::MAX_DENSE_ENTRIES {
+        return Err(Error::invalid(
+            "demos",
+            format!(
+                "at most {} samples in all x n_basis",
+                crate::check::MAX_DENSE_ENTRIES
+            ),
+            format!("{rows} samples x {w} kernels"),
+        ));
+    }
+    Ok(rows)
 }
 
 /// RMS rotation angle (rad) of an open-loop replay of `demo` by a copy of `dmp`.

@@ -26,6 +26,8 @@
 //! - [`quat_from_matrix`] (Shepperd's method), [`matrix_from_quat`].
 //! - [`QuaternionDmp`]: the discrete DMP of Ude, Nemec, Petric, Morimoto (ICRA 2014), learned
 //!   from [`OrientationDemo`]s.
+//! - [`PeriodicQuaternionDmp`]: the rhythmic one (Abu-Dakka, Saveriano, Peternel, arXiv
+//!   2110.10510), on the periodic kernels and phase of eqs (5)-(8).
 //! - [`PoseDmp`]: position and orientation on one phase.
 //!
 //! ```
@@ -44,14 +46,16 @@ mod dmp;
 mod learn;
 mod logexp;
 mod matrix;
+mod periodic;
 mod pose;
 mod quaternion;
 
 pub(crate) use dmp::check_substeps;
-pub use dmp::{OrientationRollout, QuaternionDmp, QuaternionParams};
+pub use dmp::{OrientationDmp, OrientationRollout, QuaternionDmp, QuaternionParams};
 pub use learn::{OrientationDemo, OrientationFitReport};
 pub use logexp::{angle_between, error, exp, log};
 pub use matrix::{matrix_from_quat, quat_from_matrix};
+pub use periodic::{PeriodicQuaternionDmp, PeriodicQuaternionParams};
 pub use pose::{PoseDmp, PoseFitReport, PoseParams, PoseRollout};
 pub use quaternion::{
     closest, conj, dot, make_continuous, mul, norm, unit, Quat, IDENTITY, NORM_TOLERANCE,

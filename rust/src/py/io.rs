@@ -7,7 +7,7 @@ use super::dmp::{rollout_to_py, DiscreteDMP, PeriodicDMP, Rollout};
 use super::errors::invalid;
 use super::formation::PyFormation;
 use super::lwpr::PyLwpr;
-use super::orientation::{PoseDMP, QuaternionDMP};
+use super::orientation::{PeriodicQuaternionDMP, PoseDMP, QuaternionDMP};
 use super::team::{rollout_to_py as team_rollout_to_py, AnyTeam, CooperativeTeam, TeamRollout};
 use crate::agent::LocalAgent as CoreAgent;
 use crate::dmp::lwpr::Lwpr;
@@ -19,8 +19,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyString;
 
 /// The classes `to_json` takes, as its error message lists them.
-const SAVEABLE: &str = "a DiscreteDMP, PeriodicDMP, QuaternionDMP, PoseDMP, Lwpr, Formation, \
-    CooperativeTeam, LocalAgent, Rollout or TeamRollout";
+const SAVEABLE: &str = "a DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, \
+    PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout";
 
 /// A record array read back from a result object's attribute, with its shape checked.
 fn record_array(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
@@ -73,7 +73,7 @@ fn team_rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreTeamRollout> {
 }
 
 /// The versioned JSON text of a :class:`DiscreteDMP`, :class:`PeriodicDMP`,
-/// :class:`QuaternionDMP`, :class:`PoseDMP`, :class:`Lwpr`,
+/// :class:`QuaternionDMP`, :class:`PeriodicQuaternionDMP`, :class:`PoseDMP`, :class:`Lwpr`,
 /// :class:`Formation`, :class:`CooperativeTeam`, :class:`LocalAgent`, :class:`Rollout` or
 /// :class:`TeamRollout`: the object's live state (a team's per-DoF gains, goals, phases, the
 /// cooperation switch and its state included), so that the loaded object does what this one
@@ -89,6 +89,10 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
         return Ok(io::to_json(&d.inner));
     }
     if let Ok(d) = obj.cast::<QuaternionDMP>() {
+        let d = borrow(d, "obj")?;
+        return Ok(io::to_json(&d.inner));
+    }
+    if let Ok(d) = obj.cast::<PeriodicQuaternionDMP>() {
         let d = borrow(d, "obj")?;
         return Ok(io::to_json(&d.inner));
     }
@@ -169,6 +173,10 @@ fn from_json(
             let d: crate::orientation::QuaternionDmp = io::from_json_limited(text, limit)?;
             Py::new(py, QuaternionDMP::wrap(d))?.into_any()
         }
+        "periodic_quaternion_dmp" => {
+            let d: crate::orientation::PeriodicQuaternionDmp = io::from_json_limited(text, limit)?;
+            Py::new(py, PeriodicQuaternionDMP::wrap(d))?.into_any()
+        }
         "pose_dmp" => {
             let d: crate::orientation::PoseDmp = io::from_json_limited(text, limit)?;
             Py::new(py, PoseDMP::wrap(d))?.into_any()
@@ -220,7 +228,7 @@ fn from_json(
         other => {
             return Err(crate::Error::config(
                 "kind",
-                "one of 'discrete_dmp', 'periodic_dmp', 'quaternion_dmp', 'pose_dmp', 'lwpr', 'formation', 'discrete_team', \
+                "one of 'discrete_dmp', 'periodic_dmp', 'quaternion_dmp', 'periodic_quaternion_dmp', 'pose_dmp', 'lwpr', 'formation', 'discrete_team', \
              'periodic_team', 'discrete_agent', 'periodic_agent', 'rollout', 'team_rollout'",
                 format!("'{other}'"),
             )

@@ -4,11 +4,11 @@
 use super::conv;
 use super::dmp::regression;
 use super::errors::invalid;
-use crate::dmp::{Demo, Feedback, FitOptions, Formulation, Transformation};
+use crate::dmp::{Demo, Feedback, FitOptions, Formulation, PeriodicFitOptions, Transformation};
 use crate::orientation::{
     matrix_from_quat as core_matrix, quat_from_matrix as core_quat, unit, OrientationDemo,
-    OrientationFitReport, OrientationRollout, PoseDmp, PoseParams, PoseRollout, QuaternionDmp,
-    QuaternionParams,
+    OrientationFitReport, OrientationRollout, PeriodicQuaternionDmp, PeriodicQuaternionParams,
+    PoseDmp, PoseParams, PoseRollout, QuaternionDmp, QuaternionParams,
 };
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -190,6 +190,236 @@ fn transformation(alpha: f64, beta: Option<f64>, tau: Option<f64>) -> Transforma
     }
 }
 
+/// The `#[pymethods]` block of an orientation DMP class: its own methods plus those shared by
+/// both (the core type is `OrientationDmp<S>` for both, so one body serves both).
+macro_rules! orientation_pymethods {
+    ($ty:ident, { $($own:tt)* }) => {
+        #[pymethods]
+        impl $ty {
+        $($own)*
+
+    /// Advance by one step.
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// measured : array_like, shape (4,), optional
+    ///     The measured orientation q~ (w, x, y, z) of the feedback.
+    ///
+    /// Returns
+    /// -------
+    /// q : ndarray, shape (4,)
+    ///     Orientation after the step (w, x, y, z).
+    /// omega : ndarray, shape (3,)
+    ///     Angular velocity (rad/s, world frame).
+    /// domega : ndarray, shape (3,)
+    ///     Angular acceleration (rad/s^2).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``dt`` or ``measured``.
+    /// DivergenceError
+    ///     The state left ``MAX_STATE`` or became non-finite.
+    #[pyo3(signature = (dt=0.001, measured=None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        dt: f64,
+        measured: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Array<'py>, Array<'py>, Array<'py>)> {
+        let m = measured
+            .map(|m| conv::vector(m, "measured", 4))
+            .transpose()?;
+        self.inner.step(dt, m.as_deref())?;
+        Ok((
+            conv::to_array1(py, self.inner.orientation()),
+            conv::to_array1(py, self.inner.angular_velocity()),
+            conv::to_array1(py, self.inner.angular_acceleration()),
+        ))
+    }
+
+    /// Run open loop from the current state, with the GIL released (Ctrl-C stops it).
+    ///
+    /// Parameters
+    /// ----------
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// n_steps : int, optional
+    ///     Steps to run; not with ``duration``.
+    /// duration : float, optional
+    ///     Seconds to run, rounded to whole steps; with neither, the learned movement's duration
+    ///     (discrete) or period (periodic).
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``t`` (T,), ``q`` (T, 4), ``omega`` (T, 3), ``domega`` (T, 3), ``phase`` (T,); the
+    ///     current state first, ``T = n_steps + 1``.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad argument, or a record over ``MAX_RECORD_VALUES``.
+    /// DivergenceError
+    ///     The DMP diverged; its ``record`` holds the rows up to it.
+    #[pyo3(signature = (dt=0.001, n_steps=None, duration=None))]
+    fn rollout<'py>(
+        &mut self,
+        py: Python<'py>,
+        dt: f64,
+        n_steps: Option<&Bound<'py, PyAny>>,
+        duration: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        crate::integrate::check_dt(dt)?;
+        let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
+        let steps = conv::rollout_steps(n_steps, duration, || self.default_duration(), dt)?;
+        let rows = crate::dmp::check_record_size(steps, OrientationRollout::WIDTH)?;
+        let inner = &mut self.inner;
+        let mut record = OrientationRollout::with_capacity(rows);
+        let result = super::interrupt::chunked(py, steps, |done, n| {
+            if done == 0 {
+                inner.rollout_start(&mut record);
+            }
+            inner.rollout_span(dt, n, &mut record)
+        })?;
+        let dict = orientation_rollout_dict(py, record)?;
+        with_record(py, result, dict)
+    }
+
+    /// Restart at ``start`` (default: the last start) towards ``goal`` (default: unchanged)
+    /// with ``angular_velocity``; phase and time reset.
+    ///
+    /// Parameters
+    /// ----------
+    /// start : array_like, shape (4,), optional
+    ///     Start orientation (w, x, y, z), flipped to the hemisphere of the last start.
+    /// goal : array_like, shape (4,), optional
+    ///     Goal orientation, flipped to the hemisphere of the current goal.
+    /// angular_velocity : array_like, shape (3,), optional
+    ///     Initial angular velocity (rad/s, world frame); default at rest.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A wrong shape, a non-finite entry or a non-unit quaternion; nothing changes then.
+    #[pyo3(signature = (start=None, goal=None, angular_velocity=None))]
+    fn reset(
+        &mut self,
+        start: Option<&Bound<'_, PyAny>>,
+        goal: Option<&Bound<'_, PyAny>>,
+        angular_velocity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let start = opt_quat(start, "start")?;
+        let goal = opt_quat(goal, "goal")?;
+        let omega = angular_velocity
+            .map(|v| conv::vector(v, "angular_velocity", 3))
+            .transpose()?;
+        Ok(self
+            .inner
+            .reset(start.as_deref(), goal.as_deref(), omega.as_deref())?)
+    }
+
+    /// Kernels per rotation component.
+    #[getter]
+    fn n_basis(&self) -> usize {
+        self.inner.n_basis()
+    }
+
+    /// Weights, shape (3, n_basis) (one row per rotation component). Settable.
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_array(
+            py,
+            self.inner.weights().to_vec(),
+            &[3, self.inner.n_basis()],
+        )
+    }
+
+    #[setter]
+    fn set_weights(&mut self, w: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (v, _, _) = conv::matrix(w, "weights", Some(3), Some(self.inner.n_basis()))?;
+        Ok(self.inner.set_weights(&v)?)
+    }
+
+    /// Goal orientation (w, x, y, z), shape (4,). Settable mid-run (the sign nearest the
+    /// current goal is kept).
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.goal())
+    }
+
+    #[setter(goal)]
+    fn set_goal_py(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
+        let q = quat_arg(g, "goal")?;
+        Ok(self.inner.set_goal(&q)?)
+    }
+
+    /// Start of the current movement (w, x, y, z), shape (4,).
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.start())
+    }
+
+    /// Current orientation (w, x, y, z), shape (4,).
+    #[getter]
+    fn orientation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.orientation())
+    }
+
+    /// Current angular velocity (rad/s, world frame), shape (3,).
+    #[getter]
+    fn angular_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.angular_velocity())
+    }
+
+    /// Current angular acceleration (rad/s^2), shape (3,).
+    #[getter]
+    fn angular_acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.angular_acceleration())
+    }
+
+    /// Current phase s (eq 4).
+    #[getter]
+    fn phase(&self) -> f64 {
+        self.inner.phase()
+    }
+
+    /// Time since the last reset (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// alpha of eq (1), dimensionless.
+    #[getter]
+    fn alpha(&self) -> f64 {
+        self.inner.transformation().alpha
+    }
+
+    /// beta of eq (1), dimensionless.
+    #[getter]
+    fn beta(&self) -> f64 {
+        self.inner.transformation().beta
+    }
+
+    /// Feedback gain alpha_err (eq 13), dimensionless.
+    #[getter]
+    fn alpha_err(&self) -> f64 {
+        self.inner.feedback().alpha_err
+    }
+
+    /// Phase slowing gamma_err (eq 14), 1/rad^2.
+    #[getter]
+    fn gamma_err(&self) -> f64 {
+        self.inner.feedback().gamma_err
+    }
+
+        }
+    };
+}
+
 /// A discrete DMP of an orientation, a unit quaternion (w, x, y, z) (Ude, Nemec, Petric,
 /// Morimoto, ICRA 2014): ``tau eta' = alpha (beta 2 log(g conj q) - eta) + f(s)``, ``q``
 /// integrated by the exponential map (it never leaves the unit sphere), the phase, kernels and
@@ -243,10 +473,13 @@ impl QuaternionDMP {
             tau_given: true,
         }
     }
+
+    fn default_duration(&self) -> f64 {
+        self.inner.duration()
+    }
 }
 
-#[pymethods]
-impl QuaternionDMP {
+orientation_pymethods!(QuaternionDMP, {
     #[new]
     #[pyo3(signature = (n_basis=None, *, alpha=25.0, beta=None, gamma=None, tau=None,
         formulation="paper", overlap=0.5, alpha_err=0.0, gamma_err=0.0, substeps=None),
@@ -331,197 +564,6 @@ impl QuaternionDMP {
         orientation_report(py, &report)
     }
 
-    /// Advance by one step.
-    ///
-    /// Parameters
-    /// ----------
-    /// dt : float, default 0.001
-    ///     Step (s), finite and > 0.
-    /// measured : array_like, shape (4,), optional
-    ///     The measured orientation q~ (w, x, y, z) of the feedback.
-    ///
-    /// Returns
-    /// -------
-    /// q : ndarray, shape (4,)
-    ///     Orientation after the step (w, x, y, z).
-    /// omega : ndarray, shape (3,)
-    ///     Angular velocity (rad/s, world frame).
-    /// domega : ndarray, shape (3,)
-    ///     Angular acceleration (rad/s^2).
-    ///
-    /// Raises
-    /// ------
-    /// InvalidArgumentError
-    ///     A bad ``dt`` or ``measured``.
-    /// DivergenceError
-    ///     The state left ``MAX_STATE`` or became non-finite.
-    #[pyo3(signature = (dt=0.001, measured=None))]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        dt: f64,
-        measured: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<(Array<'py>, Array<'py>, Array<'py>)> {
-        let m = measured
-            .map(|m| conv::vector(m, "measured", 4))
-            .transpose()?;
-        self.inner.step(dt, m.as_deref())?;
-        Ok((
-            conv::to_array1(py, self.inner.orientation()),
-            conv::to_array1(py, self.inner.angular_velocity()),
-            conv::to_array1(py, self.inner.angular_acceleration()),
-        ))
-    }
-
-    /// Run open loop from the current state, with the GIL released (Ctrl-C stops it).
-    ///
-    /// Parameters
-    /// ----------
-    /// dt : float, default 0.001
-    ///     Step (s), finite and > 0.
-    /// n_steps : int, optional
-    ///     Steps to run; not with ``duration``.
-    /// duration : float, optional
-    ///     Seconds to run, rounded to whole steps; with neither, the learned movement's duration.
-    ///
-    /// Returns
-    /// -------
-    /// dict
-    ///     ``t`` (T,), ``q`` (T, 4), ``omega`` (T, 3), ``domega`` (T, 3), ``phase`` (T,); the
-    ///     current state first, ``T = n_steps + 1``.
-    ///
-    /// Raises
-    /// ------
-    /// InvalidArgumentError
-    ///     A bad argument, or a record over ``MAX_RECORD_VALUES``.
-    /// DivergenceError
-    ///     The DMP diverged; its ``record`` holds the rows up to it.
-    #[pyo3(signature = (dt=0.001, n_steps=None, duration=None))]
-    fn rollout<'py>(
-        &mut self,
-        py: Python<'py>,
-        dt: f64,
-        n_steps: Option<&Bound<'py, PyAny>>,
-        duration: Option<f64>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        crate::integrate::check_dt(dt)?;
-        let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
-        let steps = conv::rollout_steps(n_steps, duration, || self.inner.duration(), dt)?;
-        let rows = crate::dmp::check_record_size(steps, OrientationRollout::WIDTH)?;
-        let inner = &mut self.inner;
-        let mut record = OrientationRollout::with_capacity(rows);
-        let result = super::interrupt::chunked(py, steps, |done, n| {
-            if done == 0 {
-                inner.rollout_start(&mut record);
-            }
-            inner.rollout_span(dt, n, &mut record)
-        })?;
-        let dict = orientation_rollout_dict(py, record)?;
-        with_record(py, result, dict)
-    }
-
-    /// Restart at ``start`` (default: the last start) towards ``goal`` (default: unchanged)
-    /// with angular velocity ``omega``; phase and time reset.
-    ///
-    /// Parameters
-    /// ----------
-    /// start : array_like, shape (4,), optional
-    ///     Start orientation (w, x, y, z), flipped to the hemisphere of the last start.
-    /// goal : array_like, shape (4,), optional
-    ///     Goal orientation, flipped to the hemisphere of the current goal.
-    /// omega : array_like, shape (3,), optional
-    ///     Initial angular velocity (rad/s, world frame); default at rest.
-    ///
-    /// Raises
-    /// ------
-    /// InvalidArgumentError
-    ///     A wrong shape, a non-finite entry or a non-unit quaternion; nothing changes then.
-    #[pyo3(signature = (start=None, goal=None, omega=None))]
-    fn reset(
-        &mut self,
-        start: Option<&Bound<'_, PyAny>>,
-        goal: Option<&Bound<'_, PyAny>>,
-        omega: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
-        let start = opt_quat(start, "start")?;
-        let goal = opt_quat(goal, "goal")?;
-        let omega = omega.map(|v| conv::vector(v, "omega", 3)).transpose()?;
-        Ok(self
-            .inner
-            .reset(start.as_deref(), goal.as_deref(), omega.as_deref())?)
-    }
-
-    /// Kernels per rotation component.
-    #[getter]
-    fn n_basis(&self) -> usize {
-        self.inner.n_basis()
-    }
-
-    /// Weights, shape (3, n_basis) (one row per rotation component). Settable.
-    #[getter]
-    fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_array(
-            py,
-            self.inner.weights().to_vec(),
-            &[3, self.inner.n_basis()],
-        )
-    }
-
-    #[setter]
-    fn set_weights(&mut self, w: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (v, _, _) = conv::matrix(w, "weights", Some(3), Some(self.inner.n_basis()))?;
-        Ok(self.inner.set_weights(&v)?)
-    }
-
-    /// Goal orientation (w, x, y, z), shape (4,). Settable mid-run (the sign nearest the
-    /// current goal is kept).
-    #[getter]
-    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::to_array1(py, self.inner.goal())
-    }
-
-    #[setter(goal)]
-    fn set_goal_py(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
-        let q = quat_arg(g, "goal")?;
-        Ok(self.inner.set_goal(&q)?)
-    }
-
-    /// Start of the current movement (w, x, y, z), shape (4,).
-    #[getter]
-    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::to_array1(py, self.inner.start())
-    }
-
-    /// Current orientation (w, x, y, z), shape (4,).
-    #[getter]
-    fn orientation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::to_array1(py, self.inner.orientation())
-    }
-
-    /// Current angular velocity (rad/s, world frame), shape (3,).
-    #[getter]
-    fn angular_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::to_array1(py, self.inner.angular_velocity())
-    }
-
-    /// Current angular acceleration (rad/s^2), shape (3,).
-    #[getter]
-    fn angular_acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::to_array1(py, self.inner.angular_acceleration())
-    }
-
-    /// Current phase s (eq 4).
-    #[getter]
-    fn phase(&self) -> f64 {
-        self.inner.phase()
-    }
-
-    /// Time since the last reset (s).
-    #[getter]
-    fn time(&self) -> f64 {
-        self.inner.time()
-    }
-
     /// Time constant tau (s). Settable: doubling it plays the same path twice as slowly.
     #[getter]
     fn tau(&self) -> f64 {
@@ -535,18 +577,6 @@ impl QuaternionDMP {
         Ok(())
     }
 
-    /// alpha of eq (1), dimensionless.
-    #[getter]
-    fn alpha(&self) -> f64 {
-        self.inner.transformation().alpha
-    }
-
-    /// beta of eq (1), dimensionless.
-    #[getter]
-    fn beta(&self) -> f64 {
-        self.inner.transformation().beta
-    }
-
     /// gamma of eq (4), dimensionless.
     #[getter]
     fn gamma(&self) -> f64 {
@@ -557,18 +587,6 @@ impl QuaternionDMP {
     #[getter]
     fn formulation(&self) -> &'static str {
         self.inner.shape().formulation.name()
-    }
-
-    /// Feedback gain alpha_err (eq 13), dimensionless.
-    #[getter]
-    fn alpha_err(&self) -> f64 {
-        self.inner.feedback().alpha_err
-    }
-
-    /// Phase slowing gamma_err (eq 14), 1/rad^2.
-    #[getter]
-    fn gamma_err(&self) -> f64 {
-        self.inner.feedback().gamma_err
     }
 
     /// Nominal duration (s) of the learned movement at the current tau.
@@ -585,7 +603,180 @@ impl QuaternionDMP {
             self.inner.transformation().tau
         )
     }
+});
+
+/// A rhythmic DMP of an orientation, a unit quaternion (w, x, y, z) (Abu-Dakka, Saveriano,
+/// Peternel, arXiv 2110.10510): the transformation system of :class:`QuaternionDMP` with the
+/// periodic forcing of :class:`PeriodicDMP` (eqs 5-8; von Mises kernels, amplitude r per
+/// rotation component) around the goal orientation, and the feedback of eqs (13)-(14) on the
+/// orientation error.
+///
+/// Parameters
+/// ----------
+/// n_basis : int, default 25
+///     von Mises kernels per rotation component, 1 to 1000.
+/// alpha : float, default 25.0
+///     Damping (eq 6), > 0.
+/// beta : float, optional
+///     Stiffness relative to alpha, > 0; default ``alpha / 4``.
+/// omega : float, optional
+///     Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when not
+///     given.
+/// overlap : float, default 0.5
+///     Value at which neighbouring kernels cross, in (0, 1).
+/// alpha_err : float, default 0.0
+///     Feedback gain of eq (13) on the orientation error, >= 0.
+/// gamma_err : float, default 0.0
+///     Phase slowing of eq (14), 1/rad^2, >= 0.
+/// substeps : int, default 1
+///     Integration substeps per step (1 to 1000).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     A value out of its range (named).
+#[pyclass(module = "coopdmp._core")]
+pub struct PeriodicQuaternionDMP {
+    pub(super) inner: PeriodicQuaternionDmp,
+    omega_given: bool,
 }
+
+impl PeriodicQuaternionDMP {
+    /// Wraps a core DMP (a loaded one); its omega counts as given.
+    pub(super) fn wrap(inner: PeriodicQuaternionDmp) -> Self {
+        PeriodicQuaternionDMP {
+            inner,
+            omega_given: true,
+        }
+    }
+
+    fn default_duration(&self) -> f64 {
+        self.inner.period()
+    }
+}
+
+orientation_pymethods!(PeriodicQuaternionDMP, {
+    #[new]
+    #[pyo3(signature = (n_basis=None, *, alpha=25.0, beta=None, omega=None, overlap=0.5,
+        alpha_err=0.0, gamma_err=0.0, substeps=None),
+        text_signature = "(n_basis=25, *, alpha=25.0, beta=None, omega=None, overlap=0.5, \
+            alpha_err=0.0, gamma_err=0.0, substeps=1)")]
+    fn new(
+        n_basis: Option<&Bound<'_, PyAny>>,
+        alpha: f64,
+        beta: Option<f64>,
+        omega: Option<f64>,
+        overlap: f64,
+        alpha_err: f64,
+        gamma_err: f64,
+        substeps: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let params = PeriodicQuaternionParams {
+            n_basis: conv::opt_count(n_basis, "n_basis", "count")?.unwrap_or(25),
+            alpha,
+            beta: beta.unwrap_or(alpha / 4.0),
+            omega: omega.unwrap_or(2.0 * std::f64::consts::PI),
+            overlap,
+            feedback: Feedback {
+                alpha_err,
+                gamma_err,
+            },
+            substeps: conv::opt_count(substeps, "substeps", "count")?.unwrap_or(1),
+        };
+        Ok(PeriodicQuaternionDMP {
+            inner: PeriodicQuaternionDmp::new(&params)?,
+            omega_given: omega.is_some(),
+        })
+    }
+
+    /// Learn from one periodic orientation demonstration or several (each starting at the same
+    /// point of the cycle). The goal becomes the mean orientation, the amplitude 1.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : array_like, shape (T,), or a list of them
+    ///     Sample times (s), strictly increasing.
+    /// q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
+    ///     Unit quaternions (w, x, y, z) or rotation matrices.
+    /// omega : float, optional
+    ///     The demonstration's frequency (rad/s); default the constructor's if given, else
+    ///     estimated from the data (needs about 1.5 cycles).
+    /// regression : {'ridge', 'lwr'}, default 'ridge'
+    ///     The regression of the weights.
+    /// ridge : float, default 1e-9
+    ///     Relative ridge regularisation.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``n_samples``, ``forcing_rms`` (3,), ``replay_error`` (empty for periodic DMPs),
+    ///     ``flips``.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad shape, a non-finite or non-unit sample, times not increasing, a period that
+    ///     cannot be estimated.
+    #[pyo3(signature = (t, q, *, omega=None, regression="ridge", ridge=1e-9))]
+    fn fit<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        omega: Option<f64>,
+        regression: &str,
+        ridge: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let demos = orientation_demos(t, q)?;
+        let omega = omega.or(self.omega_given.then(|| self.inner.omega()));
+        let opts = PeriodicFitOptions {
+            regression: self::regression(regression, ridge, None, self.inner.n_basis())?,
+            omega,
+        };
+        let inner = &mut self.inner;
+        let report = py.detach(|| inner.fit(&demos, &opts))?;
+        orientation_report(py, &report)
+    }
+
+    /// Frequency Omega (rad/s). Settable.
+    #[getter]
+    fn omega(&self) -> f64 {
+        self.inner.omega()
+    }
+
+    #[setter]
+    fn set_omega(&mut self, omega: f64) -> PyResult<()> {
+        self.inner.set_omega(omega)?;
+        self.omega_given = true;
+        Ok(())
+    }
+
+    /// Period 2 pi / Omega (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+
+    /// Amplitude r per rotation component (eq 5), 1 = as demonstrated. Settable.
+    #[getter]
+    fn amplitude<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        conv::to_array1(py, self.inner.amplitude())
+    }
+
+    #[setter]
+    fn set_amplitude(&mut self, r: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = conv::vector(r, "amplitude", 3)?;
+        Ok(self.inner.set_amplitude(&v)?)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PeriodicQuaternionDMP(n_basis={}, omega={})",
+            self.inner.n_basis(),
+            self.inner.omega()
+        )
+    }
+});
 
 /// A Cartesian pose DMP: a 3-D position DMP (:class:`DiscreteDMP`, shared phase) and a
 /// :class:`QuaternionDMP` on one phase, with the same kernels, gains and tau. With feedback the
@@ -1072,6 +1263,7 @@ fn matrix_from_quat<'py>(py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bou
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<QuaternionDMP>()?;
+    m.add_class::<PeriodicQuaternionDMP>()?;
     m.add_class::<PoseDMP>()?;
     m.add_function(wrap_pyfunction!(quat_from_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(matrix_from_quat, m)?)?;
