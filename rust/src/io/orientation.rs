@@ -45,7 +45,8 @@ fn state_from<S: Shape>(st: &Node, d: &mut OrientationDmp<S>, periodic: bool) ->
     d.eta = vec3(&st.get(sm, "eta"))?;
     let ph = st.get(sm, "phase");
     d.s = ph.bounded()?;
-    if !periodic && !(d.s > 0.0 && d.s <= 1.0) {
+    let valid = periodic || (d.s > 0.0 && d.s <= 1.0);
+    if !valid {
         return Err(ph.fail("a discrete phase in (0, 1]"));
     }
     let ex = st.get(sm, "extra").each(3, |x| x.f64())?;
