@@ -39,6 +39,8 @@ use crate::dmp::{ForcingModel, Shape};
 use crate::error::{Error, Result};
 use crate::integrate::{check_dt, Clock, MAX_SUBSTEPS};
 
+use super::rollout::OrientationRollout;
+
 /// Everything needed to build a [`QuaternionDmp`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct QuaternionParams {
@@ -497,64 +499,5 @@ impl<S: Shape> OrientationDmp<S> {
             out.push(self);
         }
         Ok(())
-    }
-}
-
-/// The record of a [`QuaternionDmp`] rollout: flat row-major arrays.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct OrientationRollout {
-    /// Times (s), `T`.
-    pub t: Vec<f64>,
-    /// Orientations (w x y z), `T x 4`.
-    pub q: Vec<f64>,
-    /// Angular velocities (rad/s), `T x 3`.
-    pub omega: Vec<f64>,
-    /// Angular accelerations (rad/s^2), `T x 3`.
-    pub domega: Vec<f64>,
-    /// Phase (`s` or `phi`), `T`.
-    pub phase: Vec<f64>,
-}
-
-impl OrientationRollout {
-    /// Values per recorded row.
-    pub const WIDTH: usize = 1 + 4 + 3 + 3 + 1;
-
-    /// An empty record with room for `rows` rows.
-    pub fn with_capacity(rows: usize) -> Self {
-        OrientationRollout {
-            t: Vec::with_capacity(rows),
-            q: Vec::with_capacity(4 * rows),
-            omega: Vec::with_capacity(3 * rows),
-            domega: Vec::with_capacity(3 * rows),
-            phase: Vec::with_capacity(rows),
-        }
-    }
-
-    fn push<S: Shape>(&mut self, d: &OrientationDmp<S>) {
-        self.t.push(d.time());
-        self.q.extend_from_slice(&d.q);
-        self.omega.extend_from_slice(&d.omega);
-        self.domega.extend_from_slice(&d.domega);
-        self.phase.push(d.s);
-    }
-
-    /// Rows recorded.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// True before the first row.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    /// Orientation of row `i`.
-    pub fn q_at(&self, i: usize) -> Quat {
-        [
-            self.q[4 * i],
-            self.q[4 * i + 1],
-            self.q[4 * i + 2],
-            self.q[4 * i + 3],
-        ]
     }
 }

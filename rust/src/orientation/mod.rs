@@ -29,6 +29,7 @@
 //! - [`PeriodicQuaternionDmp`]: the rhythmic one (Abu-Dakka, Saveriano, Peternel, arXiv
 //!   2110.10510), on the periodic kernels and phase of eqs (5)-(8).
 //! - [`PoseDmp`]: position and orientation on one phase.
+//! - [`OrientationRollout`], [`PoseRollout`]: their records.
 //!
 //! ```
 //! use coopdmp::orientation::{exp, log, matrix_from_quat, quat_from_matrix};
@@ -49,14 +50,16 @@ mod matrix;
 mod periodic;
 mod pose;
 mod quaternion;
+mod rollout;
 
 pub(crate) use dmp::check_substeps;
-pub use dmp::{OrientationDmp, OrientationRollout, QuaternionDmp, QuaternionParams};
+pub use dmp::{OrientationDmp, QuaternionDmp, QuaternionParams};
 pub use learn::{OrientationDemo, OrientationFitReport};
 pub use logexp::{angle_between, error, exp, log};
 pub use matrix::{matrix_from_quat, quat_from_matrix};
 pub use periodic::{PeriodicQuaternionDmp, PeriodicQuaternionParams};
-pub use pose::{PoseDmp, PoseFitReport, PoseParams, PoseRollout};
+pub use pose::{PoseDmp, PoseFitReport, PoseParams};
 pub use quaternion::{
     closest, conj, dot, make_continuous, mul, norm, unit, Quat, IDENTITY, NORM_TOLERANCE,
 };
+pub use rollout::{OrientationRollout, PoseRollout};

@@ -16,8 +16,9 @@
 //!
 //! One step of `h`: the orientation sub-step at the phase `s_k` the step starts from, then the
 //! position DMP's semi-implicit Euler step, which advances the phase once with the slowing of
-//! both errors at the start state: the same scheme as either part stepped alone, so a pose DMP
-//! with one part at rest moves its other part bit for bit as that part alone would.
+//! both errors at the start state: the same scheme as either part stepped alone, so without
+//! feedback each part of a pose DMP moves bit for bit as it would alone (a 3-DoF
+//! [`DiscreteDmp`] in the shared phase mode, a [`QuaternionDmp`]; `tests/orientation.rs`).
 
 use super::dmp::{check_substeps, QuaternionDmp, QuaternionParams};
 use super::learn::{OrientationDemo, OrientationFitReport};
@@ -28,6 +29,8 @@ use crate::dmp::{
 };
 use crate::error::Result;
 use crate::integrate::{check_dt, Scheme, StepConfig};
+
+use super::rollout::PoseRollout;
 
 /// Everything needed to build a [`PoseDmp`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -288,69 +291,6 @@ fn position_execution(feedback: Feedback) -> Execution {
             scheme: Scheme::SemiImplicitEuler,
             substeps: 1,
         },
-    }
-}
-
-/// The record of a [`PoseDmp`] rollout: flat row-major arrays.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PoseRollout {
-    /// Times (s), `T`.
-    pub t: Vec<f64>,
-    /// Positions (m), `T x 3`.
-    pub x: Vec<f64>,
-    /// Velocities (m/s), `T x 3`.
-    pub v: Vec<f64>,
-    /// Accelerations (m/s^2), `T x 3`.
-    pub a: Vec<f64>,
-    /// Orientations (w x y z), `T x 4`.
-    pub q: Vec<f64>,
-    /// Angular velocities (rad/s), `T x 3`.
-    pub omega: Vec<f64>,
-    /// Angular accelerations (rad/s^2), `T x 3`.
-    pub domega: Vec<f64>,
-    /// The one phase `s`, `T`.
-    pub phase: Vec<f64>,
-}
-
-impl PoseRollout {
-    /// Values per recorded row.
-    pub const WIDTH: usize = 1 + 3 * 3 + 4 + 3 + 3 + 1;
-
-    /// An empty record with room for `rows` rows.
-    pub fn with_capacity(rows: usize) -> Self {
-        PoseRollout {
-            t: Vec::with_capacity(rows),
-            x: Vec::with_capacity(3 * rows),
-            v: Vec::with_capacity(3 * rows),
-            a: Vec::with_capacity(3 * rows),
-            q: Vec::with_capacity(4 * rows),
-            omega: Vec::with_capacity(3 * rows),
-            domega: Vec::with_capacity(3 * rows),
-            phase: Vec::with_capacity(rows),
-        }
-    }
-
-    /// Rows recorded.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// True before the first row.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    fn push(&mut self, d: &PoseDmp) {
-        self.t.push(d.time());
-        self.x.extend_from_slice(d.position.position());
-        self.v.extend_from_slice(d.position.velocity());
-        self.a.extend_from_slice(d.position.acceleration());
-        self.q.extend_from_slice(d.orientation.orientation());
-        self.omega
-            .extend_from_slice(d.orientation.angular_velocity());
-        self.domega
-            .extend_from_slice(d.orientation.angular_acceleration());
-        self.phase.push(d.phase());
     }
 }
 
