@@ -87,5 +87,6 @@ pub use error::{Error, Result};
 pub use formation::{Formation, RigidityCheck};
 pub use impedance::{DesiredState, Impedance, ImpedanceGains};
 pub use integrate::{Scheme, StepConfig, MAX_STATE};
+pub use orientation::{PeriodicQuaternionDmp, PoseDmp, QuaternionDmp};
 pub use scene::{Records, Scene, SceneConfig, Timeline};
 pub use team::{Team, TeamRollout};
