@@ -740,3 +740,44 @@ fn a_saved_periodic_quaternion_dmp_continues_bit_for_bit() {
     d.reset(None, None, None).unwrap();
     assert_eq!(back.orientation(), d.orientation());
 }
+
+#[test]
+fn several_demonstrations_are_time_normalised_and_their_ends_averaged() {
+    let (t, q) = smooth_demo();
+    // A second, slower demonstration of the same movement ending 0.02 rad further about z,
+    // recorded with the other sign.
+    let slow_t: Vec<f64> = t.iter().map(|&ti| 1.2 * ti).collect();
+    let nudge = |i: usize| exp(&[0.0, 0.0, 0.01 * i as f64 / (t.len() - 1) as f64]);
+    let q2: Vec<Quat> = (0..t.len())
+        .map(|i| mul(&nudge(i), &q[i]).map(|v| -v))
+        .collect();
+    let demos = [
+        OrientationDemo::from_quaternions("demos[0]", &t, &flat(&q)).unwrap(),
+        OrientationDemo::from_quaternions("demos[1]", &slow_t, &flat(&q2)).unwrap(),
+    ];
+    let mut d = QuaternionDmp::new(&params(50)).unwrap();
+    let report = d
+        .fit(
+            &demos,
+            &FitOptions {
+                tau_from_demo: true,
+                ..FitOptions::default()
+            },
+        )
+        .unwrap();
+    assert_eq!(d.transformation().tau, 1.5); // the first demonstration's duration
+    assert_eq!(report.n_samples, 2 * t.len());
+    // The goal lies halfway between the two ends (0.01 rad from each), in the first's sign.
+    let g2 = mul(&nudge(t.len() - 1), &q[q.len() - 1]);
+    assert!((angle_between(d.goal(), &q[q.len() - 1]) - 0.01).abs() < 1e-6);
+    assert!((angle_between(d.goal(), &g2) - 0.01).abs() < 1e-6);
+    assert!(dot(d.goal(), &q[q.len() - 1]) > 0.0);
+    // One forcing term serves both: each demonstration is replayed from its own ends with about
+    // half their difference (0.02 rad at the end, growing along the path) as RMS error
+    // (measured: 4.4e-3 and 4.6e-3 rad).
+    assert!(
+        report.replay_error.iter().all(|&e| e > 2e-3 && e < 6e-3),
+        "{:?}",
+        report.replay_error
+    );
+}
