@@ -20,12 +20,14 @@
 //!
 //! ## Items
 //!
-//! - [`quaternion`](Quat): the type, product, conjugate, normalisation, continuity.
+//! - [`Quat`], [`mul`], [`conj`], [`unit`], [`closest`], [`make_continuous`]: the type, product,
+//!   conjugate, normalisation, hemispheres and continuity.
 //! - [`log`], [`exp`], [`error`], [`angle_between`]: the maps, robust near the identity and at
 //!   the angle pi.
 //! - [`quat_from_matrix`] (Shepperd's method), [`matrix_from_quat`].
 //! - [`QuaternionDmp`]: the discrete DMP of Ude, Nemec, Petric, Morimoto (ICRA 2014), learned
-//!   from [`OrientationDemo`]s.
+//!   from [`OrientationDemo`]s (quaternions or rotation matrices) by ridge or LWR regression;
+//!   both orientation DMPs are one [`OrientationDmp`] over the position DMPs' shapes.
 //! - [`PeriodicQuaternionDmp`]: the rhythmic one (Abu-Dakka, Saveriano, Peternel, arXiv
 //!   2110.10510), on the periodic kernels and phase of eqs (5)-(8).
 //! - [`PoseDmp`]: position and orientation on one phase.
