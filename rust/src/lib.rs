@@ -47,6 +47,7 @@
 //! - [`equilibria`]: the fixed points of eq (20) and their stability.
 //! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
 //! - [`grasp`]: the internal part of the grip wrenches on one object (grasp matrix, edge tensions).
+//! - [`orientation`]: unit quaternions (w, x, y, z), rotation matrices, quaternion and pose DMPs.
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
@@ -69,6 +70,7 @@ pub mod grasp;
 pub mod impedance;
 pub mod integrate;
 pub mod io;
+pub mod orientation;
 pub mod realtime;
 pub mod scene;
 pub mod team;
@@ -87,5 +89,6 @@ pub use error::{Error, Result};
 pub use formation::{Formation, RigidityCheck};
 pub use impedance::{DesiredState, Impedance, ImpedanceGains};
 pub use integrate::{Scheme, StepConfig, MAX_STATE};
+pub use orientation::{PeriodicQuaternionDmp, PoseDmp, QuaternionDmp};
 pub use scene::{Records, Scene, SceneConfig, Timeline};
 pub use team::{Team, TeamRollout};
