@@ -546,9 +546,8 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
     // squeezed, under gravity, exercises the solver rows that rapier's Gram-Schmidt step couples
     // (before the beam became body 1 of its joints this was off by 10 %).
     //
-    // The record is the force of the step's last substep, the balance the step's average; they
-    // differ by about the force's change over one step, large only at the onset (the beam's
-    // weight and the squeeze arrive at once at t = 0), so the first 50 ms are left out.
+    // The record is the step's mean force (the joint impulses summed over the substeps), so the
+    // balance closes to rounding from the first step on.
     let beam = BeamConfig::default();
     let dir = Vector3::new(1.0, 0.8, 0.5).normalize();
     let start = [
@@ -569,7 +568,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
     let scene = run_constant(config, Timeline::default(), desired, 3000);
     let rec = scene.records();
     let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
-    for i in 50..rec.len() - 1 {
+    for i in 0..rec.len() - 1 {
         let (r, next) = (rec.get(i).unwrap(), rec.get(i + 1).unwrap());
         for k in 0..2 {
             let from_momentum = m * (next.v[k] - r.v[k]) / dt - r.command[k];
@@ -577,7 +576,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
             largest = largest.max(r.grip_force[k].norm());
         }
     }
-    assert!(worst < 2e-3 * largest, "worst {worst} N of {largest} N");
+    assert!(worst < 1e-9 * largest, "worst {worst} N of {largest} N");
 }
 
 #[test]
@@ -611,4 +610,129 @@ fn run_steps_through_a_trajectory_and_stops_at_the_first_bad_row() {
         "desired[0].a[0]: expected a finite value, got NaN"
     );
     assert_eq!(scene.steps(), 120);
+}
+
+/// Desired grips turned by `theta(t) = pi/2 s(t / T)` about the vertical through the beam's
+/// centre, `s` the minimum-jerk blend `10 u^3 - 15 u^4 + 6 u^5`, `T` = 0.6 s; with `x`, `x'`, `x''`.
+fn spun(t: f64, start: &[Vector3<f64>; 2]) -> [DesiredState; 2] {
+    let period = 0.6;
+    let u = (t / period).clamp(0.0, 1.0);
+    let amplitude = std::f64::consts::FRAC_PI_2;
+    let theta = amplitude * u.powi(3) * (10.0 - 15.0 * u + 6.0 * u * u);
+    let omega = amplitude * 30.0 * u * u * (1.0 - u).powi(2) / period;
+    let alpha = amplitude * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (period * period);
+    let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), theta);
+    start.map(|x0| {
+        let x = turn * x0;
+        let across = Vector3::z().cross(&x);
+        DesiredState {
+            x,
+            v: omega * across,
+            a: alpha * across - omega * omega * x,
+        }
+    })
+}
+
+/// The spun scene's internal force, step by step, from an independent model: with exact joints
+/// the beam and the two grip masses at its ends are one rigid body (mass `m_b + 2 m`, inertia
+/// about the vertical `m_b (L^2 + w^2) / 12 + 2 m (L / 2)^2`; the spherical grips pass no torque,
+/// so the grips' own rotation stays out). The commands of eq (11) are held over each step as the
+/// scene holds them; the centre then moves at constant acceleration and the turn is integrated
+/// with RK4 at `dt / 40`. Newton for grip k gives the beam's force on it, `m a_k - F_k`, with
+/// `a_k = c'' + theta'' z x rho_k - theta'^2 rho_k`; it is averaged over the step.
+fn spun_internal_force_of_the_rigid_model(config: &SceneConfig, steps: usize) -> Vec<f64> {
+    let beam = config.beam.unwrap();
+    let gains = &config.gains;
+    let (m, d, k) = (gains.mass[(0, 0)], gains.damping[(0, 0)], gains.stiffness[(0, 0)]);
+    let (l, total) = (beam.length, beam.mass + 2.0 * m);
+    let inertia = beam.mass * (l * l + beam.width * beam.width) / 12.0 + m * l * l / 2.0;
+    let arms = [-0.5 * l, 0.5 * l].map(|x| Vector3::new(x, 0.0, 0.0));
+    let (mut c, mut vc) = (Vector3::zeros(), Vector3::zeros());
+    let (mut theta, mut omega) = (0.0_f64, 0.0_f64);
+    let turn = |theta: f64, r: &Vector3<f64>| {
+        nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), theta) * r
+    };
+    let (dt, fine) = (config.dt, 40);
+    let h = dt / fine as f64;
+    (0..steps)
+        .map(|i| {
+            let desired = spun(i as f64 * dt, &config.start);
+            let command: [Vector3<f64>; 2] = std::array::from_fn(|j| {
+                let rho = turn(theta, &arms[j]);
+                let (x, v) = (c + rho, vc + omega * Vector3::z().cross(&rho));
+                m * desired[j].a - d * (v - desired[j].v) - k * (x - desired[j].x)
+            });
+            let axis = turn(theta, &Vector3::x());
+            let acc = (command[0] + command[1]) / total;
+            // (theta', theta'', beam force on grip 0 minus that on grip 1) at a turn theta.
+            let rates = |theta: f64, omega: f64| {
+                let rho = arms.map(|r| turn(theta, &r));
+                let torque = (rho[0].cross(&command[0]) + rho[1].cross(&command[1])).z;
+                let alpha = torque / inertia;
+                let on_grip = |j: usize| {
+                    let a = acc + alpha * Vector3::z().cross(&rho[j]) - omega * omega * rho[j];
+                    m * a - command[j]
+                };
+                (omega, alpha, on_grip(0) - on_grip(1))
+            };
+            let mut impulse = Vector3::zeros();
+            for _ in 0..fine {
+                let (t1, o1, f1) = rates(theta, omega);
+                let (t2, o2, f2) = rates(theta + 0.5 * h * t1, omega + 0.5 * h * o1);
+                let (t3, o3, f3) = rates(theta + 0.5 * h * t2, omega + 0.5 * h * o2);
+                let (t4, o4, f4) = rates(theta + h * t3, omega + h * o3);
+                impulse += (f1 + 2.0 * f2 + 2.0 * f3 + f4) * (h / 6.0);
+                theta += (t1 + 2.0 * t2 + 2.0 * t3 + t4) * (h / 6.0);
+                omega += (o1 + 2.0 * o2 + 2.0 * o3 + o4) * (h / 6.0);
+            }
+            c += vc * dt + 0.5 * acc * dt * dt;
+            vc += acc * dt;
+            0.5 * impulse.dot(&axis) / dt
+        })
+        .collect()
+}
+
+#[test]
+fn spun_beam_internal_force_converges_to_the_rigid_model_as_the_substeps_grow() {
+    // Regression (issue 18): the record took the last substep's joint impulse for the step's
+    // force, off the rigid model by 0.073 N of a 1.09 N peak at 4 substeps and growing with them
+    // (0.16 N at 8, 0.30 N at 16). The step's mean force converges at first order: 0.043,
+    // 0.021, 0.011 N. The beam is spun 90 degrees in 0.6 s (centripetal and tangential loads),
+    // the records compared over the turn and 0.1 s after.
+    let steps = 700;
+    let mut errors = vec![];
+    for substeps in [4, 8, 16] {
+        let config = SceneConfig {
+            solver_iterations: substeps,
+            capacity: steps,
+            ..SceneConfig::default()
+        };
+        let (m, dt) = (config.gains.mass[(0, 0)], config.dt);
+        let model = spun_internal_force_of_the_rigid_model(&config, steps);
+        let mut scene = Scene::new(config.clone(), Timeline::default()).unwrap();
+        for i in 0..steps {
+            scene.step(&spun(i as f64 * dt, &config.start)).unwrap();
+        }
+        let rec = scene.records();
+        let (mut error, mut peak, mut unbalanced): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for i in 0..steps {
+            let r = rec.get(i).unwrap();
+            error = error.max((r.internal_force - model[i]).abs());
+            peak = peak.max(model[i].abs());
+            // The mean force over the step is what moves each grip over the step.
+            if let Some(next) = rec.get(i + 1) {
+                for k in 0..2 {
+                    let balance = m * (next.v[k] - r.v[k]) / dt - r.command[k];
+                    unbalanced = unbalanced.max((balance - r.grip_force[k]).norm());
+                }
+            }
+        }
+        assert!((1.0..1.2).contains(&peak), "model peak {peak} N");
+        assert!(unbalanced < 1e-9, "{substeps} substeps: {unbalanced} N");
+        errors.push(error);
+    }
+    assert!(errors[0] < 0.05, "4 substeps: {} N off", errors[0]);
+    for pair in errors.windows(2) {
+        assert!(pair[1] < 0.6 * pair[0], "no convergence: {errors:?}");
+    }
 }

@@ -201,9 +201,11 @@ impl Arm {
     }
 
     /// The grip's Jacobian, mass matrix and gravity torques as rapier's multibody has them now.
-    fn read_state(&mut self, physics: &PhysicsWorld) {
+    fn read_state(&mut self, world: &World) {
+        let physics = &world.physics;
         let gravity = to_na(physics.gravity);
-        let dt = physics.integration_parameters.dt;
+        // The scene's step, not rapier's substep.
+        let dt = world.dt();
         let bodies = &physics.bodies;
         let mb = multibody(physics, self.multibody);
         // No forward kinematics here: rapier's last substep ran it after integrating, and
@@ -286,7 +288,7 @@ impl Arm {
 
 impl EndEffector for Arm {
     fn sense(&mut self, world: &mut World) {
-        self.read_state(&world.physics);
+        self.read_state(world);
     }
 
     fn position(&self, world: &World) -> Vector3<f64> {
@@ -395,7 +397,7 @@ mod tests {
             arm.sense(&mut world);
             let expected = arm.state.mass_matrix.try_inverse().unwrap() * tau * 1e-3;
             arm.apply_joint_torques(&mut world.physics, &tau, &Vector3::zeros());
-            world.step();
+            world.step(None);
             arm.sense(&mut world);
             let got = arm.state.qd;
             assert!(
@@ -412,7 +414,7 @@ mod tests {
             arm.sense(&mut world);
             let tau = arm.state.gravity_torque;
             arm.apply_joint_torques(&mut world.physics, &tau, &Vector3::zeros());
-            world.step();
+            world.step(None);
         }
         arm.sense(&mut world);
         assert!(arm.state.qd.norm() < 1e-9, "{}", arm.state.qd);

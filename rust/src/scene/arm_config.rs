@@ -46,7 +46,7 @@ impl Robot {
     /// (`benches/arms.rs`).
     pub fn default_solver_iterations(&self) -> usize {
         match self {
-            Self::Point => 4,
+            Self::Point => 8,
             Self::Lwr(_) => 2,
         }
     }

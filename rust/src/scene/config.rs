@@ -108,7 +108,7 @@ impl Default for SceneConfig {
             beam: Some(beam),
             gravity: Vector3::zeros(),
             dt: 1e-3,
-            solver_iterations: 4,
+            solver_iterations: Robot::Point.default_solver_iterations(),
             end_effector_radius: 0.05,
             desired_distance: None,
             capacity: 10_000,

@@ -134,7 +134,7 @@ impl Scene {
             record.joint_angles = Some([a, b]);
         }
 
-        self.world.step();
+        self.world.step(self.beam.as_mut());
 
         if let Some(beam) = &self.beam {
             for k in 0..END_EFFECTORS {

@@ -47,8 +47,12 @@ pub(super) fn to_na(v: DVec3) -> Vector3<f64> {
 
 /// The rapier world of one scene, with its fixed time step.
 pub(crate) struct World {
-    /// Open to the arm files of this folder (`arm.rs`), the other rapier users.
+    /// Open to the arm files of this folder (`arm.rs`), the other rapier users. Its
+    /// `integration_parameters` hold one substep (`dt / substeps`, one solver iteration), not the
+    /// scene's step: read the step from [`World::dt`].
     pub(super) physics: PhysicsWorld,
+    /// The scene's step (s).
+    dt: f64,
     substeps: usize,
 }
 
@@ -67,26 +71,41 @@ impl AttachPoint {
 }
 
 impl World {
-    /// An empty world with `config`'s gravity, `dt` and solver iterations.
+    /// An empty world with `config`'s gravity, set up to advance `dt` in `solver_iterations`
+    /// substeps of one solver iteration each (see the module docs).
     pub(crate) fn new(config: &SceneConfig) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = to_glam(&config.gravity);
-        physics.integration_parameters.dt = config.dt;
-        physics.integration_parameters.num_solver_iterations = config.solver_iterations;
+        let substeps = config.solver_iterations;
+        physics.integration_parameters.dt = config.dt / substeps as f64;
+        physics.integration_parameters.num_solver_iterations = 1;
         Self {
             physics,
-            substeps: config.solver_iterations,
+            dt: config.dt,
+            substeps,
         }
     }
 
-    /// Advances by one `dt`.
-    pub(crate) fn step(&mut self) {
-        self.physics.step();
+    /// The scene's step (s): `substeps` rapier steps.
+    pub(super) fn dt(&self) -> f64 {
+        self.dt
     }
 
-    /// Length of one solver substep (s): what the last-substep joint impulses are divided by.
-    fn substep_dt(&self) -> f64 {
-        self.physics.integration_parameters.dt / self.substeps as f64
+    /// Advances by one `dt`: `substeps` rapier steps of `dt / substeps`, the user forces held
+    /// over all of them. With a beam, sums its joints' impulses over the substeps, for
+    /// [`Beam::grip_force`].
+    pub(crate) fn step(&mut self, mut beam: Option<&mut Beam>) {
+        if let Some(beam) = beam.as_deref_mut() {
+            beam.impulse = [DVec3::ZERO; 2];
+        }
+        for _ in 0..self.substeps {
+            // The rows of a substep lie along frame 1 at the substep's start.
+            let frames = beam.as_deref().map(|b| b.joint_frames(self));
+            self.physics.step();
+            if let (Some(beam), Some(frames)) = (beam.as_deref_mut(), frames) {
+                beam.add_impulses(self, frames);
+            }
+        }
     }
 }
 
@@ -96,6 +115,8 @@ pub(crate) struct Beam {
     /// Joint `k` has the beam as body 1 (frame 1 at its end `k`, along its principal axes) and the
     /// grip of end-effector `k` as body 2 (see the module docs for why this order).
     joints: [ImpulseJointHandle; 2],
+    /// Impulse of each joint on the beam summed over the last step's substeps (N s, world).
+    impulse: [DVec3; 2],
 }
 
 impl Beam {
@@ -131,21 +152,39 @@ impl Beam {
                 .contacts_enabled(false);
             world.physics.insert_impulse_joint(body, grip.body, joint)
         });
-        Self { body, joints }
+        Self {
+            body,
+            joints,
+            impulse: [DVec3::ZERO; 2],
+        }
     }
 
-    /// Force of the beam on the grip of end-effector `k` (N, world frame), from the joint's
-    /// last-substep impulse (see the module docs).
-    pub(crate) fn grip_force(&self, world: &World, k: usize) -> Vector3<f64> {
-        let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) else {
+    /// The world rotation of each joint's frame 1 now.
+    fn joint_frames(&self, world: &World) -> [DQuat; 2] {
+        let rotation = *world.physics.bodies[self.body].rotation();
+        self.joints.map(|handle| match world.physics.impulse_joints.get(handle) {
+            Some(joint) => rotation * joint.data.local_frame1.rotation,
             // The scene never removes its joints.
-            return Vector3::zeros();
-        };
-        let body1 = &world.physics.bodies[joint.body1()];
-        let frame1 = body1.rotation() * joint.data.local_frame1.rotation;
-        let imp = joint.impulses;
+            None => DQuat::IDENTITY,
+        })
+    }
+
+    /// Adds the impulses of the substep just solved, along `frames` (frame 1 in world at the
+    /// substep's start).
+    fn add_impulses(&mut self, world: &World, frames: [DQuat; 2]) {
+        for k in 0..2 {
+            if let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) {
+                let imp = joint.impulses;
+                self.impulse[k] += frames[k] * DVec3::new(imp[0], imp[1], imp[2]);
+            }
+        }
+    }
+
+    /// Force of the beam on the grip of end-effector `k` (N, world frame): the mean over the last
+    /// step, its joint's impulse summed over the substeps divided by `dt` (see the module docs).
+    pub(crate) fn grip_force(&self, world: &World, k: usize) -> Vector3<f64> {
         // `impulses` act on body 1, the beam; the grip (body 2) feels the opposite.
-        -to_na(frame1 * DVec3::new(imp[0], imp[1], imp[2])) / world.substep_dt()
+        -to_na(self.impulse[k]) / world.dt
     }
 
     /// Translational plus rotational kinetic energy of the beam (J).
