@@ -643,7 +643,11 @@ fn spun(t: f64, start: &[Vector3<f64>; 2]) -> [DesiredState; 2] {
 fn spun_internal_force_of_the_rigid_model(config: &SceneConfig, steps: usize) -> Vec<f64> {
     let beam = config.beam.unwrap();
     let gains = &config.gains;
-    let (m, d, k) = (gains.mass[(0, 0)], gains.damping[(0, 0)], gains.stiffness[(0, 0)]);
+    let (m, d, k) = (
+        gains.mass[(0, 0)],
+        gains.damping[(0, 0)],
+        gains.stiffness[(0, 0)],
+    );
     let (l, total) = (beam.length, beam.mass + 2.0 * m);
     let inertia = beam.mass * (l * l + beam.width * beam.width) / 12.0 + m * l * l / 2.0;
     let arms = [-0.5 * l, 0.5 * l].map(|x| Vector3::new(x, 0.0, 0.0));
@@ -735,4 +739,82 @@ fn spun_beam_internal_force_converges_to_the_rigid_model_as_the_substeps_grow() 
     for pair in errors.windows(2) {
         assert!(pair[1] < 0.6 * pair[0], "no convergence: {errors:?}");
     }
+}
+
+/// Deviation of the recorded force from the exact one, step by step, after a force step at
+/// t = 0 with `solver_iterations` substeps: (static stretch, hanging beam).
+///
+/// Static stretch: set points `Delta` = 3 cm further apart than the beam. The beam is rigid and
+/// the set-up symmetric, so nothing moves and the exact internal force is `K Delta / 2` = 2.4 N
+/// from the first step on. Hanging beam: gravity on from t = 0 under controlled grips at their
+/// set points. With exact joints the grips and the beam fall as one body of mass `m_b + 2 m`
+/// under the commands `F = -K z - D z'` held over each step (constant acceleration within it),
+/// and Newton for a grip gives the beam's vertical force on it, `m z'' - F`: from `-m m_b g /
+/// (m_b + 2 m)` towards `-m_b g / 2`.
+fn ring(solver_iterations: usize, steps: usize) -> (Vec<f64>, Vec<f64>) {
+    let delta = 0.03;
+    let config = SceneConfig {
+        solver_iterations,
+        capacity: steps,
+        ..SceneConfig::default()
+    };
+    let axis = (config.start[1] - config.start[0]).normalize();
+    let apart = [-0.5, 0.5].map(|s| axis * (s * delta));
+    let desired = [config.start[0] + apart[0], config.start[1] + apart[1]];
+    let stretched = run_constant(config, Timeline::default(), desired, steps);
+    let stretch = (0..steps)
+        .map(|i| (stretched.records().get(i).unwrap().internal_force - K * delta / 2.0).abs())
+        .collect();
+
+    let config = SceneConfig {
+        solver_iterations,
+        capacity: steps,
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let (m, d, dt) = (
+        config.gains.mass[(0, 0)],
+        config.gains.damping[(0, 0)],
+        config.dt,
+    );
+    let beam = config.beam.unwrap().mass;
+    let start = config.start;
+    let hanging = run_constant(config, Timeline::default(), start, steps);
+    let (mut z, mut v) = (0.0, 0.0);
+    let hang = (0..steps)
+        .map(|i| {
+            let command = -K * z - d * v;
+            let a = (2.0 * command - beam * STANDARD_GRAVITY) / (beam + 2.0 * m);
+            z += v * dt + 0.5 * a * dt * dt;
+            v += a * dt;
+            let r = hanging.records().get(i).unwrap();
+            (r.grip_force[0].z - (m * a - command)).abs()
+        })
+        .collect();
+    (stretch, hang)
+}
+
+#[test]
+fn ring_after_a_force_step_stays_below_its_bound_at_the_default_substeps() {
+    // Issue 18: after a force step the solve rings (at 4 substeps the stretch read 3.05 N
+    // instead of 2.40 N, for 6 ms): the joints of the light beam between two heavy grips converge
+    // over the substeps, one Gauss-Seidel sweep each. The default (8 substeps) is chosen so that
+    // the ring stays within 2 % of the force and is gone after 3 steps (docs/architecture.md
+    // has the table per substep count).
+    let steps = 300;
+    let default = SceneConfig::default().solver_iterations;
+    assert_eq!(default, 8);
+    let (stretch, hang) = ring(default, steps);
+    let peak = stretch.iter().cloned().fold(0.0, f64::max);
+    assert!(peak < 0.05, "stretch ring {peak} N of 2.4 N");
+    let after = stretch[3..].iter().cloned().fold(0.0, f64::max);
+    assert!(after < 0.01, "stretch still {after} N off after 3 ms");
+    let steady = stretch[steps - 100..].iter().cloned().fold(0.0, f64::max);
+    assert!(steady < 1e-4, "stretch steady error {steady} N");
+    let hang = hang.iter().cloned().fold(0.0, f64::max);
+    assert!(hang < 5e-3, "hanging beam {hang} N off the rigid model");
+    // Half the substeps ring ten times as hard: the bound above is the default's, not any run's.
+    let (stretch, _) = ring(default / 2, 20);
+    let peak = stretch.iter().cloned().fold(0.0, f64::max);
+    assert!(peak > 0.5, "4 substeps: ring {peak} N");
 }

@@ -157,7 +157,7 @@ class SceneKeywords(TypedDict, total=False):
     dt : float
         Physics step (s), default 0.001.
     solver_iterations : int, optional
-        Default None (4 with point masses, 2 with arms).
+        Default None (8 with point masses, 2 with arms).
     desired_distance : float, optional
         Default None (the beam length, or the start distance).
     end_effector_radius : float
@@ -174,7 +174,7 @@ class SceneKeywords(TypedDict, total=False):
     damping: Optional[Gain]  # default None (120.0 N s/m, Table I)
     stiffness: Optional[Gain]  # default None (160.0 N/m, Table I)
     dt: float  # default 0.001 (s)
-    solver_iterations: Optional[int]  # default None (4 with point masses, 2 with arms)
+    solver_iterations: Optional[int]  # default None (8 with point masses, 2 with arms)
     desired_distance: Optional[float]  # default None (the beam length or the start distance)
     end_effector_radius: float  # default 0.05 (m)
     robot: Literal["point", "lwr"]  # default "point"

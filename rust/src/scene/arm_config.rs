@@ -39,9 +39,10 @@ impl Robot {
         }
     }
 
-    /// The substeps per step a scene with this robot uses by default: 4 for point masses
-    /// (rapier's default), 2 for arms, whose cost is mostly rapier rebuilding the mass matrices
-    /// once per substep. With the joint-limit guard ([`ArmConfig::limit_band`]) every arm test
+    /// The substeps per step a scene with this robot uses by default: 8 for point masses (the
+    /// fewest whose force ring after a force step stays within 2 %, see
+    /// [`SceneConfig::solver_iterations`](super::SceneConfig::solver_iterations)), 2 for arms,
+    /// whose cost is mostly rapier rebuilding the mass matrices once per substep. With the joint-limit guard ([`ArmConfig::limit_band`]) every arm test
     /// holds at 2 as at 4; 2 makes the arm scene about 20 times faster than real time
     /// (`benches/arms.rs`).
     pub fn default_solver_iterations(&self) -> usize {

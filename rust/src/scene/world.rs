@@ -8,23 +8,56 @@
 //!   boundary only ([`to_glam`], [`to_na`]).
 //! - `IntegrationParameters::num_solver_iterations` is also the number of substeps: the island
 //!   solver integrates `num_solver_iterations` substeps of `dt / num_solver_iterations` (plus any
-//!   per-body `additional_solver_iterations`, which we never set).
+//!   per-body `additional_solver_iterations`, which we never set). Each substep applies the
+//!   external forces, runs one biased Gauss-Seidel sweep (`num_internal_pgs_iterations` = 1),
+//!   integrates the positions and runs one unbiased sweep; joint impulses restart from zero each
+//!   substep (`warmstart_joints` is off by default).
 //! - `ImpulseJoint::impulses` holds, per locked axis, the impulse of the last substep only. The
 //!   solver adds `+impulse` to body 1 and `-impulse` to body 2, along the axes of joint frame 1
-//!   in world (body 1's rotation times `local_frame1`) -- but only after a modified Gram-Schmidt
-//!   orthogonalisation of the rows in the bodies' mass metric (`finalize_constraints` in
-//!   `joint_constraint_helper.rs`). So `R1 * R_frame1 * impulses[0..3]` is the joint's impulse
-//!   only when the three linear rows are already mass-orthogonal; otherwise it is off (10 % on a
-//!   beam turned by 11 degrees, in an early version of this file). We make the rows orthogonal by
-//!   construction: body 1 is the *beam*, frame 1 sits on its principal axes at the grip point, and
-//!   body 2 is the end-effector with the anchor at its centre of mass. Then the lever arm of body 1
-//!   lies along frame 1's x axis, body 2 has none, and the metric is diagonal in frame 1. The force
-//!   on the beam is `R1 * R_frame1 * impulses[0..3] / (dt / substeps)`, the grip feels the
-//!   opposite, and `impulses[0]` alone is the axial force. The hanging-beam, squeeze and turned-beam
-//!   tests, and the momentum balance of each grip, confirm sign and scale.
+//!   in world at the substep's start (body 1's rotation times `local_frame1`) -- but only after
+//!   a modified Gram-Schmidt orthogonalisation of the rows in the bodies' mass metric
+//!   (`finalize_constraints` in `joint_constraint_helper.rs`). So `R1 * R_frame1 * impulses[0..3]`
+//!   is the joint's impulse only when the three linear rows are already mass-orthogonal;
+//!   otherwise it is off (10 % on a beam turned by 11 degrees, in an early version of this file).
+//!   We make the rows orthogonal by construction: body 1 is the *beam*, frame 1 sits on its
+//!   principal axes at the grip point, and body 2 is the end-effector with the anchor at its
+//!   centre of mass. Then the lever arm of body 1 lies along frame 1's x axis, body 2 has none,
+//!   and the metric is diagonal in frame 1; `impulses[0]` alone is the axial impulse.
 //! - `add_force` accumulates into a user force that stays until `reset_forces`: we reset and set
 //!   the whole force every step.
 //! - Bodies without colliders take their mass from `additional_mass_properties` exactly.
+//!
+//! # The force of a step: the mean over its substeps
+//!
+//! A step's force is what changes the bodies' momentum over the step: the sum of its substeps'
+//! impulses over `dt`. Reading only the last substep's impulse (over `dt / substeps`) was off by
+//! the force's change within the step, and worse, by the solver's substep-to-substep ring: on a
+//! beam spun 90 degrees in 0.6 s by 0.073 N of a 1.09 N peak at 4 substeps, 0.16 N at 8, 0.30 N
+//! at 16 (issue 18), while the mean converges to an independent rigid model at first order
+//! (0.043, 0.021, 0.011 N; `tests/scene.rs`). Two ways to get the mean:
+//!
+//! - (a) the grip's momentum balance, `m (v_end - v_start) / dt - F_applied` (its weight is
+//!   compensated): exact for a point mass, but not for an arm, whose hand link also feels the
+//!   unknown multibody joint forces of its wrist, nor for a held grip (a kinematic body). The
+//!   beam's own balance cannot stand in: a rigid body's momentum does not see the squeeze
+//!   between its two grips, only their sum and the moment.
+//! - (b) what [`World::step`] does: rapier steps `substeps` times by `dt / substeps` with one
+//!   solver iteration each, and the beam's joint impulses are summed over them. It works for any
+//!   body on either side of the joint (point mass, arm link, held grip). A rapier step of one
+//!   substep is the same arithmetic as one substep of a longer step: the user forces stay over
+//!   all of them, each starts from the poses and velocities the previous one left, the joint rows
+//!   are rebuilt from zero impulse, and the soft-constraint coefficients depend on the substep
+//!   length only; the spun-beam run ends with the same bits in the grips' positions as the single-step
+//!   solve at 1 to 32 substeps, and the turned-beam and arm tests hold unchanged. What
+//!   it costs: rapier's per-step bookkeeping (island and broad-phase updates, a few small
+//!   allocations, `tests/no_alloc.rs`) runs once per substep instead of once per step.
+//!
+//! We use (b), the one route that holds for arms too. For point masses the record then closes
+//! each grip's momentum balance (a) to rounding (1e-11 N), `tests/scene.rs`. For arms no such
+//! identity is available (the wrist's multibody force is not reported), so `tests/arms.rs` checks
+//! the read-out against statics (hanging beam, squeeze). Impulse joints on multibody links are
+//! generic constraints, whose rows are not orthogonalised, and their impulses follow the same
+//! rules per substep.
 
 use nalgebra::Vector3;
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
@@ -162,11 +195,12 @@ impl Beam {
     /// The world rotation of each joint's frame 1 now.
     fn joint_frames(&self, world: &World) -> [DQuat; 2] {
         let rotation = *world.physics.bodies[self.body].rotation();
-        self.joints.map(|handle| match world.physics.impulse_joints.get(handle) {
-            Some(joint) => rotation * joint.data.local_frame1.rotation,
-            // The scene never removes its joints.
-            None => DQuat::IDENTITY,
-        })
+        self.joints
+            .map(|handle| match world.physics.impulse_joints.get(handle) {
+                Some(joint) => rotation * joint.data.local_frame1.rotation,
+                // The scene never removes its joints.
+                None => DQuat::IDENTITY,
+            })
     }
 
     /// Adds the impulses of the substep just solved, along `frames` (frame 1 in world at the

@@ -86,7 +86,7 @@ fn trajectory(
 /// dt : float, default 0.001
 ///     Fixed time step (s).
 /// solver_iterations : int, optional
-///     rapier's solver iterations, which are also its substeps per step. Default 4 with point
+///     rapier's solver iterations, which are also its substeps per step. Default 8 with point
 ///     masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
 /// desired_distance : float, optional
 ///     d12 (m) of the recorded formation error; default the beam length or the start distance.
