@@ -76,26 +76,25 @@ fn stepping_dmps_and_teams_never_allocates() {
 #[test]
 fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_run_length() {
     // rapier 0.36's own pipeline allocates a few small vectors per rapier step (the scene's code
-    // adds none), and a scene step is one rapier step per substep; what must never happen is
-    // growth: the count per step is constant over a long run, with point masses and with arms.
-    // Traced with a backtrace-printing allocator (one rapier step per scene step, before the
-    // substeps became rapier steps): point masses 3 in release (4 in debug: `ModifiedObjects`
+    // adds none); what must never happen is growth: the count per step is constant over a long
+    // run, with point masses and with arms. Traced with a backtrace-printing allocator: point
+    // masses (one rapier step per scene step) 3 in release (4 in debug: `ModifiedObjects`
     // re-grown after rapier takes it, the joint set's active interactions, `StageSync::new`, a
-    // debug-only validation), arms 23 at 2 substeps (rapier's multibody `update_mass_matrix`
-    // makes 4 per arm and substep: LU and dynamic matrices). Now, in debug: point masses 18 at
-    // their default 8 substeps, arms 28 at 2.
+    // debug-only validation); arms 23 at 2 substeps when a scene step was one rapier step
+    // (rapier's multibody `update_mass_matrix` makes 4 per arm and substep: LU and dynamic
+    // matrices), 28 in debug now that the beam's force takes a rapier step per substep.
     use coopdmp::impedance::DesiredState;
     use coopdmp::scene::{BeamConfig, Robot, Scene, SceneConfig, Timeline};
     use nalgebra::Vector3;
-    // Bounds per substep.
-    for (robot, per_substep) in [(Robot::Point, 4), (Robot::lwr(), 20)] {
+    // Bounds per step, and per substep for the arms.
+    for (robot, per_step, per_substep) in [(Robot::Point, 8, 0), (Robot::lwr(), 0, 20)] {
         let config = SceneConfig {
             start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
             beam: Some(BeamConfig::default()),
             capacity: 20_000,
             ..SceneConfig::for_robot(robot)
         };
-        let bound = per_substep * config.solver_iterations;
+        let bound = per_step + per_substep * config.solver_iterations;
         let desired = config.start.map(DesiredState::at_rest);
         let mut scene = Scene::new(config, Timeline::default()).unwrap();
         for _ in 0..100 {

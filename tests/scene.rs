@@ -546,8 +546,9 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
     // squeezed, under gravity, exercises the solver rows that rapier's Gram-Schmidt step couples
     // (before the beam became body 1 of its joints this was off by 10 %).
     //
-    // The record is the step's mean force (the joint impulses summed over the substeps), so the
-    // balance closes to rounding from the first step on.
+    // The record is the step's mean force, so the balance closes to rounding from the first
+    // step on (free point masses: the record is this balance, `world.rs`, whose unit test holds
+    // the joints' summed impulses, used for arms and holds, to it).
     let beam = BeamConfig::default();
     let dir = Vector3::new(1.0, 0.8, 0.5).normalize();
     let start = [
@@ -723,7 +724,8 @@ fn spun_beam_internal_force_converges_to_the_rigid_model_as_the_substeps_grow() 
             let r = rec.get(i).unwrap();
             error = error.max((r.internal_force - model[i]).abs());
             peak = peak.max(model[i].abs());
-            // The mean force over the step is what moves each grip over the step.
+            // The mean force over the step is what moves each grip over the step (for these
+            // free point masses the record is computed so; it was the last substep's).
             if let Some(next) = rec.get(i + 1) {
                 for k in 0..2 {
                     let balance = m * (next.v[k] - r.v[k]) / dt - r.command[k];

@@ -75,9 +75,8 @@ pub struct SceneConfig {
     pub gravity: Vector3<f64>,
     /// Fixed time step (s) of the physics and the recording. Typical 1e-3 s.
     pub dt: f64,
-    /// Substeps per step (each of `dt / n`, one rapier step with one solver iteration; rapier's
-    /// `num_solver_iterations` counts the same substeps). The recorded grip force is the mean over
-    /// them. More substeps: stiffer joints, a shorter ring after a force step, a force nearer the
+    /// Substeps per step, each of `dt / n` (rapier's `num_solver_iterations`, which is also its
+    /// number of substeps). The recorded grip force is the mean over them (`world.rs`). More substeps: stiffer joints, a shorter ring after a force step, a force nearer the
     /// rigid beam's (first order in `dt / n`), at a cost linear in `n`. Measured (release,
     /// point masses, error against the exact force; docs/architecture.md has the runs):
     ///

@@ -49,6 +49,13 @@ pub(crate) trait EndEffector: Send + Sync {
     fn attach_point(&self) -> AttachPoint;
     /// Kinetic energy of the moving parts (J).
     fn kinetic_energy(&self, world: &World) -> f64;
+    /// For the beam's force read-out: the linear momentum of the grip's body now (kg m/s) and
+    /// every force on it other than the beam's (N: user forces and gravity, as `actuate` set
+    /// them for the step), where those are all that acts on it (a free point mass); `None` where
+    /// an unknown force acts too (an arm's wrist joint, the hold of a kinematic body).
+    fn momentum_balance(&self, _world: &World) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        None
+    }
     /// Joint angles (rad), `None` for a point mass.
     fn joint_angles(&self, _world: &World) -> Option<[f64; super::arm_config::ARM_JOINTS]> {
         None

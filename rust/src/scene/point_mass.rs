@@ -15,6 +15,8 @@ pub(crate) struct PointMass {
     body: RigidBodyHandle,
     mass: f64,
     held: bool,
+    /// The user force `actuate` set for the step (N).
+    force: Vector3<f64>,
 }
 
 impl PointMass {
@@ -36,6 +38,7 @@ impl PointMass {
             body,
             mass,
             held: false,
+            force: Vector3::zeros(),
         }
     }
 }
@@ -51,6 +54,7 @@ impl EndEffector for PointMass {
 
     fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>) {
         let force = command - to_na(world.physics.gravity) * self.mass + push;
+        self.force = force;
         let rb = &mut world.physics.bodies[self.body];
         rb.reset_forces(false);
         // Ignored by rapier while the body is kinematic (held), as it should be.
@@ -82,6 +86,17 @@ impl EndEffector for PointMass {
             stop(rb);
         }
         self.held = held;
+    }
+
+    fn momentum_balance(&self, world: &World) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        if self.held {
+            return None;
+        }
+        let momentum = to_na(world.physics.bodies[self.body].linvel()) * self.mass;
+        Some((
+            momentum,
+            self.force + to_na(world.physics.gravity) * self.mass,
+        ))
     }
 
     fn attach_point(&self) -> AttachPoint {

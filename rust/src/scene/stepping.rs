@@ -134,11 +134,25 @@ impl Scene {
             record.joint_angles = Some([a, b]);
         }
 
-        self.world.step(self.beam.as_mut());
+        // The beam's force on each grip over the step: from the grips' momentum balance where
+        // both have one (free point masses), else from the joints' impulses summed over the
+        // substeps (arms, holds), which costs a rapier step per substep (`world.rs` has why).
+        let balance: [_; END_EFFECTORS] =
+            std::array::from_fn(|k| self.ends[k].momentum_balance(&self.world));
+        let by_momentum = balance.iter().all(Option::is_some);
+        self.world.step(self.beam.as_mut().filter(|_| !by_momentum));
 
         if let Some(beam) = &self.beam {
+            let dt = self.config.dt;
             for k in 0..END_EFFECTORS {
-                record.grip_force[k] = beam.grip_force(&self.world, k);
+                record.grip_force[k] = match (balance[k], by_momentum) {
+                    // m (v_end - v_start) / dt = known forces + the beam's.
+                    (Some((before, known)), true) => {
+                        let after = self.ends[k].momentum_balance(&self.world);
+                        after.map_or(Vector3::zeros(), |(p, _)| (p - before) / dt - known)
+                    }
+                    _ => beam.grip_force(&self.world, k),
+                };
             }
             let axis = (record.x[1] - record.x[0]).normalize();
             record.internal_force = 0.5 * (record.grip_force[0] - record.grip_force[1]).dot(&axis);

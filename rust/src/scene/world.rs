@@ -41,23 +41,27 @@
 //!   unknown multibody joint forces of its wrist, nor for a held grip (a kinematic body). The
 //!   beam's own balance cannot stand in: a rigid body's momentum does not see the squeeze
 //!   between its two grips, only their sum and the moment.
-//! - (b) what [`World::step`] does: rapier steps `substeps` times by `dt / substeps` with one
-//!   solver iteration each, and the beam's joint impulses are summed over them. It works for any
-//!   body on either side of the joint (point mass, arm link, held grip). A rapier step of one
-//!   substep is the same arithmetic as one substep of a longer step: the user forces stay over
-//!   all of them, each starts from the poses and velocities the previous one left, the joint rows
-//!   are rebuilt from zero impulse, and the soft-constraint coefficients depend on the substep
-//!   length only; the spun-beam run ends with the same bits in the grips' positions as the single-step
-//!   solve at 1 to 32 substeps, and the turned-beam and arm tests hold unchanged. What
-//!   it costs: rapier's per-step bookkeeping (island and broad-phase updates, a few small
-//!   allocations, `tests/no_alloc.rs`) runs once per substep instead of once per step.
+//! - (b) rapier steps `substeps` times by `dt / substeps` with one solver iteration each, and
+//!   the beam's joint impulses are summed over them ([`World::step`] with the beam). It works
+//!   for any body on either side of the joint (point mass, arm link, held grip). A rapier step
+//!   of one substep does nearly the arithmetic of one substep of a longer step: the user forces
+//!   stay over all of them, each starts from the poses and velocities the previous one left,
+//!   the joint rows are rebuilt from zero impulse, and the soft-constraint coefficients depend
+//!   on the substep length only. Not bit for bit: the beam's spin about its own long axis (tiny
+//!   inertia, driven by nothing) picks up rounding differences that the rest follows to 8e-8
+//!   over 300 steps (the unit test below). The cost is rapier's per-step bookkeeping (islands,
+//!   solver set-up, a few small allocations, `tests/no_alloc.rs`) once per substep: measured
+//!   under load, a point-mass beam step at 4 substeps took 28 us this way against 9-15 us in
+//!   one rapier step; an arm step (most of it the mass matrices, rebuilt per substep anyway)
+//!   took 0-10 % longer.
 //!
-//! We use (b), the one route that holds for arms too. For point masses the record then closes
-//! each grip's momentum balance (a) to rounding (1e-11 N), `tests/scene.rs`. For arms no such
-//! identity is available (the wrist's multibody force is not reported), so `tests/arms.rs` checks
-//! the read-out against statics (hanging beam, squeeze). Impulse joints on multibody links are
-//! generic constraints, whose rows are not orthogonalised, and their impulses follow the same
-//! rules per substep.
+//! The scene uses both, each where it is exact: (a) when both grips are free point masses (no
+//! extra cost; point-mass runs step exactly as before), (b) when
+//! either is an arm or held. The unit test below holds them to each other: on a beam turned out
+//! of every axis, squeezed, spun and lifted under gravity, the summed impulses close both grips'
+//! momentum balance to 5e-12 N of 22 N. `tests/arms.rs` checks the arms' read-out against
+//! statics (hanging beam, squeeze); impulse joints on multibody links are generic constraints,
+//! whose rows are not orthogonalised, and their impulses follow the same rules per substep.
 
 use nalgebra::Vector3;
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
@@ -81,8 +85,8 @@ pub(super) fn to_na(v: DVec3) -> Vector3<f64> {
 /// The rapier world of one scene, with its fixed time step.
 pub(crate) struct World {
     /// Open to the arm files of this folder (`arm.rs`), the other rapier users. Its
-    /// `integration_parameters` hold one substep (`dt / substeps`, one solver iteration), not the
-    /// scene's step: read the step from [`World::dt`].
+    /// `integration_parameters.dt` is a substep's after a step with the beam's impulses summed:
+    /// read the scene's step from [`World::dt`].
     pub(super) physics: PhysicsWorld,
     /// The scene's step (s).
     dt: f64,
@@ -104,40 +108,44 @@ impl AttachPoint {
 }
 
 impl World {
-    /// An empty world with `config`'s gravity, set up to advance `dt` in `solver_iterations`
-    /// substeps of one solver iteration each (see the module docs).
+    /// An empty world with `config`'s gravity, `dt` and substeps (`solver_iterations`).
     pub(crate) fn new(config: &SceneConfig) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = to_glam(&config.gravity);
-        let substeps = config.solver_iterations;
-        physics.integration_parameters.dt = config.dt / substeps as f64;
-        physics.integration_parameters.num_solver_iterations = 1;
+        physics.integration_parameters.dt = config.dt;
+        physics.integration_parameters.num_solver_iterations = config.solver_iterations;
         Self {
             physics,
             dt: config.dt,
-            substeps,
+            substeps: config.solver_iterations,
         }
     }
 
-    /// The scene's step (s): `substeps` rapier steps.
+    /// The scene's step (s).
     pub(super) fn dt(&self) -> f64 {
         self.dt
     }
 
-    /// Advances by one `dt`: `substeps` rapier steps of `dt / substeps`, the user forces held
-    /// over all of them. With a beam, sums its joints' impulses over the substeps, for
-    /// [`Beam::grip_force`].
-    pub(crate) fn step(&mut self, mut beam: Option<&mut Beam>) {
-        if let Some(beam) = beam.as_deref_mut() {
-            beam.impulse = [DVec3::ZERO; 2];
-        }
+    /// Advances by one `dt` in `substeps` substeps, the user forces held over all of them.
+    /// Without `beam`, one rapier step of `substeps` solver iterations; with it, `substeps`
+    /// rapier steps of `dt / substeps` and one iteration each, summing the beam joints' impulses
+    /// for [`Beam::grip_force`] (the same arithmetic, see the module docs).
+    pub(crate) fn step(&mut self, beam: Option<&mut Beam>) {
+        let params = &mut self.physics.integration_parameters;
+        let Some(beam) = beam else {
+            params.dt = self.dt;
+            params.num_solver_iterations = self.substeps;
+            self.physics.step();
+            return;
+        };
+        params.dt = self.dt / self.substeps as f64;
+        params.num_solver_iterations = 1;
+        beam.impulse = [DVec3::ZERO; 2];
         for _ in 0..self.substeps {
             // The rows of a substep lie along frame 1 at the substep's start.
-            let frames = beam.as_deref().map(|b| b.joint_frames(self));
+            let frames = beam.joint_frames(self);
             self.physics.step();
-            if let (Some(beam), Some(frames)) = (beam.as_deref_mut(), frames) {
-                beam.add_impulses(self, frames);
-            }
+            beam.add_impulses(self, frames);
         }
     }
 }
@@ -215,7 +223,8 @@ impl Beam {
     }
 
     /// Force of the beam on the grip of end-effector `k` (N, world frame): the mean over the last
-    /// step, its joint's impulse summed over the substeps divided by `dt` (see the module docs).
+    /// step, its joint's impulse summed over the substeps divided by `dt` (see the module docs),
+    /// when that step was [`World::step`] with this beam.
     pub(crate) fn grip_force(&self, world: &World, k: usize) -> Vector3<f64> {
         // `impulses` act on body 1, the beam; the grip (body 2) feels the opposite.
         -to_na(self.impulse[k]) / world.dt
@@ -229,5 +238,100 @@ impl Beam {
     /// Centre of the beam (m).
     pub(crate) fn center(&self, world: &World) -> Vector3<f64> {
         to_na(world.physics.bodies[self.body].translation())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::end_effector::EndEffector;
+    use crate::scene::point_mass::PointMass;
+
+    /// Two free point masses carrying a beam turned out of every axis, under gravity.
+    fn carried() -> (World, [PointMass; 2], Beam) {
+        let config = SceneConfig {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            ..SceneConfig::default()
+        };
+        let beam = config.beam.expect("the default has a beam");
+        let dir = Vector3::new(1.0, 0.8, 0.5).normalize();
+        let start = [
+            Vector3::new(0.1, -0.2, 0.3),
+            Vector3::new(0.1, -0.2, 0.3) + dir * beam.length,
+        ];
+        let mut world = World::new(&config);
+        let mass = config.gains.mass[(0, 0)];
+        let ends = start.map(|x| PointMass::insert(&mut world, &x, mass, 0.05));
+        let grips = [0, 1].map(|k| (ends[k].attach_point(), start[k]));
+        let beam = Beam::insert(&mut world, &beam, grips);
+        (world, ends, beam)
+    }
+
+    /// Commands that squeeze the beam, spin it about a tilted axis and lift it, changing every
+    /// step (N).
+    fn command(i: usize, k: usize, world: &World, ends: &[PointMass; 2]) -> Vector3<f64> {
+        let axis = (ends[1].position(world) - ends[0].position(world)).normalize();
+        let across = axis.cross(&Vector3::new(0.2, 0.3, 1.0)).normalize();
+        let t = i as f64 * 1e-3;
+        let sign = if k == 0 { -1.0 } else { 1.0 };
+        axis * (sign * 5.0 * (1.0 + (7.0 * t).sin()))
+            + across * (sign * 20.0 * (3.0 * t).cos())
+            + Vector3::new(0.0, 0.0, 4.0)
+    }
+
+    /// Positions and linear velocities of every body. Not the angular velocities: the beam's
+    /// spin about its own long axis (inertia `m w^2 / 6`, driven by nothing through spherical
+    /// grips) differs between the two ways by rounding that grows to 1e-2 rad/s over 300 steps
+    /// (first 1e-13 apart after step 0); the rest follows it to 8e-8.
+    fn state(world: &World) -> Vec<f64> {
+        world
+            .physics
+            .bodies
+            .iter()
+            .flat_map(|(_, rb)| {
+                let (x, v) = (rb.translation(), rb.linvel());
+                [x.x, x.y, x.z, v.x, v.y, v.z]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn summed_substep_impulses_close_the_momentum_balance_and_keep_the_motion() {
+        // The scene steps with the beam's impulses summed over rapier steps of one substep
+        // (arms, holds) or in one rapier step (free point masses, whose momentum balance gives
+        // the force): both must be the same motion to rounding, and the summed impulses the
+        // force that changes each grip's momentum.
+        let (mut single, mut ends_single, _) = carried();
+        let (mut summed, mut ends, mut beam) = carried();
+        let (mut worst, mut largest, mut drift): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for i in 0..300 {
+            for k in 0..2 {
+                let c = command(i, k, &single, &ends_single);
+                ends_single[k].actuate(&mut single, c, Vector3::zeros());
+                let c = command(i, k, &summed, &ends);
+                ends[k].actuate(&mut summed, c, Vector3::zeros());
+            }
+            let before = ends
+                .each_ref()
+                .map(|e| e.momentum_balance(&summed).unwrap());
+            single.step(None);
+            summed.step(Some(&mut beam));
+            let apart = state(&single)
+                .iter()
+                .zip(state(&summed))
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            drift = drift.max(apart);
+            for k in 0..2 {
+                let (after, _) = ends[k].momentum_balance(&summed).unwrap();
+                let balance = (after - before[k].0) / summed.dt() - before[k].1;
+                let read = beam.grip_force(&summed, k);
+                worst = worst.max((balance - read).norm());
+                largest = largest.max(read.norm());
+            }
+        }
+        assert!(drift < 1e-6, "the two ways drift {drift} apart");
+        assert!(largest > 5.0, "{largest} N");
+        assert!(worst < 1e-9 * largest, "worst {worst} N of {largest} N");
     }
 }
