@@ -754,20 +754,7 @@ fn spun_beam_internal_force_converges_to_the_rigid_model_as_the_substeps_grow() 
 /// and Newton for a grip gives the beam's vertical force on it, `m z'' - F`: from `-m m_b g /
 /// (m_b + 2 m)` towards `-m_b g / 2`.
 fn ring(solver_iterations: usize, steps: usize) -> (Vec<f64>, Vec<f64>) {
-    let delta = 0.03;
-    let config = SceneConfig {
-        solver_iterations,
-        capacity: steps,
-        ..SceneConfig::default()
-    };
-    let axis = (config.start[1] - config.start[0]).normalize();
-    let apart = [-0.5, 0.5].map(|s| axis * (s * delta));
-    let desired = [config.start[0] + apart[0], config.start[1] + apart[1]];
-    let stretched = run_constant(config, Timeline::default(), desired, steps);
-    let stretch = (0..steps)
-        .map(|i| (stretched.records().get(i).unwrap().internal_force - K * delta / 2.0).abs())
-        .collect();
-
+    let stretch = stretch_ring(Robot::Point, solver_iterations, steps);
     let config = SceneConfig {
         solver_iterations,
         capacity: steps,
@@ -794,6 +781,72 @@ fn ring(solver_iterations: usize, steps: usize) -> (Vec<f64>, Vec<f64>) {
         })
         .collect();
     (stretch, hang)
+}
+
+/// The static stretch of [`ring`] with `robot` carrying the grips (an arm at rest under a force
+/// along the beam stays at rest too: the same exact `K Delta / 2`).
+fn stretch_ring(robot: Robot, solver_iterations: usize, steps: usize) -> Vec<f64> {
+    let delta = 0.03;
+    let config = SceneConfig {
+        solver_iterations,
+        capacity: steps,
+        ..SceneConfig::for_robot(robot)
+    };
+    let axis = (config.start[1] - config.start[0]).normalize();
+    let apart = [-0.5, 0.5].map(|s| axis * (s * delta));
+    let desired = [config.start[0] + apart[0], config.start[1] + apart[1]];
+    let stretched = run_constant(config, Timeline::default(), desired, steps);
+    (0..steps)
+        .map(|i| (stretched.records().get(i).unwrap().internal_force - K * delta / 2.0).abs())
+        .collect()
+}
+
+/// The largest value and the time (ms) after which every value stays at or below `floor`.
+fn peak_and_settling(deviation: &[f64], floor: f64, dt: f64) -> (f64, f64) {
+    let peak = deviation.iter().cloned().fold(0.0, f64::max);
+    let last = deviation.iter().rposition(|&d| d > floor);
+    (peak, last.map_or(0.0, |i| (i + 1) as f64 * dt * 1e3))
+}
+
+#[test]
+#[ignore = "the accuracy table of docs/architecture.md, some seconds in release: cargo test \
+            --release --test scene -- --ignored --nocapture accuracy_per_substep_count"]
+fn accuracy_per_substep_count() {
+    // The rows of the table, and the trends the default rests on: the ring after a force step
+    // and the turning beam's error shrink with every doubling of the substeps.
+    let dt = SceneConfig::default().dt;
+    let mut previous = [f64::INFINITY; 4];
+    for n in [1, 2, 4, 8, 16] {
+        let (stretch, hang) = ring(n, 1000);
+        let (peak, settled) = peak_and_settling(&stretch, 0.024, dt);
+        let steady = stretch[800..].iter().cloned().fold(0.0, f64::max);
+        let (hang_peak, _) = peak_and_settling(&hang, 0.049, dt);
+        let steps = 700;
+        let config = SceneConfig {
+            solver_iterations: n,
+            capacity: steps,
+            ..SceneConfig::default()
+        };
+        let model = spun_internal_force_of_the_rigid_model(&config, steps);
+        let mut scene = Scene::new(config.clone(), Timeline::default()).unwrap();
+        for i in 0..steps {
+            scene.step(&spun(i as f64 * dt, &config.start)).unwrap();
+        }
+        let spun_error = (0..steps)
+            .map(|i| (scene.records().get(i).unwrap().internal_force - model[i]).abs())
+            .fold(0.0, f64::max);
+        let arm = stretch_ring(Robot::lwr(), n, 300);
+        let (arm_peak, arm_settled) = peak_and_settling(&arm, 0.024, dt);
+        println!(
+            "| {n:<2} | {peak:.3} N | {settled:.0} ms | {steady:.1e} N | {hang_peak:.1e} N \
+             | {spun_error:.3} N | {arm_peak:.3} N, {arm_settled:.0} ms |"
+        );
+        let now = [peak, spun_error, arm_peak, steady];
+        for (a, b) in now.iter().zip(&previous) {
+            assert!(a < b, "{n} substeps: {now:?} after {previous:?}");
+        }
+        previous = now;
+    }
 }
 
 #[test]

@@ -76,26 +76,29 @@ pub struct SceneConfig {
     /// Fixed time step (s) of the physics and the recording. Typical 1e-3 s.
     pub dt: f64,
     /// Substeps per step, each of `dt / n` (rapier's `num_solver_iterations`, which is also its
-    /// number of substeps). The recorded grip force is the mean over them (`world.rs`). More substeps: stiffer joints, a shorter ring after a force step, a force nearer the
-    /// rigid beam's (first order in `dt / n`), at a cost linear in `n`. Measured (release,
-    /// point masses, error against the exact force; docs/architecture.md has the runs):
+    /// number of substeps). The recorded grip force is the mean over them (`world.rs`). More
+    /// substeps: stiffer joints, a shorter ring after a force step, a force nearer the rigid
+    /// beam's (first order in `dt / n`), at a cost about linear in `n`. Measured (point masses,
+    /// error against the exact force; docs/architecture.md has the runs, and `tests/scene.rs`'s
+    /// `accuracy_per_substep_count` prints the rows):
     ///
     /// | n  | stretch ring peak (of 2.4 N) | ring > 1 % for | steady  | hanging beam peak | spun beam (of 1.09 N) |
     /// |----|------------------------------|----------------|---------|-------------------|-----------------------|
     /// | 1  | 1.72 N                       | 23 ms          | 1.9e-4 N | 0.54 N           | 0.174 N               |
     /// | 2  | 1.30 N                       | 11 ms          | 4.8e-5 N | 0.081 N          | 0.087 N               |
     /// | 4  | 0.65 N                       | 6 ms           | 1.2e-5 N | 1.0e-3 N         | 0.043 N               |
-    /// | 8  | 0.041 N                      | 2 ms           | 3.0e-6 N | < 1e-4 N         | 0.021 N               |
-    /// | 16 | 0.006 N                      | 0 ms           | 7.7e-7 N | < 1e-4 N         | 0.011 N               |
+    /// | 8  | 0.041 N                      | 2 ms           | 3.0e-6 N | 6.9e-6 N         | 0.021 N               |
+    /// | 16 | 0.006 N                      | 0 ms           | 7.7e-7 N | 3.4e-6 N         | 0.011 N               |
     ///
     /// Default 8 for point masses ([`Robot::default_solver_iterations`],
     /// [`SceneConfig::for_robot`]): the fewest substeps whose ring after a force step stays
     /// within 2 % of the force and dies within 3 steps, and whose force on a turning beam is
-    /// within 2 % of the rigid model's. Arms default to 2: most of an arm step is rapier
-    /// rebuilding each arm's mass matrix once per substep, so the cost grows with `n` (measured
-    /// under load: 88, 154, 292, 567 us per step at 1, 2, 4, 8); their stretch rings like the
-    /// point masses' (1.12 N for 8 ms at 2, 0.056 N for 2 ms at 8), and every arm test holds at
-    /// 2 (`benches/arms.rs`). Typical 8 (point masses), 2 (arms).
+    /// within 2 % of the rigid model's; a point-mass beam step costs about 1.5 times what it did
+    /// at 4 (measured under load: 5.4, 6.2, 9.0, 13.2, 22.9 us at 1, 2, 4, 8, 16). Arms default
+    /// to 2: most of an arm step is rapier rebuilding each arm's mass matrix once per substep,
+    /// so its cost is about linear in `n` (under load: 50, 87, 161, 305 us at 1, 2, 4, 8); their
+    /// stretch rings like the point masses' (1.12 N for 8 ms at 2, 0.056 N for 2 ms at 8), and
+    /// every arm test holds at 2 (`benches/arms.rs`). Typical 8 (point masses), 2 (arms).
     pub solver_iterations: usize,
     /// Radius of the end-effector bodies (m); only sets their inertia, `2/5 m r²` (a solid ball).
     /// They carry no collider, so nothing collides in the scene. Typical 0.05 m. Unused by arms.
