@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 use std::hint::black_box;
 
 /// The beam under gravity between the grips of `robot`, with `substeps` solver substeps per
-/// step (rapier's `num_solver_iterations`; the scene's default is 4 with point masses, 2 with
+/// step (rapier's `num_solver_iterations`; the scene's default is 8 with point masses, 2 with
 /// arms). rapier rebuilds each arm's mass matrix every substep, which is most of an arm scene's
 /// cost.
 fn config(robot: Robot, substeps: usize) -> SceneConfig {
