@@ -1318,7 +1318,7 @@ class SceneRecords:
         """Impedance force of eq (11) applied over the step (N), shape (T, 2, 3)."""
     @property
     def grip_force(self) -> F64:
-        """Force of the beam on each grip (N), shape (T, 2, 3); 0 without a beam."""
+        """Mean force of the beam on each grip over the step (N), shape (T, 2, 3); 0 without a beam."""
     @property
     def internal_force(self) -> F64:
         """Internal force along the beam (N), shape (T,); positive = tension."""

@@ -27,8 +27,9 @@ pub struct Record {
     /// Impedance force command of eq (11), without gravity compensation or pushes (N); zero
     /// while the end-effector is held.
     pub command: [Vector3<f64>; END_EFFECTORS],
-    /// Force the beam exerts on end-effector `k` (N, world frame): the `zeta` of eq (11) apart
-    /// from pushes. The beam feels the opposite. Zero without a beam.
+    /// Force the beam exerts on end-effector `k` (N, world frame), its mean over the step from
+    /// `t` to `t + dt` (what changes the grip's momentum over the step; `world.rs`): the `zeta`
+    /// of eq (11) apart from pushes. The beam feels the opposite. Zero without a beam.
     pub grip_force: [Vector3<f64>; END_EFFECTORS],
     /// Internal force of the beam along its axis (N), positive = tension (the beam pulls the grips
     /// together), negative = compression: `(f1 - f2) . u / 2` with `u` the unit vector from grip 1

@@ -148,6 +148,7 @@ impl Scene {
                 record.grip_force[k] = match (balance[k], by_momentum) {
                     // m (v_end - v_start) / dt = known forces + the beam's.
                     (Some((before, known)), true) => {
+                        // A body is held or free for the whole step: `after` is `Some`.
                         let after = self.ends[k].momentum_balance(&self.world);
                         after.map_or(Vector3::zeros(), |(p, _)| (p - before) / dt - known)
                     }

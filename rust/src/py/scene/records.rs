@@ -42,7 +42,7 @@ pub struct SceneRecords {
     /// Impedance force of eq (11) applied over the step (N), shape (T, 2, 3).
     #[pyo3(get)]
     command: Py<PyArray3<f64>>,
-    /// Force of the beam on each grip (N), shape (T, 2, 3); 0 without a beam.
+    /// Mean force of the beam on each grip over the step (N), shape (T, 2, 3); 0 without a beam.
     #[pyo3(get)]
     grip_force: Py<PyArray3<f64>>,
     /// Internal force along the beam (N), shape (T,); positive = tension.
