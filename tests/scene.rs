@@ -813,40 +813,63 @@ fn peak_and_settling(deviation: &[f64], floor: f64, dt: f64) -> (f64, f64) {
             --release --test scene -- --ignored --nocapture accuracy_per_substep_count"]
 fn accuracy_per_substep_count() {
     // The rows of the table, and the trends the default rests on: the ring after a force step
-    // and the turning beam's error shrink with every doubling of the substeps.
+    // and the turning beam's error shrink with every doubling of the substeps. The arms have no
+    // independent model of the turn (their inertia is the multibody's): their turning force is
+    // compared with 32 substeps'.
     let dt = SceneConfig::default().dt;
-    let mut previous = [f64::INFINITY; 4];
+    let steps = 700;
+    let spun_force = |robot: Robot, n: usize| {
+        let config = SceneConfig {
+            solver_iterations: n,
+            capacity: steps,
+            ..SceneConfig::for_robot(robot)
+        };
+        let mut scene = Scene::new(config.clone(), Timeline::default()).unwrap();
+        for i in 0..steps {
+            scene.step(&spun(i as f64 * dt, &config.start)).unwrap();
+        }
+        let rec = scene.records();
+        (0..steps)
+            .map(|i| rec.get(i).unwrap().internal_force)
+            .collect::<Vec<_>>()
+    };
+    let largest_gap = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let arm_reference = spun_force(Robot::lwr(), 32);
+    let mut previous = [f64::INFINITY; 5];
     for n in [1, 2, 4, 8, 16] {
         let (stretch, hang) = ring(n, 1000);
         let (peak, settled) = peak_and_settling(&stretch, 0.024, dt);
         let steady = stretch[800..].iter().cloned().fold(0.0, f64::max);
         let (hang_peak, _) = peak_and_settling(&hang, 0.049, dt);
-        let steps = 700;
         let config = SceneConfig {
             solver_iterations: n,
-            capacity: steps,
             ..SceneConfig::default()
         };
         let model = spun_internal_force_of_the_rigid_model(&config, steps);
-        let mut scene = Scene::new(config.clone(), Timeline::default()).unwrap();
-        for i in 0..steps {
-            scene.step(&spun(i as f64 * dt, &config.start)).unwrap();
-        }
-        let spun_error = (0..steps)
-            .map(|i| (scene.records().get(i).unwrap().internal_force - model[i]).abs())
-            .fold(0.0, f64::max);
+        let spun_error = largest_gap(&spun_force(Robot::Point, n), &model);
         let arm = stretch_ring(Robot::lwr(), n, 300);
         let (arm_peak, arm_settled) = peak_and_settling(&arm, 0.024, dt);
+        let arm_spun = largest_gap(&spun_force(Robot::lwr(), n), &arm_reference);
         println!(
             "| {n:<2} | {peak:.3} N | {settled:.0} ms | {steady:.1e} N | {hang_peak:.1e} N \
-             | {spun_error:.3} N | {arm_peak:.3} N, {arm_settled:.0} ms |"
+             | {spun_error:.3} N | {arm_peak:.3} N, {arm_settled:.0} ms | {arm_spun:.3} N |"
         );
-        let now = [peak, spun_error, arm_peak, steady];
+        let now = [peak, spun_error, arm_peak, steady, arm_spun];
         for (a, b) in now.iter().zip(&previous) {
             assert!(a < b, "{n} substeps: {now:?} after {previous:?}");
         }
         previous = now;
     }
+    let peak = arm_reference
+        .iter()
+        .cloned()
+        .fold(0.0, |a: f64, b| a.max(b.abs()));
+    println!("arms, 32 substeps: peak internal force of the turn {peak:.3} N");
 }
 
 #[test]

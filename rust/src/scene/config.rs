@@ -97,8 +97,10 @@ pub struct SceneConfig {
     /// at 4 (measured under load: 5.4, 6.2, 9.0, 13.2, 22.9 us at 1, 2, 4, 8, 16). Arms default
     /// to 2: most of an arm step is rapier rebuilding each arm's mass matrix once per substep,
     /// so its cost is about linear in `n` (under load: 50, 87, 161, 305 us at 1, 2, 4, 8); their
-    /// stretch rings like the point masses' (1.12 N for 8 ms at 2, 0.056 N for 2 ms at 8), and
-    /// every arm test holds at 2 (`benches/arms.rs`). Typical 8 (point masses), 2 (arms).
+    /// stretch rings like the point masses' (1.12 N for 8 ms at 2, 0.056 N for 2 ms at 8), a
+    /// fast turn's force at 2 is up to 0.70 N off 32 substeps' (0.91 N peak; 0.14 N at 8), and
+    /// every arm test holds at 2 (`benches/arms.rs`). Raise it for arm runs whose forces matter
+    /// during fast motion. Typical 8 (point masses), 2 (arms).
     pub solver_iterations: usize,
     /// Radius of the end-effector bodies (m); only sets their inertia, `2/5 m r²` (a solid ball).
     /// They carry no collider, so nothing collides in the scene. Typical 0.05 m. Unused by arms.
