@@ -546,9 +546,9 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
     // squeezed, under gravity, exercises the solver rows that rapier's Gram-Schmidt step couples
     // (before the beam became body 1 of its joints this was off by 10 %).
     //
-    // The record is the force of the step's last substep, the balance the step's average; they
-    // differ by about the force's change over one step, large only at the onset (the beam's
-    // weight and the squeeze arrive at once at t = 0), so the first 50 ms are left out.
+    // The record is the step's mean force, so the balance closes to rounding from the first
+    // step on (free point masses: the record is this balance, `world.rs`, whose unit test holds
+    // the joints' summed impulses, used for arms and holds, to it).
     let beam = BeamConfig::default();
     let dir = Vector3::new(1.0, 0.8, 0.5).normalize();
     let start = [
@@ -569,7 +569,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
     let scene = run_constant(config, Timeline::default(), desired, 3000);
     let rec = scene.records();
     let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
-    for i in 50..rec.len() - 1 {
+    for i in 0..rec.len() - 1 {
         let (r, next) = (rec.get(i).unwrap(), rec.get(i + 1).unwrap());
         for k in 0..2 {
             let from_momentum = m * (next.v[k] - r.v[k]) / dt - r.command[k];
@@ -577,7 +577,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
             largest = largest.max(r.grip_force[k].norm());
         }
     }
-    assert!(worst < 2e-3 * largest, "worst {worst} N of {largest} N");
+    assert!(worst < 1e-9 * largest, "worst {worst} N of {largest} N");
 }
 
 #[test]
@@ -611,4 +611,288 @@ fn run_steps_through_a_trajectory_and_stops_at_the_first_bad_row() {
         "desired[0].a[0]: expected a finite value, got NaN"
     );
     assert_eq!(scene.steps(), 120);
+}
+
+/// Desired grips turned by `theta(t) = pi/2 s(t / T)` about the vertical through the beam's
+/// centre, `s` the minimum-jerk blend `10 u^3 - 15 u^4 + 6 u^5`, `T` = 0.6 s; with `x`, `x'`, `x''`.
+fn spun(t: f64, start: &[Vector3<f64>; 2]) -> [DesiredState; 2] {
+    let period = 0.6;
+    let u = (t / period).clamp(0.0, 1.0);
+    let amplitude = std::f64::consts::FRAC_PI_2;
+    let theta = amplitude * u.powi(3) * (10.0 - 15.0 * u + 6.0 * u * u);
+    let omega = amplitude * 30.0 * u * u * (1.0 - u).powi(2) / period;
+    let alpha = amplitude * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (period * period);
+    let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), theta);
+    start.map(|x0| {
+        let x = turn * x0;
+        let across = Vector3::z().cross(&x);
+        DesiredState {
+            x,
+            v: omega * across,
+            a: alpha * across - omega * omega * x,
+        }
+    })
+}
+
+/// The spun scene's internal force, step by step, from an independent model: with exact joints
+/// the beam and the two grip masses at its ends are one rigid body (mass `m_b + 2 m`, inertia
+/// about the vertical `m_b (L^2 + w^2) / 12 + 2 m (L / 2)^2`; the spherical grips pass no torque,
+/// so the grips' own rotation stays out). The commands of eq (11) are held over each step as the
+/// scene holds them; the centre then moves at constant acceleration and the turn is integrated
+/// with RK4 at `dt / 40`. Newton for grip k gives the beam's force on it, `m a_k - F_k`, with
+/// `a_k = c'' + theta'' z x rho_k - theta'^2 rho_k`; it is averaged over the step.
+fn spun_internal_force_of_the_rigid_model(config: &SceneConfig, steps: usize) -> Vec<f64> {
+    let beam = config.beam.unwrap();
+    let gains = &config.gains;
+    let (m, d, k) = (
+        gains.mass[(0, 0)],
+        gains.damping[(0, 0)],
+        gains.stiffness[(0, 0)],
+    );
+    let (l, total) = (beam.length, beam.mass + 2.0 * m);
+    let inertia = beam.mass * (l * l + beam.width * beam.width) / 12.0 + m * l * l / 2.0;
+    let arms = [-0.5 * l, 0.5 * l].map(|x| Vector3::new(x, 0.0, 0.0));
+    let (mut c, mut vc) = (Vector3::zeros(), Vector3::zeros());
+    let (mut theta, mut omega) = (0.0_f64, 0.0_f64);
+    let turn = |theta: f64, r: &Vector3<f64>| {
+        nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), theta) * r
+    };
+    let (dt, fine) = (config.dt, 40);
+    let h = dt / fine as f64;
+    (0..steps)
+        .map(|i| {
+            let desired = spun(i as f64 * dt, &config.start);
+            let command: [Vector3<f64>; 2] = std::array::from_fn(|j| {
+                let rho = turn(theta, &arms[j]);
+                let (x, v) = (c + rho, vc + omega * Vector3::z().cross(&rho));
+                m * desired[j].a - d * (v - desired[j].v) - k * (x - desired[j].x)
+            });
+            let axis = turn(theta, &Vector3::x());
+            let acc = (command[0] + command[1]) / total;
+            // (theta', theta'', beam force on grip 0 minus that on grip 1) at a turn theta.
+            let rates = |theta: f64, omega: f64| {
+                let rho = arms.map(|r| turn(theta, &r));
+                let torque = (rho[0].cross(&command[0]) + rho[1].cross(&command[1])).z;
+                let alpha = torque / inertia;
+                let on_grip = |j: usize| {
+                    let a = acc + alpha * Vector3::z().cross(&rho[j]) - omega * omega * rho[j];
+                    m * a - command[j]
+                };
+                (omega, alpha, on_grip(0) - on_grip(1))
+            };
+            let mut impulse = Vector3::zeros();
+            for _ in 0..fine {
+                let (t1, o1, f1) = rates(theta, omega);
+                let (t2, o2, f2) = rates(theta + 0.5 * h * t1, omega + 0.5 * h * o1);
+                let (t3, o3, f3) = rates(theta + 0.5 * h * t2, omega + 0.5 * h * o2);
+                let (t4, o4, f4) = rates(theta + h * t3, omega + h * o3);
+                impulse += (f1 + 2.0 * f2 + 2.0 * f3 + f4) * (h / 6.0);
+                theta += (t1 + 2.0 * t2 + 2.0 * t3 + t4) * (h / 6.0);
+                omega += (o1 + 2.0 * o2 + 2.0 * o3 + o4) * (h / 6.0);
+            }
+            c += vc * dt + 0.5 * acc * dt * dt;
+            vc += acc * dt;
+            0.5 * impulse.dot(&axis) / dt
+        })
+        .collect()
+}
+
+#[test]
+fn spun_beam_internal_force_converges_to_the_rigid_model_as_the_substeps_grow() {
+    // Regression (issue 18): the record took the last substep's joint impulse for the step's
+    // force, off the rigid model by 0.073 N of a 1.09 N peak at 4 substeps and growing with them
+    // (0.16 N at 8, 0.30 N at 16). The step's mean force converges at first order: 0.043,
+    // 0.021, 0.011 N. The beam is spun 90 degrees in 0.6 s (centripetal and tangential loads),
+    // the records compared over the turn and 0.1 s after.
+    let steps = 700;
+    let mut errors = vec![];
+    for substeps in [4, 8, 16] {
+        let config = SceneConfig {
+            solver_iterations: substeps,
+            capacity: steps,
+            ..SceneConfig::default()
+        };
+        let (m, dt) = (config.gains.mass[(0, 0)], config.dt);
+        let model = spun_internal_force_of_the_rigid_model(&config, steps);
+        let mut scene = Scene::new(config.clone(), Timeline::default()).unwrap();
+        for i in 0..steps {
+            scene.step(&spun(i as f64 * dt, &config.start)).unwrap();
+        }
+        let rec = scene.records();
+        let (mut error, mut peak, mut unbalanced): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for i in 0..steps {
+            let r = rec.get(i).unwrap();
+            error = error.max((r.internal_force - model[i]).abs());
+            peak = peak.max(model[i].abs());
+            // The mean force over the step is what moves each grip over the step (for these
+            // free point masses the record is computed so; it was the last substep's).
+            if let Some(next) = rec.get(i + 1) {
+                for k in 0..2 {
+                    let balance = m * (next.v[k] - r.v[k]) / dt - r.command[k];
+                    unbalanced = unbalanced.max((balance - r.grip_force[k]).norm());
+                }
+            }
+        }
+        assert!((1.0..1.2).contains(&peak), "model peak {peak} N");
+        assert!(unbalanced < 1e-9, "{substeps} substeps: {unbalanced} N");
+        errors.push(error);
+    }
+    assert!(errors[0] < 0.05, "4 substeps: {} N off", errors[0]);
+    for pair in errors.windows(2) {
+        assert!(pair[1] < 0.6 * pair[0], "no convergence: {errors:?}");
+    }
+}
+
+/// Deviation of the recorded force from the exact one, step by step, after a force step at
+/// t = 0 with `solver_iterations` substeps: (static stretch, hanging beam).
+///
+/// Static stretch: set points `Delta` = 3 cm further apart than the beam. The beam is rigid and
+/// the set-up symmetric, so nothing moves and the exact internal force is `K Delta / 2` = 2.4 N
+/// from the first step on. Hanging beam: gravity on from t = 0 under controlled grips at their
+/// set points. With exact joints the grips and the beam fall as one body of mass `m_b + 2 m`
+/// under the commands `F = -K z - D z'` held over each step (constant acceleration within it),
+/// and Newton for a grip gives the beam's vertical force on it, `m z'' - F`: from `-m m_b g /
+/// (m_b + 2 m)` towards `-m_b g / 2`.
+fn ring(solver_iterations: usize, steps: usize) -> (Vec<f64>, Vec<f64>) {
+    let stretch = stretch_ring(Robot::Point, solver_iterations, steps);
+    let config = SceneConfig {
+        solver_iterations,
+        capacity: steps,
+        gravity: gravity(),
+        ..SceneConfig::default()
+    };
+    let (m, d, dt) = (
+        config.gains.mass[(0, 0)],
+        config.gains.damping[(0, 0)],
+        config.dt,
+    );
+    let beam = config.beam.unwrap().mass;
+    let start = config.start;
+    let hanging = run_constant(config, Timeline::default(), start, steps);
+    let (mut z, mut v) = (0.0, 0.0);
+    let hang = (0..steps)
+        .map(|i| {
+            let command = -K * z - d * v;
+            let a = (2.0 * command - beam * STANDARD_GRAVITY) / (beam + 2.0 * m);
+            z += v * dt + 0.5 * a * dt * dt;
+            v += a * dt;
+            let r = hanging.records().get(i).unwrap();
+            (r.grip_force[0].z - (m * a - command)).abs()
+        })
+        .collect();
+    (stretch, hang)
+}
+
+/// The static stretch of [`ring`] with `robot` carrying the grips (an arm at rest under a force
+/// along the beam stays at rest too: the same exact `K Delta / 2`).
+fn stretch_ring(robot: Robot, solver_iterations: usize, steps: usize) -> Vec<f64> {
+    let delta = 0.03;
+    let config = SceneConfig {
+        solver_iterations,
+        capacity: steps,
+        ..SceneConfig::for_robot(robot)
+    };
+    let axis = (config.start[1] - config.start[0]).normalize();
+    let apart = [-0.5, 0.5].map(|s| axis * (s * delta));
+    let desired = [config.start[0] + apart[0], config.start[1] + apart[1]];
+    let stretched = run_constant(config, Timeline::default(), desired, steps);
+    (0..steps)
+        .map(|i| (stretched.records().get(i).unwrap().internal_force - K * delta / 2.0).abs())
+        .collect()
+}
+
+/// The largest value and the time (ms) after which every value stays at or below `floor`.
+fn peak_and_settling(deviation: &[f64], floor: f64, dt: f64) -> (f64, f64) {
+    let peak = deviation.iter().cloned().fold(0.0, f64::max);
+    let last = deviation.iter().rposition(|&d| d > floor);
+    (peak, last.map_or(0.0, |i| (i + 1) as f64 * dt * 1e3))
+}
+
+#[test]
+#[ignore = "the accuracy table of docs/architecture.md, some seconds in release: cargo test \
+            --release --test scene -- --ignored --nocapture accuracy_per_substep_count"]
+fn accuracy_per_substep_count() {
+    // The rows of the table, and the trends the default rests on: the ring after a force step
+    // and the turning beam's error shrink with every doubling of the substeps. The arms have no
+    // independent model of the turn (their inertia is the multibody's): their turning force is
+    // compared with 32 substeps'.
+    let dt = SceneConfig::default().dt;
+    let steps = 700;
+    let spun_force = |robot: Robot, n: usize| {
+        let config = SceneConfig {
+            solver_iterations: n,
+            capacity: steps,
+            ..SceneConfig::for_robot(robot)
+        };
+        let mut scene = Scene::new(config.clone(), Timeline::default()).unwrap();
+        for i in 0..steps {
+            scene.step(&spun(i as f64 * dt, &config.start)).unwrap();
+        }
+        let rec = scene.records();
+        (0..steps)
+            .map(|i| rec.get(i).unwrap().internal_force)
+            .collect::<Vec<_>>()
+    };
+    let largest_gap = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let arm_reference = spun_force(Robot::lwr(), 32);
+    let mut previous = [f64::INFINITY; 5];
+    for n in [1, 2, 4, 8, 16] {
+        let (stretch, hang) = ring(n, 1000);
+        let (peak, settled) = peak_and_settling(&stretch, 0.024, dt);
+        let steady = stretch[800..].iter().cloned().fold(0.0, f64::max);
+        let (hang_peak, _) = peak_and_settling(&hang, 0.049, dt);
+        let config = SceneConfig {
+            solver_iterations: n,
+            ..SceneConfig::default()
+        };
+        let model = spun_internal_force_of_the_rigid_model(&config, steps);
+        let spun_error = largest_gap(&spun_force(Robot::Point, n), &model);
+        let arm = stretch_ring(Robot::lwr(), n, 300);
+        let (arm_peak, arm_settled) = peak_and_settling(&arm, 0.024, dt);
+        let arm_spun = largest_gap(&spun_force(Robot::lwr(), n), &arm_reference);
+        println!(
+            "| {n:<2} | {peak:.3} N | {settled:.0} ms | {steady:.1e} N | {hang_peak:.1e} N \
+             | {spun_error:.3} N | {arm_peak:.3} N, {arm_settled:.0} ms | {arm_spun:.3} N |"
+        );
+        let now = [peak, spun_error, arm_peak, steady, arm_spun];
+        for (a, b) in now.iter().zip(&previous) {
+            assert!(a < b, "{n} substeps: {now:?} after {previous:?}");
+        }
+        previous = now;
+    }
+    let peak = arm_reference
+        .iter()
+        .cloned()
+        .fold(0.0, |a: f64, b| a.max(b.abs()));
+    println!("arms, 32 substeps: peak internal force of the turn {peak:.3} N");
+}
+
+#[test]
+fn ring_after_a_force_step_stays_below_its_bound_at_the_default_substeps() {
+    // Issue 18: after a force step the solve rings (at 4 substeps the stretch read 3.05 N
+    // instead of 2.40 N, for 6 ms): the joints of the light beam between two heavy grips converge
+    // over the substeps, one Gauss-Seidel sweep each. The default (8 substeps) is chosen so that
+    // the ring stays within 2 % of the force and is gone after 3 steps (docs/architecture.md
+    // has the table per substep count).
+    let steps = 300;
+    let default = SceneConfig::default().solver_iterations;
+    assert_eq!(default, 8);
+    let (stretch, hang) = ring(default, steps);
+    let peak = stretch.iter().cloned().fold(0.0, f64::max);
+    assert!(peak < 0.05, "stretch ring {peak} N of 2.4 N");
+    let after = stretch[3..].iter().cloned().fold(0.0, f64::max);
+    assert!(after < 0.01, "stretch still {after} N off after 3 ms");
+    let steady = stretch[steps - 100..].iter().cloned().fold(0.0, f64::max);
+    assert!(steady < 1e-4, "stretch steady error {steady} N");
+    let hang = hang.iter().cloned().fold(0.0, f64::max);
+    assert!(hang < 5e-3, "hanging beam {hang} N off the rigid model");
+    // Half the substeps ring ten times as hard: the bound above is the default's, not any run's.
+    let (stretch, _) = ring(default / 2, 20);
+    let peak = stretch.iter().cloned().fold(0.0, f64::max);
+    assert!(peak > 0.5, "4 substeps: ring {peak} N");
 }

@@ -2218,7 +2218,7 @@ class SceneRecords:
         """Impedance force of eq (11) applied over the step (N), shape (T, 2, 3)."""
     @property
     def grip_force(self) -> F64:
-        """Force of the beam on each grip (N), shape (T, 2, 3); 0 without a beam."""
+        """Mean force of the beam on each grip over the step (N), shape (T, 2, 3); 0 without a beam."""
     @property
     def internal_force(self) -> F64:
         """Internal force along the beam (N), shape (T,); positive = tension."""
@@ -2285,7 +2285,7 @@ class BeamScene:
         dt : float, default 0.001
             Fixed time step (s).
         solver_iterations : int, optional
-            rapier's solver iterations, which are also its substeps per step. Default 4 with point
+            rapier's solver iterations, which are also its substeps per step. Default 8 with point
             masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
         desired_distance : float, optional
             d12 (m) of the recorded formation error; default the beam length or the start distance.

@@ -8,23 +8,60 @@
 //!   boundary only ([`to_glam`], [`to_na`]).
 //! - `IntegrationParameters::num_solver_iterations` is also the number of substeps: the island
 //!   solver integrates `num_solver_iterations` substeps of `dt / num_solver_iterations` (plus any
-//!   per-body `additional_solver_iterations`, which we never set).
+//!   per-body `additional_solver_iterations`, which we never set). Each substep applies the
+//!   external forces, runs one biased Gauss-Seidel sweep (`num_internal_pgs_iterations` = 1),
+//!   integrates the positions and runs one unbiased sweep; joint impulses restart from zero each
+//!   substep (`warmstart_joints` is off by default).
 //! - `ImpulseJoint::impulses` holds, per locked axis, the impulse of the last substep only. The
 //!   solver adds `+impulse` to body 1 and `-impulse` to body 2, along the axes of joint frame 1
-//!   in world (body 1's rotation times `local_frame1`) -- but only after a modified Gram-Schmidt
-//!   orthogonalisation of the rows in the bodies' mass metric (`finalize_constraints` in
-//!   `joint_constraint_helper.rs`). So `R1 * R_frame1 * impulses[0..3]` is the joint's impulse
-//!   only when the three linear rows are already mass-orthogonal; otherwise it is off (10 % on a
-//!   beam turned by 11 degrees, in an early version of this file). We make the rows orthogonal by
-//!   construction: body 1 is the *beam*, frame 1 sits on its principal axes at the grip point, and
-//!   body 2 is the end-effector with the anchor at its centre of mass. Then the lever arm of body 1
-//!   lies along frame 1's x axis, body 2 has none, and the metric is diagonal in frame 1. The force
-//!   on the beam is `R1 * R_frame1 * impulses[0..3] / (dt / substeps)`, the grip feels the
-//!   opposite, and `impulses[0]` alone is the axial force. The hanging-beam, squeeze and turned-beam
-//!   tests, and the momentum balance of each grip, confirm sign and scale.
+//!   in world at the substep's start (body 1's rotation times `local_frame1`) -- but only after
+//!   a modified Gram-Schmidt orthogonalisation of the rows in the bodies' mass metric
+//!   (`finalize_constraints` in `joint_constraint_helper.rs`). So `R1 * R_frame1 * impulses[0..3]`
+//!   is the joint's impulse only when the three linear rows are already mass-orthogonal;
+//!   otherwise it is off (10 % on a beam turned by 11 degrees, in an early version of this file).
+//!   We make the rows orthogonal by construction: body 1 is the *beam*, frame 1 sits on its
+//!   principal axes at the grip point, and body 2 is the end-effector with the anchor at its
+//!   centre of mass. Then the lever arm of body 1 lies along frame 1's x axis, body 2 has none,
+//!   and the metric is diagonal in frame 1; `impulses[0]` alone is the axial impulse.
 //! - `add_force` accumulates into a user force that stays until `reset_forces`: we reset and set
 //!   the whole force every step.
 //! - Bodies without colliders take their mass from `additional_mass_properties` exactly.
+//!
+//! # The force of a step: the mean over its substeps
+//!
+//! A step's force is what changes the bodies' momentum over the step: the sum of its substeps'
+//! impulses over `dt`. Reading only the last substep's impulse (over `dt / substeps`) was off by
+//! the force's change within the step, and worse, by the solver's substep-to-substep ring: on a
+//! beam spun 90 degrees in 0.6 s by 0.073 N of a 1.09 N peak at 4 substeps, 0.16 N at 8, 0.30 N
+//! at 16 (issue 18), while the mean converges to an independent rigid model at first order
+//! (0.043, 0.021, 0.011 N; `tests/scene.rs`). Two ways to get the mean:
+//!
+//! - (a) the grip's momentum balance, `m (v_end - v_start) / dt - F_applied` (its weight is
+//!   compensated): exact for a point mass, but not for an arm, whose hand link also feels the
+//!   unknown multibody joint forces of its wrist, nor for a held grip (a kinematic body). The
+//!   beam's own balance cannot stand in: a rigid body's momentum does not see the squeeze
+//!   between its two grips, only their sum and the moment.
+//! - (b) rapier steps `substeps` times by `dt / substeps` with one solver iteration each, and
+//!   the beam's joint impulses are summed over them ([`World::step`] with the beam). It works
+//!   for any body on either side of the joint (point mass, arm link, held grip). A rapier step
+//!   of one substep does nearly the arithmetic of one substep of a longer step: the user forces
+//!   stay over all of them, each starts from the poses and velocities the previous one left,
+//!   the joint rows are rebuilt from zero impulse, and the soft-constraint coefficients depend
+//!   on the substep length only. Not bit for bit: the beam's spin about its own long axis (tiny
+//!   inertia, driven by nothing) picks up rounding differences that the rest follows to 8e-8
+//!   over 300 steps (the unit test below). The cost is rapier's per-step bookkeeping (islands,
+//!   solver set-up, a few small allocations, `tests/no_alloc.rs`) once per substep: measured
+//!   under load, a point-mass beam step at 4 substeps took 28 us this way against 9-15 us in
+//!   one rapier step; an arm step (most of it the mass matrices, rebuilt per substep anyway)
+//!   took 0-10 % longer.
+//!
+//! The scene uses both, each where it is exact: (a) when both grips are free point masses (no
+//! extra cost; point-mass runs step exactly as before), (b) when
+//! either is an arm or held. The unit test below holds them to each other: on a beam turned out
+//! of every axis, squeezed, spun and lifted under gravity, the summed impulses close both grips'
+//! momentum balance to 5e-12 N of 22 N. `tests/arms.rs` checks the arms' read-out against
+//! statics (hanging beam, squeeze); impulse joints on multibody links are generic constraints,
+//! whose rows are not orthogonalised, and their impulses follow the same rules per substep.
 
 use nalgebra::Vector3;
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
@@ -47,8 +84,12 @@ pub(super) fn to_na(v: DVec3) -> Vector3<f64> {
 
 /// The rapier world of one scene, with its fixed time step.
 pub(crate) struct World {
-    /// Open to the arm files of this folder (`arm.rs`), the other rapier users.
+    /// Open to the arm files of this folder (`arm.rs`), the other rapier users. Its
+    /// `integration_parameters.dt` is a substep's after a step with the beam's impulses summed:
+    /// read the scene's step from [`World::dt`].
     pub(super) physics: PhysicsWorld,
+    /// The scene's step (s).
+    dt: f64,
     substeps: usize,
 }
 
@@ -67,7 +108,7 @@ impl AttachPoint {
 }
 
 impl World {
-    /// An empty world with `config`'s gravity, `dt` and solver iterations.
+    /// An empty world with `config`'s gravity, `dt` and substeps (`solver_iterations`).
     pub(crate) fn new(config: &SceneConfig) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = to_glam(&config.gravity);
@@ -75,18 +116,37 @@ impl World {
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
         Self {
             physics,
+            dt: config.dt,
             substeps: config.solver_iterations,
         }
     }
 
-    /// Advances by one `dt`.
-    pub(crate) fn step(&mut self) {
-        self.physics.step();
+    /// The scene's step (s).
+    pub(super) fn dt(&self) -> f64 {
+        self.dt
     }
 
-    /// Length of one solver substep (s): what the last-substep joint impulses are divided by.
-    fn substep_dt(&self) -> f64 {
-        self.physics.integration_parameters.dt / self.substeps as f64
+    /// Advances by one `dt` in `substeps` substeps, the user forces held over all of them.
+    /// Without `beam`, one rapier step of `substeps` solver iterations; with it, `substeps`
+    /// rapier steps of `dt / substeps` and one iteration each, summing the beam joints' impulses
+    /// for [`Beam::grip_force`] (the same arithmetic, see the module docs).
+    pub(crate) fn step(&mut self, beam: Option<&mut Beam>) {
+        let params = &mut self.physics.integration_parameters;
+        let Some(beam) = beam else {
+            params.dt = self.dt;
+            params.num_solver_iterations = self.substeps;
+            self.physics.step();
+            return;
+        };
+        params.dt = self.dt / self.substeps as f64;
+        params.num_solver_iterations = 1;
+        beam.impulse = [DVec3::ZERO; 2];
+        for _ in 0..self.substeps {
+            // The rows of a substep lie along frame 1 at the substep's start.
+            let frames = beam.joint_frames(self);
+            self.physics.step();
+            beam.add_impulses(self, frames);
+        }
     }
 }
 
@@ -96,6 +156,8 @@ pub(crate) struct Beam {
     /// Joint `k` has the beam as body 1 (frame 1 at its end `k`, along its principal axes) and the
     /// grip of end-effector `k` as body 2 (see the module docs for why this order).
     joints: [ImpulseJointHandle; 2],
+    /// Impulse of each joint on the beam summed over the last step's substeps (N s, world).
+    impulse: [DVec3; 2],
 }
 
 impl Beam {
@@ -131,21 +193,41 @@ impl Beam {
                 .contacts_enabled(false);
             world.physics.insert_impulse_joint(body, grip.body, joint)
         });
-        Self { body, joints }
+        Self {
+            body,
+            joints,
+            impulse: [DVec3::ZERO; 2],
+        }
     }
 
-    /// Force of the beam on the grip of end-effector `k` (N, world frame), from the joint's
-    /// last-substep impulse (see the module docs).
+    /// The world rotation of each joint's frame 1 now.
+    fn joint_frames(&self, world: &World) -> [DQuat; 2] {
+        let rotation = *world.physics.bodies[self.body].rotation();
+        self.joints
+            .map(|handle| match world.physics.impulse_joints.get(handle) {
+                Some(joint) => rotation * joint.data.local_frame1.rotation,
+                // The scene never removes its joints.
+                None => DQuat::IDENTITY,
+            })
+    }
+
+    /// Adds the impulses of the substep just solved, along `frames` (frame 1 in world at the
+    /// substep's start).
+    fn add_impulses(&mut self, world: &World, frames: [DQuat; 2]) {
+        for k in 0..2 {
+            if let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) {
+                let imp = joint.impulses;
+                self.impulse[k] += frames[k] * DVec3::new(imp[0], imp[1], imp[2]);
+            }
+        }
+    }
+
+    /// Force of the beam on the grip of end-effector `k` (N, world frame): the mean over the last
+    /// step, its joint's impulse summed over the substeps divided by `dt` (see the module docs),
+    /// when that step was [`World::step`] with this beam.
     pub(crate) fn grip_force(&self, world: &World, k: usize) -> Vector3<f64> {
-        let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) else {
-            // The scene never removes its joints.
-            return Vector3::zeros();
-        };
-        let body1 = &world.physics.bodies[joint.body1()];
-        let frame1 = body1.rotation() * joint.data.local_frame1.rotation;
-        let imp = joint.impulses;
         // `impulses` act on body 1, the beam; the grip (body 2) feels the opposite.
-        -to_na(frame1 * DVec3::new(imp[0], imp[1], imp[2])) / world.substep_dt()
+        -to_na(self.impulse[k]) / world.dt
     }
 
     /// Translational plus rotational kinetic energy of the beam (J).
@@ -156,5 +238,100 @@ impl Beam {
     /// Centre of the beam (m).
     pub(crate) fn center(&self, world: &World) -> Vector3<f64> {
         to_na(world.physics.bodies[self.body].translation())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::end_effector::EndEffector;
+    use crate::scene::point_mass::PointMass;
+
+    /// Two free point masses carrying a beam turned out of every axis, under gravity.
+    fn carried() -> (World, [PointMass; 2], Beam) {
+        let config = SceneConfig {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            ..SceneConfig::default()
+        };
+        let beam = config.beam.expect("the default has a beam");
+        let dir = Vector3::new(1.0, 0.8, 0.5).normalize();
+        let start = [
+            Vector3::new(0.1, -0.2, 0.3),
+            Vector3::new(0.1, -0.2, 0.3) + dir * beam.length,
+        ];
+        let mut world = World::new(&config);
+        let mass = config.gains.mass[(0, 0)];
+        let ends = start.map(|x| PointMass::insert(&mut world, &x, mass, 0.05));
+        let grips = [0, 1].map(|k| (ends[k].attach_point(), start[k]));
+        let beam = Beam::insert(&mut world, &beam, grips);
+        (world, ends, beam)
+    }
+
+    /// Commands that squeeze the beam, spin it about a tilted axis and lift it, changing every
+    /// step (N).
+    fn command(i: usize, k: usize, world: &World, ends: &[PointMass; 2]) -> Vector3<f64> {
+        let axis = (ends[1].position(world) - ends[0].position(world)).normalize();
+        let across = axis.cross(&Vector3::new(0.2, 0.3, 1.0)).normalize();
+        let t = i as f64 * 1e-3;
+        let sign = if k == 0 { -1.0 } else { 1.0 };
+        axis * (sign * 5.0 * (1.0 + (7.0 * t).sin()))
+            + across * (sign * 20.0 * (3.0 * t).cos())
+            + Vector3::new(0.0, 0.0, 4.0)
+    }
+
+    /// Positions and linear velocities of every body. Not the angular velocities: the beam's
+    /// spin about its own long axis (inertia `m w^2 / 6`, driven by nothing through spherical
+    /// grips) differs between the two ways by rounding that grows to 1e-2 rad/s over 300 steps
+    /// (first 1e-13 apart after step 0); the rest follows it to 8e-8.
+    fn state(world: &World) -> Vec<f64> {
+        world
+            .physics
+            .bodies
+            .iter()
+            .flat_map(|(_, rb)| {
+                let (x, v) = (rb.translation(), rb.linvel());
+                [x.x, x.y, x.z, v.x, v.y, v.z]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn summed_substep_impulses_close_the_momentum_balance_and_keep_the_motion() {
+        // The scene steps with the beam's impulses summed over rapier steps of one substep
+        // (arms, holds) or in one rapier step (free point masses, whose momentum balance gives
+        // the force): both must be the same motion to rounding, and the summed impulses the
+        // force that changes each grip's momentum.
+        let (mut single, mut ends_single, _) = carried();
+        let (mut summed, mut ends, mut beam) = carried();
+        let (mut worst, mut largest, mut drift): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for i in 0..300 {
+            for k in 0..2 {
+                let c = command(i, k, &single, &ends_single);
+                ends_single[k].actuate(&mut single, c, Vector3::zeros());
+                let c = command(i, k, &summed, &ends);
+                ends[k].actuate(&mut summed, c, Vector3::zeros());
+            }
+            let before = ends
+                .each_ref()
+                .map(|e| e.momentum_balance(&summed).unwrap());
+            single.step(None);
+            summed.step(Some(&mut beam));
+            let apart = state(&single)
+                .iter()
+                .zip(state(&summed))
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            drift = drift.max(apart);
+            for k in 0..2 {
+                let (after, _) = ends[k].momentum_balance(&summed).unwrap();
+                let balance = (after - before[k].0) / summed.dt() - before[k].1;
+                let read = beam.grip_force(&summed, k);
+                worst = worst.max((balance - read).norm());
+                largest = largest.max(read.norm());
+            }
+        }
+        assert!(drift < 1e-6, "the two ways drift {drift} apart");
+        assert!(largest > 5.0, "{largest} N");
+        assert!(worst < 1e-9 * largest, "worst {worst} N of {largest} N");
     }
 }
