@@ -72,3 +72,6 @@ def test_the_search_refuses_bad_options_by_name():
         coopdmp.equilibrium_search(f, [[0, 0], [1, 0]], grid=0)
     with pytest.raises(coopdmp.InvalidArgumentError, match="^random_per_edge: "):
         coopdmp.equilibrium_search(f, [[0, 0], [1, 0]], random_per_edge=10**9)
+    line = coopdmp.Formation.from_edges(2, 1, [(0, 1, 1.0, 1.0)])
+    with pytest.raises(coopdmp.InvalidArgumentError, match="^margin: "):
+        coopdmp.equilibrium_search(line, [[0.0], [1.0]], margin=float("nan"))

@@ -274,13 +274,8 @@ pub fn find_equilibria(
         else {
             continue;
         };
-        let same = |e: &Equilibrium| {
-            e.position
-                .iter()
-                .zip(&x)
-                .all(|(a, b)| (a - b).abs() <= options.dedupe_tol * scale)
-        };
-        if !found.iter().any(same) {
+        let tol = options.dedupe_tol * scale;
+        if !found.iter().any(|e| search::same(&e.position, &x, tol)) {
             found.push(describe(
                 formation, goals, x, residual, iterations, gains, options, scale,
             )?);

@@ -155,6 +155,7 @@ pub fn search_equilibria(
     search: &SearchOptions,
 ) -> Result<SearchReport> {
     validate(formation, goals, gains, options)?;
+    crate::check::non_negative("margin", search.margin)?;
     if search.grid == 0 || search.grid > 64 {
         return Err(Error::invalid(
             "grid",
@@ -287,8 +288,8 @@ impl Found {
     }
 }
 
-/// Two states within `tol` (m) in every entry.
-fn same(a: &[f64], b: &[f64], tol: f64) -> bool {
+/// Two states within `tol` (m) in every entry: the one dedupe test of the searches.
+pub(super) fn same(a: &[f64], b: &[f64], tol: f64) -> bool {
     a.iter().zip(b).all(|(p, q)| (p - q).abs() <= tol)
 }
 
