@@ -109,6 +109,10 @@ def max_lag_steps(records) -> int:
     return worst
 
 
+def formation_of(config):
+    return config.formation()
+
+
 def team_rollout(config, rows: int):
     return config.team().rollout(dt=config.dt, n_steps=rows - 1)
 
@@ -133,7 +137,32 @@ def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_
     # The record has the team rollout's layout, coupling included.
     for name in ("x", "v", "a", "phase", "coupling"):
         assert getattr(r, name).shape == getattr(team, name)[: len(r)].shape, name
-    assert np.abs(r.coupling - team.coupling[: len(r)]).max() < 0.05
+    # Exactly: each agent's recorded coupling is eq (10) at its own position and its neighbours'
+    # positions of the sequence numbers it used (each record row k is the state sent as seq k).
+    recs = [load_record(p) for p in run.records]
+    checked = 0
+    for i, rec in enumerate(recs):
+        nbs = config.neighbours(i)
+        for k in range(len(r)):
+            seqs = rec["seq"][k]
+            if (seqs < 0).any() or (seqs >= len(r)).any():
+                continue
+            x = team.x[k].copy()
+            x[i] = rec["x"][k]
+            for j, s in zip(nbs, seqs):
+                x[j] = recs[j]["x"][int(s)]
+            np.testing.assert_array_equal(formation_of(config).coupling(x)[i], rec["coupling"][k])
+            checked += 1
+    assert checked >= 0.5 * 3 * len(r), checked  # rows before the first message are skipped
+    # Against the team: the coupling c(x) of eq (10) is Lipschitz in the positions with the row-sum norm of its
+    # Jacobian: each agent's own position is off the team's by at most dx, and a neighbour's state
+    # as received is off by dx plus what the team moves in `lag`, so |c - c_team| <= |J| (dx +
+    # v_max lag). |J| is taken as the largest over the team's path, with a quarter for the
+    # segments between the sampled rows.
+    jac = max(np.abs(formation_of(config).jacobian(xk)).sum(axis=1).max() for xk in team.x[::20])
+    dc = np.abs(r.coupling - team.coupling[: len(r)]).max()
+    bound = 1.25 * jac * (dx + v_max * lag) + 1e-4
+    assert dc <= bound, f"|c - c_team| = {dc} > |J| {jac} (dx {dx} + v_max {v_max} * lag {lag})"
     ages = r.ages[np.isfinite(r.ages)]
     assert ages.max() < config.staleness_limit, ages.max()
 

@@ -151,7 +151,10 @@ def reproduce(*args, cwd):
     )
 
 
-SHORT = {"fig2": {"duration": 15.0}, "fig6": {"duration": 9.0}}
+# Two ILC repetitions instead of six keep the CLI tests short; the ILC's factor over six
+# repetitions is checked above (test_fig6_the_force_term_and_its_ilc_lower_the_internal_force).
+FIG6_SHORT = {"duration": 9.0, "ilc_repetitions": 2, "min_ilc_factor": 1.0}
+SHORT = {"fig2": {"duration": 15.0}, "fig6": FIG6_SHORT}
 
 
 def test_cli_reproduce_writes_figures_metrics_and_a_table(tmp_path):
@@ -171,12 +174,12 @@ def test_cli_reproduce_writes_figures_metrics_and_a_table(tmp_path):
     assert metrics["experiments"]["fig6"]["params"]["duration"] == 9.0
     assert "| peak internal force (N), coupling from plans" in r.stdout
     assert "all claims hold" in r.stdout
-    assert "[fig6] 1/10" in r.stderr  # progress
+    assert "[fig6] 1/6" in r.stderr  # progress
 
 
 def test_cli_exit_status_1_when_a_claim_is_not_shown(tmp_path):
     cfg = tmp_path / "strict.json"
-    cfg.write_text(json.dumps({"fig6": {"duration": 9.0, "min_reduction_pct": 99.9}}))
+    cfg.write_text(json.dumps({"fig6": {**FIG6_SHORT, "min_reduction_pct": 99.9}}))
     r = reproduce("fig6", "--config", str(cfg), "--out", str(tmp_path), cwd=tmp_path)
     assert r.returncode == 1
     assert "FAIL: cooperation (planned coupling) lowers" in r.stdout

@@ -134,7 +134,7 @@ def test_cli_robot_flag_parses_and_defaults_to_point():
 def test_cli_robot_lwr_writes_to_its_own_folder_and_records_the_robot(tmp_path):
     cfg = tmp_path / "short.json"
     cfg.write_text(json.dumps({"fig2": {"duration": 12.0}, "fig6": {
-        "duration": 0.5, "min_force_reduction_pct": 0.0, "min_ilc_factor": 1.0}}))
+        "duration": 0.5, "min_force_reduction_pct": 0.0, "ilc_repetitions": 2, "min_ilc_factor": 1.0}}))
     out = tmp_path / "out"
     r = reproduce("fig2", "fig6", "--robot", "lwr", "--config", str(cfg), "--out", str(out),
                   cwd=tmp_path)

@@ -97,7 +97,7 @@ def cli(*args, cwd):
 
 def test_reproduce_rerun_and_animate_then_view(tmp_path):
     cfg = tmp_path / "short.json"
-    cfg.write_text(json.dumps({"fig6": {"duration": 1.5}}))
+    cfg.write_text(json.dumps({"fig6": {"duration": 1.5, "ilc_repetitions": 2}}))
     out = tmp_path / "out"
     r = cli("reproduce", "fig6", "--config", str(cfg), "--out", str(out), "--rerun", "--animate",
             "--quiet", cwd=tmp_path)
