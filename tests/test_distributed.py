@@ -85,6 +85,21 @@ class Agents:
     def log(self, i: int) -> str:
         return self.logs[i].read_text()
 
+    def started(self, timeout: float) -> float:
+        """Waits until every agent has logged its "start" event; returns the latest start's wall
+        time (s)."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            walls = []
+            for i in range(3):
+                for line in self.log(i).splitlines():
+                    if line.startswith("{") and json.loads(line)["event"] == "start":
+                        walls.append(json.loads(line)["wall"])
+            if len(walls) == 3:
+                return max(walls)
+            time.sleep(0.005)
+        raise AssertionError(f"not all agents started within {timeout} s: {[self.log(i) for i in range(3)]}")
+
 
 @pytest.fixture
 def agents():
@@ -107,6 +122,19 @@ def max_lag_steps(records) -> int:
         k = np.arange(len(r["t"]))[:, None]
         worst = max(worst, int(np.abs(k - r["seq"]).max()))
     return worst
+
+
+def assert_fresh_unless_finished(records, limit: float) -> None:
+    """Every neighbour state an agent used was younger than the staleness limit, except a
+    neighbour's last state once it has finished (the runner's rule: a finished neighbour never
+    goes stale; an agent running late keeps using it)."""
+    for path in records:
+        r = load_record(path)
+        rows = len(r["t"])
+        old = r["ages"] >= limit
+        # The neighbour's last state is the one sent with seq >= rows - 1 (all agents run the same
+        # number of steps).
+        assert (r["seq"][old] >= rows - 1).all(), (path.name, r["ages"][old].max())
 
 
 def formation_of(config):
@@ -163,8 +191,7 @@ def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_
     dc = np.abs(r.coupling - team.coupling[: len(r)]).max()
     bound = 1.25 * jac * (dx + v_max * lag) + 1e-4
     assert dc <= bound, f"|c - c_team| = {dc} > |J| {jac} (dx {dx} + v_max {v_max} * lag {lag})"
-    ages = r.ages[np.isfinite(r.ages)]
-    assert ages.max() < config.staleness_limit, ages.max()
+    assert_fresh_unless_finished(run.records, config.staleness_limit)
 
 
 def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp_path, agents):
@@ -172,8 +199,10 @@ def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp
     path = team_file(tmp_path, "kill", staleness_limit=limit)
     start_at = time.time() + 1.0
     run = agents(tmp_path, path, "kill", start_at=start_at)
-    # Mid-movement: 0.3 s in, the agents move at about 1 m/s.
-    time.sleep(max(0.0, start_at + 0.3 - time.time()))
+    # Mid-movement: 0.3 s after the last agent started (a loaded machine may start a process
+    # after start_at), the agents move at about 1 m/s.
+    started = run.started(timeout=15)
+    time.sleep(max(0.0, started + 0.3 - time.time()))
     run.procs[2].send_signal(signal.SIGKILL)
     t_kill = time.time()
     rcs = run.wait(timeout=DURATION + 15)
@@ -190,14 +219,14 @@ def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp
         assert t_hold - t_kill <= limit + 0.1, f"agent {i} held {t_hold - t_kill} s after the kill"
         k_kill = int(np.searchsorted(rec["wall"], t_kill))
         k_hold = int(np.searchsorted(rec["wall"], t_hold))
-        # In steps, which is what moves the robot, the reaction does not depend on scheduling: a
-        # late loop catches up with older (staler) data and holds after fewer steps, not more.
-        assert k_hold - k_kill <= round(limit / dt) + 2, (k_kill, k_hold)
+        # In steps, which is what moves the robot: the limit's steps plus the longest catch-up
+        # burst of a late loop (half the limit, runner's module docs) plus the two boundary steps.
+        assert k_hold - k_kill <= round(1.5 * limit / dt) + 2, (k_kill, k_hold)
         x = rec["x"]
         moved = np.linalg.norm(x[k_kill:] - x[k_kill], axis=1).max()
         # The stated distance: the team's peak speed (20 % allowance for the distributed run) for
-        # the staleness limit plus two periods.
-        assert moved <= 1.2 * v_max * (limit + 2 * dt), f"agent {i} moved {moved} m after the kill"
+        # those steps.
+        assert moved <= 1.2 * v_max * (1.5 * limit + 2 * dt), f"agent {i} moved {moved} m after the kill"
         # Held means held: not a single bit of motion until the end.
         assert rec["held"][k_hold + 1 :].all()
         assert np.array_equal(x[k_hold + 1 :], np.broadcast_to(x[k_hold + 1], x[k_hold + 1 :].shape))
@@ -214,7 +243,8 @@ def test_injected_delay_and_loss_slow_the_agents_down_but_they_still_arrive(tmp_
     r = collect(run.records)
     assert not r.held.any(), r.events
     ages = r.ages[np.isfinite(r.ages)]
-    assert ages.min() >= 0.010 and ages.max() < config.staleness_limit
+    assert ages.min() >= 0.010
+    assert_fresh_unless_finished(run.records, config.staleness_limit)
     goals = np.array([a.goal for a in config.agents])
     np.testing.assert_allclose(r.x[-1], goals, atol=1e-3)
     team = team_rollout(config, len(r))

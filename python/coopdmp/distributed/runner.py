@@ -6,7 +6,10 @@ The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)
     wait:  publish own state (WAITING) until every neighbour has been heard from and is READY
            (or running), then start; optionally not before a common wall-clock time --start-at
     run:   for k = 0, 1, ...: sleep until t0 + k dt (monotonic clock, absolute deadlines, so
-           jitter does not accumulate into drift)
+           jitter does not accumulate into drift); a loop that fell behind catches up by
+           running its missed steps back to back, but by at most half the staleness limit (and
+           50 periods): later than that the schedule is re-anchored (event "overrun") and the
+           missed steps are not run
              1. take each neighbour's newest state; its age = now - its send time
              2. a neighbour older than staleness_limit (or never heard, or still WAITING
                 staleness_limit after this agent started) -> hold (event "hold"); all fresh and
@@ -17,7 +20,10 @@ The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)
 
 Safety: a neighbour that stops publishing (crashed, killed, cut off) is used at its last position
 for at most ``staleness_limit`` s; then every agent that depends on it holds, at rest, until fresh
-data returns. An agent therefore never moves on data older than the limit plus one period.
+data returns. An agent therefore never moves on data older than the limit plus one period, and
+it runs at most ``1.5 staleness_limit / dt + 2`` steps between a neighbour's last message and its
+own hold (the limit's steps, plus the longest catch-up burst, plus the two steps that straddle
+the boundaries), however late the operating system runs it.
 
 Events go to stderr as JSON lines, to ``<key_prefix>/agent/<id>/event``, and into the record.
 """
@@ -47,7 +53,8 @@ EXTRA_HINT = (
 
 #: Exit status of an agent that gave up waiting for its neighbours.
 EXIT_START_TIMEOUT = 3
-#: Lateness (s, in periods of the loop) after which the schedule is re-anchored instead of caught up.
+#: Lateness (in periods of the loop) after which the schedule is re-anchored instead of caught
+#: up; never more than half the staleness limit (see the module docs).
 REANCHOR_PERIODS = 50
 
 
@@ -337,7 +344,11 @@ class AgentRunner:
         stale_since: list[int] = []
         t0 = time.monotonic()
         # A neighbour still WAITING this long after our start will not start with us: hold.
+        # Measured from the fixed start, not from t0, which an overrun moves forward (a late
+        # loop must not forget how long a neighbour has been waiting and resume with it).
+        started = t0
         waiting_grace = max(limit, dt)
+        catch_up = min(REANCHOR_PERIODS * dt, 0.5 * limit)
         for k in range(self.steps):
             deadline = t0 + k * dt
             pause = deadline - time.monotonic()
@@ -345,7 +356,7 @@ class AgentRunner:
                 time.sleep(pause)
             woke = time.monotonic()
             late = woke - deadline
-            if late > REANCHOR_PERIODS * dt:
+            if late > catch_up:
                 self._event("overrun", late=round(late, 6))
                 t0 += late
             if self._stop.is_set():
@@ -363,7 +374,7 @@ class AgentRunner:
                 nb[s] = st.position
                 if ages[s] > limit and not st.flags & wire.FINISHED:
                     stale.append(s)
-                elif st.flags & wire.WAITING and woke - t0 > waiting_grace:
+                elif st.flags & wire.WAITING and woke - started > waiting_grace:
                     stale.append(s)
             if stale and not a.held:
                 a.hold()
