@@ -50,6 +50,11 @@ def fitted_pose():
     return d
 
 
+def smooth_demo():
+    t = np.linspace(0.0, 1.0, 101)
+    return t, np.stack([t, 0.1 * np.sin(np.pi * t)], axis=1)
+
+
 def team():
     f = coopdmp.Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)])
     return coopdmp.CooperativeTeam([fitted(0.0), fitted(0.5)], f)
@@ -103,6 +108,7 @@ PICKLABLE = {
     "PointGrasp": lambda: coopdmp.PointGrasp([[0, 0, 0], [0.5, 0, 0], [0.2, 0.4, 0]], [(0, 1), (1, 2)]),
     "SceneRecords": scene_records,
     "LoopResult": loop_result,
+    "KernelSelection": lambda: coopdmp.select_n_basis(*smooth_demo(), tolerance=0.05),
 }
 
 REFUSED = {

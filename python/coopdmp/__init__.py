@@ -67,6 +67,7 @@ from coopdmp._core import (
 )
 from coopdmp._extras import MissingExtraError
 from coopdmp.io import load, save
+from coopdmp.model_size import KernelSelection, select_n_basis
 from coopdmp.orientation import quat_from_scipy, quat_to_scipy
 
 __all__ = [
@@ -80,6 +81,7 @@ __all__ = [
     "Formation",
     "FormationWarning",
     "InvalidArgumentError",
+    "KernelSelection",
     "Lwpr",
     "LocalAgent",
     "LoopResult",
@@ -122,5 +124,6 @@ __all__ = [
     "rollout_many",
     "run_experiment",
     "save",
+    "select_n_basis",
     "to_json",
 ]
