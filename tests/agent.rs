@@ -469,24 +469,36 @@ fn state_inputs_beyond_max_state_are_refused_as_by_the_team() {
 }
 
 /// Regression: the agent's divergence check only asked whether the state was finite. A huge kappa
-/// throws the state to about 1e295 m, finite but far beyond `MAX_STATE`: the team reports that as
-/// a divergence, and so must the agent, with the same step, DoF and value (planned Euler, where
-/// the two agree bit for bit).
+/// throws the state far beyond `MAX_STATE` while it stays finite: the team reports that as a
+/// divergence, and so must the agent, with the same step, DoF and value (planned Euler, where
+/// the two agree bit for bit). kappa = 1e300 did it in one step; since the gains are bounded
+/// (`GAIN_RANGE`) it is refused, and the largest kappa allowed, 1e9, takes a few steps.
 #[test]
 fn a_state_beyond_max_state_is_a_divergence_as_for_the_team() {
     let (dmps, f) = triangle_discrete();
     let coop = Cooperation::paper_discrete();
     let mut team = Team::new(&dmps, f.clone(), coop, euler()).unwrap();
-    team.set_kappa(&[1e300; 6]).unwrap();
     let mut a = LocalAgent::from_formation(0, &dmps[0], &f, coop, euler()).unwrap();
-    a.set_kappa(&[1e300; 2]).unwrap();
-    let team_err = team.step(1e-3, None).unwrap_err();
-    let agent_err = a.step(1e-3, None, &[0.0, 0.6, 0.25, 0.55]).unwrap_err();
+    let refused = a.set_kappa(&[1e300; 2]).unwrap_err();
+    assert!(message(refused).starts_with("kappa[0]: expected a value in [0, 1e9] (GAIN_RANGE)"));
+    assert!(team.set_kappa(&[1e300; 6]).is_err());
+    team.set_kappa(&[1e9; 6]).unwrap();
+    a.set_kappa(&[1e9; 2]).unwrap();
+    // In lockstep: the agent sees its neighbours (agents 1 and 2) where the team has them.
+    let (team_err, agent_err) = loop {
+        let nb = team.positions()[2..6].to_vec();
+        match (team.step(1e-3, None), a.step(1e-3, None, &nb)) {
+            (Ok(_), Ok(_)) => continue,
+            (Err(t), Err(e)) => break (t, e),
+            (t, e) => panic!("the team and its agent parted: {t:?} / {e:?}"),
+        }
+    };
     match &agent_err {
         Error::Divergence {
             step, agent, value, ..
         } => {
-            assert_eq!((*step, *agent), (1, 0));
+            assert_eq!(*agent, 0);
+            assert!(*step >= 1 && *step < 10, "{step}");
             assert!(value.is_finite() && value.abs() > 1e12, "{value}");
         }
         other => panic!("expected a divergence, got {other:?}"),

@@ -171,10 +171,11 @@ fn single_dmps_and_periodic_teams_batch_the_same_way() {
     }
 }
 
-/// A team whose huge kappa overflows the velocity at its first step.
+/// A team whose kappa, the largest `GAIN_RANGE` allows, throws its state beyond `MAX_STATE`
+/// within a few steps.
 fn diverging() -> Team<DiscreteShape> {
     let mut t = team(3);
-    t.set_kappa(&[1e300; 6]).unwrap();
+    t.set_kappa(&[1e9; 6]).unwrap();
     t
 }
 

@@ -227,11 +227,12 @@ fn random_teams_stay_finite_or_stop_with_a_divergence_never_with_nan() {
                 d
             })
             .collect();
-        // Gains from tame to absurd: the absurd ones must end in a divergence, never in NaN.
-        let kappa = 10f64.powf(rng.uniform(-2.0, 14.0));
+        // Gains from tame to absurd (up to the largest GAIN_RANGE allows): the absurd ones must
+        // end in a divergence, never in NaN.
+        let kappa = 10f64.powf(rng.uniform(-2.0, 9.0));
         let coop = Cooperation {
             kappa,
-            eta: 10f64.powf(rng.uniform(-2.0, 14.0)),
+            eta: 10f64.powf(rng.uniform(-2.0, 9.0)),
             sync: 0.0,
         };
         let mut team = Team::new(&dmps, f, coop, Default::default()).unwrap();
@@ -329,9 +330,11 @@ fn inputs_beyond_max_state_are_invalid_arguments() {
     let f = Formation::from_edges(2, 1, &[(0, 1, 1.0, 1.0)]).unwrap();
     assert!(f.coupling(&[0.0, 1e300]).is_err());
     assert!(Formation::from_edges(2, 1, &[(0, 1, 1e300, 1.0)]).is_err());
-    // A gain that overflows the potential is an error, not inf.
-    let g = Formation::from_edges(2, 1, &[(0, 1, 1.0, 1e300)]).unwrap();
-    assert!(g.potential(&[0.0, 1e11]).is_err());
+    // A gain that would overflow the potential is refused (GAIN_RANGE); within the range the
+    // potential at the largest positions stays finite.
+    assert!(Formation::from_edges(2, 1, &[(0, 1, 1.0, 1e300)]).is_err());
+    let g = Formation::from_edges(2, 1, &[(0, 1, 1.0, 1e9)]).unwrap();
+    assert!(g.potential(&[-MAX_STATE, MAX_STATE]).unwrap().is_finite());
 }
 
 /// Regression: a fit that failed halfway left tau and the kernels of the new demonstration with

@@ -98,7 +98,7 @@ def test_each_item_defaults_to_its_own_duration_and_kinds_may_be_mixed():
 
 def diverging_team():
     team = sweep_team(3)
-    team.kappa = 1e300  # the coupling overflows the velocity at the first step
+    team.kappa = 1e9  # the largest GAIN_RANGE allows: the state leaves MAX_STATE within steps
     return team
 
 

@@ -209,9 +209,11 @@ def test_errors_are_value_errors():
 
 
 def test_divergence_is_reported_not_returned_as_nan():
-    # Goals beyond MAX_STATE (1e12 m) are refused at reset since the state bound; a goal of
-    # 1e6 m with an absurd alpha still diverges at the first step.
-    dmp = DiscreteDMP(1, 5, alpha=1e100)
+    # Goals beyond MAX_STATE (1e12 m) are refused at reset since the state bound, gains beyond
+    # GAIN_RANGE at construction; a goal of 1e6 m with the largest alpha still diverges.
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^alpha: expected a value in \[1e-9, 1e9\], got 1e100"):
+        DiscreteDMP(1, 5, alpha=1e100)
+    dmp = DiscreteDMP(1, 5, alpha=1e9)
     dmp.reset(start=[0.0], goal=[1e6])
     with pytest.raises(coopdmp.DivergenceError) as info:
         dmp.rollout(n_steps=100)

@@ -219,12 +219,13 @@ def test_loaded_values_pass_the_setters_checks():
 
 
 def test_a_team_whose_gains_overflow_the_next_step_saves_loads_and_diverges_the_same():
-    """Regression (found by the Dask sweep test): kappa = 1e300 is a gain the setter accepts, and
-    its outputs (kappa c, about 1e298 m) are beyond MAX_STATE. The file holds them; loading must not
-    refuse what the object held, and the loaded team fails at the same step with the same record."""
+    """Regression (found by the Dask sweep test): a gain the setter accepts can make outputs
+    (kappa c) beyond MAX_STATE. The file holds them; loading must not refuse what the object held,
+    and the loaded team fails at the same step with the same record. (kappa = 1e300 did it; since
+    GAIN_RANGE the largest kappa, 1e9, does it with agent 0 5 km off its formation.)"""
     t = team()
-    t.kappa = 1e300
-    t.reset(starts=[[0.0, 0.0], [0.45, -0.2], [0.9, -0.2]])  # agent 0 off the formation: c != 0
+    t.kappa = 1e9
+    t.reset(starts=[[-5e3, 0.0], [0.45, -0.2], [0.9, -0.2]])  # agent 0 off the formation: c != 0
     assert np.abs(json.loads(coopdmp.to_json(t))["dmps"][0]["state"]["extra"]).max() > 1e12
     loaded = round_trip(t)
     with pytest.raises(coopdmp.DivergenceError) as original:

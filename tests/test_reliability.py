@@ -479,14 +479,17 @@ def test_a_measured_position_a_million_metres_away_is_a_clear_error_or_bounded()
 @timed(10.0)
 def test_gains_of_1e12_end_in_a_divergence_or_stay_bounded():
     dmps, f = line_pair(False)
-    team = CooperativeTeam(dmps, f, kappa=1e12, eta=1e12)
+    # Beyond GAIN_RANGE they are refused; the largest allowed end in a divergence or stay bounded.
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^kappa: expected a value in \[0, 1e9\] \(GAIN_RANGE\), got 1e12"):
+        CooperativeTeam(dmps, f, kappa=1e12)
+    team = CooperativeTeam(dmps, f, kappa=1e9, eta=1e9)
     team.reset(starts=[[0.0, 0.0], [0.0, 0.9]])
     try:
         roll = team.rollout(dt=0.001, n_steps=2000)
         finite_arrays(roll.x, roll.coupling)
     except coopdmp.DivergenceError as e:
         finite_arrays(e.record.x)
-    for kw in (dict(alpha=1e12), dict(alpha_err=1e12, gamma_err=1e12)):
+    for kw in (dict(alpha=1e9), dict(alpha_err=1e9, gamma_err=1e9)):
         d = DiscreteDMP(1, 5, **kw)
         try:
             for _ in range(100):
@@ -857,9 +860,13 @@ def test_fit_with_a_list_of_times_and_positions_that_are_no_list_is_a_coopdmp_er
 
 def test_outputs_that_already_overflow_are_a_divergence_at_step_0_with_an_empty_record():
     """Regression: with Omega = 1e300 the acceleration at the start state was inf, and the
-    rollout's first row carried it although every later step was checked. (Omega is now
-    bounded by TIME_CONSTANT_RANGE; the largest one with a huge alpha overflows the same way.)"""
-    d = PeriodicDMP(2, 5, omega=1e6, alpha=1e300)
+    rollout's first row carried it although every later step was checked. Omega is now bounded
+    by TIME_CONSTANT_RANGE and alpha by GAIN_RANGE, so the start state's outputs are finite; a
+    weight that overflows the forcing at the start (finite weights are not bounded) still does it."""
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^alpha: expected a value in"):
+        PeriodicDMP(2, 5, omega=1e6, alpha=1e300)
+    d = PeriodicDMP(2, 5, omega=1e6, alpha=1e9)
+    d.weights = np.full((2, 5), 1e300)
     d.goal = [0.0, 1.0]
     with pytest.raises(coopdmp.DivergenceError) as info:
         d.rollout(dt=1.0, n_steps=10)
@@ -870,7 +877,7 @@ def test_a_rollout_from_measured_rows_that_diverges_keeps_its_record():
     """Regression: rollout(measured=...) raised DivergenceError without ``record`` (only the
     planned rollout attached it)."""
     dmps, f = line_pair(False)
-    team = CooperativeTeam(dmps, f, kappa=1e12)
+    team = CooperativeTeam(dmps, f, kappa=1e9)
     meas = np.zeros((200, 2, 2))
     meas[:, 1, 1] = 1e6
     with pytest.raises(coopdmp.DivergenceError) as info:

@@ -335,6 +335,44 @@ def test_equilibria_extreme_gains_are_refused():
         assert np.all(np.isfinite(e["eigenvalues"])), e
 
 
+def test_gains_beyond_gain_range_are_refused_everywhere_by_name():
+    """Regression: alpha, beta, the feedback gains, kappa, eta, edge gains and the force gain took
+    any finite value (1e300 overflowed in the first step; the file loader accepted them too), and
+    gamma = 1e300 was reported as ``s_min: ... got 0``."""
+    in_range = r"expected a value in \[1e-9, 1e9\], got 1e300"
+    off_or_in = r"expected a value in \[0, 1e9\] \(GAIN_RANGE\), got 1e300"
+    for kw, msg in (("alpha", in_range), ("beta", in_range), ("alpha_err", off_or_in),
+                    ("gamma_err", off_or_in)):
+        with pytest.raises(InvalidArgumentError, match=rf"^{kw}: {msg}"):
+            DiscreteDMP(1, 5, **{kw: 1e300})
+        with pytest.raises(InvalidArgumentError, match=rf"^{kw}: {msg}"):
+            PeriodicDMP(1, 5, **{kw: 1e300})
+    with pytest.raises(InvalidArgumentError, match=r"^gamma: expected a value in \[1e-9, 7e2\], got 1e300"):
+        DiscreteDMP(1, 5, gamma=1e300)
+    with pytest.raises(InvalidArgumentError, match=r"^edges\[0\]\.gain: expected a value in \[1e-9, 1e9\]"):
+        Formation.from_edges(2, 1, [(0, 1, 1.0, 1e300)])
+    dmps = [DiscreteDMP(1, 5), DiscreteDMP(1, 5)]
+    dmps[1].reset(start=[1.0], goal=[2.0])
+    dmps[0].reset(start=[0.0], goal=[1.0])
+    f = Formation.from_edges(2, 1, [(0, 1, 1.0, 1.0)])
+    for kw in ("kappa", "eta"):
+        with pytest.raises(InvalidArgumentError, match=rf"^{kw}: {off_or_in}"):
+            CooperativeTeam(dmps, f, **{kw: 1e300})
+    team = CooperativeTeam(dmps, f)
+    before = coopdmp.to_json(team)
+    with pytest.raises(InvalidArgumentError, match=rf"^kappa\[0\]: {off_or_in}"):
+        team.kappa = 1e300
+    with pytest.raises(InvalidArgumentError, match=rf"^force_gain: {off_or_in}"):
+        team.force_gain = 1e300
+    assert coopdmp.to_json(team) == before  # a refused setter changes nothing
+    # The largest gains allowed still step to finite values or raise DivergenceError.
+    team.kappa, team.eta = 1e9, 1e9
+    try:
+        assert np.all(np.isfinite(team.rollout(dt=1e-3, n_steps=100).x))
+    except coopdmp.DivergenceError as e:
+        assert np.all(np.isfinite(e.record.x))
+
+
 # --- lenient conversions --------------------------------------------------------------------------
 
 

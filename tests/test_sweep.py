@@ -84,7 +84,7 @@ def test_the_items_stay_where_they_are(client):
 
 
 def diverging():
-    return team(3, kappa=1e300)
+    return team(3, kappa=1e9)  # the largest GAIN_RANGE allows: diverges within steps
 
 
 def test_a_failing_item_raises_with_its_sweep_index(client):

@@ -383,11 +383,12 @@ class DiscreteDMP(_Dmp):
         n_basis : int, default 50
             Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
         alpha : float, default 25.0
-            Damping of the transformation system (eq 1), dimensionless, > 0.
+            Damping of the transformation system (eq 1), dimensionless, in GAIN_RANGE (1e-9 to 1e9).
         beta : float, optional
-            Stiffness relative to alpha, > 0; default ``alpha / 4`` (critically damped).
+            Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4`` (critically damped).
         gamma : float, optional
-            Decay of the canonical system (eq 4), > 0; default ln(100) (phase 0.01 at ``t = tau``).
+            Decay of the canonical system (eq 4), 1e-9 to 700 (the phase at ``t = tau``, exp(-gamma),
+            stays a normal float); default ln(100) (phase 0.01 at ``t = tau``).
         tau : float, optional
             Time constant (s), > 0; default 1 s, replaced by the first demonstration's duration
             on :meth:`fit` unless given here.
@@ -399,7 +400,7 @@ class DiscreteDMP(_Dmp):
         phase_mode : {'per_dof', 'shared'}, default 'per_dof'
             One phase per DoF or one shared phase.
         alpha_err, gamma_err : float, default 0.0
-            Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), >= 0.
+            Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), 0 to 1e9.
         scheme : {'euler', 'rk4'}, default 'euler'
             Fixed-step integration.
         substeps : int, default 1
@@ -533,9 +534,9 @@ class PeriodicDMP(_Dmp):
         n_basis : int, default 25
             von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
         alpha : float, default 25.0
-            Damping of the transformation system (eq 6), > 0.
+            Damping of the transformation system (eq 6), in GAIN_RANGE (1e-9 to 1e9).
         beta : float, optional
-            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+            Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
         omega : float, optional
             Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when
             not given.
@@ -544,7 +545,7 @@ class PeriodicDMP(_Dmp):
         phase_mode : {'per_dof', 'shared'}, default 'per_dof'
             One phase per DoF or one shared phase.
         alpha_err, gamma_err : float, default 0.0
-            Tracking feedback gains of eqs (13)-(14), >= 0.
+            Tracking feedback gains of eqs (13)-(14), 0 to 1e9.
         scheme : {'euler', 'rk4'}, default 'euler'
             Fixed-step integration.
         substeps : int, default 1
@@ -884,10 +885,10 @@ class CooperativeTeam:
             The neighbour graph with desired distances d_ij (m) and gains delta_ij.
         kappa : float, optional
             Weight of the cooperation term in the transformation system (eq 16), dimensionless,
-            >= 0; default Table I: 10 (discrete), 1 (periodic).
+            0 to 1e9 (the top of GAIN_RANGE); default Table I: 10 (discrete), 1 (periodic).
         eta : float, optional
-            Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, >= 0; default as
-            ``kappa``.
+            Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, 0 to 1e9; default
+            as ``kappa``.
         sync : float, default 0.0
             Phase synchronisation gain rho of periodic agents (rad/(m^2 s)); an extension, 0 = the
             paper's equations. Must be 0 for discrete teams.
@@ -1265,11 +1266,11 @@ class QuaternionDMP:
         n_basis : int, default 50
             Gaussian kernels per rotation component, 1 to 1000.
         alpha : float, default 25.0
-            Damping (eq 1), dimensionless, > 0.
+            Damping (eq 1), dimensionless, in GAIN_RANGE (1e-9 to 1e9).
         beta : float, optional
-            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+            Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
         gamma : float, optional
-            Decay of the phase (eq 4), > 0; default ln(100).
+            Decay of the phase (eq 4), 1e-9 to 700; default ln(100).
         tau : float, optional
             Time constant (s), > 0; default 1 s, replaced by the demonstration's duration on
             :meth:`fit` unless given here.
@@ -1490,9 +1491,9 @@ class PeriodicQuaternionDMP:
         n_basis : int, default 25
             von Mises kernels per rotation component, 1 to 1000.
         alpha : float, default 25.0
-            Damping (eq 6), > 0.
+            Damping (eq 6), in GAIN_RANGE (1e-9 to 1e9).
         beta : float, optional
-            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+            Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
         omega : float, optional
             Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when not
             given.
@@ -1709,11 +1710,11 @@ class PoseDMP:
         n_basis : int, default 50
             Gaussian kernels per component, 1 to 1000.
         alpha : float, default 25.0
-            Damping (eq 1), > 0.
+            Damping (eq 1), in GAIN_RANGE (1e-9 to 1e9).
         beta : float, optional
-            Stiffness relative to alpha, > 0; default ``alpha / 4``.
+            Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
         gamma : float, optional
-            Decay of the phase (eq 4), > 0; default ln(100).
+            Decay of the phase (eq 4), 1e-9 to 700; default ln(100).
         tau : float, optional
             Time constant (s), > 0; default 1 s, replaced by the demonstration's duration on
             :meth:`fit` unless given here.
@@ -2022,11 +2023,12 @@ class LocalAgent:
             This agent's index in the team (>= 0).
         edges : Formation or sequence of (neighbour, d_ij) / (neighbour, d_ij, delta_ij)
             A formation (the agent's edges are taken from it, in its edge order) or the incident
-            edges: neighbour index, desired distance (m, > 0), gain (dimensionless, > 0, default 1).
+            edges: neighbour index, desired distance (m, > 0), gain (dimensionless, in GAIN_RANGE,
+            default 1).
         kappa : float, optional
-            Eq (16) weight, >= 0; default Table I: 10 (discrete), 1 (periodic).
+            Eq (16) weight, 0 to 1e9; default Table I: 10 (discrete), 1 (periodic).
         eta : float, optional
-            Eq (17) weight (1/m^2), >= 0; default as ``kappa``.
+            Eq (17) weight (1/m^2), 0 to 1e9; default as ``kappa``.
         sync : float, default 0.0
             Phase synchronisation of periodic agents (rad/(m^2 s)).
         phase_mode, alpha_err, gamma_err, scheme, substeps

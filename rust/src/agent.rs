@@ -220,7 +220,7 @@ impl<S: Shape> LocalAgent<S> {
                 ));
             }
             check::positive(&format!("edges[{slot}].distance"), e.distance)?;
-            check::positive(&format!("edges[{slot}].gain"), e.gain)?;
+            check::positive_gain(&format!("edges[{slot}].gain"), e.gain)?;
         }
         let mut agent = LocalAgent {
             id,

@@ -100,10 +100,15 @@ pub const TIME_CONSTANT_RANGE: (f64, f64) = (1e-6, 1e6);
 /// damping accelerated to 1.6e291 m/s in one run; the range keeps `force / mass` in f64.
 pub const MASS_RANGE: (f64, f64) = (1e-6, 1e6);
 
-/// The range a positive gain of the equilibrium analysis (alpha, beta, kappa; dimensionless or
-/// 1/s) may take: beyond it the Jacobian's entries (products of gains) overflow or lose every
-/// digit, and its eigenvalues came back NaN and were labelled marginal.
+/// The range a positive gain (alpha, beta, kappa, eta, the feedback gains, edge gains; in
+/// their own units) may take: beyond it the Jacobian's entries (products of gains) overflow or
+/// lose every digit, and the equilibria's eigenvalues came back NaN and were labelled marginal.
+/// Gains that may be switched off take 0 or a value up to the upper bound ([`gain`]).
 pub const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
+
+/// The range of the canonical system's decay `gamma` (eq 4, dimensionless): the phase at
+/// `t = tau`, `exp(-gamma)`, must stay a positive normal f64 (`gamma = 1e300` made it 0).
+pub const DECAY_RANGE: (f64, f64) = (1e-9, 700.0);
 
 /// `value` is finite and > 0 (the plain message of [`positive`] otherwise), and within
 /// `range = (lo, hi)` inclusive, in `unit`; a value outside names the range.
@@ -154,7 +159,32 @@ pub fn bounded(name: &str, value: f64) -> Result<f64> {
     }
 }
 
-/// `value` is finite and >= 0 (gains that may be switched off).
+/// A gain that may be switched off: finite, >= 0 and at most the upper end of [`GAIN_RANGE`].
+pub fn gain(name: &str, value: f64) -> Result<f64> {
+    non_negative(name, value)?;
+    let hi = GAIN_RANGE.1;
+    if value <= hi {
+        Ok(value)
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("a value in [0, {hi:e}] (GAIN_RANGE)"),
+            crate::error::Readable(value),
+        ))
+    }
+}
+
+/// A positive gain within [`GAIN_RANGE`] (alpha, beta, edge gains).
+pub fn positive_gain(name: &str, value: f64) -> Result<f64> {
+    in_range(name, value, GAIN_RANGE, "")
+}
+
+/// The canonical decay `gamma` within [`DECAY_RANGE`].
+pub fn decay(name: &str, value: f64) -> Result<f64> {
+    in_range(name, value, DECAY_RANGE, "")
+}
+
+/// `value` is finite and >= 0.
 pub fn non_negative(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
@@ -217,12 +247,12 @@ pub fn all_bounded(name: &str, values: &[f64]) -> Result<()> {
     }
 }
 
-/// Length `len` and every entry finite and >= 0 (per-DoF gains such as kappa and eta); the
-/// message names the first bad index.
+/// Length `len` and every entry a [`gain`] (per-DoF gains such as kappa and eta); the message
+/// names the first bad index.
 pub fn gains(name: &str, values: &[f64], len: usize) -> Result<()> {
     self::len(name, values, len)?;
     for (i, &g) in values.iter().enumerate() {
-        non_negative(&format!("{name}[{i}]"), g)?;
+        gain(&format!("{name}[{i}]"), g)?;
     }
     Ok(())
 }
@@ -314,5 +344,29 @@ mod tests {
         assert!(in_range("kappa", 1e300, GAIN_RANGE, "").is_err());
         assert_eq!(bounded("x", -MAX_STATE), Ok(-MAX_STATE));
         assert!(bounded("x", 1e155).is_err() && bounded("x", f64::NAN).is_err());
+    }
+
+    /// Regression (issue 15): alpha, beta, kappa, eta, the feedback and edge gains took any
+    /// finite value (1e300 was accepted and overflowed in the first step), and gamma = 1e300
+    /// was reported as `s_min ... got 0`.
+    #[test]
+    fn gains_and_the_decay_are_bounded_and_named() {
+        assert_eq!(gain("kappa", 0.0), Ok(0.0));
+        assert_eq!(gain("kappa", 1e9), Ok(1e9));
+        assert_eq!(
+            gain("kappa", 1e300).unwrap_err().to_string(),
+            "kappa: expected a value in [0, 1e9] (GAIN_RANGE), got 1e300"
+        );
+        assert_eq!(
+            gain("eta", -1.0).unwrap_err().to_string(),
+            "eta: expected a finite value >= 0, got -1"
+        );
+        assert!(positive_gain("alpha", 0.0).is_err() && positive_gain("alpha", 1e9).is_ok());
+        assert!(positive_gain("beta", 2e9).is_err());
+        assert_eq!(
+            decay("gamma", 1e300).unwrap_err().to_string(),
+            "gamma: expected a value in [1e-9, 7e2], got 1e300"
+        );
+        assert!(decay("gamma", 700.0).is_ok() && (-700.0f64).exp() > f64::MIN_POSITIVE);
     }
 }

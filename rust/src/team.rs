@@ -349,7 +349,7 @@ impl<S: Shape> Team<S> {
     /// agent's plan yields to the internal force on its grip (see the `force.rs` docs of
     /// [`crate::cooperative`]), in every later step.
     pub fn set_force_coupling(&mut self, gain: f64) -> Result<()> {
-        self.force_gain = check::non_negative("force_gain", gain)?;
+        self.force_gain = check::gain("force_gain", gain)?;
         self.update_bias();
         Ok(())
     }

@@ -50,9 +50,9 @@ impl Cooperation {
 
     /// Every weight finite and >= 0.
     pub(crate) fn validate(&self) -> Result<()> {
-        check::non_negative("kappa", self.kappa)?;
-        check::non_negative("eta", self.eta)?;
-        check::non_negative("sync", self.sync)?;
+        check::gain("kappa", self.kappa)?;
+        check::gain("eta", self.eta)?;
+        check::gain("sync", self.sync)?;
         Ok(())
     }
 

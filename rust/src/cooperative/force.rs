@@ -52,7 +52,7 @@ pub struct IlcGains {
 
 impl IlcGains {
     pub(crate) fn validate(&self) -> Result<()> {
-        check::positive("gain", self.gain)?;
+        check::positive_gain("gain", self.gain)?;
         let q = self.forgetting;
         if !(q > 0.0 && q <= 1.0) {
             return Err(Error::invalid("forgetting", "a value in (0, 1]", q));

@@ -75,7 +75,7 @@ impl DiscreteParams {
     pub fn validate(&self) -> Result<()> {
         super::params::check_sizes(self.n_dims, self.n_basis)?;
         self.transformation.validate()?;
-        check::positive("gamma", self.gamma)?;
+        check::decay("gamma", self.gamma)?;
         self.execution.validate()
     }
 }

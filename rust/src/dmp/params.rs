@@ -126,8 +126,8 @@ pub struct Feedback {
 impl Feedback {
     /// Both gains finite and >= 0.
     pub fn validate(&self) -> Result<()> {
-        check::non_negative("alpha_err", self.alpha_err)?;
-        check::non_negative("gamma_err", self.gamma_err)?;
+        check::gain("alpha_err", self.alpha_err)?;
+        check::gain("gamma_err", self.gamma_err)?;
         Ok(())
     }
 }
@@ -145,10 +145,10 @@ pub struct Transformation {
 }
 
 impl Transformation {
-    /// All three finite and > 0; tau within [`crate::TIME_CONSTANT_RANGE`].
+    /// alpha and beta within [`crate::GAIN_RANGE`], tau within [`crate::TIME_CONSTANT_RANGE`].
     pub fn validate(&self) -> Result<()> {
-        check::positive("alpha", self.alpha)?;
-        check::positive("beta", self.beta)?;
+        check::positive_gain("alpha", self.alpha)?;
+        check::positive_gain("beta", self.beta)?;
         check::time_constant("tau", self.tau)?;
         Ok(())
     }

@@ -87,7 +87,7 @@ impl Formation {
                     distance,
                 ));
             }
-            check::positive(&format!("edges[{k}].gain"), gain)?;
+            check::positive_gain(&format!("edges[{k}].gain"), gain)?;
             stored.push(Edge {
                 i,
                 j,
@@ -112,7 +112,7 @@ impl Formation {
         gain: f64,
     ) -> Result<Self> {
         let n_agents = agents_in(positions, n_dims)?;
-        check::positive("gain", gain)?;
+        check::positive_gain("gain", gain)?;
         let mut edges = Vec::with_capacity(pairs.len());
         for (k, &(a, b)) in pairs.iter().enumerate() {
             let (i, j) = check_pair(k, a, b, n_agents)?;

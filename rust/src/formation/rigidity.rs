@@ -22,7 +22,7 @@ impl Formation {
     /// Fails with [`Error::NotRigid`] where no rigid edge set exists for the points (all
     /// collinear in 2-D, all coplanar in 3-D, coinciding agents).
     pub fn minimally_rigid(positions: &[f64], n_dims: usize, gain: f64) -> Result<Self> {
-        check::positive("gain", gain)?;
+        check::positive_gain("gain", gain)?;
         let pairs = henneberg_edges(positions, n_dims)?;
         Self::from_positions(positions, n_dims, &pairs, gain)
     }

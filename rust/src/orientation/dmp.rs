@@ -94,7 +94,7 @@ impl QuaternionParams {
             ));
         }
         self.transformation.validate()?;
-        check::positive("gamma", self.gamma)?;
+        check::decay("gamma", self.gamma)?;
         self.feedback.validate()
     }
 }

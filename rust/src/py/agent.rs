@@ -105,11 +105,12 @@ fn edges_of(obj: &Bound<'_, PyAny>) -> PyResult<Edges> {
 ///     This agent's index in the team (>= 0).
 /// edges : Formation or sequence of (neighbour, d_ij) / (neighbour, d_ij, delta_ij)
 ///     A formation (the agent's edges are taken from it, in its edge order) or the incident
-///     edges: neighbour index, desired distance (m, > 0), gain (dimensionless, > 0, default 1).
+///     edges: neighbour index, desired distance (m, > 0), gain (dimensionless, in GAIN_RANGE,
+///     default 1).
 /// kappa : float, optional
-///     Eq (16) weight, >= 0; default Table I: 10 (discrete), 1 (periodic).
+///     Eq (16) weight, 0 to 1e9; default Table I: 10 (discrete), 1 (periodic).
 /// eta : float, optional
-///     Eq (17) weight (1/m^2), >= 0; default as ``kappa``.
+///     Eq (17) weight (1/m^2), 0 to 1e9; default as ``kappa``.
 /// sync : float, default 0.0
 ///     Phase synchronisation of periodic agents (rad/(m^2 s)).
 /// phase_mode, alpha_err, gamma_err, scheme, substeps

@@ -609,11 +609,12 @@ macro_rules! dmp_pymethods {
 /// n_basis : int, default 50
 ///     Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
 /// alpha : float, default 25.0
-///     Damping of the transformation system (eq 1), dimensionless, > 0.
+///     Damping of the transformation system (eq 1), dimensionless, in GAIN_RANGE (1e-9 to 1e9).
 /// beta : float, optional
-///     Stiffness relative to alpha, > 0; default ``alpha / 4`` (critically damped).
+///     Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4`` (critically damped).
 /// gamma : float, optional
-///     Decay of the canonical system (eq 4), > 0; default ln(100) (phase 0.01 at ``t = tau``).
+///     Decay of the canonical system (eq 4), 1e-9 to 700 (the phase at ``t = tau``, exp(-gamma),
+///     stays a normal float); default ln(100) (phase 0.01 at ``t = tau``).
 /// tau : float, optional
 ///     Time constant (s), > 0; default 1 s, replaced by the first demonstration's duration
 ///     on :meth:`fit` unless given here.
@@ -625,7 +626,7 @@ macro_rules! dmp_pymethods {
 /// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
 ///     One phase per DoF or one shared phase.
 /// alpha_err, gamma_err : float, default 0.0
-///     Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), >= 0.
+///     Tracking feedback gains of eqs (13)-(14) (dimensionless, 1/m^2), 0 to 1e9.
 /// scheme : {'euler', 'rk4'}, default 'euler'
 ///     Fixed-step integration.
 /// substeps : int, default 1
@@ -940,9 +941,9 @@ dmp_pymethods!(DiscreteDMP, {
 /// n_basis : int, default 25
 ///     von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
 /// alpha : float, default 25.0
-///     Damping of the transformation system (eq 6), > 0.
+///     Damping of the transformation system (eq 6), in GAIN_RANGE (1e-9 to 1e9).
 /// beta : float, optional
-///     Stiffness relative to alpha, > 0; default ``alpha / 4``.
+///     Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
 /// omega : float, optional
 ///     Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when
 ///     not given.
@@ -951,7 +952,7 @@ dmp_pymethods!(DiscreteDMP, {
 /// phase_mode : {'per_dof', 'shared'}, default 'per_dof'
 ///     One phase per DoF or one shared phase.
 /// alpha_err, gamma_err : float, default 0.0
-///     Tracking feedback gains of eqs (13)-(14), >= 0.
+///     Tracking feedback gains of eqs (13)-(14), 0 to 1e9.
 /// scheme : {'euler', 'rk4'}, default 'euler'
 ///     Fixed-step integration.
 /// substeps : int, default 1

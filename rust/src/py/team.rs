@@ -120,10 +120,10 @@ pub(super) use with_team;
 ///     The neighbour graph with desired distances d_ij (m) and gains delta_ij.
 /// kappa : float, optional
 ///     Weight of the cooperation term in the transformation system (eq 16), dimensionless,
-///     >= 0; default Table I: 10 (discrete), 1 (periodic).
+///     0 to 1e9 (the top of GAIN_RANGE); default Table I: 10 (discrete), 1 (periodic).
 /// eta : float, optional
-///     Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, >= 0; default as
-///     ``kappa``.
+///     Weight of the cooperation term in the phase slowing (eq 17), 1/m^2, 0 to 1e9; default
+///     as ``kappa``.
 /// sync : float, default 0.0
 ///     Phase synchronisation gain rho of periodic agents (rad/(m^2 s)); an extension, 0 = the
 ///     paper's equations. Must be 0 for discrete teams.

@@ -23,11 +23,11 @@ use pyo3::types::PyDict;
 /// n_basis : int, default 50
 ///     Gaussian kernels per rotation component, 1 to 1000.
 /// alpha : float, default 25.0
-///     Damping (eq 1), dimensionless, > 0.
+///     Damping (eq 1), dimensionless, in GAIN_RANGE (1e-9 to 1e9).
 /// beta : float, optional
-///     Stiffness relative to alpha, > 0; default ``alpha / 4``.
+///     Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
 /// gamma : float, optional
-///     Decay of the phase (eq 4), > 0; default ln(100).
+///     Decay of the phase (eq 4), 1e-9 to 700; default ln(100).
 /// tau : float, optional
 ///     Time constant (s), > 0; default 1 s, replaced by the demonstration's duration on
 ///     :meth:`fit` unless given here.

@@ -23,9 +23,9 @@ use pyo3::types::PyDict;
 /// n_basis : int, default 25
 ///     von Mises kernels per rotation component, 1 to 1000.
 /// alpha : float, default 25.0
-///     Damping (eq 6), > 0.
+///     Damping (eq 6), in GAIN_RANGE (1e-9 to 1e9).
 /// beta : float, optional
-///     Stiffness relative to alpha, > 0; default ``alpha / 4``.
+///     Stiffness relative to alpha, in GAIN_RANGE; default ``alpha / 4``.
 /// omega : float, optional
 ///     Frequency Omega (rad/s, eq 8), > 0; default 2 pi, or estimated by :meth:`fit` when not
 ///     given.
