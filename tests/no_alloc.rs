@@ -114,6 +114,57 @@ fn stepping_quaternion_and_pose_dmps_never_allocates() {
 }
 
 #[test]
+fn stepping_a_pose_team_never_allocates() {
+    use coopdmp::cooperative::OrientationCoupling;
+    use coopdmp::dmp::PhaseMode;
+    use coopdmp::orientation::{exp, PoseDmp, PoseParams};
+    use coopdmp::PoseTeam;
+    let w: Vec<f64> = (0..150).map(|k| (k as f64 * 0.3).sin()).collect();
+    let goals = [0.0, 0.0, 0.0, 0.4, 0.0, 0.1];
+    let poses: Vec<PoseDmp> = (0..2)
+        .map(|i| {
+            let mut p = PoseDmp::new(&PoseParams::default()).unwrap();
+            p.set_weights(&w, &w).unwrap();
+            p.set_goal(
+                Some(&goals[3 * i..3 * i + 3]),
+                Some(&exp(&[0.1 * i as f64, 0.2, 0.0])),
+            )
+            .unwrap();
+            p
+        })
+        .collect();
+    let formation = Formation::from_positions(&goals, 3, &[(0, 1)], 1.0).unwrap();
+    for scheme in [Scheme::SemiImplicitEuler, Scheme::Rk4] {
+        let mut exec = Execution {
+            phase_mode: PhaseMode::Shared,
+            ..Execution::default()
+        };
+        exec.step.scheme = scheme;
+        let mut team = PoseTeam::new(
+            &poses,
+            formation.clone(),
+            Cooperation::paper_discrete(),
+            OrientationCoupling::new(10.0, 0.1).unwrap(),
+            exec,
+        )
+        .unwrap();
+        team.set_relative_orientations(&exp(&[0.0, 0.0, 0.2]))
+            .unwrap();
+        assert_eq!(
+            allocations(|| {
+                for i in 0..1000 {
+                    if i == 500 {
+                        team.set_cooperation(false, 0.1).unwrap();
+                    }
+                    team.step(1e-3).unwrap();
+                }
+            }),
+            0
+        );
+    }
+}
+
+#[test]
 fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_run_length() {
     // rapier 0.36's own pipeline allocates a few small vectors per rapier step (the scene's code
     // adds none); what must never happen is growth: the count per step is constant over a long

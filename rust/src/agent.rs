@@ -571,6 +571,7 @@ impl<S: Shape> LocalAgent<S> {
             kappa: &self.kappa,
             eta: &self.eta,
             bias: None,
+            load: None,
             common: Common {
                 exec: &self.exec,
                 scale: 1.0,

@@ -48,6 +48,7 @@
 //! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
 //! - [`grasp`]: the internal part of the grip wrenches on one object (grasp matrix, edge tensions).
 //! - [`orientation`]: unit quaternions (w, x, y, z), rotation matrices, quaternion and pose DMPs.
+//! - [`pose_team`]: N pose DMPs with position and orientation coupling (an extension, issue 17).
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.
@@ -71,6 +72,7 @@ pub mod impedance;
 pub mod integrate;
 pub mod io;
 pub mod orientation;
+pub mod pose_team;
 pub mod realtime;
 pub mod scene;
 pub mod team;
@@ -90,5 +92,6 @@ pub use formation::{Formation, RigidityCheck};
 pub use impedance::{DesiredState, Impedance, ImpedanceGains};
 pub use integrate::{Scheme, StepConfig, MAX_STATE};
 pub use orientation::{PeriodicQuaternionDmp, PoseDmp, QuaternionDmp};
+pub use pose_team::{PoseTeam, PoseTeamRollout};
 pub use scene::{Records, Scene, SceneConfig, Timeline};
 pub use team::{Team, TeamRollout};

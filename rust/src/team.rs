@@ -112,6 +112,10 @@ pub struct Team<S: Shape> {
     /// Every force given to [`Team::set_forces`] since the last reset, while recording
     /// ([`Team::set_force_recording`]): the input of the next [`Team::learn_feedforward`].
     force_log: Option<Vec<f64>>,
+    /// Per-agent phase slowing from outside the position law (`N` values, dimensionless): a
+    /// pose team's orientation error ([`crate::pose_team`]), in the law while `load_on`.
+    load: Vec<f64>,
+    load_on: bool,
     /// Forcing at the current state, reused by the next step's first evaluation; stored by
     /// every mutation through `refresh_outputs`.
     forcing: ForcingCache,
@@ -196,6 +200,8 @@ impl<S: Shape> Team<S> {
             feedforward: Vec::new(),
             bias: vec![0.0; len],
             force_log: None,
+            load: vec![0.0; n_agents],
+            load_on: false,
             forcing: ForcingCache::new(len),
             integ: Integrator::new(exec.step, 3 * len)?,
             clock: Clock::default(),
@@ -487,6 +493,24 @@ impl<S: Shape> Team<S> {
         self.step_unchecked(dt, measured)
     }
 
+    /// One planned step (as [`Team::step`] without a measurement) with `load` (`N` values,
+    /// finite, >= 0, the caller's) added to each agent's phase slowing after its DoFs are
+    /// combined, or none: the hook through which a [`crate::pose_team::PoseTeam`] slows each
+    /// agent's one phase by its orientation error. `None` is exactly [`Team::step`].
+    pub(crate) fn step_loaded(&mut self, dt: f64, load: Option<&[f64]>) -> Result<()> {
+        check_dt(dt)?;
+        match load {
+            Some(l) => {
+                self.load.copy_from_slice(l);
+                self.load_on = true;
+            }
+            None => self.load_on = false,
+        }
+        let out = self.step_unchecked(dt, None);
+        self.load_on = false;
+        out
+    }
+
     fn step_unchecked(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
         if let Some(m) = measured {
             let _ = self.formation.coupling_into(m, &mut self.c);
@@ -544,6 +568,7 @@ impl<S: Shape> Team<S> {
             kappa: &self.kappa,
             eta: &self.eta,
             bias: self.bias_on().then_some(&self.bias[..]),
+            load: self.load_on.then_some(&self.load[..]),
             common: Common {
                 exec: &self.exec,
                 scale: self.scale,

@@ -13,7 +13,8 @@
 //! phase_k' = rate(phase_k) / (1 + q_k)  [+ scale rho c . z]    (eq 17, phase synchronisation)
 //! ```
 //!
-//! with `q` combined over the DoFs when they share one phase. `b` is the team's force coupling and
+//! with `q` combined over the DoFs when they share one phase, plus a pose team's orientation
+//! slowing `w` when there is one ([`crate::pose_team`]; absent otherwise). `b` is the team's force coupling and
 //! learned feedforward ([`crate::team::Team::set_force_coupling`]), constant over a step and
 //! absent unless switched on (then no bit changes). The last three lines are the DMP's
 //! own ([`crate::dmp::dmp_derivative`], shared with a lone DMP); this file adds what cooperation
@@ -37,6 +38,9 @@ pub(crate) struct AgentLaw<'a, S: Shape> {
     pub eta: &'a [f64],
     /// The extra offset `b_k` of `v` (m), if any: force coupling and learned feedforward.
     pub bias: Option<&'a [f64]>,
+    /// Phase slowing added to every DoF's `q` after the DoFs are combined (dimensionless, >= 0):
+    /// a pose team's orientation error ([`crate::pose_team`]); 0 leaves `q` untouched.
+    pub load: f64,
 }
 
 /// What every agent of a team shares at one instant.
@@ -79,6 +83,9 @@ fn inputs<S: Shape>(
         slow[k] = q;
     }
     combine_slowing(common.exec.phase_mode, slow);
+    if law.load != 0.0 {
+        slow.iter_mut().for_each(|q| *q += law.load);
+    }
 }
 
 /// Writes one agent's derivative `[dx | dz | dphase]` at its state `[x | z | phase]` for the

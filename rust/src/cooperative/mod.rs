@@ -14,6 +14,9 @@
 //!   [`CouplingSource`]: where `c` comes from.
 //! - `force.rs`: the force coupling and its iterative learning (an extension, off by default).
 //! - `law.rs`: the law for one agent, given its `c`: its derivative and its outputs.
+//! - `orientation.rs`: the orientation twin of eq (10) for a [`crate::pose_team::PoseTeam`]:
+//!   [`OrientationCoupling`] (`kappa_R`, the length scale `L`), the edges' relative orientations
+//!   and `c^R` (an extension, issue 17).
 //! - `ode.rs`: a block of agents as one ODE: the coupling of each integration stage, then the law
 //!   per agent.
 //!
@@ -47,12 +50,15 @@ mod cooperation;
 mod force;
 mod law;
 mod ode;
+mod orientation;
 
 pub use cooperation::{Cooperation, CouplingSource};
 pub(crate) use force::ilc_update;
 pub use force::IlcGains;
 pub(crate) use law::{outputs_with_extra, phase_sync, Common};
 pub(crate) use ode::{LawOde, StageCoupling};
+pub use orientation::{edge_error, relative_from_flat, relative_from_goals, OrientationCoupling};
+pub(crate) use orientation::{orientation_coupling_into, relative_orientation_error};
 
 #[cfg(test)]
 mod tests;

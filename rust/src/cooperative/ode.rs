@@ -28,6 +28,9 @@ pub(crate) struct LawOde<'a, S: Shape, C: StageCoupling> {
     pub eta: &'a [f64],
     /// The offsets `b` of `v` (flat `N n`, m; see `law.rs`), if any.
     pub bias: Option<&'a [f64]>,
+    /// Per agent (`N` values), the phase slowing added after the DoFs are combined (see
+    /// `law.rs`), if any: a pose team's orientation error.
+    pub load: Option<&'a [f64]>,
     pub common: Common<'a>,
     /// Measured positions (flat `N n`, m) in the measured mode: the tracking feedback's `x~`.
     pub measured: Option<&'a [f64]>,
@@ -55,6 +58,7 @@ impl<'a, S: Shape, C: StageCoupling> LawOde<'a, S, C> {
             kappa: &kappa[r.clone()],
             eta: &eta[r.clone()],
             bias: self.bias.map(|b| &b[r]),
+            load: self.load.map_or(0.0, |l| l[i]),
         }
     }
 

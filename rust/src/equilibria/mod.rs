@@ -22,12 +22,19 @@
 //! enumeration of the piecewise-linear pieces), from a grid of edge-tension starts otherwise, and
 //! says how complete the search is.
 //!
+//! [`find_orientation_equilibria`] (`orientation.rs`) does the same for the orientation part of a
+//! [`crate::pose_team::PoseTeam`] (the rotational eq 20).
+//!
 //! Gains are scalars shared by all agents and DoFs (the paper's Table I uses equal values); the
 //! per-agent `alpha_i,k` etc. of eqs (15)-(17) are not supported here. Matrices are dense
 //! (`N n x N n` and `2 N n x 2 N n`): this is an analysis tool for teams of tens of agents.
 
+mod orientation;
 mod search;
 
+pub use orientation::{
+    find_orientation_equilibria, orientation_starts, OrientationEquilibrium, ORIENTATION_STARTS,
+};
 pub use search::{
     default_equilibria, search_equilibria, SearchMethod, SearchOptions, SearchReport,
     DEFAULT_STARTS, MAX_EXACT_EDGES, RHO_RANGE, SEARCH_AGENTS,

@@ -390,6 +390,16 @@ impl<S: Shape> OrientationDmp<S> {
     /// advance); returns the phase slowing `gamma_err |e|^2` of the state it started from.
     #[inline]
     pub(crate) fn advance(&mut self, h: f64, s: f64, measured: Option<&Quat>) -> f64 {
+        let slow = self.feedback_terms(measured);
+        self.advance_with_extra(h, s);
+        slow
+    }
+
+    /// One sub-step of `h` of `eta` and `q` at phase `s` with the extra angular term already in
+    /// `extra` (rad: the feedback `alpha_err e`, or a pose team's coupling `kappa_R c^R`,
+    /// [`crate::pose_team`]): `q <- exp(h/(2 tau) (eta + extra)) q` after the `eta` update.
+    #[inline]
+    pub(crate) fn advance_with_extra(&mut self, h: f64, s: f64) {
         let eg = error(&self.goal, &self.q);
         let mut f = [0.0; 3];
         match self.forcing.first() {
@@ -397,7 +407,6 @@ impl<S: Shape> OrientationDmp<S> {
             _ => self.shape.forcing_all(&[s; 3], &self.amp, &self.tr, &mut f),
         }
         self.forcing.invalidate();
-        let slow = self.feedback_terms(measured);
         let inv_tau = 1.0 / self.tr.tau;
         let (alpha, beta) = (self.tr.alpha, self.tr.beta);
         let mut v = [0.0; 3];
@@ -407,7 +416,6 @@ impl<S: Shape> OrientationDmp<S> {
             v[k] = 0.5 * h * (self.eta[k] + self.extra[k]) * inv_tau;
         }
         self.q = renormalise(&mul(&exp(&v), &self.q));
-        slow
     }
 
     /// Sets `extra = alpha_err e` from the measurement at the current `q` and returns
@@ -437,7 +445,7 @@ impl<S: Shape> OrientationDmp<S> {
         self.check_state()
     }
 
-    fn check_state(&self) -> Result<()> {
+    pub(crate) fn check_state(&self) -> Result<()> {
         let blocks: [(&str, &[f64]); 5] = [
             ("q", &self.q),
             ("phase", std::slice::from_ref(&self.s)),
