@@ -480,3 +480,48 @@ fn bad_input_is_refused_by_name() {
     let q0 = conj(&conj(&t.orientations()[0]));
     assert_eq!(q0, t.orientations()[0]);
 }
+
+#[test]
+fn a_saved_pose_team_loads_and_steps_as_the_saved_one_would() {
+    let (poses, f) = triangle();
+    let mut a = PoseTeam::new(
+        &poses,
+        f,
+        Cooperation::paper_discrete(),
+        OrientationCoupling::new(5.0, 0.2).unwrap(),
+        exec(Scheme::Rk4),
+    )
+    .unwrap();
+    let rel: Vec<Quat> = a
+        .relative_orientations()
+        .iter()
+        .map(|q| mul(&exp(&[0.0, 0.05, 0.0]), q))
+        .collect();
+    a.set_relative_orientations(&rel.concat()).unwrap();
+    for _ in 0..100 {
+        a.step(1e-3).unwrap();
+    }
+    a.set_cooperation(false, 0.2).unwrap();
+    let text = coopdmp::io::to_json(&a);
+    let mut b: PoseTeam = coopdmp::io::from_json(&text).unwrap();
+    assert_eq!(coopdmp::io::to_json(&b), text);
+    for _ in 0..200 {
+        a.step(1e-3).unwrap();
+        b.step(1e-3).unwrap();
+    }
+    assert_eq!(bits(a.positions()), bits(b.positions()));
+    assert_eq!(
+        bits(&a.orientations().concat()),
+        bits(&b.orientations().concat())
+    );
+    assert_eq!(bits(a.team().phases()), bits(b.team().phases()));
+    // An edited relative orientation is refused by its path.
+    let bad = text.replacen(
+        "\"relative\": [\n    [\n      ",
+        "\"relative\": [\n    [\n      2",
+        1,
+    );
+    assert_ne!(bad, text);
+    let err = coopdmp::io::from_json::<PoseTeam>(&bad).unwrap_err();
+    assert!(err.to_string().contains("relative[0]"), "{err}");
+}

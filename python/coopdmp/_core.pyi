@@ -17,6 +17,7 @@ from coopdmp.types import (
     Formulation,
     LwprFields,
     LwprParams,
+    OrientationEquilibriumDict,
     PairInternalDict,
     PeriodicRegression,
     PhaseMode,
@@ -75,6 +76,7 @@ __all__ = [
     "QuaternionDMP",
     "PeriodicQuaternionDMP",
     "PoseDMP",
+    "PoseTeam",
     "quat_from_matrix",
     "matrix_from_quat",
     "NORM_TOLERANCE",
@@ -1679,6 +1681,70 @@ class PeriodicQuaternionDMP:
     def amplitude(self, r: ArrayLike) -> None: ...
 
 @final
+class PoseTeam:
+    """N cooperative pose DMPs: positions coupled by the formation, orientations towards the
+    edges' relative orientations (``docs/pose_coupling.md``)."""
+
+    def __new__(
+        cls,
+        poses: Sequence[PoseDMP],
+        formation: Formation,
+        *,
+        kappa: float | None = None,
+        eta: float | None = None,
+        orientation_kappa: float | None = None,
+        length: float = 0.1,
+        relative: ArrayLike | None = None,
+        scheme: Scheme = "euler",
+    ) -> Self: ...
+    @property
+    def n_agents(self) -> int: ...
+    @property
+    def formation(self) -> Formation: ...
+    @property
+    def positions(self) -> F64: ...
+    @property
+    def velocities(self) -> F64: ...
+    @property
+    def orientations(self) -> F64: ...
+    @property
+    def angular_velocities(self) -> F64: ...
+    @property
+    def phases(self) -> F64: ...
+    @property
+    def coupling(self) -> F64: ...
+    @property
+    def orientation_coupling(self) -> F64: ...
+    @property
+    def goals(self) -> F64: ...
+    @property
+    def goal_orientations(self) -> F64: ...
+    @property
+    def relative_orientations(self) -> F64: ...
+    def set_relative_orientations(self, relative: ArrayLike) -> None: ...
+    @property
+    def orientation_kappa(self) -> float: ...
+    @property
+    def length(self) -> float: ...
+    def set_orientation_coupling(
+        self, orientation_kappa: float | None = None, length: float | None = None
+    ) -> None: ...
+    @property
+    def relative_orientation_error(self) -> float: ...
+    @property
+    def cooperation(self) -> float: ...
+    @property
+    def time(self) -> float: ...
+    def set_cooperation(self, on: bool, ramp: float = 0.0) -> None: ...
+    def reset(self, orientations: ArrayLike | None = None) -> None: ...
+    def step(self, dt: float = 0.001) -> tuple[F64, F64]: ...
+    def rollout(
+        self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
+    ) -> dict[str, F64]: ...
+    def equilibria(
+        self, starts: ArrayLike | None = None, *, tol: float = 1e-11
+    ) -> list[OrientationEquilibriumDict]: ...
+
 class PoseDMP:
     """Cartesian pose DMP: a 3-D position DMP and a QuaternionDMP on one phase."""
 
@@ -1942,6 +2008,7 @@ _Saveable = Union[
     Lwpr,
     Formation,
     CooperativeTeam,
+    PoseTeam,
     "LocalAgent",
     Rollout,
     TeamRollout,
@@ -1952,7 +2019,7 @@ def to_json(obj: _Saveable) -> str:
 
     Parameters
     ----------
-    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, PoseTeam, LocalAgent, Rollout or TeamRollout
         A team or agent is saved as it stands: per-DoF kappa and eta, goals, starts, phases and
         state, the cooperation switch with any ramp in progress, its clock; a DMP with its state.
 

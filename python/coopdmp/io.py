@@ -40,6 +40,7 @@ from coopdmp._core import (
     PeriodicDMP,
     PeriodicQuaternionDMP,
     PoseDMP,
+    PoseTeam,
     QuaternionDMP,
     RealtimeLoop,
     Rollout,
@@ -65,6 +66,7 @@ SAVEABLE_CLASSES = (
     Lwpr,
     Formation,
     CooperativeTeam,
+    PoseTeam,
     LocalAgent,
     Rollout,
     TeamRollout,
@@ -90,7 +92,7 @@ def save(obj: Saveable, path: str | os.PathLike[str]) -> None:
 
     Parameters
     ----------
-    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, PoseTeam, LocalAgent, Rollout or TeamRollout
         The object; a team or agent is saved as it stands now (gains, goals, state).
     path : str or os.PathLike
         Where to write. The text goes to a fresh temporary file next to ``path`` (a unique name
@@ -134,7 +136,7 @@ def load(path: str | os.PathLike[str], *, max_bytes: int = MAX_DOCUMENT_BYTES) -
 
     Returns
     -------
-    DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout
+    DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, PoseTeam, LocalAgent, Rollout or TeamRollout
 
     Raises
     ------

@@ -23,6 +23,7 @@ __all__ = [
     "Gain",
     "LwprFields",
     "LwprParams",
+    "OrientationEquilibriumDict",
     "PairInternalDict",
     "PeriodicRegression",
     "PointSplitDict",
@@ -159,6 +160,26 @@ class EquilibriumSearchDict(TypedDict):
     starts: int
     found_by_halves: tuple[int, int, int]
     estimated_total: float
+
+
+class OrientationEquilibriumDict(TypedDict):
+    """One orientation equilibrium of a pose team found by :meth:`coopdmp.PoseTeam.equilibria`
+    (the rotational eq 20, ``docs/pose_coupling.md``).
+
+    ``orientations`` (N, 4) w x y z; ``residual`` (rad); ``iterations`` (Newton steps);
+    ``is_desired`` (every edge holds its relative orientation); ``at_goal``; ``relative_error``
+    (the largest edge angle, rad); ``eigenvalues`` (1/s) of the linearised (eta, w) system;
+    ``stability`` read from them.
+    """
+
+    orientations: F64
+    residual: float
+    iterations: int
+    is_desired: bool
+    at_goal: bool
+    relative_error: float
+    eigenvalues: npt.NDArray[np.complex128]
+    stability: Literal["stable", "marginal", "saddle", "unstable"]
 
 
 class PairInternalDict(TypedDict):

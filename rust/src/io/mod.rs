@@ -18,6 +18,7 @@
 //! | `lwpr` | [`Lwpr`] | `params`, `n_updates`, `fields` (as one model of an LWPR forcing) |
 //! | `formation` | [`Formation`] | `n_agents`, `n_dims`, `edges [{i, j, distance, gain}]` |
 //! | `discrete_team`, `periodic_team` | [`Team`] | `dmps [DMP fields]`, `formation [fields]`, `cooperation {kappa, eta, sync, switch}`, `execution`, `coupling` |
+//! | `pose_team` | [`crate::pose_team::PoseTeam`] | `team` (the fields of a `discrete_team`: the position parts), `orientations` [the fields of a `quaternion_dmp`, one per agent], `orientation_coupling {kappa, length}`, `relative` (`E x 4`, w x y z, formation edge order) |
 //! | `discrete_agent`, `periodic_agent` | [`LocalAgent`] | `id`, `dmp [DMP fields]`, `edges [{neighbour, distance, gain}]`, `cooperation {kappa, eta, sync}`, `execution`, `coupling`, `held`, `held_steps` |
 //! | `rollout` | [`Rollout`] | `n_dims`, `t`, `x`, `v`, `a`, `phase` (rows of the record) |
 //! | `team_rollout` | [`TeamRollout`] | `n_agents`, `n_dims`, `t`, `x`, `v`, `a`, `phase`, `coupling` (`T x N x n`), `formation_error` (`T`) |
@@ -76,6 +77,7 @@ mod dmp;
 mod formation;
 mod lwpr;
 mod orientation;
+mod pose_team;
 mod reader;
 mod record;
 mod team;
@@ -319,6 +321,13 @@ saved!(
     1,
     dmp::discrete_to,
     dmp::discrete_from
+);
+saved!(
+    crate::pose_team::PoseTeam,
+    "pose_team",
+    2,
+    pose_team::pose_team_to,
+    pose_team::pose_team_from
 );
 saved!(
     crate::orientation::QuaternionDmp,

@@ -86,7 +86,7 @@ pub(crate) fn quaternion_to(d: &QuaternionDmp) -> Value {
 
 /// A unit quaternion as saved: 4 finite numbers whose norm is within [`NORM_TOLERANCE`] of 1,
 /// kept bit for bit (not renormalised: the loaded DMP must step as the saved one would).
-fn quat_from(n: &Node) -> Result<[f64; 4]> {
+pub(crate) fn quat_from(n: &Node) -> Result<[f64; 4]> {
     let v = n.each(4, |x| x.f64())?;
     let q = [v[0], v[1], v[2], v[3]];
     let norm = crate::orientation::norm(&q);

@@ -98,7 +98,8 @@ impl PoseTeam {
         orientation: OrientationCoupling,
         exec: Execution,
     ) -> Result<Self> {
-        orientation.validate()?;
+        let positions: Vec<_> = poses.iter().map(|p| p.position_dmp().clone()).collect();
+        Self::check_execution(&exec)?;
         if formation.n_dims() != 3 {
             return Err(Error::invalid(
                 "formation",
@@ -106,6 +107,17 @@ impl PoseTeam {
                 format!("n_dims = {}", formation.n_dims()),
             ));
         }
+        let team = Team::new(&positions, formation, cooperation, exec)?;
+        let orient: Vec<QuaternionDmp> =
+            poses.iter().map(|p| p.orientation_dmp().clone()).collect();
+        let goals: Vec<Quat> = orient.iter().map(|o| *o.goal()).collect();
+        let relative = relative_from_goals(team.formation(), &goals);
+        let mut out = Self::assemble(team, orient, orientation, relative)?;
+        out.reset()?;
+        Ok(out)
+    }
+
+    fn check_execution(exec: &Execution) -> Result<()> {
         if exec.phase_mode != PhaseMode::Shared {
             return Err(Error::invalid(
                 "exec.phase_mode",
@@ -120,24 +132,64 @@ impl PoseTeam {
                 exec.step.substeps,
             ));
         }
-        let positions: Vec<_> = poses.iter().map(|p| p.position_dmp().clone()).collect();
-        let team = Team::new(&positions, formation, cooperation, exec)?;
-        let orient: Vec<QuaternionDmp> =
-            poses.iter().map(|p| p.orientation_dmp().clone()).collect();
-        let goals: Vec<Quat> = orient.iter().map(|o| *o.goal()).collect();
-        let relative = relative_from_goals(team.formation(), &goals);
+        Ok(())
+    }
+
+    /// A pose team from its parts as they stand (a loaded one: the position team and the
+    /// orientation DMPs with their states), checked as [`PoseTeam::new`] checks them; the
+    /// orientation parts then read their agents' phases and `c^R` of the current state.
+    pub(crate) fn assemble(
+        team: Team<DiscreteShape>,
+        orient: Vec<QuaternionDmp>,
+        coupling: OrientationCoupling,
+        relative: Vec<Quat>,
+    ) -> Result<Self> {
+        coupling.validate()?;
+        Self::check_execution(team.execution())?;
+        if team.n_dims() != 3 {
+            return Err(Error::invalid(
+                "formation",
+                "a formation in 3 dimensions (poses)",
+                format!("n_dims = {}", team.n_dims()),
+            ));
+        }
+        if orient.len() != team.n_agents() {
+            return Err(Error::invalid(
+                "poses",
+                format!(
+                    "one pose DMP per agent of the formation ({})",
+                    team.n_agents()
+                ),
+                format!("{} pose DMPs", orient.len()),
+            ));
+        }
+        if relative.len() != team.formation().edges().len() {
+            return Err(Error::invalid(
+                "relative",
+                format!(
+                    "one quaternion per edge ({})",
+                    team.formation().edges().len()
+                ),
+                format!("{} quaternions", relative.len()),
+            ));
+        }
         let n = orient.len();
         let mut out = PoseTeam {
             team,
             orient,
-            coupling: orientation,
+            coupling,
             relative,
             q: vec![[1.0, 0.0, 0.0, 0.0]; n],
             c_rot: vec![[0.0; 3]; n],
             load: vec![0.0; n],
         };
-        out.reset()?;
+        out.refresh_orientation();
         Ok(out)
+    }
+
+    /// The orientation DMPs as they stand in the team (saving).
+    pub(crate) fn orientation_parts(&self) -> &[QuaternionDmp] {
+        &self.orient
     }
 
     /// Restarts every agent at its DMP's start pose, at rest, phases at 1, time 0 (goals and
@@ -336,12 +388,25 @@ impl PoseTeam {
         let n = self.n_agents();
         let rows = crate::dmp::check_record_size(n_steps, PoseTeamRollout::width(n))?;
         let mut out = PoseTeamRollout::with_capacity(n, rows);
+        self.rollout_start(&mut out);
+        self.rollout_span(dt, n_steps, &mut out)?;
+        Ok(out)
+    }
+
+    /// The first row of a rollout (the current state).
+    pub fn rollout_start(&self, out: &mut PoseTeamRollout) {
+        out.n_agents = self.n_agents();
         out.push(self);
-        for _ in 0..n_steps {
+    }
+
+    /// `n` more steps of `dt`, each recorded: a rollout in chunks has the bits of one call, and
+    /// on a divergence `out` keeps every row up to the last finite state.
+    pub fn rollout_span(&mut self, dt: f64, n: usize, out: &mut PoseTeamRollout) -> Result<()> {
+        for _ in 0..n {
             self.step(dt)?;
             out.push(self);
         }
-        Ok(out)
+        Ok(())
     }
 
     /// The gains of the rotational eq (20) for this team: `alpha`, `beta`, `tau` shared by every

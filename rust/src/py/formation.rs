@@ -313,7 +313,7 @@ fn henneberg_edges(positions: &Bound<'_, PyAny>) -> PyResult<Vec<(usize, usize)>
     Ok(core::henneberg_edges(&p, dims)?)
 }
 
-fn stability_name(s: Stability) -> &'static str {
+pub(super) fn stability_name(s: Stability) -> &'static str {
     match s {
         Stability::Stable => "stable",
         Stability::Marginal => "marginal",

@@ -8,6 +8,7 @@ use super::errors::invalid;
 use super::formation::PyFormation;
 use super::lwpr::PyLwpr;
 use super::orientation::{PeriodicQuaternionDMP, PoseDMP, QuaternionDMP};
+use super::pose_team::PyPoseTeam;
 use super::team::{rollout_to_py as team_rollout_to_py, AnyTeam, CooperativeTeam, TeamRollout};
 use crate::agent::LocalAgent as CoreAgent;
 use crate::dmp::lwpr::Lwpr;
@@ -20,7 +21,7 @@ use pyo3::types::PyString;
 
 /// The classes `to_json` takes, as its error message lists them.
 const SAVEABLE: &str = "a DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, \
-    PoseDMP, Lwpr, Formation, CooperativeTeam, LocalAgent, Rollout or TeamRollout";
+    PoseDMP, Lwpr, Formation, CooperativeTeam, PoseTeam, LocalAgent, Rollout or TeamRollout";
 
 /// A record array read back from a result object's attribute, with its shape checked.
 fn record_array(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
@@ -114,6 +115,10 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
             AnyTeam::Periodic(t) => io::to_json(t),
         });
     }
+    if let Ok(t) = obj.cast::<PyPoseTeam>() {
+        let t = borrow(t, "obj")?;
+        return Ok(io::to_json(&t.inner));
+    }
     if let Ok(a) = obj.cast::<LocalAgent>() {
         let a = borrow(a, "obj")?;
         return Ok(match &a.inner {
@@ -197,6 +202,10 @@ fn from_json(
             let t: Team<PeriodicShape> = io::from_json_limited(text, limit)?;
             Py::new(py, CooperativeTeam::from_team(AnyTeam::Periodic(t)))?.into_any()
         }
+        "pose_team" => {
+            let t: crate::pose_team::PoseTeam = io::from_json_limited(text, limit)?;
+            Py::new(py, PyPoseTeam { inner: t })?.into_any()
+        }
         "discrete_agent" => {
             let a: CoreAgent<DiscreteShape> = io::from_json_limited(text, limit)?;
             Py::new(
@@ -229,7 +238,7 @@ fn from_json(
             return Err(crate::Error::config(
                 "kind",
                 "one of 'discrete_dmp', 'periodic_dmp', 'quaternion_dmp', 'periodic_quaternion_dmp', 'pose_dmp', 'lwpr', 'formation', 'discrete_team', \
-             'periodic_team', 'discrete_agent', 'periodic_agent', 'rollout', 'team_rollout'",
+             'periodic_team', 'pose_team', 'discrete_agent', 'periodic_agent', 'rollout', 'team_rollout'",
                 format!("'{other}'"),
             )
             .into())

@@ -14,6 +14,7 @@ mod into;
 mod io;
 mod lwpr;
 mod orientation;
+mod pose_team;
 mod realtime;
 mod scene;
 mod team;
@@ -42,5 +43,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     realtime::register(m)?;
     into::register(m)?;
     orientation::register(m)?;
+    pose_team::register(m)?;
     Ok(())
 }
