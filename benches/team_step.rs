@@ -1,6 +1,7 @@
 //! Cooperative team steps (eqs 15-17): N = 2 agents x 3 DoFs x 50 kernels (the paper's pair in
-//! space), N = 10, 100, 1000 on a minimally rigid (Henneberg) graph, a 10 s rollout at 1 kHz, and
-//! a sweep of 64 such pairs (one kappa each) rolled out one by one against `batch::rollout_many`.
+//! space), N = 10, 100, 1000 on a minimally rigid (Henneberg) graph, a 10 s rollout at 1 kHz,
+//! a sweep of 64 such pairs (one kappa each) rolled out one by one against `batch::rollout_many`,
+//! and a 2-robot pose team step (position and orientation coupled, 50 kernels; issue 17).
 
 use coopdmp::batch::{rollout_each, rollout_many, Rollable};
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
@@ -255,5 +256,56 @@ impl Rollable for Unrecorded {
     }
 }
 
-criterion_group!(benches, bench_team, bench_batch);
+/// A 2-robot pose team (issue 17): two pose DMPs, 50 kernels per component, position and
+/// orientation coupled (kappa_R = 10, L = 0.1 m/rad), started off their goals; one step.
+fn bench_pose_team(c: &mut Criterion) {
+    use coopdmp::cooperative::OrientationCoupling;
+    use coopdmp::dmp::PhaseMode;
+    use coopdmp::orientation::{exp, PoseDmp, PoseParams};
+    use coopdmp::PoseTeam;
+    let goals = [0.0, 0.0, 0.0, 0.5, 0.0, 0.1];
+    let poses: Vec<PoseDmp> = (0..2)
+        .map(|i| {
+            let mut p = PoseDmp::new(&PoseParams::default()).unwrap();
+            let w: Vec<f64> = (0..150)
+                .map(|k| 20.0 * ((k + i) as f64 * 0.37).sin())
+                .collect();
+            p.set_weights(&w, &w).unwrap();
+            let g = &goals[3 * i..3 * i + 3];
+            let s: Vec<f64> = g.iter().map(|v| v - 0.2).collect();
+            p.reset(
+                Some(&s),
+                Some(&exp(&[0.0, 0.1, 0.0])),
+                Some(g),
+                Some(&exp(&[0.0, 0.0, 0.3 + 0.1 * i as f64])),
+            )
+            .unwrap();
+            p
+        })
+        .collect();
+    let formation = Formation::from_positions(&goals, 3, &[(0, 1)], 1.0).unwrap();
+    let exec = Execution {
+        phase_mode: PhaseMode::Shared,
+        ..Execution::default()
+    };
+    let mut team = PoseTeam::new(
+        &poses,
+        formation,
+        Cooperation::paper_discrete(),
+        OrientationCoupling::new(10.0, 0.1).unwrap(),
+        exec,
+    )
+    .unwrap();
+    c.bench_function("pose_team_step_N2_50k", |b| {
+        b.iter(|| {
+            if team.time() > 0.9 {
+                team.reset().unwrap();
+            }
+            team.step(black_box(1e-3)).unwrap();
+            black_box(team.positions()[0])
+        })
+    });
+}
+
+criterion_group!(benches, bench_team, bench_batch, bench_pose_team);
 criterion_main!(benches);

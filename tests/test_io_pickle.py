@@ -55,7 +55,14 @@ def objects():
     pq = coopdmp.PeriodicQuaternionDMP(10)
     pq.fit(t, np.column_stack([np.cos(0.2 * np.sin(2 * math.pi * t)), np.sin(0.2 * np.sin(2 * math.pi * t)), 0 * t, 0 * t]))
     pq.step(1e-3)
+    pose_team = coopdmp.PoseTeam(
+        [pose, coopdmp.from_json(coopdmp.to_json(pose))],
+        Formation.from_edges(2, 3, [(0, 1, 0.5, 1.0)]),
+        relative=[[np.cos(0.1), 0.0, 0.0, np.sin(0.1)]],
+    )
+    pose_team.step(1e-3)
     return {
+        "PoseTeam": pose_team,
         "PeriodicQuaternionDMP": pq,
         "QuaternionDMP": q,
         "PoseDMP": pose,

@@ -55,6 +55,13 @@ def team():
     return coopdmp.CooperativeTeam([fitted(0.0), fitted(0.5)], f)
 
 
+def pose_team():
+    f = coopdmp.Formation.from_edges(2, 3, [(0, 1, 0.5, 1.0)])
+    team = coopdmp.PoseTeam([fitted_pose(), fitted_pose()], f, relative=[[1.0, 0.0, 0.0, 0.0]])
+    team.rollout(n_steps=10)
+    return team
+
+
 def scene_records():
     scene = coopdmp.BeamScene(START, coopdmp.Timeline().push(0, 0.0, 0.01, [1.0, 0.0, 0.0]))
     scene.run(np.repeat(START[None], 20, axis=0))
@@ -95,6 +102,7 @@ PICKLABLE = {
     "Lwpr": lambda: coopdmp.Lwpr(),
     "Formation": lambda: coopdmp.Formation.from_edges(2, 2, [(0, 1, 0.5, 1.0)]),
     "CooperativeTeam": team,
+    "PoseTeam": pose_team,
     "LocalAgent": lambda: team().local_agent(1),
     "Rollout": lambda: fitted(0.0).rollout(n_steps=20),
     "TeamRollout": lambda: team().rollout(n_steps=20),

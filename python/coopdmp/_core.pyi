@@ -1696,55 +1696,177 @@ class PoseTeam:
         length: float = 0.1,
         relative: ArrayLike | None = None,
         scheme: Scheme = "euler",
-    ) -> Self: ...
+    ) -> Self:
+        """N cooperative pose DMPs: positions coupled by the formation (eqs 15-17, exactly a
+        :class:`CooperativeTeam` of the position parts), orientations coupled towards the edges'
+        desired relative orientations, the phase slowed by the pose error.
+
+        Each edge (i, j), i < j, wants ``conj(q_j) q_i = q_ij``; the coupling is ``c^R_i = sum_j
+        delta_ij 2 log(q_j q_ij conj(q_i))`` (rad), the orientation law ``tau omega_i = eta_i +
+        orientation_kappa c^R_i`` and the phase ``tau s' = -gamma s / (1 + eta (|c|^2 + length^2
+        |c^R|^2))``. The derivation is in ``docs/pose_coupling.md``. The team copies the DMPs.
+
+        Parameters
+        ----------
+        poses : sequence of PoseDMP
+            One per agent of ``formation``.
+        formation : Formation
+            A 3-D neighbour graph with desired distances d_ij (m) and gains delta_ij (also the
+            gains of the orientation edges).
+        kappa : float, optional
+            Position cooperation weight (eq 16), dimensionless, >= 0; default 10 (Table I).
+        eta : float, optional
+            Phase slowing weight (eq 17), 1/m^2, >= 0; default 10 (Table I).
+        orientation_kappa : float, optional
+            Orientation cooperation weight kappa_R, dimensionless, >= 0; default ``kappa``. 0 with
+            ``length = 0`` leaves the positions exactly those of a CooperativeTeam.
+        length : float, default 0.1
+            L (m/rad), >= 0: one radian of orientation error slows the phase as L metres of
+            position error do.
+        relative : array_like, shape (E, 4), optional
+            Desired relative orientations q_ij (w, x, y, z) per edge in ``formation.edges`` order;
+            default from the goals, ``conj(g_j) g_i``.
+        scheme : {'euler', 'rk4'}, default 'euler'
+            Integration of the positions (the orientations step by the exponential map).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A count other than the formation's N, a formation not in 3-D, a gain that is not
+            finite and >= 0, a non-unit relative orientation (named ``relative[k]``)."""
     @property
-    def n_agents(self) -> int: ...
+    def n_agents(self) -> int:
+        """Agents N."""
     @property
-    def formation(self) -> Formation: ...
+    def formation(self) -> Formation:
+        """The formation graph."""
     @property
-    def positions(self) -> F64: ...
+    def positions(self) -> F64:
+        """Desired positions (m), shape (N, 3)."""
     @property
-    def velocities(self) -> F64: ...
+    def velocities(self) -> F64:
+        """Desired velocities (m/s), shape (N, 3)."""
     @property
-    def orientations(self) -> F64: ...
+    def orientations(self) -> F64:
+        """Desired orientations (w, x, y, z), shape (N, 4)."""
     @property
-    def angular_velocities(self) -> F64: ...
+    def angular_velocities(self) -> F64:
+        """Angular velocities (rad/s, world frame), shape (N, 3)."""
     @property
-    def phases(self) -> F64: ...
+    def phases(self) -> F64:
+        """Each agent's one phase, shape (N,)."""
     @property
-    def coupling(self) -> F64: ...
+    def coupling(self) -> F64:
+        """Position cooperation terms c (m, eq 10), shape (N, 3)."""
     @property
-    def orientation_coupling(self) -> F64: ...
+    def orientation_coupling(self) -> F64:
+        """Orientation cooperation terms c^R (rad), shape (N, 3)."""
     @property
-    def goals(self) -> F64: ...
+    def goals(self) -> F64:
+        """Goal positions (m), shape (N, 3)."""
     @property
-    def goal_orientations(self) -> F64: ...
+    def goal_orientations(self) -> F64:
+        """Goal orientations (w, x, y, z), shape (N, 4)."""
     @property
-    def relative_orientations(self) -> F64: ...
-    def set_relative_orientations(self, relative: ArrayLike) -> None: ...
+    def relative_orientations(self) -> F64:
+        """The desired relative orientations q_ij (w, x, y, z), shape (E, 4), in
+        ``formation.edges`` order."""
+    def set_relative_orientations(self, relative: ArrayLike) -> None:
+        """Sets the relative orientations (shape (E, 4), unit quaternions within
+        NORM_TOLERANCE, each refused by name as ``relative[k]`` beyond it)."""
     @property
-    def orientation_kappa(self) -> float: ...
+    def orientation_kappa(self) -> float:
+        """kappa_R, dimensionless."""
     @property
-    def length(self) -> float: ...
+    def length(self) -> float:
+        """L (m/rad)."""
     def set_orientation_coupling(
         self, orientation_kappa: float | None = None, length: float | None = None
-    ) -> None: ...
+    ) -> None:
+        """Sets kappa_R (dimensionless) and L (m/rad), both finite and >= 0; ``None`` keeps one."""
     @property
-    def relative_orientation_error(self) -> float: ...
+    def relative_orientation_error(self) -> float:
+        """The largest edge angle from its relative orientation (rad) at the current state."""
     @property
-    def cooperation(self) -> float: ...
+    def cooperation(self) -> float:
+        """The current cooperation scale in [0, 1]."""
     @property
-    def time(self) -> float: ...
-    def set_cooperation(self, on: bool, ramp: float = 0.0) -> None: ...
-    def reset(self, orientations: ArrayLike | None = None) -> None: ...
-    def step(self, dt: float = 0.001) -> tuple[F64, F64]: ...
+    def time(self) -> float:
+        """Time since the last reset (s)."""
+    def set_cooperation(self, on: bool, ramp: float = 0.0) -> None:
+        """Switch cooperation (positions and orientations together) on or off, at once or over
+        ``ramp`` seconds."""
+    def reset(self, orientations: ArrayLike | None = None) -> None:
+        """Restart every agent at its DMP's start pose, or at the start orientations
+        ``orientations`` (shape (N, 4)) with the positions at their starts."""
+    def step(self, dt: float = 0.001) -> tuple[F64, F64]:
+        """Advance by one step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+
+        Returns
+        -------
+        x : ndarray, shape (N, 3)
+            Positions after the step (m).
+        q : ndarray, shape (N, 4)
+            Orientations after the step (w, x, y, z)."""
     def rollout(
         self, dt: float = 0.001, n_steps: int | None = None, duration: float | None = None
-    ) -> dict[str, F64]: ...
+    ) -> dict[str, F64]:
+        """Run the team and record every step.
+
+        Parameters
+        ----------
+        dt : float, default 0.001
+            Step (s).
+        n_steps : int, optional
+            Steps; default ``duration / dt``.
+        duration : float, optional
+            Seconds; default the longest member's nominal duration.
+
+        Returns
+        -------
+        dict
+            ``t`` (T,), ``x``, ``v``, ``omega``, ``coupling``, ``orientation_coupling`` (T, N, 3),
+            ``q`` (T, N, 4), ``phase`` (T, N), ``formation_error`` and ``orientation_error``
+            (T,; the largest edge angle, rad); the current state first.
+
+        Raises
+        ------
+        DivergenceError
+            The team diverged; its ``record`` holds the rows up to the last finite state."""
     def equilibria(
         self, starts: ArrayLike | None = None, *, tol: float = 1e-11
-    ) -> list[OrientationEquilibriumDict]: ...
+    ) -> list[OrientationEquilibriumDict]:
+        """The orientation equilibria of the team (the rotational eq 20, ``docs/pose_coupling.md``):
+        ``2 log(g_i conj q_i) = -(orientation_kappa / beta) c^R_i(q)``, with the team's alpha,
+        beta, tau (the same for every agent) and kappa_R (> 0).
 
+        Parameters
+        ----------
+        starts : array_like, shape (K, N, 4) or (N, 4), optional
+            Newton starts; default the goal orientations and 16 seeded random turns of them (up
+            to pi/2 rad).
+        tol : float, default 1e-11
+            Newton stops at ``max |F| <= tol`` (rad).
+
+        Returns
+        -------
+        list of dict
+            ``orientations`` (N, 4), ``residual`` (rad), ``iterations``, ``is_desired`` (every
+            edge holds), ``at_goal``, ``relative_error`` (rad), ``eigenvalues`` (complex, 1/s, of
+            the linearised (eta, w) system), ``stability`` ('stable', 'marginal', 'saddle',
+            'unstable'), in the order found.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Agents with different alpha, beta or tau, kappa_R = 0, a bad start."""
+
+@final
 class PoseDMP:
     """Cartesian pose DMP: a 3-D position DMP and a QuaternionDMP on one phase."""
 

@@ -90,7 +90,9 @@ impl PoseTeam {
     /// settings of the position team (`exec.phase_mode` must be `Shared`: one phase per pose;
     /// `exec.step.substeps` must be 1: step with a smaller `dt` instead). The edges' relative
     /// orientations are taken from the goals (`q_ij = conj(G_j) G_i`); set others with
-    /// [`PoseTeam::set_relative_orientations`]. Every agent starts at its DMP's start pose.
+    /// [`PoseTeam::set_relative_orientations`]. Every agent starts at its DMP's start pose. As a
+    /// [`Team`] does with its DMPs' executions, the team's settings replace the pose DMPs' own
+    /// feedback and substeps (the team runs planned: no tracking feedback).
     pub fn new(
         poses: &[PoseDmp],
         formation: Formation,
