@@ -450,6 +450,10 @@ fn bad_input_is_refused_by_name() {
         "length",
     );
     refused(t.phase(3), "i");
+    refused(
+        t.orientation_equilibria(None, &SolverOptions::default()),
+        "orientation_kappa",
+    );
     let g = Gains::default();
     let goals = t.goal_orientations();
     refused(

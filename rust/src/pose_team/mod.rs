@@ -303,7 +303,7 @@ impl PoseTeam {
         Ok(self.orientation_dmp(i)?.angular_velocity())
     }
 
-    /// Each agent's one phase (`N` values).
+    /// Agent `i`'s one phase (`i < N`).
     pub fn phase(&self, i: usize) -> Result<f64> {
         self.orientation_dmp(i)?;
         Ok(self.team.phases()[3 * i])
@@ -358,7 +358,20 @@ impl PoseTeam {
             o.steps += 1;
         }
         self.refresh_orientation();
-        self.orient.iter().try_for_each(|o| o.check_state())
+        let steps = self.team.steps();
+        for (i, o) in self.orient.iter().enumerate() {
+            o.check_state().map_err(|e| match e {
+                // The orientation part knows neither its agent nor the team's step count.
+                Error::Divergence { what, value, .. } => Error::Divergence {
+                    step: steps,
+                    agent: i,
+                    what: format!("orientation {what}"),
+                    value,
+                },
+                other => other,
+            })?;
+        }
+        Ok(())
     }
 
     /// After any change of state or gains: the orientations, `c^R`, and each orientation part's
@@ -422,10 +435,16 @@ impl PoseTeam {
                 format!("{:?}", self.orient[i].transformation()),
             ));
         }
+        let kappa = crate::check::in_range(
+            "orientation_kappa",
+            self.coupling.kappa,
+            crate::check::GAIN_RANGE,
+            "",
+        )?;
         Ok(Gains {
             alpha: tr.alpha,
             beta: tr.beta,
-            kappa: self.coupling.kappa,
+            kappa,
             tau: tr.tau,
         })
     }
