@@ -21,6 +21,9 @@
 //! | `c_i` | cooperation term of agent `i` (eq 10, after eq 17) | m |
 //! | `kappa`, `eta` | cooperation weights in the velocity (eq 16) and the phase (eq 17) | –, 1/m² |
 //! | `d_ij`, `delta_ij` | desired distance and gain of edge `(i, j)` (eq 10) | m, – |
+//! | `q`, `G`, `q_ij` | orientation, goal orientation, desired relative orientation `conj(q_j) q_i` of edge `(i, j)` (unit quaternions w x y z; [`pose_team`]) | – |
+//! | `c^R_i` | orientation cooperation term `sum_j delta_ij 2 log(q_j q_ij conj q_i)` ([`pose_team`]) | rad |
+//! | `kappa_R`, `L` | orientation cooperation weight, length scale of a radian in the phase slowing ([`pose_team`]) | –, m/rad |
 //! | `M`, `D`, `K` | impedance mass, damping, stiffness (eq 11) | kg, N s/m, N/m |
 //!
 //! ## Reading of Table I's tau
@@ -41,14 +44,16 @@
 //! - [`scene`]: the rapier world where two end-effectors carry a beam, and the closed loop.
 //! - [`io`]: saving and loading DMPs, formations and team configurations as versioned JSON.
 //! - [`batch`]: many independent rollouts (a parameter sweep of teams or DMPs) over threads.
+//! - [`pose_team`]: N pose DMPs with position and orientation coupling (an extension, issue 17).
 //! - [`team`]: N agents x n dims of coupled DMPs (eqs 15-17) in one process.
 //! - [`agent`]: one robot's share of eqs (15)-(17), a local controller fed by its neighbours.
-//! - [`cooperative`]: the cooperative law itself (eqs 15-17), the one both of the above run.
-//! - [`equilibria`]: the fixed points of eq (20) and their stability.
+//! - [`equilibria`]: the fixed points of eq (20) and their stability (positions; the rotational
+//!   eq 20 of a pose team).
+//! - [`cooperative`]: the cooperative law itself (eqs 15-17), the one the team and the agent run
+//!   (and the orientation coupling term of a pose team).
 //! - [`formation`]: neighbour graphs, rigidity, the cooperation term (eqs 9-10).
 //! - [`grasp`]: the internal part of the grip wrenches on one object (grasp matrix, edge tensions).
 //! - [`orientation`]: unit quaternions (w, x, y, z), rotation matrices, quaternion and pose DMPs.
-//! - [`pose_team`]: N pose DMPs with position and orientation coupling (an extension, issue 17).
 //! - [`dmp`]: canonical systems, basis functions, discrete and periodic DMPs, learning.
 //! - [`impedance`]: the Cartesian impedance law (eq 11).
 //! - [`integrate`]: fixed-step schemes (semi-implicit Euler, RK4) shared by DMPs and dynamics.

@@ -10,9 +10,10 @@
 //! (`G_i` the goal orientation, `c^R` the orientation cooperation term of
 //! [`crate::cooperative`]'s `orientation.rs`), with `eta_i* = beta 2 log(G_i conj q_i*)`. The
 //! unknowns live on the sphere: Newton works in world-frame rotation vectors, `q_i <- exp(w_i /
-//! 2) q_i`, with the Jacobian `dF/dw` by central differences (step 1e-6 rad; Newton then
-//! converges to the 1e-11 rad of [`SolverOptions::tol`] in a few more iterations than with the
-//! exact one). Stability from the eigenvalues of the linearised `(eta, w)` system,
+//! 2) q_i`, with the Jacobian `dF/dw` by central differences (step 1e-6 rad: an error of about
+//! 1e-10 relative, which slows Newton's last iterations but not where it converges: `F` itself is
+//! exact, and the tests reach the 1e-11 rad of [`SolverOptions::tol`]). Stability from the
+//! eigenvalues of the linearised `(eta, w)` system,
 //!
 //! ```text
 //! tau eta' = alpha (beta dE/dw w - eta),   tau w' = eta + kappa_R dc^R/dw w
@@ -21,7 +22,9 @@
 //! (`E_i = 2 log(G_i conj q_i)`, both Jacobians by central differences), the phase left out as
 //! for positions. A goal-consistent team (`conj(G_j) G_i = q_ij` on every edge) has `c^R(G) =
 //! 0`: `q* = G` is an equilibrium, the desired one. Goals are taken the short way round
-//! (`G_i` flipped to the hemisphere of `q_i`), as the DMP does near its goal.
+//! (`G_i` flipped to the hemisphere of `q_i`); the DMP's own goal error (no flip) is the same
+//! wherever `q_i` and its goal share a hemisphere, as they do along a movement of less than a
+//! half turn.
 //!
 //! For two agents whose goals miss the edge's relative orientation by `theta` about one axis,
 //! each settles `k delta theta / (1 + 2 k delta)` short of its goal (`k = kappa_R / beta`),
