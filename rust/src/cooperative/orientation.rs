@@ -31,8 +31,8 @@ pub struct OrientationCoupling {
     /// `kappa` (10 for the paper's discrete movements).
     pub kappa: f64,
     /// `L`, m/rad, >= 0: the length that one radian of orientation error counts as in the phase
-    /// slowing of eq (17), `q = eta (|c|^2 + L^2 |c^R|^2)`. Typical 0.1 m/rad (1 deg = 1.7 mm,
-    /// the size of a grasp); 0 keeps orientation errors out of the phase.
+    /// slowing of eq (17), `q = eta (|c|^2 + L^2 |c^R|^2)`. Typical 0.1 m/rad, a gripper-sized
+    /// lever (1 deg counts as 1.7 mm); 0 keeps orientation errors out of the phase.
     pub length: f64,
 }
 
