@@ -37,7 +37,7 @@ fn config(robot: Robot, substeps: usize) -> SceneConfig {
         robot,
         beam: Some(BeamConfig::default()),
         gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
-        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        start: vec![Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
         capacity: 1000,
         solver_iterations: substeps,
         ..SceneConfig::default()
@@ -81,7 +81,12 @@ fn team() -> Team<coopdmp::dmp::DiscreteShape> {
 fn bench_arms(c: &mut Criterion) {
     for (name, robot, substeps) in models() {
         let cfg = config(robot, substeps);
-        let desired = cfg.start.map(DesiredState::at_rest);
+        let desired = cfg
+            .start
+            .iter()
+            .copied()
+            .map(DesiredState::at_rest)
+            .collect::<Vec<_>>();
         let mut scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
         c.bench_function(&format!("scene_step_{name}_beam"), |b| {
             b.iter(|| {

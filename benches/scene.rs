@@ -12,7 +12,7 @@ use std::hint::black_box;
 
 fn config() -> SceneConfig {
     SceneConfig {
-        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        start: vec![Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
         beam: Some(BeamConfig::default()),
         ..SceneConfig::default()
     }
@@ -42,7 +42,12 @@ fn team() -> Team<coopdmp::dmp::DiscreteShape> {
 
 fn bench_scene(c: &mut Criterion) {
     let cfg = config();
-    let desired = cfg.start.map(DesiredState::at_rest);
+    let desired = cfg
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect::<Vec<_>>();
     let mut scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
     c.bench_function("scene_step_beam", |b| {
         b.iter(|| {

@@ -39,7 +39,12 @@ fn arms(beam: Option<BeamConfig>, gravity_on: bool) -> SceneConfig {
 }
 
 fn hold_set_point(config: SceneConfig, timeline: Timeline, steps: usize) -> Scene {
-    let desired = config.start.map(DesiredState::at_rest);
+    let desired = config
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect::<Vec<_>>();
     let mut scene = Scene::new(config, timeline).unwrap();
     for _ in 0..steps {
         scene.step(&desired).unwrap();
@@ -80,7 +85,7 @@ fn q0(a: f64, q: &[f64; ARM_JOINTS]) -> f64 {
 fn with_gravity_compensation_and_no_command_the_arm_holds_still() {
     // Gravity pulls on 16 kg of links per arm; the controller's g(q) must carry all of it.
     let config = arms(None, true);
-    let start = config.start;
+    let start = config.start.clone();
     let scene = hold_set_point(config, Timeline::default(), 2000);
     for k in 0..2 {
         let drift = (scene.positions()[k] - start[k]).norm();
@@ -105,7 +110,7 @@ fn a_static_force_at_the_flange_deflects_it_by_f_over_k() {
         let mut force = Vector3::zeros();
         force[axis] = 10.0;
         let config = arms(None, true);
-        let start = config.start;
+        let start = config.start.clone();
         let mut timeline = Timeline::default();
         timeline.push(0, 0.0, 100.0, force).unwrap();
         let scene = hold_set_point(config, timeline, 4000);
@@ -130,7 +135,12 @@ fn closest_to_a_limit(arm: ArmConfig, substeps: usize) -> f64 {
         solver_iterations: substeps,
         ..arms(None, true)
     };
-    let mut desired = config.start.map(DesiredState::at_rest);
+    let mut desired = config
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect::<Vec<_>>();
     desired[0].x += Vector3::new(-2.0, 0.0, -1.5);
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
     let mut closest = f64::INFINITY;
@@ -185,8 +195,13 @@ fn an_out_of_reach_set_point_stretches_the_arm_without_diverging() {
     // beyond the reach pulls the arm straight, where the operational-space inertia blows up.
     // The controller must drop those terms there and stay finite, ending stretched towards it.
     let config = arms(None, true);
-    let start = config.start;
-    let mut desired = config.start.map(DesiredState::at_rest);
+    let start = config.start.clone();
+    let mut desired = config
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect::<Vec<_>>();
     desired[0].x.x += 1.5;
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
     for _ in 0..3000 {
@@ -231,7 +246,7 @@ fn carry_with(
         robot,
         beam,
         gravity: gravity(),
-        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        start: vec![Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
         solver_iterations: substeps,
         ..SceneConfig::default()
     };
@@ -351,7 +366,12 @@ fn grips_pulling_a_rigid_beam_apart_stretch_it_with_k_delta_over_2() {
     // give a tension of K * 0.02 / 2 = 1.6 N, measured through the beam's joints on the flanges.
     let config = arms(Some(BeamConfig::default()), true);
     let delta = 0.02;
-    let mut desired = config.start.map(DesiredState::at_rest);
+    let mut desired = config
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect::<Vec<_>>();
     desired[0].x.x -= delta / 2.0;
     desired[1].x.x += delta / 2.0;
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
@@ -407,7 +427,7 @@ fn bad_arm_configurations_are_refused_with_the_field_named() {
     // The bases stand on the horizontal line between the grips: there must be one.
     let config = SceneConfig {
         robot: Robot::lwr(),
-        start: [Vector3::zeros(), Vector3::new(0.0, 0.0, 0.5)],
+        start: vec![Vector3::zeros(), Vector3::new(0.0, 0.0, 0.5)],
         ..SceneConfig::default()
     };
     let err = Scene::new(config, Timeline::default()).err().unwrap();
@@ -433,7 +453,7 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
         gravity: gravity(),
         ..SceneConfig::for_robot(Robot::lwr())
     };
-    let start = config.start;
+    let start = config.start.clone();
     let scene = hold_set_point(config.clone(), Timeline::default(), 1000);
     for k in 0..2 {
         let drift = (scene.positions()[k] - start[k]).norm();
@@ -466,7 +486,7 @@ fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion()
     let turned = Vector3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0) * half;
     let centre = Vector3::new(0.6, 0.3, 0.0);
     let start = SceneConfig::default().start;
-    let bases = ArmConfig::bases_beside(&start, &[centre - turned, centre + turned]);
+    let bases = ArmConfig::bases_beside(&[start[0], start[1]], &[centre - turned, centre + turned]);
     let expected = [
         Vector3::new(0.2, -0.375, -0.5),
         Vector3::new(0.82, -0.17, -0.5),
@@ -519,8 +539,13 @@ fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion()
 #[test]
 fn a_held_flange_stays_put_and_is_released_at_rest() {
     let config = arms(None, true);
-    let start = config.start;
-    let mut desired = config.start.map(DesiredState::at_rest);
+    let start = config.start.clone();
+    let mut desired = config
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect::<Vec<_>>();
     desired[0].x.x += 0.1;
     let mut timeline = Timeline::default();
     timeline.hold(0, 0.0, 1.0).unwrap();

@@ -210,7 +210,7 @@ fn team_run(
     coupling: CouplingSource,
     spread: f64,
 ) -> Records {
-    let start = config.start;
+    let start = config.start.clone();
     assert_eq!(start[1] - start[0], Vector3::new(0.0, 0.5, 0.0));
     run_experiment(config, timeline, team(spread), coupling, 4.0)
         .unwrap()
@@ -263,7 +263,7 @@ fn team_section_4d_planned_cooperation_lowers_the_internal_force_on_the_beam() {
     // halfway: at rest beta (g - x) = -kappa c per agent, so the planned distance error shrinks
     // by 1 + 2 kappa / beta = 4.2 (alpha = 25, beta = 6.25, kappa = 10) and so does the force.
     let config = SceneConfig {
-        start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+        start: vec![Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
         beam: Some(BeamConfig::default()),
         ..SceneConfig::default()
     };

@@ -129,13 +129,18 @@ fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_ru
     // Bounds per step, and per substep for the arms.
     for (robot, per_step, per_substep) in [(Robot::Point, 8, 0), (Robot::lwr(), 0, 20)] {
         let config = SceneConfig {
-            start: [Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
+            start: vec![Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
             beam: Some(BeamConfig::default()),
             capacity: 20_000,
             ..SceneConfig::for_robot(robot)
         };
         let bound = per_step + per_substep * config.solver_iterations;
-        let desired = config.start.map(DesiredState::at_rest);
+        let desired = config
+            .start
+            .iter()
+            .copied()
+            .map(DesiredState::at_rest)
+            .collect::<Vec<_>>();
         let mut scene = Scene::new(config, Timeline::default()).unwrap();
         for _ in 0..100 {
             scene.step(&desired).unwrap();
@@ -166,6 +171,60 @@ fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_ru
             early <= bound * 1000,
             "{name}: {early} allocations in 1000 steps"
         );
+    }
+}
+
+#[test]
+fn the_plate_scene_step_allocates_a_bounded_number_of_times_independent_of_the_run_length() {
+    // Three point carriers on a triangle plate: the scene's own step (edge tensions included)
+    // adds nothing to rapier's allocations, free (one rapier step per scene step) and with a
+    // grip held (one rapier step per substep, the joints' impulses summed).
+    use coopdmp::impedance::DesiredState;
+    use coopdmp::scene::{PlateConfig, Scene, SceneConfig, Timeline};
+    use nalgebra::Vector3;
+    for held in [false, true] {
+        let config = SceneConfig {
+            capacity: 20_000,
+            ..SceneConfig::with_plate(PlateConfig::default(), Vector3::zeros())
+        };
+        let mut timeline = Timeline::default();
+        if held {
+            timeline.hold(1, 0.0, 100.0).unwrap();
+        }
+        // Measured in debug: 4 per step free, 18 held (8 substeps).
+        let bound = if held {
+            3 * config.solver_iterations
+        } else {
+            8
+        };
+        let desired: Vec<_> = config
+            .start
+            .iter()
+            .map(|x| DesiredState::at_rest(x + Vector3::new(0.01, 0.0, 0.0)))
+            .collect();
+        let mut scene = Scene::new(config, timeline).unwrap();
+        for _ in 0..100 {
+            scene.step(&desired).unwrap();
+        }
+        let early = allocations(|| {
+            for _ in 0..1000 {
+                scene.step(&desired).unwrap();
+            }
+        });
+        for _ in 0..5000 {
+            scene.step(&desired).unwrap();
+        }
+        let late = allocations(|| {
+            for _ in 0..1000 {
+                scene.step(&desired).unwrap();
+            }
+        });
+        eprintln!(
+            "plate scene (held {held}): {} allocations per step (rapier internals)",
+            early as f64 / 1000.0
+        );
+        assert_eq!(early, late, "held {held}: {early} -> {late} per 1000 steps");
+        assert!(early <= bound * 1000, "held {held}: {early} in 1000 steps");
     }
 }
 

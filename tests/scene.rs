@@ -16,15 +16,15 @@ use nalgebra::Vector3;
 
 const K: f64 = 160.0;
 
-fn at_rest(x: [Vector3<f64>; 2]) -> [DesiredState; 2] {
-    x.map(DesiredState::at_rest)
+fn at_rest(x: impl Into<Vec<Vector3<f64>>>) -> Vec<DesiredState> {
+    x.into().into_iter().map(DesiredState::at_rest).collect()
 }
 
 /// Runs `steps` steps of a constant set point and returns the scene.
 fn run_constant(
     config: SceneConfig,
     timeline: Timeline,
-    desired: [Vector3<f64>; 2],
+    desired: impl Into<Vec<Vector3<f64>>>,
     steps: usize,
 ) -> Scene {
     let mut scene = Scene::new(config, timeline).unwrap();
@@ -65,8 +65,8 @@ fn hanging_beam_loads_each_held_grip_with_half_its_weight() {
         .unwrap()
         .hold(1, 0.0, 10.0)
         .unwrap();
-    let start = config.start;
-    let scene = run_constant(config, timeline, start, 500);
+    let start = config.start.clone();
+    let scene = run_constant(config, timeline, start.clone(), 500);
     let weight = beam.mass * STANDARD_GRAVITY;
     for i in 400..500 {
         let r = scene.records().get(i).unwrap();
@@ -94,9 +94,9 @@ fn controlled_grips_carry_the_beam_and_sag_by_its_weight_over_2k() {
         gravity: gravity(),
         ..SceneConfig::default()
     };
-    let start = config.start;
+    let start = config.start.clone();
     // 8 s: the slow pole (1.53 1/s) has decayed to 5e-6.
-    let scene = run_constant(config, Timeline::default(), start, 8000);
+    let scene = run_constant(config, Timeline::default(), start.clone(), 8000);
     let r = scene.latest().unwrap();
     let weight = beam.mass * STANDARD_GRAVITY;
     let (f0, f1) = (r.grip_force[0].z, r.grip_force[1].z);
@@ -124,7 +124,7 @@ fn squeeze(delta: f64) -> Record {
         config.start[0] - axis * (delta / 2.0),
         config.start[1] + axis * (delta / 2.0),
     ];
-    run_constant(config, Timeline::default(), desired, 2000)
+    run_constant(config, Timeline::default(), desired.clone(), 2000)
         .latest()
         .unwrap()
 }
@@ -165,7 +165,7 @@ fn free_end_effector_follows_the_closed_form_of_eq_11() {
     let step = Vector3::new(0.1, -0.05, 0.02);
     let config = SceneConfig::without_beam(start);
     let desired = [start[0] + step, start[1]];
-    let scene = run_constant(config, Timeline::default(), desired, 4000);
+    let scene = run_constant(config, Timeline::default(), desired.clone(), 4000);
     let rec = scene.records();
     let mut worst: f64 = 0.0;
     for i in 0..rec.len() {
@@ -188,7 +188,7 @@ fn push_deflects_a_free_end_effector_by_f_over_k() {
     let mut timeline = Timeline::default();
     timeline.push(1, 0.5, 8.5, force).unwrap();
     let config = SceneConfig::without_beam(start);
-    let scene = run_constant(config, timeline, start, 12_000);
+    let scene = run_constant(config, timeline, start.clone(), 12_000);
     let rec = scene.records();
     // 8 s into the push the slow pole has decayed to 5e-6: steady state.
     let pushed = rec.get(8499).unwrap();
@@ -214,7 +214,7 @@ fn held_end_effector_stays_put_and_is_released_at_rest() {
     timeline.hold(0, 0.3, 0.8).unwrap();
     let config = SceneConfig::without_beam(start);
     let desired = [start[0] + Vector3::new(0.2, 0.0, 0.0), start[1]];
-    let scene = run_constant(config, timeline, desired, 1500);
+    let scene = run_constant(config, timeline, desired.clone(), 1500);
     let rec = scene.records();
     let grabbed = rec.get(300).unwrap();
     assert!(grabbed.held[0] && !grabbed.held[1]);
@@ -234,7 +234,7 @@ fn held_end_effector_stays_put_and_is_released_at_rest() {
 }
 
 /// Kinetic energy of bodies plus the impedance springs' potential, for a constant set point.
-fn energy(scene: &Scene, desired: &[Vector3<f64>; 2]) -> f64 {
+fn energy(scene: &Scene, desired: &[Vector3<f64>]) -> f64 {
     let x = scene.positions();
     let spring: f64 = (0..2)
         .map(|k| scene.impedance().spring_energy(&(x[k] - desired[k])))
@@ -242,9 +242,14 @@ fn energy(scene: &Scene, desired: &[Vector3<f64>; 2]) -> f64 {
     scene.kinetic_energy() + spring
 }
 
-fn assert_energy_never_grows(config: SceneConfig, desired: [Vector3<f64>; 2], steps: usize) {
+fn assert_energy_never_grows(
+    config: SceneConfig,
+    desired: impl Into<Vec<Vector3<f64>>>,
+    steps: usize,
+) {
+    let desired = desired.into();
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
-    let target = at_rest(desired);
+    let target = at_rest(desired.clone());
     let e0 = energy(&scene, &desired);
     let mut previous = e0;
     for i in 0..steps {
@@ -273,7 +278,12 @@ fn energy_never_grows_without_input_with_the_beam() {
     // can reach them and the energy can decay to zero; the beam translates and turns on the way.
     let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.4);
     let shift = Vector3::new(0.05, 0.1, -0.03);
-    let desired = config.start.map(|x| turn * x + shift);
+    let desired = config
+        .start
+        .iter()
+        .copied()
+        .map(|x| turn * x + shift)
+        .collect::<Vec<_>>();
     assert_energy_never_grows(config, desired, 5000);
 }
 
@@ -292,11 +302,15 @@ fn busy_run() -> Scene {
     for i in 0..1500 {
         let t = i as f64 * config.dt;
         let wobble = Vector3::new((3.0 * t).sin(), (2.0 * t).cos() - 1.0, 0.5 * t) * 0.05;
-        let desired = config.start.map(|x| DesiredState {
-            x: x + wobble,
-            v: Vector3::zeros(),
-            a: Vector3::zeros(),
-        });
+        let desired: Vec<_> = config
+            .start
+            .iter()
+            .map(|&x| DesiredState {
+                x: x + wobble,
+                v: Vector3::zeros(),
+                a: Vector3::zeros(),
+            })
+            .collect();
         scene.step(&desired).unwrap();
     }
     scene
@@ -322,8 +336,8 @@ fn records_have_the_documented_shapes_and_capacity_grows() {
         capacity: 10,
         ..SceneConfig::default()
     };
-    let start = config.start;
-    let scene = run_constant(config, Timeline::default(), start, 25);
+    let start = config.start.clone();
+    let scene = run_constant(config, Timeline::default(), start.clone(), 25);
     let rec = scene.records();
     assert_eq!(rec.len(), 25);
     assert_eq!(rec.time().len(), 25);
@@ -344,7 +358,7 @@ fn arm_records_carry_the_joint_angles_at_the_start_of_each_step() {
         capacity: 10,
         ..SceneConfig::default()
     };
-    let mut desired = at_rest(config.start);
+    let mut desired = at_rest(config.start.clone());
     desired[1].x.x += 0.05;
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
     let before = [
@@ -360,13 +374,18 @@ fn arm_records_carry_the_joint_angles_at_the_start_of_each_step() {
     let rec = scene.records();
     assert_eq!(rec.get(24).unwrap().joint_angles.unwrap()[1], now);
     assert_eq!(rec.joint_angles(0).unwrap().len(), ARM_JOINTS * 25);
-    assert_eq!(rec.get(0).unwrap().joint_angles, Some(before));
+    assert_eq!(rec.get(0).unwrap().joint_angles, Some(before.to_vec()));
     let last = rec.get(24).unwrap().joint_angles.unwrap();
     assert_eq!(&rec.joint_angles(1).unwrap()[ARM_JOINTS * 24..], &last[1]);
     assert!(last[1] != before[1], "the moving arm's joints must change");
 
     let start = SceneConfig::default().start;
-    let points = run_constant(SceneConfig::default(), Timeline::default(), start, 3);
+    let points = run_constant(
+        SceneConfig::default(),
+        Timeline::default(),
+        start.clone(),
+        3,
+    );
     assert_eq!(points.records().joint_angles(0), None);
     assert_eq!(points.records().get(0).unwrap().joint_angles, None);
 }
@@ -445,9 +464,15 @@ fn bad_timeline_and_step_input_are_clear_errors() {
             .to_string(),
         "t1: expected a time >= t0 = 2 s, got 1"
     );
+    // A timeline does not know N; the scene refuses an agent it does not have.
+    let mut beyond = Timeline::default();
+    beyond.hold(2, 0.0, 1.0).unwrap();
     assert_eq!(
-        t.hold(2, 0.0, 1.0).unwrap_err().to_string(),
-        "agent: expected an end-effector index < 2, got 2"
+        Scene::new(SceneConfig::default(), beyond)
+            .err()
+            .unwrap()
+            .to_string(),
+        "timeline.holds.agent: expected an end-effector index < 2, got 2"
     );
     assert_eq!(
         t.push(1, 0.0, 1.0, Vector3::new(0.0, f64::NAN, 0.0))
@@ -459,7 +484,7 @@ fn bad_timeline_and_step_input_are_clear_errors() {
     assert!(t.cooperation(f64::INFINITY, true).is_err());
 
     let config = SceneConfig::default();
-    let mut desired = at_rest(config.start);
+    let mut desired = at_rest(config.start.clone());
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
     desired[1].v.y = f64::NAN;
     assert_eq!(
@@ -468,6 +493,10 @@ fn bad_timeline_and_step_input_are_clear_errors() {
     );
     assert_eq!(scene.steps(), 0, "nothing was stepped");
     assert!(scene.latest().is_none());
+    assert_eq!(
+        scene.step(&desired[..1]).unwrap_err().to_string(),
+        "desired: expected 2 desired states, one per end-effector, got 1"
+    );
 }
 
 #[test]
@@ -487,8 +516,8 @@ fn push_along_the_beam_is_shared_by_both_springs() {
     let force = 6.0;
     let mut timeline = Timeline::default();
     timeline.push(1, 0.0, 10.0, inward * force).unwrap();
-    let start = config.start;
-    let r = run_constant(config, timeline, start, 8000)
+    let start = config.start.clone();
+    let r = run_constant(config, timeline, start.clone(), 8000)
         .latest()
         .unwrap();
     for (k, x0) in start.iter().enumerate() {
@@ -516,8 +545,8 @@ fn beam_turns_about_a_held_grip_towards_the_other_set_point() {
     let mut timeline = Timeline::default();
     timeline.hold(0, 0.0, 10.0).unwrap();
     let desired = [config.start[0], config.start[1] + Vector3::new(0.0, s, 0.0)];
-    let start = config.start;
-    let r = run_constant(config, timeline, desired, 8000)
+    let start = config.start.clone();
+    let r = run_constant(config, timeline, desired.clone(), 8000)
         .latest()
         .unwrap();
     assert_eq!(r.x[0], start[0]);
@@ -556,7 +585,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
         Vector3::new(0.1, -0.2, 0.3) + dir * beam.length,
     ];
     let config = SceneConfig {
-        start,
+        start: start.to_vec(),
         gravity: gravity(),
         ..SceneConfig::default()
     };
@@ -566,7 +595,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
         turn * start[1] + dir * 0.02,
     ];
     let (m, dt) = (config.gains.mass[(0, 0)], config.dt);
-    let scene = run_constant(config, Timeline::default(), desired, 3000);
+    let scene = run_constant(config, Timeline::default(), desired.clone(), 3000);
     let rec = scene.records();
     let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
     for i in 0..rec.len() - 1 {
@@ -587,8 +616,8 @@ fn run_steps_through_a_trajectory_and_stops_at_the_first_bad_row() {
         .map(|i| {
             let t = i as f64 * config.dt;
             let shift = Vector3::new(0.1 * t, 0.0, 0.0);
-            config.start.map(|x| DesiredState {
-                x: x + shift,
+            std::array::from_fn(|k| DesiredState {
+                x: config.start[k] + shift,
                 v: Vector3::new(0.1, 0.0, 0.0),
                 a: Vector3::zeros(),
             })
@@ -615,7 +644,7 @@ fn run_steps_through_a_trajectory_and_stops_at_the_first_bad_row() {
 
 /// Desired grips turned by `theta(t) = pi/2 s(t / T)` about the vertical through the beam's
 /// centre, `s` the minimum-jerk blend `10 u^3 - 15 u^4 + 6 u^5`, `T` = 0.6 s; with `x`, `x'`, `x''`.
-fn spun(t: f64, start: &[Vector3<f64>; 2]) -> [DesiredState; 2] {
+fn spun(t: f64, start: &[Vector3<f64>]) -> Vec<DesiredState> {
     let period = 0.6;
     let u = (t / period).clamp(0.0, 1.0);
     let amplitude = std::f64::consts::FRAC_PI_2;
@@ -623,15 +652,18 @@ fn spun(t: f64, start: &[Vector3<f64>; 2]) -> [DesiredState; 2] {
     let omega = amplitude * 30.0 * u * u * (1.0 - u).powi(2) / period;
     let alpha = amplitude * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (period * period);
     let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), theta);
-    start.map(|x0| {
-        let x = turn * x0;
-        let across = Vector3::z().cross(&x);
-        DesiredState {
-            x,
-            v: omega * across,
-            a: alpha * across - omega * omega * x,
-        }
-    })
+    start
+        .iter()
+        .map(|x0| {
+            let x = turn * x0;
+            let across = Vector3::z().cross(&x);
+            DesiredState {
+                x,
+                v: omega * across,
+                a: alpha * across - omega * omega * x,
+            }
+        })
+        .collect()
 }
 
 /// The spun scene's internal force, step by step, from an independent model: with exact joints
@@ -767,8 +799,8 @@ fn ring(solver_iterations: usize, steps: usize) -> (Vec<f64>, Vec<f64>) {
         config.dt,
     );
     let beam = config.beam.unwrap().mass;
-    let start = config.start;
-    let hanging = run_constant(config, Timeline::default(), start, steps);
+    let start = config.start.clone();
+    let hanging = run_constant(config, Timeline::default(), start.clone(), steps);
     let (mut z, mut v) = (0.0, 0.0);
     let hang = (0..steps)
         .map(|i| {
@@ -795,7 +827,7 @@ fn stretch_ring(robot: Robot, solver_iterations: usize, steps: usize) -> Vec<f64
     let axis = (config.start[1] - config.start[0]).normalize();
     let apart = [-0.5, 0.5].map(|s| axis * (s * delta));
     let desired = [config.start[0] + apart[0], config.start[1] + apart[1]];
-    let stretched = run_constant(config, Timeline::default(), desired, steps);
+    let stretched = run_constant(config, Timeline::default(), desired.clone(), steps);
     (0..steps)
         .map(|i| (stretched.records().get(i).unwrap().internal_force - K * delta / 2.0).abs())
         .collect()

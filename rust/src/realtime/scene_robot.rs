@@ -22,13 +22,23 @@ fn v3(p: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(p[0], p[1], p[2])
 }
 
-fn pair(v: &[Vector3<f64>; END_EFFECTORS]) -> Pair {
-    std::array::from_fn(|k| [v[k].x, v[k].y, v[k].z])
+fn pair(v: impl Fn(usize) -> Vector3<f64>) -> Pair {
+    std::array::from_fn(|k| {
+        let v = v(k);
+        [v.x, v.y, v.z]
+    })
 }
 
 impl SceneRobot {
-    /// Builds the scene of `config` and `timeline`.
+    /// Builds the scene of `config` and `timeline`; two end-effectors (a loop's [`Pair`]).
     pub fn new(config: SceneConfig, timeline: Timeline) -> Result<Self> {
+        if config.n_agents() != END_EFFECTORS {
+            return Err(Error::invalid(
+                "config.start",
+                format!("{END_EFFECTORS} end-effectors (a real-time loop drives a pair)"),
+                config.n_agents(),
+            ));
+        }
         let mass = match config.robot {
             Model::Point => config.gains.scalar_mass(),
             Model::Lwr(_) => None,
@@ -58,11 +68,14 @@ impl Robot for SceneRobot {
         self.read_at = Some(steps);
         state.seq = steps as u64;
         state.time = self.scene.time();
-        state.x = pair(&self.scene.positions());
-        state.v = pair(&self.scene.velocities());
+        state.x = pair(|k| self.scene.position(k));
+        state.v = pair(|k| self.scene.velocity(k));
         // The force of the last step; zero before the first and without a beam.
-        state.force = match self.scene.records().last() {
-            Some(r) => pair(&r.grip_force),
+        let records = self.scene.records();
+        state.force = match records.len().checked_sub(1) {
+            Some(i) => {
+                pair(|k| Vector3::from_column_slice(&records.grip_force(k)[3 * i..3 * i + 3]))
+            }
             None => [[0.0; 3]; END_EFFECTORS],
         };
         state.holding = false;
@@ -95,10 +108,9 @@ impl Robot for SceneRobot {
                         "a force command",
                     )
                 })?;
-                let (x, v) = (self.scene.positions(), self.scene.velocities());
                 std::array::from_fn(|k| DesiredState {
-                    x: x[k],
-                    v: v[k],
+                    x: self.scene.position(k),
+                    v: self.scene.velocity(k),
                     a: v3(&command.force[k]) / m,
                 })
             }

@@ -1,13 +1,17 @@
-//! What a scene is built from: the gains of eq (11), the end-effectors, the beam, gravity, the
-//! time step. Public fields, `Default`, one `validate` that names the bad field.
+//! What a scene is built from: the gains of eq (11), the end-effectors (N >= 2 carriers), the
+//! carried object (a beam for two, a plate for three or more), gravity, the time step. Public
+//! fields, `Default`, one `validate` that names the bad field.
 
 use nalgebra::Vector3;
 
 use super::arm_config::Robot;
+use super::plate::PlateConfig;
 use crate::error::{check, Error, Result};
 use crate::impedance::ImpedanceGains;
 
-/// Number of end-effectors in a scene: the paper's two KUKA LWR arms.
+/// Number of end-effectors of the default scene (and of a beam, and of the arms): the paper's two
+/// KUKA LWR arms. A scene with a plate has as many as the plate has grips
+/// ([`SceneConfig::n_agents`]).
 pub const END_EFFECTORS: usize = 2;
 
 /// Standard gravity (m/s²), for `SceneConfig::gravity = Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)`.
@@ -58,18 +62,24 @@ impl BeamConfig {
 }
 
 /// The whole scene. `Default`: the paper's gains, two end-effectors 0.5 m apart on the x axis
-/// carrying the default beam, no gravity, dt = 1 ms.
+/// carrying the default beam, no gravity, dt = 1 ms. [`SceneConfig::with_plate`]: N >= 3
+/// carriers holding a plate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneConfig {
     /// Gains of eq (11). The mass must be isotropic, `M = m I`: the end-effector bodies get the
     /// mass `m`, so the closed loop realises (11) exactly. Paper: `M = 10 I`, `D = 120 I`,
     /// `K = 160 I`. Arms (`Robot::Lwr`) use `D` and `K` and their own inertia for `M`.
     pub gains: ImpedanceGains,
-    /// Initial positions of the two grip points (m, world frame); the end-effectors start at rest
-    /// there. With a beam they must be `beam.length` apart.
-    pub start: [Vector3<f64>; END_EFFECTORS],
-    /// The carried beam, or `None` for two free end-effectors (the paper's Fig. 4 run).
+    /// Initial positions of the grip points (m, world frame), one per end-effector (N >= 2);
+    /// the end-effectors start at rest there. With a beam N = 2 and they must be `beam.length`
+    /// apart; with a plate they must be its grip points moved rigidly (the same distances).
+    pub start: Vec<Vector3<f64>>,
+    /// The carried beam (two end-effectors), or `None` for free end-effectors (the paper's
+    /// Fig. 4 run) or a plate.
     pub beam: Option<BeamConfig>,
+    /// The carried plate (N >= 3 end-effectors, one per grip of the plate), or `None`. At most
+    /// one of `beam` and `plate`.
+    pub plate: Option<PlateConfig>,
     /// Gravity (m/s², world frame), e.g. `(0, 0, -9.81)`; zero turns it off. The end-effectors'
     /// own weight is compensated by the controller, only the beam's weight reaches the grips.
     pub gravity: Vector3<f64>,
@@ -121,11 +131,12 @@ impl Default for SceneConfig {
         let beam = BeamConfig::default();
         Self {
             gains: ImpedanceGains::paper(),
-            start: [
+            start: vec![
                 Vector3::new(-beam.length / 2.0, 0.0, 0.0),
                 Vector3::new(beam.length / 2.0, 0.0, 0.0),
             ],
             beam: Some(beam),
+            plate: None,
             gravity: Vector3::zeros(),
             dt: 1e-3,
             solver_iterations: Robot::Point.default_solver_iterations(),
@@ -152,13 +163,29 @@ impl SceneConfig {
         }
     }
 
-    /// Two free end-effectors (no beam) at `start`, otherwise the defaults.
-    pub fn without_beam(start: [Vector3<f64>; END_EFFECTORS]) -> Self {
+    /// Free end-effectors (no beam, no plate) at `start` (N >= 2), otherwise the defaults.
+    pub fn without_beam(start: impl Into<Vec<Vector3<f64>>>) -> Self {
         Self {
-            start,
+            start: start.into(),
             beam: None,
             ..Self::default()
         }
+    }
+
+    /// One point-mass end-effector per grip of `plate`, the plate lying flat with its area
+    /// centroid at `center` (m, [`PlateConfig::grip_positions`]), otherwise the defaults.
+    pub fn with_plate(plate: PlateConfig, center: Vector3<f64>) -> Self {
+        Self {
+            start: plate.grip_positions(&center),
+            beam: None,
+            plate: Some(plate),
+            ..Self::default()
+        }
+    }
+
+    /// Number of end-effectors N (the length of `start`).
+    pub fn n_agents(&self) -> usize {
+        self.start.len()
     }
 
     /// Checks every field; the error names the first bad one.
@@ -172,6 +199,14 @@ impl SceneConfig {
             )
         })?;
         check::mass("gains.mass", m)?;
+        let n = self.start.len();
+        if !(2..=crate::grasp::MAX_GRIPS).contains(&n) {
+            return Err(Error::invalid(
+                "start",
+                format!("2 to {} grip positions", crate::grasp::MAX_GRIPS),
+                format!("{n}"),
+            ));
+        }
         for (k, x) in self.start.iter().enumerate() {
             check::all_finite(&format!("start[{k}]"), x.as_slice())?;
         }
@@ -189,8 +224,22 @@ impl SceneConfig {
             ));
         }
         check::positive("end_effector_radius", self.end_effector_radius)?;
-        let span = (self.start[1] - self.start[0]).norm();
+        if self.beam.is_some() && self.plate.is_some() {
+            return Err(Error::invalid(
+                "plate",
+                "None with a beam (one carried object)",
+                "a plate and a beam",
+            ));
+        }
         if let Some(beam) = &self.beam {
+            if n != 2 {
+                return Err(Error::invalid(
+                    "beam",
+                    "a beam for two end-effectors (a plate for three or more)",
+                    format!("{n} end-effectors"),
+                ));
+            }
+            let span = (self.start[1] - self.start[0]).norm();
             beam.validate()?;
             // The joints would otherwise snap the grips together in the first step.
             if (span - beam.length).abs() > 1e-9 * beam.length {
@@ -200,17 +249,71 @@ impl SceneConfig {
                     format!("{span} m"),
                 ));
             }
-        } else if span == 0.0 {
-            return Err(Error::invalid(
-                "start",
-                "two distinct grip positions",
-                "both at the same point",
-            ));
+        } else if let Some(plate) = &self.plate {
+            plate.validate()?;
+            let grips = plate.body().grips;
+            if grips.len() != n {
+                return Err(Error::invalid(
+                    "start",
+                    format!("{} grip positions, one per plate grip", grips.len()),
+                    format!("{n}"),
+                ));
+            }
+            let size = grips.iter().map(|g| g.norm()).fold(0.0, f64::max);
+            for i in 0..n {
+                for j in i + 1..n {
+                    let (want, got) = (
+                        (grips[i] - grips[j]).norm(),
+                        (self.start[i] - self.start[j]).norm(),
+                    );
+                    if (want - got).abs() > 1e-9 * size {
+                        return Err(Error::invalid(
+                            "start",
+                            format!("the plate's grips {i} and {j} {want} m apart (a rigid motion of plate.grips)"),
+                            format!("{got} m"),
+                        ));
+                    }
+                }
+            }
+        } else if n == 2 {
+            if (self.start[1] - self.start[0]).norm() == 0.0 {
+                return Err(Error::invalid(
+                    "start",
+                    "two distinct grip positions",
+                    "both at the same point",
+                ));
+            }
+        } else {
+            for i in 0..n {
+                for j in i + 1..n {
+                    if (self.start[i] - self.start[j]).norm() == 0.0 {
+                        return Err(Error::invalid(
+                            format!("start[{i}], start[{j}]"),
+                            "distinct grip positions",
+                            "the same point",
+                        ));
+                    }
+                }
+            }
         }
         if let Some(d) = self.desired_distance {
             check::positive("desired_distance", d)?;
+            if n != 2 {
+                return Err(Error::invalid(
+                    "desired_distance",
+                    "None with N != 2 end-effectors (the start distances are the formation's)",
+                    d,
+                ));
+            }
         }
         if let Robot::Lwr(arm) = &self.robot {
+            if n != 2 {
+                return Err(Error::invalid(
+                    "robot",
+                    "point masses with N != 2 end-effectors (the 7-DoF arms come in pairs)",
+                    format!("lwr with {n} end-effectors"),
+                ));
+            }
             arm.validate()?;
             let outward = self.start[1] - self.start[0];
             if outward.xy().norm() < 1e-6 {
@@ -224,8 +327,9 @@ impl SceneConfig {
         Ok(())
     }
 
-    /// `d12` of the formation error: `desired_distance`, else the beam length, else the start
-    /// distance (m).
+    /// `d12` of the formation error of the first two end-effectors: `desired_distance`, else the
+    /// beam length, else their start distance (m). With N != 2 the formation error uses the
+    /// start distance of every pair ([`super::Record::formation_error`]).
     pub fn formation_distance(&self) -> f64 {
         self.desired_distance.unwrap_or_else(|| match &self.beam {
             Some(beam) => beam.length,

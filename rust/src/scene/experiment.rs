@@ -26,7 +26,6 @@
 
 use nalgebra::Vector3;
 
-use super::config::END_EFFECTORS;
 use super::stepping::Scene;
 use super::trace::PlannerTrace;
 use crate::dmp::Shape;
@@ -34,40 +33,41 @@ use crate::error::{check, Error, Result};
 use crate::impedance::DesiredState;
 use crate::team::{CouplingSource, Team};
 
-/// A planner of desired trajectories for the two end-effectors, e.g. the cooperative DMP team.
+/// A planner of desired trajectories for the scene's N end-effectors, e.g. the cooperative DMP
+/// team.
 ///
 /// State is flat, agent-major: agent `i`'s coordinate `d` is entry `i * dims() + d`, with
 /// `dims()` in `1..=3`. Its coordinates are the first `dims()` world axes; the other axes of the
 /// desired state stay at the scene's start position, at rest.
 pub trait DesiredSource {
-    /// Number of agents; must be 2, the scene's end-effectors.
+    /// Number of agents; must be the scene's N end-effectors.
     fn agents(&self) -> usize;
     /// Workspace dimension `n` of the planner (1, 2 or 3).
     fn dims(&self) -> usize;
     /// Turns the coupling between the agents on or off (eqs 16-17 with or without
     /// `kappa`, `eta`), at once (`ramp = 0`) or over `ramp` seconds.
     fn set_cooperation(&mut self, on: bool, ramp: f64) -> Result<()>;
-    /// Advances by `dt` (s). `measured`: the grip positions (m, `2 n` entries, flat) when the
+    /// Advances by `dt` (s). `measured`: the grip positions (m, `N n` entries, flat) when the
     /// coupling comes from the robots, `None` when it comes from the planner's own states.
     fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()>;
-    /// Desired positions now (m, `2 n`).
+    /// Desired positions now (m, `N n`).
     fn positions(&self) -> &[f64];
-    /// Desired velocities now (m/s, `2 n`).
+    /// Desired velocities now (m/s, `N n`).
     fn velocities(&self) -> &[f64];
-    /// Desired accelerations now (m/s², `2 n`).
+    /// Desired accelerations now (m/s², `N n`).
     fn accelerations(&self) -> &[f64];
-    /// The planner's phases now (`2 n`), for a [`PlannerTrace`]; `None` (the default) for a
+    /// The planner's phases now (`N n`), for a [`PlannerTrace`]; `None` (the default) for a
     /// planner without phases, which cannot be traced.
     fn phases(&self) -> Option<&[f64]> {
         None
     }
-    /// The coupling term c of eq (10) used over the last step (m, `2 n`), for a
+    /// The coupling term c of eq (10) used over the last step (m, `N n`), for a
     /// [`PlannerTrace`]; `None` (the default) for a planner that does not expose it.
     fn coupling(&self) -> Option<&[f64]> {
         None
     }
     /// The internal part of the force the object exerted on each grip over the last step (N,
-    /// `2 n`), for a planner with force coupling (see [`crate::cooperative`]'s `force.rs`);
+    /// `N n`), for a planner with force coupling (see [`crate::cooperative`]'s `force.rs`);
     /// ignored by default.
     fn set_forces(&mut self, forces: &[f64]) -> Result<()> {
         let _ = forces;
@@ -113,9 +113,11 @@ impl<S: Shape> DesiredSource for Team<S> {
 pub struct Experiment<S: DesiredSource> {
     scene: Scene,
     source: S,
-    /// Measured positions handed to the planner, `2 n` entries, reused every step.
+    /// Measured positions handed to the planner, `N n` entries, reused every step.
     measured: Vec<f64>,
-    /// Internal grip forces handed to the planner, `2 n` entries, reused every step.
+    /// The desired states handed to the scene, N, reused every step.
+    desired: Vec<DesiredState>,
+    /// Internal grip forces handed to the planner, `N n` entries, reused every step.
     forces: Vec<f64>,
     cooperation: Option<bool>,
     ramp: f64,
@@ -127,10 +129,11 @@ pub struct Experiment<S: DesiredSource> {
 impl<S: DesiredSource> Experiment<S> {
     /// Couples `scene` and `source`; checks the planner's dimension and state lengths.
     pub fn new(scene: Scene, source: S) -> Result<Self> {
-        if source.agents() != END_EFFECTORS {
+        let agents = scene.n_agents();
+        if source.agents() != agents {
             return Err(Error::invalid(
                 "source.agents()",
-                format!("{END_EFFECTORS} agents, one per end-effector"),
+                format!("{agents} agents, one per end-effector"),
                 source.agents(),
             ));
         }
@@ -138,14 +141,18 @@ impl<S: DesiredSource> Experiment<S> {
         if !(1..=3).contains(&n) {
             return Err(Error::invalid("source.dims()", "1, 2 or 3", n));
         }
-        let len = END_EFFECTORS * n;
+        let len = agents * n;
         check::len("source.positions()", source.positions(), len)?;
         check::len("source.velocities()", source.velocities(), len)?;
         check::len("source.accelerations()", source.accelerations(), len)?;
+        let desired = (0..agents)
+            .map(|k| DesiredState::at_rest(scene.position(k)))
+            .collect();
         Ok(Self {
             scene,
             source,
             measured: vec![0.0; len],
+            desired,
             forces: vec![0.0; len],
             cooperation: None,
             ramp: 0.0,
@@ -178,10 +185,10 @@ impl<S: DesiredSource> Experiment<S> {
     /// Records the planner's phases and coupling terms from the next step on (see
     /// [`PlannerTrace`]), with room for `steps` rows. Refused for a planner that exposes no
     /// phases or coupling ([`DesiredSource::phases`], [`DesiredSource::coupling`]) or exposes
-    /// them with another length than `2 n`.
+    /// them with another length than `N n`.
     pub fn trace_planner(&mut self, steps: usize) -> Result<()> {
         let n = self.source.dims();
-        let len = END_EFFECTORS * n;
+        let len = self.scene.n_agents() * n;
         let expected = format!("{len} values (a planner that exposes them, to be traced)");
         match self.source.phases() {
             Some(p) => check::len("source.phases()", p, len)?,
@@ -191,7 +198,7 @@ impl<S: DesiredSource> Experiment<S> {
             Some(c) => check::len("source.coupling()", c, len)?,
             None => return Err(Error::invalid("source.coupling()", expected, "None")),
         }
-        self.trace = Some(PlannerTrace::with_capacity(n, steps));
+        self.trace = Some(PlannerTrace::for_agents(self.scene.n_agents(), n, steps));
         Ok(())
     }
 
@@ -214,24 +221,23 @@ impl<S: DesiredSource> Experiment<S> {
             self.source.set_cooperation(on, ramp)?;
             self.cooperation = Some(on);
         }
-        let measured = self.scene.positions();
-        for (k, x) in measured.iter().enumerate() {
+        for k in 0..self.scene.n_agents() {
+            let x = self.scene.position(k);
             self.measured[k * n..(k + 1) * n].copy_from_slice(&x.as_slice()[..n]);
         }
-        let start = self.scene.config().start;
+        let start = &self.scene.config().start;
         let (xs, vs, accs) = (
             self.source.positions(),
             self.source.velocities(),
             self.source.accelerations(),
         );
-        let desired: [DesiredState; END_EFFECTORS] = std::array::from_fn(|k| {
-            let mut d = DesiredState::at_rest(start[k]);
+        for (k, d) in self.desired.iter_mut().enumerate() {
+            *d = DesiredState::at_rest(start[k]);
             d.x.as_mut_slice()[..n].copy_from_slice(&xs[k * n..(k + 1) * n]);
             d.v = embed(&vs[k * n..(k + 1) * n]);
             d.a = embed(&accs[k * n..(k + 1) * n]);
-            d
-        });
-        self.scene.step(&desired)?;
+        }
+        self.scene.step(&self.desired)?;
         self.hand_forces(n)?;
         let measured = match self.coupling {
             CouplingSource::Measured => Some(self.measured.as_slice()),
@@ -248,22 +254,24 @@ impl<S: DesiredSource> Experiment<S> {
         result
     }
 
-    /// Hands the planner the internal grip forces of the step just taken: `t u` on grip 0 and
-    /// `-t u` on grip 1, `t` the beam's axial tension (N) and `u` the unit vector from grip 0 to
-    /// grip 1 now (the internal part of two point grips' forces, [`crate::grasp::PointGrasp`]).
-    /// Zero without a beam.
+    /// Hands the planner the internal grip forces of the step just taken: per edge `(i, j)` of
+    /// the grip graph with tension `t` (N), `t u` on grip `i` and `-t u` on grip `j`, `u` the
+    /// unit vector from grip `i` to grip `j` now (the internal part of point grips' forces as
+    /// tensions, [`crate::grasp::PointGrasp`]). Two grips: `t` the beam's axial tension. Zero
+    /// without an object.
     fn hand_forces(&mut self, n: usize) -> Result<()> {
-        let Some(record) = self.scene.latest() else {
+        let Some(record) = self.scene.latest_ref() else {
             return Ok(());
         };
-        let p = self.scene.positions();
-        let d = p[1] - p[0];
-        let len = d.norm();
-        let u = if len > 0.0 { d / len } else { Vector3::zeros() };
-        let t = record.internal_force;
-        for k in 0..n {
-            self.forces[k] = t * u[k];
-            self.forces[n + k] = -t * u[k];
+        self.forces.iter_mut().for_each(|f| *f = 0.0);
+        for (&(i, j), &t) in self.scene.edges().iter().zip(&record.tensions) {
+            let d = self.scene.position(j) - self.scene.position(i);
+            let len = d.norm();
+            let u = if len > 0.0 { d / len } else { Vector3::zeros() };
+            for k in 0..n {
+                self.forces[i * n + k] += t * u[k];
+                self.forces[j * n + k] -= t * u[k];
+            }
         }
         self.source.set_forces(&self.forces)
     }

@@ -1,6 +1,6 @@
-//! The physics scene of the paper's Section IV: two impedance-controlled end-effectors (eq 11)
-//! in a rapier3d-f64 world, carrying a rigid beam on rotationally free grips (Section IV-D) or
-//! moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
+//! The physics scene of the paper's Section IV: impedance-controlled end-effectors (eq 11) in a
+//! rapier3d-f64 world, two carrying a rigid beam on rotationally free grips (Section IV-D), N >= 3
+//! carrying a plate ([`PlateConfig`]), or moving free (Fig. 4), with scheduled pushes, holds and cooperation switches (Figs. 4, 5), and
 //! every step recorded for plotting. [`Experiment`] closes the loop with a DMP planner (Fig. 1);
 //! [`run_experiment_with`] runs it for a duration with a ramp and a planner trace, the one
 //! driver of that loop (the Python `run_experiment` calls it).
@@ -15,7 +15,7 @@
 //! use coopdmp::scene::{Scene, SceneConfig, Timeline};
 //!
 //! let config = SceneConfig::default(); // paper gains, 0.5 m beam, no gravity, dt = 1 ms
-//! let desired = config.start.map(DesiredState::at_rest);
+//! let desired: Vec<_> = config.start.iter().copied().map(DesiredState::at_rest).collect();
 //! let mut scene = Scene::new(config, Timeline::default()).unwrap();
 //! for _ in 0..100 {
 //!     scene.step(&desired).unwrap();
@@ -30,6 +30,7 @@ mod arm_kinematics;
 mod config;
 mod end_effector;
 mod experiment;
+mod plate;
 mod point_mass;
 mod record;
 mod run;
@@ -41,6 +42,7 @@ mod world;
 pub use arm_config::{ArmConfig, Robot, ARM_JOINTS};
 pub use config::{BeamConfig, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
 pub use experiment::{DesiredSource, Experiment};
+pub use plate::PlateConfig;
 pub use record::{Record, Records};
 pub use run::{
     run_experiment, run_experiment_with, ExperimentError, ExperimentOptions, ExperimentRun,

@@ -11,101 +11,147 @@ use nalgebra::Vector3;
 use super::arm_config::ARM_JOINTS;
 use super::config::END_EFFECTORS;
 
-/// One step's record (see the module docs for the timing of each field).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// One step's record (see the module docs for the timing of each field). Per-end-effector fields
+/// hold N entries, per-edge fields one per edge of the grip graph ([`Records::edges`]).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Record {
     /// Start time of the step, `k dt` (s).
     pub t: f64,
     /// Measured grip positions (m).
-    pub x: [Vector3<f64>; END_EFFECTORS],
+    pub x: Vec<Vector3<f64>>,
     /// Measured grip velocities (m/s).
-    pub v: [Vector3<f64>; END_EFFECTORS],
+    pub v: Vec<Vector3<f64>>,
     /// Desired positions, the DMP output (m).
-    pub xd: [Vector3<f64>; END_EFFECTORS],
+    pub xd: Vec<Vector3<f64>>,
     /// Desired velocities (m/s).
-    pub vd: [Vector3<f64>; END_EFFECTORS],
+    pub vd: Vec<Vector3<f64>>,
     /// Impedance force command of eq (11), without gravity compensation or pushes (N); zero
     /// while the end-effector is held.
-    pub command: [Vector3<f64>; END_EFFECTORS],
-    /// Force the beam exerts on end-effector `k` (N, world frame), its mean over the step from
-    /// `t` to `t + dt` (what changes the grip's momentum over the step; `world.rs`): the `zeta`
-    /// of eq (11) apart from pushes. The beam feels the opposite. Zero without a beam.
-    pub grip_force: [Vector3<f64>; END_EFFECTORS],
-    /// Internal force of the beam along its axis (N), positive = tension (the beam pulls the grips
-    /// together), negative = compression: `(f1 - f2) . u / 2` with `u` the unit vector from grip 1
-    /// to grip 2 and `f_k` the grip forces.
+    pub command: Vec<Vector3<f64>>,
+    /// Force the carried object exerts on end-effector `k` (N, world frame), its mean over the
+    /// step from `t` to `t + dt` (what changes the grip's momentum over the step; `world.rs`):
+    /// the `zeta` of eq (11) apart from pushes. The object feels the opposite. Zero without
+    /// one.
+    pub grip_force: Vec<Vector3<f64>>,
+    /// Internal force (N), positive = tension (the object pulls the grips together), negative =
+    /// compression. Two end-effectors: along the beam, `(f1 - f2) . u / 2` with `u` the unit
+    /// vector from grip 1 to grip 2 and `f_k` the grip forces. N >= 3: the edge tension of
+    /// largest magnitude ([`Record::tensions`]).
     pub internal_force: f64,
-    /// Formation error `|x1 - x2| - d12` (m).
+    /// Tension per edge of the grip graph (N, positive = tension), in the order of
+    /// [`Records::edges`]: two end-effectors, the one edge `(0, 1)` with `internal_force`; N >=
+    /// 3 with a plate, every pair `(i, j)`, `i < j`, from the split of the grip forces into the
+    /// part that moves the plate and the internal part ([`crate::grasp::PointGrasp`] on the grips
+    /// in the plate's frame; the minimum-norm tensions for N >= 5, and for N >= 4 the plate's
+    /// grips lie in one plane, so the internal forces across it, which no tension reaches, are
+    /// left out). Zero without an object.
+    pub tensions: Vec<f64>,
+    /// Formation error (m): two end-effectors, `|x1 - x2| - d12`; N >= 3, the edge error `|x_i -
+    /// x_j| - d_ij` of largest magnitude, `d_ij` the start distances.
     pub formation_error: f64,
     /// Whether each end-effector was held during the step.
-    pub held: [bool; END_EFFECTORS],
+    pub held: Vec<bool>,
     /// Joint angles of each arm (rad) at the start of the step, `None` for point masses: what a
     /// run needs to show that the arms stayed inside their joint limits.
-    pub joint_angles: Option<[[f64; ARM_JOINTS]; END_EFFECTORS]>,
+    pub joint_angles: Option<Vec<[f64; ARM_JOINTS]>>,
+}
+
+impl Record {
+    /// A record of zeros for `agents` end-effectors and `edges` edges (with joint angles for
+    /// arms if `joints`): the buffer a scene fills each step.
+    pub fn zeros(agents: usize, edges: usize, joints: bool) -> Self {
+        let v = vec![Vector3::zeros(); agents];
+        Self {
+            t: 0.0,
+            x: v.clone(),
+            v: v.clone(),
+            xd: v.clone(),
+            vd: v.clone(),
+            command: v.clone(),
+            grip_force: v,
+            internal_force: 0.0,
+            tensions: vec![0.0; edges],
+            formation_error: 0.0,
+            held: vec![false; agents],
+            joint_angles: joints.then(|| vec![[0.0; ARM_JOINTS]; agents]),
+        }
+    }
 }
 
 /// All records of a run, column by column.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Records {
     time: Vec<f64>,
-    x: [Vec<f64>; END_EFFECTORS],
-    v: [Vec<f64>; END_EFFECTORS],
-    xd: [Vec<f64>; END_EFFECTORS],
-    vd: [Vec<f64>; END_EFFECTORS],
-    command: [Vec<f64>; END_EFFECTORS],
-    grip_force: [Vec<f64>; END_EFFECTORS],
+    x: Vec<Vec<f64>>,
+    v: Vec<Vec<f64>>,
+    xd: Vec<Vec<f64>>,
+    vd: Vec<Vec<f64>>,
+    command: Vec<Vec<f64>>,
+    grip_force: Vec<Vec<f64>>,
     internal_force: Vec<f64>,
+    /// `edges.len()` values per row.
+    tensions: Vec<f64>,
+    edges: Vec<(usize, usize)>,
     formation_error: Vec<f64>,
-    held: [Vec<f64>; END_EFFECTORS],
+    held: Vec<Vec<f64>>,
     /// `ARM_JOINTS` values per row and arm; `None` for a scene of point masses.
-    joint_angles: Option<[Vec<f64>; END_EFFECTORS]>,
+    joint_angles: Option<Vec<Vec<f64>>>,
 }
 
-fn with_capacity3(steps: usize) -> [Vec<f64>; END_EFFECTORS] {
-    std::array::from_fn(|_| Vec::with_capacity(3 * steps))
+fn with_capacity3(agents: usize, steps: usize) -> Vec<Vec<f64>> {
+    (0..agents).map(|_| Vec::with_capacity(3 * steps)).collect()
 }
 
 impl Records {
-    /// Empty records with room for `steps` steps; pushing beyond grows the columns (amortised
-    /// doubling, so `Scene::step` allocates only then).
+    /// Empty records of two end-effectors (one edge) with room for `steps` steps; pushing
+    /// beyond grows the columns (amortised doubling, so `Scene::step` allocates only then).
     pub fn with_capacity(steps: usize) -> Self {
-        Self::new(steps, false)
+        Self::for_grips(END_EFFECTORS, &[(0, 1)], steps, false)
     }
 
     /// Like [`Records::with_capacity`], with columns for the arms' joint angles too (a scene of
     /// [`super::Robot::Lwr`]).
     pub fn with_joint_capacity(steps: usize) -> Self {
-        Self::new(steps, true)
+        Self::for_grips(END_EFFECTORS, &[(0, 1)], steps, true)
     }
 
-    fn new(steps: usize, joints: bool) -> Self {
+    /// Empty records of `agents` end-effectors whose grip graph has `edges`, with room for
+    /// `steps` steps, and columns for joint angles if `joints`.
+    pub fn for_grips(agents: usize, edges: &[(usize, usize)], steps: usize, joints: bool) -> Self {
         Self {
             time: Vec::with_capacity(steps),
-            x: with_capacity3(steps),
-            v: with_capacity3(steps),
-            xd: with_capacity3(steps),
-            vd: with_capacity3(steps),
-            command: with_capacity3(steps),
-            grip_force: with_capacity3(steps),
+            x: with_capacity3(agents, steps),
+            v: with_capacity3(agents, steps),
+            xd: with_capacity3(agents, steps),
+            vd: with_capacity3(agents, steps),
+            command: with_capacity3(agents, steps),
+            grip_force: with_capacity3(agents, steps),
             internal_force: Vec::with_capacity(steps),
+            tensions: Vec::with_capacity(edges.len() * steps),
+            edges: edges.to_vec(),
             formation_error: Vec::with_capacity(steps),
-            held: std::array::from_fn(|_| Vec::with_capacity(steps)),
-            joint_angles: joints
-                .then(|| std::array::from_fn(|_| Vec::with_capacity(ARM_JOINTS * steps))),
+            held: (0..agents).map(|_| Vec::with_capacity(steps)).collect(),
+            joint_angles: joints.then(|| {
+                (0..agents)
+                    .map(|_| Vec::with_capacity(ARM_JOINTS * steps))
+                    .collect()
+            }),
         }
     }
 
-    /// Appends one row. Its joint angles are kept when the records have columns for them
-    /// (the scene makes the two agree).
+    /// Appends one row, of the records' sizes. Its joint angles are kept when the records have
+    /// columns for them (the scene makes the two agree).
     pub(crate) fn push(&mut self, r: &Record) {
         debug_assert_eq!(self.joint_angles.is_some(), r.joint_angles.is_some());
+        debug_assert_eq!(r.x.len(), self.x.len());
+        debug_assert_eq!(r.tensions.len(), self.edges.len());
         if let (Some(cols), Some(q)) = (&mut self.joint_angles, &r.joint_angles) {
-            for k in 0..END_EFFECTORS {
-                cols[k].extend_from_slice(&q[k]);
+            for (col, q) in cols.iter_mut().zip(q) {
+                col.extend_from_slice(q);
             }
         }
         self.time.push(r.t);
-        for k in 0..END_EFFECTORS {
+        for k in 0..self.x.len() {
             self.x[k].extend_from_slice(r.x[k].as_slice());
             self.v[k].extend_from_slice(r.v[k].as_slice());
             self.xd[k].extend_from_slice(r.xd[k].as_slice());
@@ -115,6 +161,7 @@ impl Records {
             self.held[k].push(if r.held[k] { 1.0 } else { 0.0 });
         }
         self.internal_force.push(r.internal_force);
+        self.tensions.extend_from_slice(&r.tensions);
         self.formation_error.push(r.formation_error);
     }
 
@@ -128,28 +175,43 @@ impl Records {
         self.time.is_empty()
     }
 
+    /// Number of end-effectors N.
+    pub fn n_agents(&self) -> usize {
+        self.x.len()
+    }
+
+    /// The edges of the grip graph, in the order of each row's tensions.
+    pub fn edges(&self) -> &[(usize, usize)] {
+        &self.edges
+    }
+
     /// Row `i` as a [`Record`], or `None` past the end.
     pub fn get(&self, i: usize) -> Option<Record> {
         if i >= self.len() {
             return None;
         }
-        let v3 = |col: &[Vec<f64>; END_EFFECTORS], k: usize| {
-            Vector3::from_column_slice(&col[k][3 * i..3 * i + 3])
+        let all = |col: &[Vec<f64>]| {
+            col.iter()
+                .map(|c| Vector3::from_column_slice(&c[3 * i..3 * i + 3]))
+                .collect()
         };
-        let pair = |col: &[Vec<f64>; END_EFFECTORS]| [v3(col, 0), v3(col, 1)];
+        let e = self.edges.len();
         Some(Record {
             t: self.time[i],
-            x: pair(&self.x),
-            v: pair(&self.v),
-            xd: pair(&self.xd),
-            vd: pair(&self.vd),
-            command: pair(&self.command),
-            grip_force: pair(&self.grip_force),
+            x: all(&self.x),
+            v: all(&self.v),
+            xd: all(&self.xd),
+            vd: all(&self.vd),
+            command: all(&self.command),
+            grip_force: all(&self.grip_force),
             internal_force: self.internal_force[i],
+            tensions: self.tensions[e * i..e * (i + 1)].to_vec(),
             formation_error: self.formation_error[i],
-            held: [self.held[0][i] != 0.0, self.held[1][i] != 0.0],
+            held: self.held.iter().map(|h| h[i] != 0.0).collect(),
             joint_angles: self.joint_angles.as_ref().map(|cols| {
-                std::array::from_fn(|k| std::array::from_fn(|j| cols[k][ARM_JOINTS * i + j]))
+                cols.iter()
+                    .map(|c| std::array::from_fn(|j| c[ARM_JOINTS * i + j]))
+                    .collect()
             }),
         })
     }
@@ -163,7 +225,7 @@ impl Records {
     pub fn time(&self) -> &[f64] {
         &self.time
     }
-    /// Measured positions of end-effector `k` (m), `(T, 3)`. Panics if `k >= 2`.
+    /// Measured positions of end-effector `k` (m), `(T, 3)`. Panics if `k >= N`.
     pub fn position(&self, k: usize) -> &[f64] {
         &self.x[k]
     }
@@ -183,15 +245,20 @@ impl Records {
     pub fn command(&self, k: usize) -> &[f64] {
         &self.command[k]
     }
-    /// Force of the beam on end-effector `k` (N, world), `(T, 3)`.
+    /// Force of the carried object on end-effector `k` (N, world), `(T, 3)`.
     pub fn grip_force(&self, k: usize) -> &[f64] {
         &self.grip_force[k]
     }
-    /// Internal beam force along its axis (N, positive = tension), `(T,)`.
+    /// Internal force (N, positive = tension; [`Record::internal_force`]), `(T,)`.
     pub fn internal_force(&self) -> &[f64] {
         &self.internal_force
     }
-    /// Formation error `|x1 - x2| - d12` (m), `(T,)`.
+    /// Tension per edge (N, positive = tension; [`Record::tensions`]), `(T, E)` row-major, `E =
+    /// edges().len()`.
+    pub fn tensions(&self) -> &[f64] {
+        &self.tensions
+    }
+    /// Formation error (m; [`Record::formation_error`]), `(T,)`.
     pub fn formation_error(&self) -> &[f64] {
         &self.formation_error
     }

@@ -1,5 +1,6 @@
-//! The scene: two impedance-controlled end-effectors, optionally carrying a beam, stepped at a
-//! fixed `dt` with the timeline's disturbances, every step recorded.
+//! The scene: N >= 2 impedance-controlled end-effectors, optionally carrying a beam (two) or a
+//! plate (three or more), stepped at a fixed `dt` with the timeline's disturbances, every step
+//! recorded.
 //!
 //! Each step, for end-effector `k` at time `t = k dt`:
 //!
@@ -22,14 +23,26 @@ use nalgebra::Vector3;
 use super::arm::Arm;
 use super::arm_config::{Robot, ARM_JOINTS};
 use super::arm_kinematics::placement;
-use super::config::{SceneConfig, END_EFFECTORS};
+use super::config::SceneConfig;
 use super::end_effector::EndEffector;
 use super::point_mass::PointMass;
 use super::record::{Record, Records};
 use super::timeline::Timeline;
-use super::world::{Beam, World};
+use super::world::{Payload, World};
 use crate::error::{Error, Result};
+use crate::grasp::{ForceSplit, PointGrasp};
 use crate::impedance::{DesiredState, Impedance};
+
+/// The split of a plate's grip forces into edge tensions, with its buffers (no allocation per
+/// step).
+struct Tensions {
+    /// The grips in the plate's body frame: the split is invariant under rotation, so the
+    /// grasp is built once and the forces are turned into that frame each step.
+    grasp: PointGrasp,
+    /// The grip forces in the body frame, flat (`3N`, N).
+    forces: Vec<f64>,
+    split: ForceSplit,
+}
 
 /// A running physics scene (see the module docs).
 pub struct Scene {
@@ -37,78 +50,163 @@ pub struct Scene {
     impedance: Impedance,
     timeline: Timeline,
     world: World,
-    /// Point masses or arms, per `config.robot`.
-    ends: [Box<dyn EndEffector>; END_EFFECTORS],
-    beam: Option<Beam>,
-    formation_distance: f64,
+    /// Point masses or arms, per `config.robot`, one per grip.
+    ends: Vec<Box<dyn EndEffector>>,
+    /// The beam or the plate, if any.
+    payload: Option<Payload>,
+    tensions: Option<Tensions>,
+    /// Edges of the grip graph and their formation distances `d_ij` (m).
+    edges: Vec<(usize, usize)>,
+    distances: Vec<f64>,
+    /// The row being filled, reused every step; the last recorded row while `fresh`.
+    record: Record,
+    fresh: bool,
+    /// Per end-effector: its momentum and known forces at the step's start, if free.
+    balance: Vec<Option<(Vector3<f64>, Vector3<f64>)>>,
     steps: usize,
     records: Records,
 }
 
+/// Of `a` and `b`, the one of larger magnitude (`a` on a tie): a fold's step for the signed
+/// extreme of a set.
+fn largest(a: f64, b: f64) -> f64 {
+    if b.abs() > a.abs() {
+        b
+    } else {
+        a
+    }
+}
+
 impl Scene {
-    /// Builds the world of `config` (validated) with the disturbances of `timeline`.
+    /// Builds the world of `config` (validated) with the disturbances of `timeline` (whose
+    /// pushes and holds must name end-effectors of `config`).
     pub fn new(config: SceneConfig, timeline: Timeline) -> Result<Self> {
         config.validate()?;
+        let n = config.n_agents();
+        timeline.check_agents(n)?;
         let impedance = Impedance::new(config.gains)?;
         // validate() has checked that the mass is isotropic.
         let mass = config.gains.mass[(0, 0)];
         let mut world = World::new(&config);
-        let ends: [Box<dyn EndEffector>; END_EFFECTORS] = match &config.robot {
-            Robot::Point => config.start.map(|x| {
-                Box::new(PointMass::insert(
-                    &mut world,
-                    &x,
-                    mass,
-                    config.end_effector_radius,
-                )) as Box<dyn EndEffector>
-            }),
-            Robot::Lwr(arm) => {
-                let [a, b] = [0, 1].map(|k| placement(arm, &config.start, k));
-                let (a, b) = (a?, b?);
-                [a, b].map(|(base, posture)| {
-                    Box::new(Arm::insert(&mut world, arm, &base, &posture)) as Box<dyn EndEffector>
+        let ends: Vec<Box<dyn EndEffector>> = match &config.robot {
+            Robot::Point => config
+                .start
+                .iter()
+                .map(|x| {
+                    Box::new(PointMass::insert(
+                        &mut world,
+                        x,
+                        mass,
+                        config.end_effector_radius,
+                    )) as Box<dyn EndEffector>
                 })
+                .collect(),
+            Robot::Lwr(arm) => {
+                // validate() has checked N = 2 for arms.
+                let start = [config.start[0], config.start[1]];
+                let [a, b] = [0, 1].map(|k| placement(arm, &start, k));
+                let (a, b) = (a?, b?);
+                [a, b]
+                    .into_iter()
+                    .map(|(base, posture)| {
+                        Box::new(Arm::insert(&mut world, arm, &base, &posture))
+                            as Box<dyn EndEffector>
+                    })
+                    .collect()
             }
         };
-        let beam = config.beam.as_ref().map(|beam| {
+        let mut tensions = None;
+        let payload = if let Some(beam) = &config.beam {
             let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
-            Beam::insert(&mut world, beam, grips)
-        });
+            Some(Payload::insert(&mut world, beam, grips))
+        } else if let Some(plate) = &config.plate {
+            let body = plate.body();
+            let grips: Vec<_> = ends.iter().map(|e| e.attach_point()).collect();
+            let grasp = PointGrasp::new(&body.grips, None)?;
+            tensions = Some(Tensions {
+                split: grasp.zero_split(),
+                forces: vec![0.0; 3 * n],
+                grasp,
+            });
+            Some(Payload::insert_plate(
+                &mut world,
+                &body,
+                &grips,
+                &config.start,
+            ))
+        } else {
+            None
+        };
+        let (edges, distances): (Vec<_>, Vec<_>) = if n == 2 {
+            (vec![(0, 1)], vec![config.formation_distance()])
+        } else {
+            (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .map(|(i, j)| ((i, j), (config.start[i] - config.start[j]).norm()))
+                .unzip()
+        };
+        let joints = matches!(config.robot, Robot::Lwr(_));
         Ok(Self {
-            formation_distance: config.formation_distance(),
-            records: match config.robot {
-                Robot::Point => Records::with_capacity(config.capacity),
-                Robot::Lwr(_) => Records::with_joint_capacity(config.capacity),
-            },
+            records: Records::for_grips(n, &edges, config.capacity, joints),
+            record: Record::zeros(n, edges.len(), joints),
+            fresh: false,
+            balance: vec![None; n],
+            edges,
+            distances,
             impedance,
             timeline,
             world,
             ends,
-            beam,
+            payload,
+            tensions,
             steps: 0,
             config,
         })
     }
 
-    /// Advances one `dt` tracking `desired` (the DMP output for the current time) and records
-    /// the step. This code allocates nothing unless the records outgrow `config.capacity`
-    /// (then the columns double); rapier 0.36.1's own `PhysicsWorld::step` makes a few small
-    /// allocations per step (3 for a lone body, measured with a counting allocator).
+    /// Number of end-effectors N.
+    pub fn n_agents(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// Advances one `dt` tracking `desired` (the DMP output for the current time, one state per
+    /// end-effector) and records the step. This code allocates nothing unless the records
+    /// outgrow `config.capacity` (then the columns double); rapier 0.36.1's own
+    /// `PhysicsWorld::step` makes a few small allocations per step (3 for a lone body, measured
+    /// with a counting allocator).
     ///
-    /// Errors: a non-finite desired state (nothing is stepped), or [`Error::Divergence`] if the
-    /// physics produced a non-finite position or force (the step is not recorded).
-    pub fn step(&mut self, desired: &[DesiredState; END_EFFECTORS]) -> Result<()> {
+    /// Errors: `desired` not of N states or not finite (nothing is stepped), or
+    /// [`Error::Divergence`] if the physics produced a non-finite position or force (the step
+    /// is not recorded).
+    pub fn step(&mut self, desired: &[DesiredState]) -> Result<()> {
+        if desired.len() != self.ends.len() {
+            return Err(Error::invalid(
+                "desired",
+                format!("{} desired states, one per end-effector", self.ends.len()),
+                desired.len(),
+            ));
+        }
         for (k, d) in desired.iter().enumerate() {
             // The message is only formatted on failure: no allocation on the good path.
             if !d.is_finite() {
                 d.check_finite(&format!("desired[{k}]"))?;
             }
         }
+        let mut record = std::mem::take(&mut self.record);
+        let result = self.fill(desired, &mut record);
+        self.fresh = result.is_ok();
+        if self.fresh {
+            self.records.push(&record);
+            self.steps += 1;
+        }
+        self.record = record;
+        result
+    }
+
+    /// Steps and fills `record` (the step of [`Scene::step`] after its checks).
+    fn fill(&mut self, desired: &[DesiredState], record: &mut Record) -> Result<()> {
         let t = self.time();
-        let mut record = Record {
-            t,
-            ..Record::default()
-        };
+        record.t = t;
         for (k, (end, desired)) in self.ends.iter_mut().zip(desired).enumerate() {
             let held = self.timeline.is_held(k, t);
             end.set_held(&mut self.world, held);
@@ -128,45 +226,70 @@ impl Scene {
             record.command[k] = command;
             record.held[k] = held;
         }
-        record.formation_error = (record.x[0] - record.x[1]).norm() - self.formation_distance;
+        record.formation_error = if self.ends.len() == 2 {
+            (record.x[0] - record.x[1]).norm() - self.distances[0]
+        } else {
+            let errors = self.edges.iter().zip(&self.distances);
+            errors
+                .map(|(&(i, j), d)| (record.x[i] - record.x[j]).norm() - d)
+                .fold(0.0, largest)
+        };
         // Read after `sense`: the angles at t, like x.
-        if let [Some(a), Some(b)] = [0, 1].map(|k| self.ends[k].joint_angles(&self.world)) {
-            record.joint_angles = Some([a, b]);
+        if let Some(angles) = &mut record.joint_angles {
+            for (k, q) in angles.iter_mut().enumerate() {
+                *q = self.ends[k].joint_angles(&self.world).unwrap_or_default();
+            }
         }
 
-        // The beam's force on each grip over the step: from the grips' momentum balance where
-        // both have one (free point masses), else from the joints' impulses summed over the
-        // substeps (arms, holds), which costs a rapier step per substep (`world.rs` has why).
-        let balance: [_; END_EFFECTORS] =
-            std::array::from_fn(|k| self.ends[k].momentum_balance(&self.world));
-        let by_momentum = balance.iter().all(Option::is_some);
-        self.world.step(self.beam.as_mut().filter(|_| !by_momentum));
+        // The object's force on each grip over the step: from the grips' momentum balance
+        // where all have one (free point masses), else from the joints' impulses summed over
+        // the substeps (arms, holds), which costs a rapier step per substep (`world.rs` has
+        // why).
+        for (b, end) in self.balance.iter_mut().zip(&self.ends) {
+            *b = end.momentum_balance(&self.world);
+        }
+        let by_momentum = self.balance.iter().all(Option::is_some);
+        self.world
+            .step(self.payload.as_mut().filter(|_| !by_momentum));
 
-        if let Some(beam) = &self.beam {
+        if let Some(payload) = &self.payload {
             let dt = self.config.dt;
-            for k in 0..END_EFFECTORS {
-                record.grip_force[k] = match (balance[k], by_momentum) {
-                    // m (v_end - v_start) / dt = known forces + the beam's.
+            for k in 0..self.ends.len() {
+                record.grip_force[k] = match (self.balance[k], by_momentum) {
+                    // m (v_end - v_start) / dt = known forces + the object's.
                     (Some((before, known)), true) => {
                         // A body is held or free for the whole step: `after` is `Some`.
                         let after = self.ends[k].momentum_balance(&self.world);
                         after.map_or(Vector3::zeros(), |(p, _)| (p - before) / dt - known)
                     }
-                    _ => beam.grip_force(&self.world, k),
+                    _ => payload.grip_force(&self.world, k),
                 };
             }
-            let axis = (record.x[1] - record.x[0]).normalize();
-            record.internal_force = 0.5 * (record.grip_force[0] - record.grip_force[1]).dot(&axis);
+            if let Some(split) = &mut self.tensions {
+                let to_body = payload.rotation(&self.world).inverse();
+                for (k, f) in record.grip_force.iter().enumerate() {
+                    let f = to_body * f;
+                    split.forces[3 * k..3 * k + 3].copy_from_slice(f.as_slice());
+                }
+                // A non-finite force is refused by `check_finite` below.
+                if split.forces.iter().all(|f| f.is_finite()) {
+                    split.grasp.split_into(&split.forces, &mut split.split)?;
+                }
+                record.tensions.copy_from_slice(&split.split.tensions);
+                record.internal_force = record.tensions.iter().copied().fold(0.0, largest);
+            } else {
+                let axis = (record.x[1] - record.x[0]).normalize();
+                record.internal_force =
+                    0.5 * (record.grip_force[0] - record.grip_force[1]).dot(&axis);
+                record.tensions[0] = record.internal_force;
+            }
         }
-        self.check_finite(&record)?;
-        self.records.push(&record);
-        self.steps += 1;
-        Ok(())
+        self.check_finite(record)
     }
 
-    /// Steps through a whole desired trajectory, one row per step.
-    pub fn run(&mut self, desired: &[[DesiredState; END_EFFECTORS]]) -> Result<()> {
-        desired.iter().try_for_each(|d| self.step(d))
+    /// Steps through a whole desired trajectory, one row of N states per step.
+    pub fn run<D: AsRef<[DesiredState]>>(&mut self, desired: &[D]) -> Result<()> {
+        desired.iter().try_for_each(|d| self.step(d.as_ref()))
     }
 
     fn check_finite(&self, record: &Record) -> Result<()> {
@@ -176,7 +299,7 @@ impl Scene {
             what: what.to_string(),
             value,
         };
-        for k in 0..END_EFFECTORS {
+        for k in 0..self.ends.len() {
             // Positions and velocities within the state bound (NaN fails `<=` too), the same
             // bound as a DMP's state: a light, undamped body once reached 1.6e291 m/s here.
             let x = self.ends[k].position(&self.world);
@@ -204,14 +327,25 @@ impl Scene {
         self.steps
     }
 
-    /// Measured grip positions now (m).
-    pub fn positions(&self) -> [Vector3<f64>; END_EFFECTORS] {
-        std::array::from_fn(|k| self.ends[k].position(&self.world))
+    /// Measured grip positions now (m), one per end-effector (a new vector;
+    /// [`Scene::position`] allocates nothing).
+    pub fn positions(&self) -> Vec<Vector3<f64>> {
+        (0..self.ends.len()).map(|k| self.position(k)).collect()
     }
 
-    /// Measured grip velocities now (m/s).
-    pub fn velocities(&self) -> [Vector3<f64>; END_EFFECTORS] {
-        std::array::from_fn(|k| self.ends[k].velocity(&self.world))
+    /// Measured grip velocities now (m/s), one per end-effector.
+    pub fn velocities(&self) -> Vec<Vector3<f64>> {
+        (0..self.ends.len()).map(|k| self.velocity(k)).collect()
+    }
+
+    /// Measured position of grip `k` now (m). Panics if `k >= N`.
+    pub fn position(&self, k: usize) -> Vector3<f64> {
+        self.ends[k].position(&self.world)
+    }
+
+    /// Measured velocity of grip `k` now (m/s). Panics if `k >= N`.
+    pub fn velocity(&self, k: usize) -> Vector3<f64> {
+        self.ends[k].velocity(&self.world)
     }
 
     /// Kinetic energy of the end-effectors and the beam now (J).
@@ -222,24 +356,45 @@ impl Scene {
             .map(|e| e.kinetic_energy(&self.world))
             .sum();
         ends + self
-            .beam
+            .payload
             .as_ref()
             .map_or(0.0, |b| b.kinetic_energy(&self.world))
     }
 
-    /// Joint angles of arm `k` now (rad), `None` for point masses. Panics if `k >= 2`.
+    /// Joint angles of arm `k` now (rad), `None` for point masses. Panics if `k >= N`.
     pub fn joint_angles(&self, k: usize) -> Option<[f64; ARM_JOINTS]> {
         self.ends[k].joint_angles(&self.world)
     }
 
-    /// Centre of the beam now (m), `None` without a beam.
+    /// Centre of mass of the carried object (beam or plate) now (m), `None` without one.
     pub fn beam_center(&self) -> Option<Vector3<f64>> {
-        self.beam.as_ref().map(|b| b.center(&self.world))
+        self.payload.as_ref().map(|b| b.center(&self.world))
     }
 
-    /// The record of the last step, `None` before the first.
+    /// Rotation of the carried object's body frame to world now, `None` without one (a beam's
+    /// body `x` axis runs from grip 0 to grip 1; a plate's axes are its principal axes,
+    /// `z` normal to it).
+    pub fn object_rotation(&self) -> Option<nalgebra::UnitQuaternion<f64>> {
+        self.payload.as_ref().map(|b| b.rotation(&self.world))
+    }
+
+    /// The edges of the grip graph, in the order of [`Record::tensions`]: `(0, 1)` for two
+    /// end-effectors, every pair `(i, j)`, `i < j`, for more.
+    pub fn edges(&self) -> &[(usize, usize)] {
+        &self.edges
+    }
+
+    /// The record of the last step, `None` before the first (a new record;
+    /// [`Scene::latest_ref`] allocates nothing).
     pub fn latest(&self) -> Option<Record> {
         self.records.last()
+    }
+
+    /// The record of the last step without a copy; `None` before the first step and after a
+    /// failed one (whose row was not recorded).
+    pub fn latest_ref(&self) -> Option<&Record> {
+        // After a failed step the buffer holds the unrecorded row.
+        self.fresh.then_some(&self.record)
     }
 
     /// Every record so far.

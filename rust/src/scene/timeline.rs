@@ -9,13 +9,12 @@
 
 use nalgebra::Vector3;
 
-use super::config::END_EFFECTORS;
 use crate::error::{check, Error, Result};
 
 /// A constant force on one end-effector over `[t0, t1)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Push {
-    /// End-effector index, 0 or 1.
+    /// End-effector index, below the scene's N (checked by `Scene::new`).
     pub agent: usize,
     /// Start (s).
     pub t0: f64,
@@ -30,7 +29,7 @@ pub struct Push {
 /// rest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hold {
-    /// End-effector index, 0 or 1.
+    /// End-effector index, below the scene's N (checked by `Scene::new`).
     pub agent: usize,
     /// Start (s).
     pub t0: f64,
@@ -54,14 +53,7 @@ impl Default for Timeline {
     }
 }
 
-fn check_interval(agent: usize, t0: f64, t1: f64) -> Result<()> {
-    if agent >= END_EFFECTORS {
-        return Err(Error::invalid(
-            "agent",
-            format!("an end-effector index < {END_EFFECTORS}"),
-            agent,
-        ));
-    }
+fn check_interval(t0: f64, t1: f64) -> Result<()> {
     check::finite("t0", t0)?;
     check::finite("t1", t1)?;
     if t1 < t0 {
@@ -95,7 +87,7 @@ impl Timeline {
         t1: f64,
         force: Vector3<f64>,
     ) -> Result<&mut Self> {
-        check_interval(agent, t0, t1)?;
+        check_interval(t0, t1)?;
         check::all_finite("force", force.as_slice())?;
         self.pushes.push(Push {
             agent,
@@ -108,7 +100,7 @@ impl Timeline {
 
     /// Holds end-effector `agent` fixed over `[t0, t1)` (s).
     pub fn hold(&mut self, agent: usize, t0: f64, t1: f64) -> Result<&mut Self> {
-        check_interval(agent, t0, t1)?;
+        check_interval(t0, t1)?;
         self.holds.push(Hold { agent, t0, t1 });
         Ok(self)
     }
@@ -150,6 +142,23 @@ impl Timeline {
         self.holds
             .iter()
             .any(|h| h.agent == agent && h.t0 <= t && t < h.t1)
+    }
+
+    /// Checks that every push and hold names one of `agents` end-effectors (a timeline is made
+    /// before the scene that knows N; `Scene::new` calls this).
+    pub fn check_agents(&self, agents: usize) -> Result<()> {
+        let events = self.pushes.iter().map(|p| ("pushes", p.agent));
+        let events = events.chain(self.holds.iter().map(|h| ("holds", h.agent)));
+        for (what, agent) in events {
+            if agent >= agents {
+                return Err(Error::invalid(
+                    &format!("timeline.{what}.agent"),
+                    format!("an end-effector index < {agents}"),
+                    agent,
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Whether cooperation (the coupling of eqs 16-17) is on at `t`: the last switch at or

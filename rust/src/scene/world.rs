@@ -1,5 +1,5 @@
 //! With `point_mass.rs` and `arm.rs` (the two end-effector models), the only file that names
-//! rapier: the physics world, the beam and its spherical joints, the read-out of joint forces,
+//! rapier: the physics world, the carried object (beam or plate) and its spherical joints, the read-out of joint forces,
 //! and the glam <-> nalgebra vector conversions.
 //!
 //! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
@@ -63,7 +63,7 @@
 //! statics (hanging beam, squeeze); impulse joints on multibody links are generic constraints,
 //! whose rows are not orthogonalised, and their impulses follow the same rules per substep.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::{
     ImpulseJointHandle, MassProperties, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
@@ -71,6 +71,7 @@ use rapier3d_f64::prelude::{
 };
 
 use super::config::{BeamConfig, SceneConfig};
+use super::plate::PlateBody;
 
 /// nalgebra -> glam.
 pub(super) fn to_glam(v: &Vector3<f64>) -> DVec3 {
@@ -127,12 +128,12 @@ impl World {
     }
 
     /// Advances by one `dt` in `substeps` substeps, the user forces held over all of them.
-    /// Without `beam`, one rapier step of `substeps` solver iterations; with it, `substeps`
-    /// rapier steps of `dt / substeps` and one iteration each, summing the beam joints' impulses
-    /// for [`Beam::grip_force`] (the same arithmetic, see the module docs).
-    pub(crate) fn step(&mut self, beam: Option<&mut Beam>) {
+    /// Without `payload`, one rapier step of `substeps` solver iterations; with it, `substeps`
+    /// rapier steps of `dt / substeps` and one iteration each, summing the payload joints'
+    /// impulses for [`Payload::grip_force`] (the same arithmetic, see the module docs).
+    pub(crate) fn step(&mut self, payload: Option<&mut Payload>) {
         let params = &mut self.physics.integration_parameters;
-        let Some(beam) = beam else {
+        let Some(payload) = payload else {
             params.dt = self.dt;
             params.num_solver_iterations = self.substeps;
             self.physics.step();
@@ -140,27 +141,30 @@ impl World {
         };
         params.dt = self.dt / self.substeps as f64;
         params.num_solver_iterations = 1;
-        beam.impulse = [DVec3::ZERO; 2];
+        payload.impulse.iter_mut().for_each(|i| *i = DVec3::ZERO);
         for _ in 0..self.substeps {
             // The rows of a substep lie along frame 1 at the substep's start.
-            let frames = beam.joint_frames(self);
+            payload.store_joint_frames(self);
             self.physics.step();
-            beam.add_impulses(self, frames);
+            payload.add_impulses(self);
         }
     }
 }
 
-/// The carried beam and the two spherical joints that hold its ends.
-pub(crate) struct Beam {
+/// The carried object (a beam or a plate) and the spherical joints that hold it, one per grip.
+pub(crate) struct Payload {
     body: RigidBodyHandle,
-    /// Joint `k` has the beam as body 1 (frame 1 at its end `k`, along its principal axes) and the
-    /// grip of end-effector `k` as body 2 (see the module docs for why this order).
-    joints: [ImpulseJointHandle; 2],
-    /// Impulse of each joint on the beam summed over the last step's substeps (N s, world).
-    impulse: [DVec3; 2],
+    /// Joint `k` has the object as body 1 (frame 1 at grip point `k`, its axes those that make
+    /// the joint's rows mass-orthogonal) and end-effector `k` as body 2 (see the module docs for
+    /// why this order).
+    joints: Vec<ImpulseJointHandle>,
+    /// Impulse of each joint on the object summed over the last step's substeps (N s, world).
+    impulse: Vec<DVec3>,
+    /// Frame 1 of each joint in world at the current substep's start.
+    frames: Vec<DQuat>,
 }
 
-impl Beam {
+impl Payload {
     /// Inserts a beam between `grips[0]` and `grips[1]` at rest, its local x axis along the line
     /// between them, held by spherical joints (rotationally free grips, Section IV-D).
     pub(crate) fn insert(
@@ -185,59 +189,153 @@ impl Beam {
         let body = world.physics.insert_body(body);
         let half = config.length / 2.0;
         let ends = [-half, half].map(|end| end * DVec3::X);
-        let joints = std::array::from_fn(|k| {
-            let grip = grips[k].0;
-            let joint = SphericalJointBuilder::new()
-                .local_anchor1(ends[k])
-                .local_anchor2(to_glam(&grip.local))
-                .contacts_enabled(false);
-            world.physics.insert_impulse_joint(body, grip.body, joint)
-        });
+        let joints = (0..2)
+            .map(|k| {
+                let grip = grips[k].0;
+                let joint = SphericalJointBuilder::new()
+                    .local_anchor1(ends[k])
+                    .local_anchor2(to_glam(&grip.local))
+                    .contacts_enabled(false);
+                world.physics.insert_impulse_joint(body, grip.body, joint)
+            })
+            .collect();
+        Self::holding(body, joints)
+    }
+
+    /// Inserts `plate` at rest with its grips at `start` (m, world; a rigid motion of the body
+    /// frame's grips, which `SceneConfig::validate` checked), held by spherical joints at the
+    /// `grips` of the end-effectors.
+    ///
+    /// Pose: the rotation that best maps the body-frame grips onto `start` (Kabsch's SVD
+    /// solution of the orthogonal Procrustes problem; exact here, the distances agree) and the
+    /// centre of mass where it then lies. Frame 1 of joint `k` sits at grip `k` with its axes
+    /// the eigenvectors of `[r]x^T I^-1 [r]x` (`r` the grip in the body frame, `I` the
+    /// principal inertia): in those axes rapier's mass metric of the three linear rows is
+    /// diagonal, the end-effector side having no lever arm, so its Gram-Schmidt step leaves the
+    /// rows alone and frame 1 times `impulses[0..3]` is the joint's impulse (module docs).
+    pub(crate) fn insert_plate(
+        world: &mut World,
+        plate: &PlateBody,
+        grips: &[AttachPoint],
+        start: &[Vector3<f64>],
+    ) -> Self {
+        let n = start.len() as f64;
+        let (q0, s0) = (
+            plate.grips.iter().sum::<Vector3<f64>>() / n,
+            start.iter().sum::<Vector3<f64>>() / n,
+        );
+        let h: Matrix3<f64> = plate
+            .grips
+            .iter()
+            .zip(start)
+            .map(|(q, s)| (q - q0) * (s - s0).transpose())
+            .sum();
+        let svd = h.svd(true, true);
+        let (u, v_t) = (
+            svd.u.unwrap_or_else(Matrix3::identity),
+            svd.v_t.unwrap_or_else(Matrix3::identity),
+        );
+        let d = (v_t.transpose() * u.transpose()).determinant().signum();
+        let r =
+            v_t.transpose() * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
+        let rotation = UnitQuaternion::from_matrix(&r);
+        let center = s0 - rotation * q0;
+        let q = rotation.quaternion();
+        let body = RigidBodyBuilder::dynamic()
+            .pose(DPose3::from_parts(
+                to_glam(&center),
+                DQuat::from_xyzw(q.i, q.j, q.k, q.w),
+            ))
+            .additional_mass_properties(MassProperties::new(
+                DVec3::ZERO,
+                plate.mass,
+                to_glam(&plate.principal_inertia),
+            ))
+            .can_sleep(false)
+            .build();
+        let body = world.physics.insert_body(body);
+        let inv_inertia = plate.principal_inertia.map(|i| 1.0 / i);
+        let joints = plate
+            .grips
+            .iter()
+            .zip(grips)
+            .map(|(g, grip)| {
+                let cross = g.cross_matrix();
+                let metric = cross.transpose() * Matrix3::from_diagonal(&inv_inertia) * cross;
+                let mut axes = metric.symmetric_eigen().eigenvectors;
+                if axes.determinant() < 0.0 {
+                    axes.set_column(2, &(-axes.column(2)));
+                }
+                let frame = UnitQuaternion::from_matrix(&axes);
+                let f = frame.quaternion();
+                let joint = SphericalJointBuilder::new()
+                    .local_frame1(DPose3::from_parts(
+                        to_glam(g),
+                        DQuat::from_xyzw(f.i, f.j, f.k, f.w),
+                    ))
+                    .local_anchor2(to_glam(&grip.local))
+                    .contacts_enabled(false);
+                world.physics.insert_impulse_joint(body, grip.body, joint)
+            })
+            .collect();
+        Self::holding(body, joints)
+    }
+
+    fn holding(body: RigidBodyHandle, joints: Vec<ImpulseJointHandle>) -> Self {
+        let n = joints.len();
         Self {
             body,
             joints,
-            impulse: [DVec3::ZERO; 2],
+            impulse: vec![DVec3::ZERO; n],
+            frames: vec![DQuat::IDENTITY; n],
         }
     }
 
-    /// The world rotation of each joint's frame 1 now.
-    fn joint_frames(&self, world: &World) -> [DQuat; 2] {
+    /// Stores the world rotation of each joint's frame 1 now.
+    fn store_joint_frames(&mut self, world: &World) {
         let rotation = *world.physics.bodies[self.body].rotation();
-        self.joints
-            .map(|handle| match world.physics.impulse_joints.get(handle) {
+        for (frame, handle) in self.frames.iter_mut().zip(&self.joints) {
+            *frame = match world.physics.impulse_joints.get(*handle) {
                 Some(joint) => rotation * joint.data.local_frame1.rotation,
                 // The scene never removes its joints.
                 None => DQuat::IDENTITY,
-            })
+            };
+        }
     }
 
-    /// Adds the impulses of the substep just solved, along `frames` (frame 1 in world at the
-    /// substep's start).
-    fn add_impulses(&mut self, world: &World, frames: [DQuat; 2]) {
-        for k in 0..2 {
+    /// Adds the impulses of the substep just solved, along the stored frames (frame 1 in world
+    /// at the substep's start).
+    fn add_impulses(&mut self, world: &World) {
+        for k in 0..self.joints.len() {
             if let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) {
                 let imp = joint.impulses;
-                self.impulse[k] += frames[k] * DVec3::new(imp[0], imp[1], imp[2]);
+                self.impulse[k] += self.frames[k] * DVec3::new(imp[0], imp[1], imp[2]);
             }
         }
     }
 
-    /// Force of the beam on the grip of end-effector `k` (N, world frame): the mean over the last
-    /// step, its joint's impulse summed over the substeps divided by `dt` (see the module docs),
-    /// when that step was [`World::step`] with this beam.
+    /// Force of the object on the grip of end-effector `k` (N, world frame): the mean over the
+    /// last step, its joint's impulse summed over the substeps divided by `dt` (see the module
+    /// docs), when that step was [`World::step`] with this payload.
     pub(crate) fn grip_force(&self, world: &World, k: usize) -> Vector3<f64> {
-        // `impulses` act on body 1, the beam; the grip (body 2) feels the opposite.
+        // `impulses` act on body 1, the object; the grip (body 2) feels the opposite.
         -to_na(self.impulse[k]) / world.dt
     }
 
-    /// Translational plus rotational kinetic energy of the beam (J).
+    /// Translational plus rotational kinetic energy of the object (J).
     pub(crate) fn kinetic_energy(&self, world: &World) -> f64 {
         world.physics.bodies[self.body].kinetic_energy()
     }
 
-    /// Centre of the beam (m).
+    /// Centre of mass of the object (m).
     pub(crate) fn center(&self, world: &World) -> Vector3<f64> {
         to_na(world.physics.bodies[self.body].translation())
+    }
+
+    /// Rotation of the object's body frame to world now.
+    pub(crate) fn rotation(&self, world: &World) -> UnitQuaternion<f64> {
+        let q = world.physics.bodies[self.body].rotation();
+        UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
     }
 }
 
@@ -246,9 +344,10 @@ mod tests {
     use super::*;
     use crate::scene::end_effector::EndEffector;
     use crate::scene::point_mass::PointMass;
+    use crate::scene::PlateConfig;
 
     /// Two free point masses carrying a beam turned out of every axis, under gravity.
-    fn carried() -> (World, [PointMass; 2], Beam) {
+    fn carried() -> (World, [PointMass; 2], Payload) {
         let config = SceneConfig {
             gravity: Vector3::new(0.0, 0.0, -9.81),
             ..SceneConfig::default()
@@ -263,7 +362,7 @@ mod tests {
         let mass = config.gains.mass[(0, 0)];
         let ends = start.map(|x| PointMass::insert(&mut world, &x, mass, 0.05));
         let grips = [0, 1].map(|k| (ends[k].attach_point(), start[k]));
-        let beam = Beam::insert(&mut world, &beam, grips);
+        let beam = Payload::insert(&mut world, &beam, grips);
         (world, ends, beam)
     }
 
@@ -331,6 +430,79 @@ mod tests {
             }
         }
         assert!(drift < 1e-6, "the two ways drift {drift} apart");
+        assert!(largest > 5.0, "{largest} N");
+        assert!(worst < 1e-9 * largest, "worst {worst} N of {largest} N");
+    }
+
+    /// Three free point masses carrying the default triangle plate turned out of every axis,
+    /// under gravity.
+    fn carried_plate() -> (World, Vec<PointMass>, Payload) {
+        let plate = PlateConfig::default();
+        let turn = nalgebra::Rotation3::from_scaled_axis(Vector3::new(0.4, -0.7, 0.3));
+        let start: Vec<_> = plate
+            .grip_positions(&Vector3::zeros())
+            .iter()
+            .map(|g| turn * g + Vector3::new(0.1, -0.2, 0.3))
+            .collect();
+        let config = SceneConfig {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            start: start.clone(),
+            beam: None,
+            plate: Some(plate.clone()),
+            ..SceneConfig::default()
+        };
+        config.validate().unwrap();
+        let mut world = World::new(&config);
+        let mass = config.gains.mass[(0, 0)];
+        let ends: Vec<_> = start
+            .iter()
+            .map(|x| PointMass::insert(&mut world, x, mass, 0.05))
+            .collect();
+        let grips: Vec<_> = ends.iter().map(|e| e.attach_point()).collect();
+        let payload = Payload::insert_plate(&mut world, &plate.body(), &grips, &start);
+        (world, ends, payload)
+    }
+
+    #[test]
+    fn a_plates_summed_joint_impulses_close_each_grips_momentum_balance() {
+        // The plate's grips have lever arms off its principal axes: only with frame 1 along the
+        // eigenvectors of the joint's mass metric is frame 1 times `impulses` the joint's
+        // impulse. Squeezed, spun and lifted, the read-out must match each grip's momentum
+        // balance (with frame 1 left at the body axes it was 3.6 N off of 13.9 N), and the
+        // plate must start where its grips are.
+        let (mut world, mut ends, mut plate) = carried_plate();
+        for (k, e) in ends.iter().enumerate() {
+            let grip = plate.center(&world)
+                + plate.rotation(&world) * PlateConfig::default().body().grips[k];
+            assert!((grip - e.position(&world)).norm() < 1e-12, "grip {k}");
+        }
+        let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
+        for i in 0..300 {
+            let t = i as f64 * 1e-3;
+            let c = plate.center(&world);
+            for (k, e) in ends.iter_mut().enumerate() {
+                let r = e.position(&world) - c;
+                let inward = -r.normalize() * (5.0 * (1.0 + (7.0 * t + k as f64).sin()));
+                let spin = Vector3::new(0.2, 0.3, 1.0).cross(&r) * (40.0 * (3.0 * t).cos());
+                e.actuate(
+                    &mut world,
+                    inward + spin + Vector3::new(0.0, 0.0, 9.0),
+                    Vector3::zeros(),
+                );
+            }
+            let before: Vec<_> = ends
+                .iter()
+                .map(|e| e.momentum_balance(&world).unwrap())
+                .collect();
+            world.step(Some(&mut plate));
+            for (k, e) in ends.iter().enumerate() {
+                let (after, _) = e.momentum_balance(&world).unwrap();
+                let balance = (after - before[k].0) / world.dt() - before[k].1;
+                let read = plate.grip_force(&world, k);
+                worst = worst.max((balance - read).norm());
+                largest = largest.max(read.norm());
+            }
+        }
         assert!(largest > 5.0, "{largest} N");
         assert!(worst < 1e-9 * largest, "worst {worst} N of {largest} N");
     }

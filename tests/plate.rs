@@ -1,0 +1,225 @@
+//! N >= 3 point-mass carriers holding one plate, against statics derived by hand.
+//!
+//! - A symmetric plate held still under gravity: by symmetry each of the N grips carries `m g /
+//!   N`, and nothing is internal (zero tension on every edge).
+//! - One corner of a triangle pulled out by `Delta`: the plate is rigid between three impedance
+//!   springs `K`, so it settles where it minimises `sum K |x_k - x_d,k|² / 2` over rigid motions.
+//!   By the mirror symmetry through the pulled corner it only translates, along the pull `u`, by
+//!   `s`: `(Delta - s)² + 2 s²` is least at `s = Delta / 3`. The grips then feel `f_k = K (x_k -
+//!   x_d,k)`: `-2/3 K Delta u` at the pulled corner and `K Delta / 3 u` at the others. As edge
+//!   tensions (grip `k` pulled toward `j` by `t_kj`; the two edges at the pulled corner meet at
+//!   60 degrees, so `2 t cos 30° = 2/3 K Delta`): `t = 2 K Delta / (3 sqrt 3)` on both edges of
+//!   the pulled corner and `-t / 2` (compression) on the opposite edge.
+//! - The recorded tensions recombine to the recorded grip forces (their internal part), also on
+//!   a plate that turns while one grip is held and another pushed, where the scene reads the
+//!   forces from the joints' impulses.
+
+use coopdmp::grasp::PointGrasp;
+use coopdmp::scene::{
+    DesiredState, PlateConfig, Robot, Scene, SceneConfig, Timeline, STANDARD_GRAVITY,
+};
+use nalgebra::Vector3;
+
+const K: f64 = 160.0;
+
+fn at_rest(x: &[Vector3<f64>]) -> Vec<DesiredState> {
+    x.iter().copied().map(DesiredState::at_rest).collect()
+}
+
+/// The grip forces of edge tensions `t` at grips `x`: `t_ij u_ij` on `i`, `-t_ij u_ij` on `j`.
+fn recombined(x: &[Vector3<f64>], edges: &[(usize, usize)], t: &[f64]) -> Vec<Vector3<f64>> {
+    let mut f = vec![Vector3::zeros(); x.len()];
+    for (&(i, j), &t) in edges.iter().zip(t) {
+        let u = (x[j] - x[i]).normalize();
+        f[i] += t * u;
+        f[j] -= t * u;
+    }
+    f
+}
+
+#[test]
+fn a_symmetric_plate_held_still_puts_m_g_over_n_in_each_grip() {
+    for (sides, side) in [(3, 0.5), (4, 0.4)] {
+        let plate = PlateConfig::regular(sides, side, 2.0, 0.01);
+        let weight = plate.mass * STANDARD_GRAVITY;
+        let n = sides as f64;
+        let desired = plate.grip_positions(&Vector3::new(0.2, -0.1, 0.8));
+        // Started where it settles: the N springs in parallel sag by m g / (N K).
+        let sag = Vector3::new(0.0, 0.0, weight / (n * K));
+        let config = SceneConfig {
+            start: desired.iter().map(|x| x - sag).collect(),
+            gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+            plate: Some(plate),
+            beam: None,
+            ..SceneConfig::default()
+        };
+        let mut scene = Scene::new(config, Timeline::default()).unwrap();
+        assert_eq!(scene.n_agents(), sides);
+        let target = at_rest(&desired);
+        for _ in 0..300 {
+            scene.step(&target).unwrap();
+        }
+        let r = scene.latest().unwrap();
+        assert_eq!(r.tensions.len(), sides * (sides - 1) / 2);
+        for (k, f) in r.grip_force.iter().enumerate() {
+            let want = Vector3::new(0.0, 0.0, -weight / n);
+            assert!(
+                (f - want).norm() < 1e-6 * weight,
+                "N = {sides}, grip {k}: {f}"
+            );
+        }
+        for (e, t) in r.tensions.iter().enumerate() {
+            assert!(t.abs() < 1e-6 * weight, "N = {sides}, edge {e}: {t} N");
+        }
+        assert!(r.internal_force.abs() < 1e-6 * weight);
+        assert!(r.formation_error.abs() < 1e-9, "{}", r.formation_error);
+        let held = scene.positions();
+        for (x, x0) in held.iter().zip(&scene.config().start) {
+            let moved = (x - x0).norm();
+            // Within the joints' compliance (9e-9 m at N = 3).
+            assert!(
+                moved < 1e-7,
+                "N = {sides}: the plate held still, moved {moved:e} m"
+            );
+        }
+    }
+}
+
+#[test]
+fn one_corner_of_a_triangle_pulled_out_gives_the_spring_networks_tensions() {
+    let plate = PlateConfig::default();
+    let center = Vector3::new(0.0, 0.0, 0.5);
+    let corners = plate.grip_positions(&center);
+    // Corner 0 is the vertex on +y: the pull is radial there.
+    let u = (corners[0] - center).normalize();
+    assert!((u - Vector3::y()).norm() < 1e-12);
+    let delta = 0.01;
+    let mut desired = corners.clone();
+    desired[0] += delta * u;
+    let config = SceneConfig {
+        start: corners.iter().map(|x| x + delta / 3.0 * u).collect(),
+        plate: Some(plate),
+        beam: None,
+        ..SceneConfig::default()
+    };
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    let target = at_rest(&desired);
+    for _ in 0..300 {
+        scene.step(&target).unwrap();
+    }
+    let r = scene.latest().unwrap();
+    let scale = K * delta;
+    let want_f = [-2.0 / 3.0 * scale * u, scale / 3.0 * u, scale / 3.0 * u];
+    for (k, (f, want)) in r.grip_force.iter().zip(&want_f).enumerate() {
+        assert!((f - want).norm() < 1e-6 * scale, "grip {k}: {f} vs {want}");
+    }
+    let t = 2.0 * scale / (3.0 * 3f64.sqrt());
+    assert_eq!(scene.edges(), &[(0, 1), (0, 2), (1, 2)]);
+    let want_t = [t, t, -t / 2.0];
+    for (e, (got, want)) in r.tensions.iter().zip(want_t).enumerate() {
+        assert!(
+            (got - want).abs() < 1e-6 * scale,
+            "edge {e}: {got} vs {want} N"
+        );
+    }
+    assert!((r.internal_force - t).abs() < 1e-6 * scale);
+    // Static: the whole grip force is internal, and the tensions give it back.
+    let f = recombined(&r.x, scene.edges(), &r.tensions);
+    for k in 0..3 {
+        assert!((f[k] - r.grip_force[k]).norm() < 1e-6 * scale, "grip {k}");
+    }
+}
+
+#[test]
+fn tensions_recombine_to_the_internal_forces_on_a_turning_held_and_pushed_plate() {
+    // Grip 2 held (a kinematic body: forces from the joints' impulses), grip 0 pushed, the
+    // desired corners turning about the vertical: the scene's tensions (split in the plate's
+    // frame) must equal a grasp split of the recorded forces at the recorded positions, and the
+    // internal part they recombine to must carry no net force.
+    let plate = PlateConfig::default();
+    let center = Vector3::new(0.1, 0.0, 0.3);
+    let start = plate.grip_positions(&center);
+    let mut timeline = Timeline::default();
+    timeline
+        .push(0, 0.1, 0.4, Vector3::new(4.0, -3.0, 2.0))
+        .unwrap()
+        .hold(2, 0.2, 0.5)
+        .unwrap();
+    let config = SceneConfig {
+        start: start.clone(),
+        plate: Some(plate),
+        beam: None,
+        gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+        ..SceneConfig::default()
+    };
+    let mut scene = Scene::new(config, timeline).unwrap();
+    let (mut worst, mut peak): (f64, f64) = (0.0, 0.0);
+    for i in 0..600 {
+        let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.6 * i as f64 * 1e-3);
+        let desired: Vec<_> = start
+            .iter()
+            .map(|x| DesiredState::at_rest(center + turn * (x - center)))
+            .collect();
+        scene.step(&desired).unwrap();
+        let r = scene.latest_ref().unwrap();
+        let flat: Vec<f64> = r
+            .grip_force
+            .iter()
+            .flat_map(|f| f.iter().copied())
+            .collect();
+        let split = PointGrasp::new(&scene.positions(), None)
+            .unwrap()
+            .split(&flat)
+            .unwrap();
+        for (a, b) in r.tensions.iter().zip(&split.tensions) {
+            worst = worst.max((a - b).abs());
+            peak = peak.max(a.abs());
+        }
+        let f = recombined(&scene.positions(), scene.edges(), &r.tensions);
+        assert!(f.iter().sum::<Vector3<f64>>().norm() < 1e-9 * (1.0 + peak));
+    }
+    assert!(peak > 1.0, "the run loads the plate: peak tension {peak} N");
+    // Apart by the joints' compliance: the grips' bodies sit within microns of the plate's grip
+    // points, which the scene's split uses.
+    assert!(worst < 1e-5 * peak, "tensions {worst} N apart of {peak} N");
+}
+
+#[test]
+fn carriers_other_than_a_pair_are_refused_where_they_cannot_work() {
+    let err = |c: SceneConfig| {
+        Scene::new(c, Timeline::default())
+            .err()
+            .unwrap()
+            .to_string()
+    };
+    let plate = SceneConfig::with_plate(PlateConfig::default(), Vector3::zeros());
+    assert!(err(SceneConfig {
+        robot: Robot::lwr(),
+        ..plate.clone()
+    })
+    .starts_with("robot: expected point masses with N != 2 end-effectors"));
+    let mut moved = plate.clone();
+    moved.start[2].x += 0.01;
+    assert!(err(moved).starts_with("start: expected the plate's grips 0 and 2"));
+    assert!(err(SceneConfig {
+        beam: Some(Default::default()),
+        plate: None,
+        ..plate.clone()
+    })
+    .starts_with("beam: expected a beam for two end-effectors"));
+    let mut short = plate.clone();
+    short.start.pop();
+    assert!(err(short).starts_with("start: expected 3 grip positions, one per plate grip"));
+    let mut pushed = Timeline::default();
+    pushed.push(3, 0.0, 1.0, Vector3::x()).unwrap();
+    assert_eq!(
+        Scene::new(plate.clone(), pushed).err().unwrap().to_string(),
+        "timeline.pushes.agent: expected an end-effector index < 3, got 3"
+    );
+    let mut scene = Scene::new(plate.clone(), Timeline::default()).unwrap();
+    let two = at_rest(&plate.start[..2]);
+    assert_eq!(
+        scene.step(&two).unwrap_err().to_string(),
+        "desired: expected 3 desired states, one per end-effector, got 2"
+    );
+}
