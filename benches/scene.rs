@@ -1,10 +1,13 @@
-//! The rapier scene: one step of the beam scene (two impedance-driven end-effectors on a beam),
-//! and a whole Fig. 6 experiment (10 s at 1 kHz, the cooperative DMPs planning, the beam carried).
+//! The rapier scene: one step of the beam scene (two impedance-driven end-effectors on a beam)
+//! and of the plate scene (three on a triangle plate), and a whole Fig. 6 experiment (10 s at
+//! 1 kHz, the cooperative DMPs planning, the beam carried).
 
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
 use coopdmp::impedance::DesiredState;
-use coopdmp::scene::{run_experiment, BeamConfig, CouplingSource, Scene, SceneConfig, Timeline};
+use coopdmp::scene::{
+    run_experiment, BeamConfig, CouplingSource, PlateConfig, Scene, SceneConfig, Timeline,
+};
 use coopdmp::team::{Cooperation, Team};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
@@ -55,6 +58,27 @@ fn bench_scene(c: &mut Criterion) {
                 scene = Scene::new(cfg.clone(), Timeline::default()).unwrap();
             }
             scene.step(black_box(&desired)).unwrap();
+        })
+    });
+    // Issue 18's speed target: three point carriers and the triangle plate (0.5 m, 2 kg) under
+    // gravity, the edge tensions split every step; at most 10 us.
+    let plate = SceneConfig {
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        ..SceneConfig::with_plate(PlateConfig::default(), Vector3::zeros())
+    };
+    let held: Vec<_> = plate
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect();
+    let mut scene = Scene::new(plate.clone(), Timeline::default()).unwrap();
+    c.bench_function("scene_step_plate3", |b| {
+        b.iter(|| {
+            if scene.steps() >= 50_000 {
+                scene = Scene::new(plate.clone(), Timeline::default()).unwrap();
+            }
+            scene.step(black_box(&held)).unwrap();
         })
     });
     let mut group = c.benchmark_group("experiment");

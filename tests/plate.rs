@@ -223,3 +223,91 @@ fn carriers_other_than_a_pair_are_refused_where_they_cannot_work() {
         "desired: expected 3 desired states, one per end-effector, got 2"
     );
 }
+
+/// Three planar DMPs carrying the triangle 0.6 m along +x, corner 2's goal `spread` m further
+/// out (along -y) than the plate allows: its plan disagrees with the formation.
+fn plate_team(
+    corners: &[Vector3<f64>],
+    spread: f64,
+) -> coopdmp::team::Team<coopdmp::dmp::DiscreteShape> {
+    use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
+    use coopdmp::formation::Formation;
+    use coopdmp::team::{Cooperation, Team};
+    let shift = Vector3::new(0.6, 0.0, 0.0);
+    let goals: Vec<f64> = corners
+        .iter()
+        .enumerate()
+        .flat_map(|(k, c)| {
+            let g = c + shift - Vector3::new(0.0, if k == 2 { spread } else { 0.0 }, 0.0);
+            [g.x, g.y]
+        })
+        .collect();
+    let dmps: Vec<_> = corners
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let mut d = DiscreteDmp::new(&DiscreteParams {
+                n_dims: 2,
+                n_basis: 10,
+                ..DiscreteParams::default()
+            })
+            .unwrap();
+            d.reset(Some(&[c.x, c.y]), Some(&goals[2 * k..2 * k + 2]), None)
+                .unwrap();
+            d
+        })
+        .collect();
+    let flat: Vec<f64> = corners.iter().flat_map(|c| [c.x + 0.6, c.y]).collect();
+    let formation = Formation::from_positions(&flat, 2, &[(0, 1), (0, 2), (1, 2)], 1.0).unwrap();
+    Team::new(
+        &dmps,
+        formation,
+        Cooperation::paper_discrete(),
+        Execution::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_three_agent_team_carries_the_plate_and_planned_coupling_lowers_its_tensions() {
+    // The closed loop of Fig. 1 with N = 3: the team plans, the carriers track, the plate's
+    // edge tensions reach the planner's force input. With the planner's own coupling (eqs
+    // 16-17 read literally) the disagreeing plan is pulled into formation before the
+    // impedance sees it, so the internal forces fall against no cooperation, as for the beam
+    // (measured: a peak of 3.89 N alone, 1.05 N coupled).
+    use coopdmp::scene::{run_experiment, CouplingSource};
+    let config = SceneConfig::with_plate(PlateConfig::default(), Vector3::new(0.0, 0.0, 0.0));
+    let corners = config.start.clone();
+    let peak = |on: bool| {
+        let (records, team) = run_experiment(
+            config.clone(),
+            Timeline::new(on),
+            plate_team(&corners, 0.05),
+            CouplingSource::Planned,
+            3.0,
+        )
+        .unwrap();
+        assert_eq!(records.n_agents(), 3);
+        assert_eq!(records.len(), 3000);
+        // The carry arrived: the plate's centre moved about 0.6 m in x.
+        let x = records.last().unwrap().x;
+        let centre = (x[0] + x[1] + x[2]) / 3.0;
+        assert!((centre.x - 0.6).abs() < 0.05, "centre {centre}");
+        drop(team);
+        // From 0.5 s on: the first step's kick (the DMPs start with a large acceleration,
+        // 37.7 N of tension at row 0 with or without coupling) is the same in both runs.
+        let e = records.edges().len();
+        records.tensions()[e * 500..]
+            .iter()
+            .fold(0.0, |m: f64, t| m.max(t.abs()))
+    };
+    let (alone, together) = (peak(false), peak(true));
+    assert!(
+        alone > 1.0,
+        "the disagreeing plan loads the plate: {alone} N"
+    );
+    assert!(
+        together < 0.5 * alone,
+        "planned coupling: {together} N against {alone} N alone"
+    );
+}

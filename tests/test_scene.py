@@ -41,6 +41,8 @@ def test_records_have_the_documented_shapes_and_dtypes():
         "command",
         "grip_force",
         "internal_force",
+        "tensions",
+        "edges",
         "formation_error",
         "held",
     }
@@ -245,7 +247,8 @@ def test_planned_coupling_lowers_the_internal_force_through_python():
 @pytest.mark.parametrize(
     "kwargs,match",
     [
-        (dict(start=np.zeros((3, 3))), r"^start: expected shape \(2, 3\), got \(3, 3\)"),
+        (dict(start=np.zeros((3, 2))), r"^start: expected shape \(N, 3\) with N = 2 to 64, got \(3, 2\)"),
+        (dict(start=np.zeros((3, 3))), r"^start\[0\], start\[1\]: expected distinct grip positions"),
         (dict(start=START, beam={"length": 0.4}), r"^start: expected grips beam.length"),
         (dict(start=START, beam={"mass": -1.0}), r"^beam.mass: expected a finite value > 0"),
         (dict(start=START, beam={"colour": 1.0}), r"^beam: expected .*got key 'colour'"),
@@ -296,8 +299,8 @@ def test_bad_step_input_raises_clear_errors(call, match):
     "call,match",
     [
         (
-            lambda t: t.push(2, 0.0, 1.0, [0, 0, 1]),
-            "^agent: expected an end-effector index 0 or 1, got 2",
+            lambda t: coopdmp.BeamScene(START, t.push(2, 0.0, 1.0, [0, 0, 1])),
+            "^timeline.pushes.agent: expected an end-effector index < 2, got 2",
         ),
         (lambda t: t.push(-1, 0.0, 1.0, [0, 0, 1]), "^agent: expected .* got -1"),
         (lambda t: t.push(0, 1.0, 0.5, [0, 0, 1]), "^t1: expected a time >= t0"),

@@ -2193,47 +2193,57 @@ class Timeline:
 
 @final
 class SceneRecords:
-    """Every step of a scene: t (T,); x, v, xd, vd, command, grip_force (T, 2, 3);
-    internal_force, formation_error (T,); held (T, 2) bool; from run_experiment also the team's
-    phase and coupling (T, 2, n_dims), else None; with robot="lwr" the arms' joint_angles
-    (T, 2, 7) rad and their symmetric joint_limits (7,) rad, else None."""
+    """Every step of a scene of N end-effectors: t (T,); x, v, xd, vd, command, grip_force
+    (T, N, 3); internal_force, formation_error (T,); tensions (T, E) per edge of the grip graph,
+    edges (E, 2); held (T, N) bool; from run_experiment also the team's phase and coupling
+    (T, N, n_dims), else None; with robot="lwr" the arms' joint_angles (T, 2, 7) rad and their
+    symmetric joint_limits (7,) rad, else None."""
 
     @property
     def t(self) -> F64:
         """Time at the start of each step (s), shape (T,)."""
     @property
     def x(self) -> F64:
-        """Measured end-effector positions (m), shape (T, 2, 3)."""
+        """Measured end-effector positions (m), shape (T, N, 3)."""
     @property
     def v(self) -> F64:
-        """Measured end-effector velocities (m/s), shape (T, 2, 3)."""
+        """Measured end-effector velocities (m/s), shape (T, N, 3)."""
     @property
     def xd(self) -> F64:
-        """Desired positions fed to the impedance law of eq (11) (m), shape (T, 2, 3)."""
+        """Desired positions fed to the impedance law of eq (11) (m), shape (T, N, 3)."""
     @property
     def vd(self) -> F64:
-        """Desired velocities (m/s), shape (T, 2, 3)."""
+        """Desired velocities (m/s), shape (T, N, 3)."""
     @property
     def command(self) -> F64:
-        """Impedance force of eq (11) applied over the step (N), shape (T, 2, 3)."""
+        """Impedance force of eq (11) applied over the step (N), shape (T, N, 3)."""
     @property
     def grip_force(self) -> F64:
-        """Mean force of the beam on each grip over the step (N), shape (T, 2, 3); 0 without a beam."""
+        """Mean force of the beam on each grip over the step (N), shape (T, N, 3); 0 without a beam."""
     @property
     def internal_force(self) -> F64:
-        """Internal force along the beam (N), shape (T,); positive = tension."""
+        """Internal force (N), shape (T,); positive = tension: along the beam, or with a plate the
+        edge tension of largest magnitude."""
+    @property
+    def tensions(self) -> F64:
+        """Tension per edge of the grip graph (N), shape (T, E); positive = tension. Two grips: the
+        beam's ``internal_force``; a plate: the internal part of the grip forces as edge tensions
+        (minimum-norm for N >= 5)."""
+    @property
+    def edges(self) -> npt.NDArray[np.int64]:
+        """The grip pairs ``(i, j)`` of the edges, shape (E, 2), int64."""
     @property
     def formation_error(self) -> F64:
         """``|x1 - x2| - d12`` of the measured positions (m), shape (T,)."""
     @property
     def held(self) -> npt.NDArray[np.bool_]:
-        """Whether each end-effector is held by the timeline, shape (T, 2), bool."""
+        """Whether each end-effector is held by the timeline, shape (T, N), bool."""
     @property
     def phase(self) -> F64 | None:
-        """The team's phases at ``t[k]``, shape (T, 2, n_dims) (run_experiment), else None."""
+        """The team's phases at ``t[k]``, shape (T, N, n_dims) (run_experiment), else None."""
     @property
     def coupling(self) -> F64 | None:
-        """Cooperation term c of eq (10) used over step ``k`` (m), shape (T, 2, n_dims)
+        """Cooperation term c of eq (10) used over step ``k`` (m), shape (T, N, n_dims)
         (run_experiment), else None."""
     @property
     def joint_angles(self) -> F64 | None:
@@ -2253,8 +2263,9 @@ class SceneRecords:
 
 @final
 class BeamScene:
-    """Two impedance-controlled end-effectors (eq 11) in a rapier world, optionally carrying a
-    beam on spherical grips (Section IV-D), with a Timeline's disturbances."""
+    """N >= 2 impedance-controlled end-effectors (eq 11) in a rapier world, optionally carrying a
+    beam (two) or a plate (three or more) on spherical grips (Section IV-D), with a Timeline's
+    disturbances."""
 
     def __new__(
         cls,
@@ -2262,20 +2273,30 @@ class BeamScene:
         timeline: Timeline | None = None,
         **kwargs: Unpack[SceneKeywords],
     ) -> Self:
-        """Two impedance-controlled end-effectors (eq 11) in a rapier physics world, optionally carrying
-        a rigid beam on rotationally free grips (Section IV-D), with the disturbances of a
-        :class:`Timeline`. Every step is recorded (:attr:`records`).
+        """N >= 2 impedance-controlled end-effectors (eq 11) in a rapier physics world, optionally
+        carrying a rigid beam (two) or a plate (three or more) on rotationally free grips
+        (Section IV-D), with the disturbances of a :class:`Timeline`. Every step is recorded
+        (:attr:`records`).
 
         Parameters
         ----------
-        start : array_like (2, 3), optional
-            Initial grip positions (m, world frame); default (-0.25, 0, 0) and (0.25, 0, 0).
+        start : array_like (N, 3), optional
+            Initial grip positions (m, world frame), one row per end-effector; default
+            (-0.25, 0, 0) and (0.25, 0, 0), or with ``plate`` its grips lying flat around the origin.
         timeline : Timeline, optional
             Pushes, holds and cooperation switches; default: nothing happens.
-        beam : None, bool or dict, default True
-            None or False: two free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
-            square section spanning the start positions. A dict sets any of ``length`` (m, must equal
-            the start distance), ``mass`` (kg), ``width`` (m).
+        beam : None, bool or dict, default True for N = 2, None otherwise
+            None or False: free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
+            square section spanning the two start positions. A dict sets any of ``length`` (m, must
+            equal the start distance), ``mass`` (kg), ``width`` (m).
+        plate : None, bool or dict, default None
+            A plate held at N >= 3 grips (then ``beam`` is None). True: a 2 kg equilateral triangle
+            of 0.5 m sides, 1 cm thick, held at its corners. A dict sets any of ``sides`` and
+            ``side`` (a regular polygon of ``sides`` sides of ``side`` m, one vertex on +y), or
+            ``vertices`` (V, 2) (m, the outline in the plate's plane), ``thickness`` (m), ``mass``
+            (kg), ``grips`` (N, 2) (m, in the plate's plane; default the vertices) and ``inertia``
+            (3, 3) (kg m^2 about the area centroid, plate axes; default the uniform plate's). The
+            start positions must be the grips moved rigidly.
         gravity : bool or array_like (3,), default False
             True is (0, 0, -9.81) m/s^2. The end-effectors' own weight is compensated; only the
             beam's weight reaches the grips.
@@ -2288,12 +2309,14 @@ class BeamScene:
             rapier's solver iterations, which are also its substeps per step. Default 8 with point
             masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
         desired_distance : float, optional
-            d12 (m) of the recorded formation error; default the beam length or the start distance.
+            d12 (m) of the recorded formation error of two end-effectors; default the beam length or
+            the start distance. None with N != 2 (the start distances of every pair are the
+            formation's).
         end_effector_radius : float, default 0.05
             Sets the end-effectors' rotational inertia only (m).
         robot : {"point", "lwr"}, default "point"
             What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
-            LWR-like arms under Cartesian impedance control (their own inertia stands in for
+            LWR-like arms under Cartesian impedance control (N = 2 only) (their own inertia stands in for
             ``mass``; bases placed outboard of the start grips).
         arm_bases : array_like (2, 3), optional
             With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
@@ -2311,8 +2334,8 @@ class BeamScene:
         desired_v: ArrayLike | None = None,
         desired_a: ArrayLike | None = None,
     ) -> F64:
-        """Advances one ``dt`` tracking ``desired_x`` (2, 3) (m), with ``desired_v`` (m/s) and
-        ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (2, 3)
+        """Advances one ``dt`` tracking ``desired_x`` (N, 3) (m), with ``desired_v`` (m/s) and
+        ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (N, 3)
         after the step."""
     def run(
         self,
@@ -2321,14 +2344,14 @@ class BeamScene:
         desired_a: ArrayLike | None = None,
     ) -> None:
         """Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
-        released: ``desired_x`` (T, 2, 3) (m), ``desired_v``, ``desired_a`` the same shape
+        released: ``desired_x`` (T, N, 3) (m), ``desired_v``, ``desired_a`` the same shape
         (default 0). Stops at the first bad row with an error; the rows before it stay stepped."""
     @property
     def positions(self) -> F64:
-        """Measured grip positions now (m), shape (2, 3)."""
+        """Measured grip positions now (m), shape (N, 3)."""
     @property
     def velocities(self) -> F64:
-        """Measured grip velocities now (m/s), shape (2, 3)."""
+        """Measured grip velocities now (m/s), shape (N, 3)."""
     @property
     def time(self) -> float:
         """Start time of the next step, ``steps * dt`` (s)."""
@@ -2345,11 +2368,20 @@ class BeamScene:
     def has_beam(self) -> bool:
         """Whether the end-effectors carry a beam."""
     @property
+    def n_agents(self) -> int:
+        """Number of end-effectors N."""
+    @property
+    def edges(self) -> list[tuple[int, int]]:
+        """The edges ``(i, j)`` of the grip graph, in the order of the records' ``tensions``."""
+    @property
+    def has_plate(self) -> bool:
+        """Whether the end-effectors carry a plate."""
+    @property
     def beam_center(self) -> F64 | None:
-        """Centre of the beam now (m), shape (3,), or None without a beam."""
+        """Centre of mass of the beam or the plate now (m), shape (3,), or None without one."""
     @property
     def kinetic_energy(self) -> float:
-        """Kinetic energy of the end-effectors and the beam now (J)."""
+        """Kinetic energy of the end-effectors and the carried object now (J)."""
     @property
     def timeline(self) -> Timeline:
         """A copy of the scene's timeline."""
@@ -2382,7 +2414,7 @@ def run_experiment(
     Parameters
     ----------
     team : CooperativeTeam
-        Two agents, 1 to 3 DoFs each.
+        One agent per end-effector (two, or one per grip of ``plate``), 1 to 3 DoFs each.
     timeline : Timeline, optional
         Pushes, holds and cooperation switches; default: nothing, cooperation on.
     duration : float
@@ -2394,11 +2426,11 @@ def run_experiment(
         beam the measured distance hardly changes, so 'measured' cannot do that.
     ramp : float, default 0
         Seconds over which a cooperation switch takes effect.
-    start : array_like (2, 3), optional
+    start : array_like (N, 3), optional
         Initial grip positions (m); default the team's current positions (zero on the axes beyond
         ``team.n_dims``).
-    beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
-        As for :class:`BeamScene` (``beam`` defaults to True).
+    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
+        As for :class:`BeamScene` (``beam`` defaults to True for a team of two).
 
     Returns
     -------
@@ -2407,7 +2439,8 @@ def run_experiment(
     Raises
     ------
     InvalidArgumentError
-        For a team of other than 2 agents or 1-3 DoFs, or a bad scene argument.
+        For a team whose agents are not the end-effectors or of other than 1-3 DoFs, or a bad
+        scene argument.
     DivergenceError
         If the DMPs or the physics produced a non-finite state (a plan that overflows in its
         acceleration first is refused by the scene as an InvalidArgumentError on ``desired``);

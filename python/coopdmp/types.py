@@ -6,7 +6,7 @@ and what a call accepts where an array is expected. They exist at runtime (``Typ
 and aliases), so ``from coopdmp.types import FitReport`` works in annotations and in code alike.
 """
 
-from typing import Dict, Literal, Optional, Sequence, TypedDict, Union
+from typing import Any, Dict, Literal, Optional, Sequence, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +14,7 @@ import numpy.typing as npt
 __all__ = [
     "ArrayLike",
     "BeamArg",
+    "PlateArg",
     "Demos",
     "EquilibriumDict",
     "EquilibriumSearchDict",
@@ -57,6 +58,10 @@ Demos = Union[ArrayLike, Sequence[ArrayLike]]
 #: The beam of a scene: ``True`` (default, a 1 kg beam spanning the start grips), ``False`` or
 #: ``None`` (no beam), or a dict of its properties.
 BeamArg = Union[None, bool, Dict[str, float]]
+#: The ``plate`` keyword: None/False (no plate), True (a 2 kg triangle of 0.5 m sides) or a dict
+#: of ``sides`` (int), ``side``, ``thickness``, ``mass`` (floats), ``vertices`` (V, 2), ``grips``
+#: (N, 2), ``inertia`` (3, 3) (array_like).
+PlateArg = Union[None, bool, Dict[str, Any]]
 #: A gain given once for every axis (a float) or per axis (an array).
 Gain = Union[float, ArrayLike]
 
@@ -194,7 +199,9 @@ class SceneKeywords(TypedDict, total=False):
     this module imports on Python 3.9).
 
     beam : BeamArg
-        Default True (a 1 kg beam spanning the start grips).
+        Default True for two grips without a plate (a 1 kg beam spanning them), else None.
+    plate : PlateArg
+        Default None (no plate); a plate for N >= 3 grips.
     gravity : bool or array_like, shape (3,), optional
         Default None (off); True is (0, 0, -9.81) m/s^2.
     mass, damping, stiffness : float or array_like, optional
@@ -215,6 +222,7 @@ class SceneKeywords(TypedDict, total=False):
     """
 
     beam: BeamArg  # default True (a 1 kg beam spanning the start grips)
+    plate: PlateArg  # default None (no plate)
     gravity: Optional[Union[bool, ArrayLike]]  # default None (off)
     mass: Optional[Gain]  # default None (10.0 kg, Table I); within MASS_RANGE (1e-6 to 1e6 kg)
     damping: Optional[Gain]  # default None (120.0 N s/m, Table I)

@@ -43,7 +43,7 @@ fn scene_config(
     };
     if let Some(s) = start {
         let (v, _, _) = conv::matrix(s, "start", Some(2), Some(3))?;
-        config.start = [
+        config.start = vec![
             Vector3::new(v[0], v[1], v[2]),
             Vector3::new(v[3], v[4], v[5]),
         ];

@@ -3,7 +3,7 @@
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use super::grips::{grip_pair, pair_to_py};
+use super::grips::{grip_rows, rows_to_py};
 use crate::scene::ArmConfig;
 
 /// Base positions for the two LWR arms (``arm_bases`` of :class:`BeamScene` and
@@ -37,7 +37,7 @@ pub(super) fn arm_bases_beside<'py>(
     start: &Bound<'py, PyAny>,
     goal: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let start = grip_pair(start, "start")?;
-    let goal = grip_pair(goal, "goal")?;
-    pair_to_py(py, &ArmConfig::bases_beside(&start, &goal))
+    let (start, goal) = (grip_rows(start, "start", 2)?, grip_rows(goal, "goal", 2)?);
+    let bases = ArmConfig::bases_beside(&[start[0], start[1]], &[goal[0], goal[1]]);
+    rows_to_py(py, &bases)
 }

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use super::grips::{pair, pair_to_py};
+use super::grips::{rows, rows_to_py};
 use super::kwargs::{scene_keywords, BeamArg, SceneKwargs};
 use super::records::{records_to_py, SceneRecords};
 use super::timeline::{timeline_arg, PyTimeline};
@@ -13,37 +13,42 @@ use super::MAX_STEPS;
 use crate::impedance::DesiredState;
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{Scene, SceneConfig, END_EFFECTORS};
+use crate::scene::{PlateConfig, Scene};
 
-/// The desired state of one step from `(2, 3)` arrays; missing velocity and acceleration are 0.
-fn desired_pair(
+/// The desired state of one step from `(N, 3)` arrays; missing velocity and acceleration are 0.
+fn desired_rows(
+    n: usize,
     x: &Bound<'_, PyAny>,
     v: Option<&Bound<'_, PyAny>>,
     a: Option<&Bound<'_, PyAny>>,
-) -> PyResult<[DesiredState; END_EFFECTORS]> {
-    let x = pair(x, "desired_x")?;
-    let zero = [Vector3::zeros(); END_EFFECTORS];
-    let v = v.map(|v| pair(v, "desired_v")).transpose()?.unwrap_or(zero);
-    let a = a.map(|a| pair(a, "desired_a")).transpose()?.unwrap_or(zero);
-    Ok(std::array::from_fn(|k| DesiredState {
-        x: x[k],
-        v: v[k],
-        a: a[k],
-    }))
+) -> PyResult<Vec<DesiredState>> {
+    let x = rows(x, "desired_x", Some(n))?;
+    let zero = vec![Vector3::zeros(); n];
+    let v = v.map(|v| rows(v, "desired_v", Some(n))).transpose()?;
+    let a = a.map(|a| rows(a, "desired_a", Some(n))).transpose()?;
+    let (v, a) = (v.unwrap_or_else(|| zero.clone()), a.unwrap_or(zero));
+    Ok((0..n)
+        .map(|k| DesiredState {
+            x: x[k],
+            v: v[k],
+            a: a[k],
+        })
+        .collect())
 }
 
-/// A `(T, 2, 3)` array as flat values and T; `rows` fixes T where known.
+/// A `(T, N, 3)` array as flat values and T; `rows` fixes T where known.
 fn trajectory(
     obj: &Bound<'_, PyAny>,
     name: &str,
+    n: usize,
     rows: Option<usize>,
 ) -> PyResult<(Vec<f64>, usize)> {
     let (v, shape) = conv::array(obj, name)?;
     match shape.as_slice() {
-        [t, 2, 3] if rows.is_none_or(|r| r == *t) => {
+        [t, g, 3] if *g == n && rows.is_none_or(|r| r == *t) => {
             // Named by row, grip and axis here; the scene would only know the grip.
             if let Some(i) = v.iter().position(|c| !c.is_finite()) {
-                let (row, grip, axis) = (i / 6, i / 3 % 2, i % 3);
+                let (row, grip, axis) = (i / (3 * n), i / 3 % n, i % 3);
                 return Err(invalid(
                     &format!("{name}[{row}][{grip}][{axis}]"),
                     "a finite value",
@@ -56,27 +61,37 @@ fn trajectory(
             let t = rows.map_or("T".to_string(), |r| r.to_string());
             Err(invalid(
                 name,
-                format!("shape ({t}, 2, 3)"),
+                format!("shape ({t}, {n}, 3)"),
                 format!("({})", conv::dims_str(&shape)),
             ))
         }
     }
 }
 
-/// Two impedance-controlled end-effectors (eq 11) in a rapier physics world, optionally carrying
-/// a rigid beam on rotationally free grips (Section IV-D), with the disturbances of a
-/// :class:`Timeline`. Every step is recorded (:attr:`records`).
+/// N >= 2 impedance-controlled end-effectors (eq 11) in a rapier physics world, optionally
+/// carrying a rigid beam (two) or a plate (three or more) on rotationally free grips
+/// (Section IV-D), with the disturbances of a :class:`Timeline`. Every step is recorded
+/// (:attr:`records`).
 ///
 /// Parameters
 /// ----------
-/// start : array_like (2, 3), optional
-///     Initial grip positions (m, world frame); default (-0.25, 0, 0) and (0.25, 0, 0).
+/// start : array_like (N, 3), optional
+///     Initial grip positions (m, world frame), one row per end-effector; default
+///     (-0.25, 0, 0) and (0.25, 0, 0), or with ``plate`` its grips lying flat around the origin.
 /// timeline : Timeline, optional
 ///     Pushes, holds and cooperation switches; default: nothing happens.
-/// beam : None, bool or dict, default True
-///     None or False: two free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
-///     square section spanning the start positions. A dict sets any of ``length`` (m, must equal
-///     the start distance), ``mass`` (kg), ``width`` (m).
+/// beam : None, bool or dict, default True for N = 2, None otherwise
+///     None or False: free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
+///     square section spanning the two start positions. A dict sets any of ``length`` (m, must
+///     equal the start distance), ``mass`` (kg), ``width`` (m).
+/// plate : None, bool or dict, default None
+///     A plate held at N >= 3 grips (then ``beam`` is None). True: a 2 kg equilateral triangle
+///     of 0.5 m sides, 1 cm thick, held at its corners. A dict sets any of ``sides`` and
+///     ``side`` (a regular polygon of ``sides`` sides of ``side`` m, one vertex on +y), or
+///     ``vertices`` (V, 2) (m, the outline in the plate's plane), ``thickness`` (m), ``mass``
+///     (kg), ``grips`` (N, 2) (m, in the plate's plane; default the vertices) and ``inertia``
+///     (3, 3) (kg m^2 about the area centroid, plate axes; default the uniform plate's). The
+///     start positions must be the grips moved rigidly.
 /// gravity : bool or array_like (3,), default False
 ///     True is (0, 0, -9.81) m/s^2. The end-effectors' own weight is compensated; only the
 ///     beam's weight reaches the grips.
@@ -89,12 +104,14 @@ fn trajectory(
 ///     rapier's solver iterations, which are also its substeps per step. Default 8 with point
 ///     masses, 2 with arms (each substep rebuilds the arms' mass matrices; see the README).
 /// desired_distance : float, optional
-///     d12 (m) of the recorded formation error; default the beam length or the start distance.
+///     d12 (m) of the recorded formation error of two end-effectors; default the beam length or
+///     the start distance. None with N != 2 (the start distances of every pair are the
+///     formation's).
 /// end_effector_radius : float, default 0.05
 ///     Sets the end-effectors' rotational inertia only (m).
 /// robot : {"point", "lwr"}, default "point"
 ///     What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
-///     LWR-like arms under Cartesian impedance control (their own inertia stands in for
+///     LWR-like arms under Cartesian impedance control (N = 2 only) (their own inertia stands in for
 ///     ``mass``; bases placed outboard of the start grips).
 /// arm_bases : array_like (2, 3), optional
 ///     With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
@@ -123,19 +140,16 @@ impl BeamScene {
     signature(start=None, timeline=None, *),
     scene keywords: kw
     {
-        let start = match &start {
-            Some(s) => pair(s, "start")?,
-            None => SceneConfig::default().start,
-        };
-        let config = kw.config(py, start)?;
+        let start = start.as_ref().map(|s| rows(s, "start", None)).transpose()?;
+        let config = kw.config(py, start, |plate: &PlateConfig| plate.grip_positions(&Vector3::zeros()))?;
         let timeline = timeline_arg(timeline.as_ref())?;
         Ok(BeamScene {
             inner: Scene::new(config, timeline)?,
         })
     }
 
-    /// Advances one ``dt`` tracking ``desired_x`` (2, 3) (m), with ``desired_v`` (m/s) and
-    /// ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (2, 3)
+    /// Advances one ``dt`` tracking ``desired_x`` (N, 3) (m), with ``desired_v`` (m/s) and
+    /// ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (N, 3)
     /// after the step.
     #[pyo3(signature = (desired_x, desired_v=None, desired_a=None))]
     fn step<'py>(
@@ -145,13 +159,13 @@ impl BeamScene {
         desired_v: Option<&Bound<'py, PyAny>>,
         desired_a: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let desired = desired_pair(desired_x, desired_v, desired_a)?;
+        let desired = desired_rows(self.inner.n_agents(), desired_x, desired_v, desired_a)?;
         self.inner.step(&desired)?;
-        pair_to_py(py, &self.inner.positions())
+        rows_to_py(py, &self.inner.positions())
     }
 
     /// Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
-    /// released: ``desired_x`` (T, 2, 3) (m), ``desired_v``, ``desired_a`` the same shape
+    /// released: ``desired_x`` (T, N, 3) (m), ``desired_v``, ``desired_a`` the same shape
     /// (default 0). Stops at the first bad row with an error; the rows before it stay stepped.
     #[pyo3(signature = (desired_x, desired_v=None, desired_a=None))]
     fn run(
@@ -161,12 +175,13 @@ impl BeamScene {
         desired_v: Option<&Bound<'_, PyAny>>,
         desired_a: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let (x, rows) = trajectory(desired_x, "desired_x", None)?;
+        let n = self.inner.n_agents();
+        let (x, rows) = trajectory(desired_x, "desired_x", n, None)?;
         let v = desired_v
-            .map(|v| trajectory(v, "desired_v", Some(rows)))
+            .map(|v| trajectory(v, "desired_v", n, Some(rows)))
             .transpose()?;
         let a = desired_a
-            .map(|a| trajectory(a, "desired_a", Some(rows)))
+            .map(|a| trajectory(a, "desired_a", n, Some(rows)))
             .transpose()?;
         if rows > MAX_STEPS {
             return Err(invalid("desired_x", "at most 1e7 rows", rows));
@@ -176,13 +191,15 @@ impl BeamScene {
                 Vector3::from_column_slice(&f[3 * i..3 * i + 3])
             })
         };
-        let desired: Vec<[DesiredState; END_EFFECTORS]> = (0..rows)
+        let desired: Vec<Vec<DesiredState>> = (0..rows)
             .map(|i| {
-                std::array::from_fn(|k| DesiredState {
-                    x: Vector3::from_column_slice(&x[6 * i + 3 * k..6 * i + 3 * k + 3]),
-                    v: at(&v, 2 * i + k),
-                    a: at(&a, 2 * i + k),
-                })
+                (0..n)
+                    .map(|k| DesiredState {
+                        x: Vector3::from_column_slice(&x[3 * (n * i + k)..3 * (n * i + k) + 3]),
+                        v: at(&v, n * i + k),
+                        a: at(&a, n * i + k),
+                    })
+                    .collect()
             })
             .collect();
         let scene = &mut self.inner;
@@ -190,16 +207,34 @@ impl BeamScene {
         Ok(())
     }
 
-    /// Measured grip positions now (m), shape (2, 3).
+    /// Measured grip positions now (m), shape (N, 3).
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        pair_to_py(py, &self.inner.positions())
+        rows_to_py(py, &self.inner.positions())
     }
 
-    /// Measured grip velocities now (m/s), shape (2, 3).
+    /// Measured grip velocities now (m/s), shape (N, 3).
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        pair_to_py(py, &self.inner.velocities())
+        rows_to_py(py, &self.inner.velocities())
+    }
+
+    /// Number of end-effectors N.
+    #[getter]
+    fn n_agents(&self) -> usize {
+        self.inner.n_agents()
+    }
+
+    /// The edges ``(i, j)`` of the grip graph, in the order of the records' ``tensions``.
+    #[getter]
+    fn edges(&self) -> Vec<(usize, usize)> {
+        self.inner.edges().to_vec()
+    }
+
+    /// Whether the end-effectors carry a plate.
+    #[getter]
+    fn has_plate(&self) -> bool {
+        self.inner.config().plate.is_some()
     }
 
     /// Start time of the next step, ``steps * dt`` (s).
@@ -232,7 +267,7 @@ impl BeamScene {
         self.inner.config().beam.is_some()
     }
 
-    /// Centre of the beam now (m), shape (3,), or None without a beam.
+    /// Centre of mass of the beam or the plate now (m), shape (3,), or None without one.
     #[getter]
     fn beam_center<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.inner
@@ -240,7 +275,7 @@ impl BeamScene {
             .map(|c| conv::to_array1(py, c.as_slice()))
     }
 
-    /// Kinetic energy of the end-effectors and the beam now (J).
+    /// Kinetic energy of the end-effectors and the carried object now (J).
     #[getter]
     fn kinetic_energy(&self) -> f64 {
         self.inner.kinetic_energy()
@@ -262,8 +297,10 @@ impl BeamScene {
 
     fn __repr__(&self) -> String {
         format!(
-            "BeamScene(beam={}, steps={}, time={})",
+            "BeamScene(n_agents={}, beam={}, plate={}, steps={}, time={})",
+            self.inner.n_agents(),
             self.has_beam(),
+            self.has_plate(),
             self.inner.steps(),
             self.inner.time()
         )

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 use pyo3::prelude::*;
 
-use super::grips::pair;
+use super::grips::rows;
 use super::kwargs::{scene_keywords, BeamArg, SceneKwargs};
 use super::records::{records_to_py, SceneRecords};
 use super::timeline::timeline_arg;
@@ -16,8 +16,8 @@ use crate::py::dmp::with_partial_record;
 use crate::py::errors::invalid;
 use crate::py::team::{with_team, AnyTeam, CooperativeTeam};
 use crate::scene::{
-    run_experiment_with, CouplingSource, ExperimentError, ExperimentOptions, ExperimentRun, Robot,
-    END_EFFECTORS,
+    run_experiment_with, CouplingSource, ExperimentError, ExperimentOptions, ExperimentRun,
+    PlateConfig, Robot,
 };
 
 fn coupling_source(name: &str) -> PyResult<CouplingSource> {
@@ -48,7 +48,7 @@ scene_keywords! {
     /// Parameters
     /// ----------
     /// team : CooperativeTeam
-    ///     Two agents, 1 to 3 DoFs each.
+    ///     One agent per end-effector (two, or one per grip of ``plate``), 1 to 3 DoFs each.
     /// timeline : Timeline, optional
     ///     Pushes, holds and cooperation switches; default: nothing, cooperation on.
     /// duration : float
@@ -60,11 +60,11 @@ scene_keywords! {
     ///     beam the measured distance hardly changes, so 'measured' cannot do that.
     /// ramp : float, default 0
     ///     Seconds over which a cooperation switch takes effect.
-    /// start : array_like (2, 3), optional
+    /// start : array_like (N, 3), optional
     ///     Initial grip positions (m); default the team's current positions (zero on the axes beyond
     ///     ``team.n_dims``).
-    /// beam, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
-    ///     As for :class:`BeamScene` (``beam`` defaults to True).
+    /// beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
+    ///     As for :class:`BeamScene` (``beam`` defaults to True for a team of two).
     ///
     /// Returns
     /// -------
@@ -73,7 +73,8 @@ scene_keywords! {
     /// Raises
     /// ------
     /// InvalidArgumentError
-    ///     For a team of other than 2 agents or 1-3 DoFs, or a bad scene argument.
+    ///     For a team whose agents are not the end-effectors or of other than 1-3 DoFs, or a bad
+    ///     scene argument.
     /// DivergenceError
     ///     If the DMPs or the physics produced a non-finite state (a plan that overflows in its
     ///     acceleration first is refused by the scene as an InvalidArgumentError on ``desired``);
@@ -95,17 +96,10 @@ scene_keywords! {
         check::non_negative("ramp", ramp)?;
         let team = team
             .cast::<CooperativeTeam>()
-            .map_err(|_| invalid("team", "a coopdmp.CooperativeTeam of 2 agents", conv::repr(team)))?;
+            .map_err(|_| invalid("team", "a coopdmp.CooperativeTeam", conv::repr(team)))?;
         let mut team = conv::borrow_mut(team, "team")?;
         let (agents, dims, x) =
             with_team!(&team.inner, t => (t.n_agents(), t.n_dims(), t.positions().to_vec()));
-        if agents != END_EFFECTORS {
-            return Err(invalid(
-                "team",
-                "a team of 2 agents (one per end-effector)",
-                format!("{agents} agents"),
-            ));
-        }
         if !(1..=3).contains(&dims) {
             return Err(invalid(
                 "team",
@@ -113,15 +107,27 @@ scene_keywords! {
                 format!("{dims} DoFs"),
             ));
         }
-        let start = match start {
-            Some(s) => pair(s, "start")?,
-            None => std::array::from_fn(|k| {
-                let mut p = Vector3::zeros();
-                p.as_mut_slice()[..dims].copy_from_slice(&x[k * dims..(k + 1) * dims]);
-                p
-            }),
+        let from_team = || -> Vec<Vector3<f64>> {
+            (0..agents)
+                .map(|k| {
+                    let mut p = Vector3::zeros();
+                    p.as_mut_slice()[..dims].copy_from_slice(&x[k * dims..(k + 1) * dims]);
+                    p
+                })
+                .collect()
         };
-        let config = kw.config(py, start)?;
+        let start = match start {
+            Some(s) => Some(rows(s, "start", Some(agents))?),
+            None => Some(from_team()),
+        };
+        let config = kw.config(py, start, |_: &PlateConfig| from_team())?;
+        if config.n_agents() != agents {
+            return Err(invalid(
+                "team",
+                format!("a team of {} agents (one per end-effector)", config.n_agents()),
+                format!("{agents} agents"),
+            ));
+        }
         let dt = config.dt;
         let steps = conv::rollout_steps(None, Some(duration), || duration, dt)?;
         if steps > MAX_STEPS {

@@ -1,32 +1,26 @@
-//! The two grips at the boundary: an end-effector index, a `(3,)` vector, and one row per
-//! end-effector in `(2, 3)` or `(2, n)` arrays (world x, y, z; a planner's `n` axes first).
+//! The grips at the boundary: an end-effector index, a `(3,)` vector, and one row per
+//! end-effector in `(N, 3)` or `(N, n)` arrays (world x, y, z; a planner's `n` axes first).
 
 use nalgebra::Vector3;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyBool;
 
+use crate::grasp::MAX_GRIPS;
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::END_EFFECTORS;
 
-/// An end-effector index given as a Python int: a negative or too large one is an
-/// InvalidArgumentError naming `agent`, not pyo3's OverflowError.
+/// An end-effector index given as a Python int: a negative one is an InvalidArgumentError naming
+/// `agent`, not pyo3's OverflowError. One beyond the scene's N is refused by the scene.
 pub(super) fn agent_index(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let expected = "an end-effector index, an int >= 0";
     if obj.is_instance_of::<PyBool>() {
-        return Err(invalid(
-            "agent",
-            "an end-effector index 0 or 1",
-            conv::repr(obj),
-        ));
+        return Err(invalid("agent", expected, conv::repr(obj)));
     }
     let value: i64 = obj
         .extract()
-        .map_err(|_| invalid("agent", "an end-effector index 0 or 1", conv::repr(obj)))?;
-    match usize::try_from(value) {
-        Ok(k) if k < END_EFFECTORS => Ok(k),
-        _ => Err(invalid("agent", "an end-effector index 0 or 1", value)),
-    }
+        .map_err(|_| invalid("agent", expected, conv::repr(obj)))?;
+    usize::try_from(value).map_err(|_| invalid("agent", expected, value))
 }
 
 /// A `(3,)` vector (a force, a gravity).
@@ -34,33 +28,57 @@ pub(super) fn vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f6
     Ok(Vector3::from_column_slice(&conv::vector(obj, name, 3)?))
 }
 
-/// A `(2, 3)` array as one vector per end-effector.
-pub(super) fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vector3<f64>; END_EFFECTORS]> {
-    let (v, _, _) = conv::matrix(obj, name, Some(END_EFFECTORS), Some(3))?;
-    Ok(std::array::from_fn(|k| {
-        Vector3::from_column_slice(&v[3 * k..3 * k + 3])
-    }))
-}
-
-/// One vector per end-effector as a float64 `(2, 3)` array.
-pub(super) fn pair_to_py<'py>(
-    py: Python<'py>,
-    v: &[Vector3<f64>; END_EFFECTORS],
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = v.iter().flat_map(|x| x.iter().copied()).collect();
-    conv::to_array2(py, flat, END_EFFECTORS, 3)
-}
-
-/// A `(2, n)` array of grip positions with `n` in 1..=3, the missing world axes zero (the
-/// convention of a planner's axes in `run_experiment`), each entry finite and bounded.
-pub(super) fn grip_pair(
+/// An `(N, 3)` array as one vector per end-effector; `rows` fixes N where known, else N is 2 to
+/// [`MAX_GRIPS`].
+pub(super) fn rows(
     obj: &Bound<'_, PyAny>,
     name: &str,
-) -> PyResult<[Vector3<f64>; END_EFFECTORS]> {
-    let expected = "an array of shape (2, n) with n = 1, 2 or 3 (m)";
+    rows: Option<usize>,
+) -> PyResult<Vec<Vector3<f64>>> {
+    if rows.is_some() {
+        let (v, _, _) = conv::matrix(obj, name, rows, Some(3))?;
+        return Ok(v.chunks_exact(3).map(Vector3::from_column_slice).collect());
+    }
+    let (v, shape) = conv::array(obj, name)?;
+    match shape.as_slice() {
+        [n, 3] if (2..=MAX_GRIPS).contains(n) => {
+            Ok(v.chunks_exact(3).map(Vector3::from_column_slice).collect())
+        }
+        _ => Err(invalid(
+            name,
+            format!("shape (N, 3) with N = 2 to {MAX_GRIPS}"),
+            format!("({})", conv::dims_str(&shape)),
+        )),
+    }
+}
+
+/// A `(2, 3)` array as one vector per end-effector (the arms' bases).
+pub(super) fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vector3<f64>; 2]> {
+    let v = rows(obj, name, Some(2))?;
+    Ok([v[0], v[1]])
+}
+
+/// One vector per end-effector as a float64 `(N, 3)` array.
+pub(super) fn rows_to_py<'py>(
+    py: Python<'py>,
+    v: &[Vector3<f64>],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flat_map(|x| x.iter().copied()).collect();
+    conv::to_array2(py, flat, v.len(), 3)
+}
+
+/// An `(N, n)` array of grip positions with N = `agents` and `n` in 1..=3, the missing world
+/// axes zero (the convention of a planner's axes in `run_experiment`), each entry finite and
+/// bounded.
+pub(super) fn grip_rows(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    agents: usize,
+) -> PyResult<Vec<Vector3<f64>>> {
+    let expected = format!("an array of shape ({agents}, n) with n = 1, 2 or 3 (m)");
     let (v, shape) = conv::array(obj, name)?;
     let n = match shape.as_slice() {
-        [2, n] if (1..=3).contains(n) => *n,
+        [a, n] if *a == agents && (1..=3).contains(n) => *n,
         _ => {
             return Err(invalid(
                 name,
@@ -69,7 +87,7 @@ pub(super) fn grip_pair(
             ));
         }
     };
-    let mut out = [Vector3::zeros(); END_EFFECTORS];
+    let mut out = vec![Vector3::zeros(); agents];
     for (k, p) in out.iter_mut().enumerate() {
         let row = &v[k * n..(k + 1) * n];
         crate::error::check::all_bounded(&format!("{name}[{k}]"), row)?;

@@ -11,7 +11,7 @@ use super::grips::{pair, vector3};
 use crate::impedance::ImpedanceGains;
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{BeamConfig, Robot, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
+use crate::scene::{BeamConfig, PlateConfig, Robot, SceneConfig, STANDARD_GRAVITY};
 
 /// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
 /// when not given.
@@ -111,6 +111,79 @@ fn beam(py: Python<'_>, arg: &BeamArg, span: f64) -> PyResult<Option<BeamConfig>
     Ok(Some(b))
 }
 
+/// `plate`: None/False (no plate), True (the default triangle, [`PlateConfig::default`]) or a
+/// mapping with any of `sides` and `side` (a regular polygon), `vertices` (V, 2), `thickness`,
+/// `mass`, `grips` (N, 2), `inertia` (3, 3).
+fn plate(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<PlateConfig>> {
+    let Some(obj) = obj else { return Ok(None) };
+    if obj.is_none() {
+        return Ok(None);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        let on: bool = obj.extract()?;
+        return Ok(on.then(PlateConfig::default));
+    }
+    let expected = "None, True or a dict with keys 'sides', 'side', 'vertices', 'thickness', \
+                    'mass', 'grips', 'inertia'";
+    let dict = obj
+        .cast::<PyDict>()
+        .map_err(|_| invalid("plate", expected, conv::repr(obj)))?;
+    let mut p = PlateConfig::default();
+    let number = |key: &str, value: &Bound<'_, PyAny>| -> PyResult<f64> {
+        value
+            .extract()
+            .map_err(|_| invalid(&format!("plate.{key}"), "a number", conv::repr(value)))
+    };
+    let points = |key: &str, value: &Bound<'_, PyAny>| -> PyResult<Vec<[f64; 2]>> {
+        let (v, _, _) = conv::matrix(value, &format!("plate.{key}"), None, Some(2))?;
+        Ok(v.chunks_exact(2).map(|c| [c[0], c[1]]).collect())
+    };
+    let (mut sides, mut side) = (None, None);
+    for (key, value) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| invalid("plate", expected, format!("key {}", conv::repr(&key))))?;
+        match key.as_str() {
+            "sides" => {
+                let n: i64 = value
+                    .extract()
+                    .map_err(|_| invalid("plate.sides", "an integer >= 3", conv::repr(&value)))?;
+                sides = Some(
+                    usize::try_from(n)
+                        .ok()
+                        .filter(|&n| (3..=crate::grasp::MAX_GRIPS).contains(&n))
+                        .ok_or_else(|| invalid("plate.sides", "an integer from 3 to 64", n))?,
+                );
+            }
+            "side" => side = Some(number("side", &value)?),
+            "vertices" => p.vertices = points("vertices", &value)?,
+            "thickness" => p.thickness = number("thickness", &value)?,
+            "mass" => p.mass = number("mass", &value)?,
+            "grips" => p.grips = Some(points("grips", &value)?),
+            "inertia" => {
+                let (v, _, _) = conv::matrix(&value, "plate.inertia", Some(3), Some(3))?;
+                p.inertia = Some(Matrix3::from_row_slice(&v));
+            }
+            other => return Err(invalid("plate", expected, format!("key '{other}'"))),
+        }
+    }
+    if sides.is_some() || side.is_some() {
+        if dict.contains("vertices")? {
+            return Err(invalid(
+                "plate",
+                "either 'sides'/'side' or 'vertices'",
+                "both",
+            ));
+        }
+        let side = side.unwrap_or(0.5);
+        if !(side.is_finite() && side > 0.0) {
+            return Err(invalid("plate.side", "a finite length > 0 (m)", side));
+        }
+        p.vertices = PlateConfig::regular(sides.unwrap_or(3), side, p.mass, p.thickness).vertices;
+    }
+    Ok(Some(p))
+}
+
 /// The scene's keywords, shared by `BeamScene(...)` and `run_experiment(...)`, written once:
 /// name, Rust type (as pyo3 extracts it: `'py` the GIL lifetime, `'a` a borrow for the call)
 /// and default (pyo3 signature syntax). Both functions and [`SceneKwargs`] are generated from this list, so a keyword
@@ -171,8 +244,10 @@ macro_rules! scene_keywords {
     };
     ($($input:tt)*) => {
         scene_keywords! { @with [
-            /// `beam`: not given (a beam), None/False, True or a dict ([`beam`]).
+            /// `beam`: not given (a beam for two grips), None/False, True or a dict ([`beam`]).
             beam: [BeamArg] = [BeamArg::Default],
+            /// `plate`: None/False, True or a dict ([`plate`]); None = no plate.
+            plate: [Option<Bound<'py, PyAny>>] = [None],
             /// True, False or a (3,) vector (m/s^2); None = False.
             gravity: [Option<Bound<'py, PyAny>>] = [None],
             /// M of eq (11), a scalar or 3 x 3 (kg); None = Table I.
@@ -224,12 +299,34 @@ impl SceneKwargs<'_, '_> {
         Ok(robot)
     }
 
-    /// The scene configuration starting at `start`, validated by the core.
+    /// The scene configuration starting at `start` (with a plate and no start, at the grips
+    /// `plate_start` gives), validated by the core. The beam's default (a beam) holds for two
+    /// grips without a plate only.
     pub(super) fn config(
         &self,
         py: Python<'_>,
-        start: [Vector3<f64>; END_EFFECTORS],
+        start: Option<Vec<Vector3<f64>>>,
+        plate_start: impl FnOnce(&PlateConfig) -> Vec<Vector3<f64>>,
     ) -> PyResult<SceneConfig> {
+        let plate = plate(self.plate.as_ref())?;
+        let start = match (start, &plate) {
+            (Some(s), _) => s,
+            (None, Some(p)) => {
+                p.validate()?;
+                plate_start(p)
+            }
+            (None, None) => SceneConfig::default().start,
+        };
+        let beam = match (&self.beam, start.len(), &plate) {
+            (BeamArg::Default, 2, None) => beam(py, &self.beam, (start[1] - start[0]).norm())?,
+            (BeamArg::Default, _, _) => None,
+            (given, _, _) => {
+                let span = (start.len() >= 2)
+                    .then(|| (start[1] - start[0]).norm())
+                    .unwrap_or(0.0);
+                beam(py, given, span)?
+            }
+        };
         let robot = self.robot()?;
         let defaults = SceneConfig::for_robot(robot);
         let solver_iterations = match &self.solver_iterations {
@@ -252,7 +349,8 @@ impl SceneKwargs<'_, '_> {
                 stiffness: gain(self.stiffness.as_ref(), "stiffness", paper.stiffness)?,
             },
             start,
-            beam: beam(py, &self.beam, (start[1] - start[0]).norm())?,
+            beam,
+            plate,
             gravity: gravity(self.gravity.as_ref())?,
             dt: self.dt,
             solver_iterations,

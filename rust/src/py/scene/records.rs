@@ -7,57 +7,68 @@ use pyo3::types::PyDict;
 
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS, END_EFFECTORS};
+use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS};
 
 /// Every step of a scene, as float64 numpy arrays (``held`` is bool). Row ``k`` is step ``k``:
 /// the state at its start ``t[k] = k dt``, the desired state and command applied over the step,
 /// and the beam forces that resulted.
 ///
-/// Attributes: ``t`` (T,) s; ``x``, ``v`` measured positions (m) and velocities (m/s), ``xd``,
-/// ``vd`` desired ones, ``command`` the impedance force of eq (11) (N), ``grip_force`` the force
-/// of the beam on each grip (N), all (T, 2, 3); ``internal_force`` (T,) N along the beam,
-/// positive = tension; ``formation_error`` (T,) ``|x1 - x2| - d12`` (m); ``held`` (T, 2).
-/// From :func:`run_experiment` also the team's ``phase`` (its phases at ``t[k]``) and
-/// ``coupling`` (the cooperation term c of eq (10) used over step ``k``, m), both
-/// (T, 2, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also ``joint_angles``
-/// (T, 2, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
+/// Attributes (N end-effectors, E edges of the grip graph): ``t`` (T,) s; ``x``, ``v`` measured
+/// positions (m) and velocities (m/s), ``xd``, ``vd`` desired ones, ``command`` the impedance
+/// force of eq (11) (N), ``grip_force`` the force of the beam or plate on each grip (N), all
+/// (T, N, 3); ``internal_force`` (T,) N, positive = tension (along the beam; with a plate the
+/// edge tension of largest magnitude); ``tensions`` (T, E) N per edge, ``edges`` (E, 2) the
+/// grip pairs; ``formation_error`` (T,) m (``|x1 - x2| - d12``; N >= 3: the edge error of
+/// largest magnitude); ``held`` (T, N). From :func:`run_experiment` also the team's ``phase``
+/// (its phases at ``t[k]``) and ``coupling`` (the cooperation term c of eq (10) used over step
+/// ``k``, m), both (T, N, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also
+/// ``joint_angles`` (T, 2, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
 /// limits ``|q_i| <= joint_limits[i]``; both None for point masses.
 #[pyclass(frozen, module = "coopdmp._core")]
 pub struct SceneRecords {
     /// Time at the start of each step (s), shape (T,).
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
-    /// Measured end-effector positions (m), shape (T, 2, 3).
+    /// Measured end-effector positions (m), shape (T, N, 3).
     #[pyo3(get)]
     x: Py<PyArray3<f64>>,
-    /// Measured end-effector velocities (m/s), shape (T, 2, 3).
+    /// Measured end-effector velocities (m/s), shape (T, N, 3).
     #[pyo3(get)]
     v: Py<PyArray3<f64>>,
-    /// Desired positions fed to the impedance law of eq (11) (m), shape (T, 2, 3).
+    /// Desired positions fed to the impedance law of eq (11) (m), shape (T, N, 3).
     #[pyo3(get)]
     xd: Py<PyArray3<f64>>,
-    /// Desired velocities (m/s), shape (T, 2, 3).
+    /// Desired velocities (m/s), shape (T, N, 3).
     #[pyo3(get)]
     vd: Py<PyArray3<f64>>,
-    /// Impedance force of eq (11) applied over the step (N), shape (T, 2, 3).
+    /// Impedance force of eq (11) applied over the step (N), shape (T, N, 3).
     #[pyo3(get)]
     command: Py<PyArray3<f64>>,
-    /// Mean force of the beam on each grip over the step (N), shape (T, 2, 3); 0 without a beam.
+    /// Mean force of the beam on each grip over the step (N), shape (T, N, 3); 0 without a beam.
     #[pyo3(get)]
     grip_force: Py<PyArray3<f64>>,
-    /// Internal force along the beam (N), shape (T,); positive = tension.
+    /// Internal force (N), shape (T,); positive = tension: along the beam, or with a plate the
+    /// edge tension of largest magnitude.
     #[pyo3(get)]
     internal_force: Py<PyArray1<f64>>,
+    /// Tension per edge of the grip graph (N), shape (T, E); positive = tension. Two grips: the
+    /// beam's ``internal_force``; a plate: the internal part of the grip forces as edge tensions
+    /// (minimum-norm for N >= 5).
+    #[pyo3(get)]
+    tensions: Py<PyArray2<f64>>,
+    /// The grip pairs ``(i, j)`` of the edges, shape (E, 2), int64.
+    #[pyo3(get)]
+    edges: Py<PyArray2<i64>>,
     /// ``|x1 - x2| - d12`` of the measured positions (m), shape (T,).
     #[pyo3(get)]
     formation_error: Py<PyArray1<f64>>,
-    /// Whether each end-effector is held by the timeline, shape (T, 2), bool.
+    /// Whether each end-effector is held by the timeline, shape (T, N), bool.
     #[pyo3(get)]
     held: Py<PyArray2<bool>>,
-    /// The team's phases at ``t[k]``, shape (T, 2, n_dims) (run_experiment), else None.
+    /// The team's phases at ``t[k]``, shape (T, N, n_dims) (run_experiment), else None.
     #[pyo3(get)]
     phase: Option<Py<PyArray3<f64>>>,
-    /// Cooperation term c of eq (10) used over step ``k`` (m), shape (T, 2, n_dims)
+    /// Cooperation term c of eq (10) used over step ``k`` (m), shape (T, N, n_dims)
     /// (run_experiment), else None.
     #[pyo3(get)]
     coupling: Option<Py<PyArray3<f64>>>,
@@ -70,7 +81,7 @@ pub struct SceneRecords {
     joint_limits: Option<Py<PyArray1<f64>>>,
 }
 
-const RECORD_FIELDS: [&str; 10] = [
+const RECORD_FIELDS: [&str; 12] = [
     "t",
     "x",
     "v",
@@ -79,6 +90,8 @@ const RECORD_FIELDS: [&str; 10] = [
     "command",
     "grip_force",
     "internal_force",
+    "tensions",
+    "edges",
     "formation_error",
     "held",
 ];
@@ -123,9 +136,14 @@ impl SceneRecords {
     fn _from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
         let t = array::<PyArray1<f64>>(d, "t")?;
         let rows = t.bind(d.py()).len()?;
+        let x = array::<PyArray3<f64>>(d, "x")?;
+        let agents = numpy::PyUntypedArrayMethods::shape(x.bind(d.py()))
+            .get(1)
+            .copied()
+            .unwrap_or(0);
         let three = |k: &str| -> PyResult<Py<PyArray3<f64>>> {
             let a = array::<PyArray3<f64>>(d, k)?;
-            shaped(d.py(), &a, k, &[rows, END_EFFECTORS, 3])?;
+            shaped(d.py(), &a, k, &[rows, agents, 3])?;
             Ok(a)
         };
         let one = |k: &str| -> PyResult<Py<PyArray1<f64>>> {
@@ -134,7 +152,7 @@ impl SceneRecords {
             Ok(a)
         };
         let held = array::<PyArray2<bool>>(d, "held")?;
-        shaped(d.py(), &held, "held", &[rows, END_EFFECTORS])?;
+        shaped(d.py(), &held, "held", &[rows, agents])?;
         let pair = |a: &str, b: &str| -> PyResult<Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>> {
             match (d.get_item(a)?, d.get_item(b)?) {
                 (Some(x), Some(y)) => Ok(Some((x, y))),
@@ -146,6 +164,36 @@ impl SceneRecords {
                 )),
             }
         };
+        let (tensions, edges) = match pair("tensions", "edges")? {
+            Some(_) => {
+                let e = array::<PyArray2<i64>>(d, "edges")?;
+                let n_edges = numpy::PyUntypedArrayMethods::shape(e.bind(d.py()))
+                    .first()
+                    .copied()
+                    .unwrap_or(0);
+                shaped(d.py(), &e, "edges", &[n_edges, 2])?;
+                let tensions = array::<PyArray2<f64>>(d, "tensions")?;
+                shaped(d.py(), &tensions, "tensions", &[rows, n_edges])?;
+                (tensions, e)
+            }
+            // Records saved before the tensions: two grips, the one edge is the beam's axis.
+            None if agents == 2 => {
+                let f = array::<PyArray1<f64>>(d, "internal_force")?;
+                shaped(d.py(), &f, "internal_force", &[rows])?;
+                let tensions = f.bind(d.py()).reshape([rows, 1])?.unbind();
+                let edges = PyArray1::from_vec(d.py(), vec![0i64, 1])
+                    .reshape([1, 2])?
+                    .unbind();
+                (tensions, edges)
+            }
+            None => {
+                return Err(invalid(
+                    "records",
+                    "'tensions' and 'edges' entries (more than two grips)",
+                    "none",
+                ))
+            }
+        };
         let (phase, coupling) = match pair("phase", "coupling")? {
             Some(_) => {
                 let p = array::<PyArray3<f64>>(d, "phase")?;
@@ -153,9 +201,9 @@ impl SceneRecords {
                     .get(2)
                     .copied()
                     .unwrap_or(0);
-                shaped(d.py(), &p, "phase", &[rows, END_EFFECTORS, dims])?;
+                shaped(d.py(), &p, "phase", &[rows, agents, dims])?;
                 let c = array::<PyArray3<f64>>(d, "coupling")?;
-                shaped(d.py(), &c, "coupling", &[rows, END_EFFECTORS, dims])?;
+                shaped(d.py(), &c, "coupling", &[rows, agents, dims])?;
                 (Some(p), Some(c))
             }
             None => (None, None),
@@ -163,26 +211,24 @@ impl SceneRecords {
         let (joint_angles, joint_limits) = match pair("joint_angles", "joint_limits")? {
             Some(_) => {
                 let q = array::<PyArray3<f64>>(d, "joint_angles")?;
-                shaped(
-                    d.py(),
-                    &q,
-                    "joint_angles",
-                    &[rows, END_EFFECTORS, ARM_JOINTS],
-                )?;
+                shaped(d.py(), &q, "joint_angles", &[rows, agents, ARM_JOINTS])?;
                 let l = array::<PyArray1<f64>>(d, "joint_limits")?;
                 shaped(d.py(), &l, "joint_limits", &[ARM_JOINTS])?;
                 (Some(q), Some(l))
             }
             None => (None, None),
         };
+        shaped(d.py(), &x, "x", &[rows, agents, 3])?;
         Ok(SceneRecords {
-            x: three("x")?,
+            x,
             v: three("v")?,
             xd: three("xd")?,
             vd: three("vd")?,
             command: three("command")?,
             grip_force: three("grip_force")?,
             internal_force: one("internal_force")?,
+            tensions,
+            edges,
             formation_error: one("formation_error")?,
             held,
             phase,
@@ -223,30 +269,26 @@ fn shaped<A>(py: Python<'_>, a: &Py<A>, key: &str, want: &[usize]) -> PyResult<(
     Ok(())
 }
 
-/// Interleaves the per-end-effector `(T, 3)` columns into one `(T, 2, 3)` array.
-fn column3(
-    py: Python<'_>,
-    rows: usize,
-    cols: [&[f64]; END_EFFECTORS],
-) -> PyResult<Py<PyArray3<f64>>> {
+/// Interleaves the per-end-effector `(T, 3)` columns into one `(T, N, 3)` array.
+fn column3(py: Python<'_>, rows: usize, cols: &[&[f64]]) -> PyResult<Py<PyArray3<f64>>> {
     interleave(py, rows, cols, 3)
 }
 
-/// Interleaves the per-end-effector `(T, width)` columns into one `(T, 2, width)` array.
+/// Interleaves the per-end-effector `(T, width)` columns into one `(T, N, width)` array.
 fn interleave(
     py: Python<'_>,
     rows: usize,
-    cols: [&[f64]; END_EFFECTORS],
+    cols: &[&[f64]],
     width: usize,
 ) -> PyResult<Py<PyArray3<f64>>> {
-    let mut out = Vec::with_capacity(rows * width * END_EFFECTORS);
+    let mut out = Vec::with_capacity(rows * width * cols.len());
     for i in 0..rows {
-        for c in &cols {
+        for c in cols {
             out.extend_from_slice(&c[width * i..width * (i + 1)]);
         }
     }
     Ok(PyArray1::from_vec(py, out)
-        .reshape([rows, END_EFFECTORS, width])?
+        .reshape([rows, cols.len(), width])?
         .unbind())
 }
 
@@ -258,34 +300,44 @@ pub(super) fn records_to_py(
     planner: Option<&PlannerTrace>,
 ) -> PyResult<SceneRecords> {
     let rows = r.len();
-    let both = |col: fn(&Records, usize) -> &[f64]| [col(r, 0), col(r, 1)];
-    let mut held = Vec::with_capacity(rows * END_EFFECTORS);
+    let n = r.n_agents();
+    let all = |col: fn(&Records, usize) -> &[f64]| (0..n).map(|k| col(r, k)).collect::<Vec<_>>();
+    let mut held = Vec::with_capacity(rows * n);
     for i in 0..rows {
-        for k in 0..END_EFFECTORS {
+        for k in 0..n {
             held.push(r.held(k)[i] != 0.0);
         }
     }
+    let e = r.edges().len();
+    let edges: Vec<i64> = r
+        .edges()
+        .iter()
+        .flat_map(|&(i, j)| [i as i64, j as i64])
+        .collect();
+    let joint_angles: Option<Vec<&[f64]>> = (0..n).map(|k| r.joint_angles(k)).collect();
     Ok(SceneRecords {
         t: conv::to_array1(py, r.time()).unbind(),
-        x: column3(py, rows, both(Records::position))?,
-        v: column3(py, rows, both(Records::velocity))?,
-        xd: column3(py, rows, both(Records::desired_position))?,
-        vd: column3(py, rows, both(Records::desired_velocity))?,
-        command: column3(py, rows, both(Records::command))?,
-        grip_force: column3(py, rows, both(Records::grip_force))?,
+        x: column3(py, rows, &all(Records::position))?,
+        v: column3(py, rows, &all(Records::velocity))?,
+        xd: column3(py, rows, &all(Records::desired_position))?,
+        vd: column3(py, rows, &all(Records::desired_velocity))?,
+        command: column3(py, rows, &all(Records::command))?,
+        grip_force: column3(py, rows, &all(Records::grip_force))?,
         internal_force: conv::to_array1(py, r.internal_force()).unbind(),
-        formation_error: conv::to_array1(py, r.formation_error()).unbind(),
-        held: PyArray1::from_vec(py, held)
-            .reshape([rows, END_EFFECTORS])?
+        tensions: PyArray1::from_slice(py, r.tensions())
+            .reshape([rows, e])?
             .unbind(),
+        edges: PyArray1::from_vec(py, edges).reshape([e, 2])?.unbind(),
+        formation_error: conv::to_array1(py, r.formation_error()).unbind(),
+        held: PyArray1::from_vec(py, held).reshape([rows, n])?.unbind(),
         phase: planner
-            .map(|p| trace3(py, p.phase(), rows, p.dims()))
+            .map(|p| trace3(py, p.phase(), rows, n, p.dims()))
             .transpose()?,
         coupling: planner
-            .map(|p| trace3(py, p.coupling(), rows, p.dims()))
+            .map(|p| trace3(py, p.coupling(), rows, n, p.dims()))
             .transpose()?,
-        joint_angles: match (r.joint_angles(0), r.joint_angles(1)) {
-            (Some(a), Some(b)) => Some(interleave(py, rows, [a, b], ARM_JOINTS)?),
+        joint_angles: match joint_angles {
+            Some(cols) if n > 0 => Some(interleave(py, rows, &cols, ARM_JOINTS)?),
             _ => None,
         },
         joint_limits: match robot {
@@ -295,8 +347,14 @@ pub(super) fn records_to_py(
     })
 }
 
-fn trace3(py: Python<'_>, v: &[f64], rows: usize, dims: usize) -> PyResult<Py<PyArray3<f64>>> {
+fn trace3(
+    py: Python<'_>,
+    v: &[f64],
+    rows: usize,
+    agents: usize,
+    dims: usize,
+) -> PyResult<Py<PyArray3<f64>>> {
     Ok(PyArray1::from_slice(py, v)
-        .reshape([rows, END_EFFECTORS, dims])?
+        .reshape([rows, agents, dims])?
         .unbind())
 }
