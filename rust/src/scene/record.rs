@@ -2,7 +2,7 @@
 //! reads as `(T,)` or `(T, 3)` arrays, row-major.
 //!
 //! Row `k` describes step `k`: the state at its start time `t_k = k dt`, the desired state and
-//! force command applied over `[t_k, t_k + dt)`, and the beam forces that resulted over that
+//! force command applied over `[t_k, t_k + dt)`, and the object's forces that resulted over that
 //! interval (rapier solves them during the step). So position, desired position and command of a
 //! row belong together, as in eq (11) at time `t_k`.
 

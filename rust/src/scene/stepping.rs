@@ -10,8 +10,13 @@
 //!       + push_k(t)                                  the timeline's disturbance
 //! ```
 //!
-//! then rapier advances the bodies, the beam and its joints by `dt`. The closed loop is
-//! `M (x'' - x_d'') + D e' + K e = zeta` with `zeta` the beam's force plus the push: eq (11).
+//! then rapier advances the bodies, the beam or plate and its joints by `dt`. The closed loop is
+//! `M (x'' - x_d'') + D e' + K e = zeta` with `zeta` the object's force plus the push: eq (11).
+//!
+//! With a plate the internal forces are recorded as a tension per edge of the complete grip
+//! graph: the grip forces are turned into the plate's body frame, where its grips stay put, and
+//! split by one [`PointGrasp`] built at construction (the split commutes with rotations), so a
+//! step allocates nothing for it.
 //!
 //! With `Robot::Lwr` each end-effector is an arm instead: the command uses the arm's own
 //! operational-space inertia in place of `M`, the arm turns it into joint torques with its own
