@@ -344,7 +344,12 @@ def test_bad_experiment_input_raises_clear_errors():
         [line_dmp([0, 0], g) for g in goals],
         Formation.from_positions(goals, edges=[(0, 1), (1, 2), (0, 2)]),
     )
-    with pytest.raises(coopdmp.InvalidArgumentError, match="^team: expected a team of 2 agents"):
+    # Three carriers hold a plate by grips at their start positions: three DMPs that all start
+    # at the origin cannot grip one object.
+    with pytest.raises(
+        coopdmp.InvalidArgumentError,
+        match=r"^start\[0\], start\[1\]: expected distinct grip positions, got the same point",
+    ):
         coopdmp.run_experiment(three, duration=0.1)
     # Nothing ran: the team is untouched.
     assert team.time == 0.0

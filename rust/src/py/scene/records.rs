@@ -136,11 +136,16 @@ impl SceneRecords {
     fn _from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
         let t = array::<PyArray1<f64>>(d, "t")?;
         let rows = t.bind(d.py()).len()?;
-        let x = array::<PyArray3<f64>>(d, "x")?;
-        let agents = numpy::PyUntypedArrayMethods::shape(x.bind(d.py()))
+        // The number of agents is read from `held` (one flag per agent and row), so a position
+        // array that lost an agent is the one named.
+        let held = array::<PyArray2<bool>>(d, "held")?;
+        let agents = numpy::PyUntypedArrayMethods::shape(held.bind(d.py()))
             .get(1)
             .copied()
             .unwrap_or(0);
+        shaped(d.py(), &held, "held", &[rows, agents])?;
+        let x = array::<PyArray3<f64>>(d, "x")?;
+        shaped(d.py(), &x, "x", &[rows, agents, 3])?;
         let three = |k: &str| -> PyResult<Py<PyArray3<f64>>> {
             let a = array::<PyArray3<f64>>(d, k)?;
             shaped(d.py(), &a, k, &[rows, agents, 3])?;
@@ -151,8 +156,6 @@ impl SceneRecords {
             shaped(d.py(), &a, k, &[rows])?;
             Ok(a)
         };
-        let held = array::<PyArray2<bool>>(d, "held")?;
-        shaped(d.py(), &held, "held", &[rows, agents])?;
         let pair = |a: &str, b: &str| -> PyResult<Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>> {
             match (d.get_item(a)?, d.get_item(b)?) {
                 (Some(x), Some(y)) => Ok(Some((x, y))),
@@ -218,7 +221,6 @@ impl SceneRecords {
             }
             None => (None, None),
         };
-        shaped(d.py(), &x, "x", &[rows, agents, 3])?;
         Ok(SceneRecords {
             x,
             v: three("v")?,
