@@ -8,6 +8,7 @@ the wrong kind); never a ``pyo3_runtime.PanicException`` (a ``BaseException`` th
 """
 
 import json
+import re
 import threading
 import time
 from pathlib import Path
@@ -404,6 +405,90 @@ def test_lenient_conversions_are_refused(value, got):
 def test_true_is_not_a_count():
     with pytest.raises(InvalidArgumentError, match=r"^n_steps: expected an integer .*, got True"):
         DiscreteDMP(1, 5).rollout(n_steps=True)
+
+
+@pytest.mark.parametrize("value", [True, False, np.True_, "0.01", b"1", None, 1j, object()])
+def test_a_real_argument_refuses_what_a_user_would_not_mean_by_name(value):
+    """Regression: ``dt=True`` ran a rollout with a 1 s step (Python's bool is an int, and pyo3's
+    f64 takes it), and ``dt="x"`` was a bare TypeError that did not name dt."""
+    d = DiscreteDMP(1, 5)
+    d.reset(start=[0.0], goal=[1.0])
+    before = coopdmp.to_json(d)
+    got = rf"got {re.escape(repr(value))} \('{type(value).__name__}'\)"
+    with pytest.raises(InvalidArgumentError, match=rf"^dt: expected a real number .*, {got}"):
+        d.rollout(dt=value, duration=1.0)
+    with pytest.raises(InvalidArgumentError, match=rf"^tau: expected a real number .*, {got}"):
+        d.tau = value
+    if value is not None:  # None is "not given" where the argument is optional
+        with pytest.raises(InvalidArgumentError, match=rf"^tau: expected a real number"):
+            DiscreteDMP(1, 5, tau=value)
+    assert coopdmp.to_json(d) == before
+
+
+def test_real_arguments_are_refused_by_name_across_the_bindings():
+    """One bool for a float argument of each kind of entry point, each refused under its name."""
+    dmps = [DiscreteDMP(1, 5), DiscreteDMP(1, 5)]
+    dmps[0].reset(start=[0.0], goal=[1.0])
+    dmps[1].reset(start=[1.0], goal=[2.0])
+    f = Formation.from_edges(2, 1, [(0, 1, 1.0, 1.0)])
+    team = CooperativeTeam(dmps, f)
+    cases = {
+        "kappa": lambda: CooperativeTeam(dmps, f, kappa=True),
+        "sync": lambda: CooperativeTeam(dmps, f, sync=True),
+        "dt": lambda: team.step(dt=True),
+        "gain": lambda: setattr(team, "force_gain", True),
+        "ramp": lambda: team.set_cooperation(True, ramp=True),
+        "factor": lambda: team.scale_time(True),
+        "omega": lambda: setattr(PeriodicDMP(1, 5), "omega", True),
+        "x": lambda: coopdmp.Lwpr().update(True, 1.0),
+        "t0": lambda: coopdmp.Timeline().push(0, True, 1.0, [1.0, 0.0, 0.0]),
+        "connect_timeout": lambda: coopdmp.UdpRobot(9, connect_timeout=True),
+        "length_scale": lambda: coopdmp.RigidGrasp([[0, 0, 0], [1, 0, 0]], length_scale=True),
+    }
+    for name, call in cases.items():
+        with pytest.raises(InvalidArgumentError, match=rf"^{name}: expected a real number"):
+            call()
+
+
+def test_every_float_argument_of_the_bindings_goes_through_a_named_extractor():
+    """The source holds the rule: an `f64` or `Option<f64>` argument of a #[pymethods] or
+    #[pyfunction] without `from_py_with = crate::py::conv::(opt_)real::<its name>` would take
+    True as 1.0 again."""
+    root = Path(__file__).resolve().parent.parent / "rust" / "src" / "py"
+    bare = re.compile(r"(?<![\w>])([a-z_][a-z_0-9]*): (?:Option<f64>|f64)(?=[,)\s])")
+    named = re.compile(
+        r"#\[pyo3\(from_py_with = crate::py::conv::(opt_)?real::(\w+)\)\] (\w+): (Option<f64>|f64)"
+    )
+    offenders, checked = [], 0
+    for path in sorted(root.rglob("*.rs")):
+        depth, inside, pending = 0, False, False
+        lines = path.read_text().splitlines()
+        # rustfmt puts a long attribute on a line of its own: read it with its argument.
+        for k in range(len(lines) - 1):
+            if re.fullmatch(r"\s*#\[pyo3\(from_py_with = [\w:]+\)\]", lines[k]):
+                lines[k], lines[k + 1] = lines[k] + " " + lines[k + 1].strip(), ""
+        for no, line in enumerate(lines, 1):
+            s = line.strip()
+            if s.startswith("#[pymethods]") or s.startswith("#[pyfunction"):
+                pending = True
+            if re.match(r"\w+_pymethods!\(\w+, \{", s) or (pending and re.match(r"(pub\S*\s+)?(impl|fn)\b", s)):
+                inside, depth, pending = True, 0, False
+            if inside and not s.startswith("//"):
+                for m in named.finditer(line):
+                    checked += 1
+                    opt, extractor, arg, ty = m.groups()
+                    if extractor != arg or bool(opt) != ty.startswith("Option"):
+                        offenders.append(f"{path.name}:{no}: {arg} uses {extractor}")
+                rest = named.sub("", line)
+                if "fn " in rest or rest.startswith(" " * 4):
+                    for m in bare.finditer(rest):
+                        if not s.startswith(("pub ", "let ", "struct")) and "=>" not in rest and "|" not in rest:
+                            offenders.append(f"{path.name}:{no}: {m.group(0)}")
+                depth += line.count("{") - line.count("}")
+                if depth <= 0 and "}" in line:
+                    inside = False
+    assert checked > 100, checked
+    assert offenders == [], offenders
 
 
 def test_fit_names_t_when_its_length_is_wrong():

@@ -155,12 +155,12 @@ impl LocalAgent {
         dmp: &Bound<'_, PyAny>,
         id: i64,
         edges: &Bound<'_, PyAny>,
-        kappa: Option<f64>,
-        eta: Option<f64>,
-        sync: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::kappa)] kappa: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::eta)] eta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::sync)] sync: f64,
         phase_mode: &str,
-        alpha_err: f64,
-        gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
         scheme: &str,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -384,7 +384,10 @@ impl LocalAgent {
     /// ------
     /// InvalidArgumentError
     ///     ``factor`` not finite and > 0, or a scaled tau that is not.
-    fn scale_time(&mut self, factor: f64) -> PyResult<()> {
+    fn scale_time(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::factor)] factor: f64,
+    ) -> PyResult<()> {
         Ok(with_agent!(&mut self.inner, a => a.scale_time(factor))?)
     }
 
@@ -431,7 +434,7 @@ impl LocalAgent {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         neighbours: &Bound<'py, PyAny>,
         measured: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(

@@ -220,9 +220,9 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 pub fn rollout_many<'py>(
     py: Python<'py>,
     items: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
     n_steps: Option<&Bound<'py, PyAny>>,
-    duration: Option<f64>,
+    #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
     threads: Option<&Bound<'py, PyAny>>,
     return_exceptions: bool,
     progress: Option<&Bound<'py, PyAny>>,

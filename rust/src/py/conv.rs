@@ -56,6 +56,78 @@ pub fn count(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<usize> 
     usize::try_from(value).map_err(|_| invalid(name, format!("a non-negative {what}"), value))
 }
 
+/// A real number given as a Python float or int, a numpy floating or integer scalar, or anything
+/// else with `__float__` (a 0-d array, a `Fraction`). Refused by name, where pyo3's `f64` would
+/// take them silently or raise a bare TypeError: booleans (`True` read as 1.0, numpy's too),
+/// strings and bytes, None, and objects without a float value. Finiteness and range are the
+/// core's to check, as for every value.
+pub fn real_named(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let expected = "a real number (a float or an int)";
+    let refuse = || {
+        invalid(
+            name,
+            expected,
+            format!("{} ({})", repr(obj), type_name(obj)),
+        )
+    };
+    let numpy_bool = || {
+        let ty = obj.get_type();
+        let module = ty.module().map(|m| m.to_string()).unwrap_or_default();
+        let bool_name = ty
+            .name()
+            .map(|n| n.to_string() == "bool" || n.to_string() == "bool_")
+            .unwrap_or(false);
+        module == "numpy" && bool_name
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>()
+        || obj.is_instance_of::<pyo3::types::PyString>()
+        || obj.is_instance_of::<pyo3::types::PyBytes>()
+        || numpy_bool()
+    {
+        return Err(refuse());
+    }
+    obj.extract::<f64>().map_err(|_| refuse())
+}
+
+/// [`real_named`] where None means "not given".
+pub fn opt_real_named(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Option<f64>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    real_named(obj, name).map(Some)
+}
+
+/// One extractor per real-valued argument name, for `#[pyo3(from_py_with = ...)]` on every
+/// `f64` and `Option<f64>` argument of the bindings, so that a refusal names its argument
+/// (an extractor cannot see the name; pyo3 only adds it as a note).
+macro_rules! named_reals {
+    (required: $($req:ident)*; optional: $($opt:ident)*;) => {
+        /// `real::name(obj)` is [`real_named`]`(obj, "name")`.
+        pub mod real {
+            use pyo3::prelude::*;
+            $(
+                pub fn $req(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+                    super::real_named(obj, stringify!($req))
+                }
+            )*
+        }
+        /// `opt_real::name(obj)` is [`opt_real_named`]`(obj, "name")`.
+        pub mod opt_real {
+            use pyo3::prelude::*;
+            $(
+                pub fn $opt(obj: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+                    super::opt_real_named(obj, stringify!($opt))
+                }
+            )*
+        }
+    };
+}
+
+named_reals! {
+    required: alpha alpha_err alpha_err_rot beta connect_timeout dt duration factor final_lambda forgetting gain gamma_err gamma_err_rot init_alpha init_d init_lambda kappa length margin norm_in omega overlap penalty ramp rate rho ridge spin_us sync t t0 t1 tau tau_lambda tol w_gen w_prune x y;
+    optional: beta duration eta gamma kappa length length_scale omega orientation_kappa tau;
+}
+
 /// An optional count (`None` stays `None`).
 pub fn opt_count(
     obj: Option<&Bound<'_, PyAny>>,

@@ -505,7 +505,7 @@ macro_rules! dmp_pymethods {
         fn step<'py>(
             &mut self,
             py: Python<'py>,
-            dt: f64,
+            #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
             measured: Option<&Bound<'py, PyAny>>,
         ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
             let m = measured
@@ -530,7 +530,7 @@ macro_rules! dmp_pymethods {
         fn step_into(
             &mut self,
             out: &Bound<'_, PyAny>,
-            dt: f64,
+            #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
             measured: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<()> {
             let n = self.inner.n_dims();
@@ -576,9 +576,9 @@ macro_rules! dmp_pymethods {
         fn rollout(
             &mut self,
             py: Python<'_>,
-            dt: f64,
+            #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
             n_steps: Option<&Bound<'_, PyAny>>,
-            duration: Option<f64>,
+            #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
             record_every: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<Rollout> {
             crate::integrate::check_dt(dt)?;
@@ -676,15 +676,15 @@ dmp_pymethods!(DiscreteDMP, {
     fn new(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
-        alpha: f64,
-        beta: Option<f64>,
-        gamma: Option<f64>,
-        tau: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::beta)] beta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::gamma)] gamma: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::tau)] tau: Option<f64>,
         formulation: &str,
-        overlap: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::overlap)] overlap: f64,
         phase_mode: &str,
-        alpha_err: f64,
-        gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
         scheme: &str,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -771,7 +771,7 @@ dmp_pymethods!(DiscreteDMP, {
         yd: Option<&Bound<'py, PyAny>>,
         ydd: Option<&Bound<'py, PyAny>>,
         regression: &str,
-        ridge: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
         lwpr: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
@@ -802,7 +802,7 @@ dmp_pymethods!(DiscreteDMP, {
     #[pyo3(signature = (duration=None, *, lwpr=None))]
     fn begin_stream(
         &mut self,
-        duration: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
         lwpr: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<()> {
         let opts = StreamOptions {
@@ -818,7 +818,7 @@ dmp_pymethods!(DiscreteDMP, {
     #[pyo3(signature = (t, y, yd=None, ydd=None))]
     fn stream_sample(
         &mut self,
-        t: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::t)] t: f64,
         y: &Bound<'_, PyAny>,
         yd: Option<&Bound<'_, PyAny>>,
         ydd: Option<&Bound<'_, PyAny>>,
@@ -885,7 +885,10 @@ dmp_pymethods!(DiscreteDMP, {
     }
 
     #[setter]
-    fn set_tau(&mut self, tau: f64) -> PyResult<()> {
+    fn set_tau(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::tau)] tau: f64,
+    ) -> PyResult<()> {
         self.inner.set_tau(tau)?;
         self.tau_given = true;
         Ok(())
@@ -996,13 +999,13 @@ dmp_pymethods!(PeriodicDMP, {
     fn new(
         n_dims: Option<&Bound<'_, PyAny>>,
         n_basis: Option<&Bound<'_, PyAny>>,
-        alpha: f64,
-        beta: Option<f64>,
-        omega: Option<f64>,
-        overlap: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::beta)] beta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::omega)] omega: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::overlap)] overlap: f64,
         phase_mode: &str,
-        alpha_err: f64,
-        gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
         scheme: &str,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -1047,9 +1050,9 @@ dmp_pymethods!(PeriodicDMP, {
         y: &Bound<'py, PyAny>,
         yd: Option<&Bound<'py, PyAny>>,
         ydd: Option<&Bound<'py, PyAny>>,
-        omega: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::omega)] omega: Option<f64>,
         regression: &str,
-        ridge: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
         let omega = omega.or(if self.omega_given {
@@ -1083,7 +1086,10 @@ dmp_pymethods!(PeriodicDMP, {
     }
 
     #[setter]
-    fn set_omega(&mut self, omega: f64) -> PyResult<()> {
+    fn set_omega(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::omega)] omega: f64,
+    ) -> PyResult<()> {
         self.inner.set_omega(omega)?;
         self.omega_given = true;
         Ok(())

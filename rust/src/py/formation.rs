@@ -174,7 +174,7 @@ impl PyFormation {
         py: Python<'_>,
         positions: &Bound<'_, PyAny>,
         edges: Option<&Bound<'_, PyAny>>,
-        gain: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gain)] gain: f64,
         rigidity: &str,
     ) -> PyResult<Self> {
         let policy = policy(rigidity)?;
@@ -369,12 +369,12 @@ fn equilibria<'py>(
     starts: Option<&Bound<'py, PyAny>>,
     n_starts: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
-    margin: f64,
-    alpha: f64,
-    beta: f64,
-    kappa: f64,
-    tau: f64,
-    tol: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::margin)] margin: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::beta)] beta: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::kappa)] kappa: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::tau)] tau: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::tol)] tol: f64,
     max_iter: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let n_starts = conv::opt_count(n_starts, "n_starts", "count")?;
@@ -449,16 +449,16 @@ fn equilibrium_search<'py>(
     py: Python<'py>,
     formation: &PyFormation,
     goals: &Bound<'py, PyAny>,
-    alpha: f64,
-    beta: f64,
-    kappa: f64,
-    tau: f64,
-    tol: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::beta)] beta: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::kappa)] kappa: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::tau)] tau: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::tol)] tol: f64,
     max_iter: Option<&Bound<'py, PyAny>>,
     grid: Option<&Bound<'py, PyAny>>,
     random_per_edge: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
-    margin: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::margin)] margin: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let defaults = eq::SearchOptions::default();
     let search = eq::SearchOptions {

@@ -51,7 +51,10 @@ impl PyRigidGrasp {
 impl PyRigidGrasp {
     #[new]
     #[pyo3(signature = (points, length_scale = None))]
-    fn new(points: &Bound<'_, PyAny>, length_scale: Option<f64>) -> PyResult<Self> {
+    fn new(
+        points: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::length_scale)] length_scale: Option<f64>,
+    ) -> PyResult<Self> {
         Ok(PyRigidGrasp {
             inner: core::RigidGrasp::new(&self::points(points)?, length_scale)?,
         })

@@ -127,7 +127,12 @@ impl CallFloor {
 
     /// Takes `step_into`'s arguments and does nothing.
     #[pyo3(signature = (out, dt=0.001, measured=None))]
-    fn noop(&self, out: &Bound<'_, PyAny>, dt: f64, measured: Option<&Bound<'_, PyAny>>) {
+    fn noop(
+        &self,
+        out: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
+        measured: Option<&Bound<'_, PyAny>>,
+    ) {
         let _ = (out, dt, measured);
     }
 
@@ -137,7 +142,7 @@ impl CallFloor {
     fn write(
         &self,
         out: &Bound<'_, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         measured: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let _ = (dt, measured);

@@ -81,15 +81,15 @@ impl PyLwpr {
         final_lambda=0.99999, tau_lambda=0.99, init_d=1000.0, init_alpha=2.0, norm_in=1.0,
         capacity=64))]
     fn new(
-        w_gen: f64,
-        w_prune: f64,
-        penalty: f64,
-        init_lambda: f64,
-        final_lambda: f64,
-        tau_lambda: f64,
-        init_d: f64,
-        init_alpha: f64,
-        norm_in: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::w_gen)] w_gen: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::w_prune)] w_prune: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::penalty)] penalty: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::init_lambda)] init_lambda: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::final_lambda)] final_lambda: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::tau_lambda)] tau_lambda: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::init_d)] init_d: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::init_alpha)] init_alpha: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::norm_in)] norm_in: f64,
         capacity: i64,
     ) -> PyResult<Self> {
         if capacity < 0 {
@@ -114,7 +114,12 @@ impl PyLwpr {
 
     /// Learn one sample ``(x, y)``; ``rho`` (> 0) weighs it (default 1).
     #[pyo3(signature = (x, y, rho=1.0))]
-    fn update(&mut self, x: f64, y: f64, rho: f64) -> PyResult<()> {
+    fn update(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::x)] x: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::y)] y: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::rho)] rho: f64,
+    ) -> PyResult<()> {
         Ok(self.inner.update_weighted(x, y, rho)?)
     }
 

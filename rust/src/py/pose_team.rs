@@ -147,10 +147,11 @@ impl PyPoseTeam {
     fn new(
         poses: &Bound<'_, PyAny>,
         formation: PyRef<'_, PyFormation>,
-        kappa: Option<f64>,
-        eta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::kappa)] kappa: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::eta)] eta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::orientation_kappa)]
         orientation_kappa: Option<f64>,
-        length: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::length)] length: f64,
         relative: Option<&Bound<'_, PyAny>>,
         scheme: &str,
     ) -> PyResult<Self> {
@@ -306,8 +307,9 @@ impl PyPoseTeam {
     #[pyo3(signature = (orientation_kappa=None, length=None))]
     fn set_orientation_coupling(
         &mut self,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::orientation_kappa)]
         orientation_kappa: Option<f64>,
-        length: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::length)] length: Option<f64>,
     ) -> PyResult<()> {
         let c = self.inner.orientation_coupling();
         Ok(self.inner.set_orientation_coupling(OrientationCoupling {
@@ -337,7 +339,11 @@ impl PyPoseTeam {
     /// Switch cooperation (positions and orientations together) on or off, at once or over
     /// ``ramp`` seconds.
     #[pyo3(signature = (on, ramp=0.0))]
-    fn set_cooperation(&mut self, on: bool, ramp: f64) -> PyResult<()> {
+    fn set_cooperation(
+        &mut self,
+        on: bool,
+        #[pyo3(from_py_with = crate::py::conv::real::ramp)] ramp: f64,
+    ) -> PyResult<()> {
         Ok(self.inner.set_cooperation(on, ramp)?)
     }
 
@@ -371,7 +377,7 @@ impl PyPoseTeam {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         self.inner.step(dt)?;
         Ok((self.positions(py)?, self.orientations(py)?))
@@ -403,9 +409,9 @@ impl PyPoseTeam {
     fn rollout<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         n_steps: Option<&Bound<'_, PyAny>>,
-        duration: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         crate::integrate::check_dt(dt)?;
         let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
@@ -460,7 +466,7 @@ impl PyPoseTeam {
         &self,
         py: Python<'py>,
         starts: Option<&Bound<'_, PyAny>>,
-        tol: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::tol)] tol: f64,
     ) -> PyResult<Bound<'py, PyList>> {
         let n = self.n();
         let starts: Option<Vec<Quat>> = match starts {

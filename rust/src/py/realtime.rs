@@ -209,7 +209,11 @@ pub struct PyUdpRobot {
 impl PyUdpRobot {
     #[new]
     #[pyo3(signature = (port, *, host="127.0.0.1", connect_timeout=1.0))]
-    fn new(port: u16, host: &str, connect_timeout: f64) -> PyResult<Self> {
+    fn new(
+        port: u16,
+        host: &str,
+        #[pyo3(from_py_with = crate::py::conv::real::connect_timeout)] connect_timeout: f64,
+    ) -> PyResult<Self> {
         crate::error::check::positive("connect_timeout", connect_timeout)?;
         Ok(Self {
             server: address(host, port, "host")?,
@@ -279,10 +283,10 @@ impl RealtimeLoop {
     fn new(
         team: &Bound<'_, PyAny>,
         robot: &Bound<'_, PyAny>,
-        rate: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::rate)] rate: f64,
         clocked_by: &str,
         sleep: &str,
-        spin_us: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::spin_us)] spin_us: f64,
         catch_up: &str,
         watchdog: u32,
         coupling: &str,
@@ -374,7 +378,11 @@ impl RealtimeLoop {
     ///     within its ``connect_timeout``.
     /// DivergenceError
     ///     If the team or the scene diverged.
-    fn run(&self, py: Python<'_>, duration: f64) -> PyResult<LoopResult> {
+    fn run(
+        &self,
+        py: Python<'_>,
+        #[pyo3(from_py_with = crate::py::conv::real::duration)] duration: f64,
+    ) -> PyResult<LoopResult> {
         let ticks = ticks_for(duration, self.config.runner.rate)?;
         let mut team = super::conv::borrow_mut(self.team.bind(py), "team")?;
         let config = self.config;
@@ -716,16 +724,16 @@ impl SimRobot {
     fn new(
         port: u16,
         host: &str,
-        rate: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::rate)] rate: f64,
         watchdog: u32,
         max_command_age: u64,
-        duration: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::duration)] duration: f64,
         start: Option<&Bound<'_, PyAny>>,
         beam: bool,
         robot: &str,
         gravity: Option<&Bound<'_, PyAny>>,
         sleep: &str,
-        spin_us: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::spin_us)] spin_us: f64,
         priority: Option<i32>,
         cpu: Option<usize>,
         lock_memory: bool,

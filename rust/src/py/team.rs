@@ -310,12 +310,12 @@ impl CooperativeTeam {
         py: Python<'_>,
         dmps: &Bound<'_, PyAny>,
         formation: PyRef<'_, PyFormation>,
-        kappa: Option<f64>,
-        eta: Option<f64>,
-        sync: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::kappa)] kappa: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::eta)] eta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::sync)] sync: f64,
         phase_mode: &str,
-        alpha_err: f64,
-        gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
         scheme: &str,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -506,7 +506,10 @@ impl CooperativeTeam {
     }
 
     #[setter]
-    fn set_force_gain(&mut self, gain: f64) -> PyResult<()> {
+    fn set_force_gain(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::gain)] gain: f64,
+    ) -> PyResult<()> {
         Ok(with_team!(&mut self.inner, t => t.set_force_coupling(gain))?)
     }
 
@@ -575,9 +578,9 @@ impl CooperativeTeam {
     fn learn_feedforward(
         &mut self,
         forces: Option<&Bound<'_, PyAny>>,
-        gain: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gain)] gain: f64,
         lead: usize,
-        forgetting: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::forgetting)] forgetting: f64,
     ) -> PyResult<()> {
         let gains = crate::cooperative::IlcGains {
             gain,
@@ -612,7 +615,11 @@ impl CooperativeTeam {
     /// Switch cooperation on or off (kappa, eta and sync scaled to 0), at once or linearly over
     /// ``ramp`` seconds. The commanded position never jumps.
     #[pyo3(signature = (on, ramp=0.0))]
-    fn set_cooperation(&mut self, on: bool, ramp: f64) -> PyResult<()> {
+    fn set_cooperation(
+        &mut self,
+        on: bool,
+        #[pyo3(from_py_with = crate::py::conv::real::ramp)] ramp: f64,
+    ) -> PyResult<()> {
         Ok(with_team!(&mut self.inner, t => t.set_cooperation(on, ramp))?)
     }
 
@@ -665,7 +672,10 @@ impl CooperativeTeam {
     /// ------
     /// InvalidArgumentError
     ///     ``factor`` not finite and > 0, or a scaled tau that is not (nothing changes then).
-    fn scale_time(&mut self, factor: f64) -> PyResult<()> {
+    fn scale_time(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::factor)] factor: f64,
+    ) -> PyResult<()> {
         Ok(with_team!(&mut self.inner, t => t.scale_time(factor))?)
     }
 
@@ -696,7 +706,7 @@ impl CooperativeTeam {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         measured: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(
         Bound<'py, PyArray2<f64>>,
@@ -723,7 +733,7 @@ impl CooperativeTeam {
     fn step_into(
         &mut self,
         out: &Bound<'_, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         measured: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let (na, nd) = (self.n_agents(), self.n_dims());
@@ -772,9 +782,9 @@ impl CooperativeTeam {
     fn rollout(
         &mut self,
         py: Python<'_>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         n_steps: Option<&Bound<'_, PyAny>>,
-        duration: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
         measured: Option<&Bound<'_, PyAny>>,
         record_every: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<TeamRollout> {

@@ -79,14 +79,14 @@ orientation_pymethods!(QuaternionDMP, {
             formulation='paper', overlap=0.5, alpha_err=0.0, gamma_err=0.0, substeps=1)")]
     fn new(
         n_basis: Option<&Bound<'_, PyAny>>,
-        alpha: f64,
-        beta: Option<f64>,
-        gamma: Option<f64>,
-        tau: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::beta)] beta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::gamma)] gamma: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::tau)] tau: Option<f64>,
         formulation: &str,
-        overlap: f64,
-        alpha_err: f64,
-        gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::overlap)] overlap: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let params = QuaternionParams {
@@ -144,7 +144,7 @@ orientation_pymethods!(QuaternionDMP, {
         t: &Bound<'py, PyAny>,
         q: &Bound<'py, PyAny>,
         regression: &str,
-        ridge: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = orientation_demos(t, q)?;
         let opts = FitOptions {
@@ -163,7 +163,10 @@ orientation_pymethods!(QuaternionDMP, {
     }
 
     #[setter]
-    fn set_tau(&mut self, tau: f64) -> PyResult<()> {
+    fn set_tau(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::tau)] tau: f64,
+    ) -> PyResult<()> {
         self.inner.set_tau(tau)?;
         self.tau_given = true;
         Ok(())

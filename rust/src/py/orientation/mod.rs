@@ -218,7 +218,7 @@ macro_rules! orientation_pymethods {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         measured: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Array<'py>, Array<'py>, Array<'py>)> {
         let m = measured
@@ -260,9 +260,9 @@ macro_rules! orientation_pymethods {
     fn rollout<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         n_steps: Option<&Bound<'py, PyAny>>,
-        duration: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         crate::integrate::check_dt(dt)?;
         let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;

@@ -70,12 +70,12 @@ orientation_pymethods!(PeriodicQuaternionDMP, {
             alpha_err=0.0, gamma_err=0.0, substeps=1)")]
     fn new(
         n_basis: Option<&Bound<'_, PyAny>>,
-        alpha: f64,
-        beta: Option<f64>,
-        omega: Option<f64>,
-        overlap: f64,
-        alpha_err: f64,
-        gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::beta)] beta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::omega)] omega: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::overlap)] overlap: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let params = PeriodicQuaternionParams {
@@ -130,9 +130,9 @@ orientation_pymethods!(PeriodicQuaternionDMP, {
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         q: &Bound<'py, PyAny>,
-        omega: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::omega)] omega: Option<f64>,
         regression: &str,
-        ridge: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = orientation_demos(t, q)?;
         let omega = omega.or(self.omega_given.then(|| self.inner.omega()));
@@ -152,7 +152,10 @@ orientation_pymethods!(PeriodicQuaternionDMP, {
     }
 
     #[setter]
-    fn set_omega(&mut self, omega: f64) -> PyResult<()> {
+    fn set_omega(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::omega)] omega: f64,
+    ) -> PyResult<()> {
         self.inner.set_omega(omega)?;
         self.omega_given = true;
         Ok(())

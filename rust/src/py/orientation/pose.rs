@@ -88,16 +88,16 @@ impl PoseDMP {
             gamma_err_rot=0.0, substeps=1)")]
     fn new(
         n_basis: Option<&Bound<'_, PyAny>>,
-        alpha: f64,
-        beta: Option<f64>,
-        gamma: Option<f64>,
-        tau: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha)] alpha: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::beta)] beta: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::gamma)] gamma: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::tau)] tau: Option<f64>,
         formulation: &str,
-        overlap: f64,
-        alpha_err: f64,
-        gamma_err: f64,
-        alpha_err_rot: f64,
-        gamma_err_rot: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::overlap)] overlap: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err)] alpha_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err)] gamma_err: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::alpha_err_rot)] alpha_err_rot: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::gamma_err_rot)] gamma_err_rot: f64,
         substeps: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let params = PoseParams {
@@ -155,7 +155,7 @@ impl PoseDMP {
         x: &Bound<'py, PyAny>,
         q: &Bound<'py, PyAny>,
         regression: &str,
-        ridge: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         if regression == "lwpr" {
             return Err(invalid(
@@ -209,7 +209,7 @@ impl PoseDMP {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         measured_position: Option<&Bound<'py, PyAny>>,
         measured_orientation: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<(Array<'py>, Array<'py>)> {
@@ -253,9 +253,9 @@ impl PoseDMP {
     fn rollout<'py>(
         &mut self,
         py: Python<'py>,
-        dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
         n_steps: Option<&Bound<'py, PyAny>>,
-        duration: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::duration)] duration: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         crate::integrate::check_dt(dt)?;
         let n_steps = conv::opt_count(n_steps, "n_steps", "count")?;
@@ -397,7 +397,10 @@ impl PoseDMP {
     }
 
     #[setter]
-    fn set_tau(&mut self, tau: f64) -> PyResult<()> {
+    fn set_tau(
+        &mut self,
+        #[pyo3(from_py_with = crate::py::conv::real::tau)] tau: f64,
+    ) -> PyResult<()> {
         self.inner.set_tau(tau)?;
         self.tau_given = true;
         Ok(())

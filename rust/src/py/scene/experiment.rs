@@ -84,9 +84,9 @@ scene_keywords! {
         py: Python<'py>,
         team: &Bound<'py, PyAny>,
         timeline: Option<&Bound<'py, PyAny>>,
-        duration: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::duration)] duration: f64,
         coupling: &str,
-        ramp: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::ramp)] ramp: f64,
         start: Option<&Bound<'py, PyAny>>
     ) -> PyResult<SceneRecords>,
     signature(team, timeline=None, *, duration, coupling="measured", ramp=0.0, start=None),

@@ -36,8 +36,8 @@ impl PyTimeline {
     fn push<'py>(
         mut slf: PyRefMut<'py, Self>,
         agent: &Bound<'py, PyAny>,
-        t0: f64,
-        t1: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::t0)] t0: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::t1)] t1: f64,
         force: &Bound<'py, PyAny>,
     ) -> PyResult<PyRefMut<'py, Self>> {
         let k = agent_index(agent)?;
@@ -51,8 +51,8 @@ impl PyTimeline {
     fn hold<'py>(
         mut slf: PyRefMut<'py, Self>,
         agent: &Bound<'py, PyAny>,
-        t0: f64,
-        t1: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::t0)] t0: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::t1)] t1: f64,
     ) -> PyResult<PyRefMut<'py, Self>> {
         let k = agent_index(agent)?;
         slf.inner.hold(k, t0, t1)?;
@@ -60,18 +60,26 @@ impl PyTimeline {
     }
 
     /// Switches the DMP coupling (eqs 16-17) ``on`` or off from time ``t`` (s) on.
-    fn cooperation(mut slf: PyRefMut<'_, Self>, t: f64, on: bool) -> PyResult<PyRefMut<'_, Self>> {
+    fn cooperation(
+        mut slf: PyRefMut<'_, Self>,
+        #[pyo3(from_py_with = crate::py::conv::real::t)] t: f64,
+        on: bool,
+    ) -> PyResult<PyRefMut<'_, Self>> {
         slf.inner.cooperation(t, on)?;
         Ok(slf)
     }
 
     /// Whether cooperation is on at ``t`` (s).
-    fn cooperation_on(&self, t: f64) -> bool {
+    fn cooperation_on(&self, #[pyo3(from_py_with = crate::py::conv::real::t)] t: f64) -> bool {
         self.inner.cooperation_on(t)
     }
 
     /// Whether end-effector ``agent`` is held at ``t`` (s).
-    fn is_held(&self, agent: &Bound<'_, PyAny>, t: f64) -> PyResult<bool> {
+    fn is_held(
+        &self,
+        agent: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::py::conv::real::t)] t: f64,
+    ) -> PyResult<bool> {
         Ok(self.inner.is_held(agent_index(agent)?, t))
     }
 
