@@ -75,7 +75,7 @@ pub fn real_named(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
         let module = ty.module().map(|m| m.to_string()).unwrap_or_default();
         let bool_name = ty
             .name()
-            .map(|n| n.to_string() == "bool" || n.to_string() == "bool_")
+            .map(|n| matches!(n.to_string().as_str(), "bool" | "bool_"))
             .unwrap_or(false);
         module == "numpy" && bool_name
     };

@@ -138,7 +138,8 @@ impl PlateConfig {
             .iter()
             .map(|v| v[0].abs().max(v[1].abs()))
             .fold(0.0, f64::max);
-        if !(m[0].abs() > 1e-9 * size * size) {
+        // NaN areas fail the comparison and are refused too.
+        if m[0].abs().partial_cmp(&(1e-9 * size * size)) != Some(std::cmp::Ordering::Greater) {
             return Err(Error::invalid(
                 "plate.vertices",
                 "a polygon of non-zero area",
@@ -162,7 +163,7 @@ impl PlateConfig {
             .flat_map(|i| (i + 1..p.len()).map(move |j| (i, j)))
             .map(|(i, j)| (p[i] - p[0]).perp(&(p[j] - p[0])).abs())
             .fold(0.0, f64::max);
-        if !(area > 1e-6 * spread * spread) {
+        if area.partial_cmp(&(1e-6 * spread * spread)) != Some(std::cmp::Ordering::Greater) {
             return Err(Error::invalid(
                 "plate.grips",
                 "grip points not all on one line (a line of grips cannot hold a plate's tilt)",
@@ -331,17 +332,23 @@ mod tests {
         let mut p = PlateConfig::default();
         p.vertices.truncate(2);
         assert!(err(p).starts_with("plate.vertices: expected at least 3"));
-        let mut p = PlateConfig::default();
-        p.grips = Some(vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]);
+        let p = PlateConfig {
+            grips: Some(vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]),
+            ..PlateConfig::default()
+        };
         assert!(err(p).starts_with("plate.grips: expected grip points not all on one line"));
-        let mut p = PlateConfig::default();
-        p.mass = -1.0;
+        let p = PlateConfig {
+            mass: -1.0,
+            ..PlateConfig::default()
+        };
         assert!(err(p).starts_with("plate.mass"));
         let mut p = PlateConfig::default();
         p.vertices[1][0] = f64::NAN;
         assert!(err(p).starts_with("plate.vertices[1]"));
-        let mut p = PlateConfig::default();
-        p.inertia = Some(Matrix3::identity() * -1.0);
+        let p = PlateConfig {
+            inertia: Some(Matrix3::identity() * -1.0),
+            ..PlateConfig::default()
+        };
         assert!(err(p).starts_with("plate.inertia"));
     }
 }
