@@ -357,18 +357,55 @@ def beam_carry_demo(
     moves hand i's goal outwards along the beam: both make the two demonstrations violate the
     formation (Section IV-D). Returns ``t`` (T,) and one (T, 2) array per hand.
     """
+    grips = [(90.0, -length / 2), (90.0, length / 2)]
+    return carry_demo(
+        duration, start_center, end_center, grips, turn_deg, bow, samples, time_scale, end_offset
+    )
+
+
+def carry_demo(
+    duration: float,
+    start_center: tuple[float, float],
+    end_center: tuple[float, float],
+    grips: list[tuple[float, float]],
+    turn_deg: float,
+    bow: float,
+    samples: int = 2001,
+    time_scale: tuple[float, ...] | None = None,
+    end_offset: tuple[float, ...] | None = None,
+    end_shift: np.ndarray | None = None,
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """A planar demonstration of N hands carrying one rigid object (a beam, a plate): its centre
+    moves from ``start_center`` to ``end_center`` (m) along a path bowed sideways by ``bow`` (m)
+    while it turns by ``turn_deg``; minimum-jerk timing over ``duration`` s.
+
+    ``grips[k] = (bearing_deg, radius)`` places hand k at the start ``radius`` m from the centre
+    in the direction ``bearing_deg`` from +x (a negative radius points the opposite way: the
+    beam's first hand). Each hand may disagree with the object, so that the demonstrations
+    violate the formation (Section IV-D): ``time_scale[k]`` < 1 makes hand k finish its part
+    earlier (then rest), ``end_offset[k]`` (m) moves its goal outwards along its radius and
+    ``end_shift[k]`` ((N, 2), m) moves it by a vector, both blended in with the hand's timing.
+    Returns ``t`` (T,) and one (T, 2) array per hand.
+    """
+    n = len(grips)
+    time_scale = (1.0,) * n if time_scale is None else time_scale
+    end_offset = (0.0,) * n if end_offset is None else end_offset
     t = np.linspace(0.0, duration, samples)
     c0, c1 = np.asarray(start_center, float), np.asarray(end_center, float)
+    chord = c1 - c0
+    normal = np.array([-chord[1], chord[0]]) / max(np.linalg.norm(chord), 1e-12)
     hands = []
-    for i, sign in enumerate((-1.0, 1.0)):
+    for i, (bearing, radius) in enumerate(grips):
         s = min_jerk(t / (duration * time_scale[i]))
-        chord = c1 - c0
-        normal = np.array([-chord[1], chord[0]]) / max(np.linalg.norm(chord), 1e-12)
         center = c0 + np.outer(s, chord) + np.outer(bow * np.sin(np.pi * s), normal)
-        angle = np.deg2rad(90.0 + turn_deg * s)
+        angle = np.deg2rad(bearing + turn_deg * s)
         axis = np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        half = length / 2 + end_offset[i] * s
-        hands.append(center + sign * half[:, None] * axis)
+        sign = float(np.copysign(1.0, radius))
+        half = abs(radius) + end_offset[i] * s
+        hand = center + sign * half[:, None] * axis
+        if end_shift is not None:
+            hand = hand + np.outer(s, end_shift[i])
+        hands.append(hand)
     return t, hands
 
 
