@@ -13,6 +13,12 @@
 //! - The recorded tensions recombine to the recorded grip forces (their internal part), also on
 //!   a plate that turns while one grip is held and another pushed, where the scene reads the
 //!   forces from the joints' impulses.
+//! - What the team's force coupling feels is the plate's internal part: the experiment hands
+//!   each agent the sum of its edges' tensions along the edges, which balances to zero over the
+//!   grips (internal forces move nothing), and with `force_gain = 0` the forces handed change no
+//!   bit of the run (the same run as a planner that ignores them). With a gain, at rest, every
+//!   edge's tension is that of the measured coupling alone divided by `1 + K kappa_F / beta`
+//!   (fig6's equilibrium, derived below for N grips).
 
 use coopdmp::grasp::PointGrasp;
 use coopdmp::scene::{
@@ -310,4 +316,149 @@ fn a_three_agent_team_carries_the_plate_and_planned_coupling_lowers_its_tensions
         together < 0.5 * alone,
         "planned coupling: {together} N against {alone} N alone"
     );
+}
+
+/// The team as a planner that never hears the grip forces (the trait's default `set_forces`).
+struct Deaf(coopdmp::team::Team<coopdmp::dmp::DiscreteShape>);
+
+impl coopdmp::scene::DesiredSource for Deaf {
+    fn agents(&self) -> usize {
+        self.0.n_agents()
+    }
+    fn dims(&self) -> usize {
+        self.0.n_dims()
+    }
+    fn set_cooperation(&mut self, on: bool, ramp: f64) -> coopdmp::Result<()> {
+        self.0.set_cooperation(on, ramp)
+    }
+    fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> coopdmp::Result<()> {
+        self.0.step(dt, measured)
+    }
+    fn positions(&self) -> &[f64] {
+        self.0.positions()
+    }
+    fn velocities(&self) -> &[f64] {
+        self.0.velocities()
+    }
+    fn accelerations(&self) -> &[f64] {
+        self.0.accelerations()
+    }
+}
+
+#[test]
+fn the_team_feels_the_plates_internal_forces_and_they_balance() {
+    use coopdmp::scene::{CouplingSource, Experiment};
+    let config = SceneConfig::with_plate(PlateConfig::default(), Vector3::new(0.0, 0.0, 0.0));
+    let corners = config.start.clone();
+    let scene = Scene::new(config, Timeline::new(true)).unwrap();
+    let mut experiment = Experiment::new(scene, plate_team(&corners, 0.05)).unwrap();
+    experiment.set_coupling(CouplingSource::Measured);
+    let mut largest = 0.0f64;
+    for step in 0..1500 {
+        experiment.step().unwrap();
+        let scene = experiment.scene();
+        let forces = experiment.source().forces();
+        let tensions = &scene.latest_ref().unwrap().tensions;
+        // The tensions along the grips' lines now (the planner's axes are x and y; the plate
+        // lies flat, so nothing is lost in z).
+        let want = recombined(&scene.positions(), scene.edges(), tensions);
+        let scale = tensions.iter().fold(1e-9, |m: f64, t| m.max(t.abs()));
+        for (k, f) in want.iter().enumerate() {
+            for d in 0..2 {
+                let got = forces[2 * k + d];
+                assert!(
+                    (got - f[d]).abs() <= 1e-12 * scale,
+                    "step {step}, grip {k}, axis {d}: {got} N against {} N",
+                    f[d]
+                );
+            }
+        }
+        for d in 0..2 {
+            let net: f64 = (0..3).map(|k| forces[2 * k + d]).sum();
+            assert!(
+                net.abs() <= 1e-12 * scale,
+                "step {step}: net {net} N on axis {d}"
+            );
+        }
+        largest = largest.max(scale);
+    }
+    // The disagreeing plan (5 cm) squeezes the plate: there is something to feel.
+    assert!(largest > 1.0, "largest tension {largest} N");
+}
+
+#[test]
+fn with_force_gain_zero_the_forces_handed_to_the_team_change_no_bit() {
+    use coopdmp::scene::{run_experiment, CouplingSource};
+    let config = SceneConfig::with_plate(PlateConfig::default(), Vector3::new(0.0, 0.0, 0.0));
+    let corners = config.start.clone();
+    let timeline = || {
+        let mut t = Timeline::new(true);
+        t.push(1, 0.5, 0.8, Vector3::new(0.0, 10.0, 0.0)).unwrap();
+        t
+    };
+    let mut hearing = plate_team(&corners, 0.05);
+    hearing.set_force_coupling(0.0).unwrap();
+    let (heard, hearing) = run_experiment(
+        config.clone(),
+        timeline(),
+        hearing,
+        CouplingSource::Measured,
+        1.5,
+    )
+    .unwrap();
+    let (deaf, _) = run_experiment(
+        config,
+        timeline(),
+        Deaf(plate_team(&corners, 0.05)),
+        CouplingSource::Measured,
+        1.5,
+    )
+    .unwrap();
+    // The team did get non-zero forces, and ignored them to the last bit.
+    assert!(hearing.forces().iter().any(|f| *f != 0.0));
+    assert!(heard == deaf, "the runs differ");
+}
+
+#[test]
+fn at_rest_the_force_term_divides_every_tension_by_1_plus_k_kappa_f_over_beta() {
+    // At rest the force term shifts each plan by kappa_F F_k / beta along the internal force
+    // F_k on its grip. That shift is internal (no rigid motion of the plate follows it), so the
+    // plate rests where it did and F = K (x - x_d - kappa_F F / beta): F = F_0 / (1 + K kappa_F /
+    // beta), on every edge, where the measured coupling alone leaves F_0 (the rigid plate keeps
+    // the measured distances, so it sees nothing to correct). plate_team's DMPs have beta = 6.25
+    // and tau = 1 s, so the loop is stable for kappa_F < tau / D = 8.3e-3 m/N; half of that
+    // gives a factor 1.1.
+    use coopdmp::dmp::DiscreteParams;
+    use coopdmp::scene::{run_experiment, CouplingSource};
+    let config = SceneConfig::with_plate(PlateConfig::default(), Vector3::new(0.0, 0.0, 0.0));
+    let corners = config.start.clone();
+    let (gain, beta) = (4e-3, DiscreteParams::default().transformation.beta);
+    let at_rest = |gain: f64| {
+        let mut team = plate_team(&corners, 0.05);
+        team.set_force_coupling(gain).unwrap();
+        // 40 s: long settled (the DMPs' poles are at a few 1/s, their phase at 1e-80).
+        let (records, _) = run_experiment(
+            config.clone(),
+            Timeline::new(true),
+            team,
+            CouplingSource::Measured,
+            40.0,
+        )
+        .unwrap();
+        records.last().unwrap().tensions
+    };
+    let (without, with) = (at_rest(0.0), at_rest(gain));
+    let factor = 1.0 + K * gain / beta;
+    let largest = without.iter().fold(0.0, |m: f64, t| m.max(t.abs()));
+    assert!(
+        largest > 1.0,
+        "the disagreeing plan loads the plate: {without:?} N"
+    );
+    for (e, (t0, t)) in without.iter().zip(&with).enumerate() {
+        assert!(
+            (t - t0 / factor).abs() < 0.01 * largest / factor,
+            "edge {e}: {t} N with the force term, {t0} N without, want {} N",
+            t0 / factor
+        );
+    }
 }
