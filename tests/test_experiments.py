@@ -154,7 +154,9 @@ def reproduce(*args, cwd):
 # Two ILC repetitions instead of six keep the CLI tests short; the ILC's factor over six
 # repetitions is checked above (test_fig6_the_force_term_and_its_ilc_lower_the_internal_force).
 FIG6_SHORT = {"duration": 9.0, "ilc_repetitions": 2, "min_ilc_factor": 1.0}
-SHORT = {"fig2": {"duration": 15.0}, "fig6": FIG6_SHORT}
+# plate3's claims over its full run are checked in tests/test_experiments_plate3.py.
+PLATE3_SHORT = {"duration": 9.0, "ilc_repetitions": 1}
+SHORT = {"fig2": {"duration": 15.0}, "fig6": FIG6_SHORT, "plate3": PLATE3_SHORT}
 
 
 def test_cli_reproduce_writes_figures_metrics_and_a_table(tmp_path):
@@ -162,17 +164,22 @@ def test_cli_reproduce_writes_figures_metrics_and_a_table(tmp_path):
     cfg.write_text(json.dumps(SHORT))
     out = tmp_path / "out"
     r = reproduce(
-        "fig2", "fig6", "--config", str(cfg), "--out", str(out), "--seed", "3", cwd=tmp_path
+        "fig2", "fig6", "plate3", "--config", str(cfg), "--out", str(out), "--seed", "3",
+        cwd=tmp_path,
     )
     assert r.returncode == 0, r.stderr
-    assert (out / "fig2.png").stat().st_size > 10_000
-    assert (out / "fig6.png").stat().st_size > 10_000
+    for name in ("fig2", "fig6", "plate3"):
+        assert (out / f"{name}.png").stat().st_size > 10_000, name
     assert not (out / "fig4.png").exists()
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["passed"] is True and set(metrics["experiments"]) == {"fig2", "fig6"}
+    assert metrics["passed"] is True
+    assert set(metrics["experiments"]) == {"fig2", "fig6", "plate3"}
+    assert "skipped" not in metrics
     assert metrics["experiments"]["fig2"]["params"]["seed"] == 3
+    assert metrics["experiments"]["plate3"]["params"]["seed"] == 3
     assert metrics["experiments"]["fig6"]["params"]["duration"] == 9.0
     assert "| peak internal force (N), coupling from plans" in r.stdout
+    assert "| peak internal force over the edges (N), measured coupling + force term" in r.stdout
     assert "all claims hold" in r.stdout
     assert "[fig6] 1/6" in r.stderr  # progress
 
@@ -190,9 +197,9 @@ def test_cli_exit_status_1_when_a_claim_is_not_shown(tmp_path):
 @pytest.mark.parametrize(
     "args,config,message",
     [
-        (["fig3"], None, "EXPERIMENT: expected one of fig2, fig4, fig5, fig6, got 'fig3'"),
+        (["fig3"], None, "EXPERIMENT: expected one of fig2, fig4, fig5, fig6, plate3, got 'fig3'"),
         (["fig4"], '{"fig4": {"push_forc": 1}}', "fig4.push_forc: expected one of the keys"),
-        (["fig4"], '{"fig7": {}}', "--config: expected tables named fig2, fig4, fig5, fig6"),
+        (["fig4"], '{"fig7": {}}', "--config: expected tables named fig2, fig4, fig5, fig6, plate3"),
         (["fig4"], "{not json", "--config: expected valid JSON"),
         (["fig4"], '{"fig4": 3}', "--config: expected a table per experiment"),
         (["--seed", "x"], None, "argument --seed: invalid int value"),
@@ -228,10 +235,14 @@ def test_cli_config_may_be_toml(tmp_path):
 def test_every_experiment_is_registered_with_its_plot():
     from coopdmp import plot
 
-    assert set(EXPERIMENTS) == set(plot.FIGURES) == {"fig2", "fig4", "fig5", "fig6"}
+    assert set(EXPERIMENTS) == set(plot.FIGURES) == {"fig2", "fig4", "fig5", "fig6", "plate3"}
     for module in EXPERIMENTS.values():
         assert set(module.DEFAULTS) >= {"seed"}
         assert len(module.TABLE_COLUMNS) == 2
+        if "robot" in module.DEFAULTS:
+            # The CLI's --robot: what it may run with, and why not the others.
+            assert module.DEFAULTS["robot"] in module.ROBOTS
+            assert set(module.ROBOTS) == {"point", "lwr"} or module.ROBOT_NOTE
 
 
 def test_figures_are_drawn_small(fig4, fig5, fig6, tmp_path):

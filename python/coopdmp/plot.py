@@ -403,8 +403,57 @@ def fig6(result, path: str | Path) -> Path:
     return _save(fig, path)
 
 
+def plate3(result, path: str | Path) -> Path:
+    """Three carriers and a plate: the largest edge tension over time per condition (the push
+    shaded), and each edge's peak tension per condition."""
+    from coopdmp.experiments.plate3_forces import RUNS
+
+    p = result.params
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), gridspec_kw=dict(width_ratios=(3, 2)))
+    n_ilc = result.metrics["ilc"]["repetitions"]
+    runs = [(key, label) for key, _, _, _, label in RUNS]
+    runs.append(("ilc", f"force term + ILC after {n_ilc} practice carries"))
+    colors = {"off": "C3", "planned": "C0", "measured": "0.4", "force": "C2", "ilc": "C4"}
+    edges = [f"{i + 1}-{j + 1}" for i, j in result.metrics["edges"]]
+    width = 0.8 / len(runs)
+    for n, (key, label) in enumerate(runs):
+        rec, m = result.runs[key], result.metrics[key]
+        sl = _every(len(rec.t))
+        largest = np.max(np.abs(np.asarray(rec.tensions)), axis=1)
+        ls = "--" if key == "measured" else "-"
+        axes[0].plot(
+            rec.t[sl],
+            largest[sl],
+            ls,
+            color=colors[key],
+            lw=1.4,
+            label=f"{label} (peak {m['peak_internal_force_N']:.2f} N)",
+        )
+        x = np.arange(len(edges)) + (n - (len(runs) - 1) / 2) * width
+        axes[1].bar(x, m["peak_tension_by_edge_N"], width, color=colors[key], label=key)
+    axes[0].axvspan(p["push_t0"], p["push_t1"], **PUSH, label="push")
+    axes[0].set(
+        xlabel="time (s)",
+        ylabel="largest |edge tension| (N)",
+        title="internal force on the plate, the largest over its three edges",
+    )
+    axes[1].set_xticks(np.arange(len(edges)), [f"edge {e}" for e in edges])
+    axes[1].set(ylabel="peak |tension| (N)", title="per edge")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(
+        f"Three carriers, a triangular plate ({p['side']:g} m sides, {p['mass']:g} kg) on "
+        f"spherical grips;\ndemonstrations off by {p['goal_offset'] * 100:g} cm at the goals "
+        f"(seed {p['seed']}); carrier {p['push_agent'] + 1} pushed with "
+        f"{np.hypot(*p['push_force']):g} N"
+    )
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 #: Plot function per experiment name.
-FIGURES = {"fig2": fig2, "fig4": fig4, "fig5": fig5, "fig6": fig6}
+FIGURES = {"fig2": fig2, "fig4": fig4, "fig5": fig5, "fig6": fig6, "plate3": plate3}
 
 
 # --- Helpers for users' own runs ---------------------------------------------------------------

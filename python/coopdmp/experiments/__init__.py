@@ -1,4 +1,5 @@
-"""The paper's experiments (Section IV and Fig. 2), one module each, importable and re-runnable:
+"""The paper's experiments (Section IV and Fig. 2), and plate3 beyond it (three carriers, issue
+18), one module each, importable and re-runnable:
 
 >>> from coopdmp.experiments import fig4_push
 >>> result = fig4_push.run(push_force=[0.0, 15.0])   # doctest: +SKIP
@@ -6,10 +7,12 @@
 
 Each module has ``NAME``, ``TITLE``, ``DEFAULTS`` (every parameter, documented in the module's
 docstring) and ``run(progress=False, **overrides) -> ExperimentResult``; :mod:`coopdmp.plot`
-draws a result. ``coopdmp reproduce`` runs them all from the command line.
+draws a result. ``coopdmp reproduce`` runs them all from the command line. A physics experiment (one with a
+``robot`` parameter) names the robot models it runs with in ``ROBOTS``; one that leaves some out
+says why in ``ROBOT_NOTE``, and ``coopdmp reproduce --robot`` skips it for those.
 """
 
-from coopdmp.experiments import fig2_equilibria, fig4_push, fig5_sync, fig6_forces
+from coopdmp.experiments import fig2_equilibria, fig4_push, fig5_sync, fig6_forces, plate3_forces
 from coopdmp.experiments.common import Check, ExperimentResult, load_config
 
 #: The experiments by short name, in the order ``coopdmp reproduce`` runs them.
@@ -18,6 +21,7 @@ EXPERIMENTS = {
     "fig4": fig4_push,
     "fig5": fig5_sync,
     "fig6": fig6_forces,
+    "plate3": plate3_forces,
 }
 
 __all__ = [
@@ -29,4 +33,5 @@ __all__ = [
     "fig5_sync",
     "fig6_forces",
     "load_config",
+    "plate3_forces",
 ]
