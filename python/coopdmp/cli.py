@@ -3,11 +3,12 @@
 ``coopdmp demo`` learns a built-in demonstration, rolls it out and writes a PNG plot.
 ``coopdmp agent --id I --config team.json`` runs one robot's controller of a distributed team
 (needs the ``distributed`` extra, i.e. eclipse-zenoh).
-``coopdmp reproduce [fig2 fig4 fig5 fig6]`` reruns the paper's experiments, writes one PNG per
-figure and ``metrics.json``, prints a table of the metrics and exits with status 1 if an
-experiment does not show the effect the paper claims. ``--robot lwr`` runs the physics
-experiments (fig4, fig5, fig6) with two 7-DoF arms instead of point masses and writes to the
-subfolder ``lwr/`` of ``--out``; ``--rerun`` also writes one ``.rrd`` per experiment and
+``coopdmp reproduce [fig2 fig4 fig5 fig6 plate3]`` reruns the paper's experiments (and plate3,
+three carriers), writes one PNG per figure and ``metrics.json``, prints a table of the metrics
+and exits with status 1 if an experiment does not show the effect the paper claims. ``--robot
+lwr`` runs the physics experiments (fig4, fig5, fig6) with two 7-DoF arms instead of point masses
+and writes to the subfolder ``lwr/`` of ``--out``; it skips plate3, whose three carriers are
+point masses only, with a note; ``--rerun`` also writes one ``.rrd`` per experiment and
 ``--animate`` one ``.gif``.
 ``coopdmp view FILE.rrd`` opens a recording in the Rerun viewer (the ``viz`` extra).
 ``coopdmp loop CONFIG.json`` runs a cooperative team against a robot at a fixed rate (the
@@ -163,7 +164,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.robot == "point" else Path(args.out) / args.robot
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    summaries, failed, files = {}, [], []
+    summaries, failed, files, skipped = {}, [], [], {}
     for name in names:
         module = EXPERIMENTS[name]
         overrides = dict(config.get(name, {}))
@@ -171,6 +172,14 @@ def _reproduce(args: argparse.Namespace) -> int:
             overrides.setdefault("seed", args.seed)
         # fig2 is analytic (eq 20 and DMP rollouts, no physics scene): no robot to choose.
         physics = "robot" in module.DEFAULTS
+        if physics and args.robot not in module.ROBOTS:
+            # plate3's three carriers are point masses only: the LWR scene holds two arms.
+            skipped[name] = (
+                f"runs with --robot {' or '.join(module.ROBOTS)} only ({module.ROBOT_NOTE})"
+            )
+            print(f"\n- note: {name} skipped with --robot {args.robot}: {skipped[name]}",
+                  flush=True)
+            continue
         if physics:
             overrides["robot"] = args.robot
         if not args.quiet:
@@ -213,12 +222,13 @@ def _reproduce(args: argparse.Namespace) -> int:
     metrics = {
         "robot": args.robot,
         "experiments": summaries,
+        **({"skipped": skipped} if skipped else {}),
         "passed": not failed,
         "wall_s": round(total, 2),
     }
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     verdict = "all claims hold" if not failed else f"claims NOT shown by: {', '.join(failed)}"
-    print(f"{verdict}; {len(names)} experiment(s) in {total:.1f} s; wrote {out}/metrics.json "
+    print(f"{verdict}; {len(summaries)} experiment(s) in {total:.1f} s; wrote {out}/metrics.json "
           f"and {', '.join(files)}")
     return 1 if failed else 0
 
@@ -394,10 +404,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--robot",
         choices=("point", "lwr"),
         default="point",
-        help="what carries the grips in the physics experiments (fig4, fig5, fig6; fig2 is "
-        "analytic): 'point' masses driven by eq (11) exactly (default) or 'lwr', two 7-DoF "
+        help="what carries the grips in the physics experiments (fig4, fig5, fig6, plate3; fig2 "
+        "is analytic): 'point' masses driven by eq (11) exactly (default) or 'lwr', two 7-DoF "
         "LWR-like arms under Cartesian impedance control, bases beside each grip's path; "
-        "'lwr' writes to OUT/lwr/",
+        "'lwr' writes to OUT/lwr/ and skips plate3 (three carriers: point masses only)",
     )
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     rep.add_argument(
