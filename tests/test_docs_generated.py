@@ -36,7 +36,12 @@ def test_the_kept_runs_held_every_claim_with_the_robot_they_name():
     for robot, path in gen.KEPT.items():
         metrics = json.loads(path.read_text())
         assert metrics["robot"] == robot and metrics["passed"] is True
-        assert set(metrics["experiments"]) == {"fig2", "fig4", "fig5", "fig6"}
+        paper = {"fig2", "fig4", "fig5", "fig6"}
+        if robot == "point":
+            assert set(metrics["experiments"]) == paper | {"plate3"}
+        else:
+            # The arms come in pairs: plate3's three carriers are point masses only.
+            assert set(metrics["experiments"]) == paper and set(metrics["skipped"]) == {"plate3"}
 
 
 def test_a_changed_number_is_caught(tmp_path):
@@ -47,3 +52,24 @@ def test_a_changed_number_is_caught(tmp_path):
     fresh.write_text(json.dumps(point))
     assert gen.main(["--point", str(fresh), "--check-metrics"]) == 1
     assert gen.main(["--check-metrics"]) == 0
+
+
+def test_the_readme_gives_plate3_the_kept_numbers():
+    # README.md is not rendered from the template; its plate3 sentence is held to the kept run.
+    import re
+
+    gen = generator()
+    m = json.loads(gen.KEPT["point"].read_text())["experiments"]["plate3"]["metrics"]
+    text = " ".join((ROOT / "README.md").read_text().split())
+    found = re.search(
+        r"the force term lowers its peak by (\d+) % against no cooperation and the ILC, after "
+        r"(\w+) undisturbed practice carries, by (\d+) % \(the coupling from the measured grips: "
+        r"([\d.]+) %\)",
+        text,
+    )
+    assert found, "README.md: the plate3 sentence is gone or reworded"
+    words = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6}
+    assert int(found[1]) == round(m["force"]["peak_reduction_pct"])
+    assert words[found[2]] == m["ilc"]["repetitions"]
+    assert int(found[3]) == round(m["ilc"]["peak_reduction_pct"])
+    assert found[4] == f"{m['measured']['peak_reduction_pct']:.1f}"
