@@ -124,7 +124,7 @@ fn squeeze(delta: f64) -> Record {
         config.start[0] - axis * (delta / 2.0),
         config.start[1] + axis * (delta / 2.0),
     ];
-    run_constant(config, Timeline::default(), desired.clone(), 2000)
+    run_constant(config, Timeline::default(), desired, 2000)
         .latest()
         .unwrap()
 }
@@ -165,7 +165,7 @@ fn free_end_effector_follows_the_closed_form_of_eq_11() {
     let step = Vector3::new(0.1, -0.05, 0.02);
     let config = SceneConfig::without_beam(start);
     let desired = [start[0] + step, start[1]];
-    let scene = run_constant(config, Timeline::default(), desired.clone(), 4000);
+    let scene = run_constant(config, Timeline::default(), desired, 4000);
     let rec = scene.records();
     let mut worst: f64 = 0.0;
     for i in 0..rec.len() {
@@ -188,7 +188,7 @@ fn push_deflects_a_free_end_effector_by_f_over_k() {
     let mut timeline = Timeline::default();
     timeline.push(1, 0.5, 8.5, force).unwrap();
     let config = SceneConfig::without_beam(start);
-    let scene = run_constant(config, timeline, start.clone(), 12_000);
+    let scene = run_constant(config, timeline, start, 12_000);
     let rec = scene.records();
     // 8 s into the push the slow pole has decayed to 5e-6: steady state.
     let pushed = rec.get(8499).unwrap();
@@ -214,7 +214,7 @@ fn held_end_effector_stays_put_and_is_released_at_rest() {
     timeline.hold(0, 0.3, 0.8).unwrap();
     let config = SceneConfig::without_beam(start);
     let desired = [start[0] + Vector3::new(0.2, 0.0, 0.0), start[1]];
-    let scene = run_constant(config, timeline, desired.clone(), 1500);
+    let scene = run_constant(config, timeline, desired, 1500);
     let rec = scene.records();
     let grabbed = rec.get(300).unwrap();
     assert!(grabbed.held[0] && !grabbed.held[1]);
@@ -546,7 +546,7 @@ fn beam_turns_about_a_held_grip_towards_the_other_set_point() {
     timeline.hold(0, 0.0, 10.0).unwrap();
     let desired = [config.start[0], config.start[1] + Vector3::new(0.0, s, 0.0)];
     let start = config.start.clone();
-    let r = run_constant(config, timeline, desired.clone(), 8000)
+    let r = run_constant(config, timeline, desired, 8000)
         .latest()
         .unwrap();
     assert_eq!(r.x[0], start[0]);
@@ -595,7 +595,7 @@ fn recorded_grip_force_closes_each_grips_momentum_balance() {
         turn * start[1] + dir * 0.02,
     ];
     let (m, dt) = (config.gains.mass[(0, 0)], config.dt);
-    let scene = run_constant(config, Timeline::default(), desired.clone(), 3000);
+    let scene = run_constant(config, Timeline::default(), desired, 3000);
     let rec = scene.records();
     let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
     for i in 0..rec.len() - 1 {
@@ -827,7 +827,7 @@ fn stretch_ring(robot: Robot, solver_iterations: usize, steps: usize) -> Vec<f64
     let axis = (config.start[1] - config.start[0]).normalize();
     let apart = [-0.5, 0.5].map(|s| axis * (s * delta));
     let desired = [config.start[0] + apart[0], config.start[1] + apart[1]];
-    let stretched = run_constant(config, Timeline::default(), desired.clone(), steps);
+    let stretched = run_constant(config, Timeline::default(), desired, steps);
     (0..steps)
         .map(|i| (stretched.records().get(i).unwrap().internal_force - K * delta / 2.0).abs())
         .collect()

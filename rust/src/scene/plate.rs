@@ -119,6 +119,7 @@ impl PlateConfig {
 
     /// Checks every field; the error names the first bad one (`plate.vertices[2]`,
     /// `plate.mass`, ...).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a > b)`: deliberately true for NaN
     pub fn validate(&self) -> Result<()> {
         if self.vertices.len() < 3 {
             return Err(Error::invalid(
@@ -331,17 +332,23 @@ mod tests {
         let mut p = PlateConfig::default();
         p.vertices.truncate(2);
         assert!(err(p).starts_with("plate.vertices: expected at least 3"));
-        let mut p = PlateConfig::default();
-        p.grips = Some(vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]);
+        let p = PlateConfig {
+            grips: Some(vec![[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]),
+            ..PlateConfig::default()
+        };
         assert!(err(p).starts_with("plate.grips: expected grip points not all on one line"));
-        let mut p = PlateConfig::default();
-        p.mass = -1.0;
+        let p = PlateConfig {
+            mass: -1.0,
+            ..PlateConfig::default()
+        };
         assert!(err(p).starts_with("plate.mass"));
         let mut p = PlateConfig::default();
         p.vertices[1][0] = f64::NAN;
         assert!(err(p).starts_with("plate.vertices[1]"));
-        let mut p = PlateConfig::default();
-        p.inertia = Some(Matrix3::identity() * -1.0);
+        let p = PlateConfig {
+            inertia: Some(Matrix3::identity() * -1.0),
+            ..PlateConfig::default()
+        };
         assert!(err(p).starts_with("plate.inertia"));
     }
 }

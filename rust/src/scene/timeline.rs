@@ -152,7 +152,7 @@ impl Timeline {
         for (what, agent) in events {
             if agent >= agents {
                 return Err(Error::invalid(
-                    &format!("timeline.{what}.agent"),
+                    format!("timeline.{what}.agent"),
                     format!("an end-effector index < {agents}"),
                     agent,
                 ));

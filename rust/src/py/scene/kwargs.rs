@@ -321,9 +321,11 @@ impl SceneKwargs<'_, '_> {
             (BeamArg::Default, 2, None) => beam(py, &self.beam, (start[1] - start[0]).norm())?,
             (BeamArg::Default, _, _) => None,
             (given, _, _) => {
-                let span = (start.len() >= 2)
-                    .then(|| (start[1] - start[0]).norm())
-                    .unwrap_or(0.0);
+                let span = if start.len() >= 2 {
+                    (start[1] - start[0]).norm()
+                } else {
+                    0.0
+                };
                 beam(py, given, span)?
             }
         };
