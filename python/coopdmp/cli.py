@@ -398,8 +398,9 @@ def build_parser() -> argparse.ArgumentParser:
         '{"fig4": {"push_force": [0, 15]}}; keys are documented in each '
         "coopdmp.experiments module",
     )
-    rep.add_argument("--seed", type=int, default=None, help="seed of the sampled equilibrium "
-                     "search (every run is deterministic otherwise)")
+    rep.add_argument("--seed", type=int, default=None, help="seed of fig2's sampled equilibrium "
+                     "search and of plate3's demonstrations (every run is deterministic "
+                     "otherwise)")
     rep.add_argument(
         "--robot",
         choices=("point", "lwr"),
