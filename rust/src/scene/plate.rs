@@ -119,7 +119,6 @@ impl PlateConfig {
 
     /// Checks every field; the error names the first bad one (`plate.vertices[2]`,
     /// `plate.mass`, ...).
-    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a > b)`: deliberately true for NaN
     pub fn validate(&self) -> Result<()> {
         if self.vertices.len() < 3 {
             return Err(Error::invalid(
