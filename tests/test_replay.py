@@ -8,7 +8,7 @@ import pytest
 import rerun.chunk as chunk
 
 import coopdmp
-from coopdmp import CooperativeTeam, DiscreteDMP, Formation, Timeline
+from coopdmp import BeamScene, CooperativeTeam, DiscreteDMP, Formation, Timeline
 from coopdmp.replay import FORCE_SCALE, check_rrd, view_command, write_rrd
 
 
@@ -126,3 +126,27 @@ def test_view_command_picks_the_web_viewer_without_a_display(monkeypatch, tmp_pa
     assert view_command(tmp_path / "a.rrd")[-2:] == ["--web-viewer", str(tmp_path / "a.rrd")]
     monkeypatch.setenv("DISPLAY", ":0")
     assert "--web-viewer" not in view_command(tmp_path / "a.rrd")
+
+
+def test_a_plate_run_draws_the_outline_through_every_grip_and_a_tension_per_edge(tmp_path):
+    """Regression: a plate's replay drew only the strip between grips 0 and 1 and two force
+    arrows per time."""
+    scene = BeamScene(plate=True)
+    x0 = scene.positions
+    pulled = x0.copy()
+    pulled[0] += [0.0, 0.01, 0.0]  # corner 0 pulled out: every edge carries a tension
+    scene.run(np.repeat(pulled[None], 60, axis=0))
+    r = scene.records
+    path = write_rrd({"plate": r}, tmp_path / "plate.rrd")
+    found = chunks(path)
+    assert "/plate/plate" in found and "/plate/beam" not in found
+    strips = column(found["/plate/plate"], "LineStrips3D:strips")
+    assert len(strips) == len(r)
+    # Each time's strip is the closed outline 0-1-2-0 through the grips.
+    np.testing.assert_allclose(np.array(strips[-1][0]), r.x[-1][[0, 1, 2, 0]], rtol=1e-6, atol=1e-6)
+    arrows = column(found["/plate/grip_force"], "Arrows3D:vectors")
+    assert len(arrows) == len(r) and all(len(a) == 3 for a in arrows)
+    for e, (i, j) in enumerate(r.edges):
+        values = np.array(column(found[f"/plate/tension/{i}-{j}"], "Scalars:scalars")).ravel()
+        np.testing.assert_allclose(values, r.tensions[:, e])
+    assert np.abs(r.tensions[-1]).min() > 0.0

@@ -88,9 +88,13 @@ def _log_scene(rec, root: str, r: SceneRecords) -> None:
     t, x, xd = r.t[k], r.x[k], r.xd[k]
     _points(rec, f"{root}/grips", t, x, 0.02)
     _points(rec, f"{root}/desired", t, xd, 0.012)
-    strips = np.stack([x[:, 0], x[:, 1]], axis=1)  # (T, 2, 3): one strip of two points per time
+    n = x.shape[1]
+    # The object between the grips: the beam's segment for two, the closed outline through the
+    # grips for a plate (three or more), one strip per time.
+    outline = list(range(n)) + ([0] if n > 2 else [])
+    strips = x[:, outline]  # (T, n or n + 1, 3)
     rec.send_columns(
-        f"{root}/beam",
+        f"{root}/beam" if n == 2 else f"{root}/plate",
         indexes=[rr.TimeColumn("t", duration=t)],
         columns=rr.LineStrips3D.columns(strips=list(strips)).partition([1] * len(t)),
     )
@@ -100,13 +104,16 @@ def _log_scene(rec, root: str, r: SceneRecords) -> None:
         indexes=[rr.TimeColumn("t", duration=t)],
         columns=rr.Arrows3D.columns(
             origins=x.reshape(-1, 3), vectors=(FORCE_SCALE * force).reshape(-1, 3)
-        ).partition([2] * len(t)),
+        ).partition([n] * len(t)),
     )
     for g in range(x.shape[1]):
         rec.log(f"{root}/plan/{g}", rr.LineStrips3D([r.xd[:, g]]), static=True)
         rec.log(f"{root}/path/{g}", rr.LineStrips3D([r.x[:, g]]), static=True)
         _series(rec, f"{root}/held/{g}", t, r.held[k, g].astype(float))
     _series(rec, f"{root}/internal_force", t, r.internal_force[k])
+    if n > 2:
+        for e, (i, j) in enumerate(r.edges):
+            _series(rec, f"{root}/tension/{i}-{j}", t, r.tensions[k, e])
     _series(rec, f"{root}/formation_error", t, r.formation_error[k])
     if r.phase is not None:
         _team_series(rec, root, t, r.phase[k], r.coupling[k])
