@@ -13,7 +13,8 @@ eqs 15-17), each a Rust thread with the GIL released:
 
 Usage::
 
-    python benches/realtime_loop.py [--duration 60] [--udp-duration 10] [--json out.json]
+    python benches/realtime_loop.py [--duration 60] [--udp-duration 10] [--priority 80]
+        [--cpu 1] [--lock-memory] [--json out.json]
 
 Build the extension in release mode first (``maturin develop -r``). Report the load average the
 script prints with the numbers: on a loaded machine the tails measure the other processes.
@@ -63,6 +64,9 @@ def main() -> int:
     p.add_argument("--rate", type=float, default=1000.0)
     p.add_argument("--spin-us", type=float, default=100.0)
     p.add_argument("--priority", type=int, default=None, help="SCHED_FIFO priority (best effort)")
+    p.add_argument("--cpu", type=int, default=None,
+                   help="pin the controller's loop thread to this CPU (best effort)")
+    p.add_argument("--lock-memory", action="store_true", help="mlockall before the first tick")
     p.add_argument("--json", default=None, help="also write the summaries here")
     args = p.parse_args()
 
@@ -71,8 +75,9 @@ def main() -> int:
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {platform.platform()}, "
           f"{os.cpu_count()} CPUs, load average {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}\n")
 
+    rt = {"priority": args.priority, "cpu": args.cpu, "lock_memory": args.lock_memory}
     scene = RealtimeLoop(pair_team(), SceneRobot(START), args.rate, spin_us=args.spin_us,
-                         priority=args.priority).run(args.duration)
+                         **rt).run(args.duration)
     s = scene.summary
     out["scene"] = s
     out["scene_realtime"] = scene.realtime
@@ -88,7 +93,7 @@ def main() -> int:
                    priority=args.priority)
     try:
         udp = RealtimeLoop(pair_team(), UdpRobot(sim.port, connect_timeout=2.0), args.rate,
-                           clocked_by="robot", priority=args.priority).run(args.udp_duration)
+                           clocked_by="robot", **rt).run(args.udp_duration)
     finally:
         report = sim.stop()
     u = udp.summary

@@ -466,3 +466,80 @@ fn record_every_zero_is_refused_before_any_step() {
     assert_eq!(t.positions(), &before[..]);
     assert_eq!(t.steps(), 0);
 }
+
+#[test]
+fn a_stop_flag_ends_every_item_early_and_without_it_the_bits_are_the_same() {
+    use coopdmp::batch::{rollout_each_controlled, STOP_CHECK_STEPS};
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    let steps = vec![3 * STOP_CHECK_STEPS + 17; 4];
+    // Never stopped: the chunked rollout gives the bits of the one-call rollout.
+    let mut a = teams(4);
+    let mut b = teams(4);
+    let whole = rollout_each(&mut a, 1e-3, &steps, 1, Some(2)).unwrap();
+    let never = AtomicBool::new(false);
+    let chunked = rollout_each_controlled(
+        &mut b,
+        1e-3,
+        &steps,
+        1,
+        Some(2),
+        &AtomicUsize::new(0),
+        &never,
+    )
+    .unwrap();
+    for (w, c) in whole.iter().zip(&chunked) {
+        assert!(same_bits(w.as_ref().unwrap(), c.as_ref().unwrap()));
+    }
+    // Stopped before the start: every item fails as interrupted after 0 steps, with its first
+    // row only, and stays where it was.
+    let mut c = teams(4);
+    let stop = AtomicBool::new(true);
+    let out = rollout_each_controlled(
+        &mut c,
+        1e-3,
+        &steps,
+        1,
+        Some(2),
+        &AtomicUsize::new(0),
+        &stop,
+    )
+    .unwrap();
+    for (k, o) in out.iter().enumerate() {
+        let f = o.as_ref().unwrap_err();
+        assert_eq!(f.index, k);
+        assert_eq!(f.error, Error::Interrupted { steps_done: 0 });
+        assert_eq!(f.record.len(), 1);
+        assert_eq!(c[k].time(), 0.0);
+    }
+    // Stopped by another thread part way through a long batch: each item ends at a chunk
+    // boundary, its rows so far kept.
+    let mut d = teams(2);
+    let long = vec![50_000_000; 2];
+    let stop = AtomicBool::new(false);
+    let out = std::thread::scope(|s| {
+        s.spawn(|| {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            stop.store(true, Ordering::Relaxed);
+        });
+        rollout_each_controlled(
+            &mut d,
+            1e-4,
+            &long,
+            1000,
+            Some(2),
+            &AtomicUsize::new(0),
+            &stop,
+        )
+    })
+    .unwrap();
+    for (k, o) in out.iter().enumerate() {
+        let f = o.as_ref().unwrap_err();
+        let Error::Interrupted { steps_done } = f.error else {
+            panic!("item {k}: {:?}", f.error)
+        };
+        assert!(steps_done > 0 && steps_done < long[k], "{steps_done}");
+        assert_eq!(steps_done % STOP_CHECK_STEPS, 0);
+        assert!((d[k].time() - steps_done as f64 * 1e-4).abs() < 1e-9);
+        assert_eq!(f.record.len(), 1 + steps_done / 1000);
+    }
+}

@@ -600,6 +600,40 @@ def test_ctrl_c_stops_a_long_rollout_within_a_bounded_time():
     assert 0.0 < d.time < 100.0  # stopped part way, where it was
 
 
+def test_ctrl_c_stops_rollout_many_within_a_bounded_time():
+    """Regression: rollout_many released the GIL for the whole batch and never looked for
+    signals, so Ctrl-C arrived when every item had finished. The items stop where they were,
+    and a batch that is not interrupted gives the same bits as before (the chunked rollout)."""
+    import _thread
+
+    def items():
+        d = DiscreteDMP(1, 10, scheme="rk4", substeps=100)  # about 0.2 ms per step
+        d.reset(start=[0.0], goal=[1.0])
+        ds = [DiscreteDMP(1, 10) for _ in range(2)]
+        for i, x in enumerate(ds):
+            x.reset(start=[0.1 * i], goal=[1.0 + 0.1 * i])
+        team = CooperativeTeam(ds, Formation.from_edges(2, 1, [(0, 1, 0.1, 1.0)]),
+                               scheme="rk4", substeps=100)
+        return [d, team]
+
+    short = coopdmp.rollout_many(items(), dt=0.001, n_steps=700, threads=2)
+    one = [x.rollout(dt=0.001, n_steps=700) for x in items()]
+    for r, s in zip(short, one):
+        np.testing.assert_array_equal(r.x, s.x)
+    for progress in (None, lambda done, total: None):
+        batch = items()
+        timer = threading.Timer(0.2, _thread.interrupt_main)
+        start = time.perf_counter()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            # Some 40 s of work on each of two threads.
+            coopdmp.rollout_many(batch, dt=0.001, n_steps=200_000, threads=2, progress=progress)
+        elapsed = time.perf_counter() - start
+        timer.join()
+        assert 0.2 <= elapsed < 0.2 + 0.5, elapsed
+        assert all(0.0 < x.time < 200.0 for x in batch), [x.time for x in batch]
+
+
 def test_ctrl_c_stops_a_long_team_rollout_within_a_bounded_time():
     """Team rollouts, planned and measured, run in chunks too; the chunks change no bit."""
     import _thread

@@ -1189,53 +1189,70 @@ def rollout_many(
     progress: bool | Callable[[int, int], object] = False,
     record_every: int | None = None,
 ) -> list[TeamRollout | Rollout | CoopDmpError | RuntimeError]:
-    """Roll out many independent teams or DMPs in one call, over threads, GIL released.
+    """Roll out many independent teams or DMPs in one call, spread over threads with the GIL
+    released: a parameter sweep.
 
     Each item is rolled out from its current state exactly as its own ``rollout(dt=dt,
-    n_steps=n_steps, duration=duration)`` would be, bit for bit whatever ``threads`` is, and is
-    left at its end state.
+    n_steps=n_steps, duration=duration)`` would be, and is left at its end state. The records are
+    bit for bit those of rolling the items out one after another, whatever ``threads`` is: the
+    items are split into contiguous blocks and share nothing.
 
     Parameters
     ----------
     items : sequence of CooperativeTeam, DiscreteDMP or PeriodicDMP
         M distinct objects (kinds may be mixed), each with its own parameters, start, goal and
-        gains. The same object twice is refused (InvalidArgumentError naming both indices).
-    dt : float
-        Step (s), finite and > 0, the same for every item. Default 1 ms.
+        gains. The same object twice is refused: copy it with
+        ``coopdmp.from_json(coopdmp.to_json(obj))``.
+    dt : float, default 0.001
+        Step (s), finite and > 0, the same for every item.
     n_steps : int, optional
-        Steps per item; not with ``duration``.
+        Steps per item. Not together with ``duration``.
     duration : float, optional
-        Seconds per item (finite, >= 0), rounded to whole steps. With neither, each item runs its
-        own default: the longest DMP's duration (discrete) or period (periodic).
+        Seconds per item (finite, >= 0), rounded to whole steps of ``dt``. With neither
+        ``n_steps`` nor ``duration`` each item runs its own default: the longest DMP's duration
+        (discrete) or period (periodic).
     threads : int, optional
-        Worker threads, 1 to MAX_THREADS; None (default) uses all cores.
-    return_exceptions : bool
-        False (default): every item still runs, then the first failure (lowest index) is raised,
-        with ``index``, ``record`` (its rows up to the failure) and ``results`` (every outcome).
-        True: a failing item's exception takes its place in the returned list.
-    record_every : int, optional
-        Steps between recorded rows (default 1, every row): each record keeps the current state,
-        the state after every ``record_every``-th step and after the last step.
-    progress : bool or callable
+        Worker threads, 1 to ``MAX_THREADS``; default (None) all cores. More threads than items
+        use one thread per item.
+    return_exceptions : bool, default False
+        What a failing item gives. False: every item still runs, then the first failure (lowest
+        index) is raised. True: its exception takes its place in the returned list.
+    record_every : int, default 1
+        Steps between recorded rows: each record holds the current state, the state after every
+        ``record_every``-th step and the state after the last step (the same rows, bit for bit,
+        as a full record's rows 0, k, 2k, ... and its last), so a sweep of long runs keeps its
+        records small.
+    progress : bool or callable, default False
         True: a progress bar (tqdm if installed, else a stderr line); a callable: called as
-        ``progress(done, total)`` from the calling thread about every 0.1 s. Progress is also
-        logged (INFO) to the ``logging`` logger ``"coopdmp"`` when that is enabled. Records are
-        the same either way.
+        ``progress(done, total)`` from the calling thread as items finish (about every 0.1 s).
+        Whatever this is, progress is logged at INFO level to the ``logging`` logger
+        ``"coopdmp"`` when it is enabled (see :mod:`coopdmp.progress`); with neither, nothing
+        is reported. Records are the same either way.
 
     Returns
     -------
-    list
-        One TeamRollout (team) or Rollout (DMP) per item, in input order.
+    list of TeamRollout or Rollout
+        One record per item in input order (a TeamRollout for a team, a Rollout for a DMP), each
+        with the item's current state first.
 
     Raises
     ------
     InvalidArgumentError
-        A bad argument, before any item runs (no item changes).
+        A bad argument (``items``, ``items[j]``, ``dt``, ``n_steps``, ``duration``, ``threads``,
+        ``record_every``),
+        raised before any item runs; no item is changed.
     DivergenceError
-        An item diverged (``return_exceptions=False``); the others ran to their end.
+        An item diverged (with ``return_exceptions=False``). Besides ``step``, ``agent``, ``what``
+        and ``value`` it has ``index`` (the item), ``record`` (that item's rows up to the last
+        finite state) and ``results`` (the full list, with each failing item's exception in its
+        place). The other items ran to their end all the same.
     RuntimeError
-        An item is in use by another thread, or (a bug) an item's rollout panicked.
-    """
+        An item is in use by another thread, or (a bug) an item's rollout panicked; the other
+        items still finish.
+    KeyboardInterrupt
+        Ctrl-C (or another signal's exception) during the batch: it arrives within about 0.1 s
+        (every item in progress stops within 256 steps), and every item stays where its rollout
+        stopped; nothing is returned."""
 
 NORM_TOLERANCE: float  # 1e-3: how far from 1 the norm of a quaternion (w, x, y, z) may be
 

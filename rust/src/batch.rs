@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::integrate::check_dt;
 use crate::team::{Team, TeamRollout};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 
 /// The most worker threads one call may use (a typo such as `threads = 1_000_000` is an error,
@@ -63,6 +63,53 @@ pub trait Rollable: Send {
         record_every: usize,
         out: &mut Self::Record,
     ) -> Result<()>;
+
+    /// [`Rollable::rollout_into`] that stops with [`Error::Interrupted`] once `stop` is set,
+    /// checked at least every [`STOP_CHECK_STEPS`] steps; the rows before the stop stay in
+    /// `out`. Without a stop the same bits as `rollout_into`. The default checks once, before
+    /// the whole rollout (a user type that cannot be split); [`Team`] and [`Dmp`] check in the
+    /// rollout.
+    fn rollout_into_until(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut Self::Record,
+        stop: &AtomicBool,
+    ) -> Result<()> {
+        if stop.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted { steps_done: 0 });
+        }
+        self.rollout_into(dt, n_steps, record_every, out)
+    }
+}
+
+/// Steps between two looks at the stop flag of [`Rollable::rollout_into_until`]: 256 steps of
+/// a 2-robot team take about 0.1 ms, of a 300-agent team about 0.1 s.
+pub const STOP_CHECK_STEPS: usize = 256;
+
+/// `start` then `span(done, n)` over chunks of [`STOP_CHECK_STEPS`] steps, looking at `stop`
+/// before each: the chunked rollout of [`Team`] and [`Dmp`] (their spans give the bits of one
+/// call, which the bindings' Ctrl-C chunking relies on too).
+fn chunked_until<T: ?Sized, O>(
+    item: &mut T,
+    out: &mut O,
+    n_steps: usize,
+    stop: &AtomicBool,
+    start: impl FnOnce(&mut T, &mut O) -> Result<()>,
+    mut span: impl FnMut(&mut T, &mut O, usize, usize) -> Result<()>,
+) -> Result<()> {
+    start(item, out)?;
+    let mut done = 0;
+    while done < n_steps {
+        if stop.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted { steps_done: done });
+        }
+        let n = (n_steps - done).min(STOP_CHECK_STEPS);
+        span(item, out, done, n)?;
+        done += n;
+    }
+    Ok(())
 }
 
 impl<S: Shape> Rollable for Team<S> {
@@ -84,6 +131,24 @@ impl<S: Shape> Rollable for Team<S> {
         out: &mut TeamRollout,
     ) -> Result<()> {
         Team::rollout_into_every(self, dt, n_steps, record_every, out)
+    }
+
+    fn rollout_into_until(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut TeamRollout,
+        stop: &AtomicBool,
+    ) -> Result<()> {
+        chunked_until(
+            self,
+            out,
+            n_steps,
+            stop,
+            |t, o| t.rollout_start(dt, record_every, o),
+            |t, o, done, n| t.rollout_span(dt, done, n, n_steps, record_every, None, o),
+        )
     }
 }
 
@@ -107,6 +172,24 @@ impl<S: Shape> Rollable for Dmp<S> {
     ) -> Result<()> {
         Dmp::rollout_into_every(self, dt, n_steps, record_every, out)
     }
+
+    fn rollout_into_until(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut Rollout,
+        stop: &AtomicBool,
+    ) -> Result<()> {
+        chunked_until(
+            self,
+            out,
+            n_steps,
+            stop,
+            |d, o| d.rollout_start(dt, record_every, o),
+            |d, o, done, n| d.rollout_span(dt, done, n, n_steps, record_every, o),
+        )
+    }
 }
 
 impl<R: Rollable + ?Sized> Rollable for &mut R {
@@ -128,6 +211,17 @@ impl<R: Rollable + ?Sized> Rollable for &mut R {
         out: &mut R::Record,
     ) -> Result<()> {
         (**self).rollout_into(dt, n_steps, record_every, out)
+    }
+
+    fn rollout_into_until(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        record_every: usize,
+        out: &mut R::Record,
+        stop: &AtomicBool,
+    ) -> Result<()> {
+        (**self).rollout_into_until(dt, n_steps, record_every, out, stop)
     }
 }
 
@@ -189,6 +283,24 @@ pub fn rollout_each_counted<R: Rollable>(
     threads: Option<usize>,
     done: &AtomicUsize,
 ) -> Result<Vec<Outcome<R::Record>>> {
+    let never = AtomicBool::new(false);
+    rollout_each_controlled(items, dt, n_steps, record_every, threads, done, &never)
+}
+
+/// Like [`rollout_each_counted`], stopping early once `stop` is set (by another thread: the
+/// bindings set it on Ctrl-C): an item in progress ends within [`STOP_CHECK_STEPS`] steps with
+/// [`Error::Interrupted`] as its failure (its rows so far kept), and the items not yet begun
+/// fail the same way without a step. Until the stop, every item computes the bits of
+/// [`rollout_each`].
+pub fn rollout_each_controlled<R: Rollable>(
+    items: &mut [R],
+    dt: f64,
+    n_steps: &[usize],
+    record_every: usize,
+    threads: Option<usize>,
+    done: &AtomicUsize,
+    stop: &AtomicBool,
+) -> Result<Vec<Outcome<R::Record>>> {
     check_dt(dt)?;
     let every = check_record_every(record_every)?;
     let threads = resolve_threads(threads)?;
@@ -205,7 +317,7 @@ pub fn rollout_each_counted<R: Rollable>(
     }
     let workers = threads.min(items.len());
     let blocks = partition(items, n_steps, workers);
-    Ok(run_blocks(blocks, Pace { dt, every }, done))
+    Ok(run_blocks(blocks, Pace { dt, every }, done, stop))
 }
 
 /// The thread count to use: `None` is every core the OS offers us (1 if it cannot tell).
@@ -285,6 +397,7 @@ fn run_blocks<R: Rollable>(
     mut blocks: Vec<Block<'_, R>>,
     pace: Pace,
     done: &AtomicUsize,
+    stop: &AtomicBool,
 ) -> Vec<Outcome<R::Record>> {
     let total: usize = blocks.iter().map(|b| b.items.len()).sum();
     let rest = blocks.split_off(1);
@@ -300,7 +413,7 @@ fn run_blocks<R: Rollable>(
                 .name(format!("coopdmp-batch-{}", block.first))
                 .spawn_scoped(scope, move || {
                     rx.recv()
-                        .map(|b| run_block(b, pace, done))
+                        .map(|b| run_block(b, pace, done, stop))
                         .unwrap_or_default()
                 });
             pending.push(match spawned {
@@ -312,11 +425,11 @@ fn run_blocks<R: Rollable>(
             });
         }
         for block in blocks {
-            out.extend(run_block(block, pace, done));
+            out.extend(run_block(block, pace, done, stop));
         }
         for p in pending {
             match p {
-                Pending::Inline(block) => out.extend(run_block(block, pace, done)),
+                Pending::Inline(block) => out.extend(run_block(block, pace, done, stop)),
                 Pending::Thread(handle, (first, len)) => match handle.join() {
                     Ok(outcomes) if outcomes.len() == len => out.extend(outcomes),
                     // Unreachable by construction (every item's panic is caught in run_block);
@@ -358,6 +471,7 @@ fn run_block<R: Rollable>(
     block: Block<'_, R>,
     pace: Pace,
     done: &AtomicUsize,
+    stop: &AtomicBool,
 ) -> Vec<Outcome<R::Record>> {
     let Block {
         first,
@@ -369,7 +483,7 @@ fn run_block<R: Rollable>(
         .zip(n_steps)
         .enumerate()
         .map(|(k, (item, &n))| {
-            let outcome = run_one(first + k, item, pace, n);
+            let outcome = run_one(first + k, item, pace, n, stop);
             done.fetch_add(1, Ordering::Relaxed);
             outcome
         })
@@ -381,13 +495,14 @@ fn run_one<R: Rollable>(
     item: &mut R,
     pace: Pace,
     n_steps: usize,
+    stop: &AtomicBool,
 ) -> Outcome<R::Record> {
     // The size was checked for the whole batch, so this allocation is bounded.
     let mut record = item.empty_record(recorded_rows(n_steps, pace.every));
     // After a panic the item is reported failed and never stepped again here, so the broken
     // invariants it may hold cannot leak into another item's record.
     let run = catch_unwind(AssertUnwindSafe(|| {
-        item.rollout_into(pace.dt, n_steps, pace.every, &mut record)
+        item.rollout_into_until(pace.dt, n_steps, pace.every, &mut record, stop)
     }));
     let error = match run {
         Ok(Ok(())) => return Ok(record),

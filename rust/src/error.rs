@@ -51,6 +51,12 @@ pub enum Error {
         /// What happened (the panic message).
         detail: String,
     },
+    /// Work stopped before its end because its caller asked it to (the stop flag of
+    /// [`crate::batch::rollout_each_controlled`], set by the bindings on Ctrl-C).
+    Interrupted {
+        /// Steps done before the stop.
+        steps_done: usize,
+    },
 }
 
 /// Result alias of the core.
@@ -112,6 +118,12 @@ impl fmt::Display for Error {
                 f,
                 "internal error (a bug in coopdmp, please report it): {detail}"
             ),
+            Error::Interrupted { steps_done } => {
+                write!(
+                    f,
+                    "interrupted after {steps_done} steps (a stop was requested)"
+                )
+            }
         }
     }
 }

@@ -4,14 +4,14 @@ use super::conv::{self, repr, type_name};
 use super::dmp::{rollout_to_py as dmp_to_py, DiscreteDMP, PeriodicDMP};
 use super::errors::{invalid, item_error};
 use super::team::{rollout_to_py as team_to_py, with_team, AnyTeam, CooperativeTeam};
-use crate::batch::{rollout_each, rollout_each_counted, Rollable, MAX_THREADS};
+use crate::batch::{rollout_each_controlled, Rollable, MAX_THREADS};
 use crate::dmp::{DiscreteDmp, PeriodicDmp, Rollout};
 use crate::team::TeamRollout;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 const ITEMS: &str = "a list of CooperativeTeam, DiscreteDMP or PeriodicDMP objects";
 
@@ -87,6 +87,30 @@ impl Rollable for Item<'_> {
             }
             (Item::Discrete(d), Record::Dmp(r)) => d.rollout_into_every(dt, n_steps, every, r),
             (Item::Periodic(d), Record::Dmp(r)) => d.rollout_into_every(dt, n_steps, every, r),
+            _ => Err(crate::Error::Internal {
+                detail: "a batch record of the wrong kind".into(),
+            }),
+        }
+    }
+
+    fn rollout_into_until(
+        &mut self,
+        dt: f64,
+        n_steps: usize,
+        every: usize,
+        out: &mut Record,
+        stop: &AtomicBool,
+    ) -> crate::Result<()> {
+        match (self, out) {
+            (Item::Team(team), Record::Team(r)) => {
+                with_team!(&mut **team, t => t.rollout_into_until(dt, n_steps, every, r, stop))
+            }
+            (Item::Discrete(d), Record::Dmp(r)) => {
+                d.rollout_into_until(dt, n_steps, every, r, stop)
+            }
+            (Item::Periodic(d), Record::Dmp(r)) => {
+                d.rollout_into_until(dt, n_steps, every, r, stop)
+            }
             _ => Err(crate::Error::Internal {
                 detail: "a batch record of the wrong kind".into(),
             }),
@@ -190,7 +214,7 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 ///     ``progress(done, total)`` from the calling thread as items finish (about every 0.1 s).
 ///     Whatever this is, progress is logged at INFO level to the ``logging`` logger
 ///     ``"coopdmp"`` when it is enabled (see :mod:`coopdmp.progress`); with neither, nothing
-///     is polled. Records are the same either way.
+///     is reported. Records are the same either way.
 ///
 /// Returns
 /// -------
@@ -212,6 +236,10 @@ fn guards<'py>(items: &[Bound<'py, PyAny>]) -> PyResult<Vec<Guard<'py>>> {
 /// RuntimeError
 ///     An item is in use by another thread, or (a bug) an item's rollout panicked; the other
 ///     items still finish.
+/// KeyboardInterrupt
+///     Ctrl-C (or another signal's exception) during the batch: it arrives within about 0.1 s
+///     (every item in progress stops within 256 steps), and every item stays where its rollout
+///     stopped; nothing is returned.
 #[pyfunction]
 #[pyo3(signature = (items, *, dt=0.001, n_steps=None, duration=None, threads=None,
     return_exceptions=false, progress=None, record_every=None),
@@ -251,17 +279,14 @@ pub fn rollout_many<'py>(
         .collect::<PyResult<Vec<usize>>>()?;
     let reporter = progress_reporter(py, progress, objects.len())?;
     let mut work: Vec<Item<'_>> = guards.iter_mut().map(Guard::item).collect();
-    let outcomes = match &reporter {
-        None => py.detach(|| rollout_each(&mut work, dt, &steps, every, threads))?,
-        Some(rep) => {
-            let done = AtomicUsize::new(0);
-            let result = with_progress(py, rep, &done, || {
-                rollout_each_counted(&mut work, dt, &steps, every, threads, &done)
-            });
-            rep.call_method0("close")?;
-            result??
-        }
-    };
+    let (done, stop) = (AtomicUsize::new(0), AtomicBool::new(false));
+    let result = supervised(py, reporter.as_ref(), &done, &stop, || {
+        rollout_each_controlled(&mut work, dt, &steps, every, threads, &done, &stop)
+    });
+    if let Some(rep) = &reporter {
+        rep.call_method0("close")?;
+    }
+    let outcomes = result??;
     drop(work);
     drop(guards);
 
@@ -316,28 +341,46 @@ fn progress_reporter<'py>(
     Ok((!rep.is_none()).then_some(rep))
 }
 
-/// Runs `work` on a scoped thread while this thread, every 0.1 s with the GIL released in
-/// between, reports `done` to `rep.update` (and once more at the end). A Python error from the
-/// reporter is returned after the work has finished (the items are never left half run).
-fn with_progress<'py, T: Send>(
+/// Runs `work` on a scoped thread while this thread, with the GIL released between looks,
+/// checks for signals every [`SIGNAL_CHECK`] and reports `done` to `rep.update` about every
+/// 0.1 s (and once more at the end). On a signal (Ctrl-C) it sets `stop`, waits for the workers
+/// to stop (each within [`crate::batch::STOP_CHECK_STEPS`] steps) and returns the signal's
+/// exception (KeyboardInterrupt): the items are left where their rollouts stopped. A Python
+/// error from the reporter is returned after the work has finished (the items are never left
+/// half run for it).
+fn supervised<'py, T: Send>(
     py: Python<'py>,
-    rep: &Bound<'py, PyAny>,
+    rep: Option<&Bound<'py, PyAny>>,
     done: &AtomicUsize,
+    stop: &AtomicBool,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
     let mut report_error = None;
+    let mut signal = None;
+    let mut last_report = std::time::Instant::now();
     let out = std::thread::scope(|scope| {
         let handle = scope.spawn(work);
         while !handle.is_finished() {
             py.detach(|| {
-                let until = std::time::Instant::now() + std::time::Duration::from_millis(100);
+                let until = std::time::Instant::now() + SIGNAL_CHECK;
                 while !handle.is_finished() && std::time::Instant::now() < until {
                     std::thread::sleep(std::time::Duration::from_millis(2));
                 }
             });
-            if report_error.is_none() {
-                if let Err(e) = rep.call_method1("update", (done.load(Ordering::Relaxed),)) {
-                    report_error = Some(e);
+            if signal.is_none() {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, Ordering::Relaxed);
+                    signal = Some(e);
+                }
+            }
+            if let Some(rep) = rep {
+                if report_error.is_none()
+                    && last_report.elapsed() >= std::time::Duration::from_millis(100)
+                {
+                    last_report = std::time::Instant::now();
+                    if let Err(e) = rep.call_method1("update", (done.load(Ordering::Relaxed),)) {
+                        report_error = Some(e);
+                    }
                 }
             }
         }
@@ -345,12 +388,20 @@ fn with_progress<'py, T: Send>(
     });
     let out =
         out.map_err(|_| PyRuntimeError::new_err("rollout_many: the batch thread panicked"))?;
+    if let Some(e) = signal {
+        return Err(e);
+    }
     if let Some(e) = report_error {
         return Err(e);
     }
-    rep.call_method1("update", (done.load(Ordering::Relaxed),))?;
+    if let Some(rep) = rep {
+        rep.call_method1("update", (done.load(Ordering::Relaxed),))?;
+    }
     Ok(out)
 }
+
+/// How often a running batch looks for signals (Ctrl-C): within the 100 ms.
+const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(20);
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rollout_many, m)?)?;

@@ -110,6 +110,8 @@ fn to_pyerr(err: Error, msg: String) -> PyErr {
         Error::Config { .. } => ConfigError::new_err(msg),
         // A bug, not a bad value: outside the ValueError hierarchy on purpose.
         Error::Internal { .. } => PyRuntimeError::new_err(msg),
+        // Only seen where the signal's own exception (KeyboardInterrupt) is not raised instead.
+        Error::Interrupted { .. } => PyRuntimeError::new_err(msg),
         Error::Divergence {
             step,
             agent,
