@@ -634,6 +634,32 @@ def test_ctrl_c_stops_rollout_many_within_a_bounded_time():
         assert all(0.0 < x.time < 200.0 for x in batch), [x.time for x in batch]
 
 
+def test_ctrl_c_stops_an_equilibrium_search_of_a_large_formation():
+    """Regression: equilibria released the GIL but never looked for signals (a 300-agent
+    formation took 35 s for one start, Ctrl-C arrived at its end). The Newton iterations now
+    look at a stop flag (coopdmp::cancel) that Ctrl-C sets; a search that is not interrupted is
+    unchanged (the same equilibria as before, checked by the equilibria tests)."""
+    import _thread
+
+    rng = np.random.default_rng(1)
+    goals = rng.normal(size=(100, 3))
+    f = Formation.from_positions(goals)
+    starts_from = goals + 0.3 * rng.normal(size=goals.shape)
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # 64 starts of a 300-unknown Newton problem: several seconds of work.
+        coopdmp.equilibria(f, starts_from, n_starts=64, kappa=5.0)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert 0.3 <= elapsed < 0.3 + 1.0, elapsed
+    # The formation is untouched and a small search still runs to its end.
+    assert len(f.edges) == 3 * 100 - 6
+    three = Formation.from_positions([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    assert len(coopdmp.equilibria(three, [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])) >= 1
+
+
 def test_ctrl_c_stops_a_long_team_rollout_within_a_bounded_time():
     """Team rollouts, planned and measured, run in chunks too; the chunks change no bit."""
     import _thread

@@ -66,6 +66,7 @@
 
 pub mod agent;
 pub mod batch;
+pub mod cancel;
 mod check;
 pub mod cooperative;
 pub mod dmp;

@@ -275,7 +275,8 @@ pub fn find_equilibria(
     }
     let scale = length_scale(formation, goals);
     let mut found: Vec<Equilibrium> = Vec::new();
-    for start in starts.chunks_exact(m) {
+    for (k, start) in starts.chunks_exact(m).enumerate() {
+        crate::cancel::check(k)?;
         let Some((x, residual, iterations)) =
             solve(formation, goals, start, gains, options, scale)?
         else {
@@ -456,6 +457,8 @@ fn newton(
     let mut f_trial = vec![0.0; m];
     residual_into(formation, goals, &x, ratio, &mut f)?;
     for iteration in 0..options.max_iter {
+        // One dense factorisation per iteration: Ctrl-C (crate::cancel) is seen between them.
+        crate::cancel::check(iteration)?;
         let norm = l2(&f);
         if max_abs(&f) <= options.tol * scale {
             return Ok(Some((x, max_abs(&f), iteration)));

@@ -394,7 +394,9 @@ fn equilibria<'py>(
         ..SolverOptions::default()
     };
     if starts.is_none() && n_starts.is_none() {
-        let found = py.detach(|| eq::default_equilibria(f, &g, &gains, &options, seed, margin))?;
+        let found = super::interrupt::cancellable(py, || {
+            eq::default_equilibria(f, &g, &gains, &options, seed, margin)
+        })??;
         let out = PyList::empty(py);
         for e in found {
             out.append(equilibrium_to_dict(py, e, f)?)?;
@@ -418,7 +420,9 @@ fn equilibria<'py>(
             v
         }
     };
-    let found = py.detach(|| eq::find_equilibria(f, &g, &starts, &gains, &options))?;
+    let found = super::interrupt::cancellable(py, || {
+        eq::find_equilibria(f, &g, &starts, &gains, &options)
+    })??;
     let out = PyList::empty(py);
     for e in found {
         out.append(equilibrium_to_dict(py, e, f)?)?;
@@ -481,7 +485,9 @@ fn equilibrium_search<'py>(
     };
     let f = &formation.inner;
     let g = formation.state(goals, "goals")?;
-    let report = py.detach(|| eq::search_equilibria(f, &g, &gains, &options, &search))?;
+    let report = super::interrupt::cancellable(py, || {
+        eq::search_equilibria(f, &g, &gains, &options, &search)
+    })??;
     let list = PyList::empty(py);
     for e in report.equilibria {
         list.append(equilibrium_to_dict(py, e, f)?)?;

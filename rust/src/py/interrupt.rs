@@ -44,3 +44,39 @@ where
         n = next.clamp(1, total - done);
     }
 }
+
+/// How often [`cancellable`] looks for signals while its work runs: within the 100 ms bound.
+const SIGNAL_CHECK: Duration = Duration::from_millis(20);
+
+/// Runs `work` on a scoped thread with a stop flag installed ([`crate::cancel`]) while this
+/// thread, the GIL released in between, looks for signals every [`SIGNAL_CHECK`]. On a signal
+/// (Ctrl-C) the flag is set, the work ends at its next check (`Error::Interrupted`, which is
+/// dropped) and the signal's exception (KeyboardInterrupt) is returned; otherwise the work's
+/// own result. For work that cannot be chunked from outside, such as an equilibrium search.
+pub fn cancellable<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let mut signal = None;
+    let out = std::thread::scope(|scope| {
+        let flag = stop.clone();
+        let handle = scope.spawn(move || crate::cancel::with_stop(flag, work));
+        while !handle.is_finished() {
+            py.detach(|| {
+                let until = Instant::now() + SIGNAL_CHECK;
+                while !handle.is_finished() && Instant::now() < until {
+                    std::thread::sleep(Duration::from_millis(2));
+                }
+            });
+            if signal.is_none() {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    signal = Some(e);
+                }
+            }
+        }
+        handle.join()
+    });
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    out.map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("the worker thread panicked"))
+}
