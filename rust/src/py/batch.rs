@@ -7,7 +7,6 @@ use super::team::{rollout_to_py as team_to_py, with_team, AnyTeam, CooperativeTe
 use crate::batch::{rollout_each_controlled, Rollable, MAX_THREADS};
 use crate::dmp::{DiscreteDmp, PeriodicDmp, Rollout};
 use crate::team::TeamRollout;
-use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use std::collections::HashMap;
@@ -280,10 +279,24 @@ pub fn rollout_many<'py>(
     let reporter = progress_reporter(py, progress, objects.len())?;
     let mut work: Vec<Item<'_>> = guards.iter_mut().map(Guard::item).collect();
     let (done, stop) = (AtomicUsize::new(0), AtomicBool::new(false));
-    let result = supervised(py, reporter.as_ref(), &done, &stop, || {
+    // Progress about every 0.1 s (the signal checks come every 20 ms), and once at the end.
+    let mut last_report = std::time::Instant::now();
+    let report =
+        |rep: &Bound<'py, PyAny>| rep.call_method1("update", (done.load(Ordering::Relaxed),));
+    let poll = || match &reporter {
+        Some(rep) if last_report.elapsed() >= std::time::Duration::from_millis(100) => {
+            last_report = std::time::Instant::now();
+            report(rep).map(drop)
+        }
+        _ => Ok(()),
+    };
+    let result = super::interrupt::supervised(py, &stop, poll, || {
         rollout_each_controlled(&mut work, dt, &steps, every, threads, &done, &stop)
     });
     if let Some(rep) = &reporter {
+        if result.is_ok() {
+            report(rep)?;
+        }
         rep.call_method0("close")?;
     }
     let outcomes = result??;
@@ -340,68 +353,6 @@ fn progress_reporter<'py>(
         .call_method1("reporter", (arg, "rollout_many", total))?;
     Ok((!rep.is_none()).then_some(rep))
 }
-
-/// Runs `work` on a scoped thread while this thread, with the GIL released between looks,
-/// checks for signals every [`SIGNAL_CHECK`] and reports `done` to `rep.update` about every
-/// 0.1 s (and once more at the end). On a signal (Ctrl-C) it sets `stop`, waits for the workers
-/// to stop (each within [`crate::batch::STOP_CHECK_STEPS`] steps) and returns the signal's
-/// exception (KeyboardInterrupt): the items are left where their rollouts stopped. A Python
-/// error from the reporter is returned after the work has finished (the items are never left
-/// half run for it).
-fn supervised<'py, T: Send>(
-    py: Python<'py>,
-    rep: Option<&Bound<'py, PyAny>>,
-    done: &AtomicUsize,
-    stop: &AtomicBool,
-    work: impl FnOnce() -> T + Send,
-) -> PyResult<T> {
-    let mut report_error = None;
-    let mut signal = None;
-    let mut last_report = std::time::Instant::now();
-    let out = std::thread::scope(|scope| {
-        let handle = scope.spawn(work);
-        while !handle.is_finished() {
-            py.detach(|| {
-                let until = std::time::Instant::now() + SIGNAL_CHECK;
-                while !handle.is_finished() && std::time::Instant::now() < until {
-                    std::thread::sleep(std::time::Duration::from_millis(2));
-                }
-            });
-            if signal.is_none() {
-                if let Err(e) = py.check_signals() {
-                    stop.store(true, Ordering::Relaxed);
-                    signal = Some(e);
-                }
-            }
-            if let Some(rep) = rep {
-                if report_error.is_none()
-                    && last_report.elapsed() >= std::time::Duration::from_millis(100)
-                {
-                    last_report = std::time::Instant::now();
-                    if let Err(e) = rep.call_method1("update", (done.load(Ordering::Relaxed),)) {
-                        report_error = Some(e);
-                    }
-                }
-            }
-        }
-        handle.join()
-    });
-    let out =
-        out.map_err(|_| PyRuntimeError::new_err("rollout_many: the batch thread panicked"))?;
-    if let Some(e) = signal {
-        return Err(e);
-    }
-    if let Some(e) = report_error {
-        return Err(e);
-    }
-    if let Some(rep) = rep {
-        rep.call_method1("update", (done.load(Ordering::Relaxed),))?;
-    }
-    Ok(out)
-}
-
-/// How often a running batch looks for signals (Ctrl-C): within the 100 ms.
-const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(20);
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rollout_many, m)?)?;

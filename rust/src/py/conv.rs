@@ -70,6 +70,19 @@ pub fn real_named(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
             format!("{} ({})", repr(obj), type_name(obj)),
         )
     };
+    // The common cases first, without a type-name lookup (a step's `dt` passes here on every
+    // call): a float or a subclass of it (numpy's float64), and an int that is not a bool.
+    if let Ok(f) = obj.cast::<pyo3::types::PyFloat>() {
+        return Ok(f.value());
+    }
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(refuse());
+    }
+    if obj.is_instance_of::<pyo3::types::PyInt>() {
+        return obj.extract::<f64>().map_err(|_| refuse());
+    }
+    // Anything else with a float value (numpy's float32 and integer scalars, a 0-d array, a
+    // Fraction), but not text and not numpy's bool, which has one too.
     let numpy_bool = || {
         let ty = obj.get_type();
         let module = ty.module().map(|m| m.to_string()).unwrap_or_default();
@@ -79,8 +92,7 @@ pub fn real_named(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
             .unwrap_or(false);
         module == "numpy" && bool_name
     };
-    if obj.is_instance_of::<pyo3::types::PyBool>()
-        || obj.is_instance_of::<pyo3::types::PyString>()
+    if obj.is_instance_of::<pyo3::types::PyString>()
         || obj.is_instance_of::<pyo3::types::PyBytes>()
         || numpy_bool()
     {

@@ -6,7 +6,10 @@
 //! chunking changes no result: the work is sequential and each chunk continues where the last
 //! stopped, so the bits are those of one call.
 
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Target wall time of one chunk (s): a signal arrives within about this long (checked after
@@ -45,20 +48,23 @@ where
     }
 }
 
-/// How often [`cancellable`] looks for signals while its work runs: within the 100 ms bound.
+/// How often [`supervised`] looks for signals while its work runs: within the 100 ms bound.
 const SIGNAL_CHECK: Duration = Duration::from_millis(20);
 
-/// Runs `work` on a scoped thread with a stop flag installed ([`crate::cancel`]) while this
-/// thread, the GIL released in between, looks for signals every [`SIGNAL_CHECK`]. On a signal
-/// (Ctrl-C) the flag is set, the work ends at its next check (`Error::Interrupted`, which is
-/// dropped) and the signal's exception (KeyboardInterrupt) is returned; otherwise the work's
-/// own result. For work that cannot be chunked from outside, such as an equilibrium search.
-pub fn cancellable<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let mut signal = None;
+/// Runs `work` on a scoped thread while this thread, the GIL released in between, looks for
+/// signals every [`SIGNAL_CHECK`] and calls `poll` after each look (a progress report; its
+/// first error is kept and returned once the work has finished, never cutting it short). On a
+/// signal (Ctrl-C) `stop` is set, for the work to end at its next look at it, and the signal's
+/// exception (KeyboardInterrupt) is returned once it has ended; otherwise the work's result.
+pub fn supervised<T: Send>(
+    py: Python<'_>,
+    stop: &AtomicBool,
+    mut poll: impl FnMut() -> PyResult<()>,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    let (mut signal, mut poll_error) = (None, None);
     let out = std::thread::scope(|scope| {
-        let flag = stop.clone();
-        let handle = scope.spawn(move || crate::cancel::with_stop(flag, work));
+        let handle = scope.spawn(work);
         while !handle.is_finished() {
             py.detach(|| {
                 let until = Instant::now() + SIGNAL_CHECK;
@@ -68,15 +74,32 @@ pub fn cancellable<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> 
             });
             if signal.is_none() {
                 if let Err(e) = py.check_signals() {
-                    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    stop.store(true, Ordering::Relaxed);
                     signal = Some(e);
                 }
+            }
+            if poll_error.is_none() {
+                poll_error = poll().err();
             }
         }
         handle.join()
     });
-    if let Some(e) = signal {
-        return Err(e);
+    let out = out.map_err(|_| PyRuntimeError::new_err("the worker thread panicked"))?;
+    match (signal, poll_error) {
+        (Some(e), _) | (None, Some(e)) => Err(e),
+        (None, None) => Ok(out),
     }
-    out.map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("the worker thread panicked"))
+}
+
+/// [`supervised`] for work that looks at its stop flag through [`crate::cancel::check`] (an
+/// equilibrium search): the flag is installed for the worker thread.
+pub fn cancellable<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    supervised(
+        py,
+        &stop,
+        || Ok(()),
+        move || crate::cancel::with_stop(flag, work),
+    )
 }
