@@ -6,16 +6,17 @@
 //! The cooperative loop against the in-process scene must reproduce the offline closed loop
 //! (`run_experiment`) bit for bit: it is the same order of reads, commands and planner steps.
 
-use coopdmp::dmp::Execution;
+use coopdmp::dmp::{Execution, Feedback};
 use coopdmp::formation::Formation;
 use coopdmp::realtime::{
-    run_loop, CatchUp, Clock, Flow, FnTask, LoopConfig, ManualClock, ManualTime, Pacing, Robot,
-    RobotCommand, RobotState, Runner, RunnerConfig, SceneRobot, SleepStrategy, Task, Tick, Watch,
-    Watchdog,
+    points, run_loop, CatchUp, Clock, Flow, FnTask, LoopConfig, ManualClock, ManualTime, Pacing,
+    Robot, RobotCommand, RobotState, Runner, RunnerConfig, SceneRobot, SleepStrategy, Task, Tick,
+    Watch, Watchdog,
 };
-use coopdmp::scene::{run_experiment, CouplingSource, SceneConfig, Timeline};
+use coopdmp::scene::{run_experiment, CouplingSource, Experiment, Scene, SceneConfig, Timeline};
 use coopdmp::team::{Cooperation, Team};
 use coopdmp::Result;
+use nalgebra::Vector3;
 
 mod realtime_common;
 use realtime_common::{discrete, team};
@@ -306,6 +307,9 @@ struct Flaky {
 }
 
 impl Robot for Flaky {
+    fn end_effectors(&self) -> usize {
+        2
+    }
     fn read_state(&mut self, state: &mut RobotState) -> Result<bool> {
         let k = self.reads;
         self.reads += 1;
@@ -328,7 +332,8 @@ impl Robot for Flaky {
 fn the_controller_holds_the_last_measured_position_when_states_stop() {
     let mut robot = Flaky {
         state: RobotState {
-            x: [[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]],
+            count: 2,
+            x: points(&[[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]]),
             ..RobotState::default()
         },
         reads: 0,
@@ -357,7 +362,8 @@ fn the_controller_holds_the_last_measured_position_when_states_stop() {
     let last_x = -0.25 + 1e-4 * 9.0;
     for c in &robot.commands[14..40] {
         assert_eq!(c.x[0][0], last_x);
-        assert_eq!((c.v, c.a), ([[0.0; 3]; 2], [[0.0; 3]; 2]));
+        assert_eq!((c.v, c.a), (points(&[]), points(&[])));
+        assert_eq!(c.count, 2);
         assert_eq!(c.state_seq, 10);
     }
     // The planner advanced only outside the hold: 60 ticks minus 26 held.
@@ -405,7 +411,8 @@ fn a_force_command_accelerates_a_free_point_mass_by_f_over_m() {
     let mut state = RobotState::default();
     let command = RobotCommand {
         kind: coopdmp::realtime::CommandKind::Force,
-        force: [[2.0, 0.0, 0.0], [0.0, -5.0, 1.0]],
+        count: 2,
+        force: points(&[[2.0, 0.0, 0.0], [0.0, -5.0, 1.0]]),
         ..RobotCommand::default()
     };
     for _ in 0..100 {
@@ -433,4 +440,140 @@ fn a_force_command_accelerates_a_free_point_mass_by_f_over_m() {
         .to_string()
         .starts_with("command:"));
     assert_eq!(robot.scene().steps(), 100);
+}
+
+/// One DMP with the tracking feedback of eqs (13)-(14) on: the measured position matters.
+fn feedback_dmp() -> coopdmp::dmp::DiscreteDmp {
+    let mut dmp = discrete(&[-0.25, 0.0], &[0.05, 0.2], 0.3);
+    let mut exec = *dmp.execution();
+    exec.feedback = Feedback {
+        alpha_err: 5.0,
+        gamma_err: 1e3,
+    };
+    dmp.set_execution(exec).unwrap();
+    dmp
+}
+
+fn one_end_effector() -> SceneConfig {
+    SceneConfig::without_beam(vec![Vector3::new(-0.25, 0.0, 0.0)])
+}
+
+#[test]
+fn a_single_dmp_against_one_end_effector_is_the_offline_closed_loop_bit_for_bit() {
+    let ticks = 300;
+    let scene = Scene::new(one_end_effector(), Timeline::default()).unwrap();
+    let mut offline = Experiment::new(scene, feedback_dmp()).unwrap();
+    offline.run(ticks).unwrap();
+    let mut robot = SceneRobot::new(one_end_effector(), Timeline::default()).unwrap();
+    assert_eq!(robot.end_effectors(), 1);
+    let mut planner = feedback_dmp();
+    let report = run_loop(
+        &mut planner,
+        &mut robot,
+        &mut ManualClock::new(),
+        &LoopConfig::default(),
+        ticks,
+    )
+    .unwrap();
+    let (online, expected) = (robot.scene().records(), offline.scene().records());
+    assert_eq!(online.len(), ticks);
+    assert_eq!(online.position(0), expected.position(0));
+    assert_eq!(online.desired_position(0), expected.desired_position(0));
+    assert_eq!(planner.position(), offline.source().position());
+    assert_eq!(report.records.end_effectors, 1);
+    assert_eq!(report.records.x.len(), 3 * ticks);
+    // The feedback saw the measured positions: the open-loop DMP ends elsewhere.
+    let mut open = feedback_dmp();
+    for _ in 0..ticks {
+        open.step(1e-3, None).unwrap();
+    }
+    assert_ne!(open.position(), planner.position());
+}
+
+#[test]
+fn a_team_of_three_against_three_end_effectors_is_the_offline_closed_loop_bit_for_bit() {
+    let starts = [[-0.25, 0.0], [0.25, 0.0], [0.0, 0.4]];
+    let goals = [[-0.05, 0.3], [0.45, 0.3], [0.2, 0.7]];
+    let dmps: Vec<_> = (0..3)
+        .map(|i| discrete(&starts[i], &goals[i], i as f64))
+        .collect();
+    let flat: Vec<f64> = starts.iter().flatten().copied().collect();
+    let team = || {
+        let f = Formation::minimally_rigid(&flat, 2, 1.0).unwrap();
+        Team::new(
+            &dmps,
+            f,
+            Cooperation::paper_discrete(),
+            Execution::default(),
+        )
+        .unwrap()
+    };
+    let config = SceneConfig::without_beam(
+        starts
+            .iter()
+            .map(|s| Vector3::new(s[0], s[1], 0.0))
+            .collect::<Vec<_>>(),
+    );
+    let ticks = 200;
+    let (offline, _) = run_experiment(
+        config.clone(),
+        Timeline::default(),
+        team(),
+        CouplingSource::Measured,
+        ticks as f64 * 1e-3,
+    )
+    .unwrap();
+    let mut robot = SceneRobot::new(config, Timeline::default()).unwrap();
+    let report = run_loop(
+        &mut team(),
+        &mut robot,
+        &mut ManualClock::new(),
+        &LoopConfig::default(),
+        ticks,
+    )
+    .unwrap();
+    let online = robot.scene().records();
+    for k in 0..3 {
+        assert_eq!(online.position(k), offline.position(k));
+        assert_eq!(online.desired_position(k), offline.desired_position(k));
+    }
+    // Row i, end-effector 2, axis y.
+    let i = ticks - 1;
+    assert_eq!(
+        report.records.x[9 * i + 3 * 2 + 1],
+        online.get(i).unwrap().x[2].y
+    );
+}
+
+#[test]
+fn a_planner_or_command_for_another_count_is_refused_by_name() {
+    let mut robot = SceneRobot::new(SceneConfig::default(), Timeline::default()).unwrap();
+    let err = run_loop(
+        &mut feedback_dmp(),
+        &mut robot,
+        &mut ManualClock::new(),
+        &LoopConfig::default(),
+        1,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().starts_with("team: expected 2 agents"),
+        "{err}"
+    );
+    let mut one = SceneRobot::new(one_end_effector(), Timeline::default()).unwrap();
+    let pair = RobotCommand {
+        count: 2,
+        ..RobotCommand::default()
+    };
+    let err = one.write_command(&pair).unwrap_err();
+    assert!(err.to_string().starts_with("command.count:"), "{err}");
+    assert_eq!(one.scene().steps(), 0);
+    // More end-effectors than a link carries.
+    let many: Vec<_> = (0..=coopdmp::realtime::MAX_END_EFFECTORS)
+        .map(|k| Vector3::new(k as f64, 0.0, 0.0))
+        .collect();
+    let err = SceneRobot::new(SceneConfig::without_beam(many), Timeline::default())
+        .err()
+        .unwrap();
+    assert!(err.to_string().starts_with("config.start:"), "{err}");
 }

@@ -4,8 +4,8 @@
 //! makes the same number of allocations for 10 ticks as for 5000, all of them before the first.
 
 use coopdmp::realtime::{
-    run_loop, Flow, FnTask, LoopConfig, ManualClock, Robot, RobotCommand, RobotState, Runner,
-    RunnerConfig, Tick,
+    points, run_loop, Flow, FnTask, LoopConfig, ManualClock, Robot, RobotCommand, RobotState,
+    Runner, RunnerConfig, Tick,
 };
 use coopdmp::Result;
 
@@ -19,6 +19,9 @@ use counting_alloc::allocations;
 struct Echo(RobotState);
 
 impl Robot for Echo {
+    fn end_effectors(&self) -> usize {
+        self.0.count
+    }
     fn read_state(&mut self, state: &mut RobotState) -> Result<bool> {
         *state = self.0;
         Ok(true)
@@ -50,7 +53,8 @@ fn the_cooperative_loop_allocates_only_before_its_first_tick() {
     let count = |ticks: usize| {
         let mut planner = realtime_common::team();
         let mut robot = Echo(RobotState {
-            x: [[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]],
+            count: 2,
+            x: points(&[[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]]),
             ..RobotState::default()
         });
         let config = LoopConfig::default();

@@ -11,6 +11,8 @@ use coopdmp::realtime::{
     run_loop, LoopConfig, MonotonicClock, Pacing, Robot, RobotCommand, RobotState, RunnerConfig,
     SimRobotConfig, SimRobotReport, SimRobotServer, UdpRobot,
 };
+use coopdmp::scene::SceneConfig;
+use nalgebra::Vector3;
 
 #[allow(dead_code)]
 mod realtime_common;
@@ -29,8 +31,22 @@ fn serve(
     &'static AtomicBool,
     std::thread::JoinHandle<SimRobotReport>,
 ) {
+    serve_scene(duration, watchdog, SimRobotConfig::default().scene)
+}
+
+/// [`serve`] with the robot's scene.
+fn serve_scene(
+    duration: f64,
+    watchdog: u32,
+    scene: SceneConfig,
+) -> (
+    SocketAddr,
+    &'static AtomicBool,
+    std::thread::JoinHandle<SimRobotReport>,
+) {
     let config = SimRobotConfig {
         watchdog,
+        scene,
         ..SimRobotConfig::default()
     };
     let server = SimRobotServer::bind(loopback(), config).unwrap();
@@ -124,7 +140,7 @@ fn bad_commands_are_dropped_and_counted_never_applied() {
         }
     };
     let state = recv_state(&mut buf);
-    let mut good = RobotCommand::hold(state.x);
+    let mut good = RobotCommand::hold(state.x, state.count);
     good.seq = 10;
     good.state_seq = state.seq;
     let send = |c: &RobotCommand, mangle: &dyn Fn(&mut [u8], usize) -> usize| {
@@ -144,6 +160,10 @@ fn bad_commands_are_dropped_and_counted_never_applied() {
     nan.x[0][0] = f64::NAN;
     send(&nan, &keep); // malformed (non-finite)
     send(&good, &|_, n| n - 8); // malformed (size)
+    let mut one = good;
+    one.seq = 11;
+    one.count = 1;
+    send(&one, &keep); // malformed: a command for another end-effector count
     send(&good, &|b, n| {
         b[2] = 99;
         n
@@ -165,7 +185,7 @@ fn bad_commands_are_dropped_and_counted_never_applied() {
     let sim = server.join().unwrap();
     assert_eq!(sim.counters.accepted, 1, "{:?}", sim.counters);
     assert_eq!(sim.counters.out_of_order, 2);
-    assert_eq!(sim.counters.malformed, 3);
+    assert_eq!(sim.counters.malformed, 4);
     assert_eq!(sim.counters.stale, 1 + (later.seq > 10) as u64);
     // The robot stayed finite and where it was told to hold.
     let last = recv_state(&mut buf);
@@ -197,6 +217,7 @@ fn the_controller_drops_bad_states_and_keeps_the_newest() {
         let state = RobotState {
             seq,
             time,
+            count: 2,
             ..RobotState::default()
         };
         let mut b = [0u8; MAX_SIZE];
@@ -213,12 +234,19 @@ fn the_controller_drops_bad_states_and_keeps_the_newest() {
     send(4, 0.004, false); // out of order
     send(6, 0.006, true); // malformed
     fake.send_to(b"hello robot", from).unwrap(); // malformed
+    let three = RobotState {
+        seq: 7,
+        count: 3,
+        ..RobotState::default()
+    };
+    let n = packet::encode_state(&three, &mut buf);
+    fake.send_to(&buf[..n], from).unwrap(); // malformed: not the robot's count
     send(99, 0.099, false); // superseded by 100 in the same read: stale (if read together)
     send(100, 0.1, false);
     let (last, counters) = client.join().unwrap();
     assert_eq!((last.seq, last.time), (100, 0.1));
     assert_eq!(counters.out_of_order, 1, "{counters:?}");
-    assert_eq!(counters.malformed, 2, "{counters:?}");
+    assert_eq!(counters.malformed, 3, "{counters:?}");
     assert_eq!(counters.accepted, 3, "{counters:?}");
 }
 
@@ -254,4 +282,51 @@ fn bad_server_settings_are_refused_by_name() {
         .err()
         .unwrap();
     assert!(err.to_string().starts_with("server:"), "{err}");
+}
+
+#[test]
+fn a_single_dmp_drives_a_one_armed_simulated_robot() {
+    let scene = SceneConfig::without_beam(vec![Vector3::new(-0.25, 0.0, 0.0)]);
+    let (addr, stop, server) = serve_scene(2.0, 20, scene);
+    let mut robot = UdpRobot::connect(addr, 2.0).unwrap();
+    assert_eq!(robot.end_effectors(), 1);
+    // A pair's team is refused by the robot's count, before any tick.
+    let err = run_loop(
+        &mut realtime_common::team(),
+        &mut robot,
+        &mut MonotonicClock::new(),
+        &LoopConfig::default(),
+        10,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().starts_with("team: expected 1 agents"),
+        "{err}"
+    );
+    let mut planner = realtime_common::discrete(&[-0.25, 0.0], &[0.05, 0.3], 0.0);
+    let config = LoopConfig {
+        runner: RunnerConfig {
+            pacing: Pacing::External,
+            ..RunnerConfig::default()
+        },
+        ..LoopConfig::default()
+    };
+    let report = run_loop(
+        &mut planner,
+        &mut robot,
+        &mut MonotonicClock::new(),
+        &config,
+        300,
+    )
+    .unwrap();
+    stop.store(true, Ordering::Relaxed);
+    let sim = server.join().unwrap();
+    assert_eq!(report.records.end_effectors, 1);
+    assert_eq!(report.records.x.len(), 3 * 300);
+    assert_eq!(report.counters.malformed, 0);
+    assert_eq!(sim.counters.malformed, 0, "{:?}", sim.counters);
+    assert!(sim.commands_applied > 200, "{:?}", sim.counters);
+    // The arm followed the DMP toward its goal (0.05, 0.3): it left the start.
+    let last = &report.records.x[3 * 299..];
+    assert!(last[0] > -0.25 + 1e-4 && last[1] > 1e-4, "{last:?}");
 }

@@ -30,11 +30,11 @@ from coopdmp.cli import main
 START = [[0.0, 0.0, 0.0], [0.0, 0.5, 0.0]]
 
 
-def line_dmp(start, goal):
+def line_dmp(start, goal, **kwargs):
     t = np.linspace(0, 2, 401)
     u = (t / 2)[:, None]
     y = np.asarray(start) + (np.asarray(goal) - np.asarray(start)) * (10 * u**3 - 15 * u**4 + 6 * u**5)
-    dmp = DiscreteDMP(2, 30)
+    dmp = DiscreteDMP(2, 30, **kwargs)
     dmp.fit(t, y)
     return dmp
 
@@ -148,13 +148,22 @@ def test_bad_robots_teams_and_durations_are_refused_by_name():
     with pytest.raises(InvalidArgumentError, match="robot"):
         RealtimeLoop(pair_team(), "robot")
     with pytest.raises(InvalidArgumentError, match="team"):
-        RealtimeLoop(line_dmp([0, 0], [1, 1]), SceneRobot())
+        RealtimeLoop([pair_team()], SceneRobot())
+    # One DMP for a pair of end-effectors: refused when the run starts, naming the counts.
+    with pytest.raises(InvalidArgumentError, match="team: expected 2 agents"):
+        RealtimeLoop(line_dmp([0, 0], [1, 1]), SceneRobot()).run(0.01)
     loop = RealtimeLoop(pair_team(), SceneRobot())
     for bad in (0.0, -1.0, float("inf"), float("nan")):
         with pytest.raises(InvalidArgumentError, match="duration"):
             loop.run(bad)
     with pytest.raises(InvalidArgumentError, match="start"):
-        SceneRobot([[0, 0, 0]])
+        SceneRobot(np.zeros((9, 3)))  # more than a link carries
+    with pytest.raises(InvalidArgumentError, match="start"):
+        SceneRobot(np.zeros((0, 3)))
+    with pytest.raises(InvalidArgumentError, match="beam"):
+        SceneRobot([[0, 0, 0]], beam=True)
+    with pytest.raises(InvalidArgumentError, match="beam"):
+        SimRobot(0, start=[[0, 0, 0], [1, 0, 0], [0, 1, 0]], beam=True)
     with pytest.raises(InvalidArgumentError, match="robot"):
         SceneRobot(robot="kuka")
     with pytest.raises(InvalidArgumentError, match="connect_timeout"):
@@ -203,3 +212,89 @@ def test_the_cli_sim_robot_serves_a_loop_in_another_process(tmp_path):
         if server.poll() is None:
             server.kill()
 
+
+
+def feedback_dmp():
+    return line_dmp([0.0, 0.0], [0.5, 0.3], alpha_err=5.0, gamma_err=1e3)
+
+
+def test_a_single_dmp_drives_a_one_armed_scene_with_its_measured_feedback():
+    dmp = feedback_dmp()
+    robot = SceneRobot([[0.0, 0.0, 0.0]])
+    assert robot.end_effectors == 1 and "end_effectors=1" in repr(robot)
+    loop = RealtimeLoop(dmp, robot, 1000.0, catch_up="burst")
+    assert "DiscreteDMP" in repr(loop)
+    result = loop.run(0.3)
+    assert result.x.shape == result.xd.shape == (300, 1, 3)
+    # Independent replay of the loop's order: command the DMP's state now, then step it by one
+    # period with the position measured this tick (eqs 13-14).
+    replay = feedback_dmp()
+    for k in range(300):
+        np.testing.assert_array_equal(result.xd[k, 0, :2], replay.position)
+        replay.step(1e-3, measured=result.x[k, 0, :2])
+    np.testing.assert_array_equal(dmp.position, replay.position)
+    assert result.xd[:, 0, 2].max() == 0.0  # the undriven axis stays at the start
+    # The measured positions reached the DMP: open loop it ends elsewhere.
+    open_loop = feedback_dmp()
+    for _ in range(300):
+        open_loop.step(1e-3)
+    assert not np.array_equal(open_loop.position, dmp.position)
+
+
+def test_a_team_of_three_drives_three_end_effectors_as_the_offline_closed_loop():
+    starts = np.array([[0.0, 0.0], [0.0, 0.5], [0.4, 0.25]])
+    goals = starts + [0.6, 0.1]
+    team = lambda: CooperativeTeam(  # noqa: E731
+        [line_dmp(s, g) for s, g in zip(starts, goals)], Formation.from_positions(goals)
+    )
+    start3 = np.c_[starts, np.zeros(3)]
+    result = RealtimeLoop(team(), SceneRobot(start3), 1000.0, catch_up="burst").run(0.2)
+    offline = coopdmp.run_experiment(team(), duration=0.2, beam=None, start=start3)
+    assert result.x.shape == (200, 3, 3)
+    np.testing.assert_array_equal(result.x, offline.x)
+    np.testing.assert_array_equal(result.xd, offline.xd)
+
+
+def test_a_single_dmp_drives_a_one_armed_simulated_udp_robot():
+    sim = SimRobot(0, duration=3.0, start=[[0.0, 0.0, 0.0]])
+    try:
+        dmp = feedback_dmp()
+        with pytest.raises(InvalidArgumentError, match="team: expected 1 agents"):
+            RealtimeLoop(pair_team(), UdpRobot(sim.port, connect_timeout=2.0)).run(0.01)
+        loop = RealtimeLoop(dmp, UdpRobot(sim.port, connect_timeout=2.0), 1000.0, clocked_by="robot")
+        result = loop.run(0.3)
+    finally:
+        report = sim.stop()
+    assert result.x.shape == (300, 1, 3)
+    assert result.fresh.sum() > 200
+    assert result.summary["packets_malformed"] == 0
+    assert report["commands_accepted"] > 200
+    assert result.x[-1, 0, 0] > 1e-4  # the arm moved toward the goal (0.5, 0.3)
+
+
+def test_the_cli_loop_runs_a_saved_dmp_against_a_one_armed_sim_robot(tmp_path):
+    server = subprocess.Popen(
+        [sys.executable, "-m", "coopdmp", "sim-robot", "--port", "0", "--duration", "2",
+         "--start", "[[0, 0, 0]]"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        first = server.stdout.readline()
+        assert "listening" in first, server.stderr.read()
+        port = int(first.split()[4].rsplit(":", 1)[1])
+        coopdmp.save(feedback_dmp(), tmp_path / "dmp.json")
+        config = {"team": "dmp.json", "robot": {"kind": "udp", "port": port, "connect_timeout": 2.0},
+                  "clocked_by": "robot", "duration": 0.2, "record": "run.npz"}
+        (tmp_path / "loop.json").write_text(json.dumps(config))
+        assert main(["loop", str(tmp_path / "loop.json")]) == 0
+        assert np.load(tmp_path / "run.npz")["x"].shape == (200, 1, 3)
+        out, _ = server.communicate(timeout=10)
+        assert "commands_accepted" in out
+    finally:
+        if server.poll() is None:
+            server.kill()
+    bad = subprocess.run(
+        [sys.executable, "-m", "coopdmp", "sim-robot", "--port", "0", "--start", "[[0, 0]]"],
+        capture_output=True, text=True, timeout=30,
+    )
+    assert bad.returncode == 2 and "start" in bad.stderr

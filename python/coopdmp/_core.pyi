@@ -2663,29 +2663,32 @@ def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
 
 @final
 class SceneRobot:
-    """The rapier scene in process as the robot of a RealtimeLoop, stepped once per tick."""
+    """The rapier scene in process (1 to 8 end-effectors) as the robot of a RealtimeLoop,
+    stepped once per tick."""
 
     def __new__(
         cls,
         start: ArrayLike | None = None,
         *,
-        beam: bool = True,
+        beam: bool | None = None,
         robot: Literal["point", "lwr"] = "point",
         gravity: ArrayLike | None = None,
     ) -> Self:
-        """The rapier scene in process as the robot of a :class:`RealtimeLoop`: two point masses
-        (``robot="point"``) or two 7-DoF arms (``"lwr"``) under the impedance law (eq 11), carrying
-        the beam (``beam=True``) or free, stepped once per tick with ``dt = 1 / rate``.
+        """The rapier scene in process as the robot of a :class:`RealtimeLoop`: N point masses
+        (``robot="point"``, N = 1 to 8, one per row of ``start``) or two 7-DoF arms (``"lwr"``)
+        under the impedance law (eq 11), the two carrying the beam or free, stepped once per tick
+        with ``dt = 1 / rate``. One end-effector is the robot of a single DMP; N that of a team of N.
 
         Parameters
         ----------
-        start : array_like, shape (2, 3), optional
-            Grip positions (m); default (-0.25, 0, 0) and (0.25, 0, 0). With a beam, its length is
-            their distance.
-        beam : bool
-            Whether the grips carry the beam.
+        start : array_like, shape (N, 3), optional
+            End-effector positions (m), 1 <= N <= 8; default (-0.25, 0, 0) and (0.25, 0, 0). With a
+            beam, its length is their distance.
+        beam : bool or None
+            Whether two grips carry the beam; default (None): the beam for N = 2, free otherwise.
+            True with N other than 2 is refused.
         robot : {"point", "lwr"}
-            The model.
+            The model (arms: N = 2).
         gravity : array_like, shape (3,), optional
             Gravity (m/s^2); default none.
 
@@ -2693,6 +2696,9 @@ class SceneRobot:
         ------
         InvalidArgumentError
             For a bad shape or value, naming the argument."""
+    @property
+    def end_effectors(self) -> int:
+        """Number of end-effectors N."""
 
 @final
 class UdpRobot:
@@ -2736,11 +2742,12 @@ class LoopResult:
 
 @final
 class RealtimeLoop:
-    """A cooperative team against a robot at a fixed rate, in a Rust thread without the GIL."""
+    """A cooperative team or a single DMP against a robot at a fixed rate, in a Rust thread
+    without the GIL."""
 
     def __new__(
         cls,
-        team: CooperativeTeam,
+        team: CooperativeTeam | DiscreteDMP | PeriodicDMP,
         robot: SceneRobot | UdpRobot,
         rate: float = 1000.0,
         *,
@@ -2754,16 +2761,20 @@ class RealtimeLoop:
         cpu: int | None = None,
         lock_memory: bool = False,
     ) -> Self:
-        """A cooperative team against a robot at a fixed rate, in a Rust thread with the GIL released.
+        """A cooperative team, or a single DMP, against a robot at a fixed rate, in a Rust thread with
+        the GIL released.
 
-        Each tick reads the robot's state, sends the team's desired state for now and advances the
-        team by one period with the measured positions (eqs 15-17; ``coupling="planned"`` couples the
-        desired positions instead). No Python code runs inside the loop.
+        Each tick reads the robot's state, sends the planner's desired state for now and advances
+        the planner by one period with the measured positions: a team's coupling (eqs 15-17;
+        ``coupling="planned"`` couples the desired positions instead), a single DMP's tracking
+        feedback and phase slowing (eqs 13-14, active with nonzero ``alpha_err`` / ``gamma_err``;
+        ``coupling="planned"`` runs it open loop). No Python code runs inside the loop.
 
         Parameters
         ----------
-        team : CooperativeTeam
-            Two agents (the robot's two end-effectors) of 1-3 dims; advanced in place by a run.
+        team : CooperativeTeam, DiscreteDMP or PeriodicDMP
+            The planner, advanced in place by a run: a team with one agent per end-effector of the
+            robot, or one DMP for a robot with one end-effector; 1-3 dims (the first world axes).
         robot : SceneRobot or UdpRobot
             The robot.
         rate : float
@@ -2780,7 +2791,7 @@ class RealtimeLoop:
         watchdog : int
             Ticks without a new state before the loop holds the last measured position (>= 1).
         coupling : {"measured", "planned"}
-            Where the team's coupling comes from.
+            Where the team's coupling (a DMP's feedback) comes from.
         priority, cpu, lock_memory
             Best effort ``SCHED_FIFO`` priority (1-99), CPU pinning and ``mlockall``; a refusal is
             warned about (``RuntimeWarning``) and the loop runs anyway.
@@ -2791,13 +2802,23 @@ class RealtimeLoop:
             For a bad argument, naming it."""
     def run(self, duration: float) -> LoopResult:
         """Runs for ``duration`` seconds (``round(duration * rate)`` ticks) and returns a
-        :class:`LoopResult`. The team is advanced in place.
+        :class:`LoopResult`. The planner (team or DMP) is advanced in place.
+
+        Parameters
+        ----------
+        duration : float
+            Run time (s), > 0; ``round(duration * rate)`` ticks, at most 1e8.
+
+        Returns
+        -------
+        LoopResult
+            The per-tick records and timing statistics.
 
         Raises
         ------
         InvalidArgumentError
-            For a bad duration, a team of the wrong size, or a UDP robot that sends no state
-            within its ``connect_timeout``.
+            For a bad duration, a planner with another agent count than the robot's
+            end-effectors, or a UDP robot that sends no state within its ``connect_timeout``.
         DivergenceError
             If the team or the scene diverged."""
 
@@ -2815,7 +2836,7 @@ class SimRobot:
         max_command_age: int = 10,
         duration: float = 60.0,
         start: ArrayLike | None = None,
-        beam: bool = True,
+        beam: bool | None = None,
         robot: Literal["point", "lwr"] = "point",
         gravity: ArrayLike | None = None,
         sleep: Literal["sleep_spin", "sleep", "spin"] = "sleep_spin",

@@ -19,6 +19,7 @@ simulated UDP robot (the rapier scene at 1 kHz) for it.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -318,16 +319,18 @@ def _sim_robot(args: argparse.Namespace) -> int:
     from coopdmp.realtime import format_summary
 
     try:
+        start = None if args.start is None else json.loads(args.start)
         robot = SimRobot(
             args.port,
             host=args.host,
             rate=args.rate,
             watchdog=args.watchdog,
             duration=args.duration,
-            beam=not args.no_beam,
+            start=start,
+            beam=False if args.no_beam else None,
             robot=args.robot,
         )
-    except ValueError as err:
+    except ValueError as err:  # a bad --start (JSONDecodeError) or InvalidArgumentError
         print(f"coopdmp sim-robot: {err}", file=sys.stderr)
         return 2
     print(f"coopdmp sim-robot: listening on {args.host}:{robot.port} for {args.duration} s", flush=True)
@@ -435,7 +438,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.set_defaults(func=_view)
     loop = sub.add_parser(
         "loop",
-        help="run a cooperative team against a robot in real time, print its timing",
+        help="run a cooperative team (or one DMP) against a robot in real time, print its timing",
         description="Runs the real-time loop of CONFIG (JSON; keys in coopdmp.realtime) and prints "
         "lateness, period error and compute time (min/mean/std/p50/p99/p99.9/max), misses and page "
         "faults. Exit status 2 for a bad configuration, 1 if the run failed.",
@@ -459,6 +462,13 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, default=60.0, help="seconds to run at most (default 60)")
     sim.add_argument("--robot", choices=("point", "lwr"), default="point", help="the model (default point)")
     sim.add_argument("--no-beam", action="store_true", help="grips without the beam")
+    sim.add_argument(
+        "--start",
+        default=None,
+        metavar="JSON",
+        help="end-effector positions, m, as a JSON list of N [x, y, z] rows, 1 <= N <= 8 "
+        "(default: the pair at (-0.25, 0, 0) and (0.25, 0, 0)); free unless N = 2",
+    )
     sim.set_defaults(func=_sim_robot)
     return parser
 

@@ -6,9 +6,13 @@ configuration file into one and formats the statistics it returns, for ``coopdmp
 Configuration (JSON object; every key but ``team`` optional)::
 
     {
-      "team": "team.json",            # a team saved by coopdmp.save (path relative to this
-                                      # file), or the saved object inline
-      "robot": {"kind": "scene", "beam": true, "robot": "point"},
+      "team": "team.json",            # the planner: a team saved by coopdmp.save (path
+                                      # relative to this file) or the saved object inline, one
+                                      # agent per end-effector; or a saved DiscreteDMP or
+                                      # PeriodicDMP for a robot with one end-effector
+      "robot": {"kind": "scene", "start": [[-0.25, 0, 0], [0.25, 0, 0]], "beam": true,
+                "robot": "point"},    # start: N rows, 1 to 8 end-effectors; beam: default
+                                      # true for two, false otherwise
                                       # or {"kind": "udp", "port": 50000, "host": "127.0.0.1",
                                       #     "connect_timeout": 1.0}
       "duration": 5.0,                # s
@@ -31,6 +35,8 @@ from typing import Any
 from coopdmp._core import (
     ConfigError,
     CooperativeTeam,
+    DiscreteDMP,
+    PeriodicDMP,
     RealtimeLoop,
     SceneRobot,
     UdpRobot,
@@ -59,7 +65,8 @@ class LoopConfig:
     """A configured loop: what ``coopdmp loop`` runs."""
 
     loop: RealtimeLoop
-    team: CooperativeTeam
+    #: The planner the loop advances: a team, or one DMP.
+    team: CooperativeTeam | DiscreteDMP | PeriodicDMP
     duration: float
     record: Path | None
 
@@ -111,8 +118,10 @@ def load_config(path: str | os.PathLike[str]) -> LoopConfig:
         raise ConfigError("team: expected a saved team (a path or the object), got nothing")
     team_spec = raw["team"]
     team = load(path.parent / team_spec) if isinstance(team_spec, str) else from_json(json.dumps(team_spec))
-    if not isinstance(team, CooperativeTeam):
-        raise ConfigError(f"team: expected a saved CooperativeTeam, got {type(team).__name__}")
+    if not isinstance(team, (CooperativeTeam, DiscreteDMP, PeriodicDMP)):
+        raise ConfigError(
+            f"team: expected a saved CooperativeTeam, DiscreteDMP or PeriodicDMP, got {type(team).__name__}"
+        )
     robot = _robot(raw.get("robot", {"kind": "scene"}))
     options = {k: raw[k] for k in _LOOP_KEYS if k in raw}
     loop = RealtimeLoop(team, robot, float(raw.get("rate", 1000.0)), **options)

@@ -8,12 +8,14 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use super::conv;
+use super::dmp::{DiscreteDMP, PeriodicDMP};
 use super::errors::invalid;
 use super::team::{with_team, AnyTeam, CooperativeTeam};
 use crate::realtime::{
-    run_loop, CatchUp, Distribution, LinkCounters, LoopConfig, LoopReport, MonotonicClock, Outcome,
-    Pacing, RealtimeRequest, RealtimeStatus, RunnerConfig, SceneRobot as CoreScene, SimRobotConfig,
-    SimRobotReport, SimRobotServer, SleepStrategy, Summary, Timing, UdpRobot as CoreUdp,
+    check_count, run_loop, CatchUp, Distribution, LinkCounters, LoopConfig, LoopReport,
+    MonotonicClock, Outcome, Pacing, RealtimeRequest, RealtimeStatus, RunnerConfig,
+    SceneRobot as CoreScene, SimRobotConfig, SimRobotReport, SimRobotServer, SleepStrategy,
+    Summary, Timing, UdpRobot as CoreUdp,
 };
 use crate::scene::{ArmConfig, Robot as Model, SceneConfig, Timeline};
 use crate::team::CouplingSource;
@@ -23,10 +25,11 @@ use pyo3::exceptions::PyRuntimeWarning;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The scene of a robot description: point masses or arms, with or without the beam.
+/// The scene of a robot description: N point masses (1 to `MAX_END_EFFECTORS`) or two arms,
+/// with or without the beam (`None`: the beam when there are two end-effectors).
 fn scene_config(
     start: Option<&Bound<'_, PyAny>>,
-    beam: bool,
+    beam: Option<bool>,
     robot: &str,
     gravity: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SceneConfig> {
@@ -42,22 +45,28 @@ fn scene_config(
         }
     };
     if let Some(s) = start {
-        let (v, _, _) = conv::matrix(s, "start", Some(2), Some(3))?;
-        config.start = vec![
-            Vector3::new(v[0], v[1], v[2]),
-            Vector3::new(v[3], v[4], v[5]),
-        ];
+        let (v, rows, _) = conv::matrix(s, "start", None, Some(3))?;
+        check_count("start", rows)?;
+        config.start = v.chunks_exact(3).map(Vector3::from_column_slice).collect();
     }
     if let Some(g) = gravity {
         let g = conv::vector(g, "gravity", 3)?;
         config.gravity = Vector3::new(g[0], g[1], g[2]);
     }
-    if beam {
-        if let Some(b) = &mut config.beam {
-            b.length = (config.start[1] - config.start[0]).norm();
+    match beam.unwrap_or(config.start.len() == 2) {
+        true if config.start.len() != 2 => {
+            return Err(invalid(
+                "beam",
+                "False or None for other than two end-effectors (the beam has two grips)",
+                format!("True with {} end-effectors", config.start.len()),
+            ))
         }
-    } else {
-        config.beam = None;
+        true => {
+            if let Some(b) = &mut config.beam {
+                b.length = (config.start[1] - config.start[0]).norm();
+            }
+        }
+        false => config.beam = None,
     }
     config.validate()?;
     Ok(config)
@@ -132,19 +141,21 @@ fn warn_refusals(py: Python<'_>, status: &RealtimeStatus) -> PyResult<()> {
     Ok(())
 }
 
-/// The rapier scene in process as the robot of a :class:`RealtimeLoop`: two point masses
-/// (``robot="point"``) or two 7-DoF arms (``"lwr"``) under the impedance law (eq 11), carrying
-/// the beam (``beam=True``) or free, stepped once per tick with ``dt = 1 / rate``.
+/// The rapier scene in process as the robot of a :class:`RealtimeLoop`: N point masses
+/// (``robot="point"``, N = 1 to 8, one per row of ``start``) or two 7-DoF arms (``"lwr"``)
+/// under the impedance law (eq 11), the two carrying the beam or free, stepped once per tick
+/// with ``dt = 1 / rate``. One end-effector is the robot of a single DMP; N that of a team of N.
 ///
 /// Parameters
 /// ----------
-/// start : array_like, shape (2, 3), optional
-///     Grip positions (m); default (-0.25, 0, 0) and (0.25, 0, 0). With a beam, its length is
-///     their distance.
-/// beam : bool
-///     Whether the grips carry the beam.
+/// start : array_like, shape (N, 3), optional
+///     End-effector positions (m), 1 <= N <= 8; default (-0.25, 0, 0) and (0.25, 0, 0). With a
+///     beam, its length is their distance.
+/// beam : bool or None
+///     Whether two grips carry the beam; default (None): the beam for N = 2, free otherwise.
+///     True with N other than 2 is refused.
 /// robot : {"point", "lwr"}
-///     The model.
+///     The model (arms: N = 2).
 /// gravity : array_like, shape (3,), optional
 ///     Gravity (m/s^2); default none.
 ///
@@ -160,10 +171,10 @@ pub struct PySceneRobot {
 #[pymethods]
 impl PySceneRobot {
     #[new]
-    #[pyo3(signature = (start=None, *, beam=true, robot="point", gravity=None))]
+    #[pyo3(signature = (start=None, *, beam=None, robot="point", gravity=None))]
     fn new(
         start: Option<&Bound<'_, PyAny>>,
-        beam: bool,
+        beam: Option<bool>,
         robot: &str,
         gravity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -172,9 +183,16 @@ impl PySceneRobot {
         })
     }
 
+    /// Number of end-effectors N.
+    #[getter]
+    fn end_effectors(&self) -> usize {
+        self.config.n_agents()
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "SceneRobot(robot={}, beam={})",
+            "SceneRobot(end_effectors={}, robot={}, beam={})",
+            self.config.n_agents(),
             match self.config.robot {
                 Model::Point => "'point'",
                 Model::Lwr(_) => "'lwr'",
@@ -226,21 +244,51 @@ impl PyUdpRobot {
     }
 }
 
+/// What a loop drives: a team, or one DMP (the planner of a one-armed robot).
+enum Planner {
+    Team(Py<CooperativeTeam>),
+    Discrete(Py<DiscreteDMP>),
+    Periodic(Py<PeriodicDMP>),
+}
+
+impl Planner {
+    fn from_py(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(t) = obj.cast::<CooperativeTeam>() {
+            Ok(Self::Team(t.clone().unbind()))
+        } else if let Ok(d) = obj.cast::<DiscreteDMP>() {
+            Ok(Self::Discrete(d.clone().unbind()))
+        } else if let Ok(d) = obj.cast::<PeriodicDMP>() {
+            Ok(Self::Periodic(d.clone().unbind()))
+        } else {
+            Err(invalid(
+                "team",
+                "a CooperativeTeam (one agent per end-effector), a DiscreteDMP or a PeriodicDMP \
+                 (one end-effector)",
+                conv::type_name(obj),
+            ))
+        }
+    }
+}
+
 enum RobotSpec {
     Scene(Box<SceneConfig>),
     Udp(SocketAddr, f64),
 }
 
-/// A cooperative team against a robot at a fixed rate, in a Rust thread with the GIL released.
+/// A cooperative team, or a single DMP, against a robot at a fixed rate, in a Rust thread with
+/// the GIL released.
 ///
-/// Each tick reads the robot's state, sends the team's desired state for now and advances the
-/// team by one period with the measured positions (eqs 15-17; ``coupling="planned"`` couples the
-/// desired positions instead). No Python code runs inside the loop.
+/// Each tick reads the robot's state, sends the planner's desired state for now and advances
+/// the planner by one period with the measured positions: a team's coupling (eqs 15-17;
+/// ``coupling="planned"`` couples the desired positions instead), a single DMP's tracking
+/// feedback and phase slowing (eqs 13-14, active with nonzero ``alpha_err`` / ``gamma_err``;
+/// ``coupling="planned"`` runs it open loop). No Python code runs inside the loop.
 ///
 /// Parameters
 /// ----------
-/// team : CooperativeTeam
-///     Two agents (the robot's two end-effectors) of 1-3 dims; advanced in place by a run.
+/// team : CooperativeTeam, DiscreteDMP or PeriodicDMP
+///     The planner, advanced in place by a run: a team with one agent per end-effector of the
+///     robot, or one DMP for a robot with one end-effector; 1-3 dims (the first world axes).
 /// robot : SceneRobot or UdpRobot
 ///     The robot.
 /// rate : float
@@ -257,7 +305,7 @@ enum RobotSpec {
 /// watchdog : int
 ///     Ticks without a new state before the loop holds the last measured position (>= 1).
 /// coupling : {"measured", "planned"}
-///     Where the team's coupling comes from.
+///     Where the team's coupling (a DMP's feedback) comes from.
 /// priority, cpu, lock_memory
 ///     Best effort ``SCHED_FIFO`` priority (1-99), CPU pinning and ``mlockall``; a refusal is
 ///     warned about (``RuntimeWarning``) and the loop runs anyway.
@@ -268,7 +316,7 @@ enum RobotSpec {
 ///     For a bad argument, naming it.
 #[pyclass(module = "coopdmp._core")]
 pub struct RealtimeLoop {
-    team: Py<CooperativeTeam>,
+    planner: Planner,
     robot: RobotSpec,
     config: LoopConfig,
 }
@@ -294,17 +342,7 @@ impl RealtimeLoop {
         cpu: Option<usize>,
         lock_memory: bool,
     ) -> PyResult<Self> {
-        let team: Py<CooperativeTeam> = team
-            .cast::<CooperativeTeam>()
-            .map_err(|_| {
-                invalid(
-                    "team",
-                    "a CooperativeTeam of 2 agents",
-                    conv::type_name(team),
-                )
-            })?
-            .clone()
-            .unbind();
+        let planner = Planner::from_py(team)?;
         let robot = if let Ok(s) = robot.cast::<PySceneRobot>() {
             RobotSpec::Scene(Box::new(s.get().config.clone()))
         } else if let Ok(u) = robot.cast::<PyUdpRobot>() {
@@ -357,7 +395,7 @@ impl RealtimeLoop {
         // Checks rate and the spin window against the period now, not at the first run.
         crate::realtime::Runner::new(runner, 0)?;
         Ok(Self {
-            team,
+            planner,
             robot,
             config: LoopConfig {
                 runner,
@@ -369,13 +407,23 @@ impl RealtimeLoop {
     }
 
     /// Runs for ``duration`` seconds (``round(duration * rate)`` ticks) and returns a
-    /// :class:`LoopResult`. The team is advanced in place.
+    /// :class:`LoopResult`. The planner (team or DMP) is advanced in place.
+    ///
+    /// Parameters
+    /// ----------
+    /// duration : float
+    ///     Run time (s), > 0; ``round(duration * rate)`` ticks, at most 1e8.
+    ///
+    /// Returns
+    /// -------
+    /// LoopResult
+    ///     The per-tick records and timing statistics.
     ///
     /// Raises
     /// ------
     /// InvalidArgumentError
-    ///     For a bad duration, a team of the wrong size, or a UDP robot that sends no state
-    ///     within its ``connect_timeout``.
+    ///     For a bad duration, a planner with another agent count than the robot's
+    ///     end-effectors, or a UDP robot that sends no state within its ``connect_timeout``.
     /// DivergenceError
     ///     If the team or the scene diverged.
     fn run(
@@ -384,9 +432,8 @@ impl RealtimeLoop {
         #[pyo3(from_py_with = crate::py::conv::real::duration)] duration: f64,
     ) -> PyResult<LoopResult> {
         let ticks = ticks_for(duration, self.config.runner.rate)?;
-        let mut team = super::conv::borrow_mut(self.team.bind(py), "team")?;
         let config = self.config;
-        let mut scene = match &self.robot {
+        let scene = match &self.robot {
             RobotSpec::Scene(c) => Some(c.clone()),
             RobotSpec::Udp(..) => None,
         };
@@ -395,42 +442,37 @@ impl RealtimeLoop {
             RobotSpec::Scene(_) => None,
         };
         let period = config.runner.period_ns()? as f64 * 1e-9;
-        let inner = &mut team.inner;
-        let report = py.detach(|| {
-            std::thread::scope(|s| {
-                s.spawn(|| -> crate::Result<LoopReport> {
-                    let mut clock = MonotonicClock::new();
-                    with_team!(inner, t => match (scene.take(), udp) {
-                        (Some(mut c), _) => {
-                            c.dt = period;
-                            c.capacity = ticks;
-                            let mut robot = CoreScene::new(*c, Timeline::default())?;
-                            run_loop(t, &mut robot, &mut clock, &config, ticks)
-                        }
-                        (None, Some((addr, timeout))) => {
-                            let mut robot = CoreUdp::connect(addr, timeout)?;
-                            run_loop(t, &mut robot, &mut clock, &config, ticks)
-                        }
-                        (None, None) => Err(crate::Error::Internal {
-                            detail: "a loop without a robot".into(),
-                        }),
-                    })
-                })
-                .join()
-                .unwrap_or_else(|_| {
-                    Err(crate::Error::Internal {
-                        detail: "the real-time loop's thread panicked".into(),
-                    })
-                })
-            })
-        })?;
+        let report = match &self.planner {
+            Planner::Team(t) => {
+                let mut team = conv::borrow_mut(t.bind(py), "team")?;
+                let inner = &mut team.inner;
+                py.detach(
+                    || with_team!(inner, t => run_detached(t, scene, udp, period, ticks, &config)),
+                )?
+            }
+            Planner::Discrete(d) => {
+                let mut dmp = conv::borrow_mut(d.bind(py), "team")?;
+                let inner = &mut dmp.inner;
+                py.detach(|| run_detached(inner, scene, udp, period, ticks, &config))?
+            }
+            Planner::Periodic(d) => {
+                let mut dmp = conv::borrow_mut(d.bind(py), "team")?;
+                let inner = &mut dmp.inner;
+                py.detach(|| run_detached(inner, scene, udp, period, ticks, &config))?
+            }
+        };
         warn_refusals(py, &report.realtime)?;
         loop_result(py, report)
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "RealtimeLoop(rate={}, clocked_by='{}')",
+            "RealtimeLoop(planner={}, rate={}, clocked_by='{}')",
+            match self.planner {
+                Planner::Team(_) => "CooperativeTeam",
+                Planner::Discrete(_) => "DiscreteDMP",
+                Planner::Periodic(_) => "PeriodicDMP",
+            },
             self.config.runner.rate,
             match self.config.runner.pacing {
                 Pacing::Host => "host",
@@ -440,8 +482,46 @@ impl RealtimeLoop {
     }
 }
 
+/// Runs `planner` against the robot of `scene` or `udp` in a scoped thread of its own (the
+/// loop's real-time settings apply to that thread only). Called with the GIL released.
+fn run_detached<S: crate::scene::DesiredSource + Send>(
+    planner: &mut S,
+    mut scene: Option<Box<SceneConfig>>,
+    udp: Option<(SocketAddr, f64)>,
+    period: f64,
+    ticks: usize,
+    config: &LoopConfig,
+) -> crate::Result<LoopReport> {
+    std::thread::scope(|s| {
+        s.spawn(|| -> crate::Result<LoopReport> {
+            let mut clock = MonotonicClock::new();
+            match (scene.take(), udp) {
+                (Some(mut c), _) => {
+                    c.dt = period;
+                    c.capacity = ticks;
+                    let mut robot = CoreScene::new(*c, Timeline::default())?;
+                    run_loop(planner, &mut robot, &mut clock, config, ticks)
+                }
+                (None, Some((addr, timeout))) => {
+                    let mut robot = CoreUdp::connect(addr, timeout)?;
+                    run_loop(planner, &mut robot, &mut clock, config, ticks)
+                }
+                (None, None) => Err(crate::Error::Internal {
+                    detail: "a loop without a robot".into(),
+                }),
+            }
+        })
+        .join()
+        .unwrap_or_else(|_| {
+            Err(crate::Error::Internal {
+                detail: "the real-time loop's thread panicked".into(),
+            })
+        })
+    })
+}
+
 /// What a :class:`RealtimeLoop` run saw. Arrays per tick: ``t`` (robot time stamp, s),
-/// ``x`` and ``xd`` (measured and commanded positions, (T, 2, 3), m), ``fresh``, ``holding``,
+/// ``x`` and ``xd`` (measured and commanded positions, (T, N, 3), m, N end-effectors), ``fresh``, ``holding``,
 /// ``robot_holding`` (bool), ``round_trip_us`` (the robot's last round trip, 0 in process),
 /// ``lateness_us``, ``period_error_us``, ``compute_us``. ``summary``: a dict of the timing
 /// statistics (``lateness_us``, ``period_error_us``, ``compute_us`` each with ``min``,
@@ -453,10 +533,10 @@ pub struct LoopResult {
     /// Robot time stamp of each tick (s), shape (T,).
     #[pyo3(get)]
     t: Py<PyAny>,
-    /// Measured positions (m), shape (T, 2, 3).
+    /// Measured positions (m), shape (T, N, 3) for N end-effectors.
     #[pyo3(get)]
     x: Py<PyAny>,
-    /// Commanded (desired) positions (m), shape (T, 2, 3).
+    /// Commanded (desired) positions (m), shape (T, N, 3).
     #[pyo3(get)]
     xd: Py<PyAny>,
     /// Whether a fresh measurement arrived for the tick, shape (T,), bool.
@@ -662,9 +742,10 @@ fn loop_result(py: Python<'_>, r: LoopReport) -> PyResult<LoopResult> {
         .collect();
     summary.set_item("round_trip_us", round_trips(py, &measured)?)?;
     let [lateness, period_error, compute] = timing_arrays(py, &r.timing);
+    let ends = r.records.end_effectors;
     let pairs = |v: Vec<f64>| -> PyResult<Py<PyAny>> {
         Ok(PyArray1::from_vec(py, v)
-            .reshape([rows, 2, 3])?
+            .reshape([rows, ends, 3])?
             .into_any()
             .unbind())
     };
@@ -718,7 +799,7 @@ pub struct SimRobot {
 impl SimRobot {
     #[new]
     #[pyo3(signature = (port=0, *, host="127.0.0.1", rate=1000.0, watchdog=20,
-        max_command_age=10, duration=60.0, start=None, beam=true, robot="point", gravity=None,
+        max_command_age=10, duration=60.0, start=None, beam=None, robot="point", gravity=None,
         sleep="sleep_spin", spin_us=100.0, priority=None, cpu=None, lock_memory=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -729,7 +810,7 @@ impl SimRobot {
         max_command_age: u64,
         #[pyo3(from_py_with = crate::py::conv::real::duration)] duration: f64,
         start: Option<&Bound<'_, PyAny>>,
-        beam: bool,
+        beam: Option<bool>,
         robot: &str,
         gravity: Option<&Bound<'_, PyAny>>,
         sleep: &str,

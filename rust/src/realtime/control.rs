@@ -8,13 +8,13 @@
 //! states come again; records and [`LoopReport`] show it.
 
 use super::clock::Clock;
-use super::robot::{LinkCounters, Pair, Robot, RobotCommand, RobotState};
+use super::robot::{check_count, LinkCounters, Points, Robot, RobotCommand, RobotState};
 use super::runner::{Flow, Pacing, Runner, RunnerConfig, Task, Tick};
 use super::stats::Timing;
 use super::system::{apply, unlock_memory, RealtimeRequest, RealtimeStatus};
 use super::watchdog::{Watch, Watchdog};
 use crate::error::{check, Error, Result};
-use crate::scene::{DesiredSource, END_EFFECTORS};
+use crate::scene::DesiredSource;
 use crate::team::CouplingSource;
 
 /// Settings of a real-time loop.
@@ -42,14 +42,17 @@ impl Default for LoopConfig {
     }
 }
 
-/// What each tick saw and sent, preallocated: `T` rows, pairs flattened `[k][axis]`.
+/// What each tick saw and sent, preallocated: `T` rows of the robot's N end-effectors,
+/// flattened `[t][k][axis]`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LoopRecords {
     /// The robot's time stamp of the state used (s), `(T,)`.
     pub time: Vec<f64>,
-    /// Measured positions (m), `(T, 2, 3)`.
+    /// End-effectors N per row.
+    pub end_effectors: usize,
+    /// Measured positions (m), `(T, N, 3)`.
     pub x: Vec<f64>,
-    /// Commanded (desired) positions (m), `(T, 2, 3)`.
+    /// Commanded (desired) positions (m), `(T, N, 3)`.
     pub xd: Vec<f64>,
     /// Whether the tick had a new state, `(T,)`.
     pub fresh: Vec<bool>,
@@ -62,12 +65,13 @@ pub struct LoopRecords {
 }
 
 impl LoopRecords {
-    fn with_capacity(ticks: usize) -> Self {
-        let pairs = ticks * 3 * END_EFFECTORS;
+    fn with_capacity(ticks: usize, end_effectors: usize) -> Self {
+        let rows = ticks * 3 * end_effectors;
         Self {
             time: Vec::with_capacity(ticks),
-            x: Vec::with_capacity(pairs),
-            xd: Vec::with_capacity(pairs),
+            end_effectors,
+            x: Vec::with_capacity(rows),
+            xd: Vec::with_capacity(rows),
             fresh: Vec::with_capacity(ticks),
             holding: Vec::with_capacity(ticks),
             robot_holding: Vec::with_capacity(ticks),
@@ -108,8 +112,11 @@ struct LoopTask<'a, S: DesiredSource, R: Robot> {
     robot: &'a mut R,
     state: RobotState,
     /// The first state's positions: the axes the planner does not drive stay there.
-    start: Option<Pair>,
+    start: Option<Points>,
     measured: Vec<f64>,
+    /// End-effectors (the planner's agents).
+    count: usize,
+    /// The planner's dims.
     n: usize,
     dt: f64,
     coupling: CouplingSource,
@@ -121,15 +128,15 @@ struct LoopTask<'a, S: DesiredSource, R: Robot> {
 }
 
 impl<S: DesiredSource, R: Robot> LoopTask<'_, S, R> {
-    fn desired(&self, start: &Pair) -> RobotCommand {
+    fn desired(&self, start: &Points) -> RobotCommand {
         let n = self.n;
         let (xs, vs, accs) = (
             self.source.positions(),
             self.source.velocities(),
             self.source.accelerations(),
         );
-        let mut c = RobotCommand::hold(*start);
-        for k in 0..END_EFFECTORS {
+        let mut c = RobotCommand::hold(*start, self.count);
+        for k in 0..self.count {
             c.x[k][..n].copy_from_slice(&xs[k * n..(k + 1) * n]);
             c.v[k][..n].copy_from_slice(&vs[k * n..(k + 1) * n]);
             c.a[k][..n].copy_from_slice(&accs[k * n..(k + 1) * n]);
@@ -155,7 +162,7 @@ impl<C: Clock, S: DesiredSource, R: Robot> Task<C> for LoopTask<'_, S, R> {
             (Watch::Fresh | Watch::Coasting, Some(start)) => Some(self.desired(&start)),
             (Watch::Holding, Some(_)) => {
                 if !was_holding {
-                    self.hold = RobotCommand::hold(self.state.x);
+                    self.hold = RobotCommand::hold(self.state.x, self.count);
                 }
                 Some(self.hold)
             }
@@ -169,7 +176,7 @@ impl<C: Clock, S: DesiredSource, R: Robot> Task<C> for LoopTask<'_, S, R> {
             self.robot.write_command(c)?;
             if watch != Watch::Holding {
                 let n = self.n;
-                for k in 0..END_EFFECTORS {
+                for k in 0..self.count {
                     self.measured[k * n..(k + 1) * n].copy_from_slice(&self.state.x[k][..n]);
                 }
                 let measured = match self.coupling {
@@ -180,11 +187,12 @@ impl<C: Clock, S: DesiredSource, R: Robot> Task<C> for LoopTask<'_, S, R> {
             }
         }
         let r = &mut self.records;
+        let count = self.count;
         r.time.push(self.state.time);
-        r.x.extend(self.state.x.iter().flatten());
+        r.x.extend(self.state.x[..count].iter().flatten());
         match &command {
-            Some(c) => r.xd.extend(c.x.iter().flatten()),
-            None => r.xd.extend(self.state.x.iter().flatten()),
+            Some(c) => r.xd.extend(c.x[..count].iter().flatten()),
+            None => r.xd.extend(self.state.x[..count].iter().flatten()),
         }
         r.fresh.push(fresh);
         r.holding.push(watch == Watch::Holding);
@@ -196,9 +204,10 @@ impl<C: Clock, S: DesiredSource, R: Robot> Task<C> for LoopTask<'_, S, R> {
 }
 
 /// Runs `source` against `robot` for `ticks` ticks on `clock` (see the module docs). The
-/// planner must have 2 agents (the robot's end-effectors) of 1-3 dims; it advances by the
-/// period `1 / rate` per tick. Allocates once before the first tick, never inside the loop
-/// (beyond what the robot itself does: rapier allocates a little per step).
+/// planner must have one agent per end-effector of the robot (a single DMP for one, a team of N
+/// for N), of 1-3 dims; it advances by the period `1 / rate` per tick. Allocates once before the
+/// first tick, never inside the loop (beyond what the robot itself does: rapier allocates a
+/// little per step).
 pub fn run_loop<S: DesiredSource, R: Robot, C: Clock>(
     source: &mut S,
     robot: &mut R,
@@ -206,10 +215,11 @@ pub fn run_loop<S: DesiredSource, R: Robot, C: Clock>(
     config: &LoopConfig,
     ticks: usize,
 ) -> Result<LoopReport> {
-    if source.agents() != END_EFFECTORS {
+    let count = check_count("robot", robot.end_effectors())?;
+    if source.agents() != count {
         return Err(Error::invalid(
             "team",
-            format!("{END_EFFECTORS} agents, one per end-effector"),
+            format!("{count} agents, one per end-effector of the robot"),
             format!("{} agents", source.agents()),
         ));
     }
@@ -228,7 +238,8 @@ pub fn run_loop<S: DesiredSource, R: Robot, C: Clock>(
         robot,
         state: RobotState::default(),
         start: None,
-        measured: vec![0.0; END_EFFECTORS * n],
+        measured: vec![0.0; count * n],
+        count,
         n,
         dt,
         coupling: config.coupling,
@@ -239,7 +250,7 @@ pub fn run_loop<S: DesiredSource, R: Robot, C: Clock>(
             Pacing::Host => 0,
             Pacing::External => period_ns,
         },
-        records: LoopRecords::with_capacity(ticks),
+        records: LoopRecords::with_capacity(ticks, count),
     };
     let realtime = apply(&config.realtime);
     let result = runner.run(clock, ticks, &mut task);

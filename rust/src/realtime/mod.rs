@@ -11,7 +11,8 @@
 //! - [`Robot`]: read the measured state with the robot's time stamp, write a [`RobotCommand`];
 //!   implemented by [`SceneRobot`] (the rapier scene in process) and [`UdpRobot`] (a robot in
 //!   another process speaking the [`packet`] format, e.g. [`SimRobotServer`]).
-//! - [`run_loop`]: a cooperative team (any [`crate::scene::DesiredSource`]) against a robot.
+//! - [`run_loop`]: a cooperative team of N, or a single DMP (any
+//!   [`crate::scene::DesiredSource`]), against a robot of N end-effectors.
 //!
 //! ```
 //! use coopdmp::realtime::{FnTask, Flow, ManualClock, Runner, RunnerConfig};
@@ -44,7 +45,10 @@ mod watchdog;
 
 pub use clock::{Clock, ManualClock, ManualTime, MonotonicClock, SleepStrategy};
 pub use control::{run_loop, LoopConfig, LoopRecords, LoopReport};
-pub use robot::{CommandKind, LinkCounters, Pair, Robot, RobotCommand, RobotState};
+pub use robot::{
+    check_count, points, CommandKind, LinkCounters, Points, Robot, RobotCommand, RobotState,
+    MAX_END_EFFECTORS,
+};
 pub use runner::{CatchUp, Flow, FnTask, Pacing, Runner, RunnerConfig, Task, Tick};
 pub use scene_robot::SceneRobot;
 pub use sim_server::{SimRobotConfig, SimRobotReport, SimRobotServer};

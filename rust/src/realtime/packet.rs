@@ -3,35 +3,47 @@
 //! ```text
 //! offset  size  field
 //!      0     2  magic b"CD"
-//!      2     1  version (1)
+//!      2     1  version (2)
 //!      3     1  kind: 1 state (robot -> controller), 2 command (back), 3 hello (controller
 //!               announces itself; header only)
-//!      4     4  flags: state bit 0 = robot holding (watchdog); command bit 0 = force command
+//!      4     2  flags: state bit 0 = robot holding (watchdog); command bit 0 = force command
+//!      6     2  count N: end-effectors, 1 to MAX_END_EFFECTORS (0 in a hello)
 //!      8     8  seq: sender's sequence number
 //!     16     8  state: robot time (s, f64); command: the state seq it answers (u64)
 //!     24     8  state: last round trip measured by the robot (ns); command: 0
-//!     32   ...  f64 payload: state x, v, force (18 values, 176 bytes in all);
-//!               command x, v, a, force (24 values, 224 bytes in all)
+//!     32   ...  f64 payload, one block of N 3-vectors per quantity:
+//!               state x, v, force (9 N values: 32 + 72 N bytes in all);
+//!               command x, v, a, force (12 N values: 32 + 96 N bytes in all)
 //! ```
 //!
-//! Decoding checks the exact size of each kind, the magic, the version, the kind and that every
-//! value is finite; anything else is malformed and never applied. Encoding and decoding work on
-//! caller-owned buffers: nothing allocates.
+//! Version 1 (two end-effectors, no count) is refused as another version. Decoding checks the
+//! magic, the version, the kind, the count, the exact size for the kind and count, and that
+//! every value is finite; anything else is malformed and never applied. Encoding and decoding
+//! work on caller-owned buffers: nothing allocates.
 
-use super::robot::{CommandKind, Pair, RobotCommand, RobotState};
+use super::robot::{CommandKind, Points, RobotCommand, RobotState, MAX_END_EFFECTORS};
 
 /// The format's version byte.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 const MAGIC: [u8; 2] = *b"CD";
 const HEADER: usize = 32;
-/// Bytes of a state packet.
-pub const STATE_SIZE: usize = HEADER + 18 * 8;
-/// Bytes of a command packet.
-pub const COMMAND_SIZE: usize = HEADER + 24 * 8;
+const STATE_VALUES: usize = 9;
+const COMMAND_VALUES: usize = 12;
+
+/// Bytes of a state packet for `count` end-effectors.
+pub const fn state_size(count: usize) -> usize {
+    HEADER + STATE_VALUES * 8 * count
+}
+
+/// Bytes of a command packet for `count` end-effectors.
+pub const fn command_size(count: usize) -> usize {
+    HEADER + COMMAND_VALUES * 8 * count
+}
+
 /// Bytes of a hello packet.
 pub const HELLO_SIZE: usize = HEADER;
 /// A buffer that holds any packet (and shows an oversized datagram as too long).
-pub const MAX_SIZE: usize = 256;
+pub const MAX_SIZE: usize = command_size(MAX_END_EFFECTORS) + 8;
 
 const KIND_STATE: u8 = 1;
 const KIND_COMMAND: u8 = 2;
@@ -40,7 +52,7 @@ const KIND_HELLO: u8 = 3;
 /// Why a datagram was dropped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Malformed {
-    /// Not the size of its kind.
+    /// Not the size of its kind and count.
     Size,
     /// Not a coopdmp packet.
     Magic,
@@ -48,6 +60,8 @@ pub enum Malformed {
     Version,
     /// Another kind than expected here.
     Kind,
+    /// An end-effector count outside 1 to [`MAX_END_EFFECTORS`] (or not the link's).
+    Count,
     /// A NaN or an infinity in the payload.
     NonFinite,
 }
@@ -63,21 +77,25 @@ pub enum Packet {
     Hello,
 }
 
-fn header(buf: &mut [u8], kind: u8, flags: u32, seq: u64, a: u64, b: u64) {
+fn header(buf: &mut [u8], kind: u8, flags: u16, count: usize, seq: u64, a: u64, b: u64) {
     buf[0..2].copy_from_slice(&MAGIC);
     buf[2] = VERSION;
     buf[3] = kind;
-    buf[4..8].copy_from_slice(&flags.to_le_bytes());
+    buf[4..6].copy_from_slice(&flags.to_le_bytes());
+    buf[6..8].copy_from_slice(&(count as u16).to_le_bytes());
     buf[8..16].copy_from_slice(&seq.to_le_bytes());
     buf[16..24].copy_from_slice(&a.to_le_bytes());
     buf[24..32].copy_from_slice(&b.to_le_bytes());
 }
 
-fn put_pairs(buf: &mut [u8], pairs: &[&Pair]) {
-    let values = pairs.iter().flat_map(|p| p.iter()).flatten();
-    for (chunk, v) in buf[HEADER..].chunks_exact_mut(8).zip(values) {
+/// Writes the first `count` rows of each block; returns the payload's end.
+fn put_blocks(buf: &mut [u8], count: usize, blocks: &[&Points]) -> usize {
+    let values = blocks.iter().flat_map(|p| p[..count].iter()).flatten();
+    let end = HEADER + 24 * count * blocks.len();
+    for (chunk, v) in buf[HEADER..end].chunks_exact_mut(8).zip(values) {
         chunk.copy_from_slice(&v.to_le_bytes());
     }
+    end
 }
 
 fn u64_at(buf: &[u8], at: usize) -> u64 {
@@ -86,39 +104,64 @@ fn u64_at(buf: &[u8], at: usize) -> u64 {
     u64::from_le_bytes(b)
 }
 
-fn pair_at(buf: &[u8], index: usize) -> Pair {
-    let at = HEADER + index * 48;
+fn u16_at(buf: &[u8], at: usize) -> u16 {
+    u16::from_le_bytes([buf[at], buf[at + 1]])
+}
+
+/// Block `index` of `count` rows, the rest zero.
+fn block_at(buf: &[u8], count: usize, index: usize) -> Points {
+    let at = HEADER + index * 24 * count;
     std::array::from_fn(|k| {
-        std::array::from_fn(|d| f64::from_bits(u64_at(buf, at + 24 * k + 8 * d)))
+        if k < count {
+            std::array::from_fn(|d| f64::from_bits(u64_at(buf, at + 24 * k + 8 * d)))
+        } else {
+            [0.0; 3]
+        }
     })
 }
 
-/// Writes `state` into `buf` (at least [`STATE_SIZE`] bytes); returns the packet's length.
+/// Writes `state` into `buf` (at least [`state_size`]`(state.count)` bytes); returns the
+/// packet's length. `state.count` must be 1 to [`MAX_END_EFFECTORS`] (the robot's, checked when
+/// it was built).
 pub fn encode_state(state: &RobotState, buf: &mut [u8]) -> usize {
+    let count = state.count.min(MAX_END_EFFECTORS);
     let time = state.time.to_bits();
     header(
         buf,
         KIND_STATE,
-        state.holding as u32,
+        state.holding as u16,
+        count,
         state.seq,
         time,
         state.round_trip_ns,
     );
-    put_pairs(buf, &[&state.x, &state.v, &state.force]);
-    STATE_SIZE
+    put_blocks(buf, count, &[&state.x, &state.v, &state.force])
 }
 
-/// Writes `command` into `buf` (at least [`COMMAND_SIZE`] bytes); returns the packet's length.
+/// Writes `command` into `buf` (at least [`command_size`]`(command.count)` bytes); returns the
+/// packet's length.
 pub fn encode_command(command: &RobotCommand, buf: &mut [u8]) -> usize {
-    let flags = (command.kind == CommandKind::Force) as u32;
-    header(buf, KIND_COMMAND, flags, command.seq, command.state_seq, 0);
-    put_pairs(buf, &[&command.x, &command.v, &command.a, &command.force]);
-    COMMAND_SIZE
+    let count = command.count.min(MAX_END_EFFECTORS);
+    let flags = (command.kind == CommandKind::Force) as u16;
+    header(
+        buf,
+        KIND_COMMAND,
+        flags,
+        count,
+        command.seq,
+        command.state_seq,
+        0,
+    );
+    put_blocks(
+        buf,
+        count,
+        &[&command.x, &command.v, &command.a, &command.force],
+    )
 }
 
 /// Writes a hello into `buf`; returns the packet's length.
 pub fn encode_hello(buf: &mut [u8]) -> usize {
-    header(buf, KIND_HELLO, 0, 0, 0, 0);
+    header(buf, KIND_HELLO, 0, 0, 0, 0, 0);
     HELLO_SIZE
 }
 
@@ -133,9 +176,13 @@ pub fn decode(buf: &[u8]) -> Result<Packet, Malformed> {
     if buf[2] != VERSION {
         return Err(Malformed::Version);
     }
+    let count = u16_at(buf, 6) as usize;
     let size = match buf[3] {
-        KIND_STATE => STATE_SIZE,
-        KIND_COMMAND => COMMAND_SIZE,
+        KIND_STATE | KIND_COMMAND if !(1..=MAX_END_EFFECTORS).contains(&count) => {
+            return Err(Malformed::Count)
+        }
+        KIND_STATE => state_size(count),
+        KIND_COMMAND => command_size(count),
         KIND_HELLO => HELLO_SIZE,
         _ => return Err(Malformed::Kind),
     };
@@ -152,17 +199,18 @@ pub fn decode(buf: &[u8]) -> Result<Packet, Malformed> {
     if buf[3] == KIND_STATE && !time.is_finite() {
         return Err(Malformed::NonFinite);
     }
-    let flags = u32::from_le_bytes([buf[4], buf[5], buf[6], buf[7]]);
+    let flags = u16_at(buf, 4);
     let seq = u64_at(buf, 8);
     Ok(match buf[3] {
         KIND_STATE => Packet::State(RobotState {
             seq,
             time,
+            count,
             round_trip_ns: u64_at(buf, 24),
             holding: flags & 1 != 0,
-            x: pair_at(buf, 0),
-            v: pair_at(buf, 1),
-            force: pair_at(buf, 2),
+            x: block_at(buf, count, 0),
+            v: block_at(buf, count, 1),
+            force: block_at(buf, count, 2),
         }),
         KIND_COMMAND => Packet::Command(RobotCommand {
             seq,
@@ -172,10 +220,11 @@ pub fn decode(buf: &[u8]) -> Result<Packet, Malformed> {
             } else {
                 CommandKind::Motion
             },
-            x: pair_at(buf, 0),
-            v: pair_at(buf, 1),
-            a: pair_at(buf, 2),
-            force: pair_at(buf, 3),
+            count,
+            x: block_at(buf, count, 0),
+            v: block_at(buf, count, 1),
+            a: block_at(buf, count, 2),
+            force: block_at(buf, count, 3),
         }),
         _ => Packet::Hello,
     })
@@ -183,36 +232,52 @@ pub fn decode(buf: &[u8]) -> Result<Packet, Malformed> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::robot::points;
     use super::*;
 
-    fn state() -> RobotState {
+    fn state(count: usize) -> RobotState {
+        let rows = |f: f64| -> Vec<[f64; 3]> {
+            (0..count)
+                .map(|k| [f * (k as f64 + 1.0), -f * k as f64, 0.5 * f])
+                .collect()
+        };
         RobotState {
             seq: 7,
             time: 0.123,
-            x: [[1.0, 2.0, 3.0], [-1.0, -2.0, -3.0]],
-            v: [[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]],
-            force: [[9.0, 8.0, 7.0], [6.0, 5.0, 4.0]],
+            count,
+            x: points(&rows(1.0)),
+            v: points(&rows(0.1)),
+            force: points(&rows(9.0)),
             holding: true,
             round_trip_ns: 4567,
         }
     }
 
     #[test]
-    fn packets_round_trip_bit_for_bit() {
+    fn packets_round_trip_bit_for_bit_for_every_count() {
         let mut buf = [0u8; MAX_SIZE];
-        let n = encode_state(&state(), &mut buf);
-        assert_eq!(decode(&buf[..n]), Ok(Packet::State(state())));
-        let c = RobotCommand {
-            seq: 3,
-            state_seq: 7,
-            kind: CommandKind::Force,
-            x: state().x,
-            v: state().v,
-            a: state().force,
-            force: [[1e-300, -0.0, 5e300], [1.0, 2.0, 3.0]],
-        };
-        let n = encode_command(&c, &mut buf);
-        assert_eq!(decode(&buf[..n]), Ok(Packet::Command(c)));
+        for count in 1..=MAX_END_EFFECTORS {
+            let s = state(count);
+            let n = encode_state(&s, &mut buf);
+            assert_eq!(n, state_size(count));
+            assert_eq!(decode(&buf[..n]), Ok(Packet::State(s)));
+            let mut force = s.force;
+            force[0] = [1e-300, -0.0, 5e300];
+            let c = RobotCommand {
+                seq: 3,
+                state_seq: 7,
+                kind: CommandKind::Force,
+                count,
+                x: s.x,
+                v: s.v,
+                a: s.force,
+                force,
+            };
+            let n = encode_command(&c, &mut buf);
+            assert_eq!(n, command_size(count));
+            assert_eq!(decode(&buf[..n]), Ok(Packet::Command(c)));
+        }
+        assert_eq!(command_size(MAX_END_EFFECTORS), 800);
         let n = encode_hello(&mut buf);
         assert_eq!(decode(&buf[..n]), Ok(Packet::Hello));
     }
@@ -220,19 +285,26 @@ mod tests {
     #[test]
     fn malformed_packets_are_named() {
         let mut buf = [0u8; MAX_SIZE];
-        let n = encode_state(&state(), &mut buf);
+        let n = encode_state(&state(2), &mut buf);
         assert_eq!(decode(&buf[..n - 1]), Err(Malformed::Size));
         assert_eq!(decode(&buf[..n + 8]), Err(Malformed::Size));
+        // The size of another count is not this packet's.
+        assert_eq!(decode(&buf[..state_size(1)]), Err(Malformed::Size));
         assert_eq!(decode(&buf[..10]), Err(Malformed::Size));
         let mut bad = buf;
         bad[0] = b'X';
         assert_eq!(decode(&bad[..n]), Err(Malformed::Magic));
         let mut bad = buf;
-        bad[2] = VERSION + 1;
+        bad[2] = 1;
         assert_eq!(decode(&bad[..n]), Err(Malformed::Version));
         let mut bad = buf;
         bad[3] = 9;
         assert_eq!(decode(&bad[..n]), Err(Malformed::Kind));
+        for count in [0u16, MAX_END_EFFECTORS as u16 + 1, u16::MAX] {
+            let mut bad = buf;
+            bad[6..8].copy_from_slice(&count.to_le_bytes());
+            assert_eq!(decode(&bad[..n]), Err(Malformed::Count), "count {count}");
+        }
         let mut bad = buf;
         bad[HEADER + 40..HEADER + 48].copy_from_slice(&f64::NAN.to_le_bytes());
         assert_eq!(decode(&bad[..n]), Err(Malformed::NonFinite));

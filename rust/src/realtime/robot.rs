@@ -1,16 +1,41 @@
 //! What a controller needs from a robot: the measured state with the robot's own time stamp, and
 //! a command back for the coming period.
 //!
-//! Two end-effectors (the scene's [`END_EFFECTORS`]), each a point in world coordinates (m).
-//! A command is either a motion (desired `x`, `x'`, `x''` that the robot's impedance controller,
-//! eq (11), tracks) or a force (N) that the robot applies as it is, for a controller that runs
-//! the impedance law itself.
+//! A robot has `count` end-effectors, 1 to [`MAX_END_EFFECTORS`] (one arm for a single DMP, a
+//! pair carrying the beam, three or more around a plate), each a point in world coordinates (m).
+//! States and commands hold them in fixed-size [`Points`] (rows `count..` are zero and ignored),
+//! so that nothing allocates per tick. A command is either a motion (desired `x`, `x'`, `x''`
+//! that the robot's impedance controller, eq (11), tracks) or a force (N) that the robot applies
+//! as it is, for a controller that runs the impedance law itself.
 
-use crate::error::Result;
-use crate::scene::END_EFFECTORS;
+use crate::error::{Error, Result};
 
-/// Per-end-effector 3-vectors, `[k][axis]`.
-pub type Pair = [[f64; 3]; END_EFFECTORS];
+/// The most end-effectors one robot link carries (a command packet of 8 is 800 bytes, within
+/// one Ethernet frame).
+pub const MAX_END_EFFECTORS: usize = 8;
+
+/// Per-end-effector 3-vectors, `[k][axis]`; the first `count` rows are used.
+pub type Points = [[f64; 3]; MAX_END_EFFECTORS];
+
+/// `rows` (at most [`MAX_END_EFFECTORS`]) as [`Points`], the rest zero.
+pub fn points(rows: &[[f64; 3]]) -> Points {
+    let mut p = [[0.0; 3]; MAX_END_EFFECTORS];
+    p[..rows.len()].copy_from_slice(rows);
+    p
+}
+
+/// Checks an end-effector count: 1 to [`MAX_END_EFFECTORS`].
+pub fn check_count(name: &str, count: usize) -> Result<usize> {
+    if (1..=MAX_END_EFFECTORS).contains(&count) {
+        Ok(count)
+    } else {
+        Err(Error::invalid(
+            name,
+            format!("1 to {MAX_END_EFFECTORS} end-effectors (MAX_END_EFFECTORS)"),
+            count,
+        ))
+    }
+}
 
 /// One measured state, as the robot stamped it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -19,12 +44,14 @@ pub struct RobotState {
     pub seq: u64,
     /// The robot's time of the measurement (s, the robot's clock).
     pub time: f64,
+    /// Number of end-effectors (rows of `x`, `v`, `force` used), 1 to [`MAX_END_EFFECTORS`].
+    pub count: usize,
     /// Measured positions (m).
-    pub x: Pair,
+    pub x: Points,
     /// Measured velocities (m/s).
-    pub v: Pair,
-    /// Measured external force on each end-effector (N; the beam's grip force in the scene).
-    pub force: Pair,
+    pub v: Points,
+    /// Measured external force on each end-effector (N; the object's grip force in the scene).
+    pub force: Points,
     /// Whether the robot's command watchdog holds its last safe state now.
     pub holding: bool,
     /// The robot's measure of the last round trip: from sending a state to receiving the command
@@ -51,14 +78,17 @@ pub struct RobotCommand {
     pub state_seq: u64,
     /// Motion or force.
     pub kind: CommandKind,
+    /// Number of end-effectors commanded (rows used), 1 to [`MAX_END_EFFECTORS`]; must be the
+    /// robot's.
+    pub count: usize,
     /// Desired positions (m).
-    pub x: Pair,
+    pub x: Points,
     /// Desired velocities (m/s).
-    pub v: Pair,
+    pub v: Points,
     /// Desired accelerations (m/s²).
-    pub a: Pair,
+    pub a: Points,
     /// Force (N), with [`CommandKind::Force`].
-    pub force: Pair,
+    pub force: Points,
 }
 
 impl RobotCommand {
@@ -71,12 +101,34 @@ impl RobotCommand {
             .all(|c| c.is_finite())
     }
 
-    /// A motion command holding `x` at rest: the last safe state of a watchdog.
-    pub fn hold(x: Pair) -> Self {
+    /// A motion command holding the first `count` rows of `x` at rest: the last safe state of a
+    /// watchdog.
+    pub fn hold(x: Points, count: usize) -> Self {
         Self {
             x,
+            count,
             ..Self::default()
         }
+    }
+
+    /// Checks a command for a robot of `count` end-effectors: finite, and of its count. The
+    /// error names `command`.
+    pub fn check(&self, count: usize) -> Result<()> {
+        if self.count != count {
+            return Err(Error::invalid(
+                "command.count",
+                format!("{count} end-effectors (the robot's)"),
+                self.count,
+            ));
+        }
+        if !self.is_finite() {
+            return Err(Error::invalid(
+                "command",
+                "finite values",
+                "a NaN or an infinity",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -98,6 +150,9 @@ pub struct LinkCounters {
 
 /// A robot a controller can run against.
 pub trait Robot {
+    /// Number of end-effectors, 1 to [`MAX_END_EFFECTORS`]; fixed for the robot's life.
+    fn end_effectors(&self) -> usize;
+
     /// Copies the newest state into `state`; returns whether it is new since the last call.
     /// Must not allocate (it runs every tick).
     fn read_state(&mut self, state: &mut RobotState) -> Result<bool>;

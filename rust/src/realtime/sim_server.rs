@@ -2,7 +2,7 @@
 //! on the host's monotonic clock, one state packet out per period, the newest valid command in.
 //!
 //! Per period `k`: take the commands waiting (drop malformed, out-of-order, stale and foreign
-//! ones, count them), apply the newest valid command (or, after `watchdog` periods without one,
+//! ones and those for another end-effector count, count them), apply the newest valid command (or, after `watchdog` periods without one,
 //! hold the position where the silence began, at rest), step the scene by `dt = 1 / rate`, and
 //! send state `k` with the robot's time `(k + 1) dt` (after the step), then wait for its answer
 //! until shortly before the next period. The round trip of each command is measured here, from
@@ -138,6 +138,7 @@ impl SimRobotServer {
         let mut task = ServerTask {
             hold: RobotCommand::default(),
             current: RobotCommand::default(),
+            count: robot.end_effectors(),
             robot,
             socket: self.socket,
             client: None,
@@ -162,7 +163,7 @@ impl SimRobotServer {
         };
         let mut start = RobotState::default();
         task.robot.read_state(&mut start)?;
-        task.hold = RobotCommand::hold(start.x);
+        task.hold = RobotCommand::hold(start.x, start.count);
         let mut runner = Runner::new(runner_config, ticks)?;
         let mut clock = task.clock;
         let result = runner.run(&mut clock, ticks, &mut task);
@@ -184,6 +185,8 @@ impl SimRobotServer {
 
 struct ServerTask<'a> {
     robot: SceneRobot,
+    /// The robot's end-effectors.
+    count: usize,
     socket: UdpSocket,
     client: Option<SocketAddr>,
     last_command_seq: Option<u64>,
@@ -222,7 +225,11 @@ impl ServerTask<'_> {
                 false
             }
             Ok(Packet::Command(c)) if Some(from) == self.client => {
-                if self.last_command_seq.is_some_and(|last| c.seq <= last) {
+                if c.count != self.count {
+                    // Commands for another robot (another end-effector count).
+                    self.counters.malformed += 1;
+                    false
+                } else if self.last_command_seq.is_some_and(|last| c.seq <= last) {
                     self.counters.out_of_order += 1;
                     false
                 } else if c.state_seq >= self.seq || c.state_seq + self.max_age < self.seq {
@@ -324,7 +331,7 @@ impl Task<MonotonicClock> for ServerTask<'_> {
                     // The silence began now: hold here, at rest.
                     let mut s = RobotState::default();
                     self.robot.read_state(&mut s)?;
-                    self.hold = RobotCommand::hold(s.x);
+                    self.hold = RobotCommand::hold(s.x, s.count);
                 }
                 self.hold
             }

@@ -5,7 +5,9 @@
 //!
 //! Every received datagram is checked ([`super::packet::decode`]); malformed ones, states whose
 //! sequence number is not above the last one taken (out of order or repeated) and states
-//! superseded by a newer one in the same read are dropped and counted in [`LinkCounters`].
+//! superseded by a newer one in the same read are dropped and counted in [`LinkCounters`]. The
+//! first valid state fixes the robot's end-effector count; a later state with another count is
+//! malformed.
 
 use std::io::ErrorKind;
 use std::net::{SocketAddr, UdpSocket};
@@ -20,6 +22,8 @@ pub struct UdpRobot {
     socket: UdpSocket,
     server: SocketAddr,
     newest: RobotState,
+    /// The robot's end-effectors, from its first valid state (0 before it).
+    count: usize,
     /// A state newer than the one last read is waiting.
     pending: bool,
     last_seq: Option<u64>,
@@ -47,6 +51,7 @@ impl UdpRobot {
             socket,
             server,
             newest: RobotState::default(),
+            count: 0,
             pending: false,
             last_seq: None,
             counters: LinkCounters::default(),
@@ -80,6 +85,10 @@ impl UdpRobot {
     fn take(&mut self, n: usize) {
         match packet::decode(&self.buf[..n]) {
             Ok(Packet::State(s)) => {
+                if self.count != 0 && s.count != self.count {
+                    self.counters.malformed += 1;
+                    return;
+                }
                 if self.last_seq.is_some_and(|last| s.seq <= last) {
                     self.counters.out_of_order += 1;
                     return;
@@ -88,6 +97,7 @@ impl UdpRobot {
                     self.counters.stale += 1;
                 }
                 self.last_seq = Some(s.seq);
+                self.count = s.count;
                 self.newest = s;
                 self.pending = true;
                 self.counters.accepted += 1;
@@ -129,6 +139,11 @@ impl UdpRobot {
 }
 
 impl Robot for UdpRobot {
+    /// From the robot's first state ([`UdpRobot::connect`] waits for it).
+    fn end_effectors(&self) -> usize {
+        self.count
+    }
+
     fn read_state(&mut self, state: &mut RobotState) -> Result<bool> {
         self.drain()?;
         *state = self.newest;
@@ -136,13 +151,7 @@ impl Robot for UdpRobot {
     }
 
     fn write_command(&mut self, command: &RobotCommand) -> Result<()> {
-        if !command.is_finite() {
-            return Err(Error::invalid(
-                "command",
-                "finite values",
-                "a NaN or an infinity",
-            ));
-        }
+        command.check(self.count)?;
         let n = packet::encode_command(command, &mut self.buf);
         if self.socket.send_to(&self.buf[..n], self.server).is_err() {
             self.counters.io_errors += 1;

@@ -1,6 +1,6 @@
-//! What a scene is built from: the gains of eq (11), the end-effectors (N >= 2 carriers), the
-//! carried object (a beam for two, a plate for three or more), gravity, the time step. Public
-//! fields, `Default`, one `validate` that names the bad field.
+//! What a scene is built from: the gains of eq (11), the end-effectors (N >= 1; two or more
+//! carry), the carried object (a beam for two, a plate for three or more), gravity, the time
+//! step. Public fields, `Default`, one `validate` that names the bad field.
 
 use nalgebra::Vector3;
 
@@ -70,7 +70,7 @@ pub struct SceneConfig {
     /// mass `m`, so the closed loop realises (11) exactly. Paper: `M = 10 I`, `D = 120 I`,
     /// `K = 160 I`. Arms (`Robot::Lwr`) use `D` and `K` and their own inertia for `M`.
     pub gains: ImpedanceGains,
-    /// Initial positions of the grip points (m, world frame), one per end-effector (N >= 2);
+    /// Initial positions of the grip points (m, world frame), one per end-effector (N >= 1, or >= 2 with an object);
     /// the end-effectors start at rest there. With a beam N = 2 and they must be `beam.length`
     /// apart; with a plate they must be its grip points moved rigidly (the same distances).
     pub start: Vec<Vector3<f64>>,
@@ -163,7 +163,7 @@ impl SceneConfig {
         }
     }
 
-    /// Free end-effectors (no beam, no plate) at `start` (N >= 2), otherwise the defaults.
+    /// Free end-effectors (no beam, no plate) at `start` (N >= 1), otherwise the defaults.
     pub fn without_beam(start: impl Into<Vec<Vector3<f64>>>) -> Self {
         Self {
             start: start.into(),
@@ -200,10 +200,24 @@ impl SceneConfig {
         })?;
         check::mass("gains.mass", m)?;
         let n = self.start.len();
-        if !(2..=crate::grasp::MAX_GRIPS).contains(&n) {
+        // One free end-effector is a robot for a single DMP; an object needs two grips or more.
+        let fewest = if self.beam.is_none() && self.plate.is_none() {
+            1
+        } else {
+            2
+        };
+        if !(fewest..=crate::grasp::MAX_GRIPS).contains(&n) {
             return Err(Error::invalid(
                 "start",
-                format!("2 to {} grip positions", crate::grasp::MAX_GRIPS),
+                format!(
+                    "{fewest} to {} grip positions{}",
+                    crate::grasp::MAX_GRIPS,
+                    if fewest == 1 {
+                        ""
+                    } else {
+                        " (one per grip of the object)"
+                    }
+                ),
                 format!("{n}"),
             ));
         }

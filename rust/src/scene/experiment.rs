@@ -28,7 +28,7 @@ use nalgebra::Vector3;
 
 use super::stepping::Scene;
 use super::trace::PlannerTrace;
-use crate::dmp::Shape;
+use crate::dmp::{Dmp, Shape};
 use crate::error::{check, Error, Result};
 use crate::impedance::DesiredState;
 use crate::team::{CouplingSource, Team};
@@ -106,6 +106,40 @@ impl<S: Shape> DesiredSource for Team<S> {
     }
     fn set_forces(&mut self, forces: &[f64]) -> Result<()> {
         Team::set_forces(self, forces)
+    }
+}
+
+/// One DMP (eqs 1-3, with the feedback of eqs 12-14) as the planner of a single end-effector.
+///
+/// The measured position handed to [`DesiredSource::step`] is the DMP's measured `x~` of
+/// eqs (13)-(14) (tracking feedback and phase slowing; open loop with zero `alpha_err` and
+/// `gamma_err`); `None` runs it open loop. A single DMP has no neighbours, so
+/// [`DesiredSource::set_cooperation`] changes nothing.
+impl<S: Shape> DesiredSource for Dmp<S> {
+    fn agents(&self) -> usize {
+        1
+    }
+    fn dims(&self) -> usize {
+        self.n_dims()
+    }
+    fn set_cooperation(&mut self, _on: bool, ramp: f64) -> Result<()> {
+        check::non_negative("ramp", ramp)?;
+        Ok(())
+    }
+    fn step(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        Dmp::step(self, dt, measured)
+    }
+    fn positions(&self) -> &[f64] {
+        self.position()
+    }
+    fn velocities(&self) -> &[f64] {
+        self.velocity()
+    }
+    fn accelerations(&self) -> &[f64] {
+        self.acceleration()
+    }
+    fn phases(&self) -> Option<&[f64]> {
+        Some(self.phase())
     }
 }
 

@@ -1,4 +1,4 @@
-//! The scene: N >= 2 impedance-controlled end-effectors, optionally carrying a beam (two) or a
+//! The scene: N >= 1 impedance-controlled end-effectors, optionally carrying a beam (two) or a
 //! plate (three or more), stepped at a fixed `dt` with the timeline's disturbances, every step
 //! recorded.
 //!
