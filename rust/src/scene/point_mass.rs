@@ -32,6 +32,9 @@ impl PointMass {
             ))
             // A sleeping body reports no joint forces and ignores small commands.
             .can_sleep(false)
+            // Its angular velocity stays exactly zero (no torque acts: the joints attach at the
+            // centre of mass), and rapier's gyroscopic step returns a zero one unchanged.
+            .gyroscopic_forces_enabled(false)
             .build();
         let body = world.physics.insert_body(body);
         Self {

@@ -115,6 +115,8 @@ impl World {
         physics.gravity = to_glam(&config.gravity);
         physics.integration_parameters.dt = config.dt;
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
+        // No colliders, so nothing to sweep: CCD off skips its per-step checks of every body.
+        physics.integration_parameters.max_ccd_substeps = 0;
         Self {
             physics,
             dt: config.dt,
