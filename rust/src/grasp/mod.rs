@@ -107,13 +107,21 @@ fn check_points(points: &[Vector3<f64>]) -> Result<(Vector3<f64>, f64)> {
 }
 
 /// `out = m * x` for a dense matrix and slices, without allocating.
+///
+/// Column by column over the matrix's column-major storage: each `out[i]` adds its terms in
+/// column order (the same bits as a column iterator), while the inner loop over a contiguous
+/// column vectorises; a column view iterator cost about 15 instructions per term (the scene's
+/// tension split runs three of these every step).
 fn mat_vec_into(m: &nalgebra::DMatrix<f64>, x: &[f64], out: &mut [f64]) {
     debug_assert_eq!(m.ncols(), x.len());
     debug_assert_eq!(m.nrows(), out.len());
-    out.iter_mut().for_each(|o| *o = 0.0);
-    for (col, &xc) in m.column_iter().zip(x) {
+    out.fill(0.0);
+    if out.is_empty() {
+        return;
+    }
+    for (col, &xc) in m.as_slice().chunks_exact(out.len()).zip(x) {
         if xc != 0.0 {
-            for (o, &a) in out.iter_mut().zip(col.iter()) {
+            for (o, &a) in out.iter_mut().zip(col) {
                 *o += a * xc;
             }
         }
