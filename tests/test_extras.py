@@ -54,7 +54,7 @@ def test_require_names_the_module_and_the_extra():
 
 
 def test_require_refuses_an_unknown_extra():
-    with pytest.raises(ValueError, match="extra: expected one of plot, distributed, ros, sweep, viz, got 'plots'"):
+    with pytest.raises(ValueError, match="extra: expected one of plot, distributed, ros, sweep, viz, video, got 'plots'"):
         require("numpy", "plots", "x")
 
 

@@ -74,13 +74,42 @@ def test_animation_is_a_gif_with_the_asked_frames(tmp_path, scene_records):
         assert im.size[0] > 2 * im.size[1] * 0.8  # two panels side by side
 
 
+def test_animation_as_mp4_has_the_asked_frames_at_the_asked_rate(tmp_path, scene_records):
+    import imageio_ffmpeg
+
+    path = plot.animate({"on": scene_records}, tmp_path / "a.mp4", fps=10)
+    with open(path, "rb") as f:
+        assert f.read(12)[4:8] == b"ftyp"  # an ISO media file
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
+    assert frames == 10 and seconds == pytest.approx(1.0, abs=0.05)  # 1 s at 10 frames per second
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    w, h = meta["size"]
+    assert w % 2 == 0 and h % 2 == 0 and w > 300 and h > 300
+    first = np.frombuffer(next(reader), np.uint8).reshape(h, w, 3)
+    assert first.std() > 5  # a picture, not a blank frame
+    reader.close()
+
+
+def test_animation_as_mp4_without_ffmpeg_names_the_extra(tmp_path, scene_records, monkeypatch):
+    import shutil
+
+    from coopdmp._extras import MissingExtraError
+
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # its import now fails
+    monkeypatch.setattr(shutil, "which", lambda _: None)
+    with pytest.raises(MissingExtraError, match="video"):
+        plot.animate(scene_records, tmp_path / "a.mp4")
+    assert not (tmp_path / "a.mp4").exists()
+
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [
         (dict(runs=[]), "runs: expected SceneRecords"),
         (dict(fps=0), "fps: expected a positive int, got 0"),
         (dict(max_frames=2.5), "max_frames: expected a positive int"),
-        (dict(path="a.png"), r"path: expected a .gif file"),
+        (dict(path="a.png"), r"path: expected a .gif or .mp4 file"),
     ],
 )
 def test_animation_refuses_bad_arguments(tmp_path, scene_records, kwargs, match):

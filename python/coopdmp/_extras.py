@@ -20,6 +20,7 @@ EXTRAS = {
     "ros": ("rosbags",),
     "sweep": ("distributed",),
     "viz": ("rerun-sdk",),
+    "video": ("imageio-ffmpeg",),
 }
 
 

@@ -128,6 +128,8 @@ def _reproduce(args: argparse.Namespace) -> int:
             from coopdmp import replay
 
             replay._rr()
+        if args.animate and args.animate_format == "mp4":
+            plot._ffmpeg()  # before the experiments run, not after
     except MissingExtraError as err:
         print(f"coopdmp reproduce: {err}", file=sys.stderr)
         return 2
@@ -208,7 +210,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         if args.animate:
             scene_runs = _animated_runs(result.runs)
             if scene_runs:
-                summary["animation"] = plot.animate(scene_runs, out / f"{name}.gif").name
+                summary["animation"] = plot.animate(scene_runs, out / f"{name}.{args.animate_format}").name
                 written.append(summary["animation"])
         summary["table"] = {
             "columns": ["quantity", *module.TABLE_COLUMNS],
@@ -422,6 +424,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument(
         "--animate", action="store_true", help="also write <name>.gif, an animation of the scene runs"
+    )
+    rep.add_argument(
+        "--animate-format",
+        choices=("gif", "mp4"),
+        default="gif",
+        help="the animation's format with --animate (mp4: H.264 through ffmpeg, extra 'video')",
     )
     rep.set_defaults(func=_reproduce)
     view = sub.add_parser(

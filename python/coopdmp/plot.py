@@ -604,9 +604,9 @@ def scene(records, path: str | Path | None = None):
 
 
 def animate(runs, path: str | Path, *, fps: int = 20, max_frames: int = 150) -> Path:
-    """An animated GIF of one or more scene runs side by side: the grips, the object between
-    them, the plans (dotted) and the grip forces (arrows, ``FORCE_ARROW_M_PER_N`` m per N), seen
-    along the axis in which the grips move least.
+    """An animation (GIF, or MP4 with H.264) of one or more scene runs side by side: the grips,
+    the object between them, the plans (dotted) and the grip forces (arrows,
+    ``FORCE_ARROW_M_PER_N`` m per N), seen along the axis in which the grips move least.
 
     The static part of each frame is drawn once and the moving artists blitted over it, so a
     frame costs a few milliseconds rather than a full figure draw.
@@ -615,7 +615,8 @@ def animate(runs, path: str | Path, *, fps: int = 20, max_frames: int = 150) -> 
     ----------
     runs : SceneRecords or dict name -> SceneRecords
     path : str or Path
-        A ``.gif`` file.
+        A ``.gif`` file, or an ``.mp4`` file (encoded by ffmpeg: the one of the ``video`` extra,
+        imageio-ffmpeg, else an ``ffmpeg`` on PATH).
     fps : int
         Frames per second of the file (the animation plays in real time, thinned to fit).
     max_frames : int
@@ -625,6 +626,15 @@ def animate(runs, path: str | Path, *, fps: int = 20, max_frames: int = 150) -> 
     -------
     Path
         The file written.
+
+    Raises
+    ------
+    InvalidArgumentError
+        For runs that are not SceneRecords, a bad ``fps`` or ``max_frames``, or another suffix.
+    MissingExtraError
+        For an ``.mp4`` with neither imageio-ffmpeg nor an ``ffmpeg`` on PATH.
+    RuntimeError
+        If ffmpeg fails to encode the frames (its message included).
     """
     from PIL import Image
 
@@ -638,8 +648,9 @@ def animate(runs, path: str | Path, *, fps: int = 20, max_frames: int = 150) -> 
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise InvalidArgumentError(f"{name}: expected a positive int, got {value!r}")
     path = Path(path)
-    if path.suffix != ".gif":
-        raise InvalidArgumentError(f"path: expected a .gif file, got {str(path)!r}")
+    if path.suffix not in (".gif", ".mp4"):
+        raise InvalidArgumentError(f"path: expected a .gif or .mp4 file, got {str(path)!r}")
+    ffmpeg = _ffmpeg() if path.suffix == ".mp4" else None
     recs = list(runs.items())
     every = np.concatenate([r.x.reshape(-1, 3) for _, r in recs] + [r.xd.reshape(-1, 3) for _, r in recs])
     view = np.sort(np.argsort(np.ptp(every, axis=0))[1:])  # drop the axis with the least motion
@@ -686,12 +697,46 @@ def animate(runs, path: str | Path, *, fps: int = 20, max_frames: int = 150) -> 
             label.set_text(f"t = {r.t[i]:.2f} s   internal force {r.internal_force[i]:+.2f} N")
             for artist in (beam, arrows, grips, label):
                 fig.draw_artist(artist)
-        rgba = np.asarray(canvas.buffer_rgba())
-        images.append(Image.fromarray(rgba[..., :3].copy()).quantize(colors=64))
+        rgb = np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        images.append(rgb if ffmpeg else Image.fromarray(rgb).quantize(colors=64))
     plt.close(fig)
     path.parent.mkdir(parents=True, exist_ok=True)
-    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+    if ffmpeg:
+        _encode_mp4(ffmpeg, images, path, fps)
+    else:
+        images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
     return path
+
+
+def _ffmpeg() -> str:
+    """The ffmpeg executable: imageio-ffmpeg's (the ``video`` extra), else one on PATH."""
+    import shutil
+
+    from coopdmp._extras import MissingExtraError, require
+
+    try:
+        return require("imageio_ffmpeg", "video", "coopdmp.plot.animate to .mp4").get_ffmpeg_exe()
+    except MissingExtraError:
+        found = shutil.which("ffmpeg")
+        if found is None:
+            raise
+        return found
+
+
+def _encode_mp4(ffmpeg: str, frames: list, path: Path, fps: int) -> None:
+    """Pipes RGB frames (equal (h, w, 3) uint8 arrays) through ffmpeg into an H.264 MP4 of
+    ``fps`` frames per second (yuv420p, padded to even sides, which that format needs)."""
+    import subprocess
+
+    h, w = frames[0].shape[:2]
+    cmd = [
+        ffmpeg, "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}",
+        "-r", str(fps), "-i", "-", "-an", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264",
+        "-pix_fmt", "yuv420p", "-movflags", "+faststart", str(path),
+    ]
+    done = subprocess.run(cmd, input=b"".join(f.tobytes() for f in frames), capture_output=True, timeout=300)
+    if done.returncode != 0:
+        raise RuntimeError(f"ffmpeg could not write {path}: {done.stderr.decode(errors='replace').strip()}")
 
 
 #: Length of a force arrow in an animation per newton (m/N).
