@@ -619,3 +619,56 @@ fn lwpr_huge_inputs_are_refused_and_checked_predictions_are_finite() {
     let empty = Lwpr::new(LwprParams::default(), 0).unwrap();
     assert_eq!(empty.predict_checked(0.5).unwrap(), (0.0, f64::INFINITY));
 }
+
+/// The LWPR pass runs demonstration after demonstration, every DoF's model taking each sample in
+/// turn, and counts the demonstrations learned (the progress of `DiscreteDMP.fit`). The models
+/// share nothing, so each DoF's model is bit for bit the one a fit of that DoF alone learns:
+/// the sample order is the same, only the interleaving of the DoFs differs.
+#[test]
+fn lwpr_fit_counts_demonstrations_and_each_dof_learns_as_if_alone() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let opts = FitOptions {
+        regression: Regression::Lwpr(LwprParams::for_kernels(50)),
+        tau_from_demo: true,
+    };
+    let mut columns: [Vec<Vec<f64>>; 2] = Default::default();
+    let mut times = Vec::new();
+    let mut demos = Vec::new();
+    for (j, (dur, scale)) in [(2.0, 1.0), (2.4, 1.05), (1.8, 0.95)]
+        .into_iter()
+        .enumerate()
+    {
+        let (t, y) = demo_2d(401);
+        let t: Vec<f64> = t.iter().map(|v| v * dur / 2.0).collect();
+        let y: Vec<f64> = y.iter().map(|v| v * scale).collect();
+        demos.push(Demo::new(&format!("demos[{j}]"), &t, &y, 2, None, None).unwrap());
+        for (k, col) in columns.iter_mut().enumerate() {
+            col.push(y.iter().skip(k).step_by(2).copied().collect());
+        }
+        times.push(t);
+    }
+    let mut dmp = DiscreteDmp::new(&params_2d(Formulation::Paper)).unwrap();
+    let learned = AtomicUsize::new(0);
+    dmp.fit_counted(&demos, &opts, &learned).unwrap();
+    assert_eq!(learned.load(Ordering::Relaxed), 3);
+    let ForcingModel::Lwpr(both) = dmp.shape().forcing_model() else {
+        panic!("an LWPR forcing term")
+    };
+    for (k, col) in columns.iter().enumerate() {
+        let alone: Vec<Demo> = times
+            .iter()
+            .zip(col)
+            .map(|(t, y)| Demo::new("demo", t, y, 1, None, None).unwrap())
+            .collect();
+        let mut one = DiscreteDmp::new(&DiscreteParams {
+            n_dims: 1,
+            ..params_2d(Formulation::Paper)
+        })
+        .unwrap();
+        one.fit(&alone, &opts).unwrap();
+        let ForcingModel::Lwpr(m) = one.shape().forcing_model() else {
+            panic!("an LWPR forcing term")
+        };
+        assert_eq!(both.models()[k], m.models()[0], "DoF {k}");
+    }
+}

@@ -72,8 +72,11 @@ def test_fits_and_reproduce_lines_are_logged(caplog):
         DiscreteDMP(1, 10).fit([t, t], [t[:, None] ** 2, 0.9 * t[:, None] ** 2], regression="lwpr")
         Progress("fig9", 2, enabled=False)("first run")
     messages = [r.getMessage() for r in caplog.records if r.name == "coopdmp"]
-    assert messages[0].startswith("DiscreteDMP.fit: lwpr regression, 2 demonstrations, 202 samples (")
-    assert messages[1].startswith("reproduce [fig9] 1/2 first run (")
+    # An LWPR fit reports its demonstrations as it learns them, then its one summary record.
+    assert messages[0] == "DiscreteDMP.fit: 2 items"
+    assert messages[1].startswith("DiscreteDMP.fit: 2/2 done (")
+    assert messages[2].startswith("DiscreteDMP.fit: lwpr regression, 2 demonstrations, 202 samples (")
+    assert messages[3].startswith("reproduce [fig9] 1/2 first run (")
 
 
 def test_progress_true_uses_tqdm_when_it_is_installed(monkeypatch):
@@ -96,3 +99,53 @@ def test_progress_true_uses_tqdm_when_it_is_installed(monkeypatch):
     coopdmp.rollout_many(dmps(5), n_steps=100, progress=True)
     (bar,) = bars
     assert (bar.total, bar.desc, bar.n, bar.closed) == (5, "rollout_many", 5, True)
+
+
+def lwpr_demos(n=5):
+    t = np.linspace(0.0, 1.0, 201)
+    ts = [t * (1.0 + 0.1 * k) for k in range(n)]
+    ys = [(0.5 + 0.1 * k) * np.stack([t ** 2, 0.2 * np.sin(3.0 * t)], axis=1) for k in range(n)]
+    return ts, ys
+
+
+def test_an_lwpr_fit_reports_each_demonstration_and_learns_the_same():
+    ts, ys = lwpr_demos()
+    seen = []
+    plain, watched = DiscreteDMP(2, 20), DiscreteDMP(2, 20)
+    plain.fit(ts, ys, regression="lwpr")
+    watched.fit(ts, ys, regression="lwpr", progress=lambda done, total: seen.append((done, total)))
+    assert coopdmp.to_json(plain) == coopdmp.to_json(watched)
+    assert seen and seen[-1] == (5, 5)
+    assert all(t == 5 for _, t in seen)
+    assert [d for d, _ in seen] == sorted(d for d, _ in seen)
+
+
+def test_an_lwpr_fit_logs_its_progress_and_a_ridge_fit_only_its_summary(caplog):
+    ts, ys = lwpr_demos()
+    with caplog.at_level(logging.INFO, logger="coopdmp"):
+        DiscreteDMP(2, 20).fit(ts, ys, regression="lwpr")
+    messages = [r.getMessage() for r in caplog.records if r.name == "coopdmp"]
+    assert messages[0] == "DiscreteDMP.fit: 5 items"
+    assert messages[-2].startswith("DiscreteDMP.fit: 5/5 done (")
+    assert messages[-1].startswith("DiscreteDMP.fit: lwpr regression, 5 demonstrations")
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger="coopdmp"):
+        DiscreteDMP(2, 20).fit(ts, ys)
+    messages = [r.getMessage() for r in caplog.records if r.name == "coopdmp"]
+    assert len(messages) == 1 and messages[0].startswith("DiscreteDMP.fit: ridge regression")
+
+
+def test_a_fit_with_progress_true_writes_one_stderr_line(capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    ts, ys = lwpr_demos(3)
+    DiscreteDMP(2, 20).fit(ts, ys, regression="lwpr", progress=True)
+    err = capsys.readouterr().err
+    assert err.rstrip("\n").split("\r")[-1].startswith("DiscreteDMP.fit: 3/3 (")
+
+
+def test_a_fit_refuses_a_bad_progress_argument_and_stays_unfitted():
+    ts, ys = lwpr_demos(2)
+    dmp = DiscreteDMP(2, 20)
+    with pytest.raises(InvalidArgumentError, match="^progress: expected a bool or a callable"):
+        dmp.fit(ts, ys, regression="lwpr", progress="yes")
+    assert not dmp.weights.any() and dmp.forcing_model == "rbf"

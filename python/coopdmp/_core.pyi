@@ -426,6 +426,7 @@ class DiscreteDMP(_Dmp):
         regression: Regression = "ridge",
         ridge: float = 1e-9,
         lwpr: LwprParams | None = None,
+        progress: bool | Callable[[int, int], object] = False,
     ) -> FitReport:
         """Learn the forcing term from one demonstration or several.
 
@@ -448,6 +449,13 @@ class DiscreteDMP(_Dmp):
         lwpr : dict, optional
             :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
             ``n_basis``; see docs/learning.md).
+        progress : bool or callable, default False
+            True: a progress bar over the demonstrations (tqdm if installed, else a stderr line);
+            a callable: called as ``progress(done, total)`` as demonstrations are learned. An
+            'lwpr' fit, which learns one demonstration after another, also logs its progress at
+            INFO level to the ``"coopdmp"`` logger when that is enabled (see
+            :mod:`coopdmp.progress`); 'ridge' and 'lwr' learn all at once in one solve. The fit
+            is the same either way.
 
         Returns
         -------
@@ -459,7 +467,8 @@ class DiscreteDMP(_Dmp):
         Raises
         ------
         InvalidArgumentError
-            A bad shape, a non-finite sample, times not increasing, an unknown regression.
+            A bad shape, a non-finite sample, times not increasing, an unknown regression, a
+            ``progress`` that is neither a bool nor a callable.
 
         Warns
         -----

@@ -9,6 +9,7 @@ use super::params::{Execution, Formulation, Transformation};
 use super::primitive::Dmp;
 use super::shape::DiscreteShape;
 use crate::error::{check, Error, Result};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// A discrete DMP over n DoFs (one canonical system per DoF, or one shared).
 pub type DiscreteDmp = Dmp<DiscreteShape>;
@@ -179,13 +180,31 @@ impl DiscreteDmp {
     ///
     /// A fit that fails leaves the DMP exactly as it was (it runs on a copy).
     pub fn fit(&mut self, demos: &[Demo], opts: &FitOptions) -> Result<FitReport> {
+        self.fit_counted(demos, opts, &AtomicUsize::new(0))
+    }
+
+    /// [`Self::fit`], counting in `learned` the demonstrations learned so far, for a caller on
+    /// another thread to report progress: with [`Regression::Lwpr`] one is added after each
+    /// demonstration's pass (the pass over the samples is demo after demo), with the one-solve
+    /// regressions all of them at once after the solve. The result is the same bits as `fit`'s.
+    pub fn fit_counted(
+        &mut self,
+        demos: &[Demo],
+        opts: &FitOptions,
+        learned: &AtomicUsize,
+    ) -> Result<FitReport> {
         let mut trial = self.clone();
-        let report = trial.fit_in_place(demos, opts)?;
+        let report = trial.fit_in_place(demos, opts, learned)?;
         *self = trial;
         Ok(report)
     }
 
-    fn fit_in_place(&mut self, demos: &[Demo], opts: &FitOptions) -> Result<FitReport> {
+    fn fit_in_place(
+        &mut self,
+        demos: &[Demo],
+        opts: &FitOptions,
+        learned: &AtomicUsize,
+    ) -> Result<FitReport> {
         let n = self.n_dims();
         let w = self.n_basis();
         check_demos(demos, n, w)?;
@@ -255,14 +274,15 @@ impl DiscreteDmp {
         }
         let forcing_rms = match opts.regression {
             Regression::Lwpr(p) => {
+                let lengths: Vec<usize> = demos.iter().map(Demo::len).collect();
                 let forcing = fit_lwpr(
                     &design.scale,
                     &targets,
+                    &lengths,
                     n,
                     p,
-                    self.shape.formulation,
-                    gamma,
-                    s_min,
+                    (self.shape.formulation, gamma, s_min),
+                    learned,
                 )?;
                 let rms = (0..n)
                     .map(|k| {
@@ -282,6 +302,7 @@ impl DiscreteDmp {
             }
             regression => {
                 let weights = learn::solve(&design, &targets, n, regression)?;
+                learned.fetch_add(demos.len(), Ordering::Relaxed);
                 self.shape.weights = weights;
                 self.shape.model = ForcingModel::Rbf;
                 residual_rms(&design, &targets, &self.shape.weights, n)
@@ -351,40 +372,48 @@ fn replay_error(dmp: &DiscreteDmp, demo: &Demo, t_ref: f64) -> Result<f64> {
     Ok((sq / demo.len() as f64).sqrt() / range)
 }
 
-/// One LWPR model per DoF learning the target `F*` over the canonical time `u = -ln(s)/gamma`.
+/// One LWPR model per DoF learning the target `F*` over the canonical time `u = -ln(s)/gamma`,
+/// in one pass over the samples: demonstration after demonstration (`lengths` rows each, adding
+/// one to `learned` after each), every DoF's model taking the sample in turn. The models share
+/// nothing, so each sees its samples in the same order as a pass per DoF would.
 fn fit_lwpr(
     phases: &[f64],
     targets: &[f64],
+    lengths: &[usize],
     n: usize,
     params: LwprParams,
-    formulation: Formulation,
-    gamma: f64,
-    s_end: f64,
+    (formulation, gamma, s_end): (Formulation, f64, f64),
+    learned: &AtomicUsize,
 ) -> Result<LwprForcing> {
     let u_end = -s_end.ln() / gamma;
     let params = LwprParams {
         norm_in: u_end,
         ..params
     };
-    let mut models = Vec::with_capacity(n);
     let inputs: Vec<f64> = phases.iter().map(|&s| -s.ln() / gamma).collect();
     check::all_finite("demos", &inputs)?;
-    for k in 0..n {
-        let mut model = Lwpr::new(params, 64)?;
-        for (r, &u) in inputs.iter().enumerate() {
-            let y = targets[r * n + k];
-            check::finite("demos", y)?;
-            if let Some(i) = model.update_created(u, y)? {
-                // Back-fill: the new field also learns the earlier samples it covers, nearest
-                // first, so its line is fitted on both sides of its centre (Lwpr::teach_field).
-                for q in (0..r).rev() {
-                    if !model.teach_field(i, inputs[q], targets[q * n + k]) {
-                        break;
+    let mut models = (0..n)
+        .map(|_| Lwpr::new(params, 64))
+        .collect::<Result<Vec<Lwpr>>>()?;
+    let mut r = 0;
+    for &len in lengths {
+        for _ in 0..len {
+            let u = inputs[r];
+            for (k, model) in models.iter_mut().enumerate() {
+                let y = check::finite("demos", targets[r * n + k])?;
+                if let Some(i) = model.update_created(u, y)? {
+                    // Back-fill: the new field also learns the earlier samples it covers, nearest
+                    // first, so its line is fitted on both sides of its centre (Lwpr::teach_field).
+                    for q in (0..r).rev() {
+                        if !model.teach_field(i, inputs[q], targets[q * n + k]) {
+                            break;
+                        }
                     }
                 }
             }
+            r += 1;
         }
-        models.push(model);
+        learned.fetch_add(1, Ordering::Relaxed);
     }
     Ok(LwprForcing::new(
         models,

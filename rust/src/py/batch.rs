@@ -276,7 +276,7 @@ pub fn rollout_many<'py>(
         .iter()
         .map(|g| conv::rollout_steps(n_steps, duration, || g.default_duration(), dt))
         .collect::<PyResult<Vec<usize>>>()?;
-    let reporter = progress_reporter(py, progress, objects.len())?;
+    let reporter = super::progress::reporter(py, progress, "rollout_many", objects.len())?;
     let mut work: Vec<Item<'_>> = guards.iter_mut().map(Guard::item).collect();
     let (done, stop) = (AtomicUsize::new(0), AtomicBool::new(false));
     // Progress about every 0.1 s (the signal checks come every 20 ms), and once at the end.
@@ -328,30 +328,6 @@ pub fn rollout_many<'py>(
         }
         _ => Ok(results),
     }
-}
-
-/// `coopdmp.progress.reporter(progress, "rollout_many", total)`: None when nothing is to be
-/// reported. `progress` must be None, a bool or a callable.
-fn progress_reporter<'py>(
-    py: Python<'py>,
-    progress: Option<&Bound<'py, PyAny>>,
-    total: usize,
-) -> PyResult<Option<Bound<'py, PyAny>>> {
-    let arg = match progress {
-        None => pyo3::types::PyBool::new(py, false).to_owned().into_any(),
-        Some(p) if p.is_instance_of::<pyo3::types::PyBool>() || p.is_callable() => p.clone(),
-        Some(p) => {
-            return Err(invalid(
-                "progress",
-                "a bool or a callable progress(done, total)",
-                type_name(p),
-            ))
-        }
-    };
-    let rep = py
-        .import("coopdmp.progress")?
-        .call_method1("reporter", (arg, "rollout_many", total))?;
-    Ok((!rep.is_none()).then_some(rep))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

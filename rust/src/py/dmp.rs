@@ -745,6 +745,13 @@ dmp_pymethods!(DiscreteDMP, {
     /// lwpr : dict, optional
     ///     :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
     ///     ``n_basis``; see docs/learning.md).
+    /// progress : bool or callable, default False
+    ///     True: a progress bar over the demonstrations (tqdm if installed, else a stderr line);
+    ///     a callable: called as ``progress(done, total)`` as demonstrations are learned. An
+    ///     'lwpr' fit, which learns one demonstration after another, also logs its progress at
+    ///     INFO level to the ``"coopdmp"`` logger when that is enabled (see
+    ///     :mod:`coopdmp.progress`); 'ridge' and 'lwr' learn all at once in one solve. The fit
+    ///     is the same either way.
     ///
     /// Returns
     /// -------
@@ -756,13 +763,16 @@ dmp_pymethods!(DiscreteDMP, {
     /// Raises
     /// ------
     /// InvalidArgumentError
-    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression.
+    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression, a
+    ///     ``progress`` that is neither a bool nor a callable.
     ///
     /// Warns
     /// -----
     /// UserWarning
     ///     A replay error above 5 % (a poor fit: more kernels or a smoother demonstration).
-    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None))]
+    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None,
+        progress=None), text_signature = "(self, t, y, yd=None, ydd=None, *, regression='ridge', \
+        ridge=1e-09, lwpr=None, progress=False)")]
     fn fit<'py>(
         &mut self,
         py: Python<'py>,
@@ -773,15 +783,40 @@ dmp_pymethods!(DiscreteDMP, {
         regression: &str,
         #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
         lwpr: Option<&Bound<'py, PyDict>>,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let asked = super::progress::argument(py, progress)?.is_truthy()?;
         let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
         let opts = FitOptions {
             regression: self::regression(regression, ridge, lwpr, self.inner.n_basis())?,
             tau_from_demo: !self.tau_given,
         };
-        let inner = &mut self.inner;
+        // LWPR learns demonstration after demonstration, minutes for many long ones: it reports
+        // each (the logger, and the bar or callable if asked); the one-solve regressions report
+        // only when asked, besides the one record below.
+        let reporter = if asked || matches!(opts.regression, Regression::Lwpr(_)) {
+            super::progress::reporter(py, progress, "DiscreteDMP.fit", demos.len())?
+        } else {
+            None
+        };
         let started = std::time::Instant::now();
-        let report = py.detach(|| inner.fit(&demos, &opts))?;
+        let report = match &reporter {
+            None => {
+                let inner = &mut self.inner;
+                py.detach(|| inner.fit(&demos, &opts))?
+            }
+            Some(rep) => {
+                // On a copy, so that a Ctrl-C (raised once the fit has ended) leaves the DMP as
+                // it was, like a failed fit.
+                let learned = std::sync::atomic::AtomicUsize::new(0);
+                let mut trial = self.inner.clone();
+                let report = super::progress::supervised_reporting(py, rep, &learned, || {
+                    trial.fit_counted(&demos, &opts, &learned)
+                })??;
+                self.inner = trial;
+                report
+            }
+        };
         self.configured = true;
         log_fit(
             py,

@@ -15,6 +15,7 @@ mod io;
 mod lwpr;
 mod orientation;
 mod pose_team;
+mod progress;
 mod realtime;
 mod scene;
 mod team;
