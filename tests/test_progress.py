@@ -102,10 +102,11 @@ def test_progress_true_uses_tqdm_when_it_is_installed(monkeypatch):
 
 
 def lwpr_demos(n=5):
-    t = np.linspace(0.0, 1.0, 201)
-    ts = [t * (1.0 + 0.1 * k) for k in range(n)]
-    ys = [(0.5 + 0.1 * k) * np.stack([t ** 2, 0.2 * np.sin(3.0 * t)], axis=1) for k in range(n)]
-    return ts, ys
+    """``n`` demonstrations of one smooth 2-D movement, of different durations and starts."""
+    u = np.linspace(0.0, 1.0, 201)
+    mj = 10 * u ** 3 - 15 * u ** 4 + 6 * u ** 5
+    path = np.stack([0.5 * mj, 0.1 * mj + 0.05 * np.sin(np.pi * u)], axis=1)
+    return [u * (1.0 + 0.05 * k) for k in range(n)], [path + 0.01 * k for k in range(n)]
 
 
 def test_an_lwpr_fit_reports_each_demonstration_and_learns_the_same():
