@@ -163,36 +163,108 @@ class Lwpr:
         """Incremental Locally Weighted Projection Regression for a scalar input and output
         (Vijayakumar, D'Souza, Schaal 2005), the learner of the paper's forcing term.
 
-        Defaults: ``w_gen=0.1`` (create a field when no field is activated above it), ``w_prune=1.0``
-        (prune one of two fields both activated above it; 1.0 never prunes), ``penalty=1e-6``,
-        ``init_lambda=0.999 -> final_lambda=0.99999`` with ``tau_lambda=0.99`` (forgetting schedule),
-        ``init_d=1000`` (initial distance metric in 1/norm_in^2: half width 0.037 of a unit range),
-        ``init_alpha=2`` (learning rate of the distance metric), ``norm_in=1`` (input scale).
-        ``capacity`` fields are preallocated: updates do not allocate until the model holds more."""
+        Every parameter is keyword-only and dimensionless unless said otherwise.
+
+        Parameters
+        ----------
+        w_gen : float, default 0.1
+            Activation threshold in (0, 1): a sample that activates no field above it creates one.
+        w_prune : float, default 1.0
+            Activation in (w_gen, 1]: of two fields both activated above it one is pruned; 1.0 never
+            prunes.
+        penalty : float, default 1e-6
+            Penalty (>= 0) on the distance metric's size, against fields shrinking without bound.
+        init_lambda : float, default 0.999
+            Forgetting factor of a new field, in (0, 1].
+        final_lambda : float, default 0.99999
+            Forgetting factor that ``init_lambda`` tends to, in (0, 1].
+        tau_lambda : float, default 0.99
+            Rate of that schedule, in [0, 1): lambda <- tau_lambda lambda + (1 - tau_lambda)
+            final_lambda after each update.
+        init_d : float, default 1000.0
+            Initial distance metric of a field (1/norm_in^2), > 0: 1000 is a half width of 0.037
+            of a unit input range.
+        init_alpha : float, default 2.0
+            Learning rate of the distance metric, >= 0 (0 keeps every field at ``init_d``).
+        norm_in : float, default 1.0
+            Input scale (units of x), > 0: distances are measured in ``x / norm_in``.
+        capacity : int, default 64
+            Fields preallocated, >= 0: updates do not allocate until the model holds more.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value out of its range (named), e.g. ``w_prune <= w_gen``."""
     def update(self, x: float, y: float, rho: float = 1.0) -> None:
-        """Learn one sample ``(x, y)``; ``rho`` (> 0) weighs it (default 1)."""
+        """Learn one sample ``(x, y)``.
+
+        Parameters
+        ----------
+        x : float
+            Input (units of ``norm_in``), finite, within MAX_STATE.
+        y : float
+            Target output, finite, within MAX_STATE.
+        rho : float, default 1.0
+            Importance of the sample, > 0: every field weighs it by ``rho`` times its activation
+            (field creation ignores it).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A non-finite value or one beyond MAX_STATE, ``rho <= 0``, or an ``x`` that needs a new
+            field when the model already holds the most it may."""
     def update_batch(self, x: ArrayLike, y: ArrayLike) -> None:
-        """Learn every sample of ``x`` and ``y`` (1-D arrays of one length) in order, in one Rust call
-        with the GIL released."""
+        """Learn every sample of ``x`` and ``y`` in order, in one Rust call with the GIL released
+        (the same model as calling :meth:`update` on each).
+
+        Parameters
+        ----------
+        x : array_like, shape (N,)
+            Inputs (units of ``norm_in``), finite, within MAX_STATE.
+        y : array_like, shape (N,)
+            Target outputs, finite, within MAX_STATE, as many as ``x``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Arrays of other shapes or lengths, a value that is not finite or beyond MAX_STATE
+            (nothing is learned then), or an input that needs a field beyond the most a model
+            may hold."""
     @overload
     def predict(self, x: float) -> tuple[float, float]: ...
     @overload
     def predict(self, x: ArrayLike) -> tuple[F64, F64]:
-        """Prediction and confidence bound (one standard deviation) at ``x``: floats for a float,
-        arrays of x's shape for a 1-D array. A non-finite ``x`` is an InvalidArgumentError."""
+        """Prediction and confidence bound at ``x``.
+
+        Parameters
+        ----------
+        x : float or array_like, shape (N,)
+            Input(s) (units of ``norm_in``), finite, within MAX_STATE.
+
+        Returns
+        -------
+        y, conf : float, or ndarray of shape (N,)
+            The prediction and its confidence bound (one standard deviation, units of y): floats
+            for a float ``x``, arrays for an array.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A non-finite ``x``, one beyond MAX_STATE, or one where the prediction is not finite
+            (the message names the index)."""
     @property
     def n_fields(self) -> int:
-        """Number of receptive fields."""
+        """Number of receptive fields (int, >= 0)."""
     @property
     def n_updates(self) -> int:
-        """Samples learned."""
+        """Samples learned (int, >= 0; one per sample whatever its ``rho``)."""
     @property
     def fields(self) -> LwprFields:
         """The receptive fields, sorted by centre: a dict of 1-D arrays ``centre``, ``d`` (distance
         metric, 1/x^2), ``slope``, ``offset`` (local model at the centre), ``sum_w``, ``n_data``."""
     @property
     def params(self) -> LwprParams:
-        """The meta-parameters as a dict."""
+        """The meta-parameters as a dict (the constructor's keywords but ``capacity``, and ``meta``)."""
 
 @final
 class Rollout:
@@ -220,10 +292,10 @@ class Rollout:
 class _Dmp:
     @property
     def n_dims(self) -> int:
-        """Number of DoFs."""
+        """Number of DoFs (int, >= 1)."""
     @property
     def n_basis(self) -> int:
-        """Kernels per DoF."""
+        """Kernels per DoF (int, >= 1)."""
     @property
     def weights(self) -> F64:
         """Weights, shape (n_dims, n_basis). Settable."""
@@ -245,16 +317,16 @@ class _Dmp:
         """beta of eq (1), dimensionless."""
     @property
     def position(self) -> F64:
-        """Current position x (m)."""
+        """Current position x (m), shape (n_dims,)."""
     @property
     def velocity(self) -> F64:
-        """Current velocity (m/s)."""
+        """Current velocity (m/s), shape (n_dims,)."""
     @property
     def acceleration(self) -> F64:
-        """Current acceleration (m/s^2)."""
+        """Current acceleration (m/s^2), shape (n_dims,)."""
     @property
     def phase(self) -> F64:
-        """Current phase of every DoF."""
+        """Current phase of every DoF (s_k, or phi_k in rad), shape (n_dims,)."""
     @property
     def time(self) -> float:
         """Time since the last reset (s)."""
@@ -314,10 +386,27 @@ class _Dmp:
     def step_into(
         self, out: F64, dt: float = 0.001, measured: ArrayLike | None = None
     ) -> None:
-        """The step of :meth:`step` written into ``out``, a writeable C-contiguous float64 array
-        of shape (3, n_dims): position (m), velocity (m/s), acceleration (m/s^2) in its rows.
-        Nothing is allocated per call. ``out`` is checked before the step (InvalidArgumentError
-        naming ``out``), so a refused call changes nothing."""
+        """The step of :meth:`step`, written into ``out`` instead of three new arrays. Nothing
+        is allocated per call (the step for loops driven from Python at kHz rates).
+
+        Parameters
+        ----------
+        out : ndarray, shape (3, n_dims)
+            Writeable, C-contiguous float64: receives the position (m), velocity (m/s) and
+            acceleration (m/s^2) after the step in its rows.
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured : array_like, shape (n_dims,), optional
+            The measured position x~ (m) of the feedback of eqs (13)-(14); read in place when
+            it is a C-contiguous float64 array.
+
+        Raises
+        ------
+        InvalidArgumentError
+            An ``out`` of another shape, dtype or layout, or not writeable (checked before
+            the step, so a refused call changes nothing); a bad ``dt`` or ``measured``.
+        DivergenceError
+            The state left ``MAX_STATE`` or an output became non-finite."""
     def rollout(
         self,
         dt: float = 0.001,
@@ -415,7 +504,24 @@ class DiscreteDMP(_Dmp):
     @staticmethod
     def paper(n_dims: int = 1, n_basis: int = 50) -> DiscreteDMP:
         """The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
-        I's "tau = 20 1/s" read as the rate 1/tau)."""
+        I's "tau = 20 1/s" read as the rate 1/tau).
+
+        Parameters
+        ----------
+        n_dims : int, default 1
+            DoFs, >= 1.
+        n_basis : int, default 50
+            Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
+
+        Returns
+        -------
+        DiscreteDMP
+            Unfitted (zero weights), the paper's other settings at the constructor's defaults.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A count out of its range."""
     def fit(
         self,
         t: Demos,
@@ -477,7 +583,22 @@ class DiscreteDMP(_Dmp):
     def begin_stream(
         self, duration: float | None = None, *, lwpr: LwprParams | None = None
     ) -> None:
-        """Start learning by LWPR from a demonstration recorded now (DMP unchanged until end_stream)."""
+        """Start learning the forcing term by LWPR from a demonstration recorded now, sample by
+        sample (:meth:`stream_sample`, then :meth:`end_stream`). The DMP is unchanged until
+        :meth:`end_stream`.
+
+        Parameters
+        ----------
+        duration : float, optional
+            The expected length of the recording (s), finite and > 0; it becomes tau. Default:
+            tau as given to the constructor, or else the current one.
+        lwpr : dict, optional
+            :class:`Lwpr` parameters over the kernel-budget defaults (see docs/learning.md).
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad ``duration``, an unknown or out-of-range LWPR parameter."""
     def stream_sample(
         self,
         t: float,
@@ -485,7 +606,22 @@ class DiscreteDMP(_Dmp):
         yd: ArrayLike | None = None,
         ydd: ArrayLike | None = None,
     ) -> None:
-        """One recorded sample; yd and ydd both or neither (else online finite differences)."""
+        """Learn one recorded sample of the stream begun by :meth:`begin_stream`.
+
+        Parameters
+        ----------
+        t : float
+            Time (s), finite, increasing from sample to sample.
+        y : array_like, shape (n_dims,)
+            Position (m), finite.
+        yd, ydd : array_like, shape (n_dims,), optional
+            Velocity (m/s) and acceleration (m/s^2), both or neither; default online finite
+            differences.
+
+        Raises
+        ------
+        InvalidArgumentError
+            No stream begun, a bad shape or a non-finite value, a time not after the last one."""
     def end_stream(self) -> FitReport:
         """Give the DMP the learned forcing term (start = first sample, goal = last)."""
     @property
@@ -568,7 +704,24 @@ class PeriodicDMP(_Dmp):
             A value out of its range (named)."""
     @staticmethod
     def paper(n_dims: int = 1, n_basis: int = 25) -> PeriodicDMP:
-        """The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s)."""
+        """The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
+
+        Parameters
+        ----------
+        n_dims : int, default 1
+            DoFs, >= 1.
+        n_basis : int, default 25
+            Von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
+
+        Returns
+        -------
+        PeriodicDMP
+            Unfitted (zero weights), the paper's other settings at the constructor's defaults.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A count out of its range."""
     def fit(
         self,
         t: Demos,
@@ -581,8 +734,36 @@ class PeriodicDMP(_Dmp):
         ridge: float = 1e-9,
     ) -> FitReport:
         """Learn from one periodic demonstration or several (each starting at the same point of the
-        cycle). ``omega`` (rad/s): the demonstration's frequency; default the constructor's
-        ``omega`` if one was given, else estimated from the data (needs about 1.5 cycles)."""
+        cycle).
+
+        Parameters
+        ----------
+        t : array_like, shape (T,), or a list of them
+            Sample times (s), increasing.
+        y : array_like, shape (T, n_dims), or a list of them
+            Positions (m).
+        yd, ydd : array_like, shape (T, n_dims), optional
+            Velocities (m/s) and accelerations (m/s^2), both or neither; default finite
+            differences.
+        omega : float, optional
+            The demonstration's frequency (rad/s), > 0; default the constructor's ``omega`` if
+            one was given, else estimated from the data (needs about 1.5 cycles).
+        regression : {'ridge', 'lwr'}, default 'ridge'
+            The batch regression of the kernel weights.
+        ridge : float, default 1e-9
+            Relative ridge regularisation.
+
+        Returns
+        -------
+        FitReport
+            As :meth:`DiscreteDMP.fit`'s (see :class:`coopdmp.types.FitReport`). One INFO record
+            goes to the ``coopdmp`` logger.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A bad shape, a non-finite sample, times not increasing, an unknown regression, an
+            ``omega`` that is not finite and > 0 or that cannot be estimated."""
     @property
     def omega(self) -> float:
         """Frequency Omega (rad/s). Settable."""
@@ -637,11 +818,34 @@ class Formation:
         gain: float = 1.0,
         rigidity: RigidityPolicy = "refuse",
     ) -> Formation:
-        """Formation whose distances are those of ``positions`` (N, n), e.g. the goals, with gain
-        ``gain`` on every edge. ``edges`` is a sequence of pairs ``(i, j)``; ``None`` proposes a
-        minimally rigid set by Henneberg steps. ``rigidity``: ``'refuse'`` raises RigidityError
-        for a graph that is not infinitesimally rigid at ``positions``, ``'warn'`` warns
-        (:class:`FormationWarning`, a UserWarning), ``'ignore'`` skips the check."""
+        """Formation whose desired distances are those of ``positions``, e.g. the goals.
+
+        Parameters
+        ----------
+        positions : array_like, shape (N, n)
+            Agent positions (m), finite; N >= 1 agents in n >= 1 dimensions.
+        edges : sequence of (int, int), optional
+            Agent pairs ``(i, j)`` (0-based, either order). Default (None): a minimally rigid set
+            proposed by Henneberg steps (:func:`henneberg_edges`).
+        gain : float, default 1.0
+            delta_ij of eq (10) on every edge (dimensionless, > 0).
+        rigidity : {'refuse', 'warn', 'ignore'}, default 'refuse'
+            What a given graph that is not infinitesimally rigid at ``positions`` gives: a
+            RigidityError, a :class:`FormationWarning` (a UserWarning), or nothing (no check).
+
+        Returns
+        -------
+        Formation
+
+        Raises
+        ------
+        InvalidArgumentError
+            Positions of a bad shape or non-finite, a bad edge (an index out of range, a
+            self-edge, a pair given twice, two agents at one place), a gain that is not finite
+            and > 0, an unknown ``rigidity``.
+        RigidityError
+            ``rigidity='refuse'`` and the given graph is not rigid at ``positions``, or no
+            minimally rigid set exists (e.g. all agents collinear in 2-D)."""
     @property
     def n_agents(self) -> int:
         """Number of agents N."""
@@ -652,26 +856,133 @@ class Formation:
     def edges(self) -> list[tuple[int, int, float, float]]:
         """The edges as a list of ``(i, j, d_ij, delta_ij)`` with ``i < j``."""
     def neighbours(self, i: int) -> list[int]:
-        """The neighbours of agent ``i``, sorted by edge index."""
+        """The neighbours of an agent.
+
+        Parameters
+        ----------
+        i : int
+            The agent, 0 <= i < N.
+
+        Returns
+        -------
+        list of int
+            The agents sharing an edge with ``i``, sorted by edge index.
+
+        Raises
+        ------
+        InvalidArgumentError
+            An index that is not an int in 0..N."""
     def coupling(self, x: ArrayLike) -> F64:
-        """The cooperation term c(x) of eq (10) at positions ``x`` (N, n), shape (N, n), in m."""
+        """The cooperation term c(x) of eq (10).
+
+        Parameters
+        ----------
+        x : array_like, shape (N, n)
+            Agent positions (m), finite.
+
+        Returns
+        -------
+        ndarray, shape (N, n)
+            c(x) per agent (m): minus the gradient of :meth:`potential`.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``x`` of another shape or with a non-finite entry."""
     def potential(self, x: ArrayLike) -> float:
-        """The formation potential sum delta_ij (|x_i - x_j| - d_ij)^2 / 2 (eq 9) at ``x`` (N, n),
-        in m^2; ``coupling(x)`` is minus its gradient."""
+        """The formation potential sum delta_ij (|x_i - x_j| - d_ij)^2 / 2 (eq 9).
+
+        Parameters
+        ----------
+        x : array_like, shape (N, n)
+            Agent positions (m), finite.
+
+        Returns
+        -------
+        float
+            The potential (m^2), >= 0; ``coupling(x)`` is minus its gradient.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``x`` of another shape or with a non-finite entry."""
     def formation_error(self, x: ArrayLike) -> float:
-        """The largest relative edge-length error max |(|x_i - x_j| - d_ij)| / d_ij at ``x`` (N, n)."""
+        """The largest relative edge-length error max |(|x_i - x_j| - d_ij)| / d_ij.
+
+        Parameters
+        ----------
+        x : array_like, shape (N, n)
+            Agent positions (m), finite.
+
+        Returns
+        -------
+        float
+            The error, dimensionless (0.01 is 1 % of an edge's length), >= 0.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``x`` of another shape or with a non-finite entry."""
     def jacobian(self, x: ArrayLike) -> F64:
-        """The Jacobian dc/dx at ``x`` (N, n), shape (N n, N n), rows and columns agent-major."""
+        """The Jacobian dc/dx of :meth:`coupling`.
+
+        Parameters
+        ----------
+        x : array_like, shape (N, n)
+            Agent positions (m), finite.
+
+        Returns
+        -------
+        ndarray, shape (N n, N n)
+            dc/dx (dimensionless), rows and columns agent-major (agent 0's n axes first).
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``x`` of another shape or with a non-finite entry."""
     def rigidity(self, positions: ArrayLike) -> dict[str, object]:
-        """Rigidity at ``positions``: dict with rank, needed_rank, rigid, minimally_rigid, n_edges,
-        n_agents, n_dims."""
+        """The infinitesimal rigidity of the graph at some positions.
+
+        Parameters
+        ----------
+        positions : array_like, shape (N, n)
+            Agent positions (m), finite, e.g. the goals.
+
+        Returns
+        -------
+        dict
+            ``rank`` (of the rigidity matrix), ``needed_rank`` (what rigidity needs), ``rigid``,
+            ``minimally_rigid`` (rigid with no edge to spare), ``n_edges``, ``n_agents``,
+            ``n_dims``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``positions`` of another shape or with a non-finite entry."""
     def laman(self) -> dict[str, object]:
         """Laman's count for the graph as a plane framework: dict with n_edges, needed_edges,
         independent, first_redundant_edge (or None), laman."""
 
 def henneberg_edges(positions: ArrayLike) -> list[tuple[int, int]]:
-    """A minimally rigid edge set for ``positions`` (N, n) by Henneberg type-I steps, as a list of
-    pairs ``(i, j)``, ``i < j``. Raises RigidityError where none exists (e.g. all collinear in 2-D)."""
+    """A minimally rigid edge set by Henneberg type-I steps.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, n)
+        Agent positions (m), finite.
+
+    Returns
+    -------
+    list of (int, int)
+        Pairs ``(i, j)``, ``i < j``, a graph infinitesimally rigid at ``positions`` with no edge to
+        spare.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``positions`` of a bad shape or with a non-finite entry.
+    RigidityError
+        No such set exists at ``positions`` (e.g. all agents collinear in 2-D)."""
 
 def equilibria(
     formation: Formation,
@@ -687,16 +998,59 @@ def equilibria(
     tol: float = 1e-11,
     max_iter: int = 100,
 ) -> list[EquilibriumDict]:
-    """Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), for ``goals``
-    (N, n). By default (no ``starts``, no ``n_starts``) and for up to 8 agents every one that
+    """Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*).
+
+    By default (no ``starts``, no ``n_starts``) and for up to 8 agents every one that
     :func:`equilibrium_search` finds: all of them in one dimension, and from edge-tension and
     position starts otherwise (complete against independent counts for N <= 3, and against the
     union of every other search on 36 random problems for N <= 4); desired first, then by
-    increasing potential. Beyond 8 agents, Newton from 64 sampled starts. With ``starts`` (shape (K, N, n) or (N, n)) or ``n_starts`` (seeded samples around
-    the goals), those reached by Newton from them, in the order found. Gains are scalars for all
-    agents and DoFs. Returns a list of dicts: position (N, n), residual, iterations, is_desired,
-    at_goal, formation_error, eigenvalues (complex, of the linearised (z, x) system, 1/s),
-    stability ('stable', 'marginal', 'saddle', 'unstable'). Runs without the GIL."""
+    increasing potential. Beyond 8 agents, Newton from 64 sampled starts. With ``starts`` or
+    ``n_starts``, those reached by Newton from them, in the order found. Gains are scalars for
+    all agents and DoFs. Runs without the GIL; Ctrl-C stops it (KeyboardInterrupt).
+
+    Parameters
+    ----------
+    formation : Formation
+        The graph, desired distances d_ij (m) and gains delta_ij.
+    goals : array_like, shape (N, n)
+        Goals g (m), finite.
+    starts : array_like, shape (K, N, n) or (N, n), optional
+        Newton's starting positions (m); not with ``n_starts``.
+    n_starts : int, optional
+        Newton from this many seeded starts: the goals, then samples from their bounding box
+        widened by half its largest extent.
+    seed : int, default 0
+        Seed of the sampled starts (the same seed, the same starts).
+    margin : float, default 0.0
+        Least widening (m) of the sampling box on every side, >= 0.
+    alpha : float, default 5.0
+        Damping of the transformation system (eq 15), dimensionless, > 0 (Table I: 5).
+    beta : float, default 1.0
+        Stiffness towards the goal (eq 15), dimensionless, > 0 (the paper's equilibrium
+        analysis: 1).
+    kappa : float, default 1.0
+        Cooperation weight (eq 16), dimensionless, > 0.
+    tau : float, default 1.0
+        Time constant (s), > 0: it scales the eigenvalues, not their signs.
+    tol : float, default 1e-11
+        Newton stops when the largest residual of eq (20) is at most ``tol`` times the
+        problem's length scale.
+    max_iter : int, default 100
+        Newton iterations per start.
+
+    Returns
+    -------
+    list of dict
+        One per equilibrium: ``position`` (N, n) (m), ``residual`` (m), ``iterations``,
+        ``is_desired`` (every edge at its distance), ``at_goal``, ``formation_error``
+        (dimensionless), ``eigenvalues`` (complex, of the linearised (z, x) system, 1/s) and
+        ``stability`` ('stable', 'marginal', 'saddle', 'unstable').
+
+    Raises
+    ------
+    InvalidArgumentError
+        Goals or starts of a bad shape or non-finite, a gain or tolerance out of its range, a
+        bad count or seed."""
 
 def equilibrium_search(
     formation: Formation,
@@ -720,7 +1074,38 @@ def equilibrium_search(
     is linear in x for given tensions, so E unknowns whatever n) from a grid of ``grid`` edge
     lengths per edge (where E <= 3, default 12) and ``random_per_edge`` random ones per edge
     (default 192), half in edge lengths and half in positions (each also read as edge lengths);
-    mirror images through the goals' affine hull are tried where it is lower-dimensional.
+    mirror images through the goals' affine hull are tried where it is lower-dimensional. Runs
+    without the GIL; Ctrl-C stops it (KeyboardInterrupt).
+
+    Parameters
+    ----------
+    formation : Formation
+        The graph, desired distances d_ij (m) and gains delta_ij.
+    goals : array_like, shape (N, n)
+        Goals g (m), finite.
+    alpha : float, default 5.0
+        Damping of the transformation system (eq 15), dimensionless, > 0 (Table I: 5).
+    beta : float, default 1.0
+        Stiffness towards the goal (eq 15), dimensionless, > 0 (the paper's equilibrium
+        analysis: 1).
+    kappa : float, default 1.0
+        Cooperation weight (eq 16), dimensionless, > 0.
+    tau : float, default 1.0
+        Time constant (s), > 0: it scales the eigenvalues, not their signs.
+    tol : float, default 1e-11
+        Newton stops when the largest residual of eq (20) is at most ``tol`` times the
+        problem's length scale.
+    max_iter : int, default 100
+        Newton iterations per start.
+    grid : int, default 12
+        Edge lengths per edge on the regular grid of tension starts (used where E <= 3:
+        ``grid**E`` starts).
+    random_per_edge : int, default 192
+        Random starts per edge, besides the grid.
+    seed : int, default 0
+        Seed of the random starts.
+    margin : float, default 0.0
+        Least widening (m) of the position samples' box on every side, >= 0.
 
     Returns
     -------
@@ -728,7 +1113,13 @@ def equilibrium_search(
         ``equilibria`` (list of dicts as :func:`equilibria` returns, desired first, then by
         increasing potential), ``method`` ('enumeration' or 'tensions'), ``exact`` (complete by
         construction), ``starts``, ``found_by_halves`` (found by the even starts, the odd ones,
-        both) and ``estimated_total`` (the Chapman estimate of the count from the two halves)."""
+        both) and ``estimated_total`` (the Chapman estimate of the count from the two halves).
+
+    Raises
+    ------
+    InvalidArgumentError
+        Goals of a bad shape or non-finite, a gain or tolerance out of its range, a bad count
+        or seed."""
 
 @final
 class RigidGrasp:
@@ -772,15 +1163,58 @@ class RigidGrasp:
         """The grasp matrix G (6, 6N) about the centroid: ``G @ wrenches.ravel()`` is the net force
         and moment."""
     def net_wrench(self, wrenches: ArrayLike) -> F64:
-        """Net force (N) and moment (N m) of ``wrenches`` (N, 6) about the centroid, shape (6,)."""
+        """Net force and moment of the grips' wrenches about the centroid.
+
+        Parameters
+        ----------
+        wrenches : array_like, shape (N, 6)
+            Per grip the force (N) and the moment about the grip point (N m), finite.
+
+        Returns
+        -------
+        ndarray, shape (6,)
+            Net force (N), then net moment about the centroid (N m).
+
+        Raises
+        ------
+        InvalidArgumentError
+            Wrenches of another shape or with a non-finite entry."""
     def split(self, wrenches: ArrayLike) -> tuple[F64, F64]:
-        """Split ``wrenches`` (N, 6) into ``(motion, internal)``, each (N, 6): ``motion + internal``
-        is the input and ``internal`` has zero net force and moment."""
+        """Split the grips' wrenches into the part that moves the object and the internal part.
+
+        Parameters
+        ----------
+        wrenches : array_like, shape (N, 6)
+            Per grip the force (N) and the moment about the grip point (N m), finite.
+
+        Returns
+        -------
+        motion, internal : ndarray, shape (N, 6)
+            ``motion + internal`` is the input; ``internal`` has zero net force and moment.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Wrenches of another shape or with a non-finite entry."""
     def pair_internal(self, wrenches: ArrayLike) -> PairInternalDict:
-        """The six internal modes of two grips as a dict: ``axial_force`` (N, > 0 = tension, the
-        scene's ``internal_force``), ``twist`` (N m about the axis from grip 0 to grip 1, on grip
-        0), ``bending`` (3,) N m and ``shear`` (3,) N, both on grip 0 and perpendicular to the
-        axis. Raises InvalidArgumentError for a grasp of more than two grips."""
+        """The six internal modes of the wrenches of two grips.
+
+        Parameters
+        ----------
+        wrenches : array_like, shape (2, 6)
+            Per grip the force (N) and the moment about the grip point (N m), finite.
+
+        Returns
+        -------
+        dict
+            ``axial_force`` (float, N, > 0 = tension, the scene's ``internal_force``), ``twist``
+            (float, N m about the axis from grip 0 to grip 1, on grip 0), ``bending`` (shape (3,),
+            N m) and ``shear`` (shape (3,), N), both on grip 0 and perpendicular to the axis.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A grasp of more than two grips, or wrenches of another shape or non-finite."""
     def to_dict(self) -> dict[str, object]:
         """What rebuilds this grasp: ``{"points": (N, 3), "length_scale": L}``."""
 
@@ -824,8 +1258,25 @@ class PointGrasp:
     def tensions_span(self) -> bool:
         """Whether every internal force is a combination of edge tensions."""
     def split(self, forces: ArrayLike) -> PointSplitDict:
-        """Split ``forces`` (N, 3): a dict with ``motion``, ``internal``, ``residual`` (each (N, 3),
-        N) and ``tensions`` (E,) N, positive = the object pulls the edge's grips together."""
+        """Split the grips' forces into motion, internal and edge tensions.
+
+        Parameters
+        ----------
+        forces : array_like, shape (N, 3)
+            What the object exerts on each grip (N, world frame), finite.
+
+        Returns
+        -------
+        dict
+            ``motion``, ``internal`` and ``residual`` (each shape (N, 3), N; ``motion +
+            internal`` is the input, ``residual`` the internal part no tension reaches) and
+            ``tensions`` (shape (E,), N, in the order of :attr:`edges`; positive = the object
+            pulls the edge's grips together).
+
+        Raises
+        ------
+        InvalidArgumentError
+            Forces of another shape or with a non-finite entry."""
     def to_dict(self) -> dict[str, object]:
         """What rebuilds this grasp: ``{"points": (N, 3), "edges": [(i, j), ...]}``."""
 
@@ -838,19 +1289,19 @@ class TeamRollout:
         """Time of each sample (s), shape (T,)."""
     @property
     def x(self) -> F64:
-        """Desired positions (m)."""
+        """Desired positions (m), shape (T, N, n)."""
     @property
     def v(self) -> F64:
-        """Desired velocities (m/s)."""
+        """Desired velocities (m/s), shape (T, N, n)."""
     @property
     def a(self) -> F64:
-        """Accelerations of the transformation systems (m/s^2)."""
+        """Accelerations of the transformation systems (m/s^2), shape (T, N, n)."""
     @property
     def phase(self) -> F64:
-        """Phases."""
+        """Phases (s_k, or phi_k in rad), shape (T, N, n)."""
     @property
     def coupling(self) -> F64:
-        """Cooperation terms c (m), eq (10)."""
+        """Cooperation terms c (m), eq (10), shape (T, N, n)."""
     def __len__(self) -> int: ...
     @property
     def formation_error(self) -> F64:
@@ -938,15 +1389,23 @@ class CooperativeTeam:
     def formation(self) -> Formation:
         """The formation graph (immutable)."""
     def local_agent(self, id: int) -> LocalAgent:
-        """Agent ``id`` as a :class:`LocalAgent`, as it stands in the team (DMP, state, per-DoF
-        gains, sync, execution, edges); N agents so made, stepped in lockstep, reproduce the
-        team.
+        """One agent of this team as a :class:`LocalAgent`, as it stands (DMP, state, per-DoF
+        gains, sync, execution, edges); N agents so made and stepped in lockstep reproduce the
+        team (see :class:`LocalAgent`).
+
+        Parameters
+        ----------
+        id : int
+            The agent, 0 <= id < N.
+
+        Returns
+        -------
+        LocalAgent
 
         Raises
         ------
         InvalidArgumentError
-            ``id`` outside 0..N-1, or a team whose cooperation is switched off or ramping.
-        """
+            An ``id`` outside 0..N-1, or a team whose cooperation is switched off or ramping."""
     @property
     def n_agents(self) -> int:
         """Agents N."""
@@ -964,7 +1423,7 @@ class CooperativeTeam:
         """Accelerations (m/s^2), shape (N, n)."""
     @property
     def phases(self) -> F64:
-        """Phases, shape (N, n)."""
+        """Phases (s_k, or phi_k in rad), shape (N, n)."""
     @phases.setter
     def phases(self, p: ArrayLike) -> None: ...
     @property
@@ -1003,8 +1462,18 @@ class CooperativeTeam:
         """The internal grip forces last given (N), shape (N, n); zero after a reset."""
     def set_forces(self, forces: ArrayLike) -> None:
         """Gives the team the internal part of the force the object exerted on each agent's grip
-        over the last step (N, shape (N, n)): what the force coupling and the force recording
-        use from the next step on. :func:`run_experiment` calls it every step."""
+        over the last step: what the force coupling and the force recording use from the next
+        step on. :func:`run_experiment` calls it every step.
+
+        Parameters
+        ----------
+        forces : array_like, shape (N, n)
+            Internal grip forces (N), finite.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``forces`` of another shape or with a non-finite entry (by row and column)."""
     @property
     def force_recording(self) -> bool:
         """Whether the forces given to :meth:`set_forces` are recorded (for
@@ -1074,18 +1543,40 @@ class CooperativeTeam:
             ``factor`` not finite and > 0, or a scaled tau that is not (nothing changes).
         """
     def set_cooperation(self, on: bool, ramp: float = 0.0) -> None:
-        """Switch cooperation on or off (kappa, eta and sync scaled to 0), at once or linearly over
-        ``ramp`` seconds. The commanded position never jumps."""
+        """Switch cooperation on or off (kappa, eta and sync scaled to 0). The commanded position
+        never jumps.
+
+        Parameters
+        ----------
+        on : bool
+            Cooperation on (the gains as given) or off (scaled to 0).
+        ramp : float, default 0.0
+            Seconds (finite, >= 0) over which the scale changes linearly; 0 switches at once.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A ``ramp`` that is not finite and >= 0."""
     def reset(self, starts: ArrayLike | None = None, goals: ArrayLike | None = None) -> None:
-        """Restart every agent at ``starts`` (N, n) m (default: the DMPs' starts) towards
-        ``goals`` (N, n) m (default: unchanged), at rest, phases and time reset.
+        """Restart at rest, phases and time reset.
+
+        Parameters
+        ----------
+        starts : array_like, shape (N, n), optional
+            Start positions (m), finite; default the DMPs' starts.
+        goals : array_like, shape (N, n), optional
+            Goal positions (m), finite; default unchanged.
+
+        Raises
+        ------
+        InvalidArgumentError
+            ``starts`` or ``goals`` of another shape or with a non-finite entry.
 
         Warns
         -----
         FormationWarning
             New goals whose distances differ from the formation's (naming the edge and the
-            mismatch in m), or new starts where two neighbours coincide.
-        """
+            mismatch in m), or new starts where two neighbours coincide."""
     def step(
         self, dt: float = 0.001, measured: ArrayLike | None = None
     ) -> tuple[F64, F64, F64]:
@@ -1114,12 +1605,27 @@ class CooperativeTeam:
     def step_into(
         self, out: F64, dt: float = 0.001, measured: ArrayLike | None = None
     ) -> None:
-        """The step of :meth:`step` written into ``out``, a writeable C-contiguous float64 array
-        of shape (3, N, n): positions (m), velocities (m/s), accelerations (m/s^2) in ``out[0]``,
-        ``out[1]``, ``out[2]``. Nothing is allocated per call (the step for kHz loops driven from
-        Python); a C-contiguous float64 ``measured`` (N, n) is read in place. ``out`` is checked
-        before the step (InvalidArgumentError naming ``out``), so a refused call changes
-        nothing."""
+        """The step of :meth:`step`, written into ``out`` instead of three new arrays. Nothing is
+        allocated per call, which makes it the step for loops driven from Python at kHz rates.
+
+        Parameters
+        ----------
+        out : ndarray, shape (3, N, n)
+            Writeable, C-contiguous float64: receives the positions (m), velocities (m/s) and
+            accelerations (m/s^2) after the step in ``out[0]``, ``out[1]``, ``out[2]``.
+        dt : float, default 0.001
+            Step (s), finite and > 0.
+        measured : array_like, shape (N, n), optional
+            Measured positions (m), as in :meth:`step`; read in place when it is a C-contiguous
+            float64 array.
+
+        Raises
+        ------
+        InvalidArgumentError
+            An ``out`` of another shape, dtype or layout, or not writeable (checked before the
+            step, so a refused call changes nothing); a bad ``dt`` or ``measured``.
+        DivergenceError
+            The state left ``MAX_STATE`` or an output became non-finite."""
     def rollout(
         self,
         dt: float = 0.001,
@@ -1418,7 +1924,7 @@ class QuaternionDMP:
         angular_velocity: ArrayLike | None = None,
     ) -> None:
         """Restart at ``start`` (default: the last start) towards ``goal`` (default: unchanged)
-        with angular velocity ``omega``; phase and time reset.
+        with ``angular_velocity``; phase and time reset.
 
         Parameters
         ----------
@@ -1426,7 +1932,7 @@ class QuaternionDMP:
             Start orientation (w, x, y, z), flipped to the hemisphere of the last start.
         goal : array_like, shape (4,), optional
             Goal orientation, flipped to the hemisphere of the current goal.
-        omega : array_like, shape (3,), optional
+        angular_velocity : array_like, shape (3,), optional
             Initial angular velocity (rad/s, world frame); default at rest.
 
         Raises
@@ -1799,8 +2305,18 @@ class PoseTeam:
         """The desired relative orientations q_ij (w, x, y, z), shape (E, 4), in
         ``formation.edges`` order."""
     def set_relative_orientations(self, relative: ArrayLike) -> None:
-        """Sets the relative orientations (shape (E, 4), unit quaternions within
-        NORM_TOLERANCE, each refused by name as ``relative[k]`` beyond it)."""
+        """Sets the desired relative orientations of the edges.
+
+        Parameters
+        ----------
+        relative : array_like, shape (E, 4)
+            q_ij (w, x, y, z) per edge in ``formation.edges`` order, unit within NORM_TOLERANCE.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Another shape, a non-finite entry, or a quaternion that is not unit (named
+            ``relative[k]``)."""
     @property
     def orientation_kappa(self) -> float:
         """kappa_R, dimensionless."""
@@ -1810,7 +2326,19 @@ class PoseTeam:
     def set_orientation_coupling(
         self, orientation_kappa: float | None = None, length: float | None = None
     ) -> None:
-        """Sets kappa_R (dimensionless) and L (m/rad), both finite and >= 0; ``None`` keeps one."""
+        """Sets the orientation coupling's gains.
+
+        Parameters
+        ----------
+        orientation_kappa : float, optional
+            kappa_R (dimensionless), finite and >= 0; default (None) unchanged.
+        length : float, optional
+            L (m/rad), finite and >= 0; default (None) unchanged.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A value that is not finite and >= 0."""
     @property
     def relative_orientation_error(self) -> float:
         """The largest edge angle from its relative orientation (rad) at the current state."""
@@ -1821,11 +2349,32 @@ class PoseTeam:
     def time(self) -> float:
         """Time since the last reset (s)."""
     def set_cooperation(self, on: bool, ramp: float = 0.0) -> None:
-        """Switch cooperation (positions and orientations together) on or off, at once or over
-        ``ramp`` seconds."""
+        """Switch cooperation (positions and orientations together) on or off.
+
+        Parameters
+        ----------
+        on : bool
+            Cooperation on (the gains as given) or off (scaled to 0).
+        ramp : float, default 0.0
+            Seconds (finite, >= 0) over which the scale changes linearly; 0 switches at once.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A ``ramp`` that is not finite and >= 0."""
     def reset(self, orientations: ArrayLike | None = None) -> None:
-        """Restart every agent at its DMP's start pose, or at the start orientations
-        ``orientations`` (shape (N, 4)) with the positions at their starts."""
+        """Restart every agent at rest, phases and time reset.
+
+        Parameters
+        ----------
+        orientations : array_like, shape (N, 4), optional
+            Start orientations (w, x, y, z), unit within NORM_TOLERANCE; default each DMP's
+            start orientation. The positions restart at their starts either way.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Another shape, a non-finite entry, or a quaternion that is not unit (named by row)."""
     def step(self, dt: float = 0.001) -> tuple[F64, F64]:
         """Advance by one step.
 
@@ -2275,10 +2824,10 @@ class LocalAgent:
         """Desired position x (m), shape (n,)."""
     @property
     def velocity(self) -> F64:
-        """Commanded velocity (m/s) after the last step; 0 while held."""
+        """Commanded velocity (m/s) after the last step, shape (n,); 0 while held."""
     @property
     def acceleration(self) -> F64:
-        """Acceleration of the transformation system (m/s^2); 0 while held."""
+        """Acceleration of the transformation system (m/s^2), shape (n,); 0 while held."""
     @property
     def z(self) -> F64:
         """Scaled velocity z (m), shape (n,)."""
@@ -2297,7 +2846,7 @@ class LocalAgent:
     def goal(self, g: ArrayLike) -> None: ...
     @property
     def start(self) -> F64:
-        """Start of the current movement (m)."""
+        """Start of the current movement (m), shape (n,)."""
     @property
     def kappa(self) -> F64:
         """kappa per DoF (eq 16), shape (n,). Settable with a scalar or an (n,) array."""
@@ -2327,22 +2876,39 @@ class LocalAgent:
     def tau(self) -> float:
         """The time constant tau (s) of the agent's DMP; change it with :meth:`scale_time`."""
     def scale_time(self, factor: float) -> None:
-        """Replay the agent ``factor`` times slower (> 1) or faster (< 1): tau times
-        ``factor``, ``sync`` divided by it, as :meth:`CooperativeTeam.scale_time`.
+        """Replay the agent ``factor`` times slower (``factor > 1``) or faster (``< 1``) from where
+        it stands: tau times ``factor``, ``sync`` divided by it, as
+        :meth:`CooperativeTeam.scale_time` does for a team (N agents scaled by one factor
+        reproduce the scaled team). Saved by :func:`to_json` with the rest of the live state.
+
+        Parameters
+        ----------
+        factor : float
+            Time stretch, finite and > 0 (dimensionless).
 
         Raises
         ------
         InvalidArgumentError
-            ``factor`` not finite and > 0, or a scaled tau that is not.
-        """
+            ``factor`` not finite and > 0, or a scaled tau that is not."""
     def hold(self) -> None:
         """Stop where it is: position and phase frozen, z set to 0 (the DMP at rest), commanded
         velocity and acceleration 0, until :meth:`resume`."""
     def resume(self) -> None:
         """End a hold: the next step integrates again, from rest at the held position and phase."""
     def reset(self, start: ArrayLike | None = None, goal: ArrayLike | None = None) -> None:
-        """Restart at ``start`` (default: the DMP's start) towards ``goal`` (default: unchanged), at
-        rest, phase and time reset, not held."""
+        """Restart at rest, phase and time reset, not held.
+
+        Parameters
+        ----------
+        start : array_like, shape (n,), optional
+            Start position (m), finite; default the DMP's start.
+        goal : array_like, shape (n,), optional
+            Goal (m), finite; default unchanged.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A wrong shape or a non-finite entry (named by argument and index)."""
     def step(
         self, dt: float, neighbours: ArrayLike, measured: ArrayLike | None = None
     ) -> tuple[F64, F64, F64]:
@@ -2382,25 +2948,113 @@ class Timeline:
 
         Intervals are half-open, ``[t0, t1)``, in seconds; end-effectors are 0 and 1 (the paper's
         manipulators 1 and 2). ``push``, ``hold`` and ``cooperation`` return the timeline, so calls
-        chain: ``Timeline().push(1, 4.0, 5.0, [0, 10, 0]).cooperation(8.0, False)``."""
+        chain: ``Timeline().push(1, 4.0, 5.0, [0, 10, 0]).cooperation(8.0, False)``.
+
+        Parameters
+        ----------
+        cooperation : bool, default True
+            Whether the DMP coupling is on before the first switch (on, as in the paper)."""
     def push(self, agent: int, t0: float, t1: float, force: ArrayLike) -> Timeline:
-        """Adds a constant ``force`` (N, world frame, shape (3,)) on end-effector ``agent`` over
-        ``[t0, t1)`` (s). At rest it deflects the end-effector by ``K^-1 force`` (eq 11)."""
+        """Adds a constant push on an end-effector over ``[t0, t1)``. At rest it deflects the
+        end-effector by ``K^-1 force`` (eq 11).
+
+        Parameters
+        ----------
+        agent : int
+            The end-effector, >= 0 (0 and 1 in the paper's beam scene; one beyond the scene's is
+            refused by the scene).
+        t0, t1 : float
+            Start and end of the push (s), finite, ``t0 <= t1``.
+        force : array_like, shape (3,)
+            The force (N, world frame), finite.
+
+        Returns
+        -------
+        Timeline
+            This timeline, for chained calls.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A negative or non-integer ``agent``, a non-finite time or ``t1 < t0``, a ``force``
+            of another shape or with a non-finite entry."""
     def hold(self, agent: int, t0: float, t1: float) -> Timeline:
-        """Holds end-effector ``agent`` fixed where it is over ``[t0, t1)`` (s), as a hand would;
-        released at rest."""
+        """Holds an end-effector fixed where it is over ``[t0, t1)``, as a hand would; it is
+        released at rest.
+
+        Parameters
+        ----------
+        agent : int
+            The end-effector, >= 0.
+        t0, t1 : float
+            Start and end of the hold (s), finite, ``t0 <= t1``.
+
+        Returns
+        -------
+        Timeline
+            This timeline, for chained calls.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A negative or non-integer ``agent``, or a non-finite time or ``t1 < t0``."""
     def cooperation(self, t: float, on: bool) -> Timeline:
-        """Switches the DMP coupling (eqs 16-17) ``on`` or off from time ``t`` (s) on."""
+        """Switches the DMP coupling (eqs 16-17) on or off from a time on.
+
+        Parameters
+        ----------
+        t : float
+            Time of the switch (s), finite.
+        on : bool
+            Whether cooperation is on from ``t``.
+
+        Returns
+        -------
+        Timeline
+            This timeline, for chained calls.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A non-finite ``t``."""
     def cooperation_on(self, t: float) -> bool:
-        """Whether cooperation is on at ``t`` (s)."""
+        """Whether cooperation is on at a time.
+
+        Parameters
+        ----------
+        t : float
+            The time (s).
+
+        Returns
+        -------
+        bool
+            The state of the last switch at or before ``t``, else ``initial_cooperation``."""
     def is_held(self, agent: int, t: float) -> bool:
-        """Whether end-effector ``agent`` is held at ``t`` (s)."""
+        """Whether an end-effector is held at a time.
+
+        Parameters
+        ----------
+        agent : int
+            The end-effector, >= 0.
+        t : float
+            The time (s).
+
+        Returns
+        -------
+        bool
+            True when ``t`` lies in one of its holds' ``[t0, t1)``.
+
+        Raises
+        ------
+        InvalidArgumentError
+            A negative or non-integer ``agent``."""
     @property
     def pushes(self) -> list[tuple[int, float, float, F64]]:
-        """The pushes as ``(agent, t0, t1, force)`` tuples, in insertion order."""
+        """The pushes as ``(agent, t0, t1, force)`` tuples (int, s, s, N as an array of shape (3,)),
+        in insertion order."""
     @property
     def holds(self) -> list[tuple[int, float, float]]:
-        """The holds as ``(agent, t0, t1)`` tuples, in insertion order."""
+        """The holds as ``(agent, t0, t1)`` tuples (int, s, s), in insertion order."""
     @property
     def initial_cooperation(self) -> bool:
         """Whether cooperation is on before the first switch (the constructor's argument)."""
@@ -2551,9 +3205,28 @@ class BeamScene:
         desired_v: ArrayLike | None = None,
         desired_a: ArrayLike | None = None,
     ) -> F64:
-        """Advances one ``dt`` tracking ``desired_x`` (N, 3) (m), with ``desired_v`` (m/s) and
-        ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (N, 3)
-        after the step."""
+        """Advances one ``dt``, the end-effectors tracking a desired state by eq (11).
+
+        Parameters
+        ----------
+        desired_x : array_like, shape (N, 3)
+            Desired positions (m, world frame), finite.
+        desired_v : array_like, shape (N, 3), optional
+            Desired velocities (m/s); default 0.
+        desired_a : array_like, shape (N, 3), optional
+            Desired accelerations (m/s^2); default 0.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            The measured grip positions after the step (m).
+
+        Raises
+        ------
+        InvalidArgumentError
+            An array of another shape or with a non-finite entry.
+        DivergenceError
+            The physics produced a non-finite position, velocity or force."""
     def run(
         self,
         desired_x: ArrayLike,
@@ -2561,8 +3234,23 @@ class BeamScene:
         desired_a: ArrayLike | None = None,
     ) -> None:
         """Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
-        released: ``desired_x`` (T, N, 3) (m), ``desired_v``, ``desired_a`` the same shape
-        (default 0). Stops at the first bad row with an error; the rows before it stay stepped."""
+        released. Stops at the first bad row with an error; the rows before it stay stepped.
+
+        Parameters
+        ----------
+        desired_x : array_like, shape (T, N, 3)
+            Desired positions (m, world frame), T <= 1e7 steps.
+        desired_v : array_like, shape (T, N, 3), optional
+            Desired velocities (m/s); default 0.
+        desired_a : array_like, shape (T, N, 3), optional
+            Desired accelerations (m/s^2); default 0.
+
+        Raises
+        ------
+        InvalidArgumentError
+            Arrays of other shapes, more than 1e7 rows, or a row with a non-finite entry.
+        DivergenceError
+            The physics produced a non-finite position, velocity or force."""
     @property
     def positions(self) -> F64:
         """Measured grip positions now (m), shape (N, 3)."""
@@ -2664,8 +3352,31 @@ def run_experiment(
         ``err.record`` holds the rows before it."""
 
 def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
-    """Base positions (2, 3) (m) for robot="lwr": each 0.48 m to the right of the middle of its
-    grip's path from start[k] to goal[k] ((2, n) arrays, n = 1-3, m) and 0.5 m below it."""
+    """Base positions for the two LWR arms (``arm_bases`` of :class:`BeamScene` and
+    :func:`run_experiment`) when grip ``k`` moves from ``start[k]`` to ``goal[k]`` along a
+    roughly straight path: each base stands 0.48 m to the right of the middle of its grip's path
+    (seen along the motion) and 0.5 m below it, so that both ends of a path up to 0.8 m long lie
+    0.48-0.6 m from the base, inside the arm's reach with the elbow bent. A grip that does not
+    move gets its base 0.48 m behind it (-y). The default placement (outboard on the line
+    between the start grips) suits motions of up to about 0.6 m across the beam; the paper's
+    carrying motions need these.
+
+    Parameters
+    ----------
+    start, goal : array_like (2, n)
+        Start and goal of each grip's path (m), n = 1, 2 or 3; the missing world axes are 0, as
+        for a team of ``n`` DoFs in :func:`run_experiment`.
+
+    Returns
+    -------
+    numpy.ndarray (2, 3)
+        One base position per arm (m, world).
+
+    Raises
+    ------
+    InvalidArgumentError
+        For another shape or a non-finite entry, naming ``start`` or ``goal`` (``start[1][0]:
+        expected a finite value, got NaN``)."""
 
 
 # --- real-time loop (rust/src/py/realtime.rs) -----------------------------------------------

@@ -245,13 +245,13 @@ impl LocalAgent {
         conv::to_array1(py, with_agent!(&self.inner, a => a.position()))
     }
 
-    /// Commanded velocity (m/s) after the last step; 0 while held.
+    /// Commanded velocity (m/s) after the last step, shape (n,); 0 while held.
     #[getter]
     fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         conv::to_array1(py, with_agent!(&self.inner, a => a.velocity()))
     }
 
-    /// Acceleration of the transformation system (m/s^2); 0 while held.
+    /// Acceleration of the transformation system (m/s^2), shape (n,); 0 while held.
     #[getter]
     fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         conv::to_array1(py, with_agent!(&self.inner, a => a.acceleration()))
@@ -293,7 +293,7 @@ impl LocalAgent {
         Ok(with_agent!(&mut self.inner, a => a.set_goal(&v))?)
     }
 
-    /// Start of the current movement (m).
+    /// Start of the current movement (m), shape (n,).
     #[getter]
     fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         conv::to_array1(py, with_agent!(&self.inner, a => a.start()))
@@ -391,8 +391,19 @@ impl LocalAgent {
         Ok(with_agent!(&mut self.inner, a => a.scale_time(factor))?)
     }
 
-    /// Restart at ``start`` (default: the DMP's start) towards ``goal`` (default: unchanged), at
-    /// rest, phase and time reset, not held.
+    /// Restart at rest, phase and time reset, not held.
+    ///
+    /// Parameters
+    /// ----------
+    /// start : array_like, shape (n,), optional
+    ///     Start position (m), finite; default the DMP's start.
+    /// goal : array_like, shape (n,), optional
+    ///     Goal (m), finite; default unchanged.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A wrong shape or a non-finite entry (named by argument and index).
     #[pyo3(signature = (start=None, goal=None))]
     fn reset(
         &mut self,

@@ -343,13 +343,13 @@ macro_rules! dmp_pymethods {
         impl $ty {
         $($own)*
 
-        /// Number of DoFs.
+        /// Number of DoFs (int, >= 1).
         #[getter]
         fn n_dims(&self) -> usize {
             self.inner.n_dims()
         }
 
-        /// Kernels per DoF.
+        /// Kernels per DoF (int, >= 1).
         #[getter]
         fn n_basis(&self) -> usize {
             self.inner.n_basis()
@@ -401,25 +401,25 @@ macro_rules! dmp_pymethods {
             self.inner.transformation().beta
         }
 
-        /// Current position x (m).
+        /// Current position x (m), shape (n_dims,).
         #[getter]
         fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.position())
         }
 
-        /// Current velocity (m/s).
+        /// Current velocity (m/s), shape (n_dims,).
         #[getter]
         fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.velocity())
         }
 
-        /// Current acceleration (m/s^2).
+        /// Current acceleration (m/s^2), shape (n_dims,).
         #[getter]
         fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.acceleration())
         }
 
-        /// Current phase of every DoF.
+        /// Current phase of every DoF (s_k, or phi_k in rad), shape (n_dims,).
         #[getter]
         fn phase<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.phase())
@@ -519,13 +519,27 @@ macro_rules! dmp_pymethods {
             ))
         }
 
-        /// The step of :meth:`step`, written into ``out`` instead of three new arrays: ``out``
-        /// is a writeable, C-contiguous float64 array of shape (3, n_dims) that receives the
-        /// position (m), velocity (m/s) and acceleration (m/s^2) in its rows. Nothing is
-        /// allocated per call (the step for loops driven from Python at kHz rates); ``measured``
-        /// (n_dims,) is read in place when it is a C-contiguous float64 array. ``out`` is
-        /// checked before the step (InvalidArgumentError naming ``out``), so a refused call
-        /// changes nothing. Returns None.
+        /// The step of :meth:`step`, written into ``out`` instead of three new arrays. Nothing
+        /// is allocated per call (the step for loops driven from Python at kHz rates).
+        ///
+        /// Parameters
+        /// ----------
+        /// out : ndarray, shape (3, n_dims)
+        ///     Writeable, C-contiguous float64: receives the position (m), velocity (m/s) and
+        ///     acceleration (m/s^2) after the step in its rows.
+        /// dt : float, default 0.001
+        ///     Step (s), finite and > 0.
+        /// measured : array_like, shape (n_dims,), optional
+        ///     The measured position x~ (m) of the feedback of eqs (13)-(14); read in place when
+        ///     it is a C-contiguous float64 array.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     An ``out`` of another shape, dtype or layout, or not writeable (checked before
+        ///     the step, so a refused call changes nothing); a bad ``dt`` or ``measured``.
+        /// DivergenceError
+        ///     The state left ``MAX_STATE`` or an output became non-finite.
         #[pyo3(signature = (out, dt=0.001, measured=None))]
         fn step_into(
             &mut self,
@@ -712,6 +726,23 @@ dmp_pymethods!(DiscreteDMP, {
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
     /// I's "tau = 20 1/s" read as the rate 1/tau).
+    ///
+    /// Parameters
+    /// ----------
+    /// n_dims : int, default 1
+    ///     DoFs, >= 1.
+    /// n_basis : int, default 50
+    ///     Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
+    ///
+    /// Returns
+    /// -------
+    /// DiscreteDMP
+    ///     Unfitted (zero weights), the paper's other settings at the constructor's defaults.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A count out of its range.
     #[staticmethod]
     #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=50)")]
     fn paper(
@@ -830,10 +861,21 @@ dmp_pymethods!(DiscreteDMP, {
     }
 
     /// Start learning the forcing term by LWPR from a demonstration recorded now, sample by
-    /// sample (:meth:`stream_sample`, then :meth:`end_stream`). ``duration`` (s): the expected
-    /// length of the recording, which becomes tau (default: tau as given to the constructor, or
-    /// else the current one). ``lwpr``: a dict of :class:`Lwpr` parameters. The DMP is unchanged
-    /// until :meth:`end_stream`.
+    /// sample (:meth:`stream_sample`, then :meth:`end_stream`). The DMP is unchanged until
+    /// :meth:`end_stream`.
+    ///
+    /// Parameters
+    /// ----------
+    /// duration : float, optional
+    ///     The expected length of the recording (s), finite and > 0; it becomes tau. Default:
+    ///     tau as given to the constructor, or else the current one.
+    /// lwpr : dict, optional
+    ///     :class:`Lwpr` parameters over the kernel-budget defaults (see docs/learning.md).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``duration``, an unknown or out-of-range LWPR parameter.
     #[pyo3(signature = (duration=None, *, lwpr=None))]
     fn begin_stream(
         &mut self,
@@ -848,8 +890,22 @@ dmp_pymethods!(DiscreteDMP, {
         Ok(())
     }
 
-    /// One recorded sample: time ``t`` (s, increasing), position ``y`` (n_dims,), and optionally
-    /// velocity ``yd`` and acceleration ``ydd`` (both or neither; else online finite differences).
+    /// Learn one recorded sample of the stream begun by :meth:`begin_stream`.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float
+    ///     Time (s), finite, increasing from sample to sample.
+    /// y : array_like, shape (n_dims,)
+    ///     Position (m), finite.
+    /// yd, ydd : array_like, shape (n_dims,), optional
+    ///     Velocity (m/s) and acceleration (m/s^2), both or neither; default online finite
+    ///     differences.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     No stream begun, a bad shape or a non-finite value, a time not after the last one.
     #[pyo3(signature = (t, y, yd=None, ydd=None))]
     fn stream_sample(
         &mut self,
@@ -1062,6 +1118,23 @@ dmp_pymethods!(PeriodicDMP, {
     }
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
+    ///
+    /// Parameters
+    /// ----------
+    /// n_dims : int, default 1
+    ///     DoFs, >= 1.
+    /// n_basis : int, default 25
+    ///     Von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
+    ///
+    /// Returns
+    /// -------
+    /// PeriodicDMP
+    ///     Unfitted (zero weights), the paper's other settings at the constructor's defaults.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A count out of its range.
     #[staticmethod]
     #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=25)")]
     fn paper(
@@ -1075,8 +1148,36 @@ dmp_pymethods!(PeriodicDMP, {
     }
 
     /// Learn from one periodic demonstration or several (each starting at the same point of the
-    /// cycle). ``omega`` (rad/s): the demonstration's frequency; default the constructor's
-    /// ``omega`` if one was given, else estimated from the data (needs about 1.5 cycles).
+    /// cycle).
+    ///
+    /// Parameters
+    /// ----------
+    /// t : array_like, shape (T,), or a list of them
+    ///     Sample times (s), increasing.
+    /// y : array_like, shape (T, n_dims), or a list of them
+    ///     Positions (m).
+    /// yd, ydd : array_like, shape (T, n_dims), optional
+    ///     Velocities (m/s) and accelerations (m/s^2), both or neither; default finite
+    ///     differences.
+    /// omega : float, optional
+    ///     The demonstration's frequency (rad/s), > 0; default the constructor's ``omega`` if
+    ///     one was given, else estimated from the data (needs about 1.5 cycles).
+    /// regression : {'ridge', 'lwr'}, default 'ridge'
+    ///     The batch regression of the kernel weights.
+    /// ridge : float, default 1e-9
+    ///     Relative ridge regularisation.
+    ///
+    /// Returns
+    /// -------
+    /// FitReport
+    ///     As :meth:`DiscreteDMP.fit`'s (see :class:`coopdmp.types.FitReport`). One INFO record
+    ///     goes to the ``coopdmp`` logger.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression, an
+    ///     ``omega`` that is not finite and > 0 or that cannot be estimated.
     #[pyo3(signature = (t, y, yd=None, ydd=None, *, omega=None, regression="ridge", ridge=1e-9))]
     fn fit<'py>(
         &mut self,

@@ -163,11 +163,34 @@ impl PyFormation {
         })
     }
 
-    /// Formation whose distances are those of ``positions`` (N, n), e.g. the goals, with gain
-    /// ``gain`` on every edge. ``edges`` is a sequence of pairs ``(i, j)``; ``None`` proposes a
-    /// minimally rigid set by Henneberg steps. ``rigidity``: ``'refuse'`` raises RigidityError
-    /// for a graph that is not infinitesimally rigid at ``positions``, ``'warn'`` warns
-    /// (:class:`FormationWarning`, a UserWarning), ``'ignore'`` skips the check.
+    /// Formation whose desired distances are those of ``positions``, e.g. the goals.
+    ///
+    /// Parameters
+    /// ----------
+    /// positions : array_like, shape (N, n)
+    ///     Agent positions (m), finite; N >= 1 agents in n >= 1 dimensions.
+    /// edges : sequence of (int, int), optional
+    ///     Agent pairs ``(i, j)`` (0-based, either order). Default (None): a minimally rigid set
+    ///     proposed by Henneberg steps (:func:`henneberg_edges`).
+    /// gain : float, default 1.0
+    ///     delta_ij of eq (10) on every edge (dimensionless, > 0).
+    /// rigidity : {'refuse', 'warn', 'ignore'}, default 'refuse'
+    ///     What a given graph that is not infinitesimally rigid at ``positions`` gives: a
+    ///     RigidityError, a :class:`FormationWarning` (a UserWarning), or nothing (no check).
+    ///
+    /// Returns
+    /// -------
+    /// Formation
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Positions of a bad shape or non-finite, a bad edge (an index out of range, a
+    ///     self-edge, a pair given twice, two agents at one place), a gain that is not finite
+    ///     and > 0, an unknown ``rigidity``.
+    /// RigidityError
+    ///     ``rigidity='refuse'`` and the given graph is not rigid at ``positions``, or no
+    ///     minimally rigid set exists (e.g. all agents collinear in 2-D).
     #[staticmethod]
     #[pyo3(signature = (positions, edges=None, gain=1.0, rigidity="refuse"))]
     fn from_positions(
@@ -225,7 +248,22 @@ impl PyFormation {
         )
     }
 
-    /// The neighbours of agent ``i``, sorted by edge index.
+    /// The neighbours of an agent.
+    ///
+    /// Parameters
+    /// ----------
+    /// i : int
+    ///     The agent, 0 <= i < N.
+    ///
+    /// Returns
+    /// -------
+    /// list of int
+    ///     The agents sharing an edge with ``i``, sorted by edge index.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     An index that is not an int in 0..N.
     fn neighbours(&self, i: &Bound<'_, PyAny>) -> PyResult<Vec<usize>> {
         let i = agent_index(i, "i")?;
         if i >= self.inner.n_agents() {
@@ -238,7 +276,22 @@ impl PyFormation {
         Ok(self.inner.neighbours(i).iter().map(|n| n.agent).collect())
     }
 
-    /// The cooperation term c(x) of eq (10) at positions ``x`` (N, n), shape (N, n), in m.
+    /// The cooperation term c(x) of eq (10).
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (N, n)
+    ///     Agent positions (m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (N, n)
+    ///     c(x) per agent (m): minus the gradient of :meth:`potential`.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``x`` of another shape or with a non-finite entry.
     fn coupling<'py>(
         &self,
         py: Python<'py>,
@@ -248,18 +301,62 @@ impl PyFormation {
         self.shaped(py, self.inner.coupling(&x)?)
     }
 
-    /// The formation potential sum delta_ij (|x_i - x_j| - d_ij)^2 / 2 (eq 9) at ``x`` (N, n),
-    /// in m^2; ``coupling(x)`` is minus its gradient.
+    /// The formation potential sum delta_ij (|x_i - x_j| - d_ij)^2 / 2 (eq 9).
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (N, n)
+    ///     Agent positions (m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// float
+    ///     The potential (m^2), >= 0; ``coupling(x)`` is minus its gradient.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``x`` of another shape or with a non-finite entry.
     fn potential(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
         Ok(self.inner.potential(&self.state(x, "x")?)?)
     }
 
-    /// The largest relative edge-length error max |(|x_i - x_j| - d_ij)| / d_ij at ``x`` (N, n).
+    /// The largest relative edge-length error max |(|x_i - x_j| - d_ij)| / d_ij.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (N, n)
+    ///     Agent positions (m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// float
+    ///     The error, dimensionless (0.01 is 1 % of an edge's length), >= 0.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``x`` of another shape or with a non-finite entry.
     fn formation_error(&self, x: &Bound<'_, PyAny>) -> PyResult<f64> {
         Ok(self.inner.formation_error(&self.state(x, "x")?)?)
     }
 
-    /// The Jacobian dc/dx at ``x`` (N, n), shape (N n, N n), rows and columns agent-major.
+    /// The Jacobian dc/dx of :meth:`coupling`.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (N, n)
+    ///     Agent positions (m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (N n, N n)
+    ///     dc/dx (dimensionless), rows and columns agent-major (agent 0's n axes first).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``x`` of another shape or with a non-finite entry.
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
@@ -271,8 +368,24 @@ impl PyFormation {
         conv::to_array2(py, jac.transpose().as_slice().to_vec(), m, m)
     }
 
-    /// Rigidity at ``positions``: dict with rank, needed_rank, rigid, minimally_rigid, n_edges,
-    /// n_agents, n_dims.
+    /// The infinitesimal rigidity of the graph at some positions.
+    ///
+    /// Parameters
+    /// ----------
+    /// positions : array_like, shape (N, n)
+    ///     Agent positions (m), finite, e.g. the goals.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``rank`` (of the rigidity matrix), ``needed_rank`` (what rigidity needs), ``rigid``,
+    ///     ``minimally_rigid`` (rigid with no edge to spare), ``n_edges``, ``n_agents``,
+    ///     ``n_dims``.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``positions`` of another shape or with a non-finite entry.
     fn rigidity<'py>(
         &self,
         py: Python<'py>,
@@ -305,8 +418,25 @@ impl PyFormation {
     }
 }
 
-/// A minimally rigid edge set for ``positions`` (N, n) by Henneberg type-I steps, as a list of
-/// pairs ``(i, j)``, ``i < j``. Raises RigidityError where none exists (e.g. all collinear in 2-D).
+/// A minimally rigid edge set by Henneberg type-I steps.
+///
+/// Parameters
+/// ----------
+/// positions : array_like, shape (N, n)
+///     Agent positions (m), finite.
+///
+/// Returns
+/// -------
+/// list of (int, int)
+///     Pairs ``(i, j)``, ``i < j``, a graph infinitesimally rigid at ``positions`` with no edge to
+///     spare.
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     ``positions`` of a bad shape or with a non-finite entry.
+/// RigidityError
+///     No such set exists at ``positions`` (e.g. all agents collinear in 2-D).
 #[pyfunction]
 fn henneberg_edges(positions: &Bound<'_, PyAny>) -> PyResult<Vec<(usize, usize)>> {
     let (p, dims) = self::positions(positions, "positions", None, None)?;
@@ -347,16 +477,59 @@ fn equilibrium_to_dict<'py>(
     Ok(d)
 }
 
-/// Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*), for ``goals``
-/// (N, n). By default (no ``starts``, no ``n_starts``) and for up to 8 agents every one that
+/// Equilibria of the cooperative DMPs, eq (20): x* = g + (kappa/beta) c(x*).
+///
+/// By default (no ``starts``, no ``n_starts``) and for up to 8 agents every one that
 /// :func:`equilibrium_search` finds: all of them in one dimension, and from edge-tension and
 /// position starts otherwise (complete against independent counts for N <= 3, and against the
 /// union of every other search on 36 random problems for N <= 4); desired first, then by
-/// increasing potential. Beyond 8 agents, Newton from 64 sampled starts. With ``starts`` (shape (K, N, n) or (N, n)) or ``n_starts`` (seeded samples around
-/// the goals), those reached by Newton from them, in the order found. Gains are scalars for all
-/// agents and DoFs. Returns a list of dicts: position (N, n), residual, iterations, is_desired,
-/// at_goal, formation_error, eigenvalues (complex, of the linearised (z, x) system, 1/s),
-/// stability ('stable', 'marginal', 'saddle', 'unstable'). Runs without the GIL.
+/// increasing potential. Beyond 8 agents, Newton from 64 sampled starts. With ``starts`` or
+/// ``n_starts``, those reached by Newton from them, in the order found. Gains are scalars for
+/// all agents and DoFs. Runs without the GIL; Ctrl-C stops it (KeyboardInterrupt).
+///
+/// Parameters
+/// ----------
+/// formation : Formation
+///     The graph, desired distances d_ij (m) and gains delta_ij.
+/// goals : array_like, shape (N, n)
+///     Goals g (m), finite.
+/// starts : array_like, shape (K, N, n) or (N, n), optional
+///     Newton's starting positions (m); not with ``n_starts``.
+/// n_starts : int, optional
+///     Newton from this many seeded starts: the goals, then samples from their bounding box
+///     widened by half its largest extent.
+/// seed : int, default 0
+///     Seed of the sampled starts (the same seed, the same starts).
+/// margin : float, default 0.0
+///     Least widening (m) of the sampling box on every side, >= 0.
+/// alpha : float, default 5.0
+///     Damping of the transformation system (eq 15), dimensionless, > 0 (Table I: 5).
+/// beta : float, default 1.0
+///     Stiffness towards the goal (eq 15), dimensionless, > 0 (the paper's equilibrium
+///     analysis: 1).
+/// kappa : float, default 1.0
+///     Cooperation weight (eq 16), dimensionless, > 0.
+/// tau : float, default 1.0
+///     Time constant (s), > 0: it scales the eigenvalues, not their signs.
+/// tol : float, default 1e-11
+///     Newton stops when the largest residual of eq (20) is at most ``tol`` times the
+///     problem's length scale.
+/// max_iter : int, default 100
+///     Newton iterations per start.
+///
+/// Returns
+/// -------
+/// list of dict
+///     One per equilibrium: ``position`` (N, n) (m), ``residual`` (m), ``iterations``,
+///     ``is_desired`` (every edge at its distance), ``at_goal``, ``formation_error``
+///     (dimensionless), ``eigenvalues`` (complex, of the linearised (z, x) system, 1/s) and
+///     ``stability`` ('stable', 'marginal', 'saddle', 'unstable').
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     Goals or starts of a bad shape or non-finite, a gain or tolerance out of its range, a
+///     bad count or seed.
 #[pyfunction]
 #[pyo3(signature = (formation, goals, starts=None, n_starts=None, seed=None, margin=0.0, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None),
     text_signature = "(formation, goals, starts=None, n_starts=None, seed=0, margin=0.0, alpha=5.0, \
@@ -437,7 +610,38 @@ fn equilibria<'py>(
 /// is linear in x for given tensions, so E unknowns whatever n) from a grid of ``grid`` edge
 /// lengths per edge (where E <= 3, default 12) and ``random_per_edge`` random ones per edge
 /// (default 192), half in edge lengths and half in positions (each also read as edge lengths);
-/// mirror images through the goals' affine hull are tried where it is lower-dimensional.
+/// mirror images through the goals' affine hull are tried where it is lower-dimensional. Runs
+/// without the GIL; Ctrl-C stops it (KeyboardInterrupt).
+///
+/// Parameters
+/// ----------
+/// formation : Formation
+///     The graph, desired distances d_ij (m) and gains delta_ij.
+/// goals : array_like, shape (N, n)
+///     Goals g (m), finite.
+/// alpha : float, default 5.0
+///     Damping of the transformation system (eq 15), dimensionless, > 0 (Table I: 5).
+/// beta : float, default 1.0
+///     Stiffness towards the goal (eq 15), dimensionless, > 0 (the paper's equilibrium
+///     analysis: 1).
+/// kappa : float, default 1.0
+///     Cooperation weight (eq 16), dimensionless, > 0.
+/// tau : float, default 1.0
+///     Time constant (s), > 0: it scales the eigenvalues, not their signs.
+/// tol : float, default 1e-11
+///     Newton stops when the largest residual of eq (20) is at most ``tol`` times the
+///     problem's length scale.
+/// max_iter : int, default 100
+///     Newton iterations per start.
+/// grid : int, default 12
+///     Edge lengths per edge on the regular grid of tension starts (used where E <= 3:
+///     ``grid**E`` starts).
+/// random_per_edge : int, default 192
+///     Random starts per edge, besides the grid.
+/// seed : int, default 0
+///     Seed of the random starts.
+/// margin : float, default 0.0
+///     Least widening (m) of the position samples' box on every side, >= 0.
 ///
 /// Returns
 /// -------
@@ -446,6 +650,12 @@ fn equilibria<'py>(
 ///     increasing potential), ``method`` ('enumeration' or 'tensions'), ``exact`` (complete by
 ///     construction), ``starts``, ``found_by_halves`` (found by the even starts, the odd ones,
 ///     both) and ``estimated_total`` (the Chapman estimate of the count from the two halves).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     Goals of a bad shape or non-finite, a gain or tolerance out of its range, a bad count
+///     or seed.
 #[pyfunction]
 #[pyo3(signature = (formation, goals, *, alpha=5.0, beta=1.0, kappa=1.0, tau=1.0, tol=1e-11, max_iter=None, grid=None, random_per_edge=None, seed=None, margin=0.0))]
 #[allow(clippy::too_many_arguments)]

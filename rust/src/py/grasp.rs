@@ -33,6 +33,12 @@ fn points_array<'py>(py: Python<'py>, p: &[Vector3<f64>]) -> PyResult<Bound<'py,
 ///     the grips from their centroid (half the grip distance for two grips). Only the shear modes
 ///     depend on it.
 ///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     Points of another shape, non-finite, too few or too many, or two of them coincident; a
+///     ``length_scale`` that is not finite and > 0.
+///
 /// Wrenches are ``(N, 6)``: per grip the force (N) and the moment about the grip point (N m)
 /// that the object exerts on the grip, world frame.
 #[pyclass(frozen, module = "coopdmp._core", name = "RigidGrasp")]
@@ -102,7 +108,22 @@ impl PyRigidGrasp {
         Ok(conv::to_array2(py, flat, g.nrows(), g.ncols())?.into_any())
     }
 
-    /// Net force (N) and moment (N m) of ``wrenches`` (N, 6) about the centroid, shape (6,).
+    /// Net force and moment of the grips' wrenches about the centroid.
+    ///
+    /// Parameters
+    /// ----------
+    /// wrenches : array_like, shape (N, 6)
+    ///     Per grip the force (N) and the moment about the grip point (N m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (6,)
+    ///     Net force (N), then net moment about the centroid (N m).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Wrenches of another shape or with a non-finite entry.
     fn net_wrench<'py>(
         &self,
         py: Python<'py>,
@@ -112,8 +133,22 @@ impl PyRigidGrasp {
         Ok(conv::to_array1(py, &w).into_any())
     }
 
-    /// Split ``wrenches`` (N, 6) into ``(motion, internal)``, each (N, 6): ``motion + internal``
-    /// is the input and ``internal`` has zero net force and moment.
+    /// Split the grips' wrenches into the part that moves the object and the internal part.
+    ///
+    /// Parameters
+    /// ----------
+    /// wrenches : array_like, shape (N, 6)
+    ///     Per grip the force (N) and the moment about the grip point (N m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// motion, internal : ndarray, shape (N, 6)
+    ///     ``motion + internal`` is the input; ``internal`` has zero net force and moment.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Wrenches of another shape or with a non-finite entry.
     fn split<'py>(
         &self,
         py: Python<'py>,
@@ -126,10 +161,24 @@ impl PyRigidGrasp {
         PyTuple::new(py, [motion, internal])
     }
 
-    /// The six internal modes of two grips as a dict: ``axial_force`` (N, > 0 = tension, the
-    /// scene's ``internal_force``), ``twist`` (N m about the axis from grip 0 to grip 1, on grip
-    /// 0), ``bending`` (3,) N m and ``shear`` (3,) N, both on grip 0 and perpendicular to the
-    /// axis. Raises InvalidArgumentError for a grasp of more than two grips.
+    /// The six internal modes of the wrenches of two grips.
+    ///
+    /// Parameters
+    /// ----------
+    /// wrenches : array_like, shape (2, 6)
+    ///     Per grip the force (N) and the moment about the grip point (N m), finite.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``axial_force`` (float, N, > 0 = tension, the scene's ``internal_force``), ``twist``
+    ///     (float, N m about the axis from grip 0 to grip 1, on grip 0), ``bending`` (shape (3,),
+    ///     N m) and ``shear`` (shape (3,), N), both on grip 0 and perpendicular to the axis.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A grasp of more than two grips, or wrenches of another shape or non-finite.
     fn pair_internal<'py>(
         &self,
         py: Python<'py>,
@@ -188,6 +237,12 @@ impl PyRigidGrasp {
 /// edges : sequence of (int, int), optional
 ///     The grip graph. Default: every pair ``(i, j)``, ``i < j``, in lexicographic order.
 ///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     Points of another shape, non-finite, too few or too many, or two of them coincident;
+///     no edge, an edge naming a grip twice or beyond N, or an edge given twice.
+///
 /// Forces are ``(N, 3)``: what the object exerts on each grip (N), world frame. Tensions are
 /// unique for up to four grips in general position; beyond, the least-norm tensions are given
 /// (:attr:`tensions_unique`). Grips in one plane with N >= 4 have internal forces across the
@@ -245,8 +300,25 @@ impl PyPointGrasp {
         self.inner.tensions_span()
     }
 
-    /// Split ``forces`` (N, 3): a dict with ``motion``, ``internal``, ``residual`` (each (N, 3),
-    /// N) and ``tensions`` (E,) N, positive = the object pulls the edge's grips together.
+    /// Split the grips' forces into motion, internal and edge tensions.
+    ///
+    /// Parameters
+    /// ----------
+    /// forces : array_like, shape (N, 3)
+    ///     What the object exerts on each grip (N, world frame), finite.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``motion``, ``internal`` and ``residual`` (each shape (N, 3), N; ``motion +
+    ///     internal`` is the input, ``residual`` the internal part no tension reaches) and
+    ///     ``tensions`` (shape (E,), N, in the order of :attr:`edges`; positive = the object
+    ///     pulls the edge's grips together).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Forces of another shape or with a non-finite entry.
     fn split<'py>(
         &self,
         py: Python<'py>,

@@ -79,6 +79,23 @@ fn team_rollout_of(obj: &Bound<'_, PyAny>) -> PyResult<CoreTeamRollout> {
 /// :class:`TeamRollout`: the object's live state (a team's per-DoF gains, goals, phases, the
 /// cooperation switch and its state included), so that the loaded object does what this one
 /// would do next, bit for bit.
+///
+/// Parameters
+/// ----------
+/// obj : DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, PoseTeam, LocalAgent, Rollout or TeamRollout
+///     The object, as it stands now.
+///
+/// Returns
+/// -------
+/// str
+///     The JSON document (a ``kind``, a schema ``version``, the state and a ``checksum``).
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     ``obj`` is none of these classes.
+/// RuntimeError
+///     ``obj`` is in use by another thread.
 #[pyfunction]
 fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(d) = obj.cast::<DiscreteDMP>() {
@@ -136,12 +153,29 @@ fn to_json(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 }
 
 /// The object saved in a JSON text by :func:`to_json` (this version's or version 1's); its
-/// ``kind`` picks the class. Raises ConfigError (naming the JSON path of the field) for an
-/// unknown version, a malformed, truncated or edited text (every value is checked as the setter
-/// that would set it checks it).
+/// ``kind`` picks the class.
 ///
-/// ``max_bytes`` (default ``MAX_DOCUMENT_BYTES``, 64 MiB) is the largest text read: a longer
-/// one is a ConfigError before anything is parsed.
+/// Parameters
+/// ----------
+/// text : str
+///     The JSON document.
+/// max_bytes : int, optional
+///     The longest text read (bytes of its UTF-8 form), default ``MAX_DOCUMENT_BYTES`` (64 MiB):
+///     a longer one is a ConfigError before anything is parsed.
+///
+/// Returns
+/// -------
+/// DiscreteDMP, PeriodicDMP, QuaternionDMP, PeriodicQuaternionDMP, PoseDMP, Lwpr, Formation, CooperativeTeam, PoseTeam, LocalAgent, Rollout or TeamRollout
+///     A new object in the saved state.
+///
+/// Raises
+/// ------
+/// ConfigError
+///     An unknown version, a malformed, truncated or edited text (naming the JSON path of the
+///     field; every value is checked as the setter that would set it checks it), or a text
+///     longer than ``max_bytes``.
+/// InvalidArgumentError
+///     ``text`` is not a str, or ``max_bytes`` is not a count.
 #[pyfunction]
 #[pyo3(signature = (text, *, max_bytes=None))]
 fn from_json(

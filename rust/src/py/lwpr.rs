@@ -62,12 +62,38 @@ pub fn params_to_dict<'py>(py: Python<'py>, p: &LwprParams) -> PyResult<Bound<'p
 /// Incremental Locally Weighted Projection Regression for a scalar input and output
 /// (Vijayakumar, D'Souza, Schaal 2005), the learner of the paper's forcing term.
 ///
-/// Defaults: ``w_gen=0.1`` (create a field when no field is activated above it), ``w_prune=1.0``
-/// (prune one of two fields both activated above it; 1.0 never prunes), ``penalty=1e-6``,
-/// ``init_lambda=0.999 -> final_lambda=0.99999`` with ``tau_lambda=0.99`` (forgetting schedule),
-/// ``init_d=1000`` (initial distance metric in 1/norm_in^2: half width 0.037 of a unit range),
-/// ``init_alpha=2`` (learning rate of the distance metric), ``norm_in=1`` (input scale).
-/// ``capacity`` fields are preallocated: updates do not allocate until the model holds more.
+/// Every parameter is keyword-only and dimensionless unless said otherwise.
+///
+/// Parameters
+/// ----------
+/// w_gen : float, default 0.1
+///     Activation threshold in (0, 1): a sample that activates no field above it creates one.
+/// w_prune : float, default 1.0
+///     Activation in (w_gen, 1]: of two fields both activated above it one is pruned; 1.0 never
+///     prunes.
+/// penalty : float, default 1e-6
+///     Penalty (>= 0) on the distance metric's size, against fields shrinking without bound.
+/// init_lambda : float, default 0.999
+///     Forgetting factor of a new field, in (0, 1].
+/// final_lambda : float, default 0.99999
+///     Forgetting factor that ``init_lambda`` tends to, in (0, 1].
+/// tau_lambda : float, default 0.99
+///     Rate of that schedule, in [0, 1): lambda <- tau_lambda lambda + (1 - tau_lambda)
+///     final_lambda after each update.
+/// init_d : float, default 1000.0
+///     Initial distance metric of a field (1/norm_in^2), > 0: 1000 is a half width of 0.037
+///     of a unit input range.
+/// init_alpha : float, default 2.0
+///     Learning rate of the distance metric, >= 0 (0 keeps every field at ``init_d``).
+/// norm_in : float, default 1.0
+///     Input scale (units of x), > 0: distances are measured in ``x / norm_in``.
+/// capacity : int, default 64
+///     Fields preallocated, >= 0: updates do not allocate until the model holds more.
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     A value out of its range (named), e.g. ``w_prune <= w_gen``.
 #[pyclass(module = "coopdmp._core", name = "Lwpr")]
 #[derive(Clone)]
 pub struct PyLwpr {
@@ -112,7 +138,23 @@ impl PyLwpr {
         })
     }
 
-    /// Learn one sample ``(x, y)``; ``rho`` (> 0) weighs it (default 1).
+    /// Learn one sample ``(x, y)``.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : float
+    ///     Input (units of ``norm_in``), finite, within MAX_STATE.
+    /// y : float
+    ///     Target output, finite, within MAX_STATE.
+    /// rho : float, default 1.0
+    ///     Importance of the sample, > 0: every field weighs it by ``rho`` times its activation
+    ///     (field creation ignores it).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A non-finite value or one beyond MAX_STATE, ``rho <= 0``, or an ``x`` that needs a new
+    ///     field when the model already holds the most it may.
     #[pyo3(signature = (x, y, rho=1.0))]
     fn update(
         &mut self,
@@ -123,8 +165,22 @@ impl PyLwpr {
         Ok(self.inner.update_weighted(x, y, rho)?)
     }
 
-    /// Learn every sample of ``x`` and ``y`` (1-D arrays of one length) in order, in one Rust call
-    /// with the GIL released.
+    /// Learn every sample of ``x`` and ``y`` in order, in one Rust call with the GIL released
+    /// (the same model as calling :meth:`update` on each).
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (N,)
+    ///     Inputs (units of ``norm_in``), finite, within MAX_STATE.
+    /// y : array_like, shape (N,)
+    ///     Target outputs, finite, within MAX_STATE, as many as ``x``.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Arrays of other shapes or lengths, a value that is not finite or beyond MAX_STATE
+    ///     (nothing is learned then), or an input that needs a field beyond the most a model
+    ///     may hold.
     fn update_batch(
         &mut self,
         py: Python<'_>,
@@ -137,9 +193,24 @@ impl PyLwpr {
         Ok(py.detach(|| inner.update_batch(&xv, &yv))?)
     }
 
-    /// Prediction and confidence bound (one standard deviation) at ``x``: floats for a float,
-    /// arrays of x's shape for a 1-D array. A non-finite ``x``, one beyond MAX_STATE, or one where the
-    /// prediction is not finite is an InvalidArgumentError.
+    /// Prediction and confidence bound at ``x``.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : float or array_like, shape (N,)
+    ///     Input(s) (units of ``norm_in``), finite, within MAX_STATE.
+    ///
+    /// Returns
+    /// -------
+    /// y, conf : float, or ndarray of shape (N,)
+    ///     The prediction and its confidence bound (one standard deviation, units of y): floats
+    ///     for a float ``x``, arrays for an array.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A non-finite ``x``, one beyond MAX_STATE, or one where the prediction is not finite
+    ///     (the message names the index).
     fn predict<'py>(
         &self,
         py: Python<'py>,
@@ -172,13 +243,13 @@ impl PyLwpr {
         ))
     }
 
-    /// Number of receptive fields.
+    /// Number of receptive fields (int, >= 0).
     #[getter]
     fn n_fields(&self) -> usize {
         self.inner.n_fields()
     }
 
-    /// Samples learned.
+    /// Samples learned (int, >= 0; one per sample whatever its ``rho``).
     #[getter]
     fn n_updates(&self) -> u64 {
         self.inner.n_updates()
@@ -202,7 +273,7 @@ impl PyLwpr {
         Ok(d)
     }
 
-    /// The meta-parameters as a dict.
+    /// The meta-parameters as a dict (the constructor's keywords but ``capacity``, and ``meta``).
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         params_to_dict(py, self.inner.params())

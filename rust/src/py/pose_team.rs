@@ -283,8 +283,18 @@ impl PyPoseTeam {
         array(py, r.concat(), &[r.len(), 4])
     }
 
-    /// Sets the relative orientations (shape (E, 4), unit quaternions within
-    /// NORM_TOLERANCE, each refused by name as ``relative[k]`` beyond it).
+    /// Sets the desired relative orientations of the edges.
+    ///
+    /// Parameters
+    /// ----------
+    /// relative : array_like, shape (E, 4)
+    ///     q_ij (w, x, y, z) per edge in ``formation.edges`` order, unit within NORM_TOLERANCE.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Another shape, a non-finite entry, or a quaternion that is not unit (named
+    ///     ``relative[k]``).
     fn set_relative_orientations(&mut self, relative: &Bound<'_, PyAny>) -> PyResult<()> {
         let e = self.inner.formation().edges().len();
         let v = quats(relative, "relative", e, false)?;
@@ -303,7 +313,19 @@ impl PyPoseTeam {
         self.inner.orientation_coupling().length
     }
 
-    /// Sets kappa_R (dimensionless) and L (m/rad), both finite and >= 0; ``None`` keeps one.
+    /// Sets the orientation coupling's gains.
+    ///
+    /// Parameters
+    /// ----------
+    /// orientation_kappa : float, optional
+    ///     kappa_R (dimensionless), finite and >= 0; default (None) unchanged.
+    /// length : float, optional
+    ///     L (m/rad), finite and >= 0; default (None) unchanged.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A value that is not finite and >= 0.
     #[pyo3(signature = (orientation_kappa=None, length=None))]
     fn set_orientation_coupling(
         &mut self,
@@ -336,8 +358,19 @@ impl PyPoseTeam {
         self.inner.time()
     }
 
-    /// Switch cooperation (positions and orientations together) on or off, at once or over
-    /// ``ramp`` seconds.
+    /// Switch cooperation (positions and orientations together) on or off.
+    ///
+    /// Parameters
+    /// ----------
+    /// on : bool
+    ///     Cooperation on (the gains as given) or off (scaled to 0).
+    /// ramp : float, default 0.0
+    ///     Seconds (finite, >= 0) over which the scale changes linearly; 0 switches at once.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A ``ramp`` that is not finite and >= 0.
     #[pyo3(signature = (on, ramp=0.0))]
     fn set_cooperation(
         &mut self,
@@ -347,8 +380,18 @@ impl PyPoseTeam {
         Ok(self.inner.set_cooperation(on, ramp)?)
     }
 
-    /// Restart every agent at its DMP's start pose, or at the start orientations
-    /// ``orientations`` (shape (N, 4)) with the positions at their starts.
+    /// Restart every agent at rest, phases and time reset.
+    ///
+    /// Parameters
+    /// ----------
+    /// orientations : array_like, shape (N, 4), optional
+    ///     Start orientations (w, x, y, z), unit within NORM_TOLERANCE; default each DMP's
+    ///     start orientation. The positions restart at their starts either way.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Another shape, a non-finite entry, or a quaternion that is not unit (named by row).
     #[pyo3(signature = (orientations=None))]
     fn reset(&mut self, orientations: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         match orientations {

@@ -18,19 +18,19 @@ pub struct TeamRollout {
     /// Time of each sample (s), shape (T,).
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
-    /// Desired positions (m).
+    /// Desired positions (m), shape (T, N, n).
     #[pyo3(get)]
     x: Py<PyArray3<f64>>,
-    /// Desired velocities (m/s).
+    /// Desired velocities (m/s), shape (T, N, n).
     #[pyo3(get)]
     v: Py<PyArray3<f64>>,
-    /// Accelerations of the transformation systems (m/s^2).
+    /// Accelerations of the transformation systems (m/s^2), shape (T, N, n).
     #[pyo3(get)]
     a: Py<PyArray3<f64>>,
-    /// Phases.
+    /// Phases (s_k, or phi_k in rad), shape (T, N, n).
     #[pyo3(get)]
     phase: Py<PyArray3<f64>>,
-    /// Cooperation terms c (m), eq (10).
+    /// Cooperation terms c (m), eq (10), shape (T, N, n).
     #[pyo3(get)]
     coupling: Py<PyArray3<f64>>,
     /// Formation error of each row, shape (T,), dimensionless: the largest relative distance
@@ -433,7 +433,7 @@ impl CooperativeTeam {
         self.shape2(py, with_team!(&self.inner, t => t.accelerations()))
     }
 
-    /// Phases, shape (N, n).
+    /// Phases (s_k, or phi_k in rad), shape (N, n).
     #[getter]
     fn phases<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.shape2(py, with_team!(&self.inner, t => t.phases()))
@@ -520,8 +520,18 @@ impl CooperativeTeam {
     }
 
     /// Gives the team the internal part of the force the object exerted on each agent's grip
-    /// over the last step (N, shape (N, n)): what the force coupling and the force recording
-    /// use from the next step on. :func:`run_experiment` calls it every step.
+    /// over the last step: what the force coupling and the force recording use from the next
+    /// step on. :func:`run_experiment` calls it every step.
+    ///
+    /// Parameters
+    /// ----------
+    /// forces : array_like, shape (N, n)
+    ///     Internal grip forces (N), finite.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``forces`` of another shape or with a non-finite entry (by row and column).
     fn set_forces(&mut self, forces: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = self.flat(forces, "forces")?;
         Ok(with_team!(&mut self.inner, t => t.set_forces(&v))?)
@@ -612,8 +622,20 @@ impl CooperativeTeam {
         Ok(with_team!(&self.inner, t => t.formation().formation_error(t.positions()))?)
     }
 
-    /// Switch cooperation on or off (kappa, eta and sync scaled to 0), at once or linearly over
-    /// ``ramp`` seconds. The commanded position never jumps.
+    /// Switch cooperation on or off (kappa, eta and sync scaled to 0). The commanded position
+    /// never jumps.
+    ///
+    /// Parameters
+    /// ----------
+    /// on : bool
+    ///     Cooperation on (the gains as given) or off (scaled to 0).
+    /// ramp : float, default 0.0
+    ///     Seconds (finite, >= 0) over which the scale changes linearly; 0 switches at once.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A ``ramp`` that is not finite and >= 0.
     #[pyo3(signature = (on, ramp=0.0))]
     fn set_cooperation(
         &mut self,
@@ -623,8 +645,25 @@ impl CooperativeTeam {
         Ok(with_team!(&mut self.inner, t => t.set_cooperation(on, ramp))?)
     }
 
-    /// Restart at ``starts`` (N, n) (default: the DMPs' starts) towards ``goals`` (default:
-    /// unchanged), at rest, phases and time reset.
+    /// Restart at rest, phases and time reset.
+    ///
+    /// Parameters
+    /// ----------
+    /// starts : array_like, shape (N, n), optional
+    ///     Start positions (m), finite; default the DMPs' starts.
+    /// goals : array_like, shape (N, n), optional
+    ///     Goal positions (m), finite; default unchanged.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     ``starts`` or ``goals`` of another shape or with a non-finite entry.
+    ///
+    /// Warns
+    /// -----
+    /// FormationWarning
+    ///     New goals whose distances differ from the formation's (naming the edge and the
+    ///     mismatch in m), or new starts where two neighbours coincide.
     #[pyo3(signature = (starts=None, goals=None))]
     fn reset(
         &mut self,
@@ -722,13 +761,27 @@ impl CooperativeTeam {
         ))
     }
 
-    /// The step of :meth:`step`, written into ``out`` instead of three new arrays: ``out`` is a
-    /// writeable, C-contiguous float64 array of shape (3, N, n) that receives the positions (m),
-    /// velocities (m/s) and accelerations (m/s^2) in ``out[0]``, ``out[1]``, ``out[2]``. Nothing
-    /// is allocated per call, which makes it the step for loops driven from Python at kHz rates;
-    /// ``measured`` (N, n) is read in place when it is a C-contiguous float64 array. ``out`` is
-    /// checked before the step (InvalidArgumentError naming ``out``), so a refused call changes
-    /// nothing. Returns None.
+    /// The step of :meth:`step`, written into ``out`` instead of three new arrays. Nothing is
+    /// allocated per call, which makes it the step for loops driven from Python at kHz rates.
+    ///
+    /// Parameters
+    /// ----------
+    /// out : ndarray, shape (3, N, n)
+    ///     Writeable, C-contiguous float64: receives the positions (m), velocities (m/s) and
+    ///     accelerations (m/s^2) after the step in ``out[0]``, ``out[1]``, ``out[2]``.
+    /// dt : float, default 0.001
+    ///     Step (s), finite and > 0.
+    /// measured : array_like, shape (N, n), optional
+    ///     Measured positions (m), as in :meth:`step`; read in place when it is a C-contiguous
+    ///     float64 array.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     An ``out`` of another shape, dtype or layout, or not writeable (checked before the
+    ///     step, so a refused call changes nothing); a bad ``dt`` or ``measured``.
+    /// DivergenceError
+    ///     The state left ``MAX_STATE`` or an output became non-finite.
     #[pyo3(signature = (out, dt=0.001, measured=None))]
     fn step_into(
         &mut self,
@@ -869,10 +922,23 @@ impl CooperativeTeam {
         }
     }
 
-    /// Agent ``id`` of this team as a :class:`LocalAgent`, as it stands (DMP, state, per-DoF
+    /// One agent of this team as a :class:`LocalAgent`, as it stands (DMP, state, per-DoF
     /// gains, sync, execution, edges); N agents so made and stepped in lockstep reproduce the
-    /// team (see :class:`LocalAgent`). Raises InvalidArgumentError for an ``id`` outside
-    /// 0..N-1 or a team whose cooperation is switched off or ramping.
+    /// team (see :class:`LocalAgent`).
+    ///
+    /// Parameters
+    /// ----------
+    /// id : int
+    ///     The agent, 0 <= id < N.
+    ///
+    /// Returns
+    /// -------
+    /// LocalAgent
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     An ``id`` outside 0..N-1, or a team whose cooperation is switched off or ramping.
     fn local_agent(&self, py: Python<'_>, id: i64) -> PyResult<Py<PyAny>> {
         let n = self.n_agents();
         let id = usize::try_from(id)

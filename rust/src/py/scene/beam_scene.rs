@@ -148,9 +148,28 @@ impl BeamScene {
         })
     }
 
-    /// Advances one ``dt`` tracking ``desired_x`` (N, 3) (m), with ``desired_v`` (m/s) and
-    /// ``desired_a`` (m/s^2) of the same shape (default 0). Returns the measured positions (N, 3)
-    /// after the step.
+    /// Advances one ``dt``, the end-effectors tracking a desired state by eq (11).
+    ///
+    /// Parameters
+    /// ----------
+    /// desired_x : array_like, shape (N, 3)
+    ///     Desired positions (m, world frame), finite.
+    /// desired_v : array_like, shape (N, 3), optional
+    ///     Desired velocities (m/s); default 0.
+    /// desired_a : array_like, shape (N, 3), optional
+    ///     Desired accelerations (m/s^2); default 0.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (N, 3)
+    ///     The measured grip positions after the step (m).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     An array of another shape or with a non-finite entry.
+    /// DivergenceError
+    ///     The physics produced a non-finite position, velocity or force.
     #[pyo3(signature = (desired_x, desired_v=None, desired_a=None))]
     fn step<'py>(
         &mut self,
@@ -165,8 +184,23 @@ impl BeamScene {
     }
 
     /// Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
-    /// released: ``desired_x`` (T, N, 3) (m), ``desired_v``, ``desired_a`` the same shape
-    /// (default 0). Stops at the first bad row with an error; the rows before it stay stepped.
+    /// released. Stops at the first bad row with an error; the rows before it stay stepped.
+    ///
+    /// Parameters
+    /// ----------
+    /// desired_x : array_like, shape (T, N, 3)
+    ///     Desired positions (m, world frame), T <= 1e7 steps.
+    /// desired_v : array_like, shape (T, N, 3), optional
+    ///     Desired velocities (m/s); default 0.
+    /// desired_a : array_like, shape (T, N, 3), optional
+    ///     Desired accelerations (m/s^2); default 0.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Arrays of other shapes, more than 1e7 rows, or a row with a non-finite entry.
+    /// DivergenceError
+    ///     The physics produced a non-finite position, velocity or force.
     #[pyo3(signature = (desired_x, desired_v=None, desired_a=None))]
     fn run(
         &mut self,

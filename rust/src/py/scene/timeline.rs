@@ -14,6 +14,11 @@ use crate::scene::Timeline;
 /// Intervals are half-open, ``[t0, t1)``, in seconds; end-effectors are 0 and 1 (the paper's
 /// manipulators 1 and 2). ``push``, ``hold`` and ``cooperation`` return the timeline, so calls
 /// chain: ``Timeline().push(1, 4.0, 5.0, [0, 10, 0]).cooperation(8.0, False)``.
+///
+/// Parameters
+/// ----------
+/// cooperation : bool, default True
+///     Whether the DMP coupling is on before the first switch (on, as in the paper).
 #[pyclass(module = "coopdmp._core", name = "Timeline")]
 #[derive(Clone)]
 pub struct PyTimeline {
@@ -31,8 +36,29 @@ impl PyTimeline {
         }
     }
 
-    /// Adds a constant ``force`` (N, world frame, shape (3,)) on end-effector ``agent`` over
-    /// ``[t0, t1)`` (s). At rest it deflects the end-effector by ``K^-1 force`` (eq 11).
+    /// Adds a constant push on an end-effector over ``[t0, t1)``. At rest it deflects the
+    /// end-effector by ``K^-1 force`` (eq 11).
+    ///
+    /// Parameters
+    /// ----------
+    /// agent : int
+    ///     The end-effector, >= 0 (0 and 1 in the paper's beam scene; one beyond the scene's is
+    ///     refused by the scene).
+    /// t0, t1 : float
+    ///     Start and end of the push (s), finite, ``t0 <= t1``.
+    /// force : array_like, shape (3,)
+    ///     The force (N, world frame), finite.
+    ///
+    /// Returns
+    /// -------
+    /// Timeline
+    ///     This timeline, for chained calls.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A negative or non-integer ``agent``, a non-finite time or ``t1 < t0``, a ``force``
+    ///     of another shape or with a non-finite entry.
     fn push<'py>(
         mut slf: PyRefMut<'py, Self>,
         agent: &Bound<'py, PyAny>,
@@ -46,8 +72,25 @@ impl PyTimeline {
         Ok(slf)
     }
 
-    /// Holds end-effector ``agent`` fixed where it is over ``[t0, t1)`` (s), as a hand would;
+    /// Holds an end-effector fixed where it is over ``[t0, t1)``, as a hand would; it is
     /// released at rest.
+    ///
+    /// Parameters
+    /// ----------
+    /// agent : int
+    ///     The end-effector, >= 0.
+    /// t0, t1 : float
+    ///     Start and end of the hold (s), finite, ``t0 <= t1``.
+    ///
+    /// Returns
+    /// -------
+    /// Timeline
+    ///     This timeline, for chained calls.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A negative or non-integer ``agent``, or a non-finite time or ``t1 < t0``.
     fn hold<'py>(
         mut slf: PyRefMut<'py, Self>,
         agent: &Bound<'py, PyAny>,
@@ -59,7 +102,24 @@ impl PyTimeline {
         Ok(slf)
     }
 
-    /// Switches the DMP coupling (eqs 16-17) ``on`` or off from time ``t`` (s) on.
+    /// Switches the DMP coupling (eqs 16-17) on or off from a time on.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float
+    ///     Time of the switch (s), finite.
+    /// on : bool
+    ///     Whether cooperation is on from ``t``.
+    ///
+    /// Returns
+    /// -------
+    /// Timeline
+    ///     This timeline, for chained calls.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A non-finite ``t``.
     fn cooperation(
         mut slf: PyRefMut<'_, Self>,
         #[pyo3(from_py_with = crate::py::conv::real::t)] t: f64,
@@ -69,12 +129,39 @@ impl PyTimeline {
         Ok(slf)
     }
 
-    /// Whether cooperation is on at ``t`` (s).
+    /// Whether cooperation is on at a time.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float
+    ///     The time (s).
+    ///
+    /// Returns
+    /// -------
+    /// bool
+    ///     The state of the last switch at or before ``t``, else ``initial_cooperation``.
     fn cooperation_on(&self, #[pyo3(from_py_with = crate::py::conv::real::t)] t: f64) -> bool {
         self.inner.cooperation_on(t)
     }
 
-    /// Whether end-effector ``agent`` is held at ``t`` (s).
+    /// Whether an end-effector is held at a time.
+    ///
+    /// Parameters
+    /// ----------
+    /// agent : int
+    ///     The end-effector, >= 0.
+    /// t : float
+    ///     The time (s).
+    ///
+    /// Returns
+    /// -------
+    /// bool
+    ///     True when ``t`` lies in one of its holds' ``[t0, t1)``.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A negative or non-integer ``agent``.
     fn is_held(
         &self,
         agent: &Bound<'_, PyAny>,
@@ -83,7 +170,8 @@ impl PyTimeline {
         Ok(self.inner.is_held(agent_index(agent)?, t))
     }
 
-    /// The pushes as ``(agent, t0, t1, force)`` tuples, in insertion order.
+    /// The pushes as ``(agent, t0, t1, force)`` tuples (int, s, s, N as an array of shape (3,)),
+    /// in insertion order.
     #[getter]
     fn pushes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
@@ -94,7 +182,7 @@ impl PyTimeline {
         Ok(out)
     }
 
-    /// The holds as ``(agent, t0, t1)`` tuples, in insertion order.
+    /// The holds as ``(agent, t0, t1)`` tuples (int, s, s), in insertion order.
     #[getter]
     fn holds(&self) -> Vec<(usize, f64, f64)> {
         self.inner
@@ -104,7 +192,6 @@ impl PyTimeline {
             .collect()
     }
 
-    /// The cooperation switches as ``(t, on)`` tuples, sorted by time.
     /// Whether cooperation is on before the first switch (the constructor's ``cooperation``).
     #[getter]
     fn initial_cooperation(&self) -> bool {
