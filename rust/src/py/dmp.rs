@@ -788,8 +788,8 @@ dmp_pymethods!(DiscreteDMP, {
     /// -------
     /// FitReport
     ///     ``n_samples``; ``forcing_rms`` and ``spread`` per DoF; ``replay_error`` per
-    ///     demonstration (see :class:`coopdmp.types.FitReport`). One INFO record goes to the
-    ///     ``coopdmp`` logger (progress of fits over many demonstrations).
+    ///     demonstration (see :class:`coopdmp.types.FitReport`). The fit's summary goes to the
+    ///     ``coopdmp`` logger as one INFO record at the end (after an 'lwpr' fit's progress).
     ///
     /// Raises
     /// ------
