@@ -343,13 +343,13 @@ macro_rules! dmp_pymethods {
         impl $ty {
         $($own)*
 
-        /// Number of DoFs.
+        /// Number of DoFs (int, >= 1).
         #[getter]
         fn n_dims(&self) -> usize {
             self.inner.n_dims()
         }
 
-        /// Kernels per DoF.
+        /// Kernels per DoF (int, >= 1).
         #[getter]
         fn n_basis(&self) -> usize {
             self.inner.n_basis()
@@ -401,25 +401,25 @@ macro_rules! dmp_pymethods {
             self.inner.transformation().beta
         }
 
-        /// Current position x (m).
+        /// Current position x (m), shape (n_dims,).
         #[getter]
         fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.position())
         }
 
-        /// Current velocity (m/s).
+        /// Current velocity (m/s), shape (n_dims,).
         #[getter]
         fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.velocity())
         }
 
-        /// Current acceleration (m/s^2).
+        /// Current acceleration (m/s^2), shape (n_dims,).
         #[getter]
         fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.acceleration())
         }
 
-        /// Current phase of every DoF.
+        /// Current phase of every DoF (s_k, or phi_k in rad), shape (n_dims,).
         #[getter]
         fn phase<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
             conv::to_array1(py, self.inner.phase())
@@ -519,13 +519,27 @@ macro_rules! dmp_pymethods {
             ))
         }
 
-        /// The step of :meth:`step`, written into ``out`` instead of three new arrays: ``out``
-        /// is a writeable, C-contiguous float64 array of shape (3, n_dims) that receives the
-        /// position (m), velocity (m/s) and acceleration (m/s^2) in its rows. Nothing is
-        /// allocated per call (the step for loops driven from Python at kHz rates); ``measured``
-        /// (n_dims,) is read in place when it is a C-contiguous float64 array. ``out`` is
-        /// checked before the step (InvalidArgumentError naming ``out``), so a refused call
-        /// changes nothing. Returns None.
+        /// The step of :meth:`step`, written into ``out`` instead of three new arrays. Nothing
+        /// is allocated per call (the step for loops driven from Python at kHz rates).
+        ///
+        /// Parameters
+        /// ----------
+        /// out : ndarray, shape (3, n_dims)
+        ///     Writeable, C-contiguous float64: receives the position (m), velocity (m/s) and
+        ///     acceleration (m/s^2) after the step in its rows.
+        /// dt : float, default 0.001
+        ///     Step (s), finite and > 0.
+        /// measured : array_like, shape (n_dims,), optional
+        ///     The measured position x~ (m) of the feedback of eqs (13)-(14); read in place when
+        ///     it is a C-contiguous float64 array.
+        ///
+        /// Raises
+        /// ------
+        /// InvalidArgumentError
+        ///     An ``out`` of another shape, dtype or layout, or not writeable (checked before
+        ///     the step, so a refused call changes nothing); a bad ``dt`` or ``measured``.
+        /// DivergenceError
+        ///     The state left ``MAX_STATE`` or an output became non-finite.
         #[pyo3(signature = (out, dt=0.001, measured=None))]
         fn step_into(
             &mut self,
@@ -712,6 +726,23 @@ dmp_pymethods!(DiscreteDMP, {
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, gamma = 0.01, tau = 1/20 s: Table
     /// I's "tau = 20 1/s" read as the rate 1/tau).
+    ///
+    /// Parameters
+    /// ----------
+    /// n_dims : int, default 1
+    ///     DoFs, >= 1.
+    /// n_basis : int, default 50
+    ///     Gaussian kernels per DoF, 1 to 1000 (MAX_BASIS).
+    ///
+    /// Returns
+    /// -------
+    /// DiscreteDMP
+    ///     Unfitted (zero weights), the paper's other settings at the constructor's defaults.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A count out of its range.
     #[staticmethod]
     #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=50)")]
     fn paper(
@@ -745,24 +776,34 @@ dmp_pymethods!(DiscreteDMP, {
     /// lwpr : dict, optional
     ///     :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
     ///     ``n_basis``; see docs/learning.md).
+    /// progress : bool or callable, default False
+    ///     True: a progress bar over the demonstrations (tqdm if installed, else a stderr line);
+    ///     a callable: called as ``progress(done, total)`` as demonstrations are learned. An
+    ///     'lwpr' fit, which learns one demonstration after another, also logs its progress at
+    ///     INFO level to the ``"coopdmp"`` logger when that is enabled (see
+    ///     :mod:`coopdmp.progress`); 'ridge' and 'lwr' learn all at once in one solve. The fit
+    ///     is the same either way.
     ///
     /// Returns
     /// -------
     /// FitReport
     ///     ``n_samples``; ``forcing_rms`` and ``spread`` per DoF; ``replay_error`` per
-    ///     demonstration (see :class:`coopdmp.types.FitReport`). One INFO record goes to the
-    ///     ``coopdmp`` logger (progress of fits over many demonstrations).
+    ///     demonstration (see :class:`coopdmp.types.FitReport`). The fit's summary goes to the
+    ///     ``coopdmp`` logger as one INFO record at the end (after an 'lwpr' fit's progress).
     ///
     /// Raises
     /// ------
     /// InvalidArgumentError
-    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression.
+    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression, a
+    ///     ``progress`` that is neither a bool nor a callable.
     ///
     /// Warns
     /// -----
     /// UserWarning
     ///     A replay error above 5 % (a poor fit: more kernels or a smoother demonstration).
-    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None))]
+    #[pyo3(signature = (t, y, yd=None, ydd=None, *, regression="ridge", ridge=1e-9, lwpr=None,
+        progress=None), text_signature = "(self, t, y, yd=None, ydd=None, *, regression='ridge', \
+        ridge=1e-09, lwpr=None, progress=False)")]
     fn fit<'py>(
         &mut self,
         py: Python<'py>,
@@ -773,15 +814,40 @@ dmp_pymethods!(DiscreteDMP, {
         regression: &str,
         #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
         lwpr: Option<&Bound<'py, PyDict>>,
+        progress: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let asked = super::progress::argument(py, progress)?.is_truthy()?;
         let demos = demos(t, y, yd, ydd, self.inner.n_dims())?;
         let opts = FitOptions {
             regression: self::regression(regression, ridge, lwpr, self.inner.n_basis())?,
             tau_from_demo: !self.tau_given,
         };
-        let inner = &mut self.inner;
+        // LWPR learns demonstration after demonstration, minutes for many long ones: it reports
+        // each (the logger, and the bar or callable if asked); the one-solve regressions report
+        // only when asked, besides the one record below.
+        let reporter = if asked || matches!(opts.regression, Regression::Lwpr(_)) {
+            super::progress::reporter(py, progress, "DiscreteDMP.fit", demos.len())?
+        } else {
+            None
+        };
         let started = std::time::Instant::now();
-        let report = py.detach(|| inner.fit(&demos, &opts))?;
+        let report = match &reporter {
+            None => {
+                let inner = &mut self.inner;
+                py.detach(|| inner.fit(&demos, &opts))?
+            }
+            Some(rep) => {
+                // On a copy, so that a Ctrl-C (raised once the fit has ended) leaves the DMP as
+                // it was, like a failed fit.
+                let learned = std::sync::atomic::AtomicUsize::new(0);
+                let mut trial = self.inner.clone();
+                let report = super::progress::supervised_reporting(py, rep, &learned, || {
+                    trial.fit_counted(&demos, &opts, &learned)
+                })??;
+                self.inner = trial;
+                report
+            }
+        };
         self.configured = true;
         log_fit(
             py,
@@ -795,10 +861,21 @@ dmp_pymethods!(DiscreteDMP, {
     }
 
     /// Start learning the forcing term by LWPR from a demonstration recorded now, sample by
-    /// sample (:meth:`stream_sample`, then :meth:`end_stream`). ``duration`` (s): the expected
-    /// length of the recording, which becomes tau (default: tau as given to the constructor, or
-    /// else the current one). ``lwpr``: a dict of :class:`Lwpr` parameters. The DMP is unchanged
-    /// until :meth:`end_stream`.
+    /// sample (:meth:`stream_sample`, then :meth:`end_stream`). The DMP is unchanged until
+    /// :meth:`end_stream`.
+    ///
+    /// Parameters
+    /// ----------
+    /// duration : float, optional
+    ///     The expected length of the recording (s), finite and > 0; it becomes tau. Default:
+    ///     tau as given to the constructor, or else the current one.
+    /// lwpr : dict, optional
+    ///     :class:`Lwpr` parameters over the kernel-budget defaults (see docs/learning.md).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad ``duration``, an unknown or out-of-range LWPR parameter.
     #[pyo3(signature = (duration=None, *, lwpr=None))]
     fn begin_stream(
         &mut self,
@@ -813,8 +890,22 @@ dmp_pymethods!(DiscreteDMP, {
         Ok(())
     }
 
-    /// One recorded sample: time ``t`` (s, increasing), position ``y`` (n_dims,), and optionally
-    /// velocity ``yd`` and acceleration ``ydd`` (both or neither; else online finite differences).
+    /// Learn one recorded sample of the stream begun by :meth:`begin_stream`.
+    ///
+    /// Parameters
+    /// ----------
+    /// t : float
+    ///     Time (s), finite, increasing from sample to sample.
+    /// y : array_like, shape (n_dims,)
+    ///     Position (m), finite.
+    /// yd, ydd : array_like, shape (n_dims,), optional
+    ///     Velocity (m/s) and acceleration (m/s^2), both or neither; default online finite
+    ///     differences.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     No stream begun, a bad shape or a non-finite value, a time not after the last one.
     #[pyo3(signature = (t, y, yd=None, ydd=None))]
     fn stream_sample(
         &mut self,
@@ -1027,6 +1118,23 @@ dmp_pymethods!(PeriodicDMP, {
     }
 
     /// The paper's Table I parameters (alpha = 5, beta = 0.01, Omega = 1 rad/s).
+    ///
+    /// Parameters
+    /// ----------
+    /// n_dims : int, default 1
+    ///     DoFs, >= 1.
+    /// n_basis : int, default 25
+    ///     Von Mises kernels per DoF, 1 to 1000 (MAX_BASIS).
+    ///
+    /// Returns
+    /// -------
+    /// PeriodicDMP
+    ///     Unfitted (zero weights), the paper's other settings at the constructor's defaults.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A count out of its range.
     #[staticmethod]
     #[pyo3(signature = (n_dims=None, n_basis=None), text_signature = "(n_dims=1, n_basis=25)")]
     fn paper(
@@ -1040,8 +1148,36 @@ dmp_pymethods!(PeriodicDMP, {
     }
 
     /// Learn from one periodic demonstration or several (each starting at the same point of the
-    /// cycle). ``omega`` (rad/s): the demonstration's frequency; default the constructor's
-    /// ``omega`` if one was given, else estimated from the data (needs about 1.5 cycles).
+    /// cycle).
+    ///
+    /// Parameters
+    /// ----------
+    /// t : array_like, shape (T,), or a list of them
+    ///     Sample times (s), increasing.
+    /// y : array_like, shape (T, n_dims), or a list of them
+    ///     Positions (m).
+    /// yd, ydd : array_like, shape (T, n_dims), optional
+    ///     Velocities (m/s) and accelerations (m/s^2), both or neither; default finite
+    ///     differences.
+    /// omega : float, optional
+    ///     The demonstration's frequency (rad/s), > 0; default the constructor's ``omega`` if
+    ///     one was given, else estimated from the data (needs about 1.5 cycles).
+    /// regression : {'ridge', 'lwr'}, default 'ridge'
+    ///     The batch regression of the kernel weights.
+    /// ridge : float, default 1e-9
+    ///     Relative ridge regularisation.
+    ///
+    /// Returns
+    /// -------
+    /// FitReport
+    ///     As :meth:`DiscreteDMP.fit`'s (see :class:`coopdmp.types.FitReport`). One INFO record
+    ///     goes to the ``coopdmp`` logger.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     A bad shape, a non-finite sample, times not increasing, an unknown regression, an
+    ///     ``omega`` that is not finite and > 0 or that cannot be estimated.
     #[pyo3(signature = (t, y, yd=None, ydd=None, *, omega=None, regression="ridge", ridge=1e-9))]
     fn fit<'py>(
         &mut self,
