@@ -65,9 +65,9 @@ def test_fit_report_fields_are_explained():
 # parameters belong in the class docstring (numpydoc's convention; ``help(Class)`` shows them
 # first).
 
-#: Classes of ``rust/src/py/realtime.rs``, which is being rewritten: its author documents them to
-#: this standard and removes this list after merging. Nothing else may be skipped.
-NOT_YET_STANDARD = {"RealtimeLoop", "LoopResult", "SceneRobot", "UdpRobot", "SimRobot"}
+#: Names exempt from the standard: none (kept so that an exemption has to be written here, in
+#: review, with its reason).
+NOT_YET_STANDARD: set[str] = set()
 
 _SECTION_RULE = re.compile(r"^-{3,}$")
 

@@ -3435,7 +3435,13 @@ class UdpRobot:
         host : str
             The robot's host; default loopback.
         connect_timeout : float
-            How long a run waits for the robot's first state (s), > 0."""
+            How long a run waits for the robot's first state (s), > 0. Its first state also gives
+            the robot's end-effector count, which the loop's planner must match.
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a host that does not resolve or a non-positive ``connect_timeout``."""
 
 @final
 class LoopResult:
@@ -3455,7 +3461,14 @@ class LoopResult:
     realtime: dict[str, str]
     def __len__(self) -> int: ...
     def to_dict(self) -> dict[str, object]:
-        """Every field keyed by name (the same objects, not copies)."""
+        """Every field keyed by name (the per-tick arrays, ``summary`` and ``realtime``; the same
+        objects, not copies).
+
+        Returns
+        -------
+        dict
+            ``t``, ``x``, ``xd``, ``fresh``, ``holding``, ``robot_holding``, ``round_trip_us``,
+            ``lateness_us``, ``period_error_us``, ``compute_us``, ``summary``, ``realtime``."""
     @staticmethod
     def _from_dict(d: dict[str, object]) -> LoopResult:
         """A result from :meth:`to_dict`'s dict (copies); what ``pickle`` and ``copy`` use."""
@@ -3595,10 +3608,18 @@ class SimRobot:
     def running(self) -> bool:
         """Whether the robot still runs (it ends after ``duration`` or :meth:`stop`)."""
     def stop(self) -> dict[str, object]:
-        """Stops the robot (if still running) and returns its report: a dict with ``summary`` (its
-        own loop's timing), ``round_trip_us`` (distribution of the command round trips it
-        measured, us), ``round_trip_samples_us`` (array), the command counters, the watchdog's
-        ``trips`` and ``held_periods``, and ``commands_applied``.
+        """Stops the robot (if still running) and returns its report.
+
+        Returns
+        -------
+        dict
+            ``summary`` (its own loop's timing, as :attr:`LoopResult.summary`), ``round_trip_us``
+            (distribution of the command round trips it measured, us), ``round_trip_samples_us``
+            (array, us), the command counters ``commands_accepted``, ``commands_malformed``
+            (including commands for another end-effector count), ``commands_out_of_order``,
+            ``commands_stale``, ``commands_io_errors``, ``commands_applied``, the watchdog's
+            ``watchdog_trips`` and ``held_periods``, and ``realtime`` (what the operating system
+            granted).
 
         Raises
         ------

@@ -216,7 +216,13 @@ impl PySceneRobot {
 /// host : str
 ///     The robot's host; default loopback.
 /// connect_timeout : float
-///     How long a run waits for the robot's first state (s), > 0.
+///     How long a run waits for the robot's first state (s), > 0. Its first state also gives
+///     the robot's end-effector count, which the loop's planner must match.
+///
+/// Raises
+/// ------
+/// InvalidArgumentError
+///     For a host that does not resolve or a non-positive ``connect_timeout``.
 #[pyclass(frozen, module = "coopdmp._core", name = "UdpRobot")]
 pub struct PyUdpRobot {
     server: SocketAddr,
@@ -597,6 +603,12 @@ impl LoopResult {
 
     /// Every field keyed by name (the per-tick arrays, ``summary`` and ``realtime``; the same
     /// objects, not copies).
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``t``, ``x``, ``xd``, ``fresh``, ``holding``, ``robot_holding``, ``round_trip_us``,
+    ///     ``lateness_us``, ``period_error_us``, ``compute_us``, ``summary``, ``realtime``.
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(slf.py());
         for name in LOOP_FIELDS {
@@ -855,10 +867,18 @@ impl SimRobot {
             .unwrap_or(false)
     }
 
-    /// Stops the robot (if still running) and returns its report: a dict with ``summary`` (its
-    /// own loop's timing), ``round_trip_us`` (distribution of the command round trips it
-    /// measured, us), ``round_trip_samples_us`` (array), the command counters, the watchdog's
-    /// ``trips`` and ``held_periods``, and ``commands_applied``.
+    /// Stops the robot (if still running) and returns its report.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``summary`` (its own loop's timing, as :attr:`LoopResult.summary`), ``round_trip_us``
+    ///     (distribution of the command round trips it measured, us), ``round_trip_samples_us``
+    ///     (array, us), the command counters ``commands_accepted``, ``commands_malformed``
+    ///     (including commands for another end-effector count), ``commands_out_of_order``,
+    ///     ``commands_stale``, ``commands_io_errors``, ``commands_applied``, the watchdog's
+    ///     ``watchdog_trips`` and ``held_periods``, and ``realtime`` (what the operating system
+    ///     granted).
     ///
     /// Raises
     /// ------
