@@ -27,7 +27,7 @@ import pytest
 pytest.importorskip("zenoh")
 
 from coopdmp import ConfigError, CooperativeTeam, DiscreteDMP, Formation, PeriodicDMP  # noqa: E402
-from coopdmp.distributed import collect, load, load_record, parse, wire, write  # noqa: E402
+from coopdmp.distributed import EXIT_STATUS, collect, load, load_record, parse, wire, write  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "distributed_team.json"
 DURATION = 2.0
@@ -206,7 +206,8 @@ def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp
     run.procs[2].send_signal(signal.SIGKILL)
     t_kill = time.time()
     rcs = run.wait(timeout=DURATION + 15)
-    assert rcs[:2] == [0, 0] and rcs[2] == -signal.SIGKILL, [run.log(i) for i in range(3)]
+    # The survivors hold, then abort after abort_after (1 s by default, well within the run).
+    assert rcs[:2] == [EXIT_STATUS["aborted"]] * 2 and rcs[2] == -signal.SIGKILL, [run.log(i) for i in range(3)]
     config = load(path)
     dt = config.dt
     v_max = np.linalg.norm(team_rollout(config, int(DURATION * 1000)).v, axis=2).max()
@@ -227,6 +228,9 @@ def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp
         # The stated distance: the team's peak speed (20 % allowance for the distributed run) for
         # those steps.
         assert moved <= 1.2 * v_max * (1.5 * limit + 2 * dt), f"agent {i} moved {moved} m after the kill"
+        aborts = [e for e in rec["events"] if e["event"] == "abort"]
+        # (the other survivor, which aborted a moment before, may be STOPPED by then too)
+        assert aborts and 2 in aborts[0]["stale"] and rec["meta"]["outcome"] == "aborted", rec["events"]
         # Held means held: not a single bit of motion until the end.
         assert rec["held"][k_hold + 1 :].all()
         assert np.array_equal(x[k_hold + 1 :], np.broadcast_to(x[k_hold + 1], x[k_hold + 1 :].shape))
@@ -252,8 +256,8 @@ def test_injected_delay_and_loss_slow_the_agents_down_but_they_still_arrive(tmp_
     lag = max_lag_steps(run.records) * config.dt
     dx = np.abs(r.x - team.x).max()
     assert dx <= v_max * lag + 1e-4, f"|x - x_team| = {dx} > v_max {v_max} * lag {lag}"
-    finished = [e for e in r.events if e["event"] == "finished"]
-    assert all(sum(e["dropped"]) > 0 for e in finished)
+    ends = [e for e in r.events if e["event"] == "end"]
+    assert len(ends) == 3 and all(sum(e["dropped"]) > 0 and e["outcome"] == "complete" for e in ends)
 
 
 def test_a_delay_beyond_the_staleness_limit_means_nobody_starts(tmp_path, agents):
@@ -268,15 +272,15 @@ def test_a_delay_beyond_the_staleness_limit_means_nobody_starts(tmp_path, agents
 
 
 def test_the_state_message_round_trips_and_has_the_documented_size():
-    buf = wire.pack(2, wire.HELD | wire.READY, 1234, 1_700_000_000_123_456_789, 1.234, [0.5, -1.0], [0.1, 0.2])
-    assert len(buf) == 32 + 16 * 2
+    buf = wire.pack(2, wire.HELD | wire.READY, 77, 1234, 1_700_000_000_123_456_789, 1.234, [0.5, -1.0], [0.1, 0.2])
+    assert len(buf) == 40 + 16 * 2
     s = wire.unpack(buf)
-    assert (s.agent, s.flags, s.seq, s.t_send_ns, s.t_agent) == (2, 9, 1234, 1_700_000_000_123_456_789, 1.234)
+    assert (s.agent, s.flags, s.run, s.seq, s.t_send_ns, s.t_agent) == (2, 9, 77, 1234, 1_700_000_000_123_456_789, 1.234)
     np.testing.assert_array_equal(s.position, [0.5, -1.0])
     np.testing.assert_array_equal(s.velocity, [0.1, 0.2])
     with pytest.raises(ValueError, match="expected magic"):
         wire.unpack(b"XX" + buf[2:])
-    with pytest.raises(ValueError, match="expected 64 bytes"):
+    with pytest.raises(ValueError, match="expected 72 bytes"):
         wire.unpack(buf[:-8])
 
 
@@ -397,8 +401,9 @@ def test_run_agent_in_process_with_a_measured_position(tmp_path):
     np.testing.assert_array_equal(saved["x"], stuck.arrays["x"])
     # The lifecycle events; an "overrun" (a late tick, which a loaded machine makes) is timing,
     # not what this test is about.
+    # 0.3 s of a 2 s movement: short of the goal, so "incomplete", not finished.
     events = [e["event"] for e in saved["events"] if e["event"] != "overrun"]
-    assert events == ["start", "finished"]
+    assert events == ["start", "short_of_goal", "end"] and stuck.outcome == "incomplete"
 
 
 def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp_path, agents):
@@ -414,12 +419,13 @@ def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp
     goals = np.array([d.goal for d in dmps])
     chain = CooperativeTeam(dmps, Formation.from_positions(goals, edges=[(0, 1), (1, 2), (2, 3)], rigidity="ignore"))
     cfg = write(chain, [f"tcp/127.0.0.1:{free_port()}" for _ in range(4)], duration=1.0,
-                staleness_limit=limit, start_timeout=1.5, key_prefix="coopdmp/test/chain")
+                staleness_limit=limit, start_timeout=1.5, key_prefix="coopdmp/test/chain", abort_after=5.0)
     path = tmp_path / "chain.json"
     path.write_text(json.dumps(cfg))
     run = agents(tmp_path, path, "chain")  # launches agents 0, 1, 2 only
     rcs = run.wait(timeout=20)
-    assert rcs == [0, 3, 3], [run.log(i) for i in range(3)]
+    # 0 holds for the rest of its 1 s run (abort_after is 5 s): it ends held.
+    assert rcs == [EXIT_STATUS["held"], 3, 3], [run.log(i) for i in range(3)]
     rec = load_record(run.records[0])
     holds = [e for e in rec["events"] if e["event"] == "hold"]
     assert holds and holds[0]["stale"][0]["neighbour"] == 1 and holds[0]["stale"][0]["waiting"], rec["events"]

@@ -85,7 +85,7 @@ def _demo(args: argparse.Namespace) -> int:
 def _agent(args: argparse.Namespace) -> int:
     from coopdmp import ConfigError
     from coopdmp.distributed import StartTimeout, load, run_agent
-    from coopdmp.distributed.runner import EXIT_START_TIMEOUT, import_zenoh
+    from coopdmp.distributed.runner import EXIT_START_TIMEOUT, EXIT_STATUS, import_zenoh
 
     try:
         import_zenoh()
@@ -95,11 +95,13 @@ def _agent(args: argparse.Namespace) -> int:
     try:
         config = load(args.config)
         config.agent(args.id)
+        if args.run_id is not None:
+            config = config.with_run_id(args.run_id)
     except ConfigError as err:
         print(f"coopdmp agent: {args.config}: {err}", file=sys.stderr)
         return 2
     try:
-        run_agent(
+        result = run_agent(
             config,
             args.id,
             duration=args.duration,
@@ -110,7 +112,12 @@ def _agent(args: argparse.Namespace) -> int:
     except StartTimeout as err:
         print(f"coopdmp agent: {err}", file=sys.stderr)
         return EXIT_START_TIMEOUT
-    return 0
+    except Exception as err:  # raised inside the loop, after the record was written
+        print(f"coopdmp agent: error in the control loop: {err!r}", file=sys.stderr)
+        return EXIT_STATUS["error"]
+    if result.outcome != "complete":
+        print(f"coopdmp agent {args.id}: run ended {result.outcome}", file=sys.stderr)
+    return EXIT_STATUS.get(result.outcome, EXIT_STATUS["error"])
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -374,6 +381,8 @@ def build_parser() -> argparse.ArgumentParser:
     agent.add_argument(
         "--start-at", type=float, default=None, help="Unix time not to start before (agents sharing a clock)"
     )
+    agent.add_argument("--run-id", default=None,
+                       help="this run's id, the same for every agent (default: the file's run_id)")
     agent.add_argument("--quiet", action="store_true", help="do not print events")
     agent.set_defaults(func=_agent)
     from coopdmp.experiments import EXPERIMENTS

@@ -5,7 +5,8 @@ manipulator's local controller talks only to its neighbours. Here each agent is 
 running a :class:`coopdmp.LocalAgent` (its share of eqs 15-17, computed in Rust) in a fixed-rate
 loop, publishing its timestamped state and subscribing to its neighbours' (:mod:`.wire` gives the
 message layout). One JSON file (:mod:`.config`: the core's team file plus a ``distributed`` section)
-describes the whole team and is shared by every agent; ``coopdmp agent --id I --config team.json`` starts one. :func:`collect` merges the agents'
+describes the whole team and is shared by every agent; ``coopdmp agent --id I --config team.json`` starts one (its exit status says how the run ended,
+see :mod:`.runner`); received messages pass :mod:`.guard` first. :func:`collect` merges the agents'
 records into the ``(T, N, n)`` arrays of a team rollout.
 
 Zenoh comes with the ``distributed`` extra (``pip install 'coopdmp[distributed]'``); only
@@ -14,14 +15,18 @@ Zenoh comes with the ``distributed`` extra (``pip install 'coopdmp[distributed]'
 
 from coopdmp.distributed.collect import DistributedRollout, collect, load_record
 from coopdmp.distributed.config import AgentConfig, Inject, TeamConfig, load, parse, write
-from coopdmp.distributed.runner import AgentRecord, AgentRunner, StartTimeout, run_agent
+from coopdmp.distributed.guard import REASONS, Guard
+from coopdmp.distributed.runner import EXIT_STATUS, AgentRecord, AgentRunner, StartTimeout, run_agent
 
 __all__ = [
     "AgentConfig",
     "AgentRecord",
     "AgentRunner",
     "DistributedRollout",
+    "EXIT_STATUS",
+    "Guard",
     "Inject",
+    "REASONS",
     "StartTimeout",
     "TeamConfig",
     "collect",

@@ -3,7 +3,8 @@
 Each agent writes its own record (``AgentRecord.save``); :func:`collect` stacks them by step
 index into ``(T, N, n)`` arrays, the layout of :class:`coopdmp.TeamRollout`, so the two can be
 compared row by row: row ``k`` is the state at the start of step ``k`` for every agent, and the
-coupling each agent's step ``k`` used.
+coupling each agent's step ``k`` used. A killed agent's partial record stands in for its missing
+final one (``pad=True`` keeps the rows the others ran on).
 """
 
 from __future__ import annotations
@@ -63,8 +64,17 @@ class DistributedRollout:
 
 
 def load_record(path: str | Path) -> dict:
-    """One agent's record as a dict of arrays plus ``meta`` and ``events`` (decoded)."""
-    with np.load(path) as z:
+    """One agent's record as a dict of arrays plus ``meta`` and ``events`` (decoded).
+
+    Where ``path`` does not exist but its partial record does (``a0.partial.npz`` beside
+    ``a0.npz``: the agent was killed before writing the final one), that is read instead; its
+    ``meta["partial"]`` is True and it holds the rows up to the agent's last flush."""
+    p = Path(path)
+    if not p.exists():
+        part = p.with_name(p.stem + ".partial.npz")
+        if part.exists():
+            p = part
+    with np.load(p) as z:
         out = {k: z[k] for k in z.files}
     out["meta"] = json.loads(str(out["meta"]))
     out["events"] = json.loads(str(out["events"]))

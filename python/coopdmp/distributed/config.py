@@ -17,6 +17,15 @@ execution settings; validated by the Rust loader, errors naming the JSON path) p
         "duration": 3.0,                 # s of movement per run (CLI --duration overrides)
         "staleness_limit": 0.05,         # s: a neighbour's state older than this makes an agent hold
         "start_timeout": 10.0,           # s to wait for every neighbour before giving up
+        "run_id": "3f9c0a1b2c3d4e5f",    # this run's name (1-64 of A-Z a-z 0-9 _ -): in every key and
+                                         # message; messages of another run are never used
+        "abort_after": 1.0,              # s held without a break before an agent aborts its run
+        "workspace_bound": 10.0,         # m: a received position beyond this (any DoF) is dropped
+        "velocity_bound": 10.0,          # m/s: likewise for a received velocity
+        "clock_tolerance": 0.01,         # s a received time stamp may lie in the future (clock skew)
+        "goal_tolerance": 0.01,          # m: a discrete agent farther than this from its goal at the
+                                         # end of the duration ends "incomplete" (periodic: unused)
+        "record_flush": 1.0,             # s between flushes of the partial record (see runner)
         "zenoh": {"key_prefix": "coopdmp/team"},
         "agents": [                      # one per agent of the team, ids 0..N-1 in any order
           {"id": 0, "endpoint": "tcp/127.0.0.1:7447",
@@ -26,7 +35,10 @@ execution settings; validated by the Rust loader, errors naming the JSON path) p
       }
     }
 
-Fields of ``distributed`` with a default may be left out. :func:`write` makes such a file from a
+Fields of ``distributed`` with a default may be left out. ``run_id`` defaults to a hash of the
+file's content: two runs of one unchanged file then share it, so an earlier run's messages (a
+replayed FINISHED) would pass as this run's; :func:`write` puts a fresh random one in every file it
+writes, and ``coopdmp agent --run-id`` overrides the file's (give every agent the same). :func:`write` makes such a file from a
 :class:`coopdmp.CooperativeTeam` (fit the DMPs, build the team, set gains, goals and phases, then
 write it with the endpoints). Errors are :class:`coopdmp.ConfigError` with the message
 ``"field: expected X, got Y"``, the field written as a JSON path (``dmps[1].goal[0]``,
@@ -35,9 +47,12 @@ write it with the endpoints). Errors are :class:`coopdmp.ConfigError` with the m
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+import re
+import secrets
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence, Union
 
@@ -65,7 +80,10 @@ LEGACY_FORMAT = "coopdmp-team/1"
 Dmp = Union[DiscreteDMP, PeriodicDMP]
 
 _KINDS = {"discrete_team": "discrete", "periodic_team": "periodic"}
-_SECTION_KEYS = {"rate_hz", "duration", "staleness_limit", "start_timeout", "zenoh", "agents", "comment"}
+_SECTION_KEYS = {"rate_hz", "duration", "staleness_limit", "start_timeout", "zenoh", "agents", "comment",
+                 "run_id", "abort_after", "workspace_bound", "velocity_bound", "clock_tolerance",
+                 "goal_tolerance", "record_flush"}
+_RUN_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 _AGENT_KEYS = {"id", "endpoint", "inject", "comment"}
 
 
@@ -150,6 +168,13 @@ class TeamConfig:
     key_prefix: str
     agents: tuple[AgentConfig, ...]
     team_json: str = field(repr=False)
+    run_id: str = "run"
+    abort_after: float = 1.0
+    workspace_bound: float = 10.0
+    velocity_bound: float = 10.0
+    clock_tolerance: float = 0.01
+    goal_tolerance: float = 0.01
+    record_flush: float = 1.0
     source: str = "<dict>"
     raw: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -157,6 +182,24 @@ class TeamConfig:
     def dt(self) -> float:
         """Control period (s), ``1 / rate_hz``."""
         return 1.0 / self.rate_hz
+
+    @property
+    def run_tag(self) -> int:
+        """The 64-bit tag of :attr:`run_id` that every state message carries (first 8 bytes of
+        its BLAKE2b hash, little-endian)."""
+        return int.from_bytes(hashlib.blake2b(self.run_id.encode(), digest_size=8).digest(), "little")
+
+    def state_key(self, i: int) -> str:
+        """The Zenoh key agent ``i`` publishes its state on in this run."""
+        return f"{self.key_prefix}/run/{self.run_id}/agent/{i}/state"
+
+    def event_key(self, i: int) -> str:
+        """The Zenoh key of agent ``i``'s events in this run."""
+        return f"{self.key_prefix}/run/{self.run_id}/agent/{i}/event"
+
+    def with_run_id(self, run_id: str) -> "TeamConfig":
+        """The same team under another run id (raises :class:`coopdmp.ConfigError` if invalid)."""
+        return replace(self, run_id=_run_id(run_id, "run_id"))
 
     @property
     def n_agents(self) -> int:
@@ -260,6 +303,8 @@ def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
         raise _fail(SECTION, "the section of the distributed settings (required)", "nothing")
     sec = _dict(obj, SECTION, "", _SECTION_KEYS)
     settings = _parse_section(sec)
+    if "run_id" not in sec:
+        settings["run_id"] = hashlib.blake2b(json.dumps(obj, sort_keys=True).encode(), digest_size=8).hexdigest()
     team_doc = {k: v for k, v in obj.items() if k not in (SECTION, "comment")}
     team_json = json.dumps(team_doc)
     team = from_json(team_json)  # the core's checks; ConfigError names the field
@@ -311,8 +356,23 @@ def _parse_section(sec: dict) -> dict:
     prefix = z.get("key_prefix", "coopdmp/team")
     if not isinstance(prefix, str) or not prefix or any(ch in prefix for ch in "*$#?") or prefix.endswith("/"):
         raise _fail(f"{path}.zenoh.key_prefix", "a key expression without wildcards or a trailing '/'", prefix)
-    return dict(rate_hz=rate, duration=duration, staleness_limit=stale, start_timeout=start_timeout,
-                key_prefix=prefix)
+    out = dict(rate_hz=rate, duration=duration, staleness_limit=stale, start_timeout=start_timeout,
+               key_prefix=prefix)
+    if "run_id" in sec:
+        out["run_id"] = _run_id(sec["run_id"], f"{path}.run_id")
+    out["abort_after"] = _number(sec, "abort_after", path, 1.0, low=0.0, strict=True)
+    out["workspace_bound"] = _number(sec, "workspace_bound", path, 10.0, low=0.0, strict=True)
+    out["velocity_bound"] = _number(sec, "velocity_bound", path, 10.0, low=0.0, strict=True)
+    out["clock_tolerance"] = _number(sec, "clock_tolerance", path, 0.01, low=0.0)
+    out["goal_tolerance"] = _number(sec, "goal_tolerance", path, 0.01, low=0.0, strict=True)
+    out["record_flush"] = _number(sec, "record_flush", path, 1.0, low=0.0, strict=True)
+    return out
+
+
+def _run_id(v: Any, where: str) -> str:
+    if not isinstance(v, str) or not _RUN_ID.fullmatch(v):
+        raise _fail(where, "1 to 64 of the characters A-Z a-z 0-9 _ -", v)
+    return v
 
 
 def _parse_agent(a: Any, path: str, count: int) -> tuple[int, str, Inject]:
@@ -349,6 +409,8 @@ def write(
     key_prefix: str = "coopdmp/team",
     inject: Mapping[int, Mapping[str, float]] | None = None,
     comment: str | None = None,
+    run_id: str | None = None,
+    **settings: float,
 ) -> dict:
     """The team file of ``team`` as it stands, for agents listening on ``endpoints``.
 
@@ -364,6 +426,10 @@ def write(
         ``{agent id: {"delay": s, "drop": p, "seed": k}}``: faults for tests.
     comment : str, optional
         A note kept at the top of the file.
+    run_id : str, optional
+        The run's id (default: 16 random hex digits, a fresh one per call).
+    **settings
+        Any other field of the ``distributed`` section (``abort_after``, ``workspace_bound``, ...).
 
     Returns
     -------
@@ -376,6 +442,8 @@ def write(
         "duration": duration,
         "staleness_limit": staleness_limit,
         "start_timeout": start_timeout,
+        "run_id": secrets.token_hex(8) if run_id is None else run_id,
+        **settings,
         "zenoh": {"key_prefix": key_prefix},
         "agents": [{"id": i, "endpoint": ep} for i, ep in enumerate(endpoints)],
     }

@@ -11,12 +11,38 @@ The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)
            50 periods): later than that the schedule is re-anchored (event "overrun") and the
            missed steps are not run
              1. take each neighbour's newest state; its age = now - its send time
-             2. a neighbour older than staleness_limit (or never heard, or still WAITING
-                staleness_limit after this agent started) -> hold (event "hold"); all fresh and
-                running again -> resume (event "resume"); a FINISHED neighbour never goes stale
+             2. a neighbour older than staleness_limit (or never heard, or STOPPED, or still
+                WAITING staleness_limit after this agent started) -> hold (event "hold"); all
+                fresh and running again -> resume (event "resume"); held without a break for
+                abort_after s -> abort (event "abort", the run ends)
              3. record the state, step the LocalAgent with the neighbours' positions
              4. publish the new state
-    end:   publish FINISHED three times, write the record, close the session
+    end:   the outcome (below); "complete" publishes FINISHED every period until every neighbour
+           has FINISHED or STOPPED (at most abort_after + staleness_limit s, so that a neighbour a
+           few steps behind keeps fresh data), any other outcome publishes STOPPED three times;
+           event "end", the record written, the session closed
+
+Only the messages :mod:`.guard` accepts reach the mailboxes: checked for layout, dimension, the
+sender's id against the key it came on, the run, bounds, sequence and time stamp; a rejected one
+is counted per reason and logged (event "rejected", at most once a second per reason), never
+applied. Keys carry the run id (``TeamConfig.state_key``), so another run's messages are not even
+received. A FINISHED neighbour goes stale like any other once it stops publishing.
+
+Outcomes and the exit status of ``coopdmp agent`` (:data:`EXIT_STATUS`; 2 is a bad config or a
+missing extra, 3 :data:`EXIT_START_TIMEOUT`):
+
+    0  complete    the duration ran out, not held, and (discrete) within goal_tolerance of the goal
+    4  held        the duration ran out while holding
+    5  aborted     held for abort_after s without a break (a neighbour silent, STOPPED, waiting)
+    6  incomplete  the duration ran out, not held, but farther than goal_tolerance from the goal
+    7  stopped     SIGINT or SIGTERM (or :meth:`AgentRunner.stop`) before the end
+    8  error       an exception inside the loop: the agent holds, publishes STOPPED, writes the
+                   record; :func:`run_agent` re-raises it after writing
+
+Records: with a record path the runner also writes ``<record stem>.partial.npz`` every
+record_flush s (a background thread, the complete rows so far, atomically replaced), and removes
+it once the final record is written; :func:`.collect.load_record` reads the partial file where
+the final one is missing, so an agent killed with SIGKILL loses at most record_flush s.
 
 Safety: a neighbour that stops publishing (crashed, killed, cut off) is used at its last position
 for at most ``staleness_limit`` s; then every agent that depends on it holds, at rest, until fresh
@@ -31,12 +57,13 @@ Events go to stderr as JSON lines, to ``<key_prefix>/agent/<id>/event``, and int
 from __future__ import annotations
 
 import json
+import os
 import random
 import signal
 import sys
 import threading
 import time
-from collections import deque
+from collections import Counter, deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, TextIO
@@ -45,6 +72,7 @@ import numpy as np
 
 from coopdmp.distributed import wire
 from coopdmp.distributed.config import TeamConfig
+from coopdmp.distributed.guard import REANCHOR_PERIODS, Guard
 
 EXTRA_HINT = (
     "coopdmp agent needs the Zenoh bindings of the 'distributed' extra: "
@@ -53,9 +81,16 @@ EXTRA_HINT = (
 
 #: Exit status of an agent that gave up waiting for its neighbours.
 EXIT_START_TIMEOUT = 3
-#: Lateness (in periods of the loop) after which the schedule is re-anchored instead of caught
-#: up; never more than half the staleness limit (see the module docs).
-REANCHOR_PERIODS = 50
+#: Exit status of ``coopdmp agent`` per outcome (see the module docs).
+EXIT_STATUS = {"complete": 0, "held": 4, "aborted": 5, "incomplete": 6, "stopped": 7, "error": 8}
+#: Seconds between two "rejected" events of one reason.
+REJECT_LOG_PERIOD = 1.0
+
+
+def partial_path(record: str | Path) -> Path:
+    """Where the partial record of ``record`` (``a0.npz`` -> ``a0.partial.npz``) is flushed."""
+    p = Path(record)
+    return p.with_name(p.stem + ".partial.npz")
 
 
 class StartTimeout(RuntimeError):
@@ -129,6 +164,11 @@ class AgentRecord:
     arrays: dict
     events: list
 
+    @property
+    def outcome(self) -> str:
+        """How the run ended: a key of :data:`EXIT_STATUS`."""
+        return self.meta.get("outcome", "running")
+
     def save(self, path: str | Path) -> None:
         """Writes the record as ``.npz``: arrays ``t`` (T,) agent time (s), ``wall`` (T,) Unix
         time of each tick (s), ``x``, ``v``, ``a``, ``phase``, ``coupling`` (T, n), ``held`` (T,),
@@ -138,13 +178,18 @@ class AgentRecord:
         ``neighbours`` (deg,), ``rx_neighbour``, ``rx_seq``, ``rx_latency`` (s, arrival minus send
         time of every message received); strings ``meta`` and ``events`` (JSON). Row ``k`` is the
         state at the start of step ``k`` and the coupling that step used: the same instant as
-        row ``k`` of a single-process team rollout."""
+        row ``k`` of a single-process team rollout. ``meta`` holds ``outcome`` and ``rejected``
+        (messages dropped per :mod:`.guard` reason). Written to a temporary file and renamed,
+        so a reader never sees half a record."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp.npz")
         np.savez(
-            path,
+            tmp,
             meta=np.array(json.dumps(self.meta)),
             events=np.array(json.dumps(self.events)),
             **self.arrays,
         )
+        os.replace(tmp, path)
 
 
 class AgentRunner:
@@ -166,6 +211,9 @@ class AgentRunner:
         period: before the step (own position of eqs 10, 13-14) and when publishing.
     log : file, optional
         Where events go as JSON lines (default stderr; None for silence).
+    record : path, optional
+        Where the final record will be written: the partial record is flushed beside it (see the
+        module docs). None: no flushing.
     """
 
     def __init__(
@@ -177,6 +225,7 @@ class AgentRunner:
         start_at: float | None = None,
         measure: Callable[[], np.ndarray] | None = None,
         log: TextIO | None = sys.stderr,
+        record: str | Path | None = None,
     ):
         self.config = config
         self.id = agent_id
@@ -202,20 +251,42 @@ class AgentRunner:
         self._rec = _Recorder(steps, config.n_dims, len(self.neighbours))
         self._event_pub = None
         self.start_wall = float("nan")
+        self.guard = Guard(self.neighbours, config.n_dims, config.run_tag, self.dt, self.limit,
+                           config.clock_tolerance, config.workspace_bound, config.velocity_bound)
+        self.rejected: Counter = Counter()
+        self._reject_logged: dict[str, float] = {}
+        self._reject_since: Counter = Counter()
+        self.outcome = "running"
+        self.error: BaseException | None = None
+        self.record_path = None if record is None else Path(record)
+        self._flush_stop = threading.Event()
 
     # -- messages --------------------------------------------------------------------------------
 
-    def _on_sample(self, sample) -> None:
-        arrival_ns = time.time_ns()
+    def _on_sample(self, s: int, sample) -> None:
+        """Zenoh's callback for neighbour slot ``s``'s key; nothing in it may raise."""
         try:
-            state = wire.unpack(bytes(sample.payload.to_bytes()))
-        except ValueError:
-            return
-        s = self.slot.get(state.agent)
-        if s is None:
-            return
+            self._receive(s, bytes(sample.payload.to_bytes()), time.time_ns())
+        except Exception as err:  # a bug here must cost one message, not the agent
+            self._reject(s, "error", repr(err))
+
+    def _reject(self, s: int, reason: str, detail: str | None = None) -> None:
+        self.rejected[reason] += 1
+        self._reject_since[reason] += 1
+        now = time.monotonic()
+        if now - self._reject_logged.get(reason, -np.inf) >= REJECT_LOG_PERIOD:
+            self._reject_logged[reason] = now
+            info = {"detail": detail} if detail else {}
+            self._event("rejected", reason=reason, neighbour=self.neighbours[s],
+                        count=self._reject_since.pop(reason), total=self.rejected[reason], **info)
+
+    def _receive(self, s: int, buf: bytes, arrival_ns: int) -> None:
         inj = self.me.inject
         with self._lock:
+            state, reason = self.guard.check(s, buf, arrival_ns)
+            if state is None:
+                self._reject(s, reason)
+                return
             box = self._boxes[s]
             box.received += 1
             if inj.drop > 0.0 and self._rng.random() < inj.drop:
@@ -225,8 +296,8 @@ class AgentRunner:
                 self._rx.append((state.agent, state.seq, (arrival_ns - state.t_send_ns) * 1e-9))
             if inj.delay > 0.0:
                 box.pending.append((time.monotonic() + inj.delay, state))
-            elif box.latest is None or state.seq >= box.latest.seq or state.flags & wire.WAITING:
-                box.latest = state
+            else:
+                box.latest = state  # the guard keeps seq and send time monotonic
 
     def _snapshot(self) -> list[wire.State | None]:
         """Each neighbour's newest visible state."""
@@ -235,9 +306,7 @@ class AgentRunner:
         with self._lock:
             for box in self._boxes:
                 while box.pending and box.pending[0][0] <= now:
-                    state = box.pending.popleft()[1]
-                    if box.latest is None or state.seq >= box.latest.seq:
-                        box.latest = state
+                    box.latest = box.pending.popleft()[1]
                 out.append(box.latest)
         return out
 
@@ -260,7 +329,9 @@ class AgentRunner:
         self._stop.set()
 
     def run(self) -> AgentRecord:
-        """Opens the Zenoh session, waits for the neighbours, runs the loop, returns the record.
+        """Opens the Zenoh session, waits for the neighbours, runs the loop, returns the record
+        (its ``outcome`` says how the run ended; an exception in the loop is kept in
+        :attr:`error` and ends the run as ``"error"``).
 
         Raises
         ------
@@ -272,23 +343,38 @@ class AgentRunner:
         zenoh = import_zenoh()
         cfg = self.config
         session = zenoh.open(zenoh.Config.from_json5(json.dumps(cfg.zenoh_json(self.id))))
-        prefix = cfg.key_prefix
         try:
             pub = session.declare_publisher(
-                f"{prefix}/agent/{self.id}/state",
+                cfg.state_key(self.id),
                 express=True,
                 congestion_control=zenoh.CongestionControl.DROP,
             )
-            self._event_pub = session.declare_publisher(f"{prefix}/agent/{self.id}/event")
+            self._event_pub = session.declare_publisher(cfg.event_key(self.id))
             subs = [
-                session.declare_subscriber(f"{prefix}/agent/{j}/state", self._on_sample)
-                for j in self.neighbours
+                session.declare_subscriber(cfg.state_key(j), lambda sample, s=s: self._on_sample(s, sample))
+                for s, j in enumerate(self.neighbours)
             ]
+            flusher = None
             try:
                 self._wait_for_neighbours(pub)
-                self._loop(pub)
+                if self.record_path is not None:
+                    flusher = threading.Thread(target=self._flush_loop, name="record-flush", daemon=True)
+                    flusher.start()
+                try:
+                    self.outcome = self._loop(pub)
+                except Exception as err:
+                    self.error = err
+                    self.outcome = "error"
+                    try:
+                        self.agent.hold()
+                    except Exception:
+                        pass
+                    self._event("error", error=repr(err))
                 self._finish(pub)
             finally:
+                self._flush_stop.set()
+                if flusher is not None:
+                    flusher.join(timeout=5.0)
                 for s in subs:
                     s.undeclare()
                 pub.undeclare()
@@ -301,8 +387,18 @@ class AgentRunner:
     def _publish(self, pub, flags: int) -> None:
         a = self.agent
         pos = self.measure() if self.measure is not None else a.position
-        pub.put(wire.pack(self.id, flags | (wire.HELD if a.held else 0), a.steps, time.time_ns(), a.time,
-                          pos, a.velocity))
+        pub.put(wire.pack(self.id, flags | (wire.HELD if a.held else 0), self.config.run_tag, a.steps,
+                          time.time_ns(), a.time, pos, a.velocity))
+
+    def _flush_loop(self) -> None:
+        """Writes the partial record every record_flush s until the run ends (never raises)."""
+        period = self.config.record_flush
+        path = partial_path(self.record_path)
+        while not self._flush_stop.wait(period):
+            try:
+                self.record(complete_rows=True).save(path)
+            except Exception as err:
+                self._event("flush_failed", error=repr(err))
 
     def _wait_for_neighbours(self, pub) -> None:
         deadline = time.monotonic() + self.config.start_timeout
@@ -336,8 +432,11 @@ class AgentRunner:
         self.start_wall = time.time()
         self._event("start", neighbours=self.neighbours)
 
-    def _loop(self, pub) -> None:
+    def _loop(self, pub) -> str:
+        """Runs the steps; returns the outcome (see the module docs)."""
         a, rec, dt, limit = self.agent, self._rec, self.dt, self.limit
+        abort_after = self.config.abort_after
+        held_since = None
         deg, n = len(self.neighbours), self.config.n_dims
         nb = np.zeros((deg, n))
         ages = np.zeros(deg)
@@ -361,7 +460,7 @@ class AgentRunner:
                 t0 += late
             if self._stop.is_set():
                 self._event("stopped")
-                break
+                return "stopped"
             states = self._snapshot()
             now_ns = time.time_ns()
             stale = []
@@ -372,7 +471,7 @@ class AgentRunner:
                     continue
                 ages[s] = (now_ns - st.t_send_ns) * 1e-9
                 nb[s] = st.position
-                if ages[s] > limit and not st.flags & wire.FINISHED:
+                if ages[s] > limit or st.flags & wire.STOPPED:
                     stale.append(s)
                 elif st.flags & wire.WAITING and woke - started > waiting_grace:
                     stale.append(s)
@@ -386,13 +485,20 @@ class AgentRunner:
                             "neighbour": self.neighbours[s],
                             "age": round(float(ages[s]), 6),
                             "waiting": bool(states[s] is not None and states[s].flags & wire.WAITING),
+                            "stopped": bool(states[s] is not None and states[s].flags & wire.STOPPED),
                         }
                         for s in stale
                     ],
                 )
+                held_since = woke
             elif not stale and a.held:
                 a.resume()
+                held_since = None
                 self._event("resume", after=[self.neighbours[s] for s in stale_since])
+            if held_since is not None and woke - held_since > abort_after:
+                self._event("abort", held_for=round(woke - held_since, 6),
+                            stale=[self.neighbours[s] for s in stale])
+                return "aborted"
             r = rec.row()
             rec.t[r] = a.time
             rec.wall[r] = now_ns * 1e-9
@@ -410,24 +516,55 @@ class AgentRunner:
             rec.coupling[r] = a.coupling
             self._publish(pub, 0)
             rec.busy[r] = time.monotonic() - woke
+        if a.held:
+            return "held"
+        if self.config.kind == "discrete":
+            off = float(np.abs(np.asarray(a.position) - self.me.goal).max())
+            if off > self.config.goal_tolerance:
+                self._event("short_of_goal", distance=round(off, 6))
+                return "incomplete"
+        return "complete"
 
     def _finish(self, pub) -> None:
-        for _ in range(3):
-            self._publish(pub, wire.FINISHED)
-            time.sleep(self.dt)
+        """Tells the neighbours how the run ended (see the module docs) and logs "end"."""
+        if self.outcome == "complete":
+            # Keep FINISHED fresh until every neighbour is done: one a few steps behind must not
+            # see this agent go stale and hold at its very end.
+            linger_end = time.monotonic() + self.config.abort_after + self.limit
+            sent = 0
+            while True:
+                self._publish(pub, wire.FINISHED)
+                sent += 1
+                states = self._snapshot()
+                done = all(st is not None and st.flags & (wire.FINISHED | wire.STOPPED) for st in states)
+                if (done and sent >= 3) or time.monotonic() > linger_end:
+                    break
+                time.sleep(self.dt)
+        else:
+            for _ in range(3):
+                try:
+                    self._publish(pub, wire.STOPPED)
+                except Exception:  # after an error the publisher may be what failed
+                    pass
+                time.sleep(self.dt)
         with self._lock:
             counts = [(b.received, b.dropped) for b in self._boxes]
         self._event(
-            "finished",
+            "end",
+            outcome=self.outcome,
             steps=self.agent.steps,
             held_steps=self.agent.held_steps,
             received=[c[0] for c in counts],
             dropped=[c[1] for c in counts],
+            rejected=dict(self.rejected),
         )
 
-    def record(self) -> AgentRecord:
-        """The record of the run so far."""
+    def record(self, complete_rows: bool = False) -> AgentRecord:
+        """The record of the run so far (``complete_rows``: without the row the loop may be
+        writing, for a reader on another thread)."""
         rec, r = self._rec, self._rec.rows
+        if complete_rows:
+            r = max(r - 1, 0)
         with self._lock:
             rx = list(self._rx)
         arrays = {
@@ -449,8 +586,12 @@ class AgentRunner:
             "rx_latency": np.asarray([m[2] for m in rx], dtype=float),
         }
         meta = {
-            "format": "coopdmp-agent-record/1",
+            "format": "coopdmp-agent-record/2",
             "agent": self.id,
+            "run_id": self.config.run_id,
+            "outcome": self.outcome,
+            "partial": complete_rows,
+            "rejected": dict(self.rejected),
             "n_agents": self.config.n_agents,
             "n_dims": self.config.n_dims,
             "kind": self.config.kind,
@@ -460,7 +601,7 @@ class AgentRunner:
             "config": self.config.source,
             "inject": {"delay": self.me.inject.delay, "drop": self.me.inject.drop, "seed": self.me.inject.seed},
         }
-        return AgentRecord(meta, arrays, list(self.events))
+        return AgentRecord(meta, arrays, [dict(e) for e in list(self.events)])
 
 
 def run_agent(
@@ -473,16 +614,25 @@ def run_agent(
     measure: Callable[[], np.ndarray] | None = None,
     log: TextIO | None = sys.stderr,
 ) -> AgentRecord:
-    """Runs one agent to the end and optionally writes its record (``.npz``).
+    """Runs one agent to the end and optionally writes its record (``.npz``, flushed partially
+    while it runs, see the module docs).
 
-    SIGTERM and SIGINT (in the main thread) end the loop at the next period; the record is still
-    written. See :class:`AgentRunner` for the parameters.
+    SIGTERM and SIGINT (in the main thread) end the loop at the next period (outcome
+    ``"stopped"``: STOPPED published, the record still written). See :class:`AgentRunner` for the
+    parameters.
 
     Returns
     -------
     AgentRecord
+        Its ``outcome`` gives the exit status of ``coopdmp agent`` (:data:`EXIT_STATUS`).
+
+    Raises
+    ------
+    Exception
+        What the loop raised (outcome ``"error"``), after the record is written.
     """
-    runner = AgentRunner(config, agent_id, duration=duration, start_at=start_at, measure=measure, log=log)
+    runner = AgentRunner(config, agent_id, duration=duration, start_at=start_at, measure=measure, log=log,
+                         record=record)
     previous = {}
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGTERM, signal.SIGINT):
@@ -494,4 +644,7 @@ def run_agent(
             signal.signal(sig, handler)
     if record is not None:
         result.save(record)
+        partial_path(record).unlink(missing_ok=True)
+    if runner.error is not None:
+        raise runner.error
     return result

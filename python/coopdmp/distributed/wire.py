@@ -1,20 +1,26 @@
 """The state message an agent publishes every control period, and its binary layout.
 
-One message per period on the key ``<key_prefix>/agent/<id>/state``, little-endian, packed with
-:mod:`struct`, ``32 + 16 n`` bytes for ``n`` DoFs (64 bytes in the plane)::
+One message per period on the key ``<key_prefix>/run/<run_id>/agent/<id>/state``, little-endian,
+packed with :mod:`struct`, ``40 + 16 n`` bytes for ``n`` DoFs (72 bytes in the plane)::
 
     offset  size  type     field
     0       2     bytes    magic b"CD"
-    2       1     u8       version (1)
-    3       1     u8       flags: 1 HELD, 2 FINISHED, 4 WAITING (not started yet), 8 READY
-                           (heard from every neighbour)
-    4       2     u16      agent id
+    2       1     u8       version (2)
+    3       1     u8       flags: 1 HELD, 2 FINISHED (movement complete), 4 WAITING (not started
+                           yet), 8 READY (heard from every neighbour), 16 STOPPED (left the run
+                           short of its end: signal, abort, error, ended held or off its goal)
+    4       2     u16      agent id (must equal the id in the key)
     6       2     u16      n, the DoFs
-    8       8     u64      sequence number: the steps taken so far (0 while waiting)
-    16      8     i64      send time, ns since the Unix epoch (CLOCK_REALTIME of the sender)
-    24      8     f64      the agent's DMP time (s)
-    32      8 n   f64[n]   position (m): the DMP state, or the measured position in the measured mode
-    32+8n   8 n   f64[n]   commanded velocity (m/s)
+    8       8     u64      run tag: the first 8 bytes of BLAKE2b(run_id) (``TeamConfig.run_tag``)
+    16      8     u64      sequence number: the steps taken so far (0 while waiting)
+    24      8     i64      send time, ns since the Unix epoch (CLOCK_REALTIME of the sender)
+    32      8     f64      the agent's DMP time (s)
+    40      8 n   f64[n]   position (m): the DMP state, or the measured position in the measured mode
+    40+8n   8 n   f64[n]   commanded velocity (m/s)
+
+Version 1 (no run tag, 32-byte header, key without ``run/<run_id>``) is no longer read. What a
+receiver accepts beyond the layout (dimension, sender, run, bounds, sequence, time stamp) is
+:mod:`.guard`'s.
 
 The age of a message is the receiver's wall clock minus the send time: exact between processes
 of one machine, and as good as the clock synchronisation (PTP, NTP) between machines.
@@ -29,20 +35,23 @@ from functools import lru_cache
 import numpy as np
 
 MAGIC = b"CD"
-VERSION = 1
+VERSION = 2
 
 HELD = 1
 FINISHED = 2
 WAITING = 4
 READY = 8
+STOPPED = 16
+#: Every flag bit a sender may set.
+ALL_FLAGS = HELD | FINISHED | WAITING | READY | STOPPED
 
-_HEADER = struct.Struct("<2sBBHHQqd")
-HEADER_SIZE = _HEADER.size  # 32
+_HEADER = struct.Struct("<2sBBHHQQqd")
+HEADER_SIZE = _HEADER.size  # 40
 
 
 @lru_cache(maxsize=8)
 def _layout(n: int) -> struct.Struct:
-    return struct.Struct(f"<2sBBHHQqd{2 * n}d")
+    return struct.Struct(f"<2sBBHHQQqd{2 * n}d")
 
 
 @dataclass(frozen=True)
@@ -51,6 +60,7 @@ class State:
 
     agent: int
     flags: int
+    run: int
     seq: int
     t_send_ns: int
     t_agent: float
@@ -58,7 +68,7 @@ class State:
     velocity: np.ndarray
 
 
-def pack(agent: int, flags: int, seq: int, t_send_ns: int, t_agent: float, position, velocity) -> bytes:
+def pack(agent: int, flags: int, run: int, seq: int, t_send_ns: int, t_agent: float, position, velocity) -> bytes:
     """Encodes one state message.
 
     Parameters
@@ -66,7 +76,10 @@ def pack(agent: int, flags: int, seq: int, t_send_ns: int, t_agent: float, posit
     agent : int
         Sender id.
     flags : int
-        Bitwise OR of :data:`HELD`, :data:`FINISHED`, :data:`WAITING`, :data:`READY`.
+        Bitwise OR of :data:`HELD`, :data:`FINISHED`, :data:`WAITING`, :data:`READY`,
+        :data:`STOPPED`.
+    run : int
+        The run tag (``TeamConfig.run_tag``).
     seq : int
         Steps taken so far.
     t_send_ns : int
@@ -79,10 +92,10 @@ def pack(agent: int, flags: int, seq: int, t_send_ns: int, t_agent: float, posit
     Returns
     -------
     bytes
-        ``32 + 16 n`` bytes.
+        ``40 + 16 n`` bytes.
     """
     n = len(position)
-    return _layout(n).pack(MAGIC, VERSION, flags, agent, n, seq, t_send_ns, t_agent, *position, *velocity)
+    return _layout(n).pack(MAGIC, VERSION, flags, agent, n, run, seq, t_send_ns, t_agent, *position, *velocity)
 
 
 def unpack(buf: bytes) -> State:
@@ -91,14 +104,14 @@ def unpack(buf: bytes) -> State:
     Raises
     ------
     ValueError
-        If ``buf`` is not a version-1 coopdmp state message.
+        If ``buf`` is not a version-2 coopdmp state message (its size, magic or version).
     """
     if len(buf) < HEADER_SIZE:
         raise ValueError(f"state message: expected at least {HEADER_SIZE} bytes, got {len(buf)}")
-    magic, version, flags, agent, n, seq, t_ns, t_agent = _HEADER.unpack_from(buf)
+    magic, version, flags, agent, n, run, seq, t_ns, t_agent = _HEADER.unpack_from(buf)
     if magic != MAGIC or version != VERSION:
-        raise ValueError(f"state message: expected magic b'CD' version 1, got {magic!r} version {version}")
+        raise ValueError(f"state message: expected magic b'CD' version {VERSION}, got {magic!r} version {version}")
     if len(buf) != HEADER_SIZE + 16 * n:
         raise ValueError(f"state message: expected {HEADER_SIZE + 16 * n} bytes for n = {n}, got {len(buf)}")
     values = np.frombuffer(buf, dtype="<f8", count=2 * n, offset=HEADER_SIZE)
-    return State(agent, flags, seq, t_ns, t_agent, values[:n].copy(), values[n:].copy())
+    return State(agent, flags, run, seq, t_ns, t_agent, values[:n].copy(), values[n:].copy())

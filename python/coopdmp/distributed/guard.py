@@ -1,0 +1,155 @@
+"""What an agent accepts from the network: every received state message is checked here before
+the loop may use it.
+
+A message that fails a check is dropped, never applied and never fatal: :meth:`Guard.check`
+returns the reason, the runner counts it per reason and logs it (at most once a second per
+reason, event ``"rejected"``). The checks, in order, and their reasons:
+
+=================  ==========================================================================
+reason             the message is dropped when
+=================  ==========================================================================
+``malformed``      it is not a version-2 state message (:func:`.wire.unpack`: size, magic,
+                   version, a length that does not match its ``n``)
+``dims``           its ``n`` is not the team's DoFs (``n = 0`` included)
+``forged_id``      its ``agent`` field is not the id in the key it came on
+``run``            its run tag is not this run's (a replay from an earlier run, another team
+                   on the same prefix)
+``flags``          it sets a flag bit that does not exist
+``nonfinite``      a position, velocity or DMP time is NaN or infinite, or the time negative
+``position_bound`` a position is beyond ``workspace_bound`` (m) in some DoF
+``velocity_bound`` a velocity is beyond ``velocity_bound`` (m/s) in some DoF
+``future``         its send time is more than ``clock_tolerance`` ahead of the local clock
+``too_old``        its send time is more than ``staleness_limit`` behind the local clock
+``time_backwards`` its send time is before the last accepted message's from that neighbour
+``seq_backwards``  its sequence number is below the last accepted one's
+``seq_jump``       its sequence number runs ahead of what the elapsed time allows: the first
+                   accepted message must have ``seq <= SEQ_SLACK`` (a neighbour cannot start
+                   before this agent is READY, which needs that first message, so it arrives
+                   while the neighbour waits at 0), a later one at most ``SEQ_SLACK`` beyond
+                   ``last seq + (its send time - the last one's) / dt``
+=================  ==========================================================================
+
+``SEQ_SLACK`` is the runner's longest catch-up burst (``REANCHOR_PERIODS``) plus two boundary
+steps: a sender behind its schedule runs that many steps back to back, never more.
+
+What this does not do: authenticate. Any process that can publish on the key and knows the run
+id can send plausible states; keeping strangers off the keys is Zenoh's access control and TLS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from coopdmp.distributed import wire
+
+#: Lateness in periods after which the runner re-anchors its schedule instead of catching up.
+REANCHOR_PERIODS = 50
+#: Steps a sender may run ahead of its time stamps (the catch-up burst and two boundary steps).
+SEQ_SLACK = REANCHOR_PERIODS + 2
+
+REASONS = (
+    "malformed",
+    "dims",
+    "forged_id",
+    "run",
+    "flags",
+    "nonfinite",
+    "position_bound",
+    "velocity_bound",
+    "future",
+    "too_old",
+    "time_backwards",
+    "seq_backwards",
+    "seq_jump",
+)
+
+
+@dataclass
+class _Last:
+    seq: int
+    t_send_ns: int
+
+
+class Guard:
+    """The checks of the module docstring for the messages of one agent's neighbours.
+
+    Parameters
+    ----------
+    neighbours : list of int
+        The neighbours' ids, in slot order (slot ``s`` listens on neighbour ``neighbours[s]``'s key).
+    n_dims : int
+        The team's DoFs.
+    run_tag : int
+        This run's tag (``TeamConfig.run_tag``).
+    dt : float
+        Control period (s).
+    staleness_limit, clock_tolerance : float
+        s, as in the team file.
+    workspace_bound, velocity_bound : float
+        m and m/s, as in the team file.
+
+    Not thread-safe: call :meth:`check` from one thread (Zenoh's callbacks hold the runner's lock).
+    """
+
+    def __init__(self, neighbours, n_dims: int, run_tag: int, dt: float, staleness_limit: float,
+                 clock_tolerance: float, workspace_bound: float, velocity_bound: float):
+        self.neighbours = list(neighbours)
+        self.n = n_dims
+        self.run_tag = run_tag
+        self.dt = dt
+        self.limit_ns = staleness_limit * 1e9
+        self.future_ns = clock_tolerance * 1e9
+        self.x_bound = workspace_bound
+        self.v_bound = velocity_bound
+        self._last: list[_Last | None] = [None] * len(self.neighbours)
+
+    def check(self, slot: int, buf: bytes, now_ns: int) -> tuple[wire.State | None, str | None]:
+        """Decodes and checks one message that came on neighbour ``slot``'s key at ``now_ns``
+        (local ``time.time_ns()``).
+
+        Returns
+        -------
+        (State, None) if accepted (it then becomes the slot's reference for the sequence and
+        time checks), (None, reason) if not.
+        """
+        try:
+            st = wire.unpack(buf)
+        except (ValueError, TypeError):
+            return None, "malformed"
+        if st.position.shape != (self.n,) or st.velocity.shape != (self.n,):
+            return None, "dims"
+        if st.agent != self.neighbours[slot]:
+            return None, "forged_id"
+        if st.run != self.run_tag:
+            return None, "run"
+        if st.flags & ~wire.ALL_FLAGS:
+            return None, "flags"
+        if not (np.isfinite(st.position).all() and np.isfinite(st.velocity).all()
+                and math.isfinite(st.t_agent) and st.t_agent >= 0.0):
+            return None, "nonfinite"
+        if np.abs(st.position).max() > self.x_bound:
+            return None, "position_bound"
+        if np.abs(st.velocity).max() > self.v_bound:
+            return None, "velocity_bound"
+        age_ns = now_ns - st.t_send_ns
+        if age_ns < -self.future_ns:
+            return None, "future"
+        if age_ns > self.limit_ns:
+            return None, "too_old"
+        last = self._last[slot]
+        if last is None:
+            if st.seq > SEQ_SLACK:
+                return None, "seq_jump"
+        else:
+            if st.t_send_ns < last.t_send_ns:
+                return None, "time_backwards"
+            if st.seq < last.seq:
+                return None, "seq_backwards"
+            allowed = (st.t_send_ns - last.t_send_ns) * 1e-9 / self.dt + SEQ_SLACK
+            if st.seq - last.seq > allowed:
+                return None, "seq_jump"
+        self._last[slot] = _Last(st.seq, st.t_send_ns)
+        return st, None
