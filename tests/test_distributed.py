@@ -1,8 +1,13 @@
 """Distributed agents: three `coopdmp agent` processes on loopback Zenoh against the single-process
-team, a killed agent, and injected delay and loss.
+team, a killed agent, and injected delay and loss; and the attacks and failures of issue 20 (forged
+ids, an earlier run's replayed FINISHED and READY, future stamps, malformed states, a garbage flood,
+a SIGINT'd, a kill -9'd neighbour, an exception in the loop), each checked for: nobody crashed,
+nothing forged applied (couplings recomputed from the neighbours' own records), every record
+written (a killed agent's partial one), exit statuses as documented (runner.EXIT_STATUS).
 
 Every process and Zenoh session starts and stops inside a test; every wait has a timeout and a
-`finally` kills whatever is left, so a failure cannot hang CI. The whole file takes about 16 s on two busy cores.
+`finally` kills whatever is left, so a failure cannot hang CI. The whole file takes about 32 s on
+two busy cores (the issue-20 tests about 10 s of it).
 
 The bound for "matches the team": agent i at step k uses its neighbours' newest states, which are
 ``lag = k - seq`` steps old (message delay plus start skew, both in the records). An agent then
@@ -60,11 +65,11 @@ def team_file(tmp_path: Path, tag: str, **changes) -> Path:
 class Agents:
     """Three agent processes; always reaped."""
 
-    def __init__(self, tmp_path: Path, config: Path, tag: str, start_at: float | None = None):
-        self.records = [tmp_path / f"{tag}{i}.npz" for i in range(3)]
-        self.logs = [tmp_path / f"{tag}{i}.log" for i in range(3)]
+    def __init__(self, tmp_path: Path, config: Path, tag: str, start_at: float | None = None, ids=(0, 1, 2)):
+        self.records = [tmp_path / f"{tag}{i}.npz" for i in ids]
+        self.logs = [tmp_path / f"{tag}{i}.log" for i in ids]
         self.procs = []
-        for i in range(3):
+        for i in ids:
             cmd = [sys.executable, "-m", "coopdmp", "agent", "--id", str(i), "--config", str(config),
                    "--record", str(self.records[i])]
             if start_at is not None:
@@ -137,6 +142,30 @@ def assert_fresh_unless_finished(records, limit: float) -> None:
         assert (r["seq"][old] >= rows - 1).all(), (path.name, r["ages"][old].max())
 
 
+def assert_coupling_used_the_neighbours_own_states(config, records, team) -> None:
+    """Exactly: each agent's recorded coupling is eq (10) at its own position and its neighbours'
+    positions of the sequence numbers it used (each record row k is the state sent as seq k),
+    taken from the neighbours' own records. Any state applied that a neighbour did not send
+    (forged, replayed, corrupted) breaks the equality."""
+    recs = [load_record(p) for p in records]
+    rows = min(len(r["t"]) for r in recs)
+    formation = formation_of(config)
+    checked = 0
+    for i, rec in enumerate(recs):
+        nbs = config.neighbours(i)
+        for k in range(rows):
+            seqs = rec["seq"][k]
+            if (seqs < 0).any() or (seqs >= rows).any():
+                continue
+            x = team.x[k].copy()
+            x[i] = rec["x"][k]
+            for j, s in zip(nbs, seqs):
+                x[j] = recs[j]["x"][int(s)]
+            np.testing.assert_array_equal(formation.coupling(x)[i], rec["coupling"][k])
+            checked += 1
+    assert checked >= 0.5 * 3 * rows, checked  # rows before the first message are skipped
+
+
 def formation_of(config):
     return config.formation()
 
@@ -165,23 +194,7 @@ def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_
     # The record has the team rollout's layout, coupling included.
     for name in ("x", "v", "a", "phase", "coupling"):
         assert getattr(r, name).shape == getattr(team, name)[: len(r)].shape, name
-    # Exactly: each agent's recorded coupling is eq (10) at its own position and its neighbours'
-    # positions of the sequence numbers it used (each record row k is the state sent as seq k).
-    recs = [load_record(p) for p in run.records]
-    checked = 0
-    for i, rec in enumerate(recs):
-        nbs = config.neighbours(i)
-        for k in range(len(r)):
-            seqs = rec["seq"][k]
-            if (seqs < 0).any() or (seqs >= len(r)).any():
-                continue
-            x = team.x[k].copy()
-            x[i] = rec["x"][k]
-            for j, s in zip(nbs, seqs):
-                x[j] = recs[j]["x"][int(s)]
-            np.testing.assert_array_equal(formation_of(config).coupling(x)[i], rec["coupling"][k])
-            checked += 1
-    assert checked >= 0.5 * 3 * len(r), checked  # rows before the first message are skipped
+    assert_coupling_used_the_neighbours_own_states(config, run.records, team)
     # Against the team: the coupling c(x) of eq (10) is Lipschitz in the positions with the row-sum norm of its
     # Jacobian: each agent's own position is off the team's by at most dx, and a neighbour's state
     # as received is off by dx plus what the team moves in `lag`, so |c - c_team| <= |J| (dx +
@@ -196,7 +209,7 @@ def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_
 
 def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp_path, agents):
     limit = 0.025
-    path = team_file(tmp_path, "kill", staleness_limit=limit)
+    path = team_file(tmp_path, "kill", staleness_limit=limit, record_flush=0.1)
     start_at = time.time() + 1.0
     run = agents(tmp_path, path, "kill", start_at=start_at)
     # Mid-movement: 0.3 s after the last agent started (a loaded machine may start a process
@@ -210,6 +223,13 @@ def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp
     assert rcs[:2] == [EXIT_STATUS["aborted"]] * 2 and rcs[2] == -signal.SIGKILL, [run.log(i) for i in range(3)]
     config = load(path)
     dt = config.dt
+    # kill -9 loses at most the last record_flush (0.1 s) of the killed agent's record.
+    assert not run.records[2].exists()
+    killed = load_record(run.records[2])
+    assert killed["meta"]["partial"] and killed["meta"]["outcome"] == "running"
+    assert len(killed["t"]) >= (t_kill - killed["meta"]["start_wall"] - 0.1) / dt - 50
+    longest = max(len(load_record(p)["t"]) for p in run.records)
+    assert collect(run.records, pad=True).x.shape == (longest, 3, 2)
     v_max = np.linalg.norm(team_rollout(config, int(DURATION * 1000)).v, axis=2).max()
     for i in (0, 1):
         rec = load_record(run.records[i])
@@ -304,6 +324,8 @@ def test_the_state_message_round_trips_and_has_the_documented_size():
         (lambda c: c["distributed"].update(rate=1000), "distributed.rate: expected one of the keys"),
         (lambda c: c["distributed"]["agents"].pop(), "distributed.agents: expected a list of 3 agent objects"),
         (lambda c: c.pop("distributed"), "distributed: expected the section of the distributed settings"),
+        (lambda c: c["distributed"].update(run_id="a/b"), "distributed.run_id: expected 1 to 64 of the characters"),
+        (lambda c: c["distributed"].update(abort_after=0), "distributed.abort_after: expected a number > 0.0, got 0"),
     ],
 )
 def test_config_errors_name_the_field(change, message):
@@ -468,3 +490,208 @@ def test_the_migrated_example_builds_the_team_its_coopdmp_team_1_version_built()
     np.testing.assert_array_equal(config.team().rollout(dt=config.dt, n_steps=300).x, ref)
     assert [a.endpoint for a in config.agents] == [f"tcp/127.0.0.1:{7451 + i}" for i in range(3)]
     assert (config.duration, config.staleness_limit, config.key_prefix) == (2.0, 0.05, "coopdmp/example")
+
+
+# -- Issue 20: what an agent accepts, how a run ends -------------------------------------------
+
+
+def test_the_guard_drops_each_kind_of_bad_message_for_its_reason():
+    from coopdmp.distributed import Guard
+
+    now = 1_800_000_000 * 10**9
+    g = Guard([2, 0], n_dims=2, run_tag=7, dt=0.001, staleness_limit=0.05, clock_tolerance=0.01,
+              workspace_bound=10.0, velocity_bound=10.0)
+
+    def msg(agent=2, flags=0, run=7, seq=0, t=now, x=(0.5, 0.0), v=(0.0, 0.0), t_agent=0.0):
+        return wire.pack(agent, flags, run, seq, t, t_agent, list(x), list(v))
+
+    bad = {
+        "malformed": [b"", b"CD", msg()[:-8], b"XX" + msg()[2:], msg()[:2] + b"\x01" + msg()[3:]],
+        "dims": [wire.pack(2, 0, 7, 0, now, 0.0, [], []), wire.pack(2, 0, 7, 0, now, 0.0, [1.0] * 3, [0.0] * 3)],
+        "forged_id": [msg(agent=0), msg(agent=1)],
+        "run": [msg(run=8), msg(flags=wire.FINISHED, run=0)],
+        "flags": [msg(flags=64)],
+        "nonfinite": [msg(x=(np.nan, 0.0)), msg(v=(0.0, np.inf)), msg(t_agent=np.nan), msg(t_agent=-1.0)],
+        "position_bound": [msg(x=(1e300, 0.0)), msg(x=(0.0, -10.5))],
+        "velocity_bound": [msg(v=(0.0, 1e300))],
+        "future": [msg(t=now + 3600 * 10**9), msg(t=now + 20_000_000)],
+        "too_old": [msg(t=now - 60_000_000), msg(t=-(2**63))],
+        "seq_jump": [msg(seq=2**63), msg(seq=2**64 - 1), msg(seq=53)],
+    }
+    for reason, bufs in bad.items():
+        for buf in bufs:
+            assert g.check(0, buf, now) == (None, reason), (reason, buf)
+    # A good first message, then the sequence and stamp rules relative to it.
+    state, reason = g.check(0, msg(seq=0, t=now - 1_000_000), now)
+    assert reason is None and state.agent == 2 and state.run == 7
+    assert g.check(0, msg(seq=0, t=now - 2_000_000), now) == (None, "time_backwards")
+    # 10 ms later: at most 10 steps plus the catch-up slack.
+    assert g.check(0, msg(seq=10 + 52 + 1, t=now + 9_000_000), now + 9_000_000) == (None, "seq_jump")
+    assert g.check(0, msg(seq=10 + 52, t=now + 9_000_000), now + 9_000_000)[1] is None
+    assert g.check(0, msg(seq=61, t=now + 9_500_000), now + 9_500_000) == (None, "seq_backwards")
+    # Slot 1 is agent 0's key: an agent-2 message there is forged.
+    assert g.check(1, msg(agent=2), now) == (None, "forged_id")
+    assert g.check(1, msg(agent=0), now)[1] is None
+
+
+class Attacker:
+    """A Zenoh peer connected to every agent of a team, publishing what it likes on their keys."""
+
+    def __init__(self, config):
+        import zenoh
+
+        conf = {
+            "mode": "peer",
+            "listen": {"endpoints": [f"tcp/127.0.0.1:{free_port()}"]},
+            "connect": {"endpoints": [a.endpoint for a in config.agents], "timeout_ms": -1,
+                        "exit_on_failure": False,
+                        "retry": {"period_init_ms": 20, "period_max_ms": 200, "period_increase_factor": 1.5}},
+            "scouting": {"delay": 0, "multicast": {"enabled": False}, "gossip": {"enabled": False}},
+        }
+        self.session = zenoh.open(zenoh.Config.from_json5(json.dumps(conf)))
+
+    def put(self, key: str, payload: bytes) -> None:
+        self.session.put(key, payload)
+
+    def close(self) -> None:
+        self.session.close()
+
+
+def forged_states(config, now_ns: int) -> dict:
+    """One message per attack of issue 20 for agent 2's key, by the reason it must be dropped for."""
+    tag = config.run_tag
+    earlier = config.with_run_id("earlier-run").run_tag
+
+    def state(agent=2, flags=0, run=tag, seq=1, t=now_ns, x=(1.5, 0.3)):
+        return wire.pack(agent, flags, run, seq, t, 0.5, list(x), [0.0, 0.0])
+
+    return {
+        "forged_id": state(agent=1),
+        "run": state(flags=wire.FINISHED, run=earlier),  # an earlier run's FINISHED, replayed
+        "future": state(t=now_ns + 3600 * 10**9),
+        "malformed": state()[:-8],
+        "dims": wire.pack(2, 0, tag, 1, now_ns, 0.5, [], []),
+        "nonfinite": state(x=(np.nan, 0.3)),
+        "position_bound": state(x=(1e300, 0.3)),
+        "seq_jump": state(seq=2**63),
+    }
+
+
+def test_forged_replayed_malformed_and_garbage_states_are_dropped_and_never_applied(tmp_path, agents):
+    # While three agents run, an extra peer floods agent 2's key (and agent 0's) with every attack
+    # of issue 20 and random bytes, and replays an earlier run's FINISHED on that run's key. The
+    # team must run as if nothing came: all complete, every coupling computed from states the
+    # neighbours really sent (their own records), each attack counted under its reason.
+    path = team_file(tmp_path, "attack", staleness_limit=0.5)
+    config = load(path)
+    earlier = config.with_run_id("earlier-run")
+    attacker = Attacker(config)
+    rng = np.random.default_rng(0)
+    try:
+        run = agents(tmp_path, path, "attack")
+        end = time.monotonic() + DURATION + 15
+        while time.monotonic() < end and any(p.poll() is None for p in run.procs):
+            now = time.time_ns()
+            for buf in forged_states(config, now).values():
+                attacker.put(config.state_key(2), buf)
+            attacker.put(config.state_key(0), wire.pack(2, 0, config.run_tag, 1, now, 0.5, [0.0, 0.0], [0.0, 0.0]))
+            attacker.put(earlier.state_key(2), wire.pack(2, wire.FINISHED, earlier.run_tag, 2000, now, 2.0,
+                                                         [1.5, 0.3], [0.0, 0.0]))
+            for _ in range(5):
+                attacker.put(config.state_key(2), rng.bytes(int(rng.integers(0, 120))))
+            time.sleep(0.005)
+        rcs = run.wait(timeout=5)
+    finally:
+        attacker.close()
+    assert rcs == [0, 0, 0], [run.log(i) for i in range(3)]
+    assert not any("Traceback" in run.log(i) for i in range(3))
+    r = collect(run.records)
+    assert len(r) == int(DURATION * 1000) and not r.held.any(), r.events
+    np.testing.assert_allclose(r.x[-1], np.array([a.goal for a in config.agents]), atol=1e-3)
+    assert_coupling_used_the_neighbours_own_states(config, run.records, team_rollout(config, len(r)))
+    for i in (0, 1):
+        rejected = load_record(run.records[i])["meta"]["rejected"]
+        assert set(forged_states(config, 0)) <= {k for k, c in rejected.items() if c > 0}, (i, rejected)
+    assert load_record(run.records[2])["meta"]["rejected"].get("forged_id", 0) > 0
+    # Logged, but rate-limited: at most one "rejected" event per reason and second.
+    events = load_record(run.records[0])["events"]
+    assert 0 < sum(e["event"] == "rejected" for e in events) <= len(wire_reasons()) * (DURATION + 4)
+
+
+def wire_reasons():
+    from coopdmp.distributed import REASONS
+
+    return REASONS
+
+
+def test_a_fake_ready_from_another_run_does_not_start_a_team(tmp_path, agents):
+    # Agents 0 and 1 run, agent 2 never does; a peer answers for it with READY from an earlier run
+    # (on this run's key and on the earlier run's). Nobody starts: both give up (3), unmoved.
+    path = team_file(tmp_path, "fake", start_timeout=1.5)
+    config = load(path)
+    earlier = config.with_run_id("earlier-run")
+    attacker = Attacker(config)
+    try:
+        run = agents(tmp_path, path, "fake", ids=(0, 1))
+        end = time.monotonic() + 15
+        while time.monotonic() < end and any(p.poll() is None for p in run.procs):
+            ready = wire.pack(2, wire.WAITING | wire.READY, earlier.run_tag, 0, time.time_ns(), 0.0,
+                              [1.5, 0.3], [0.0, 0.0])
+            attacker.put(config.state_key(2), ready)
+            attacker.put(earlier.state_key(2), ready)
+            time.sleep(0.005)
+        rcs = run.wait(timeout=5)
+    finally:
+        attacker.close()
+    assert rcs == [3, 3], [run.log(i) for i in range(2)]
+    for i in range(2):
+        events = [json.loads(line) for line in run.log(i).splitlines() if line.startswith("{")]
+        assert not [e for e in events if e["event"] == "start"]
+        assert any(e["event"] == "rejected" and e["reason"] == "run" for e in events), events
+
+
+def test_a_sigint_stops_an_agent_as_stopped_and_its_neighbours_hold_then_abort(tmp_path, agents):
+    # SIGINT mid-run: agent 2 publishes STOPPED (not FINISHED), writes its record and exits 7; its
+    # neighbours hold at once (STOPPED, not merely stale), abort after abort_after and exit 5.
+    path = team_file(tmp_path, "sigint", staleness_limit=0.1, abort_after=0.3)
+    run = agents(tmp_path, path, "sigint", start_at=time.time() + 1.0)
+    started = run.started(timeout=15)
+    time.sleep(max(0.0, started + 0.3 - time.time()))
+    run.procs[2].send_signal(signal.SIGINT)
+    rcs = run.wait(timeout=DURATION + 15)
+    assert rcs == [EXIT_STATUS["aborted"]] * 2 + [EXIT_STATUS["stopped"]], [run.log(i) for i in range(3)]
+    stopped = load_record(run.records[2])
+    assert stopped["meta"]["outcome"] == "stopped" and not stopped["meta"]["partial"]
+    assert [e["event"] for e in stopped["events"] if e["event"] in ("stopped", "end")] == ["stopped", "end"]
+    assert len(stopped["t"]) < int(DURATION * 1000)
+    for i in (0, 1):
+        rec = load_record(run.records[i])
+        holds = [e for e in rec["events"] if e["event"] == "hold"]
+        assert holds and any(s["neighbour"] == 2 and s["stopped"] for s in holds[0]["stale"]), rec["events"]
+        assert [e for e in rec["events"] if e["event"] == "abort"] and rec["meta"]["outcome"] == "aborted"
+        k_hold = int(np.argmax(rec["held"]))
+        assert rec["held"][k_hold:].all() and np.array_equal(rec["x"][k_hold:], np.broadcast_to(
+            rec["x"][k_hold], rec["x"][k_hold:].shape))
+        # Held for about abort_after, then the run ended: far short of the duration.
+        assert len(rec["t"]) - k_hold <= 0.3 / 0.001 + 60
+
+
+def test_an_exception_in_the_loop_holds_publishes_stopped_and_writes_the_record(tmp_path):
+    from coopdmp.distributed import run_agent
+
+    calls = [0]
+
+    def measure():
+        calls[0] += 1
+        if calls[0] > 100:
+            raise RuntimeError("encoder lost")
+        return np.array([0.0, 0.0])
+
+    config = parse(write(lone_team(), [f"tcp/127.0.0.1:{free_port()}"], record_flush=0.05))
+    path = tmp_path / "err.npz"
+    with pytest.raises(RuntimeError, match="encoder lost"):
+        run_agent(config, 0, duration=0.5, record=path, log=None, measure=measure)
+    saved = load_record(path)
+    assert saved["meta"]["outcome"] == "error" and 40 <= len(saved["t"]) <= 60
+    assert [e["event"] for e in saved["events"] if e["event"] in ("error", "end")] == ["error", "end"]
+    assert not (tmp_path / "err.partial.npz").exists()
