@@ -63,8 +63,10 @@ def cpu_model() -> str:
 def run(duration: float, rate: float, workdir: Path, *, inject: dict | None = None, limit: float = 0.5,
         kill: tuple[int, float] | None = None) -> dict:
     cfg = json.loads(EXAMPLE.read_text())
-    cfg.update(duration=duration, rate_hz=rate, staleness_limit=limit, zenoh={"key_prefix": "coopdmp/bench"})
-    for a in cfg["agents"]:
+    sec = cfg["distributed"]
+    sec.update(duration=duration, rate_hz=rate, staleness_limit=limit, zenoh={"key_prefix": "coopdmp/bench"})
+    sec["run_id"] = f"bench-{os.getpid()}-{time.time_ns()}"
+    for a in sec["agents"]:
         a["endpoint"] = f"tcp/127.0.0.1:{free_port()}"
         if inject:
             a["inject"] = dict(inject, seed=a["id"])
@@ -92,7 +94,9 @@ def run(duration: float, rate: float, workdir: Path, *, inject: dict | None = No
             if p.poll() is None:
                 p.kill()
     alive = [i for i in range(3) if kill is None or i != kill[0]]
-    if [rcs[i] for i in alive] != [0] * len(alive):
+    # A killed neighbour leaves the survivors held: they end "held" (4) or "aborted" (5).
+    expected = (0,) if kill is None else (4, 5)
+    if any(rcs[i] not in expected for i in alive):
         raise SystemExit(f"agents exited with {rcs}")
     load_after = os.getloadavg()
     config = load(path)
