@@ -695,3 +695,11 @@ def test_an_exception_in_the_loop_holds_publishes_stopped_and_writes_the_record(
     assert saved["meta"]["outcome"] == "error" and 40 <= len(saved["t"]) <= 60
     assert [e["event"] for e in saved["events"] if e["event"] in ("error", "end")] == ["error", "end"]
     assert not (tmp_path / "err.partial.npz").exists()
+
+
+def test_the_readme_lists_the_exit_statuses_of_the_runner():
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    rows = {int(code): name for code, name in re.findall(r"^\| (\d) \| ([a-z]+):", readme, flags=re.M)}
+    assert rows == {code: name for name, code in EXIT_STATUS.items()}, rows

@@ -25,7 +25,7 @@ The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)
 Only the messages :mod:`.guard` accepts reach the mailboxes: checked for layout, dimension, the
 sender's id against the key it came on, the run, bounds, sequence and time stamp; a rejected one
 is counted per reason and logged (event "rejected", at most once a second per reason), never
-applied. Keys carry the run id (``TeamConfig.state_key``), so another run's messages are not even
+applied (reason "error": the intake itself raised, a bug, still never fatal). Keys carry the run id (``TeamConfig.state_key``), so another run's messages are not even
 received. A FINISHED neighbour goes stale like any other once it stops publishing.
 
 Outcomes and the exit status of ``coopdmp agent`` (:data:`EXIT_STATUS`; 2 is a bad config or a
@@ -268,9 +268,11 @@ class AgentRunner:
         try:
             self._receive(s, bytes(sample.payload.to_bytes()), time.time_ns())
         except Exception as err:  # a bug here must cost one message, not the agent
-            self._reject(s, "error", repr(err))
+            with self._lock:
+                self._reject(s, "error", repr(err))
 
     def _reject(self, s: int, reason: str, detail: str | None = None) -> None:
+        """Counts and (rate-limited) logs one dropped message; the caller holds the lock."""
         self.rejected[reason] += 1
         self._reject_since[reason] += 1
         now = time.monotonic()
@@ -549,6 +551,7 @@ class AgentRunner:
                 time.sleep(self.dt)
         with self._lock:
             counts = [(b.received, b.dropped) for b in self._boxes]
+            rejected = dict(self.rejected)
         self._event(
             "end",
             outcome=self.outcome,
@@ -556,7 +559,7 @@ class AgentRunner:
             held_steps=self.agent.held_steps,
             received=[c[0] for c in counts],
             dropped=[c[1] for c in counts],
-            rejected=dict(self.rejected),
+            rejected=rejected,
         )
 
     def record(self, complete_rows: bool = False) -> AgentRecord:
@@ -567,6 +570,7 @@ class AgentRunner:
             r = max(r - 1, 0)
         with self._lock:
             rx = list(self._rx)
+            rejected = dict(self.rejected)
         arrays = {
             "t": rec.t[:r],
             "wall": rec.wall[:r],
@@ -591,7 +595,7 @@ class AgentRunner:
             "run_id": self.config.run_id,
             "outcome": self.outcome,
             "partial": complete_rows,
-            "rejected": dict(self.rejected),
+            "rejected": rejected,
             "n_agents": self.config.n_agents,
             "n_dims": self.config.n_dims,
             "kind": self.config.kind,
