@@ -223,11 +223,13 @@ def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp
     assert rcs[:2] == [EXIT_STATUS["aborted"]] * 2 and rcs[2] == -signal.SIGKILL, [run.log(i) for i in range(3)]
     config = load(path)
     dt = config.dt
-    # kill -9 loses at most the last record_flush (0.1 s) of the killed agent's record.
+    # kill -9 loses at most the last record_flush (0.1 s) of the killed agent's record, in wall
+    # time (rows are steps, and a late loop runs fewer steps than the time elapsed), plus 0.15 s
+    # for the flush thread's own lateness on a loaded machine.
     assert not run.records[2].exists()
     killed = load_record(run.records[2])
     assert killed["meta"]["partial"] and killed["meta"]["outcome"] == "running"
-    assert len(killed["t"]) >= (t_kill - killed["meta"]["start_wall"] - 0.1) / dt - 50
+    assert killed["wall"][-1] >= t_kill - 0.1 - 0.15, (t_kill - killed["wall"][-1], len(killed["t"]))
     longest = max(len(load_record(p)["t"]) for p in run.records)
     assert collect(run.records, pad=True).x.shape == (longest, 3, 2)
     v_max = np.linalg.norm(team_rollout(config, int(DURATION * 1000)).v, axis=2).max()
@@ -364,6 +366,9 @@ def test_agent_cli_fails_clearly_without_zenoh_and_with_a_bad_config(tmp_path):
     out = subprocess.run([sys.executable, "-m", "coopdmp", "agent", "--id", "0", "--config", str(bad)],
                          capture_output=True, text=True, timeout=30)
     assert out.returncode == 2 and "dmps: expected a value (missing)" in out.stderr
+    out = subprocess.run([sys.executable, "-m", "coopdmp", "agent", "--id", "0", "--config", str(EXAMPLE),
+                          "--run-id", "a/b"], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 2 and "run_id: expected 1 to 64 of the characters" in out.stderr, out.stderr
 
 
 def endpoints(n: int, base: int = 7600) -> list[str]:

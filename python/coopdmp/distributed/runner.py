@@ -410,7 +410,9 @@ class AgentRunner:
             now_ns = time.time_ns()
             heard = [s is not None and (now_ns - s.t_send_ns) * 1e-9 <= self.limit for s in states]
             ready = all(heard)
-            others_ready = all(s is not None and (s.flags & wire.READY or not s.flags & wire.WAITING)
+            # READY, or already running; a STOPPED neighbour has left the run and starts nobody.
+            others_ready = all(s is not None and not s.flags & wire.STOPPED
+                               and (s.flags & wire.READY or not s.flags & wire.WAITING)
                                for s in states)
             self._publish(pub, wire.WAITING | (wire.READY if ready else 0))
             if ready and others_ready and (self.start_at is None or time.time() >= self.start_at):
