@@ -655,14 +655,17 @@ def test_a_fake_ready_from_another_run_does_not_start_a_team(tmp_path, agents):
         assert any(e["event"] == "rejected" and e["reason"] == "run" for e in events), events
 
 
-def test_a_sigint_stops_an_agent_as_stopped_and_its_neighbours_hold_then_abort(tmp_path, agents):
-    # SIGINT mid-run: agent 2 publishes STOPPED (not FINISHED), writes its record and exits 7; its
-    # neighbours hold at once (STOPPED, not merely stale), abort after abort_after and exit 5.
-    path = team_file(tmp_path, "sigint", staleness_limit=0.1, abort_after=0.3)
-    run = agents(tmp_path, path, "sigint", start_at=time.time() + 1.0)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_stops_an_agent_as_stopped_and_its_neighbours_hold_then_abort(tmp_path, agents, sig):
+    # SIGINT (Ctrl-C) or SIGTERM (a supervisor) mid-run: agent 2 publishes STOPPED (not FINISHED),
+    # writes its record and exits 7; its neighbours hold at once (STOPPED, not merely stale),
+    # abort after abort_after and exit 5.
+    name = sig.name.lower()
+    path = team_file(tmp_path, name, staleness_limit=0.1, abort_after=0.3)
+    run = agents(tmp_path, path, name, start_at=time.time() + 1.0)
     started = run.started(timeout=15)
     time.sleep(max(0.0, started + 0.3 - time.time()))
-    run.procs[2].send_signal(signal.SIGINT)
+    run.procs[2].send_signal(sig)
     rcs = run.wait(timeout=DURATION + 15)
     assert rcs == [EXIT_STATUS["aborted"]] * 2 + [EXIT_STATUS["stopped"]], [run.log(i) for i in range(3)]
     stopped = load_record(run.records[2])
