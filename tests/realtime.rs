@@ -13,7 +13,9 @@ use coopdmp::realtime::{
     Robot, RobotCommand, RobotState, Runner, RunnerConfig, SceneRobot, SleepStrategy, Task, Tick,
     Watch, Watchdog,
 };
-use coopdmp::scene::{run_experiment, CouplingSource, Experiment, Scene, SceneConfig, Timeline};
+use coopdmp::scene::{
+    run_experiment, CouplingSource, DesiredSource, Experiment, Scene, SceneConfig, Timeline,
+};
 use coopdmp::team::{Cooperation, Team};
 use coopdmp::Result;
 use nalgebra::Vector3;
@@ -387,19 +389,24 @@ fn a_planner_of_the_wrong_size_is_refused() {
         Execution::default(),
     )
     .unwrap();
-    let mut robot = SceneRobot::new(SceneConfig::default(), Timeline::default()).unwrap();
-    let err = run_loop(
-        &mut three,
-        &mut robot,
-        &mut ManualClock::new(),
-        &LoopConfig::default(),
-        1,
-    )
-    .unwrap_err();
-    assert!(
-        err.to_string().starts_with("team: expected 2 agents"),
-        "{err}"
-    );
+    // Three agents, or one DMP, against the pair of end-effectors.
+    fn refused(planner: &mut impl DesiredSource) {
+        let mut robot = SceneRobot::new(SceneConfig::default(), Timeline::default()).unwrap();
+        let err = run_loop(
+            planner,
+            &mut robot,
+            &mut ManualClock::new(),
+            &LoopConfig::default(),
+            1,
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string().starts_with("team: expected 2 agents"),
+            "{err}"
+        );
+    }
+    refused(&mut three);
+    refused(&mut feedback_dmp());
 }
 
 #[test]
@@ -546,20 +553,7 @@ fn a_team_of_three_against_three_end_effectors_is_the_offline_closed_loop_bit_fo
 }
 
 #[test]
-fn a_planner_or_command_for_another_count_is_refused_by_name() {
-    let mut robot = SceneRobot::new(SceneConfig::default(), Timeline::default()).unwrap();
-    let err = run_loop(
-        &mut feedback_dmp(),
-        &mut robot,
-        &mut ManualClock::new(),
-        &LoopConfig::default(),
-        1,
-    )
-    .unwrap_err();
-    assert!(
-        err.to_string().starts_with("team: expected 2 agents"),
-        "{err}"
-    );
+fn a_command_or_robot_of_another_count_is_refused_by_name() {
     let mut one = SceneRobot::new(one_end_effector(), Timeline::default()).unwrap();
     let pair = RobotCommand {
         count: 2,

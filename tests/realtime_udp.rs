@@ -56,18 +56,23 @@ fn serve_scene(
     (addr, stop, handle)
 }
 
-#[test]
-fn a_robot_clocked_team_drives_the_simulated_robot_and_its_watchdog_holds_after() {
-    let (addr, stop, server) = serve(2.0, 20);
-    let mut robot = UdpRobot::connect(addr, 2.0).unwrap();
-    let mut planner = realtime_common::team();
-    let config = LoopConfig {
+/// The loop's defaults, ticked by the robot's state packets.
+fn robot_clocked() -> LoopConfig {
+    LoopConfig {
         runner: RunnerConfig {
             pacing: Pacing::External,
             ..RunnerConfig::default()
         },
         ..LoopConfig::default()
-    };
+    }
+}
+
+#[test]
+fn a_robot_clocked_team_drives_the_simulated_robot_and_its_watchdog_holds_after() {
+    let (addr, stop, server) = serve(2.0, 20);
+    let mut robot = UdpRobot::connect(addr, 2.0).unwrap();
+    let mut planner = realtime_common::team();
+    let config = robot_clocked();
     let report = run_loop(
         &mut planner,
         &mut robot,
@@ -304,13 +309,7 @@ fn a_single_dmp_drives_a_one_armed_simulated_robot() {
         "{err}"
     );
     let mut planner = realtime_common::discrete(&[-0.25, 0.0], &[0.05, 0.3], 0.0);
-    let config = LoopConfig {
-        runner: RunnerConfig {
-            pacing: Pacing::External,
-            ..RunnerConfig::default()
-        },
-        ..LoopConfig::default()
-    };
+    let config = robot_clocked();
     let report = run_loop(
         &mut planner,
         &mut robot,

@@ -6,6 +6,7 @@ round trip; bad arguments are refused with coopdmp errors naming them. The 60 s 
 the issue is `benches/realtime_loop.py` (and the slow test at the end).
 """
 
+import contextlib
 import json
 import subprocess
 import sys
@@ -192,15 +193,25 @@ def test_the_cli_runs_a_loop_from_a_json_configuration(tmp_path, capsys):
     assert "rate" in capsys.readouterr().err
 
 
-def test_the_cli_sim_robot_serves_a_loop_in_another_process(tmp_path):
+@contextlib.contextmanager
+def sim_robot_process(*args):
+    """``coopdmp sim-robot`` in a child process for at most 2 s: yields it and its port once it
+    listens; killed on the way out if still running."""
     server = subprocess.Popen(
-        [sys.executable, "-m", "coopdmp", "sim-robot", "--port", "0", "--duration", "2"],
+        [sys.executable, "-m", "coopdmp", "sim-robot", "--port", "0", "--duration", "2", *args],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     try:
         first = server.stdout.readline()
         assert "listening" in first, server.stderr.read()
-        port = int(first.split()[4].rsplit(":", 1)[1])
+        yield server, int(first.split()[4].rsplit(":", 1)[1])
+    finally:
+        if server.poll() is None:
+            server.kill()
+
+
+def test_the_cli_sim_robot_serves_a_loop_in_another_process(tmp_path):
+    with sim_robot_process() as (server, port):
         coopdmp.save(pair_team(), tmp_path / "team.json")
         config = {"team": "team.json", "robot": {"kind": "udp", "port": port, "connect_timeout": 2.0},
                   "clocked_by": "robot", "duration": 0.2}
@@ -208,9 +219,6 @@ def test_the_cli_sim_robot_serves_a_loop_in_another_process(tmp_path):
         assert main(["loop", str(tmp_path / "loop.json")]) == 0
         out, _ = server.communicate(timeout=10)
         assert "round_trip_us" in out and "commands_accepted" in out
-    finally:
-        if server.poll() is None:
-            server.kill()
 
 
 
@@ -273,15 +281,7 @@ def test_a_single_dmp_drives_a_one_armed_simulated_udp_robot():
 
 
 def test_the_cli_loop_runs_a_saved_dmp_against_a_one_armed_sim_robot(tmp_path):
-    server = subprocess.Popen(
-        [sys.executable, "-m", "coopdmp", "sim-robot", "--port", "0", "--duration", "2",
-         "--start", "[[0, 0, 0]]"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
-    try:
-        first = server.stdout.readline()
-        assert "listening" in first, server.stderr.read()
-        port = int(first.split()[4].rsplit(":", 1)[1])
+    with sim_robot_process("--start", "[[0, 0, 0]]") as (server, port):
         coopdmp.save(feedback_dmp(), tmp_path / "dmp.json")
         config = {"team": "dmp.json", "robot": {"kind": "udp", "port": port, "connect_timeout": 2.0},
                   "clocked_by": "robot", "duration": 0.2, "record": "run.npz"}
@@ -290,9 +290,6 @@ def test_the_cli_loop_runs_a_saved_dmp_against_a_one_armed_sim_robot(tmp_path):
         assert np.load(tmp_path / "run.npz")["x"].shape == (200, 1, 3)
         out, _ = server.communicate(timeout=10)
         assert "commands_accepted" in out
-    finally:
-        if server.poll() is None:
-            server.kill()
     bad = subprocess.run(
         [sys.executable, "-m", "coopdmp", "sim-robot", "--port", "0", "--start", "[[0, 0]]"],
         capture_output=True, text=True, timeout=30,

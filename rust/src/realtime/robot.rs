@@ -17,7 +17,12 @@ pub const MAX_END_EFFECTORS: usize = 8;
 /// Per-end-effector 3-vectors, `[k][axis]`; the first `count` rows are used.
 pub type Points = [[f64; 3]; MAX_END_EFFECTORS];
 
-/// `rows` (at most [`MAX_END_EFFECTORS`]) as [`Points`], the rest zero.
+/// `rows` as [`Points`], the rest zero.
+///
+/// # Panics
+///
+/// With more than [`MAX_END_EFFECTORS`] rows (a robot's count is checked by [`check_count`]
+/// when it is built).
 pub fn points(rows: &[[f64; 3]]) -> Points {
     let mut p = [[0.0; 3]; MAX_END_EFFECTORS];
     p[..rows.len()].copy_from_slice(rows);

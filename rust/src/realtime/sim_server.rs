@@ -138,7 +138,6 @@ impl SimRobotServer {
         let mut task = ServerTask {
             hold: RobotCommand::default(),
             current: RobotCommand::default(),
-            count: robot.end_effectors(),
             robot,
             socket: self.socket,
             client: None,
@@ -185,8 +184,6 @@ impl SimRobotServer {
 
 struct ServerTask<'a> {
     robot: SceneRobot,
-    /// The robot's end-effectors.
-    count: usize,
     socket: UdpSocket,
     client: Option<SocketAddr>,
     last_command_seq: Option<u64>,
@@ -225,7 +222,7 @@ impl ServerTask<'_> {
                 false
             }
             Ok(Packet::Command(c)) if Some(from) == self.client => {
-                if c.count != self.count {
+                if c.count != self.robot.end_effectors() {
                     // Commands for another robot (another end-effector count).
                     self.counters.malformed += 1;
                     false
