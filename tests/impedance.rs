@@ -5,9 +5,9 @@
 //! sum of two real exponentials; we integrate the point mass with a fine RK4 written here (not the
 //! crate's integrator, so the test does not share code with what it checks) and compare.
 
-use coopdmp::impedance::{DesiredState, Impedance, ImpedanceGains};
+use coopdmp::impedance::{DesiredState, Impedance, ImpedanceGains, RotationalGains};
 use coopdmp::Error;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 /// `e(t)` of `M e'' + D e' + K e = 0` with `e(0) = e0`, `e'(0) = 0`, overdamped, per axis.
 fn overdamped_step(e0: f64, m: f64, d: f64, k: f64, t: f64) -> f64 {
@@ -152,4 +152,36 @@ fn desired_state_checks_its_input() {
         d.check_finite("desired[1]").unwrap_err().to_string(),
         "desired[1].a[2]: expected a finite value, got NaN"
     );
+}
+
+#[test]
+fn rotational_spring_is_k_r_sin_theta_and_the_gradient_of_its_energy() {
+    let gains = RotationalGains::default();
+    let q_d = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.9);
+    let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
+    for theta in [0.01, 0.7, 2.0, 3.0] {
+        // q is q_d turned back by theta about the axis: the spring turns it forward.
+        let q = UnitQuaternion::from_scaled_axis(-axis * theta) * q_d;
+        let moment = gains.elastic_moment(&q_d, &q);
+        let expected = axis * (gains.stiffness * theta.sin());
+        assert!((moment - expected).norm() < 1e-12, "{theta}: {moment:?}");
+        // The same for either sign of the measured quaternion.
+        let flipped = UnitQuaternion::new_unchecked(-q.into_inner());
+        assert!((gains.elastic_moment(&q_d, &flipped) - moment).norm() < 1e-12);
+        // Moment = -dV/dphi along the axis (central differences of the energy).
+        let h = 1e-6;
+        let turn = |phi: f64| UnitQuaternion::from_scaled_axis(axis * phi) * q;
+        let dv = (gains.spring_energy(&q_d, &turn(h)) - gains.spring_energy(&q_d, &turn(-h)))
+            / (2.0 * h);
+        assert!((dv + moment.dot(&axis)).abs() < 1e-7, "{theta}: {dv}");
+    }
+    assert_eq!(gains.spring_energy(&q_d, &q_d), 0.0);
+    let bad = RotationalGains {
+        stiffness: -1.0,
+        ..gains
+    };
+    match bad.validate() {
+        Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "rotation.stiffness"),
+        other => panic!("{other:?}"),
+    }
 }

@@ -266,3 +266,147 @@ impl Impedance {
         0.5 * error.dot(&(self.gains.stiffness * error))
     }
 }
+
+/// The rotational half of a 6-D Cartesian impedance (Caccavale, Chiacchio, Marino, Villani,
+/// IEEE/ASME T-Mech 2008, the quaternion-based law with an isotropic stiffness), for a rigid
+/// body of isotropic inertia `I`:
+///
+/// ```text
+/// I (w' - w_d') + D_R (w - w_d) + K_R 2 eta eps = mu,     (eta, eps) = q_d * conj(q)
+/// ```
+///
+/// `(eta, eps)` the error quaternion from the measured orientation `q` to the desired `q_d`
+/// (world frame; either sign, the product `eta eps` is the same), and `mu` the external moment. The elastic
+/// moment `2 K_R eta eps = K_R sin(theta) n` (`theta`, `n`: angle and axis of the error) is
+/// Caccavale's `2 E(eta, eps)^T K_o eps` for `K_o = K_R I`; near the goal it is `K_R theta n`,
+/// eq (11)'s spring turned by an angle. The body realises it in closed loop when driven by the
+/// torque of [`RotationalGains::torque`]. Units: `I` kg m², `D_R` N m s/rad, `K_R` N m/rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotationalGains {
+    /// Isotropic rotational inertia `I` (kg m²) of the carrier body; the scene gives its rigid
+    /// carriers this inertia, so the loop realises the law exactly. Default 0.1 kg m².
+    pub inertia: f64,
+    /// Rotational damping `D_R` (N m s/rad), >= 0. Default 1.2: with the default inertia and
+    /// stiffness the paper's translational dynamics, `omega = 4 rad/s`, damping ratio 1.5.
+    pub damping: f64,
+    /// Rotational stiffness `K_R` (N m/rad), > 0. Two rigid grips whose desired orientations are
+    /// twisted by `2 delta` against each other about the object's axis hold it with an internal
+    /// moment `K_R sin(delta)` each. Default 1.6.
+    pub stiffness: f64,
+}
+
+impl Default for RotationalGains {
+    /// `I = 0.1 kg m²`, `D_R = 1.2 N m s/rad`, `K_R = 1.6 N m/rad`: the paper's `omega = 4
+    /// rad/s` and damping ratio 1.5 (Table I's `K / M` and `D / M`) about every axis.
+    fn default() -> Self {
+        Self {
+            inertia: 0.1,
+            damping: 1.2,
+            stiffness: 1.6,
+        }
+    }
+}
+
+impl RotationalGains {
+    /// Checks `I > 0`, `D_R >= 0` and `K_R > 0` (within the gain range), all finite.
+    pub fn validate(&self) -> Result<()> {
+        crate::check::positive_gain("rotation.inertia", self.inertia)?;
+        crate::check::non_negative("rotation.damping", self.damping)?;
+        crate::check::positive_gain("rotation.stiffness", self.stiffness)?;
+        Ok(())
+    }
+
+    /// The elastic moment `2 K_R eta eps` (N m, world) turning orientation `q` toward `q_d`
+    /// the short way; zero at the goal and half a turn from it.
+    pub fn elastic_moment(
+        &self,
+        q_d: &nalgebra::UnitQuaternion<f64>,
+        q: &nalgebra::UnitQuaternion<f64>,
+    ) -> Vector3<f64> {
+        // `eta eps` is the same for both signs of the error quaternion: the law takes the
+        // short way by itself (`sin(theta) < 0` past half a turn).
+        let e = q_d * q.inverse();
+        e.imag() * (2.0 * self.stiffness * e.w)
+    }
+
+    /// The torque command (N m, world) that makes a body of isotropic inertia `I` realise the
+    /// law: `tau = I w_d' - D_R (w - w_d) + 2 K_R eta eps`, with the measured orientation `q`
+    /// and angular velocity `omega` (rad/s, world).
+    pub fn torque(
+        &self,
+        desired: &DesiredOrientation,
+        q: &nalgebra::UnitQuaternion<f64>,
+        omega: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        desired.alpha * self.inertia - (omega - desired.omega) * self.damping
+            + self.elastic_moment(&desired.q, q)
+    }
+
+    /// The potential energy of the rotational spring, `2 K_R (1 - eta²) = K_R (1 - cos theta)`
+    /// (J): zero at the goal, `K_R theta² / 2` near it, and its gradient is the elastic moment
+    /// `K_R sin(theta)`.
+    pub fn spring_energy(
+        &self,
+        q_d: &nalgebra::UnitQuaternion<f64>,
+        q: &nalgebra::UnitQuaternion<f64>,
+    ) -> f64 {
+        let eta = (q_d * q.inverse()).w;
+        2.0 * self.stiffness * (1.0 - eta * eta)
+    }
+}
+
+/// One sample of a desired orientation trajectory: what the rotational impedance tracks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesiredOrientation {
+    /// Desired orientation (world frame).
+    pub q: nalgebra::UnitQuaternion<f64>,
+    /// Desired angular velocity (rad/s, world frame).
+    pub omega: Vector3<f64>,
+    /// Desired angular acceleration (rad/s², world frame).
+    pub alpha: Vector3<f64>,
+}
+
+impl Default for DesiredOrientation {
+    /// At rest at the identity.
+    fn default() -> Self {
+        Self::at_rest(nalgebra::UnitQuaternion::identity())
+    }
+}
+
+impl DesiredOrientation {
+    /// At rest at `q`: zero angular velocity and acceleration.
+    pub fn at_rest(q: nalgebra::UnitQuaternion<f64>) -> Self {
+        Self {
+            q,
+            omega: Vector3::zeros(),
+            alpha: Vector3::zeros(),
+        }
+    }
+
+    /// Whether every entry is finite.
+    pub fn is_finite(&self) -> bool {
+        self.q.coords.iter().all(|c| c.is_finite())
+            && self.omega.iter().chain(&self.alpha).all(|c| c.is_finite())
+    }
+
+    /// Checks that every entry is finite; `name` prefixes the message (`"orientation[1]"`).
+    pub fn check_finite(&self, name: &str) -> Result<()> {
+        if let Some(i) = self.q.coords.iter().position(|c| !c.is_finite()) {
+            return Err(Error::invalid(
+                format!("{name}.q"),
+                "a finite unit quaternion",
+                format!("component {i} = {}", self.q.coords[i]),
+            ));
+        }
+        for (field, value) in [("omega", &self.omega), ("alpha", &self.alpha)] {
+            if let Some(i) = value.iter().position(|c| !c.is_finite()) {
+                return Err(Error::invalid(
+                    format!("{name}.{field}[{i}]"),
+                    "a finite value",
+                    value[i],
+                ));
+            }
+        }
+        Ok(())
+    }
+}

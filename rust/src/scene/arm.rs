@@ -299,6 +299,15 @@ impl EndEffector for Arm {
         to_na(world.physics.bodies[self.grip()].linvel())
     }
 
+    fn orientation(&self, world: &World) -> UnitQuaternion<f64> {
+        let q = world.physics.bodies[self.grip()].rotation();
+        UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
+    }
+
+    fn angular_velocity(&self, world: &World) -> Vector3<f64> {
+        to_na(world.physics.bodies[self.grip()].angvel())
+    }
+
     /// Eq (11) with the arm's own operational-space inertia in place of `M` (see
     /// [`ArmConfig`]): `F = [Lambda_6 ((x_d'', 0) - J' q')]_v - D (v - x_d') - K (x - x_d)`,
     /// keeping the rotational part of the feed-forward for `actuate`. At a singularity, where
@@ -316,13 +325,20 @@ impl EndEffector for Arm {
     }
 
     /// Joint torques of the control law, applied as equal and opposite link torques about each
-    /// joint's axis (see the module docs); the push acts at the grip.
-    fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>) {
+    /// joint's axis (see the module docs); `torque` adds to the grip's wrench, the push acts at
+    /// the grip.
+    fn actuate(
+        &mut self,
+        world: &mut World,
+        command: Vector3<f64>,
+        torque: Vector3<f64>,
+        push: Vector3<f64>,
+    ) {
         let tau = joint_torques(
             &self.config,
             &self.state,
             &command,
-            &self.torque_ff,
+            &(self.torque_ff + torque),
             &self.target,
         );
         self.apply_joint_torques(&mut world.physics, &tau, &push);

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use super::arm_config::Robot;
 use super::plate::PlateConfig;
 use crate::error::{check, Error, Result};
-use crate::impedance::ImpedanceGains;
+use crate::impedance::{ImpedanceGains, RotationalGains};
 
 /// Number of end-effectors of the default scene (and of a beam, and of the arms): the paper's two
 /// KUKA LWR arms. A scene with a plate has as many as the plate has grips
@@ -30,6 +30,10 @@ pub struct BeamConfig {
     /// width` has `I_axis = m w² / 6` about its long axis and `m (L² + w²) / 12` across it; a
     /// non-zero width keeps the spin about the long axis well-posed. Typical 0.03 m.
     pub width: f64,
+    /// Where the centre of mass sits along the beam (m, from the middle toward grip 1's end;
+    /// within `(-length/2, length/2)`): a load off the middle. The inertia about it stays the
+    /// box's. Default 0 (the middle).
+    pub center_of_mass: f64,
 }
 
 impl Default for BeamConfig {
@@ -39,17 +43,29 @@ impl Default for BeamConfig {
             length: 0.5,
             mass: 1.0,
             width: 0.03,
+            center_of_mass: 0.0,
         }
     }
 }
 
 impl BeamConfig {
     /// Checks length, mass and width are finite and > 0, the mass within
-    /// [`crate::MASS_RANGE`].
+    /// [`crate::MASS_RANGE`], the centre of mass finite and strictly between the grips.
     pub fn validate(&self) -> Result<()> {
         check::positive("beam.length", self.length)?;
         check::mass("beam.mass", self.mass)?;
         check::positive("beam.width", self.width)?;
+        let c = self.center_of_mass;
+        if !c.is_finite() || c.abs() >= self.length / 2.0 {
+            return Err(Error::invalid(
+                "beam.center_of_mass",
+                format!(
+                    "a finite offset (m) within (-{0}, {0}), between the grips",
+                    self.length / 2.0
+                ),
+                c,
+            ));
+        }
         Ok(())
     }
 
@@ -59,6 +75,21 @@ impl BeamConfig {
         let across = m * (l * l + w * w) / 12.0;
         Vector3::new(m * w * w / 6.0, across, across)
     }
+}
+
+/// How a grip holds the carried object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Grip {
+    /// A spherical joint: the grip point is held, the object turns freely about it (the paper's
+    /// Section IV-D). The carriers' orientations play no part.
+    #[default]
+    Spherical,
+    /// A fixed joint: the object is welded to the carrier, position and orientation. Each
+    /// carrier is then a rigid body of isotropic inertia `SceneConfig::rotation.inertia` under
+    /// the 6-D impedance of eq (11) and [`RotationalGains`], and the object's wrench on each
+    /// grip (force and moment) is recorded and split by the grasp matrix
+    /// ([`crate::grasp::RigidGrasp`]).
+    Rigid,
 }
 
 /// The whole scene. `Default`: the paper's gains, two end-effectors 0.5 m apart on the x axis
@@ -124,6 +155,12 @@ pub struct SceneConfig {
     /// What carries each grip: the reference point masses (default) or two articulated 7-DoF
     /// arms under Cartesian impedance control.
     pub robot: Robot,
+    /// How the grips hold the object: spherical (default, the paper's) or rigid. Rigid grips
+    /// need an object and point-mass carriers, and take no holds.
+    pub grip: Grip,
+    /// The rotational impedance of rigid carriers (their inertia, damping and stiffness); unused
+    /// with spherical grips. Default: the paper's translational dynamics about every axis.
+    pub rotation: RotationalGains,
 }
 
 impl Default for SceneConfig {
@@ -144,6 +181,8 @@ impl Default for SceneConfig {
             desired_distance: None,
             capacity: 10_000,
             robot: Robot::Point,
+            grip: Grip::Spherical,
+            rotation: RotationalGains::default(),
         }
     }
 }
@@ -308,6 +347,23 @@ impl SceneConfig {
                         ));
                     }
                 }
+            }
+        }
+        if self.grip == Grip::Rigid {
+            self.rotation.validate()?;
+            if self.beam.is_none() && self.plate.is_none() {
+                return Err(Error::invalid(
+                    "grip",
+                    "Grip::Spherical without an object (a rigid grip holds a beam or a plate)",
+                    "Grip::Rigid and no object",
+                ));
+            }
+            if !matches!(self.robot, Robot::Point) {
+                return Err(Error::invalid(
+                    "grip",
+                    "Grip::Spherical with arms (rigid grips are carried by point bodies)",
+                    "Grip::Rigid with Robot::Lwr",
+                ));
             }
         }
         if let Some(d) = self.desired_distance {

@@ -12,7 +12,7 @@
 //! the beam's force read-out in `world.rs` is exact because the grip side of each joint has no
 //! lever arm.
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 use super::world::{AttachPoint, World};
 use crate::impedance::{DesiredState, Impedance};
@@ -26,6 +26,10 @@ pub(crate) trait EndEffector: Send + Sync {
     fn position(&self, world: &World) -> Vector3<f64>;
     /// Grip velocity (m/s, world frame).
     fn velocity(&self, world: &World) -> Vector3<f64>;
+    /// Orientation of the grip's body (world frame).
+    fn orientation(&self, world: &World) -> UnitQuaternion<f64>;
+    /// Angular velocity of the grip's body (rad/s, world frame).
+    fn angular_velocity(&self, world: &World) -> Vector3<f64>;
     /// The Cartesian force command of eq (11) at the grip (N) for measured `x` (m) and `v`
     /// (m/s). A point mass uses the configured `M`, which is its own mass; an arm keeps what
     /// `actuate` needs of it.
@@ -40,24 +44,46 @@ pub(crate) trait EndEffector: Send + Sync {
     }
     /// Sets everything acting on the end-effector over the next step, replacing the previous
     /// step's forces (rapier's user forces would otherwise accumulate): the grip force
-    /// `command` (N), the compensation of its own weight under the world's gravity, and an
-    /// external `push` (N) at the grip.
-    fn actuate(&mut self, world: &mut World, command: Vector3<f64>, push: Vector3<f64>);
+    /// `command` (N) and `torque` (N m; zero unless the grip is rigid), the compensation of
+    /// its own weight under the world's gravity, and an external `push` (N) at the grip.
+    fn actuate(
+        &mut self,
+        world: &mut World,
+        command: Vector3<f64>,
+        torque: Vector3<f64>,
+        push: Vector3<f64>,
+    );
     /// Starts (`true`) or ends a hold: fixed where it is now, then released at rest.
     fn set_held(&mut self, world: &mut World, held: bool);
     /// Where a carried object attaches.
     fn attach_point(&self) -> AttachPoint;
     /// Kinetic energy of the moving parts (J).
     fn kinetic_energy(&self, world: &World) -> f64;
-    /// For the beam's force read-out: the linear momentum of the grip's body now (kg m/s) and
-    /// every force on it other than the beam's (N: user forces and gravity, as `actuate` set
-    /// them for the step), where those are all that acts on it (a free point mass); `None` where
-    /// an unknown force acts too (an arm's wrist joint, the hold of a kinematic body).
-    fn momentum_balance(&self, _world: &World) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    /// For the object's wrench read-out: the momentum of the grip's body now and every force
+    /// and torque on it other than the object's (as `actuate` set them for the step), where
+    /// those are all that acts on it (a free point body); `None` where an unknown force acts too
+    /// (an arm's wrist joint, the hold of a kinematic body).
+    fn momentum_balance(&self, _world: &World) -> Option<Balance> {
         None
     }
     /// Joint angles (rad), `None` for a point mass.
     fn joint_angles(&self, _world: &World) -> Option<[f64; super::arm_config::ARM_JOINTS]> {
         None
     }
+}
+
+/// The momentum of a free grip body and what acts on it besides the object
+/// ([`EndEffector::momentum_balance`]): over a step, `(after - before) / dt - known` is the
+/// object's mean wrench on the grip.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Balance {
+    /// Linear momentum `m v` (kg m/s).
+    pub(crate) linear: Vector3<f64>,
+    /// Angular momentum about the centre of mass, `I w` (kg m²/s; isotropic `I`, so it is
+    /// exact in any orientation).
+    pub(crate) angular: Vector3<f64>,
+    /// Every known force (N): user forces and gravity.
+    pub(crate) force: Vector3<f64>,
+    /// Every known torque about the centre of mass (N m).
+    pub(crate) torque: Vector3<f64>,
 }

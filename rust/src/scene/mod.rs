@@ -37,13 +37,14 @@ mod run;
 mod stepping;
 mod timeline;
 mod trace;
+mod welded;
 mod world;
 
 pub use arm_config::{ArmConfig, Robot, ARM_JOINTS};
-pub use config::{BeamConfig, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
+pub use config::{BeamConfig, Grip, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
 pub use experiment::{DesiredSource, Experiment};
 pub use plate::PlateConfig;
-pub use record::{Record, Records};
+pub use record::{PoseRecord, Record, Records};
 pub use run::{
     run_experiment, run_experiment_with, ExperimentError, ExperimentOptions, ExperimentRun,
 };
@@ -54,5 +55,6 @@ pub use trace::PlannerTrace;
 /// Re-exported for [`Experiment::set_coupling`]; defined with the team.
 pub use crate::team::CouplingSource;
 
-/// Re-exported for callers of [`Scene::step`]; defined with the impedance law.
-pub use crate::impedance::DesiredState;
+/// Re-exported for callers of [`Scene::step`] and [`Scene::step_pose`]; defined with the
+/// impedance law.
+pub use crate::impedance::{DesiredOrientation, DesiredState, RotationalGains};

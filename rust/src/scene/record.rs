@@ -54,6 +54,53 @@ pub struct Record {
     /// Joint angles of each arm (rad) at the start of the step, `None` for point masses: what a
     /// run needs to show that the arms stayed inside their joint limits.
     pub joint_angles: Option<Vec<[f64; ARM_JOINTS]>>,
+    /// Orientations, moments and the internal wrench of rigid grips
+    /// ([`super::Grip::Rigid`]); `None` with spherical grips.
+    pub pose: Option<PoseRecord>,
+}
+
+/// What a step of rigid grips leaves besides the positions and forces of [`Record`]: per
+/// end-effector, with the same timing (state at the step's start, command over the step,
+/// object's wrench the mean over it).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PoseRecord {
+    /// Measured orientation of each carrier, `(w, x, y, z)`, world frame.
+    pub orientation: Vec<[f64; 4]>,
+    /// Measured angular velocity (rad/s, world).
+    pub angular_velocity: Vec<Vector3<f64>>,
+    /// Desired orientation, `(w, x, y, z)`.
+    pub orientation_desired: Vec<[f64; 4]>,
+    /// Rotational impedance torque command (N m, world); zero while held.
+    pub torque: Vec<Vector3<f64>>,
+    /// Moment the object exerts on grip `k` about the grip point (N m, world), its mean over
+    /// the step; with [`Record::grip_force`] the grip's wrench.
+    pub grip_moment: Vec<Vector3<f64>>,
+    /// The internal part of each grip's wrench (force N, then moment N m; world), the grip
+    /// wrenches' projection on the null space of the grasp matrix
+    /// ([`crate::grasp::RigidGrasp`], default length scale).
+    pub internal_wrench: Vec<[f64; 6]>,
+    /// Largest internal force over the grips, `max_k |f_k^int|` (N).
+    pub internal_force: f64,
+    /// Largest internal moment over the grips, `max_k |m_k^int|` (N m).
+    pub internal_moment: f64,
+}
+
+impl PoseRecord {
+    /// Zeros for `agents` carriers, identity orientations.
+    pub fn zeros(agents: usize) -> Self {
+        let v = vec![Vector3::zeros(); agents];
+        let q = vec![[1.0, 0.0, 0.0, 0.0]; agents];
+        Self {
+            orientation: q.clone(),
+            angular_velocity: v.clone(),
+            orientation_desired: q,
+            torque: v.clone(),
+            grip_moment: v,
+            internal_wrench: vec![[0.0; 6]; agents],
+            internal_force: 0.0,
+            internal_moment: 0.0,
+        }
+    }
 }
 
 impl Record {
@@ -74,7 +121,14 @@ impl Record {
             formation_error: 0.0,
             held: vec![false; agents],
             joint_angles: joints.then(|| vec![[0.0; ARM_JOINTS]; agents]),
+            pose: None,
         }
+    }
+
+    /// With pose fields ([`PoseRecord::zeros`]) for rigid grips.
+    pub fn with_pose(mut self) -> Self {
+        self.pose = Some(PoseRecord::zeros(self.x.len()));
+        self
     }
 }
 
@@ -96,6 +150,81 @@ pub struct Records {
     held: Vec<Vec<f64>>,
     /// `ARM_JOINTS` values per row and arm; `None` for a scene of point masses.
     joint_angles: Option<Vec<Vec<f64>>>,
+    /// The columns of [`PoseRecord`]; `None` with spherical grips.
+    pose: Option<PoseColumns>,
+}
+
+/// [`PoseRecord`]'s columns, per end-effector (4, 3, 4, 3, 3, 6 values a row) and per row.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct PoseColumns {
+    orientation: Vec<Vec<f64>>,
+    angular_velocity: Vec<Vec<f64>>,
+    orientation_desired: Vec<Vec<f64>>,
+    torque: Vec<Vec<f64>>,
+    grip_moment: Vec<Vec<f64>>,
+    internal_wrench: Vec<Vec<f64>>,
+    internal_force: Vec<f64>,
+    internal_moment: Vec<f64>,
+}
+
+impl PoseColumns {
+    fn with_capacity(agents: usize, steps: usize) -> Self {
+        let cols = |width: usize| {
+            (0..agents)
+                .map(|_| Vec::with_capacity(width * steps))
+                .collect()
+        };
+        Self {
+            orientation: cols(4),
+            angular_velocity: cols(3),
+            orientation_desired: cols(4),
+            torque: cols(3),
+            grip_moment: cols(3),
+            internal_wrench: cols(6),
+            internal_force: Vec::with_capacity(steps),
+            internal_moment: Vec::with_capacity(steps),
+        }
+    }
+
+    fn push(&mut self, r: &PoseRecord) {
+        for k in 0..self.orientation.len() {
+            self.orientation[k].extend_from_slice(&r.orientation[k]);
+            self.angular_velocity[k].extend_from_slice(r.angular_velocity[k].as_slice());
+            self.orientation_desired[k].extend_from_slice(&r.orientation_desired[k]);
+            self.torque[k].extend_from_slice(r.torque[k].as_slice());
+            self.grip_moment[k].extend_from_slice(r.grip_moment[k].as_slice());
+            self.internal_wrench[k].extend_from_slice(&r.internal_wrench[k]);
+        }
+        self.internal_force.push(r.internal_force);
+        self.internal_moment.push(r.internal_moment);
+    }
+
+    fn get(&self, i: usize) -> PoseRecord {
+        let v3 = |col: &[Vec<f64>]| {
+            col.iter()
+                .map(|c| Vector3::from_column_slice(&c[3 * i..3 * i + 3]))
+                .collect()
+        };
+        let q4 = |col: &[Vec<f64>]| {
+            col.iter()
+                .map(|c| std::array::from_fn(|j| c[4 * i + j]))
+                .collect()
+        };
+        PoseRecord {
+            orientation: q4(&self.orientation),
+            angular_velocity: v3(&self.angular_velocity),
+            orientation_desired: q4(&self.orientation_desired),
+            torque: v3(&self.torque),
+            grip_moment: v3(&self.grip_moment),
+            internal_wrench: self
+                .internal_wrench
+                .iter()
+                .map(|c| std::array::from_fn(|j| c[6 * i + j]))
+                .collect(),
+            internal_force: self.internal_force[i],
+            internal_moment: self.internal_moment[i],
+        }
+    }
 }
 
 fn with_capacity3(agents: usize, steps: usize) -> Vec<Vec<f64>> {
@@ -136,13 +265,24 @@ impl Records {
                     .map(|_| Vec::with_capacity(ARM_JOINTS * steps))
                     .collect()
             }),
+            pose: None,
         }
+    }
+
+    /// With the columns of [`PoseRecord`] (rigid grips), room for `steps` rows.
+    pub fn with_pose(mut self, steps: usize) -> Self {
+        self.pose = Some(PoseColumns::with_capacity(self.x.len(), steps));
+        self
     }
 
     /// Appends one row, of the records' sizes. Its joint angles are kept when the records have
     /// columns for them (the scene makes the two agree).
     pub(crate) fn push(&mut self, r: &Record) {
         debug_assert_eq!(self.joint_angles.is_some(), r.joint_angles.is_some());
+        debug_assert_eq!(self.pose.is_some(), r.pose.is_some());
+        if let (Some(cols), Some(p)) = (&mut self.pose, &r.pose) {
+            cols.push(p);
+        }
         debug_assert_eq!(r.x.len(), self.x.len());
         debug_assert_eq!(r.tensions.len(), self.edges.len());
         if let (Some(cols), Some(q)) = (&mut self.joint_angles, &r.joint_angles) {
@@ -213,6 +353,7 @@ impl Records {
                     .map(|c| std::array::from_fn(|j| c[ARM_JOINTS * i + j]))
                     .collect()
             }),
+            pose: self.pose.as_ref().map(|p| p.get(i)),
         })
     }
 
@@ -269,5 +410,48 @@ impl Records {
     /// Joint angles of arm `k` (rad), `(T, ARM_JOINTS)`; `None` for point masses.
     pub fn joint_angles(&self, k: usize) -> Option<&[f64]> {
         self.joint_angles.as_ref().map(|cols| cols[k].as_slice())
+    }
+}
+
+/// The columns of rigid grips ([`PoseRecord`]); every accessor is `None` with spherical grips.
+/// Per end-effector `k` (panics if `k >= N`), row-major.
+impl Records {
+    /// Whether the records have the columns of rigid grips.
+    pub fn has_pose(&self) -> bool {
+        self.pose.is_some()
+    }
+    /// Measured orientations of carrier `k`, `(w, x, y, z)`, `(T, 4)`.
+    pub fn orientation(&self, k: usize) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.orientation[k].as_slice())
+    }
+    /// Measured angular velocities of carrier `k` (rad/s, world), `(T, 3)`.
+    pub fn angular_velocity(&self, k: usize) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.angular_velocity[k].as_slice())
+    }
+    /// Desired orientations of carrier `k`, `(w, x, y, z)`, `(T, 4)`.
+    pub fn desired_orientation(&self, k: usize) -> Option<&[f64]> {
+        self.pose
+            .as_ref()
+            .map(|p| p.orientation_desired[k].as_slice())
+    }
+    /// Rotational torque commands of carrier `k` (N m), `(T, 3)`.
+    pub fn torque(&self, k: usize) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.torque[k].as_slice())
+    }
+    /// Moment of the object on grip `k` about the grip point (N m, world), `(T, 3)`.
+    pub fn grip_moment(&self, k: usize) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.grip_moment[k].as_slice())
+    }
+    /// Internal wrench of grip `k` (force N, moment N m; world), `(T, 6)`.
+    pub fn internal_wrench(&self, k: usize) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.internal_wrench[k].as_slice())
+    }
+    /// Largest internal force over the grips (N), `(T,)`.
+    pub fn internal_force_norm(&self) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.internal_force.as_slice())
+    }
+    /// Largest internal moment over the grips (N m), `(T,)`.
+    pub fn internal_moment(&self) -> Option<&[f64]> {
+        self.pose.as_ref().map(|p| p.internal_moment.as_slice())
     }
 }

@@ -18,25 +18,39 @@
 //! split by one [`PointGrasp`] built at construction (the split commutes with rotations), so a
 //! step allocates nothing for it.
 //!
+//! With rigid grips ([`super::Grip::Rigid`]) each carrier is a rigid body of isotropic inertia
+//! `I` whose orientation follows the desired one of [`Scene::step_pose`] under the rotational
+//! impedance of [`crate::impedance::RotationalGains`]:
+//!
+//! ```text
+//! tau_k = I w_d' - D_R (w - w_d) + 2 K_R eta eps     (Caccavale et al. 2008; eq (11) turned)
+//! ```
+//!
+//! and the object's wrench on each grip is read from the carrier's momentum balance, linear and
+//! angular (exact: nothing else acts on a free carrier, and an isotropic inertia has no
+//! gyroscopic term). The internal wrench is the wrenches' part in the null space of the grasp
+//! matrix ([`RigidGrasp`], built once in the object's body frame, where the grips stay put; the
+//! split commutes with rotations).
+//!
 //! With `Robot::Lwr` each end-effector is an arm instead: the command uses the arm's own
 //! operational-space inertia in place of `M`, the arm turns it into joint torques with its own
 //! gravity and Coriolis compensation (`ArmConfig` has the law), and the push acts on its flange;
 //! the closed loop is eq (11) with `M = Lambda(q)`.
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 use super::arm::Arm;
 use super::arm_config::{Robot, ARM_JOINTS};
 use super::arm_kinematics::placement;
-use super::config::SceneConfig;
-use super::end_effector::EndEffector;
+use super::config::{Grip, SceneConfig};
+use super::end_effector::{Balance, EndEffector};
 use super::point_mass::PointMass;
 use super::record::{Record, Records};
 use super::timeline::Timeline;
-use super::world::{Payload, World};
+use super::world::{Payload, WeldedObject, World};
 use crate::error::{Error, Result};
-use crate::grasp::{ForceSplit, PointGrasp};
-use crate::impedance::{DesiredState, Impedance};
+use crate::grasp::{ForceSplit, PointGrasp, RigidGrasp};
+use crate::impedance::{DesiredOrientation, DesiredState, Impedance};
 
 /// The split of a plate's grip forces into edge tensions, with its buffers (no allocation per
 /// step).
@@ -47,6 +61,15 @@ struct Tensions {
     /// The grip forces in the body frame, flat (`3N`, N).
     forces: Vec<f64>,
     split: ForceSplit,
+}
+
+/// The split of rigid grips' wrenches into their internal part, with its buffers.
+struct Wrenches {
+    /// Built on the grips in the object's body frame (see the module docs).
+    grasp: RigidGrasp,
+    /// The grip wrenches in the body frame, flat (`6N`: force N, moment N m per grip).
+    wrenches: Vec<f64>,
+    internal: Vec<f64>,
 }
 
 /// A running physics scene (see the module docs).
@@ -67,9 +90,18 @@ pub struct Scene {
     record: Record,
     fresh: bool,
     /// Per end-effector: its momentum and known forces at the step's start, if free.
-    balance: Vec<Option<(Vector3<f64>, Vector3<f64>)>>,
+    balance: Vec<Option<Balance>>,
+    /// With rigid grips: the desired orientation of each carrier (the start orientation until
+    /// [`Scene::step_pose`] sets another) and the wrench split.
+    orientations: Vec<DesiredOrientation>,
+    wrenches: Option<Wrenches>,
     steps: usize,
     records: Records,
+}
+
+/// `(w, x, y, z)` of a unit quaternion.
+fn quat_array(q: &UnitQuaternion<f64>) -> [f64; 4] {
+    [q.w, q.i, q.j, q.k]
 }
 
 /// Of `a` and `b`, the one of larger magnitude (`a` on a tie): a fold's step for the signed
@@ -92,55 +124,101 @@ impl Scene {
         let impedance = Impedance::new(config.gains)?;
         // validate() has checked that the mass is isotropic.
         let mass = config.gains.mass[(0, 0)];
-        let mut world = World::new(&config);
-        let ends: Vec<Box<dyn EndEffector>> = match &config.robot {
-            Robot::Point => config
-                .start
-                .iter()
-                .map(|x| {
-                    Box::new(PointMass::insert(
-                        &mut world,
-                        x,
-                        mass,
-                        config.end_effector_radius,
-                    )) as Box<dyn EndEffector>
-                })
-                .collect(),
-            Robot::Lwr(arm) => {
-                // validate() has checked N = 2 for arms.
-                let start = [config.start[0], config.start[1]];
-                let [a, b] = [0, 1].map(|k| placement(arm, &start, k));
-                let (a, b) = (a?, b?);
-                [a, b]
-                    .into_iter()
-                    .map(|(base, posture)| {
-                        Box::new(Arm::insert(&mut world, arm, &base, &posture))
-                            as Box<dyn EndEffector>
-                    })
-                    .collect()
+        let rigid = config.grip == Grip::Rigid;
+        if rigid {
+            if let Some(hold) = timeline.holds().first() {
+                // A welded carrier moves with the object: holding it would hold the object.
+                return Err(Error::invalid(
+                    "timeline",
+                    "no holds with rigid grips",
+                    format!("a hold of end-effector {}", hold.agent),
+                ));
             }
+        }
+        let mut world = World::new(&config);
+        let plate = config.plate.as_ref().map(|p| p.body());
+        let tensions = match &plate {
+            Some(body) => {
+                let grasp = PointGrasp::new(&body.grips, None)?;
+                Some(Tensions {
+                    split: grasp.zero_split(),
+                    forces: vec![0.0; 3 * n],
+                    grasp,
+                })
+            }
+            None => None,
         };
-        let mut tensions = None;
-        let payload = if let Some(beam) = &config.beam {
-            let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
-            Some(Payload::insert(&mut world, beam, grips))
-        } else if let Some(plate) = &config.plate {
-            let body = plate.body();
-            let grips: Vec<_> = ends.iter().map(|e| e.attach_point()).collect();
-            let grasp = PointGrasp::new(&body.grips, None)?;
-            tensions = Some(Tensions {
-                split: grasp.zero_split(),
-                forces: vec![0.0; 3 * n],
-                grasp,
-            });
-            Some(Payload::insert_plate(
-                &mut world,
-                &body,
-                &grips,
-                &config.start,
-            ))
+        // The grips in the object's body frame.
+        let body_grips = match (&config.beam, &plate) {
+            (Some(beam), _) => Some(vec![
+                Vector3::x() * (-beam.length / 2.0),
+                Vector3::x() * (beam.length / 2.0),
+            ]),
+            (None, Some(body)) => Some(body.grips.clone()),
+            (None, None) => None,
+        };
+        let (ends, payload): (Vec<Box<dyn EndEffector>>, _) = if rigid {
+            // validate() has checked that rigid grips hold an object with point bodies.
+            let grips = body_grips.as_deref().unwrap_or(&[]);
+            let object = match (&config.beam, &plate) {
+                (Some(beam), _) => {
+                    WeldedObject::beam(beam, &config.start[0], &config.start[1], grips)
+                }
+                (None, Some(body)) => WeldedObject::plate(body, &config.start),
+                (None, None) => {
+                    return Err(Error::invalid("grip", "an object to grip rigidly", "none"))
+                }
+            };
+            let (payload, carriers) =
+                Payload::insert_welded(&mut world, &object, mass, config.rotation.inertia);
+            let ends = carriers
+                .into_iter()
+                .map(|c| Box::new(c) as Box<dyn EndEffector>)
+                .collect();
+            (ends, Some(payload))
         } else {
-            None
+            let ends: Vec<Box<dyn EndEffector>> = match &config.robot {
+                Robot::Point => config
+                    .start
+                    .iter()
+                    .map(|x| {
+                        Box::new(PointMass::insert(
+                            &mut world,
+                            x,
+                            mass,
+                            config.end_effector_radius,
+                        )) as Box<dyn EndEffector>
+                    })
+                    .collect(),
+                Robot::Lwr(arm) => {
+                    // validate() has checked N = 2 for arms.
+                    let start = [config.start[0], config.start[1]];
+                    let [a, b] = [0, 1].map(|k| placement(arm, &start, k));
+                    let (a, b) = (a?, b?);
+                    [a, b]
+                        .into_iter()
+                        .map(|(base, posture)| {
+                            Box::new(Arm::insert(&mut world, arm, &base, &posture))
+                                as Box<dyn EndEffector>
+                        })
+                        .collect()
+                }
+            };
+            let payload = if let Some(beam) = &config.beam {
+                let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
+                Some(Payload::insert(&mut world, beam, grips))
+            } else if let Some(body) = &plate {
+                let grips: Vec<_> = ends.iter().map(|e| e.attach_point()).collect();
+                Some(Payload::insert_plate(
+                    &mut world,
+                    body,
+                    &grips,
+                    &config.start,
+                ))
+            } else {
+                None
+            };
+            (ends, payload)
         };
         let (edges, distances): (Vec<_>, Vec<_>) = if n == 2 {
             (vec![(0, 1)], vec![config.formation_distance()])
@@ -151,11 +229,32 @@ impl Scene {
                 .unzip()
         };
         let joints = matches!(config.robot, Robot::Lwr(_));
+        let mut records = Records::for_grips(n, &edges, config.capacity, joints);
+        let mut record = Record::zeros(n, edges.len(), joints);
+        let wrenches = match (rigid, body_grips) {
+            (true, Some(points)) => {
+                records = records.with_pose(config.capacity);
+                record = record.with_pose();
+                Some(Wrenches {
+                    grasp: RigidGrasp::new(&points, None)?,
+                    wrenches: vec![0.0; 6 * n],
+                    internal: vec![0.0; 6 * n],
+                })
+            }
+            // validate() has checked that rigid grips hold an object.
+            _ => None,
+        };
+        let orientations = ends
+            .iter()
+            .map(|e| DesiredOrientation::at_rest(e.orientation(&world)))
+            .collect();
         Ok(Self {
-            records: Records::for_grips(n, &edges, config.capacity, joints),
-            record: Record::zeros(n, edges.len(), joints),
+            records,
+            record,
             fresh: false,
             balance: vec![None; n],
+            orientations,
+            wrenches,
             edges,
             distances,
             impedance,
@@ -184,6 +283,20 @@ impl Scene {
     /// [`Error::Divergence`] if the physics produced a non-finite position or force (the step
     /// is not recorded).
     pub fn step(&mut self, desired: &[DesiredState]) -> Result<()> {
+        self.check_desired(desired)?;
+        let mut record = std::mem::take(&mut self.record);
+        let result = self.fill(desired, &mut record);
+        self.fresh = result.is_ok();
+        if self.fresh {
+            self.records.push(&record);
+            self.steps += 1;
+        }
+        self.record = record;
+        result
+    }
+
+    /// `desired` is N finite states.
+    fn check_desired(&self, desired: &[DesiredState]) -> Result<()> {
         if desired.len() != self.ends.len() {
             return Err(Error::invalid(
                 "desired",
@@ -197,21 +310,76 @@ impl Scene {
                 d.check_finite(&format!("desired[{k}]"))?;
             }
         }
-        let mut record = std::mem::take(&mut self.record);
-        let result = self.fill(desired, &mut record);
-        self.fresh = result.is_ok();
-        if self.fresh {
-            self.records.push(&record);
-            self.steps += 1;
+        Ok(())
+    }
+
+    /// Like [`Scene::step`], with rigid grips tracking the desired `orientations` too (one per
+    /// carrier; they stay the desired ones for later [`Scene::step`] calls). The quaternions are
+    /// unit by construction; the rates must be finite.
+    ///
+    /// Errors: spherical grips (their carriers have no orientation to control), `orientations`
+    /// not of N entries or not finite, and those of [`Scene::step`]; nothing is stepped.
+    pub fn step_pose(
+        &mut self,
+        desired: &[DesiredState],
+        orientations: &[DesiredOrientation],
+    ) -> Result<()> {
+        if self.wrenches.is_none() {
+            return Err(Error::invalid(
+                "orientations",
+                "no desired orientations with spherical grips (Grip::Rigid controls them)",
+                format!("{} orientations", orientations.len()),
+            ));
         }
-        self.record = record;
-        result
+        if orientations.len() != self.ends.len() {
+            return Err(Error::invalid(
+                "orientations",
+                format!(
+                    "{} desired orientations, one per end-effector",
+                    self.ends.len()
+                ),
+                orientations.len(),
+            ));
+        }
+        for (k, o) in orientations.iter().enumerate() {
+            if !o.is_finite() {
+                o.check_finite(&format!("orientations[{k}]"))?;
+            }
+        }
+        self.check_desired(desired)?;
+        self.orientations.copy_from_slice(orientations);
+        self.step(desired)
+    }
+
+    /// The desired orientations the rigid carriers track now (their start orientations until
+    /// [`Scene::step_pose`]); empty with spherical grips.
+    pub fn desired_orientations(&self) -> &[DesiredOrientation] {
+        if self.wrenches.is_some() {
+            &self.orientations
+        } else {
+            &[]
+        }
+    }
+
+    /// Measured orientation of carrier `k` now (world). Panics if `k >= N`.
+    pub fn orientation(&self, k: usize) -> UnitQuaternion<f64> {
+        self.ends[k].orientation(&self.world)
+    }
+
+    /// Measured angular velocity of carrier `k` now (rad/s, world). Panics if `k >= N`.
+    pub fn angular_velocity(&self, k: usize) -> Vector3<f64> {
+        self.ends[k].angular_velocity(&self.world)
     }
 
     /// Steps and fills `record` (the step of [`Scene::step`] after its checks).
     fn fill(&mut self, desired: &[DesiredState], record: &mut Record) -> Result<()> {
         let t = self.time();
         record.t = t;
+        let rotation = &self.config.rotation;
+        if let (Some(payload), Some(_)) = (&self.payload, &self.wrenches) {
+            // Welded carriers add their forces to the object's body.
+            payload.reset_forces(&mut self.world);
+        }
         for (k, (end, desired)) in self.ends.iter_mut().zip(desired).enumerate() {
             let held = self.timeline.is_held(k, t);
             end.set_held(&mut self.world, held);
@@ -222,8 +390,22 @@ impl Scene {
             } else {
                 end.command(&self.impedance, desired, &x, &v)
             };
+            let mut torque = Vector3::zeros();
+            if let Some(pose) = &mut record.pose {
+                // Rigid grips (no holds): the rotational half of the impedance.
+                let o = &self.orientations[k];
+                let (q, w) = (
+                    end.orientation(&self.world),
+                    end.angular_velocity(&self.world),
+                );
+                torque = rotation.torque(o, &q, &w);
+                pose.orientation[k] = quat_array(&q);
+                pose.angular_velocity[k] = w;
+                pose.orientation_desired[k] = quat_array(&o.q);
+                pose.torque[k] = torque;
+            }
             let push = self.timeline.push_force(k, t);
-            end.actuate(&mut self.world, command, push);
+            end.actuate(&mut self.world, command, torque, push);
             record.x[k] = x;
             record.v[k] = v;
             record.xd[k] = desired.x;
@@ -261,14 +443,47 @@ impl Scene {
             let dt = self.config.dt;
             for k in 0..self.ends.len() {
                 record.grip_force[k] = match (self.balance[k], by_momentum) {
-                    // m (v_end - v_start) / dt = known forces + the object's.
-                    (Some((before, known)), true) => {
+                    // m (v_end - v_start) / dt = known forces + the object's, and
+                    // I (w_end - w_start) / dt = known torques + the object's moment.
+                    (Some(before), true) => {
                         // A body is held or free for the whole step: `after` is `Some`.
                         let after = self.ends[k].momentum_balance(&self.world);
-                        after.map_or(Vector3::zeros(), |(p, _)| (p - before) / dt - known)
+                        let after = after.unwrap_or(before);
+                        if let Some(pose) = &mut record.pose {
+                            pose.grip_moment[k] =
+                                (after.angular - before.angular) / dt - before.torque;
+                        }
+                        (after.linear - before.linear) / dt - before.force
                     }
                     _ => payload.grip_force(&self.world, k),
                 };
+            }
+            if let (Some(split), Some(pose)) = (&mut self.wrenches, &mut record.pose) {
+                let rotation = payload.rotation(&self.world);
+                let to_body = rotation.inverse();
+                for k in 0..self.ends.len() {
+                    let f = to_body * record.grip_force[k];
+                    let m = to_body * pose.grip_moment[k];
+                    split.wrenches[6 * k..6 * k + 3].copy_from_slice(f.as_slice());
+                    split.wrenches[6 * k + 3..6 * k + 6].copy_from_slice(m.as_slice());
+                }
+                // A non-finite wrench is refused by `check_finite` below.
+                if split.wrenches.iter().all(|w| w.is_finite()) {
+                    split
+                        .grasp
+                        .internal_into(&split.wrenches, &mut split.internal)?;
+                }
+                let (mut force, mut moment) = (0.0f64, 0.0f64);
+                for k in 0..self.ends.len() {
+                    let w = &split.internal[6 * k..6 * k + 6];
+                    let f = rotation * Vector3::new(w[0], w[1], w[2]);
+                    let m = rotation * Vector3::new(w[3], w[4], w[5]);
+                    force = force.max(f.norm());
+                    moment = moment.max(m.norm());
+                    pose.internal_wrench[k] = [f.x, f.y, f.z, m.x, m.y, m.z];
+                }
+                pose.internal_force = force;
+                pose.internal_moment = moment;
             }
             if let Some(split) = &mut self.tensions {
                 let to_body = payload.rotation(&self.world).inverse();
@@ -298,6 +513,18 @@ impl Scene {
     }
 
     fn check_finite(&self, record: &Record) -> Result<()> {
+        if let Some(pose) = &record.pose {
+            for (k, m) in pose.grip_moment.iter().enumerate() {
+                if let Some(bad) = m.iter().find(|c| !c.is_finite()) {
+                    return Err(Error::Divergence {
+                        step: self.steps,
+                        agent: k,
+                        what: "grip moment".to_string(),
+                        value: *bad,
+                    });
+                }
+            }
+        }
         let divergence = |agent: usize, what: &str, value: f64| Error::Divergence {
             step: self.steps,
             agent,

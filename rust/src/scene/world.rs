@@ -1,6 +1,18 @@
-//! With `point_mass.rs` and `arm.rs` (the two end-effector models), the only file that names
-//! rapier: the physics world, the carried object (beam or plate) and its spherical joints, the read-out of joint forces,
-//! and the glam <-> nalgebra vector conversions.
+//! With `point_mass.rs`, `arm.rs` and `welded.rs` (the end-effector models), the only file that
+//! names rapier: the physics world, the carried object (beam or plate) and its spherical joints,
+//! the read-out of joint forces, and the glam <-> nalgebra vector conversions.
+//!
+//! # Rigid grips: one welded body, no joints
+//!
+//! With `Grip::Rigid` the object and its carriers are one rigid body ([`Payload::insert_welded`]),
+//! each carrier a point body of its mass and isotropic inertia at its grip. Fixed impulse joints
+//! were tried first and drift: rapier solves each joint once per substep, Gauss-Seidel, without
+//! warm starting, and a beam whose inertia about its own axis (1.5e-4 kg m² for the default
+//! beam) is 700 times below a carrier's (0.1 kg m²) passes almost none of one joint's moment to
+//! the other -- two carriers twisted against each other by +-0.3 rad slipped on the beam by 0.26
+//! rad in 7 s, and even across the beam (0.021 kg m²) by 2.5e-3 rad. Welding is what a rigid grip
+//! is: rapier integrates the whole exactly, and each carrier's share of the object's wrench is
+//! its own Newton-Euler balance (`welded.rs`), closed forms to 1e-6 (`tests/rigid_grip.rs`).
 //!
 //! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
 //!
@@ -72,6 +84,7 @@ use rapier3d_f64::prelude::{
 
 use super::config::{BeamConfig, SceneConfig};
 use super::plate::PlateBody;
+use super::welded::Welded;
 
 /// nalgebra -> glam.
 pub(super) fn to_glam(v: &Vector3<f64>) -> DVec3 {
@@ -84,6 +97,20 @@ pub(super) fn to_na(v: DVec3) -> Vector3<f64> {
 }
 
 /// The rapier world of one scene, with its fixed time step.
+/// glam -> nalgebra, for a rotation.
+pub(super) fn to_na_quat(q: DQuat) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(q.w, q.x, q.y, q.z))
+}
+
+/// Velocity (m/s, world) of the point `x` (m, world) of `body`: rapier's `linvel` is its centre
+/// of mass's.
+pub(super) fn velocity_at(world: &World, body: RigidBodyHandle, x: &Vector3<f64>) -> Vector3<f64> {
+    let rb = &world.physics.bodies[body];
+    let com =
+        to_na(rb.translation()) + to_na_quat(*rb.rotation()) * to_na(rb.local_center_of_mass());
+    to_na(rb.linvel()) + to_na(rb.angvel()).cross(&(x - com))
+}
+
 pub(crate) struct World {
     /// Open to the arm files of this folder (`arm.rs`), the other rapier users. Its
     /// `integration_parameters.dt` is a substep's after a step with the beam's impulses summed:
@@ -164,6 +191,89 @@ pub(crate) struct Payload {
     impulse: Vec<DVec3>,
     /// Frame 1 of each joint in world at the current substep's start.
     frames: Vec<DQuat>,
+    /// The object's own centre of mass in its body frame (m): a beam's may sit off the middle.
+    center_local: Vector3<f64>,
+    /// Welded to its carriers (`Grip::Rigid`): the object's own mass (kg) and principal
+    /// inertia (kg m², body axes), the rapier body carrying the carriers' too.
+    own: Option<(f64, Vector3<f64>)>,
+}
+
+/// A beam's pose for grips at `a` and `b` (m): its middle, and the rotation that takes its local
+/// x axis onto the line from `a` to `b`.
+fn beam_pose(a: &Vector3<f64>, b: &Vector3<f64>) -> (Vector3<f64>, DQuat) {
+    let axis = (b - a).normalize();
+    (
+        (a + b) * 0.5,
+        DQuat::from_rotation_arc(DVec3::X, to_glam(&axis)),
+    )
+}
+
+/// A plate's pose for its body-frame grips placed at `start` (see [`Payload::insert_plate`]).
+fn plate_pose(plate: &PlateBody, start: &[Vector3<f64>]) -> (Vector3<f64>, DQuat) {
+    let n = start.len() as f64;
+    let (q0, s0) = (
+        plate.grips.iter().sum::<Vector3<f64>>() / n,
+        start.iter().sum::<Vector3<f64>>() / n,
+    );
+    let h: Matrix3<f64> = plate
+        .grips
+        .iter()
+        .zip(start)
+        .map(|(q, s)| (q - q0) * (s - s0).transpose())
+        .sum();
+    let svd = h.svd(true, true);
+    let (u, v_t) = (
+        svd.u.unwrap_or_else(Matrix3::identity),
+        svd.v_t.unwrap_or_else(Matrix3::identity),
+    );
+    let d = (v_t.transpose() * u.transpose()).determinant().signum();
+    let r = v_t.transpose() * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
+    let rotation = UnitQuaternion::from_matrix(&r);
+    let center = s0 - rotation * q0;
+    let q = rotation.quaternion();
+    (center, DQuat::from_xyzw(q.i, q.j, q.k, q.w))
+}
+
+/// What [`Payload::insert_welded`] builds one rigid body of: the object and its carriers.
+pub(crate) struct WeldedObject<'a> {
+    /// The object's body origin (m, world) and rotation.
+    pub(crate) pose: (Vector3<f64>, DQuat),
+    /// The object's mass (kg), centre of mass (m, body frame) and principal inertia (kg m²,
+    /// body axes).
+    pub(crate) mass: f64,
+    pub(crate) center: Vector3<f64>,
+    pub(crate) inertia: Vector3<f64>,
+    /// The grip points (m, body frame), one per carrier.
+    pub(crate) grips: &'a [Vector3<f64>],
+}
+
+impl<'a> WeldedObject<'a> {
+    /// `beam` between `a` and `b` with its grips at its ends.
+    pub(crate) fn beam(
+        beam: &BeamConfig,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        grips: &'a [Vector3<f64>],
+    ) -> Self {
+        Self {
+            pose: beam_pose(a, b),
+            mass: beam.mass,
+            center: Vector3::x() * beam.center_of_mass,
+            inertia: beam.principal_inertia(),
+            grips,
+        }
+    }
+
+    /// `plate` with its grips at `start`.
+    pub(crate) fn plate(plate: &'a PlateBody, start: &[Vector3<f64>]) -> Self {
+        Self {
+            pose: plate_pose(plate, start),
+            mass: plate.mass,
+            center: Vector3::zeros(),
+            inertia: plate.principal_inertia,
+            grips: &plate.grips,
+        }
+    }
 }
 
 impl Payload {
@@ -174,15 +284,13 @@ impl Payload {
         config: &BeamConfig,
         grips: [(AttachPoint, Vector3<f64>); 2],
     ) -> Self {
-        let (a, b) = (grips[0].1, grips[1].1);
-        let axis = (b - a).normalize();
-        let rotation = DQuat::from_rotation_arc(DVec3::X, to_glam(&axis));
-        let center = (a + b) * 0.5;
+        let (center, rotation) = beam_pose(&grips[0].1, &grips[1].1);
+        let center_local = Vector3::x() * config.center_of_mass;
         let body = RigidBodyBuilder::dynamic()
             .pose(DPose3::from_parts(to_glam(&center), rotation))
             // Principal axes = local axes, so frame 1 (identity rotation) is principal.
             .additional_mass_properties(MassProperties::new(
-                DVec3::ZERO,
+                to_glam(&center_local),
                 config.mass,
                 to_glam(&config.principal_inertia()),
             ))
@@ -201,7 +309,7 @@ impl Payload {
                 world.physics.insert_impulse_joint(body, grip.body, joint)
             })
             .collect();
-        Self::holding(body, joints)
+        Self::holding(body, joints, center_local)
     }
 
     /// Inserts `plate` at rest with its grips at `start` (m, world; a rigid motion of the body
@@ -221,33 +329,9 @@ impl Payload {
         grips: &[AttachPoint],
         start: &[Vector3<f64>],
     ) -> Self {
-        let n = start.len() as f64;
-        let (q0, s0) = (
-            plate.grips.iter().sum::<Vector3<f64>>() / n,
-            start.iter().sum::<Vector3<f64>>() / n,
-        );
-        let h: Matrix3<f64> = plate
-            .grips
-            .iter()
-            .zip(start)
-            .map(|(q, s)| (q - q0) * (s - s0).transpose())
-            .sum();
-        let svd = h.svd(true, true);
-        let (u, v_t) = (
-            svd.u.unwrap_or_else(Matrix3::identity),
-            svd.v_t.unwrap_or_else(Matrix3::identity),
-        );
-        let d = (v_t.transpose() * u.transpose()).determinant().signum();
-        let r =
-            v_t.transpose() * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * u.transpose();
-        let rotation = UnitQuaternion::from_matrix(&r);
-        let center = s0 - rotation * q0;
-        let q = rotation.quaternion();
+        let (center, rotation) = plate_pose(plate, start);
         let body = RigidBodyBuilder::dynamic()
-            .pose(DPose3::from_parts(
-                to_glam(&center),
-                DQuat::from_xyzw(q.i, q.j, q.k, q.w),
-            ))
+            .pose(DPose3::from_parts(to_glam(&center), rotation))
             .additional_mass_properties(MassProperties::new(
                 DVec3::ZERO,
                 plate.mass,
@@ -280,17 +364,70 @@ impl Payload {
                 world.physics.insert_impulse_joint(body, grip.body, joint)
             })
             .collect();
-        Self::holding(body, joints)
+        Self::holding(body, joints, Vector3::zeros())
     }
 
-    fn holding(body: RigidBodyHandle, joints: Vec<ImpulseJointHandle>) -> Self {
+    /// Inserts `object` at rest as one rigid body with its carriers welded to it at its grips
+    /// (`Grip::Rigid`): each carrier a point body of `mass` (kg) and isotropic `inertia`
+    /// (kg m²) centred on its grip, in the world's orientation at the start. The composite's
+    /// mass properties are the sum of the parts' (parry's `MassProperties` addition, which
+    /// moves each part's inertia to the common centre of mass), so rapier integrates the exact
+    /// rigid motion of the welded whole: no joint, nothing to drift (see the module docs).
+    pub(crate) fn insert_welded(
+        world: &mut World,
+        object: &WeldedObject<'_>,
+        mass: f64,
+        inertia: f64,
+    ) -> (Self, Vec<Welded>) {
+        let (origin, rotation) = object.pose;
+        let props = object.grips.iter().fold(
+            MassProperties::new(
+                to_glam(&object.center),
+                object.mass,
+                to_glam(&object.inertia),
+            ),
+            |sum, g| sum + MassProperties::new(to_glam(g), mass, DVec3::splat(inertia)),
+        );
+        let body = RigidBodyBuilder::dynamic()
+            .pose(DPose3::from_parts(to_glam(&origin), rotation))
+            .additional_mass_properties(props)
+            .can_sleep(false)
+            .build();
+        let body = world.physics.insert_body(body);
+        let com = to_na(props.local_com);
+        let rest = to_na_quat(rotation).inverse();
+        let carriers = object
+            .grips
+            .iter()
+            .map(|g| Welded::new(body, *g, com, rest, mass, inertia))
+            .collect();
+        let mut payload = Self::holding(body, Vec::new(), object.center);
+        payload.own = Some((object.mass, object.inertia));
+        (payload, carriers)
+    }
+
+    fn holding(
+        body: RigidBodyHandle,
+        joints: Vec<ImpulseJointHandle>,
+        center_local: Vector3<f64>,
+    ) -> Self {
         let n = joints.len();
         Self {
             body,
             joints,
             impulse: vec![DVec3::ZERO; n],
             frames: vec![DQuat::IDENTITY; n],
+            center_local,
+            own: None,
         }
+    }
+
+    /// Clears the user forces and torques on the object's body: with welded carriers, before
+    /// they add theirs for a step.
+    pub(crate) fn reset_forces(&self, world: &mut World) {
+        let rb = &mut world.physics.bodies[self.body];
+        rb.reset_forces(false);
+        rb.reset_torques(false);
     }
 
     /// Stores the world rotation of each joint's frame 1 now.
@@ -324,14 +461,24 @@ impl Payload {
         -to_na(self.impulse[k]) / world.dt
     }
 
-    /// Translational plus rotational kinetic energy of the object (J).
+    /// Translational plus rotational kinetic energy of the object (J), without the carriers
+    /// welded to it.
     pub(crate) fn kinetic_energy(&self, world: &World) -> f64 {
-        world.physics.bodies[self.body].kinetic_energy()
+        let rb = &world.physics.bodies[self.body];
+        match self.own {
+            None => rb.kinetic_energy(),
+            Some((mass, inertia)) => {
+                let v = velocity_at(world, self.body, &self.center(world));
+                let w = self.rotation(world).inverse() * to_na(rb.angvel());
+                0.5 * mass * v.norm_squared() + 0.5 * w.dot(&inertia.component_mul(&w))
+            }
+        }
     }
 
-    /// Centre of mass of the object (m).
+    /// Centre of mass of the object (m), without any welded carriers.
     pub(crate) fn center(&self, world: &World) -> Vector3<f64> {
         to_na(world.physics.bodies[self.body].translation())
+            + self.rotation(world) * self.center_local
     }
 
     /// Rotation of the object's body frame to world now.
@@ -408,9 +555,9 @@ mod tests {
         for i in 0..300 {
             for k in 0..2 {
                 let c = command(i, k, &single, &ends_single);
-                ends_single[k].actuate(&mut single, c, Vector3::zeros());
+                ends_single[k].actuate(&mut single, c, Vector3::zeros(), Vector3::zeros());
                 let c = command(i, k, &summed, &ends);
-                ends[k].actuate(&mut summed, c, Vector3::zeros());
+                ends[k].actuate(&mut summed, c, Vector3::zeros(), Vector3::zeros());
             }
             let before = ends
                 .each_ref()
@@ -424,8 +571,8 @@ mod tests {
                 .fold(0.0, f64::max);
             drift = drift.max(apart);
             for k in 0..2 {
-                let (after, _) = ends[k].momentum_balance(&summed).unwrap();
-                let balance = (after - before[k].0) / summed.dt() - before[k].1;
+                let after = ends[k].momentum_balance(&summed).unwrap().linear;
+                let balance = (after - before[k].linear) / summed.dt() - before[k].force;
                 let read = beam.grip_force(&summed, k);
                 worst = worst.max((balance - read).norm());
                 largest = largest.max(read.norm());
@@ -490,6 +637,7 @@ mod tests {
                     &mut world,
                     inward + spin + Vector3::new(0.0, 0.0, 9.0),
                     Vector3::zeros(),
+                    Vector3::zeros(),
                 );
             }
             let before: Vec<_> = ends
@@ -498,8 +646,8 @@ mod tests {
                 .collect();
             world.step(Some(&mut plate));
             for (k, e) in ends.iter().enumerate() {
-                let (after, _) = e.momentum_balance(&world).unwrap();
-                let balance = (after - before[k].0) / world.dt() - before[k].1;
+                let after = e.momentum_balance(&world).unwrap().linear;
+                let balance = (after - before[k].linear) / world.dt() - before[k].force;
                 let read = plate.grip_force(&world, k);
                 worst = worst.max((balance - read).norm());
                 largest = largest.max(read.norm());
