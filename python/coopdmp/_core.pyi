@@ -3068,7 +3068,9 @@ class SceneRecords:
     (T, N, 3); internal_force, formation_error (T,); tensions (T, E) per edge of the grip graph,
     edges (E, 2); held (T, N) bool; from run_experiment also the team's phase and coupling
     (T, N, n_dims), else None; with robot="lwr" the arms' joint_angles (T, 2, 7) rad and their
-    symmetric joint_limits (7,) rad, else None."""
+    symmetric joint_limits (7,) rad, else None; with grip="rigid" orientation and
+    orientation_desired (T, N, 4) (w, x, y, z), angular_velocity, torque, grip_moment (T, N, 3),
+    internal_wrench (T, N, 6), internal_force_norm and internal_moment (T,), else None."""
 
     @property
     def t(self) -> F64:
@@ -3123,6 +3125,35 @@ class SceneRecords:
     def joint_limits(self) -> F64 | None:
         """Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
         else None."""
+    @property
+    def orientation(self) -> F64 | None:
+        """Measured carrier orientations (w, x, y, z), shape (T, N, 4) (grip="rigid"), else None."""
+    @property
+    def orientation_desired(self) -> F64 | None:
+        """Desired carrier orientations (w, x, y, z), shape (T, N, 4) (grip="rigid"), else None."""
+    @property
+    def angular_velocity(self) -> F64 | None:
+        """Measured angular velocities (rad/s), shape (T, N, 3) (grip="rigid"), else None."""
+    @property
+    def torque(self) -> F64 | None:
+        """Rotational impedance torque over the step (N m), shape (T, N, 3) (grip="rigid"), else
+        None."""
+    @property
+    def grip_moment(self) -> F64 | None:
+        """Mean moment of the object on each grip about the grip point over the step (N m), shape
+        (T, N, 3) (grip="rigid"), else None."""
+    @property
+    def internal_wrench(self) -> F64 | None:
+        """Internal part of each grip's wrench (force N, moment N m), shape (T, N, 6)
+        (grip="rigid"), else None."""
+    @property
+    def internal_force_norm(self) -> F64 | None:
+        """Largest internal force over the grips, ``max_k |f_k^int|`` (N), shape (T,)
+        (grip="rigid"), else None."""
+    @property
+    def internal_moment(self) -> F64 | None:
+        """Largest internal moment over the grips, ``max_k |m_k^int|`` (N m), shape (T,)
+        (grip="rigid"), else None."""
     def to_dict(self) -> dict[str, npt.NDArray[np.generic]]:
         """The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
         ``coupling``, ``joint_angles`` and ``joint_limits`` only when present."""
@@ -3159,7 +3190,8 @@ class BeamScene:
         beam : None, bool or dict, default True for N = 2, None otherwise
             None or False: free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
             square section spanning the two start positions. A dict sets any of ``length`` (m, must
-            equal the start distance), ``mass`` (kg), ``width`` (m).
+            equal the start distance), ``mass`` (kg), ``width`` (m), ``center_of_mass`` (m along the
+            beam from its middle toward grip 1, strictly between the grips; default 0).
         plate : None, bool or dict, default None
             A plate held at N >= 3 grips (then ``beam`` is None). True: a 2 kg equilateral triangle
             of 0.5 m sides, 1 cm thick, held at its corners. A dict sets any of ``sides`` and
@@ -3194,6 +3226,16 @@ class BeamScene:
             start posture is solved for. Place them beside the middle of each grip's path for runs
             that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
             computes such bases from the grips' start and goal.
+        grip : {"spherical", "rigid"}, default "spherical"
+            How the grips hold the object. "spherical": rotationally free (the paper's). "rigid":
+            welded, position and orientation; each carrier is then a rigid body of mass ``mass``
+            and isotropic inertia ``rotation["inertia"]`` under the 6-D impedance (eq 11 and its
+            rotational twin, :meth:`step_pose`), and the records carry orientations, grip moments
+            and the internal wrench. Needs a beam or plate and point masses; no holds.
+        rotation : dict, optional
+            The rigid carriers' rotational impedance: any of ``inertia`` (kg m^2, default 0.1),
+            ``damping`` (N m s/rad, 1.2) and ``stiffness`` (N m/rad, 1.6) -- the paper's
+            omega = 4 rad/s and damping ratio 1.5 about every axis. Unused with spherical grips.
 
         Raises
         ------
@@ -3293,6 +3335,62 @@ class BeamScene:
     @property
     def records(self) -> SceneRecords:
         """Every step so far as a :class:`SceneRecords` (new arrays on each access)."""
+    def step_pose(
+        self,
+        desired_x: ArrayLike,
+        desired_q: ArrayLike,
+        desired_v: ArrayLike | None = None,
+        desired_a: ArrayLike | None = None,
+        desired_omega: ArrayLike | None = None,
+        desired_alpha: ArrayLike | None = None,
+    ) -> F64:
+        """Advances one ``dt`` with rigid grips (``grip="rigid"``), the carriers tracking desired
+        positions by eq (11) and desired orientations by the rotational impedance
+        ``tau = I w_d' - D_R (w - w_d) + 2 K_R eta eps`` (Caccavale et al. 2008). The
+        orientations stay the desired ones for later :meth:`step` calls.
+
+        Parameters
+        ----------
+        desired_x : array_like, shape (N, 3)
+            Desired positions (m, world frame), finite.
+        desired_q : array_like, shape (N, 4)
+            Desired orientations, unit quaternions (w, x, y, z), world frame; normalised within
+            a norm of 1 +- 1e-3, refused beyond.
+        desired_v : array_like, shape (N, 3), optional
+            Desired velocities (m/s); default 0.
+        desired_a : array_like, shape (N, 3), optional
+            Desired accelerations (m/s^2); default 0.
+        desired_omega : array_like, shape (N, 3), optional
+            Desired angular velocities (rad/s, world); default 0.
+        desired_alpha : array_like, shape (N, 3), optional
+            Desired angular accelerations (rad/s^2, world); default 0.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            The measured grip positions after the step (m).
+
+        Raises
+        ------
+        InvalidArgumentError
+            Spherical grips (they have no orientation to track), an array of another shape, a
+            non-finite entry or a quaternion far from unit norm.
+        DivergenceError
+            The physics produced a non-finite position, velocity, force or moment."""
+    @property
+    def grip(self) -> Literal["spherical", "rigid"]:
+        """``"spherical"`` (rotationally free grips, the paper's) or ``"rigid"``."""
+    @property
+    def orientations(self) -> F64:
+        """Measured orientations of the carriers now, (w, x, y, z), shape (N, 4): point masses on
+        spherical grips never turn (identities); arms report their grip link's."""
+    @property
+    def angular_velocities(self) -> F64:
+        """Measured angular velocities of the carriers now (rad/s, world), shape (N, 3)."""
+    @property
+    def object_orientation(self) -> F64 | None:
+        """Orientation of the carried object's body frame now, (w, x, y, z), shape (4,), or None
+        without one (a beam's x axis runs from grip 0 to grip 1)."""
 
 def run_experiment(
     team: CooperativeTeam,
@@ -3334,7 +3432,7 @@ def run_experiment(
     start : array_like (N, 3), optional
         Initial grip positions (m); default the team's current positions (zero on the axes beyond
         ``team.n_dims``).
-    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases
+    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases, grip, rotation
         As for :class:`BeamScene` (``beam`` defaults to True for a team of two).
 
     Returns

@@ -240,6 +240,12 @@ class SceneKeywords(TypedDict, total=False):
         Default 'point'.
     arm_bases : array_like, shape (2, 3), optional
         Default None (outboard of the start grips).
+    grip : {'spherical', 'rigid'}
+        Default 'spherical' (rotationally free, the paper's); 'rigid' welds the object to its
+        carriers (point masses only).
+    rotation : dict, optional
+        The rigid carriers' rotational impedance, any of ``inertia`` (kg m^2), ``damping``
+        (N m s/rad), ``stiffness`` (N m/rad); default None (0.1, 1.2, 1.6).
     """
 
     beam: BeamArg  # default True (a 1 kg beam spanning the start grips)
@@ -254,3 +260,5 @@ class SceneKeywords(TypedDict, total=False):
     end_effector_radius: float  # default 0.05 (m)
     robot: Literal["point", "lwr"]  # default "point"
     arm_bases: Optional[ArrayLike]  # default None (outboard of the start grips)
+    grip: Literal["spherical", "rigid"]  # default "spherical"
+    rotation: Optional[Dict[str, float]]  # default None (inertia 0.1, damping 1.2, stiffness 1.6)

@@ -1,7 +1,7 @@
 //! `BeamScene`: the physics scene stepped from Python, one desired state or a whole desired
 //! trajectory at a time.
 
-use nalgebra::Vector3;
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
@@ -10,10 +10,11 @@ use super::kwargs::{scene_keywords, BeamArg, SceneKwargs};
 use super::records::{records_to_py, SceneRecords};
 use super::timeline::{timeline_arg, PyTimeline};
 use super::MAX_STEPS;
-use crate::impedance::DesiredState;
+use crate::impedance::{DesiredOrientation, DesiredState};
+use crate::orientation::unit;
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{PlateConfig, Scene};
+use crate::scene::{Grip, PlateConfig, Scene};
 
 /// The desired state of one step from `(N, 3)` arrays; missing velocity and acceleration are 0.
 fn desired_rows(
@@ -34,6 +35,41 @@ fn desired_rows(
             a: a[k],
         })
         .collect())
+}
+
+/// `n` unit quaternions `(w, x, y, z)` from an `(N, 4)` array, each normalised within
+/// [`crate::orientation::NORM_TOLERANCE`] and refused beyond it (named `name[k]`).
+fn quaternion_rows(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    n: usize,
+) -> PyResult<Vec<UnitQuaternion<f64>>> {
+    let (v, shape) = conv::array(obj, name)?;
+    if shape != [n, 4] {
+        return Err(invalid(
+            name,
+            format!("shape ({n}, 4), one (w, x, y, z) per end-effector"),
+            format!("({})", conv::dims_str(&shape)),
+        ));
+    }
+    (0..n)
+        .map(|k| {
+            let q = unit(&format!("{name}[{k}]"), &v[4 * k..4 * k + 4])?;
+            Ok(UnitQuaternion::new_unchecked(Quaternion::new(
+                q[0], q[1], q[2], q[3],
+            )))
+        })
+        .collect()
+}
+
+/// `(N, 4)` rows `(w, x, y, z)` of unit quaternions.
+fn quaternions_to_py<'py>(
+    py: Python<'py>,
+    q: impl Iterator<Item = UnitQuaternion<f64>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = q.flat_map(|q| [q.w, q.i, q.j, q.k]).collect();
+    let n = flat.len() / 4;
+    numpy::PyArrayMethods::reshape(&PyArray1::from_vec(py, flat), [n, 4])
 }
 
 /// A `(T, N, 3)` array as flat values and T; `rows` fixes T where known.
@@ -83,7 +119,8 @@ fn trajectory(
 /// beam : None, bool or dict, default True for N = 2, None otherwise
 ///     None or False: free end-effectors (the paper's Fig. 4). True: a 1 kg beam of 3 cm
 ///     square section spanning the two start positions. A dict sets any of ``length`` (m, must
-///     equal the start distance), ``mass`` (kg), ``width`` (m).
+///     equal the start distance), ``mass`` (kg), ``width`` (m), ``center_of_mass`` (m along the
+///     beam from its middle toward grip 1, strictly between the grips; default 0).
 /// plate : None, bool or dict, default None
 ///     A plate held at N >= 3 grips (then ``beam`` is None). True: a 2 kg equilateral triangle
 ///     of 0.5 m sides, 1 cm thick, held at its corners. A dict sets any of ``sides`` and
@@ -118,6 +155,16 @@ fn trajectory(
 ///     start posture is solved for. Place them beside the middle of each grip's path for runs
 ///     that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
 ///     computes such bases from the grips' start and goal.
+/// grip : {"spherical", "rigid"}, default "spherical"
+///     How the grips hold the object. "spherical": rotationally free (the paper's). "rigid":
+///     welded, position and orientation; each carrier is then a rigid body of mass ``mass``
+///     and isotropic inertia ``rotation["inertia"]`` under the 6-D impedance (eq 11 and its
+///     rotational twin, :meth:`step_pose`), and the records carry orientations, grip moments
+///     and the internal wrench. Needs a beam or plate and point masses; no holds.
+/// rotation : dict, optional
+///     The rigid carriers' rotational impedance: any of ``inertia`` (kg m^2, default 0.1),
+///     ``damping`` (N m s/rad, 1.2) and ``stiffness`` (N m/rad, 1.6) -- the paper's
+///     omega = 4 rad/s and damping ratio 1.5 about every axis. Unused with spherical grips.
 ///
 /// Raises
 /// ------
@@ -181,6 +228,122 @@ impl BeamScene {
         let desired = desired_rows(self.inner.n_agents(), desired_x, desired_v, desired_a)?;
         self.inner.step(&desired)?;
         rows_to_py(py, &self.inner.positions())
+    }
+
+    /// Advances one ``dt`` with rigid grips (``grip="rigid"``), the carriers tracking desired
+    /// positions by eq (11) and desired orientations by the rotational impedance
+    /// ``tau = I w_d' - D_R (w - w_d) + 2 K_R eta eps`` (Caccavale et al. 2008). The
+    /// orientations stay the desired ones for later :meth:`step` calls.
+    ///
+    /// Parameters
+    /// ----------
+    /// desired_x : array_like, shape (N, 3)
+    ///     Desired positions (m, world frame), finite.
+    /// desired_q : array_like, shape (N, 4)
+    ///     Desired orientations, unit quaternions (w, x, y, z), world frame; normalised within
+    ///     a norm of 1 +- 1e-3, refused beyond.
+    /// desired_v : array_like, shape (N, 3), optional
+    ///     Desired velocities (m/s); default 0.
+    /// desired_a : array_like, shape (N, 3), optional
+    ///     Desired accelerations (m/s^2); default 0.
+    /// desired_omega : array_like, shape (N, 3), optional
+    ///     Desired angular velocities (rad/s, world); default 0.
+    /// desired_alpha : array_like, shape (N, 3), optional
+    ///     Desired angular accelerations (rad/s^2, world); default 0.
+    ///
+    /// Returns
+    /// -------
+    /// ndarray, shape (N, 3)
+    ///     The measured grip positions after the step (m).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Spherical grips (they have no orientation to track), an array of another shape, a
+    ///     non-finite entry or a quaternion far from unit norm.
+    /// DivergenceError
+    ///     The physics produced a non-finite position, velocity, force or moment.
+    #[pyo3(signature = (desired_x, desired_q, desired_v=None, desired_a=None, desired_omega=None, desired_alpha=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step_pose<'py>(
+        &mut self,
+        py: Python<'py>,
+        desired_x: &Bound<'py, PyAny>,
+        desired_q: &Bound<'py, PyAny>,
+        desired_v: Option<&Bound<'py, PyAny>>,
+        desired_a: Option<&Bound<'py, PyAny>>,
+        desired_omega: Option<&Bound<'py, PyAny>>,
+        desired_alpha: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if self.inner.config().grip != Grip::Rigid {
+            return Err(invalid(
+                "desired_q",
+                "no desired orientations with grip=\"spherical\" (grip=\"rigid\" tracks them)",
+                "an array",
+            ));
+        }
+        let n = self.inner.n_agents();
+        let desired = desired_rows(n, desired_x, desired_v, desired_a)?;
+        let q = quaternion_rows(desired_q, "desired_q", n)?;
+        let zero = vec![Vector3::zeros(); n];
+        let omega = desired_omega
+            .map(|w| rows(w, "desired_omega", Some(n)))
+            .transpose()?
+            .unwrap_or_else(|| zero.clone());
+        let alpha = desired_alpha
+            .map(|a| rows(a, "desired_alpha", Some(n)))
+            .transpose()?
+            .unwrap_or(zero);
+        for (name, rows) in [("desired_omega", &omega), ("desired_alpha", &alpha)] {
+            for (k, r) in rows.iter().enumerate() {
+                if let Some(i) = r.iter().position(|c| !c.is_finite()) {
+                    return Err(invalid(&format!("{name}[{k}][{i}]"), "a finite value", r[i]));
+                }
+            }
+        }
+        let orientations: Vec<_> = (0..n)
+            .map(|k| DesiredOrientation {
+                q: q[k],
+                omega: omega[k],
+                alpha: alpha[k],
+            })
+            .collect();
+        self.inner.step_pose(&desired, &orientations)?;
+        rows_to_py(py, &self.inner.positions())
+    }
+
+    /// ``"spherical"`` (rotationally free grips, the paper's) or ``"rigid"``.
+    #[getter]
+    fn grip(&self) -> &'static str {
+        match self.inner.config().grip {
+            Grip::Spherical => "spherical",
+            Grip::Rigid => "rigid",
+        }
+    }
+
+    /// Measured orientations of the carriers now, (w, x, y, z), shape (N, 4): point masses on
+    /// spherical grips never turn (identities); arms report their grip link's.
+    #[getter]
+    fn orientations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        quaternions_to_py(py, (0..self.inner.n_agents()).map(|k| self.inner.orientation(k)))
+    }
+
+    /// Measured angular velocities of the carriers now (rad/s, world), shape (N, 3).
+    #[getter]
+    fn angular_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let w: Vec<_> = (0..self.inner.n_agents())
+            .map(|k| self.inner.angular_velocity(k))
+            .collect();
+        rows_to_py(py, &w)
+    }
+
+    /// Orientation of the carried object's body frame now, (w, x, y, z), shape (4,), or None
+    /// without one (a beam's x axis runs from grip 0 to grip 1).
+    #[getter]
+    fn object_orientation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .object_rotation()
+            .map(|q| conv::to_array1(py, &[q.w, q.i, q.j, q.k]))
     }
 
     /// Steps through a whole desired trajectory, one row per step, in one Rust call with the GIL
@@ -331,10 +494,11 @@ impl BeamScene {
 
     fn __repr__(&self) -> String {
         format!(
-            "BeamScene(n_agents={}, beam={}, plate={}, steps={}, time={})",
+            "BeamScene(n_agents={}, beam={}, plate={}, grip={}, steps={}, time={})",
             self.inner.n_agents(),
             self.has_beam(),
             self.has_plate(),
+            self.grip(),
             self.inner.steps(),
             self.inner.time()
         )

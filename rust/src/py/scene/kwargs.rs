@@ -8,10 +8,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 
 use super::grips::{pair, vector3};
-use crate::impedance::ImpedanceGains;
+use crate::impedance::{ImpedanceGains, RotationalGains};
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{BeamConfig, PlateConfig, Robot, SceneConfig, STANDARD_GRAVITY};
+use crate::scene::{BeamConfig, Grip, PlateConfig, Robot, SceneConfig, STANDARD_GRAVITY};
 
 /// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
 /// when not given.
@@ -71,7 +71,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for BeamArg {
 }
 
 /// `beam`: None/False (no beam), True (a 1 kg, 3 cm beam spanning the start positions) or a
-/// mapping with any of `length`, `mass`, `width`; a missing length is the start distance.
+/// mapping with any of `length`, `mass`, `width`, `center_of_mass`; a missing length is the start distance.
 /// Not given: a beam (True).
 fn beam(py: Python<'_>, arg: &BeamArg, span: f64) -> PyResult<Option<BeamConfig>> {
     let default = BeamConfig {
@@ -89,7 +89,7 @@ fn beam(py: Python<'_>, arg: &BeamArg, span: f64) -> PyResult<Option<BeamConfig>
         let on: bool = obj.extract()?;
         return Ok(on.then_some(default));
     }
-    let expected = "None, True or a dict with keys 'length', 'mass', 'width'";
+    let expected = "None, True or a dict with keys 'length', 'mass', 'width', 'center_of_mass'";
     let dict = obj
         .cast::<PyDict>()
         .map_err(|_| invalid("beam", expected, conv::repr(obj)))?;
@@ -105,6 +105,7 @@ fn beam(py: Python<'_>, arg: &BeamArg, span: f64) -> PyResult<Option<BeamConfig>
             "length" => b.length = v,
             "mass" => b.mass = v,
             "width" => b.width = v,
+            "center_of_mass" => b.center_of_mass = v,
             other => return Err(invalid("beam", expected, format!("key '{other}'"))),
         }
     }
@@ -182,6 +183,48 @@ fn plate(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<PlateConfig>> {
         p.vertices = PlateConfig::regular(sides.unwrap_or(3), side, p.mass, p.thickness).vertices;
     }
     Ok(Some(p))
+}
+
+/// `grip`: `"spherical"` (the paper's rotationally free grips) or `"rigid"`.
+fn grip(name: &str) -> PyResult<Grip> {
+    match name {
+        "spherical" => Ok(Grip::Spherical),
+        "rigid" => Ok(Grip::Rigid),
+        other => Err(invalid(
+            "grip",
+            "\"spherical\" or \"rigid\"",
+            format!("'{other}'"),
+        )),
+    }
+}
+
+/// `rotation`: None (the defaults) or a dict with any of `inertia` (kg m²), `damping`
+/// (N m s/rad) and `stiffness` (N m/rad) of the rigid carriers' rotational impedance.
+fn rotation(obj: Option<&Bound<'_, PyAny>>) -> PyResult<RotationalGains> {
+    let mut gains = RotationalGains::default();
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(gains);
+    };
+    let expected = "None or a dict with keys 'inertia', 'damping', 'stiffness'";
+    let dict = obj
+        .cast::<PyDict>()
+        .map_err(|_| invalid("rotation", expected, conv::repr(obj)))?;
+    for (key, value) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| invalid("rotation", expected, format!("key {}", conv::repr(&key))))?;
+        let v: f64 = value
+            .extract()
+            .map_err(|_| invalid(&format!("rotation.{key}"), "a number", conv::repr(&value)))?;
+        match key.as_str() {
+            "inertia" => gains.inertia = v,
+            "damping" => gains.damping = v,
+            "stiffness" => gains.stiffness = v,
+            other => return Err(invalid("rotation", expected, format!("key '{other}'"))),
+        }
+    }
+    gains.validate()?;
+    Ok(gains)
 }
 
 /// The scene's keywords, shared by `BeamScene(...)` and `run_experiment(...)`, written once:
@@ -268,6 +311,11 @@ macro_rules! scene_keywords {
             robot: [&'a str] = ["point"],
             /// (2, 3) base positions of the arms, or None for the default placement.
             arm_bases: [Option<Bound<'py, PyAny>>] = [None],
+            /// `"spherical"` or `"rigid"` ([`grip`]).
+            grip: [&'a str] = ["spherical"],
+            /// A dict of any of `inertia`, `damping`, `stiffness` ([`rotation`]); None = the
+            /// defaults.
+            rotation: [Option<Bound<'py, PyAny>>] = [None],
         ] $($input)* }
     };
 }
@@ -359,6 +407,8 @@ impl SceneKwargs<'_, '_> {
             end_effector_radius: self.end_effector_radius,
             desired_distance: self.desired_distance,
             robot,
+            grip: grip(self.grip)?,
+            rotation: rotation(self.rotation.as_ref())?,
             ..defaults
         };
         config.validate()?;

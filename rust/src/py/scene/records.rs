@@ -23,7 +23,14 @@ use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS};
 /// (its phases at ``t[k]``) and ``coupling`` (the cooperation term c of eq (10) used over step
 /// ``k``, m), both (T, N, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also
 /// ``joint_angles`` (T, 2, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
-/// limits ``|q_i| <= joint_limits[i]``; both None for point masses.
+/// limits ``|q_i| <= joint_limits[i]``; both None for point masses. With ``grip="rigid"``
+/// also, per carrier, ``orientation`` and ``orientation_desired`` (T, N, 4) unit quaternions
+/// (w, x, y, z), ``angular_velocity`` (T, N, 3) rad/s, ``torque`` (T, N, 3) N m (the
+/// rotational impedance command), ``grip_moment`` (T, N, 3) N m (the object's moment on each
+/// grip about the grip point; with ``grip_force`` its wrench), ``internal_wrench`` (T, N, 6)
+/// (force N, moment N m: the grip wrenches' part in the null space of the grasp matrix),
+/// ``internal_force_norm`` and ``internal_moment`` (T,) (the largest ``|f_int|`` N and
+/// ``|m_int|`` N m over the grips); all None with spherical grips.
 #[pyclass(frozen, module = "coopdmp._core")]
 pub struct SceneRecords {
     /// Time at the start of each step (s), shape (T,).
@@ -79,7 +86,49 @@ pub struct SceneRecords {
     /// else None.
     #[pyo3(get)]
     joint_limits: Option<Py<PyArray1<f64>>>,
+    /// Measured carrier orientations (w, x, y, z), shape (T, N, 4) (grip="rigid"), else None.
+    #[pyo3(get)]
+    orientation: Option<Py<PyArray3<f64>>>,
+    /// Desired carrier orientations (w, x, y, z), shape (T, N, 4) (grip="rigid"), else None.
+    #[pyo3(get)]
+    orientation_desired: Option<Py<PyArray3<f64>>>,
+    /// Measured angular velocities (rad/s), shape (T, N, 3) (grip="rigid"), else None.
+    #[pyo3(get)]
+    angular_velocity: Option<Py<PyArray3<f64>>>,
+    /// Rotational impedance torque over the step (N m), shape (T, N, 3) (grip="rigid"), else
+    /// None.
+    #[pyo3(get)]
+    torque: Option<Py<PyArray3<f64>>>,
+    /// Mean moment of the object on each grip about the grip point over the step (N m), shape
+    /// (T, N, 3) (grip="rigid"), else None.
+    #[pyo3(get)]
+    grip_moment: Option<Py<PyArray3<f64>>>,
+    /// Internal part of each grip's wrench (force N, moment N m), shape (T, N, 6)
+    /// (grip="rigid"), else None.
+    #[pyo3(get)]
+    internal_wrench: Option<Py<PyArray3<f64>>>,
+    /// Largest internal force over the grips, ``max_k |f_k^int|`` (N), shape (T,)
+    /// (grip="rigid"), else None.
+    #[pyo3(get)]
+    internal_force_norm: Option<Py<PyArray1<f64>>>,
+    /// Largest internal moment over the grips, ``max_k |m_k^int|`` (N m), shape (T,)
+    /// (grip="rigid"), else None.
+    #[pyo3(get)]
+    internal_moment: Option<Py<PyArray1<f64>>>,
 }
+
+/// The rigid grips' record columns, all present or all absent: name and width per carrier
+/// (0: one value per row).
+const POSE_FIELDS: [(&str, usize); 8] = [
+    ("orientation", 4),
+    ("orientation_desired", 4),
+    ("angular_velocity", 3),
+    ("torque", 3),
+    ("grip_moment", 3),
+    ("internal_wrench", 6),
+    ("internal_force_norm", 0),
+    ("internal_moment", 0),
+];
 
 const RECORD_FIELDS: [&str; 12] = [
     "t",
@@ -103,7 +152,8 @@ impl SceneRecords {
     }
 
     /// The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
-    /// ``coupling``, ``joint_angles`` and ``joint_limits`` only when present.
+    /// ``coupling``, ``joint_angles``, ``joint_limits`` and the rigid grips' fields only when
+    /// present.
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(slf.py());
         for name in RECORD_FIELDS {
@@ -117,6 +167,11 @@ impl SceneRecords {
         if let (Some(q), Some(l)) = (&me.joint_angles, &me.joint_limits) {
             d.set_item("joint_angles", q.bind(slf.py()))?;
             d.set_item("joint_limits", l.bind(slf.py()))?;
+        }
+        if me.orientation.is_some() {
+            for (name, _) in POSE_FIELDS {
+                d.set_item(name, slf.getattr(name)?)?;
+            }
         }
         Ok(d)
     }
@@ -221,7 +276,52 @@ impl SceneRecords {
             }
             None => (None, None),
         };
+        let present: Vec<bool> = POSE_FIELDS
+            .iter()
+            .map(|(name, _)| d.contains(name))
+            .collect::<PyResult<_>>()?;
+        let pose = if present.iter().all(|&p| p) {
+            let three = |name: &str, width: usize| -> PyResult<Py<PyArray3<f64>>> {
+                let a = array::<PyArray3<f64>>(d, name)?;
+                shaped(d.py(), &a, name, &[rows, agents, width])?;
+                Ok(a)
+            };
+            Some((
+                [
+                    three("orientation", 4)?,
+                    three("orientation_desired", 4)?,
+                    three("angular_velocity", 3)?,
+                    three("torque", 3)?,
+                    three("grip_moment", 3)?,
+                    three("internal_wrench", 6)?,
+                ],
+                [one("internal_force_norm")?, one("internal_moment")?],
+            ))
+        } else if present.iter().any(|&p| p) {
+            return Err(invalid(
+                "records",
+                "all of the rigid grips' entries (orientation ... internal_moment) or none",
+                "some",
+            ));
+        } else {
+            None
+        };
+        let (columns, norms) = match pose {
+            Some((c, n)) => (c.map(Some), n.map(Some)),
+            None => (Default::default(), Default::default()),
+        };
+        let [orientation, orientation_desired, angular_velocity, torque, grip_moment, internal_wrench] =
+            columns;
+        let [internal_force_norm, internal_moment] = norms;
         Ok(SceneRecords {
+            orientation,
+            orientation_desired,
+            angular_velocity,
+            torque,
+            grip_moment,
+            internal_wrench,
+            internal_force_norm,
+            internal_moment,
             x,
             v: three("v")?,
             xd: three("xd")?,
@@ -317,7 +417,24 @@ pub(super) fn records_to_py(
         .flat_map(|&(i, j)| [i as i64, j as i64])
         .collect();
     let joint_angles: Option<Vec<&[f64]>> = (0..n).map(|k| r.joint_angles(k)).collect();
+    let pose = |col: fn(&Records, usize) -> Option<&[f64]>, width: usize| {
+        let cols: Option<Vec<&[f64]>> = (0..n).map(|k| col(r, k)).collect();
+        match cols {
+            Some(cols) if r.has_pose() && n > 0 => interleave(py, rows, &cols, width).map(Some),
+            _ => Ok(None),
+        }
+    };
     Ok(SceneRecords {
+        orientation: pose(Records::orientation, 4)?,
+        orientation_desired: pose(Records::desired_orientation, 4)?,
+        angular_velocity: pose(Records::angular_velocity, 3)?,
+        torque: pose(Records::torque, 3)?,
+        grip_moment: pose(Records::grip_moment, 3)?,
+        internal_wrench: pose(Records::internal_wrench, 6)?,
+        internal_force_norm: r
+            .internal_force_norm()
+            .map(|v| conv::to_array1(py, v).unbind()),
+        internal_moment: r.internal_moment().map(|v| conv::to_array1(py, v).unbind()),
         t: conv::to_array1(py, r.time()).unbind(),
         x: column3(py, rows, &all(Records::position))?,
         v: column3(py, rows, &all(Records::velocity))?,
