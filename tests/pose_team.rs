@@ -529,3 +529,156 @@ fn a_saved_pose_team_loads_and_steps_as_the_saved_one_would() {
     let err = coopdmp::io::from_json::<PoseTeam>(&bad).unwrap_err();
     assert!(err.to_string().contains("relative[0]"), "{err}");
 }
+
+/// Two robots at rest at their goals in one orientation `q` (a turn about `n`), the edge
+/// wanting robot 0 at `p` in robot 1's frame (`relative_positions`).
+fn grasp_pair(g0: [f64; 3], g1: [f64; 3], rot: [f64; 3], p: [f64; 3], w: f64) -> PoseTeam {
+    let poses = [g0, g1].map(|g| pose((g, rot), (g, rot), w, 0.0));
+    let f = Formation::from_edges(2, 3, &[(0, 1, 0.5, 1.0)]).unwrap();
+    let mut team = PoseTeam::new(
+        &poses,
+        f,
+        Cooperation::paper_discrete(),
+        OrientationCoupling::new(10.0, 0.1).unwrap(),
+        exec(Scheme::SemiImplicitEuler),
+    )
+    .unwrap();
+    team.set_relative_positions(Some(&p)).unwrap();
+    team
+}
+
+#[test]
+fn relative_position_coupling_shrinks_a_disagreement_across_the_edge_as_the_closed_form_says() {
+    // The closed form (docs/pose_coupling.md): at s = 0 and with the orientations holding the
+    // edge, u = x_0 - x_1 - o settles at (g_0 - g_1 - o) / (1 + 2 k delta), k = kappa / beta,
+    // in every direction -- along the edge and across it.
+    let rot = [0.2, -0.1, 0.7];
+    let q = exp(&half(rot));
+    let p = [-0.5, 0.0, 0.0];
+    // The goals miss the grasp by 3 cm along the edge and 4 cm and 2 cm across it.
+    let o = {
+        // R(q) p, by the sandwich product.
+        let v = mul(&mul(&q, &[0.0, p[0], p[1], p[2]]), &conj(&q));
+        [v[1], v[2], v[3]]
+    };
+    let miss = [0.03, -0.04, 0.02];
+    let g1 = [0.1, 0.2, 0.3];
+    let g0 = [0, 1, 2].map(|k| g1[k] + o[k] + miss[k]);
+    let mut team = grasp_pair(g0, g1, rot, p, 0.0);
+    for _ in 0..8000 {
+        team.step(1e-3).unwrap();
+    }
+    let x = team.positions();
+    let k = 10.0 / TR.beta;
+    for d in 0..3 {
+        let u = x[d] - x[3 + d] - o[d];
+        let expected = miss[d] / (1.0 + 2.0 * k);
+        assert!((u - expected).abs() < 1e-9, "axis {d}: {u} vs {expected}");
+        // Each robot gives up the same share, so the midpoint stays the goals'.
+        let mid = 0.5 * (x[d] + x[3 + d]) - 0.5 * (g0[d] + g1[d]);
+        assert!(mid.abs() < 1e-9, "{mid}");
+    }
+    // The coupling moves no team as a whole.
+    let c = team.team().coupling();
+    for d in 0..3 {
+        assert!((c[d] + c[3 + d]).abs() < 1e-15);
+    }
+    // The distance coupling of eq (10) sees only the length, so the cross-edge miss stays.
+    let mut distance = grasp_pair(g0, g1, rot, p, 0.0);
+    distance.set_relative_positions(None).unwrap();
+    for _ in 0..8000 {
+        distance.step(1e-3).unwrap();
+    }
+    let y = distance.positions();
+    let across: f64 = {
+        let dir: Vec<f64> = (0..3).map(|d| o[d] / 0.5).collect();
+        let u: Vec<f64> = (0..3).map(|d| y[d] - y[3 + d] - o[d]).collect();
+        let along: f64 = (0..3).map(|d| u[d] * dir[d]).sum();
+        (0..3)
+            .map(|d| (u[d] - along * dir[d]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let miss_across = {
+        let dir: Vec<f64> = (0..3).map(|d| o[d] / 0.5).collect();
+        let along: f64 = (0..3).map(|d| miss[d] * dir[d]).sum();
+        (0..3)
+            .map(|d| (miss[d] - along * dir[d]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    assert!(
+        (across - miss_across).abs() < 0.05 * miss_across,
+        "{across} vs {miss_across}"
+    );
+}
+
+#[test]
+fn goals_that_hold_the_relative_positions_are_an_equilibrium_and_off_is_bit_for_bit() {
+    let rot = [0.0, 0.3, 0.4];
+    let q = exp(&half(rot));
+    let p = [0.1, -0.45, 0.05];
+    let v = mul(&mul(&q, &[0.0, p[0], p[1], p[2]]), &conj(&q));
+    let g1 = [0.3, 0.0, -0.1];
+    let g0 = [g1[0] + v[1], g1[1] + v[2], g1[2] + v[3]];
+    let mut team = grasp_pair(g0, g1, rot, p, 0.0);
+    assert!(team.team().coupling().iter().all(|c| c.abs() < 1e-15));
+    let from_goals = team.relative_positions_from_goals();
+    for d in 0..3 {
+        assert!((from_goals[d] - p[d]).abs() < 1e-15);
+    }
+    for _ in 0..500 {
+        team.step(1e-3).unwrap();
+    }
+    for d in 0..3 {
+        assert!((team.positions()[d] - g0[d]).abs() < 1e-14);
+    }
+    // Set and cleared again, the team is today's distance team, bit for bit.
+    let (poses, f) = triangle();
+    let make = || {
+        PoseTeam::new(
+            &poses,
+            f.clone(),
+            Cooperation::paper_discrete(),
+            OrientationCoupling::new(10.0, 0.1).unwrap(),
+            exec(Scheme::Rk4),
+        )
+        .unwrap()
+    };
+    let (mut plain, mut toggled) = (make(), make());
+    let rel = toggled.relative_positions_from_goals();
+    toggled.set_relative_positions(Some(&rel)).unwrap();
+    toggled.set_relative_positions(None).unwrap();
+    for _ in 0..300 {
+        plain.step(1e-3).unwrap();
+        toggled.step(1e-3).unwrap();
+    }
+    assert_eq!(bits(plain.positions()), bits(toggled.positions()));
+    assert_eq!(
+        bits(plain.team().coupling()),
+        bits(toggled.team().coupling())
+    );
+    // Bad input, by name; a saved team keeps its relative positions.
+    refused(
+        toggled.set_relative_positions(Some(&rel[..5])),
+        "relative_positions",
+    );
+    let mut bad = rel.clone();
+    bad[4] = f64::INFINITY;
+    refused(
+        toggled.set_relative_positions(Some(&bad)),
+        "relative_positions",
+    );
+    toggled.set_relative_positions(Some(&rel)).unwrap();
+    for _ in 0..50 {
+        toggled.step(1e-3).unwrap();
+    }
+    let text = coopdmp::io::to_json(&toggled);
+    let mut loaded: PoseTeam = coopdmp::io::from_json(&text).unwrap();
+    assert_eq!(loaded.relative_positions(), toggled.relative_positions());
+    for _ in 0..100 {
+        loaded.step(1e-3).unwrap();
+        toggled.step(1e-3).unwrap();
+    }
+    assert_eq!(bits(loaded.positions()), bits(toggled.positions()));
+}

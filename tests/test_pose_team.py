@@ -136,3 +136,38 @@ def test_bad_input_is_refused_by_name():
         team.reset(np.ones((3, 4)))
     with pytest.raises(bad, match=r"^starts\[1\]: expected a unit quaternion"):
         team.equilibria([[1.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0]])
+
+
+def test_relative_positions_pull_across_the_edge_to_the_closed_form():
+    # Two robots at rest at goals that miss the grasp p = (-0.5, 0, 0) (robot 0 half a metre
+    # along -x of robot 1's frame, both turned by 0.6 rad about z) by m: the displacement
+    # coupling leaves m / (1 + 2 k delta), k = kappa / beta, in every direction
+    # (docs/pose_coupling.md); the distance coupling only along the edge.
+    turn = quat_z(0.6)
+    o = np.array([-0.5 * np.cos(0.6), -0.5 * np.sin(0.6), 0.0])
+    miss = np.array([0.02, 0.03, -0.01])
+    goals = [o + miss, np.zeros(3)]
+    poses = []
+    for g in goals:
+        d = coopdmp.PoseDMP(8)
+        d.reset(g, turn, g, turn)
+        poses.append(d)
+    team = coopdmp.PoseTeam(poses, pair_formation(), relative_positions=[[-0.5, 0.0, 0.0]])
+    np.testing.assert_allclose(team.relative_positions, [[-0.5, 0.0, 0.0]])
+    x = team.rollout(n_steps=6000)["x"][-1]
+    k = 10.0 / (25.0 / 4)
+    np.testing.assert_allclose(x[0] - x[1] - o, miss / (1 + 2 * k), atol=1e-9)
+    # "goals" takes the goals' geometry, None the distance coupling again.
+    team.set_relative_positions("goals")
+    c, s = np.cos(0.6), np.sin(0.6)
+    in_frame = np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]]) @ (o + miss)  # R(G_1)^T (g_0 - g_1)
+    np.testing.assert_allclose(team.relative_positions, [in_frame], atol=1e-12)
+    team.set_relative_positions(None)
+    assert team.relative_positions is None
+    again = pickle.loads(pickle.dumps(coopdmp.PoseTeam(poses, pair_formation(),
+                                                       relative_positions="goals")))
+    np.testing.assert_allclose(again.relative_positions, [in_frame], atol=1e-12)
+    for bad, name in [([[1.0, 2.0]], "relative_positions"), ("grasp", "relative_positions"),
+                      ([[np.nan, 0, 0]], "relative_positions")]:
+        with pytest.raises(coopdmp.InvalidArgumentError, match=name):
+            coopdmp.PoseTeam(poses, pair_formation(), relative_positions=bad)

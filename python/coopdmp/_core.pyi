@@ -2228,6 +2228,7 @@ class PoseTeam:
         orientation_kappa: float | None = None,
         length: float = 0.1,
         relative: ArrayLike | None = None,
+        relative_positions: ArrayLike | Literal["goals"] | None = None,
         scheme: Scheme = "euler",
     ) -> Self:
         """N cooperative pose DMPs: positions coupled by the formation (eqs 15-17, exactly a
@@ -2259,6 +2260,11 @@ class PoseTeam:
         relative : array_like, shape (E, 4), optional
             Desired relative orientations q_ij (w, x, y, z) per edge in ``formation.edges`` order;
             default from the goals, ``conj(g_j) g_i``.
+        relative_positions : None, "goals" or array_like, shape (E, 3), optional
+            None (default): the positions are coupled by distance (eq 10). Otherwise each edge
+            (i, j) wants agent i at p_ij (m) in agent j's frame, ``x_i - x_j = R(q_j) p_ij`` (a
+            rigid grasp), and the coupling pulls across the edge as well as along it
+            (:meth:`set_relative_positions`); "goals" takes p_ij from the goal poses.
         scheme : {'euler', 'rk4'}, default 'euler'
             Integration of the positions (the orientations step by the exponential map).
 
@@ -2266,7 +2272,8 @@ class PoseTeam:
         ------
         InvalidArgumentError
             A count other than the formation's N, a formation not in 3-D, a gain that is not
-            finite and >= 0, a non-unit relative orientation (named ``relative[k]``)."""
+            finite and >= 0, a non-unit relative orientation (named ``relative[k]``), relative
+            positions of another shape or not finite."""
     @property
     def n_agents(self) -> int:
         """Agents N."""
@@ -2323,6 +2330,28 @@ class PoseTeam:
     @property
     def length(self) -> float:
         """L (m/rad)."""
+    @property
+    def relative_positions(self) -> F64 | None:
+        """The relative positions p_ij of the displacement coupling (m, agent j's frame), shape
+        (E, 3), or None with the distance coupling of eq (10)."""
+    def set_relative_positions(self, relative: ArrayLike | Literal["goals"] | None) -> None:
+        """Couples the positions towards a relative position per edge instead of a distance:
+        edge (i, j), i < j, wants ``x_i - x_j = R(q_j) p_ij``, as a rigid grasp holds it, with
+        ``c_i = -sum_j delta_ij (x_i - x_j - o_ij)`` in eqs (16)-(17) in place of eq (10) and
+        ``o_ij = (R(q_j) + R(q_i conj(q_ij))) p_ij / 2`` at each step's start
+        (``docs/pose_coupling.md``).
+
+        Parameters
+        ----------
+        relative : None, "goals" or array_like, shape (E, 3)
+            p_ij (m) per edge in ``formation.edges`` order; "goals": ``R(G_j)^T (g_i - g_j)`` of
+            the goal poses; None: back to the distance coupling (a CooperativeTeam's positions,
+            bit for bit).
+
+        Raises
+        ------
+        InvalidArgumentError
+            Another shape or a non-finite entry (named ``relative_positions``), another string."""
     def set_orientation_coupling(
         self, orientation_kappa: float | None = None, length: float | None = None
     ) -> None:

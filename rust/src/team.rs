@@ -116,6 +116,10 @@ pub struct Team<S: Shape> {
     /// pose team's orientation error ([`crate::pose_team`]), in the law while `load_on`.
     load: Vec<f64>,
     load_on: bool,
+    /// Per-edge relative positions (flat `E n`, m) of a pose team's displacement coupling
+    /// ([`Team::set_offsets`]), in the planned coupling while `offsets_on`.
+    offsets: Vec<f64>,
+    offsets_on: bool,
     /// Forcing at the current state, reused by the next step's first evaluation; stored by
     /// every mutation through `refresh_outputs`.
     forcing: ForcingCache,
@@ -128,6 +132,9 @@ pub struct Team<S: Shape> {
 struct FormationCoupling<'a> {
     formation: &'a Formation,
     planned: bool,
+    /// Relative positions per edge (flat `E n`, m) for the displacement form of the coupling
+    /// ([`Formation::offset_coupling_into`]), set by a pose team for each step; `None`: eq (10).
+    offsets: Option<&'a [f64]>,
 }
 
 impl StageCoupling for FormationCoupling<'_> {
@@ -135,7 +142,10 @@ impl StageCoupling for FormationCoupling<'_> {
     fn stage(&mut self, x: &[f64], c: &mut [f64]) {
         if self.planned {
             // Lengths are the formation's by construction, so this cannot fail.
-            let _ = self.formation.coupling_into(x, c);
+            let _ = match self.offsets {
+                None => self.formation.coupling_into(x, c),
+                Some(o) => self.formation.offset_coupling_into(x, o, c),
+            };
         }
     }
 }
@@ -172,6 +182,7 @@ impl<S: Shape> Team<S> {
         }
         cooperation.check_sync_for::<S>("team")?;
         let len = n_agents * n;
+        let n_edges = formation.edges().len();
         let goal: Vec<f64> = dmps.iter().flat_map(|d| d.goal().to_vec()).collect();
         let start: Vec<f64> = dmps.iter().flat_map(|d| d.start().to_vec()).collect();
         let mut team = Team {
@@ -202,6 +213,8 @@ impl<S: Shape> Team<S> {
             force_log: None,
             load: vec![0.0; n_agents],
             load_on: false,
+            offsets: vec![0.0; n_edges * n],
+            offsets_on: false,
             forcing: ForcingCache::new(len),
             integ: Integrator::new(exec.step, 3 * len)?,
             clock: Clock::default(),
@@ -497,6 +510,24 @@ impl<S: Shape> Team<S> {
     /// finite, >= 0, the caller's) added to each agent's phase slowing after its DoFs are
     /// combined, or none: the hook through which a [`crate::pose_team::PoseTeam`] slows each
     /// agent's one phase by its orientation error. `None` is exactly [`Team::step`].
+    /// Sets (a pose team, before each step) or clears the relative positions of the edges for
+    /// the planned coupling's displacement form ([`Formation::offset_coupling_into`]; flat
+    /// `E n`, m, edge order), and refreshes the outputs (coupling, velocities) to them. `None`
+    /// is eq (10), this team's own law, bit for bit. Lengths are the caller's to get right
+    /// (checked: a wrong length is an error).
+    pub(crate) fn set_offsets(&mut self, offsets: Option<&[f64]>) -> Result<()> {
+        match offsets {
+            Some(o) => {
+                crate::error::check::len("offsets", o, self.offsets.len())?;
+                self.offsets.copy_from_slice(o);
+                self.offsets_on = true;
+            }
+            None => self.offsets_on = false,
+        }
+        self.refresh_outputs(None);
+        Ok(())
+    }
+
     pub(crate) fn step_loaded(&mut self, dt: f64, load: Option<&[f64]>) -> Result<()> {
         check_dt(dt)?;
         match load {
@@ -578,6 +609,7 @@ impl<S: Shape> Team<S> {
             coupling: FormationCoupling {
                 formation: &self.formation,
                 planned: measured.is_none(),
+                offsets: self.offsets_on.then_some(&self.offsets[..]),
             },
             c: &mut self.c,
             extra: &mut self.extra,

@@ -62,6 +62,33 @@ impl Formation {
         Ok(())
     }
 
+    /// The displacement form of the cooperation term for edges that want a relative position
+    /// (a rigid grasp: the pose team's `relative_positions`, `docs/pose_coupling.md`): edge `k`
+    /// = `(i, j)` wants `x_i - x_j = o_k` (`offsets`, flat `E * n`, m, in edge order), and
+    ///
+    /// `c_i = -sum_{j in N_i} delta_ij (x_i - x_j - o_ij)`   (`o_ji = -o_ij`),
+    ///
+    /// the negative gradient of `P_o(x) = sum_edges delta_ij |x_i - x_j - o_ij|² / 2`. Where
+    /// `|o_ij| = d_ij` it vanishes exactly where eq (9)'s potential does and in the same
+    /// direction; it also pulls across the edge, which eq (9) cannot see. Like
+    /// [`Formation::coupling_into`], the hot-path form: only lengths are checked.
+    pub fn offset_coupling_into(&self, x: &[f64], offsets: &[f64], out: &mut [f64]) -> Result<()> {
+        let len = self.state_len();
+        let n = self.n_dims();
+        check::len("x", x, len)?;
+        check::len("offsets", offsets, self.edges().len() * n)?;
+        check::len("out", out, len)?;
+        out.fill(0.0);
+        for (k, e) in self.edges().iter().enumerate() {
+            for d in 0..n {
+                let u = x[e.i * n + d] - x[e.j * n + d] - offsets[k * n + d];
+                out[e.i * n + d] -= e.gain * u;
+                out[e.j * n + d] += e.gain * u;
+            }
+        }
+        Ok(())
+    }
+
     /// The cooperation term `c(x)` (eq 10) as a new vector, flat `N * n` in m. Checks that `x` has
     /// length `N * n` and is finite.
     pub fn coupling(&self, x: &[f64]) -> Result<Vec<f64>> {

@@ -39,6 +39,14 @@
 //! pose DMPs' position parts with the same formation, cooperation and execution
 //! (`tests/pose_team.rs`): the slowing is not added at all, not added as zero.
 //!
+//! ## Relative positions
+//!
+//! With [`PoseTeam::set_relative_positions`] each edge wants a relative *position* `x_i - x_j =
+//! R(q_j) p_ij` (a rigid grasp) instead of a distance: the position team's planned coupling
+//! becomes `c_i = -sum_j delta_ij (x_i - x_j - o_ij)` ([`Formation::offset_coupling_into`]),
+//! `o_ij` the mean of `R(q_j) p_ij` and `R(q_i conj(q_ij)) p_ij` at the state each step starts
+//! from. Off (`None`, the default), the positions are a [`Team`]'s, bit for bit.
+//!
 //! ## Equilibria
 //!
 //! At `s = 0`, `eta_i* = beta 2 log(G_i conj q_i*)` and `eta_i* = -kappa_R c^R_i(q*)`, so
@@ -82,6 +90,27 @@ pub struct PoseTeam {
     c_rot: Vec<[f64; 3]>,
     /// The orientation slowing of the coming step, one per agent.
     load: Vec<f64>,
+    /// `p_ij` per edge (m, agent `j`'s frame) of the displacement coupling, or `None` for the
+    /// distance coupling of eq (10) (see [`PoseTeam::set_relative_positions`]).
+    relative_positions: Option<Vec<[f64; 3]>>,
+    /// `o_ij` (m, world) per edge at the current state, flat `3 E`: what the position team's
+    /// coupling wants `x_i - x_j` to be.
+    offsets: Vec<f64>,
+}
+
+/// `v` turned by the unit quaternion `q` (w, x, y, z): `q v conj(q)`.
+fn rotate(q: &Quat, v: &[f64; 3]) -> [f64; 3] {
+    let (w, u) = (q[0], [q[1], q[2], q[3]]);
+    let cross = |a: &[f64; 3], b: &[f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let t = cross(&u, v).map(|c| 2.0 * c);
+    let ut = cross(&u, &t);
+    [0, 1, 2].map(|k| v[k] + w * t[k] + ut[k])
 }
 
 impl PoseTeam {
@@ -184,6 +213,8 @@ impl PoseTeam {
             q: vec![[1.0, 0.0, 0.0, 0.0]; n],
             c_rot: vec![[0.0; 3]; n],
             load: vec![0.0; n],
+            relative_positions: None,
+            offsets: Vec::new(),
         };
         out.refresh_orientation();
         Ok(out)
@@ -283,6 +314,66 @@ impl PoseTeam {
         Ok(())
     }
 
+    /// The relative positions `p_ij` of the displacement coupling (m, one per edge, agent `j`'s
+    /// frame), `None` with the distance coupling of eq (10).
+    pub fn relative_positions(&self) -> Option<&[[f64; 3]]> {
+        self.relative_positions.as_deref()
+    }
+
+    /// Couples the positions towards a relative *position* per edge instead of a distance
+    /// (`docs/pose_coupling.md`): edge `(i, j)`, `i < j`, wants agent `i` at `p_ij` (m) in agent
+    /// `j`'s frame, `x_i - x_j = R(q_j) p_ij`, as a rigid grasp holds it, so that the coupling
+    /// also pulls across the edge. Each step's coupling takes the frame the two plans agree on
+    /// best, `o_ij = (R(q_j) + R(q_i conj(q_ij))) p_ij / 2` at the state the step starts from
+    /// (the frames do not feel this coupling; the orientation coupling holds them together),
+    /// and uses `c_i = -sum_j delta_ij (x_i - x_j - o_ij)` in eqs (16)-(17) in place of eq
+    /// (10). `relative`: flat `3 E` (edge order), finite; `None` returns to eq (10), this
+    /// team's positions exactly those of a [`Team`] again (bit for bit).
+    ///
+    /// # Errors
+    /// A length other than `3 E`, a non-finite value.
+    pub fn set_relative_positions(&mut self, relative: Option<&[f64]>) -> Result<()> {
+        let edges = self.team.formation().edges().len();
+        match relative {
+            None => {
+                self.relative_positions = None;
+                self.offsets.clear();
+                self.team.set_offsets(None)?;
+            }
+            Some(flat) => {
+                if flat.len() != 3 * edges {
+                    return Err(Error::invalid(
+                        "relative_positions",
+                        format!("one (x, y, z) per edge: {} values", 3 * edges),
+                        format!("{} values", flat.len()),
+                    ));
+                }
+                crate::check::all_finite("relative_positions", flat)?;
+                self.relative_positions =
+                    Some(flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect());
+                self.offsets = vec![0.0; 3 * edges];
+                self.refresh_orientation();
+            }
+        }
+        Ok(())
+    }
+
+    /// The relative positions `p_ij = R(G_j)^T (g_i - g_j)` of the goal poses (m, flat `3 E`):
+    /// what [`PoseTeam::set_relative_positions`] takes to hold the goals' geometry.
+    pub fn relative_positions_from_goals(&self) -> Vec<f64> {
+        let goals = self.team.goals();
+        let q = self.goal_orientations();
+        self.team
+            .formation()
+            .edges()
+            .iter()
+            .flat_map(|e| {
+                let d = [0, 1, 2].map(|k| goals[3 * e.i + k] - goals[3 * e.j + k]);
+                rotate(&crate::orientation::conj(&q[e.j]), &d)
+            })
+            .collect()
+    }
+
     /// Goal orientations, one per agent.
     pub fn goal_orientations(&self) -> Vec<Quat> {
         self.orient.iter().map(|o| *o.goal()).collect()
@@ -379,6 +470,20 @@ impl PoseTeam {
     fn refresh_orientation(&mut self) {
         for (q, o) in self.q.iter_mut().zip(&self.orient) {
             *q = *o.orientation();
+        }
+        if let Some(p) = &self.relative_positions {
+            for (k, e) in self.team.formation().edges().iter().enumerate() {
+                let implied = crate::orientation::mul(
+                    &self.q[e.i],
+                    &crate::orientation::conj(&self.relative[k]),
+                );
+                let (a, b) = (rotate(&self.q[e.j], &p[k]), rotate(&implied, &p[k]));
+                for d in 0..3 {
+                    self.offsets[3 * k + d] = 0.5 * (a[d] + b[d]);
+                }
+            }
+            // The lengths are the formation's (set_relative_positions).
+            let _ = self.team.set_offsets(Some(&self.offsets));
         }
         orientation_coupling_into(
             self.team.formation(),

@@ -113,6 +113,11 @@ fn quats(obj: &Bound<'_, PyAny>, name: &str, n: usize, several: bool) -> PyResul
 /// relative : array_like, shape (E, 4), optional
 ///     Desired relative orientations q_ij (w, x, y, z) per edge in ``formation.edges`` order;
 ///     default from the goals, ``conj(g_j) g_i``.
+/// relative_positions : None, "goals" or array_like, shape (E, 3), optional
+///     None (default): the positions are coupled by distance (eq 10). Otherwise each edge
+///     (i, j) wants agent i at p_ij (m) in agent j's frame, ``x_i - x_j = R(q_j) p_ij`` (a
+///     rigid grasp), and the coupling pulls across the edge as well as along it
+///     (:meth:`set_relative_positions`); "goals" takes p_ij from the goal poses.
 /// scheme : {'euler', 'rk4'}, default 'euler'
 ///     Integration of the positions (the orientations step by the exponential map).
 ///
@@ -120,7 +125,8 @@ fn quats(obj: &Bound<'_, PyAny>, name: &str, n: usize, several: bool) -> PyResul
 /// ------
 /// InvalidArgumentError
 ///     A count other than the formation's N, a formation not in 3-D, a gain that is not
-///     finite and >= 0, a non-unit relative orientation (named ``relative[k]``).
+///     finite and >= 0, a non-unit relative orientation (named ``relative[k]``), relative
+///     positions of another shape or not finite.
 #[pyclass(module = "coopdmp._core", name = "PoseTeam")]
 pub struct PyPoseTeam {
     pub(super) inner: CoreTeam,
@@ -142,7 +148,7 @@ impl PyPoseTeam {
 impl PyPoseTeam {
     #[new]
     #[pyo3(signature = (poses, formation, *, kappa=None, eta=None, orientation_kappa=None,
-        length=0.1, relative=None, scheme="euler"))]
+        length=0.1, relative=None, relative_positions=None, scheme="euler"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         poses: &Bound<'_, PyAny>,
@@ -153,6 +159,7 @@ impl PyPoseTeam {
         orientation_kappa: Option<f64>,
         #[pyo3(from_py_with = crate::py::conv::real::length)] length: f64,
         relative: Option<&Bound<'_, PyAny>>,
+        relative_positions: Option<&Bound<'_, PyAny>>,
         scheme: &str,
     ) -> PyResult<Self> {
         let items: Vec<Bound<'_, PyAny>> = poses
@@ -193,7 +200,11 @@ impl PyPoseTeam {
             let v = quats(r, "relative", e, false)?;
             inner.set_relative_orientations(&v)?;
         }
-        Ok(PyPoseTeam { inner })
+        let mut team = PyPoseTeam { inner };
+        if let Some(r) = relative_positions {
+            team.set_relative_positions(Some(r))?;
+        }
+        Ok(team)
     }
 
     /// Agents N.
@@ -299,6 +310,62 @@ impl PyPoseTeam {
         let e = self.inner.formation().edges().len();
         let v = quats(relative, "relative", e, false)?;
         Ok(self.inner.set_relative_orientations(&v)?)
+    }
+
+    /// The relative positions p_ij of the displacement coupling (m, agent j's frame), shape
+    /// (E, 3), or None with the distance coupling of eq (10).
+    #[getter]
+    fn relative_positions<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.inner
+            .relative_positions()
+            .map(|p| array(py, p.concat(), &[p.len(), 3]))
+            .transpose()
+    }
+
+    /// Couples the positions towards a relative position per edge instead of a distance:
+    /// edge (i, j), i < j, wants ``x_i - x_j = R(q_j) p_ij``, as a rigid grasp holds it, with
+    /// ``c_i = -sum_j delta_ij (x_i - x_j - o_ij)`` in eqs (16)-(17) in place of eq (10) and
+    /// ``o_ij = (R(q_j) + R(q_i conj(q_ij))) p_ij / 2`` at each step's start
+    /// (``docs/pose_coupling.md``).
+    ///
+    /// Parameters
+    /// ----------
+    /// relative : None, "goals" or array_like, shape (E, 3)
+    ///     p_ij (m) per edge in ``formation.edges`` order; "goals": ``R(G_j)^T (g_i - g_j)`` of
+    ///     the goal poses; None: back to the distance coupling (a CooperativeTeam's positions,
+    ///     bit for bit).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidArgumentError
+    ///     Another shape or a non-finite entry (named ``relative_positions``), another string.
+    #[pyo3(signature = (relative))]
+    fn set_relative_positions(&mut self, relative: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let Some(r) = relative.filter(|r| !r.is_none()) else {
+            return Ok(self.inner.set_relative_positions(None)?);
+        };
+        let flat = if let Ok(s) = r.extract::<String>() {
+            if s != "goals" {
+                return Err(invalid(
+                    "relative_positions",
+                    "None, \"goals\" or an (E, 3) array",
+                    format!("'{s}'"),
+                ));
+            }
+            self.inner.relative_positions_from_goals()
+        } else {
+            let e = self.inner.formation().edges().len();
+            let (v, shape) = conv::array(r, "relative_positions")?;
+            if shape != [e, 3] {
+                return Err(invalid(
+                    "relative_positions",
+                    format!("shape ({e}, 3), one p_ij per edge"),
+                    format!("({})", conv::dims_str(&shape)),
+                ));
+            }
+            v
+        };
+        Ok(self.inner.set_relative_positions(Some(&flat))?)
     }
 
     /// kappa_R, dimensionless.
