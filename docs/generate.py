@@ -19,7 +19,7 @@ Usage::
     python docs/generate.py --check            # exit 1 if docs/reproduce.md is not current
     python docs/generate.py --point OUT/metrics.json --lwr OUT/lwr/metrics.json --check-metrics
                                                # exit 1 if a fresh run's numbers differ from the
-                                               # kept ones (what .ci/run does)
+                                               # kept ones by more than RTOL (what .ci/run does)
 """
 
 from __future__ import annotations
@@ -37,6 +37,11 @@ KEPT = {"point": DOCS / "metrics" / "point.json", "lwr": DOCS / "metrics" / "lwr
 PLACEHOLDER = re.compile(r"\{\{(.*?)\}\}")
 #: Keys that measure the machine, not the physics: not compared between runs.
 TIMING_KEYS = {"wall_s"}
+#: Relative tolerance of ``--check-metrics``. A run is bit for bit the same on one machine, but
+#: glibc picks its ``exp``/``sin``/``cos`` by CPU (FMA or not), so two machines differ in the last
+#: bits (seen: 1e-14 relative in Fig. 4, 1e-8 after Fig. 6's six ILC repetitions). The report
+#: prints at most four significant digits; a real change moves a number by far more.
+RTOL = 1e-6
 
 
 def table(summary: dict) -> str:
@@ -144,6 +149,26 @@ def physics(metrics: dict) -> dict:
     return metrics
 
 
+def differences(kept, fresh, path: str = "") -> list[str]:
+    """Where two metrics trees differ: structure or strings exactly, numbers beyond ``RTOL``."""
+    if isinstance(kept, dict) and isinstance(fresh, dict):
+        if set(kept) != set(fresh):
+            return [f"{path or '.'}: keys {sorted(set(kept) ^ set(fresh))}"]
+        return [d for k in kept for d in differences(kept[k], fresh[k], f"{path}.{k}")]
+    if isinstance(kept, list) and isinstance(fresh, list):
+        if len(kept) != len(fresh):
+            return [f"{path}: {len(kept)} vs {len(fresh)} items"]
+        return [d for i, (a, b) in enumerate(zip(kept, fresh)) for d in differences(a, b, f"{path}[{i}]")]
+    numbers = (int, float)
+    if (isinstance(kept, numbers) and isinstance(fresh, numbers)
+            and not isinstance(kept, bool) and not isinstance(fresh, bool)):
+        if abs(kept - fresh) <= RTOL * max(abs(kept), abs(fresh)) or kept == fresh:
+            return []
+    elif kept == fresh:
+        return []
+    return [f"{path}: {kept!r} vs {fresh!r}"]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--check", action="store_true", help="exit 1 if docs/reproduce.md is stale")
@@ -155,8 +180,12 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     runs = {"point": json.loads(args.point.read_text()), "lwr": json.loads(args.lwr.read_text())}
     if args.check_metrics:
-        stale = [robot for robot, path in KEPT.items()
-                 if physics(json.loads(path.read_text())) != physics(runs[robot])]
+        stale = []
+        for robot, path in KEPT.items():
+            found = differences(physics(json.loads(path.read_text())), physics(runs[robot]))
+            if found:
+                stale.append(robot)
+                print(f"{robot}: " + "; ".join(found[:5]), file=sys.stderr)
         if stale:
             print(f"docs/metrics/{', '.join(stale)}.json: the fresh run's numbers differ; rerun "
                   f"coopdmp reproduce and python docs/generate.py --keep", file=sys.stderr)

@@ -38,10 +38,12 @@ def test_the_kept_runs_held_every_claim_with_the_robot_they_name():
         assert metrics["robot"] == robot and metrics["passed"] is True
         paper = {"fig2", "fig4", "fig5", "fig6"}
         if robot == "point":
-            assert set(metrics["experiments"]) == paper | {"plate3"}
+            assert set(metrics["experiments"]) == paper | {"plate3", "rigid"}
         else:
-            # The arms come in pairs: plate3's three carriers are point masses only.
-            assert set(metrics["experiments"]) == paper and set(metrics["skipped"]) == {"plate3"}
+            # The arms come in pairs: plate3's three carriers are point masses only, and rigid
+            # grips hold point bodies only.
+            assert set(metrics["experiments"]) == paper
+            assert set(metrics["skipped"]) == {"plate3", "rigid"}
 
 
 def test_a_changed_number_is_caught(tmp_path):
@@ -52,6 +54,21 @@ def test_a_changed_number_is_caught(tmp_path):
     fresh.write_text(json.dumps(point))
     assert gen.main(["--point", str(fresh), "--check-metrics"]) == 1
     assert gen.main(["--check-metrics"]) == 0
+
+
+def test_last_bits_of_another_machine_pass_and_a_real_change_does_not(tmp_path):
+    # glibc's exp/sin/cos differ by CPU in their last bits; the check allows RTOL (1e-6), no more.
+    gen = generator()
+    point = json.loads(gen.KEPT["point"].read_text())
+    m = point["experiments"]["rigid"]["metrics"]["pose"]
+    m["peak_internal_moment_Nm"] *= 1 + 1e-9
+    fresh = tmp_path / "point.json"
+    fresh.write_text(json.dumps(point))
+    assert gen.main(["--point", str(fresh), "--check-metrics"]) == 0
+    m["peak_internal_moment_Nm"] *= 1 + 1e-4
+    fresh.write_text(json.dumps(point))
+    assert gen.main(["--point", str(fresh), "--check-metrics"]) == 1
+    assert gen.differences({"a": [1.0, "x"]}, {"a": [1.0, "y"]}) == [".a[1]: 'x' vs 'y'"]
 
 
 def test_the_readme_gives_plate3_the_kept_numbers():

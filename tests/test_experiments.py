@@ -197,9 +197,9 @@ def test_cli_exit_status_1_when_a_claim_is_not_shown(tmp_path):
 @pytest.mark.parametrize(
     "args,config,message",
     [
-        (["fig3"], None, "EXPERIMENT: expected one of fig2, fig4, fig5, fig6, plate3, got 'fig3'"),
+        (["fig3"], None, "EXPERIMENT: expected one of fig2, fig4, fig5, fig6, plate3, rigid, got 'fig3'"),
         (["fig4"], '{"fig4": {"push_forc": 1}}', "fig4.push_forc: expected one of the keys"),
-        (["fig4"], '{"fig7": {}}', "--config: expected tables named fig2, fig4, fig5, fig6, plate3"),
+        (["fig4"], '{"fig7": {}}', "--config: expected tables named fig2, fig4, fig5, fig6, plate3, rigid"),
         (["fig4"], "{not json", "--config: expected valid JSON"),
         (["fig4"], '{"fig4": 3}', "--config: expected a table per experiment"),
         (["--seed", "x"], None, "argument --seed: invalid int value"),
@@ -235,7 +235,7 @@ def test_cli_config_may_be_toml(tmp_path):
 def test_every_experiment_is_registered_with_its_plot():
     from coopdmp import plot
 
-    assert set(EXPERIMENTS) == set(plot.FIGURES) == {"fig2", "fig4", "fig5", "fig6", "plate3"}
+    assert set(EXPERIMENTS) == set(plot.FIGURES) == {"fig2", "fig4", "fig5", "fig6", "plate3", "rigid"}
     for module in EXPERIMENTS.values():
         assert set(module.DEFAULTS) >= {"seed"}
         assert len(module.TABLE_COLUMNS) == 2

@@ -452,8 +452,38 @@ def plate3(result, path: str | Path) -> Path:
     return _save(fig, path)
 
 
+def rigid(result, path: str | Path) -> Path:
+    """The rigid carry in 6-D: the largest internal force and moment over the two grips over
+    time, per coupling."""
+    from coopdmp.experiments.rigid_carry import RUNS
+
+    p = result.params
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.2))
+    colors = {"off": "C3", "position": "0.45", "orientation": "C1", "pose": "C0"}
+    for key, label in RUNS:
+        rec, m = result.runs[key], result.metrics[key]
+        sl = _every(len(rec.t))
+        ls = "--" if key == "position" else "-"
+        axes[0].plot(rec.t[sl], np.asarray(rec.internal_force_norm)[sl], ls, color=colors[key],
+                     lw=1.4, label=f"{label} (peak {m['peak_internal_force_N']:.3f} N)")
+        axes[1].plot(rec.t[sl], np.asarray(rec.internal_moment)[sl], ls, color=colors[key],
+                     lw=1.4, label=f"{label} (peak {m['peak_internal_moment_Nm']:.4f} N m)")
+    axes[0].set(xlabel="time (s)", ylabel="max over grips |f_int| (N)", title="internal force")
+    axes[1].set(xlabel="time (s)", ylabel="max over grips |m_int| (N m)", title="internal moment")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.16), frameon=False)
+    fig.suptitle(
+        f"Two carriers weld a {p['length']:g} m, {p['mass']:g} kg beam and lift it while it turns "
+        f"{p['turn_deg']:g} deg;\nrobot 2's demonstration ends {p['goal_offset'] * 100:g} cm out, "
+        f"{p['orientation_offset_deg']:g} deg off and in {p['time_scale'] * 100:g} % of the time"
+    )
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 #: Plot function per experiment name.
-FIGURES = {"fig2": fig2, "fig4": fig4, "fig5": fig5, "fig6": fig6, "plate3": plate3}
+FIGURES = {"fig2": fig2, "fig4": fig4, "fig5": fig5, "fig6": fig6, "plate3": plate3, "rigid": rigid}
 
 
 # --- Helpers for users' own runs ---------------------------------------------------------------

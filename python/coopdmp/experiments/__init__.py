@@ -1,5 +1,5 @@
-"""The paper's experiments (Section IV and Fig. 2), and plate3 beyond it (three carriers, issue
-18), one module each, importable and re-runnable:
+"""The paper's experiments (Section IV and Fig. 2), and beyond it plate3 (three carriers, issue
+18) and rigid (a rigid carry in 6-D, issue 17), one module each, importable and re-runnable:
 
 >>> from coopdmp.experiments import fig4_push
 >>> result = fig4_push.run(push_force=[0.0, 15.0])   # doctest: +SKIP
@@ -12,7 +12,14 @@ draws a result. ``coopdmp reproduce`` runs them all from the command line. A phy
 says why in ``ROBOT_NOTE``, and ``coopdmp reproduce --robot`` skips it for those.
 """
 
-from coopdmp.experiments import fig2_equilibria, fig4_push, fig5_sync, fig6_forces, plate3_forces
+from coopdmp.experiments import (
+    fig2_equilibria,
+    fig4_push,
+    fig5_sync,
+    fig6_forces,
+    plate3_forces,
+    rigid_carry,
+)
 from coopdmp.experiments.common import Check, ExperimentResult, load_config
 
 #: The experiments by short name, in the order ``coopdmp reproduce`` runs them.
@@ -22,6 +29,7 @@ EXPERIMENTS = {
     "fig5": fig5_sync,
     "fig6": fig6_forces,
     "plate3": plate3_forces,
+    "rigid": rigid_carry,
 }
 
 __all__ = [
@@ -34,4 +42,5 @@ __all__ = [
     "fig6_forces",
     "load_config",
     "plate3_forces",
+    "rigid_carry",
 ]
