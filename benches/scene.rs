@@ -1,16 +1,16 @@
-//! The rapier scene: one step of the beam scene (two impedance-driven end-effectors on a beam)
-//! and of the plate scene (three on a triangle plate), and a whole Fig. 6 experiment (10 s at
-//! 1 kHz, the cooperative DMPs planning, the beam carried).
+//! The rapier scene: one step of the beam scene (two impedance-driven end-effectors on a beam),
+//! of the plate scene (three on a triangle plate) and of the 6-D scene (rigid grips), and a whole
+//! Fig. 6 experiment (10 s at 1 kHz, the cooperative DMPs planning, the beam carried).
 
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
-use coopdmp::impedance::DesiredState;
+use coopdmp::impedance::{DesiredOrientation, DesiredState};
 use coopdmp::scene::{
-    run_experiment, BeamConfig, CouplingSource, PlateConfig, Scene, SceneConfig, Timeline,
+    run_experiment, BeamConfig, CouplingSource, Grip, PlateConfig, Scene, SceneConfig, Timeline,
 };
 use coopdmp::team::{Cooperation, Team};
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 use std::hint::black_box;
 
 fn config() -> SceneConfig {
@@ -79,6 +79,35 @@ fn bench_scene(c: &mut Criterion) {
                 scene = Scene::new(plate.clone(), Timeline::default()).unwrap();
             }
             scene.step(black_box(&held)).unwrap();
+        })
+    });
+    // Issue 17's speed target: the 6-D scene, two rigid carriers welded to the beam under
+    // gravity, tracking a desired pose that turns, the internal wrench split every step; at
+    // least 100 times faster than real time (<= 10 us a 1 ms step).
+    let rigid = SceneConfig {
+        grip: Grip::Rigid,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        ..SceneConfig::default()
+    };
+    let poses: Vec<(Vec<DesiredState>, Vec<DesiredOrientation>)> = (0..1000)
+        .map(|i| {
+            let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 1e-3 * i as f64);
+            let x = rigid
+                .start
+                .iter()
+                .map(|p| DesiredState::at_rest(turn * p))
+                .collect();
+            (x, vec![DesiredOrientation::at_rest(turn); 2])
+        })
+        .collect();
+    let mut scene = Scene::new(rigid.clone(), Timeline::default()).unwrap();
+    c.bench_function("scene_step_rigid6", |b| {
+        b.iter(|| {
+            if scene.steps() >= 50_000 {
+                scene = Scene::new(rigid.clone(), Timeline::default()).unwrap();
+            }
+            let (x, q) = &poses[scene.steps() % poses.len()];
+            scene.step_pose(black_box(x), black_box(q)).unwrap();
         })
     });
     let mut group = c.benchmark_group("experiment");

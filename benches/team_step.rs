@@ -305,6 +305,20 @@ fn bench_pose_team(c: &mut Criterion) {
             black_box(team.positions()[0])
         })
     });
+    // The same with the relative positions of a rigid grasp (the displacement coupling, issue
+    // 17's pose coupling in full).
+    let rel = team.relative_positions_from_goals();
+    team.set_relative_positions(Some(&rel)).unwrap();
+    team.reset().unwrap();
+    c.bench_function("pose_team_step_N2_50k_relpos", |b| {
+        b.iter(|| {
+            if team.time() > 0.9 {
+                team.reset().unwrap();
+            }
+            team.step(black_box(1e-3)).unwrap();
+            black_box(team.positions()[0])
+        })
+    });
 }
 
 criterion_group!(benches, bench_team, bench_batch, bench_pose_team);

@@ -161,6 +161,18 @@ fn stepping_a_pose_team_never_allocates() {
             }),
             0
         );
+        // And with the relative positions of a rigid grasp (the displacement coupling).
+        let rel = team.relative_positions_from_goals();
+        team.set_relative_positions(Some(&rel)).unwrap();
+        team.reset().unwrap();
+        assert_eq!(
+            allocations(|| {
+                for _ in 0..1000 {
+                    team.step(1e-3).unwrap();
+                }
+            }),
+            0
+        );
     }
 }
 

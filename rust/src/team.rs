@@ -528,7 +528,15 @@ impl<S: Shape> Team<S> {
         Ok(())
     }
 
-    pub(crate) fn step_loaded(&mut self, dt: f64, load: Option<&[f64]>) -> Result<()> {
+    /// One planned step with a pose team's per-agent phase `load` and, where the pose team
+    /// couples relative positions, the offsets of the state after the step (`next_offsets`,
+    /// taken in after the integration and before the outputs, so that they are computed once).
+    pub(crate) fn step_loaded(
+        &mut self,
+        dt: f64,
+        load: Option<&[f64]>,
+        next_offsets: Option<&[f64]>,
+    ) -> Result<()> {
         check_dt(dt)?;
         match load {
             Some(l) => {
@@ -537,12 +545,24 @@ impl<S: Shape> Team<S> {
             }
             None => self.load_on = false,
         }
-        let out = self.step_unchecked(dt, None);
+        if let Some(o) = next_offsets {
+            crate::error::check::len("offsets", o, self.offsets.len())?;
+        }
+        let out = self.step_inner(dt, None, next_offsets);
         self.load_on = false;
         out
     }
 
     fn step_unchecked(&mut self, dt: f64, measured: Option<&[f64]>) -> Result<()> {
+        self.step_inner(dt, measured, None)
+    }
+
+    fn step_inner(
+        &mut self,
+        dt: f64,
+        measured: Option<&[f64]>,
+        next_offsets: Option<&[f64]>,
+    ) -> Result<()> {
         if let Some(m) = measured {
             let _ = self.formation.coupling_into(m, &mut self.c);
         }
@@ -557,6 +577,10 @@ impl<S: Shape> Team<S> {
             } else {
                 (self.scale - delta).max(self.scale_target)
             };
+        }
+        if let Some(o) = next_offsets {
+            self.offsets.copy_from_slice(o);
+            self.offsets_on = true;
         }
         self.refresh_outputs(measured);
         self.check_state()

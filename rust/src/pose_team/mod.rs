@@ -442,13 +442,23 @@ impl PoseTeam {
             let eta_i = (eta[3 * i] + eta[3 * i + 1] + eta[3 * i + 2]) / 3.0;
             self.load[i] = scale * eta_i * l2 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
         }
+        // The offsets of the state after the step (its orientations are stepped): the team
+        // integrates with those of the start and takes these in for its outputs.
+        let relative = self.relative_positions.is_some();
+        if relative {
+            for (q, o) in self.q.iter_mut().zip(&self.orient) {
+                *q = *o.orientation();
+            }
+            self.update_offsets();
+        }
+        let next = relative.then_some(&self.offsets[..]);
         let load = (self.coupling.length != 0.0).then_some(&self.load[..]);
-        self.team.step_loaded(dt, load)?;
+        self.team.step_loaded(dt, load, next)?;
         for o in &mut self.orient {
             o.clock.tick(dt);
             o.steps += 1;
         }
-        self.refresh_orientation();
+        self.refresh_orientation_parts();
         let steps = self.team.steps();
         for (i, o) in self.orient.iter().enumerate() {
             o.check_state().map_err(|e| match e {
@@ -468,22 +478,38 @@ impl PoseTeam {
     /// After any change of state or gains: the orientations, `c^R`, and each orientation part's
     /// phase (its agent's), extra term `kappa_R c^R` and outputs.
     fn refresh_orientation(&mut self) {
-        for (q, o) in self.q.iter_mut().zip(&self.orient) {
-            *q = *o.orientation();
-        }
-        if let Some(p) = &self.relative_positions {
-            for (k, e) in self.team.formation().edges().iter().enumerate() {
-                let implied = crate::orientation::mul(
-                    &self.q[e.i],
-                    &crate::orientation::conj(&self.relative[k]),
-                );
-                let (a, b) = (rotate(&self.q[e.j], &p[k]), rotate(&implied, &p[k]));
-                for d in 0..3 {
-                    self.offsets[3 * k + d] = 0.5 * (a[d] + b[d]);
-                }
+        if self.relative_positions.is_some() {
+            for (q, o) in self.q.iter_mut().zip(&self.orient) {
+                *q = *o.orientation();
             }
+            self.update_offsets();
             // The lengths are the formation's (set_relative_positions).
             let _ = self.team.set_offsets(Some(&self.offsets));
+        }
+        self.refresh_orientation_parts();
+    }
+
+    /// `o_ij` of the relative positions (module docs) from the orientations `q`, into
+    /// `offsets`; nothing without relative positions.
+    fn update_offsets(&mut self) {
+        let Some(p) = &self.relative_positions else {
+            return;
+        };
+        for (k, e) in self.team.formation().edges().iter().enumerate() {
+            let implied =
+                crate::orientation::mul(&self.q[e.i], &crate::orientation::conj(&self.relative[k]));
+            let (a, b) = (rotate(&self.q[e.j], &p[k]), rotate(&implied, &p[k]));
+            for d in 0..3 {
+                self.offsets[3 * k + d] = 0.5 * (a[d] + b[d]);
+            }
+        }
+    }
+
+    /// The orientations, `c^R` and the orientation parts' phases, extra terms and outputs (the
+    /// position team's outputs are its own).
+    fn refresh_orientation_parts(&mut self) {
+        for (q, o) in self.q.iter_mut().zip(&self.orient) {
+            *q = *o.orientation();
         }
         orientation_coupling_into(
             self.team.formation(),
