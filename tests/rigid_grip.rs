@@ -282,12 +282,16 @@ fn rigid_grips_refuse_what_they_cannot_do() {
         ..SceneConfig::without_beam(start.clone())
     };
     assert!(Scene::new(loose, Timeline::default()).is_err());
-    // Arms.
+    // Arms without a beam (arms grip a beam, tests/rigid_arms.rs).
     let arms = SceneConfig {
         grip: Grip::Rigid,
+        beam: None,
         ..SceneConfig::for_robot(Robot::lwr())
     };
-    assert!(Scene::new(arms, Timeline::default()).is_err());
+    match Scene::new(arms, Timeline::default()) {
+        Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "grip"),
+        other => panic!("{:?}", other.err()),
+    }
     // A load outside the grips.
     let outside = rigid(BeamConfig {
         center_of_mass: 0.25,

@@ -43,6 +43,50 @@ def test_opposed_orientations_twist_the_beam_with_k_r_sin_delta():
     )
 
 
+def qmul(a, b):
+    """Hamilton product of (w, x, y, z) quaternions, row by row."""
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ],
+        axis=-1,
+    )
+
+
+def test_arms_twisting_their_rigid_grips_hold_the_beam_with_k_r_sin_delta():
+    # The 7-DoF arms on fixed joints: each grip turned by +-delta about the beam axis from where
+    # its rest posture holds it. At rest an arm exerts its commanded wrench, so the twist is
+    # K_R sin(delta), less the fixed joint's static give (0.8 mrad, tests/rigid_arms.rs).
+    scene = BeamScene(START, grip="rigid", robot="lwr")
+    q0 = scene.orientations
+    delta = 0.3
+    q = qmul(np.array([about_x(delta), about_x(-delta)]), q0)
+    for _ in range(3000):
+        scene.step_pose(START, q)
+    rec = scene.records
+    expected = K_R * np.sin(delta)
+    np.testing.assert_allclose(rec.grip_moment[-1, :, 0], [-expected, expected], rtol=2e-3)
+    assert rec.internal_moment[-1] == pytest.approx(expected, rel=2e-3)
+    assert rec.internal_force_norm[-1] < 1e-6
+    assert rec.joint_angles.shape == (3000, 2, 7)
+
+
+def test_an_arm_posture_with_the_flange_down_holds_the_grip_from_above():
+    # (0, 15, 0, 105, 0, 60, 0) deg: the joints about y add to 180 deg, so the flange's axis
+    # (the last link's z) points straight down, and the last joint turns it about the vertical.
+    posture = np.deg2rad([0.0, 15.0, 0.0, 105.0, 0.0, 60.0, 0.0])
+    scene = BeamScene(START, robot="lwr", grip="rigid", arm_posture=posture)
+    np.testing.assert_allclose(scene.positions, START, atol=1e-12)
+    for w, x, y, z in scene.orientations:
+        flange = [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)]
+        np.testing.assert_allclose(flange, [0, 0, -1], atol=1e-9)
+
+
 def test_squeezed_rigid_grips_compress_with_k_delta_over_two():
     scene = BeamScene(START, grip="rigid")
     delta = 0.02
@@ -118,8 +162,16 @@ def test_bad_input_is_refused_by_name():
         BeamScene(START, grip="rigid", timeline=Timeline().hold(0, 0.1, 0.2))
     with pytest.raises(InvalidArgumentError):
         BeamScene(START, grip="rigid", beam=None)
-    with pytest.raises(InvalidArgumentError):
-        BeamScene(START, grip="rigid", robot="lwr")
+    with pytest.raises(InvalidArgumentError, match="grip"):
+        BeamScene(START, grip="rigid", robot="lwr", beam=None)
+    with pytest.raises(InvalidArgumentError, match="arm_posture"):
+        BeamScene(START, arm_posture=np.zeros(7))
+    with pytest.raises(InvalidArgumentError, match=r"arm_posture.*\(7,\)"):
+        BeamScene(START, robot="lwr", arm_posture=np.zeros(6))
+    with pytest.raises(InvalidArgumentError, match="arm_posture"):
+        BeamScene(START, robot="lwr", arm_posture=[0, 0.2, 0, np.nan, 0, 0, 0])
+    with pytest.raises(InvalidArgumentError, match=r"arm.rest_posture\[1\]"):
+        BeamScene(START, robot="lwr", arm_posture=[0, 2.2, 0, 1.8, 0, 0.5, 0])
     scene = BeamScene(START, grip="rigid")
     ident = np.array([[1.0, 0, 0, 0]] * 2)
     with pytest.raises(InvalidArgumentError, match="desired_q"):

@@ -3255,12 +3255,20 @@ class BeamScene:
             start posture is solved for. Place them beside the middle of each grip's path for runs
             that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
             computes such bases from the grips' start and goal.
+        arm_posture : array_like (7,), optional
+            With ``robot="lwr"``: the arms' rest posture (rad), their start posture with the default
+            placement and the target of their null-space posture control. Default (0, 15, 0, 105, 0,
+            -30, 0) degrees: the flange level, facing the other arm. (0, 15, 0, 105, 0, 60, 0)
+            degrees points the flange down, so that a grip held from above turns about the vertical
+            by the last joint alone (the rigid carry of ``coopdmp reproduce rigid --robot lwr``).
         grip : {"spherical", "rigid"}, default "spherical"
             How the grips hold the object. "spherical": rotationally free (the paper's). "rigid":
-            welded, position and orientation; each carrier is then a rigid body of mass ``mass``
-            and isotropic inertia ``rotation["inertia"]`` under the 6-D impedance (eq 11 and its
-            rotational twin, :meth:`step_pose`), and the records carry orientations, grip moments
-            and the internal wrench. Needs a beam or plate and point masses; no holds.
+            welded, position and orientation; each point carrier is then a rigid body of mass
+            ``mass`` and isotropic inertia ``rotation["inertia"]`` under the 6-D impedance (eq 11
+            and its rotational twin, :meth:`step_pose`); arms (``robot="lwr"``, a beam only) track
+            the desired orientation with ``rotation``'s damping and stiffness and their own
+            inertia. The records carry orientations, grip moments and the internal wrench.
+            Needs a beam or plate; no holds.
         rotation : dict, optional
             The rigid carriers' rotational impedance: any of ``inertia`` (kg m^2, default 0.1),
             ``damping`` (N m s/rad, 1.2) and ``stiffness`` (N m/rad, 1.6) -- the paper's
@@ -3461,7 +3469,7 @@ def run_experiment(
     start : array_like (N, 3), optional
         Initial grip positions (m); default the team's current positions (zero on the axes beyond
         ``team.n_dims``).
-    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases, grip, rotation
+    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases, arm_posture, grip, rotation
         As for :class:`BeamScene` (``beam`` defaults to True for a team of two).
 
     Returns

@@ -240,9 +240,11 @@ class SceneKeywords(TypedDict, total=False):
         Default 'point'.
     arm_bases : array_like, shape (2, 3), optional
         Default None (outboard of the start grips).
+    arm_posture : array_like, shape (7,), optional
+        The arms' rest posture (rad); default None ((0, 15, 0, 105, 0, -30, 0) degrees).
     grip : {'spherical', 'rigid'}
         Default 'spherical' (rotationally free, the paper's); 'rigid' welds the object to its
-        carriers (point masses only).
+        carriers (point masses, or arms holding a beam).
     rotation : dict, optional
         The rigid carriers' rotational impedance, any of ``inertia`` (kg m^2), ``damping``
         (N m s/rad), ``stiffness`` (N m/rad); default None (0.1, 1.2, 1.6).
@@ -260,5 +262,6 @@ class SceneKeywords(TypedDict, total=False):
     end_effector_radius: float  # default 0.05 (m)
     robot: Literal["point", "lwr"]  # default "point"
     arm_bases: Optional[ArrayLike]  # default None (outboard of the start grips)
+    arm_posture: Optional[ArrayLike]  # default None ((0, 15, 0, 105, 0, -30, 0) deg)
     grip: Literal["spherical", "rigid"]  # default "spherical"
     rotation: Optional[Dict[str, float]]  # default None (inertia 0.1, damping 1.2, stiffness 1.6)

@@ -45,7 +45,7 @@ use super::arm_control::{feed_forward, joint_torques, ArmState, Jacobian, JointM
 use super::arm_kinematics::{joint_offset, link_frames, link_inertia, AXES, COM_HEIGHTS};
 use super::end_effector::EndEffector;
 use super::world::{to_glam, to_na, AttachPoint, World};
-use crate::impedance::{DesiredState, Impedance};
+use crate::impedance::{DesiredOrientation, DesiredState, Impedance, RotationalGains};
 
 fn to_quat(q: &UnitQuaternion<f64>) -> DQuat {
     DQuat::from_xyzw(q.i, q.j, q.k, q.w)
@@ -79,8 +79,13 @@ pub(crate) struct Arm {
     multibody: MultibodyJointHandle,
     /// Principal inertia of each link about its centre of mass, in the link frame (kg m²).
     inertia: [Vector3<f64>; ARM_JOINTS],
-    /// Grip orientation the rotational stiffness holds: the start orientation.
-    target: UnitQuaternion<f64>,
+    /// Grip orientation the arm's own rotational stiffness holds: the start orientation; `None`
+    /// with a rigid grip, whose rotational impedance the scene commands
+    /// ([`EndEffector::rotational_command`]).
+    target: Option<UnitQuaternion<f64>>,
+    /// With a rigid grip: the desired angular acceleration of this step (rad/s², world), fed
+    /// forward through the arm's operational-space inertia.
+    alpha: Vector3<f64>,
     /// What `sense` read at the start of this step.
     state: ArmState,
     /// Rotational part of the feed-forward of this step's `command` (N m); zero until then.
@@ -115,12 +120,15 @@ fn multibody_mut(physics: &mut PhysicsWorld, handle: MultibodyJointHandle) -> &m
 }
 
 impl Arm {
-    /// Inserts an arm whose base has pose `base` (world), at rest in `posture` (rad).
+    /// Inserts an arm whose base has pose `base` (world), at rest in `posture` (rad); with
+    /// `rigid` the scene commands its grip's orientation (a rigid grip), else the arm holds its
+    /// start orientation itself.
     pub(crate) fn insert(
         world: &mut World,
         config: &ArmConfig,
         base: &Isometry3<f64>,
         posture: &[f64; ARM_JOINTS],
+        rigid: bool,
     ) -> Self {
         let physics = &mut world.physics;
         let base_body = physics.insert_body(RigidBodyBuilder::fixed().pose(to_pose(base)).build());
@@ -174,13 +182,14 @@ impl Arm {
         mb.forward_kinematics(bodies, false);
         mb.update_rigid_bodies(bodies, true);
 
-        let target = to_unit(*bodies[links[ARM_JOINTS - 1]].rotation());
+        let start = to_unit(*bodies[links[ARM_JOINTS - 1]].rotation());
         let mut arm = Self {
             config: *config,
             links,
             multibody,
             inertia,
-            target,
+            target: (!rigid).then_some(start),
+            alpha: Vector3::zeros(),
             state: ArmState {
                 q: Joints::zeros(),
                 qd: Joints::zeros(),
@@ -189,7 +198,7 @@ impl Arm {
                 gravity_torque: Joints::zeros(),
                 bias_torque: Joints::zeros(),
                 grip_bias: SVector::zeros(),
-                rotation: target,
+                rotation: start,
                 operational: None,
             },
             torque_ff: Vector3::zeros(),
@@ -324,6 +333,21 @@ impl EndEffector for Arm {
         impedance.force_with_feed_forward(&ff.fixed_rows::<3>(0).into_owned(), desired, x, v)
     }
 
+    /// The rigid grip's rotational impedance with the arm's own inertia in place of `I`:
+    /// `T = [Lambda_6 (0, w_d')]_w - D_R (w - w_d) + 2 K_R eta eps`, the feed-forward of the
+    /// desired angular acceleration added in `actuate` (to the force too: `Lambda_6` couples
+    /// them). At a singularity the feed-forward is dropped, as for the translation.
+    fn rotational_command(
+        &mut self,
+        gains: &RotationalGains,
+        desired: &DesiredOrientation,
+        q: &UnitQuaternion<f64>,
+        omega: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        self.alpha = desired.alpha;
+        gains.elastic_moment(&desired.q, q) - (omega - desired.omega) * gains.damping
+    }
+
     /// Joint torques of the control law, applied as equal and opposite link torques about each
     /// joint's axis (see the module docs); `torque` adds to the grip's wrench, the push acts at
     /// the grip.
@@ -334,12 +358,20 @@ impl EndEffector for Arm {
         torque: Vector3<f64>,
         push: Vector3<f64>,
     ) {
+        let mut force = command;
+        let mut torque = self.torque_ff + torque;
+        if let (None, Some((_, lambda))) = (&self.target, &self.state.operational) {
+            // A rigid grip's desired angular acceleration through `Lambda_6`.
+            let ff = lambda.fixed_columns::<3>(3) * self.alpha;
+            force += ff.fixed_rows::<3>(0);
+            torque += ff.fixed_rows::<3>(3);
+        }
         let tau = joint_torques(
             &self.config,
             &self.state,
-            &command,
-            &(self.torque_ff + torque),
-            &self.target,
+            &force,
+            &torque,
+            self.target.as_ref(),
         );
         self.apply_joint_torques(&mut world.physics, &tau, &push);
     }
@@ -398,7 +430,13 @@ mod tests {
         let mut world = World::new(&config);
         let arm_config = ArmConfig::default();
         let base = base_pose(&arm_config.rest_posture, &Vector3::zeros(), &Vector3::x());
-        let arm = Arm::insert(&mut world, &arm_config, &base, &arm_config.rest_posture);
+        let arm = Arm::insert(
+            &mut world,
+            &arm_config,
+            &base,
+            &arm_config.rest_posture,
+            false,
+        );
         (world, arm)
     }
 

@@ -76,6 +76,9 @@ impl Robot {
 /// N^T   = I - J^T Lambda_6 J M^-1                     dynamically consistent null space
 /// ```
 ///
+/// (with a rigid grip, `Grip::Rigid`, the orientation follows the scene's desired one instead,
+/// under `SceneConfig::rotation`'s gains: `(F_ff, T_ff) = Lambda_6 ((x_d'', w_d') - J' q')` and
+/// `T = -D_R (w - w_d) + 2 K_R eta eps`, Caccavale et al.; `K_r` and `D_r` unused there)
 /// and, joint by joint, a guard in the last `limit_band` before each limit (see
 /// [`ArmConfig::limit_band`]): the control torque that pushes the joint on towards the limit
 /// fades out linearly across the band, and a spring-damper of the joint's own inertia pushes it

@@ -91,21 +91,27 @@ pub(crate) fn feed_forward(state: &ArmState, a: &Vector3<f64>) -> Option<SVector
 
 /// Joint torques (N m) of the control law in [`ArmConfig`] for the Cartesian grip force `force`
 /// (N, world; the impedance command of eq (11), or zero while held) and the feed-forward torque
-/// `torque_ff` (N m) of [`feed_forward`], holding the orientation `target` and the rest posture
-/// in the null space, plus gravity, Coriolis and centrifugal compensation.
+/// `torque_ff` (N m) of [`feed_forward`], holding the orientation `target` (when `Some`: the
+/// arm's own `K_r theta - D_r w`; `None` with rigid grips, whose rotational impedance the caller
+/// has put in `torque_ff`) and the rest posture in the null space, plus gravity, Coriolis and
+/// centrifugal compensation.
 pub(crate) fn joint_torques(
     config: &ArmConfig,
     state: &ArmState,
     force: &Vector3<f64>,
     torque_ff: &Vector3<f64>,
-    target: &UnitQuaternion<f64>,
+    target: Option<&UnitQuaternion<f64>>,
 ) -> Joints {
     let j = &state.jacobian;
-    let omega: Vector3<f64> = j.fixed_rows::<3>(3) * state.qd;
-    // Rotation vector of the turn from now back to the target orientation.
-    let theta = (target * state.rotation.inverse()).scaled_axis();
-    let torque =
-        torque_ff + theta * config.rotational_stiffness - omega * config.rotational_damping;
+    let torque = match target {
+        Some(target) => {
+            let omega: Vector3<f64> = j.fixed_rows::<3>(3) * state.qd;
+            // Rotation vector of the turn from now back to the target orientation.
+            let theta = (target * state.rotation.inverse()).scaled_axis();
+            torque_ff + theta * config.rotational_stiffness - omega * config.rotational_damping
+        }
+        None => *torque_ff,
+    };
     let mut wrench = SVector::<f64, 6>::zeros();
     wrench.fixed_rows_mut::<3>(0).copy_from(force);
     wrench.fixed_rows_mut::<3>(3).copy_from(&torque);
@@ -202,7 +208,7 @@ mod tests {
             &s,
             &force,
             &Vector3::zeros(),
-            &UnitQuaternion::identity(),
+            Some(&UnitQuaternion::identity()),
         );
         let expected = s.jacobian.fixed_rows::<3>(0).transpose() * force;
         assert!((tau - expected).norm() < 1e-12);

@@ -84,11 +84,12 @@ pub enum Grip {
     /// Section IV-D). The carriers' orientations play no part.
     #[default]
     Spherical,
-    /// A fixed joint: the object is welded to the carrier, position and orientation. Each
+    /// A fixed joint: the object is welded to the carrier, position and orientation. Each point
     /// carrier is then a rigid body of isotropic inertia `SceneConfig::rotation.inertia` under
-    /// the 6-D impedance of eq (11) and [`RotationalGains`], and the object's wrench on each
-    /// grip (force and moment) is recorded and split by the grasp matrix
-    /// ([`crate::grasp::RigidGrasp`]).
+    /// the 6-D impedance of eq (11) and [`RotationalGains`]; an arm (`Robot::Lwr`, a beam only)
+    /// tracks the desired orientation with `RotationalGains`' damping and stiffness and its own
+    /// inertia in place of `I`. The object's wrench on each grip (force and moment) is recorded
+    /// and split by the grasp matrix ([`crate::grasp::RigidGrasp`]).
     Rigid,
 }
 
@@ -156,7 +157,7 @@ pub struct SceneConfig {
     /// arms under Cartesian impedance control.
     pub robot: Robot,
     /// How the grips hold the object: spherical (default, the paper's) or rigid. Rigid grips
-    /// need an object and point-mass carriers, and take no holds.
+    /// need an object (a beam for arms) and take no holds.
     pub grip: Grip,
     /// The rotational impedance of rigid carriers (their inertia, damping and stiffness); unused
     /// with spherical grips. Default: the paper's translational dynamics about every axis.
@@ -358,11 +359,11 @@ impl SceneConfig {
                     "Grip::Rigid and no object",
                 ));
             }
-            if !matches!(self.robot, Robot::Point) {
+            if matches!(self.robot, Robot::Lwr(_)) && self.beam.is_none() {
                 return Err(Error::invalid(
                     "grip",
-                    "Grip::Spherical with arms (rigid grips are carried by point bodies)",
-                    "Grip::Rigid with Robot::Lwr",
+                    "a beam for arms to grip rigidly",
+                    "Grip::Rigid with Robot::Lwr and no beam",
                 ));
             }
         }

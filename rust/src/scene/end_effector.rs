@@ -15,7 +15,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::world::{AttachPoint, World};
-use crate::impedance::{DesiredState, Impedance};
+use crate::impedance::{DesiredOrientation, DesiredState, Impedance, RotationalGains};
 
 /// One end-effector in the physics world (see the module docs).
 pub(crate) trait EndEffector: Send + Sync {
@@ -41,6 +41,19 @@ pub(crate) trait EndEffector: Send + Sync {
         v: &Vector3<f64>,
     ) -> Vector3<f64> {
         impedance.force(desired, x, v)
+    }
+    /// With rigid grips: the rotational impedance's torque command at the grip (N m, world) for
+    /// the measured orientation `q` and angular velocity `omega` (rad/s), after `command`. A
+    /// body of the gains' isotropic inertia realises `gains.torque` exactly; an arm keeps what
+    /// `actuate` needs of it (its own inertia in place of `I`).
+    fn rotational_command(
+        &mut self,
+        gains: &RotationalGains,
+        desired: &DesiredOrientation,
+        q: &UnitQuaternion<f64>,
+        omega: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        gains.torque(desired, q, omega)
     }
     /// Sets everything acting on the end-effector over the next step, replacing the previous
     /// step's forces (rapier's user forces would otherwise accumulate): the grip force

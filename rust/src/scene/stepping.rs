@@ -35,7 +35,10 @@
 //! With `Robot::Lwr` each end-effector is an arm instead: the command uses the arm's own
 //! operational-space inertia in place of `M`, the arm turns it into joint torques with its own
 //! gravity and Coriolis compensation (`ArmConfig` has the law), and the push acts on its flange;
-//! the closed loop is eq (11) with `M = Lambda(q)`.
+//! the closed loop is eq (11) with `M = Lambda(q)`. Arms with rigid grips hold the beam by fixed
+//! joints; their rotational law is the one above with the arm's operational-space inertia in
+//! place of `I` (`Lambda_6 (x_d'', w_d')` fed forward) and the wrenches come from the joints'
+//! impulses (`world.rs`).
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -157,8 +160,9 @@ impl Scene {
             (None, Some(body)) => Some(body.grips.clone()),
             (None, None) => None,
         };
-        let (ends, payload): (Vec<Box<dyn EndEffector>>, _) = if rigid {
-            // validate() has checked that rigid grips hold an object with point bodies.
+        let arms = matches!(config.robot, Robot::Lwr(_));
+        let (ends, payload): (Vec<Box<dyn EndEffector>>, _) = if rigid && !arms {
+            // validate() has checked that rigid grips hold an object.
             let grips = body_grips.as_deref().unwrap_or(&[]);
             let object = match (&config.beam, &plate) {
                 (Some(beam), _) => {
@@ -198,7 +202,7 @@ impl Scene {
                     [a, b]
                         .into_iter()
                         .map(|(base, posture)| {
-                            Box::new(Arm::insert(&mut world, arm, &base, &posture))
+                            Box::new(Arm::insert(&mut world, arm, &base, &posture, rigid))
                                 as Box<dyn EndEffector>
                         })
                         .collect()
@@ -206,7 +210,12 @@ impl Scene {
             };
             let payload = if let Some(beam) = &config.beam {
                 let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
-                Some(Payload::insert(&mut world, beam, grips))
+                Some(if rigid {
+                    // Arms (validate() has checked that they carry a beam): fixed joints.
+                    Payload::insert_fixed(&mut world, beam, grips)
+                } else {
+                    Payload::insert(&mut world, beam, grips)
+                })
             } else if let Some(body) = &plate {
                 let grips: Vec<_> = ends.iter().map(|e| e.attach_point()).collect();
                 Some(Payload::insert_plate(
@@ -228,9 +237,8 @@ impl Scene {
                 .map(|(i, j)| ((i, j), (config.start[i] - config.start[j]).norm()))
                 .unzip()
         };
-        let joints = matches!(config.robot, Robot::Lwr(_));
-        let mut records = Records::for_grips(n, &edges, config.capacity, joints);
-        let mut record = Record::zeros(n, edges.len(), joints);
+        let mut records = Records::for_grips(n, &edges, config.capacity, arms);
+        let mut record = Record::zeros(n, edges.len(), arms);
         let wrenches = match (rigid, body_grips) {
             (true, Some(points)) => {
                 records = records.with_pose(config.capacity);
@@ -398,7 +406,7 @@ impl Scene {
                     end.orientation(&self.world),
                     end.angular_velocity(&self.world),
                 );
-                torque = rotation.torque(o, &q, &w);
+                torque = end.rotational_command(rotation, o, &q, &w);
                 pose.orientation[k] = quat_array(&q);
                 pose.angular_velocity[k] = w;
                 pose.orientation_desired[k] = quat_array(&o.q);
@@ -455,7 +463,14 @@ impl Scene {
                         }
                         (after.linear - before.linear) / dt - before.force
                     }
-                    _ => payload.grip_force(&self.world, k),
+                    _ => {
+                        if let (Some(pose), Some(m)) =
+                            (&mut record.pose, payload.grip_moment(&self.world, k))
+                        {
+                            pose.grip_moment[k] = m;
+                        }
+                        payload.grip_force(&self.world, k)
+                    }
                 };
             }
             if let (Some(split), Some(pose)) = (&mut self.wrenches, &mut record.pose) {
@@ -608,6 +623,12 @@ impl Scene {
     /// `z` normal to it).
     pub fn object_rotation(&self) -> Option<nalgebra::UnitQuaternion<f64>> {
         self.payload.as_ref().map(|b| b.rotation(&self.world))
+    }
+
+    /// Velocity of the carried object's centre of mass (m/s) and its angular velocity (rad/s),
+    /// world, now; `None` without an object.
+    pub fn object_velocity(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        self.payload.as_ref().map(|b| b.velocity(&self.world))
     }
 
     /// The edges of the grip graph, in the order of [`Record::tensions`]: `(0, 1)` for two

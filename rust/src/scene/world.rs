@@ -14,6 +14,18 @@
 //! is: rapier integrates the whole exactly, and each carrier's share of the object's wrench is
 //! its own Newton-Euler balance (`welded.rs`), closed forms to 1e-6 (`tests/rigid_grip.rs`).
 //!
+//! Arms cannot be welded: the grip is a link of the arm's multibody, and the beam between two
+//! arms closes a loop. They hold the beam by fixed impulse joints ([`Payload::insert_fixed`]),
+//! whose force *and* moment are read from the joints' impulses summed over the substeps, as for
+//! the spherical joints below: the linear rows along frame 1, the angular rows along the
+//! columns of rapier's differential of the relative rotation (`store_joint_frames` has the
+//! formula), unorthogonalised on a multibody link. The beam's momentum balance closes on them to
+//! 6e-14 N while the arms lift and turn it (`tests/rigid_arms.rs`). With an arm on each side the
+//! drift above does not appear: the arm's effective rotational inertia at its grip is far below a
+//! point carrier's 0.1 kg m². What remains is each fixed joint's static give under load (a soft
+//! constraint solved once per substep): 0.79 mrad under a 0.47 N m twist at 4 substeps, the
+//! same after 2 s and 6 s.
+//!
 //! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
 //!
 //! - Math is glam (`DVec3`, `DQuat`, `glamx::DPose3`), not nalgebra; we convert at this file's
@@ -78,8 +90,8 @@
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::{
-    ImpulseJointHandle, MassProperties, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
-    SphericalJointBuilder,
+    FixedJointBuilder, ImpulseJointHandle, MassProperties, PhysicsWorld, RigidBodyBuilder,
+    RigidBodyHandle, SphericalJointBuilder,
 };
 
 use super::config::{BeamConfig, SceneConfig};
@@ -171,6 +183,10 @@ impl World {
         params.dt = self.dt / self.substeps as f64;
         params.num_solver_iterations = 1;
         payload.impulse.iter_mut().for_each(|i| *i = DVec3::ZERO);
+        payload
+            .angular_impulse
+            .iter_mut()
+            .for_each(|i| *i = Vector3::zeros());
         for _ in 0..self.substeps {
             // The rows of a substep lie along frame 1 at the substep's start.
             payload.store_joint_frames(self);
@@ -191,6 +207,11 @@ pub(crate) struct Payload {
     impulse: Vec<DVec3>,
     /// Frame 1 of each joint in world at the current substep's start.
     frames: Vec<DQuat>,
+    /// Fixed joints (rigid grips on arms): each joint's angular impulse on the object summed
+    /// over the last step's substeps (N m s, world), and the axes of its angular rows at the
+    /// current substep's start; empty with spherical joints.
+    angular_impulse: Vec<Vector3<f64>>,
+    angular_rows: Vec<Matrix3<f64>>,
     /// The object's own centre of mass in its body frame (m): a beam's may sit off the middle.
     center_local: Vector3<f64>,
     /// Welded to its carriers (`Grip::Rigid`): the object's own mass (kg) and principal
@@ -406,6 +427,49 @@ impl Payload {
         (payload, carriers)
     }
 
+    /// Inserts a beam between `grips[0]` and `grips[1]` at rest, its local x axis along the line
+    /// between them, held by fixed joints (rigid grips on arms, whose links cannot be welded to
+    /// it: see the module docs): frame 1 at the beam's end on its principal axes, frame 2 at the
+    /// grip (the link's centre of mass), coinciding at the start.
+    pub(crate) fn insert_fixed(
+        world: &mut World,
+        config: &BeamConfig,
+        grips: [(AttachPoint, Vector3<f64>); 2],
+    ) -> Self {
+        let (center, rotation) = beam_pose(&grips[0].1, &grips[1].1);
+        let center_local = Vector3::x() * config.center_of_mass;
+        let body = RigidBodyBuilder::dynamic()
+            .pose(DPose3::from_parts(to_glam(&center), rotation))
+            .additional_mass_properties(MassProperties::new(
+                to_glam(&center_local),
+                config.mass,
+                to_glam(&config.principal_inertia()),
+            ))
+            .can_sleep(false)
+            .build();
+        let body = world.physics.insert_body(body);
+        let half = config.length / 2.0;
+        let ends = [-half, half].map(|end| end * DVec3::X);
+        let joints = (0..2)
+            .map(|k| {
+                let grip = grips[k].0;
+                let link = *world.physics.bodies[grip.body].rotation();
+                let weld = FixedJointBuilder::new()
+                    .local_frame1(DPose3::from_translation(ends[k]))
+                    .local_frame2(DPose3::from_parts(
+                        to_glam(&grip.local),
+                        link.inverse() * rotation,
+                    ))
+                    .contacts_enabled(false);
+                world.physics.insert_impulse_joint(body, grip.body, weld)
+            })
+            .collect();
+        let mut payload = Self::holding(body, joints, center_local);
+        payload.angular_impulse = vec![Vector3::zeros(); 2];
+        payload.angular_rows = vec![Matrix3::identity(); 2];
+        payload
+    }
+
     fn holding(
         body: RigidBodyHandle,
         joints: Vec<ImpulseJointHandle>,
@@ -417,6 +481,8 @@ impl Payload {
             joints,
             impulse: vec![DVec3::ZERO; n],
             frames: vec![DQuat::IDENTITY; n],
+            angular_impulse: Vec::new(),
+            angular_rows: Vec::new(),
             center_local,
             own: None,
         }
@@ -430,27 +496,61 @@ impl Payload {
         rb.reset_torques(false);
     }
 
-    /// Stores the world rotation of each joint's frame 1 now.
+    /// Stores the world rotation of each joint's frame 1 now, and with fixed joints the axes of
+    /// their angular rows.
+    ///
+    /// Rapier's angular rows of a locked joint (`JointConstraintHelper::new`) are the columns of
+    /// the transposed differential of `conj(q_1) q_2` with respect to the relative rotation,
+    /// `A = sgn/2 (v1 v2^T + w1 w2 I - [v1 w2 + v2 w1]x + [v1]x [v2]x)^T` for the world frames
+    /// `q_1 = (w1, v1)` and `q_2 = (w2, v2)`, `sgn` the sign of `q_1 . q_2`; row `i`'s impulse
+    /// acts on body 1 as the torque `A e_i impulse[3 + i]`, and these rows are not
+    /// orthogonalised on a multibody link (generic constraints).
     fn store_joint_frames(&mut self, world: &World) {
         let rotation = *world.physics.bodies[self.body].rotation();
-        for (frame, handle) in self.frames.iter_mut().zip(&self.joints) {
-            *frame = match world.physics.impulse_joints.get(*handle) {
-                Some(joint) => rotation * joint.data.local_frame1.rotation,
-                // The scene never removes its joints.
-                None => DQuat::IDENTITY,
+        for (k, handle) in self.joints.iter().enumerate() {
+            // The scene never removes its joints.
+            let Some(joint) = world.physics.impulse_joints.get(*handle) else {
+                continue;
             };
+            let q1 = rotation * joint.data.local_frame1.rotation;
+            self.frames[k] = q1;
+            if let Some(rows) = self.angular_rows.get_mut(k) {
+                let q2 = *world.physics.bodies[joint.body2()].rotation()
+                    * joint.data.local_frame2.rotation;
+                let (v1, v2) = (
+                    Vector3::new(q1.x, q1.y, q1.z),
+                    Vector3::new(q2.x, q2.y, q2.z),
+                );
+                let (w1, w2) = (q1.w, q2.w);
+                let sgn = (q1.dot(q2)).signum();
+                let diff = v1 * v2.transpose() + Matrix3::from_diagonal_element(w1 * w2)
+                    - (v1 * w2 + v2 * w1).cross_matrix()
+                    + v1.cross_matrix() * v2.cross_matrix();
+                *rows = diff.transpose() * (0.5 * sgn);
+            }
         }
     }
 
     /// Adds the impulses of the substep just solved, along the stored frames (frame 1 in world
-    /// at the substep's start).
+    /// at the substep's start) and angular rows.
     fn add_impulses(&mut self, world: &World) {
         for k in 0..self.joints.len() {
             if let Some(joint) = world.physics.impulse_joints.get(self.joints[k]) {
                 let imp = joint.impulses;
                 self.impulse[k] += self.frames[k] * DVec3::new(imp[0], imp[1], imp[2]);
+                if let Some(rows) = self.angular_rows.get(k) {
+                    self.angular_impulse[k] += rows * Vector3::new(imp[3], imp[4], imp[5]);
+                }
             }
         }
+    }
+
+    /// With fixed joints ([`Payload::insert_fixed`]): the moment of the object on the grip of
+    /// end-effector `k` (N m, world, about the grip point: the joint's anchor on the grip side
+    /// is the link's centre of mass), the mean over the last step as for [`Payload::grip_force`];
+    /// `None` with spherical joints.
+    pub(crate) fn grip_moment(&self, world: &World, k: usize) -> Option<Vector3<f64>> {
+        self.angular_impulse.get(k).map(|m| -m / world.dt)
     }
 
     /// Force of the object on the grip of end-effector `k` (N, world frame): the mean over the
@@ -473,6 +573,13 @@ impl Payload {
                 0.5 * mass * v.norm_squared() + 0.5 * w.dot(&inertia.component_mul(&w))
             }
         }
+    }
+
+    /// Velocity of the object's own centre of mass (m/s) and its angular velocity (rad/s),
+    /// world.
+    pub(crate) fn velocity(&self, world: &World) -> (Vector3<f64>, Vector3<f64>) {
+        let w = to_na(world.physics.bodies[self.body].angvel());
+        (velocity_at(world, self.body, &self.center(world)), w)
     }
 
     /// Centre of mass of the object (m), without any welded carriers.

@@ -11,7 +11,9 @@ use super::grips::{pair, vector3};
 use crate::impedance::{ImpedanceGains, RotationalGains};
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{BeamConfig, Grip, PlateConfig, Robot, SceneConfig, STANDARD_GRAVITY};
+use crate::scene::{
+    BeamConfig, Grip, PlateConfig, Robot, SceneConfig, ARM_JOINTS, STANDARD_GRAVITY,
+};
 
 /// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
 /// when not given.
@@ -311,6 +313,8 @@ macro_rules! scene_keywords {
             robot: [&'a str] = ["point"],
             /// (2, 3) base positions of the arms, or None for the default placement.
             arm_bases: [Option<Bound<'py, PyAny>>] = [None],
+            /// (7,) rest posture of both arms (rad), or None for `ArmConfig`'s.
+            arm_posture: [Option<Bound<'py, PyAny>>] = [None],
             /// `"spherical"` or `"rigid"` ([`grip`]).
             grip: [&'a str] = ["spherical"],
             /// A dict of any of `inertia`, `damping`, `stiffness` ([`rotation`]); None = the
@@ -324,9 +328,24 @@ pub(super) use scene_keywords;
 scene_keywords! { struct SceneKwargs; }
 
 impl SceneKwargs<'_, '_> {
-    /// The robot model of `robot` and `arm_bases`.
+    /// The robot model of `robot`, `arm_bases` and `arm_posture`.
     fn robot(&self) -> PyResult<Robot> {
         let mut robot = Robot::from_name(self.robot)?;
+        if let Some(obj) = &self.arm_posture {
+            let posture = conv::vector(obj, "arm_posture", ARM_JOINTS)?;
+            crate::error::check::all_bounded("arm_posture", &posture)?;
+            match &mut robot {
+                // The core checks each angle against its limit (`arm.rest_posture[i]`).
+                Robot::Lwr(arm) => arm.rest_posture.copy_from_slice(&posture),
+                Robot::Point => {
+                    return Err(invalid(
+                        "arm_posture",
+                        "None with robot=\"point\" (point masses have no joints)",
+                        conv::repr(obj),
+                    ))
+                }
+            }
+        }
         if let Some(obj) = &self.arm_bases {
             let bases = pair(obj, "arm_bases")?;
             // Named as the caller wrote it (the core would say `arm.bases[k]`).
