@@ -94,12 +94,17 @@ def compare(runs: dict) -> str:
          *both(lambda m: f"{lookup(m, 'fig6.force.peak_internal_force_N'):.3f} (-{lookup(m, 'fig6.force.peak_reduction_pct'):.1f} %)")),
         ("Fig. 6: peak internal force, force term + ILC, last repetition (N)",
          *both(lambda m: f"{lookup(m, 'fig6.ilc.peak_internal_force_N'):.3f} (-{lookup(m, 'fig6.ilc.peak_reduction_pct'):.1f} %)")),
+        ("rigid: peak internal force, off -> pose coupling (N)",
+         *both(lambda m: f"{lookup(m, 'rigid.off.peak_internal_force_N'):.2f} -> {lookup(m, 'rigid.pose.peak_internal_force_N'):.3f} (-{lookup(m, 'rigid.pose.force_reduction_pct'):.1f} %)")),
+        ("rigid: peak internal moment, off -> pose coupling (N m)",
+         *both(lambda m: f"{lookup(m, 'rigid.off.peak_internal_moment_Nm'):.3f} -> {lookup(m, 'rigid.pose.peak_internal_moment_Nm'):.4f} (-{lookup(m, 'rigid.pose.moment_reduction_pct'):.1f} %)")),
     ]
-    arms = [a["experiments"][f]["metrics"]["arms"] for f in ("fig4", "fig5", "fig6")]
+    names = ("fig4", "fig5", "fig6", "rigid")
+    arms = [a["experiments"][f]["metrics"]["arms"] for f in names]
     rows += [
-        ("closest approach to a joint limit (deg): Figs. 4, 5, 6", "-",
+        ("closest approach to a joint limit (deg): Figs. 4, 5, 6, rigid", "-",
          ", ".join(f"{x['min_joint_limit_margin_deg']:.1f}" for x in arms)),
-        ("least elbow bend (deg): Figs. 4, 5, 6", "-",
+        ("least elbow bend (deg): Figs. 4, 5, 6, rigid", "-",
          ", ".join(f"{x['min_elbow_bend_deg']:.1f}" for x in arms)),
     ]
     header = ("quantity", "point masses", "LWR arms")

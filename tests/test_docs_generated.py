@@ -40,10 +40,9 @@ def test_the_kept_runs_held_every_claim_with_the_robot_they_name():
         if robot == "point":
             assert set(metrics["experiments"]) == paper | {"plate3", "rigid"}
         else:
-            # The arms come in pairs: plate3's three carriers are point masses only, and rigid
-            # grips hold point bodies only.
-            assert set(metrics["experiments"]) == paper
-            assert set(metrics["skipped"]) == {"plate3", "rigid"}
+            # The arms come in pairs: plate3's three carriers are point masses only.
+            assert set(metrics["experiments"]) == paper | {"rigid"}
+            assert set(metrics["skipped"]) == {"plate3"}
 
 
 def test_a_changed_number_is_caught(tmp_path):

@@ -1,7 +1,8 @@
 """The rigid carry in 6-D (``coopdmp reproduce rigid``, issue 17) against its claims: the pose
 coupling lowers the peak internal force and moment by more than half, each coupling removes the
 disagreement it can see and not the others, a team whose demonstrations agree carries the beam
-with almost no internal wrench, and bad parameters are refused by name."""
+with almost no internal wrench, the 7-DoF arms on fixed joints carry it as the point bodies do,
+and bad parameters are refused by name."""
 
 import numpy as np
 import pytest
@@ -13,6 +14,11 @@ from coopdmp.experiments import rigid_carry
 @pytest.fixture(scope="module")
 def result():
     return rigid_carry.run()
+
+
+@pytest.fixture(scope="module")
+def arms():
+    return rigid_carry.run(robot="lwr")
 
 
 def test_pose_coupling_lowers_the_internal_force_and_moment_by_more_than_half(result):
@@ -41,7 +47,8 @@ def test_each_coupling_removes_what_it_can_see(result):
 
 def test_the_records_are_the_rigid_scenes(result):
     rec = result.runs["pose"]
-    assert rec.internal_wrench.shape == (12000, 2, 6)
+    # The 0.5 s of settling at the start, then the 12 s carry.
+    assert rec.internal_wrench.shape == (12500, 2, 6)
     np.testing.assert_allclose(np.linalg.norm(rec.orientation, axis=2), 1.0, atol=1e-12)
     # The beam turned by the demonstrated 90 deg about the vertical: the carriers with it.
     w, z = rec.orientation[-1, 0, 0], rec.orientation[-1, 0, 3]
@@ -63,6 +70,29 @@ def test_bad_parameters_are_refused_by_name():
     with pytest.raises(coopdmp.ConfigError, match="rigid.orientation_axis"):
         rigid_carry.run(orientation_axis=[0.0, 0.0, 0.0])
     with pytest.raises(coopdmp.ConfigError, match="rigid.robot"):
-        rigid_carry.run(robot="lwr")
+        rigid_carry.run(robot="ur5")
+    with pytest.raises(coopdmp.ConfigError, match="rigid.settle"):
+        rigid_carry.run(settle=-0.1)
     with pytest.raises(coopdmp.ConfigError, match="rigid.turn_de"):
         rigid_carry.run(turn_de=3)
+
+
+def test_the_arms_on_fixed_joints_carry_the_beam_as_the_point_bodies_do(arms, result):
+    # The same plans (the arms start where the point bodies do): the same disagreement
+    # without cooperation, to 2 %, and the pose coupling removes it with the arms too, the
+    # arms clear of their joint limits (the second check).
+    assert arms.passed, [c.detail for c in arms.checks]
+    assert len(arms.checks) == 2
+    a, p = arms.metrics, result.metrics
+    for key in ("off", "position", "orientation"):
+        assert a[key]["peak_internal_force_N"] == pytest.approx(p[key]["peak_internal_force_N"], rel=0.02)
+        assert a[key]["peak_internal_moment_Nm"] == pytest.approx(p[key]["peak_internal_moment_Nm"], rel=0.02)
+    assert a["pose"]["force_reduction_pct"] > 90 and a["pose"]["moment_reduction_pct"] > 90
+    assert a["arms"]["min_joint_limit_margin_deg"] > 5
+    rec = arms.runs["pose"]
+    assert rec.joint_angles.shape == (12500, 2, 7)
+    # The grips turned by the plan's 90 deg about the vertical from where the arms started.
+    q0, q1 = rec.orientation[0, 0], rec.orientation[-1, 0]
+    w = q1[0] * q0[0] + np.dot(q1[1:], q0[1:])
+    z = q0[0] * q1[3] - q1[0] * q0[3] - (q1[1] * q0[2] - q1[2] * q0[1])
+    assert 2 * np.arctan2(abs(z), abs(w)) == pytest.approx(np.pi / 2, abs=0.03)

@@ -1,7 +1,9 @@
 """Beyond the paper: a rigid carry in 6-D, with the internal force and moment (issue 17).
 
-Two point-body carriers weld a 0.5 m, 1 kg beam (``grip="rigid"``: each carrier a rigid body of
-10 kg and 0.1 kg m^2 under the 6-D impedance, eq 11 and its rotational twin) and lift it by
+Two carriers hold a 0.5 m, 1 kg beam rigidly (``grip="rigid"``: with ``robot="point"`` each
+carrier a rigid body of 10 kg and 0.1 kg m^2 welded to it under the 6-D impedance, eq 11 and its
+rotational twin; with ``robot="lwr"`` two 7-DoF arms on fixed joints holding it from above, their grips turned
+by the planned orientations from where their rest postures hold them) and lift it by
 ``lift`` m while carrying it sideways and turning it ``turn_deg`` about the vertical. Each robot
 has its own pose DMP (position and orientation on one phase, the paper's Table I preset) learned
 from its own demonstration, and the two disagree as in Fig. 6 and in orientation: robot 2's hand
@@ -33,6 +35,12 @@ Parameters (keys of ``run``'s overrides and of the ``rigid`` table of ``--config
 -----------------------------------------------------------------------------------
 demo_duration, duration : float
     Demonstration and run lengths (s). Default 8, 12.
+settle : float
+    How long the carriers hold the beam at the start poses before the plans start (s), so that
+    the carry starts from the grasp's static equilibrium under the beam's weight. Default 0.5:
+    the arms take up the weight in about 0.2 s (their impedance's 4 rad/s), and the fixed
+    joints ring meanwhile (1.3 N internal force in the first 2 ms). Recorded, but not counted
+    in the metrics.
 length, mass : float
     Beam length (m) and mass (kg). Default 0.5, 1.
 gravity : bool
@@ -62,7 +70,9 @@ min_reduction_pct : float
     Reduction of the peak internal force and of the peak internal moment the pose coupling must
     reach against no cooperation (%). Default 50.
 robot : str
-    'point' only: rigid grips hold point bodies (the arms' rigid grasp is not built yet).
+    'point' (default) or 'lwr' (two 7-DoF LWR-like arms, bases beside each grip's path, see
+    :func:`coopdmp.arm_bases_beside`); with 'lwr' a further check asks the arms to stay clear of
+    their joint limits and of full stretch.
 seed : int
     Unused (deterministic).
 """
@@ -75,7 +85,19 @@ import numpy as np
 
 import coopdmp
 
-from .common import ExperimentResult, Progress, merge_params, min_jerk, peak, require_choice, rms, timed
+from .common import (
+    ROBOTS,
+    ExperimentResult,
+    Progress,
+    check_arms,
+    merge_params,
+    min_jerk,
+    peak,
+    require_choice,
+    rms,
+    robot_keywords,
+    timed,
+)
 
 NAME = "rigid"
 TITLE = "Rigid carry in 6-D: internal force and moment, with position and pose coupling"
@@ -83,14 +105,11 @@ TITLE = "Rigid carry in 6-D: internal force and moment, with position and pose c
 #: Column headers of :func:`table`.
 TABLE_COLUMNS = ("without cooperation", "with cooperation")
 
-#: The robot models this experiment runs with.
-ROBOTS = ("point",)
-#: Why it does not run with the others.
-ROBOT_NOTE = "rigid grips hold point bodies; the arms' rigid grasp is not built yet"
 
 DEFAULTS = {
     "demo_duration": 8.0,
     "duration": 12.0,
+    "settle": 0.5,
     "length": 0.5,
     "mass": 1.0,
     "gravity": True,
@@ -122,6 +141,11 @@ RUNS = (
 #: The physics step (s).
 DT = 1e-3
 
+#: With ``robot="lwr"``: the arms' rest posture (rad), the flange pointing down, so that the
+#: beam held from above turns about the vertical by the last joint (the default posture's level
+#: flange would take the wrist to its limit on a 90 degree turn).
+ARM_POSTURE = tuple(np.deg2rad([0.0, 15.0, 0.0, 105.0, 0.0, 60.0, 0.0]).tolist())
+
 
 def params(**overrides) -> dict:
     """The defaults with ``overrides`` applied and checked (unknown keys, wrong types
@@ -130,6 +154,8 @@ def params(**overrides) -> dict:
     require_choice(NAME, p, "robot", ROBOTS)
     if np.linalg.norm(p["orientation_axis"]) == 0.0:
         raise coopdmp.ConfigError(f"{NAME}.orientation_axis: expected a non-zero vector, got (0, 0, 0)")
+    if not np.isfinite(p["settle"]) or p["settle"] < 0:
+        raise coopdmp.ConfigError(f"{NAME}.settle: expected a finite time >= 0 s, got {p['settle']!r}")
     return p
 
 
@@ -203,9 +229,11 @@ def demonstrations(p: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return t, np.array(xs), np.array(qs)
 
 
-def _carry(p: dict, dmps: list, key: str) -> coopdmp.SceneRecords:
+def _carry(p: dict, dmps: list, key: str, robot: dict) -> coopdmp.SceneRecords:
     """One run: the team plans, the rigid scene tracks poses (desired accelerations by
-    differences of the planned rates)."""
+    differences of the planned rates). The planned orientations start at the identity (the
+    beam's frame); each carrier's desired orientation is the plan applied to its own start
+    orientation (the identity for point bodies, the rest posture's grip for an arm)."""
     formation = coopdmp.Formation.from_edges(2, 3, [(0, 1, p["length"], 1.0)])
     kw = {"kappa": p["kappa"], "eta": p["eta"], "relative": [[1.0, 0.0, 0.0, 0.0]]}
     if key in ("off", "position"):
@@ -225,17 +253,26 @@ def _carry(p: dict, dmps: list, key: str) -> coopdmp.SceneRecords:
         grip="rigid",
         beam={"length": p["length"], "mass": p["mass"]},
         gravity=bool(p["gravity"]),
+        **robot,
     )
+    q0 = scene.orientations.copy()
+    x0 = team.positions.copy()
+    for _ in range(_settle_steps(p)):
+        scene.step_pose(x0, q0)
     v_prev, w_prev = team.velocities.copy(), team.angular_velocities.copy()
     for _ in range(int(round(p["duration"] / DT))):
         x, q = team.step(DT)
         v, w = team.velocities, team.angular_velocities
         scene.step_pose(
-            x, q, desired_v=v, desired_a=(v - v_prev) / DT,
+            x, _qmul(q, q0), desired_v=v, desired_a=(v - v_prev) / DT,
             desired_omega=w, desired_alpha=(w - w_prev) / DT,
         )
         v_prev, w_prev = v.copy(), w.copy()
     return scene.records
+
+
+def _settle_steps(p: dict) -> int:
+    return int(round(p["settle"] / DT))
 
 
 def _angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -243,13 +280,18 @@ def _angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return 2 * np.arccos(np.clip(np.abs(np.sum(a * b, axis=-1)), 0.0, 1.0))
 
 
-def _metrics(rec: coopdmp.SceneRecords, length: float) -> dict:
-    f, m = np.asarray(rec.internal_force_norm), np.asarray(rec.internal_moment)
-    qd = np.asarray(rec.orientation_desired)
+def _metrics(rec: coopdmp.SceneRecords, length: float, settle: int) -> dict:
+    """The metrics of the carry, after the ``settle`` steps at the start."""
+    f, m = np.asarray(rec.internal_force_norm)[settle:], np.asarray(rec.internal_moment)[settle:]
+    # The plans: the desired orientations less each carrier's start orientation (the first
+    # recorded one, measured at t = 0).
+    q0 = np.asarray(rec.orientation)[0] * np.array([1.0, -1.0, -1.0, -1.0])
+    qd = _qmul(np.asarray(rec.orientation_desired)[settle:], q0[None])
     # The plans' miss of the grasp: x_1 - x_2 against -length along robot 2's planned x axis.
     w, xq, yq, zq = np.moveaxis(qd[:, 1], -1, 0)
     x_axis = np.column_stack([1 - 2 * (yq**2 + zq**2), 2 * (xq * yq + w * zq), 2 * (xq * zq - w * yq)])
-    miss = np.asarray(rec.xd[:, 0] - rec.xd[:, 1]) + length * x_axis
+    xd = np.asarray(rec.xd)[settle:]
+    miss = xd[:, 0] - xd[:, 1] + length * x_axis
     return {
         "peak_internal_force_N": peak(f),
         "rms_internal_force_N": rms(f),
@@ -272,11 +314,14 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         dmp = coopdmp.PoseDMP(n_basis=p["n_basis"], alpha=5.0, beta=0.01, gamma=0.01, tau=0.05)
         dmp.fit(t, x, q)
         dmps.append(dmp)
+    robot = robot_keywords(p, xs[:, 0], xs[:, -1])
+    if p["robot"] == "lwr":
+        robot["arm_posture"] = ARM_POSTURE
     step = Progress(NAME, len(RUNS), progress)
     for key, label in RUNS:
-        rec = _carry(p, dmps, key)
+        rec = _carry(p, dmps, key, robot)
         res.runs[key] = rec
-        res.metrics[key] = _metrics(rec, p["length"])
+        res.metrics[key] = _metrics(rec, p["length"], _settle_steps(p))
         step(label)
     off = res.metrics["off"]
     for key, _ in RUNS[1:]:
@@ -294,6 +339,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         f"({po['force_reduction_pct']:.1f} %), moment {off['peak_internal_moment_Nm']:.3f} -> "
         f"{po['peak_internal_moment_Nm']:.4f} N m ({po['moment_reduction_pct']:.1f} %)",
     )
+    check_arms(res, [key for key, _ in RUNS], robot)
     pos, ori = res.metrics["position"], res.metrics["orientation"]
     res.notes.append(
         "Finding: coupling the positions by distance lowers the peak internal force by "
