@@ -11,6 +11,24 @@ Jobs (each library on the closest equivalent it has):
 3. Fitting 6 DoFs x 1000 samples x 50 kernels: coopdmp ``DiscreteDMP.fit`` (ridge and LWR);
    movement_primitives ``DMP.imitate``; pydmps ``imitate_path``.
 
+The same three jobs for a pose (3-D position + unit quaternion w, x, y, z, 50 kernels per
+component), on a 1000-sample pose demonstration at 1 kHz (0.999 s): coopdmp ``PoseDMP`` against
+movement_primitives ``CartesianDMP`` (the only peer with orientations; pydmps has none, and
+movement_primitives has no orientation-only DMP class, so ``QuaternionDMP`` has no peer here):
+
+4. ``step()`` latency from Python: ``PoseDMP.step`` vs ``CartesianDMP.step`` (RK4 position and
+   Euler quaternion step, Cython when its extension is built; the header says which ran).
+5. A 10 s rollout at 1 kHz: ``PoseDMP.rollout`` vs ``CartesianDMP.open_loop(run_t=10)``.
+6. Fitting: ``PoseDMP.fit`` (ridge and LWR) vs ``CartesianDMP.imitate``.
+
+Before the table, both fitted pose DMPs are replayed open loop over the demonstration at 1 ms and
+the largest position (m) and orientation (rad) error against the demonstration is printed, so that
+both are timed on a movement they reproduce. Temporal conventions differ: coopdmp takes tau from
+the demonstration's duration, while ``CartesianDMP`` keeps the ``execution_time`` of its
+constructor (``imitate`` does not change it), so the peer is built with the demonstration's
+duration, and with ``dt = int_dt = 1 ms`` (its default ``dt`` is 10 ms); its ``step`` advances its
+own clock by ``dt`` and takes the state from the caller.
+
 Run it in an environment with all three installed (the peers are not coopdmp dependencies):
 
     python3 -m venv .venv-bench && . .venv-bench/bin/activate
@@ -49,6 +67,62 @@ def demo(n_dims=6, samples=1000, duration=1.0):
     t = np.linspace(0.0, duration, samples)
     y = np.stack([np.sin((k + 1) * t) + 0.1 * k * t**2 for k in range(n_dims)], axis=1)
     return t, y
+
+
+def pose_demo(samples=1000, dt=0.001):
+    """A pose demonstration sampled at ``dt``, from rest to rest: positions (T, 3) and unit
+    quaternions (T, 4), w, x, y, z, turning by about 1.3 rad about a changing axis."""
+    t = np.arange(samples) * dt
+    s = t / t[-1]
+    mj = 10 * s**3 - 15 * s**4 + 6 * s**5  # minimum jerk, 0 -> 1
+    bump = np.sin(np.pi * s) ** 2  # 0 -> 1 -> 0, at rest at both ends
+    x = np.column_stack([0.4 * mj, 0.1 + 0.2 * bump, -0.3 * mj + 0.1 * bump])
+    r = np.column_stack([0.3 + 0.8 * bump, -0.2 + 0.5 * mj, 0.1 + 1.2 * mj])  # rotation vector (rad)
+    angle = np.linalg.norm(r, axis=1)
+    q = np.column_stack([np.cos(angle / 2), r * (0.5 * np.sinc(angle / (2 * np.pi)))[:, None]])  # exp(r / 2)
+    return t, x, q
+
+
+def angle_between(q1, q2):
+    """Rotation angle (rad) between rows of unit quaternions (w, x, y, z), either sign."""
+    w = np.sum(q1 * q2, axis=1)
+    v = q1[:, :1] * q2[:, 1:] - q2[:, :1] * q1[:, 1:] - np.cross(q1[:, 1:], q2[:, 1:])
+    return 2.0 * np.arctan2(np.linalg.norm(v, axis=1), np.abs(w))
+
+
+def mp_cartesian_step_functions():
+    """Names of the step functions ``CartesianDMP`` uses by default (position, orientation)."""
+    from movement_primitives.dmp import _cartesian_dmp, _dmp
+
+    return _dmp.DEFAULT_DMP_STEP_FUNCTION, _cartesian_dmp.DEFAULT_CARTESIAN_DMP_STEP_FUNCTION
+
+
+def pose_accuracy():
+    """Max position (m) and orientation (rad) error of each library's open-loop replay of the
+    pose demonstration at 1 ms against it; lines to print."""
+    t, x, q = pose_demo()
+    n = len(t)
+    lines = []
+    pose = coopdmp.PoseDMP(50)
+    pose.fit(t, x, q)
+    roll = pose.rollout(dt=0.001, n_steps=n - 1)
+    lines.append(
+        f"coopdmp PoseDMP: max position error {np.max(np.linalg.norm(roll['x'] - x, axis=1)):.2e} m, "
+        f"max orientation error {np.max(angle_between(roll['q'], q)):.2e} rad"
+    )
+    try:
+        from movement_primitives.dmp import CartesianDMP
+    except ImportError:
+        return lines
+    cart = CartesianDMP(execution_time=t[-1], dt=0.001, n_weights_per_dim=50, int_dt=0.001)
+    cart.imitate(t, np.hstack([x, q]))
+    _, y = cart.open_loop()
+    y = y[:n]  # np.arange(0, run_t + dt, dt) may give one sample more
+    lines.append(
+        f"movement_primitives CartesianDMP: max position error {np.max(np.linalg.norm(y[:, :3] - x, axis=1)):.2e} m, "
+        f"max orientation error {np.max(angle_between(y[:, 3:], q)):.2e} rad"
+    )
+    return lines
 
 
 def coopdmp_team():
@@ -175,6 +249,63 @@ def run():
     if pydmps is not None:
         p = pydmps.dmp_discrete.DMPs_discrete(n_dmps=6, n_bfs=50, dt=0.001)
         rows.append(("fit 6x1000x50", "pydmps imitate_path", timeit(lambda: p.imitate_path(y_des=y.T), number=5)))
+
+    # --- 4.-6. the same jobs for a pose: position + unit quaternion, 50 kernels each ----------
+    tp, xp, qp = pose_demo()
+    yp = np.hstack([xp, qp])
+    pose = coopdmp.PoseDMP(50)
+    pose.fit(tp, xp, qp)
+
+    def pose_step():
+        if pose.time > 0.9:
+            pose.reset()
+        pose.step(0.001)
+
+    rows.append(("pose step()", "coopdmp PoseDMP", timeit(pose_step, number=2000)))
+    try:
+        from movement_primitives.dmp import CartesianDMP
+    except ImportError:
+        CartesianDMP = None
+    if CartesianDMP is not None:
+        kind = "/".join(mp_cartesian_step_functions())
+        cart = CartesianDMP(execution_time=tp[-1], dt=0.001, n_weights_per_dim=50, int_dt=0.001)
+        cart.imitate(tp, yp)
+        cstate = {"y": yp[0].copy(), "yd": np.zeros(6)}
+
+        def cart_step():
+            cstate["y"], cstate["yd"] = cart.step(cstate["y"], cstate["yd"])
+            if cart.t > 0.9:
+                cart.reset()
+                cstate["y"], cstate["yd"] = yp[0].copy(), np.zeros(6)
+
+        rows.append(("pose step()", f"movement_primitives CartesianDMP ({kind})", timeit(cart_step, number=500)))
+
+    def pose_rollout():
+        pose.reset()
+        pose.rollout(dt=0.001, n_steps=10_000)
+
+    rows.append(("pose 10 s rollout @ 1 kHz", "coopdmp PoseDMP", timeit(pose_rollout)))
+    if CartesianDMP is not None:
+        rows.append(
+            (
+                "pose 10 s rollout @ 1 kHz",
+                f"movement_primitives CartesianDMP.open_loop ({kind})",
+                timeit(lambda: cart.open_loop(run_t=10.0), repeat=3),
+            )
+        )
+
+    for regression in ("ridge", "lwr"):
+        pf = coopdmp.PoseDMP(50)
+        rows.append(
+            (
+                "pose fit 1000x50",
+                f"coopdmp PoseDMP.fit ({regression})",
+                timeit(lambda: pf.fit(tp, xp, qp, regression=regression), number=20),
+            )
+        )
+    if CartesianDMP is not None:
+        cf = CartesianDMP(execution_time=tp[-1], dt=0.001, n_weights_per_dim=50, int_dt=0.001)
+        rows.append(("pose fit 1000x50", "movement_primitives CartesianDMP.imitate", timeit(lambda: cf.imitate(tp, yp), number=5)))
     return rows
 
 
@@ -182,6 +313,16 @@ def main():
     rows = run()
     print(f"# coopdmp {coopdmp.__version__} vs peers; Python {platform.python_version()}, {platform.machine()}")
     print(f"# {platform.processor() or platform.platform()}")
+    try:
+        pos_step, rot_step = mp_cartesian_step_functions()
+        from movement_primitives import dmp_fast  # noqa: F401  (the Cython extension)
+    except ImportError as e:
+        print(f"# movement_primitives Cython extension: not importable ({e})")
+    else:
+        print(f"# movement_primitives Cython extension: imported; default steps {pos_step} (position), {rot_step} (quaternion)")
+    print("# pose replay of the demonstration, open loop at 1 ms:")
+    for line in pose_accuracy():
+        print(f"#   {line}")
     print()
     print(f"| job | library | median time | ratio vs coopdmp |")
     print(f"|---|---|---|---|")
