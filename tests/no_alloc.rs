@@ -114,6 +114,35 @@ fn stepping_quaternion_and_pose_dmps_never_allocates() {
 }
 
 #[test]
+fn stepping_an_lwpr_fitted_quaternion_dmp_never_allocates() {
+    use coopdmp::dmp::lwpr::LwprParams;
+    use coopdmp::dmp::{FitOptions, Regression};
+    use coopdmp::orientation::{exp, OrientationDemo, QuaternionDmp, QuaternionParams};
+    let t: Vec<f64> = (0..301).map(|i| i as f64 * 0.005).collect();
+    let q: Vec<f64> = t
+        .iter()
+        .flat_map(|&ti| exp(&[0.3 * ti, -0.2 * ti * ti, 0.1 * ti]))
+        .collect();
+    let demo = OrientationDemo::from_quaternions("demo", &t, &q).unwrap();
+    let mut quat = QuaternionDmp::new(&QuaternionParams::default()).unwrap();
+    let opts = FitOptions {
+        regression: Regression::Lwpr(LwprParams::for_kernels(50)),
+        tau_from_demo: true,
+    };
+    quat.fit(&[demo], &opts).unwrap();
+    let measured = exp(&[0.0, 0.1, 0.0]);
+    assert_eq!(
+        allocations(|| {
+            for _ in 0..1000 {
+                quat.step(1e-3, None).unwrap();
+                quat.step(1e-3, Some(&measured)).unwrap();
+            }
+        }),
+        0
+    );
+}
+
+#[test]
 fn stepping_a_pose_team_never_allocates() {
     use coopdmp::cooperative::OrientationCoupling;
     use coopdmp::dmp::PhaseMode;

@@ -3,10 +3,13 @@
 //! quaternion, the quaternion DMP stays on the unit sphere, reduces exactly to the scalar
 //! discrete DMP of the angle for a rotation about a fixed axis, reproduces the demonstration it
 //! was fitted to (whatever signs the recording gave its samples), scales in time and follows a
-//! new goal; the pose DMP runs both parts on one phase.
+//! new goal, and learns by LWPR as the scalar DMP does; the pose DMP runs both parts on one
+//! phase.
 
+use coopdmp::dmp::lwpr::LwprParams;
 use coopdmp::dmp::{
-    Demo, DiscreteDmp, DiscreteParams, Feedback, FitOptions, Formulation, PhaseMode, Transformation,
+    Demo, DiscreteDmp, DiscreteParams, Feedback, FitOptions, ForcingModel, Formulation, PhaseMode,
+    Regression, Transformation,
 };
 use coopdmp::orientation::{
     angle_between, closest, conj, dot, error, exp, log, make_continuous, matrix_from_quat, mul,
@@ -779,5 +782,132 @@ fn several_demonstrations_are_time_normalised_and_their_ends_averaged() {
         report.replay_error.iter().all(|&e| e > 2e-3 && e < 6e-3),
         "{:?}",
         report.replay_error
+    );
+}
+
+/// The paper's learner, LWPR, on orientations: one model per rotation component over the
+/// canonical time, as for positions.
+fn lwpr_fit() -> FitOptions {
+    FitOptions {
+        regression: Regression::Lwpr(LwprParams::for_kernels(50)),
+        tau_from_demo: true,
+    }
+}
+
+#[test]
+fn about_a_fixed_axis_an_lwpr_fitted_quaternion_dmp_is_the_lwpr_fitted_scalar_dmp_of_the_angle() {
+    // Rotating about x, the orientation error 2 log(g conj q) is the angle error along x and the
+    // other two components' targets are zero, so the x component's LWPR model sees the scalar
+    // DMP's targets (to the rounding of the two finite-difference schemes): both must play the
+    // same angle, and the fit must reproduce the demonstration as LWPR does for positions.
+    let samples = 751;
+    let t: Vec<f64> = (0..samples)
+        .map(|i| 1.5 * i as f64 / (samples - 1) as f64)
+        .collect();
+    let theta: Vec<f64> = t
+        .iter()
+        .map(|&ti| {
+            let u = ti / 1.5;
+            0.3 + 1.8 * (10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5))
+                + 0.4 * (PI * u).sin().powi(2)
+        })
+        .collect();
+    let q: Vec<Quat> = theta.iter().map(|&a| exp(&[a / 2.0, 0.0, 0.0])).collect();
+    let mut scalar = DiscreteDmp::new(&DiscreteParams {
+        n_dims: 1,
+        n_basis: 50,
+        ..DiscreteParams::default()
+    })
+    .unwrap();
+    let sdemo = Demo::new("demo", &t, &theta, 1, None, None).unwrap();
+    scalar.fit(&[sdemo], &lwpr_fit()).unwrap();
+    let mut quat = QuaternionDmp::new(&params(50)).unwrap();
+    let demo = OrientationDemo::from_quaternions("demo", &t, &flat(&q)).unwrap();
+    let report = quat.fit(&[demo], &lwpr_fit()).unwrap();
+    assert!(matches!(
+        quat.shape().forcing_model(),
+        ForcingModel::Lwpr(_)
+    ));
+    assert!(quat.weights().iter().all(|&w| w == 0.0));
+    assert!(report.forcing_rms[1] == 0.0 && report.forcing_rms[2] == 0.0);
+    let (mut apart, mut miss) = (0.0_f64, 0.0_f64);
+    for &th in &theta[1..] {
+        for _ in 0..2 {
+            scalar.step(1e-3, None).unwrap();
+            quat.step(1e-3, None).unwrap();
+        }
+        let angle = 2.0 * log(quat.orientation())[0];
+        apart = apart.max((angle - scalar.position()[0]).abs());
+        miss = miss.max((angle - th).abs());
+        assert!((norm(quat.orientation()) - 1.0).abs() < 1e-12);
+    }
+    println!("LWPR: quaternion vs scalar {apart:e} rad, replay vs demonstration {miss:e} rad");
+    assert!(apart < 1e-9, "{apart:e}");
+    assert!(miss < 5e-3, "{miss:e}");
+}
+
+#[test]
+fn an_lwpr_fitted_quaternion_or_pose_dmp_saves_and_continues_bit_for_bit() {
+    use coopdmp::io;
+    let (t, q) = smooth_demo();
+    let demo = OrientationDemo::from_quaternions("demo", &t, &flat(&q)).unwrap();
+    let mut d = QuaternionDmp::new(&params(50)).unwrap();
+    let report = d.fit(std::slice::from_ref(&demo), &lwpr_fit()).unwrap();
+    // A tilted turn: every component's model learned something, and the replay follows.
+    assert!(report.forcing_rms.iter().all(|r| r.is_finite()));
+    let worst = {
+        let mut c = d.clone();
+        c.reset(None, None, None).unwrap();
+        let mut worst = 0.0_f64;
+        for qi in &q[1..] {
+            for _ in 0..2 {
+                c.step(1e-3, None).unwrap();
+            }
+            worst = worst.max(angle_between(c.orientation(), qi));
+        }
+        worst
+    };
+    println!("LWPR replay of the tilted turn: {worst:e} rad");
+    assert!(worst < 5e-3, "{worst:e}");
+    for _ in 0..300 {
+        d.step(1e-3, None).unwrap();
+    }
+    let mut back: QuaternionDmp = io::from_json(&io::to_json(&d)).unwrap();
+    assert!(matches!(
+        back.shape().forcing_model(),
+        ForcingModel::Lwpr(_)
+    ));
+    assert_eq!(
+        back.rollout(1e-3, 500).unwrap(),
+        d.rollout(1e-3, 500).unwrap()
+    );
+    // A ridge-fitted DMP saves as before: no forcing key.
+    let mut r = QuaternionDmp::new(&params(50)).unwrap();
+    r.fit(std::slice::from_ref(&demo), &FitOptions::default())
+        .unwrap();
+    assert!(!io::to_json(&r).contains("\"forcing\""));
+
+    let y: Vec<f64> = t
+        .iter()
+        .flat_map(|&ti| [0.1 * ti, 0.0, -0.2 * ti * ti])
+        .collect();
+    let pdemo = Demo::new("demo", &t, &y, 3, None, None).unwrap();
+    let mut pose = PoseDmp::new(&PoseParams::default()).unwrap();
+    pose.fit(&[pdemo], &[demo], &lwpr_fit()).unwrap();
+    assert!(matches!(
+        pose.orientation_dmp().shape().forcing_model(),
+        ForcingModel::Lwpr(_)
+    ));
+    assert!(matches!(
+        pose.position_dmp().shape().forcing_model(),
+        ForcingModel::Lwpr(_)
+    ));
+    for _ in 0..200 {
+        pose.step(1e-3, None, None).unwrap();
+    }
+    let mut back: PoseDmp = io::from_json(&io::to_json(&pose)).unwrap();
+    assert_eq!(
+        back.rollout(1e-3, 400).unwrap(),
+        pose.rollout(1e-3, 400).unwrap()
     );
 }

@@ -163,7 +163,8 @@ def test_quaternion_dmp_step_reset_goal_and_tau():
         (lambda d: d.fit(np.linspace(0, 1, 10), np.ones((10, 3))), r"^q: expected quaternions of shape \(T, 4\)"),
         (lambda d: d.fit(np.linspace(0, 1, 9), demo(10)[2]), r"^t: expected length 10"),
         (lambda d: d.fit(np.linspace(0, 1, 10), 2 * demo(10)[2]), r"^demo\.q\[0\]: expected a unit quaternion"),
-        (lambda d: d.fit(demo()[0], demo()[2], regression="lwpr"), r"^regression: expected 'ridge' or 'lwr'"),
+        (lambda d: d.fit(demo()[0], demo()[2], lwpr={"init_d": 1.0}), r"^lwpr: expected LWPR parameters only"),
+        (lambda d: d.fit(demo()[0], demo()[2], regression="lwqr"), r"^regression: expected one of 'ridge', 'lwr', 'lwpr'"),
         (lambda d: QuaternionDMP(0), r"^n_basis: expected an integer in 1..=1000"),
     ],
 )
@@ -213,6 +214,34 @@ def test_saved_and_pickled_orientation_dmps_continue_bit_for_bit():
             obj.step(1e-3)
             twin = make(obj)
             assert type(twin) is type(obj) and twin is not obj
+            a, b = twin.rollout(n_steps=50), obj.rollout(n_steps=50)
+            for k in a:
+                np.testing.assert_array_equal(a[k], b[k])
+
+
+def test_lwpr_learns_quaternion_and_pose_dmps_that_replay_the_demo_and_save_bit_for_bit():
+    # The paper's learner for orientations too: one LWPR model per component replaces the
+    # kernels (weights zero), the replay follows the demonstration as the ridge fit's does,
+    # and a saved or pickled copy steps on with the same bits.
+    t, x, q = demo()
+    ridge, d, p = QuaternionDMP(50), QuaternionDMP(50), PoseDMP(50)
+    ridge.fit(t, q)
+    report = d.fit(t, q, regression="lwpr")
+    p.fit(t, x, q, regression="lwpr", lwpr={"init_d": 50.0})
+    assert np.all(d.weights == 0.0) and np.all(np.isfinite(report["forcing_rms"]))
+    assert np.all(p.position_weights == 0.0) and np.all(p.orientation_weights == 0.0)
+    for dmp in (ridge, d):
+        dmp.reset()
+        r = dmp.rollout(dt=1.2 / 300, n_steps=300)
+        dots = np.abs(np.sum(r["q"] * q, axis=1))  # the rollout starts with the start
+        worst = 2 * np.arccos(np.clip(dots, 0.0, 1.0)).max()
+        assert worst < 0.01, worst  # ridge 8.77e-3, lwpr 8.76e-3 rad (dt 4 ms: the step)
+    copies = (lambda o: coopdmp.from_json(coopdmp.to_json(o)), lambda o: pickle.loads(pickle.dumps(o)))
+    for obj in (d, p):
+        for make in copies:
+            obj.reset()
+            obj.step(1e-3)
+            twin = make(obj)
             a, b = twin.rollout(n_steps=50), obj.rollout(n_steps=50)
             for k in a:
                 np.testing.assert_array_equal(a[k], b[k])

@@ -1833,8 +1833,9 @@ class QuaternionDMP:
         t: ArrayLike | Sequence[ArrayLike],
         q: ArrayLike | Sequence[ArrayLike],
         *,
-        regression: Literal["ridge", "lwr"] = "ridge",
+        regression: Literal["ridge", "lwr", "lwpr"] = "ridge",
         ridge: float = 1e-9,
+        lwpr: LwprParams | None = None,
     ) -> dict[str, object]:
         """Learn the forcing term from one orientation demonstration or several.
 
@@ -1850,10 +1851,14 @@ class QuaternionDMP:
         q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
             Unit quaternions (w, x, y, z; norm within ``NORM_TOLERANCE`` of 1) or rotation
             matrices.
-        regression : {'ridge', 'lwr'}, default 'ridge'
-            The regression of the weights.
+        regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+            The regression of the weights; 'lwpr' (the paper's learner) replaces the kernels by
+            one LWPR model per rotation component, as for :meth:`DiscreteDMP.fit`.
         ridge : float, default 1e-9
-            Relative ridge regularisation.
+            Relative ridge regularisation (ridge and lwr).
+        lwpr : dict, optional
+            :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
+            ``n_basis``; see docs/learning.md); only with ``regression='lwpr'``.
 
         Returns
         -------
@@ -1865,7 +1870,8 @@ class QuaternionDMP:
         Raises
         ------
         InvalidArgumentError
-            A bad shape, a non-finite or non-unit sample (named by index), times not increasing."""
+            A bad shape, a non-finite or non-unit sample (named by index), times not increasing,
+            LWPR parameters without ``regression='lwpr'``."""
     def step(self, dt: float = 0.001, measured: ArrayLike | None = None) -> tuple[F64, F64, F64]:
         """Advance by one step.
 
@@ -2531,8 +2537,9 @@ class PoseDMP:
         x: ArrayLike | Sequence[ArrayLike],
         q: ArrayLike | Sequence[ArrayLike],
         *,
-        regression: Literal["ridge", "lwr"] = "ridge",
+        regression: Literal["ridge", "lwr", "lwpr"] = "ridge",
         ridge: float = 1e-9,
+        lwpr: LwprParams | None = None,
     ) -> dict[str, dict[str, object]]:
         """Learn both parts from one pose demonstration or several.
 
@@ -2544,10 +2551,14 @@ class PoseDMP:
             Positions (m).
         q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
             Unit quaternions (w, x, y, z) or rotation matrices.
-        regression : {'ridge', 'lwr'}, default 'ridge'
-            The regression of the weights.
+        regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+            The regression of the weights, for both parts; 'lwpr' (the paper's learner) replaces
+            the kernels by one LWPR model per position and rotation component.
         ridge : float, default 1e-9
-            Relative ridge regularisation.
+            Relative ridge regularisation (ridge and lwr).
+        lwpr : dict, optional
+            :class:`Lwpr` parameters over the kernel-budget defaults (see docs/learning.md);
+            only with ``regression='lwpr'``.
 
         Returns
         -------
@@ -2558,7 +2569,8 @@ class PoseDMP:
         Raises
         ------
         InvalidArgumentError
-            A bad shape, a non-finite or non-unit sample, times not increasing."""
+            A bad shape, a non-finite or non-unit sample, times not increasing, LWPR parameters
+            without ``regression='lwpr'``."""
     def step(
         self,
         dt: float = 0.001,

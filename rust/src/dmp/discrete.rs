@@ -284,18 +284,7 @@ impl DiscreteDmp {
                     (self.shape.formulation, gamma, s_min),
                     learned,
                 )?;
-                let rms = (0..n)
-                    .map(|k| {
-                        let se: f64 = (0..rows)
-                            .map(|r| {
-                                let e =
-                                    targets[r * n + k] - forcing.shape_function(k, design.scale[r]);
-                                e * e
-                            })
-                            .sum();
-                        (se / rows as f64).sqrt()
-                    })
-                    .collect();
+                let rms = lwpr_rms(&forcing, &design.scale, &targets, n);
                 self.shape.weights.iter_mut().for_each(|w| *w = 0.0);
                 self.shape.model = ForcingModel::Lwpr(forcing);
                 rms
@@ -372,11 +361,33 @@ fn replay_error(dmp: &DiscreteDmp, demo: &Demo, t_ref: f64) -> Result<f64> {
     Ok((sq / demo.len() as f64).sqrt() / range)
 }
 
+/// Root-mean-square residual per DoF of `forcing`'s shape function against the targets (`rows x
+/// n`, row-major) at the phases of their rows.
+pub(crate) fn lwpr_rms(
+    forcing: &LwprForcing,
+    phases: &[f64],
+    targets: &[f64],
+    n: usize,
+) -> Vec<f64> {
+    let rows = phases.len();
+    (0..n)
+        .map(|k| {
+            let se: f64 = (0..rows)
+                .map(|r| {
+                    let e = targets[r * n + k] - forcing.shape_function(k, phases[r]);
+                    e * e
+                })
+                .sum();
+            (se / rows as f64).sqrt()
+        })
+        .collect()
+}
+
 /// One LWPR model per DoF learning the target `F*` over the canonical time `u = -ln(s)/gamma`,
 /// in one pass over the samples: demonstration after demonstration (`lengths` rows each, adding
 /// one to `learned` after each), every DoF's model taking the sample in turn. The models share
 /// nothing, so each sees its samples in the same order as a pass per DoF would.
-fn fit_lwpr(
+pub(crate) fn fit_lwpr(
     phases: &[f64],
     targets: &[f64],
     lengths: &[usize],

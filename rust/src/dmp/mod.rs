@@ -12,7 +12,7 @@
 pub mod basis;
 mod cache;
 pub mod canonical;
-mod discrete;
+pub(crate) mod discrete;
 mod forcing;
 pub mod learn;
 pub mod lwpr;

@@ -195,23 +195,30 @@ fn forcing_to(d: &DiscreteDmp) -> Value {
             "model": "rbf",
             "weights": rows_to(d.weights(), d.n_basis()),
         }),
-        ForcingModel::Lwpr(f) => {
-            let (gain, offset) = f.gain_offset();
-            json!({
-                "model": "lwpr",
-                "gamma": f.gamma,
-                "s_end": f.s_end(),
-                "gain": gain,
-                "offset": offset,
-                "offset_decays": f.offset_decays,
-                "models": f.models().iter().map(lwpr_to).collect::<Vec<_>>(),
-            })
-        }
+        ForcingModel::Lwpr(f) => lwpr_forcing_to(f),
     }
 }
 
+/// LWPR forcing models as saved (`"model": "lwpr"`, read by [`forcing_from`]).
+pub(crate) fn lwpr_forcing_to(f: &LwprForcing) -> Value {
+    let (gain, offset) = f.gain_offset();
+    json!({
+        "model": "lwpr",
+        "gamma": f.gamma,
+        "s_end": f.s_end(),
+        "gain": gain,
+        "offset": offset,
+        "offset_decays": f.offset_decays,
+        "models": f.models().iter().map(lwpr_to).collect::<Vec<_>>(),
+    })
+}
+
 /// Reads the forcing model; returns `(weights, model)`.
-fn forcing_from(n: &Node, n_dims: usize, n_basis: usize) -> Result<(Vec<f64>, ForcingModel)> {
+pub(crate) fn forcing_from(
+    n: &Node,
+    n_dims: usize,
+    n_basis: usize,
+) -> Result<(Vec<f64>, ForcingModel)> {
     let kind = n
         .value
         .get("model")

@@ -2,13 +2,13 @@
 //! their live state, so a loaded DMP steps on with the same bits.
 
 use super::dmp::{
-    clock_from, clock_to, discrete_from, discrete_to, rows_from, rows_to, transformation_from,
-    transformation_to,
+    clock_from, clock_to, discrete_from, discrete_to, forcing_from, lwpr_forcing_to, rows_from,
+    rows_to, transformation_from, transformation_to,
 };
 use super::reader::{relabel, Node};
 use crate::dmp::basis::GaussianBasis;
 use crate::dmp::Shape;
-use crate::dmp::{Feedback, Formulation, PhaseMode};
+use crate::dmp::{Feedback, ForcingModel, Formulation, PhaseMode};
 use crate::error::Result;
 use crate::integrate::Scheme;
 use crate::orientation::{
@@ -67,10 +67,12 @@ fn feedback_from(fbn: &Node) -> Result<Feedback> {
     Ok(feedback)
 }
 
+/// With LWPR forcing ([`crate::dmp::Regression::Lwpr`]) the document also has `"forcing"`:
+/// the models as a position DMP saves them (its `"weights"` are then zeros).
 pub(crate) fn quaternion_to(d: &QuaternionDmp) -> Value {
     let b = d.shape().basis();
     let fb = d.feedback();
-    json!({
+    let mut v = json!({
         "transformation": transformation_to(d.transformation()),
         "gamma": d.shape().gamma,
         "formulation": d.shape().formulation.name(),
@@ -81,7 +83,11 @@ pub(crate) fn quaternion_to(d: &QuaternionDmp) -> Value {
         "start": d.start(),
         "goal": d.goal(),
         "state": state_to(d),
-    })
+    });
+    if let ForcingModel::Lwpr(f) = d.shape().forcing_model() {
+        v["forcing"] = lwpr_forcing_to(f);
+    }
+    v
 }
 
 /// A unit quaternion as saved: 4 finite numbers whose norm is within [`NORM_TOLERANCE`] of 1,
@@ -105,7 +111,7 @@ fn vec3(n: &Node) -> Result<[f64; 3]> {
 }
 
 pub(crate) fn quaternion_from(n: &Node, _version: u64) -> Result<QuaternionDmp> {
-    let m = n.object(&QUATERNION_KEYS)?;
+    let m = n.object_with(&QUATERNION_KEYS, &["forcing"])?;
     let transformation = transformation_from(&n.get(m, "transformation"))?;
     let gamma = n.get(m, "gamma").positive()?;
     let formulation =
@@ -128,6 +134,11 @@ pub(crate) fn quaternion_from(n: &Node, _version: u64) -> Result<QuaternionDmp> 
     d.shape.basis = GaussianBasis::new(n_basis, bn.get(bm, "s_min").f64()?, overlap)
         .map_err(|e| relabel(&bn.path, e))?;
     d.shape.weights = rows_from(&n.get(m, "weights"), 3, n_basis)?;
+    if m.contains_key("forcing") {
+        let (weights, model) = forcing_from(&n.get(m, "forcing"), 3, n_basis)?;
+        d.shape.weights = weights;
+        d.shape.model = model;
+    }
     d.start = quat_from(&n.get(m, "start"))?;
     d.goal = quat_from(&n.get(m, "goal"))?;
     state_from(&n.get(m, "state"), &mut d, false)?;

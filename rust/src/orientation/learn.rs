@@ -22,9 +22,11 @@ use super::logexp::{angle_between, error};
 use super::matrix::quat_from_matrix;
 use super::quaternion::{closest, make_continuous, renormalise, unit, Quat};
 use crate::dmp::basis::GaussianBasis;
+use crate::dmp::discrete;
 use crate::dmp::learn::{self, three_point, Design};
-use crate::dmp::{canonical, FitOptions, Formulation, Regression};
+use crate::dmp::{canonical, FitOptions, ForcingModel, Formulation, Regression};
 use crate::error::{check, Error, Result};
+use std::sync::atomic::AtomicUsize;
 
 /// One orientation demonstration: times (s, strictly increasing), unit quaternions made
 /// sign-continuous, and the angular velocity and acceleration found from them.
@@ -181,8 +183,11 @@ impl QuaternionDmp {
     /// time-normalised to the first one's duration (tau becomes it with
     /// `opts.tau_from_demo`), its own first and last orientations are its `q0` and `g`, and the
     /// DMP's start and goal become their (chordal) means; the state is reset there with the
-    /// mean initial angular velocity. Ridge or LWR (`Regression::Lwpr` is refused here). A fit
-    /// that fails leaves the DMP as it was.
+    /// mean initial angular velocity. Ridge or LWR learn the RBF weights; with
+    /// [`Regression::Lwpr`] one LWPR model per rotation component replaces them, learned in one
+    /// pass over the samples in time order, demo after demo, as for the position DMPs
+    /// ([`crate::dmp::DiscreteDmp::fit`]; the weights are then zero and unused). A fit that
+    /// fails leaves the DMP as it was.
     pub fn fit(
         &mut self,
         demos: &[OrientationDemo],
@@ -199,13 +204,6 @@ impl QuaternionDmp {
         demos: &[OrientationDemo],
         opts: &FitOptions,
     ) -> Result<OrientationFitReport> {
-        if matches!(opts.regression, Regression::Lwpr(_)) {
-            return Err(Error::invalid(
-                "regression",
-                "'ridge' or 'lwr' for an orientation DMP",
-                "'lwpr'",
-            ));
-        }
         let w = self.n_basis();
         let rows = check_sizes(demos, w)?;
         let demos = same_hemisphere(demos);
@@ -269,10 +267,32 @@ impl QuaternionDmp {
                 row += 1;
             }
         }
-        let weights = learn::solve(&design, &targets, 3, opts.regression)?;
-        let forcing_rms = crate::dmp::residual_rms(&design, &targets, &weights, 3);
+        let forcing_rms = match opts.regression {
+            Regression::Lwpr(p) => {
+                let lengths: Vec<usize> = demos.iter().map(OrientationDemo::len).collect();
+                let forcing = discrete::fit_lwpr(
+                    &design.scale,
+                    &targets,
+                    &lengths,
+                    3,
+                    p,
+                    (self.shape.formulation, gamma, s_min),
+                    &AtomicUsize::new(0),
+                )?;
+                let rms = discrete::lwpr_rms(&forcing, &design.scale, &targets, 3);
+                self.shape.weights.iter_mut().for_each(|w| *w = 0.0);
+                self.shape.model = ForcingModel::Lwpr(forcing);
+                rms
+            }
+            regression => {
+                let weights = learn::solve(&design, &targets, 3, regression)?;
+                let rms = crate::dmp::residual_rms(&design, &targets, &weights, 3);
+                self.shape.weights = weights;
+                self.shape.model = ForcingModel::Rbf;
+                rms
+            }
+        };
         crate::dmp::check_fit(&forcing_rms)?;
-        self.shape.weights = weights;
         let starts: Vec<Quat> = demos.iter().map(|d| d.q[0]).collect();
         let goals: Vec<Quat> = demos.iter().map(OrientationDemo::last).collect();
         let mut v0 = [0.0; 3];

@@ -121,10 +121,14 @@ orientation_pymethods!(QuaternionDMP, {
     /// q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
     ///     Unit quaternions (w, x, y, z; norm within ``NORM_TOLERANCE`` of 1) or rotation
     ///     matrices.
-    /// regression : {'ridge', 'lwr'}, default 'ridge'
-    ///     The regression of the weights.
+    /// regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+    ///     The regression of the weights; 'lwpr' (the paper's learner) replaces the kernels by
+    ///     one LWPR model per rotation component, as for :meth:`DiscreteDMP.fit`.
     /// ridge : float, default 1e-9
-    ///     Relative ridge regularisation.
+    ///     Relative ridge regularisation (ridge and lwr).
+    /// lwpr : dict, optional
+    ///     :class:`Lwpr` parameters over the kernel-budget defaults (as many fields as
+    ///     ``n_basis``; see docs/learning.md); only with ``regression='lwpr'``.
     ///
     /// Returns
     /// -------
@@ -136,8 +140,9 @@ orientation_pymethods!(QuaternionDMP, {
     /// Raises
     /// ------
     /// InvalidArgumentError
-    ///     A bad shape, a non-finite or non-unit sample (named by index), times not increasing.
-    #[pyo3(signature = (t, q, *, regression="ridge", ridge=1e-9))]
+    ///     A bad shape, a non-finite or non-unit sample (named by index), times not increasing,
+    ///     LWPR parameters without ``regression='lwpr'``.
+    #[pyo3(signature = (t, q, *, regression="ridge", ridge=1e-9, lwpr=None))]
     fn fit<'py>(
         &mut self,
         py: Python<'py>,
@@ -145,10 +150,11 @@ orientation_pymethods!(QuaternionDMP, {
         q: &Bound<'py, PyAny>,
         regression: &str,
         #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
+        lwpr: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let demos = orientation_demos(t, q)?;
         let opts = FitOptions {
-            regression: self::regression(regression, ridge, None, self.inner.n_basis())?,
+            regression: self::regression(regression, ridge, lwpr, self.inner.n_basis())?,
             tau_from_demo: !self.tau_given,
         };
         let inner = &mut self.inner;

@@ -8,7 +8,6 @@ use crate::dmp::{Demo, Feedback, FitOptions, Formulation};
 use crate::orientation::{PoseDmp, PoseParams, PoseRollout};
 use crate::py::conv;
 use crate::py::dmp::regression;
-use crate::py::errors::invalid;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -132,10 +131,14 @@ impl PoseDMP {
     ///     Positions (m).
     /// q : array_like, shape (T, 4) or (T, 3, 3), or a list of them
     ///     Unit quaternions (w, x, y, z) or rotation matrices.
-    /// regression : {'ridge', 'lwr'}, default 'ridge'
-    ///     The regression of the weights.
+    /// regression : {'ridge', 'lwr', 'lwpr'}, default 'ridge'
+    ///     The regression of the weights, for both parts; 'lwpr' (the paper's learner) replaces
+    ///     the kernels by one LWPR model per position and rotation component.
     /// ridge : float, default 1e-9
-    ///     Relative ridge regularisation.
+    ///     Relative ridge regularisation (ridge and lwr).
+    /// lwpr : dict, optional
+    ///     :class:`Lwpr` parameters over the kernel-budget defaults (see docs/learning.md);
+    ///     only with ``regression='lwpr'``.
     ///
     /// Returns
     /// -------
@@ -146,8 +149,9 @@ impl PoseDMP {
     /// Raises
     /// ------
     /// InvalidArgumentError
-    ///     A bad shape, a non-finite or non-unit sample, times not increasing.
-    #[pyo3(signature = (t, x, q, *, regression="ridge", ridge=1e-9))]
+    ///     A bad shape, a non-finite or non-unit sample, times not increasing, LWPR parameters
+    ///     without ``regression='lwpr'``.
+    #[pyo3(signature = (t, x, q, *, regression="ridge", ridge=1e-9, lwpr=None))]
     fn fit<'py>(
         &mut self,
         py: Python<'py>,
@@ -156,18 +160,13 @@ impl PoseDMP {
         q: &Bound<'py, PyAny>,
         regression: &str,
         #[pyo3(from_py_with = crate::py::conv::real::ridge)] ridge: f64,
+        lwpr: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if regression == "lwpr" {
-            return Err(invalid(
-                "regression",
-                "'ridge' or 'lwr' for a pose DMP",
-                "'lwpr'",
-            ));
-        }
         let positions: Vec<Demo> = crate::py::dmp::demos(t, x, None, None, 3)?;
         let orientations = orientation_demos(t, q)?;
+        let n_basis = self.inner.position_dmp().n_basis();
         let opts = FitOptions {
-            regression: self::regression(regression, ridge, None, 50)?,
+            regression: self::regression(regression, ridge, lwpr, n_basis)?,
             tau_from_demo: !self.tau_given,
         };
         let inner = &mut self.inner;
