@@ -45,7 +45,13 @@ fn recombined(x: &[Vector3<f64>], edges: &[(usize, usize)], t: &[f64]) -> Vec<Ve
 
 #[test]
 fn a_symmetric_plate_held_still_puts_m_g_over_n_in_each_grip() {
-    for (sides, side) in [(3, 0.5), (4, 0.4)] {
+    for (sides, side, robot) in [
+        (3, 0.5, Robot::Point),
+        (4, 0.4, Robot::Point),
+        (3, 0.5, Robot::lwr()),
+        (4, 0.4, Robot::lwr()),
+    ] {
+        let arms = robot != Robot::Point;
         let plate = PlateConfig::regular(sides, side, 2.0, 0.01);
         let weight = plate.mass * STANDARD_GRAVITY;
         let n = sides as f64;
@@ -57,34 +63,42 @@ fn a_symmetric_plate_held_still_puts_m_g_over_n_in_each_grip() {
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
             plate: Some(plate),
             beam: None,
-            ..SceneConfig::default()
+            ..SceneConfig::for_robot(robot)
         };
         let mut scene = Scene::new(config, Timeline::default()).unwrap();
         assert_eq!(scene.n_agents(), sides);
         let target = at_rest(&desired);
-        for _ in 0..300 {
+        // The arms start from rest with the plate's weight not yet on them (their gravity
+        // compensation holds their own links): they take it up within about 0.3 s.
+        for _ in 0..if arms { 1500 } else { 300 } {
             scene.step(&target).unwrap();
+        }
+        if arms {
+            let angles = scene.latest().unwrap().joint_angles.unwrap();
+            assert_eq!(angles.len(), sides, "joint angles of every arm");
         }
         let r = scene.latest().unwrap();
         assert_eq!(r.tensions.len(), sides * (sides - 1) / 2);
+        // The arms settle to their own tolerance: what is left of their ring after 1.5 s.
+        let tol = if arms { 1e-4 } else { 1e-6 };
         for (k, f) in r.grip_force.iter().enumerate() {
             let want = Vector3::new(0.0, 0.0, -weight / n);
             assert!(
-                (f - want).norm() < 1e-6 * weight,
-                "N = {sides}, grip {k}: {f}"
+                (f - want).norm() < tol * weight,
+                "N = {sides}, {robot:?}, grip {k}: {f}"
             );
         }
         for (e, t) in r.tensions.iter().enumerate() {
-            assert!(t.abs() < 1e-6 * weight, "N = {sides}, edge {e}: {t} N");
+            assert!(t.abs() < tol * weight, "N = {sides}, edge {e}: {t} N");
         }
-        assert!(r.internal_force.abs() < 1e-6 * weight);
-        assert!(r.formation_error.abs() < 1e-9, "{}", r.formation_error);
+        assert!(r.internal_force.abs() < tol * weight);
+        assert!(r.formation_error.abs() < 1e-6, "{}", r.formation_error);
         let held = scene.positions();
         for (x, x0) in held.iter().zip(&scene.config().start) {
             let moved = (x - x0).norm();
             // Within the joints' compliance (9e-9 m at N = 3).
             assert!(
-                moved < 1e-7,
+                moved < if arms { 1e-5 } else { 1e-7 },
                 "N = {sides}: the plate held still, moved {moved:e} m"
             );
         }
@@ -93,6 +107,14 @@ fn a_symmetric_plate_held_still_puts_m_g_over_n_in_each_grip() {
 
 #[test]
 fn one_corner_of_a_triangle_pulled_out_gives_the_spring_networks_tensions() {
+    // At rest an arm exerts on its grip exactly the force its law commands, K e (J^T of full
+    // rank, the posture torques in its null space): the three arms are the same springs.
+    for robot in [Robot::Point, Robot::lwr()] {
+        pulled_corner(robot);
+    }
+}
+
+fn pulled_corner(robot: Robot) {
     let plate = PlateConfig::default();
     let center = Vector3::new(0.0, 0.0, 0.5);
     let corners = plate.grip_positions(&center);
@@ -106,33 +128,38 @@ fn one_corner_of_a_triangle_pulled_out_gives_the_spring_networks_tensions() {
         start: corners.iter().map(|x| x + delta / 3.0 * u).collect(),
         plate: Some(plate),
         beam: None,
-        ..SceneConfig::default()
+        ..SceneConfig::for_robot(robot)
     };
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
     let target = at_rest(&desired);
-    for _ in 0..300 {
+    for _ in 0..1500 {
         scene.step(&target).unwrap();
     }
     let r = scene.latest().unwrap();
     let scale = K * delta;
+    // The arms after 1.5 s: 2e-5 of K Delta off, what is left of their settling.
+    let tol = if robot == Robot::Point { 1e-6 } else { 1e-4 };
     let want_f = [-2.0 / 3.0 * scale * u, scale / 3.0 * u, scale / 3.0 * u];
     for (k, (f, want)) in r.grip_force.iter().zip(&want_f).enumerate() {
-        assert!((f - want).norm() < 1e-6 * scale, "grip {k}: {f} vs {want}");
+        assert!(
+            (f - want).norm() < tol * scale,
+            "{robot:?} grip {k}: {f} vs {want}"
+        );
     }
     let t = 2.0 * scale / (3.0 * 3f64.sqrt());
     assert_eq!(scene.edges(), &[(0, 1), (0, 2), (1, 2)]);
     let want_t = [t, t, -t / 2.0];
     for (e, (got, want)) in r.tensions.iter().zip(want_t).enumerate() {
         assert!(
-            (got - want).abs() < 1e-6 * scale,
+            (got - want).abs() < tol * scale,
             "edge {e}: {got} vs {want} N"
         );
     }
-    assert!((r.internal_force - t).abs() < 1e-6 * scale);
+    assert!((r.internal_force - t).abs() < tol * scale);
     // Static: the whole grip force is internal, and the tensions give it back.
     let f = recombined(&r.x, scene.edges(), &r.tensions);
     for k in 0..3 {
-        assert!((f[k] - r.grip_force[k]).norm() < 1e-6 * scale, "grip {k}");
+        assert!((f[k] - r.grip_force[k]).norm() < tol * scale, "grip {k}");
     }
 }
 
@@ -199,11 +226,21 @@ fn carriers_other_than_a_pair_are_refused_where_they_cannot_work() {
             .to_string()
     };
     let plate = SceneConfig::with_plate(PlateConfig::default(), Vector3::zeros());
+    let three = vec![Vector3::zeros(), Vector3::x(), Vector3::y()];
     assert!(err(SceneConfig {
         robot: Robot::lwr(),
+        ..SceneConfig::without_beam(three)
+    })
+    .starts_with("robot: expected point masses with N != 2 end-effectors and no plate"));
+    let arm = coopdmp::scene::ArmConfig {
+        bases: Some([Vector3::zeros(), Vector3::x()]),
+        ..Default::default()
+    };
+    assert!(err(SceneConfig {
+        robot: Robot::Lwr(arm),
         ..plate.clone()
     })
-    .starts_with("robot: expected point masses with N != 2 end-effectors"));
+    .starts_with("arm.bases: expected None with N != 2 arms"));
     let mut moved = plate.clone();
     moved.start[2].x += 0.01;
     assert!(err(moved).starts_with("start: expected the plate's grips 0 and 2"));

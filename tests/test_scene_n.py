@@ -77,6 +77,31 @@ def test_a_pulled_corner_gives_the_tensions_of_the_spring_network():
     assert scene.records.internal_force[-1] == pytest.approx(t, abs=1e-5)
 
 
+def test_three_arms_hold_the_triangle_with_a_third_of_its_weight_each_and_pull_like_springs():
+    # The arms around a plate: each base outboard of its grip, facing the centroid. At rest an
+    # arm exerts the force its law commands, so the closed forms of the point carriers hold
+    # (tests/plate.rs): m g / 3 per grip under gravity, the spring network's tensions when a
+    # corner is pulled.
+    mass = 2.0
+    desired = triangle((0.0, 0.0, 0.5))
+    sag = np.array([0.0, 0.0, mass * G / (3 * K)])
+    scene = BeamScene(desired - sag, plate={"sides": 3, "side": 0.5, "mass": mass}, gravity=True, robot="lwr")
+    assert scene.n_agents == 3
+    scene.run(np.repeat(desired[None], 1500, axis=0))
+    rec = scene.records
+    assert rec.joint_angles.shape == (1500, 3, 7)
+    np.testing.assert_allclose(rec.grip_force[-1], np.tile([0.0, 0.0, -mass * G / 3], (3, 1)), atol=2e-3)
+    np.testing.assert_allclose(rec.tensions[-1], 0.0, atol=2e-3)
+    delta = 0.01
+    corners = triangle((0.0, 0.0, 0.5))
+    pulled = corners.copy()
+    pulled[0, 1] += delta
+    scene = BeamScene(corners + [0.0, delta / 3, 0.0], plate=True, robot="lwr")
+    scene.run(np.repeat(pulled[None], 1500, axis=0))
+    t = 2 * K * delta / (3 * np.sqrt(3))
+    np.testing.assert_allclose(scene.records.tensions[-1], [t, t, -t / 2], atol=1e-4)  # 1.6e-5 N left after 1.5 s
+
+
 def test_pushes_and_holds_reach_the_third_carrier():
     timeline = Timeline().push(2, 0.0, 0.2, [20.0, 0.0, 0.0]).hold(1, 0.1, 0.3)
     scene = BeamScene(triangle(), timeline, plate=True)
@@ -114,7 +139,14 @@ def test_free_carriers_beyond_two_have_no_object():
 @pytest.mark.parametrize(
     "make,match",
     [
-        (lambda: BeamScene(plate=True, robot="lwr"), "^robot: expected point masses with N != 2"),
+        (
+            lambda: BeamScene(triangle(), beam=None, robot="lwr"),
+            "^robot: expected point masses with N != 2 end-effectors and no plate",
+        ),
+        (
+            lambda: BeamScene(plate=True, robot="lwr", arm_bases=[[0, 0, 0], [1, 0, 0]]),
+            "^arm_bases: expected None with N != 2 arms",
+        ),
         (lambda: BeamScene(triangle() * 1.1, plate=True), "^start: expected the plate's grips 0 and 1"),
         (lambda: BeamScene(triangle(), beam=True), "^beam: expected a beam for two end-effectors"),
         (lambda: BeamScene(plate={"mass": -1.0}), "^plate.mass"),

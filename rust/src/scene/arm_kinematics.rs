@@ -93,18 +93,29 @@ pub(crate) fn base_pose(
     Isometry3::from_parts(Translation3::from(grip - rotation * reach), rotation)
 }
 
-/// Base pose (world) and start posture (rad) of arm `k` of two whose grips start at `start`:
-/// outboard at the rest posture ([`base_pose`]) without `config.bases`, else at the given base
-/// facing its grip, with the posture solved for. Errors if a given base cannot reach its grip.
+/// Which way arm `k`'s grip at `start[k]` reaches at the start (the rest posture's horizontal
+/// reach is turned onto it): towards the other grip of a pair, towards the grips' centroid for
+/// three or more, so that every base stands outboard.
+pub(crate) fn inward(start: &[Vector3<f64>], k: usize) -> Vector3<f64> {
+    if start.len() == 2 {
+        start[1 - k] - start[k]
+    } else {
+        start.iter().sum::<Vector3<f64>>() / start.len() as f64 - start[k]
+    }
+}
+
+/// Base pose (world) and start posture (rad) of arm `k` of those whose grips start at `start`:
+/// outboard at the rest posture ([`base_pose`], facing [`inward`]) without `config.bases`, else
+/// (a pair) at the given base facing its grip, with the posture solved for. Errors if a given
+/// base cannot reach its grip.
 pub(crate) fn placement(
     config: &ArmConfig,
-    start: &[Vector3<f64>; 2],
+    start: &[Vector3<f64>],
     k: usize,
 ) -> Result<(Isometry3<f64>, [f64; ARM_JOINTS])> {
     let rest = config.rest_posture;
     let Some(bases) = &config.bases else {
-        let toward = start[1 - k] - start[k];
-        return Ok((base_pose(&rest, &start[k], &toward), rest));
+        return Ok((base_pose(&rest, &start[k], &inward(start, k)), rest));
     };
     let toward = start[k] - bases[k];
     let rotation = UnitQuaternion::from_scaled_axis(Vector3::z() * toward.y.atan2(toward.x));

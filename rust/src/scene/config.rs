@@ -378,21 +378,36 @@ impl SceneConfig {
             }
         }
         if let Robot::Lwr(arm) = &self.robot {
-            if n != 2 {
+            if n != 2 && self.plate.is_none() {
                 return Err(Error::invalid(
                     "robot",
-                    "point masses with N != 2 end-effectors (the 7-DoF arms come in pairs)",
+                    "point masses with N != 2 end-effectors and no plate (the 7-DoF arms come in \
+                     pairs, or three or more around a plate)",
                     format!("lwr with {n} end-effectors"),
                 ));
             }
-            arm.validate()?;
-            let outward = self.start[1] - self.start[0];
-            if outward.xy().norm() < 1e-6 {
+            if n != 2 && arm.bases.is_some() {
                 return Err(Error::invalid(
-                    "start",
-                    "grips apart horizontally (the arm bases sit on the line between them)",
-                    "grips above one another",
+                    "arm.bases",
+                    "None with N != 2 arms (they stand outboard of the plate's grips)",
+                    format!("bases for two arms with {n} end-effectors"),
                 ));
+            }
+            arm.validate()?;
+            for k in 0..n {
+                if super::arm_kinematics::inward(&self.start, k).xy().norm() < 1e-6 {
+                    let why = if n == 2 {
+                        "grips apart horizontally (the arm bases sit on the line between them)"
+                    } else {
+                        "each grip apart horizontally from the grips' centroid (the arm bases \
+                         stand outboard of it)"
+                    };
+                    return Err(Error::invalid(
+                        "start",
+                        why,
+                        format!("grip {k} above the others' centre"),
+                    ));
+                }
             }
         }
         Ok(())

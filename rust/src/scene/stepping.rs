@@ -195,11 +195,11 @@ impl Scene {
                     })
                     .collect(),
                 Robot::Lwr(arm) => {
-                    // validate() has checked N = 2 for arms.
-                    let start = [config.start[0], config.start[1]];
-                    let [a, b] = [0, 1].map(|k| placement(arm, &start, k));
-                    let (a, b) = (a?, b?);
-                    [a, b]
+                    // validate() has checked N = 2, or N >= 3 around a plate, for arms.
+                    let placed = (0..n)
+                        .map(|k| placement(arm, &config.start, k))
+                        .collect::<Result<Vec<_>>>()?;
+                    placed
                         .into_iter()
                         .map(|(base, posture)| {
                             Box::new(Arm::insert(&mut world, arm, &base, &posture, rigid))

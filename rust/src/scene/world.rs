@@ -21,10 +21,11 @@
 //! columns of rapier's differential of the relative rotation (`store_joint_frames` has the
 //! formula), unorthogonalised on a multibody link. The beam's momentum balance closes on them to
 //! 6e-14 N while the arms lift and turn it (`tests/rigid_arms.rs`). With an arm on each side the
-//! drift above does not appear: the arm's effective rotational inertia at its grip is far below a
-//! point carrier's 0.1 kg m². What remains is each fixed joint's static give under load (a soft
-//! constraint solved once per substep): 0.79 mrad under a 0.47 N m twist at 4 substeps, the
-//! same after 2 s and 6 s.
+//! drift above does not appear (measured, not derived: the cause is presumably that the link
+//! holding each grip has a rotational inertia far below a point carrier's 0.1 kg m², closer to
+//! the beam's). What remains is each fixed joint's static give under load (a soft constraint
+//! solved once per substep): 0.79 mrad under a 0.47 N m twist at 2 substeps, the same after 2 s
+//! and 6 s.
 //!
 //! Facts about rapier3d-f64 0.36.1 checked against its sources and by `tests/scene.rs`:
 //!

@@ -147,9 +147,10 @@ fn trajectory(
 /// end_effector_radius : float, default 0.05
 ///     Sets the end-effectors' rotational inertia only (m).
 /// robot : {"point", "lwr"}, default "point"
-///     What carries the grips: one point mass each, driven by eq (11) exactly, or two 7-DoF
-///     LWR-like arms under Cartesian impedance control (N = 2 only) (their own inertia stands in for
-///     ``mass``; bases placed outboard of the start grips).
+///     What carries the grips: one point mass each, driven by eq (11) exactly, or 7-DoF
+///     LWR-like arms under Cartesian impedance control, two or (around a plate) three and more
+///     (their own inertia stands in for ``mass``; bases placed outboard of the start grips,
+///     facing the other grip of a pair or the grips' centroid).
 /// arm_bases : array_like (2, 3), optional
 ///     With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
 ///     start posture is solved for. Place them beside the middle of each grip's path for runs

@@ -397,6 +397,13 @@ impl SceneKwargs<'_, '_> {
             }
         };
         let robot = self.robot()?;
+        if let (Some(obj), true) = (&self.arm_bases, start.len() != 2) {
+            return Err(invalid(
+                "arm_bases",
+                "None with N != 2 arms (around a plate they stand outboard of its grips)",
+                format!("{} with {} end-effectors", conv::repr(obj), start.len()),
+            ));
+        }
         let defaults = SceneConfig::for_robot(robot);
         let solver_iterations = match &self.solver_iterations {
             None => defaults.solver_iterations,
