@@ -49,8 +49,8 @@ fn config(robot: Robot, substeps: usize) -> SceneConfig {
 fn models() -> [(&'static str, Robot, usize); 3] {
     let (point, lwr) = (Robot::Point, Robot::lwr());
     [
-        ("point", point, point.default_solver_iterations()),
-        ("lwr", lwr, lwr.default_solver_iterations()),
+        ("point", point.clone(), point.default_solver_iterations()),
+        ("lwr", lwr.clone(), lwr.default_solver_iterations()),
         ("lwr_4substeps", lwr, 4),
     ]
 }
@@ -104,7 +104,7 @@ fn bench_arms(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 let (records, _) = run_experiment(
-                    config(robot, substeps),
+                    config(robot.clone(), substeps),
                     Timeline::default(),
                     team(),
                     CouplingSource::Planned,

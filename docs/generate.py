@@ -94,17 +94,21 @@ def compare(runs: dict) -> str:
          *both(lambda m: f"{lookup(m, 'fig6.force.peak_internal_force_N'):.3f} (-{lookup(m, 'fig6.force.peak_reduction_pct'):.1f} %)")),
         ("Fig. 6: peak internal force, force term + ILC, last repetition (N)",
          *both(lambda m: f"{lookup(m, 'fig6.ilc.peak_internal_force_N'):.3f} (-{lookup(m, 'fig6.ilc.peak_reduction_pct'):.1f} %)")),
+        ("plate3: peak tension, off -> measured coupling + force term (N)",
+         *both(lambda m: f"{lookup(m, 'plate3.off.peak_internal_force_N'):.2f} -> {lookup(m, 'plate3.force.peak_internal_force_N'):.3f} (-{lookup(m, 'plate3.force.peak_reduction_pct'):.1f} %)")),
+        ("plate3: peak tension, force term + ILC, last repetition (N)",
+         *both(lambda m: f"{lookup(m, 'plate3.ilc.peak_internal_force_N'):.3f} (-{lookup(m, 'plate3.ilc.peak_reduction_pct'):.1f} %)")),
         ("rigid: peak internal force, off -> pose coupling (N)",
          *both(lambda m: f"{lookup(m, 'rigid.off.peak_internal_force_N'):.2f} -> {lookup(m, 'rigid.pose.peak_internal_force_N'):.3f} (-{lookup(m, 'rigid.pose.force_reduction_pct'):.1f} %)")),
         ("rigid: peak internal moment, off -> pose coupling (N m)",
          *both(lambda m: f"{lookup(m, 'rigid.off.peak_internal_moment_Nm'):.3f} -> {lookup(m, 'rigid.pose.peak_internal_moment_Nm'):.4f} (-{lookup(m, 'rigid.pose.moment_reduction_pct'):.1f} %)")),
     ]
-    names = ("fig4", "fig5", "fig6", "rigid")
+    names = ("fig4", "fig5", "fig6", "plate3", "rigid")
     arms = [a["experiments"][f]["metrics"]["arms"] for f in names]
     rows += [
-        ("closest approach to a joint limit (deg): Figs. 4, 5, 6, rigid", "-",
+        ("closest approach to a joint limit (deg): Figs. 4, 5, 6, plate3, rigid", "-",
          ", ".join(f"{x['min_joint_limit_margin_deg']:.1f}" for x in arms)),
-        ("least elbow bend (deg): Figs. 4, 5, 6, rigid", "-",
+        ("least elbow bend (deg): Figs. 4, 5, 6, plate3, rigid", "-",
          ", ".join(f"{x['min_elbow_bend_deg']:.1f}" for x in arms)),
     ]
     header = ("quantity", "point masses", "LWR arms")

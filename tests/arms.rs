@@ -129,9 +129,9 @@ fn a_static_force_at_the_flange_deflects_it_by_f_over_k() {
 /// controller drives it into its limits (the elbow folds up and the shoulder leans back) and
 /// keeps pulling. Returns the smallest margin `limit_i - |q_i|` (rad) seen over the run, over
 /// all joints; negative means past a limit.
-fn closest_to_a_limit(arm: ArmConfig, substeps: usize) -> f64 {
+fn closest_to_a_limit(arm: &ArmConfig, substeps: usize) -> f64 {
     let config = SceneConfig {
-        robot: Robot::Lwr(arm),
+        robot: Robot::Lwr(arm.clone()),
         solver_iterations: substeps,
         ..arms(None, true)
     };
@@ -160,7 +160,7 @@ fn joint_limits_are_never_passed() {
     // 2 substeps and at 4, yet the pull takes a joint into the guard band.
     let arm = ArmConfig::default();
     for substeps in [2, 4] {
-        let closest = closest_to_a_limit(arm, substeps);
+        let closest = closest_to_a_limit(&arm, substeps);
         assert!(
             closest > 0.0,
             "{substeps} substeps: {closest} rad past a limit"
@@ -181,7 +181,7 @@ fn without_the_guard_the_stop_alone_lets_a_joint_through_by_speed_times_substep(
         limit_band: 0.0,
         ..ArmConfig::default()
     };
-    let (two, four) = (closest_to_a_limit(arm, 2), closest_to_a_limit(arm, 4));
+    let (two, four) = (closest_to_a_limit(&arm, 2), closest_to_a_limit(&arm, 4));
     assert!(
         two < four && four < 0.0,
         "2 substeps {two} rad, 4 substeps {four} rad"
@@ -232,7 +232,8 @@ fn dmp(start: [f64; 2], goal: [f64; 2]) -> DiscreteDmp {
 /// apart along y move 0.6 m in +x (about 1 s), without a beam or with one, optionally with a
 /// push on arm 1.
 fn carry(robot: Robot, beam: Option<BeamConfig>, push: Option<Vector3<f64>>) -> Records {
-    carry_with(robot, beam, push, robot.default_solver_iterations())
+    let substeps = robot.default_solver_iterations();
+    carry_with(robot, beam, push, substeps)
 }
 
 /// [`carry`] with `substeps` solver substeps per step.
@@ -440,13 +441,13 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
     // 30°: grip paths of 0.66 m and 0.71 m), each base stands 0.48 m to the side of the middle of
     // its grip's path and 0.5 m below, so both ends of the path are 0.6 m away. The solved
     // posture puts each flange on its start, and with gravity the arms hold it.
-    let bases = [
+    let bases = vec![
         Vector3::new(0.2, -0.375, -0.5),
         Vector3::new(0.82, -0.17, -0.5),
     ];
     let config = SceneConfig {
         robot: Robot::Lwr(ArmConfig {
-            bases: Some(bases),
+            bases: Some(bases.clone()),
             ..ArmConfig::default()
         }),
         beam: None,
@@ -465,7 +466,7 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
     }
     let mut far = config;
     far.robot = Robot::Lwr(ArmConfig {
-        bases: Some([bases[0], Vector3::new(3.0, 0.0, 0.0)]),
+        bases: Some(vec![bases[0], Vector3::new(3.0, 0.0, 0.0)]),
         ..ArmConfig::default()
     });
     let err = Scene::new(far, Timeline::default()).err().unwrap();
@@ -486,7 +487,7 @@ fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion()
     let turned = Vector3::new(30f64.to_radians().cos(), 30f64.to_radians().sin(), 0.0) * half;
     let centre = Vector3::new(0.6, 0.3, 0.0);
     let start = SceneConfig::default().start;
-    let bases = ArmConfig::bases_beside(&[start[0], start[1]], &[centre - turned, centre + turned]);
+    let bases = ArmConfig::bases_beside(&start, &[centre - turned, centre + turned]).unwrap();
     let expected = [
         Vector3::new(0.2, -0.375, -0.5),
         Vector3::new(0.82, -0.17, -0.5),

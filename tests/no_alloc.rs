@@ -224,7 +224,7 @@ fn the_beam_scene_step_allocates_a_bounded_number_of_times_independent_of_the_ru
             start: vec![Vector3::zeros(), Vector3::new(0.0, 0.5, 0.0)],
             beam: Some(BeamConfig::default()),
             capacity: 20_000,
-            ..SceneConfig::for_robot(robot)
+            ..SceneConfig::for_robot(robot.clone())
         };
         let bound = per_step + per_substep * config.solver_iterations;
         let desired = config

@@ -63,7 +63,7 @@ fn a_symmetric_plate_held_still_puts_m_g_over_n_in_each_grip() {
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
             plate: Some(plate),
             beam: None,
-            ..SceneConfig::for_robot(robot)
+            ..SceneConfig::for_robot(robot.clone())
         };
         let mut scene = Scene::new(config, Timeline::default()).unwrap();
         assert_eq!(scene.n_agents(), sides);
@@ -128,7 +128,7 @@ fn pulled_corner(robot: Robot) {
         start: corners.iter().map(|x| x + delta / 3.0 * u).collect(),
         plate: Some(plate),
         beam: None,
-        ..SceneConfig::for_robot(robot)
+        ..SceneConfig::for_robot(robot.clone())
     };
     let mut scene = Scene::new(config, Timeline::default()).unwrap();
     let target = at_rest(&desired);
@@ -233,14 +233,14 @@ fn carriers_other_than_a_pair_are_refused_where_they_cannot_work() {
     })
     .starts_with("robot: expected point masses with N != 2 end-effectors and no plate"));
     let arm = coopdmp::scene::ArmConfig {
-        bases: Some([Vector3::zeros(), Vector3::x()]),
+        bases: Some(vec![Vector3::zeros(), Vector3::x()]),
         ..Default::default()
     };
     assert!(err(SceneConfig {
         robot: Robot::Lwr(arm),
         ..plate.clone()
     })
-    .starts_with("arm.bases: expected None with N != 2 arms"));
+    .starts_with("arm.bases: expected 3 bases, one per arm"));
     let mut moved = plate.clone();
     moved.start[2].x += 0.01;
     assert!(err(moved).starts_with("start: expected the plate's grips 0 and 2"));

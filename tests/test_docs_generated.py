@@ -37,12 +37,9 @@ def test_the_kept_runs_held_every_claim_with_the_robot_they_name():
         metrics = json.loads(path.read_text())
         assert metrics["robot"] == robot and metrics["passed"] is True
         paper = {"fig2", "fig4", "fig5", "fig6"}
-        if robot == "point":
-            assert set(metrics["experiments"]) == paper | {"plate3", "rigid"}
-        else:
-            # The arms come in pairs: plate3's three carriers are point masses only.
-            assert set(metrics["experiments"]) == paper | {"rigid"}
-            assert set(metrics["skipped"]) == {"plate3"}
+        # fig2 is analytic; every physics experiment runs with either robot.
+        assert set(metrics["experiments"]) == paper | {"plate3", "rigid"}
+        assert "skipped" not in metrics
 
 
 def test_a_changed_number_is_caught(tmp_path):

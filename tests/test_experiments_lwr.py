@@ -153,20 +153,25 @@ def test_cli_robot_lwr_writes_to_its_own_folder_and_records_the_robot(tmp_path):
     assert "robot: lwr" in r.stdout
 
 
-def test_cli_robot_lwr_skips_plate3_with_a_note(tmp_path):
-    # The LWR scene holds two arms; plate3 needs three carriers (point masses only).
+def test_cli_robot_lwr_skips_an_experiment_that_names_only_point_masses(tmp_path, monkeypatch, capsys):
+    # Every experiment runs with the arms today; one that left them out (ROBOTS without 'lwr')
+    # would be skipped with its ROBOT_NOTE, and the metrics would say so.
+    from coopdmp import cli
+
+    monkeypatch.setattr(fig4_push, "ROBOTS", ("point",))
+    monkeypatch.setattr(fig4_push, "ROBOT_NOTE", "a restriction for this test", raising=False)
     cfg = tmp_path / "short.json"
     cfg.write_text(json.dumps({"fig2": {"duration": 12.0}}))
     out = tmp_path / "out"
-    r = reproduce("fig2", "plate3", "--robot", "lwr", "--config", str(cfg), "--out", str(out),
-                  cwd=tmp_path)
-    assert r.returncode == 0, r.stdout + r.stderr
-    assert "note: plate3 skipped with --robot lwr: runs with --robot point only" in r.stdout
-    assert "1 experiment(s)" in r.stdout
-    assert not (out / "lwr" / "plate3.png").exists()
+    rc = cli.main(["reproduce", "fig2", "fig4", "--robot", "lwr", "--config", str(cfg), "--out", str(out), "--quiet"])
+    printed = capsys.readouterr().out
+    assert rc == 0, printed
+    assert "note: fig4 skipped with --robot lwr: runs with --robot point only (a restriction" in printed
+    assert "1 experiment(s)" in printed
+    assert not (out / "lwr" / "fig4.png").exists()
     metrics = json.loads((out / "lwr" / "metrics.json").read_text())
     assert set(metrics["experiments"]) == {"fig2"} and metrics["passed"] is True
-    assert metrics["skipped"]["plate3"].startswith("runs with --robot point only (the LWR scene")
+    assert metrics["skipped"]["fig4"] == "runs with --robot point only (a restriction for this test)"
 
 
 @pytest.mark.parametrize(

@@ -93,11 +93,24 @@ def test_each_demonstration_starts_at_its_corner_and_ends_off_by_the_seeded_offs
 def test_bad_overrides_are_named():
     with pytest.raises(coopdmp.ConfigError, match="^plate3.push_agent: expected one of 0, 1, 2"):
         plate3_forces.params(push_agent=3)
-    with pytest.raises(coopdmp.ConfigError, match="^plate3.robot: expected one of 'point'"):
-        plate3_forces.params(robot="lwr")
+    with pytest.raises(coopdmp.ConfigError, match="^plate3.robot: expected one of 'point', 'lwr'"):
+        plate3_forces.params(robot="ur5")
     with pytest.raises(coopdmp.ConfigError, match="^plate3.ilc_repetitions: expected an integer >= 1"):
         plate3_forces.params(ilc_repetitions=0)
     with pytest.raises(coopdmp.ConfigError, match="^plate3.time_scale: expected a list of 3"):
         plate3_forces.params(time_scale=[1.0, 0.9])
     with pytest.raises(coopdmp.ConfigError, match=r"^plate3.push_ramp: expected a value in \[0, 0.5\)"):
         plate3_forces.params(push_ramp=0.5)
+
+
+@pytest.mark.slow
+def test_three_arms_carry_the_plate_with_every_claim_holding():
+    # Three 7-DoF arms, each base beside its corner's path (arm_bases_beside): the same claims
+    # as the point masses, and the arms clear of their limits (about 15 s in a release build;
+    # `coopdmp reproduce --robot lwr` runs it too).
+    result = plate3_forces.run(robot="lwr")
+    assert result.passed, [c.detail for c in result.checks]
+    assert any(c.claim.startswith("the arms stay") for c in result.checks)
+    assert result.runs["ilc"].joint_angles.shape[1:] == (3, 7)
+    arms = result.metrics["arms"]
+    assert arms["min_joint_limit_margin_deg"] > 5 and len(arms["arm_bases_m"]) == 3

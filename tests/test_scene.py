@@ -117,6 +117,11 @@ def test_arm_bases_beside_stand_to_the_right_of_each_grips_path_and_below_it():
     # A grip that does not move gets its base behind it (-y).
     still = coopdmp.arm_bases_beside(start, [goal[0], start[1]])
     np.testing.assert_allclose(still[1], [0.25, -0.48, -0.5])
+    # One base per grip for three or more (arms around a plate), each beside its own path.
+    three = coopdmp.arm_bases_beside(np.vstack([start, [[0.0, 0.4]]]), np.vstack([goal, [[0.0, 0.4]]]))
+    assert three.shape == (3, 3)
+    np.testing.assert_allclose(three[:2], bases)
+    np.testing.assert_allclose(three[2], [0.0, -0.08, -0.5])
     # The arms stand there, start on the grips and record their joints.
     scene = BeamScene(np.hstack([start, np.zeros((2, 1))]), beam=None, robot="lwr", arm_bases=bases)
     scene.run(np.broadcast_to(scene.positions, (20, 2, 3)))
@@ -137,9 +142,10 @@ def test_arm_bases_beside_stand_to_the_right_of_each_grips_path_and_below_it():
         (
             [[0, 0], [0.5, 0], [1, 0]],
             [[1, 0], [1.5, 0]],
-            r"^start: expected an array of shape \(2, n\) with n = 1, 2 or 3 \(m\), got shape "
-            r"\(3, 2\)",
+            r"^goal: expected an array of shape \(3, n\) with n = 1, 2 or 3 \(m\), got shape "
+            r"\(2, 2\)",
         ),
+        ([[0, 0]], [[1, 0]], r"^start: expected an array of shape \(N, n\) with N = 2 to 64"),
         ([[0, 0], [0.5, 0]], [[1, 0, 0, 0], [1, 0, 0, 0]], r"^goal: expected .* got shape \(2, 4\)"),
         ([0.0, 0.5], [[1, 0], [1.5, 0]], r"^start: expected .* got shape \(2\)"),
         ("here", [[1, 0], [1.5, 0]], r"^start: expected an array of numbers, got 'str'"),

@@ -145,7 +145,7 @@ def test_free_carriers_beyond_two_have_no_object():
         ),
         (
             lambda: BeamScene(plate=True, robot="lwr", arm_bases=[[0, 0, 0], [1, 0, 0]]),
-            "^arm_bases: expected None with N != 2 arms",
+            r"^arm_bases: expected shape \(3, 3\), one base per arm, got \(2, 3\)",
         ),
         (lambda: BeamScene(triangle() * 1.1, plate=True), "^start: expected the plate's grips 0 and 1"),
         (lambda: BeamScene(triangle(), beam=True), "^beam: expected a beam for two end-effectors"),

@@ -3263,8 +3263,8 @@ class BeamScene:
             LWR-like arms under Cartesian impedance control, two or (around a plate) three and more
             (their own inertia stands in for ``mass``; bases placed outboard of the start grips,
             facing the other grip of a pair or the grips' centroid).
-        arm_bases : array_like (2, 3), optional
-            With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
+        arm_bases : array_like (N, 3), optional
+            With ``robot="lwr"``: where the arm bases stand (m), one per arm; each faces its start grip and the
             start posture is solved for. Place them beside the middle of each grip's path for runs
             that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
             computes such bases from the grips' start and goal.
@@ -3500,7 +3500,7 @@ def run_experiment(
         ``err.record`` holds the rows before it."""
 
 def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
-    """Base positions for the two LWR arms (``arm_bases`` of :class:`BeamScene` and
+    """Base positions for the LWR arms (``arm_bases`` of :class:`BeamScene` and
     :func:`run_experiment`) when grip ``k`` moves from ``start[k]`` to ``goal[k]`` along a
     roughly straight path: each base stands 0.48 m to the right of the middle of its grip's path
     (seen along the motion) and 0.5 m below it, so that both ends of a path up to 0.8 m long lie
@@ -3511,13 +3511,14 @@ def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
 
     Parameters
     ----------
-    start, goal : array_like (2, n)
-        Start and goal of each grip's path (m), n = 1, 2 or 3; the missing world axes are 0, as
-        for a team of ``n`` DoFs in :func:`run_experiment`.
+    start, goal : array_like (N, n)
+        Start and goal of each grip's path (m), N = 2 to 64 grips (two arms at a beam, three or
+        more around a plate), n = 1, 2 or 3; the missing world axes are 0, as for a team of
+        ``n`` DoFs in :func:`run_experiment`.
 
     Returns
     -------
-    numpy.ndarray (2, 3)
+    numpy.ndarray (N, 3)
         One base position per arm (m, world).
 
     Raises

@@ -6,9 +6,9 @@
 ``coopdmp reproduce [fig2 fig4 fig5 fig6 plate3 rigid]`` reruns the paper's experiments (and
 plate3, three carriers, and rigid, a rigid carry in 6-D), writes one PNG per figure and ``metrics.json``, prints a table of the metrics
 and exits with status 1 if an experiment does not show the effect the paper claims. ``--robot
-lwr`` runs the physics experiments (fig4, fig5, fig6, rigid) with two 7-DoF arms instead of point
-masses and writes to the subfolder ``lwr/`` of ``--out``; it skips plate3, whose three carriers
-are point masses only, with a note; ``--rerun`` also writes one ``.rrd`` per experiment and
+lwr`` runs the physics experiments (fig4, fig5, fig6, plate3, rigid) with 7-DoF arms instead of
+point masses (two, or three for plate3) and writes to the subfolder ``lwr/`` of ``--out``;
+``--rerun`` also writes one ``.rrd`` per experiment and
 ``--animate`` one ``.gif``.
 ``coopdmp view FILE.rrd`` opens a recording in the Rerun viewer (the ``viz`` extra).
 ``coopdmp loop CONFIG.json`` runs a cooperative team against a robot at a fixed rate (the
@@ -183,7 +183,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         # fig2 is analytic (eq 20 and DMP rollouts, no physics scene): no robot to choose.
         physics = "robot" in module.DEFAULTS
         if physics and args.robot not in module.ROBOTS:
-            # plate3's three carriers are point masses only.
+            # An experiment whose ROBOTS leave this robot out (none today).
             skipped[name] = (
                 f"runs with --robot {' or '.join(module.ROBOTS)} only ({module.ROBOT_NOTE})"
             )
@@ -421,8 +421,8 @@ def build_parser() -> argparse.ArgumentParser:
         default="point",
         help="what carries the grips in the physics experiments (fig4, fig5, fig6, plate3, "
         "rigid; fig2 is analytic): 'point' masses driven by eq (11) exactly (default) or 'lwr', "
-        "two 7-DoF LWR-like arms under Cartesian impedance control, bases beside each grip's "
-        "path; 'lwr' writes to OUT/lwr/ and skips plate3 (three carriers: point masses only)",
+        "7-DoF LWR-like arms under Cartesian impedance control (two, three for plate3), bases "
+        "beside each grip's path; 'lwr' writes to OUT/lwr/",
     )
     rep.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     rep.add_argument(

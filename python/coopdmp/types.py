@@ -238,7 +238,7 @@ class SceneKeywords(TypedDict, total=False):
         Default 0.05 (m).
     robot : {'point', 'lwr'}
         Default 'point'.
-    arm_bases : array_like, shape (2, 3), optional
+    arm_bases : array_like, shape (N, 3), optional
         Default None (outboard of the start grips).
     arm_posture : array_like, shape (7,), optional
         The arms' rest posture (rad); default None ((0, 15, 0, 105, 0, -30, 0) degrees).

@@ -8,8 +8,9 @@
 Each module has ``NAME``, ``TITLE``, ``DEFAULTS`` (every parameter, documented in the module's
 docstring) and ``run(progress=False, **overrides) -> ExperimentResult``; :mod:`coopdmp.plot`
 draws a result. ``coopdmp reproduce`` runs them all from the command line. A physics experiment (one with a
-``robot`` parameter) names the robot models it runs with in ``ROBOTS``; one that leaves some out
-says why in ``ROBOT_NOTE``, and ``coopdmp reproduce --robot`` skips it for those.
+``robot`` parameter) names the robot models it runs with in ``ROBOTS`` (today every one runs with
+both); one that left some out would say why in ``ROBOT_NOTE``, and ``coopdmp reproduce --robot``
+would skip it for those.
 """
 
 from coopdmp.experiments import (

@@ -1,8 +1,8 @@
 """Three robots carry a plate (issue 18): internal forces per edge, with and without cooperation.
 
-Beyond the paper, Fig. 6 with N = 3: three point-mass carriers hold a rigid triangular plate
-(the scene's default: 0.5 m sides, 2 kg, 1 cm thick) at its corners on rotationally free
-(spherical) grips and carry it ``end_center - start_center`` (0.6 m) while it turns. Each robot's
+Beyond the paper, Fig. 6 with N = 3: three carriers (point masses, or with ``robot="lwr"`` three
+7-DoF arms) hold a rigid triangular plate (the scene's default: 0.5 m sides, 2 kg, 1 cm thick)
+at its corners on rotationally free (spherical) grips and carry it ``end_center - start_center`` (0.6 m) while it turns. Each robot's
 DMP is learned on its own from its own demonstration, and the three demonstrations disagree with
 the plate and with each other: each corner's goal is off by a random in-plane vector of
 ``goal_offset`` m, its path wobbles by up to about ``wobble`` m on the way, and the corners
@@ -81,8 +81,9 @@ ilc_repetitions : int
     Undisturbed practice carries of the ILC, each followed by a learning step (the first with
     nothing learned); the pushed carry comes after them. Default 5.
 robot : str
-    'point' only: the LWR arms come in pairs (``coopdmp reproduce --robot lwr`` skips this
-    experiment).
+    'point' (default) or 'lwr' (three 7-DoF LWR-like arms, each base beside its corner's path,
+    see :func:`coopdmp.arm_bases_beside`); with 'lwr' a further check asks the arms to stay clear
+    of their joint limits and of full stretch.
 seed : int
     Seed of the demonstrations' disagreement (goal offsets and wobbles). Default 0.
 """
@@ -97,6 +98,8 @@ import coopdmp
 
 from .common import (
     ExperimentResult,
+    check_arms,
+    robot_keywords,
     Progress,
     carry_demo,
     merge_params,
@@ -114,10 +117,8 @@ TITLE = "Plate with three carriers: internal force per edge, with and without co
 #: Column headers of :func:`table`.
 TABLE_COLUMNS = ("without cooperation", "with cooperation")
 
-#: The robot models this experiment runs with; ``coopdmp reproduce --robot lwr`` skips it.
-ROBOTS = ("point",)
-#: Why only those (``coopdmp reproduce`` prints it when it skips the experiment).
-ROBOT_NOTE = "the LWR scene holds two arms; the plate needs three carriers"
+#: The robot models this experiment runs with.
+ROBOTS = ("point", "lwr")
 
 DEFAULTS = {
     "demo_duration": 8.0,
@@ -250,6 +251,9 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
     res = ExperimentResult(NAME, TITLE, p)
     t_demo, hands, start = demonstrations(p)
     res.runs["demo"] = {"t": t_demo, "hands": hands}
+    goal = np.zeros((3, 3))
+    goal[:, :2] = [h[-1] for h in hands]
+    robot = robot_keywords(p, start, goal)
     dmps = []
     for hand in hands:
         dmp = coopdmp.DiscreteDMP.paper(2, p["n_basis"])
@@ -277,6 +281,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
             start=start,
             plate=_plate(p),
             gravity=bool(p["gravity"]),
+            **robot,
         )
 
     def new_team(force_gain):
@@ -344,6 +349,7 @@ def _run(p: dict, progress: bool) -> ExperimentResult:
         falling,
         "practice peaks " + " -> ".join(f"{v:.3f}" for v in peaks) + " N",
     )
+    check_arms(res, [r[0] for r in RUNS] + ["ilc_first", "ilc"], robot)
     me = res.metrics["measured"]
     il = res.metrics["ilc"]
     res.notes.append(

@@ -184,7 +184,7 @@ impl Arm {
 
         let start = to_unit(*bodies[links[ARM_JOINTS - 1]].rotation());
         let mut arm = Self {
-            config: *config,
+            config: config.clone(),
             links,
             multibody,
             inertia,

@@ -13,7 +13,7 @@ pub const ARM_JOINTS: usize = 7;
 // A configuration value read once per scene: boxing the arm's 250 bytes would cost `Copy` and
 // the plain literal `Robot::Lwr(ArmConfig { .. })` for nothing.
 #[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub enum Robot {
     /// One rigid body of mass `m` per grip, driven by the force of eq (11): the closed loop is
     /// eq (11) exactly. The reference model of every test.
@@ -98,7 +98,7 @@ impl Robot {
 /// `k`, turned so that its rest posture puts the flange exactly on `start[k]`: the arms face
 /// each other across the beam, as on the paper's platform, and a carrying motion of ±0.6 m
 /// across the beam stays inside both workspaces (reach of the wrist 0.79 m).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ArmConfig {
     /// Rest posture `q_rest` (rad): the start posture and the null-space target. Default
     /// `(0, 15, 0, 105, 0, -30, 0)` degrees: elbow up, wrist 0.48 m from the shoulder, flange
@@ -137,7 +137,7 @@ pub struct ArmConfig {
     /// flange orientation relative to the base). `None` (default): outboard on the line between
     /// the grips, at the rest posture (see above). Place them near the middle of each grip's
     /// path when it moves more than about 0.6 m, as the paper's mobile platform would.
-    pub bases: Option<[Vector3<f64>; 2]>,
+    pub bases: Option<Vec<Vector3<f64>>>,
 }
 
 impl Default for ArmConfig {
@@ -212,16 +212,33 @@ impl ArmConfig {
     /// along the motion) and 0.5 m below it, so that both ends of a path up to 0.8 m long lie
     /// 0.48..0.6 m from the base, well inside the reach, with the elbow bent. A grip that does
     /// not move gets its base 0.48 m behind it (-y). For [`ArmConfig::bases`].
-    pub fn bases_beside(start: &[Vector3<f64>; 2], goal: &[Vector3<f64>; 2]) -> [Vector3<f64>; 2] {
-        std::array::from_fn(|k| {
-            let path = (goal[k] - start[k]).xy();
-            let right = if path.norm() > 1e-9 {
-                Vector3::new(path.y, -path.x, 0.0).normalize()
-            } else {
-                -Vector3::y()
-            };
-            (start[k] + goal[k]) * 0.5 + right * 0.48 - Vector3::z() * 0.5
-        })
+    ///
+    /// One base per start and goal (any number of arms); errors if `start` and `goal` differ
+    /// in length.
+    pub fn bases_beside(
+        start: &[Vector3<f64>],
+        goal: &[Vector3<f64>],
+    ) -> Result<Vec<Vector3<f64>>> {
+        if start.len() != goal.len() {
+            return Err(Error::invalid(
+                "goal",
+                format!("{} goals, one per start", start.len()),
+                goal.len(),
+            ));
+        }
+        Ok(start
+            .iter()
+            .zip(goal)
+            .map(|(s, g)| {
+                let path = (g - s).xy();
+                let right = if path.norm() > 1e-9 {
+                    Vector3::new(path.y, -path.x, 0.0).normalize()
+                } else {
+                    -Vector3::y()
+                };
+                (s + g) * 0.5 + right * 0.48 - Vector3::z() * 0.5
+            })
+            .collect())
     }
 
     /// Total mass of the moving links (kg).

@@ -106,8 +106,8 @@ pub(crate) fn inward(start: &[Vector3<f64>], k: usize) -> Vector3<f64> {
 
 /// Base pose (world) and start posture (rad) of arm `k` of those whose grips start at `start`:
 /// outboard at the rest posture ([`base_pose`], facing [`inward`]) without `config.bases`, else
-/// (a pair) at the given base facing its grip, with the posture solved for. Errors if a given
-/// base cannot reach its grip.
+/// at the given base facing its grip, with the posture solved for. Errors if a given base cannot
+/// reach its grip.
 pub(crate) fn placement(
     config: &ArmConfig,
     start: &[Vector3<f64>],

@@ -386,11 +386,11 @@ impl SceneConfig {
                     format!("lwr with {n} end-effectors"),
                 ));
             }
-            if n != 2 && arm.bases.is_some() {
+            if let Some(bases) = arm.bases.as_ref().filter(|b| b.len() != n) {
                 return Err(Error::invalid(
                     "arm.bases",
-                    "None with N != 2 arms (they stand outboard of the plate's grips)",
-                    format!("bases for two arms with {n} end-effectors"),
+                    format!("{n} bases, one per arm"),
+                    bases.len(),
                 ));
             }
             arm.validate()?;

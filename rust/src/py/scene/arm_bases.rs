@@ -1,12 +1,15 @@
-//! `arm_bases_beside`: where to stand the two arms for a carrying motion.
+//! `arm_bases_beside`: where to stand the arms for a carrying motion.
 
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
 use super::grips::{grip_rows, rows_to_py};
+use crate::grasp::MAX_GRIPS;
+use crate::py::conv;
+use crate::py::errors::invalid;
 use crate::scene::ArmConfig;
 
-/// Base positions for the two LWR arms (``arm_bases`` of :class:`BeamScene` and
+/// Base positions for the LWR arms (``arm_bases`` of :class:`BeamScene` and
 /// :func:`run_experiment`) when grip ``k`` moves from ``start[k]`` to ``goal[k]`` along a
 /// roughly straight path: each base stands 0.48 m to the right of the middle of its grip's path
 /// (seen along the motion) and 0.5 m below it, so that both ends of a path up to 0.8 m long lie
@@ -17,13 +20,14 @@ use crate::scene::ArmConfig;
 ///
 /// Parameters
 /// ----------
-/// start, goal : array_like (2, n)
-///     Start and goal of each grip's path (m), n = 1, 2 or 3; the missing world axes are 0, as
-///     for a team of ``n`` DoFs in :func:`run_experiment`.
+/// start, goal : array_like (N, n)
+///     Start and goal of each grip's path (m), N = 2 to 64 grips (two arms at a beam, three or
+///     more around a plate), n = 1, 2 or 3; the missing world axes are 0, as for a team of
+///     ``n`` DoFs in :func:`run_experiment`.
 ///
 /// Returns
 /// -------
-/// numpy.ndarray (2, 3)
+/// numpy.ndarray (N, 3)
 ///     One base position per arm (m, world).
 ///
 /// Raises
@@ -37,7 +41,17 @@ pub(super) fn arm_bases_beside<'py>(
     start: &Bound<'py, PyAny>,
     goal: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (start, goal) = (grip_rows(start, "start", 2)?, grip_rows(goal, "goal", 2)?);
-    let bases = ArmConfig::bases_beside(&[start[0], start[1]], &[goal[0], goal[1]]);
+    let n = match conv::array(start, "start")?.1.as_slice() {
+        [n, _] if (2..=MAX_GRIPS).contains(n) => *n,
+        shape => {
+            return Err(invalid(
+                "start",
+                format!("an array of shape (N, n) with N = 2 to {MAX_GRIPS} and n = 1, 2 or 3 (m)"),
+                format!("shape ({})", conv::dims_str(shape)),
+            ))
+        }
+    };
+    let (start, goal) = (grip_rows(start, "start", n)?, grip_rows(goal, "goal", n)?);
+    let bases = ArmConfig::bases_beside(&start, &goal)?;
     rows_to_py(py, &bases)
 }

@@ -151,8 +151,8 @@ fn trajectory(
 ///     LWR-like arms under Cartesian impedance control, two or (around a plate) three and more
 ///     (their own inertia stands in for ``mass``; bases placed outboard of the start grips,
 ///     facing the other grip of a pair or the grips' centroid).
-/// arm_bases : array_like (2, 3), optional
-///     With ``robot="lwr"``: where the two arm bases stand (m); each faces its start grip and the
+/// arm_bases : array_like (N, 3), optional
+///     With ``robot="lwr"``: where the arm bases stand (m), one per arm; each faces its start grip and the
 ///     start posture is solved for. Place them beside the middle of each grip's path for runs
 ///     that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
 ///     computes such bases from the grips' start and goal.

@@ -137,7 +137,7 @@ scene_keywords! {
                 duration,
             ));
         }
-        let robot = config.robot;
+        let robot = config.robot.clone();
         let timeline = timeline_arg(timeline)?;
         let options = ExperimentOptions {
             duration,

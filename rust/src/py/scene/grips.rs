@@ -52,12 +52,6 @@ pub(super) fn rows(
     }
 }
 
-/// A `(2, 3)` array as one vector per end-effector (the arms' bases).
-pub(super) fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vector3<f64>; 2]> {
-    let v = rows(obj, name, Some(2))?;
-    Ok([v[0], v[1]])
-}
-
 /// One vector per end-effector as a float64 `(N, 3)` array.
 pub(super) fn rows_to_py<'py>(
     py: Python<'py>,

@@ -7,12 +7,12 @@ use nalgebra::{Matrix3, Vector3};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 
-use super::grips::{pair, vector3};
+use super::grips::{rows, vector3};
 use crate::impedance::{ImpedanceGains, RotationalGains};
 use crate::py::conv;
 use crate::py::errors::invalid;
 use crate::scene::{
-    BeamConfig, Grip, PlateConfig, Robot, SceneConfig, ARM_JOINTS, STANDARD_GRAVITY,
+    ArmConfig, BeamConfig, Grip, PlateConfig, Robot, SceneConfig, ARM_JOINTS, STANDARD_GRAVITY,
 };
 
 /// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
@@ -347,7 +347,7 @@ impl SceneKwargs<'_, '_> {
             }
         }
         if let Some(obj) = &self.arm_bases {
-            let bases = pair(obj, "arm_bases")?;
+            let bases = rows(obj, "arm_bases", None)?;
             // Named as the caller wrote it (the core would say `arm.bases[k]`).
             for (k, b) in bases.iter().enumerate() {
                 crate::error::check::all_bounded(&format!("arm_bases[{k}]"), b.as_slice())?;
@@ -397,14 +397,19 @@ impl SceneKwargs<'_, '_> {
             }
         };
         let robot = self.robot()?;
-        if let (Some(obj), true) = (&self.arm_bases, start.len() != 2) {
-            return Err(invalid(
-                "arm_bases",
-                "None with N != 2 arms (around a plate they stand outboard of its grips)",
-                format!("{} with {} end-effectors", conv::repr(obj), start.len()),
-            ));
+        if let Robot::Lwr(ArmConfig {
+            bases: Some(bases), ..
+        }) = &robot
+        {
+            if bases.len() != start.len() {
+                return Err(invalid(
+                    "arm_bases",
+                    format!("shape ({}, 3), one base per arm", start.len()),
+                    format!("({}, 3)", bases.len()),
+                ));
+            }
         }
-        let defaults = SceneConfig::for_robot(robot);
+        let defaults = SceneConfig::for_robot(robot.clone());
         let solver_iterations = match &self.solver_iterations {
             None => defaults.solver_iterations,
             Some(obj) => {
