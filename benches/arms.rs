@@ -20,8 +20,8 @@
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
 use coopdmp::scene::{
-    run_experiment, BeamConfig, CouplingSource, DesiredState, Robot, Scene, SceneConfig, Timeline,
-    STANDARD_GRAVITY,
+    run_experiment, BeamConfig, CouplingSource, DesiredOrientation, DesiredState, Grip, Robot,
+    Scene, SceneConfig, Timeline, STANDARD_GRAVITY,
 };
 use coopdmp::team::{Cooperation, Team};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -98,6 +98,31 @@ fn bench_arms(c: &mut Criterion) {
             })
         });
     }
+    // The arms holding the beam rigidly (fixed joints, the 6-D impedance), at rest under gravity.
+    let rigid = SceneConfig {
+        grip: Grip::Rigid,
+        ..config(Robot::lwr(), Robot::lwr().default_solver_iterations())
+    };
+    let desired: Vec<_> = rigid
+        .start
+        .iter()
+        .copied()
+        .map(DesiredState::at_rest)
+        .collect();
+    let mut scene = Scene::new(rigid.clone(), Timeline::default()).unwrap();
+    let orientations: Vec<_> = (0..2)
+        .map(|k| DesiredOrientation::at_rest(scene.orientation(k)))
+        .collect();
+    c.bench_function("scene_step_lwr_rigid_beam", |b| {
+        b.iter(|| {
+            if scene.steps() >= 1000 {
+                scene = Scene::new(rigid.clone(), Timeline::default()).unwrap();
+            }
+            scene
+                .step_pose(black_box(&desired), black_box(&orientations))
+                .unwrap();
+        })
+    });
     let mut group = c.benchmark_group("carry_1s");
     group.sample_size(10);
     for (name, robot, substeps) in models() {
