@@ -3108,7 +3108,7 @@ class SceneRecords:
     """Every step of a scene of N end-effectors: t (T,); x, v, xd, vd, command, grip_force
     (T, N, 3); internal_force, formation_error (T,); tensions (T, E) per edge of the grip graph,
     edges (E, 2); held (T, N) bool; from run_experiment also the team's phase and coupling
-    (T, N, n_dims), else None; with robot="lwr" the arms' joint_angles (T, 2, 7) rad and their
+    (T, N, n_dims), else None; with robot="lwr" the arms' joint_angles (T, N, 7) rad and their
     symmetric joint_limits (7,) rad, else None; with grip="rigid" orientation and
     orientation_desired (T, N, 4) (w, x, y, z), angular_velocity, torque, grip_moment (T, N, 3),
     internal_wrench (T, N, 6), internal_force_norm and internal_moment (T,), else None."""
@@ -3161,7 +3161,7 @@ class SceneRecords:
         (run_experiment), else None."""
     @property
     def joint_angles(self) -> F64 | None:
-        """The arms' joint angles at ``t[k]`` (rad), shape (T, 2, 7) (robot="lwr"), else None."""
+        """The arms' joint angles at ``t[k]`` (rad), shape (T, N, 7) (robot="lwr"), else None."""
     @property
     def joint_limits(self) -> F64 | None:
         """Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),

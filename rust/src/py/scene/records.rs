@@ -22,7 +22,7 @@ use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS};
 /// largest magnitude); ``held`` (T, N). From :func:`run_experiment` also the team's ``phase``
 /// (its phases at ``t[k]``) and ``coupling`` (the cooperation term c of eq (10) used over step
 /// ``k``, m), both (T, N, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also
-/// ``joint_angles`` (T, 2, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
+/// ``joint_angles`` (T, N, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
 /// limits ``|q_i| <= joint_limits[i]``; both None for point masses. With ``grip="rigid"``
 /// also, per carrier, ``orientation`` and ``orientation_desired`` (T, N, 4) unit quaternions
 /// (w, x, y, z), ``angular_velocity`` (T, N, 3) rad/s, ``torque`` (T, N, 3) N m (the
@@ -79,7 +79,7 @@ pub struct SceneRecords {
     /// (run_experiment), else None.
     #[pyo3(get)]
     coupling: Option<Py<PyArray3<f64>>>,
-    /// The arms' joint angles at ``t[k]`` (rad), shape (T, 2, 7) (robot="lwr"), else None.
+    /// The arms' joint angles at ``t[k]`` (rad), shape (T, N, 7) (robot="lwr"), else None.
     #[pyo3(get)]
     joint_angles: Option<Py<PyArray3<f64>>>,
     /// Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
