@@ -12,8 +12,8 @@
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
 use coopdmp::scene::{
-    run_experiment, ArmConfig, BeamConfig, CouplingSource, DesiredState, Records, Robot, Scene,
-    SceneConfig, Timeline, ARM_JOINTS, STANDARD_GRAVITY,
+    arm_points, run_experiment, ArmConfig, BeamConfig, CouplingSource, DesiredState, Records,
+    Robot, Scene, SceneConfig, Timeline, ARM_JOINTS, STANDARD_GRAVITY,
 };
 use coopdmp::team::{Cooperation, Team};
 use nalgebra::Vector3;
@@ -574,4 +574,50 @@ fn both_arms_are_bit_identical_across_runs() {
         )
     };
     assert_eq!(run(), run());
+}
+
+#[test]
+fn the_recorded_joint_angles_and_bases_place_every_grip_where_the_physics_has_it() {
+    // An independent forward kinematics (`arm_points`, pure nalgebra) from the recorded joint
+    // angles and base poses must put each grip where rapier's multibody had it, row by row,
+    // while the arms move the beam; three arms around a plate record three bases.
+    let config = SceneConfig {
+        gravity: gravity(),
+        ..SceneConfig::for_robot(Robot::lwr())
+    };
+    let start = config.start.clone();
+    let mut scene = Scene::new(config, Timeline::default()).unwrap();
+    for i in 0..400 {
+        let s = (i as f64 / 400.0).min(1.0);
+        let shift = Vector3::new(0.1 * s, 0.05 * s, 0.08 * s);
+        let desired: Vec<_> = start
+            .iter()
+            .map(|x| DesiredState::at_rest(x + shift))
+            .collect();
+        scene.step(&desired).unwrap();
+    }
+    let records = scene.records();
+    assert_eq!(records.arm_bases().len(), 2);
+    let mut worst: f64 = 0.0;
+    for k in 0..2 {
+        let q = records.joint_angles(k).unwrap();
+        let x = records.position(k);
+        for i in 0..records.len() {
+            let angles: [f64; ARM_JOINTS] = std::array::from_fn(|j| q[ARM_JOINTS * i + j]);
+            let points = arm_points(&records.arm_bases()[k], &angles);
+            let grip = Vector3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+            worst = worst.max((points[ARM_JOINTS + 1] - grip).norm());
+            assert_eq!(points[0], records.arm_bases()[k].translation.vector);
+        }
+    }
+    assert!(worst < 1e-9, "{worst:e} m");
+    let plate = SceneConfig {
+        robot: Robot::lwr(),
+        solver_iterations: 2,
+        ..SceneConfig::with_plate(coopdmp::scene::PlateConfig::default(), Vector3::zeros())
+    };
+    let scene = Scene::new(plate, Timeline::default()).unwrap();
+    assert_eq!(scene.records().arm_bases().len(), 3);
+    let point = Scene::new(SceneConfig::default(), Timeline::default()).unwrap();
+    assert!(point.records().arm_bases().is_empty());
 }

@@ -3,6 +3,8 @@ entities, lengths and times of the runs they were made from."""
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 import rerun.chunk as chunk
@@ -150,3 +152,27 @@ def test_a_plate_run_draws_the_outline_through_every_grip_and_a_tension_per_edge
         values = np.array(column(found[f"/plate/tension/{i}-{j}"], "Scalars:scalars")).ravel()
         np.testing.assert_allclose(values, r.tensions[:, e])
     assert np.abs(r.tensions[-1]).min() > 0.0
+
+
+def test_the_arms_are_drawn_link_by_link_from_their_recorded_joints(tmp_path):
+    # Three arms around a plate: each arm a strip per time from its base through its joints to
+    # its grip, the forward kinematics of the recorded joint angles (its last point the grip).
+    scene = BeamScene(plate=True, robot="lwr")
+    x0 = scene.positions
+    scene.run(np.repeat((x0 + [0.02, 0.0, 0.03])[None], 80, axis=0))
+    r = scene.records
+    points = r.arm_points()
+    assert points.shape == (80, 3, 9, 3) and r.arm_bases.shape == (3, 7)
+    np.testing.assert_allclose(points[:, :, -1], r.x, atol=1e-9)
+    np.testing.assert_allclose(points[:, :, 0], np.broadcast_to(r.arm_bases[:, :3], (80, 3, 3)))
+    path = write_rrd({"arms": r}, tmp_path / "arms.rrd")
+    found = chunks(path)
+    for a in range(3):
+        strips = column(found[f"/arms/arms/{a}"], "LineStrips3D:strips")
+        assert len(strips) == len(r)
+        np.testing.assert_allclose(np.array(strips[-1][0]), points[-1, a], rtol=1e-6, atol=1e-6)
+    # Point masses have no arms to draw; the bases survive a round trip through a dict.
+    assert BeamScene(plate=True).records.arm_points() is None
+    back = pickle.loads(pickle.dumps(r))
+    np.testing.assert_array_equal(back.arm_bases, r.arm_bases)
+    np.testing.assert_array_equal(back.arm_points(), points)

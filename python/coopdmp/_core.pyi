@@ -3167,6 +3167,11 @@ class SceneRecords:
         """Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
         else None."""
     @property
+    def arm_bases(self) -> F64 | None:
+        """The arms' base poses (world), fixed over the run: position (m) and orientation (w, x,
+        y, z) per arm, shape (N, 7) (robot="lwr"), else None. With ``joint_angles`` they place
+        every link (:meth:`arm_points`)."""
+    @property
     def orientation(self) -> F64 | None:
         """Measured carrier orientations (w, x, y, z), shape (T, N, 4) (grip="rigid"), else None."""
     @property
@@ -3195,9 +3200,20 @@ class SceneRecords:
     def internal_moment(self) -> F64 | None:
         """Largest internal moment over the grips, ``max_k |m_k^int|`` (N m), shape (T,)
         (grip="rigid"), else None."""
+    def arm_points(self) -> F64 | None:
+        """Where the arms were: for every row and arm the base, the seven joints (A1 at the base,
+        A6 and A7 together at the wrist) and the grip, world (m), by the arm's forward kinematics
+        from ``joint_angles`` and ``arm_bases``. A polyline through each arm's points draws it;
+        the last point is the grip, ``x``.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            Shape (T, N, 9, 3); None for point masses (or records without ``arm_bases``)."""
     def to_dict(self) -> dict[str, npt.NDArray[np.generic]]:
         """The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
-        ``coupling``, ``joint_angles`` and ``joint_limits`` only when present."""
+        ``coupling``, ``joint_angles``, ``joint_limits``, ``arm_bases`` and the rigid grips'
+        fields only when present."""
     @staticmethod
     def _from_dict(d: dict[str, npt.NDArray[np.generic]]) -> SceneRecords:
         """Records from :meth:`to_dict`'s dict (copies, shapes and dtypes checked); what

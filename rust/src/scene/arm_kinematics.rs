@@ -78,6 +78,19 @@ pub(crate) fn grip_pose(q: &[f64; ARM_JOINTS]) -> Isometry3<f64> {
     last * Translation3::new(0.0, 0.0, COM_HEIGHTS[ARM_JOINTS - 1])
 }
 
+/// Points along arm `base`'s chain at posture `q` (rad), world (m): the base, the seven joints
+/// (A1 at the base, A6 and A7 together at the wrist) and the grip, base first. A polyline
+/// through them draws the arm.
+pub fn arm_points(base: &Isometry3<f64>, q: &[f64; ARM_JOINTS]) -> [Vector3<f64>; ARM_JOINTS + 2] {
+    let frames = link_frames(q);
+    let grip = grip_pose(q);
+    std::array::from_fn(|i| match i {
+        0 => base.translation.vector,
+        i if i <= ARM_JOINTS => (base * frames[i - 1]).translation.vector,
+        _ => (base * grip).translation.vector,
+    })
+}
+
 /// Base pose of an arm whose rest posture must put the grip on `grip` (m, world), with the base
 /// upright (z up) and turned about z so that the rest posture reaches along the horizontal
 /// direction `toward` (need not be normalised; only its x, y are used).

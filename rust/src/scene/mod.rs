@@ -41,6 +41,7 @@ mod welded;
 mod world;
 
 pub use arm_config::{ArmConfig, Robot, ARM_JOINTS};
+pub use arm_kinematics::arm_points;
 pub use config::{BeamConfig, Grip, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
 pub use experiment::{DesiredSource, Experiment};
 pub use plate::PlateConfig;

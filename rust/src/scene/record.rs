@@ -6,7 +6,7 @@
 //! interval (rapier solves them during the step). So position, desired position and command of a
 //! row belong together, as in eq (11) at time `t_k`.
 
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 
 use super::arm_config::ARM_JOINTS;
 use super::config::END_EFFECTORS;
@@ -150,6 +150,8 @@ pub struct Records {
     held: Vec<Vec<f64>>,
     /// `ARM_JOINTS` values per row and arm; `None` for a scene of point masses.
     joint_angles: Option<Vec<Vec<f64>>>,
+    /// The arms' base poses (world), one per arm; empty for point masses.
+    arm_bases: Vec<Isometry3<f64>>,
     /// The columns of [`PoseRecord`]; `None` with spherical grips.
     pose: Option<PoseColumns>,
 }
@@ -265,6 +267,7 @@ impl Records {
                     .map(|_| Vec::with_capacity(ARM_JOINTS * steps))
                     .collect()
             }),
+            arm_bases: Vec::new(),
             pose: None,
         }
     }
@@ -410,6 +413,19 @@ impl Records {
     /// Joint angles of arm `k` (rad), `(T, ARM_JOINTS)`; `None` for point masses.
     pub fn joint_angles(&self, k: usize) -> Option<&[f64]> {
         self.joint_angles.as_ref().map(|cols| cols[k].as_slice())
+    }
+
+    /// The arms' base poses (world), one per arm, fixed over the run; empty for point masses.
+    /// With [`Records::joint_angles`] they place every link:
+    /// [`super::arm_points`].
+    pub fn arm_bases(&self) -> &[Isometry3<f64>] {
+        &self.arm_bases
+    }
+
+    /// Sets [`Records::arm_bases`] (the scene, at construction).
+    pub(crate) fn with_arm_bases(mut self, bases: Vec<Isometry3<f64>>) -> Self {
+        self.arm_bases = bases;
+        self
     }
 }
 

@@ -161,6 +161,7 @@ impl Scene {
             (None, None) => None,
         };
         let arms = matches!(config.robot, Robot::Lwr(_));
+        let mut arm_bases = Vec::new();
         let (ends, payload): (Vec<Box<dyn EndEffector>>, _) = if rigid && !arms {
             // validate() has checked that rigid grips hold an object.
             let grips = body_grips.as_deref().unwrap_or(&[]);
@@ -199,6 +200,7 @@ impl Scene {
                     let placed = (0..n)
                         .map(|k| placement(arm, &config.start, k))
                         .collect::<Result<Vec<_>>>()?;
+                    arm_bases = placed.iter().map(|(base, _)| *base).collect();
                     placed
                         .into_iter()
                         .map(|(base, posture)| {
@@ -237,7 +239,8 @@ impl Scene {
                 .map(|(i, j)| ((i, j), (config.start[i] - config.start[j]).norm()))
                 .unzip()
         };
-        let mut records = Records::for_grips(n, &edges, config.capacity, arms);
+        let mut records =
+            Records::for_grips(n, &edges, config.capacity, arms).with_arm_bases(arm_bases);
         let mut record = Record::zeros(n, edges.len(), arms);
         let wrenches = match (rigid, body_grips) {
             (true, Some(points)) => {

@@ -1,13 +1,14 @@
 //! `SceneRecords`: the core's flat record columns (and a planner's trace) as numpy arrays of
 //! one row per step and one slice per end-effector.
 
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{PlannerTrace, Records, Robot, ARM_JOINTS};
+use crate::scene::{arm_points, PlannerTrace, Records, Robot, ARM_JOINTS};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
 /// Every step of a scene, as float64 numpy arrays (``held`` is bool). Row ``k`` is step ``k``:
 /// the state at its start ``t[k] = k dt``, the desired state and command applied over the step,
@@ -86,6 +87,11 @@ pub struct SceneRecords {
     /// else None.
     #[pyo3(get)]
     joint_limits: Option<Py<PyArray1<f64>>>,
+    /// The arms' base poses (world), fixed over the run: position (m) and orientation (w, x,
+    /// y, z) per arm, shape (N, 7) (robot="lwr"), else None. With ``joint_angles`` they place
+    /// every link (:meth:`arm_points`).
+    #[pyo3(get)]
+    arm_bases: Option<Py<PyArray2<f64>>>,
     /// Measured carrier orientations (w, x, y, z), shape (T, N, 4) (grip="rigid"), else None.
     #[pyo3(get)]
     orientation: Option<Py<PyArray3<f64>>>,
@@ -151,9 +157,52 @@ impl SceneRecords {
         self.t.bind(py).len().unwrap_or(0)
     }
 
+    /// Where the arms were: for every row and arm the base, the seven joints (A1 at the base,
+    /// A6 and A7 together at the wrist) and the grip, world (m), by the arm's forward kinematics
+    /// from ``joint_angles`` and ``arm_bases``. A polyline through each arm's points draws it;
+    /// the last point is the grip, ``x``.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray or None
+    ///     Shape (T, N, 9, 3); None for point masses (or records without ``arm_bases``).
+    fn arm_points<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray4<f64>>>> {
+        let (Some(q), Some(b)) = (&self.joint_angles, &self.arm_bases) else {
+            return Ok(None);
+        };
+        let q = q.bind(py).readonly();
+        let b = b.bind(py).readonly();
+        let (q, b) = (q.as_array(), b.as_array());
+        let (rows, arms) = (q.shape()[0], q.shape()[1]);
+        let bases: Vec<Isometry3<f64>> = (0..arms)
+            .map(|k| {
+                let r = UnitQuaternion::from_quaternion(Quaternion::new(
+                    b[[k, 3]],
+                    b[[k, 4]],
+                    b[[k, 5]],
+                    b[[k, 6]],
+                ));
+                Isometry3::from_parts(Translation3::new(b[[k, 0]], b[[k, 1]], b[[k, 2]]), r)
+            })
+            .collect();
+        let per = ARM_JOINTS + 2;
+        let mut out = Vec::with_capacity(rows * arms * per * 3);
+        for i in 0..rows {
+            for (k, base) in bases.iter().enumerate() {
+                let angles: [f64; ARM_JOINTS] = std::array::from_fn(|j| q[[i, k, j]]);
+                for p in arm_points(base, &angles) {
+                    out.extend_from_slice(p.as_slice());
+                }
+            }
+        }
+        Ok(Some(
+            PyArray1::from_vec(py, out).reshape([rows, arms, per, 3])?,
+        ))
+    }
+
     /// The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
-    /// ``coupling``, ``joint_angles``, ``joint_limits`` and the rigid grips' fields only when
-    /// present.
+    /// ``coupling``, ``joint_angles``, ``joint_limits``, ``arm_bases`` and the rigid grips'
+    /// fields only when present.
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(slf.py());
         for name in RECORD_FIELDS {
@@ -167,6 +216,9 @@ impl SceneRecords {
         if let (Some(q), Some(l)) = (&me.joint_angles, &me.joint_limits) {
             d.set_item("joint_angles", q.bind(slf.py()))?;
             d.set_item("joint_limits", l.bind(slf.py()))?;
+        }
+        if let Some(b) = &me.arm_bases {
+            d.set_item("arm_bases", b.bind(slf.py()))?;
         }
         if me.orientation.is_some() {
             for (name, _) in POSE_FIELDS {
@@ -276,6 +328,22 @@ impl SceneRecords {
             }
             None => (None, None),
         };
+        // Optional: records saved before the bases were recorded have none.
+        let arm_bases = match (d.get_item("arm_bases")?, &joint_angles) {
+            (None, _) => None,
+            (Some(_), Some(_)) => {
+                let b = array::<PyArray2<f64>>(d, "arm_bases")?;
+                shaped(d.py(), &b, "arm_bases", &[agents, 7])?;
+                Some(b)
+            }
+            (Some(_), None) => {
+                return Err(invalid(
+                    "records",
+                    "'arm_bases' only with 'joint_angles' (arms)",
+                    "arm_bases without joint angles",
+                ))
+            }
+        };
         let present: Vec<bool> = POSE_FIELDS
             .iter()
             .map(|(name, _)| d.contains(name))
@@ -337,6 +405,7 @@ impl SceneRecords {
             coupling,
             joint_angles,
             joint_limits,
+            arm_bases,
             t,
         })
     }
@@ -462,6 +531,19 @@ pub(super) fn records_to_py(
         joint_limits: match robot {
             Robot::Lwr(arm) => Some(conv::to_array1(py, &arm.joint_limits).unbind()),
             Robot::Point => None,
+        },
+        arm_bases: match r.arm_bases() {
+            [] => None,
+            bases => {
+                let flat: Vec<f64> = bases
+                    .iter()
+                    .flat_map(|b| {
+                        let (p, q) = (b.translation.vector, b.rotation);
+                        [p.x, p.y, p.z, q.w, q.i, q.j, q.k]
+                    })
+                    .collect();
+                Some(conv::to_array2(py, flat, bases.len(), 7)?.unbind())
+            }
         },
     })
 }
