@@ -5,10 +5,12 @@
 //! dynamically consistent null space), and the beam's own momentum balance while it moves.
 
 use coopdmp::scene::{
-    BeamConfig, DesiredOrientation, DesiredState, Grip, Robot, Scene, SceneConfig, Timeline,
-    STANDARD_GRAVITY,
+    BeamConfig, DesiredOrientation, Grip, Robot, Scene, SceneConfig, Timeline, STANDARD_GRAVITY,
 };
 use nalgebra::{UnitQuaternion, Vector3};
+
+mod rigid_common;
+use rigid_common::{at_rest, settle};
 
 fn arms(gravity: bool) -> SceneConfig {
     SceneConfig {
@@ -20,28 +22,6 @@ fn arms(gravity: bool) -> SceneConfig {
         },
         ..SceneConfig::for_robot(Robot::lwr())
     }
-}
-
-fn at_rest(x: &[Vector3<f64>]) -> Vec<DesiredState> {
-    x.iter().copied().map(DesiredState::at_rest).collect()
-}
-
-/// `steps` steps towards constant desired positions and orientations.
-fn settle(
-    config: SceneConfig,
-    x: &[Vector3<f64>],
-    q: &[UnitQuaternion<f64>],
-    steps: usize,
-) -> Scene {
-    let mut scene = Scene::new(config, Timeline::default()).unwrap();
-    let (desired, orientations): (Vec<_>, Vec<_>) = (
-        at_rest(x),
-        q.iter().copied().map(DesiredOrientation::at_rest).collect(),
-    );
-    for _ in 0..steps {
-        scene.step_pose(&desired, &orientations).unwrap();
-    }
-    scene
 }
 
 /// The elastic moment the rotational spring exerts for the measured orientation of carrier `k`

@@ -21,11 +21,14 @@
 
 use coopdmp::grasp::RigidGrasp;
 use coopdmp::scene::{
-    BeamConfig, DesiredOrientation, DesiredState, Grip, Record, Robot, Scene, SceneConfig,
-    Timeline, STANDARD_GRAVITY,
+    BeamConfig, DesiredOrientation, Grip, Record, Robot, Scene, SceneConfig, Timeline,
+    STANDARD_GRAVITY,
 };
 use coopdmp::Error;
 use nalgebra::{UnitQuaternion, Vector3};
+
+mod rigid_common;
+use rigid_common::{at_rest, settle};
 
 const K: f64 = 160.0;
 
@@ -35,28 +38,6 @@ fn rigid(beam: BeamConfig) -> SceneConfig {
         grip: Grip::Rigid,
         ..SceneConfig::default()
     }
-}
-
-fn at_rest(x: &[Vector3<f64>]) -> Vec<DesiredState> {
-    x.iter().copied().map(DesiredState::at_rest).collect()
-}
-
-/// `steps` steps towards constant desired positions and orientations.
-fn settle(
-    config: SceneConfig,
-    x: &[Vector3<f64>],
-    q: &[UnitQuaternion<f64>],
-    steps: usize,
-) -> Scene {
-    let mut scene = Scene::new(config, Timeline::default()).unwrap();
-    let (desired, orientations): (Vec<_>, Vec<_>) = (
-        at_rest(x),
-        q.iter().copied().map(DesiredOrientation::at_rest).collect(),
-    );
-    for _ in 0..steps {
-        scene.step_pose(&desired, &orientations).unwrap();
-    }
-    scene
 }
 
 /// The last record's grip wrenches, flat (`[f0, m0, f1, m1]`).

@@ -110,7 +110,7 @@ def _log_scene(rec, root: str, r: SceneRecords) -> None:
         rec.log(f"{root}/plan/{g}", rr.LineStrips3D([r.xd[:, g]]), static=True)
         rec.log(f"{root}/path/{g}", rr.LineStrips3D([r.x[:, g]]), static=True)
         _series(rec, f"{root}/held/{g}", t, r.held[k, g].astype(float))
-    arms = r.arm_points() if hasattr(r, "arm_points") else None
+    arms = r.arm_points()
     if arms is not None:
         # Each arm as a polyline from its base through its joints to the grip, per time.
         for a in range(arms.shape[1]):

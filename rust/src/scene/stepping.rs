@@ -212,12 +212,8 @@ impl Scene {
             };
             let payload = if let Some(beam) = &config.beam {
                 let grips = std::array::from_fn(|k| (ends[k].attach_point(), config.start[k]));
-                Some(if rigid {
-                    // Arms (validate() has checked that they carry a beam): fixed joints.
-                    Payload::insert_fixed(&mut world, beam, grips)
-                } else {
-                    Payload::insert(&mut world, beam, grips)
-                })
+                // Rigid here means arms (validate() has checked that they carry a beam).
+                Some(Payload::insert(&mut world, beam, grips, rigid))
             } else if let Some(body) = &plate {
                 let grips: Vec<_> = ends.iter().map(|e| e.attach_point()).collect();
                 Some(Payload::insert_plate(

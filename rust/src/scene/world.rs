@@ -15,7 +15,7 @@
 //! its own Newton-Euler balance (`welded.rs`), closed forms to 1e-6 (`tests/rigid_grip.rs`).
 //!
 //! Arms cannot be welded: the grip is a link of the arm's multibody, and the beam between two
-//! arms closes a loop. They hold the beam by fixed impulse joints ([`Payload::insert_fixed`]),
+//! arms closes a loop. They hold the beam by fixed impulse joints ([`Payload::insert`]),
 //! whose force *and* moment are read from the joints' impulses summed over the substeps, as for
 //! the spherical joints below: the linear rows along frame 1, the angular rows along the
 //! columns of rapier's differential of the relative rotation (`store_joint_frames` has the
@@ -91,8 +91,8 @@
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::{
-    FixedJointBuilder, ImpulseJointHandle, MassProperties, PhysicsWorld, RigidBodyBuilder,
-    RigidBodyHandle, SphericalJointBuilder,
+    FixedJointBuilder, GenericJoint, ImpulseJointHandle, MassProperties, PhysicsWorld,
+    RigidBodyBuilder, RigidBodyHandle, SphericalJointBuilder,
 };
 
 use super::config::{BeamConfig, SceneConfig};
@@ -300,11 +300,16 @@ impl<'a> WeldedObject<'a> {
 
 impl Payload {
     /// Inserts a beam between `grips[0]` and `grips[1]` at rest, its local x axis along the line
-    /// between them, held by spherical joints (rotationally free grips, Section IV-D).
+    /// between them, held by spherical joints (rotationally free grips, Section IV-D) or, with
+    /// `rigid`, by fixed joints (rigid grips on arms, whose links cannot be welded to it: see the
+    /// module docs), frame 2 then turned so that it coincides with frame 1 at the start. Frame 1
+    /// sits at the beam's end on its principal axes, frame 2 at the grip (the end-effector's
+    /// centre of mass).
     pub(crate) fn insert(
         world: &mut World,
         config: &BeamConfig,
         grips: [(AttachPoint, Vector3<f64>); 2],
+        rigid: bool,
     ) -> Self {
         let (center, rotation) = beam_pose(&grips[0].1, &grips[1].1);
         let center_local = Vector3::x() * config.center_of_mass;
@@ -324,14 +329,32 @@ impl Payload {
         let joints = (0..2)
             .map(|k| {
                 let grip = grips[k].0;
-                let joint = SphericalJointBuilder::new()
-                    .local_anchor1(ends[k])
-                    .local_anchor2(to_glam(&grip.local))
-                    .contacts_enabled(false);
+                let joint: GenericJoint = if rigid {
+                    let link = *world.physics.bodies[grip.body].rotation();
+                    FixedJointBuilder::new()
+                        .local_frame1(DPose3::from_translation(ends[k]))
+                        .local_frame2(DPose3::from_parts(
+                            to_glam(&grip.local),
+                            link.inverse() * rotation,
+                        ))
+                        .contacts_enabled(false)
+                        .into()
+                } else {
+                    SphericalJointBuilder::new()
+                        .local_anchor1(ends[k])
+                        .local_anchor2(to_glam(&grip.local))
+                        .contacts_enabled(false)
+                        .into()
+                };
                 world.physics.insert_impulse_joint(body, grip.body, joint)
             })
             .collect();
-        Self::holding(body, joints, center_local)
+        let mut payload = Self::holding(body, joints, center_local);
+        if rigid {
+            payload.angular_impulse = vec![Vector3::zeros(); 2];
+            payload.angular_rows = vec![Matrix3::identity(); 2];
+        }
+        payload
     }
 
     /// Inserts `plate` at rest with its grips at `start` (m, world; a rigid motion of the body
@@ -428,49 +451,6 @@ impl Payload {
         (payload, carriers)
     }
 
-    /// Inserts a beam between `grips[0]` and `grips[1]` at rest, its local x axis along the line
-    /// between them, held by fixed joints (rigid grips on arms, whose links cannot be welded to
-    /// it: see the module docs): frame 1 at the beam's end on its principal axes, frame 2 at the
-    /// grip (the link's centre of mass), coinciding at the start.
-    pub(crate) fn insert_fixed(
-        world: &mut World,
-        config: &BeamConfig,
-        grips: [(AttachPoint, Vector3<f64>); 2],
-    ) -> Self {
-        let (center, rotation) = beam_pose(&grips[0].1, &grips[1].1);
-        let center_local = Vector3::x() * config.center_of_mass;
-        let body = RigidBodyBuilder::dynamic()
-            .pose(DPose3::from_parts(to_glam(&center), rotation))
-            .additional_mass_properties(MassProperties::new(
-                to_glam(&center_local),
-                config.mass,
-                to_glam(&config.principal_inertia()),
-            ))
-            .can_sleep(false)
-            .build();
-        let body = world.physics.insert_body(body);
-        let half = config.length / 2.0;
-        let ends = [-half, half].map(|end| end * DVec3::X);
-        let joints = (0..2)
-            .map(|k| {
-                let grip = grips[k].0;
-                let link = *world.physics.bodies[grip.body].rotation();
-                let weld = FixedJointBuilder::new()
-                    .local_frame1(DPose3::from_translation(ends[k]))
-                    .local_frame2(DPose3::from_parts(
-                        to_glam(&grip.local),
-                        link.inverse() * rotation,
-                    ))
-                    .contacts_enabled(false);
-                world.physics.insert_impulse_joint(body, grip.body, weld)
-            })
-            .collect();
-        let mut payload = Self::holding(body, joints, center_local);
-        payload.angular_impulse = vec![Vector3::zeros(); 2];
-        payload.angular_rows = vec![Matrix3::identity(); 2];
-        payload
-    }
-
     fn holding(
         body: RigidBodyHandle,
         joints: Vec<ImpulseJointHandle>,
@@ -546,7 +526,7 @@ impl Payload {
         }
     }
 
-    /// With fixed joints ([`Payload::insert_fixed`]): the moment of the object on the grip of
+    /// With fixed joints ([`Payload::insert`] with `rigid`): the moment of the object on the grip of
     /// end-effector `k` (N m, world, about the grip point: the joint's anchor on the grip side
     /// is the link's centre of mass), the mean over the last step as for [`Payload::grip_force`];
     /// `None` with spherical joints.
@@ -619,7 +599,7 @@ mod tests {
         let mass = config.gains.mass[(0, 0)];
         let ends = start.map(|x| PointMass::insert(&mut world, &x, mass, 0.05));
         let grips = [0, 1].map(|k| (ends[k].attach_point(), start[k]));
-        let beam = Payload::insert(&mut world, &beam, grips);
+        let beam = Payload::insert(&mut world, &beam, grips, false);
         (world, ends, beam)
     }
 
