@@ -176,3 +176,12 @@ def test_the_arms_are_drawn_link_by_link_from_their_recorded_joints(tmp_path):
     back = pickle.loads(pickle.dumps(r))
     np.testing.assert_array_equal(back.arm_bases, r.arm_bases)
     np.testing.assert_array_equal(back.arm_points(), points)
+    # Bases that cannot place an arm are refused when records are rebuilt, by name.
+    bad = dict(r.to_dict(), arm_bases=r.arm_bases.copy())
+    bad["arm_bases"][1, 3:] = 0.0
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases\[1\]: expected a position and a unit"):
+        coopdmp.SceneRecords._from_dict(bad)
+    bad["arm_bases"] = r.arm_bases.copy()
+    bad["arm_bases"][0, 0] = np.nan
+    with pytest.raises(coopdmp.InvalidArgumentError, match=r"^arm_bases\[0\]"):
+        coopdmp.SceneRecords._from_dict(bad)

@@ -5,6 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::orientation::NORM_TOLERANCE;
 use crate::py::conv;
 use crate::py::errors::invalid;
 use crate::scene::{arm_points, PlannerTrace, Records, Robot, ARM_JOINTS};
@@ -334,6 +335,7 @@ impl SceneRecords {
             (Some(_), Some(_)) => {
                 let b = array::<PyArray2<f64>>(d, "arm_bases")?;
                 shaped(d.py(), &b, "arm_bases", &[agents, 7])?;
+                check_poses(&b.bind(d.py()).readonly().as_array(), "arm_bases")?;
                 Some(b)
             }
             (Some(_), None) => {
@@ -409,6 +411,24 @@ impl SceneRecords {
             t,
         })
     }
+}
+
+/// Each row of `poses` a position (3, finite) and a unit quaternion (w, x, y, z; norm within
+/// [`NORM_TOLERANCE`] of 1): what [`SceneRecords::arm_points`] can place arms by.
+fn check_poses(poses: &numpy::ndarray::ArrayView2<'_, f64>, name: &str) -> PyResult<()> {
+    for (k, row) in poses.rows().into_iter().enumerate() {
+        let row: Vec<f64> = row.iter().copied().collect();
+        crate::error::check::all_bounded(&format!("{name}[{k}]"), &row)?;
+        let norm = row[3..].iter().map(|c| c * c).sum::<f64>().sqrt();
+        if (norm - 1.0).abs() > NORM_TOLERANCE {
+            return Err(invalid(
+                &format!("{name}[{k}]"),
+                format!("a position and a unit quaternion (w, x, y, z; norm within {NORM_TOLERANCE:e} of 1)"),
+                format!("quaternion norm {norm}"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A copy of entry `key` of `d` as a numpy array of type `A` (dtype and number of axes).
