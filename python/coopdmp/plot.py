@@ -471,10 +471,14 @@ def rigid(result, path: str | Path) -> Path:
     axes[0].set(xlabel="time (s)", ylabel="max over grips |f_int| (N)", title="internal force")
     axes[1].set(xlabel="time (s)", ylabel="max over grips |m_int| (N m)", title="internal moment")
     for ax in axes:
+        if p["settle"] > 0:
+            # The carriers take up the beam's weight at the start poses: not in the metrics.
+            ax.axvspan(0.0, p["settle"], color="0.85", alpha=0.6, lw=0, label="settling (not counted)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.16), frameon=False)
     fig.suptitle(
-        f"Two carriers weld a {p['length']:g} m, {p['mass']:g} kg beam and lift it while it turns "
+        f"{'Two 7-DoF arms' if p['robot'] == 'lwr' else 'Two carriers'} hold a {p['length']:g} m, "
+        f"{p['mass']:g} kg beam rigidly and lift it while it turns "
         f"{p['turn_deg']:g} deg;\nrobot 2's demonstration ends {p['goal_offset'] * 100:g} cm out, "
         f"{p['orientation_offset_deg']:g} deg off and in {p['time_scale'] * 100:g} % of the time"
     )
