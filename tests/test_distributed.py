@@ -428,9 +428,10 @@ def test_run_agent_in_process_with_a_measured_position(tmp_path):
     np.testing.assert_array_equal(saved["x"], stuck.arrays["x"])
     # The lifecycle events; an "overrun" (a late tick, which a loaded machine makes) is timing,
     # not what this test is about.
-    # 0.3 s of a 2 s movement: short of the goal, so "incomplete", not finished.
+    # 0.3 s of a 2 s movement: short of the goal, so "incomplete", not finished. The file has no
+    # "security" field: plain links, warned about first.
     events = [e["event"] for e in saved["events"] if e["event"] != "overrun"]
-    assert events == ["start", "short_of_goal", "end"] and stuck.outcome == "incomplete"
+    assert events == ["insecure_links", "start", "short_of_goal", "end"] and stuck.outcome == "incomplete"
 
 
 def test_an_agent_whose_neighbour_never_starts_holds_instead_of_moving_alone(tmp_path, agents):

@@ -1,7 +1,8 @@
 """Optional dependencies, imported only by the functions that need them.
 
 The core (DMPs, teams, the scene, saving and loading) needs numpy alone. Figures need matplotlib
-(the ``plot`` extra), the distributed agents need eclipse-zenoh (the ``distributed`` extra). A
+(the ``plot`` extra), the distributed agents need eclipse-zenoh and, for their certificates,
+cryptography (the ``distributed`` extra). A
 function that needs an extra imports it through :func:`require`, so a missing one is reported as
 one :class:`MissingExtraError` that names the package and the ``pip install`` line, not as a bare
 ``ModuleNotFoundError`` from deep inside a call.
@@ -16,7 +17,7 @@ from types import ModuleType
 #: [project.optional-dependencies]; tests/test_extras.py checks it).
 EXTRAS = {
     "plot": ("matplotlib",),
-    "distributed": ("eclipse-zenoh",),
+    "distributed": ("eclipse-zenoh", "cryptography"),
     "ros": ("rosbags",),
     "sweep": ("distributed",),
     "viz": ("rerun-sdk",),

@@ -2,7 +2,8 @@
 
 ``coopdmp demo`` learns a built-in demonstration, rolls it out and writes a PNG plot.
 ``coopdmp agent --id I --config team.json`` runs one robot's controller of a distributed team
-(needs the ``distributed`` extra, i.e. eclipse-zenoh).
+(needs the ``distributed`` extra, i.e. eclipse-zenoh); ``coopdmp agent --init-certs DIR --config
+team.json`` writes the team's certificates and its secure team file ``DIR/team.json``.
 ``coopdmp reproduce [fig2 fig4 fig5 fig6 plate3 rigid]`` reruns the paper's experiments (and
 plate3, three carriers, and rigid, a rigid carry in 6-D), writes one PNG per figure and ``metrics.json``, prints a table of the metrics
 and exits with status 1 if an experiment does not show the effect the paper claims. ``--robot
@@ -82,11 +83,38 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _agent(args: argparse.Namespace) -> int:
+def _init_certs(args: argparse.Namespace) -> int:
     from coopdmp import ConfigError
-    from coopdmp.distributed import StartTimeout, load, run_agent
+    from coopdmp.distributed import init_certs, load
+
+    try:
+        files = init_certs(load(args.config), args.init_certs, days=args.days)
+    except (ConfigError, FileExistsError, ImportError, ValueError) as err:
+        print(f"coopdmp agent --init-certs: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(f"coopdmp agent --init-certs: {args.init_certs}: expected a folder it can write, got {err}",
+              file=sys.stderr)
+        return 2
+    team = files[-1]
+    print(f"wrote {', '.join(p.name for p in files)} to {team.parent}")
+    print(f"start each agent with: coopdmp agent --id I --config {team}")
+    print("robot I needs team.json, ca.pem, agent-I.pem and agent-I.key (mode 0600) only")
+    return 0
+
+
+def _agent(args: argparse.Namespace) -> int:
+    import warnings
+
+    from coopdmp import ConfigError
+    from coopdmp.distributed import InsecureLinksWarning, StartTimeout, load, run_agent
     from coopdmp.distributed.runner import EXIT_START_TIMEOUT, EXIT_STATUS, import_zenoh
 
+    if args.init_certs is not None:
+        return _init_certs(args)
+    if args.id is None:
+        print("coopdmp agent: --id: expected this agent's id in the team file, got nothing", file=sys.stderr)
+        return 2
     try:
         import_zenoh()
     except ImportError as err:
@@ -97,9 +125,20 @@ def _agent(args: argparse.Namespace) -> int:
         config.agent(args.id)
         if args.run_id is not None:
             config = config.with_run_id(args.run_id)
+        config.zenoh_json(args.id)  # the secure mode's certificate checks, before the session opens
     except ConfigError as err:
         print(f"coopdmp agent: {args.config}: {err}", file=sys.stderr)
         return 2
+
+    default_show = warnings.showwarning
+
+    def show(message, category, *rest, **kwargs):
+        if issubclass(category, InsecureLinksWarning):
+            print(f"coopdmp agent: warning: {message}", file=sys.stderr, flush=True)
+        else:
+            default_show(message, category, *rest, **kwargs)
+
+    warnings.showwarning = show  # the plain-links warning as one line, --quiet or not
     try:
         result = run_agent(
             config,
@@ -376,8 +415,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Runs agent --id of the team file --config: a fixed-rate loop that publishes "
         "its state and follows its neighbours' (events as JSON lines on stderr).",
     )
-    agent.add_argument("--id", type=int, required=True, help="this agent's id in the team file")
+    agent.add_argument("--id", type=int, default=None, help="this agent's id in the team file (required to run)")
     agent.add_argument("--config", required=True, help="the team JSON file shared by all agents")
+    agent.add_argument("--init-certs", metavar="DIR", default=None,
+                       help="instead of running: write a team CA, a key and certificate per agent and the "
+                            "secure team file DIR/team.json (TLS endpoints), never overwriting")
+    agent.add_argument("--days", type=float, default=365.0, help="with --init-certs: validity in days (default 365)")
     agent.add_argument("--duration", type=float, default=None, help="seconds of movement (default: the file's)")
     agent.add_argument("--record", default=None, help="write the run's record here (.npz)")
     agent.add_argument(

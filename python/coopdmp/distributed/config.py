@@ -26,9 +26,12 @@ execution settings; validated by the Rust loader, errors naming the JSON path) p
         "goal_tolerance": 0.01,          # m: a discrete agent farther than this from its goal at the
                                          # end of the duration ends "incomplete" (periodic: unused)
         "record_flush": 1.0,             # s between flushes of the partial record (see runner)
+        "security": {"certs": "certs"},  # TLS, a certificate per agent, access control (see
+                                         # security); "none": plain tcp on a trusted bench;
+                                         # absent: plain tcp with a warning
         "zenoh": {"key_prefix": "coopdmp/team"},
         "agents": [                      # one per agent of the team, ids 0..N-1 in any order
-          {"id": 0, "endpoint": "tcp/127.0.0.1:7447",
+          {"id": 0, "endpoint": "tls/127.0.0.1:7447",    # tcp/ without certificates
            "inject": {"delay": 0.0, "drop": 0.0, "seed": 0}},   # optional test faults
           ...
         ]
@@ -40,7 +43,8 @@ file's content: two runs of one unchanged file then share it, so an earlier run'
 replayed FINISHED) would pass as this run's; :func:`write` puts a fresh random one in every file it
 writes, and ``coopdmp agent --run-id`` overrides the file's (give every agent the same). :func:`write` makes such a file from a
 :class:`coopdmp.CooperativeTeam` (fit the DMPs, build the team, set gains, goals and phases, then
-write it with the endpoints). Errors are :class:`coopdmp.ConfigError` with the message
+write it with the endpoints). :func:`secure_file` turns a file into its secure twin (``tls/``
+endpoints, ``security`` naming a certificate folder). Errors are :class:`coopdmp.ConfigError` with the message
 ``"field: expected X, got Y"``, the field written as a JSON path (``dmps[1].goal[0]``,
 ``distributed.agents[2].endpoint``).
 """
@@ -69,6 +73,7 @@ from coopdmp import (
     from_json,
     to_json,
 )
+from coopdmp.distributed.security import Security
 
 #: The ``format`` of the file: the core's.
 FORMAT = "coopdmp"
@@ -82,7 +87,7 @@ Dmp = Union[DiscreteDMP, PeriodicDMP]
 _KINDS = {"discrete_team": "discrete", "periodic_team": "periodic"}
 _SECTION_KEYS = {"rate_hz", "duration", "staleness_limit", "start_timeout", "zenoh", "agents", "comment",
                  "run_id", "abort_after", "workspace_bound", "velocity_bound", "clock_tolerance",
-                 "goal_tolerance", "record_flush"}
+                 "goal_tolerance", "record_flush", "security"}
 _RUN_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 _AGENT_KEYS = {"id", "endpoint", "inject", "comment"}
 
@@ -175,6 +180,7 @@ class TeamConfig:
     clock_tolerance: float = 0.01
     goal_tolerance: float = 0.01
     record_flush: float = 1.0
+    security: Security = Security()
     source: str = "<dict>"
     raw: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -235,7 +241,16 @@ class TeamConfig:
     def zenoh_json(self, i: int) -> dict:
         """Zenoh session configuration of agent ``i``: peer mode, listening on its endpoint,
         connecting to its neighbours' endpoints (retried in the background until they listen),
-        multicast and gossip scouting off, no scouting delay at open."""
+        multicast and gossip scouting off, no scouting delay at open; in the secure mode also its
+        TLS certificate and the access control of :mod:`.security`.
+
+        Raises
+        ------
+        coopdmp.ConfigError
+            In the secure mode, if agent ``i``'s certificate files are missing or wrong.
+        """
+        from coopdmp.distributed.security import session_json
+
         return {
             "mode": "peer",
             "listen": {"endpoints": [self.agent(i).endpoint]},
@@ -246,6 +261,7 @@ class TeamConfig:
                 "retry": {"period_init_ms": 20, "period_max_ms": 200, "period_increase_factor": 1.5},
             },
             "scouting": {"delay": 0, "multicast": {"enabled": False}, "gossip": {"enabled": False}},
+            **session_json(self, i),
         }
 
 
@@ -282,6 +298,18 @@ def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
     """Validates a team file given as a decoded JSON object (see the module docstring): the team
     by the core's loader, the ``distributed`` section here.
 
+    Parameters
+    ----------
+    obj : dict
+        The decoded file.
+    source : str, optional
+        Where it came from: a relative ``security.certs`` folder is taken relative to this file's
+        folder (``"<dict>"``, the default: relative to the working directory).
+
+    Returns
+    -------
+    TeamConfig
+
     Raises
     ------
     coopdmp.ConfigError
@@ -303,6 +331,7 @@ def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
         raise _fail(SECTION, "the section of the distributed settings (required)", "nothing")
     sec = _dict(obj, SECTION, "", _SECTION_KEYS)
     settings = _parse_section(sec)
+    settings["security"] = security = _parse_security(sec, source)
     if "run_id" not in sec:
         settings["run_id"] = hashlib.blake2b(json.dumps(obj, sort_keys=True).encode(), digest_size=8).hexdigest()
     team_doc = {k: v for k, v in obj.items() if k not in (SECTION, "comment")}
@@ -325,6 +354,14 @@ def parse(obj: Any, source: str = "<dict>") -> TeamConfig:
     for k, a in enumerate(raw_agents):
         if endpoints.count(a["endpoint"]) > 1:
             raise _fail(f"{SECTION}.agents[{k}].endpoint", "an endpoint of its own", a["endpoint"])
+        tls = a["endpoint"].startswith("tls/")
+        if security.authenticated and not tls:
+            raise _fail(f"{SECTION}.agents[{k}].endpoint",
+                        f"a 'tls/host:port' endpoint ({SECTION}.security names certificates)", a["endpoint"])
+        if tls and not security.authenticated:
+            raise _fail(f"{SECTION}.agents[{k}].endpoint",
+                        f"a plain endpoint such as 'tcp/127.0.0.1:7447' (a tls/ one needs "
+                        f"{SECTION}.security.certs)", a["endpoint"])
     config = TeamConfig(
         kind=_KINDS[kind],
         n_dims=team.n_dims,
@@ -369,6 +406,26 @@ def _parse_section(sec: dict) -> dict:
     return out
 
 
+def _parse_security(sec: dict, source: str) -> Security:
+    where = f"{SECTION}.security"
+    if "security" not in sec:
+        return Security()
+    v = sec["security"]
+    if v == "none":
+        return Security("none")
+    if not isinstance(v, dict):
+        raise _fail(where, '{"certs": "<folder>"} (TLS with a certificate per agent) or "none" '
+                           "(plain links on a trusted bench)", v)
+    unknown = sorted(set(v) - {"certs", "comment"})
+    if unknown:
+        raise _fail(f"{where}.{unknown[0]}", "one of the keys ['certs', 'comment']", unknown[0])
+    certs = v.get("certs")
+    if not isinstance(certs, str) or not certs:
+        raise _fail(f"{where}.certs", "the certificate folder (a path relative to the team file)", certs)
+    base = Path(source).parent if source != "<dict>" else Path.cwd()
+    return Security("tls", (base / certs).resolve())
+
+
 def _run_id(v: Any, where: str) -> str:
     if not isinstance(v, str) or not _RUN_ID.fullmatch(v):
         raise _fail(where, "1 to 64 of the characters A-Z a-z 0-9 _ -", v)
@@ -410,6 +467,7 @@ def write(
     inject: Mapping[int, Mapping[str, float]] | None = None,
     comment: str | None = None,
     run_id: str | None = None,
+    security: str | Mapping[str, str] | None = None,
     **settings: float,
 ) -> dict:
     """The team file of ``team`` as it stands, for agents listening on ``endpoints``.
@@ -428,6 +486,9 @@ def write(
         A note kept at the top of the file.
     run_id : str, optional
         The run's id (default: 16 random hex digits, a fresh one per call).
+    security : str or dict, optional
+        ``{"certs": folder}`` (the endpoints must then be ``tls/``) or ``"none"`` (see
+        :mod:`.security`; default: absent, plain links with a warning).
     **settings
         Any other field of the ``distributed`` section (``abort_after``, ``workspace_bound``, ...).
 
@@ -444,6 +505,7 @@ def write(
         "start_timeout": start_timeout,
         "run_id": secrets.token_hex(8) if run_id is None else run_id,
         **settings,
+        **({} if security is None else {"security": security if isinstance(security, str) else dict(security)}),
         "zenoh": {"key_prefix": key_prefix},
         "agents": [{"id": i, "endpoint": ep} for i, ep in enumerate(endpoints)],
     }
@@ -453,4 +515,37 @@ def write(
     if comment is not None:
         obj["comment"] = comment
     parse(obj)
+    return obj
+
+
+def secure_file(config: TeamConfig, certs: str = ".") -> dict:
+    """The team file of ``config`` in the secure mode: every endpoint ``tls/`` at the same host
+    and port, ``distributed.security`` naming the certificate folder ``certs`` (relative to where
+    the file will be written). :func:`.certs.init_certs` writes it beside the certificates.
+
+    Parameters
+    ----------
+    config : TeamConfig
+        The team file (plain or already secure).
+    certs : str
+        The folder of the certificates, relative to the new file (default: its own folder).
+
+    Returns
+    -------
+    dict
+        The decoded file (``json.dump`` it).
+
+    Raises
+    ------
+    coopdmp.ConfigError
+        If an endpoint is neither ``tcp/`` nor ``tls/`` (no other link has certificates).
+    """
+    obj = json.loads(json.dumps(config.raw))
+    sec = obj[SECTION]
+    for k, a in enumerate(sec["agents"]):
+        proto, _, address = a["endpoint"].partition("/")
+        if proto not in ("tcp", "tls"):
+            raise _fail(f"{SECTION}.agents[{k}].endpoint", "a tcp/ or tls/ endpoint to secure", a["endpoint"])
+        a["endpoint"] = f"tls/{address}"
+    sec["security"] = {"certs": certs}
     return obj

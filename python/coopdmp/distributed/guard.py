@@ -32,8 +32,10 @@ reason             the message is dropped when
 ``SEQ_SLACK`` is the runner's longest catch-up burst (``REANCHOR_PERIODS``) plus two boundary
 steps: a sender behind its schedule runs that many steps back to back, never more.
 
-What this does not do: authenticate. Any process that can publish on the key and knows the run
-id can send plausible states; keeping strangers off the keys is Zenoh's access control and TLS.
+What this does not do: authenticate. On plain links any process that can publish on the key and
+knows the run id can send plausible states; the secure mode (:mod:`.security`: TLS with a
+certificate per agent, access control per key) keeps strangers off the links and every agent off
+the others' keys, and these checks still apply to what passes.
 """
 
 from __future__ import annotations

@@ -51,6 +51,11 @@ it runs at most ``1.5 staleness_limit / dt + 2`` steps between a neighbour's las
 own hold (the limit's steps, plus the longest catch-up burst, plus the two steps that straddle
 the boundaries), however late the operating system runs it.
 
+Links: in the secure mode (``distributed.security`` names certificates) the session is TLS with
+this agent's certificate and Zenoh's access control (:mod:`.security`); on plain links the agent
+warns once (:class:`.security.InsecureLinksWarning` and the event "insecure_links") unless the
+file says ``"security": "none"``.
+
 Events go to stderr as JSON lines, to ``<key_prefix>/agent/<id>/event``, and into the record.
 """
 
@@ -63,6 +68,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections import Counter, deque
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,6 +79,7 @@ import numpy as np
 from coopdmp.distributed import wire
 from coopdmp.distributed.config import TeamConfig
 from coopdmp.distributed.guard import REANCHOR_PERIODS, Guard
+from coopdmp.distributed.security import InsecureLinksWarning, warning_text
 
 EXTRA_HINT = (
     "coopdmp agent needs the Zenoh bindings of the 'distributed' extra: "
@@ -339,6 +346,8 @@ class AgentRunner:
         ------
         ImportError
             Without the ``distributed`` extra.
+        coopdmp.ConfigError
+            In the secure mode, if this agent's certificate files are missing or wrong.
         StartTimeout
             If a neighbour was not heard from within the configured ``start_timeout``.
         """
@@ -352,6 +361,10 @@ class AgentRunner:
                 congestion_control=zenoh.CongestionControl.DROP,
             )
             self._event_pub = session.declare_publisher(cfg.event_key(self.id))
+            if cfg.security.mode == "unset":
+                text = warning_text(self.id)
+                self._event("insecure_links", detail=text)
+                warnings.warn(text, InsecureLinksWarning, stacklevel=2)
             subs = [
                 session.declare_subscriber(cfg.state_key(j), lambda sample, s=s: self._on_sample(s, sample))
                 for s, j in enumerate(self.neighbours)
