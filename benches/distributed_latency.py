@@ -10,9 +10,15 @@ and prints, as Markdown:
   the tick-to-tick period, the work per tick (wake-up to end of publish), missed periods;
 - the start skew between agents and the largest position difference from the single-process team.
 
+``--secure`` runs the same team in the secure mode (TLS with a certificate per agent and access
+control, certificates made fresh by ``init_certs``); without it the links are plain TCP
+(``"security": "none"``). ``--pairs N`` instead runs N plain and N secure runs of ``--duration``
+s in turn (plain, secure, plain, ...), so that both see the same load, and prints one row each.
+
 Usage::
 
-    python benches/distributed_latency.py [--duration 10] [--rate 1000] [--json out.json]
+    python benches/distributed_latency.py [--duration 10] [--rate 1000] [--secure] [--json out.json]
+    python benches/distributed_latency.py --pairs 4 --duration 3
 
 Build the extension in release mode first (``maturin develop -r``): a debug build adds tens of
 microseconds of Rust per step.
@@ -33,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coopdmp.distributed import collect, load, load_record
+from coopdmp.distributed import collect, init_certs, load, load_record
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "distributed_team.json"
 
@@ -61,17 +67,20 @@ def cpu_model() -> str:
 
 
 def run(duration: float, rate: float, workdir: Path, *, inject: dict | None = None, limit: float = 0.5,
-        kill: tuple[int, float] | None = None) -> dict:
+        kill: tuple[int, float] | None = None, secure: bool = False) -> dict:
     cfg = json.loads(EXAMPLE.read_text())
     sec = cfg["distributed"]
     sec.update(duration=duration, rate_hz=rate, staleness_limit=limit, zenoh={"key_prefix": "coopdmp/bench"})
     sec["run_id"] = f"bench-{os.getpid()}-{time.time_ns()}"
+    sec["security"] = "none"  # a bench on loopback; --secure replaces it with certificates
     for a in sec["agents"]:
         a["endpoint"] = f"tcp/127.0.0.1:{free_port()}"
         if inject:
             a["inject"] = dict(inject, seed=a["id"])
     path = workdir / "team.json"
     path.write_text(json.dumps(cfg))
+    if secure:
+        path = init_certs(load(path), workdir / "certs")[-1]
     records = [workdir / f"agent{i}.npz" for i in range(3)]
     start_at = time.time() + 1.5
     load_before = os.getloadavg()
@@ -174,6 +183,20 @@ def faults(rate: float, duration: float) -> None:
               f"after it (speed at the kill {d['speed_at_kill_m_s']:.2f} m/s), then not at all")
 
 
+def pairs(n: int, rate: float, duration: float) -> None:
+    """Prints plain and secure runs in turn: what TLS and the access control cost under one load."""
+    print("| run | links | latency median (us) | latency p90 (us) | work per tick median (us) | "
+          "tick lateness median (us) | max abs(x - x_team) (mm) | load average after |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k in range(n):
+        for secure in (False, True):
+            with tempfile.TemporaryDirectory() as tmp:
+                r = run(duration, rate, Path(tmp), secure=secure)
+            print(f"| {k + 1} | {'tls + acl' if secure else 'plain tcp'} | {r['latency_us']['median']:.0f} | "
+                  f"{r['latency_us']['p90']:.0f} | {r['busy_us']['median']:.1f} | {r['lateness_us']['median']:.0f} | "
+                  f"{r['max_dx_vs_team_mm']:.2f} | {r['loadavg_after'][0]:.2f} |", flush=True)
+
+
 def table(name: str, d: dict) -> str:
     return (f"| {name} | {d['median']:.1f} | {d['p90']:.1f} | {d['p99']:.1f} | {d['p99.9']:.1f} | "
             f"{d['max']:.1f} | {d['n']} |")
@@ -184,18 +207,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=10.0, help="seconds of run (default 10)")
     ap.add_argument("--rate", type=float, default=1000.0, help="loop rate in Hz (default 1000)")
     ap.add_argument("--json", default=None, help="also write the numbers here")
+    ap.add_argument("--secure", action="store_true", help="TLS links with certificates and access control")
+    ap.add_argument("--pairs", type=int, default=0,
+                    help="instead: N plain and N secure runs of --duration s in turn, one row each")
     ap.add_argument("--faults", action="store_true",
                     help="instead: runs of --duration s with injected delay/loss and with a killed agent")
     args = ap.parse_args(argv)
     if args.faults:
         faults(args.rate, args.duration)
         return 0
+    if args.pairs:
+        pairs(args.pairs, args.rate, args.duration)
+        return 0
     from importlib.metadata import version
 
     import coopdmp
 
     with tempfile.TemporaryDirectory() as tmp:
-        res = run(args.duration, args.rate, Path(tmp))
+        res = run(args.duration, args.rate, Path(tmp), secure=args.secure)
+    res["links"] = "tls + access control" if args.secure else "plain tcp"
     res["step_call_us"] = step_cost(EXAMPLE)
     res["machine"] = {
         "cpu": cpu_model(),
@@ -210,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
     m = res["machine"]
     print(f"machine: {m['cpu']}, {m['cores']} cores, Linux {m['kernel']}, Python {m['python']}, "
           f"zenoh {m['zenoh']}; {m['date']}")
-    print(f"3 agents x {args.duration:g} s at {args.rate:g} Hz; load average before/after: "
+    print(f"3 agents x {args.duration:g} s at {args.rate:g} Hz, {res['links']} links; load average before/after: "
           f"{res['loadavg_before'][0]:.2f} / {res['loadavg_after'][0]:.2f}\n")
     print("| quantity (us) | median | p90 | p99 | p99.9 | max | samples |")
     print("|---|---|---|---|---|---|---|")
