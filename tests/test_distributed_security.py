@@ -17,7 +17,7 @@ against what the agents recorded:
 - Zenoh really reads `enable_mtls` and `verify_name_on_connect` (switched off, the refused links
   open), and `init-certs` writes what it says, with 0600 keys, and never overwrites.
 
-Each test with agents takes 4-6 s on two busy cores; every wait is bounded.
+Each test with agents takes 5-8 s on two busy cores (load average 7); every wait is bounded.
 """
 
 from __future__ import annotations

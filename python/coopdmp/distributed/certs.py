@@ -169,6 +169,20 @@ def check_agent_files(directory: Path, i: int, where: str) -> tuple[Path, Path, 
     certificate's common name is ``agent-<i>`` and the CA signed it, so that a wrong file fails
     here with its name rather than as a refused TLS handshake.
 
+    Parameters
+    ----------
+    directory : Path
+        The certificate folder.
+    i : int
+        The agent.
+    where : str
+        The config field to name in an error.
+
+    Returns
+    -------
+    tuple of Path
+        ``(CA certificate, certificate, private key)``, as :func:`agent_files`.
+
     Raises
     ------
     coopdmp.ConfigError

@@ -91,6 +91,19 @@ def session_json(config: "TeamConfig", i: int) -> dict:
     """The TLS and access-control part of agent ``i``'s Zenoh configuration (empty unless the
     mode is ``"tls"``).
 
+    Parameters
+    ----------
+    config : TeamConfig
+        The team file.
+    i : int
+        The agent.
+
+    Returns
+    -------
+    dict
+        ``transport.link`` (TLS only, this agent's certificate and key, the team CA, mutual TLS,
+        name checks) and ``access_control``, to merge into the session configuration.
+
     Raises
     ------
     coopdmp.ConfigError
@@ -98,7 +111,7 @@ def session_json(config: "TeamConfig", i: int) -> dict:
         another CA (:func:`.certs.check_agent_files`).
     """
     sec = config.security
-    if not sec.authenticated:
+    if not sec.authenticated or sec.certs is None:
         return {}
     ca, cert, key = check_agent_files(sec.certs, i, "distributed.security.certs")
     tls = {
@@ -117,7 +130,20 @@ def session_json(config: "TeamConfig", i: int) -> dict:
 
 
 def access_control(config: "TeamConfig", i: int) -> dict:
-    """Zenoh's ``access_control`` section for agent ``i``: the rules of the module docstring."""
+    """Zenoh's ``access_control`` section for agent ``i``: the rules of the module docstring.
+
+    Parameters
+    ----------
+    config : TeamConfig
+        The team file (its keys, run id and formation).
+    i : int
+        The agent whose session enforces the rules.
+
+    Returns
+    -------
+    dict
+        ``enabled``, ``default_permission`` (deny), ``rules``, ``subjects``, ``policies``.
+    """
     everyone = [common_name(a.id) for a in config.agents]
     run = f"{config.key_prefix}/run/{config.run_id}/agent"
     rules = [
