@@ -1,4 +1,4 @@
-//! The articulated arms (`Robot::Lwr`) against the mechanics the Cartesian impedance promises.
+//! The articulated arms (`Robot::Arm`) against the mechanics the Cartesian impedance promises.
 //!
 //! An arm is not a point mass: it has 16 kg of links, a configuration-dependent apparent mass,
 //! joint limits and gravity on every link. What must still hold, whatever the implementation:
@@ -12,8 +12,8 @@
 use coopdmp::dmp::{DiscreteDmp, DiscreteParams, Execution};
 use coopdmp::formation::Formation;
 use coopdmp::scene::{
-    arm_points, run_experiment, ArmConfig, BeamConfig, CouplingSource, DesiredState, Records,
-    Robot, Scene, SceneConfig, Timeline, ARM_JOINTS, STANDARD_GRAVITY,
+    arm_points, run_experiment, ArmConfig, ArmModel, BeamConfig, CouplingSource, DesiredState,
+    Records, Robot, Scene, SceneConfig, Timeline, ARM_JOINTS, STANDARD_GRAVITY,
 };
 use coopdmp::team::{Cooperation, Team};
 use nalgebra::Vector3;
@@ -64,7 +64,12 @@ fn the_rest_posture_puts_each_flange_on_its_start_position() {
         let x = scene.positions()[k];
         assert!((x - config.start[k]).norm() < 1e-12, "arm {k} at {x}");
         let q = scene.joint_angles(k).unwrap();
-        assert_eq!(q, ArmConfig::default().rest_posture.map(|a| q0(a, &q)));
+        let rest: Vec<f64> = ArmConfig::default()
+            .rest_posture
+            .iter()
+            .map(|&a| q0(a, &q))
+            .collect();
+        assert_eq!(q, rest);
     }
     assert!(Scene::new(SceneConfig::default(), Timeline::default())
         .unwrap()
@@ -74,7 +79,7 @@ fn the_rest_posture_puts_each_flange_on_its_start_position() {
 
 /// `a` where the read-back angle is within rounding of it (the multibody integrates the rest
 /// posture as one displacement), so `assert_eq!` compares postures, not rounding.
-fn q0(a: f64, q: &[f64; ARM_JOINTS]) -> f64 {
+fn q0(a: f64, q: &[f64]) -> f64 {
     q.iter()
         .copied()
         .find(|b| (a - b).abs() < 1e-12)
@@ -131,7 +136,7 @@ fn a_static_force_at_the_flange_deflects_it_by_f_over_k() {
 /// all joints; negative means past a limit.
 fn closest_to_a_limit(arm: &ArmConfig, substeps: usize) -> f64 {
     let config = SceneConfig {
-        robot: Robot::Lwr(arm.clone()),
+        robot: Robot::Arm(arm.clone()),
         solver_iterations: substeps,
         ..arms(None, true)
     };
@@ -148,7 +153,7 @@ fn closest_to_a_limit(arm: &ArmConfig, substeps: usize) -> f64 {
         scene.step(&desired).unwrap();
         let q = scene.joint_angles(0).unwrap();
         for i in 0..ARM_JOINTS {
-            closest = closest.min(arm.joint_limits[i] - q[i].abs());
+            closest = closest.min(arm.model.joints[i].upper - q[i].abs());
         }
     }
     closest
@@ -404,7 +409,7 @@ fn bad_arm_configurations_are_refused_with_the_field_named() {
     let mut arm = ArmConfig::default();
     arm.rest_posture[3] = 2.5;
     let config = SceneConfig {
-        robot: Robot::Lwr(arm),
+        robot: Robot::Arm(arm),
         ..SceneConfig::default()
     };
     let err = Scene::new(config, Timeline::default()).err().unwrap();
@@ -446,7 +451,7 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
         Vector3::new(0.82, -0.17, -0.5),
     ];
     let config = SceneConfig {
-        robot: Robot::Lwr(ArmConfig {
+        robot: Robot::Arm(ArmConfig {
             bases: Some(bases.clone()),
             ..ArmConfig::default()
         }),
@@ -465,7 +470,7 @@ fn explicit_bases_get_a_solved_start_posture_that_holds_still() {
         );
     }
     let mut far = config;
-    far.robot = Robot::Lwr(ArmConfig {
+    far.robot = Robot::Arm(ArmConfig {
         bases: Some(vec![bases[0], Vector3::new(3.0, 0.0, 0.0)]),
         ..ArmConfig::default()
     });
@@ -496,7 +501,7 @@ fn with_bases_beside_the_paths_the_arms_carry_the_beam_through_the_fig6_motion()
         assert!((bases[k] - expected[k]).norm() < 0.01, "{}", bases[k]);
     }
     let config = SceneConfig {
-        robot: Robot::Lwr(ArmConfig {
+        robot: Robot::Arm(ArmConfig {
             bases: Some(bases),
             ..ArmConfig::default()
         }),
@@ -603,8 +608,8 @@ fn the_recorded_joint_angles_and_bases_place_every_grip_where_the_physics_has_it
         let q = records.joint_angles(k).unwrap();
         let x = records.position(k);
         for i in 0..records.len() {
-            let angles: [f64; ARM_JOINTS] = std::array::from_fn(|j| q[ARM_JOINTS * i + j]);
-            let points = arm_points(&records.arm_bases()[k], &angles);
+            let angles = &q[ARM_JOINTS * i..ARM_JOINTS * (i + 1)];
+            let points = arm_points(&ArmModel::lwr(), &records.arm_bases()[k], angles);
             let grip = Vector3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
             worst = worst.max((points[ARM_JOINTS + 1] - grip).norm());
             assert_eq!(points[0], records.arm_bases()[k].translation.vector);

@@ -237,7 +237,7 @@ fn carriers_other_than_a_pair_are_refused_where_they_cannot_work() {
         ..Default::default()
     };
     assert!(err(SceneConfig {
-        robot: Robot::Lwr(arm),
+        robot: Robot::Arm(arm),
         ..plate.clone()
     })
     .starts_with("arm.bases: expected 3 bases, one per arm"));

@@ -1,4 +1,4 @@
-//! The 7-DoF arms holding the beam rigidly (`Grip::Rigid` with `Robot::Lwr`), against
+//! The 7-DoF arms holding the beam rigidly (`Grip::Rigid` with `Robot::Arm`), against
 //! mechanics: the same closed forms as the point carriers of `tests/rigid_grip.rs` where the
 //! arms' own dynamics drop out at rest (a torque-controlled arm at rest exerts on its grip
 //! exactly the wrench its law commands, `J^T` being of full rank and the posture torques in its

@@ -30,8 +30,8 @@ def assert_arms_inside_limits(result):
     for rec in result.runs.values():
         if isinstance(rec, coopdmp.SceneRecords):
             q, limits = rec.joint_angles, rec.joint_limits
-            assert q.shape == (len(rec), 2, 7) and limits.shape == (7,)
-            assert np.all(np.abs(q) < limits)
+            assert q.shape == (len(rec), 2, 7) and limits.shape == (7, 2)
+            assert np.all((limits[:, 0] < q) & (q < limits[:, 1]))
 
 
 def test_fig4_with_the_arms_cooperation_keeps_the_formation_and_the_other_arm_yields():

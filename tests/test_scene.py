@@ -126,8 +126,10 @@ def test_arm_bases_beside_stand_to_the_right_of_each_grips_path_and_below_it():
     scene = BeamScene(np.hstack([start, np.zeros((2, 1))]), beam=None, robot="lwr", arm_bases=bases)
     scene.run(np.broadcast_to(scene.positions, (20, 2, 3)))
     rec = scene.records
-    assert rec.joint_angles.shape == (20, 2, 7) and rec.joint_limits.shape == (7,)
-    assert np.all(np.abs(rec.joint_angles) < rec.joint_limits)
+    assert rec.joint_angles.shape == (20, 2, 7) and rec.joint_limits.shape == (7, 2)
+    lower, upper = rec.joint_limits.T
+    assert np.all((lower < rec.joint_angles) & (rec.joint_angles < upper))
+    np.testing.assert_array_equal(lower, -upper)
     assert {"joint_angles", "joint_limits"} <= set(rec.to_dict())
     point = BeamScene(START, beam=None).records
     assert point.joint_angles is None and point.joint_limits is None
@@ -266,7 +268,7 @@ def test_planned_coupling_lowers_the_internal_force_through_python():
         (dict(start=START, dt=0.0), "^dt: expected a finite value > 0"),
         (dict(start=START, solver_iterations=0), "^solver_iterations: expected an integer >= 1"),
         (dict(start=[[0, 0, 0], [0, 0, 0]], beam=None), "^start: expected two distinct grip"),
-        (dict(start=START, robot="kuka"), '^robot: expected "point" or "lwr", got kuka'),
+        (dict(start=START, robot="kuka"), '^robot: expected "point", "lwr" or the path of a .urdf file, got \'kuka\''),
     ],
 )
 def test_bad_scene_arguments_raise_clear_errors(kwargs, match):

@@ -66,12 +66,22 @@ from coopdmp._core import (
     run_experiment,
     to_json,
 )
+import pathlib as _pathlib
+
 from coopdmp._extras import MissingExtraError
 from coopdmp.io import load, save
 from coopdmp.model_size import KernelSelection, select_n_basis
 from coopdmp.orientation import quat_from_scipy, quat_to_scipy
 
+#: The built-in LWR 4+-like arm as a URDF file (``robot=LWR_URDF`` is ``robot="lwr"``, bit for bit).
+LWR_URDF = _pathlib.Path(__file__).parent / "data" / "lwr.urdf"
+#: A 6-DoF example arm in URDF (turned joint frames, a camera, a tool frame); it needs rotor
+#: inertia (``arm_armature``), e.g. (0.05, 0.05, 0.05, 0.01, 0.01, 0.01) kg m^2.
+SIX_URDF = _pathlib.Path(__file__).parent / "data" / "six.urdf"
+
 __all__ = [
+    "LWR_URDF",
+    "SIX_URDF",
     "BeamScene",
     "ConfigError",
     "CooperativeTeam",

@@ -3108,8 +3108,9 @@ class SceneRecords:
     """Every step of a scene of N end-effectors: t (T,); x, v, xd, vd, command, grip_force
     (T, N, 3); internal_force, formation_error (T,); tensions (T, E) per edge of the grip graph,
     edges (E, 2); held (T, N) bool; from run_experiment also the team's phase and coupling
-    (T, N, n_dims), else None; with robot="lwr" the arms' joint_angles (T, N, 7) rad and their
-    symmetric joint_limits (7,) rad, else None; with grip="rigid" orientation and
+    (T, N, n_dims), else None; with arms of J joints (robot="lwr", J = 7, or a URDF file) their
+    joint_angles (T, N, J) rad, joint_limits (J, 2) rad (lower, upper) and arm_bases (N, 7),
+    else None; with grip="rigid" orientation and
     orientation_desired (T, N, 4) (w, x, y, z), angular_velocity, torque, grip_moment (T, N, 3),
     internal_wrench (T, N, 6), internal_force_norm and internal_moment (T,), else None."""
 
@@ -3161,11 +3162,11 @@ class SceneRecords:
         (run_experiment), else None."""
     @property
     def joint_angles(self) -> F64 | None:
-        """The arms' joint angles at ``t[k]`` (rad), shape (T, N, 7) (robot="lwr"), else None."""
+        """The arms' joint angles at ``t[k]`` (rad), shape (T, N, J) for arms of J joints, else
+        None."""
     @property
     def joint_limits(self) -> F64 | None:
-        """Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
-        else None."""
+        """Each joint's lower and upper limit (rad), shape (J, 2) for arms, else None."""
     @property
     def arm_bases(self) -> F64 | None:
         """The arms' base poses (world), fixed over the run: position (m) and orientation (w, x,
@@ -3201,19 +3202,20 @@ class SceneRecords:
         """Largest internal moment over the grips, ``max_k |m_k^int|`` (N m), shape (T,)
         (grip="rigid"), else None."""
     def arm_points(self) -> F64 | None:
-        """Where the arms were: for every row and arm the base, the seven joints (A1 at the base,
-        A6 and A7 together at the wrist) and the grip, world (m), by the arm's forward kinematics
-        from ``joint_angles`` and ``arm_bases``. A polyline through each arm's points draws it;
-        the last point is the grip, ``x``.
+        """Where the arms were: for every row and arm the base, each of the J joints (for the
+        built-in arm A1 at the base, A6 and A7 together at the wrist) and the grip, world (m),
+        by the arm's forward kinematics from ``joint_angles`` and ``arm_bases``. A polyline
+        through each arm's points draws it; the last point is the grip, ``x``.
 
         Returns
         -------
         numpy.ndarray or None
-            Shape (T, N, 9, 3); None for point masses (or records without ``arm_bases``)."""
+            Shape (T, N, J + 2, 3) (J = 7 for ``robot="lwr"``); None for point masses (or
+            records without ``arm_bases``)."""
     def to_dict(self) -> dict[str, npt.NDArray[np.generic]]:
         """The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
-        ``coupling``, ``joint_angles``, ``joint_limits``, ``arm_bases`` and the rigid grips'
-        fields only when present."""
+        ``coupling``, ``joint_angles``, ``joint_limits``, ``arm_bases``, ``arm_model`` (the
+        arm's JSON) and the rigid grips' fields only when present."""
     @staticmethod
     def _from_dict(d: dict[str, npt.NDArray[np.generic]]) -> SceneRecords:
         """Records from :meth:`to_dict`'s dict (copies, shapes and dtypes checked); what
@@ -3274,22 +3276,34 @@ class BeamScene:
             formation's).
         end_effector_radius : float, default 0.05
             Sets the end-effectors' rotational inertia only (m).
-        robot : {"point", "lwr"}, default "point"
-            What carries the grips: one point mass each, driven by eq (11) exactly, or 7-DoF
-            LWR-like arms under Cartesian impedance control, two or (around a plate) three and more
-            (their own inertia stands in for ``mass``; bases placed outboard of the start grips,
-            facing the other grip of a pair or the grips' centroid).
+        robot : {"point", "lwr"} or str or os.PathLike, optional
+            What carries the grips (default None, "point"): one point mass each, driven by eq (11)
+            exactly, or arms under Cartesian impedance control, two or (around a plate) three and
+            more (their own inertia stands in for ``mass``; bases placed outboard of the start
+            grips, facing the other grip of a pair or the grips' centroid): "lwr" the built-in 7-DoF
+            LWR-like arm, or the path of a URDF file (a ``str`` ending in ``.urdf``, or a
+            ``pathlib.Path``) for any serial arm of revolute joints, its limits, link inertias and
+            tool frame read from the file (:data:`coopdmp.LWR_URDF` is the built-in arm).
+        arm_tip : str, optional
+            With a URDF ``robot``: the tool link the grip sits on. Default None: the leaf link
+            behind the most revolute joints.
         arm_bases : array_like (N, 3), optional
             With ``robot="lwr"``: where the arm bases stand (m), one per arm; each faces its start grip and the
             start posture is solved for. Place them beside the middle of each grip's path for runs
             that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
             computes such bases from the grips' start and goal.
-        arm_posture : array_like (7,), optional
-            With ``robot="lwr"``: the arms' rest posture (rad), their start posture with the default
+        arm_posture : array_like (J,), optional
+            With arms of J joints: the arms' rest posture (rad), their start posture with the default
             placement and the target of their null-space posture control. Default (0, 15, 0, 105, 0,
             -30, 0) degrees: the flange level, facing the other arm. (0, 15, 0, 105, 0, 60, 0)
             degrees points the flange down, so that a grip held from above turns about the vertical
             by the last joint alone (the rigid carry of ``coopdmp reproduce rigid --robot lwr``).
+            A URDF arm's default is its zero posture moved inside the limits: give one that reaches.
+        arm_armature : array_like (J,), optional
+            With arms: each joint's reflected rotor inertia (kg m², >= 0), which a URDF does not
+            state; default None (zeros). The controller's damping acts once per step and needs the
+            joints heavy enough for it at ``dt``: an arm that is not is refused (``arm.armature``),
+            typically a URDF wrist of grams; 0.01 to 0.1 kg m² is what geared drives reflect.
         grip : {"spherical", "rigid"}, default "spherical"
             How the grips hold the object. "spherical": rotationally free (the paper's). "rigid":
             welded, position and orientation; each point carrier is then a rigid body of mass
@@ -3498,7 +3512,7 @@ def run_experiment(
     start : array_like (N, 3), optional
         Initial grip positions (m); default the team's current positions (zero on the axes beyond
         ``team.n_dims``).
-    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases, arm_posture, grip, rotation
+    beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_tip, arm_bases, arm_posture, arm_armature, grip, rotation
         As for :class:`BeamScene` (``beam`` defaults to True for a team of two).
 
     Returns

@@ -6,6 +6,7 @@ and what a call accepts where an array is expected. They exist at runtime (``Typ
 and aliases), so ``from coopdmp.types import FitReport`` works in annotations and in code alike.
 """
 
+import os
 from typing import Any, Dict, Literal, Optional, Sequence, TypedDict, Union
 
 import numpy as np
@@ -236,12 +237,20 @@ class SceneKeywords(TypedDict, total=False):
         Default None (the beam length, or the start distance).
     end_effector_radius : float
         Default 0.05 (m).
-    robot : {'point', 'lwr'}
-        Default 'point'.
+    robot : {'point', 'lwr'} or str or os.PathLike
+        Default None ('point'); 'lwr' the built-in arm; a path to a ``.urdf`` file any serial
+        arm of revolute joints (its limits, inertias and tool frame from the file).
+    arm_tip : str, optional
+        With a URDF ``robot``: the tool link the grip sits on; default None (the leaf link
+        behind the most revolute joints).
     arm_bases : array_like, shape (N, 3), optional
         Default None (outboard of the start grips).
-    arm_posture : array_like, shape (7,), optional
-        The arms' rest posture (rad); default None ((0, 15, 0, 105, 0, -30, 0) degrees).
+    arm_posture : array_like, shape (J,), optional
+        The arms' rest posture (rad), one angle per joint; default None ((0, 15, 0, 105, 0,
+        -30, 0) degrees for 'lwr'; a URDF arm's zero posture moved inside its limits).
+    arm_armature : array_like, shape (J,), optional
+        Reflected rotor inertia per joint (kg m^2); default None (zeros). Light URDF wrists
+        need it: an arm too light for the damping at ``dt`` is refused (``arm.armature``).
     grip : {'spherical', 'rigid'}
         Default 'spherical' (rotationally free, the paper's); 'rigid' welds the object to its
         carriers (point masses, or arms holding a beam).
@@ -260,8 +269,10 @@ class SceneKeywords(TypedDict, total=False):
     solver_iterations: Optional[int]  # default None (8 with point masses, 2 with arms)
     desired_distance: Optional[float]  # default None (the beam length or the start distance)
     end_effector_radius: float  # default 0.05 (m)
-    robot: Literal["point", "lwr"]  # default "point"
+    robot: Optional[Union[Literal["point", "lwr"], str, "os.PathLike[str]"]]  # default None ("point")
+    arm_tip: Optional[str]  # default None (the leaf behind the most revolute joints)
     arm_bases: Optional[ArrayLike]  # default None (outboard of the start grips)
-    arm_posture: Optional[ArrayLike]  # default None ((0, 15, 0, 105, 0, -30, 0) deg)
+    arm_posture: Optional[ArrayLike]  # default None ((0, 15, 0, 105, 0, -30, 0) deg for "lwr")
+    arm_armature: Optional[ArrayLike]  # default None (no rotor inertia)
     grip: Literal["spherical", "rigid"]  # default "spherical"
     rotation: Optional[Dict[str, float]]  # default None (inertia 0.1, damping 1.2, stiffness 1.6)

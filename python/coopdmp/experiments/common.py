@@ -258,7 +258,8 @@ def check_arms(res: "ExperimentResult", keys: list[str], kwargs: Mapping[str, An
     for key in keys:
         rec = res.runs[key]
         q, limits = np.asarray(rec.joint_angles), np.asarray(rec.joint_limits)
-        m = limits - np.abs(q)  # (T, 2, 7)
+        # Distance to the nearer of each joint's lower and upper limit, (T, N, 7).
+        m = np.minimum(q - limits[:, 0], limits[:, 1] - q)
         i = np.unravel_index(int(np.argmin(m)), m.shape)
         if m[i] < margin:
             margin, where = float(m[i]), (int(i[1]), int(i[2]))

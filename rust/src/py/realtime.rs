@@ -35,7 +35,7 @@ fn scene_config(
 ) -> PyResult<SceneConfig> {
     let mut config = match robot {
         "point" => SceneConfig::default(),
-        "lwr" => SceneConfig::for_robot(Model::Lwr(ArmConfig::default())),
+        "lwr" => SceneConfig::for_robot(Model::Arm(ArmConfig::default())),
         other => {
             return Err(invalid(
                 "robot",
@@ -195,7 +195,7 @@ impl PySceneRobot {
             self.config.n_agents(),
             match self.config.robot {
                 Model::Point => "'point'",
-                Model::Lwr(_) => "'lwr'",
+                Model::Arm(_) => "'lwr'",
             },
             if self.config.beam.is_some() {
                 "True"

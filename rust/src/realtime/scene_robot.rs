@@ -45,7 +45,7 @@ impl SceneRobot {
         let count = check_count("config.start", config.n_agents())?;
         let mass = match config.robot {
             Model::Point => config.gains.scalar_mass(),
-            Model::Lwr(_) => None,
+            Model::Arm(_) => None,
         };
         Ok(Self {
             scene: Scene::new(config, timeline)?,

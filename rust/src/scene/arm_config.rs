@@ -1,17 +1,19 @@
-//! The robot model of a scene: the reference point masses, or two 7-DoF arms shaped like the
-//! paper's KUKA LWR 4+ (Section IV-A, Fig. 3) with the settings of their Cartesian impedance
-//! controller. Public fields, `Default`, one `validate` that names the bad field.
+//! The robot model of a scene: the reference point masses, or articulated arms (the built-in
+//! one shaped like the paper's KUKA LWR 4+, Section IV-A, Fig. 3, or any serial arm from URDF)
+//! with the settings of their Cartesian impedance controller. Public fields, `Default`, one
+//! `validate` that names the bad field.
 
 use nalgebra::Vector3;
 
+use super::arm_model::ArmModel;
 use crate::error::{check, Error, Result};
 
-/// Number of revolute joints of one arm.
+/// Number of revolute joints of the built-in LWR-like arm ([`ArmModel::lwr`]).
 pub const ARM_JOINTS: usize = 7;
 
 /// What carries the two grips of a scene.
 // A configuration value read once per scene: boxing the arm's 250 bytes would cost `Copy` and
-// the plain literal `Robot::Lwr(ArmConfig { .. })` for nothing.
+// the plain literal `Robot::Arm(ArmConfig { .. })` for nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Robot {
@@ -19,14 +21,16 @@ pub enum Robot {
     /// eq (11) exactly. The reference model of every test.
     #[default]
     Point,
-    /// Two articulated LWR-like arms whose flanges hold the grips (see [`ArmConfig`]).
-    Lwr(ArmConfig),
+    /// One articulated arm per grip, the grip on its tool frame (see [`ArmConfig`]): the
+    /// built-in LWR-like arm ([`Robot::lwr`]) or any serial arm read from URDF
+    /// ([`ArmModel::from_urdf`]).
+    Arm(ArmConfig),
 }
 
 impl Robot {
     /// The default LWR arms.
     pub fn lwr() -> Self {
-        Self::Lwr(ArmConfig::default())
+        Self::Arm(ArmConfig::default())
     }
 
     /// `"point"` or `"lwr"` (default arms), as a command line or a binding names the model
@@ -48,22 +52,22 @@ impl Robot {
     pub fn default_solver_iterations(&self) -> usize {
         match self {
             Self::Point => 8,
-            Self::Lwr(_) => 2,
+            Self::Arm(_) => 2,
         }
     }
 
-    /// The name [`Robot::from_name`] reads: `"point"` or `"lwr"`.
-    pub fn name(&self) -> &'static str {
+    /// `"point"`, or the arm model's name (`"lwr"` for the built-in arm, the URDF's `<robot
+    /// name>` otherwise): what [`Robot::from_name`] reads for the two built-in models.
+    pub fn name(&self) -> &str {
         match self {
             Self::Point => "point",
-            Self::Lwr(_) => "lwr",
+            Self::Arm(arm) => &arm.model.name,
         }
     }
 }
 
-/// One arm type, used for both arms: an LWR 4+-like chain of seven revolute joints (axes z, y,
-/// z, y, z, y, z of the base at the zero posture; shoulder 0.31 m above the base, upper arm
-/// 0.40 m, forearm 0.39 m, flange 0.078 m beyond the wrist) on a base fixed to the shared
+/// One arm type, used for every grip: a serial chain of revolute joints ([`ArmModel`]: the
+/// built-in LWR 4+-like arm by default, or one read from URDF) on a base fixed to the shared
 /// platform, under the Cartesian impedance controller
 ///
 /// ```text
@@ -84,32 +88,32 @@ impl Robot {
 /// fades out linearly across the band, and a spring-damper of the joint's own inertia pushes it
 /// back, so that the controller itself never drives a joint into its mechanical stop.
 ///
-/// with `J` the grip's 6 x 7 Jacobian, `M(q)` the joint-space mass matrix, `Lambda_6 = (J M^-1
-/// J^T)^-1` the operational-space inertia and `J'` the Jacobian's change over the last step
-/// divided by `dt`. `K` and `D` are the scene's `gains.stiffness` and `gains.damping`; the arm's
-/// own inertia replaces `gains.mass`, as on a torque-controlled arm that shapes stiffness and
-/// damping but not inertia (no force sensor in the loop). `g(q)` compensates the links' weight,
-/// so only the beam's weight reaches the grips, and `c(q, q')` the Coriolis and centrifugal
-/// torques. The grip's closed loop is then `Lambda(q) e'' + D e' + K e = zeta` (eq 11 with
-/// `M = Lambda(q)`, a few kg): a DMP path is followed without error, a force `zeta` at rest
-/// deflects the grip by `K^-1 zeta`.
+/// with `J` the grip's 6 x n Jacobian (n joints), `M(q)` the joint-space mass matrix,
+/// `Lambda_6 = (J M^-1 J^T)^-1` the operational-space inertia and `J'` the Jacobian's change
+/// over the last step divided by `dt`. `K` and `D` are the scene's `gains.stiffness` and
+/// `gains.damping`; the arm's own inertia replaces `gains.mass`, as on a torque-controlled arm
+/// that shapes stiffness and damping but not inertia (no force sensor in the loop). `g(q)`
+/// compensates the links' weight, so only the beam's weight reaches the grips, and `c(q, q')`
+/// the Coriolis and centrifugal torques. The grip's closed loop is then `Lambda(q) e'' + D e' +
+/// K e = zeta` (eq 11 with `M = Lambda(q)`, a few kg): a DMP path is followed without error, a
+/// force `zeta` at rest deflects the grip by `K^-1 zeta`. With six joints the null space is
+/// empty and `tau_0` does nothing; with fewer, `Lambda_6` does not exist and the arm uses the
+/// plain `J^T` impedance (as at a singularity).
 ///
 /// Placement: arm `k`'s base stands on the line between the two start grips, outboard of grip
 /// `k`, turned so that its rest posture puts the flange exactly on `start[k]`: the arms face
 /// each other across the beam, as on the paper's platform, and a carrying motion of ±0.6 m
-/// across the beam stays inside both workspaces (reach of the wrist 0.79 m).
+/// across the beam stays inside both workspaces (reach of the built-in arm's wrist 0.79 m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmConfig {
-    /// Rest posture `q_rest` (rad): the start posture and the null-space target. Default
-    /// `(0, 15, 0, 105, 0, -30, 0)` degrees: elbow up, wrist 0.48 m from the shoulder, flange
-    /// pointing horizontally at the other arm.
-    pub rest_posture: [f64; ARM_JOINTS],
-    /// Symmetric joint limits `|q_i| <= limit_i` (rad), enforced by rapier's joint-limit rows.
-    /// LWR 4+: ±170°, ±120°, ±170°, ±120°, ±170°, ±120°, ±170°.
-    pub joint_limits: [f64; ARM_JOINTS],
-    /// Link masses (kg), base side first; the last link carries the grip at its centre of mass.
-    /// Default `2.7, 2.7, 2.6, 2.6, 2.0, 1.8, 1.6`: 16 kg like the LWR 4+.
-    pub link_masses: [f64; ARM_JOINTS],
+    /// The arm: joints, limits, link inertias and tool frame. Default [`ArmModel::lwr`].
+    pub model: ArmModel,
+    /// Rest posture `q_rest` (rad, one angle per joint): the start posture and the null-space
+    /// target. Default for the built-in arm `(0, 15, 0, 105, 0, -30, 0)` degrees: elbow up,
+    /// wrist 0.48 m from the shoulder, flange pointing horizontally at the other arm; for a
+    /// URDF arm ([`ArmConfig::for_model`]) the zero posture moved inside the limits, which is
+    /// rarely a good one: give the posture that reaches the start grips.
+    pub rest_posture: Vec<f64>,
     /// Rotational stiffness `K_r` (N m/rad) holding the flange's start orientation; the paper's
     /// DMPs plan positions only. Typical 30 N m/rad: 0.1 N m tilts the flange by 0.2°.
     pub rotational_stiffness: f64,
@@ -132,10 +136,19 @@ pub struct ArmConfig {
     /// Frequency of the guard's bumper (Hz). Default 10 Hz: `w dt = 0.06` at 1 kHz, well inside
     /// the stable range of the explicit 1 kHz torque update.
     pub limit_frequency: f64,
-    /// Where the two bases stand (m, world), each upright and turned to face its start grip;
-    /// the start posture is then solved for (inverse kinematics from the rest posture, same
-    /// flange orientation relative to the base). `None` (default): outboard on the line between
-    /// the grips, at the rest posture (see above). Place them near the middle of each grip's
+    /// Reflected rotor inertia of each joint (kg m², one per joint, >= 0; rapier's multibody
+    /// `armature`, MuJoCo's): a geared motor's rotor turns `r` times faster than its joint
+    /// and adds `r² I_rotor` to the joint's inertia, which a URDF does not state. Default 0 (the
+    /// built-in arm's links carry its inertia). The controller includes it in `M(q)`. Light
+    /// wrists need it: the controller's damping acts explicitly, once per 1 ms step, and is
+    /// stable only while `dt` times the largest eigenvalue of `M^-1 J^T diag(D, D_r) J` stays
+    /// below 2; the scene refuses an arm above 1 (`arm.armature` named), so give a wrist of a
+    /// few grams' link inertia the 0.01..0.1 kg m² of its real drive.
+    pub armature: Vec<f64>,
+    /// Where the bases stand (m, world), one per arm, each upright and turned to face its
+    /// start grip; the start posture is then solved for (inverse kinematics from the rest
+    /// posture, same flange orientation relative to the base). `None` (default): outboard of
+    /// the grips at the rest posture (see above). Place them near the middle of each grip's
     /// path when it moves more than about 0.6 m, as the paper's mobile platform would.
     pub bases: Option<Vec<Vector3<f64>>>,
 }
@@ -144,42 +157,93 @@ impl Default for ArmConfig {
     fn default() -> Self {
         let deg = std::f64::consts::PI / 180.0;
         Self {
-            rest_posture: [0.0, 15.0, 0.0, 105.0, 0.0, -30.0, 0.0].map(|a| a * deg),
-            joint_limits: [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 170.0].map(|a| a * deg),
-            link_masses: [2.7, 2.7, 2.6, 2.6, 2.0, 1.8, 1.6],
-            rotational_stiffness: 30.0,
-            rotational_damping: 2.0,
-            null_stiffness: 10.0,
-            null_damping: 2.0,
-            limit_band: 5.0 * deg,
-            limit_frequency: 10.0,
-            bases: None,
+            rest_posture: [0.0, 15.0, 0.0, 105.0, 0.0, -30.0, 0.0]
+                .map(|a| a * deg)
+                .to_vec(),
+            ..Self::inside_limits(ArmModel::lwr())
         }
     }
 }
 
 impl ArmConfig {
-    /// Checks every field: limits in `(0, pi]`, the rest posture inside them, masses > 0, gains
-    /// finite and >= 0 (stiffnesses > 0).
+    /// The default gains for the arm `model`, at rest in the zero posture moved inside the
+    /// limits (each angle clamped to 5° plus the guard band inside its range); set
+    /// `rest_posture` to one that reaches the start grips. The built-in arm (read from its
+    /// URDF file, say) gets [`ArmConfig::default`], its rest posture included.
+    pub fn for_model(model: ArmModel) -> Self {
+        if model == ArmModel::lwr() {
+            return Self::default();
+        }
+        Self::inside_limits(model)
+    }
+
+    /// [`ArmConfig::for_model`] for any model: the zero posture moved inside the limits.
+    fn inside_limits(model: ArmModel) -> Self {
+        let deg = std::f64::consts::PI / 180.0;
+        let limit_band = 5.0 * deg;
+        let margin = limit_band + 5.0 * deg;
+        let rest_posture = model
+            .joints
+            .iter()
+            .map(|j| {
+                if j.upper - j.lower > 2.0 * margin {
+                    0.0_f64.clamp(j.lower + margin, j.upper - margin)
+                } else {
+                    0.5 * (j.lower + j.upper)
+                }
+            })
+            .collect();
+        Self {
+            armature: vec![0.0; model.dof()],
+            model,
+            rest_posture,
+            rotational_stiffness: 30.0,
+            rotational_damping: 2.0,
+            null_stiffness: 10.0,
+            null_damping: 2.0,
+            limit_band,
+            limit_frequency: 10.0,
+            bases: None,
+        }
+    }
+
+    /// Number of joints of one arm.
+    pub fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// Checks every field: the model ([`ArmModel::validate`]), one rest angle per joint inside
+    /// its limits, gains finite and >= 0 (stiffnesses > 0), a guard band narrower than half of
+    /// every joint's range.
     pub fn validate(&self) -> Result<()> {
-        for i in 0..ARM_JOINTS {
-            let limit = check::positive(&format!("arm.joint_limits[{i}]"), self.joint_limits[i])?;
-            if limit > std::f64::consts::PI {
-                return Err(Error::invalid(
-                    format!("arm.joint_limits[{i}]"),
-                    "a limit <= pi rad",
-                    limit,
-                ));
-            }
+        self.model.validate()?;
+        let n = self.model.dof();
+        if self.rest_posture.len() != n {
+            return Err(Error::invalid(
+                "arm.rest_posture",
+                format!("{n} angles, one per joint of '{}'", self.model.name),
+                self.rest_posture.len(),
+            ));
+        }
+        for (i, j) in self.model.joints.iter().enumerate() {
             let q = check::finite(&format!("arm.rest_posture[{i}]"), self.rest_posture[i])?;
-            if q.abs() >= limit {
+            if q <= j.lower || q >= j.upper {
                 return Err(Error::invalid(
                     format!("arm.rest_posture[{i}]"),
-                    format!("an angle inside the limit ±{limit} rad"),
+                    format!("an angle inside the limits ({}, {}) rad", j.lower, j.upper),
                     q,
                 ));
             }
-            check::positive(&format!("arm.link_masses[{i}]"), self.link_masses[i])?;
+        }
+        if self.armature.len() != n {
+            return Err(Error::invalid(
+                "arm.armature",
+                format!("{n} inertias, one per joint"),
+                self.armature.len(),
+            ));
+        }
+        for (i, &a) in self.armature.iter().enumerate() {
+            check::non_negative(&format!("arm.armature[{i}]"), a)?;
         }
         check::positive("arm.rotational_stiffness", self.rotational_stiffness)?;
         check::non_negative("arm.rotational_damping", self.rotational_damping)?;
@@ -187,14 +251,15 @@ impl ArmConfig {
         check::non_negative("arm.null_damping", self.null_damping)?;
         let band = check::non_negative("arm.limit_band", self.limit_band)?;
         let narrowest = self
-            .joint_limits
+            .model
+            .joints
             .iter()
-            .copied()
+            .map(|j| 0.5 * (j.upper - j.lower))
             .fold(f64::INFINITY, f64::min);
         if band >= narrowest {
             return Err(Error::invalid(
                 "arm.limit_band",
-                format!("a band narrower than the smallest joint limit {narrowest} rad"),
+                format!("a band narrower than half the smallest joint range, {narrowest} rad"),
                 band,
             ));
         }
@@ -241,8 +306,8 @@ impl ArmConfig {
             .collect())
     }
 
-    /// Total mass of the moving links (kg).
+    /// Total mass of one arm's moving links (kg).
     pub fn total_mass(&self) -> f64 {
-        self.link_masses.iter().sum()
+        self.model.total_mass()
     }
 }

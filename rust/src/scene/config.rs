@@ -86,7 +86,7 @@ pub enum Grip {
     Spherical,
     /// A fixed joint: the object is welded to the carrier, position and orientation. Each point
     /// carrier is then a rigid body of isotropic inertia `SceneConfig::rotation.inertia` under
-    /// the 6-D impedance of eq (11) and [`RotationalGains`]; an arm (`Robot::Lwr`, a beam only)
+    /// the 6-D impedance of eq (11) and [`RotationalGains`]; an arm (`Robot::Arm`, a beam only)
     /// tracks the desired orientation with `RotationalGains`' damping and stiffness and its own
     /// inertia in place of `I`. The object's wrench on each grip (force and moment) is recorded
     /// and split by the grasp matrix ([`crate::grasp::RigidGrasp`]).
@@ -100,7 +100,7 @@ pub enum Grip {
 pub struct SceneConfig {
     /// Gains of eq (11). The mass must be isotropic, `M = m I`: the end-effector bodies get the
     /// mass `m`, so the closed loop realises (11) exactly. Paper: `M = 10 I`, `D = 120 I`,
-    /// `K = 160 I`. Arms (`Robot::Lwr`) use `D` and `K` and their own inertia for `M`.
+    /// `K = 160 I`. Arms (`Robot::Arm`) use `D` and `K` and their own inertia for `M`.
     pub gains: ImpedanceGains,
     /// Initial positions of the grip points (m, world frame), one per end-effector (N >= 1, or >= 2 with an object);
     /// the end-effectors start at rest there. With a beam N = 2 and they must be `beam.length`
@@ -153,8 +153,8 @@ pub struct SceneConfig {
     /// Number of steps the records are allocated for up front; stepping beyond grows them
     /// (one reallocation, amortised doubling). Typical `duration / dt`.
     pub capacity: usize,
-    /// What carries each grip: the reference point masses (default) or two articulated 7-DoF
-    /// arms under Cartesian impedance control.
+    /// What carries each grip: the reference point masses (default) or articulated arms (the
+    /// built-in 7-DoF arm or one from URDF) under Cartesian impedance control.
     pub robot: Robot,
     /// How the grips hold the object: spherical (default, the paper's) or rigid. Rigid grips
     /// need an object (a beam for arms) and take no holds.
@@ -359,11 +359,11 @@ impl SceneConfig {
                     "Grip::Rigid and no object",
                 ));
             }
-            if matches!(self.robot, Robot::Lwr(_)) && self.beam.is_none() {
+            if matches!(self.robot, Robot::Arm(_)) && self.beam.is_none() {
                 return Err(Error::invalid(
                     "grip",
                     "a beam for arms to grip rigidly",
-                    "Grip::Rigid with Robot::Lwr and no beam",
+                    "Grip::Rigid with Robot::Arm and no beam",
                 ));
             }
         }
@@ -377,13 +377,13 @@ impl SceneConfig {
                 ));
             }
         }
-        if let Robot::Lwr(arm) = &self.robot {
+        if let Robot::Arm(arm) = &self.robot {
             if n != 2 && self.plate.is_none() {
                 return Err(Error::invalid(
                     "robot",
-                    "point masses with N != 2 end-effectors and no plate (the 7-DoF arms come in \
+                    "point masses with N != 2 end-effectors and no plate (the arms come in \
                      pairs, or three or more around a plate)",
-                    format!("lwr with {n} end-effectors"),
+                    format!("{} arms with {n} end-effectors", self.robot.name()),
                 ));
             }
             if let Some(bases) = arm.bases.as_ref().filter(|b| b.len() != n) {

@@ -1,7 +1,7 @@
 //! The seam between the controller and the mechanics of one end-effector.
 //!
 //! Two implementations: a point-like rigid body of mass `m` ([`super::point_mass::PointMass`],
-//! the reference model) and an articulated 7-DoF arm whose last link carries the grip
+//! the reference model) and an articulated arm whose tool frame on its last link is the grip
 //! ([`super::arm::Arm`]). Each reads the grip's Cartesian position and velocity, turns the
 //! impedance command into forces on its bodies (for the arm joint torques `tau = J^T F` plus
 //! gravity compensation), and names the body and local point the beam's joint attaches to. The
@@ -79,9 +79,10 @@ pub(crate) trait EndEffector: Send + Sync {
     fn momentum_balance(&self, _world: &World) -> Option<Balance> {
         None
     }
-    /// Joint angles (rad), `None` for a point mass.
-    fn joint_angles(&self, _world: &World) -> Option<[f64; super::arm_config::ARM_JOINTS]> {
-        None
+    /// Writes the joint angles (rad, one per joint) into `out` and returns `true`; `false`
+    /// (and `out` untouched) for a point mass.
+    fn joint_angles(&self, _world: &World, _out: &mut [f64]) -> bool {
+        false
     }
 }
 

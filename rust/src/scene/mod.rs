@@ -8,7 +8,8 @@
 //! rapier is used in this folder only, and named in `world.rs` (beam, world), `point_mass.rs`
 //! and `arm.rs` (the two end-effector models) only; the rest of the crate sees nalgebra vectors and flat
 //! `f64` records. `SceneConfig::robot` picks the model: [`Robot::Point`] (the reference) or
-//! [`Robot::Lwr`], two 7-DoF arms under Cartesian impedance control ([`ArmConfig`]).
+//! [`Robot::Arm`], arms under Cartesian impedance control ([`ArmConfig`]): the built-in 7-DoF
+//! LWR-like arm or any serial arm read from URDF ([`ArmModel::from_urdf`]).
 //!
 //! ```
 //! use coopdmp::impedance::DesiredState;
@@ -27,6 +28,8 @@ mod arm;
 mod arm_config;
 mod arm_control;
 mod arm_kinematics;
+mod arm_model;
+mod arm_urdf;
 mod config;
 mod end_effector;
 mod experiment;
@@ -42,6 +45,7 @@ mod world;
 
 pub use arm_config::{ArmConfig, Robot, ARM_JOINTS};
 pub use arm_kinematics::arm_points;
+pub use arm_model::{ArmJoint, ArmLink, ArmModel, LWR_LINK_MASSES, MAX_ARM_JOINTS};
 pub use config::{BeamConfig, Grip, SceneConfig, END_EFFECTORS, STANDARD_GRAVITY};
 pub use experiment::{DesiredSource, Experiment};
 pub use plate::PlateConfig;

@@ -8,7 +8,6 @@
 
 use nalgebra::{Isometry3, Vector3};
 
-use super::arm_config::ARM_JOINTS;
 use super::config::END_EFFECTORS;
 
 /// One step's record (see the module docs for the timing of each field). Per-end-effector fields
@@ -53,7 +52,7 @@ pub struct Record {
     pub held: Vec<bool>,
     /// Joint angles of each arm (rad) at the start of the step, `None` for point masses: what a
     /// run needs to show that the arms stayed inside their joint limits.
-    pub joint_angles: Option<Vec<[f64; ARM_JOINTS]>>,
+    pub joint_angles: Option<Vec<Vec<f64>>>,
     /// Orientations, moments and the internal wrench of rigid grips
     /// ([`super::Grip::Rigid`]); `None` with spherical grips.
     pub pose: Option<PoseRecord>,
@@ -104,9 +103,9 @@ impl PoseRecord {
 }
 
 impl Record {
-    /// A record of zeros for `agents` end-effectors and `edges` edges (with joint angles for
-    /// arms if `joints`): the buffer a scene fills each step.
-    pub fn zeros(agents: usize, edges: usize, joints: bool) -> Self {
+    /// A record of zeros for `agents` end-effectors and `edges` edges (with `joints` joint
+    /// angles per arm for arms, none if 0): the buffer a scene fills each step.
+    pub fn zeros(agents: usize, edges: usize, joints: usize) -> Self {
         let v = vec![Vector3::zeros(); agents];
         Self {
             t: 0.0,
@@ -120,7 +119,7 @@ impl Record {
             tensions: vec![0.0; edges],
             formation_error: 0.0,
             held: vec![false; agents],
-            joint_angles: joints.then(|| vec![[0.0; ARM_JOINTS]; agents]),
+            joint_angles: (joints > 0).then(|| vec![vec![0.0; joints]; agents]),
             pose: None,
         }
     }
@@ -148,8 +147,10 @@ pub struct Records {
     edges: Vec<(usize, usize)>,
     formation_error: Vec<f64>,
     held: Vec<Vec<f64>>,
-    /// `ARM_JOINTS` values per row and arm; `None` for a scene of point masses.
+    /// `joint_count` values per row and arm; `None` for a scene of point masses.
     joint_angles: Option<Vec<Vec<f64>>>,
+    /// Joints per arm (0 for point masses).
+    joint_count: usize,
     /// The arms' base poses (world), one per arm; empty for point masses.
     arm_bases: Vec<Isometry3<f64>>,
     /// The columns of [`PoseRecord`]; `None` with spherical grips.
@@ -237,18 +238,18 @@ impl Records {
     /// Empty records of two end-effectors (one edge) with room for `steps` steps; pushing
     /// beyond grows the columns (amortised doubling, so `Scene::step` allocates only then).
     pub fn with_capacity(steps: usize) -> Self {
-        Self::for_grips(END_EFFECTORS, &[(0, 1)], steps, false)
+        Self::for_grips(END_EFFECTORS, &[(0, 1)], steps, 0)
     }
 
     /// Like [`Records::with_capacity`], with columns for the arms' joint angles too (a scene of
-    /// [`super::Robot::Lwr`]).
+    /// the built-in [`super::Robot::lwr`] arms, seven joints each).
     pub fn with_joint_capacity(steps: usize) -> Self {
-        Self::for_grips(END_EFFECTORS, &[(0, 1)], steps, true)
+        Self::for_grips(END_EFFECTORS, &[(0, 1)], steps, super::ARM_JOINTS)
     }
 
     /// Empty records of `agents` end-effectors whose grip graph has `edges`, with room for
-    /// `steps` steps, and columns for joint angles if `joints`.
-    pub fn for_grips(agents: usize, edges: &[(usize, usize)], steps: usize, joints: bool) -> Self {
+    /// `steps` steps, and columns for `joints` joint angles per arm (none if 0).
+    pub fn for_grips(agents: usize, edges: &[(usize, usize)], steps: usize, joints: usize) -> Self {
         Self {
             time: Vec::with_capacity(steps),
             x: with_capacity3(agents, steps),
@@ -262,11 +263,12 @@ impl Records {
             edges: edges.to_vec(),
             formation_error: Vec::with_capacity(steps),
             held: (0..agents).map(|_| Vec::with_capacity(steps)).collect(),
-            joint_angles: joints.then(|| {
+            joint_angles: (joints > 0).then(|| {
                 (0..agents)
-                    .map(|_| Vec::with_capacity(ARM_JOINTS * steps))
+                    .map(|_| Vec::with_capacity(joints * steps))
                     .collect()
             }),
+            joint_count: joints,
             arm_bases: Vec::new(),
             pose: None,
         }
@@ -353,7 +355,7 @@ impl Records {
             held: self.held.iter().map(|h| h[i] != 0.0).collect(),
             joint_angles: self.joint_angles.as_ref().map(|cols| {
                 cols.iter()
-                    .map(|c| std::array::from_fn(|j| c[ARM_JOINTS * i + j]))
+                    .map(|c| c[self.joint_count * i..self.joint_count * (i + 1)].to_vec())
                     .collect()
             }),
             pose: self.pose.as_ref().map(|p| p.get(i)),
@@ -410,9 +412,15 @@ impl Records {
     pub fn held(&self, k: usize) -> &[f64] {
         &self.held[k]
     }
-    /// Joint angles of arm `k` (rad), `(T, ARM_JOINTS)`; `None` for point masses.
+    /// Joint angles of arm `k` (rad), `(T, joints)` row-major ([`Records::joint_count`] per
+    /// row); `None` for point masses.
     pub fn joint_angles(&self, k: usize) -> Option<&[f64]> {
         self.joint_angles.as_ref().map(|cols| cols[k].as_slice())
+    }
+
+    /// Joints per arm (0 for point masses).
+    pub fn joint_count(&self) -> usize {
+        self.joint_count
     }
 
     /// The arms' base poses (world), one per arm, fixed over the run; empty for point masses.

@@ -32,7 +32,7 @@
 //! matrix ([`RigidGrasp`], built once in the object's body frame, where the grips stay put; the
 //! split commutes with rotations).
 //!
-//! With `Robot::Lwr` each end-effector is an arm instead: the command uses the arm's own
+//! With `Robot::Arm` each end-effector is an arm instead: the command uses the arm's own
 //! operational-space inertia in place of `M`, the arm turns it into joint torques with its own
 //! gravity and Coriolis compensation (`ArmConfig` has the law), and the push acts on its flange;
 //! the closed loop is eq (11) with `M = Lambda(q)`. Arms with rigid grips hold the beam by fixed
@@ -43,7 +43,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::arm::Arm;
-use super::arm_config::{Robot, ARM_JOINTS};
+use super::arm_config::Robot;
 use super::arm_kinematics::placement;
 use super::config::{Grip, SceneConfig};
 use super::end_effector::{Balance, EndEffector};
@@ -160,7 +160,7 @@ impl Scene {
             (None, Some(body)) => Some(body.grips.clone()),
             (None, None) => None,
         };
-        let arms = matches!(config.robot, Robot::Lwr(_));
+        let arms = matches!(config.robot, Robot::Arm(_));
         let mut arm_bases = Vec::new();
         let (ends, payload): (Vec<Box<dyn EndEffector>>, _) = if rigid && !arms {
             // validate() has checked that rigid grips hold an object.
@@ -195,19 +195,30 @@ impl Scene {
                         )) as Box<dyn EndEffector>
                     })
                     .collect(),
-                Robot::Lwr(arm) => {
+                Robot::Arm(arm) => {
                     // validate() has checked N = 2, or N >= 3 around a plate, for arms.
                     let placed = (0..n)
                         .map(|k| placement(arm, &config.start, k))
                         .collect::<Result<Vec<_>>>()?;
                     arm_bases = placed.iter().map(|(base, _)| *base).collect();
+                    // The rotational damping the arm applies: its own hold's, or a rigid grip's.
+                    let rotational_damping = if rigid {
+                        config.rotation.damping
+                    } else {
+                        arm.rotational_damping
+                    };
                     placed
                         .into_iter()
                         .map(|(base, posture)| {
-                            Box::new(Arm::insert(&mut world, arm, &base, &posture, rigid))
-                                as Box<dyn EndEffector>
+                            let arm = Arm::insert(&mut world, arm, &base, &posture, rigid);
+                            arm.check_damping(
+                                config.dt,
+                                &config.gains.damping,
+                                rotational_damping,
+                            )?;
+                            Ok(Box::new(arm) as Box<dyn EndEffector>)
                         })
-                        .collect()
+                        .collect::<Result<_>>()?
                 }
             };
             let payload = if let Some(beam) = &config.beam {
@@ -235,9 +246,13 @@ impl Scene {
                 .map(|(i, j)| ((i, j), (config.start[i] - config.start[j]).norm()))
                 .unzip()
         };
+        let joints = match &config.robot {
+            Robot::Arm(arm) => arm.dof(),
+            Robot::Point => 0,
+        };
         let mut records =
-            Records::for_grips(n, &edges, config.capacity, arms).with_arm_bases(arm_bases);
-        let mut record = Record::zeros(n, edges.len(), arms);
+            Records::for_grips(n, &edges, config.capacity, joints).with_arm_bases(arm_bases);
+        let mut record = Record::zeros(n, edges.len(), joints);
         let wrenches = match (rigid, body_grips) {
             (true, Some(points)) => {
                 records = records.with_pose(config.capacity);
@@ -431,7 +446,7 @@ impl Scene {
         // Read after `sense`: the angles at t, like x.
         if let Some(angles) = &mut record.joint_angles {
             for (k, q) in angles.iter_mut().enumerate() {
-                *q = self.ends[k].joint_angles(&self.world).unwrap_or_default();
+                self.ends[k].joint_angles(&self.world, q);
             }
         }
 
@@ -608,8 +623,12 @@ impl Scene {
     }
 
     /// Joint angles of arm `k` now (rad), `None` for point masses. Panics if `k >= N`.
-    pub fn joint_angles(&self, k: usize) -> Option<[f64; ARM_JOINTS]> {
-        self.ends[k].joint_angles(&self.world)
+    pub fn joint_angles(&self, k: usize) -> Option<Vec<f64>> {
+        let Robot::Arm(arm) = &self.config.robot else {
+            return None;
+        };
+        let mut q = vec![0.0; arm.dof()];
+        self.ends[k].joint_angles(&self.world, &mut q).then_some(q)
     }
 
     /// Centre of mass of the carried object (beam or plate) now (m), `None` without one.

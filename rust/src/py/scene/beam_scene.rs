@@ -146,22 +146,34 @@ fn trajectory(
 ///     formation's).
 /// end_effector_radius : float, default 0.05
 ///     Sets the end-effectors' rotational inertia only (m).
-/// robot : {"point", "lwr"}, default "point"
-///     What carries the grips: one point mass each, driven by eq (11) exactly, or 7-DoF
-///     LWR-like arms under Cartesian impedance control, two or (around a plate) three and more
-///     (their own inertia stands in for ``mass``; bases placed outboard of the start grips,
-///     facing the other grip of a pair or the grips' centroid).
+/// robot : {"point", "lwr"} or str or os.PathLike, optional
+///     What carries the grips (default None, "point"): one point mass each, driven by eq (11)
+///     exactly, or arms under Cartesian impedance control, two or (around a plate) three and
+///     more (their own inertia stands in for ``mass``; bases placed outboard of the start
+///     grips, facing the other grip of a pair or the grips' centroid): "lwr" the built-in 7-DoF
+///     LWR-like arm, or the path of a URDF file (a ``str`` ending in ``.urdf``, or a
+///     ``pathlib.Path``) for any serial arm of revolute joints, its limits, link inertias and
+///     tool frame read from the file (:data:`coopdmp.LWR_URDF` is the built-in arm).
+/// arm_tip : str, optional
+///     With a URDF ``robot``: the tool link the grip sits on. Default None: the leaf link
+///     behind the most revolute joints.
 /// arm_bases : array_like (N, 3), optional
 ///     With ``robot="lwr"``: where the arm bases stand (m), one per arm; each faces its start grip and the
 ///     start posture is solved for. Place them beside the middle of each grip's path for runs
 ///     that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
 ///     computes such bases from the grips' start and goal.
-/// arm_posture : array_like (7,), optional
-///     With ``robot="lwr"``: the arms' rest posture (rad), their start posture with the default
+/// arm_posture : array_like (J,), optional
+///     With arms of J joints: the arms' rest posture (rad), their start posture with the default
 ///     placement and the target of their null-space posture control. Default (0, 15, 0, 105, 0,
 ///     -30, 0) degrees: the flange level, facing the other arm. (0, 15, 0, 105, 0, 60, 0)
 ///     degrees points the flange down, so that a grip held from above turns about the vertical
 ///     by the last joint alone (the rigid carry of ``coopdmp reproduce rigid --robot lwr``).
+///     A URDF arm's default is its zero posture moved inside the limits: give one that reaches.
+/// arm_armature : array_like (J,), optional
+///     With arms: each joint's reflected rotor inertia (kg m², >= 0), which a URDF does not
+///     state; default None (zeros). The controller's damping acts once per step and needs the
+///     joints heavy enough for it at ``dt``: an arm that is not is refused (``arm.armature``),
+///     typically a URDF wrist of grams; 0.01 to 0.1 kg m² is what geared drives reflect.
 /// grip : {"spherical", "rigid"}, default "spherical"
 ///     How the grips hold the object. "spherical": rotationally free (the paper's). "rigid":
 ///     welded, position and orientation; each point carrier is then a rigid body of mass

@@ -63,7 +63,7 @@ scene_keywords! {
     /// start : array_like (N, 3), optional
     ///     Initial grip positions (m); default the team's current positions (zero on the axes beyond
     ///     ``team.n_dims``).
-    /// beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_bases, arm_posture, grip, rotation
+    /// beam, plate, gravity, mass, damping, stiffness, dt, solver_iterations, desired_distance, end_effector_radius, robot, arm_tip, arm_bases, arm_posture, arm_armature, grip, rotation
     ///     As for :class:`BeamScene` (``beam`` defaults to True for a team of two).
     ///
     /// Returns

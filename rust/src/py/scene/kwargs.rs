@@ -12,7 +12,8 @@ use crate::impedance::{ImpedanceGains, RotationalGains};
 use crate::py::conv;
 use crate::py::errors::invalid;
 use crate::scene::{
-    ArmConfig, BeamConfig, Grip, PlateConfig, Robot, SceneConfig, ARM_JOINTS, STANDARD_GRAVITY,
+    ArmConfig, ArmModel, BeamConfig, Grip, PlateConfig, Robot, SceneConfig, ARM_JOINTS,
+    STANDARD_GRAVITY,
 };
 
 /// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
@@ -309,12 +310,17 @@ macro_rules! scene_keywords {
             desired_distance: [Option<f64>] = [None],
             /// Sets the end-effectors' rotational inertia only (m).
             end_effector_radius: [f64] = [0.05],
-            /// `"point"` or `"lwr"` ([`Robot::from_name`]).
-            robot: [&'a str] = ["point"],
+            /// `"point"`, `"lwr"` ([`Robot::from_name`]) or the path of a URDF file (a `str`
+            /// ending in `.urdf` or an `os.PathLike`); None = `"point"`.
+            robot: [Option<Bound<'py, PyAny>>] = [None],
+            /// With a URDF `robot`: the tool link the grip sits on; None = the file's only leaf.
+            arm_tip: [Option<&'a str>] = [None],
             /// (2, 3) base positions of the arms, or None for the default placement.
             arm_bases: [Option<Bound<'py, PyAny>>] = [None],
-            /// (7,) rest posture of both arms (rad), or None for `ArmConfig`'s.
+            /// (J,) rest posture of every arm (rad), or None for `ArmConfig`'s.
             arm_posture: [Option<Bound<'py, PyAny>>] = [None],
+            /// (J,) reflected rotor inertia of each joint (kg m²), or None for none.
+            arm_armature: [Option<Bound<'py, PyAny>>] = [None],
             /// `"spherical"` or `"rigid"` ([`grip`]).
             grip: [&'a str] = ["spherical"],
             /// A dict of any of `inertia`, `damping`, `stiffness` ([`rotation`]); None = the
@@ -328,18 +334,78 @@ pub(super) use scene_keywords;
 scene_keywords! { struct SceneKwargs; }
 
 impl SceneKwargs<'_, '_> {
-    /// The robot model of `robot`, `arm_bases` and `arm_posture`.
+    /// The robot model of `robot`, `arm_tip`: the built-in models by name, a URDF arm by path.
+    fn model(&self) -> PyResult<Robot> {
+        let Some(obj) = &self.robot else {
+            if self.arm_tip.is_some() {
+                return Err(invalid(
+                    "arm_tip",
+                    "None unless robot is a URDF file",
+                    "a link name",
+                ));
+            }
+            return Ok(Robot::Point);
+        };
+        let name: Option<String> = obj.extract().ok();
+        if let Some(name) = name.as_deref().filter(|n| !n.ends_with(".urdf")) {
+            if self.arm_tip.is_some() {
+                return Err(invalid(
+                    "arm_tip",
+                    "None unless robot is a URDF file",
+                    "a link name",
+                ));
+            }
+            return Robot::from_name(name).map_err(|_| {
+                invalid(
+                    "robot",
+                    "\"point\", \"lwr\" or the path of a .urdf file",
+                    conv::repr(obj),
+                )
+            });
+        }
+        let path: std::path::PathBuf = obj.extract().map_err(|_| {
+            invalid(
+                "robot",
+                "\"point\", \"lwr\" or the path of a .urdf file",
+                conv::repr(obj),
+            )
+        })?;
+        let model = ArmModel::from_urdf_file(&path, self.arm_tip)?;
+        Ok(Robot::Arm(ArmConfig::for_model(model)))
+    }
+
+    /// The robot model of `robot`, `arm_tip`, `arm_bases` and `arm_posture`.
     fn robot(&self) -> PyResult<Robot> {
-        let mut robot = Robot::from_name(self.robot)?;
+        let mut robot = self.model()?;
         if let Some(obj) = &self.arm_posture {
-            let posture = conv::vector(obj, "arm_posture", ARM_JOINTS)?;
+            let joints = match &robot {
+                Robot::Arm(arm) => arm.dof(),
+                Robot::Point => ARM_JOINTS,
+            };
+            let posture = conv::vector(obj, "arm_posture", joints)?;
             crate::error::check::all_bounded("arm_posture", &posture)?;
             match &mut robot {
                 // The core checks each angle against its limit (`arm.rest_posture[i]`).
-                Robot::Lwr(arm) => arm.rest_posture.copy_from_slice(&posture),
+                Robot::Arm(arm) => arm.rest_posture = posture,
                 Robot::Point => {
                     return Err(invalid(
                         "arm_posture",
+                        "None with robot=\"point\" (point masses have no joints)",
+                        conv::repr(obj),
+                    ))
+                }
+            }
+        }
+        if let Some(obj) = &self.arm_armature {
+            match &mut robot {
+                Robot::Arm(arm) => {
+                    let armature = conv::vector(obj, "arm_armature", arm.dof())?;
+                    crate::error::check::all_bounded("arm_armature", &armature)?;
+                    arm.armature = armature;
+                }
+                Robot::Point => {
+                    return Err(invalid(
+                        "arm_armature",
                         "None with robot=\"point\" (point masses have no joints)",
                         conv::repr(obj),
                     ))
@@ -353,7 +419,7 @@ impl SceneKwargs<'_, '_> {
                 crate::error::check::all_bounded(&format!("arm_bases[{k}]"), b.as_slice())?;
             }
             match &mut robot {
-                Robot::Lwr(arm) => arm.bases = Some(bases),
+                Robot::Arm(arm) => arm.bases = Some(bases),
                 Robot::Point => {
                     return Err(invalid(
                         "arm_bases",
@@ -397,7 +463,7 @@ impl SceneKwargs<'_, '_> {
             }
         };
         let robot = self.robot()?;
-        if let Robot::Lwr(ArmConfig {
+        if let Robot::Arm(ArmConfig {
             bases: Some(bases), ..
         }) = &robot
         {

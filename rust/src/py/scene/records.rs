@@ -8,7 +8,7 @@ use pyo3::types::PyDict;
 use crate::orientation::NORM_TOLERANCE;
 use crate::py::conv;
 use crate::py::errors::invalid;
-use crate::scene::{arm_points, PlannerTrace, Records, Robot, ARM_JOINTS};
+use crate::scene::{arm_points, ArmModel, PlannerTrace, Records, Robot, ARM_JOINTS};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
 /// Every step of a scene, as float64 numpy arrays (``held`` is bool). Row ``k`` is step ``k``:
@@ -23,9 +23,10 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 /// grip pairs; ``formation_error`` (T,) m (``|x1 - x2| - d12``; N >= 3: the edge error of
 /// largest magnitude); ``held`` (T, N). From :func:`run_experiment` also the team's ``phase``
 /// (its phases at ``t[k]``) and ``coupling`` (the cooperation term c of eq (10) used over step
-/// ``k``, m), both (T, N, n_dims); None for a :class:`BeamScene`. With ``robot="lwr"`` also
-/// ``joint_angles`` (T, N, 7) rad, the arms' joints at ``t[k]``, and ``joint_limits`` (7,) rad, the symmetric
-/// limits ``|q_i| <= joint_limits[i]``; both None for point masses. With ``grip="rigid"``
+/// ``k``, m), both (T, N, n_dims); None for a :class:`BeamScene`. With arms (``robot="lwr"``
+/// or a URDF file) also ``joint_angles`` (T, N, J) rad, the arms' J joints at ``t[k]``,
+/// ``joint_limits`` (J, 2) rad, each joint's lower and upper limit, and ``arm_bases``; all
+/// None for point masses. With ``grip="rigid"``
 /// also, per carrier, ``orientation`` and ``orientation_desired`` (T, N, 4) unit quaternions
 /// (w, x, y, z), ``angular_velocity`` (T, N, 3) rad/s, ``torque`` (T, N, 3) N m (the
 /// rotational impedance command), ``grip_moment`` (T, N, 3) N m (the object's moment on each
@@ -81,13 +82,15 @@ pub struct SceneRecords {
     /// (run_experiment), else None.
     #[pyo3(get)]
     coupling: Option<Py<PyArray3<f64>>>,
-    /// The arms' joint angles at ``t[k]`` (rad), shape (T, N, 7) (robot="lwr"), else None.
+    /// The arms' joint angles at ``t[k]`` (rad), shape (T, N, J) for arms of J joints, else
+    /// None.
     #[pyo3(get)]
     joint_angles: Option<Py<PyArray3<f64>>>,
-    /// Symmetric joint limits ``|q_i| <= joint_limits[i]`` (rad), shape (7,) (robot="lwr"),
-    /// else None.
+    /// Each joint's lower and upper limit (rad), shape (J, 2) for arms, else None.
     #[pyo3(get)]
-    joint_limits: Option<Py<PyArray1<f64>>>,
+    joint_limits: Option<Py<PyArray2<f64>>>,
+    /// The arm the joint angles belong to (for :meth:`arm_points`); None for point masses.
+    arm_model: Option<ArmModel>,
     /// The arms' base poses (world), fixed over the run: position (m) and orientation (w, x,
     /// y, z) per arm, shape (N, 7) (robot="lwr"), else None. With ``joint_angles`` they place
     /// every link (:meth:`arm_points`).
@@ -158,17 +161,20 @@ impl SceneRecords {
         self.t.bind(py).len().unwrap_or(0)
     }
 
-    /// Where the arms were: for every row and arm the base, the seven joints (A1 at the base,
-    /// A6 and A7 together at the wrist) and the grip, world (m), by the arm's forward kinematics
-    /// from ``joint_angles`` and ``arm_bases``. A polyline through each arm's points draws it;
-    /// the last point is the grip, ``x``.
+    /// Where the arms were: for every row and arm the base, each of the J joints (for the
+    /// built-in arm A1 at the base, A6 and A7 together at the wrist) and the grip, world (m),
+    /// by the arm's forward kinematics from ``joint_angles`` and ``arm_bases``. A polyline
+    /// through each arm's points draws it; the last point is the grip, ``x``.
     ///
     /// Returns
     /// -------
     /// numpy.ndarray or None
-    ///     Shape (T, N, 9, 3); None for point masses (or records without ``arm_bases``).
+    ///     Shape (T, N, J + 2, 3) (J = 7 for ``robot="lwr"``); None for point masses (or
+    ///     records without ``arm_bases``).
     fn arm_points<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray4<f64>>>> {
-        let (Some(q), Some(b)) = (&self.joint_angles, &self.arm_bases) else {
+        let (Some(q), Some(b), Some(model)) =
+            (&self.joint_angles, &self.arm_bases, &self.arm_model)
+        else {
             return Ok(None);
         };
         let q = q.bind(py).readonly();
@@ -186,12 +192,16 @@ impl SceneRecords {
                 Isometry3::from_parts(Translation3::new(b[[k, 0]], b[[k, 1]], b[[k, 2]]), r)
             })
             .collect();
-        let per = ARM_JOINTS + 2;
+        let joints = model.dof();
+        let per = joints + 2;
         let mut out = Vec::with_capacity(rows * arms * per * 3);
+        let mut angles = vec![0.0; joints];
         for i in 0..rows {
             for (k, base) in bases.iter().enumerate() {
-                let angles: [f64; ARM_JOINTS] = std::array::from_fn(|j| q[[i, k, j]]);
-                for p in arm_points(base, &angles) {
+                for (j, a) in angles.iter_mut().enumerate() {
+                    *a = q[[i, k, j]];
+                }
+                for p in arm_points(model, base, &angles) {
                     out.extend_from_slice(p.as_slice());
                 }
             }
@@ -202,8 +212,8 @@ impl SceneRecords {
     }
 
     /// The arrays as a dict keyed by attribute name (the same arrays, not copies); ``phase``,
-    /// ``coupling``, ``joint_angles``, ``joint_limits``, ``arm_bases`` and the rigid grips'
-    /// fields only when present.
+    /// ``coupling``, ``joint_angles``, ``joint_limits``, ``arm_bases``, ``arm_model`` (the
+    /// arm's JSON) and the rigid grips' fields only when present.
     fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(slf.py());
         for name in RECORD_FIELDS {
@@ -217,6 +227,9 @@ impl SceneRecords {
         if let (Some(q), Some(l)) = (&me.joint_angles, &me.joint_limits) {
             d.set_item("joint_angles", q.bind(slf.py()))?;
             d.set_item("joint_limits", l.bind(slf.py()))?;
+        }
+        if let Some(m) = &me.arm_model {
+            d.set_item("arm_model", m.to_json())?;
         }
         if let Some(b) = &me.arm_bases {
             d.set_item("arm_bases", b.bind(slf.py()))?;
@@ -322,12 +335,56 @@ impl SceneRecords {
         let (joint_angles, joint_limits) = match pair("joint_angles", "joint_limits")? {
             Some(_) => {
                 let q = array::<PyArray3<f64>>(d, "joint_angles")?;
-                shaped(d.py(), &q, "joint_angles", &[rows, agents, ARM_JOINTS])?;
-                let l = array::<PyArray1<f64>>(d, "joint_limits")?;
-                shaped(d.py(), &l, "joint_limits", &[ARM_JOINTS])?;
+                let joints = numpy::PyUntypedArrayMethods::shape(q.bind(d.py()))
+                    .get(2)
+                    .copied()
+                    .unwrap_or(0);
+                shaped(d.py(), &q, "joint_angles", &[rows, agents, joints])?;
+                let l = array::<PyArray2<f64>>(d, "joint_limits")?;
+                shaped(d.py(), &l, "joint_limits", &[joints, 2])?;
                 (Some(q), Some(l))
             }
             None => (None, None),
+        };
+        let joints = joint_angles
+            .as_ref()
+            .map(|q| numpy::PyUntypedArrayMethods::shape(q.bind(d.py()))[2]);
+        // Records saved before arms other than the built-in one had none: the built-in arm.
+        let arm_model = match (d.get_item("arm_model")?, joints) {
+            (Some(text), Some(joints)) => {
+                let text: String = text.extract().map_err(|_| {
+                    invalid(
+                        "records['arm_model']",
+                        "the arm model's JSON text",
+                        "another type",
+                    )
+                })?;
+                let model = ArmModel::from_json(&text)?;
+                if model.dof() != joints {
+                    return Err(invalid(
+                        "records['arm_model']",
+                        format!("an arm of {joints} joints, as joint_angles"),
+                        model.dof(),
+                    ));
+                }
+                Some(model)
+            }
+            (None, Some(ARM_JOINTS)) => Some(ArmModel::lwr()),
+            (None, Some(_)) => {
+                return Err(invalid(
+                    "records",
+                    "an 'arm_model' entry for arms other than the built-in one",
+                    "none",
+                ))
+            }
+            (Some(_), None) => {
+                return Err(invalid(
+                    "records",
+                    "'arm_model' only with 'joint_angles' (arms)",
+                    "arm_model without joint angles",
+                ))
+            }
+            (None, None) => None,
         };
         // Optional: records saved before the bases were recorded have none.
         let arm_bases = match (d.get_item("arm_bases")?, &joint_angles) {
@@ -407,6 +464,7 @@ impl SceneRecords {
             coupling,
             joint_angles,
             joint_limits,
+            arm_model,
             arm_bases,
             t,
         })
@@ -545,11 +603,23 @@ pub(super) fn records_to_py(
             .map(|p| trace3(py, p.coupling(), rows, n, p.dims()))
             .transpose()?,
         joint_angles: match joint_angles {
-            Some(cols) if n > 0 => Some(interleave(py, rows, &cols, ARM_JOINTS)?),
+            Some(cols) if n > 0 => Some(interleave(py, rows, &cols, r.joint_count())?),
             _ => None,
         },
         joint_limits: match robot {
-            Robot::Lwr(arm) => Some(conv::to_array1(py, &arm.joint_limits).unbind()),
+            Robot::Arm(arm) => {
+                let flat: Vec<f64> = arm
+                    .model
+                    .joints
+                    .iter()
+                    .flat_map(|j| [j.lower, j.upper])
+                    .collect();
+                Some(conv::to_array2(py, flat, arm.dof(), 2)?.unbind())
+            }
+            Robot::Point => None,
+        },
+        arm_model: match robot {
+            Robot::Arm(arm) => Some(arm.model.clone()),
             Robot::Point => None,
         },
         arm_bases: match r.arm_bases() {
