@@ -1,8 +1,8 @@
 """Smoke test of an installed coopdmp (a wheel or an sdist build), run from outside the source tree.
 
 Checks that the package imports from site-packages (not from the checkout), that the native core
-learns and rolls out a DMP and a cooperative team, that a bad argument is a coopdmp error, and that
-the console script answers. Exits non-zero with a message on the first failure.
+learns and rolls out a DMP and a cooperative team, that a bad argument is a coopdmp error, that the
+shipped URDF arms are installed and load, and that the console script answers. Exits non-zero with a message on the first failure.
 """
 
 import pathlib
@@ -36,6 +36,14 @@ except coopdmp.CoopDmpError as err:
     assert "y" in str(err), err
 else:
     raise AssertionError("a NaN demonstration was accepted")
+
+# The shipped arm files are in the package, and the LWR-like arm's file loads to the built-in arm.
+for urdf in (coopdmp.LWR_URDF, coopdmp.SIX_URDF):
+    assert urdf.is_file(), f"{urdf} is not in the installed package"
+scene = coopdmp.BeamScene(robot=coopdmp.LWR_URDF)
+assert scene.records.joint_limits.shape == (7, 2), scene.records.joint_limits
+scene.step(scene.positions)
+assert scene.records.joint_angles.shape == (1, 2, 7), scene.records.joint_angles.shape
 
 # The console script of the environment that runs this file (activated or not).
 script = pathlib.Path(sys.executable).parent / "coopdmp"
