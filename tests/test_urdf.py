@@ -76,3 +76,22 @@ def test_bad_urdf_arguments_are_refused_by_name(tmp_path):
     # Too light for the damping at 1 kHz without rotor inertia: refused, the remedy named.
     with pytest.raises(coopdmp.CoopDmpError, match="^arm.armature"):
         BeamScene(robot=SIX, arm_posture=SIX_POSTURE)
+
+
+def test_read_urdf_and_coopdmp_arm_show_what_the_scene_builds(capsys):
+    from coopdmp.cli import main
+
+    model = coopdmp.read_urdf(SIX)
+    assert [j["name"] for j in model["joints"]][3:] == ["wrist_1", "wrist_2", "wrist_3"]
+    assert model["links"][2]["mass"] == pytest.approx(2.5)  # the forearm and its camera
+    assert model["joints"][1]["lower"] == -2.6 and model["joints"][1]["upper"] == 1.4
+    assert model["tool"][:3] == pytest.approx([0.0, 0.0, 0.08])
+    lwr = coopdmp.read_urdf(coopdmp.LWR_URDF)
+    assert sum(link["mass"] for link in lwr["links"]) == pytest.approx(16.0)
+    assert main(["arm", str(SIX)]) == 0
+    out = capsys.readouterr().out
+    assert "six: 6 revolute joints" in out and "wrist_3" in out and "-149.0 .. 80.2" in out
+    assert main(["arm", str(SIX), "--tip", "nowhere"]) == 2
+    assert "tip" in capsys.readouterr().err
+    with pytest.raises(coopdmp.CoopDmpError, match="^path"):
+        coopdmp.read_urdf(3)

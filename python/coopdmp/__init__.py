@@ -72,6 +72,7 @@ from coopdmp._extras import MissingExtraError
 from coopdmp.io import load, save
 from coopdmp.model_size import KernelSelection, select_n_basis
 from coopdmp.orientation import quat_from_scipy, quat_to_scipy
+from coopdmp.urdf import read_urdf
 
 #: The built-in LWR 4+-like arm as a URDF file (``robot=LWR_URDF`` is ``robot="lwr"``, bit for bit).
 LWR_URDF = _pathlib.Path(__file__).parent / "data" / "lwr.urdf"
@@ -124,6 +125,7 @@ __all__ = [
     "UdpRobot",
     "__version__",
     "arm_bases_beside",
+    "read_urdf",
     "equilibria",
     "equilibrium_search",
     "from_json",

@@ -1,5 +1,6 @@
 """Type stubs of the Rust extension ``coopdmp._core``."""
 
+import os
 from typing import Callable, Literal, Sequence, Union, final, overload
 
 from typing_extensions import Self, Unpack  # typing.Self, typing.Unpack from Python 3.11 on
@@ -67,6 +68,7 @@ __all__ = [
     "SceneRecords",
     "run_experiment",
     "arm_bases_beside",
+    "read_urdf",
     "RealtimeLoop",
     "LoopResult",
     "SceneRobot",
@@ -3529,6 +3531,36 @@ def run_experiment(
         acceleration first is refused by the scene as an InvalidArgumentError on ``desired``);
         ``err.record`` holds the rows before it."""
 
+def read_urdf(path: str | os.PathLike[str], tip: str | None = None) -> str:
+    """The serial arm coopdmp reads from a URDF file: the chain from the root link to the tool
+    link, as the scene builds it (``robot=path`` of :class:`BeamScene`), fixed joints folded in.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The URDF file.
+    tip : str, optional
+        The tool link the grip sits on; default None, the leaf link behind the most revolute
+        joints.
+
+    Returns
+    -------
+    str
+        The arm as JSON: ``name``; ``joints``, each with ``name``, ``origin`` (its frame in the
+        previous link's at the zero posture: x, y, z in m and the unit quaternion w, x, y, z),
+        ``axis`` (unit, in its own frame), ``lower`` and ``upper`` (rad); ``links``, the body
+        each joint moves, with ``name``, ``mass`` (kg), ``com`` (m, link frame) and ``inertia``
+        (kg m², about the centre of mass, 3 x 3 row by row), bodies bolted on by fixed joints
+        included; ``tool``, the grip's pose in the last link's frame. ``json.loads`` makes it a
+        dict.
+
+    Raises
+    ------
+    InvalidArgumentError
+        For a file that cannot be read or parsed, or a feature coopdmp does not model (closed
+        chains, mimic joints, prismatic, continuous, planar, floating or spherical joints, a
+        revolute joint without finite limits, a moving link without ``<inertial>``), naming the
+        element (``urdf joint 'j4' <mimic>: ...``)."""
 def arm_bases_beside(start: ArrayLike, goal: ArrayLike) -> F64:
     """Base positions for the LWR arms (``arm_bases`` of :class:`BeamScene` and
     :func:`run_experiment`) when grip ``k`` moves from ``start[k]`` to ``goal[k]`` along a

@@ -530,7 +530,30 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: the pair at (-0.25, 0, 0) and (0.25, 0, 0)); free unless N = 2",
     )
     sim.set_defaults(func=_sim_robot)
+    arm = sub.add_parser(
+        "arm",
+        help="print what coopdmp reads from a URDF arm (joints, limits, masses, tool frame)",
+        description="Reads FILE as the scene does (robot=FILE) and prints each revolute joint's "
+        "axis and limits, the mass it moves and the tool frame. Exit status 2 for a file coopdmp "
+        "cannot model, with the element named.",
+    )
+    arm.add_argument("file", metavar="FILE", help="a .urdf file")
+    arm.add_argument("--tip", default=None, help="the tool link (default: the end of the longest chain)")
+    arm.set_defaults(func=_arm)
     return parser
+
+
+def _arm(args: argparse.Namespace) -> int:
+    from coopdmp import CoopDmpError
+    from coopdmp.urdf import describe, read_urdf
+
+    try:
+        model = read_urdf(args.file, args.tip)
+    except CoopDmpError as err:
+        print(f"coopdmp arm: {err}", file=sys.stderr)
+        return 2
+    print(describe(model))
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
