@@ -71,7 +71,7 @@ def test_bad_urdf_arguments_are_refused_by_name(tmp_path):
         BeamScene(robot="lwr", arm_tip="tool0")
     with pytest.raises(coopdmp.CoopDmpError, match="^tip"):
         BeamScene(robot=SIX, arm_tip="nowhere")
-    with pytest.raises(coopdmp.CoopDmpError, match=r"^arm.armature\[0\]"):
+    with pytest.raises(coopdmp.CoopDmpError, match=r"^arm_armature\[0\]"):
         BeamScene(robot=SIX, arm_posture=SIX_POSTURE, arm_armature=[-1.0] * 6)
     # Too light for the damping at 1 kHz without rotor inertia: refused, the remedy named.
     with pytest.raises(coopdmp.CoopDmpError, match="^arm.armature"):
@@ -95,3 +95,24 @@ def test_read_urdf_and_coopdmp_arm_show_what_the_scene_builds(capsys):
     assert "tip" in capsys.readouterr().err
     with pytest.raises(coopdmp.CoopDmpError, match="^path"):
         coopdmp.read_urdf(3)
+
+
+def test_records_saved_before_urdf_arms_still_load():
+    # Older records kept (7,) symmetric limits and no arm model: read as (7, 2) and the built-in
+    # arm, so their replay still places every link.
+    scene = BeamScene(robot="lwr")
+    for _ in range(3):
+        scene.step(scene.positions)
+    d = dict(scene.records.to_dict())
+    old = dict(d, joint_limits=d["joint_limits"][:, 1].copy())
+    del old["arm_model"]
+    back = coopdmp.SceneRecords._from_dict(old)
+    np.testing.assert_array_equal(back.joint_limits, d["joint_limits"])
+    np.testing.assert_array_equal(back.arm_points(), scene.records.arm_points())
+    # A six-joint record without its model cannot be replayed: refused, named.
+    six = BeamScene(robot=SIX, arm_posture=SIX_POSTURE, arm_armature=SIX_ARMATURE)
+    six.step(six.positions)
+    d6 = dict(six.records.to_dict())
+    del d6["arm_model"]
+    with pytest.raises(coopdmp.CoopDmpError, match="arm_model"):
+        coopdmp.SceneRecords._from_dict(d6)

@@ -433,9 +433,14 @@ fn what_coopdmp_cannot_model_is_refused_with_the_element_named() {
         (
             one_joint(
                 INERTIAL,
-                &format!("{}{}", link("b"), joint("c", "continuous", "link", "b", "")),
+                &format!(
+                    "{}{}",
+                    r#"<link name="b"><inertial><mass value="-1"/>
+                      <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#,
+                    joint("tcp", "fixed", "link", "b", "")
+                ),
             ),
-            "urdf joint 'c' type='continuous'",
+            "urdf link 'b' <inertial> <mass>",
         ),
         (
             one_joint(
@@ -475,7 +480,55 @@ fn what_coopdmp_cannot_model_is_refused_with_the_element_named() {
         let message = refused(text, None);
         assert!(message.contains(named), "expected {named:?} in: {message}");
     }
-    // A moving joint off the chain to the chosen tip.
+    // Off the chain to the chosen tip, a moving joint (a finger, mimic or not) is locked at its
+    // zero clamped into its limits, and what it carries joins the link it hangs from.
+    let hand = one_joint(
+        INERTIAL,
+        &format!(
+            "{}{}{}{}{}{}",
+            link("b"),
+            joint("tcp", "fixed", "link", "b", ""),
+            link("finger1"),
+            joint(
+                "f1",
+                "prismatic",
+                "link",
+                "finger1",
+                r#"<limit lower="0.01" upper="0.04" effort="1" velocity="1"/>"#
+            ),
+            link("finger2"),
+            joint(
+                "f2",
+                "prismatic",
+                "link",
+                "finger2",
+                r#"<limit lower="0.01" upper="0.04" effort="1" velocity="1"/><mimic joint="f1"/>"#
+            )
+        ),
+    );
+    let model = ArmModel::from_urdf(&hand, Some("b")).unwrap();
+    assert_eq!(model.dof(), 1);
+    assert_eq!(model.links[0].mass, 8.0);
+    // Each finger's centre of mass: its own (0.1, 0, 0) moved 0.01 m along the y axis.
+    let com = (Vector3::new(0.1, 0.0, 0.0) * 2.0 + Vector3::new(0.1, 0.01, 0.0) * 4.0) / 6.0;
+    let all = (com * 6.0 + Vector3::new(0.1, 0.0, 0.0) * 2.0) / 8.0;
+    assert!(
+        (model.links[0].com - all).norm() < 1e-15,
+        "{}",
+        model.links[0].com
+    );
+    // A continuous joint on the chain turns one turn either way.
+    let wheel = one_joint(
+        INERTIAL,
+        &format!("{}{}", link("b"), joint("c", "continuous", "link", "b", "")),
+    );
+    let model = ArmModel::from_urdf(&wheel, None).unwrap();
+    let c = &model.joints[1];
+    assert_eq!(
+        (c.lower, c.upper),
+        (-std::f64::consts::TAU, std::f64::consts::TAU)
+    );
+    // With the tip named, the chain to it alone is the arm.
     let branch = one_joint(
         INERTIAL,
         &format!(
@@ -486,13 +539,8 @@ fn what_coopdmp_cannot_model_is_refused_with_the_element_named() {
             joint("s", "revolute", "link", "side", limit)
         ),
     );
-    let message = refused(&branch, Some("b"));
-    assert!(
-        message.contains("urdf joint 's'") && message.contains("off the chain"),
-        "{message}"
-    );
-    // With the tip named, the chain to it alone is the arm.
     assert_eq!(ArmModel::from_urdf(&branch, Some("side")).unwrap().dof(), 2);
+    assert_eq!(ArmModel::from_urdf(&branch, Some("b")).unwrap().dof(), 1);
     let message = refused(&branch, Some("nowhere"));
     assert!(message.starts_with("tip"), "{message}");
     let message = ArmModel::from_urdf_file(&data("missing.urdf"), None)

@@ -3172,7 +3172,7 @@ class SceneRecords:
     @property
     def arm_bases(self) -> F64 | None:
         """The arms' base poses (world), fixed over the run: position (m) and orientation (w, x,
-        y, z) per arm, shape (N, 7) (robot="lwr"), else None. With ``joint_angles`` they place
+        y, z) per arm, shape (N, 7) (arms), else None. With ``joint_angles`` they place
         every link (:meth:`arm_points`)."""
     @property
     def orientation(self) -> F64 | None:
@@ -3290,7 +3290,7 @@ class BeamScene:
             With a URDF ``robot``: the tool link the grip sits on. Default None: the leaf link
             behind the most revolute joints.
         arm_bases : array_like (N, 3), optional
-            With ``robot="lwr"``: where the arm bases stand (m), one per arm; each faces its start grip and the
+            With arms: where the arm bases stand (m), one per arm; each faces its start grip and the
             start posture is solved for. Place them beside the middle of each grip's path for runs
             that move more than about 0.6 m (the paper's Fig. 6 carry): :func:`arm_bases_beside`
             computes such bases from the grips' start and goal.
@@ -3310,7 +3310,7 @@ class BeamScene:
             How the grips hold the object. "spherical": rotationally free (the paper's). "rigid":
             welded, position and orientation; each point carrier is then a rigid body of mass
             ``mass`` and isotropic inertia ``rotation["inertia"]`` under the 6-D impedance (eq 11
-            and its rotational twin, :meth:`step_pose`); arms (``robot="lwr"``, a beam only) track
+            and its rotational twin, :meth:`step_pose`); arms (a beam only) track
             the desired orientation with ``rotation``'s damping and stiffness and their own
             inertia. The records carry orientations, grip moments and the internal wrench.
             Needs a beam or plate; no holds.

@@ -30,8 +30,9 @@
 //!   checks one step's joint-velocity change against `dt M^-1 tau`, joint by joint.
 //! - Impulse joints on multibody links are solved as generic constraints, whose rows rapier does
 //!   *not* orthogonalise (`finalize_generic_constraints`, `ORTHOGONALIZE = false`), so the beam's
-//!   force read-out in `world.rs` is exact on an arm too (`tests/arms.rs`: hanging beam, squeeze);
-//!   we still attach at the last link's centre of mass, as the point model does.
+//!   force read-out in `world.rs` is exact on an arm too (`tests/arms.rs`: hanging beam, squeeze),
+//!   wherever on the last link the grip is: the built-in arm's is its centre of mass, a URDF
+//!   arm's its tool point (`tests/urdf.rs`: the 6-DoF arms' hanging beam).
 //! - A body's `additional_mass_properties` reach its mass properties only at the first step
 //!   (or at `recompute_mass_properties_from_colliders`, which we call on insertion): before, its
 //!   centre of mass is its origin and the multibody's Jacobians use that.
@@ -346,6 +347,7 @@ impl Arm {
     /// joint's axis (see the module docs), and `push` (N) at the grip, replacing all earlier
     /// user forces on the links.
     fn apply_joint_torques(&self, physics: &mut PhysicsWorld, tau: &Joints, push: &Vector3<f64>) {
+        let grip = self.grip_point(physics);
         let bodies = &mut physics.bodies;
         for &link in &self.links {
             // Two separate accumulators: `reset_forces` leaves the user torque alone.
@@ -362,7 +364,13 @@ impl Arm {
                 bodies[self.links[i - 1]].add_torque(-torque, false);
             }
         }
-        bodies[self.grip()].add_force(to_glam(push), false);
+        // At the grip: on the built-in arm the last link's centre of mass, elsewhere the tool
+        // point, where the push also turns the link.
+        if self.grip_at_com {
+            bodies[self.grip()].add_force(to_glam(push), false);
+        } else {
+            bodies[self.grip()].add_force_at_point(to_glam(push), to_glam(&grip), false);
+        }
     }
 
     /// Where the grip is now (m, world): rapier's centre of mass of the last link where the

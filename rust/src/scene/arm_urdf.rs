@@ -12,10 +12,15 @@
 //! arm links carry no colliders. `<dynamics>` damping and friction are not used either: the
 //! controller's damping is the only one, as for the built-in arm.
 //!
+//! A continuous joint on the chain is read as a revolute joint limited to one turn either way
+//! (±2π). Links off the chain (a gripper, a camera) are merged into the link they hang from,
+//! any moving joint among them (a finger, mimic or not) locked at its zero clamped into its
+//! limits.
+//!
 //! Refused, with the element named: a closed chain (a link that is the child of two joints),
-//! `<mimic>` joints, prismatic, continuous, planar, floating and spherical joints, a revolute
-//! joint without finite limits, a moving joint off the chain, a moving link without an
-//! `<inertial>` (coopdmp does not derive inertia from meshes), and a file that is not one tree.
+//! `<mimic>`, prismatic, planar, floating and spherical joints on the chain to the tool, a
+//! revolute joint without finite limits, a moving link without an `<inertial>` (coopdmp does
+//! not derive inertia from meshes), a negative mass, and a file that is not one tree.
 
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
@@ -27,8 +32,9 @@ use crate::error::{Error, Result};
 
 impl ArmModel {
     /// Reads a serial arm from URDF text. `tip` names the tool link the grip sits on; `None`
-    /// takes the leaf link behind the most revolute joints (a file where several leaves tie
-    /// needs `tip`; side branches on fixed joints, a camera say, never tie with the arm's end).
+    /// takes the leaf link behind the most moving joints, and of those the one behind the most
+    /// joints (a camera on a mid-arm link loses to the arm's end); a file where leaves still tie
+    /// (two frames bolted to the last link, as ROS 1 UR descriptions have) needs `tip`.
     ///
     /// # Errors
     /// [`Error::InvalidArgument`] naming `urdf` and the element: XML that does not parse, a
@@ -123,21 +129,39 @@ fn merge(name: &str, mut parts: Vec<Mass>) -> ArmLink {
     }
 }
 
+/// Where joint `j`'s child sits relative to the joint's frame when the joint is locked at its
+/// zero (clamped into its limits): turned about the axis (revolute, continuous) or moved along
+/// it (prismatic); fixed, floating, planar and spherical joints as at their origin.
+fn locked(j: &urdf_rs::Joint) -> Isometry3<f64> {
+    let axis = Vector3::from(j.axis.xyz.0);
+    let (lower, upper) = (j.limit.lower, j.limit.upper);
+    let q = if lower.is_finite() && upper.is_finite() && lower <= upper {
+        0.0_f64.clamp(lower, upper)
+    } else {
+        0.0
+    };
+    if q == 0.0 || axis.norm().is_nan() || axis.norm() <= 1e-12 {
+        return Isometry3::identity();
+    }
+    let axis = axis.normalize();
+    match j.joint_type {
+        urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_scaled_axis(axis * q),
+        ),
+        urdf_rs::JointType::Prismatic => Translation3::from(axis * q).into(),
+        _ => Isometry3::identity(),
+    }
+}
+
 fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
     let links: HashMap<&str, &urdf_rs::Link> =
         robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
-    // Every joint checked for what coopdmp cannot model, wherever it is in the tree.
+    // The tree: every joint's links exist, no link is the child of two joints.
     let mut parent_of: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
     let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
     for j in &robot.joints {
         let at = format!("joint '{}'", j.name);
-        if j.mimic.is_some() {
-            return Err(refuse(
-                format!("{at} <mimic>"),
-                "independent joints (mimic joints are not supported)",
-                format!("mimics '{}'", j.mimic.as_ref().map_or("", |m| &m.joint)),
-            ));
-        }
         for end in [&j.parent.link, &j.child.link] {
             if !links.contains_key(end.as_str()) {
                 return Err(refuse(
@@ -203,25 +227,27 @@ fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
             ))
         }
         None => {
-            // The leaf behind the most revolute joints; a camera or other fixed side branch
-            // hangs off the chain behind fewer.
-            let moving = |leaf: &str| {
-                let mut count = 0;
+            // The leaf behind the most moving joints, then the most joints: a camera hanging
+            // off a mid-arm link is behind fewer moving joints, a flange -> tool0 pair beside a
+            // sensor frame on the last link behind more joints.
+            let depth = |leaf: &str| {
+                let (mut moving, mut all) = (0, 0);
                 let mut at = leaf;
                 while let Some(j) = parent_of.get(at) {
-                    count += usize::from(j.joint_type != urdf_rs::JointType::Fixed);
+                    moving += usize::from(j.joint_type != urdf_rs::JointType::Fixed);
+                    all += 1;
                     at = &j.parent.link;
                 }
-                count
+                (moving, all)
             };
-            let leaves: Vec<(&str, usize)> = robot
+            let leaves: Vec<(&str, (usize, usize))> = robot
                 .links
                 .iter()
                 .map(|l| l.name.as_str())
                 .filter(|l| children.get(l).is_none_or(|c| c.is_empty()))
-                .map(|l| (l, moving(l)))
+                .map(|l| (l, depth(l)))
                 .collect();
-            let most = leaves.iter().map(|l| l.1).max().unwrap_or(0);
+            let most = leaves.iter().map(|l| l.1).max().unwrap_or((0, 0));
             let deepest: Vec<&str> = leaves.iter().filter(|l| l.1 == most).map(|l| l.0).collect();
             match deepest[..] {
                 [one] => one,
@@ -256,14 +282,26 @@ fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
     let mut current: Option<usize> = None;
     for j in &chain {
         let at = format!("joint '{}'", j.name);
+        if let Some(mimic) = &j.mimic {
+            return Err(refuse(
+                format!("{at} <mimic>"),
+                "independent joints on the chain to the tool (mimic joints are not supported)",
+                format!("mimics '{}'", mimic.joint),
+            ));
+        }
         let origin = pending * pose(&j.origin);
         match j.joint_type {
             urdf_rs::JointType::Fixed => {
                 pending = origin;
                 owner.insert(&j.child.link, (current, pending));
             }
-            urdf_rs::JointType::Revolute => {
-                let (lower, upper) = (j.limit.lower, j.limit.upper);
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                // A continuous joint turns one full turn either way from its zero.
+                let (lower, upper) = if j.joint_type == urdf_rs::JointType::Continuous {
+                    (-std::f64::consts::TAU, std::f64::consts::TAU)
+                } else {
+                    (j.limit.lower, j.limit.upper)
+                };
                 if !(lower.is_finite() && upper.is_finite() && lower < upper) {
                     return Err(refuse(
                         format!("{at} <limit>"),
@@ -293,7 +331,7 @@ fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
             ref other => {
                 return Err(refuse(
                     format!("{at} type='{}'", format!("{other:?}").to_lowercase()),
-                    "revolute or fixed joints",
+                    "revolute, continuous or fixed joints on the chain to the tool",
                     "a joint type coopdmp does not model",
                 ))
             }
@@ -306,7 +344,8 @@ fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
             "none",
         ));
     }
-    // Links off the chain: only by fixed joints, merged into the link they hang from.
+    // Links off the chain (a hand, a camera): merged into the link they hang from, any moving
+    // joint among them locked where its zero is (clamped into its limits) - fingers at rest.
     let mut order = vec![root];
     let mut k = 0;
     while k < order.len() {
@@ -318,15 +357,8 @@ fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
                 order.push(child);
                 continue;
             }
-            if j.joint_type != urdf_rs::JointType::Fixed {
-                return Err(refuse(
-                    format!("joint '{}'", j.name),
-                    "a serial arm: moving joints only on the chain from the root to the tool link",
-                    format!("moves link '{child}' off the chain to '{tip}'"),
-                ));
-            }
             let (moving, frame) = owner[l];
-            owner.insert(child, (moving, frame * pose(&j.origin)));
+            owner.insert(child, (moving, frame * pose(&j.origin) * locked(j)));
             order.push(child);
         }
     }
@@ -338,6 +370,13 @@ fn build(robot: &urdf_rs::Robot, tip: Option<&str>) -> Result<ArmModel> {
                 names[i] = l;
             }
             let m = mass_of(links[l], &frame);
+            if m.mass.is_nan() || m.mass < 0.0 {
+                return Err(refuse(
+                    format!("link '{l}' <inertial> <mass>"),
+                    "a mass >= 0 (kg)",
+                    m.mass,
+                ));
+            }
             if m.mass > 0.0 || parts[i].is_empty() {
                 parts[i].push(m);
             }

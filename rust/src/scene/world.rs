@@ -142,7 +142,9 @@ pub(crate) struct AttachPoint {
 }
 
 impl AttachPoint {
-    /// The point `local` (m, body frame) of `body`; keep it at the body's centre of mass.
+    /// The point `local` (m, body frame) of `body`: a point mass's centre of mass, an arm's tool
+    /// point on its last link (a multibody link's joint rows are not orthogonalised, so the
+    /// read-out is exact with a lever arm there too).
     pub(super) fn new(body: RigidBodyHandle, local: Vector3<f64>) -> Self {
         Self { body, local }
     }

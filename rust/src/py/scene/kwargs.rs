@@ -12,8 +12,7 @@ use crate::impedance::{ImpedanceGains, RotationalGains};
 use crate::py::conv;
 use crate::py::errors::invalid;
 use crate::scene::{
-    ArmConfig, ArmModel, BeamConfig, Grip, PlateConfig, Robot, SceneConfig, ARM_JOINTS,
-    STANDARD_GRAVITY,
+    ArmConfig, ArmModel, BeamConfig, Grip, PlateConfig, Robot, SceneConfig, STANDARD_GRAVITY,
 };
 
 /// A gain of eq (11): a scalar `s` (meaning `s I`) or a 3 x 3 matrix (row-major); `default`
@@ -313,7 +312,8 @@ macro_rules! scene_keywords {
             /// `"point"`, `"lwr"` ([`Robot::from_name`]) or the path of a URDF file (a `str`
             /// ending in `.urdf` or an `os.PathLike`); None = `"point"`.
             robot: [Option<Bound<'py, PyAny>>] = [None],
-            /// With a URDF `robot`: the tool link the grip sits on; None = the file's only leaf.
+            /// With a URDF `robot`: the tool link the grip sits on; None = the leaf behind the
+            /// most moving joints ([`ArmModel::from_urdf`]).
             arm_tip: [Option<&'a str>] = [None],
             /// (2, 3) base positions of the arms, or None for the default placement.
             arm_bases: [Option<Bound<'py, PyAny>>] = [None],
@@ -336,25 +336,21 @@ scene_keywords! { struct SceneKwargs; }
 impl SceneKwargs<'_, '_> {
     /// The robot model of `robot`, `arm_tip`: the built-in models by name, a URDF arm by path.
     fn model(&self) -> PyResult<Robot> {
+        let no_tip = || match self.arm_tip {
+            Some(tip) => Err(invalid(
+                "arm_tip",
+                "None unless robot is a URDF file",
+                format!("'{tip}'"),
+            )),
+            None => Ok(()),
+        };
         let Some(obj) = &self.robot else {
-            if self.arm_tip.is_some() {
-                return Err(invalid(
-                    "arm_tip",
-                    "None unless robot is a URDF file",
-                    "a link name",
-                ));
-            }
+            no_tip()?;
             return Ok(Robot::Point);
         };
         let name: Option<String> = obj.extract().ok();
         if let Some(name) = name.as_deref().filter(|n| !n.ends_with(".urdf")) {
-            if self.arm_tip.is_some() {
-                return Err(invalid(
-                    "arm_tip",
-                    "None unless robot is a URDF file",
-                    "a link name",
-                ));
-            }
+            no_tip()?;
             return Robot::from_name(name).map_err(|_| {
                 invalid(
                     "robot",
@@ -378,15 +374,13 @@ impl SceneKwargs<'_, '_> {
     fn robot(&self) -> PyResult<Robot> {
         let mut robot = self.model()?;
         if let Some(obj) = &self.arm_posture {
-            let joints = match &robot {
-                Robot::Arm(arm) => arm.dof(),
-                Robot::Point => ARM_JOINTS,
-            };
-            let posture = conv::vector(obj, "arm_posture", joints)?;
-            crate::error::check::all_bounded("arm_posture", &posture)?;
             match &mut robot {
-                // The core checks each angle against its limit (`arm.rest_posture[i]`).
-                Robot::Arm(arm) => arm.rest_posture = posture,
+                Robot::Arm(arm) => {
+                    let posture = conv::vector(obj, "arm_posture", arm.dof())?;
+                    crate::error::check::all_bounded("arm_posture", &posture)?;
+                    // The core checks each angle against its limit (`arm.rest_posture[i]`).
+                    arm.rest_posture = posture;
+                }
                 Robot::Point => {
                     return Err(invalid(
                         "arm_posture",
@@ -400,7 +394,10 @@ impl SceneKwargs<'_, '_> {
             match &mut robot {
                 Robot::Arm(arm) => {
                     let armature = conv::vector(obj, "arm_armature", arm.dof())?;
-                    crate::error::check::all_bounded("arm_armature", &armature)?;
+                    // Named as the caller wrote it (the core would say `arm.armature[i]`).
+                    for (i, &a) in armature.iter().enumerate() {
+                        crate::error::check::non_negative(&format!("arm_armature[{i}]"), a)?;
+                    }
                     arm.armature = armature;
                 }
                 Robot::Point => {

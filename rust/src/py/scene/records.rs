@@ -92,7 +92,7 @@ pub struct SceneRecords {
     /// The arm the joint angles belong to (for :meth:`arm_points`); None for point masses.
     arm_model: Option<ArmModel>,
     /// The arms' base poses (world), fixed over the run: position (m) and orientation (w, x,
-    /// y, z) per arm, shape (N, 7) (robot="lwr"), else None. With ``joint_angles`` they place
+    /// y, z) per arm, shape (N, 7) (arms), else None. With ``joint_angles`` they place
     /// every link (:meth:`arm_points`).
     #[pyo3(get)]
     arm_bases: Option<Py<PyArray2<f64>>>,
@@ -340,7 +340,21 @@ impl SceneRecords {
                     .copied()
                     .unwrap_or(0);
                 shaped(d.py(), &q, "joint_angles", &[rows, agents, joints])?;
-                let l = array::<PyArray2<f64>>(d, "joint_limits")?;
+                // Records saved before asymmetric limits hold (J,) symmetric ones, |q| <= l.
+                let symmetric = d
+                    .get_item("joint_limits")?
+                    .is_some_and(|v| v.cast_into::<PyArray1<f64>>().is_ok());
+                let l = match symmetric {
+                    true => {
+                        let old = array::<PyArray1<f64>>(d, "joint_limits")?;
+                        shaped(d.py(), &old, "joint_limits", &[joints])?;
+                        let old = old.bind(d.py()).readonly();
+                        let flat: Vec<f64> =
+                            old.as_slice()?.iter().flat_map(|&l| [-l, l]).collect();
+                        conv::to_array2(d.py(), flat, joints, 2)?.unbind()
+                    }
+                    false => array::<PyArray2<f64>>(d, "joint_limits")?,
+                };
                 shaped(d.py(), &l, "joint_limits", &[joints, 2])?;
                 (Some(q), Some(l))
             }
