@@ -118,6 +118,37 @@ fn burst_runs_every_late_slot_back_to_back() {
 }
 
 #[test]
+fn burst_within_a_bound_catches_up_a_short_overrun_and_reanchors_after_a_long_one() {
+    // Within the bound it is Burst, tick for tick.
+    let mut clock = ManualClock::new();
+    let mut r = runner(CatchUp::BurstWithin { late_ns: 3 * MS }, 12);
+    let releases = run_with(&mut r, &mut clock, 12, overrun);
+    assert_eq!(releases, (0..12).map(|k| k * MS).collect::<Vec<_>>());
+    assert_eq!(
+        &r.timing().lateness_ns[5..10],
+        &[0, 2_500_000, 1_600_000, 700_000, 0]
+    );
+    // Tick 6 wakes 2.5 ms late, beyond a 2 ms bound: it runs at once (its lateness recorded as
+    // it was), flagged, and the grid continues a period after its wake-up; no slot is skipped.
+    let mut clock = ManualClock::new();
+    let time = clock.time();
+    let mut r = runner(CatchUp::BurstWithin { late_ns: 2 * MS }, 10);
+    let mut seen = Vec::new();
+    let mut task = FnTask(|t: &Tick| {
+        seen.push((t.release_ns, t.wake_ns, t.reanchored));
+        time.advance(overrun(t.index));
+        Ok(Flow::Continue)
+    });
+    r.run(&mut clock, 10, &mut task).unwrap();
+    let mut expected: Vec<(u64, u64, bool)> = (0..6).map(|k| (k * MS, k * MS, false)).collect();
+    expected.push((6 * MS, 8_500_000, true));
+    expected.extend((0..3).map(|k| (9_500_000 + k * MS, 9_500_000 + k * MS, false)));
+    assert_eq!(seen, expected);
+    assert_eq!(r.timing().lateness_ns[6], 2_500_000);
+    assert_eq!(r.timing().summary().skipped, 0);
+}
+
+#[test]
 fn skip_waits_for_the_next_slot_on_the_grid_and_counts_the_skipped_ones() {
     let mut clock = ManualClock::new();
     let mut r = runner(CatchUp::Skip, 12);

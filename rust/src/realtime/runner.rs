@@ -25,6 +25,16 @@ pub enum CatchUp {
     /// Restart the grid at the end of the late tick: the next tick runs at once and the later
     /// ones a period apart from it. The phase is lost; nothing is counted as skipped.
     Restart,
+    /// [`CatchUp::Burst`] while a tick wakes at most `late_ns` after its release; a tick that
+    /// wakes later moves the grid so that its own release is its wake-up ([`Tick::reanchored`]):
+    /// it runs at once, the later ones a period apart from it, and the slots it passed over get
+    /// no tick. A controller whose ticks stand for sample instants, but that must not race
+    /// through a long backlog on data it has not seen: a distributed agent, whose bound is
+    /// what its neighbours' sequence checks allow (`crate::distributed`).
+    BurstWithin {
+        /// The largest lateness (ns) still caught up by bursting. Typical: 50 periods.
+        late_ns: u64,
+    },
 }
 
 impl CatchUp {
@@ -100,6 +110,9 @@ pub struct Tick {
     pub wake_ns: u64,
     /// The period `T` (ns): the tick's deadline is `release_ns + period_ns`.
     pub period_ns: u64,
+    /// Whether this tick moved the grid ([`CatchUp::BurstWithin`]): it woke more than the bound
+    /// after `release_ns`, and the next release is `wake_ns + period_ns`.
+    pub reanchored: bool,
 }
 
 /// Whether the run goes on after a tick.
@@ -221,11 +234,20 @@ impl Runner {
             let release = base + slot * t;
             clock.sleep_until(release, self.config.sleep);
             let wake = clock.now();
+            let reanchored = match self.config.catch_up {
+                CatchUp::BurstWithin { late_ns } if wake.saturating_sub(release) > late_ns => {
+                    // `release = base + slot T <= wake`: the new base cannot underflow.
+                    base = wake - slot * t;
+                    true
+                }
+                _ => false,
+            };
             let tick = Tick {
                 index,
                 release_ns: release,
                 wake_ns: wake,
                 period_ns: t,
+                reanchored,
             };
             let flow = task.tick(&tick);
             let end = clock.now();
@@ -239,7 +261,7 @@ impl Runner {
             let next = base + slot * t;
             if end > next {
                 match self.config.catch_up {
-                    CatchUp::Burst => {}
+                    CatchUp::Burst | CatchUp::BurstWithin { .. } => {}
                     CatchUp::Skip => {
                         // The first slot at or after `end`.
                         let first = (end - base).div_ceil(t);
@@ -274,6 +296,7 @@ impl Runner {
                 release_ns: release,
                 wake_ns: wake,
                 period_ns: self.period_ns,
+                reanchored: false,
             };
             let flow = task.tick(&tick);
             let end = clock.now();
