@@ -41,6 +41,10 @@
 //! it (apart from a few re-exports that keep an item's first path valid, such as
 //! `dmp::phase_sync`, and the tests).
 //!
+//! - [`distributed`]: one agent of a distributed team, its loop in Rust (the wire format, the
+//!   checks of received states, the tick on the real-time runner); the network is the caller's.
+//! - [`realtime`]: fixed-rate loops (absolute deadlines, sleep and catch-up policies, timing
+//!   statistics) and the robot interface.
 //! - [`scene`]: the rapier world where two end-effectors carry a beam, and the closed loop.
 //! - [`io`]: saving and loading DMPs, formations and team configurations as versioned JSON.
 //! - [`batch`]: many independent rollouts (a parameter sweep of teams or DMPs) over threads.
@@ -69,6 +73,7 @@ pub mod batch;
 pub mod cancel;
 mod check;
 pub mod cooperative;
+pub mod distributed;
 pub mod dmp;
 pub mod equilibria;
 mod error;
