@@ -16,6 +16,7 @@ Conventions
 """
 
 from coopdmp._core import (
+    AgentLoop,
     BeamScene,
     ConfigError,
     CooperativeTeam,
@@ -72,6 +73,7 @@ from coopdmp.model_size import KernelSelection, select_n_basis
 from coopdmp.orientation import quat_from_scipy, quat_to_scipy
 
 __all__ = [
+    "AgentLoop",
     "BeamScene",
     "ConfigError",
     "CooperativeTeam",

@@ -72,6 +72,13 @@ __all__ = [
     "SceneRobot",
     "UdpRobot",
     "SimRobot",
+    "AgentLoop",
+    "StateGuard",
+    "pack_state",
+    "unpack_state",
+    "GUARD_REASONS",
+    "SEQ_SLACK",
+    "REANCHOR_PERIODS",
     "_CallFloor",
     "QuaternionDMP",
     "PeriodicQuaternionDMP",
@@ -91,6 +98,9 @@ MAX_DOCUMENT_BYTES: int  # 64 MiB: the largest text from_json and load read unle
 MAX_RECORD_VALUES: int  # 2**28: most float64 values one rollout (or rollout_many) records (2 GiB)
 MAX_THREADS: int  # 1024: most worker threads rollout_many may use
 SCHEMA_VERSION: int  # 2: the JSON schema version to_json writes (from_json reads 1 and 2)
+GUARD_REASONS: tuple[str, ...]  # why a received state is dropped, in the order of the checks
+SEQ_SLACK: int  # 52: steps a sender may run ahead of its time stamps (REANCHOR_PERIODS + 2)
+REANCHOR_PERIODS: int  # 50: lateness (periods) after which an agent's loop re-anchors its schedule
 
 class CoopDmpError(ValueError):
     """Root of every coopdmp error (a ValueError)."""
@@ -3790,6 +3800,348 @@ class SimRobot:
         ------
         InvalidArgumentError
             When called a second time."""
+
+def pack_state(
+    agent: int,
+    flags: int,
+    run: int,
+    seq: int,
+    t_send_ns: int,
+    t_agent: float,
+    position: npt.ArrayLike,
+    velocity: npt.ArrayLike,
+) -> bytes:
+    """One state message's bytes (the layout of :mod:`coopdmp.distributed.wire`).
+
+    Parameters
+    ----------
+    agent : int
+        Sender id (u16).
+    flags : int
+        Bitwise OR of HELD 1, FINISHED 2, WAITING 4, READY 8, STOPPED 16 (u8).
+    run : int
+        The run tag (u64).
+    seq : int
+        Steps taken so far (u64).
+    t_send_ns : int
+        Send time, ns since the Unix epoch (i64).
+    t_agent : float
+        The sender's DMP time (s).
+    position, velocity : array_like, shape (n,)
+        m and m/s; any values (the receiver's guard judges them).
+
+    Returns
+    -------
+    bytes
+        ``40 + 16 n`` bytes.
+
+    Raises
+    ------
+    InvalidArgumentError
+        For position and velocity of different lengths or not 1-D.
+    OverflowError
+        For an integer field out of its range."""
+def unpack_state(buf: bytes) -> tuple[int, int, int, int, int, float, F64, F64]:
+    """Decodes one state message.
+
+    Parameters
+    ----------
+    buf : bytes
+        The message.
+
+    Returns
+    -------
+    tuple
+        ``(agent, flags, run, seq, t_send_ns, t_agent, position, velocity)``, the last two
+        float64 arrays of shape (n,).
+
+    Raises
+    ------
+    InvalidArgumentError
+        A ValueError: not a version-2 state message (its size, magic or version)."""
+
+@final
+class StateGuard:
+    """The checks a received state message must pass, for the neighbours of one agent."""
+
+    def __new__(
+        cls,
+        neighbours: Sequence[int],
+        n_dims: int,
+        run_tag: int,
+        dt: float,
+        staleness_limit: float,
+        clock_tolerance: float,
+        workspace_bound: float,
+        velocity_bound: float,
+    ) -> Self:
+        """The checks a received state message must pass (:mod:`coopdmp.distributed.guard` documents
+        them and their reasons), for the neighbours of one agent.
+
+        Parameters
+        ----------
+        neighbours : list of int
+            The neighbours' ids, in slot order.
+        n_dims : int
+            The team's DoFs (1 to 3).
+        run_tag : int
+            This run's tag.
+        dt : float
+            Control period (s).
+        staleness_limit, clock_tolerance : float
+            s, as in the team file.
+        workspace_bound, velocity_bound : float
+            m and m/s, as in the team file.
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a setting out of range, naming it."""
+    def check(
+        self, slot: int, buf: bytes, now_ns: int
+    ) -> tuple[int, int, int, int, int, float, F64, F64] | str:
+        """Decodes and checks one message that came on neighbour ``slot``'s key at ``now_ns``; an
+        accepted one becomes the slot's reference for the sequence and time checks.
+
+        Parameters
+        ----------
+        slot : int
+            The neighbour slot whose key it came on.
+        buf : bytes
+            The message.
+        now_ns : int
+            Local wall clock (``time.time_ns()``).
+
+        Returns
+        -------
+        tuple or str
+            The decoded message as :func:`unpack_state` gives it if accepted, else the reason
+            it was dropped."""
+
+@final
+class AgentLoop:
+    """One agent of a distributed team, its whole run in a Rust thread: no Python inside a tick."""
+
+    def __new__(
+        cls,
+        agent: LocalAgent,
+        *,
+        rate: float,
+        steps: int,
+        run_tag: int,
+        staleness_limit: float = 0.05,
+        abort_after: float = 1.0,
+        start_timeout: float = 10.0,
+        start_at: float | None = None,
+        goal_tolerance: float | None = None,
+        clock_tolerance: float = 0.01,
+        workspace_bound: float = 10.0,
+        velocity_bound: float = 10.0,
+        delay: float = 0.0,
+        drop: float = 0.0,
+        seed: int = 0,
+        sleep: Literal["sleep_spin", "sleep", "spin"] = "sleep_spin",
+        spin_us: float = 100.0,
+        priority: int | None = None,
+        cpu: int | None = None,
+        lock_memory: bool = False,
+    ) -> Self:
+        """One agent of a distributed team, its whole run in a Rust thread (``coopdmp agent``'s loop;
+        :mod:`coopdmp.distributed.runner` drives it over Zenoh).
+
+        :meth:`start` starts the thread: it waits for the neighbours (publishing WAITING and READY),
+        ticks at ``rate`` on absolute deadlines (hold on stale neighbours, resume, abort, the step of
+        the :class:`LocalAgent`, the record, the outgoing state), then publishes FINISHED or STOPPED.
+        No Python code runs in that thread and no tick waits for another thread or the GIL: the
+        received messages (:meth:`receive`), the outgoing ones (:meth:`pump`) and the events
+        (:meth:`drain_events`) pass through buffers the tick only tries to lock.
+
+        Parameters
+        ----------
+        agent : LocalAgent
+            The agent (copied); its neighbours, in its edge order, are the message slots.
+        rate : float
+            Control rate (Hz).
+        steps : int
+            Steps of the movement.
+        run_tag : int
+            This run's tag (``TeamConfig.run_tag``).
+        staleness_limit : float
+            s; a neighbour's state older than this makes the agent hold (at least one period).
+        abort_after : float
+            s held without a break before the run aborts.
+        start_timeout : float
+            s to wait for every neighbour before giving up.
+        start_at : float, optional
+            Unix time (s) not to start before.
+        goal_tolerance : float, optional
+            m; a discrete agent farther than this from its goal at the end is "incomplete" (None:
+            no check, periodic agents).
+        clock_tolerance, workspace_bound, velocity_bound : float
+            The guard's settings (s, m, m/s).
+        delay, drop, seed
+            Faults injected on the receiving side (s, probability in [0, 1), int).
+        sleep : {"sleep_spin", "sleep", "spin"}
+            How a tick waits for its deadline; ``sleep_spin`` spins the last ``spin_us``.
+        spin_us : float
+            Spin window (us). Typical: 100.
+        priority, cpu, lock_memory
+            Best effort ``SCHED_FIFO`` priority (1-99), CPU pinning and ``mlockall`` of the loop's
+            thread (see :attr:`realtime` after the run).
+
+        Raises
+        ------
+        InvalidArgumentError
+            For a setting out of range, naming it."""
+    def start(self) -> None:
+        """Starts the run in a thread of its own (the real-time settings apply to that thread).
+
+        Raises
+        ------
+        InvalidArgumentError
+            If the loop was started before."""
+    def receive(self, slot: int, payload: bytes, arrival_ns: int) -> None:
+        """Hands one received message to the loop (from a Zenoh subscriber's callback): checked by
+        the guard, counted, kept if it is the neighbour's newest. Never raises for the
+        message's content.
+
+        Parameters
+        ----------
+        slot : int
+            The neighbour slot whose key it came on (the order of :attr:`neighbours`).
+        payload : bytes
+            The message.
+        arrival_ns : int
+            When it arrived (``time.time_ns()``)."""
+    def intake_failed(self, slot: int, detail: str, now_ns: int) -> None:
+        """Counts a message whose intake failed before the checks (reason ``"error"``: a bug in
+        the callback, never fatal).
+
+        Parameters
+        ----------
+        slot : int
+            The neighbour slot.
+        detail : str
+            What failed.
+        now_ns : int
+            ``time.time_ns()``."""
+    def pump(self, put: Callable[[bytes], object]) -> int:
+        """Publishes the loop's outgoing messages until the run has ended: waits (GIL released)
+        for each and calls ``put`` with its bytes. Run it in a thread of its own. An exception
+        of ``put`` is counted (:meth:`counts`) and the next message still goes.
+
+        Parameters
+        ----------
+        put : callable
+            Called with each message (``bytes``), e.g. a Zenoh publisher's ``put``.
+
+        Returns
+        -------
+        int
+            Messages ``put`` took without raising."""
+    def stop(self) -> None:
+        """Asks the run to end at its next tick (or while waiting) as ``"stopped"``; thread- and
+        signal-safe."""
+    def wait(self, timeout: float) -> bool:
+        """Waits (GIL released) up to ``timeout`` s for the run to end.
+
+        Parameters
+        ----------
+        timeout : float
+            s, >= 0.
+
+        Returns
+        -------
+        bool
+            Whether it has ended."""
+    def join(self) -> str:
+        """Waits (GIL released) for the run's thread and returns how the run ended.
+
+        Returns
+        -------
+        str
+            ``"complete"``, ``"held"``, ``"aborted"``, ``"incomplete"``, ``"stopped"``,
+            ``"error"`` (:attr:`error` holds it) or ``"start_timeout"`` (:attr:`missing` names
+            the silent neighbours).
+
+        Raises
+        ------
+        InvalidArgumentError
+            If the loop was never started."""
+    @property
+    def error(self) -> BaseException | None:
+        """The error that ended the run (outcome ``"error"``), or None."""
+    @property
+    def missing(self) -> list[int]:
+        """The neighbours not heard from (outcome ``"start_timeout"``), else empty."""
+    def drain_events(self) -> list[dict[str, object]]:
+        """Takes the events queued so far, oldest first.
+
+        Returns
+        -------
+        list of dict
+            Each ``{"event", "agent", "t", "wall", ...}`` with the event's own fields, as
+            :mod:`coopdmp.distributed.runner` documents them."""
+    def record(self) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.int64] | npt.NDArray[np.bool_]]:
+        """The record so far (rows the loop has published; readable while it runs).
+
+        Returns
+        -------
+        dict
+            ``t``, ``wall``, ``lateness``, ``busy`` (T,); ``x``, ``v``, ``a``, ``phase``,
+            ``coupling`` (T, n); ``held`` (T,) bool; ``ages`` (T, deg); ``seq`` (T, deg) int64;
+            ``rx_neighbour``, ``rx_seq`` (int64), ``rx_latency`` (s), one per accepted message."""
+    def counts(self) -> dict[str, object]:
+        """What came in and went out so far.
+
+        Returns
+        -------
+        dict
+            ``received`` and ``dropped`` (lists per neighbour), ``rejected`` (dict reason ->
+            count), the outbox's ``written``, ``taken``, ``overwritten`` and ``busy`` (ticks
+            whose message met the publisher copying), ``contended`` (ticks that met a
+            receiving thread in the inbox and used the previous tick's states), and
+            ``publish_failed`` with ``publish_error`` (the first one's message, or None)."""
+    def timing(self) -> dict[str, object]:
+        """The tick timing statistics of the run (as :attr:`LoopResult.summary`).
+
+        Returns
+        -------
+        dict
+            ``ticks``, ``lateness_us``, ``period_error_us``, ``compute_us`` (each with ``min``,
+            ``mean``, ``std``, ``p50``, ``p99``, ``p999``, ``max``), ``missed``, ...
+
+        Raises
+        ------
+        InvalidArgumentError
+            Before :meth:`join`."""
+    @property
+    def realtime(self) -> dict[str, str]:
+        """What the operating system granted the loop's thread per real-time setting (after
+        :meth:`join`)."""
+    @property
+    def agent(self) -> LocalAgent:
+        """A copy of the agent: as given before the run, as the run left it after :meth:`join`.
+
+        Raises
+        ------
+        InvalidArgumentError
+            While the run goes on."""
+    @property
+    def ticks(self) -> int:
+        """Ticks run so far (read at any time, from any thread)."""
+    @property
+    def time(self) -> float:
+        """The agent's DMP time after its last step (s)."""
+    @property
+    def start_wall(self) -> float:
+        """Wall clock of the start (s since the Unix epoch); NaN before it."""
+    @property
+    def id(self) -> int:
+        """This agent's id."""
+    @property
+    def neighbours(self) -> list[int]:
+        """The neighbours, in slot order."""
 
 @final
 class _CallFloor:

@@ -16,6 +16,7 @@ use crate::team::Cooperation;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
+#[derive(Clone)]
 pub(super) enum AnyAgent {
     Discrete(CoreAgent<DiscreteShape>),
     Periodic(CoreAgent<PeriodicShape>),

@@ -5,6 +5,7 @@
 mod agent;
 mod batch;
 mod conv;
+mod distributed;
 mod dmp;
 mod errors;
 mod formation;
@@ -42,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     agent::register(m)?;
     scene::register(m)?;
     realtime::register(m)?;
+    distributed::register(m)?;
     into::register(m)?;
     orientation::register(m)?;
     pose_team::register(m)?;

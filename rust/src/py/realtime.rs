@@ -72,7 +72,7 @@ fn scene_config(
     Ok(config)
 }
 
-fn sleep_strategy(sleep: &str, spin_us: f64) -> PyResult<SleepStrategy> {
+pub(super) fn sleep_strategy(sleep: &str, spin_us: f64) -> PyResult<SleepStrategy> {
     match sleep {
         "sleep" => Ok(SleepStrategy::Sleep),
         "spin" => Ok(SleepStrategy::Spin),
@@ -112,7 +112,7 @@ fn address(host: &str, port: u16, name: &str) -> PyResult<SocketAddr> {
         .ok_or_else(|| invalid(name, "a resolvable host", format!("'{host}'")))
 }
 
-fn request(
+pub(super) fn request(
     priority: Option<i32>,
     cpu: Option<usize>,
     lock_memory: bool,
@@ -680,7 +680,7 @@ fn distribution<'py>(py: Python<'py>, d: &Distribution) -> PyResult<Bound<'py, P
     Ok(out)
 }
 
-fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+pub(super) fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("ticks", s.ticks)?;
     out.set_item("lateness_us", distribution(py, &s.lateness_us)?)?;
@@ -713,7 +713,10 @@ fn round_trips<'py>(py: Python<'py>, rt: &[u64]) -> PyResult<Bound<'py, PyDict>>
     distribution(py, &Distribution::of(&us))
 }
 
-fn status_dict<'py>(py: Python<'py>, s: &RealtimeStatus) -> PyResult<Bound<'py, PyDict>> {
+pub(super) fn status_dict<'py>(
+    py: Python<'py>,
+    s: &RealtimeStatus,
+) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     for (k, o) in [
         ("priority", &s.priority),
