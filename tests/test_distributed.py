@@ -65,13 +65,14 @@ def team_file(tmp_path: Path, tag: str, **changes) -> Path:
 class Agents:
     """Three agent processes; always reaped."""
 
-    def __init__(self, tmp_path: Path, config: Path, tag: str, start_at: float | None = None, ids=(0, 1, 2)):
+    def __init__(self, tmp_path: Path, config: Path, tag: str, start_at: float | None = None, ids=(0, 1, 2),
+                 loop: str = "rust"):
         self.records = [tmp_path / f"{tag}{i}.npz" for i in ids]
         self.logs = [tmp_path / f"{tag}{i}.log" for i in ids]
         self.procs = []
         for i in ids:
             cmd = [sys.executable, "-m", "coopdmp", "agent", "--id", str(i), "--config", str(config),
-                   "--record", str(self.records[i])]
+                   "--record", str(self.records[i]), "--loop", loop]
             if start_at is not None:
                 cmd += ["--start-at", repr(start_at)]
             with open(self.logs[i], "w") as log:
@@ -174,11 +175,13 @@ def team_rollout(config, rows: int):
     return config.team().rollout(dt=config.dt, n_steps=rows - 1)
 
 
-def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_path, agents):
+@pytest.mark.parametrize("loop", ["rust", "python"])
+def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_path, agents, loop):
     # A generous staleness limit: this test is about matching the team, and a loaded CI machine
-    # must not turn a scheduling hiccup into a hold (holding is tested below).
+    # must not turn a scheduling hiccup into a hold (holding is tested below). Both loops (the
+    # Rust one, the default, and the Python one it is measured against) must.
     path = team_file(tmp_path, "move", staleness_limit=0.5)
-    run = agents(tmp_path, path, "move", start_at=time.time() + 1.0)
+    run = agents(tmp_path, path, "move", start_at=time.time() + 1.0, loop=loop)
     assert run.wait(timeout=DURATION + 15) == [0, 0, 0], [run.log(i) for i in range(3)]
     config = load(path)
     r = collect(run.records)
@@ -205,6 +208,7 @@ def test_three_agents_carry_the_formation_to_their_goals_and_match_the_team(tmp_
     bound = 1.25 * jac * (dx + v_max * lag) + 1e-4
     assert dc <= bound, f"|c - c_team| = {dc} > |J| {jac} (dx {dx} + v_max {v_max} * lag {lag})"
     assert_fresh_unless_finished(run.records, config.staleness_limit)
+    assert all(load_record(p)["meta"]["loop"] == loop for p in run.records)
 
 
 def test_a_killed_agent_makes_its_neighbours_hold_within_the_staleness_limit(tmp_path, agents):

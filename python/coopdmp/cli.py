@@ -147,6 +147,8 @@ def _agent(args: argparse.Namespace) -> int:
             record=args.record,
             start_at=args.start_at,
             log=None if args.quiet else sys.stderr,
+            loop=args.loop,
+            spin_us=args.spin_us,
         )
     except StartTimeout as err:
         print(f"coopdmp agent: {err}", file=sys.stderr)
@@ -429,6 +431,12 @@ def build_parser() -> argparse.ArgumentParser:
     agent.add_argument("--run-id", default=None,
                        help="this run's id, the same for every agent (default: the file's run_id)")
     agent.add_argument("--quiet", action="store_true", help="do not print events")
+    agent.add_argument("--loop", choices=("rust", "python"), default="rust",
+                       help="the control loop: 'rust' (default; no Python inside a tick) or 'python' "
+                            "(the loop it replaced, kept for comparison)")
+    agent.add_argument("--spin-us", type=float, default=100.0,
+                       help="Rust loop: microseconds spun before each deadline after sleeping (default 100; "
+                            "0: sleep only)")
     agent.set_defaults(func=_agent)
     from coopdmp.experiments import EXPERIMENTS
 

@@ -32,6 +32,9 @@ reason             the message is dropped when
 ``SEQ_SLACK`` is the runner's longest catch-up burst (``REANCHOR_PERIODS``) plus two boundary
 steps: a sender behind its schedule runs that many steps back to back, never more.
 
+The checks are implemented once, in Rust (``rust/src/distributed/guard.rs``): :class:`Guard`
+calls them, and the agent's Rust loop runs them on every message its Zenoh callbacks hand over.
+
 What this does not do: authenticate. On plain links any process that can publish on the key and
 knows the run id can send plausible states; the secure mode (:mod:`.security`: TLS with a
 certificate per agent, access control per key) keeps strangers off the links and every agent off
@@ -40,39 +43,13 @@ the others' keys, and these checks still apply to what passes.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
-import numpy as np
-
+from coopdmp._core import GUARD_REASONS, REANCHOR_PERIODS, SEQ_SLACK, StateGuard
 from coopdmp.distributed import wire
 
-#: Lateness in periods after which the runner re-anchors its schedule instead of catching up.
-REANCHOR_PERIODS = 50
-#: Steps a sender may run ahead of its time stamps (the catch-up burst and two boundary steps).
-SEQ_SLACK = REANCHOR_PERIODS + 2
+__all__ = ["Guard", "REANCHOR_PERIODS", "REASONS", "SEQ_SLACK"]
 
-REASONS = (
-    "malformed",
-    "dims",
-    "forged_id",
-    "run",
-    "flags",
-    "nonfinite",
-    "position_bound",
-    "velocity_bound",
-    "future",
-    "too_old",
-    "time_backwards",
-    "seq_backwards",
-    "seq_jump",
-)
-
-
-@dataclass
-class _Last:
-    seq: int
-    t_send_ns: int
+#: Every reason a message is dropped for, in the order of the checks.
+REASONS: tuple[str, ...] = GUARD_REASONS
 
 
 class Guard:
@@ -100,58 +77,28 @@ class Guard:
                  clock_tolerance: float, workspace_bound: float, velocity_bound: float):
         self.neighbours = list(neighbours)
         self.n = n_dims
-        self.run_tag = run_tag
-        self.dt = dt
-        self.limit_ns = staleness_limit * 1e9
-        self.future_ns = clock_tolerance * 1e9
-        self.x_bound = workspace_bound
-        self.v_bound = velocity_bound
-        self._last: list[_Last | None] = [None] * len(self.neighbours)
+        self._core = StateGuard(self.neighbours, n_dims, run_tag, dt, staleness_limit, clock_tolerance,
+                                workspace_bound, velocity_bound)
 
     def check(self, slot: int, buf: bytes, now_ns: int) -> tuple[wire.State | None, str | None]:
         """Decodes and checks one message that came on neighbour ``slot``'s key at ``now_ns``
         (local ``time.time_ns()``).
+
+        Parameters
+        ----------
+        slot : int
+            The neighbour slot whose key it came on (a slot that is no neighbour's: ``forged_id``).
+        buf : bytes
+            The message.
+        now_ns : int
+            Local ``time.time_ns()`` at its arrival.
 
         Returns
         -------
         (State, None) if accepted (it then becomes the slot's reference for the sequence and
         time checks), (None, reason) if not.
         """
-        try:
-            st = wire.unpack(buf)
-        except (ValueError, TypeError):
-            return None, "malformed"
-        if st.position.shape != (self.n,) or st.velocity.shape != (self.n,):
-            return None, "dims"
-        if st.agent != self.neighbours[slot]:
-            return None, "forged_id"
-        if st.run != self.run_tag:
-            return None, "run"
-        if st.flags & ~wire.ALL_FLAGS:
-            return None, "flags"
-        if not (np.isfinite(st.position).all() and np.isfinite(st.velocity).all()
-                and math.isfinite(st.t_agent) and st.t_agent >= 0.0):
-            return None, "nonfinite"
-        if np.abs(st.position).max() > self.x_bound:
-            return None, "position_bound"
-        if np.abs(st.velocity).max() > self.v_bound:
-            return None, "velocity_bound"
-        age_ns = now_ns - st.t_send_ns
-        if age_ns < -self.future_ns:
-            return None, "future"
-        if age_ns > self.limit_ns:
-            return None, "too_old"
-        last = self._last[slot]
-        if last is None:
-            if st.seq > SEQ_SLACK:
-                return None, "seq_jump"
-        else:
-            if st.t_send_ns < last.t_send_ns:
-                return None, "time_backwards"
-            if st.seq < last.seq:
-                return None, "seq_backwards"
-            allowed = (st.t_send_ns - last.t_send_ns) * 1e-9 / self.dt + SEQ_SLACK
-            if st.seq - last.seq > allowed:
-                return None, "seq_jump"
-        self._last[slot] = _Last(st.seq, st.t_send_ns)
-        return st, None
+        got = self._core.check(slot, bytes(buf), now_ns)
+        if isinstance(got, str):
+            return None, got
+        return wire.State(*got), None

@@ -1,6 +1,22 @@
 """One agent's control loop: fixed rate, Zenoh state exchange with its neighbours, staleness
 handling, events and records.
 
+Two implementations of one loop, chosen by ``loop``:
+
+- ``"rust"`` (the default): :class:`coopdmp.AgentLoop` runs the whole lifecycle below in a Rust
+  thread with the GIL released, on the real-time runner's absolute deadlines (sleep, then spin
+  the last ``spin_us``). No Python code runs inside a tick and no tick waits for the GIL: Zenoh's
+  subscriber callbacks hand each message's bytes to :meth:`coopdmp.AgentLoop.receive` (checked
+  in Rust by the guard's rules, kept as the neighbour's newest), the tick encodes its state into
+  an outbox that a Python thread publishes (:meth:`coopdmp.AgentLoop.pump`, so Zenoh's latency is
+  outside the tick), and this module only drains the events (logging them), flushes the partial
+  record and forwards a stop. A tick that finds a receiving thread or the publisher inside the
+  inbox or outbox does not wait: it uses the states of the tick before, or skips its message.
+- ``"python"``: the same lifecycle as a Python loop (``time.sleep`` to each deadline, the
+  mailboxes under a lock shared with the callbacks); every tick needs the GIL. It is kept to
+  measure the Rust loop against (``benches/agent_tick.py``) and for ``measure``, a Python
+  callable, which a tick must call. With a ``measure`` and no ``loop``, the Python loop runs.
+
 The loop of agent ``i`` (all arithmetic is the Rust :class:`coopdmp.LocalAgent`)::
 
     wait:  publish own state (WAITING) until every neighbour has been heard from and is READY
@@ -56,7 +72,10 @@ this agent's certificate and Zenoh's access control (:mod:`.security`); on plain
 warns once (:class:`.security.InsecureLinksWarning` and the event "insecure_links") unless the
 file says ``"security": "none"``.
 
-Events go to stderr as JSON lines, to ``<key_prefix>/agent/<id>/event``, and into the record.
+Events go to stderr as JSON lines, to ``<key_prefix>/agent/<id>/event``, and into the record
+(with the Rust loop a few milliseconds after they happened: their ``wall`` and ``t`` are the
+loop's). The record's ``busy`` is the tick's work from its wake-up to its state in the outbox
+(Rust loop) or to the end of its Zenoh ``put`` (Python loop).
 """
 
 from __future__ import annotations
@@ -76,6 +95,7 @@ from typing import Callable, TextIO
 
 import numpy as np
 
+from coopdmp import AgentLoop, InvalidArgumentError
 from coopdmp.distributed import wire
 from coopdmp.distributed.config import TeamConfig
 from coopdmp.distributed.guard import REANCHOR_PERIODS, Guard
@@ -92,6 +112,10 @@ EXIT_START_TIMEOUT = 3
 EXIT_STATUS = {"complete": 0, "held": 4, "aborted": 5, "incomplete": 6, "stopped": 7, "error": 8}
 #: Seconds between two "rejected" events of one reason.
 REJECT_LOG_PERIOD = 1.0
+#: The loop implementations (see the module docs).
+LOOPS = ("rust", "python")
+#: Seconds between two drains of the Rust loop's events.
+EVENT_POLL = 0.02
 
 
 def partial_path(record: str | Path) -> Path:
@@ -221,6 +245,16 @@ class AgentRunner:
     record : path, optional
         Where the final record will be written: the partial record is flushed beside it (see the
         module docs). None: no flushing.
+    loop : {"rust", "python"}, optional
+        Which loop runs (see the module docs); default "rust", or "python" with a ``measure``.
+    spin_us : float
+        Rust loop: microseconds spun before each deadline after sleeping (0: sleep only).
+        Typical: 100.
+
+    Raises
+    ------
+    coopdmp.InvalidArgumentError
+        For an unknown ``loop``, or ``measure`` with ``loop="rust"``.
     """
 
     def __init__(
@@ -233,7 +267,18 @@ class AgentRunner:
         measure: Callable[[], np.ndarray] | None = None,
         log: TextIO | None = sys.stderr,
         record: str | Path | None = None,
+        loop: str | None = None,
+        spin_us: float = 100.0,
     ):
+        if loop is None:
+            loop = "python" if measure is not None else "rust"
+        if loop not in LOOPS:
+            raise InvalidArgumentError(f"loop: expected one of {list(LOOPS)}, got {loop!r}")
+        if loop == "rust" and measure is not None:
+            raise InvalidArgumentError(
+                "measure: expected None with loop='rust' (a Python callable would run inside the "
+                "tick; use loop='python'), got a callable")
+        self.loop = loop
         self.config = config
         self.id = agent_id
         self.me = config.agent(agent_id)
@@ -267,16 +312,37 @@ class AgentRunner:
         self.error: BaseException | None = None
         self.record_path = None if record is None else Path(record)
         self._flush_stop = threading.Event()
+        self._flusher: threading.Thread | None = None
+        self._core: AgentLoop | None = None
+        if loop == "rust":
+            inj = self.me.inject
+            self._core = AgentLoop(
+                self.agent, rate=config.rate_hz, steps=steps, run_tag=config.run_tag,
+                staleness_limit=self.limit, abort_after=config.abort_after,
+                start_timeout=config.start_timeout, start_at=start_at,
+                goal_tolerance=config.goal_tolerance if config.kind == "discrete" else None,
+                clock_tolerance=config.clock_tolerance, workspace_bound=config.workspace_bound,
+                velocity_bound=config.velocity_bound, delay=inj.delay, drop=inj.drop,
+                seed=(inj.seed * 1_000_003 + agent_id) % 2**64,
+                sleep="sleep_spin" if spin_us > 0 else "sleep", spin_us=spin_us,
+            )
 
     # -- messages --------------------------------------------------------------------------------
 
     def _on_sample(self, s: int, sample) -> None:
         """Zenoh's callback for neighbour slot ``s``'s key; nothing in it may raise."""
         try:
-            self._receive(s, bytes(sample.payload.to_bytes()), time.time_ns())
+            payload = bytes(sample.payload.to_bytes())
+            if self._core is not None:
+                self._core.receive(s, payload, time.time_ns())
+            else:
+                self._receive(s, payload, time.time_ns())
         except Exception as err:  # a bug here must cost one message, not the agent
-            with self._lock:
-                self._reject(s, "error", repr(err))
+            if self._core is not None:
+                self._core.intake_failed(s, repr(err), time.time_ns())
+            else:
+                with self._lock:
+                    self._reject(s, "error", repr(err))
 
     def _reject(self, s: int, reason: str, detail: str | None = None) -> None:
         """Counts and (rate-limited) logs one dropped message; the caller holds the lock."""
@@ -320,7 +386,11 @@ class AgentRunner:
         return out
 
     def _event(self, kind: str, **info) -> None:
-        ev = {"event": kind, "agent": self.id, "t": round(self.agent.time, 6), "wall": time.time(), **info}
+        t = self._core.time if self._core is not None else self.agent.time
+        self._emit({"event": kind, "agent": self.id, "t": round(t, 6), "wall": time.time(), **info})
+
+    def _emit(self, ev: dict) -> None:
+        """Logs one event: into :attr:`events`, to the log, on the event key."""
         self.events.append(ev)
         line = json.dumps(ev)
         if self.log is not None:
@@ -336,6 +406,8 @@ class AgentRunner:
     def stop(self) -> None:
         """Asks the loop to finish at the next period (thread- and signal-safe)."""
         self._stop.set()
+        if self._core is not None:
+            self._core.stop()
 
     def run(self) -> AgentRecord:
         """Opens the Zenoh session, waits for the neighbours, runs the loop, returns the record
@@ -369,27 +441,15 @@ class AgentRunner:
                 session.declare_subscriber(cfg.state_key(j), lambda sample, s=s: self._on_sample(s, sample))
                 for s, j in enumerate(self.neighbours)
             ]
-            flusher = None
             try:
-                self._wait_for_neighbours(pub)
-                if self.record_path is not None:
-                    flusher = threading.Thread(target=self._flush_loop, name="record-flush", daemon=True)
-                    flusher.start()
-                try:
-                    self.outcome = self._loop(pub)
-                except Exception as err:
-                    self.error = err
-                    self.outcome = "error"
-                    try:
-                        self.agent.hold()
-                    except Exception:
-                        pass
-                    self._event("error", error=repr(err))
-                self._finish(pub)
+                if self._core is not None:
+                    self._run_rust(pub)
+                else:
+                    self._run_python(pub)
             finally:
                 self._flush_stop.set()
-                if flusher is not None:
-                    flusher.join(timeout=5.0)
+                if self._flusher is not None:
+                    self._flusher.join(timeout=5.0)
                 for s in subs:
                     s.undeclare()
                 pub.undeclare()
@@ -398,6 +458,67 @@ class AgentRunner:
         finally:
             session.close()
         return self.record()
+
+    def _start_flusher(self) -> None:
+        if self.record_path is not None and self._flusher is None:
+            self._flusher = threading.Thread(target=self._flush_loop, name="record-flush", daemon=True)
+            self._flusher.start()
+
+    def _run_python(self, pub) -> None:
+        """The Python loop: wait, steps, finish (see the module docs)."""
+        self._wait_for_neighbours(pub)
+        self._start_flusher()
+        try:
+            self.outcome = self._loop(pub)
+        except Exception as err:
+            self.error = err
+            self.outcome = "error"
+            try:
+                self.agent.hold()
+            except Exception:
+                pass
+            self._event("error", error=repr(err))
+        self._finish(pub)
+
+    def _run_rust(self, pub) -> None:
+        """The Rust loop: starts it and the publisher, logs its events until it ends."""
+        core = self._core
+        assert core is not None
+        core.start()
+        publisher = threading.Thread(target=core.pump, args=(pub.put,), name="state-publisher", daemon=True)
+        publisher.start()
+        try:
+            done = False
+            while not done:
+                done = core.wait(EVENT_POLL)
+                self._drain()
+        finally:
+            core.stop()  # only acts if this thread is leaving early (an exception)
+            outcome = core.join()
+            self._drain()
+            publisher.join(timeout=5.0)
+        self.agent = core.agent
+        self.start_wall = core.start_wall
+        counts = core.counts()
+        if counts["publish_failed"]:
+            self._event("publish_failed", count=counts["publish_failed"], error=counts["publish_error"])
+        if outcome == "start_timeout":
+            raise StartTimeout(self._timeout_message(core.missing))
+        self.outcome = outcome
+        if outcome == "error":
+            self.error = core.error
+
+    def _drain(self) -> None:
+        assert self._core is not None
+        for ev in self._core.drain_events():
+            self._emit(ev)
+            if ev["event"] == "start":
+                self._start_flusher()
+
+    def _timeout_message(self, missing: list[int]) -> str:
+        return (f"agent {self.id}: neighbours {missing} not heard from within "
+                f"{self.config.start_timeout} s (endpoints: "
+                f"{[self.config.agents[j].endpoint for j in missing]})")
 
     def _publish(self, pub, flags: int) -> None:
         a = self.agent
@@ -435,11 +556,7 @@ class AgentRunner:
             if time.monotonic() > deadline:
                 missing = [j for j, h in zip(self.neighbours, heard) if not h]
                 self._event("start_timeout", missing=missing)
-                raise StartTimeout(
-                    f"agent {self.id}: neighbours {missing} not heard from within "
-                    f"{self.config.start_timeout} s (endpoints: "
-                    f"{[self.config.agents[j].endpoint for j in missing]})"
-                )
+                raise StartTimeout(self._timeout_message(missing))
             next_t += self.dt
             pause = next_t - time.monotonic()
             if pause > 0:
@@ -580,6 +697,36 @@ class AgentRunner:
     def record(self, complete_rows: bool = False) -> AgentRecord:
         """The record of the run so far (``complete_rows``: without the row the loop may be
         writing, for a reader on another thread)."""
+        if self._core is not None:
+            # The Rust loop publishes only complete rows.
+            got = self._core.record()
+            rejected = dict(self._core.counts()["rejected"])
+            arrays = {k: got[k] for k in ("t", "wall", "lateness", "busy", "x", "v", "a", "phase", "coupling",
+                                          "held", "ages", "seq")}
+            arrays["neighbours"] = np.asarray(self.neighbours, dtype=np.int64)
+            arrays.update({k: got[k] for k in ("rx_neighbour", "rx_seq", "rx_latency")})
+        else:
+            arrays, rejected = self._python_arrays(complete_rows)
+        meta = {
+            "format": "coopdmp-agent-record/2",
+            "agent": self.id,
+            "run_id": self.config.run_id,
+            "outcome": self.outcome,
+            "partial": complete_rows,
+            "rejected": rejected,
+            "n_agents": self.config.n_agents,
+            "n_dims": self.config.n_dims,
+            "kind": self.config.kind,
+            "dt": self.dt,
+            "staleness_limit": self.limit,
+            "start_wall": self.start_wall,
+            "config": self.config.source,
+            "inject": {"delay": self.me.inject.delay, "drop": self.me.inject.drop, "seed": self.me.inject.seed},
+            "loop": self.loop,
+        }
+        return AgentRecord(meta, arrays, [dict(e) for e in list(self.events)])
+
+    def _python_arrays(self, complete_rows: bool) -> tuple[dict, dict]:
         rec, r = self._rec, self._rec.rows
         if complete_rows:
             r = max(r - 1, 0)
@@ -604,23 +751,7 @@ class AgentRunner:
             "rx_seq": np.asarray([m[1] for m in rx], dtype=np.int64),
             "rx_latency": np.asarray([m[2] for m in rx], dtype=float),
         }
-        meta = {
-            "format": "coopdmp-agent-record/2",
-            "agent": self.id,
-            "run_id": self.config.run_id,
-            "outcome": self.outcome,
-            "partial": complete_rows,
-            "rejected": rejected,
-            "n_agents": self.config.n_agents,
-            "n_dims": self.config.n_dims,
-            "kind": self.config.kind,
-            "dt": self.dt,
-            "staleness_limit": self.limit,
-            "start_wall": self.start_wall,
-            "config": self.config.source,
-            "inject": {"delay": self.me.inject.delay, "drop": self.me.inject.drop, "seed": self.me.inject.seed},
-        }
-        return AgentRecord(meta, arrays, [dict(e) for e in list(self.events)])
+        return arrays, rejected
 
 
 def run_agent(
@@ -632,6 +763,8 @@ def run_agent(
     start_at: float | None = None,
     measure: Callable[[], np.ndarray] | None = None,
     log: TextIO | None = sys.stderr,
+    loop: str | None = None,
+    spin_us: float = 100.0,
 ) -> AgentRecord:
     """Runs one agent to the end and optionally writes its record (``.npz``, flushed partially
     while it runs, see the module docs).
@@ -651,7 +784,7 @@ def run_agent(
         What the loop raised (outcome ``"error"``), after the record is written.
     """
     runner = AgentRunner(config, agent_id, duration=duration, start_at=start_at, measure=measure, log=log,
-                         record=record)
+                         record=record, loop=loop, spin_us=spin_us)
     previous = {}
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGTERM, signal.SIGINT):

@@ -1,7 +1,7 @@
 """The state message an agent publishes every control period, and its binary layout.
 
 One message per period on the key ``<key_prefix>/run/<run_id>/agent/<id>/state``, little-endian,
-packed with :mod:`struct`, ``40 + 16 n`` bytes for ``n`` DoFs (72 bytes in the plane)::
+packed in Rust, ``40 + 16 n`` bytes for ``n`` DoFs (72 bytes in the plane)::
 
     offset  size  type     field
     0       2     bytes    magic b"CD"
@@ -20,7 +20,8 @@ packed with :mod:`struct`, ``40 + 16 n`` bytes for ``n`` DoFs (72 bytes in the p
 
 Version 1 (no run tag, 32-byte header, key without ``run/<run_id>``) is no longer read. What a
 receiver accepts beyond the layout (dimension, sender, run, bounds, sequence, time stamp) is
-:mod:`.guard`'s.
+:mod:`.guard`'s. The layout is implemented once, in Rust (``rust/src/distributed/wire.rs``):
+:func:`pack` and :func:`unpack` call it, and so does the agent's Rust loop.
 
 The age of a message is the receiver's wall clock minus the send time: exact between processes
 of one machine, and as good as the clock synchronisation (PTP, NTP) between machines.
@@ -28,11 +29,11 @@ of one machine, and as good as the clock synchronisation (PTP, NTP) between mach
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
+
+from coopdmp._core import pack_state, unpack_state
 
 MAGIC = b"CD"
 VERSION = 2
@@ -45,13 +46,7 @@ STOPPED = 16
 #: Every flag bit a sender may set.
 ALL_FLAGS = HELD | FINISHED | WAITING | READY | STOPPED
 
-_HEADER = struct.Struct("<2sBBHHQQqd")
-HEADER_SIZE = _HEADER.size  # 40
-
-
-@lru_cache(maxsize=8)
-def _layout(n: int) -> struct.Struct:
-    return struct.Struct(f"<2sBBHHQQqd{2 * n}d")
+HEADER_SIZE = 40
 
 
 @dataclass(frozen=True)
@@ -93,9 +88,16 @@ def pack(agent: int, flags: int, run: int, seq: int, t_send_ns: int, t_agent: fl
     -------
     bytes
         ``40 + 16 n`` bytes.
+
+    Raises
+    ------
+    coopdmp.InvalidArgumentError
+        If position and velocity differ in length.
+    OverflowError
+        If an integer field is out of its range (``agent`` u16, ``flags`` u8, ``run`` and
+        ``seq`` u64, ``t_send_ns`` i64).
     """
-    n = len(position)
-    return _layout(n).pack(MAGIC, VERSION, flags, agent, n, run, seq, t_send_ns, t_agent, *position, *velocity)
+    return bytes(pack_state(agent, flags, run, seq, t_send_ns, t_agent, position, velocity))
 
 
 def unpack(buf: bytes) -> State:
@@ -104,14 +106,7 @@ def unpack(buf: bytes) -> State:
     Raises
     ------
     ValueError
-        If ``buf`` is not a version-2 coopdmp state message (its size, magic or version).
+        (:class:`coopdmp.InvalidArgumentError`) if ``buf`` is not a version-2 coopdmp state
+        message (its size, magic or version).
     """
-    if len(buf) < HEADER_SIZE:
-        raise ValueError(f"state message: expected at least {HEADER_SIZE} bytes, got {len(buf)}")
-    magic, version, flags, agent, n, run, seq, t_ns, t_agent = _HEADER.unpack_from(buf)
-    if magic != MAGIC or version != VERSION:
-        raise ValueError(f"state message: expected magic b'CD' version {VERSION}, got {magic!r} version {version}")
-    if len(buf) != HEADER_SIZE + 16 * n:
-        raise ValueError(f"state message: expected {HEADER_SIZE + 16 * n} bytes for n = {n}, got {len(buf)}")
-    values = np.frombuffer(buf, dtype="<f8", count=2 * n, offset=HEADER_SIZE)
-    return State(agent, flags, run, seq, t_ns, t_agent, values[:n].copy(), values[n:].copy())
+    return State(*unpack_state(bytes(buf)))
