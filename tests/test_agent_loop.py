@@ -159,6 +159,8 @@ def test_the_loop_choice_is_checked():
         AgentRunner(config, 0, loop="c++")
     with pytest.raises(InvalidArgumentError, match="measure: expected None with loop='rust'"):
         AgentRunner(config, 0, loop="rust", measure=lambda: np.zeros(2))
+    with pytest.raises(InvalidArgumentError, match="priority: expected None with loop='python'"):
+        AgentRunner(config, 0, loop="python", priority=80)
     assert AgentRunner(config, 0).loop == "rust"
     assert AgentRunner(config, 0, measure=lambda: np.zeros(2)).loop == "python"
     loop = AgentLoop(lone_agent(), rate=1000.0, steps=10, run_tag=1)

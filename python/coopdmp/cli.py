@@ -149,6 +149,7 @@ def _agent(args: argparse.Namespace) -> int:
             log=None if args.quiet else sys.stderr,
             loop=args.loop,
             spin_us=args.spin_us,
+            priority=args.priority,
         )
     except StartTimeout as err:
         print(f"coopdmp agent: {err}", file=sys.stderr)
@@ -437,6 +438,9 @@ def build_parser() -> argparse.ArgumentParser:
     agent.add_argument("--spin-us", type=float, default=100.0,
                        help="Rust loop: microseconds spun before each deadline after sleeping (default 100; "
                             "0: sleep only)")
+    agent.add_argument("--priority", type=int, default=None,
+                       help="Rust loop: SCHED_FIFO priority 1-99 of the loop's thread, where the system allows it "
+                            "(default: none)")
     agent.set_defaults(func=_agent)
     from coopdmp.experiments import EXPERIMENTS
 

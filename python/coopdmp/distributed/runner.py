@@ -250,11 +250,14 @@ class AgentRunner:
     spin_us : float
         Rust loop: microseconds spun before each deadline after sleeping (0: sleep only).
         Typical: 100.
+    priority : int, optional
+        Rust loop: ``SCHED_FIFO`` priority (1-99) of the loop's thread, best effort (a refusal
+        is logged as the event "realtime_refused" and the loop runs without it). Typical: 80.
 
     Raises
     ------
     coopdmp.InvalidArgumentError
-        For an unknown ``loop``, or ``measure`` with ``loop="rust"``.
+        For an unknown ``loop``, ``measure`` or ``priority`` with the other loop.
     """
 
     def __init__(
@@ -269,6 +272,7 @@ class AgentRunner:
         record: str | Path | None = None,
         loop: str | None = None,
         spin_us: float = 100.0,
+        priority: int | None = None,
     ):
         if loop is None:
             loop = "python" if measure is not None else "rust"
@@ -278,6 +282,9 @@ class AgentRunner:
             raise InvalidArgumentError(
                 "measure: expected None with loop='rust' (a Python callable would run inside the "
                 "tick; use loop='python'), got a callable")
+        if loop == "python" and priority is not None:
+            raise InvalidArgumentError(
+                f"priority: expected None with loop='python' (the Rust loop's thread takes it), got {priority!r}")
         self.loop = loop
         self.config = config
         self.id = agent_id
@@ -324,7 +331,7 @@ class AgentRunner:
                 clock_tolerance=config.clock_tolerance, workspace_bound=config.workspace_bound,
                 velocity_bound=config.velocity_bound, delay=inj.delay, drop=inj.drop,
                 seed=(inj.seed * 1_000_003 + agent_id) % 2**64,
-                sleep="sleep_spin" if spin_us > 0 else "sleep", spin_us=spin_us,
+                sleep="sleep_spin" if spin_us > 0 else "sleep", spin_us=spin_us, priority=priority,
             )
 
     # -- messages --------------------------------------------------------------------------------
@@ -499,6 +506,9 @@ class AgentRunner:
             publisher.join(timeout=5.0)
         self.agent = core.agent
         self.start_wall = core.start_wall
+        refused = {k: v for k, v in core.realtime.items() if v.startswith("refused")}
+        if refused:
+            self._event("realtime_refused", **refused)
         counts = core.counts()
         if counts["publish_failed"]:
             self._event("publish_failed", count=counts["publish_failed"], error=counts["publish_error"])
@@ -765,6 +775,7 @@ def run_agent(
     log: TextIO | None = sys.stderr,
     loop: str | None = None,
     spin_us: float = 100.0,
+    priority: int | None = None,
 ) -> AgentRecord:
     """Runs one agent to the end and optionally writes its record (``.npz``, flushed partially
     while it runs, see the module docs).
@@ -784,7 +795,7 @@ def run_agent(
         What the loop raised (outcome ``"error"``), after the record is written.
     """
     runner = AgentRunner(config, agent_id, duration=duration, start_at=start_at, measure=measure, log=log,
-                         record=record, loop=loop, spin_us=spin_us)
+                         record=record, loop=loop, spin_us=spin_us, priority=priority)
     previous = {}
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGTERM, signal.SIGINT):
