@@ -2,13 +2,13 @@
 
 Two teams of two agents each (a planar pair on one edge, ``--rate`` Hz, loopback Zenoh, plain
 TCP) run at the same time, one team with ``coopdmp agent --loop python``, the other with
-``--loop rust`` (the default: sleep, then spin the last ``--spin-us``): four processes sharing
-the machine for the same seconds, so both loops see the same load. More teams may run beside
-them (``--variants``): ``rust-sleep``, the Rust loop sleeping without the spin (how much of the
-difference is the spin), and ``rust-fifo``, the Rust loop's thread at ``SCHED_FIFO`` 80 where the
-system allows it (``--priority 80``; refused without ``CAP_SYS_NICE``, then it is ``rust``), and
-``python-fifo``, the whole Python agent process under ``chrt -f 80`` (what the same privilege
-gives the Python loop). The load: ``idle`` (nothing added) and ``busy`` (``--busy`` processes
+``--loop rust`` (the default: sleep, then spin the last 100 us, the loop's thread at
+``SCHED_FIFO`` 80 where the system allows it): four processes sharing the machine for the same
+seconds, so both loops see the same load. More teams may run beside them or instead
+(``--variants``, the first is the reference of the ratio column): ``rust-other``, the Rust loop
+without real-time priority (``--priority 0``: what it does where the system refuses it),
+``rust-other-sleep``, that without the spin, and ``python-fifo``, the whole Python agent
+process under ``chrt -f 80`` (what the same privilege gives the Python loop). The load: ``idle`` (nothing added) and ``busy`` (``--busy`` processes
 spinning in pure Python, at the agents' priority). Each condition runs ``--runs`` times; the
 table pools every tick of every agent of a loop.
 
@@ -18,7 +18,7 @@ Lateness is the tick's wake-up minus its deadline on the absolute schedule (the 
 Usage::
 
     python benches/agent_tick.py [--duration 10] [--runs 3] [--busy 2] [--rate 1000]
-                                 [--variants python,rust,rust-fifo] [--json out.json]
+                                 [--variants python,rust,rust-other] [--json out.json]
 
 Build the extension in release mode first (``maturin develop -r``).
 """
@@ -45,9 +45,9 @@ from coopdmp.distributed import load_record, write
 #: Variant -> (command prefix, coopdmp agent options).
 VARIANTS = {
     "python": ([], ["--loop", "python"]),
-    "rust": ([], ["--loop", "rust"]),
-    "rust-sleep": ([], ["--loop", "rust", "--spin-us", "0"]),
-    "rust-fifo": ([], ["--loop", "rust", "--priority", "80"]),
+    "rust": ([], ["--loop", "rust"]),  # SCHED_FIFO 80 where allowed
+    "rust-other": ([], ["--loop", "rust", "--priority", "0"]),
+    "rust-other-sleep": ([], ["--loop", "rust", "--priority", "0", "--spin-us", "0"]),
     # The whole Python process at SCHED_FIFO 80 (its loop, Zenoh's threads, the flusher): what
     # the Python loop gets from the same privilege. Needs chrt and CAP_SYS_NICE.
     "python-fifo": (["chrt", "-f", "80"], ["--loop", "python"]),
@@ -156,12 +156,12 @@ def main(argv=None) -> int:
             }
     print(f"{results['date']}; {results['cpu']}, {results['cores']} cores; Python {results['python']}")
     print(f"command: {results['command']}\n")
-    print("| load | loop | ticks | p50 (us) | p99 (us) | p99.9 (us) | max (us) | p99 python / p99 this |")
+    print(f"| load | loop | ticks | p50 (us) | p99 (us) | p99.9 (us) | max (us) | p99 {variants[0]} / p99 this |")
     print("|---|---|---|---|---|---|---|---|")
     for load, r in results["loads"].items():
         lat = r["lateness_us"]
         for v, q in lat.items():
-            ratio = lat["python"]["p99"] / q["p99"] if "python" in lat else float("nan")
+            ratio = lat[variants[0]]["p99"] / q["p99"]
             print(f"| {load} (load avg {r['loadavg_before'][0]:.1f} -> {r['loadavg_after'][0]:.1f}) | {v} | "
                   f"{q['ticks']} | {q['p50']:.1f} | {q['p99']:.1f} | {q['p99.9']:.1f} | {q['max']:.1f} | {ratio:.1f} |")
     if args.json:

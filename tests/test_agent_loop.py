@@ -162,6 +162,8 @@ def test_the_loop_choice_is_checked():
     with pytest.raises(InvalidArgumentError, match="priority: expected None with loop='python'"):
         AgentRunner(config, 0, loop="python", priority=80)
     assert AgentRunner(config, 0).loop == "rust"
+    # SCHED_FIFO 80 asked for by default (granted where allowed), 0: not asked.
+    assert AgentRunner(config, 0).priority == 80 and AgentRunner(config, 0, priority=0).priority is None
     assert AgentRunner(config, 0, measure=lambda: np.zeros(2)).loop == "python"
     loop = AgentLoop(lone_agent(), rate=1000.0, steps=10, run_tag=1)
     with pytest.raises(InvalidArgumentError, match="join: expected a started loop"):

@@ -440,7 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "0: sleep only)")
     agent.add_argument("--priority", type=int, default=None,
                        help="Rust loop: SCHED_FIFO priority 1-99 of the loop's thread, where the system allows it "
-                            "(default: none)")
+                            "(default 80; 0: do not ask)")
     agent.set_defaults(func=_agent)
     from coopdmp.experiments import EXPERIMENTS
 

@@ -5,7 +5,7 @@ Two implementations of one loop, chosen by ``loop``:
 
 - ``"rust"`` (the default): :class:`coopdmp.AgentLoop` runs the whole lifecycle below in a Rust
   thread with the GIL released, on the real-time runner's absolute deadlines (sleep, then spin
-  the last ``spin_us``). No Python code runs inside a tick and no tick waits for the GIL: Zenoh's
+  the last ``spin_us``), at ``SCHED_FIFO`` priority ``priority`` where the system allows it. No Python code runs inside a tick and no tick waits for the GIL: Zenoh's
   subscriber callbacks hand each message's bytes to :meth:`coopdmp.AgentLoop.receive` (checked
   in Rust by the guard's rules, kept as the neighbour's newest), the tick encodes its state into
   an outbox that a Python thread publishes (:meth:`coopdmp.AgentLoop.pump`, so Zenoh's latency is
@@ -116,6 +116,10 @@ REJECT_LOG_PERIOD = 1.0
 LOOPS = ("rust", "python")
 #: Seconds between two drains of the Rust loop's events.
 EVENT_POLL = 0.02
+#: The Rust loop's SCHED_FIFO priority unless told otherwise: above the kernel's threaded
+#: interrupts (50), asked for where the system allows it (CAP_SYS_NICE or an rtprio limit),
+#: refused harmlessly elsewhere (the event "realtime_refused").
+DEFAULT_PRIORITY = 80
 
 
 def partial_path(record: str | Path) -> Path:
@@ -252,7 +256,8 @@ class AgentRunner:
         Typical: 100.
     priority : int, optional
         Rust loop: ``SCHED_FIFO`` priority (1-99) of the loop's thread, best effort (a refusal
-        is logged as the event "realtime_refused" and the loop runs without it). Typical: 80.
+        is logged as the event "realtime_refused" and the loop runs without it); 0: do not ask.
+        Default :data:`DEFAULT_PRIORITY` (80).
 
     Raises
     ------
@@ -285,6 +290,9 @@ class AgentRunner:
         if loop == "python" and priority is not None:
             raise InvalidArgumentError(
                 f"priority: expected None with loop='python' (the Rust loop's thread takes it), got {priority!r}")
+        if priority is None:
+            priority = DEFAULT_PRIORITY
+        self.priority = priority if loop == "rust" and priority != 0 else None
         self.loop = loop
         self.config = config
         self.id = agent_id
@@ -331,7 +339,7 @@ class AgentRunner:
                 clock_tolerance=config.clock_tolerance, workspace_bound=config.workspace_bound,
                 velocity_bound=config.velocity_bound, delay=inj.delay, drop=inj.drop,
                 seed=(inj.seed * 1_000_003 + agent_id) % 2**64,
-                sleep="sleep_spin" if spin_us > 0 else "sleep", spin_us=spin_us, priority=priority,
+                sleep="sleep_spin" if spin_us > 0 else "sleep", spin_us=spin_us, priority=self.priority,
             )
 
     # -- messages --------------------------------------------------------------------------------
