@@ -832,6 +832,14 @@ impl AgentLoop {
     }
 }
 
+impl Drop for AgentLoop {
+    /// A loop dropped while it runs ends within a period (as stopped) instead of running out
+    /// its steps.
+    fn drop(&mut self) {
+        self.shared.stop();
+    }
+}
+
 /// Adds the classes, functions and constants to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<AgentLoop>()?;
