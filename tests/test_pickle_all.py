@@ -125,6 +125,7 @@ REFUSED = {
     "UdpRobot": lambda: coopdmp.UdpRobot(9),
     "RealtimeLoop": lambda: coopdmp.RealtimeLoop(team(), coopdmp.SceneRobot(), 1000.0),
     "SimRobot": None,  # made (and stopped) in its test: it binds a socket and runs a thread
+    "AgentLoop": lambda: coopdmp.AgentLoop(team().local_agent(0), rate=1000.0, steps=10, run_tag=1),
 }
 
 

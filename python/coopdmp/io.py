@@ -28,6 +28,7 @@ import tempfile
 from typing import Union
 
 from coopdmp._core import (
+    AgentLoop,
     BeamScene,
     ConfigError,
     CooperativeTeam,
@@ -228,6 +229,8 @@ UNPICKLABLE = {
     UdpRobot: "it names a robot behind a UDP socket; build a new one with the same port and host",
     SimRobot: "it runs a simulated robot in a thread bound to a socket; start another one",
     RealtimeLoop: "it owns a robot and a team for a run; build a new one from copies of them",
+    AgentLoop: "it runs one agent's loop in a thread and holds its messages; build a new one from a "
+    "copy of its agent",
 }
 
 

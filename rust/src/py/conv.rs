@@ -136,8 +136,8 @@ macro_rules! named_reals {
 }
 
 named_reals! {
-    required: alpha alpha_err alpha_err_rot beta connect_timeout dt duration factor final_lambda forgetting gain gamma_err gamma_err_rot init_alpha init_d init_lambda kappa length margin norm_in omega overlap penalty ramp rate rho ridge spin_us sync t t0 t1 tau tau_lambda tol w_gen w_prune x y;
-    optional: beta duration eta gamma kappa length length_scale omega orientation_kappa tau;
+    required: abort_after alpha alpha_err alpha_err_rot beta clock_tolerance connect_timeout delay drop dt duration factor final_lambda forgetting gain gamma_err gamma_err_rot init_alpha init_d init_lambda kappa length margin norm_in omega overlap penalty ramp rate rho ridge spin_us staleness_limit start_timeout sync t t0 t1 t_agent tau tau_lambda timeout tol velocity_bound w_gen w_prune workspace_bound x y;
+    optional: beta duration eta gamma goal_tolerance kappa length length_scale omega orientation_kappa start_at tau;
 }
 
 /// An optional count (`None` stays `None`).

@@ -60,7 +60,7 @@ fn pack_state<'py>(
     run: u64,
     seq: u64,
     t_send_ns: i64,
-    t_agent: f64,
+    #[pyo3(from_py_with = crate::py::conv::real::t_agent)] t_agent: f64,
     position: &Bound<'py, PyAny>,
     velocity: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyBytes>> {
@@ -169,11 +169,11 @@ impl StateGuard {
         neighbours: Vec<usize>,
         n_dims: usize,
         run_tag: u64,
-        dt: f64,
-        staleness_limit: f64,
-        clock_tolerance: f64,
-        workspace_bound: f64,
-        velocity_bound: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::dt)] dt: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::staleness_limit)] staleness_limit: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::clock_tolerance)] clock_tolerance: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::workspace_bound)] workspace_bound: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::velocity_bound)] velocity_bound: f64,
     ) -> PyResult<Self> {
         Ok(Self {
             inner: Guard::new(GuardConfig {
@@ -409,16 +409,18 @@ impl AgentLoop {
         #[pyo3(from_py_with = crate::py::conv::real::rate)] rate: f64,
         steps: usize,
         run_tag: u64,
-        staleness_limit: f64,
-        abort_after: f64,
-        start_timeout: f64,
-        start_at: Option<f64>,
-        goal_tolerance: Option<f64>,
-        clock_tolerance: f64,
-        workspace_bound: f64,
-        velocity_bound: f64,
-        delay: f64,
-        drop: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::staleness_limit)] staleness_limit: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::abort_after)] abort_after: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::start_timeout)] start_timeout: f64,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::start_at)] start_at: Option<f64>,
+        #[pyo3(from_py_with = crate::py::conv::opt_real::goal_tolerance)] goal_tolerance: Option<
+            f64,
+        >,
+        #[pyo3(from_py_with = crate::py::conv::real::clock_tolerance)] clock_tolerance: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::workspace_bound)] workspace_bound: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::velocity_bound)] velocity_bound: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::delay)] delay: f64,
+        #[pyo3(from_py_with = crate::py::conv::real::drop)] drop: f64,
         seed: u64,
         sleep: &str,
         #[pyo3(from_py_with = crate::py::conv::real::spin_us)] spin_us: f64,
@@ -588,7 +590,11 @@ impl AgentLoop {
     /// -------
     /// bool
     ///     Whether it has ended.
-    fn wait(&self, py: Python<'_>, timeout: f64) -> PyResult<bool> {
+    fn wait(
+        &self,
+        py: Python<'_>,
+        #[pyo3(from_py_with = crate::py::conv::real::timeout)] timeout: f64,
+    ) -> PyResult<bool> {
         let t = crate::error::check::non_negative("timeout", timeout)?;
         let shared = self.shared.clone();
         Ok(py.detach(|| shared.wait_done(Duration::from_secs_f64(t.min(1e6)))))
