@@ -5,9 +5,10 @@ Two implementations of one loop, chosen by ``loop``:
 
 - ``"rust"`` (the default): :class:`coopdmp.AgentLoop` runs the whole lifecycle below in a Rust
   thread with the GIL released, on the real-time runner's absolute deadlines (sleep, then spin
-  the last ``spin_us``), at ``SCHED_FIFO`` priority ``priority`` where the system allows it. No Python code runs inside a tick and no tick waits for the GIL: Zenoh's
-  subscriber callbacks hand each message's bytes to :meth:`coopdmp.AgentLoop.receive` (checked
-  in Rust by the guard's rules, kept as the neighbour's newest), the tick encodes its state into
+  the last ``spin_us``), at ``SCHED_FIFO`` priority ``priority`` where the system allows it.
+  No Python code runs inside a tick and no tick waits for the GIL: Zenoh's subscriber callbacks
+  hand each message's bytes to :meth:`coopdmp.AgentLoop.receive` (checked in Rust by the
+  guard's rules, kept as the neighbour's newest), the tick encodes its state into
   an outbox that a Python thread publishes (:meth:`coopdmp.AgentLoop.pump`, so Zenoh's latency is
   outside the tick), and this module only drains the events (logging them), flushes the partial
   record and forwards a stop. A tick that finds a receiving thread or the publisher inside the
