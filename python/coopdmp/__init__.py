@@ -16,6 +16,7 @@ Conventions
 """
 
 from coopdmp._core import (
+    AgentLoop,
     BeamScene,
     ConfigError,
     CooperativeTeam,
@@ -83,6 +84,7 @@ SIX_URDF = _pathlib.Path(__file__).parent / "data" / "six.urdf"
 __all__ = [
     "LWR_URDF",
     "SIX_URDF",
+    "AgentLoop",
     "BeamScene",
     "ConfigError",
     "CooperativeTeam",
