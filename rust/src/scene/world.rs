@@ -157,6 +157,11 @@ impl World {
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
         // No colliders, so nothing to sweep: CCD off skips its per-step checks of every body.
         physics.integration_parameters.max_ccd_substeps = 0;
+        // Nor contacts: warm-starting acts on contact (and soft-body) impulses only -- joints
+        // restart from zero each substep (`warmstart_joints` is off) -- and with it off
+        // rapier skips its (empty) warm-start stages per substep. The same bits, 0.4 % fewer
+        // instructions in a plate step.
+        physics.integration_parameters.warmstart_coefficient = 0.0;
         Self {
             physics,
             dt: config.dt,
