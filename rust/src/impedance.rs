@@ -194,11 +194,11 @@ impl DesiredState {
 
     /// Whether every entry is finite.
     pub fn is_finite(&self) -> bool {
-        self.x
+        // Entry by entry, not through chained matrix iterators: the scene checks N states every
+        // step, and the iterators took about 25 instructions per entry.
+        [&self.x, &self.v, &self.a]
             .iter()
-            .chain(&self.v)
-            .chain(&self.a)
-            .all(|c| c.is_finite())
+            .all(|w| w.x.is_finite() & w.y.is_finite() & w.z.is_finite())
     }
 
     /// Checks that every entry is finite; `name` prefixes the message (`"desired[1]"`).
