@@ -499,3 +499,42 @@ fn at_rest_the_force_term_divides_every_tension_by_1_plus_k_kappa_f_over_beta() 
         );
     }
 }
+
+#[test]
+fn a_light_plate_on_five_carriers_that_blows_up_is_reported_not_capped() {
+    // Known limit: a plate light against its carriers (2 kg on five 10 kg grips, or 0.5 kg on
+    // four) under gravity makes rapier's joint solve unstable within about 150 steps, and
+    // rapier caps body speeds at 400 m/s. The scene must say so (a divergence) rather than
+    // record the capped motion; a plate of 10 kg on the same five grips stays at rest.
+    use coopdmp::Error;
+    use coopdmp::scene::MAX_GRIP_SPEED;
+    let run = |mass: f64| {
+        let plate = PlateConfig::regular(5, 0.4, mass, 0.01);
+        let config = SceneConfig {
+            gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+            ..SceneConfig::with_plate(plate, Vector3::zeros())
+        };
+        let held: Vec<_> = config
+            .start
+            .iter()
+            .copied()
+            .map(DesiredState::at_rest)
+            .collect();
+        let mut scene = Scene::new(config, Timeline::default()).unwrap();
+        (0..400).try_for_each(|_| scene.step(&held)).map(|_| scene)
+    };
+    match run(2.0) {
+        Err(Error::Divergence { what, value, .. }) => {
+            assert_eq!(what, "speed");
+            assert!(value > MAX_GRIP_SPEED);
+        }
+        other => panic!("expected a divergence, got {:?}", other.map(|s| s.steps())),
+    }
+    let heavy = run(10.0).unwrap();
+    let fastest = heavy
+        .velocities()
+        .iter()
+        .map(|v| v.norm())
+        .fold(0.0, f64::max);
+    assert!(fastest < 1.0, "{fastest} m/s");
+}

@@ -53,7 +53,7 @@ pub use record::{PoseRecord, Record, Records};
 pub use run::{
     run_experiment, run_experiment_with, ExperimentError, ExperimentOptions, ExperimentRun,
 };
-pub use stepping::Scene;
+pub use stepping::{Scene, MAX_GRIP_SPEED};
 pub use timeline::{Hold, Push, Timeline};
 pub use trace::PlannerTrace;
 

@@ -117,6 +117,11 @@ fn largest(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Fastest a grip may move (m/s) before a step reports [`Error::Divergence`]: far above any
+/// carrying motion or push (the paper's motions peak below 3 m/s), far below the 400 m/s at
+/// which rapier caps a body's speed, where a blown-up solve would otherwise sit unreported.
+pub const MAX_GRIP_SPEED: f64 = 100.0;
+
 impl Scene {
     /// Builds the world of `config` (validated) with the disturbances of `timeline` (whose
     /// pushes and holds must name end-effectors of `config`).
@@ -302,8 +307,8 @@ impl Scene {
     /// with a counting allocator).
     ///
     /// Errors: `desired` not of N states or not finite (nothing is stepped), or
-    /// [`Error::Divergence`] if the physics produced a non-finite position or force (the step
-    /// is not recorded).
+    /// [`Error::Divergence`] if the physics produced a non-finite position or force or a grip
+    /// faster than [`MAX_GRIP_SPEED`] (the step is not recorded).
     pub fn step(&mut self, desired: &[DesiredState]) -> Result<()> {
         self.check_desired(desired)?;
         let mut record = std::mem::take(&mut self.record);
@@ -541,6 +546,8 @@ impl Scene {
         desired.iter().try_for_each(|d| self.step(d.as_ref()))
     }
 
+    /// The step's record finite and within bounds: positions and velocities within the state
+    /// bound, grip speeds at most [`MAX_GRIP_SPEED`], forces and moments finite.
     fn check_finite(&self, record: &Record) -> Result<()> {
         if let Some(pose) = &record.pose {
             for (k, m) in pose.grip_moment.iter().enumerate() {
@@ -569,6 +576,12 @@ impl Scene {
             }
             if let Some(i) = crate::check::first_out_of_bounds(record.v[k].as_slice()) {
                 return Err(divergence(k, "velocity", record.v[k][i]));
+            }
+            // rapier caps every body's speed (400 m/s), so a solve that blows up settles there
+            // instead of reaching the state bound: a grip that fast is a divergence too.
+            let speed = record.v[k].norm();
+            if speed > MAX_GRIP_SPEED {
+                return Err(divergence(k, "speed", speed));
             }
             if let Some(bad) = record.grip_force[k].iter().find(|c| !c.is_finite()) {
                 return Err(divergence(k, "grip force", *bad));
