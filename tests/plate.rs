@@ -506,8 +506,8 @@ fn a_light_plate_on_five_carriers_that_blows_up_is_reported_not_capped() {
     // four) under gravity makes rapier's joint solve unstable within about 150 steps, and
     // rapier caps body speeds at 400 m/s. The scene must say so (a divergence) rather than
     // record the capped motion; a plate of 10 kg on the same five grips stays at rest.
-    use coopdmp::Error;
     use coopdmp::scene::MAX_GRIP_SPEED;
+    use coopdmp::Error;
     let run = |mass: f64| {
         let plate = PlateConfig::regular(5, 0.4, mass, 0.01);
         let config = SceneConfig {
